@@ -53,6 +53,68 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6) {
 
 namespace {
 
+// below this cheap bound on sigma_min / sigma_max the Cholesky fast path hands over to
+// Gram-Schmidt: above it kappa(A) <= 1e4, so the Gram matrix loses at most eps kappa^2 ~ 2e-8
+// and the two projection sweeps leave (eps kappa^2)^2 ~ 5e-16 relative. (The paper model's
+// per-arm couplings have kappa ~ 1e2 ... 1e3 over random poses, bounds ~ 1e-4 ... 2e-2.)
+constexpr double kCholeskyMinRatio = 1e-4;
+
+// one block with Rows rows of full row rank, well conditioned: Cholesky QR. G = A A^T = R^T R
+// (R upper triangular), Q = A^T R^{-1}. Q is orthonormal to about eps kappa^2, which is why the
+// projection then sweeps twice. Returns false (and leaves the block to Gram-Schmidt) when the
+// Gram matrix is not safely positive definite or the block is not well conditioned.
+template <int Rows>
+bool factorBlockCholesky(const double* a, Eigen::Index lda, RnsWorkspace::Block& b,
+                         double exact_below) {
+  const int n = b.size;
+  if (n < Rows) return false;
+  double G[Rows][Rows] = {};
+  for (int c = 0; c < n; ++c) {
+    const double* ac = a + c * lda;
+    for (int k = 0; k < Rows; ++k)
+      for (int l = k; l < Rows; ++l) G[k][l] += ac[k] * ac[l];
+  }
+  double trace = 0.0;
+  for (int k = 0; k < Rows; ++k) trace += G[k][k];
+  if (!(trace > 0.0)) return false;
+  double R[Rows][Rows] = {};
+  double det = 1.0;  // prod R_kk / |R|_F: the cheap lower bound on sigma_min / sigma_max
+  const double fro = std::sqrt(trace);
+  for (int k = 0; k < Rows; ++k) {
+    double d = G[k][k];
+    for (int i = 0; i < k; ++i) d -= R[i][k] * R[i][k];
+    if (!(d > 1e-12 * trace)) return false;
+    R[k][k] = std::sqrt(d);
+    det *= R[k][k] / fro;
+    const double inv = 1.0 / R[k][k];
+    for (int l = k + 1; l < Rows; ++l) {
+      double v = G[k][l];
+      for (int i = 0; i < k; ++i) v -= R[i][k] * R[i][l];
+      R[k][l] = v * inv;
+    }
+  }
+  if (!(det >= kCholeskyMinRatio) || !(det >= exact_below)) return false;
+  // Q row c solves q R = a_c^T (forward substitution with R^T)
+  double* Q = b.Q.data();
+  const Eigen::Index ldq = b.Q.outerStride();
+  for (int c = 0; c < n; ++c) {
+    const double* ac = a + c * lda;
+    for (int k = 0; k < Rows; ++k) {
+      double v = ac[k];
+      for (int i = 0; i < k; ++i) v -= R[i][k] * Q[c + i * ldq];
+      Q[c + k * ldq] = v / R[k][k];
+    }
+  }
+  for (int k = 0; k < Rows; ++k)
+    for (int l = 0; l < Rows; ++l) b.R(k, l) = R[k][l];
+  b.rank = Rows;
+  b.sweeps = 2;
+  b.sigma_max = fro;
+  b.sigma_min = det * fro;
+  b.sigma_exact = false;
+  return true;
+}
+
 // one block: Gram-Schmidt twice on the rows of A (= columns of A^T), dropping dependent rows
 void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block& b,
                  RnsWorkspace& rws, double exact_below) {
@@ -65,6 +127,7 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
     for (int r = 0; r < b.rows; ++r) anorm2 += a[r + c * lda] * a[r + c * lda];
   const double drop = 64.0 * std::numeric_limits<double>::epsilon() * std::sqrt(anorm2);
   b.rank = 0;
+  b.sweeps = 1;
   b.R.setZero(b.rows, b.rows);
   for (int r = 0; r < b.rows; ++r) {
     double* q = b.Q.col(b.rank).data();
@@ -139,10 +202,15 @@ double factorCoupling(const Model&, const Workspace& ws, const RnsOptions& o, Rn
   const double exact_below = exact ? std::numeric_limits<double>::infinity() : o.damping_threshold;
   double ratio = 1.0;
   for (auto& b : rws.blocks) {
-    if (o.coupling == CouplingKind::Angular)
-      factorBlock(ws.Ht_bm.middleCols(b.first, b.size), b, rws, exact_below);
-    else
-      factorBlock(ws.Hbm.middleCols(b.first, b.size), b, rws, exact_below);
+    if (o.coupling == CouplingKind::Angular) {
+      const auto A = ws.Ht_bm.middleCols(b.first, b.size);
+      if (!factorBlockCholesky<3>(A.data(), A.outerStride(), b, exact_below))
+        factorBlock(A, b, rws, exact_below);
+    } else {
+      const auto A = ws.Hbm.middleCols(b.first, b.size);
+      if (!factorBlockCholesky<6>(A.data(), A.outerStride(), b, exact_below))
+        factorBlock(A, b, rws, exact_below);
+    }
     const double r = b.sigma_max > 0.0 ? b.sigma_min / b.sigma_max : 0.0;
     ratio = std::min(ratio, r);
   }
@@ -212,15 +280,17 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, const Rn
       }
       continue;
     }
-    // exact projection: th -= Q (Q^T th); Q is orthonormal to rounding, so |A th| is at
-    // rounding level after one (modified Gram-Schmidt) sweep
+    // exact projection: th -= Q (Q^T th). With Q from Gram-Schmidt (orthonormal to rounding)
+    // one (modified Gram-Schmidt) sweep leaves |A th| at rounding level; with Q from Cholesky
+    // QR (orthonormal to eps kappa^2) the second sweep squares the residual away
     double* t = theta_dot.data() + b.first;
-    for (int k = 0; k < b.rank; ++k) {
-      const double* qk = b.Q.col(k).data();
-      double d = 0.0;
-      for (int c = 0; c < b.size; ++c) d += qk[c] * t[c];
-      for (int c = 0; c < b.size; ++c) t[c] -= d * qk[c];
-    }
+    for (int sweep = 0; sweep < b.sweeps; ++sweep)
+      for (int k = 0; k < b.rank; ++k) {
+        const double* qk = b.Q.col(k).data();
+        double d = 0.0;
+        for (int c = 0; c < b.size; ++c) d += qk[c] * t[c];
+        for (int c = 0; c < b.size; ++c) t[c] -= d * qk[c];
+      }
   }
   rep.empty_null_space = !rws.blocks.empty() && rep.frozen_blocks == static_cast<int>(rws.blocks.size());
   return rep;

@@ -9,8 +9,10 @@
 ///                     nor translates (needs n_b > 6 joints for a non-empty null space).
 /// Blocks: per arm ("case 2": every arm reactionless by itself) or all joints at once ("case 1":
 /// one arm may cancel another's reaction).
-/// The row space of A is orthonormalised by classical Gram-Schmidt with reorthogonalisation
-/// (rank revealing: rows dependent to rounding are dropped), so |A theta'| stays at rounding
+/// The row space of A is orthonormalised by Cholesky QR of the small Gram matrix A A^T when the
+/// block is well conditioned (a cheap bound says sigma_min / sigma_max >= 1e-3; the projection
+/// then sweeps twice), and otherwise by classical Gram-Schmidt with reorthogonalisation (rank
+/// revealing: rows dependent to rounding are dropped). Either way |A theta'| stays at rounding
 /// level; the singular values of A come from the small triangular factor. Below a threshold on
 /// sigma_min / sigma_max the projection is damped (damped least squares, Maciejewski-Klein).
 #include <string>
@@ -47,6 +49,7 @@ struct RnsWorkspace {
     int rank = 0;
     double sigma_max = 0.0, sigma_min = 0.0;  ///< singular values of A (sigma_min = 0 if rank < rows)
     bool sigma_exact = true;  ///< false: sigma_max is the upper bound |R|_F, sigma_min a lower bound
+    int sweeps = 1;           ///< projection sweeps Q needs: 1 (Gram-Schmidt), 2 (Cholesky QR)
   };
   std::vector<Block> blocks;
   Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> svd;

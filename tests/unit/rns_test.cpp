@@ -50,6 +50,17 @@ TEST_P(RnsEveryModel, ProjectedRatesAreReactionlessToRounding) {
       const double res = (A * th.segment(b.first, b.size)).norm();
       ASSERT_GT(ref, 1e-6);
       EXPECT_LT(res, 1e-14 * ref + 1e-15 * A.norm() * s.qd.norm()) << "trial " << trial;
+      // the orthogonal projection onto the null space, independently: (I - A^+ A) zeta' by SVD
+      // (whichever factorisation the block used: Cholesky QR or Gram-Schmidt)
+      Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeFullV);
+      const int rank = static_cast<int>((svd.singularValues().array() >
+                                         1e-12 * svd.singularValues()[0]).count());
+      const MatX V1 = svd.matrixV().leftCols(rank);
+      const VecX zb = s.qd.segment(b.first, b.size);
+      const VecX th_svd = zb - V1 * (V1.transpose() * zb);
+      const double cond = svd.singularValues()[0] / svd.singularValues()[rank - 1];
+      EXPECT_LT((th.segment(b.first, b.size) - th_svd).norm(), 1e-14 * cond * zb.norm())
+          << "trial " << trial << ", condition number " << cond;
       if (b.rank >= b.size) {
         EXPECT_GT(rep.frozen_blocks, 0);
         EXPECT_EQ(th.segment(b.first, b.size).norm(), 0.0);
