@@ -12,17 +12,32 @@ void computeCompositeInertia(const Model& m, Workspace& ws) {
     const Vec3& ci = ws.c[i];
     ws.mc[i] = mi;
     ws.hc[i] = mi * ci;
-    // R I R^T + m (|c|^2 I - c c^T), symmetric: the upper triangle, then mirrored
-    Mat3 RI;
-    RI.noalias() = ws.R[i] * m.inertia[i];
+    // R I R^T + m (|c|^2 I - c c^T), symmetric: the upper triangle, then mirrored. With the
+    // inertia diagonal in body axes (the usual URDF) R I R^T = sum_k I_kk r_k r_k^T, r_k the
+    // columns of R
+    const Mat3& Ri = ws.R[i];
     const double c2 = ci.squaredNorm();
     Mat3& Ic = ws.Ic[i];
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r <= c; ++r) {
-        const double v = RI.row(r).dot(ws.R[i].row(c)) + mi * ((r == c ? c2 : 0.0) - ci[r] * ci[c]);
-        Ic(r, c) = v;
-        Ic(c, r) = v;
-      }
+    if (m.inertia_is_diagonal[i]) {
+      const Vec3& d = m.inertia_diagonal[i];
+      const Vec3 s0 = d[0] * Ri.col(0), s1 = d[1] * Ri.col(1), s2 = d[2] * Ri.col(2);
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r <= c; ++r) {
+          const double v = s0[r] * Ri(c, 0) + s1[r] * Ri(c, 1) + s2[r] * Ri(c, 2) +
+                           mi * ((r == c ? c2 : 0.0) - ci[r] * ci[c]);
+          Ic(r, c) = v;
+          Ic(c, r) = v;
+        }
+    } else {
+      Mat3 RI;
+      RI.noalias() = Ri * m.inertia[i];
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r <= c; ++r) {
+          const double v = RI.row(r).dot(Ri.row(c)) + mi * ((r == c ? c2 : 0.0) - ci[r] * ci[c]);
+          Ic(r, c) = v;
+          Ic(c, r) = v;
+        }
+    }
   }
   // accumulate children into parents, leaves first (all in one frame, so they simply add)
   for (int i = m.nb - 1; i > 0; --i) {
@@ -32,12 +47,22 @@ void computeCompositeInertia(const Model& m, Workspace& ws) {
     ws.Ic[pi] += ws.Ic[i];
   }
   // composite momentum per unit joint rate: F = Ic S, Ic S = [m v - h x w; h x v + I w]
+  // (written out: Eigen's cross products here went through the stack and stalled on store
+  // forwarding)
   for (int j = 0; j < m.nq; ++j) {
     const int i = j + 1;
-    const Vec3 v = ws.S[j].head<3>();
-    const Vec3 w = ws.S[j].tail<3>();
-    ws.F[j].head<3>() = ws.mc[i] * v - ws.hc[i].cross(w);
-    ws.F[j].tail<3>() = ws.hc[i].cross(v) + ws.Ic[i] * w;
+    const double* v = ws.S[j].data();
+    const double* w = v + 3;
+    const double* h = ws.hc[i].data();
+    const double mi = ws.mc[i];
+    const Mat3& I = ws.Ic[i];
+    double* f = ws.F[j].data();
+    f[0] = mi * v[0] - (h[1] * w[2] - h[2] * w[1]);
+    f[1] = mi * v[1] - (h[2] * w[0] - h[0] * w[2]);
+    f[2] = mi * v[2] - (h[0] * w[1] - h[1] * w[0]);
+    f[3] = (h[1] * v[2] - h[2] * v[1]) + I(0, 0) * w[0] + I(0, 1) * w[1] + I(0, 2) * w[2];
+    f[4] = (h[2] * v[0] - h[0] * v[2]) + I(1, 0) * w[0] + I(1, 1) * w[1] + I(1, 2) * w[2];
+    f[5] = (h[0] * v[1] - h[1] * v[0]) + I(2, 0) * w[0] + I(2, 1) * w[1] + I(2, 2) * w[2];
   }
 }
 

@@ -7,6 +7,21 @@
 
 namespace rnsim {
 
+namespace {
+
+// S = [p x k; k], written out: Eigen's cross product into a 6-vector went through the stack and
+// stalled on store forwarding
+inline void setRevoluteMotion(const Vec3& p, const Vec3& k, Vec6& S) {
+  S[0] = p[1] * k[2] - p[2] * k[1];
+  S[1] = p[2] * k[0] - p[0] * k[2];
+  S[2] = p[0] * k[1] - p[1] * k[0];
+  S[3] = k[0];
+  S[4] = k[1];
+  S[5] = k[2];
+}
+
+}  // namespace
+
 Pose jointMotion(const Model& m, int j, double qj) {
   Pose X;
   const Vec3& k = m.joint_axis[j];
@@ -44,7 +59,10 @@ void forwardKinematics(const Model& m, Workspace& ws, const BasePose& base,
       Rjoint.noalias() = ws.R[pi] * X.R;
     }
     ws.p[i].noalias() = ws.p[pi] + ws.R[pi] * X.p;
-    ws.axis[j].noalias() = Rjoint * m.joint_axis[j];
+    if (m.joint_axis_index[j] >= 0)
+      ws.axis[j] = m.joint_axis_sign[j] * Rjoint.col(m.joint_axis_index[j]);
+    else
+      ws.axis[j].noalias() = Rjoint * m.joint_axis[j];
     const Vec3& k = ws.axis[j];
     if (m.joint_type[j] == JointType::Prismatic) {
       ws.R[i] = Rjoint;
@@ -59,12 +77,12 @@ void forwardKinematics(const Model& m, Workspace& ws, const BasePose& base,
       ws.R[i].col(a) = Rjoint.col(a);
       ws.R[i].col(b) = cs * Rjoint.col(b) + sn * Rjoint.col(c);
       ws.R[i].col(c) = cs * Rjoint.col(c) - sn * Rjoint.col(b);
-      ws.S[j] << ws.p[i].cross(k), k;
+      setRevoluteMotion(ws.p[i], k, ws.S[j]);
     } else {
       ws.R[i].noalias() = Eigen::AngleAxisd(q[j], k).toRotationMatrix() * Rjoint;
       // rotating about the axis through p_i: velocity of the point at the base origin is
       // k x (0 - p_i) = p_i x k
-      ws.S[j] << ws.p[i].cross(k), k;
+      setRevoluteMotion(ws.p[i], k, ws.S[j]);
     }
     ws.c[i].noalias() = ws.p[i] + ws.R[i] * m.com[i];
     ws.M += m.mass[i];

@@ -6,7 +6,6 @@
 #include "engine/crba.hpp"
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
-#include "engine/momentum.hpp"
 #include "engine/workspace.hpp"
 
 namespace rnsim {
@@ -119,10 +118,20 @@ void finalizeModel(Model& m) {
   m.joint_axis_sign.assign(m.nq, 1.0);
   for (int j = 0; j < m.nq; ++j)
     for (int a = 0; a < 3; ++a)
-      if (std::abs(m.joint_axis[j][a]) == 1.0) {
+      if (std::abs(m.joint_axis[j][a]) == 1.0 && m.joint_axis[j][(a + 1) % 3] == 0.0 &&
+          m.joint_axis[j][(a + 2) % 3] == 0.0) {
         m.joint_axis_index[j] = a;
         m.joint_axis_sign[j] = m.joint_axis[j][a];
       }
+  // inertias diagonal in body axes get a cheaper rotation in computeCompositeInertia
+  m.inertia_is_diagonal.assign(m.nb, 0);
+  m.inertia_diagonal.assign(m.nb, Vec3::Zero());
+  for (int i = 0; i < m.nb; ++i) {
+    const Mat3& I = m.inertia[i];
+    m.inertia_is_diagonal[i] = I(0, 1) == 0.0 && I(0, 2) == 0.0 && I(1, 2) == 0.0 &&
+                               I(1, 0) == 0.0 && I(2, 0) == 0.0 && I(2, 1) == 0.0;
+    m.inertia_diagonal[i] = I.diagonal();
+  }
 
   // frames and end effectors: a hand-built model without frames gets one per body, and its
   // end effectors are the terminal bodies (the URDF parser names leaf links instead)
@@ -158,8 +167,8 @@ void finalizeModel(Model& m) {
     throw ModelError(where + ": total mass is zero: a free-floating system needs mass");
   Workspace ws(m);
   forwardKinematics(m, ws, BasePose{}, VecX::Zero(m.nq));
-  computeCoupling(m, ws);
-  Eigen::SelfAdjointEigenSolver<Mat3> es(ws.Ht_b);
+  computeCompositeInertia(m, ws);
+  Eigen::SelfAdjointEigenSolver<Mat3> es(ws.Ic[0] - parallelAxis(ws.M, ws.g));
   const double lmax = es.eigenvalues().maxCoeff();
   if (!(es.eigenvalues().minCoeff() > 1e-12 * std::max(lmax, 1e-300)))
     throw ModelError(where + ": the inertia of the whole system about its centre of mass is "

@@ -67,6 +67,8 @@ struct Model {
   std::vector<double> mass;     ///< kg                                                    (nb)
   std::vector<Vec3> com;        ///< centre of mass, body frame, m                         (nb)
   std::vector<Mat3> inertia;    ///< rotational inertia about the CoM, body axes, kg m^2   (nb)
+  std::vector<char> inertia_is_diagonal;  ///< off-diagonal entries exactly zero (finalizeModel) (nb)
+  std::vector<Vec3> inertia_diagonal;     ///< diagonal of inertia (finalizeModel)         (nb)
   double total_mass = 0.0;
 
   // ---- named frames, end effectors, arms ----

@@ -14,12 +14,21 @@ void computeCoupling(const Model& m, Workspace& ws) {
   const Mat3 hx = skew(ws.hc[0]);
   ws.Hb << ws.M * Mat3::Identity(), -hx, hx, ws.Ic[0];
   for (int j = 0; j < m.nq; ++j) ws.Hbm.col(j) = ws.F[j];
-  // Schur complement of the linear block: eliminate v0 through P = 0
-  const Mat3 gx = skew(ws.g);
+  // Schur complement of the linear block: eliminate v0 through P = 0, i.e. take the angular
+  // momentum about the system centre of mass g: L_g = L_o - g x P, column by column
   ws.Ht_b = ws.Ic[0] - parallelAxis(ws.M, ws.g);
-  ws.Ht_bm.noalias() = ws.Hbm.bottomRows<3>();
-  ws.Ht_bm.noalias() -= gx * ws.Hbm.topRows<3>();
-  ws.Ht_b_llt.compute(ws.Ht_b);
+  // (scalar code: Eigen's cross product here went through the stack and stalled on store
+  // forwarding, a third of this function's time)
+  const double gx = ws.g[0], gy = ws.g[1], gz = ws.g[2];
+  for (int j = 0; j < m.nq; ++j) {
+    const double* f = ws.F[j].data();
+    double* h = ws.Ht_bm.col(j).data();
+    h[0] = f[3] - (gy * f[2] - gz * f[1]);
+    h[1] = f[4] - (gz * f[0] - gx * f[2]);
+    h[2] = f[5] - (gx * f[1] - gy * f[0]);
+  }
+  if (!ws.Ht_b_llt.compute(ws.Ht_b))
+    throw NumericalError("the inertia of the whole system about its centre of mass is not positive definite");
 }
 
 Momentum computeMomentum(const Model& m, const Workspace& ws, const Vec6& base_twist,

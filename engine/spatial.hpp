@@ -71,6 +71,42 @@ inline bool projectUnitQuaternion(const double* q, double* corr, double* err) {
   return true;
 }
 
+/// Cholesky factor of a symmetric positive definite 3 x 3 matrix, unrolled (Eigen's LLT runs
+/// its generic loop for fixed 3 x 3): A = L L^T. compute() returns false when A is not
+/// positive definite to working precision (then solve() must not be used).
+struct Cholesky3 {
+  double l00 = 1.0, l10 = 0.0, l20 = 0.0, l11 = 1.0, l21 = 0.0, l22 = 1.0;  // L, lower
+  double i00 = 1.0, i11 = 1.0, i22 = 1.0;                                   // 1 / diagonal
+  bool compute(const Mat3& A) {
+    const double d0 = A(0, 0);
+    if (!(d0 > 0.0)) return false;
+    l00 = std::sqrt(d0);
+    i00 = 1.0 / l00;
+    l10 = A(1, 0) * i00;
+    l20 = A(2, 0) * i00;
+    const double d1 = A(1, 1) - l10 * l10;
+    if (!(d1 > 0.0)) return false;
+    l11 = std::sqrt(d1);
+    i11 = 1.0 / l11;
+    l21 = (A(2, 1) - l20 * l10) * i11;
+    const double d2 = A(2, 2) - l20 * l20 - l21 * l21;
+    if (!(d2 > 0.0)) return false;
+    l22 = std::sqrt(d2);
+    i22 = 1.0 / l22;
+    return true;
+  }
+  /// x = A^{-1} b, in place.
+  void solveInPlace(Vec3& x) const {
+    // L y = b, then L^T x = y
+    const double y0 = x[0] * i00;
+    const double y1 = (x[1] - l10 * y0) * i11;
+    const double y2 = (x[2] - l20 * y0 - l21 * y1) * i22;
+    x[2] = y2 * i22;
+    x[1] = (y1 - l21 * x[2]) * i11;
+    x[0] = (y0 - l10 * x[1] - l20 * x[2]) * i00;
+  }
+};
+
 /// Rotational inertia about a point displaced by c from the centre of mass: m (|c|^2 I - c c^T).
 inline Mat3 parallelAxis(double m, const Vec3& c) {
   return m * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());

@@ -17,7 +17,6 @@ Workspace::Workspace(const Model& m)
       H(MatX::Zero(m.nv(), m.nv())),
       w(m.nb, Vec3::Zero()),
       vc(m.nb, Vec3::Zero()),
-      Ht_b_llt(3),
       tmp6x(Mat6X::Zero(6, m.nq)) {}
 
 bool Workspace::fits(const Model& m) const {

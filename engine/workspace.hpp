@@ -55,7 +55,7 @@ struct Workspace {
   std::vector<Vec3> vc;          ///< body CoM velocity, world                               (nb)
 
   // ---- scratch ----
-  Eigen::LLT<Mat3> Ht_b_llt;     ///< factor of Ht_b (computeCoupling)
+  Cholesky3 Ht_b_llt;            ///< factor of Ht_b (computeCoupling)
   Mat6X tmp6x;                   ///<                                                        (6 x nq)
 };
 
