@@ -48,14 +48,24 @@ struct PlanRun {
 
 int main(int argc, char** argv) {
   int reps = 15;
-  for (int i = 1; i < argc; ++i)
+  int profile_plans = 0;  // --profile-plans=K: run the default plan K times and exit (for perf)
+  for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--reps=", 7) == 0) reps = std::max(1, std::atoi(argv[i] + 7));
+    if (std::strncmp(argv[i], "--profile-plans=", 16) == 0) profile_plans = std::max(1, std::atoi(argv[i] + 16));
+  }
   const std::string src = RNSIM_SOURCE_DIR;
   const Model model = parseUrdfFile(src + "/models/paper_dual6dof.urdf");
   PlanConfig base;
   applyYamlConfig(src + "/models/examples/paper_plan.yaml", base);
   base.model = src + "/models/paper_dual6dof.urdf";
   base.sample_dt = base.tf;  // measure the plan, not the output sampling
+  if (profile_plans > 0) {
+    long rhs = 0;
+    const auto t0 = Clock::now();
+    for (int k = 0; k < profile_plans; ++k) rhs += runPlan(model, base).rhs_evaluations;
+    std::printf("%d default plans, %ld RHS evaluations %.3f ms/plan\n", profile_plans, rhs, std::chrono::duration<double, std::milli>(Clock::now() - t0).count()/profile_plans);
+    return 0;
+  }
 
   // ---- 1. right-hand side ----
   ReactionlessOptions ro;
@@ -112,6 +122,10 @@ int main(int argc, char** argv) {
   add("cvode bdf, newton, projection", Method::BDF, NonlinearSolverKind::Newton, 0.0);
   add("cvode adams, fixed-point, no singularity event", Method::Adams, NonlinearSolverKind::FixedPoint, 0.0);
   runs.back().cfg.singular_stop = 0.0;
+  // Debian's SUNDIALS is built without optimisation: the same default plan with its own serial
+  // vector kernels instead of rnsim's (integrators/serial_kernels.hpp); the numbers are identical
+  add("cvode adams, fixed-point, SUNDIALS' own vector kernels", Method::Adams, NonlinearSolverKind::FixedPoint, 0.0);
+  runs.back().cfg.integrator.fast_vector_kernels = false;
   auto measure = [&](PlanRun& r) {
     std::vector<double> ms;
     for (int k = 0; k < reps; ++k) {
@@ -150,8 +164,8 @@ int main(int argc, char** argv) {
                 r.result.segments.size(), r.result.stop_reason.c_str(), r.ms, r.result.rhs_evaluations,
                 r.result.stats.steps, r.error, r.ms / runs[0].ms,
                 double(r.result.rhs_evaluations) / runs[0].result.rhs_evaluations);
-  std::printf("\nfastest plan: %.3f ms   goal < 2 ms: %s\n",
-              std::min_element(runs.begin(), runs.end(), [](auto& a, auto& b) { return a.ms < b.ms; })->ms,
-              std::min_element(runs.begin(), runs.end(), [](auto& a, auto& b) { return a.ms < b.ms; })->ms < 2.0 ? "met" : "NOT met");
+  // the goal is for the plan as `rnsim plan` runs it by default (Adams, fixed point, every event)
+  std::printf("\ndefault plan (cvode adams, fixed-point, all events): %.3f ms   goal < 2 ms: %s\n", runs[0].ms,
+              runs[0].ms < 2.0 ? "met" : "NOT met");
   return allocs == 0.0 ? 0 : 1;
 }

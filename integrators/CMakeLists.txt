@@ -4,6 +4,7 @@ add_library(rnsim_integrators
   integrator.cpp
   cvode_integrator.cpp
   fixed_step_integrator.cpp
+  serial_kernels.cpp
 )
 add_library(rnsim::integrators ALIAS rnsim_integrators)
 

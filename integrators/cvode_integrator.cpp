@@ -21,6 +21,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "engine/error.hpp"
+#include "integrators/serial_kernels.hpp"
 #include "integrators/sundials_compat.hpp"
 
 namespace rnsim {
@@ -288,6 +289,8 @@ CvodeIntegrator::Impl::Impl(OdeProblem& p, const IntegratorOptions& o)
   check(sundials_compat::createContext(&c), "SUNContext_Create", Flags::Other);
   ctx.reset(c);
   y.reset(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
+  // optimised vector kernels (serial_kernels.hpp); CVODE's work vectors are clones of y
+  if (opt.fast_vector_kernels) installSerialKernels(y.get());
   N_VConst(0.0, y.get());
   mem.reset(checkPtr(CVodeCreate(opt.method == Method::BDF ? CV_BDF : CV_ADAMS, ctx.get()),
                      "CVodeCreate"));

@@ -66,6 +66,9 @@ struct IntegratorOptions {
   bool projection = false;
   /// step of the fixed-step methods (RK4, Euler), > 0
   double dt = 1e-2;
+  /// CVODE's vector arithmetic through rnsim's optimised kernels (serial_kernels.hpp), which
+  /// give bit-identical results; false: SUNDIALS' own serial kernels (for comparison)
+  bool fast_vector_kernels = true;
 };
 
 /// "adams", "bdf", "rk4" or "euler".

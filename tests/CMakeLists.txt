@@ -36,6 +36,7 @@ add_dependencies(cli_test rnsim)
 # ---- io, integrators ----
 rnsim_add_test(h5_test unit/h5_test.cpp LIBS rnsim::io)
 rnsim_add_test(integrators_test unit/integrators_test.cpp LIBS rnsim::integrators)
+rnsim_add_test(serial_kernels_test unit/serial_kernels_test.cpp LIBS rnsim::integrators)
 
 # ---- oracle: MuJoCo (Debian libmujoco-dev 2.2.2) as independent code ----
 if(RNSIM_WITH_MUJOCO_ORACLE)

@@ -220,17 +220,39 @@ TEST(Plan, ReachesAGoalAlongTheNullSpace) {
   EXPECT_LE(r.max_attitude_deviation, 1e-14);
 }
 
-TEST(Plan, SameInputGivesBitIdenticalTrajectory) {
-  const Model model = test::loadModel("paper_dual6dof.urdf");
-  std::mt19937 rng(2);
-  const PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::PerArm, CouplingKind::Angular}, rng);
-  const PlanResult a = runPlan(model, cfg), b = runPlan(model, cfg);
+// the same samples, every state to the last bit, the same work
+void expectBitIdentical(const PlanResult& a, const PlanResult& b) {
   ASSERT_EQ(a.time.size(), b.time.size());
   for (std::size_t i = 0; i < a.time.size(); ++i) {
     ASSERT_EQ(a.time[i], b.time[i]);
     ASSERT_TRUE((a.state[i].array() == b.state[i].array()).all()) << "sample " << i;
   }
   EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
+  EXPECT_GT(a.rhs_evaluations, 0);
+}
+
+TEST(Plan, SameInputGivesBitIdenticalTrajectory) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  std::mt19937 rng(2);
+  const PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::PerArm, CouplingKind::Angular}, rng);
+  expectBitIdentical(runPlan(model, cfg), runPlan(model, cfg));
+}
+
+TEST(Plan, OptimisedVectorKernelsChangeNoBit) {
+  // CVODE through rnsim's serial kernels (the default) and through SUNDIALS' own: the same
+  // trajectory to the last bit, with Adams / fixed point and with BDF / Newton / projection
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  for (const Method method : {Method::Adams, Method::BDF}) {
+    std::mt19937 rng(2);
+    PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::PerArm, CouplingKind::Angular}, rng);
+    cfg.integrator.method = method;
+    cfg.integrator.nonlinear = method == Method::BDF ? NonlinearSolverKind::Newton : NonlinearSolverKind::FixedPoint;
+    cfg.integrator.projection = method == Method::BDF;
+    PlanConfig stock = cfg;
+    stock.integrator.fast_vector_kernels = false;
+    SCOPED_TRACE(method == Method::BDF ? "bdf" : "adams");
+    expectBitIdentical(runPlan(model, cfg), runPlan(model, stock));
+  }
 }
 
 TEST(Plan, EmptyNullSpaceStopsAtOnce) {
