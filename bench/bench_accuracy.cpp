@@ -58,7 +58,7 @@ const std::vector<double> kRtols = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1
 const std::vector<double> kSteps = {1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4};
 const double kRepeatBelow = 1.0;      // s: points cheaper than this are run 3 times (median)
 const double kSkipAbove = 10.0;       // s: fixed-step simulation points predicted above this are skipped
-const double kReplayGoal = 1e-10;     // rad: the planner accuracy of the second goal check
+const double kReachGoal = 1e-10;      // rad: the attitude of the second goal check (replay / simulated)
 const double kAttitudeGoal = 1e-12;   // rad: the torque-level goal at rtol 1e-12
 
 struct MethodSpec {
@@ -88,11 +88,65 @@ struct Point {
   std::string status = "ok";  // ok, or why the point has no result
 };
 
+// the cheapest point found that reaches the attitude goal (kReachGoal), by bisection
+struct Reach {
+  bool found = false;
+  double tol = kNaN, attitude = kNaN;  // rtol or dt; the attitude measure there
+  long rhs = 0;
+  int runs = 0;                        // bisection runs made
+  std::string note;                    // why nothing was found, if so
+};
+
 struct Sweep {
   std::string model, problem;  // e.g. paper_dual6dof, planner
   std::vector<std::vector<Point>> points;  // per method (kMethods order)
+  std::vector<Reach> reach;                // per method (kMethods order; Euler not searched)
   std::vector<std::string> notes;
+  // the attitude measure of the goal checks: the independent replay for the planner, the
+  // simulated base for the simulation
+  double measure(const Point& p) const { return problem == "planner" ? p.attitude_replay : p.attitude_state; }
 };
+
+// RHS evaluations needed to reach `goal`: the ladder brackets the first crossing (loosest point
+// at or below the goal and the point before it), then `iterations` bisections in log(tol) narrow
+// it; the cheapest point at or below the goal wins. `run` gives the measure and RHS count at a
+// tolerance or step.
+Reach cheapestToReach(const Sweep& s, std::size_t k, double goal,
+                      const std::function<std::pair<double, long>(double)>& run, int iterations = 6) {
+  Reach r;
+  const std::vector<Point>& pts = s.points[k];
+  std::size_t i = 0;
+  while (i < pts.size() && !(s.measure(pts[i]) <= goal)) ++i;
+  if (i == pts.size()) {
+    r.note = "no point of the ladder reaches it";
+    return r;
+  }
+  r.found = true;
+  r.tol = pts[i].tol;
+  r.attitude = s.measure(pts[i]);
+  r.rhs = pts[i].rhs;
+  if (i == 0) {
+    r.note = "the loosest point of the ladder already reaches it";
+    return r;
+  }
+  double lo = pts[i - 1].tol, hi = pts[i].tol;  // lo misses, hi reaches
+  for (int it = 0; it < iterations; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    const auto [att, rhs] = run(mid);
+    ++r.runs;
+    if (att <= goal) {
+      hi = mid;
+      if (rhs < r.rhs) {
+        r.tol = mid;
+        r.attitude = att;
+        r.rhs = rhs;
+      }
+    } else {
+      lo = mid;
+    }
+  }
+  return r;
+}
 
 IntegratorOptions optionsFor(const MethodSpec& m, double tol) {
   IntegratorOptions o;
@@ -165,7 +219,7 @@ std::string tolText(const MethodSpec& m, double tol) {
 // ---- (a) the planner sweep ----
 Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig& base,
                    const PlanResult& reference) {
-  Sweep s{name, "planner", {}, {}};
+  Sweep s{name, "planner", {}, {}, {}};
   const int n = model.nq;
   const VecX qref = reference.state.back().tail(n);
   double worst_rhs_change = 0.0;  // relative, between the runs with and without output
@@ -216,7 +270,7 @@ Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig
 
 // ---- (b) the torque-level simulation sweep ----
 Sweep simulationSweep(const std::string& name, const Model& model, const PlanFile& plan) {
-  Sweep s{name, "simulation", {}, {}};
+  Sweep s{name, "simulation", {}, {}, {}};
   double slowest = 0.0;  // s, the slowest fixed-step point
   for (const MethodSpec& m : kMethods) {
     s.points.emplace_back();
@@ -376,23 +430,32 @@ void writeSweep(h5::File& f, const Sweep& s) {
     if (plan) mg.writeDataset("rhs_evaluations_no_output", rhs_q.data(), dims, "1");
     mg.writeDataset("runs", runs.data(), dims, "1");
     mg.writeDataset("status", status).setAttribute("units", "none");
+    // the cheapest point reaching 1e-10 rad (bisection between ladder points; NaN if none)
+    if (k < s.reach.size()) {
+      const Reach& r = s.reach[k];
+      mg.setAttribute("reach_goal_rad", kReachGoal);
+      mg.setAttribute(m.cvode ? "reach_rtol" : "reach_dt_s", r.tol);
+      mg.setAttribute("reach_attitude_rad", r.attitude);
+      mg.setAttribute("reach_rhs_evaluations", r.found ? static_cast<long long>(r.rhs) : -1LL);
+      mg.setAttribute("reach_note", r.note.empty() ? std::string("bisection") : r.note);
+    }
   }
 }
 
 // ---- goal checks ----
 
-// RHS evaluations at which the replay attitude first falls to `goal` along the ladder, by
-// log-log interpolation between the two bracketing points (NaN when it never does)
-double rhsAtReplay(const std::vector<Point>& pts, double goal) {
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (!(pts[i].attitude_replay <= goal)) continue;
-    if (i == 0 || !(pts[i - 1].attitude_replay > goal)) return double(pts[i].rhs);
-    const double a0 = std::log(pts[i - 1].attitude_replay), a1 = std::log(pts[i].attitude_replay);
-    const double n0 = std::log(double(pts[i - 1].rhs)), n1 = std::log(double(pts[i].rhs));
-    return std::exp(n0 + (std::log(goal) - a0) / (a1 - a0) * (n1 - n0));
+// the bisection of cheapestToReach for BDF, Adams and RK4 (Euler never gets near 1e-10)
+void searchReach(Sweep& s, const std::function<std::pair<double, long>(const MethodSpec&, double)>& run) {
+  for (std::size_t k = 0; k < kMethods.size(); ++k) {
+    if (kMethods[k].method == Method::Euler) {
+      s.reach.emplace_back();
+      s.reach.back().note = "not searched";
+      continue;
+    }
+    s.reach.push_back(cheapestToReach(s, k, kReachGoal, [&](double tol) { return run(kMethods[k], tol); }));
   }
-  return kNaN;
 }
+
 std::string goalChecks(const std::vector<Sweep>& sweeps) {
   std::ostringstream out;
   char buf[400];
@@ -403,47 +466,34 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
       for (int k = 0; k < 2; ++k)
         for (const Point& p : s.points[k])
           if (std::abs(p.tol - 1e-12) < 1e-18) x[k] = p.attitude_state;
-      const bool met = x[0] <= kAttitudeGoal && x[1] <= kAttitudeGoal;
+      // Adams is what `rnsim simulate` picks for feedforward only (--integrator auto)
       std::snprintf(buf, sizeof buf,
-                    "[%s] torque-level base attitude deviation at rtol 1e-12 (BDF, Adams): %s, %s  goal <= 1e-12: %s\n",
-                    s.model.c_str(), sci(x[0]).c_str(), sci(x[1]).c_str(), met ? "met" : "NOT met");
-      out << buf;
-    } else {
-      // cheapest CVODE point (BDF or Adams) and cheapest RK4 point with replay attitude <= 1e-10
-      const Point* cv = nullptr;
-      const Point* rk = nullptr;
-      std::string cv_name;
-      for (std::size_t k = 0; k < kMethods.size(); ++k)
-        for (const Point& p : s.points[k]) {
-          if (!(p.attitude_replay <= kReplayGoal)) continue;
-          if (kMethods[k].cvode && (!cv || p.rhs < cv->rhs)) {
-            cv = &p;
-            cv_name = kMethods[k].key + " " + tolText(kMethods[k], p.tol);
-          }
-          if (kMethods[k].method == Method::RK4 && (!rk || p.rhs < rk->rhs)) rk = &p;
-        }
-      if (!cv || !rk) {
-        std::snprintf(buf, sizeof buf,
-                      "[%s] CVODE reaching 1e-10 rad (replay attitude, planner): %s%s  goal >= 5: NOT met\n",
-                      s.model.c_str(), cv ? "" : "no CVODE point reaches it. ",
-                      rk ? "" : "no RK4 point reaches it.");
-      } else {
-        const double ratio = double(rk->rhs) / double(cv->rhs);
-        std::snprintf(buf, sizeof buf,
-                      "[%s] CVODE reaching 1e-10 rad (replay attitude, planner): RHS evals %ld vs RK4 %ld, ratio %.1f  goal >= 5: %s"
-                      "   (%s, RK4 dt %.0e s)\n",
-                      s.model.c_str(), cv->rhs, rk->rhs, ratio, ratio >= 5.0 ? "met" : "NOT met",
-                      cv_name.c_str(), rk->tol);
-      }
-      out << buf;
-      // the ladders are coarse (RK4 dt by ~3x): the same comparison interpolated to exactly 1e-10
-      const double n_cv = std::min(rhsAtReplay(s.points[0], kReplayGoal), rhsAtReplay(s.points[1], kReplayGoal));
-      const double n_rk = rhsAtReplay(s.points[2], kReplayGoal);
-      std::snprintf(buf, sizeof buf,
-                    "[%s]   interpolated to 1e-10 rad (log-log between bracketing ladder points): CVODE ~%.0f, RK4 ~%.0f, ratio ~%.1f\n",
-                    s.model.c_str(), n_cv, n_rk, n_rk / n_cv);
+                    "[%s] torque-level base attitude deviation at rtol 1e-12, goal <= 1e-12: Adams (the default "
+                    "without gains) %s: %s; BDF %s: %s\n",
+                    s.model.c_str(), sci(x[1]).c_str(), x[1] <= kAttitudeGoal ? "met" : "NOT met",
+                    sci(x[0]).c_str(), x[0] <= kAttitudeGoal ? "met" : "NOT met");
       out << buf;
     }
+    // RHS evaluations to reach 1e-10 rad, CVODE (the cheaper of BDF and Adams) against RK4
+    const Reach& bdf = s.reach[0];
+    const Reach& adams = s.reach[1];
+    const Reach& rk4 = s.reach[2];
+    const Reach& cv = !bdf.found ? adams : !adams.found ? bdf : (bdf.rhs < adams.rhs ? bdf : adams);
+    const char* cv_name = &cv == &bdf ? "bdf" : "adams";
+    const char* what = s.problem == "planner" ? "(a) planner, replay attitude" : "(b) torque level, simulated attitude";
+    if (!cv.found || !rk4.found) {
+      std::snprintf(buf, sizeof buf, "[%s] %s: RHS evaluations to reach 1e-10 rad: %s%s  goal >= 5: NOT met\n",
+                    s.model.c_str(), what, cv.found ? "" : "no CVODE point reaches it. ",
+                    rk4.found ? "" : "no RK4 point reaches it.");
+    } else {
+      const double ratio = double(rk4.rhs) / double(cv.rhs);
+      std::snprintf(buf, sizeof buf,
+                    "[%s] %s: RHS evaluations to reach 1e-10 rad: CVODE %ld (%s rtol %.2e), RK4 %ld (dt %.3g s), "
+                    "ratio %.1f  goal >= 5: %s\n",
+                    s.model.c_str(), what, cv.rhs, cv_name, cv.tol, rk4.rhs, rk4.tol, ratio,
+                    ratio >= 5.0 ? "met" : "NOT met");
+    }
+    out << buf;
   }
   return out.str();
 }
@@ -499,6 +549,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: reference plan %s, %zu samples; planner sweep...\n", c.name.c_str(),
                  reference.stop_reason.c_str(), reference.time.size());
     sweeps.push_back(plannerSweep(c.name, model, c.cfg, reference));
+    searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {
+      PlanConfig cfg = c.cfg;
+      cfg.integrator = optionsFor(m, tol);
+      const PlanResult r = runPlan(model, cfg);
+      return std::make_pair(replayAttitude(model, r), r.rhs_evaluations);
+    });
     // the plan through a file, as rnsim simulate reads it
     const std::string plan_path = std::string(tmp) + "/" + c.name + "_plan.h5";
     writePlanFile(plan_path, model, ref_cfg, reference);
@@ -506,6 +562,13 @@ int main(int argc, char** argv) {
     std::filesystem::remove(plan_path);
     std::fprintf(stderr, "%s: simulation sweep...\n", c.name.c_str());
     sweeps.push_back(simulationSweep(c.name, model, plan));
+    searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {
+      SimulateConfig cfg;
+      cfg.kp = cfg.kd = 0.0;
+      cfg.integrator = optionsFor(m, tol);
+      const SimulateResult r = runSimulation(model, plan, cfg);
+      return std::make_pair(r.max_attitude_deviation, r.rhs_evaluations);
+    });
   }
   std::filesystem::remove(tmp);
 

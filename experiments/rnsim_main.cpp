@@ -158,7 +158,9 @@ void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
   sim->add_option("--kd", a.kd, "joint-space PD damping, N m s/rad (default 0)");
   sim->add_flag("--no-feedforward", a.no_feedforward, "drop the inverse-dynamics feedforward torques");
   sim->add_option("--q0-offset", a.q0_offset, "start the joints this far off the plan, comma-separated rad (default none)");
-  sim->add_option("--integrator", a.integrator, "bdf | adams | rk4 | euler (default bdf: high gains make the loop stiff)");
+  sim->add_option("--integrator", a.integrator,
+                  "auto | bdf | adams | rk4 | euler (default auto: adams for feedforward only, bdf once "
+                  "--kp or --kd is set, since high gains make the loop stiff)");
   sim->add_option("--rtol", a.rtol, "relative tolerance, CVODE (default 1e-10)");
   sim->add_option("--atol", a.atol, "absolute tolerance, CVODE (default 1e-12)");
   sim->add_option("--dt", a.dt, "step of rk4/euler, s (default 1e-3)");
@@ -185,15 +187,17 @@ int runSimulateCommand(const SimulateArgs& a) {
   if (!a.q0_offset.empty()) cfg.initial_joint_offset = cli::parseList(a.q0_offset, "--q0-offset");
   cfg.validate();
   IntegratorOptions& io = cfg.integrator;
-  if (!a.integrator.empty()) {
+  if (a.integrator.empty() || a.integrator == "auto") {
+    io = cfg.automaticIntegrator();
+  } else {
     try {
       io.method = parseMethod(a.integrator);
     } catch (const InputError& e) {
-      throw InputError(std::string("--integrator: ") + e.what());
+      throw InputError(std::string("--integrator: ") + e.what() + " (or auto)");
     }
+    io.nonlinear = io.method == Method::BDF ? NonlinearSolverKind::Newton : NonlinearSolverKind::FixedPoint;
+    io.projection = io.method == Method::BDF;
   }
-  io.nonlinear = io.method == Method::BDF ? NonlinearSolverKind::Newton : NonlinearSolverKind::FixedPoint;
-  io.projection = io.method == Method::BDF;
   if (!a.nonlinear.empty()) io.nonlinear = parseNonlinearSolver(a.nonlinear);
   if (!a.linear.empty()) io.linear_solver = parseLinearSolver(a.linear);
   if (!a.projection.empty()) {

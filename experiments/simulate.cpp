@@ -10,6 +10,21 @@
 
 namespace rnsim {
 
+IntegratorOptions SimulateConfig::automaticIntegrator() const {
+  IntegratorOptions o = integrator;
+  if (kp == 0.0 && kd == 0.0) {
+    o.method = Method::Adams;
+    o.nonlinear = NonlinearSolverKind::FixedPoint;
+    o.projection = false;
+  } else {
+    const IntegratorOptions d = defaultIntegrator();
+    o.method = d.method;
+    o.nonlinear = d.nonlinear;
+    o.projection = d.projection;
+  }
+  return o;
+}
+
 void SimulateConfig::validate() const {
   if (plan.empty()) throw InputError("--plan: required");
   if (out.empty()) throw InputError("--out: required");

@@ -35,6 +35,12 @@ struct SimulateConfig {
     o.projection = true;
     return o;
   }
+  /// The integrator `rnsim simulate` picks when none is named ("auto"): CVODE Adams with
+  /// fixed-point iteration for feedforward only (kp = kd = 0: the ODE is as smooth and non-stiff
+  /// as the plan's, and Adams needs a third of BDF's RHS evaluations for 30x less error,
+  /// bench/README.md), BDF as defaultIntegrator() as soon as a PD gain is set (high gains make
+  /// the loop stiff: bench_stiff). Tolerances and limits are kept from `integrator`.
+  IntegratorOptions automaticIntegrator() const;
   void validate() const;  ///< throws InputError naming the field
 };
 

@@ -255,6 +255,35 @@ TEST(CliSimulate, RunsAPlanAndWritesTorquesAndTrackingError) {
   EXPECT_DOUBLE_EQ(f.openGroup("config").readAttributeDouble("kp"), 100.0);
 }
 
+TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
+  const std::string plan = tmpDir() + "/for_sim_auto.h5";
+  ASSERT_EQ(run(planArgs(plan, "--max-segments 1 --sample-dt 0.05")).status, 3);
+  struct Case {
+    std::string extra, integrator, nonlinear;
+    bool projection;
+  };
+  const Case cases[] = {
+      {"", "adams", "fixedpoint", false},
+      {"--integrator auto", "adams", "fixedpoint", false},
+      {"--kp 100 --kd 20", "bdf", "newton", true},
+      {"--kd 5", "bdf", "newton", true},
+      {"--integrator bdf", "bdf", "newton", true},
+      {"--kp 100 --integrator adams", "adams", "fixedpoint", false},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.extra);
+    const std::string out = tmpDir() + "/sim_auto.h5";
+    const CmdResult r = run("simulate --plan " + plan + " --out " + out + " " + c.extra);
+    ASSERT_TRUE(r.status == 0 || r.status == 3) << r.err;
+    h5::File f = h5::File::openReadOnly(out);
+    h5::Group g = f.openGroup("config");
+    EXPECT_EQ(g.readAttributeString("integrator"), c.integrator);
+    EXPECT_EQ(g.readAttributeString("nonlinear_solver"), c.nonlinear);
+    EXPECT_EQ(g.readAttributeBool("projection"), c.projection);
+    std::remove(out.c_str());
+  }
+}
+
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
   const std::string plan = tmpDir() + "/for_sim_bad.h5";
   ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);
