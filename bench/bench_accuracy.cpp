@@ -101,6 +101,7 @@ struct Sweep {
   std::string model, problem;  // e.g. paper_dual6dof, planner
   std::vector<std::vector<Point>> points;  // per method (kMethods order)
   std::vector<Reach> reach;                // per method (kMethods order; Euler not searched)
+  Point bdf_free_momentum;                 // simulation: BDF at rtol 1e-12 without momentum projection
   std::vector<std::string> notes;
   // the attitude measure of the goal checks: the independent replay for the planner, the
   // simulated base for the simulation
@@ -203,6 +204,22 @@ double replayAttitude(const Model& model, const PlanResult& r) {
   return test::replayBase(r.time, q, qd, pose, sumOverBodiesTwist(model, ws)).attitude;
 }
 
+// the same for a simulation: the simulated joint path replayed under zero momentum, against the
+// simulated base. Small: the simulated base turns as momentum conservation dictates for the
+// simulated joints (whatever their drift from the plan)
+double replayAttitude(const Model& model, const SimulateResult& r) {
+  const int n = model.nq;
+  std::vector<VecX> q, qd;
+  std::vector<BasePose> pose;
+  for (const VecX& y : r.state) {  // [r0, q0, theta, v0, w0, theta', reference states]
+    q.push_back(y.segment(7, n));
+    qd.push_back(y.segment(13 + n, n));
+    pose.push_back(BasePose{y.head<3>(), y.segment<4>(3).normalized()});
+  }
+  Workspace ws(model);
+  return test::replayBase(r.time, q, qd, pose, sumOverBodiesTwist(model, ws)).attitude;
+}
+
 std::string sci(double v, int digits = 1) {
   if (std::isnan(v)) return "–";
   char buf[32];
@@ -219,7 +236,7 @@ std::string tolText(const MethodSpec& m, double tol) {
 // ---- (a) the planner sweep ----
 Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig& base,
                    const PlanResult& reference) {
-  Sweep s{name, "planner", {}, {}, {}};
+  Sweep s{name, "planner", {}, {}, {}, {}};
   const int n = model.nq;
   const VecX qref = reference.state.back().tail(n);
   double worst_rhs_change = 0.0;  // relative, between the runs with and without output
@@ -270,7 +287,7 @@ Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig
 
 // ---- (b) the torque-level simulation sweep ----
 Sweep simulationSweep(const std::string& name, const Model& model, const PlanFile& plan) {
-  Sweep s{name, "simulation", {}, {}, {}};
+  Sweep s{name, "simulation", {}, {}, {}, {}};
   double slowest = 0.0;  // s, the slowest fixed-step point
   for (const MethodSpec& m : kMethods) {
     s.points.emplace_back();
@@ -305,6 +322,7 @@ Sweep simulationSweep(const std::string& name, const Model& model, const PlanFil
       last_dt = tol;
       if (!m.cvode) slowest = std::max(slowest, p.wall);
       p.attitude_state = r.max_attitude_deviation;
+      p.attitude_replay = replayAttitude(model, r);
       p.final_error = r.goal_error;
       p.rhs = r.rhs_evaluations;
       p.steps = r.stats.steps;
@@ -329,18 +347,20 @@ std::string markdown(const Sweep& s) {
   if (plan) {
     md << "| method | rtol / dt | attitude, replay (rad) | attitude, state (rad) | final error vs reference (rad) | RHS evals | steps | wall ms | wall ms, no output | runs |\n";
   } else {
-    md << "| method | rtol / dt | attitude, simulated (rad) | goal error vs plan (rad) | RHS evals | steps | wall ms | runs |\n";
+    md << "| method | rtol / dt | attitude, simulated (rad) | simulated joints replayed vs simulated base (rad) | goal error vs plan (rad) | RHS evals | steps | wall ms | runs |\n";
   }
-  md << (plan ? "|---|---|---|---|---|---|---|---|---|---|\n" : "|---|---|---|---|---|---|---|---|\n");
+  md << (plan ? "|---|---|---|---|---|---|---|---|---|---|\n" : "|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t k = 0; k < kMethods.size(); ++k)
     for (const Point& p : s.points[k]) {
       md << "| " << kMethods[k].label << " | " << tolText(kMethods[k], p.tol) << " | ";
       if (p.status == "skipped" || p.status.rfind("failed", 0) == 0) {
-        md << p.status << (plan ? " | | | | | | | |\n" : " | | | | | |\n");
+        md << p.status << (plan ? " | | | | | | | |\n" : " | | | | | | |\n");
         continue;
       }
       if (plan) md << sci(p.attitude_replay) << " | ";
-      md << sci(p.attitude_state) << " | " << (p.reference ? "0 (the reference)" : sci(p.final_error))
+      md << sci(p.attitude_state) << " | ";
+      if (!plan) md << sci(p.attitude_replay) << " | ";
+      md << (p.reference ? "0 (the reference)" : sci(p.final_error))
          << " | " << p.rhs << " | " << p.steps << " | ";
       char buf[32];
       std::snprintf(buf, sizeof buf, "%.3g", 1e3 * p.wall);
@@ -386,9 +406,9 @@ void writeSweep(h5::File& f, const Sweep& s) {
   g.setAttribute("attitude_state_meaning",
                  plan ? "PlanResult::max_attitude_deviation (integrated quaternion)"
                       : "SimulateResult::max_attitude_deviation (simulated quaternion)");
-  if (plan)
-    g.setAttribute("attitude_replay_meaning",
-                   "independent replay of the sampled joint path (tests/support/replay, sum-over-bodies base twist)");
+  g.setAttribute("attitude_replay_meaning",
+                 plan ? "independent replay of the sampled joint path (tests/support/replay, sum-over-bodies base twist)"
+                      : "the simulated joint path replayed the same way, against the simulated base attitude");
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
     const MethodSpec& m = kMethods[k];
     h5::Group mg = g.createGroup(m.key);
@@ -418,7 +438,7 @@ void writeSweep(h5::File& f, const Sweep& s) {
       mg.writeDataset("dt", tol.data(), dims, "s");
     }
     mg.writeDataset("attitude_state", att_s.data(), dims, "rad");
-    if (plan) mg.writeDataset("attitude_replay", att_r.data(), dims, "rad");
+    mg.writeDataset("attitude_replay", att_r.data(), dims, "rad");
     mg.writeDataset("final_error", fe.data(), dims, "rad");
     mg.writeDataset("rhs_evaluations", rhs.data(), dims, "1");
     mg.writeDataset("steps", steps.data(), dims, "1");
@@ -467,11 +487,13 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
         for (const Point& p : s.points[k])
           if (std::abs(p.tol - 1e-12) < 1e-18) x[k] = p.attitude_state;
       // Adams is what `rnsim simulate` picks for feedforward only (--integrator auto)
+      const Point& f = s.bdf_free_momentum;
       std::snprintf(buf, sizeof buf,
                     "[%s] torque-level base attitude deviation at rtol 1e-12, goal <= 1e-12: Adams (the default "
-                    "without gains) %s: %s; BDF %s: %s\n",
+                    "without gains) %s: %s; BDF %s: %s; BDF without momentum projection %s: %s (|L| drifts to %s)\n",
                     s.model.c_str(), sci(x[1]).c_str(), x[1] <= kAttitudeGoal ? "met" : "NOT met",
-                    sci(x[0]).c_str(), x[0] <= kAttitudeGoal ? "met" : "NOT met");
+                    sci(x[0]).c_str(), x[0] <= kAttitudeGoal ? "met" : "NOT met", sci(f.attitude_state).c_str(),
+                    f.attitude_state <= kAttitudeGoal ? "met" : "NOT met", sci(f.final_error).c_str());
       out << buf;
     }
     // RHS evaluations to reach 1e-10 rad, CVODE (the cheaper of BDF and Adams) against RK4
@@ -562,6 +584,21 @@ int main(int argc, char** argv) {
     std::filesystem::remove(plan_path);
     std::fprintf(stderr, "%s: simulation sweep...\n", c.name.c_str());
     sweeps.push_back(simulationSweep(c.name, model, plan));
+    {
+      // BDF keeps the momentum at its initial value by projection (the default with BDF); the
+      // same point without it, for the goal check
+      SimulateConfig cfg;
+      cfg.kp = cfg.kd = 0.0;
+      cfg.integrator = optionsFor(kMethods[0], 1e-12);
+      cfg.momentum_projection = false;
+      const SimulateResult r = runSimulation(model, plan, cfg);
+      Point& p = sweeps.back().bdf_free_momentum;
+      p.tol = 1e-12;
+      p.attitude_state = r.max_attitude_deviation;
+      p.attitude_replay = replayAttitude(model, r);
+      p.final_error = r.max_angular_momentum;  // here: the momentum it lets drift
+      p.rhs = r.rhs_evaluations;
+    }
     searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {
       SimulateConfig cfg;
       cfg.kp = cfg.kd = 0.0;

@@ -65,7 +65,7 @@ PlanFile readPlanFile(const std::string& path);
 
 struct SimulateResult {
   std::vector<double> time;
-  std::vector<VecX> state;  ///< [r0, q0, theta, v0, w0, theta'] per sample
+  std::vector<VecX> state;  ///< [r0, q0, theta, v0, w0, theta', reference states] per sample (FreeFloatingOde)
   std::vector<VecX> accel;  ///< [v0'; w0'; theta''] per sample
   std::vector<FreeFloatingSample> sample;
   std::string stop_reason = "completed";
