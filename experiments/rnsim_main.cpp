@@ -94,6 +94,30 @@ void addPlanOptions(CLI::App* plan, PlanArgs& a) {
   plan->add_flag("--verbose", a.verbose, "print integrator statistics per segment on stderr");
 }
 
+// the fields the JSON summaries of `plan` and `simulate` share (PlanResult, SimulateResult)
+template <class Result>
+nlohmann::json runSummary(const std::string& out, const Result& r) {
+  nlohmann::json j;
+  j["out"] = out;
+  j["goal_reached"] = r.goal_reached;
+  j["stop_reason"] = r.stop_reason;
+  j["goal_error"] = r.goal_error;
+  j["max_attitude_deviation"] = r.max_attitude_deviation;
+  j["max_base_displacement"] = r.max_base_displacement;
+  j["max_angular_momentum"] = r.max_angular_momentum;
+  j["rhs_evaluations"] = r.rhs_evaluations;
+  j["steps"] = r.stats.steps;
+  j["samples"] = r.time.size();
+  j["wall_seconds"] = r.wall_seconds;
+  return j;
+}
+
+// one JSON object on stdout; the exit status: 0 goal reached, 3 finished without it
+int printSummary(const nlohmann::json& j, bool goal_reached) {
+  std::cout << std::setprecision(17) << j.dump() << "\n";
+  return goal_reached ? 0 : 3;
+}
+
 int runPlanCommand(const PlanArgs& a) {
   PlanConfig cfg;
   std::set<std::string> file_keys;
@@ -123,23 +147,11 @@ int runPlanCommand(const PlanArgs& a) {
       std::cerr << "segment " << s << " [" << r.segments[s].t_start << ", " << r.segments[s].t_end
                 << "] error " << r.segments[s].error_end << " (" << r.segments[s].end_event << "): "
                 << toString(r.segments[s].stats) << "\n";
-  nlohmann::json j;
-  j["out"] = cfg.out;
-  j["goal_reached"] = r.goal_reached;
-  j["stop_reason"] = r.stop_reason;
-  j["goal_error"] = r.goal_error;
+  nlohmann::json j = runSummary(cfg.out, r);
   j["null_space_fraction"] = r.null_fraction;
   j["segments"] = r.segments.size();
-  j["max_attitude_deviation"] = r.max_attitude_deviation;
-  j["max_base_displacement"] = r.max_base_displacement;
-  j["max_angular_momentum"] = r.max_angular_momentum;
   j["frozen_blocks"] = r.frozen_blocks;
-  j["rhs_evaluations"] = r.rhs_evaluations;
-  j["steps"] = r.stats.steps;
-  j["samples"] = r.time.size();
-  j["wall_seconds"] = r.wall_seconds;
-  std::cout << std::setprecision(17) << j.dump() << "\n";
-  return r.goal_reached ? 0 : 3;
+  return printSummary(j, r.goal_reached);
 }
 
 struct SimulateArgs {
@@ -216,22 +228,10 @@ int runSimulateCommand(const SimulateArgs& a) {
   const SimulateResult r = runSimulation(model, plan, cfg);
   writeSimulationFile(cfg.out, model, plan, cfg, r);
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
-  nlohmann::json j;
-  j["out"] = cfg.out;
-  j["goal_reached"] = r.goal_reached;
-  j["stop_reason"] = r.stop_reason;
-  j["goal_error"] = r.goal_error;
+  nlohmann::json j = runSummary(cfg.out, r);
   j["max_tracking_error"] = r.max_tracking_error;
   j["max_joint_torque"] = r.max_joint_torque;
-  j["max_attitude_deviation"] = r.max_attitude_deviation;
-  j["max_base_displacement"] = r.max_base_displacement;
-  j["max_angular_momentum"] = r.max_angular_momentum;
-  j["rhs_evaluations"] = r.rhs_evaluations;
-  j["steps"] = r.stats.steps;
-  j["samples"] = r.time.size();
-  j["wall_seconds"] = r.wall_seconds;
-  std::cout << std::setprecision(17) << j.dump() << "\n";
-  return r.goal_reached ? 0 : 3;
+  return printSummary(j, r.goal_reached);
 }
 
 }  // namespace
