@@ -46,12 +46,7 @@ endif()
 add_library(rnsim_warnings INTERFACE)
 target_compile_options(rnsim_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# ---- provenance: git revision baked into the binaries ----
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE RNSIM_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RNSIM_GIT_REVISION)
-  set(RNSIM_GIT_REVISION "unknown")
-endif()
+# ---- provenance: the git revision is written at build time (experiments/CMakeLists.txt) ----
 
 add_subdirectory(engine)
 add_subdirectory(integrators)

@@ -12,8 +12,18 @@ target_include_directories(rnsim_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_D
 target_link_libraries(rnsim_cli
   PUBLIC rnsim::engine rnsim::integrators rnsim::io nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp rnsim_warnings)
-target_compile_definitions(rnsim_cli PRIVATE
-  RNSIM_VERSION="${PROJECT_VERSION}" RNSIM_GIT_REVISION="${RNSIM_GIT_REVISION}")
+target_compile_definitions(rnsim_cli PRIVATE RNSIM_VERSION="${PROJECT_VERSION}")
+
+# the git revision the binaries report (and write into every result file), refreshed at every
+# build rather than at configure time, with "-dirty" for uncommitted changes
+set(RNSIM_GIT_REVISION_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/git_revision.cpp)
+add_custom_target(rnsim_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${RNSIM_GIT_REVISION_SOURCE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${RNSIM_GIT_REVISION_SOURCE}
+  COMMENT "Checking the git revision")
+target_sources(rnsim_cli PRIVATE ${RNSIM_GIT_REVISION_SOURCE})
+add_dependencies(rnsim_cli rnsim_git_revision)
 
 add_executable(rnsim rnsim_main.cpp)
 target_link_libraries(rnsim PRIVATE rnsim_cli CLI11::CLI11 rnsim_warnings)

@@ -8,14 +8,11 @@
 #ifndef RNSIM_VERSION
 #define RNSIM_VERSION "0.0.0"
 #endif
-#ifndef RNSIM_GIT_REVISION
-#define RNSIM_GIT_REVISION "unknown"
-#endif
 
 namespace rnsim {
 
 const char* rnsimVersion() { return RNSIM_VERSION; }
-const char* rnsimGitRevision() { return RNSIM_GIT_REVISION; }
+// rnsimGitRevision() is generated at build time (cmake/git_revision.cmake)
 
 namespace {
 

@@ -54,7 +54,8 @@ inline void writeMatrixRows(h5::Group& g, const std::string& name, const std::ve
   });
 }
 
-/// Software version and git revision baked in at build time.
+/// Software version, and the git revision of the source tree at build time ("-dirty" when tracked
+/// files had uncommitted changes, "unknown" outside a git checkout).
 const char* rnsimVersion();
 const char* rnsimGitRevision();
 
