@@ -10,14 +10,15 @@
 //                         cubic Hermite joint path, RK4 base pose, base twist from momentum
 //                         summed over bodies), max angle between replayed and written attitude;
 //        final_error      max-abs of the final joint angles against a reference run (Adams,
-//                         rtol 1e-13, atol 1e-15). One segment does not reach the goal by design,
+//                         rtol 1e-13, atol 1e-15, nonlinear convergence coefficient 0.1). One segment does not reach the goal by design,
 //                         so the end point of the reference stands in for the goal.
 //  (b) simulation: the torque-level free-floating dynamics (engine/free_floating_ode.hpp) driven
 //      by the feedforward torques of the reference plan (kp = kd = 0), read back from an HDF5
 //      plan file. Per point: attitude_state = SimulateResult::max_attitude_deviation, final_error
 //      = SimulateResult::goal_error (against the plan's final joint angles).
 //
-// Integrators: CVODE BDF (Newton, dense, quaternion projection) and Adams (fixed-point) at
+// Integrators: CVODE BDF (Newton, dense, quaternion projection) and Adams (fixed-point, with
+// rnsim's default nonlinear convergence coefficient 1 and with CVODE's 0.1) at
 // rtol = 1e-4 .. 1e-13, atol = 1e-2 rtol; RK4 and explicit Euler at dt = 1e-1 .. 1e-4 s. Every
 // point records RHS evaluations, steps and wall time (median of 3 runs, 1 run above 1 s).
 //
@@ -66,14 +67,24 @@ struct MethodSpec {
   std::string label;  // table text
   Method method;
   bool cvode;
+  double coef = 0.0;  // nonlinear convergence coefficient (0: rnsim's automatic choice)
 };
 
+// Adams runs twice: with rnsim's automatic coefficient (1, PECE-like, the default) and with
+// CVODE's own 0.1, the evidence for that default
 const std::vector<MethodSpec> kMethods = {
     {"bdf", "CVODE BDF, Newton, dense, projection", Method::BDF, true},
-    {"adams", "CVODE Adams, fixed-point", Method::Adams, true},
+    {"adams", "CVODE Adams, fixed-point (coefficient 1, default)", Method::Adams, true},
+    {"adams_coef01", "CVODE Adams, fixed-point, coefficient 0.1", Method::Adams, true, 0.1},
     {"rk4", "RK4", Method::RK4, false},
     {"euler", "explicit Euler", Method::Euler, false},
 };
+
+std::size_t methodIndex(const std::string& key) {
+  for (std::size_t k = 0; k < kMethods.size(); ++k)
+    if (kMethods[k].key == key) return k;
+  std::abort();
+}
 
 // one point of a sweep
 struct Point {
@@ -161,6 +172,7 @@ IntegratorOptions optionsFor(const MethodSpec& m, double tol) {
   o.nonlinear = m.method == Method::BDF ? NonlinearSolverKind::Newton : NonlinearSolverKind::FixedPoint;
   o.linear_solver = LinearSolverKind::Dense;
   o.projection = m.method == Method::BDF;
+  o.nonlinear_convergence_coef = m.coef;
   return o;
 }
 
@@ -261,7 +273,7 @@ Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig
       p.final_error = (r.state.back().tail(n) - qref).cwiseAbs().maxCoeff();
       p.rhs = r.rhs_evaluations;
       p.steps = r.stats.steps;
-      p.reference = m.method == Method::Adams && tol == 1e-13;
+      p.reference = m.key == "adams_coef01" && tol == 1e-13;
       // the integration alone, output only at 0 and tf. The fixed-step methods take the same
       // steps; CVODE's first-step estimate depends on the first output time (0.01 s or tf), so
       // its step sequence differs slightly (identical when initial_step is set, checked)
@@ -400,7 +412,8 @@ void writeSweep(h5::File& f, const Sweep& s) {
   g.setAttribute("problem", plan ? "kinematic planner ODE, one RNS segment, tf = 10 s, sample_dt = 0.01 s"
                                  : "torque-level simulation of the reference plan, feedforward only (kp = kd = 0)");
   g.setAttribute("final_error_meaning",
-                 plan ? "max-abs final joint angles vs the reference run (Adams, rtol 1e-13, atol 1e-15); "
+                 plan ? "max-abs final joint angles vs the reference run (Adams, rtol 1e-13, atol 1e-15, "
+                        "nonlinear convergence coefficient 0.1); "
                         "one segment does not reach the goal by design"
                       : "SimulateResult::goal_error: max-abs final joint angles vs the plan's final angles");
   g.setAttribute("attitude_state_meaning",
@@ -413,6 +426,8 @@ void writeSweep(h5::File& f, const Sweep& s) {
     const MethodSpec& m = kMethods[k];
     h5::Group mg = g.createGroup(m.key);
     mg.setAttribute("method", m.label);
+    if (m.cvode)
+      mg.setAttribute("nonlinear_convergence_coef", effectiveNonlinearConvergenceCoef(optionsFor(m, 1e-8)));
     std::vector<double> tol, atol, att_s, att_r, fe, wall, wall_q;
     std::vector<long long> rhs, rhs_q, steps, runs;
     std::vector<std::string> status;
@@ -481,10 +496,11 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
   char buf[400];
   for (const Sweep& s : sweeps) {
     if (s.problem == "simulation") {
-      // the points at rtol 1e-12 of BDF (0) and Adams (1)
+      // the points at rtol 1e-12 of BDF (0) and Adams with the default coefficient (1)
       double x[2] = {kNaN, kNaN};
+      const std::size_t ks[2] = {methodIndex("bdf"), methodIndex("adams")};
       for (int k = 0; k < 2; ++k)
-        for (const Point& p : s.points[k])
+        for (const Point& p : s.points[ks[k]])
           if (std::abs(p.tol - 1e-12) < 1e-18) x[k] = p.attitude_state;
       // Adams is what `rnsim simulate` picks for feedforward only (--integrator auto)
       const Point& f = s.bdf_free_momentum;
@@ -496,12 +512,17 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
                     f.attitude_state <= kAttitudeGoal ? "met" : "NOT met", sci(f.final_error).c_str());
       out << buf;
     }
-    // RHS evaluations to reach 1e-10 rad, CVODE (the cheaper of BDF and Adams) against RK4
-    const Reach& bdf = s.reach[0];
-    const Reach& adams = s.reach[1];
-    const Reach& rk4 = s.reach[2];
-    const Reach& cv = !bdf.found ? adams : !adams.found ? bdf : (bdf.rhs < adams.rhs ? bdf : adams);
-    const char* cv_name = &cv == &bdf ? "bdf" : "adams";
+    // RHS evaluations to reach 1e-10 rad, CVODE (the cheapest of its variants) against RK4
+    const Reach& rk4 = s.reach[methodIndex("rk4")];
+    const Reach* best = nullptr;
+    std::string cv_name;
+    for (std::size_t k = 0; k < kMethods.size(); ++k) {
+      const Reach& r = s.reach[k];
+      if (!kMethods[k].cvode || !r.found || (best && r.rhs >= best->rhs)) continue;
+      best = &r;
+      cv_name = kMethods[k].key;
+    }
+    const Reach cv = best ? *best : Reach{};
     const char* what = s.problem == "planner" ? "(a) planner, replay attitude" : "(b) torque level, simulated attitude";
     if (!cv.found || !rk4.found) {
       std::snprintf(buf, sizeof buf, "[%s] %s: RHS evaluations to reach 1e-10 rad: %s%s  goal >= 5: NOT met\n",
@@ -512,7 +533,7 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
       std::snprintf(buf, sizeof buf,
                     "[%s] %s: RHS evaluations to reach 1e-10 rad: CVODE %ld (%s rtol %.2e), RK4 %ld (dt %.3g s), "
                     "ratio %.1f  goal >= 5: %s\n",
-                    s.model.c_str(), what, cv.rhs, cv_name, cv.tol, rk4.rhs, rk4.tol, ratio,
+                    s.model.c_str(), what, cv.rhs, cv_name.c_str(), cv.tol, rk4.rhs, rk4.tol, ratio,
                     ratio >= 5.0 ? "met" : "NOT met");
     }
     out << buf;
@@ -567,6 +588,7 @@ int main(int argc, char** argv) {
     ref_cfg.integrator = PlanConfig::defaultIntegrator();  // Adams, fixed-point
     ref_cfg.integrator.rtol = 1e-13;
     ref_cfg.integrator.atol = 1e-15;
+    ref_cfg.integrator.nonlinear_convergence_coef = 0.1;  // the tight iteration for the reference
     const PlanResult reference = runPlan(model, ref_cfg);
     std::fprintf(stderr, "%s: reference plan %s, %zu samples; planner sweep...\n", c.name.c_str(),
                  reference.stop_reason.c_str(), reference.time.size());
@@ -589,7 +611,7 @@ int main(int argc, char** argv) {
       // same point without it, for the goal check
       SimulateConfig cfg;
       cfg.kp = cfg.kd = 0.0;
-      cfg.integrator = optionsFor(kMethods[0], 1e-12);
+      cfg.integrator = optionsFor(kMethods[methodIndex("bdf")], 1e-12);
       cfg.momentum_projection = false;
       const SimulateResult r = runSimulation(model, plan, cfg);
       Point& p = sweeps.back().bdf_free_momentum;
@@ -642,7 +664,9 @@ int main(int argc, char** argv) {
      << "  independent replay of the sampled joint path (sum-over-bodies base twist); \"state\" is\n"
      << "  the integrated quaternion. A single segment does not reach the goal by design, so the\n"
      << "  final error is measured against the end point of the reference run (Adams, rtol 1e-13,\n"
-     << "  atol 1e-15).\n"
+     << "  atol 1e-15, nonlinear convergence coefficient 0.1).\n"
+     << "* CVODE Adams runs with rnsim's default nonlinear convergence coefficient 1 (one\n"
+     << "  correction per step, PECE) and with CVODE's own 0.1.\n"
      << "* (b) torque-level simulation of that reference plan (written to HDF5 and read back),\n"
      << "  feedforward only (kp = kd = 0); goal error against the plan's final joint angles.\n\n";
   for (const Sweep& s : sweeps) md << markdown(s);

@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   ref.integrator.rtol = 1e-13;
   ref.integrator.atol = 1e-15;
   ref.integrator.nonlinear = NonlinearSolverKind::FixedPoint;
+  ref.integrator.nonlinear_convergence_coef = 0.1;  // the tight iteration for the reference
   const PlanResult reference = runPlan(model, ref);
   const VecX qref = reference.state.back().tail(n);
 
@@ -118,6 +119,9 @@ int main(int argc, char** argv) {
     runs.push_back(r);
   };
   add("cvode adams, fixed-point", Method::Adams, NonlinearSolverKind::FixedPoint, 0.0);
+  // rnsim's default coefficient for Adams / fixed point is 1 (PECE-like); CVODE's own is 0.1
+  add("cvode adams, fixed-point, convergence coefficient 0.1", Method::Adams, NonlinearSolverKind::FixedPoint, 0.0);
+  runs.back().cfg.integrator.nonlinear_convergence_coef = 0.1;
   add("cvode adams, newton", Method::Adams, NonlinearSolverKind::Newton, 0.0);
   add("cvode bdf, newton, projection", Method::BDF, NonlinearSolverKind::Newton, 0.0);
   add("cvode adams, fixed-point, no singularity event", Method::Adams, NonlinearSolverKind::FixedPoint, 0.0);

@@ -48,6 +48,7 @@ void writeIntegratorAttributes(h5::Group& g, const IntegratorOptions& o) {
   g.setAttribute("dt", o.dt);
   g.setAttribute("max_steps", static_cast<long long>(o.max_steps));
   g.setAttribute("nonlinear_solver", toString(o.nonlinear));
+  g.setAttribute("nonlinear_convergence_coef", effectiveNonlinearConvergenceCoef(o));
   g.setAttribute("linear_solver", toString(o.linear_solver));
   g.setAttribute("projection", o.projection);
 }
@@ -72,6 +73,7 @@ std::string configToYaml(const PlanConfig& c) {
   os << "dt: " << c.integrator.dt << "\n";
   os << "max_steps: " << c.integrator.max_steps << "\n";
   os << "nonlinear_solver: " << toString(c.integrator.nonlinear) << "\n";
+  os << "nonlinear_convergence_coef: " << effectiveNonlinearConvergenceCoef(c.integrator) << "\n";
   os << "linear_solver: " << toString(c.integrator.linear_solver) << "\n";
   os << "projection: " << (c.integrator.projection ? "true" : "false") << "\n";
   os << "sample_dt: " << c.sample_dt << "\n";

@@ -77,6 +77,8 @@ void addPlanOptions(CLI::App* plan, PlanArgs& a) {
       {"dt", "step of rk4/euler, s (default 0.01)"},
       {"max_steps", "CVODE maximum steps per output interval (default 500000)"},
       {"nonlinear_solver", "fixedpoint | newton (default fixedpoint for adams, newton for bdf)"},
+      {"nonlinear_convergence_coef", "CVODE's nonlinear convergence coefficient, > 0 (default 0: automatic, "
+                                     "1 for adams with fixedpoint, 0.1 otherwise)"},
       {"linear_solver", "dense | klu, for the Newton iteration (default dense)"},
       {"projection", "true|false: project the quaternion onto |q| = 1 (CVODE, bdf only; default true for bdf)"},
       {"sample_dt", "output interval, s; every event is sampled too (default 0.05)"},
@@ -158,7 +160,7 @@ struct SimulateArgs {
   std::string plan, out, integrator, nonlinear, linear, projection, q0_offset, momentum_projection;
   std::string reference = "plan-ode";
   double kp = 0.0, kd = 0.0;
-  double rtol = 1e-10, atol = 1e-12, dt = 1e-3;
+  double rtol = 1e-10, atol = 1e-12, dt = 1e-3, nonlinear_convergence_coef = 0.0;
   long max_steps = 500000;
   bool no_feedforward = false, verbose = false;
 };
@@ -178,6 +180,9 @@ void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
   sim->add_option("--dt", a.dt, "step of rk4/euler, s (default 1e-3)");
   sim->add_option("--max-steps", a.max_steps, "CVODE maximum steps per output interval (default 500000)");
   sim->add_option("--nonlinear-solver", a.nonlinear, "newton | fixedpoint (default newton for bdf, fixedpoint for adams)");
+  sim->add_option("--nonlinear-convergence-coef", a.nonlinear_convergence_coef,
+                  "CVODE's nonlinear convergence coefficient, > 0 (default 0: automatic, 1 for adams "
+                  "with fixedpoint, 0.1 otherwise)");
   sim->add_option("--linear-solver", a.linear, "dense | klu (default dense)");
   sim->add_option("--projection", a.projection, "true|false: quaternion projection (bdf only; default true for bdf)");
   sim->add_option("--momentum-projection", a.momentum_projection,
@@ -222,6 +227,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   io.atol = a.atol;
   io.dt = a.dt;
   io.max_steps = a.max_steps;
+  io.nonlinear_convergence_coef = a.nonlinear_convergence_coef;
   checkOutputDirectory(cfg.out);
   const PlanFile plan = readPlanFile(cfg.plan);
   const Model model = parseUrdfString(plan.urdf, cfg.plan + ":/model/urdf");

@@ -316,6 +316,8 @@ CvodeIntegrator::Impl::Impl(OdeProblem& p, const IntegratorOptions& o)
   if (opt.max_order > 0) check(CVodeSetMaxOrd(mem.get(), opt.max_order), "CVodeSetMaxOrd");
 
   // nonlinear solver: CVODE's own Newton with our linear solver, or fixed point
+  check(CVodeSetNonlinConvCoef(mem.get(), effectiveNonlinearConvergenceCoef(opt)),
+        "CVodeSetNonlinConvCoef");
   if (opt.nonlinear == NonlinearSolverKind::Newton) {
     setUpLinearSolver();
   } else {

@@ -123,6 +123,11 @@ std::string toString(const IntegratorStats& s) {
 
 // ---- validation ----
 
+double effectiveNonlinearConvergenceCoef(const IntegratorOptions& o) {
+  if (o.nonlinear_convergence_coef > 0.0) return o.nonlinear_convergence_coef;
+  return o.method == Method::Adams && o.nonlinear == NonlinearSolverKind::FixedPoint ? 1.0 : 0.1;
+}
+
 void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
   const int n = problem.size();
   if (n <= 0) badOption("problem size", "must be > 0", n);
@@ -159,6 +164,10 @@ void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
   }
   if (!(o.initial_step >= 0.0) || !std::isfinite(o.initial_step)) {
     badOption("initial_step", "must be finite and >= 0 (0 = estimated)", o.initial_step);
+  }
+  if (!(o.nonlinear_convergence_coef >= 0.0) || !std::isfinite(o.nonlinear_convergence_coef)) {
+    badOption("nonlinear_convergence_coef", "must be finite and > 0 (0 = automatic)",
+              o.nonlinear_convergence_coef);
   }
   const int qmax = o.method == Method::Adams ? 12 : 5;
   if (o.max_order < 0 || o.max_order > qmax) {

@@ -40,6 +40,11 @@ enum class NonlinearSolverKind {
   FixedPoint  ///< SUNNonlinSol_FixedPoint (functional iteration, no linear solver), non-stiff only
 };
 
+struct IntegratorOptions;
+/// The nonlinear convergence coefficient CVODE is given: options.nonlinear_convergence_coef,
+/// or for 0 the automatic choice (1 for Adams with fixed-point iteration, else 0.1).
+double effectiveNonlinearConvergenceCoef(const IntegratorOptions& options);
+
 /// Integrator settings with defaults, modelled on CVODE's optional inputs (STYLE G9).
 /// The fixed-step methods use dt and max_steps only.
 struct IntegratorOptions {
@@ -60,6 +65,12 @@ struct IntegratorOptions {
   int max_order = 0;
   NonlinearSolverKind nonlinear = NonlinearSolverKind::Newton;
   LinearSolverKind linear_solver = LinearSolverKind::Dense;
+  /// safety factor of the nonlinear convergence test (CVodeSetNonlinConvCoef), > 0; 0 =
+  /// automatic: 1 for Adams with fixed-point iteration, CVODE's 0.1 otherwise. With 1 the
+  /// functional iteration mostly stops after one correction, a PECE scheme as in MATLAB's
+  /// ode113; on rnsim's smooth non-stiff ODEs that reaches a given attitude accuracy with about
+  /// 2/3 of the RHS evaluations of 0.1 (bench_accuracy, bench/README.md)
+  double nonlinear_convergence_coef = 0.0;
   /// Project every step onto the constraint manifold via OdeProblem::project (BDF only). Only step
   /// ends are projected: an output interpolated at tout is on the manifold to interpolation
   /// accuracy; setStopTime(tout) makes the output a projected step end.

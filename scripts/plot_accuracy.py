@@ -33,7 +33,8 @@ DPI = 120
 ROUNDING = 1e-16  # rad per step, the floor line
 METHODS = [  # group name, legend text, colour
     ("bdf", "CVODE BDF (Newton, projection)", "tab:blue"),
-    ("adams", "CVODE Adams (fixed-point)", "tab:orange"),
+    ("adams", "CVODE Adams (fixed-point, coefficient 1)", "tab:orange"),
+    ("adams_coef01", "CVODE Adams (fixed-point, coefficient 0.1)", "tab:purple"),
     ("rk4", "RK4", "tab:green"),
     ("euler", "explicit Euler", "tab:red"),
 ]

@@ -179,6 +179,7 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --coupling linear", "'linear' is not one of angular, full"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk45", "rk45"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rtol -1", "rtol"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --nonlinear-convergence-coef -1", "nonlinear_convergence_coef"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-segments 0", "max_segments: must be >= 1"},
       {base + " --q0 " + kQ0 + " --qf 9,0,0,0,0,0,0,0,0,0,0,0", "outside its limits"},
       {"plan --model /nonexistent.urdf --out " + out + " --q0 " + kQ0 + " --qf " + kQf, "/nonexistent.urdf: cannot open"},
@@ -206,12 +207,14 @@ TEST(CliPlan, ConfigFileWithCommandLineOverride) {
   const std::string yaml = tmpDir() + "/run.yaml";
   const std::string out = tmpDir() + "/from_yaml.h5";
   std::ofstream(yaml) << "model: " << kModel << "\nq0: [" << kQ0 << "]\nqf: [" << kQf
-                      << "]\ntf: 3\nmax_segments: 1\nout: " << out << "\nrns: per-arm\n";
+                      << "]\ntf: 3\nmax_segments: 1\nout: " << out << "\nrns: per-arm\n"
+                      << "nonlinear_convergence_coef: 0.1\n";
   const CmdResult r = run("plan --config " + yaml + " --tf 2.5");
   ASSERT_EQ(r.status, 3) << r.err;
   h5::File f = h5::File::openReadOnly(out);
   EXPECT_DOUBLE_EQ(f.openGroup("config").readAttributeDouble("tf"), 2.5);  // the command line wins
   EXPECT_EQ(f.openGroup("config").readAttributeInt("max_segments"), 1);   // the file's value
+  EXPECT_EQ(f.openGroup("config").readAttributeDouble("nonlinear_convergence_coef"), 0.1);
   const std::vector<double> t = f.readDoubles("trajectory/time");
   EXPECT_DOUBLE_EQ(t.back(), 2.5);
 }
@@ -263,7 +266,7 @@ TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
     bool projection;
   };
   const Case cases[] = {
-      {"", "adams", "fixedpoint", false},
+      {"", "adams", "fixedpoint", false},  // PECE-like coefficient 1 (below)
       {"--integrator auto", "adams", "fixedpoint", false},
       {"--kp 100 --kd 20", "bdf", "newton", true},
       {"--kd 5", "bdf", "newton", true},
@@ -280,6 +283,8 @@ TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
     EXPECT_EQ(g.readAttributeString("integrator"), c.integrator);
     EXPECT_EQ(g.readAttributeString("nonlinear_solver"), c.nonlinear);
     EXPECT_EQ(g.readAttributeBool("projection"), c.projection);
+    // automatic nonlinear convergence coefficient: 1 for Adams / fixed point, CVODE's 0.1 else
+    EXPECT_EQ(g.readAttributeDouble("nonlinear_convergence_coef"), c.integrator == "adams" ? 1.0 : 0.1);
     std::remove(out.c_str());
   }
 }
@@ -298,6 +303,7 @@ TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
       {"simulate --plan " + text + " --out " + out, "not_h5.h5"},
       {"simulate --plan " + plan + " --out " + out + " --kp -1", "--kp: must be a finite number >= 0"},
       {"simulate --plan " + plan + " --out " + out + " --integrator leapfrog", "--integrator"},
+      {"simulate --plan " + plan + " --out " + out + " --nonlinear-convergence-coef -2", "nonlinear_convergence_coef"},
       {"simulate --plan " + plan + " --out " + out + " --q0-offset 1,2", "--q0-offset: expected 12 joint values"},
       {"simulate --plan " + plan, "--out: required"},
       {"simulate --plan " + plan + " --out /nonexistent/dir/s.h5", "does not exist"},

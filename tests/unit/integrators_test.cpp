@@ -336,9 +336,11 @@ TEST_P(Cvode, RootsOfCosineAreFoundInTurn) {
 
   // x = cos t falls through zero at pi/2
   ASSERT_EQ(integ->advance(10.0, y, &t), AdvanceStatus::RootFound);
+  // the root to 1e-9; the state there to the solution's accuracy at rtol 1e-10 (as
+  // OscillatorMatchesCosSin: the global error is several times rtol)
   EXPECT_NEAR(t, kPi / 2, 1e-9);
   EXPECT_NEAR(y[0], 0.0, 1e-9);
-  EXPECT_NEAR(y[1], -1.0, 1e-9);
+  EXPECT_NEAR(y[1], -1.0, 1e-8);
   integ->rootInfo(&flag);
   EXPECT_EQ(flag, -1);
 
@@ -752,6 +754,31 @@ TEST(Options, NamesRoundTrip) {
   EXPECT_THROW(parseNonlinearSolver("picard"), InputError);
 }
 
+TEST(Options, NonlinearConvergenceCoefficientIsAutomaticAndReachesCvode) {
+  IntegratorOptions o = adaptive(Method::Adams);
+  o.nonlinear = NonlinearSolverKind::FixedPoint;
+  EXPECT_EQ(effectiveNonlinearConvergenceCoef(o), 1.0);  // PECE-like functional iteration
+  o.nonlinear = NonlinearSolverKind::Newton;
+  EXPECT_EQ(effectiveNonlinearConvergenceCoef(o), 0.1);  // CVODE's default
+  o = adaptive(Method::BDF);
+  EXPECT_EQ(effectiveNonlinearConvergenceCoef(o), 0.1);
+  o.nonlinear_convergence_coef = 0.3;
+  EXPECT_EQ(effectiveNonlinearConvergenceCoef(o), 0.3);
+  // CVODE gets it: with the tight 0.1 the fixed-point iteration needs more iterations per step
+  auto iterationsPerStep = [](double coef) {
+    Oscillator p;
+    IntegratorOptions a = adaptive(Method::Adams);
+    a.nonlinear = NonlinearSolverKind::FixedPoint;
+    a.nonlinear_convergence_coef = coef;
+    auto integ = makeIntegrator(p, a);
+    double y[2] = {1.0, 0.0}, t;
+    integ->reset(0.0, y);
+    integ->advance(10.0, y, &t);
+    return double(integ->stats().nonlin_iters) / double(integ->stats().steps);
+  };
+  EXPECT_GT(iterationsPerStep(0.1), 1.3 * iterationsPerStep(1.0));
+}
+
 TEST(Options, BadValuesAreInputErrorsNamingTheOption) {
   Oscillator osc;
   Decay decay;
@@ -790,6 +817,9 @@ TEST(Options, BadValuesAreInputErrorsNamingTheOption) {
   o = adaptive(Method::Adams);
   o.max_step = -1.0;
   EXPECT_NE(inputError(osc, o).find("max_step:"), std::string::npos);
+  o = adaptive(Method::Adams);
+  o.nonlinear_convergence_coef = -0.1;
+  EXPECT_NE(inputError(osc, o).find("nonlinear_convergence_coef"), std::string::npos);
 
   // projection: BDF only, and the problem must implement it
   o = adaptive(Method::Adams);
