@@ -10,7 +10,7 @@
 /// Blocks: per arm ("case 2": every arm reactionless by itself) or all joints at once ("case 1":
 /// one arm may cancel another's reaction).
 /// The row space of A is orthonormalised by Cholesky QR of the small Gram matrix A A^T when the
-/// block is well conditioned (a cheap bound says sigma_min / sigma_max >= 1e-3; the projection
+/// block is well conditioned (a cheap bound says sigma_min / sigma_max >= 1e-4; the projection
 /// then sweeps twice), and otherwise by classical Gram-Schmidt with reorthogonalisation (rank
 /// revealing: rows dependent to rounding are dropped). Either way |A theta'| stays at rounding
 /// level; the singular values of A come from the small triangular factor. Below a threshold on

@@ -20,6 +20,7 @@ rnsim_add_test(urdf_test unit/urdf_test.cpp LIBS rnsim::engine)
 rnsim_add_test(kinematics_fd_test fd/kinematics_fd_test.cpp LIBS rnsim::engine)
 rnsim_add_test(momentum_crosscheck_test crosscheck/momentum_crosscheck_test.cpp LIBS rnsim::engine)
 rnsim_add_test(rns_test unit/rns_test.cpp LIBS rnsim::engine)
+rnsim_add_test(spatial_test unit/spatial_test.cpp LIBS rnsim::engine)
 rnsim_add_test(reactionless_ode_test unit/reactionless_ode_test.cpp LIBS rnsim::engine)
 # counts operator new and malloc (bench/alloc_counter.cpp): no other replacement in this binary
 rnsim_add_test(dynamics_test unit/dynamics_test.cpp ${PROJECT_SOURCE_DIR}/bench/alloc_counter.cpp
