@@ -41,7 +41,7 @@ const std::vector<std::string>& configKeys() {
   static const std::vector<std::string> keys = {
       "model", "out", "q0", "qf", "tf", "max_segments", "goal_tol", "stall_tol", "rns",
       "coupling", "damping_threshold", "singular_stop", "integrator", "rtol", "atol", "dt",
-      "max_steps", "nonlinear_solver", "nonlinear_convergence_coef", "linear_solver", "projection", "sample_dt", "base_position", "base_quaternion"};
+      "max_steps", "max_order", "initial_step", "max_step", "nonlinear_solver", "nonlinear_convergence_coef", "linear_solver", "projection", "sample_dt", "base_position", "base_quaternion"};
   return keys;
 }
 
@@ -78,6 +78,9 @@ void setConfigValue(PlanConfig& c, const std::string& key, const std::string& v,
   else if (key == "atol") c.integrator.atol = number(v, where);
   else if (key == "dt") c.integrator.dt = number(v, where);
   else if (key == "max_steps") c.integrator.max_steps = integer(v, where);
+  else if (key == "max_order") c.integrator.max_order = static_cast<int>(integer(v, where));
+  else if (key == "initial_step") c.integrator.initial_step = number(v, where);
+  else if (key == "max_step") c.integrator.max_step = number(v, where);
   else if (key == "nonlinear_solver") wrap([&] { c.integrator.nonlinear = parseNonlinearSolver(v); });
   else if (key == "nonlinear_convergence_coef") c.integrator.nonlinear_convergence_coef = number(v, where);
   else if (key == "linear_solver") wrap([&] { c.integrator.linear_solver = parseLinearSolver(v); });

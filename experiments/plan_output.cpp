@@ -47,6 +47,9 @@ void writeIntegratorAttributes(h5::Group& g, const IntegratorOptions& o) {
   g.setAttribute("atol", o.atol);
   g.setAttribute("dt", o.dt);
   g.setAttribute("max_steps", static_cast<long long>(o.max_steps));
+  g.setAttribute("max_order", static_cast<long long>(o.max_order));
+  g.setAttribute("initial_step", o.initial_step);
+  g.setAttribute("max_step", o.max_step);
   g.setAttribute("nonlinear_solver", toString(o.nonlinear));
   g.setAttribute("nonlinear_convergence_coef", effectiveNonlinearConvergenceCoef(o));
   g.setAttribute("linear_solver", toString(o.linear_solver));
@@ -72,6 +75,9 @@ std::string configToYaml(const PlanConfig& c) {
   os << "atol: " << c.integrator.atol << "\n";
   os << "dt: " << c.integrator.dt << "\n";
   os << "max_steps: " << c.integrator.max_steps << "\n";
+  os << "max_order: " << c.integrator.max_order << "\n";
+  os << "initial_step: " << c.integrator.initial_step << "\n";
+  os << "max_step: " << c.integrator.max_step << "\n";
   os << "nonlinear_solver: " << toString(c.integrator.nonlinear) << "\n";
   os << "nonlinear_convergence_coef: " << effectiveNonlinearConvergenceCoef(c.integrator) << "\n";
   os << "linear_solver: " << toString(c.integrator.linear_solver) << "\n";

@@ -76,6 +76,9 @@ void addPlanOptions(CLI::App* plan, PlanArgs& a) {
       {"atol", "absolute tolerance, CVODE (default 1e-12)"},
       {"dt", "step of rk4/euler, s (default 0.01)"},
       {"max_steps", "CVODE maximum steps per output interval (default 500000)"},
+      {"max_order", "CVODE maximum order, <= 12 for adams, <= 5 for bdf (default 0: CVODE's, 12 and 5)"},
+      {"initial_step", "CVODE first step, s (default 0: CVODE's estimate)"},
+      {"max_step", "CVODE maximum step, s (default 0: unbounded)"},
       {"nonlinear_solver", "fixedpoint | newton (default fixedpoint for adams, newton for bdf)"},
       {"nonlinear_convergence_coef", "CVODE's nonlinear convergence coefficient, > 0 (default 0: automatic, "
                                      "1 for adams with fixedpoint, 0.1 otherwise)"},
@@ -161,6 +164,8 @@ struct SimulateArgs {
   std::string reference = "plan-ode";
   double kp = 0.0, kd = 0.0;
   double rtol = 1e-10, atol = 1e-12, dt = 1e-3, nonlinear_convergence_coef = 0.0;
+  double initial_step = 0.0, max_step = 0.0;
+  int max_order = 0;
   long max_steps = 500000;
   bool no_feedforward = false, verbose = false;
 };
@@ -179,6 +184,10 @@ void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
   sim->add_option("--atol", a.atol, "absolute tolerance, CVODE (default 1e-12)");
   sim->add_option("--dt", a.dt, "step of rk4/euler, s (default 1e-3)");
   sim->add_option("--max-steps", a.max_steps, "CVODE maximum steps per output interval (default 500000)");
+  sim->add_option("--max-order", a.max_order,
+                  "CVODE maximum order, <= 12 for adams, <= 5 for bdf (default 0: CVODE's, 12 and 5)");
+  sim->add_option("--initial-step", a.initial_step, "CVODE first step, s (default 0: CVODE's estimate)");
+  sim->add_option("--max-step", a.max_step, "CVODE maximum step, s (default 0: unbounded)");
   sim->add_option("--nonlinear-solver", a.nonlinear, "newton | fixedpoint (default newton for bdf, fixedpoint for adams)");
   sim->add_option("--nonlinear-convergence-coef", a.nonlinear_convergence_coef,
                   "CVODE's nonlinear convergence coefficient, > 0 (default 0: automatic, 1 for adams "
@@ -227,6 +236,9 @@ int runSimulateCommand(const SimulateArgs& a) {
   io.atol = a.atol;
   io.dt = a.dt;
   io.max_steps = a.max_steps;
+  io.max_order = a.max_order;
+  io.initial_step = a.initial_step;
+  io.max_step = a.max_step;
   io.nonlinear_convergence_coef = a.nonlinear_convergence_coef;
   checkOutputDirectory(cfg.out);
   const PlanFile plan = readPlanFile(cfg.plan);

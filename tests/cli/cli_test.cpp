@@ -180,6 +180,8 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk45", "rk45"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rtol -1", "rtol"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --nonlinear-convergence-coef -1", "nonlinear_convergence_coef"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-order 13", "max_order: must be in [0, 12] for adams"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --initial-step -1", "initial_step"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-segments 0", "max_segments: must be >= 1"},
       {base + " --q0 " + kQ0 + " --qf 9,0,0,0,0,0,0,0,0,0,0,0", "outside its limits"},
       {"plan --model /nonexistent.urdf --out " + out + " --q0 " + kQ0 + " --qf " + kQf, "/nonexistent.urdf: cannot open"},
@@ -208,13 +210,14 @@ TEST(CliPlan, ConfigFileWithCommandLineOverride) {
   const std::string out = tmpDir() + "/from_yaml.h5";
   std::ofstream(yaml) << "model: " << kModel << "\nq0: [" << kQ0 << "]\nqf: [" << kQf
                       << "]\ntf: 3\nmax_segments: 1\nout: " << out << "\nrns: per-arm\n"
-                      << "nonlinear_convergence_coef: 0.1\n";
+                      << "nonlinear_convergence_coef: 0.1\nmax_order: 7\n";
   const CmdResult r = run("plan --config " + yaml + " --tf 2.5");
   ASSERT_EQ(r.status, 3) << r.err;
   h5::File f = h5::File::openReadOnly(out);
   EXPECT_DOUBLE_EQ(f.openGroup("config").readAttributeDouble("tf"), 2.5);  // the command line wins
   EXPECT_EQ(f.openGroup("config").readAttributeInt("max_segments"), 1);   // the file's value
   EXPECT_EQ(f.openGroup("config").readAttributeDouble("nonlinear_convergence_coef"), 0.1);
+  EXPECT_EQ(f.openGroup("config").readAttributeInt("max_order"), 7);
   const std::vector<double> t = f.readDoubles("trajectory/time");
   EXPECT_DOUBLE_EQ(t.back(), 2.5);
 }
