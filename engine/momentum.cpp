@@ -31,6 +31,67 @@ void computeCoupling(const Model& m, Workspace& ws) {
     throw NumericalError("the inertia of the whole system about its centre of mass is not positive definite");
 }
 
+namespace {
+
+inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
+  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
+}  // namespace
+
+void computeCouplingRate(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& qd) {
+  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
+  computeBodyVelocities(m, ws, Vec6::Zero(), qd);
+  // each body alone: d/dt of its first mass moment and of its inertia about the base origin
+  for (int i = 0; i < m.nb; ++i) {
+    const double mi = m.mass[i];
+    const Vec3& c = ws.c[i];
+    const Vec3& cd = ws.vc[i];
+    const Vec3& w = ws.w[i];
+    ws.hc_dot[i] = mi * cd;
+    Mat3 Iw;  // R I R^T, world
+    Iw.noalias() = ws.R[i] * m.inertia[i] * ws.R[i].transpose();
+    const Mat3 wx = skew(w);
+    Mat3& J = ws.Ic_dot[i];
+    J.noalias() = wx * Iw;
+    J.noalias() -= Iw * wx;
+    J += mi * (2.0 * c.dot(cd) * Mat3::Identity() - cd * c.transpose() - c * cd.transpose());
+  }
+  // composite: children into parents, leaves first
+  for (int i = m.nb - 1; i > 0; --i) {
+    const int pi = m.parent[i];
+    ws.hc_dot[pi] += ws.hc_dot[i];
+    ws.Ic_dot[pi] += ws.Ic_dot[i];
+  }
+  const Vec3 gd = ws.hc_dot[0] / ws.M;
+  for (int j = 0; j < m.nq; ++j) {
+    const int i = j + 1;
+    const Vec3& k = ws.axis[j];
+    const Vec3 kd = crossOf(ws.w[m.parent[i]], k);  // the axis turns with the parent body
+    Vec3 v, w, vd, wd;
+    if (m.joint_type[j] == JointType::Prismatic) {
+      v = k;
+      w.setZero();
+      vd = kd;
+      wd.setZero();
+    } else {
+      // v = p x k, p the joint origin; its velocity is body i's origin velocity
+      const Vec3 pd = ws.vc[i] - crossOf(ws.w[i], ws.c[i] - ws.p[i]);
+      v = crossOf(ws.p[i], k);
+      w = k;
+      vd = crossOf(pd, k) + crossOf(ws.p[i], kd);
+      wd = kd;
+    }
+    const Vec3& h = ws.hc[i];
+    const Vec3& hd = ws.hc_dot[i];
+    const Vec3 Flin = ws.F[j].head<3>();
+    const Vec3 Fdl = ws.mc[i] * vd - crossOf(hd, w) - crossOf(h, wd);
+    const Vec3 Fda = crossOf(hd, v) + crossOf(h, vd) + ws.Ic_dot[i] * w + ws.Ic[i] * wd;
+    ws.Hbm_dot.col(j) << Fdl, Fda;
+    ws.Ht_bm_dot.col(j) = Fda - crossOf(gd, Flin) - crossOf(ws.g, Fdl);
+  }
+}
+
 Momentum computeMomentum(const Model& m, const Workspace& ws, const Vec6& base_twist,
                          const Eigen::Ref<const VecX>& qd) {
   RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");

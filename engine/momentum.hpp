@@ -15,6 +15,17 @@ namespace rnsim {
 /// Results stored in ws.Hb, ws.Hbm, ws.Ht_b, ws.Ht_bm, ws.Ht_b_llt.
 void computeCoupling(const Model& model, Workspace& ws);
 
+/// Time derivatives of the coupling matrices along joint rates qd with the base at rest, i.e. the
+/// directional derivatives dHbm/dtheta qd and dHt_bm/dtheta qd (world axes, same reference
+/// points as computeCoupling). Column j, with S_j = [v; w] and F_j = [mc v - hc x w; hc x v + Ic w]:
+///   d/dt F_lin = mc v' - hc' x w - hc x w',   d/dt F_ang = hc' x v + hc x v' + Ic' w + Ic w',
+///   d/dt Ht_bm_j = d/dt F_ang - g' x F_lin - g x d/dt F_lin,   g' = hc'_0 / M,
+/// with axis rate k' = w_parent x k, joint-origin velocity p', hc' = sum m c' and
+/// Ic' = sum ([w]x R I R^T - R I R^T [w]x + m (2 c.c' 1 - c' c^T - c c'^T)) over the subtree.
+/// Needs forwardKinematics and computeCoupling; overwrites the body velocities (ws.w, ws.vc)
+/// with those of (base at rest, qd). Results in ws.Hbm_dot, ws.Ht_bm_dot. Allocates nothing.
+void computeCouplingRate(const Model& model, Workspace& ws, const Eigen::Ref<const VecX>& qd);
+
 /// Linear momentum P and angular momentum about the system CoM and about the base origin.
 struct Momentum {
   Vec3 P = Vec3::Zero();       ///< kg m/s, world

@@ -13,10 +13,7 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
     : model_(model),
       options_(options),
       ws_(model),
-      ws_fd_(model),
       rws_(model, options.rns),
-      adot_(Mat6X::Zero(6, model.nq)),
-      theta_fd_(VecX::Zero(model.nq)),
       tmp1_(VecX::Zero(model.nq)),
       tmp2_(VecX::Zero(model.nq)),
       zeta_dot_(VecX::Zero(model.nq)),
@@ -118,24 +115,11 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
     return;
   }
   const bool angular = options_.rns.coupling == CouplingKind::Angular;
-  const int rows = angular ? 3 : 6;
-  // Adot = d/dt A(theta(t)): fourth-order central difference along theta' (A is smooth)
-  auto Adot = adot_.topRows(rows);
-  Adot.setZero();
-  const double speed = theta_dot_.cwiseAbs().maxCoeff();
-  if (speed > 0.0) {
-    const double h = 1e-3 / speed;
-    const double w[4] = {1.0, -8.0, 8.0, -1.0};
-    const double k[4] = {-2.0, -1.0, 1.0, 2.0};
-    for (int i = 0; i < 4; ++i) {
-      theta_fd_ = theta + (k[i] * h) * theta_dot_;
-      forwardKinematics(model_, ws_fd_, BasePose{}, theta_fd_);
-      computeCoupling(model_, ws_fd_);
-      if (angular) Adot += w[i] * ws_fd_.Ht_bm;
-      else Adot += w[i] * ws_fd_.Hbm;
-    }
-    Adot /= 12.0 * h;
-  }
+  // Adot = d/dt A(theta(t)) along theta', analytic (ws_ holds the kinematics and coupling at
+  // theta from jointRates)
+  computeCouplingRate(model_, ws_, theta_dot_);
+  using ConstRef = Eigen::Ref<const Eigen::MatrixXd>;
+  const ConstRef Adot = angular ? ConstRef(ws_.Ht_bm_dot) : ConstRef(ws_.Hbm_dot);
   qdd.setZero();
   for (const auto& b : rws_.blocks) {
     if (b.rank >= b.size || b.rank == 0) continue;  // frozen block, or nothing to remove

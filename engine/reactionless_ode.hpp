@@ -71,8 +71,8 @@ class ReactionlessOde {
   /// Joint accelerations theta'' = d/dt (P(theta) zeta'(t)) along the solution at (t, y):
   ///   theta'' = P zeta'' - A^+ Adot theta' - P Adot^T A^+T zeta'   (per block)
   /// the derivative of the orthogonal projector P = I - A^+ A, with Adot the derivative of the
-  /// coupling along theta' (fourth-order central difference of the smooth map theta -> A(theta),
-  /// relative accuracy ~1e-12). Used for the feedforward torques of the torque-level simulation.
+  /// coupling along theta' (computeCouplingRate, analytic). Used for the feedforward torques of
+  /// the torque-level simulation and for the plan's /trajectory/joint_acceleration.
   /// \param qd when given, also receives theta' at (t, y).
   void jointAcceleration(double t, const double* y, Eigen::Ref<VecX> qdd, Eigen::Ref<VecX>* qd = nullptr);
 
@@ -92,11 +92,9 @@ class ReactionlessOde {
   const Model& model_;
   ReactionlessOptions options_;
   Workspace ws_;
-  Workspace ws_fd_;  // scratch for the coupling derivative
   RnsWorkspace rws_;
   // scratch of jointAcceleration (no allocation in the simulation's right-hand side)
-  Mat6X adot_;
-  VecX theta_fd_, tmp1_, tmp2_;
+  VecX tmp1_, tmp2_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> rrt_;
   Eigen::LDLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> rrt_ldlt_{6};
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> small1_, small2_;

@@ -47,6 +47,12 @@ struct Workspace {
   Mat3 Ht_b = Mat3::Zero();      ///< system inertia about its CoM (Schur complement)        (3x3)
   Mat3X Ht_bm;                   ///< angular momentum about the CoM per unit joint rate     (3 x nq)
 
+  // ---- coupling rate (computeCouplingRate): d/dt along qd, base at rest ----
+  Mat6X Hbm_dot;                 ///< d/dt Hbm                                               (6 x nq)
+  Mat3X Ht_bm_dot;               ///< d/dt Ht_bm                                             (3 x nq)
+  std::vector<Vec3> hc_dot;      ///< d/dt hc (subtree linear momentum), world               (nb)
+  std::vector<Mat3> Ic_dot;      ///< d/dt Ic, about the base origin, world                  (nb)
+
   // ---- mass matrix (computeMassMatrix) ----
   MatX H;                        ///< generalized inertia [[Hb, Hbm]; [Hbm^T, Hm]]          (nv x nv)
 

@@ -1,5 +1,6 @@
 // Analytic kinematics against central finite differences taken on the manifold (STYLE G11): the
-// base pose is perturbed through its exponential, joints additively; tolerance ~ h^2.
+// base pose is perturbed through its exponential, joints additively; tolerance ~ h^2. Also the
+// time derivative of the couplings along the joint rates.
 #include <gtest/gtest.h>
 
 #include "engine/crba.hpp"
@@ -28,6 +29,12 @@ class EveryModel : public ::testing::TestWithParam<std::string> {
   void moveTo(Workspace& ws, const test::RandomState& s, const Vec6& twist, const VecX& qd, double t) {
     forwardKinematics(model, ws, test::integrateBase(s.base, twist, t), s.q + t * qd);
   }
+  // the two neighbours of a central difference: wp at +kStep, wm at -kStep along (twist, qd)
+  void moveBothWays(Workspace& wp, Workspace& wm, const test::RandomState& s, const Vec6& twist,
+                    const VecX& qd) {
+    moveTo(wp, s, twist, qd, kStep);
+    moveTo(wm, s, twist, qd, -kStep);
+  }
   Model model;
   std::mt19937 rng{42};
 };
@@ -45,8 +52,7 @@ TEST_P(EveryModel, FrameJacobianMatchesFiniteDifferences) {
         Vec6 twist = Vec6::Zero();
         VecX qd = VecX::Zero(model.nq);
         if (k < 6) twist[k] = 1.0; else qd[k - 6] = 1.0;
-        moveTo(wp, s, twist, qd, kStep);
-        moveTo(wm, s, twist, qd, -kStep);
+        moveBothWays(wp, wm, s, twist, qd);
         const Pose Xp = framePose(model, wp, f), Xm = framePose(model, wm, f);
         Jfd.col(k) << (Xp.p - Xm.p) / (2 * kStep), angularRate(Xp.R, Xm.R, kStep);
       }
@@ -61,8 +67,7 @@ TEST_P(EveryModel, BodyVelocitiesMatchFiniteDifferences) {
     const test::RandomState s = test::randomState(model, rng);
     forwardKinematics(model, ws, s.base, s.q);
     computeBodyVelocities(model, ws, s.twist, s.qd);
-    moveTo(wp, s, s.twist, s.qd, kStep);
-    moveTo(wm, s, s.twist, s.qd, -kStep);
+    moveBothWays(wp, wm, s, s.twist, s.qd);
     for (int i = 0; i < model.nb; ++i) {
       const Vec3 vfd = ((wp.r0 + wp.c[i]) - (wm.r0 + wm.c[i])) / (2 * kStep);
       EXPECT_TRUE(isClose(ws.vc[i], vfd, 1e-7, 1e-7)) << "body " << model.body_names[i];
@@ -80,10 +85,29 @@ TEST_P(EveryModel, LinearMomentumIsDerivativeOfMassMoment) {
     forwardKinematics(model, ws, s.base, s.q);
     computeCoupling(model, ws);
     const Momentum h = computeMomentum(model, ws, s.twist, s.qd);
-    moveTo(wp, s, s.twist, s.qd, kStep);
-    moveTo(wm, s, s.twist, s.qd, -kStep);
+    moveBothWays(wp, wm, s, s.twist, s.qd);
     const Vec3 Pfd = wp.M * ((wp.r0 + wp.g) - (wm.r0 + wm.g)) / (2 * kStep);
     EXPECT_TRUE(isClose(h.P, Pfd, 1e-6, 1e-7));
+  }
+}
+
+// d/dt Hbm and d/dt Ht_bm along qd with the base at rest: central differences of the couplings
+// (the planner's joint accelerations are built on these)
+TEST_P(EveryModel, CouplingRateMatchesFiniteDifferences) {
+  Workspace ws(model), wp(model), wm(model);
+  for (int trial = 0; trial < 10; ++trial) {
+    const test::RandomState s = test::randomState(model, rng);
+    // the couplings at t = 0 (with their rate) and at t = +-kStep along qd, the base at rest
+    for (Workspace* w : {&ws, &wp, &wm}) {
+      moveTo(*w, s, Vec6::Zero(), s.qd, w == &ws ? 0.0 : w == &wp ? kStep : -kStep);
+      computeCoupling(model, *w);
+    }
+    computeCouplingRate(model, ws, s.qd);
+    const Mat6X Hfd = (wp.Hbm - wm.Hbm) / (2 * kStep);
+    const Mat3X Tfd = (wp.Ht_bm - wm.Ht_bm) / (2 * kStep);
+    EXPECT_TRUE(isClose(ws.Hbm_dot, Hfd, 1e-7 * Hfd.norm(), 1e-7)) << "trial " << trial;
+    EXPECT_TRUE(isClose(ws.Ht_bm_dot, Tfd, 1e-7 * Tfd.norm(), 1e-7)) << "trial " << trial;
+    EXPECT_GT(Tfd.norm(), 1e-3);  // the check has something to compare
   }
 }
 

@@ -18,6 +18,7 @@
 #include "bench/alloc_counter.hpp"
 #include "engine/crba.hpp"
 #include "engine/dynamics.hpp"
+#include "engine/reactionless_ode.hpp"
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
@@ -278,6 +279,30 @@ TEST_P(EveryModel, DynamicsAllocateNothing) {
   EXPECT_EQ(after.operator_new - before.operator_new, 0u);
   EXPECT_EQ(after.malloc - before.malloc, 0u);
   EXPECT_TRUE(dws.nu_dot.allFinite());
+}
+
+// the planner's joint accelerations feed the simulation's right-hand side (the plan-ode
+// reference): the coupling rate and the projector derivative allocate nothing either
+TEST_P(EveryModel, PlannerJointAccelerationAllocatesNothing) {
+  ASSERT_TRUE(bench::countsMalloc());
+  for (const CouplingKind coupling : {CouplingKind::Angular, CouplingKind::Full}) {
+    ReactionlessOptions o;
+    o.rns.mode = coupling == CouplingKind::Full ? RnsMode::Combined : RnsMode::PerArm;
+    o.rns.coupling = coupling;
+    ReactionlessOde ode(model, o);
+    const test::RandomState s = test::randomState(model, rng);
+    ode.setSegment(0.0, 5.0, s.q, s.q + s.qd);
+    VecX y(ode.size()), qdd(model.nq), qd(model.nq);
+    y << s.base.position, s.base.quaternion, s.q;
+    Eigen::Ref<VecX> qd_ref(qd);
+    ode.jointAcceleration(2.0, y.data(), qdd, &qd_ref);  // warm-up
+    const bench::AllocCount before = bench::allocCount();
+    for (int k = 0; k < 10; ++k) ode.jointAcceleration(2.0 + 0.1 * k, y.data(), qdd, &qd_ref);
+    const bench::AllocCount after = bench::allocCount();
+    EXPECT_EQ(after.operator_new - before.operator_new, 0u) << toString(coupling);
+    EXPECT_EQ(after.malloc - before.malloc, 0u) << toString(coupling);
+    EXPECT_TRUE(qdd.allFinite());
+  }
 }
 
 // ---- 100 s of free motion: momentum and energy conserved ----
