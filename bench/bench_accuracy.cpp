@@ -99,43 +99,56 @@ struct Point {
   std::string status = "ok";  // ok, or why the point has no result
 };
 
-// the cheapest point found that reaches the attitude goal (kReachGoal), by bisection
+// the cheapest point found that brings a measure to kReachGoal, by bisection
 struct Reach {
   bool found = false;
-  double tol = kNaN, attitude = kNaN;  // rtol or dt; the attitude measure there
+  double tol = kNaN, value = kNaN;  // rtol or dt; the measure there
   long rhs = 0;
-  int runs = 0;                        // bisection runs made
-  std::string note;                    // why nothing was found, if so
+  int runs = 0;                     // bisection runs made
+  std::string note;                 // why nothing was found, if so
 };
+
+// what one run at a tolerance gives the search
+struct ReachRun {
+  double attitude = kNaN, final_error = kNaN;
+  long rhs = 0;
+};
+
+// the two readings of "reaching 1e-10 rad": the attitude measure, and the final joint error
+enum class ReachMeasure { Attitude, FinalError };
 
 struct Sweep {
   std::string model, problem;  // e.g. paper_dual6dof, planner
   std::vector<std::vector<Point>> points;  // per method (kMethods order)
-  std::vector<Reach> reach;                // per method (kMethods order; Euler not searched)
+  std::vector<Reach> reach;                // attitude to 1e-10 rad, per method (Euler not searched)
+  std::vector<Reach> reach_final;          // final joint error to 1e-10 rad, per method
   Point bdf_free_momentum;                 // simulation: BDF at rtol 1e-12 without momentum projection
   std::vector<std::string> notes;
   // the attitude measure of the goal checks: the independent replay for the planner, the
   // simulated base for the simulation
   double measure(const Point& p) const { return problem == "planner" ? p.attitude_replay : p.attitude_state; }
+  double measure(const Point& p, ReachMeasure m) const {
+    return m == ReachMeasure::Attitude ? measure(p) : p.final_error;
+  }
 };
 
 // RHS evaluations needed to reach `goal`: the ladder brackets the first crossing (loosest point
 // at or below the goal and the point before it), then `iterations` bisections in log(tol) narrow
 // it; the cheapest point at or below the goal wins. `run` gives the measure and RHS count at a
 // tolerance or step.
-Reach cheapestToReach(const Sweep& s, std::size_t k, double goal,
-                      const std::function<std::pair<double, long>(double)>& run, int iterations = 6) {
+Reach cheapestToReach(const Sweep& s, std::size_t k, double goal, ReachMeasure which,
+                      const std::function<ReachRun(double)>& run, int iterations = 6) {
   Reach r;
   const std::vector<Point>& pts = s.points[k];
   std::size_t i = 0;
-  while (i < pts.size() && !(s.measure(pts[i]) <= goal)) ++i;
+  while (i < pts.size() && !(s.measure(pts[i], which) <= goal)) ++i;
   if (i == pts.size()) {
     r.note = "no point of the ladder reaches it";
     return r;
   }
   r.found = true;
   r.tol = pts[i].tol;
-  r.attitude = s.measure(pts[i]);
+  r.value = s.measure(pts[i], which);
   r.rhs = pts[i].rhs;
   if (i == 0) {
     r.note = "the loosest point of the ladder already reaches it";
@@ -144,14 +157,15 @@ Reach cheapestToReach(const Sweep& s, std::size_t k, double goal,
   double lo = pts[i - 1].tol, hi = pts[i].tol;  // lo misses, hi reaches
   for (int it = 0; it < iterations; ++it) {
     const double mid = std::sqrt(lo * hi);
-    const auto [att, rhs] = run(mid);
+    const ReachRun x = run(mid);
+    const double v = which == ReachMeasure::Attitude ? x.attitude : x.final_error;
     ++r.runs;
-    if (att <= goal) {
+    if (v <= goal) {
       hi = mid;
-      if (rhs < r.rhs) {
+      if (x.rhs < r.rhs) {
         r.tol = mid;
-        r.attitude = att;
-        r.rhs = rhs;
+        r.value = v;
+        r.rhs = x.rhs;
       }
     } else {
       lo = mid;
@@ -248,7 +262,7 @@ std::string tolText(const MethodSpec& m, double tol) {
 // ---- (a) the planner sweep ----
 Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig& base,
                    const PlanResult& reference) {
-  Sweep s{name, "planner", {}, {}, {}, {}};
+  Sweep s{name, "planner", {}, {}, {}, {}, {}};
   const int n = model.nq;
   const VecX qref = reference.state.back().tail(n);
   double worst_rhs_change = 0.0;  // relative, between the runs with and without output
@@ -299,7 +313,7 @@ Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig
 
 // ---- (b) the torque-level simulation sweep ----
 Sweep simulationSweep(const std::string& name, const Model& model, const PlanFile& plan) {
-  Sweep s{name, "simulation", {}, {}, {}, {}};
+  Sweep s{name, "simulation", {}, {}, {}, {}, {}};
   double slowest = 0.0;  // s, the slowest fixed-step point
   for (const MethodSpec& m : kMethods) {
     s.points.emplace_back();
@@ -465,30 +479,65 @@ void writeSweep(h5::File& f, const Sweep& s) {
     if (plan) mg.writeDataset("rhs_evaluations_no_output", rhs_q.data(), dims, "1");
     mg.writeDataset("runs", runs.data(), dims, "1");
     mg.writeDataset("status", status).setAttribute("units", "none");
-    // the cheapest point reaching 1e-10 rad (bisection between ladder points; NaN if none)
+    // the cheapest points reaching 1e-10 rad (bisection between ladder points; NaN if none):
+    // reach_* for the attitude measure, reach_final_* for the final joint error
     if (k < s.reach.size()) {
-      const Reach& r = s.reach[k];
       mg.setAttribute("reach_goal_rad", kReachGoal);
-      mg.setAttribute(m.cvode ? "reach_rtol" : "reach_dt_s", r.tol);
-      mg.setAttribute("reach_attitude_rad", r.attitude);
-      mg.setAttribute("reach_rhs_evaluations", r.found ? static_cast<long long>(r.rhs) : -1LL);
-      mg.setAttribute("reach_note", r.note.empty() ? std::string("bisection") : r.note);
+      for (const auto& [prefix, r] : {std::pair<std::string, const Reach&>{"reach_", s.reach[k]},
+                                      std::pair<std::string, const Reach&>{"reach_final_", s.reach_final[k]}}) {
+        mg.setAttribute(prefix + (m.cvode ? "rtol" : "dt_s"), r.tol);
+        mg.setAttribute(prefix + (prefix == "reach_" ? "attitude_rad" : "error_rad"), r.value);
+        mg.setAttribute(prefix + "rhs_evaluations", r.found ? static_cast<long long>(r.rhs) : -1LL);
+        mg.setAttribute(prefix + "note", r.note.empty() ? std::string("bisection") : r.note);
+      }
     }
   }
 }
 
 // ---- goal checks ----
 
-// the bisection of cheapestToReach for BDF, Adams and RK4 (Euler never gets near 1e-10)
-void searchReach(Sweep& s, const std::function<std::pair<double, long>(const MethodSpec&, double)>& run) {
+// the bisections of cheapestToReach for BDF, Adams and RK4, for both measures (Euler never
+// gets near 1e-10)
+void searchReach(Sweep& s, const std::function<ReachRun(const MethodSpec&, double)>& run) {
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
     if (kMethods[k].method == Method::Euler) {
-      s.reach.emplace_back();
-      s.reach.back().note = "not searched";
+      Reach none;
+      none.note = "not searched";
+      s.reach.push_back(none);
+      s.reach_final.push_back(none);
       continue;
     }
-    s.reach.push_back(cheapestToReach(s, k, kReachGoal, [&](double tol) { return run(kMethods[k], tol); }));
+    auto at = [&](double tol) { return run(kMethods[k], tol); };
+    s.reach.push_back(cheapestToReach(s, k, kReachGoal, ReachMeasure::Attitude, at));
+    s.reach_final.push_back(cheapestToReach(s, k, kReachGoal, ReachMeasure::FinalError, at));
   }
+}
+
+// "[model] what: RHS evaluations to reach 1e-10 rad: CVODE n (...), RK4 n (...), ratio r"
+std::string reachLine(const Sweep& s, const std::vector<Reach>& reach, const char* what) {
+  const Reach& rk4 = reach[methodIndex("rk4")];
+  const Reach* best = nullptr;
+  std::string cv_name;
+  for (std::size_t k = 0; k < kMethods.size(); ++k) {
+    const Reach& r = reach[k];
+    if (!kMethods[k].cvode || !r.found || (best && r.rhs >= best->rhs)) continue;
+    best = &r;
+    cv_name = kMethods[k].key;
+  }
+  char buf[400];
+  if (!best || !rk4.found) {
+    std::snprintf(buf, sizeof buf, "[%s] %s: RHS evaluations to reach 1e-10 rad: %s%s  goal >= 5: NOT met\n",
+                  s.model.c_str(), what, best ? "" : "no CVODE point reaches it. ",
+                  rk4.found ? "" : "no RK4 point reaches it.");
+  } else {
+    const double ratio = double(rk4.rhs) / double(best->rhs);
+    std::snprintf(buf, sizeof buf,
+                  "[%s] %s: RHS evaluations to reach 1e-10 rad: CVODE %ld (%s rtol %.2e), RK4 %ld (dt %.3g s), "
+                  "ratio %.1f  goal >= 5: %s\n",
+                  s.model.c_str(), what, best->rhs, cv_name.c_str(), best->tol, rk4.rhs, rk4.tol, ratio,
+                  ratio >= 5.0 ? "met" : "NOT met");
+  }
+  return buf;
 }
 
 std::string goalChecks(const std::vector<Sweep>& sweeps) {
@@ -512,31 +561,12 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
                     f.attitude_state <= kAttitudeGoal ? "met" : "NOT met", sci(f.final_error).c_str());
       out << buf;
     }
-    // RHS evaluations to reach 1e-10 rad, CVODE (the cheapest of its variants) against RK4
-    const Reach& rk4 = s.reach[methodIndex("rk4")];
-    const Reach* best = nullptr;
-    std::string cv_name;
-    for (std::size_t k = 0; k < kMethods.size(); ++k) {
-      const Reach& r = s.reach[k];
-      if (!kMethods[k].cvode || !r.found || (best && r.rhs >= best->rhs)) continue;
-      best = &r;
-      cv_name = kMethods[k].key;
-    }
-    const Reach cv = best ? *best : Reach{};
-    const char* what = s.problem == "planner" ? "(a) planner, replay attitude" : "(b) torque level, simulated attitude";
-    if (!cv.found || !rk4.found) {
-      std::snprintf(buf, sizeof buf, "[%s] %s: RHS evaluations to reach 1e-10 rad: %s%s  goal >= 5: NOT met\n",
-                    s.model.c_str(), what, cv.found ? "" : "no CVODE point reaches it. ",
-                    rk4.found ? "" : "no RK4 point reaches it.");
-    } else {
-      const double ratio = double(rk4.rhs) / double(cv.rhs);
-      std::snprintf(buf, sizeof buf,
-                    "[%s] %s: RHS evaluations to reach 1e-10 rad: CVODE %ld (%s rtol %.2e), RK4 %ld (dt %.3g s), "
-                    "ratio %.1f  goal >= 5: %s\n",
-                    s.model.c_str(), what, cv.rhs, cv_name.c_str(), cv.tol, rk4.rhs, rk4.tol, ratio,
-                    ratio >= 5.0 ? "met" : "NOT met");
-    }
-    out << buf;
+    // RHS evaluations to reach 1e-10 rad, CVODE (the cheapest of its variants) against RK4:
+    // the attitude measure, and the final joint error
+    const bool plan = s.problem == "planner";
+    out << reachLine(s, s.reach, plan ? "(a) planner, replay attitude" : "(b) torque level, simulated attitude");
+    out << reachLine(s, s.reach_final, plan ? "(a) planner, final joint error vs reference"
+                                            : "(b) torque level, final joint error vs plan");
   }
   return out.str();
 }
@@ -593,11 +623,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: reference plan %s, %zu samples; planner sweep...\n", c.name.c_str(),
                  reference.stop_reason.c_str(), reference.time.size());
     sweeps.push_back(plannerSweep(c.name, model, c.cfg, reference));
+    const VecX qref = reference.state.back().tail(model.nq);
     searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {
       PlanConfig cfg = c.cfg;
       cfg.integrator = optionsFor(m, tol);
       const PlanResult r = runPlan(model, cfg);
-      return std::make_pair(replayAttitude(model, r), r.rhs_evaluations);
+      return ReachRun{replayAttitude(model, r), (r.state.back().tail(model.nq) - qref).cwiseAbs().maxCoeff(),
+                      r.rhs_evaluations};
     });
     // the plan through a file, as rnsim simulate reads it
     const std::string plan_path = std::string(tmp) + "/" + c.name + "_plan.h5";
@@ -626,7 +658,7 @@ int main(int argc, char** argv) {
       cfg.kp = cfg.kd = 0.0;
       cfg.integrator = optionsFor(m, tol);
       const SimulateResult r = runSimulation(model, plan, cfg);
-      return std::make_pair(r.max_attitude_deviation, r.rhs_evaluations);
+      return ReachRun{r.max_attitude_deviation, r.goal_error, r.rhs_evaluations};
     });
   }
   std::filesystem::remove(tmp);
