@@ -10,8 +10,9 @@
 //                         cubic Hermite joint path, RK4 base pose, base twist from momentum
 //                         summed over bodies), max angle between replayed and written attitude;
 //        final_error      max-abs of the final joint angles against a reference run (Adams,
-//                         rtol 1e-13, atol 1e-15, nonlinear convergence coefficient 0.1). One segment does not reach the goal by design,
-//                         so the end point of the reference stands in for the goal.
+//                         rtol 1e-13, atol 1e-15, nonlinear convergence coefficient 0.1).
+//                         One segment does not reach the goal by design, so the end point of
+//                         the reference stands in for the goal.
 //  (b) simulation: the torque-level free-floating dynamics (engine/free_floating_ode.hpp) driven
 //      by the feedforward torques of the reference plan (kp = kd = 0), read back from an HDF5
 //      plan file. Per point: attitude_state = SimulateResult::max_attitude_deviation, final_error
