@@ -41,6 +41,32 @@ void writeModelGroup(h5::Group& parent, const Model& model) {
   g.setAttribute("total_mass", model.total_mass);
 }
 
+void writeFormatAttributes(h5::Group& f) {
+  f.setAttribute("format", "rnsim.trajectory");
+  f.setAttribute("format_version", 1LL);
+  f.setAttribute("software", std::string("rnsim ") + rnsimVersion());
+  f.setAttribute("software_version", rnsimVersion());
+  f.setAttribute("git_revision", rnsimGitRevision());
+}
+
+void writeSegmentStats(h5::Group& g, const std::vector<IntegratorStats>& stats) {
+  const std::size_t S = stats.size();
+  const std::pair<const char*, long IntegratorStats::*> fields[] = {
+      {"steps", &IntegratorStats::steps},
+      {"rhs_evaluations", &IntegratorStats::rhs_evals},
+      {"rhs_evaluations_jacobian", &IntegratorStats::rhs_evals_jac},
+      {"jacobian_evaluations", &IntegratorStats::jac_evals},
+      {"error_test_failures", &IntegratorStats::err_test_fails},
+      {"nonlinear_iterations", &IntegratorStats::nonlin_iters},
+      {"nonlinear_convergence_failures", &IntegratorStats::nonlin_conv_fails},
+      {"projection_evaluations", &IntegratorStats::proj_evals}};
+  std::vector<long long> v(S);
+  for (const auto& [name, field] : fields) {
+    for (std::size_t s = 0; s < S; ++s) v[s] = stats[s].*field;
+    g.writeDataset(name, v.data(), {S}, "1");
+  }
+}
+
 void writeIntegratorAttributes(h5::Group& g, const IntegratorOptions& o) {
   g.setAttribute("integrator", toString(o.method));
   g.setAttribute("rtol", o.rtol);
@@ -98,27 +124,13 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
   h5::File f = h5::File::create(path);
 
   // ---- root: format and summary ----
-  f.setAttribute("format", "rnsim.trajectory");
-  f.setAttribute("format_version", 1LL);
-  f.setAttribute("software", std::string("rnsim ") + rnsimVersion());
-  f.setAttribute("software_version", rnsimVersion());
-  f.setAttribute("git_revision", rnsimGitRevision());
-  f.setAttribute("goal_reached", r.goal_reached);
-  f.setAttribute("stop_reason", r.stop_reason);
-  f.setAttribute("goal_error", r.goal_error);
+  writeFormatAttributes(f);
+  writeSummaryAttributes(f, r);
   f.setAttribute("goal_error_norm", r.goal_error_norm);
   f.setAttribute("null_space_fraction", r.null_fraction);
   f.setAttribute("segments", static_cast<long long>(r.segments.size()));
-  f.setAttribute("max_attitude_deviation", r.max_attitude_deviation);
-  f.setAttribute("max_base_displacement", r.max_base_displacement);
-  f.setAttribute("final_base_displacement", r.final_base_displacement);
-  f.setAttribute("max_angular_momentum", r.max_angular_momentum);
-  f.setAttribute("max_linear_momentum", r.max_linear_momentum);
-  f.setAttribute("max_quaternion_norm_error", r.max_quaternion_norm_error);
   f.setAttribute("min_coupling_singular_value_ratio", r.min_sigma_ratio);
   f.setAttribute("frozen_blocks", static_cast<long long>(r.frozen_blocks));
-  f.setAttribute("rhs_evaluations", static_cast<long long>(r.rhs_evaluations));
-  f.setAttribute("wall_seconds", r.wall_seconds);
   f.setAttribute("units", "SI: m, rad, s, kg; angles rad, momentum kg m/s and kg m^2/s");
 
   writeModelGroup(f, model);
@@ -174,7 +186,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
     h5::Group g = f.createGroup("segments");
     const std::size_t S = r.segments.size();
     std::vector<double> ts(S), te(S), es(S), ee(S), nf(S), qs(S * N), qe(S * N), qg(S * N);
-    std::vector<long long> nst(S), nfe(S), nfj(S), nje(S), netf(S), nni(S), ncf(S), npr(S);
+    std::vector<IntegratorStats> stats(S);
     std::vector<std::string> ev(S);
     for (std::size_t s = 0; s < S; ++s) {
       const SegmentRecord& sg = r.segments[s];
@@ -188,14 +200,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
         qe[s * N + j] = sg.q_end[j];
         qg[s * N + j] = c.qf[j];
       }
-      nst[s] = sg.stats.steps;
-      nfe[s] = sg.stats.rhs_evals;
-      nfj[s] = sg.stats.rhs_evals_jac;
-      nje[s] = sg.stats.jac_evals;
-      netf[s] = sg.stats.err_test_fails;
-      nni[s] = sg.stats.nonlin_iters;
-      ncf[s] = sg.stats.nonlin_conv_fails;
-      npr[s] = sg.stats.proj_evals;
+      stats[s] = sg.stats;
       ev[s] = sg.end_event;
     }
     g.writeDataset("start_time", ts.data(), {S}, "s");
@@ -207,14 +212,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
     g.writeDataset("end_goal_error", ee.data(), {S}, "rad");
     g.writeDataset("end_null_space_fraction", nf.data(), {S}, "1");
     g.writeDataset("end_event", ev).setAttribute("units", "none");
-    g.writeDataset("steps", nst.data(), {S}, "1");
-    g.writeDataset("rhs_evaluations", nfe.data(), {S}, "1");
-    g.writeDataset("rhs_evaluations_jacobian", nfj.data(), {S}, "1");
-    g.writeDataset("jacobian_evaluations", nje.data(), {S}, "1");
-    g.writeDataset("error_test_failures", netf.data(), {S}, "1");
-    g.writeDataset("nonlinear_iterations", nni.data(), {S}, "1");
-    g.writeDataset("nonlinear_convergence_failures", ncf.data(), {S}, "1");
-    g.writeDataset("projection_evaluations", npr.data(), {S}, "1");
+    writeSegmentStats(g, stats);
   }
   f.commit();
 }

@@ -20,6 +20,34 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
 /// arm names, model name, source and total mass.
 void writeModelGroup(h5::Group& parent, const Model& model);
 
+/// The root attributes that name the layout and the software: format ("rnsim.trajectory"),
+/// format_version (1), software, software_version, git_revision.
+void writeFormatAttributes(h5::Group& root);
+
+/// The summary attributes plan and simulation files share (a PlanResult or SimulateResult):
+/// goal_reached, stop_reason, goal_error, max_attitude_deviation, max_base_displacement,
+/// final_base_displacement, max_angular_momentum, max_linear_momentum,
+/// max_quaternion_norm_error, rhs_evaluations, wall_seconds.
+template <class Result>
+void writeSummaryAttributes(h5::Group& root, const Result& r) {
+  root.setAttribute("goal_reached", r.goal_reached);
+  root.setAttribute("stop_reason", r.stop_reason);
+  root.setAttribute("goal_error", r.goal_error);
+  root.setAttribute("max_attitude_deviation", r.max_attitude_deviation);
+  root.setAttribute("max_base_displacement", r.max_base_displacement);
+  root.setAttribute("final_base_displacement", r.final_base_displacement);
+  root.setAttribute("max_angular_momentum", r.max_angular_momentum);
+  root.setAttribute("max_linear_momentum", r.max_linear_momentum);
+  root.setAttribute("max_quaternion_norm_error", r.max_quaternion_norm_error);
+  root.setAttribute("rhs_evaluations", static_cast<long long>(r.rhs_evaluations));
+  root.setAttribute("wall_seconds", r.wall_seconds);
+}
+
+/// The /segments integrator statistics, one (S) dataset each: steps, rhs_evaluations,
+/// rhs_evaluations_jacobian, jacobian_evaluations, error_test_failures, nonlinear_iterations,
+/// nonlinear_convergence_failures, projection_evaluations.
+void writeSegmentStats(h5::Group& segments, const std::vector<IntegratorStats>& stats);
+
 /// The integrator options as /config attributes (integrator, rtol, atol, dt, max_steps,
 /// nonlinear_solver, linear_solver, projection).
 void writeIntegratorAttributes(h5::Group& config, const IntegratorOptions& options);

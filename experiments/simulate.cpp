@@ -238,27 +238,13 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
   const std::size_t T = r.time.size(), N = static_cast<std::size_t>(model.nq);
   h5::File f = h5::File::create(path);
   // ---- root: format and summary (the planner's names, plus tracking) ----
-  f.setAttribute("format", "rnsim.trajectory");
-  f.setAttribute("format_version", 1LL);
+  writeFormatAttributes(f);
   f.setAttribute("content", "simulation");
-  f.setAttribute("software", std::string("rnsim ") + rnsimVersion());
-  f.setAttribute("software_version", rnsimVersion());
-  f.setAttribute("git_revision", rnsimGitRevision());
   f.setAttribute("plan_file", plan.path);
-  f.setAttribute("goal_reached", r.goal_reached);
-  f.setAttribute("stop_reason", r.stop_reason);
-  f.setAttribute("goal_error", r.goal_error);
+  writeSummaryAttributes(f, r);
   f.setAttribute("segments", 1LL);
-  f.setAttribute("max_attitude_deviation", r.max_attitude_deviation);
-  f.setAttribute("max_base_displacement", r.max_base_displacement);
-  f.setAttribute("final_base_displacement", r.final_base_displacement);
-  f.setAttribute("max_angular_momentum", r.max_angular_momentum);
-  f.setAttribute("max_linear_momentum", r.max_linear_momentum);
-  f.setAttribute("max_quaternion_norm_error", r.max_quaternion_norm_error);
   f.setAttribute("max_tracking_error", r.max_tracking_error);
   f.setAttribute("max_joint_torque", r.max_joint_torque);
-  f.setAttribute("rhs_evaluations", static_cast<long long>(r.rhs_evaluations));
-  f.setAttribute("wall_seconds", r.wall_seconds);
   f.setAttribute("units", "SI: m, rad, s, kg, N m; momentum kg m/s and kg m^2/s");
   writeModelGroup(f, model);
   {
@@ -301,13 +287,7 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
     const double ts = r.time.front(), te = r.time.back();
     g.writeDataset("start_time", &ts, {1}, "s");
     g.writeDataset("end_time", &te, {1}, "s");
-    const long long st[8] = {r.stats.steps, r.stats.rhs_evals, r.stats.rhs_evals_jac, r.stats.jac_evals,
-                             r.stats.err_test_fails, r.stats.nonlin_iters, r.stats.nonlin_conv_fails,
-                             r.stats.proj_evals};
-    const char* names[8] = {"steps", "rhs_evaluations", "rhs_evaluations_jacobian", "jacobian_evaluations",
-                            "error_test_failures", "nonlinear_iterations", "nonlinear_convergence_failures",
-                            "projection_evaluations"};
-    for (int k = 0; k < 8; ++k) g.writeDataset(names[k], &st[k], {1}, "1");
+    writeSegmentStats(g, {r.stats});
   }
   f.commit();
 }
