@@ -55,6 +55,16 @@ CmdResult run(const std::string& args) {
 
 bool exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
 
+// bad input as the CLI must treat it: exit status 2 and one line on stderr containing message;
+// the result for the caller's further checks
+CmdResult expectRejected(const std::string& args, const std::string& message) {
+  const CmdResult r = run(args);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr(message));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  return r;
+}
+
 const std::string kModel = test::sourcePath("models/paper_dual6dof.urdf");
 const std::string kQ0 = "0,0.3,0.5,0.2,-0.3,0.4,0,0.3,0.5,0.2,-0.3,0.4";
 const std::string kQf = "0,0.3,0.5,0.3,-0.2,0.5,0,0.3,0.5,0.3,-0.2,0.5";
@@ -194,10 +204,7 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   };
   for (const Bad& c : cases) {
     SCOPED_TRACE(c.args);
-    const CmdResult r = run(c.args);
-    EXPECT_EQ(r.status, 2);
-    EXPECT_THAT(r.err, HasSubstr(c.message));
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    const CmdResult r = expectRejected(c.args, c.message);
     EXPECT_TRUE(r.out.empty());
     EXPECT_FALSE(exists(out));
   }
@@ -313,10 +320,7 @@ TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
   };
   for (const Bad& c : cases) {
     SCOPED_TRACE(c.args);
-    const CmdResult r = run(c.args);
-    EXPECT_EQ(r.status, 2);
-    EXPECT_THAT(r.err, HasSubstr(c.message));
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    expectRejected(c.args, c.message);
     EXPECT_FALSE(exists(out));
   }
 }
@@ -352,11 +356,8 @@ TEST(CliInspect, EveryKindOfBadUrdfExitsTwoWithOneLine) {
     SCOPED_TRACE(c.name);
     const std::string path = tmpDir() + "/bad_" + c.name + ".urdf";
     std::ofstream(path) << c.text;
-    const CmdResult r = run("inspect --model " + path);
-    EXPECT_EQ(r.status, 2);
+    const CmdResult r = expectRejected("inspect --model " + path, c.message);
     EXPECT_THAT(r.err, HasSubstr(path));
-    EXPECT_THAT(r.err, HasSubstr(c.message));
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
 }
 
