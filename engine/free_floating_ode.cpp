@@ -89,6 +89,11 @@ Vec6 FreeFloatingOde::momentumOf(const double* y) {
 
 void FreeFloatingOde::setMomentumReference(const double* y) { h0_ = momentumOf(y); }
 
+void FreeFloatingOde::momentumResidual(const double* y, double* r) {
+  Eigen::Map<Vec6> out(r);
+  out = momentumOf(y) - h0_;
+}
+
 void FreeFloatingOde::projectMomentum(const double* y, double* corr, double* err) {
   const int n = model_.nq;
   const Vec6 dh = momentumOf(y) - h0_;

@@ -13,6 +13,13 @@
 ///   theta'' and [v0'; w0'] from forwardDynamics with tau.
 /// The gamma term keeps the quaternion on the unit sphere for integrators without projection
 /// (it vanishes when |q0| = 1); with CVODE BDF the projection is used instead.
+///
+/// DAE form (for IDA, experiments/simulate.cpp): the same rows y' - f(t, y) = 0 for every component
+/// but the base twist, whose six rows are the momentum constraint [P; L_O](y) - h0 = 0
+/// (momentumResidual) instead of the base's equations of motion. The base twist is then an
+/// algebraic variable (the constraint is solvable for it: dh/dnu_b = T Hb, Hb positive definite),
+/// so the system is semi-explicit of index 1, and momentum conservation holds at every step to the
+/// Newton iteration's accuracy rather than through the integration of the base acceleration.
 #include "engine/dynamics.hpp"
 #include "engine/reactionless_ode.hpp"
 #include "engine/trajectory.hpp"
@@ -113,6 +120,9 @@ class FreeFloatingOde {
   void projectMomentum(const double* y, double* corr, double* err);
   /// Sets h0 from state y.
   void setMomentumReference(const double* y);
+  /// The momentum constraint of the DAE form (IDA): r = [P; L_O](y) - h0 (6), momentum about the
+  /// world origin, zero along every exact motion. Allocates nothing.
+  void momentumResidual(const double* y, double* r);
 
   FreeFloatingSample makeSample() const;
   void evaluate(double t, const double* y, FreeFloatingSample& sample);

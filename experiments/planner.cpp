@@ -25,6 +25,9 @@ void PlanConfig::validate(const Model& m) const {
   if (!finite(qf)) throw InputError("qf: values must be finite");
   if (!(tf > 0.0) || !std::isfinite(tf)) throw InputError("tf: must be a finite number > 0");
   if (max_segments < 1) throw InputError("max_segments: must be >= 1");
+  if (integrator.method == Method::IDA)
+    throw InputError("integrator: ida integrates the DAE form of `rnsim simulate` only; the planner "
+                     "ODE takes adams, bdf, rk4 or euler");
   if (!(goal_tol > 0.0)) throw InputError("goal_tol: must be > 0");
   if (!(stall_tol >= 0.0)) throw InputError("stall_tol: must be >= 0");
   if (!(sample_dt > 0.0) || !std::isfinite(sample_dt)) throw InputError("sample_dt: must be > 0");

@@ -178,10 +178,11 @@ void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
   sim->add_flag("--no-feedforward", a.no_feedforward, "drop the inverse-dynamics feedforward torques");
   sim->add_option("--q0-offset", a.q0_offset, "start the joints this far off the plan, comma-separated rad (default none)");
   sim->add_option("--integrator", a.integrator,
-                  "auto | bdf | adams | rk4 | euler (default auto: adams for feedforward only, bdf once "
-                  "--kp or --kd is set, since high gains make the loop stiff)");
-  sim->add_option("--rtol", a.rtol, "relative tolerance, CVODE (default 1e-10)");
-  sim->add_option("--atol", a.atol, "absolute tolerance, CVODE (default 1e-12)");
+                  "auto | bdf | adams | rk4 | euler | ida (default auto: adams for feedforward only, bdf "
+                  "once --kp or --kd is set, since high gains make the loop stiff; ida: the DAE form, "
+                  "momentum conservation as an algebraic equation)");
+  sim->add_option("--rtol", a.rtol, "relative tolerance, CVODE and IDA (default 1e-10)");
+  sim->add_option("--atol", a.atol, "absolute tolerance, CVODE and IDA (default 1e-12)");
   sim->add_option("--dt", a.dt, "step of rk4/euler, s (default 1e-3)");
   sim->add_option("--max-steps", a.max_steps, "CVODE maximum steps per output interval (default 500000)");
   sim->add_option("--max-order", a.max_order,
@@ -221,7 +222,8 @@ int runSimulateCommand(const SimulateArgs& a) {
     } catch (const InputError& e) {
       throw InputError(std::string("--integrator: ") + e.what() + " (or auto)");
     }
-    io.nonlinear = io.method == Method::BDF ? NonlinearSolverKind::Newton : NonlinearSolverKind::FixedPoint;
+    io.nonlinear = io.method == Method::BDF || io.method == Method::IDA ? NonlinearSolverKind::Newton
+                                                                        : NonlinearSolverKind::FixedPoint;
     io.projection = io.method == Method::BDF;
   }
   if (!a.nonlinear.empty()) io.nonlinear = parseNonlinearSolver(a.nonlinear);

@@ -144,6 +144,37 @@ class SimulationProblem : public OdeProblem {
   bool momentum_;
 };
 
+// the DAE form for IDA (engine/free_floating_ode.hpp): y' - f = 0 except the base-twist rows,
+// which are the momentum constraint (the base twist is algebraic)
+class SimulationDae : public DaeProblem {
+ public:
+  explicit SimulationDae(FreeFloatingOde& ode) : ode_(ode), f_(VecX::Zero(ode.size())) {}
+  int size() const override { return ode_.size(); }
+  int residual(double t, const double* y, const double* yp, double* r) override {
+    ++calls;
+    ode_.rates(t, y, f_.data());
+    const int n = ode_.model().nq;
+    for (int i = 0; i < size(); ++i) r[i] = yp[i] - f_[i];
+    ode_.momentumResidual(y, r + 7 + n);
+    for (int i = 0; i < size(); ++i)
+      if (!std::isfinite(r[i])) return 1;
+    return 0;
+  }
+  void componentKinds(double* id) const override {
+    const int n = ode_.model().nq;
+    for (int i = 0; i < size(); ++i) id[i] = i >= 7 + n && i < 13 + n ? 0.0 : 1.0;
+  }
+  int consistentDerivative(double t, const double* y, double* yp) override {
+    ode_.rates(t, y, yp);
+    return 0;
+  }
+  long calls = 0;
+
+ private:
+  FreeFloatingOde& ode_;
+  VecX f_;
+};
+
 }  // namespace
 
 SimulateResult runSimulation(const Model& model, const PlanFile& plan, const SimulateConfig& cfg) {
@@ -169,6 +200,8 @@ SimulateResult runSimulation(const Model& model, const PlanFile& plan, const Sim
   to.quaternion_gain = cfg.integrator.projection ? 0.0 : 1.0;
   FreeFloatingOde ode(model, ref, to);
   SimulationProblem problem(ode, cfg.momentum_projection && cfg.integrator.projection);
+  SimulationDae dae(ode);
+  const bool use_dae = cfg.integrator.method == Method::IDA;
   VecX y(ode.size()), ydot(ode.size());
   y.head(13 + 2 * n) << plan.base0.position, plan.base0.quaternion, plan.q.front(), plan.twist0,
       plan.qd.front();
@@ -210,7 +243,8 @@ SimulateResult runSimulation(const Model& model, const PlanFile& plan, const Sim
   }
   ode.setMomentumReference(y.data());
   record(t);
-  std::unique_ptr<Integrator> integ = makeIntegrator(problem, cfg.integrator);
+  std::unique_ptr<Integrator> integ =
+      use_dae ? makeIntegrator(dae, cfg.integrator) : makeIntegrator(problem, cfg.integrator);
   std::size_t i = 1;
   for (std::size_t k = 0; k < seg_start.size(); ++k) {
     if (k > 0) planned.setSegment(seg_start[k], plan.tf, y.tail(n), plan.goal);
@@ -225,7 +259,7 @@ SimulateResult runSimulation(const Model& model, const PlanFile& plan, const Sim
     }
   }
   res.stats = integ->stats();
-  res.rhs_evaluations = problem.calls;
+  res.rhs_evaluations = use_dae ? dae.calls : problem.calls;
   res.goal_error = (y.segment(7, n) - plan.q.back()).cwiseAbs().maxCoeff();
   res.goal_reached = res.goal_error <= plan.goal_tol;
   res.final_base_displacement = (y.head<3>() - r_start).norm();
@@ -255,6 +289,7 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
     g.setAttribute("feedforward", c.feedforward);
     writeIntegratorAttributes(g, c.integrator);
     g.setAttribute("momentum_projection", c.momentum_projection && c.integrator.projection);
+    g.setAttribute("momentum_constraint", c.integrator.method == Method::IDA);
     g.setAttribute("reference", c.reference);
     g.setAttribute("goal_tol", plan.goal_tol);
   }

@@ -1,9 +1,11 @@
-# rnsim_integrators: the Integrator interface, CVODE (dense and KLU) and fixed-step RK4 / Euler.
+# rnsim_integrators: the Integrator interface, CVODE (dense and KLU), fixed-step RK4 / Euler, and
+# IDA (dense) for differential-algebraic problems.
 # SUNDIALS, Eigen and rnsim_warnings come from the top-level CMakeLists.txt.
 add_library(rnsim_integrators
   integrator.cpp
   cvode_integrator.cpp
   fixed_step_integrator.cpp
+  ida_integrator.cpp
   serial_kernels.cpp
 )
 add_library(rnsim::integrators ALIAS rnsim_integrators)
@@ -16,6 +18,7 @@ target_link_libraries(rnsim_integrators
   PUBLIC
     Eigen3::Eigen
     SUNDIALS::cvode_shared
+    SUNDIALS::ida_shared
     SUNDIALS::nvecserial_shared
     SUNDIALS::sunmatrixdense_shared
     SUNDIALS::sunlinsoldense_shared

@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <exception>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -21,8 +19,10 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "engine/error.hpp"
+#include "integrators/callback_guard.hpp"
 #include "integrators/serial_kernels.hpp"
 #include "integrators/sundials_compat.hpp"
+#include "integrators/sundials_raii.hpp"
 
 namespace rnsim {
 
@@ -164,30 +164,11 @@ int ColouredFdJacobian::evaluate(OdeProblem& problem, double t, const double* y,
 
 namespace {
 
-struct ContextFree {
-  void operator()(SUNContext c) const noexcept { SUNContext_Free(&c); }
-};
-struct VectorFree {
-  void operator()(N_Vector v) const noexcept { N_VDestroy(v); }
-};
-struct MatrixFree {
-  void operator()(SUNMatrix A) const noexcept { SUNMatDestroy(A); }
-};
-struct LinSolFree {
-  void operator()(SUNLinearSolver S) const noexcept { SUNLinSolFree(S); }
-};
-struct NonlinSolFree {
-  void operator()(SUNNonlinearSolver S) const noexcept { SUNNonlinSolFree(S); }
-};
 struct CvodeFree {
   void operator()(void* mem) const noexcept { CVodeFree(&mem); }
 };
 
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolFree>;
-using NonlinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinSolFree>;
+using namespace sundials_raii;
 using CvodePtr = std::unique_ptr<void, CvodeFree>;
 
 // which family of return codes a function uses
@@ -235,21 +216,13 @@ struct CvodeIntegrator::Impl {
   void setUpLinearSolver();
 
   // records the first fatal status of a callback; afterwards every callback fails at once
-  int latch(int status, const char* callback, double t) noexcept;
-  bool failing() const noexcept { return pending || failed_in != nullptr; }
 
   OdeProblem& problem;
   const IntegratorOptions opt;
   const int n;
   const int nroots;
   sundials_compat::MessageLog log;
-  std::exception_ptr pending;  // thrown by a callback, rethrown once CVode has returned
-  // first fatal (< 0) return of a callback during the current CVode call. CVODE's fixed-point
-  // solver treats a failing RHS as a convergence failure and would retry with ever smaller
-  // steps; failing every later call as well turns that into a prompt CV_CONV_FAILURE.
-  const char* failed_in = nullptr;
-  int failed_status = 0;
-  double failed_t = 0.0;
+  detail::CallbackGuard guard;  // callbacks run through it (callback_guard.hpp)
 
   // ---- SUNDIALS objects, destroyed in reverse order: cvode_mem first, the context last ----
   ContextPtr ctx;
@@ -391,76 +364,41 @@ T* CvodeIntegrator::Impl::checkPtr(T* p, const char* function) const {
 
 // ---- callbacks ----
 
-int CvodeIntegrator::Impl::latch(int status, const char* callback, double t) noexcept {
-  if (status < 0 && failed_in == nullptr) {
-    failed_in = callback;
-    failed_status = status;
-    failed_t = t;
-  }
-  return status;
-}
 
 int CvodeIntegrator::Impl::rhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* ud) noexcept {
   auto& s = *static_cast<Impl*>(ud);
-  if (s.failing()) return -1;
-  try {
-    return s.latch(s.problem.rhs(t, data(y), data(ydot)), "rhs", t);
-  } catch (...) {
-    s.pending = std::current_exception();
-    return -1;
-  }
+  return s.guard.run("rhs", t, [&] { return s.problem.rhs(t, data(y), data(ydot)); });
 }
 
 int CvodeIntegrator::Impl::rootAdapter(sunrealtype t, N_Vector y, sunrealtype* g,
                                        void* ud) noexcept {
   auto& s = *static_cast<Impl*>(ud);
-  if (s.failing()) return -1;
-  try {
-    return s.latch(s.problem.roots(t, data(y), g), "root function", t);
-  } catch (...) {
-    s.pending = std::current_exception();
-    return -1;
-  }
+  return s.guard.run("root function", t, [&] { return s.problem.roots(t, data(y), g); });
 }
 
 int CvodeIntegrator::Impl::projAdapter(sunrealtype t, N_Vector y, N_Vector corr, sunrealtype eps,
                                        N_Vector err, void* ud) noexcept {
   auto& s = *static_cast<Impl*>(ud);
-  if (s.failing()) return -1;
-  try {
-    return s.latch(s.problem.project(t, data(y), data(corr), eps, err ? data(err) : nullptr),
-                   "projection", t);
-  } catch (...) {
-    s.pending = std::current_exception();
-    return -1;
-  }
+  return s.guard.run("projection", t, [&] {
+    return s.problem.project(t, data(y), data(corr), eps, err ? data(err) : nullptr);
+  });
 }
 
 int CvodeIntegrator::Impl::denseJacAdapter(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J,
                                            void* ud, N_Vector, N_Vector, N_Vector) noexcept {
   auto& s = *static_cast<Impl*>(ud);
-  if (s.failing()) return -1;
-  try {
+  return s.guard.run("jacobian", t, [&] {
     // SUNDenseMatrix storage is column-major and contiguous
     double* Jd = SUNDenseMatrix_Data(J);
     std::fill(Jd, Jd + static_cast<size_t>(s.n) * s.n, 0.0);
-    return s.latch(s.problem.jacobian(t, data(y), data(fy), Jd), "jacobian", t);
-  } catch (...) {
-    s.pending = std::current_exception();
-    return -1;
-  }
+    return s.problem.jacobian(t, data(y), data(fy), Jd);
+  });
 }
 
 int CvodeIntegrator::Impl::sparseJacAdapter(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J,
                                             void* ud, N_Vector, N_Vector, N_Vector) noexcept {
   auto& s = *static_cast<Impl*>(ud);
-  if (s.failing()) return -1;
-  try {
-    return s.latch(s.sparseJacobian(t, y, fy, J), "jacobian", t);
-  } catch (...) {
-    s.pending = std::current_exception();
-    return -1;
-  }
+  return s.guard.run("jacobian", t, [&] { return s.sparseJacobian(t, y, fy, J); });
 }
 
 int CvodeIntegrator::Impl::sparseJacobian(double t, N_Vector y, N_Vector fy, SUNMatrix J) {
@@ -577,12 +515,7 @@ void CvodeIntegrator::setStopTime(double tstop) {
     sunrealtype tcur = 0.0, hlast = 0.0;
     s.check(CVodeGetCurrentTime(s.mem.get(), &tcur), "CVodeGetCurrentTime");
     s.check(CVodeGetLastStep(s.mem.get(), &hlast), "CVodeGetLastStep");
-    if ((tstop - tcur) * hlast < 0.0) {
-      std::ostringstream os;
-      os << "CvodeIntegrator::setStopTime: tstop = " << tstop
-         << " is behind the internal time t = " << tcur;
-      throw InputError(os.str());
-    }
+    detail::requireStopTimeAhead("CvodeIntegrator", tstop, tcur, hlast);
   }
   s.log.clear();
   s.check(CVodeSetStopTime(s.mem.get(), tstop), "CVodeSetStopTime");
@@ -609,9 +542,8 @@ AdvanceStatus CvodeIntegrator::advance(double tout, double* y, double* t_reached
     s.clear_stop_pending = false;
   }
 
-  // integrate; callbacks keep their exceptions in s.pending
-  s.pending = nullptr;
-  s.failed_in = nullptr;
+  // integrate; callbacks keep their exceptions in s.guard
+  s.guard.clear();
   sunrealtype tret = s.t_last;
   const int flag = CVode(s.mem.get(), tout, s.y.get(), &tret, CV_NORMAL);
   if (s.counters_stale) {
@@ -620,23 +552,11 @@ AdvanceStatus CvodeIntegrator::advance(double tout, double* y, double* t_reached
     s.counters_stale = nst == 0 && flag == CV_ILL_INPUT;
   }
   s.t_last = tret;
-  if (s.pending) {
-    std::exception_ptr e = std::move(s.pending);
-    s.pending = nullptr;
-    std::rethrow_exception(e);
-  }
+  s.guard.rethrowPending();
+  // CV_ILL_INPUT: a stop time behind tout, zero error weights (atol = 0 at y_i = 0) and the like
   if (flag < 0) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "CVode: " << flagName(flag, Flags::Cvode) << " at t = " << tret;
-    if (s.log.error[0] != '\0') os << " : " << s.log.error;
-    if (s.failed_in) {
-      os << " (the " << s.failed_in << " returned " << s.failed_status << " at t = " << s.failed_t
-         << ")";
-    }
-    // CV_ILL_INPUT: a stop time behind tout, zero error weights (atol = 0 at y_i = 0) and the like
-    if (flag == CV_ILL_INPUT) throw InputError(os.str());
-    throw NumericalError(os.str());
+    detail::throwSolveFailure("CVode", flagName(flag, Flags::Cvode), tret, s.log.error, s.guard,
+                              flag == CV_ILL_INPUT);
   }
 
   // output

@@ -6,6 +6,7 @@
 #include "engine/error.hpp"
 #include "integrators/cvode_integrator.hpp"
 #include "integrators/fixed_step_integrator.hpp"
+#include "integrators/ida_integrator.hpp"
 
 namespace rnsim {
 
@@ -33,15 +34,17 @@ std::string toString(Method method) {
     case Method::BDF: return "bdf";
     case Method::RK4: return "rk4";
     case Method::Euler: return "euler";
+    case Method::IDA: return "ida";
   }
   return "unknown";
 }
 
 Method parseMethod(const std::string& name) {
-  for (Method m : {Method::Adams, Method::BDF, Method::RK4, Method::Euler}) {
+  for (Method m : {Method::Adams, Method::BDF, Method::RK4, Method::Euler, Method::IDA}) {
     if (name == toString(m)) return m;
   }
-  throw InputError("integrator method: expected one of adams|bdf|rk4|euler, got '" + name + "'");
+  throw InputError("integrator method: expected one of adams|bdf|rk4|euler|ida, got '" + name +
+                   "'");
 }
 
 std::string toString(LinearSolverKind kind) {
@@ -125,25 +128,15 @@ std::string toString(const IntegratorStats& s) {
 
 double effectiveNonlinearConvergenceCoef(const IntegratorOptions& o) {
   if (o.nonlinear_convergence_coef > 0.0) return o.nonlinear_convergence_coef;
+  if (o.method == Method::IDA) return 0.33;
   return o.method == Method::Adams && o.nonlinear == NonlinearSolverKind::FixedPoint ? 1.0 : 0.1;
 }
 
-void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
-  const int n = problem.size();
-  if (n <= 0) badOption("problem size", "must be > 0", n);
-  if (problem.numRoots() < 0) badOption("problem numRoots", "must be >= 0", problem.numRoots());
+namespace {
+
+// the options CVODE and IDA share: tolerances, step and order bounds
+void checkAdaptiveOptions(int n, const IntegratorOptions& o) {
   if (!(o.max_steps > 0)) badOption("max_steps", "must be > 0", o.max_steps);
-
-  if (!isAdaptive(o.method)) {
-    // fixed-step methods: only dt matters (rtol and atol are ignored)
-    if (!(o.dt > 0.0) || !std::isfinite(o.dt)) badOption("dt", "must be finite and > 0", o.dt);
-    if (o.projection) {
-      badOption("projection", "needs method bdf (CVODE projects BDF steps only)",
-                toString(o.method));
-    }
-    return;
-  }
-
   // tolerances
   if (!(o.rtol > 0.0) || !std::isfinite(o.rtol))
     badOption("rtol", "must be finite and > 0", o.rtol);
@@ -171,11 +164,35 @@ void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
   }
   const int qmax = o.method == Method::Adams ? 12 : 5;
   if (o.max_order < 0 || o.max_order > qmax) {
-    badOption(
-        "max_order",
-        o.method == Method::Adams ? "must be in [0, 12] for adams" : "must be in [0, 5] for bdf",
-        o.max_order);
+    badOption("max_order",
+              o.method == Method::Adams ? "must be in [0, 12] for adams"
+                                        : (o.method == Method::IDA ? "must be in [0, 5] for ida"
+                                                                   : "must be in [0, 5] for bdf"),
+              o.max_order);
   }
+}
+
+}  // namespace
+
+void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
+  const int n = problem.size();
+  if (n <= 0) badOption("problem size", "must be > 0", n);
+  if (problem.numRoots() < 0) badOption("problem numRoots", "must be >= 0", problem.numRoots());
+  if (o.method == Method::IDA) {
+    badOption("method", "ida solves differential-algebraic problems only (rnsim simulate)", "ida");
+  }
+  if (!(o.max_steps > 0)) badOption("max_steps", "must be > 0", o.max_steps);
+
+  if (!isAdaptive(o.method)) {
+    // fixed-step methods: only dt matters (rtol and atol are ignored)
+    if (!(o.dt > 0.0) || !std::isfinite(o.dt)) badOption("dt", "must be finite and > 0", o.dt);
+    if (o.projection) {
+      badOption("projection", "needs method bdf (CVODE projects BDF steps only)",
+                toString(o.method));
+    }
+    return;
+  }
+  checkAdaptiveOptions(n, o);
 
   // projection
   if (o.projection) {
@@ -200,6 +217,25 @@ void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
   }
 }
 
+void checkOptions(const DaeProblem& problem, const IntegratorOptions& o) {
+  const int n = problem.size();
+  if (n <= 0) badOption("problem size", "must be > 0", n);
+  if (o.method != Method::IDA) {
+    badOption("method", "a differential-algebraic problem needs ida", toString(o.method));
+  }
+  checkAdaptiveOptions(n, o);
+  if (o.nonlinear != NonlinearSolverKind::Newton) {
+    badOption("nonlinear", "ida iterates by Newton only", toString(o.nonlinear));
+  }
+  if (o.linear_solver != LinearSolverKind::Dense) {
+    badOption("linear_solver", "ida is built with the dense linear solver only",
+              toString(o.linear_solver));
+  }
+  if (o.projection) {
+    badOption("projection", "not used with ida (constraints are equations of the DAE)", "true");
+  }
+}
+
 // ---- factory ----
 
 std::unique_ptr<Integrator> makeIntegrator(OdeProblem& problem, const IntegratorOptions& options) {
@@ -208,9 +244,14 @@ std::unique_ptr<Integrator> makeIntegrator(OdeProblem& problem, const Integrator
     case Method::BDF: return std::make_unique<CvodeIntegrator>(problem, options);
     case Method::RK4:
     case Method::Euler: return std::make_unique<FixedStepIntegrator>(problem, options);
+    case Method::IDA: checkOptions(problem, options);  // throws: ida needs a DaeProblem
   }
   throw InputError("integrator method: unknown value " +
                    std::to_string(static_cast<int>(options.method)));
+}
+
+std::unique_ptr<Integrator> makeIntegrator(DaeProblem& problem, const IntegratorOptions& options) {
+  return std::make_unique<IdaIntegrator>(problem, options);
 }
 
 }  // namespace rnsim

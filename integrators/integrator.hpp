@@ -2,7 +2,8 @@
 /// \file integrator.hpp
 /// The integrator interface of rnsim (STYLE G7, G9): options with defaults, cumulative statistics
 /// in CVODE's vocabulary, and an abstract Integrator implemented by CVODE (Adams, BDF) and by the
-/// fixed-step explicit methods (RK4, Euler). Create one with makeIntegrator().
+/// fixed-step explicit methods (RK4, Euler) for an OdeProblem, and by IDA for a DaeProblem. Create
+/// one with makeIntegrator().
 ///
 /// Typical use:
 /// \code
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "integrators/dae_problem.hpp"
 #include "integrators/ode_problem.hpp"
 
 namespace rnsim {
@@ -25,7 +27,8 @@ enum class Method {
   Adams,  ///< CVODE, variable-order Adams-Moulton (orders 1..12), non-stiff problems
   BDF,    ///< CVODE, variable-order backward differentiation formulas (orders 1..5), stiff problems
   RK4,    ///< classical fourth-order Runge-Kutta, fixed step options.dt
-  Euler   ///< explicit Euler, fixed step options.dt
+  Euler,  ///< explicit Euler, fixed step options.dt
+  IDA     ///< SUNDIALS IDA, variable-order BDF (orders 1..5) on a DaeProblem F(t, y, y') = 0
 };
 
 /// The linear solver used by CVODE's Newton iteration.
@@ -41,8 +44,9 @@ enum class NonlinearSolverKind {
 };
 
 struct IntegratorOptions;
-/// The nonlinear convergence coefficient CVODE is given: options.nonlinear_convergence_coef,
-/// or for 0 the automatic choice (1 for Adams with fixed-point iteration, else 0.1).
+/// The nonlinear convergence coefficient CVODE (or IDA) is given: options.nonlinear_convergence_coef,
+/// or for 0 the automatic choice (1 for Adams with fixed-point iteration, 0.33 (IDA's own default)
+/// for IDA, else CVODE's 0.1).
 double effectiveNonlinearConvergenceCoef(const IntegratorOptions& options);
 
 /// Integrator settings with defaults, modelled on CVODE's optional inputs (STYLE G9).
@@ -82,9 +86,10 @@ struct IntegratorOptions {
   bool fast_vector_kernels = true;
 };
 
-/// "adams", "bdf", "rk4" or "euler".
+/// "adams", "bdf", "rk4", "euler" or "ida".
 std::string toString(Method method);
-/// Inverse of toString(Method); throws InputError listing the valid names "adams|bdf|rk4|euler".
+/// Inverse of toString(Method); throws InputError listing the valid names
+/// "adams|bdf|rk4|euler|ida".
 Method parseMethod(const std::string& name);
 /// "dense" or "klu".
 std::string toString(LinearSolverKind kind);
@@ -165,10 +170,19 @@ class Integrator {
 /// Throws InputError (one line naming the option) when options cannot be used with problem:
 /// rtol <= 0, atol < 0, atol_vector of the wrong size, dt <= 0 for fixed-step methods, max_order
 /// out of range, projection without BDF or without OdeProblem::project, KLU without a pattern.
+/// Method ida is refused here: it solves DaeProblems only.
 void checkOptions(const OdeProblem& problem, const IntegratorOptions& options);
+
+/// The same for a DaeProblem: method must be ida; Newton iteration with the dense linear solver
+/// only (no KLU, no fixed point), no projection (constraints are equations of the DAE).
+void checkOptions(const DaeProblem& problem, const IntegratorOptions& options);
 
 /// Builds the integrator of options.method for problem (after checkOptions). The problem must
 /// outlive the integrator. Call reset() before the first advance().
 std::unique_ptr<Integrator> makeIntegrator(OdeProblem& problem, const IntegratorOptions& options);
+
+/// Builds an IDA integrator (options.method == Method::IDA) for a DAE problem; reset(t0, y0) takes
+/// y'(t0) from DaeProblem::consistentDerivative.
+std::unique_ptr<Integrator> makeIntegrator(DaeProblem& problem, const IntegratorOptions& options);
 
 }  // namespace rnsim

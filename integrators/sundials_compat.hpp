@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include <cvode/cvode.h>
+#include <ida/ida.h>
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_logger.h>
@@ -88,6 +89,16 @@ inline int installErrorHandler(SUNContext ctx, void* cvode_mem, MessageLog* log)
 #endif
 }
 
+/// The same for IDA (ida_integrator.cpp).
+inline int installIdaErrorHandler(SUNContext ctx, void* ida_mem, MessageLog* log) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+  return installErrorHandler(ctx, ida_mem, log);
+#else
+  (void)ctx;
+  return IDASetErrHandlerFn(ida_mem, storeMessage, log);
+#endif
+}
+
 /// Removes a stop time. direction (+1 forward, -1 backward) is only used by 6.x, which has no
 /// CVodeClearStopTime: there the stop time is moved to direction * inf, which CVODE never reaches.
 inline int clearStopTime(void* cvode_mem, double direction) {
@@ -96,6 +107,16 @@ inline int clearStopTime(void* cvode_mem, double direction) {
   return CVodeClearStopTime(cvode_mem);
 #else
   return CVodeSetStopTime(cvode_mem, std::copysign(INFINITY, direction));
+#endif
+}
+
+/// The same for IDA.
+inline int clearIdaStopTime(void* ida_mem, double direction) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+  (void)direction;
+  return IDAClearStopTime(ida_mem);
+#else
+  return IDASetStopTime(ida_mem, std::copysign(INFINITY, direction));
 #endif
 }
 

@@ -188,6 +188,7 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rns sideways", "'sideways' is not one of per-arm, combined, none"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --coupling linear", "'linear' is not one of angular, full"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk45", "rk45"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator ida", "integrator: ida integrates the DAE form of `rnsim simulate` only"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rtol -1", "rtol"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --nonlinear-convergence-coef -1", "nonlinear_convergence_coef"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-order 13", "max_order: must be in [0, 12] for adams"},
@@ -282,6 +283,7 @@ TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
       {"--kd 5", "bdf", "newton", true},
       {"--integrator bdf", "bdf", "newton", true},
       {"--kp 100 --integrator adams", "adams", "fixedpoint", false},
+      {"--integrator ida", "ida", "newton", false},  // the DAE form: no projection to make
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.extra);
@@ -293,8 +295,11 @@ TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
     EXPECT_EQ(g.readAttributeString("integrator"), c.integrator);
     EXPECT_EQ(g.readAttributeString("nonlinear_solver"), c.nonlinear);
     EXPECT_EQ(g.readAttributeBool("projection"), c.projection);
-    // automatic nonlinear convergence coefficient: 1 for Adams / fixed point, CVODE's 0.1 else
-    EXPECT_EQ(g.readAttributeDouble("nonlinear_convergence_coef"), c.integrator == "adams" ? 1.0 : 0.1);
+    // automatic nonlinear convergence coefficient: 1 for Adams / fixed point, IDA's 0.33, CVODE's
+    // 0.1 else
+    EXPECT_EQ(g.readAttributeDouble("nonlinear_convergence_coef"),
+              c.integrator == "adams" ? 1.0 : (c.integrator == "ida" ? 0.33 : 0.1));
+    EXPECT_EQ(g.readAttributeBool("momentum_constraint"), c.integrator == "ida");
     std::remove(out.c_str());
   }
 }
@@ -313,6 +318,10 @@ TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
       {"simulate --plan " + text + " --out " + out, "not_h5.h5"},
       {"simulate --plan " + plan + " --out " + out + " --kp -1", "--kp: must be a finite number >= 0"},
       {"simulate --plan " + plan + " --out " + out + " --integrator leapfrog", "--integrator"},
+      {"simulate --plan " + plan + " --out " + out + " --integrator ida --linear-solver klu",
+       "linear_solver: ida is built with the dense linear solver only"},
+      {"simulate --plan " + plan + " --out " + out + " --integrator ida --projection true",
+       "projection: not used with ida"},
       {"simulate --plan " + plan + " --out " + out + " --nonlinear-convergence-coef -2", "nonlinear_convergence_coef"},
       {"simulate --plan " + plan + " --out " + out + " --q0-offset 1,2", "--q0-offset: expected 12 joint values"},
       {"simulate --plan " + plan, "--out: required"},

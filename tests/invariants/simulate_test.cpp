@@ -56,6 +56,42 @@ TEST_P(SimulateEveryModel, FeedforwardReproducesThePlanWithTheBaseFree) {
   EXPECT_TRUE(r.goal_reached);
 }
 
+TEST_P(SimulateEveryModel, IdaDaeFormAgreesWithCvodeAndHoldsTheMomentumByItsConstraint) {
+  // the DAE form (momentum conservation as the algebraic equation for the base twist) against the
+  // ODE form integrated by CVODE BDF at a tighter tolerance
+  const Model model = test::loadModel(GetParam());
+  const PlanFile plan = planFor(model, GetParam(), 0.05);
+  SimulateConfig ode_cfg;
+  ode_cfg.integrator.rtol = 1e-12;
+  ode_cfg.integrator.atol = 1e-14;
+  const SimulateResult a = runSimulation(model, plan, ode_cfg);
+  SimulateConfig dae_cfg;
+  dae_cfg.integrator.method = Method::IDA;
+  dae_cfg.integrator.projection = false;
+  dae_cfg.integrator.rtol = 1e-10;
+  dae_cfg.integrator.atol = 1e-12;
+  const SimulateResult b = runSimulation(model, plan, dae_cfg);
+  ASSERT_EQ(a.time.size(), b.time.size());
+  const int n = model.nq;
+  double joints = 0.0, base = 0.0, twist = 0.0;
+  for (std::size_t i = 0; i < a.time.size(); ++i) {
+    joints = std::max(joints, (a.state[i].segment(7, n) - b.state[i].segment(7, n)).cwiseAbs().maxCoeff());
+    base = std::max(base, (a.state[i].head<7>() - b.state[i].head<7>()).cwiseAbs().maxCoeff());
+    twist = std::max(twist, (a.state[i].segment<6>(7 + n) - b.state[i].segment<6>(7 + n)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(joints, 1e-7);
+  EXPECT_LT(base, 1e-8);
+  EXPECT_LT(twist, 1e-8);
+  // momentum from the samples' own computation (engine/momentum), not from the residual
+  EXPECT_LT(b.max_angular_momentum, 1e-8);
+  EXPECT_LT(b.max_linear_momentum, 1e-8);
+  EXPECT_LT(b.max_attitude_deviation, 1e-9);
+  EXPECT_LT(b.max_quaternion_norm_error, 1e-9);  // no projection: the gamma term holds |q0| = 1
+  EXPECT_EQ(b.rhs_evaluations, b.stats.rhs_evals + b.stats.rhs_evals_jac);  // residuals counted
+  std::printf("[ %s ] IDA vs BDF: joints %.1e, base %.1e, twist %.1e rad; IDA |L| %.1e |P| %.1e\n",
+              GetParam().c_str(), joints, base, twist, b.max_angular_momentum, b.max_linear_momentum);
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, SimulateEveryModel, ::testing::ValuesIn(test::shippedModels()),
                          test::modelParamName);
 
@@ -107,6 +143,28 @@ TEST(Simulate, StiffPdTrackingPullsAPerturbedStartOntoThePlan) {
   EXPECT_LT(r.sample.back().tracking_error.cwiseAbs().maxCoeff(), 1e-4);  // 100x smaller
   EXPECT_LT(r.max_angular_momentum, 1e-7);  // feedback torques are internal too
   EXPECT_GT(r.max_attitude_deviation, 1e-8);  // but the correction is not reactionless
+}
+
+TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  const PlanFile plan = planFor(model, "paper_dual6dof.urdf", 0.05);
+  SimulateConfig cfg;
+  cfg.initial_joint_offset.assign(model.nq, 0.01);
+  cfg.kp = 1e4;
+  cfg.kd = 200.0;
+  cfg.integrator.rtol = 1e-8;
+  cfg.integrator.atol = 1e-10;
+  const SimulateResult bdf = runSimulation(model, plan, cfg);
+  cfg.integrator.method = Method::IDA;
+  cfg.integrator.projection = false;
+  const SimulateResult ida = runSimulation(model, plan, cfg);
+  EXPECT_LT(ida.sample.back().tracking_error.cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((ida.state.back().segment(7, model.nq) - bdf.state.back().segment(7, model.nq)).cwiseAbs().maxCoeff(),
+            1e-6);
+  EXPECT_LT(ida.max_angular_momentum, 1e-7);
+  // implicit like BDF: steps of the same order, not the stiff explicit-type step count
+  EXPECT_LT(ida.stats.steps, 3 * bdf.stats.steps);
+  std::printf("steps: BDF %ld, IDA %ld\n", bdf.stats.steps, ida.stats.steps);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Unit tests of integrators/: every integrator against closed-form solutions, root finding, stop
 // times, reset, projection, option validation, error propagation, the coloured finite-difference
-// sparse Jacobian against an analytic one, and zero heap allocation in the stepping loop.
+// sparse Jacobian against an analytic one, and zero heap allocation in the stepping loop. IDA is
+// tested on an oscillator written as a semi-explicit index-1 DAE.
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "engine/error.hpp"
 #include "integrators/cvode_integrator.hpp"
 #include "integrators/fixed_step_integrator.hpp"
+#include "integrators/ida_integrator.hpp"
 #include "integrators/integrator.hpp"
 
 // ---- counting global operator new (STYLE G13): allocations inside a measured block ----
@@ -729,7 +731,7 @@ TEST(FixedStep, RhsFailureAndExceptions) {
 // ---- options ----
 
 TEST(Options, NamesRoundTrip) {
-  for (Method m : {Method::Adams, Method::BDF, Method::RK4, Method::Euler}) {
+  for (Method m : {Method::Adams, Method::BDF, Method::RK4, Method::Euler, Method::IDA}) {
     EXPECT_EQ(parseMethod(toString(m)), m);
   }
   for (LinearSolverKind k : {LinearSolverKind::Dense, LinearSolverKind::KLU}) {
@@ -742,7 +744,7 @@ TEST(Options, NamesRoundTrip) {
     parseMethod("rk45");
     ADD_FAILURE() << "no exception";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("adams|bdf|rk4|euler"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("adams|bdf|rk4|euler|ida"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("rk45"), std::string::npos) << e.what();
   }
   try {
@@ -896,6 +898,210 @@ TEST(ColouredFdJacobian, MatchesAnalyticTridiagonal) {
     EXPECT_LT(err, 1e-6) << (w ? "with ewt" : "without ewt");
     EXPECT_GT(err, 0.0);  // it is a difference quotient, not the analytic value
   }
+}
+
+// ---- IDA on a differential-algebraic problem ----
+
+// the oscillator as a semi-explicit index-1 DAE: x' = v, v' = z, 0 = z + x (z algebraic, the
+// "spring force"); x = cos t, v = -sin t, z = -cos t from (1, 0, -1). mode: 0 fatal residual
+// failure after t = 0.5, 1 throws there, 2 fails recoverably once, -1 never fails
+struct DaeOscillator : DaeProblem {
+  explicit DaeOscillator(int m = -1) : mode(m) {}
+  int size() const override { return 3; }
+  int residual(double t, const double* y, const double* yp, double* r) override {
+    ++calls;
+    if (t > 0.5) {
+      if (mode == 0) return -1;
+      if (mode == 1) throw std::runtime_error("boom");
+      if (mode == 2 && !failed_once) {
+        failed_once = true;
+        return 1;
+      }
+    }
+    r[0] = yp[0] - y[1];
+    r[1] = yp[1] - y[2];
+    r[2] = y[2] + y[0];
+    return 0;
+  }
+  void componentKinds(double* id) const override {
+    id[0] = id[1] = 1.0;
+    id[2] = 0.0;
+  }
+  int consistentDerivative(double, const double* y, double* yp) override {
+    yp[0] = y[1];
+    yp[1] = y[2];
+    yp[2] = -y[1];  // z' = -x'
+    return 0;
+  }
+  int mode;
+  bool failed_once = false;
+  long calls = 0;
+};
+
+IntegratorOptions idaOptions() { return adaptive(Method::IDA); }
+
+TEST(Ida, OscillatorMatchesCosSinAndKeepsTheConstraint) {
+  DaeOscillator p;
+  auto integ = makeIntegrator(p, idaOptions());
+  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+  integ->reset(0.0, y);
+  for (double tout = 0.5; tout <= 2.0 * kPi + 1e-12; tout += 0.5) {
+    ASSERT_EQ(integ->advance(tout, y, &t), AdvanceStatus::ReachedTime);
+    EXPECT_EQ(t, tout);
+    EXPECT_NEAR(y[0], std::cos(t), 1e-7) << t;
+    EXPECT_NEAR(y[1], -std::sin(t), 1e-7) << t;
+    EXPECT_LT(std::abs(y[2] + y[0]), 1e-9) << t;  // the algebraic equation
+  }
+  const IntegratorStats s = integ->stats();
+  EXPECT_GT(s.steps, 10);
+  EXPECT_GT(s.rhs_evals, s.steps);      // residual evaluations
+  EXPECT_GT(s.jac_evals, 0);            // Newton with a difference-quotient Jacobian
+  EXPECT_GT(s.rhs_evals_jac, 0);
+  EXPECT_EQ(p.calls, s.rhs_evals + s.rhs_evals_jac);
+  EXPECT_GT(s.nonlin_iters, 0);
+  EXPECT_NEAR(s.current_time, t, std::abs(s.last_step) + 1e-12);
+}
+
+TEST(Ida, TighterToleranceIsMoreAccurate) {
+  double err[2];
+  for (int k = 0; k < 2; ++k) {
+    DaeOscillator p;
+    IntegratorOptions o = idaOptions();
+    o.rtol = k == 0 ? 1e-6 : 1e-10;
+    o.atol = 1e-2 * o.rtol;
+    auto integ = makeIntegrator(p, o);
+    double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+    integ->reset(0.0, y);
+    integ->advance(10.0, y, &t);
+    err[k] = std::max(std::abs(y[0] - std::cos(t)), std::abs(y[1] + std::sin(t)));
+  }
+  EXPECT_LT(err[1], 1e-7);
+  EXPECT_GT(err[0], 100.0 * err[1]) << err[0] << " " << err[1];
+}
+
+TEST(Ida, StopTimeIsReachedExactlyAndThenCleared) {
+  DaeOscillator p;
+  auto integ = makeIntegrator(p, idaOptions());
+  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+  integ->reset(0.0, y);
+  integ->setStopTime(1.0);
+  ASSERT_EQ(integ->advance(2.0, y, &t), AdvanceStatus::ReachedTime);
+  EXPECT_EQ(t, 1.0);
+  EXPECT_NEAR(y[0], std::cos(1.0), 1e-7);
+  EXPECT_LE(integ->stats().current_time, 1.0 + 1e-12);  // no step went past tstop
+  ASSERT_EQ(integ->advance(2.0, y, &t), AdvanceStatus::ReachedTime);
+  EXPECT_EQ(t, 2.0);
+  EXPECT_NEAR(y[0], std::cos(2.0), 1e-7);
+  // a stop time behind the internal time is an input error
+  EXPECT_THROW(integ->setStopTime(0.5), InputError);
+}
+
+TEST(Ida, ResetRestartsAndStatsAccumulate) {
+  DaeOscillator p;
+  auto integ = makeIntegrator(p, idaOptions());
+  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+  integ->reset(0.0, y);
+  integ->advance(1.0, y, &t);
+  const IntegratorStats first = integ->stats();
+  integ->setStopTime(1.5);  // does not survive reset()
+  double y2[3] = {2.0, 0.0, -2.0};
+  integ->reset(0.0, y2);
+  const IntegratorStats after_reset = integ->stats();
+  EXPECT_EQ(after_reset.steps, first.steps);
+  EXPECT_EQ(after_reset.jac_evals, first.jac_evals);  // nothing counted twice
+  EXPECT_EQ(after_reset.rhs_evals_jac, first.rhs_evals_jac);
+  ASSERT_EQ(integ->advance(2.0, y2, &t), AdvanceStatus::ReachedTime);
+  EXPECT_EQ(t, 2.0);
+  EXPECT_NEAR(y2[0], 2.0 * std::cos(2.0), 2e-7);
+  const IntegratorStats second = integ->stats();
+  EXPECT_GE(second.steps, 2 * first.steps);
+  EXPECT_EQ(p.calls, second.rhs_evals + second.rhs_evals_jac);
+}
+
+TEST(Ida, ResidualFailuresAndExceptions) {
+  {
+    DaeOscillator p(2);  // recoverable once: retried with a smaller step
+    auto integ = makeIntegrator(p, idaOptions());
+    double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+    integ->reset(0.0, y);
+    ASSERT_EQ(integ->advance(2.0, y, &t), AdvanceStatus::ReachedTime);
+    EXPECT_TRUE(p.failed_once);
+    EXPECT_NEAR(y[0], std::cos(2.0), 1e-7);
+  }
+  {
+    DaeOscillator p(0);  // fatal
+    auto integ = makeIntegrator(p, idaOptions());
+    double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+    integ->reset(0.0, y);
+    ::testing::internal::CaptureStderr();
+    try {
+      integ->advance(2.0, y, &t);
+      ADD_FAILURE() << "no exception";
+    } catch (const NumericalError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("IDASolve: IDA_"), std::string::npos) << what;
+      EXPECT_NE(what.find("the residual returned -1"), std::string::npos) << what;
+    }
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");  // IDA printed nothing
+  }
+  {
+    DaeOscillator p(1);  // the problem's exception comes through unchanged
+    auto integ = makeIntegrator(p, idaOptions());
+    double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+    integ->reset(0.0, y);
+    try {
+      integ->advance(2.0, y, &t);
+      ADD_FAILURE() << "no exception";
+    } catch (const Error& e) {
+      ADD_FAILURE() << "rnsim::Error instead of the problem's exception: " << e.what();
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "boom");
+    }
+  }
+}
+
+TEST(Ida, OptionsOutsideWhatIdaDoesAreInputErrors) {
+  DaeOscillator dae;
+  auto expectBad = [&](IntegratorOptions o, const char* option) {
+    try {
+      makeIntegrator(dae, o);
+      ADD_FAILURE() << "accepted: " << option;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(option), std::string::npos) << e.what();
+    }
+  };
+  expectBad(adaptive(Method::BDF), "method");
+  expectBad(adaptive(Method::IDA, NonlinearSolverKind::FixedPoint), "nonlinear");
+  expectBad(adaptive(Method::IDA, NonlinearSolverKind::Newton, LinearSolverKind::KLU), "linear_solver");
+  IntegratorOptions o = idaOptions();
+  o.projection = true;
+  expectBad(o, "projection");
+  o = idaOptions();
+  o.max_order = 6;
+  expectBad(o, "max_order");
+  o = idaOptions();
+  o.rtol = 0.0;
+  expectBad(o, "rtol");
+  // and an ODE problem cannot take ida
+  Decay ode;
+  try {
+    makeIntegrator(ode, idaOptions());
+    ADD_FAILURE() << "ida accepted for an ODE";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("differential-algebraic"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(effectiveNonlinearConvergenceCoef(idaOptions()), 0.33);  // IDA's own default
+}
+
+TEST(Ida, AdvanceDoesNotCallOperatorNew) {
+  DaeOscillator p;
+  auto integ = makeIntegrator(p, idaOptions());
+  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+  integ->reset(0.0, y);
+  integ->advance(0.5, y, &t);
+  NewCounter counter;
+  for (double tout = 1.0; tout <= 8.0; tout += 0.5) integ->advance(tout, y, &t);
+  EXPECT_EQ(counter.stop(), 0);
 }
 
 // ---- no heap allocation in the stepping loop ----

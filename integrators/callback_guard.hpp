@@ -1,0 +1,87 @@
+#pragma once
+/// \file callback_guard.hpp
+/// What the CVODE and IDA wrappers share at the C boundary (private to integrators/):
+///   - CallbackGuard: user callbacks run inside run(), which keeps an exception for rethrowing
+///     once the solver has returned and remembers the first fatal (< 0) status. After either, every
+///     later callback fails at once: the solvers treat a failing callback as a convergence failure
+///     and would otherwise retry with ever smaller steps;
+///   - the checks and messages of stop times and failed solves.
+#include <exception>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "engine/error.hpp"
+
+namespace rnsim::detail {
+
+class CallbackGuard {
+ public:
+  /// Calls fn() (returning a status) unless an earlier callback failed; exceptions are kept.
+  template <class Fn>
+  int run(const char* callback, double t, Fn&& fn) noexcept {
+    if (pending_ || failed_in_ != nullptr) return -1;
+    try {
+      const int status = fn();
+      if (status < 0 && failed_in_ == nullptr) {
+        failed_in_ = callback;
+        failed_status_ = status;
+        failed_t_ = t;
+      }
+      return status;
+    } catch (...) {
+      pending_ = std::current_exception();
+      return -1;
+    }
+  }
+  /// Before a solve: forget earlier failures.
+  void clear() noexcept {
+    pending_ = nullptr;
+    failed_in_ = nullptr;
+  }
+  /// After a solve: rethrows the kept exception, if any.
+  void rethrowPending() {
+    if (!pending_) return;
+    std::exception_ptr e = std::move(pending_);
+    pending_ = nullptr;
+    std::rethrow_exception(e);
+  }
+  /// " (the rhs returned -1 at t = ...)" for the first fatal status, else "".
+  std::string describe() const {
+    if (failed_in_ == nullptr) return "";
+    std::ostringstream os;
+    os.precision(17);
+    os << " (the " << failed_in_ << " returned " << failed_status_ << " at t = " << failed_t_ << ")";
+    return os.str();
+  }
+
+ private:
+  std::exception_ptr pending_;
+  const char* failed_in_ = nullptr;
+  int failed_status_ = 0;
+  double failed_t_ = 0.0;
+};
+
+/// Throws InputError when tstop lies behind the internal time tcur (steps of sign hlast).
+inline void requireStopTimeAhead(const char* who, double tstop, double tcur, double hlast) {
+  if ((tstop - tcur) * hlast >= 0.0) return;
+  std::ostringstream os;
+  os << who << "::setStopTime: tstop = " << tstop << " is behind the internal time t = " << tcur;
+  throw InputError(os.str());
+}
+
+/// "CVode: CV_CONV_FAILURE at t = ... : message (the rhs returned ...)"; an InputError when the
+/// solver called the input illegal (a stop time behind tout and the like), else NumericalError.
+[[noreturn]] inline void throwSolveFailure(const char* solve, const std::string& flag, double t,
+                                           const char* message, const CallbackGuard& guard,
+                                           bool illegal_input) {
+  std::ostringstream os;
+  os.precision(17);
+  os << solve << ": " << flag << " at t = " << t;
+  if (message[0] != '\0') os << " : " << message;
+  os << guard.describe();
+  if (illegal_input) throw InputError(os.str());
+  throw NumericalError(os.str());
+}
+
+}  // namespace rnsim::detail
