@@ -20,7 +20,8 @@
 //
 // Integrators: CVODE BDF (Newton, dense, quaternion projection) and Adams (fixed-point, with
 // rnsim's default nonlinear convergence coefficient 1 and with CVODE's 0.1) at
-// rtol = 1e-4 .. 1e-13, atol = 1e-2 rtol; RK4 and explicit Euler at dt = 1e-1 .. 1e-4 s. Every
+// rtol = 1e-4 .. 1e-13, atol = 1e-2 rtol; RK4 and explicit Euler at dt = 1e-1 .. 1e-4 s; for (b)
+// also IDA on the DAE form (momentum conservation as an algebraic equation), same tolerances. Every
 // point records RHS evaluations, steps and wall time (median of 3 runs, 1 run above 1 s).
 //
 // Writes OUT_DIR/accuracy.h5 and OUT_DIR/accuracy.md (also printed), then runs
@@ -69,6 +70,7 @@ struct MethodSpec {
   Method method;
   bool cvode;
   double coef = 0.0;  // nonlinear convergence coefficient (0: rnsim's automatic choice)
+  bool simulation_only = false;  // IDA: the DAE form of the torque-level simulation only
 };
 
 // Adams runs twice: with rnsim's automatic coefficient (1, PECE-like, the default) and with
@@ -79,6 +81,7 @@ const std::vector<MethodSpec> kMethods = {
     {"adams_coef01", "CVODE Adams, fixed-point, coefficient 0.1", Method::Adams, true, 0.1},
     {"rk4", "RK4", Method::RK4, false},
     {"euler", "explicit Euler", Method::Euler, false},
+    {"ida", "IDA, DAE form (momentum constraint), dense Newton", Method::IDA, true, 0.0, true},
 };
 
 std::size_t methodIndex(const std::string& key) {
@@ -91,6 +94,7 @@ std::size_t methodIndex(const std::string& key) {
 struct Point {
   double tol = 0.0;  // rtol (CVODE) or dt (fixed step)
   double attitude_state = kNaN, attitude_replay = kNaN, final_error = kNaN;
+  double momentum = kNaN;  // simulation: max |L| about the CoM over the samples, kg m^2/s
   long rhs = 0, steps = 0;
   double wall = kNaN;  // s, median of `runs`, output at every sample included
   int runs = 0;
@@ -184,7 +188,8 @@ IntegratorOptions optionsFor(const MethodSpec& m, double tol) {
   } else {
     o.dt = tol;
   }
-  o.nonlinear = m.method == Method::BDF ? NonlinearSolverKind::Newton : NonlinearSolverKind::FixedPoint;
+  o.nonlinear = m.method == Method::BDF || m.method == Method::IDA ? NonlinearSolverKind::Newton
+                                                                    : NonlinearSolverKind::FixedPoint;
   o.linear_solver = LinearSolverKind::Dense;
   o.projection = m.method == Method::BDF;
   o.nonlinear_convergence_coef = m.coef;
@@ -269,6 +274,7 @@ Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig
   double worst_rhs_change = 0.0;  // relative, between the runs with and without output
   for (const MethodSpec& m : kMethods) {
     s.points.emplace_back();
+    if (m.simulation_only) continue;  // no points: not a planner method
     for (double tol : m.cvode ? kRtols : kSteps) {
       Point p;
       p.tol = tol;
@@ -351,6 +357,7 @@ Sweep simulationSweep(const std::string& name, const Model& model, const PlanFil
       p.attitude_state = r.max_attitude_deviation;
       p.attitude_replay = replayAttitude(model, r);
       p.final_error = r.goal_error;
+      p.momentum = r.max_angular_momentum;
       p.rhs = r.rhs_evaluations;
       p.steps = r.stats.steps;
       s.points.back().push_back(p);
@@ -374,21 +381,22 @@ std::string markdown(const Sweep& s) {
   if (plan) {
     md << "| method | rtol / dt | attitude, replay (rad) | attitude, state (rad) | final error vs reference (rad) | RHS evals | steps | wall ms | wall ms, no output | runs |\n";
   } else {
-    md << "| method | rtol / dt | attitude, simulated (rad) | simulated joints replayed vs simulated base (rad) | goal error vs plan (rad) | RHS evals | steps | wall ms | runs |\n";
+    md << "| method | rtol / dt | attitude, simulated (rad) | simulated joints replayed vs simulated base (rad) | goal error vs plan (rad) | max abs L (kg m^2/s) | RHS evals | steps | wall ms | runs |\n";
   }
-  md << (plan ? "|---|---|---|---|---|---|---|---|---|---|\n" : "|---|---|---|---|---|---|---|---|---|\n");
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t k = 0; k < kMethods.size(); ++k)
     for (const Point& p : s.points[k]) {
       md << "| " << kMethods[k].label << " | " << tolText(kMethods[k], p.tol) << " | ";
       if (p.status == "skipped" || p.status.rfind("failed", 0) == 0) {
-        md << p.status << (plan ? " | | | | | | | |\n" : " | | | | | | |\n");
+        md << p.status << " | | | | | | | |\n";
         continue;
       }
       if (plan) md << sci(p.attitude_replay) << " | ";
       md << sci(p.attitude_state) << " | ";
       if (!plan) md << sci(p.attitude_replay) << " | ";
-      md << (p.reference ? "0 (the reference)" : sci(p.final_error))
-         << " | " << p.rhs << " | " << p.steps << " | ";
+      md << (p.reference ? "0 (the reference)" : sci(p.final_error)) << " | ";
+      if (!plan) md << sci(p.momentum) << " | ";
+      md << p.rhs << " | " << p.steps << " | ";
       char buf[32];
       std::snprintf(buf, sizeof buf, "%.3g", 1e3 * p.wall);
       md << buf << " | ";
@@ -402,6 +410,7 @@ std::string markdown(const Sweep& s) {
   // the floor of each method: its smallest attitude deviation, and where
   md << "Floors (smallest " << (plan ? "replay" : "simulated") << " attitude deviation):";
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
+    if (s.points[k].empty()) continue;
     const Point* best = nullptr;
     for (const Point& p : s.points[k]) {
       const double v = plan ? p.attitude_replay : p.attitude_state;
@@ -439,11 +448,12 @@ void writeSweep(h5::File& f, const Sweep& s) {
                       : "the simulated joint path replayed the same way, against the simulated base attitude");
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
     const MethodSpec& m = kMethods[k];
+    if (s.points[k].empty()) continue;  // not run on this problem (IDA on the planner)
     h5::Group mg = g.createGroup(m.key);
     mg.setAttribute("method", m.label);
     if (m.cvode)
       mg.setAttribute("nonlinear_convergence_coef", effectiveNonlinearConvergenceCoef(optionsFor(m, 1e-8)));
-    std::vector<double> tol, atol, att_s, att_r, fe, wall, wall_q;
+    std::vector<double> tol, atol, att_s, att_r, fe, mom, wall, wall_q;
     std::vector<long long> rhs, rhs_q, steps, runs;
     std::vector<std::string> status;
     for (const Point& p : s.points[k]) {
@@ -452,6 +462,7 @@ void writeSweep(h5::File& f, const Sweep& s) {
       att_s.push_back(p.attitude_state);
       att_r.push_back(p.attitude_replay);
       fe.push_back(p.final_error);
+      mom.push_back(p.momentum);
       wall.push_back(p.wall);
       wall_q.push_back(p.wall_no_output);
       rhs.push_back(p.rhs);
@@ -470,6 +481,7 @@ void writeSweep(h5::File& f, const Sweep& s) {
     mg.writeDataset("attitude_state", att_s.data(), dims, "rad");
     mg.writeDataset("attitude_replay", att_r.data(), dims, "rad");
     mg.writeDataset("final_error", fe.data(), dims, "rad");
+    if (!plan) mg.writeDataset("max_angular_momentum", mom.data(), dims, "kg m^2/s");
     mg.writeDataset("rhs_evaluations", rhs.data(), dims, "1");
     mg.writeDataset("steps", steps.data(), dims, "1");
     mg.writeDataset("wall_seconds", wall.data(), dims, "s")
@@ -501,7 +513,7 @@ void writeSweep(h5::File& f, const Sweep& s) {
 // gets near 1e-10)
 void searchReach(Sweep& s, const std::function<ReachRun(const MethodSpec&, double)>& run) {
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
-    if (kMethods[k].method == Method::Euler) {
+    if (kMethods[k].method == Method::Euler || s.points[k].empty()) {
       Reach none;
       none.note = "not searched";
       s.reach.push_back(none);
@@ -521,7 +533,8 @@ std::string reachLine(const Sweep& s, const std::vector<Reach>& reach, const cha
   std::string cv_name;
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
     const Reach& r = reach[k];
-    if (!kMethods[k].cvode || !r.found || (best && r.rhs >= best->rhs)) continue;
+    if (!kMethods[k].cvode || kMethods[k].method == Method::IDA || !r.found || (best && r.rhs >= best->rhs))
+      continue;
     best = &r;
     cv_name = kMethods[k].key;
   }
@@ -546,20 +559,22 @@ std::string goalChecks(const std::vector<Sweep>& sweeps) {
   char buf[400];
   for (const Sweep& s : sweeps) {
     if (s.problem == "simulation") {
-      // the points at rtol 1e-12 of BDF (0) and Adams with the default coefficient (1)
-      double x[2] = {kNaN, kNaN};
-      const std::size_t ks[2] = {methodIndex("bdf"), methodIndex("adams")};
-      for (int k = 0; k < 2; ++k)
+      // the points at rtol 1e-12 of BDF (0), Adams with the default coefficient (1) and IDA (2)
+      double x[3] = {kNaN, kNaN, kNaN};
+      const std::size_t ks[3] = {methodIndex("bdf"), methodIndex("adams"), methodIndex("ida")};
+      for (int k = 0; k < 3; ++k)
         for (const Point& p : s.points[ks[k]])
           if (std::abs(p.tol - 1e-12) < 1e-18) x[k] = p.attitude_state;
       // Adams is what `rnsim simulate` picks for feedforward only (--integrator auto)
       const Point& f = s.bdf_free_momentum;
+      auto met = [](double v) { return v <= kAttitudeGoal ? "met" : "NOT met"; };
       std::snprintf(buf, sizeof buf,
                     "[%s] torque-level base attitude deviation at rtol 1e-12, goal <= 1e-12: Adams (the default "
-                    "without gains) %s: %s; BDF %s: %s; BDF without momentum projection %s: %s (|L| drifts to %s)\n",
-                    s.model.c_str(), sci(x[1]).c_str(), x[1] <= kAttitudeGoal ? "met" : "NOT met",
-                    sci(x[0]).c_str(), x[0] <= kAttitudeGoal ? "met" : "NOT met", sci(f.attitude_state).c_str(),
-                    f.attitude_state <= kAttitudeGoal ? "met" : "NOT met", sci(f.final_error).c_str());
+                    "without gains) %s: %s; BDF %s: %s; BDF without momentum projection %s: %s (|L| drifts to %s); "
+                    "IDA (DAE) %s: %s\n",
+                    s.model.c_str(), sci(x[1]).c_str(), met(x[1]), sci(x[0]).c_str(), met(x[0]),
+                    sci(f.attitude_state).c_str(), met(f.attitude_state), sci(f.momentum).c_str(),
+                    sci(x[2]).c_str(), met(x[2]));
       out << buf;
     }
     // RHS evaluations to reach 1e-10 rad, CVODE (the cheapest of its variants) against RK4:
@@ -651,7 +666,8 @@ int main(int argc, char** argv) {
       p.tol = 1e-12;
       p.attitude_state = r.max_attitude_deviation;
       p.attitude_replay = replayAttitude(model, r);
-      p.final_error = r.max_angular_momentum;  // here: the momentum it lets drift
+      p.final_error = r.goal_error;
+      p.momentum = r.max_angular_momentum;  // the momentum it lets drift
       p.rhs = r.rhs_evaluations;
     }
     searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {

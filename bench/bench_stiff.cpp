@@ -3,8 +3,10 @@
 // critical damping of a 1 kg m^2 joint, 2 sqrt(kp)): the closed loop's fastest modes grow like
 // sqrt(kp / I_min), so explicit and Adams steps shrink while BDF's do not. For each kp and
 // integrator: steps, RHS evaluations (those for difference-quotient Jacobians included), wall
-// time, final tracking error. Models: the paper's dual arm (N = 12, dense Jacobian of 37x37) and
-// tri_arm (N = 17, 47x47) with dense and KLU linear solvers.
+// time, final tracking error, the largest angular momentum and base attitude deviation. Models:
+// the paper's dual arm (N = 12, dense Jacobian of 37x37) and tri_arm (N = 17, 47x47) with dense
+// and KLU linear solvers, and IDA on the DAE form (momentum conservation as the algebraic equation
+// of the base twist, no projection; IDA's difference-quotient Jacobian is dense).
 // Medians of repeated runs in one process: on a shared machine read the ratios.
 #include <algorithm>
 #include <chrono>
@@ -57,8 +59,8 @@ int main() {
     const PlanFile plan = makePlan(model, path, "/tmp/rnsim_bench_stiff_" + c.name + ".h5");
     std::printf("\n%s (N = %d, state %d), plan tf = 5 s, feedforward + PD, start 0.01 rad off the plan, rtol 1e-8\n\n",
                 c.name.c_str(), model.nq, 13 + 2 * model.nq);
-    std::printf("| kp [N m/rad] | integrator | steps | RHS evals | wall ms | final tracking error [rad] |\n");
-    std::printf("|---|---|---|---|---|---|\n");
+    std::printf("| kp [N m/rad] | integrator | steps | RHS evals | wall ms | final tracking error [rad] | max abs L [kg m^2/s] | max attitude [rad] |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
     for (double kp : {0.0, 1e2, 1e4, 1e6}) {
       struct Variant {
         std::string name;
@@ -69,6 +71,7 @@ int main() {
       std::vector<Variant> vs = {{"adams", Method::Adams, NonlinearSolverKind::FixedPoint, LinearSolverKind::Dense},
                                  {"bdf dense", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::Dense}};
       if (c.klu_too) vs.push_back({"bdf klu", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::KLU});
+      vs.push_back({"ida dense (DAE)", Method::IDA, NonlinearSolverKind::Newton, LinearSolverKind::Dense});
       for (const Variant& v : vs) {
         SimulateConfig cfg;
         cfg.kp = kp;
@@ -97,12 +100,13 @@ int main() {
           if (!finished || ms.back() > 2000.0) break;
         }
         if (!finished) {
-          std::printf("| %g | %s | > 20000 per 0.05 s | - | > %.0f | not finished |\n", kp, v.name.c_str(), ms.back());
+          std::printf("| %g | %s | > 20000 per 0.05 s | - | > %.0f | not finished | - | - |\n", kp, v.name.c_str(), ms.back());
           continue;
         }
         std::sort(ms.begin(), ms.end());
-        std::printf("| %g | %s | %ld | %ld | %.1f | %.2e |\n", kp, v.name.c_str(), r.stats.steps,
-                    r.rhs_evaluations, ms[ms.size() / 2], r.sample.back().tracking_error.cwiseAbs().maxCoeff());
+        std::printf("| %g | %s | %ld | %ld | %.1f | %.2e | %.1e | %.1e |\n", kp, v.name.c_str(), r.stats.steps,
+                    r.rhs_evaluations, ms[ms.size() / 2], r.sample.back().tracking_error.cwiseAbs().maxCoeff(),
+                    r.max_angular_momentum, r.max_attitude_deviation);
       }
     }
   }

@@ -7,7 +7,7 @@ panel per model and problem, one colour per integrator.
 
   (a) planner ODE:         solid = independent replay of the joint path, dashed = the state's
                            own quaternion (rounding level by construction)
-  (b) torque-level sim.:   the simulated base attitude
+  (b) torque-level sim.:   the simulated base attitude (IDA, the DAE form, here only)
 
 The grey dotted line is the rounding floor, about 1e-16 per step, drawn as 1e-16 x RHS
 evaluations (an upper bound: every method takes at most one step per RHS evaluation).
@@ -37,6 +37,7 @@ METHODS = [  # group name, legend text, colour
     ("adams_coef01", "CVODE Adams (fixed-point, coefficient 0.1)", "tab:purple"),
     ("rk4", "RK4", "tab:green"),
     ("euler", "explicit Euler", "tab:red"),
+    ("ida", "IDA, DAE form (momentum constraint)", "tab:brown"),  # (b) only
 ]
 PROBLEMS = [("planner", "(a) planner ODE"), ("simulation", "(b) torque-level simulation")]
 
@@ -69,6 +70,8 @@ def main():
                 group = f[model][problem]
                 xs = []
                 for key, label, colour in METHODS:
+                    if key not in group:  # a method not run on this problem (IDA on the planner)
+                        continue
                     g = group[key]
                     rhs = positive(g["rhs_evaluations"][:])
                     xs.extend(rhs[np.isfinite(rhs)])

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "bench/alloc_counter.hpp"
+#include "engine/free_floating_ode.hpp"
 #include "engine/crba.hpp"
 #include "engine/dynamics.hpp"
 #include "engine/reactionless_ode.hpp"
@@ -303,6 +304,42 @@ TEST_P(EveryModel, PlannerJointAccelerationAllocatesNothing) {
     EXPECT_EQ(after.malloc - before.malloc, 0u) << toString(coupling);
     EXPECT_TRUE(qdd.allFinite());
   }
+}
+
+// the torque-level simulation's right-hand side and the momentum residual of its DAE form (IDA)
+TEST_P(EveryModel, FreeFloatingOdeAndDaeResidualAllocateNothing) {
+  ASSERT_TRUE(bench::countsMalloc());
+  struct Hold : JointReference {  // the reference: hold the start angles
+    VecX q0;
+    void evaluate(double, const double*, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
+                  Eigen::Ref<VecX> qdd) override {
+      q = q0;
+      qd.setZero();
+      qdd.setZero();
+    }
+  } hold;
+  const test::RandomState s = test::randomState(model, rng);
+  hold.q0 = s.q;
+  TrackingOptions to;
+  to.kp = 10.0;
+  to.kd = 1.0;
+  FreeFloatingOde ode(model, hold, to);
+  VecX y(ode.size()), ydot(ode.size()), corr = VecX::Zero(ode.size()), err = VecX::Ones(ode.size());
+  y << s.base.position, s.base.quaternion, s.q, s.twist, s.qd;
+  ode.setMomentumReference(y.data());
+  Vec6 r;
+  ode.rates(0.0, y.data(), ydot.data());  // warm-up
+  const bench::AllocCount before = bench::allocCount();
+  for (int k = 0; k < 10; ++k) {
+    ode.rates(0.1 * k, y.data(), ydot.data());
+    ode.momentumResidual(y.data(), r.data());
+    ode.projectMomentum(y.data(), corr.data(), err.data());
+  }
+  const bench::AllocCount after = bench::allocCount();
+  EXPECT_EQ(after.operator_new - before.operator_new, 0u);
+  EXPECT_EQ(after.malloc - before.malloc, 0u);
+  EXPECT_TRUE(ydot.allFinite());
+  EXPECT_LT(r.norm(), 1e-9);  // y is the momentum reference itself
 }
 
 // ---- 100 s of free motion: momentum and energy conserved ----
