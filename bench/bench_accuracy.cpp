@@ -639,6 +639,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: reference plan %s, %zu samples; planner sweep...\n", c.name.c_str(),
                  reference.stop_reason.c_str(), reference.time.size());
     sweeps.push_back(plannerSweep(c.name, model, c.cfg, reference));
+    {
+      // the replay attitude against the sample spacing: at 0.1 s the samples are RK4's own
+      // steps (dt = 0.1 s); finer samples between them come from its cubic Hermite interpolant.
+      // Adams' samples are CVODE's interpolant at every spacing
+      std::string note = "replay attitude against the sample spacing 0.1 / 0.01 / 0.002 s:";
+      for (const auto& [key, tol] : {std::pair<std::string, double>{"adams", 1e-9}, {"rk4", 0.1}}) {
+        const MethodSpec& m = kMethods[methodIndex(key)];
+        note += " " + m.label + " at " + tolText(m, tol) + ":";
+        for (double sdt : {0.1, 0.01, 0.002}) {
+          PlanConfig cfg = c.cfg;
+          cfg.sample_dt = sdt;
+          cfg.integrator = optionsFor(m, tol);
+          note += " " + sci(replayAttitude(model, runPlan(model, cfg)));
+        }
+        note += " rad;";
+      }
+      note.back() = '.';
+      sweeps.back().notes.push_back(note + " At 0.1 s the samples are RK4's own steps; finer ones come from its cubic "
+                                    "Hermite interpolant between steps. Adams' path is equally consistent at every spacing.");
+    }
     const VecX qref = reference.state.back().tail(model.nq);
     searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {
       PlanConfig cfg = c.cfg;
