@@ -220,7 +220,7 @@ SimulateResult runSimulation(const Model& model, const PlanFile& plan, const Sim
     ode.rates(t, y.data(), ydot.data());
     res.time.push_back(t);
     res.state.push_back(y);
-    res.accel.push_back(ydot.tail(6 + n));
+    res.accel.push_back(ydot.segment(7 + n, 6 + n));  // [v0'; w0'; theta''], not the reference's rates
     res.max_attitude_deviation = std::max(
         res.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), plan.base0.quaternion));
     res.max_base_displacement = std::max(res.max_base_displacement, (y.head<3>() - r_start).norm());

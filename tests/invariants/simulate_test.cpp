@@ -54,6 +54,13 @@ TEST_P(SimulateEveryModel, FeedforwardReproducesThePlanWithTheBaseFree) {
   const Vec3 plan_end = plan_result.state.back().head<3>();
   EXPECT_LT((r.state.back().head<3>() - plan_end).norm(), 1e-8);
   EXPECT_TRUE(r.goal_reached);
+  // the written accelerations are the simulated ones: with feedforward only they are the plan's
+  // (its analytic joint accelerations, written by the planner), not the reference's rates
+  double accel = 0.0;
+  for (std::size_t i = 0; i < r.time.size(); ++i)
+    accel = std::max(accel, (r.accel[i].segment(6, model.nq) - plan.qdd[i]).cwiseAbs().maxCoeff());
+  EXPECT_LT(accel, 1e-6);
+  EXPECT_GT(plan.qdd.back().cwiseAbs().maxCoeff() + plan.qdd[plan.qdd.size() / 3].cwiseAbs().maxCoeff(), 1e-4);
 }
 
 TEST_P(SimulateEveryModel, IdaDaeFormAgreesWithCvodeAndHoldsTheMomentumByItsConstraint) {
