@@ -4,7 +4,8 @@
 // sqrt(kp / I_min), so explicit and Adams steps shrink while BDF's do not. For each kp and
 // integrator: steps, RHS evaluations (those for difference-quotient Jacobians included), wall
 // time, final tracking error, the largest angular momentum and base attitude deviation. Models:
-// the paper's dual arm (N = 12, dense Jacobian of 37x37) and tri_arm (N = 17, 47x47) with dense
+// the paper's dual arm (N = 12, state and dense Jacobian 49 x 49: 13 + 2N plus the reference's
+// own N angles) and tri_arm (N = 17, 64 x 64) with dense
 // and KLU linear solvers, and IDA on the DAE form (momentum conservation as the algebraic equation
 // of the base twist, no projection; IDA's difference-quotient Jacobian is dense).
 // Medians of repeated runs in one process: on a shared machine read the ratios.
@@ -57,8 +58,10 @@ int main() {
     const std::string path = src + "/models/" + c.name + ".urdf";
     const Model model = parseUrdfFile(path);
     const PlanFile plan = makePlan(model, path, "/tmp/rnsim_bench_stiff_" + c.name + ".h5");
+    // the state: base pose, joints, base twist, joint rates (13 + 2N) and the reference's own
+    // joint angles (N, the default plan-ode reference)
     std::printf("\n%s (N = %d, state %d), plan tf = 5 s, feedforward + PD, start 0.01 rad off the plan, rtol 1e-8\n\n",
-                c.name.c_str(), model.nq, 13 + 2 * model.nq);
+                c.name.c_str(), model.nq, 13 + 3 * model.nq);
     std::printf("| kp [N m/rad] | integrator | steps | RHS evals | wall ms | final tracking error [rad] | max abs L [kg m^2/s] | max attitude [rad] |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (double kp : {0.0, 1e2, 1e4, 1e6}) {

@@ -184,16 +184,18 @@ void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
   sim->add_option("--rtol", a.rtol, "relative tolerance, CVODE and IDA (default 1e-10)");
   sim->add_option("--atol", a.atol, "absolute tolerance, CVODE and IDA (default 1e-12)");
   sim->add_option("--dt", a.dt, "step of rk4/euler, s (default 1e-3)");
-  sim->add_option("--max-steps", a.max_steps, "CVODE maximum steps per output interval (default 500000)");
+  sim->add_option("--max-steps", a.max_steps, "CVODE/IDA maximum steps per output interval (default 500000)");
   sim->add_option("--max-order", a.max_order,
-                  "CVODE maximum order, <= 12 for adams, <= 5 for bdf (default 0: CVODE's, 12 and 5)");
-  sim->add_option("--initial-step", a.initial_step, "CVODE first step, s (default 0: CVODE's estimate)");
-  sim->add_option("--max-step", a.max_step, "CVODE maximum step, s (default 0: unbounded)");
-  sim->add_option("--nonlinear-solver", a.nonlinear, "newton | fixedpoint (default newton for bdf, fixedpoint for adams)");
+                  "CVODE/IDA maximum order, <= 12 for adams, <= 5 for bdf and ida (default 0: the solver's, "
+                  "12 and 5)");
+  sim->add_option("--initial-step", a.initial_step, "CVODE/IDA first step, s (default 0: the solver's estimate)");
+  sim->add_option("--max-step", a.max_step, "CVODE/IDA maximum step, s (default 0: unbounded)");
+  sim->add_option("--nonlinear-solver", a.nonlinear,
+                  "newton | fixedpoint (default newton for bdf and ida, fixedpoint for adams)");
   sim->add_option("--nonlinear-convergence-coef", a.nonlinear_convergence_coef,
-                  "CVODE's nonlinear convergence coefficient, > 0 (default 0: automatic, 1 for adams "
-                  "with fixedpoint, 0.1 otherwise)");
-  sim->add_option("--linear-solver", a.linear, "dense | klu (default dense)");
+                  "the solver's nonlinear convergence coefficient, > 0 (default 0: automatic, 1 for adams "
+                  "with fixedpoint, 0.33 for ida, 0.1 otherwise)");
+  sim->add_option("--linear-solver", a.linear, "dense | klu (default dense; ida: dense only)");
   sim->add_option("--projection", a.projection, "true|false: quaternion projection (bdf only; default true for bdf)");
   sim->add_option("--momentum-projection", a.momentum_projection,
                   "true|false: with --projection, also project onto the initial momentum (default true)");

@@ -215,8 +215,6 @@ struct CvodeIntegrator::Impl {
   // sets up the Newton linear solver (dense or KLU)
   void setUpLinearSolver();
 
-  // records the first fatal status of a callback; afterwards every callback fails at once
-
   OdeProblem& problem;
   const IntegratorOptions opt;
   const int n;
@@ -362,8 +360,7 @@ T* CvodeIntegrator::Impl::checkPtr(T* p, const char* function) const {
   return p;
 }
 
-// ---- callbacks ----
-
+// ---- callbacks (through the guard: exceptions kept, a fatal status makes the rest fail) ----
 
 int CvodeIntegrator::Impl::rhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* ud) noexcept {
   auto& s = *static_cast<Impl*>(ud);

@@ -160,14 +160,15 @@ IdaIntegrator::~IdaIntegrator() = default;
 void IdaIntegrator::reset(double t0, const double* y0) {
   Impl& s = *impl_;
   if (!std::isfinite(t0)) throw InputError("IdaIntegrator::reset: t0 must be finite");
-  s.base += s.runStats();
   s.log.clear();
-  std::copy(y0, y0 + s.n, data(s.y.get()));
+  // y'(t0) first: a failure there leaves the integrator and its counters as they were
   const int status = s.problem.consistentDerivative(t0, y0, data(s.yp.get()));
   if (status != 0) {
     throw NumericalError("IdaIntegrator::reset: consistentDerivative returned " +
                          std::to_string(status) + " at t0");
   }
+  std::copy(y0, y0 + s.n, data(s.y.get()));
+  s.base += s.runStats();
   s.check(IDAReInit(s.mem.get(), t0, s.y.get(), s.yp.get()), "IDAReInit");
   s.clear_stop_pending = s.stop_set;
   s.stop_set = false;
@@ -229,11 +230,7 @@ AdvanceStatus IdaIntegrator::advance(double tout, double* y, double* t_reached) 
   }
   std::copy(data(s.y.get()), data(s.y.get()) + s.n, y);
   *t_reached = tret;
-  if (flag == IDA_TSTOP_RETURN) {
-    // IDA 6.4 keeps testing a stop time once reached: take it away before the next call
-    s.clear_stop_pending = true;
-    s.stop_set = false;
-  }
+  if (flag == IDA_TSTOP_RETURN) s.stop_set = false;  // IDA disables a stop time once reached
   return AdvanceStatus::ReachedTime;
 }
 

@@ -16,11 +16,11 @@
 #include <string>
 
 #include "bench/alloc_counter.hpp"
-#include "engine/free_floating_ode.hpp"
 #include "engine/crba.hpp"
 #include "engine/dynamics.hpp"
-#include "engine/reactionless_ode.hpp"
 #include "engine/error.hpp"
+#include "engine/free_floating_ode.hpp"
+#include "engine/reactionless_ode.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 #include "integrators/integrator.hpp"
@@ -339,7 +339,20 @@ TEST_P(EveryModel, FreeFloatingOdeAndDaeResidualAllocateNothing) {
   EXPECT_EQ(after.operator_new - before.operator_new, 0u);
   EXPECT_EQ(after.malloc - before.malloc, 0u);
   EXPECT_TRUE(ydot.allFinite());
-  EXPECT_LT(r.norm(), 1e-9);  // y is the momentum reference itself
+  // the residual is the momentum change: a base-twist change delta gives T Hb delta, T moving
+  // the moment to the world origin (Hb from the coupling code at the same configuration)
+  const Vec6 delta = randomWrench(rng);
+  VecX y2 = y;
+  y2.segment<6>(7 + model.nq) += delta;
+  ode.momentumResidual(y2.data(), r.data());
+  Workspace ws(model);
+  forwardKinematics(model, ws, s.base, s.q);
+  computeCoupling(model, ws);
+  const Vec6 d = ws.Hb * delta;
+  Vec6 expected;
+  expected << d.head<3>(), d.tail<3>() + s.base.position.cross(d.head<3>());
+  EXPECT_LT((r - expected).norm(), 1e-10 * (1.0 + expected.norm())) << r.transpose() << "\n"
+                                                                   << expected.transpose();
 }
 
 // ---- 100 s of free motion: momentum and energy conserved ----

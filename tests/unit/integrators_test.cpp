@@ -982,6 +982,7 @@ TEST(Ida, TighterToleranceIsMoreAccurate) {
 TEST(Ida, StopTimeIsReachedExactlyAndThenCleared) {
   DaeOscillator p;
   auto integ = makeIntegrator(p, idaOptions());
+  const double y0[3] = {1.0, 0.0, -1.0};
   double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
   integ->reset(0.0, y);
   integ->setStopTime(1.0);
@@ -994,6 +995,35 @@ TEST(Ida, StopTimeIsReachedExactlyAndThenCleared) {
   EXPECT_NEAR(y[0], std::cos(2.0), 1e-7);
   // a stop time behind the internal time is an input error
   EXPECT_THROW(integ->setStopTime(0.5), InputError);
+  // after a stop: an output just behind it, inside the last step, is interpolated
+  integ->reset(0.0, y0);
+  integ->setStopTime(1.0);
+  ASSERT_EQ(integ->advance(2.0, y, &t), AdvanceStatus::ReachedTime);
+  ASSERT_EQ(t, 1.0);
+  const double h = integ->stats().last_step;
+  ASSERT_GT(h, 1e-3);
+  ASSERT_EQ(integ->advance(1.0 - 0.5 * h, y, &t), AdvanceStatus::ReachedTime);
+  EXPECT_EQ(t, 1.0 - 0.5 * h);
+  EXPECT_NEAR(y[0], std::cos(t), 1e-7);
+}
+
+TEST(Ida, FailedResetLeavesTheCountersAlone) {
+  struct NoStart : DaeOscillator {
+    int consistentDerivative(double t, const double* y, double* yp) override {
+      return fail ? -1 : DaeOscillator::consistentDerivative(t, y, yp);
+    }
+    bool fail = false;
+  } p;
+  auto integ = makeIntegrator(p, idaOptions());
+  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+  integ->reset(0.0, y);
+  integ->advance(1.0, y, &t);
+  const IntegratorStats before = integ->stats();
+  p.fail = true;
+  EXPECT_THROW(integ->reset(0.0, y), NumericalError);
+  EXPECT_THROW(integ->reset(0.0, y), NumericalError);
+  EXPECT_EQ(integ->stats().steps, before.steps);
+  EXPECT_EQ(integ->stats().rhs_evals, before.rhs_evals);
 }
 
 TEST(Ida, ResetRestartsAndStatsAccumulate) {
