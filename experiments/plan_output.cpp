@@ -67,6 +67,18 @@ void writeSegmentStats(h5::Group& g, const std::vector<IntegratorStats>& stats) 
   }
 }
 
+void writeBaseDeviationRows(h5::Group& g, const std::vector<VecX>& state) {
+  const std::size_t T = state.size();
+  if (T == 0) return;
+  const Vec4 q0 = state.front().segment<4>(3).normalized();
+  const Vec3 r0 = state.front().head<3>();
+  writeScalarRows(g, "attitude_deviation", T, "rad", [&](std::size_t i) {
+    return ReactionlessOde::attitudeDeviation(state[i].segment<4>(3).normalized(), q0);
+  });
+  writeScalarRows(g, "base_displacement", T, "m",
+                  [&](std::size_t i) { return (state[i].head<3>() - r0).norm(); });
+}
+
 void writeIntegratorAttributes(h5::Group& g, const IntegratorOptions& o) {
   g.setAttribute("integrator", toString(o.method));
   g.setAttribute("rtol", o.rtol);
@@ -167,6 +179,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
     rows("joint_acceleration", "rad/s^2", [&](std::size_t i) { return sm[i].joint_acceleration; });
     rows("base_position", "m", [&](std::size_t i) { return st[i].head(3); });
     rows("base_orientation", "1", [&](std::size_t i) { return st[i].segment(3, 4); });
+    writeBaseDeviationRows(g, r.state);
     rows("base_linear_velocity", "m/s", [&](std::size_t i) { return sm[i].base_linear_velocity; });
     rows("base_angular_velocity", "rad/s", [&](std::size_t i) { return sm[i].base_angular_velocity; });
     rows("linear_momentum", "kg m/s", [&](std::size_t i) { return sm[i].linear_momentum; });

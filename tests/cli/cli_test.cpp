@@ -152,7 +152,7 @@ TEST(CliPlan, FileFollowsLayoutVersionOne) {
       {"joint_position", {T, 12}}, {"joint_velocity", {T, 12}}, {"base_position", {T, 3}},
       {"base_orientation", {T, 4}}, {"base_linear_velocity", {T, 3}}, {"base_angular_velocity", {T, 3}},
       {"linear_momentum", {T, 3}}, {"angular_momentum", {T, 3}}, {"end_effector_position", {T, 2, 3}},
-      {"coupling_min_singular_value", {T}}};
+      {"coupling_min_singular_value", {T}}, {"attitude_deviation", {T}}, {"base_displacement", {T}}};
   h5::Group traj = f.openGroup("trajectory");
   for (const auto& [name, shape] : shapes) {
     SCOPED_TRACE(name);
@@ -213,6 +213,49 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(system(("ls " + tmpDir() + " | grep -q part").c_str()) == 0, false);
 }
 
+// the attitude-deviation and displacement series against the written base pose, recomputed here
+// with quaternion algebra (angle of conj(q_0) q), and against the summary's maxima
+void expectBaseDeviationSeries(const std::string& path) {
+  h5::File f = h5::File::openReadOnly(path);
+  h5::Group traj = f.openGroup("trajectory");
+  std::vector<std::size_t> dims;
+  const std::vector<double> q = traj.readDoubles("base_orientation", &dims);
+  const std::size_t T = dims[0];
+  const std::vector<double> r = traj.readDoubles("base_position");
+  const std::vector<double> att = traj.readDoubles("attitude_deviation", &dims);
+  ASSERT_EQ(dims, (std::vector<std::size_t>{T}));
+  const std::vector<double> disp = traj.readDoubles("base_displacement");
+  EXPECT_EQ(traj.openDataset("attitude_deviation").units(), "rad");
+  EXPECT_EQ(traj.openDataset("base_displacement").units(), "m");
+  double max_att = 0.0, max_disp = 0.0;
+  for (std::size_t i = 0; i < T; ++i) {
+    const double* a = &q[0];
+    const double* b = &q[4 * i];
+    // w and vector part of conj(a) * b
+    const double w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    const double vx = a[0] * b[1] - b[0] * a[1] - (a[2] * b[3] - a[3] * b[2]);
+    const double vy = a[0] * b[2] - b[0] * a[2] - (a[3] * b[1] - a[1] * b[3]);
+    const double vz = a[0] * b[3] - b[0] * a[3] - (a[1] * b[2] - a[2] * b[1]);
+    const double angle = 2.0 * std::atan2(std::sqrt(vx * vx + vy * vy + vz * vz), std::abs(w));
+    EXPECT_NEAR(att[i], angle, 1e-12) << i;
+    const double d = std::hypot(r[3 * i] - r[0], r[3 * i + 1] - r[1], r[3 * i + 2] - r[2]);
+    EXPECT_NEAR(disp[i], d, 1e-12) << i;
+    max_att = std::max(max_att, att[i]);
+    max_disp = std::max(max_disp, disp[i]);
+  }
+  EXPECT_NEAR(max_att, f.readAttributeDouble("max_attitude_deviation"), 1e-12);
+  EXPECT_NEAR(max_disp, f.readAttributeDouble("max_base_displacement"), 1e-12);
+}
+
+TEST(CliPlan, AttitudeDeviationAndDisplacementSeriesFollowTheBasePose) {
+  // without projection the base turns and moves: the series have something to show
+  const std::string out = tmpDir() + "/deviation.h5";
+  ASSERT_EQ(run(planArgs(out, "--rns none --max-segments 1 --sample-dt 0.1")).status, 0);
+  expectBaseDeviationSeries(out);
+  h5::File f = h5::File::openReadOnly(out);
+  EXPECT_GT(f.readAttributeDouble("max_attitude_deviation"), 1e-4);  // 4.6e-4 rad for this small move
+}
+
 TEST(CliPlan, ConfigFileWithCommandLineOverride) {
   const std::string yaml = tmpDir() + "/run.yaml";
   const std::string out = tmpDir() + "/from_yaml.h5";
@@ -267,6 +310,7 @@ TEST(CliSimulate, RunsAPlanAndWritesTorquesAndTrackingError) {
   f.readDoubles("trajectory/tracking_error", &dims);
   EXPECT_EQ(dims[1], 12u);
   EXPECT_DOUBLE_EQ(f.openGroup("config").readAttributeDouble("kp"), 100.0);
+  expectBaseDeviationSeries(out);
 }
 
 TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
