@@ -63,6 +63,7 @@ const double kRepeatBelow = 1.0;      // s: points cheaper than this are run 3 t
 const double kSkipAbove = 10.0;       // s: fixed-step simulation points predicted above this are skipped
 const double kReachGoal = 1e-10;      // rad: the attitude of the second goal check (replay / simulated)
 const double kAttitudeGoal = 1e-12;   // rad: the torque-level goal at rtol 1e-12
+const double kRounding = 1e-16;       // rad per step: the rounding floor of the attitude
 
 struct MethodSpec {
   std::string key;    // HDF5 group name
@@ -407,21 +408,34 @@ std::string markdown(const Sweep& s) {
       md << p.runs << (p.status == "ok" ? "" : " (" + p.status + ")") << " |\n";
     }
   md << "\n";
-  // the floor of each method: its smallest attitude deviation, and where
-  md << "Floors (smallest " << (plan ? "replay" : "simulated") << " attitude deviation):";
+  // the floor of each method: its smallest attitude deviation and where; and whether it reaches
+  // the rounding floor, taken as 1e-16 rad per step (the loosest point at or below it)
+  md << "Floors (smallest " << (plan ? "replay" : "simulated")
+     << " attitude deviation) and the rounding floor, 1e-16 rad x steps:";
   for (std::size_t k = 0; k < kMethods.size(); ++k) {
     if (s.points[k].empty()) continue;
     const Point* best = nullptr;
+    const Point* at_floor = nullptr;
     for (const Point& p : s.points[k]) {
-      const double v = plan ? p.attitude_replay : p.attitude_state;
-      if (!std::isnan(v) && (!best || v < (plan ? best->attitude_replay : best->attitude_state))) best = &p;
+      const double v = s.measure(p);
+      if (std::isnan(v)) continue;
+      if (!best || v < s.measure(*best)) best = &p;
+      if (!at_floor && v <= kRounding * double(p.steps)) at_floor = &p;
     }
     md << "\n* " << kMethods[k].label << ": ";
-    if (best)
-      md << sci(plan ? best->attitude_replay : best->attitude_state) << " rad at "
-         << tolText(kMethods[k], best->tol);
-    else
+    if (!best) {
       md << "no result";
+      continue;
+    }
+    md << "smallest " << sci(s.measure(*best)) << " rad at " << tolText(kMethods[k], best->tol) << "; ";
+    if (at_floor) {
+      md << "at the rounding floor from " << tolText(kMethods[k], at_floor->tol) << " on ("
+         << sci(s.measure(*at_floor)) << " rad <= 1e-16 x " << at_floor->steps << " steps)";
+    } else {
+      char ratio[32];
+      std::snprintf(ratio, sizeof ratio, "%.3g", s.measure(*best) / (kRounding * double(best->steps)));
+      md << "does not reach it: " << ratio << " x (1e-16 x " << best->steps << " steps) at its best point";
+    }
   }
   md << "\n";
   for (const std::string& note : s.notes) md << "\nNote: " << note << "\n";
