@@ -168,6 +168,26 @@ TEST_P(PlanInvariants, SegmentSwitchesAtMultiplesOfTf) {
   }
 }
 
+TEST_P(PlanInvariants, SegmentEndsDoNotDependOnTheTiming) {
+  // theta' = P(theta) (theta_goal - theta_k) sigma'(t): the path is the solution of
+  // d theta / d sigma = P(theta) (theta_goal - theta_k) for sigma from 0 to 1, whatever tf (and
+  // whatever the profile sigma(t)); so is the base pose, a path integral of the joint motion
+  for (double tf : {1.0, 25.0}) {
+    SCOPED_TRACE(tf);
+    PlanConfig other = cfg;
+    other.tf = tf;
+    const PlanResult r = runPlan(model, other);
+    ASSERT_EQ(r.segments.size(), result.segments.size());
+    for (std::size_t k = 0; k < r.segments.size(); ++k) {
+      EXPECT_EQ(r.segments[k].end_event, result.segments[k].end_event);
+      EXPECT_LT((r.segments[k].q_end - result.segments[k].q_end).cwiseAbs().maxCoeff(), 1e-8) << k;
+    }
+    EXPECT_LT((r.state.back().head<3>() - result.state.back().head<3>()).norm(), 1e-8);
+    EXPECT_LT(ReactionlessOde::attitudeDeviation(r.state.back().segment<4>(3), result.state.back().segment<4>(3)), 1e-8);
+    EXPECT_NEAR(r.time.back() / tf, result.time.back() / cfg.tf, 1e-9);  // the same fraction of the profile
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Plans, PlanInvariants,
     ::testing::Values(Case{"paper_dual6dof.urdf", RnsMode::PerArm, CouplingKind::Angular},
