@@ -40,6 +40,13 @@ struct NumericalError : Error {
   using Error::Error;
 };
 
+/// A number as error messages show it: 6 significant digits, no trailing zeros (100, 0.5, 1e-12).
+inline std::string numberText(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 }  // namespace rnsim
 
 /// Throws rnsim::SizeError("WHAT: expected N, got M") when the sizes differ.

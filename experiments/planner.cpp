@@ -25,6 +25,12 @@ void PlanConfig::validate(const Model& m) const {
   if (!finite(qf)) throw InputError("qf: values must be finite");
   if (!(tf > 0.0) || !std::isfinite(tf)) throw InputError("tf: must be a finite number > 0");
   if (max_segments < 1) throw InputError("max_segments: must be >= 1");
+  // a first step over the whole segment lands where the profile is at rest again: the error
+  // estimate is zero there and the step would be accepted with the joints not moved
+  if (integrator.initial_step >= 0.5 * tf)
+    throw InputError("initial_step: " + numberText(integrator.initial_step) +
+                     " s is not below half the segment length tf (" + numberText(tf) +
+                     " s): the first step would skip the motion");
   if (integrator.method == Method::IDA)
     throw InputError("integrator: ida integrates the DAE form of `rnsim simulate` only; the planner "
                      "ODE takes adams, bdf, rk4 or euler");
