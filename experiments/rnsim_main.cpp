@@ -321,6 +321,11 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "rnsim: error: " << e.what() << "\n";
     return 2;
+  } catch (const NumericalError& e) {
+    // the integrator gave up (too much work, repeated convergence failures): not a bug, and not
+    // bad input either; the message names the solver call, its flag and the time
+    std::cerr << "rnsim: numerical failure: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "rnsim: internal error: " << e.what() << "\n";
     return 1;

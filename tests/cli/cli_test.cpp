@@ -349,6 +349,21 @@ TEST(CliSimulate, AutomaticIntegratorIsAdamsForFeedforwardAndBdfWithGains) {
   }
 }
 
+TEST(CliSimulate, SolverFailureExitsOneWithOneLineAndWritesNothing) {
+  const std::string plan = tmpDir() + "/for_sim_fail.h5";
+  ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);
+  const std::string out = tmpDir() + "/sim_fail.h5";
+  for (const std::string m : {"bdf", "ida"}) {
+    SCOPED_TRACE(m);
+    const CmdResult r = run("simulate --plan " + plan + " --out " + out + " --integrator " + m + " --max-steps 3");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_THAT(r.err, HasSubstr("rnsim: numerical failure: "));
+    EXPECT_THAT(r.err, HasSubstr("TOO_MUCH_WORK"));
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(exists(out));
+  }
+}
+
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
   const std::string plan = tmpDir() + "/for_sim_bad.h5";
   ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);
