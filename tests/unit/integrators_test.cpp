@@ -238,6 +238,19 @@ IntegratorOptions fixedStep(Method m, double dt) {
   return o;
 }
 
+// advancing to tout throws the problem's own std::runtime_error(message), unwrapped
+void expectProblemException(Integrator& integ, double* y, double tout, const char* message) {
+  double t = 0.0;
+  try {
+    integ.advance(tout, y, &t);
+    ADD_FAILURE() << "no exception";
+  } catch (const Error& e) {
+    ADD_FAILURE() << "rnsim::Error instead of the problem's exception: " << e.what();
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), message);
+  }
+}
+
 // max-norm error of the oscillator at time T against (cos T, -sin T)
 double oscillatorError(const IntegratorOptions& o, double T) {
   Oscillator p;
@@ -460,16 +473,9 @@ TEST_P(Cvode, FatalRhsFailureIsNumericalError) {
 TEST_P(Cvode, ExceptionFromRhsPropagates) {
   Faulty p(1);
   auto integ = makeIntegrator(p, opts());
-  double y = 1.0, t = 0.0;
+  double y = 1.0;
   integ->reset(0.0, &y);
-  try {
-    integ->advance(2.0, &y, &t);
-    ADD_FAILURE() << "no exception";
-  } catch (const Error& e) {
-    ADD_FAILURE() << "rnsim::Error instead of the problem's exception: " << e.what();
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "boom");
-  }
+  expectProblemException(*integ, &y, 2.0, "boom");
 }
 
 // ---- CVODE specifics ----
@@ -1077,16 +1083,9 @@ TEST(Ida, ResidualFailuresAndExceptions) {
   {
     DaeOscillator p(1);  // the problem's exception comes through unchanged
     auto integ = makeIntegrator(p, idaOptions());
-    double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+    double y[3] = {1.0, 0.0, -1.0};
     integ->reset(0.0, y);
-    try {
-      integ->advance(2.0, y, &t);
-      ADD_FAILURE() << "no exception";
-    } catch (const Error& e) {
-      ADD_FAILURE() << "rnsim::Error instead of the problem's exception: " << e.what();
-    } catch (const std::runtime_error& e) {
-      EXPECT_STREQ(e.what(), "boom");
-    }
+    expectProblemException(*integ, y, 2.0, "boom");
   }
 }
 
