@@ -67,8 +67,10 @@ void writeSegmentStats(h5::Group& g, const std::vector<IntegratorStats>& stats) 
   }
 }
 
-void writeBaseDeviationRows(h5::Group& g, const std::vector<VecX>& state) {
+void writeBasePoseRows(h5::Group& g, const std::vector<VecX>& state) {
   const std::size_t T = state.size();
+  writeVectorRows(g, "base_position", T, "m", [&](std::size_t i) { return state[i].head(3); });
+  writeVectorRows(g, "base_orientation", T, "1", [&](std::size_t i) { return state[i].segment(3, 4); });
   if (T == 0) return;
   const Vec4 q0 = state.front().segment<4>(3).normalized();
   const Vec3 r0 = state.front().head<3>();
@@ -177,9 +179,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
     rows("joint_position", "rad", [&](std::size_t i) { return st[i].segment(7, N); });
     rows("joint_velocity", "rad/s", [&](std::size_t i) { return sm[i].joint_velocity; });
     rows("joint_acceleration", "rad/s^2", [&](std::size_t i) { return sm[i].joint_acceleration; });
-    rows("base_position", "m", [&](std::size_t i) { return st[i].head(3); });
-    rows("base_orientation", "1", [&](std::size_t i) { return st[i].segment(3, 4); });
-    writeBaseDeviationRows(g, r.state);
+    writeBasePoseRows(g, r.state);
     rows("base_linear_velocity", "m/s", [&](std::size_t i) { return sm[i].base_linear_velocity; });
     rows("base_angular_velocity", "rad/s", [&](std::size_t i) { return sm[i].base_angular_velocity; });
     rows("linear_momentum", "kg m/s", [&](std::size_t i) { return sm[i].linear_momentum; });

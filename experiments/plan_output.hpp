@@ -82,10 +82,11 @@ inline void writeMatrixRows(h5::Group& g, const std::string& name, const std::ve
   });
 }
 
-/// /trajectory/attitude_deviation (T, rad: rotation angle of the base from its attitude at the
-/// first sample) and /trajectory/base_displacement (T, m: |r0 - r0 at the first sample|), from
-/// states whose first 7 entries are the base pose [r0, q0 (w x y z)].
-void writeBaseDeviationRows(h5::Group& g, const std::vector<VecX>& state);
+/// The base-pose series of /trajectory from states whose first 7 entries are the base pose
+/// [r0, q0 (w x y z)]: base_position (T, 3, m), base_orientation (T, 4), attitude_deviation (T,
+/// rad: rotation angle from the attitude at the first sample) and base_displacement (T, m:
+/// |r0 - r0 at the first sample|).
+void writeBasePoseRows(h5::Group& g, const std::vector<VecX>& state);
 
 /// Software version, and the git revision of the source tree at build time ("-dirty" when tracked
 /// files had uncommitted changes, "unknown" outside a git checkout).

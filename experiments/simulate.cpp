@@ -313,9 +313,7 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
     rows("joint_position", "rad", [&](std::size_t i) { return st[i].segment(7, N); });
     rows("joint_velocity", "rad/s", [&](std::size_t i) { return st[i].segment(13 + N, N); });
     rows("joint_acceleration", "rad/s^2", [&](std::size_t i) { return r.accel[i].segment(6, N); });
-    rows("base_position", "m", [&](std::size_t i) { return st[i].head(3); });
-    rows("base_orientation", "1", [&](std::size_t i) { return st[i].segment(3, 4); });
-    writeBaseDeviationRows(g, r.state);
+    writeBasePoseRows(g, r.state);
     rows("base_linear_velocity", "m/s", [&](std::size_t i) { return st[i].segment(7 + N, 3); });
     rows("base_angular_velocity", "rad/s", [&](std::size_t i) { return st[i].segment(10 + N, 3); });
     rows("linear_momentum", "kg m/s", [&](std::size_t i) { return sm[i].linear_momentum; });
