@@ -9,6 +9,13 @@
 
 namespace rnsim {
 
+void checkFirstStep(double initial_step, double segment_length, const std::string& field,
+                    const std::string& segment_name) {
+  if (initial_step < 0.5 * segment_length) return;
+  throw InputError(field + ": " + numberText(initial_step) + " s is not below half " + segment_name +
+                   " (" + numberText(segment_length) + " s): the first step would skip the motion");
+}
+
 void PlanConfig::validate(const Model& m) const {
   auto finite = [](const std::vector<double>& v) {
     for (double x : v)
@@ -25,12 +32,7 @@ void PlanConfig::validate(const Model& m) const {
   if (!finite(qf)) throw InputError("qf: values must be finite");
   if (!(tf > 0.0) || !std::isfinite(tf)) throw InputError("tf: must be a finite number > 0");
   if (max_segments < 1) throw InputError("max_segments: must be >= 1");
-  // a first step over the whole segment lands where the profile is at rest again: the error
-  // estimate is zero there and the step would be accepted with the joints not moved
-  if (integrator.initial_step >= 0.5 * tf)
-    throw InputError("initial_step: " + numberText(integrator.initial_step) +
-                     " s is not below half the segment length tf (" + numberText(tf) +
-                     " s): the first step would skip the motion");
+  checkFirstStep(integrator.initial_step, tf, "initial_step", "the segment length tf");
   if (integrator.method == Method::IDA)
     throw InputError("integrator: ida integrates the DAE form of `rnsim simulate` only; the planner "
                      "ODE takes adams, bdf, rk4 or euler");

@@ -79,6 +79,12 @@ struct PlanResult {
   double wall_seconds = 0.0;
 };
 
+/// Refuses a first integrator step of half a segment or more (InputError "FIELD: H s is not below
+/// half SEGMENT_NAME (L s): ..."): such a step lands where the quartic profile is at rest again,
+/// the error estimate there is zero and the step is accepted with the joints not moved.
+void checkFirstStep(double initial_step, double segment_length, const std::string& field,
+                    const std::string& segment_name);
+
 /// Runs the plan (no output files). Throws InputError for a bad configuration, NumericalError when
 /// the integrator fails.
 PlanResult runPlan(const Model& model, const PlanConfig& config);

@@ -190,15 +190,10 @@ SimulateResult runSimulation(const Model& model, const PlanFile& plan, const Sim
   if (ode_reference && !plan.has_planner)
     throw InputError(plan.path + ": no planner set-up (/config rns, coupling, tf, qf and /segments) "
                      "for --reference plan-ode; use --reference samples");
-  {
-    // as for the planner: a first step over a whole segment lands where the motion is at rest
-    // again, with a zero error estimate, and would be accepted with the joints not moved
-    const double seg = ode_reference ? plan.tf : plan.time.back() - plan.time.front();
-    if (cfg.integrator.initial_step >= 0.5 * seg)
-      throw InputError("--initial-step: " + numberText(cfg.integrator.initial_step) +
-                       " s is not below half the plan's segment length (" + numberText(seg) +
-                       " s): the first step would skip the motion");
-  }
+  // as for the planner: a first step over a whole segment would skip the motion
+  checkFirstStep(cfg.integrator.initial_step,
+                 ode_reference ? plan.tf : plan.time.back() - plan.time.front(), "--initial-step",
+                 "the plan's segment length");
   SampledReference sampled(JointTrajectory(plan.time, plan.q, plan.qd, plan.qdd));
   PlannerReference planned(model, plan.planner);
   JointReference& ref = ode_reference ? static_cast<JointReference&>(planned) : sampled;
