@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -251,6 +252,22 @@ void expectProblemException(Integrator& integ, double* y, double tout, const cha
   }
 }
 
+// advancing to tout fails with a NumericalError whose message holds every one of `parts`, and
+// the solver prints nothing on stderr
+void expectSilentNumericalError(Integrator& integ, double* y, double tout,
+                                std::initializer_list<const char*> parts) {
+  double t = 0.0;
+  ::testing::internal::CaptureStderr();
+  try {
+    integ.advance(tout, y, &t);
+    ADD_FAILURE() << "no exception";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    for (const char* part : parts) EXPECT_NE(what.find(part), std::string::npos) << what;
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+}
+
 // max-norm error of the oscillator at time T against (cos T, -sin T)
 double oscillatorError(const IntegratorOptions& o, double T) {
   Oscillator p;
@@ -456,18 +473,9 @@ TEST_P(Cvode, RecoverableRhsFailureIsRetried) {
 TEST_P(Cvode, FatalRhsFailureIsNumericalError) {
   Faulty p(0);
   auto integ = makeIntegrator(p, opts());
-  double y = 1.0, t = 0.0;
+  double y = 1.0;
   integ->reset(0.0, &y);
-  ::testing::internal::CaptureStderr();
-  try {
-    integ->advance(2.0, &y, &t);
-    ADD_FAILURE() << "no exception";
-  } catch (const NumericalError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("CVode: CV_"), std::string::npos) << what;
-    EXPECT_NE(what.find("at t = "), std::string::npos) << what;
-  }
-  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");  // CVODE printed nothing
+  expectSilentNumericalError(*integ, &y, 2.0, {"CVode: CV_", "at t = "});
 }
 
 TEST_P(Cvode, ExceptionFromRhsPropagates) {
@@ -1067,18 +1075,9 @@ TEST(Ida, ResidualFailuresAndExceptions) {
   {
     DaeOscillator p(0);  // fatal
     auto integ = makeIntegrator(p, idaOptions());
-    double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+    double y[3] = {1.0, 0.0, -1.0};
     integ->reset(0.0, y);
-    ::testing::internal::CaptureStderr();
-    try {
-      integ->advance(2.0, y, &t);
-      ADD_FAILURE() << "no exception";
-    } catch (const NumericalError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("IDASolve: IDA_"), std::string::npos) << what;
-      EXPECT_NE(what.find("the residual returned -1"), std::string::npos) << what;
-    }
-    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");  // IDA printed nothing
+    expectSilentNumericalError(*integ, y, 2.0, {"IDASolve: IDA_", "the residual returned -1"});
   }
   {
     DaeOscillator p(1);  // the problem's exception comes through unchanged
