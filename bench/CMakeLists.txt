@@ -1,4 +1,5 @@
-# Benchmarks (STYLE G13); how to run them and the numbers measured: bench/README.md.
+# Benchmarks, each against a baseline in the same binary; how to run them and the numbers
+# measured: bench/README.md.
 find_package(benchmark REQUIRED)
 
 # bench_planner: right-hand side and whole-plan cost of the reactionless planner, per integrator
@@ -45,7 +46,7 @@ target_include_directories(bench_coupling PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_coupling PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_coupling PRIVATE rnsim::engine benchmark::benchmark rnsim_warnings)
 
-# zero heap allocation per evaluation, checked mechanically (G5): fast mode, no timing
+# zero heap allocation per evaluation, checked by a counting operator new: fast mode, no timing
 if(RNSIM_BUILD_TESTS)
   add_test(NAME bench_coupling_no_allocation COMMAND bench_coupling --rnsim_check_allocations)
 endif()

@@ -1,6 +1,7 @@
 #pragma once
 /// \file alloc_counter.hpp
-/// Heap-allocation counters of the benchmark binary (STYLE G5, G13). alloc_counter.cpp replaces
+/// Heap-allocation counters of the benchmark binary, which show zero allocations per
+/// evaluation. alloc_counter.cpp replaces
 /// the global operator new (every form) and, on glibc, malloc/calloc/realloc/memalign/
 /// posix_memalign/aligned_alloc/valloc/pvalloc, forwarding to glibc. Both are needed: C++
 /// containers go through operator new, but Eigen's aligned_malloc (dynamic-size temporaries) and

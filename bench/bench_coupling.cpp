@@ -1,5 +1,5 @@
 // bench_coupling: the cost of one evaluation of the paper's coupling matrices against MuJoCo's
-// mass matrix for the same model, in the same binary (STYLE G13).
+// mass matrix for the same model, in the same binary (a fair baseline).
 //
 //   (a) rnsim forwardKinematics + computeCoupling: Hb, Hbm, Ht_b, Ht_bm (and the LLT of Hb);
 //   (b) rnsim forwardKinematics + computeMassMatrix: the full H (nv x nv), for reference;

@@ -1,6 +1,6 @@
 #pragma once
 /// \file error.hpp
-/// The error hierarchy of rnsim (STYLE G6). Input errors (files, options, sizes) are thrown as
+/// The error hierarchy of rnsim. Input errors (files, options, sizes) are thrown as
 /// typed exceptions whose what() is one line naming the file, element or field, and the problem;
 /// command-line programs map InputError to exit status 2. Failures of the numerics (an integrator
 /// giving up) are NumericalError and map to exit status 1.

@@ -1,9 +1,10 @@
 #pragma once
 /// \file model.hpp
-/// The constant description of a free-floating multi-arm robot (STYLE G1): topology, fixed
-/// placements, inertias, joint axes, names, arm partition and limits. Built once (by parseUrdf or
-/// by hand through finalizeModel) and never changed by an algorithm; every per-evaluation buffer
-/// lives in a Workspace. Conventions (frames, ordering): docs/conventions.md.
+/// The constant description of a free-floating multi-arm robot: topology, fixed placements,
+/// inertias, joint axes, names, arm partition and limits. Built once (by parseUrdfFile or
+/// parseUrdfString in engine/urdf.hpp, or by hand through finalizeModel) and never changed by an
+/// algorithm; every per-evaluation buffer lives in a Workspace. Conventions (frames, ordering):
+/// docs/conventions.md.
 #include <array>
 #include <string>
 #include <vector>

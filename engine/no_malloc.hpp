@@ -1,8 +1,9 @@
 #pragma once
 /// \file no_malloc.hpp
-/// NoMallocScope (STYLE G5): forbids Eigen heap allocation in a hot block when the build defines
-/// EIGEN_RUNTIME_NO_MALLOC (CMake option RNSIM_CHECK_MALLOC), so an allocation aborts at its
-/// source; restores the previous setting on exit, exceptions included. A no-op otherwise.
+/// NoMallocScope, so that no-allocation is checked by the build, not hoped for: forbids Eigen heap
+/// allocation in a hot block when the build defines EIGEN_RUNTIME_NO_MALLOC (CMake option
+/// RNSIM_CHECK_MALLOC), so an allocation aborts at its source; restores the previous setting on
+/// exit, exceptions included. A no-op otherwise.
 #include <Eigen/Core>
 
 namespace rnsim {

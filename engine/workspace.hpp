@@ -1,7 +1,8 @@
 #pragma once
 /// \file workspace.hpp
-/// Per-evaluation buffers for one Model (STYLE G1, G2). The constructor is the only place that
-/// allocates; every algorithm takes (const Model&, Workspace&) and writes its results here.
+/// Per-evaluation buffers for one Model, each field documented with the stage that fills it, its
+/// frame and its shape. The constructor is the only place that allocates; every algorithm takes
+/// (const Model&, Workspace&) and writes its results here.
 /// Frames: "world" is the inertial frame; positions marked "rel. base" are world-axis vectors
 /// measured from the base-frame origin r0 (so they do not depend on where the base is).
 #include <vector>

@@ -195,7 +195,7 @@ double* data(N_Vector v) { return N_VGetArrayPointer(v); }
 struct CvodeIntegrator::Impl {
   Impl(OdeProblem& p, const IntegratorOptions& o);
 
-  // ---- C callbacks: thin, noexcept, non-allocating (STYLE G8) ----
+  // ---- C callbacks: thin, noexcept, non-allocating; exceptions are kept and rethrown ----
   static int rhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* ud) noexcept;
   static int rootAdapter(sunrealtype t, N_Vector y, sunrealtype* g, void* ud) noexcept;
   static int projAdapter(sunrealtype t, N_Vector y, N_Vector corr, sunrealtype eps, N_Vector err,

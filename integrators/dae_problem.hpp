@@ -2,9 +2,9 @@
 /// \file dae_problem.hpp
 /// The problem side of a DAE integrator (IDA): F(t, y, y') = 0 with y of fixed size n, each
 /// component either differential (its derivative appears in F) or algebraic. Return codes as for
-/// OdeProblem (STYLE G8): 0 success, > 0 recoverable (the integrator retries with a smaller step),
-/// < 0 fatal. Callbacks are in the hot path: they must not allocate; they may throw (the integrator
-/// rethrows once the solver has returned).
+/// OdeProblem (CVODE's user-function contract): 0 success, > 0 recoverable (the integrator
+/// retries with a smaller step), < 0 fatal. Callbacks are in the hot path: they must not
+/// allocate; they may throw (the integrator rethrows once the solver has returned).
 namespace rnsim {
 
 /// An implicit differential-algebraic problem F(t, y, y') = 0, y in R^n, as seen by IdaIntegrator.

@@ -1,9 +1,9 @@
 #pragma once
 /// \file integrator.hpp
-/// The integrator interface of rnsim (STYLE G7, G9): options with defaults, cumulative statistics
-/// in CVODE's vocabulary, and an abstract Integrator implemented by CVODE (Adams, BDF) and by the
-/// fixed-step explicit methods (RK4, Euler) for an OdeProblem, and by IDA for a DaeProblem. Create
-/// one with makeIntegrator().
+/// The integrator interface of rnsim, in the SUNDIALS idiom: options with defaults, cumulative
+/// statistics in CVODE's vocabulary, and an abstract Integrator implemented by CVODE (Adams, BDF)
+/// and by the fixed-step explicit methods (RK4, Euler) for an OdeProblem, and by IDA for a
+/// DaeProblem. Create one with makeIntegrator().
 ///
 /// Typical use:
 /// \code
@@ -49,7 +49,7 @@ struct IntegratorOptions;
 /// for IDA, else CVODE's 0.1).
 double effectiveNonlinearConvergenceCoef(const IntegratorOptions& options);
 
-/// Integrator settings with defaults, modelled on CVODE's optional inputs (STYLE G9).
+/// Integrator settings with defaults, modelled on CVODE's optional inputs.
 /// The fixed-step methods use dt and max_steps only.
 struct IntegratorOptions {
   Method method = Method::Adams;

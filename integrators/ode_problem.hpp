@@ -2,7 +2,7 @@
 /// \file ode_problem.hpp
 /// The problem side of an integrator: y' = f(t, y) with y of fixed size n, optional root functions
 /// g(t, y) (events), an optional projection onto a constraint manifold and an optional Jacobian
-/// df/dy. The return codes follow CVODE's user-function contract (STYLE G8): 0 is success, > 0 is
+/// df/dy. The return codes follow CVODE's user-function contract: 0 is success, > 0 is
 /// recoverable (an adaptive integrator retries with a smaller step), < 0 is fatal.
 ///
 /// Every callback is in the hot path: implementations must not allocate. They may throw; the

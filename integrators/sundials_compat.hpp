@@ -1,6 +1,6 @@
 #pragma once
 /// \file sundials_compat.hpp
-/// The only place that knows which SUNDIALS major version rnsim is built against (STYLE G7).
+/// The only place that knows which SUNDIALS major version rnsim is built against.
 /// Debian 12 ships 6.4; 7.x changed three things used here:
 ///   - SUNContext_Create takes a SUNComm (SUN_COMM_NULL) instead of a void* communicator (NULL);
 ///   - CVODE errors go to the context's error-handler stack (SUNContext_PushErrHandler) instead of

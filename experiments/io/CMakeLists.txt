@@ -1,4 +1,4 @@
-# rnsim_io: the one HDF5 layer (STYLE G14). HDF5::HDF5 comes from the top-level
+# rnsim_io: the one HDF5 layer (no other target calls HDF5). HDF5::HDF5 comes from the top-level
 # find_package(HDF5 REQUIRED COMPONENTS C) (CMake >= 3.19 FindHDF5 defines the imported target).
 add_library(rnsim_io
   h5.cpp

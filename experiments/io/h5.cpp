@@ -1,5 +1,5 @@
 /// \file h5.cpp
-/// The HDF5 C API behind h5.hpp. This is the only file in rnsim that calls HDF5 (STYLE G14):
+/// The HDF5 C API behind h5.hpp. This is the only file in rnsim that calls HDF5:
 /// every call's return code goes through check(), which turns a negative status into an IoError
 /// carrying the innermost message of HDF5's error stack.
 #include "experiments/io/h5.hpp"

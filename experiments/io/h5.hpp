@@ -1,6 +1,6 @@
 #pragma once
 /// \file h5.hpp
-/// The one HDF5 layer of rnsim (STYLE G14): RAII owners over the HDF5 C API for writing the
+/// The one HDF5 layer of rnsim: RAII owners over the HDF5 C API for writing the
 /// engine's results and reading them back. Every HDF5 C return code is checked here and nowhere
 /// else; a failure throws rnsim::IoError with a one-line message naming the file, the object and
 /// the innermost HDF5 error, e.g.

@@ -1,4 +1,4 @@
-// Cross-checks of the composite-rigid-body quantities against sums over bodies (STYLE G11):
+// Cross-checks of the composite-rigid-body quantities against sums over bodies:
 // kinetic energy, momentum, zero-momentum base twist, the Schur-complement coupling matrices and
 // the generalized Jacobian, on every shipped model at random states.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Analytic kinematics against central finite differences taken on the manifold (STYLE G11): the
+// Analytic kinematics against central finite differences taken on the manifold: the
 // base pose is perturbed through its exponential, joints additively; tolerance ~ h^2. Also the
 // time derivative of the couplings along the joint rates.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Invariants of integrated reactionless plans (STYLE G11): along whole trajectories the coupling
+// Invariants of integrated reactionless plans: along whole trajectories the coupling
 // residual stays at rounding level, the base attitude is unchanged, the base translation equals
 // its closed form, an independent replay of the joint path reproduces the base motion, segment
 // switches and goal events are located exactly, and runs are reproducible.

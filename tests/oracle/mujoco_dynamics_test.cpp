@@ -1,4 +1,4 @@
-// Forward dynamics of every shipped model against MuJoCo's (STYLE G11, tests/oracle/): the same
+// Forward dynamics of every shipped model against MuJoCo's, an independent code: the same
 // URDF read by MuJoCo 2.2's own importer (tests/support/mujoco_oracle.hpp), MuJoCo's recursive
 // Newton-Euler bias (mj_rne), composite-rigid-body mass matrix and sparse LDL^T solve through
 // mj_forward, with gravity, constraints and passive forces switched off so that MuJoCo integrates

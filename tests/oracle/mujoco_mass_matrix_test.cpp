@@ -1,4 +1,4 @@
-// The mass matrix of every shipped model against MuJoCo's (STYLE G11, tests/oracle/): the same
+// The mass matrix of every shipped model against MuJoCo's, an independent code: the same
 // URDF file read by MuJoCo 2.2's own importer and compiler, MuJoCo's composite-rigid-body
 // algorithm (mj_crb through mj_fwdPosition) in its own coordinates (free-joint angular velocity
 // in the body frame, joints in its order), mapped to rnsim's nu = [v0; w0; qd] by

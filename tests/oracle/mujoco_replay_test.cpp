@@ -1,4 +1,4 @@
-// MuJoCo replay of planned motions (STYLE G11): the joint path written by the planner, replayed
+// MuJoCo replay of planned motions: the joint path written by the planner, replayed
 // with the base twist from MuJoCo's own mass matrix (zero total momentum, M_bb nu_b = -M_bm qd),
 // reproduces the planner's base trajectory: attitude fixed, translation as planned.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file fixture.hpp
-/// Shared test helpers (STYLE G12): model loading with the parser's message in the failure,
+/// Shared test helpers: model loading with the parser's message in the failure,
 /// closeness assertions with a tolerance scale, random states.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file mujoco_oracle.hpp
-/// MuJoCo (Debian libmujoco-dev 2.2.2) as an independent oracle (STYLE G11, tests/oracle/): the
+/// MuJoCo (Debian libmujoco-dev 2.2.2) as an independent oracle (used by tests/oracle/): the
 /// same URDF file loaded by MuJoCo's own importer, with a free base, state set and results read
 /// in rnsim conventions (docs/conventions.md).
 ///

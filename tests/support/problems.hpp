@@ -1,6 +1,6 @@
 #pragma once
 /// \file problems.hpp
-/// Test problems and their invariants (STYLE G10): quantities computed by summing over bodies,
+/// Test problems and their invariants: quantities computed by summing over bodies,
 /// a route independent of the composite-rigid-body algorithm under test.
 #include "engine/model.hpp"
 #include "engine/workspace.hpp"

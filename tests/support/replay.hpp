@@ -1,6 +1,6 @@
 #pragma once
 /// \file replay.hpp
-/// Independent replay of a sampled joint path (STYLE G11): the joint angles between samples come
+/// Independent replay of a sampled joint path: the joint angles between samples come
 /// from cubic Hermite interpolation of the written positions and rates, and the base pose is
 /// integrated by RK4 with a base twist supplied by the caller (its own momentum code: sums over
 /// bodies, or MuJoCo's mass matrix).

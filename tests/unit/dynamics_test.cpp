@@ -1,5 +1,4 @@
-// Unit tests of engine/dynamics.cpp on every shipped model, each a separate piece of evidence
-// (STYLE G11):
+// Unit tests of engine/dynamics.cpp on every shipped model, each a separate piece of evidence:
 //  - forward and inverse dynamics invert each other (with and without a base wrench);
 //  - the bias c and the whole equation of motion against routes that use only H (crba, verified
 //    against MuJoCo) and finite differences: the power identity nu^T c = 1/2 nu^T Hdot nu, the

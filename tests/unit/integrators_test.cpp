@@ -19,7 +19,7 @@
 #include "integrators/ida_integrator.hpp"
 #include "integrators/integrator.hpp"
 
-// ---- counting global operator new (STYLE G13): allocations inside a measured block ----
+// ---- counting global operator new: allocations inside a measured block ----
 
 namespace {
 std::atomic<long> g_new_calls{0};
