@@ -4,9 +4,11 @@
 add_library(rnsim_integrators
   integrator.cpp
   cvode_integrator.cpp
+  fd_jacobian.cpp
   fixed_step_integrator.cpp
   ida_integrator.cpp
   serial_kernels.cpp
+  sundials_common.cpp
 )
 add_library(rnsim::integrators ALIAS rnsim_integrators)
 

@@ -1,17 +1,15 @@
 #pragma once
 /// \file callback_guard.hpp
-/// What the CVODE and IDA wrappers share at the C boundary (private to integrators/):
-///   - CallbackGuard: user callbacks run inside run(), which keeps an exception for rethrowing
-///     once the solver has returned and remembers the first fatal (< 0) status. After either, every
-///     later callback fails at once: the solvers treat a failing callback as a convergence failure
-///     and would otherwise retry with ever smaller steps;
-///   - the checks and messages of stop times and failed solves.
+/// CallbackGuard, shared by the CVODE and IDA wrappers at the C boundary (private to integrators/):
+/// user callbacks run inside run(), which keeps an exception for rethrowing once the solver has
+/// returned and remembers the first fatal (< 0) status. After either, every later callback fails
+/// at once: the solvers treat a failing callback as a convergence failure and would otherwise
+/// retry with ever smaller steps. The rest of what the wrappers share (flag names, checks, the
+/// reset / stop-time / advance bookkeeping) is in sundials_common.hpp.
 #include <exception>
 #include <sstream>
 #include <string>
 #include <utility>
-
-#include "engine/error.hpp"
 
 namespace rnsim::detail {
 
@@ -61,27 +59,5 @@ class CallbackGuard {
   int failed_status_ = 0;
   double failed_t_ = 0.0;
 };
-
-/// Throws InputError when tstop lies behind the internal time tcur (steps of sign hlast).
-inline void requireStopTimeAhead(const char* who, double tstop, double tcur, double hlast) {
-  if ((tstop - tcur) * hlast >= 0.0) return;
-  std::ostringstream os;
-  os << who << "::setStopTime: tstop = " << tstop << " is behind the internal time t = " << tcur;
-  throw InputError(os.str());
-}
-
-/// "CVode: CV_CONV_FAILURE at t = ... : message (the rhs returned ...)"; an InputError when the
-/// solver called the input illegal (a stop time behind tout and the like), else NumericalError.
-[[noreturn]] inline void throwSolveFailure(const char* solve, const std::string& flag, double t,
-                                           const char* message, const CallbackGuard& guard,
-                                           bool illegal_input) {
-  std::ostringstream os;
-  os.precision(17);
-  os << solve << ": " << flag << " at t = " << t;
-  if (message[0] != '\0') os << " : " << message;
-  os << guard.describe();
-  if (illegal_input) throw InputError(os.str());
-  throw NumericalError(os.str());
-}
 
 }  // namespace rnsim::detail

@@ -81,17 +81,7 @@ NonlinearSolverKind parseNonlinearSolver(const std::string& name) {
 // ---- statistics ----
 
 IntegratorStats& IntegratorStats::operator+=(const IntegratorStats& o) {
-  steps += o.steps;
-  rhs_evals += o.rhs_evals;
-  rhs_evals_jac += o.rhs_evals_jac;
-  jac_evals += o.jac_evals;
-  lin_setups += o.lin_setups;
-  err_test_fails += o.err_test_fails;
-  nonlin_iters += o.nonlin_iters;
-  nonlin_conv_fails += o.nonlin_conv_fails;
-  proj_evals += o.proj_evals;
-  proj_fails += o.proj_fails;
-  root_evals += o.root_evals;
+  for (const IntegratorStatsField& f : kIntegratorStatsFields) this->*f.member += o.*f.member;
   last_step = o.last_step;
   current_time = o.current_time;
   return *this;
@@ -99,28 +89,16 @@ IntegratorStats& IntegratorStats::operator+=(const IntegratorStats& o) {
 
 IntegratorStats IntegratorStats::since(const IntegratorStats& before) const {
   IntegratorStats d = *this;
-  d.steps -= before.steps;
-  d.rhs_evals -= before.rhs_evals;
-  d.rhs_evals_jac -= before.rhs_evals_jac;
-  d.jac_evals -= before.jac_evals;
-  d.lin_setups -= before.lin_setups;
-  d.err_test_fails -= before.err_test_fails;
-  d.nonlin_iters -= before.nonlin_iters;
-  d.nonlin_conv_fails -= before.nonlin_conv_fails;
-  d.proj_evals -= before.proj_evals;
-  d.proj_fails -= before.proj_fails;
-  d.root_evals -= before.root_evals;
+  for (const IntegratorStatsField& f : kIntegratorStatsFields) d.*f.member -= before.*f.member;
   return d;
 }
 
 std::string toString(const IntegratorStats& s) {
   std::ostringstream os;
-  os << "steps=" << s.steps << " rhs=" << s.rhs_evals << " rhs_jac=" << s.rhs_evals_jac
-     << " jac=" << s.jac_evals << " lin_setups=" << s.lin_setups
-     << " err_test_fails=" << s.err_test_fails << " nonlin_iters=" << s.nonlin_iters
-     << " nonlin_conv_fails=" << s.nonlin_conv_fails << " proj=" << s.proj_evals
-     << " proj_fails=" << s.proj_fails << " roots=" << s.root_evals << " last_step=" << s.last_step
-     << " t=" << s.current_time;
+  for (const IntegratorStatsField& f : kIntegratorStatsFields) {
+    os << f.key << '=' << s.*f.member << ' ';
+  }
+  os << "last_step=" << s.last_step << " t=" << s.current_time;
   return os.str();
 }
 

@@ -125,7 +125,44 @@ struct IntegratorStats {
   IntegratorStats since(const IntegratorStats& before) const;
 };
 
-/// One line "steps=.. rhs=.. ..." for --verbose output.
+/// One counter of IntegratorStats: its key in toString(IntegratorStats), its name in output files
+/// (the HDF5 datasets of per-segment statistics), the member and one line of help.
+struct IntegratorStatsField {
+  const char* key;                 ///< "rhs" in "steps=.. rhs=.. ..."
+  const char* name;                ///< "rhs_evaluations"
+  long IntegratorStats::*member;   ///< &IntegratorStats::rhs_evals
+  const char* help;                ///< "RHS calls by the integrator proper (nfe)"
+};
+
+/// Every counter of IntegratorStats, in declaration order: the one list that operator+=, since(),
+/// toString() and the file writers iterate, e.g.
+/// \code
+///   for (const IntegratorStatsField& f : kIntegratorStatsFields) out[f.name] = stats.*f.member;
+/// \endcode
+/// last_step and current_time are not counters (they are not summed) and are not listed.
+inline constexpr IntegratorStatsField kIntegratorStatsFields[] = {
+    {"steps", "steps", &IntegratorStats::steps, "internal steps taken (nst)"},
+    {"rhs", "rhs_evaluations", &IntegratorStats::rhs_evals,
+     "RHS (IDA: residual) calls by the integrator proper (nfe)"},
+    {"rhs_jac", "rhs_evaluations_jacobian", &IntegratorStats::rhs_evals_jac,
+     "RHS calls for difference-quotient Jacobians (nfeLS, coloured FD)"},
+    {"jac", "jacobian_evaluations", &IntegratorStats::jac_evals, "Jacobian evaluations (nje)"},
+    {"lin_setups", "linear_solver_setups", &IntegratorStats::lin_setups,
+     "linear solver setups (nsetups)"},
+    {"err_test_fails", "error_test_failures", &IntegratorStats::err_test_fails,
+     "local error test failures (netf)"},
+    {"nonlin_iters", "nonlinear_iterations", &IntegratorStats::nonlin_iters,
+     "nonlinear solver iterations (nni)"},
+    {"nonlin_conv_fails", "nonlinear_convergence_failures", &IntegratorStats::nonlin_conv_fails,
+     "nonlinear solver convergence failures (ncfn)"},
+    {"proj", "projection_evaluations", &IntegratorStats::proj_evals, "projection calls (nproj)"},
+    {"proj_fails", "projection_failures", &IntegratorStats::proj_fails,
+     "projection failures (nprf)"},
+    {"roots", "root_evaluations", &IntegratorStats::root_evals, "root function evaluations (nge)"},
+};
+
+/// One line "steps=.. rhs=.. ..." for --verbose output: every kIntegratorStatsFields key, then
+/// last_step and t.
 std::string toString(const IntegratorStats& stats);
 
 /// Why advance() returned.

@@ -4,8 +4,11 @@
 // tested on an oscillator written as a semi-explicit index-1 DAE.
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <initializer_list>
+#include <iterator>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -768,6 +771,40 @@ TEST(Options, NamesRoundTrip) {
     EXPECT_NE(std::string(e.what()).find("dense|klu"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parseNonlinearSolver("picard"), InputError);
+}
+
+// ---- the table of statistics fields ----
+
+TEST(Stats, TableCoversEveryCounterAndDrivesSumsDifferencesAndText) {
+  // every long member is listed once: a counter added to IntegratorStats but not to the table
+  // changes the size below
+  constexpr std::size_t kCounters = std::size(kIntegratorStatsFields);
+  EXPECT_EQ(sizeof(IntegratorStats), kCounters * sizeof(long) + 2 * sizeof(double));
+  IntegratorStats a, b;
+  long k = 1;
+  for (const IntegratorStatsField& f : kIntegratorStatsFields) {
+    EXPECT_EQ(a.*f.member, 0) << f.name << " listed twice";
+    a.*f.member = 100 * k;
+    b.*f.member = k++;
+  }
+  a.last_step = 0.5;
+  a.current_time = 2.0;
+  const IntegratorStats d = a.since(b);
+  IntegratorStats sum = b;
+  sum += d;
+  const std::string text = toString(a);
+  k = 1;
+  for (const IntegratorStatsField& f : kIntegratorStatsFields) {
+    EXPECT_EQ(d.*f.member, 99 * k) << f.name;
+    EXPECT_EQ(sum.*f.member, 100 * k) << f.name;
+    const std::string entry = std::string(f.key) + "=" + std::to_string(100 * k++) + " ";
+    EXPECT_NE(text.find(entry), std::string::npos) << entry << " in " << text;
+    EXPECT_GT(std::strlen(f.help), 0u) << f.name;
+  }
+  EXPECT_EQ(sum.last_step, 0.5);
+  EXPECT_EQ(sum.current_time, 2.0);
+  EXPECT_EQ(text.substr(0, 8), "steps=10");
+  EXPECT_NE(text.find(" last_step=0.5 t=2"), std::string::npos) << text;
 }
 
 TEST(Options, NonlinearConvergenceCoefficientIsAutomaticAndReachesCvode) {
