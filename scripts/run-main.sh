@@ -6,4 +6,4 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 "$here/scripts/install-deps.sh"
 "$here/scripts/build.sh"
 "$here/scripts/paper_experiment.sh" "$here/out/paper" "$here/build/rnsim"
-echo "run-main: results in $here/out/paper (summary.md, fig*.png, *.h5)"
+echo "run-main: results in $here/out/paper (summary.md, fig*.png, *.h5); tables refreshed in docs/results.md and README.md"
