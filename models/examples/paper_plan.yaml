@@ -4,7 +4,7 @@
 #
 # Joint order (12): arm_a_joint1..6, arm_b_joint1..6 (depth first, as in the URDF).
 # q0 -> qf moves every joint by 0.3-1.0 rad (an arbitrary goal: Extended RNS stalls short of
-# it, see README); scripts/paper_experiment.sh also builds a reachable goal from q0.
+# it, see docs/results.md); scripts/paper_experiment.sh also builds a reachable goal from q0.
 
 model: models/paper_dual6dof.urdf
 
