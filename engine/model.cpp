@@ -178,4 +178,86 @@ void finalizeModel(Model& m) {
                      "cannot be simulated");
 }
 
+namespace {
+
+// applies edit to a copy, finalises it (which validates) and only then replaces the model, so a
+// failed edit leaves the model as it was
+template <class Edit>
+void editModel(Model& m, const std::string& what, Edit&& edit) {
+  Model copy = m;
+  edit(copy);
+  finalizeModel(copy);
+  copy.edits.push_back(what);
+  m = std::move(copy);
+}
+
+std::string modelName(const Model& m) { return m.source.empty() ? std::string("<model>") : m.source; }
+
+void checkBody(const Model& m, int body, const char* what) {
+  if (body < 0 || body >= m.nb)
+    throw ModelError(modelName(m) + ": " + what + ": body " + std::to_string(body) + " does not exist (" +
+                     std::to_string(m.nb) + " bodies)");
+}
+
+}  // namespace
+
+void setBodyInertia(Model& m, int body, double mass, const Vec3& com, const Mat3& inertia) {
+  checkBody(m, body, "setBodyInertia");
+  const std::string where = modelName(m) + ": body '" + m.body_names[body] + "'";
+  if (!(mass > 0.0) || !std::isfinite(mass))
+    throw ModelError(where + ": mass " + numberText(mass) + " is not a finite number > 0");
+  if (!com.allFinite()) throw ModelError(where + ": centre of mass is not finite");
+  if (!inertia.allFinite() || (inertia - inertia.transpose()).cwiseAbs().maxCoeff() >
+                                  1e-12 * std::max(inertia.cwiseAbs().maxCoeff(), 1e-300))
+    throw ModelError(where + ": inertia is not a finite symmetric matrix");
+  const Mat3 sym = 0.5 * (inertia + inertia.transpose());
+  Eigen::SelfAdjointEigenSolver<Mat3> es(sym, Eigen::EigenvaluesOnly);
+  const double lmax = std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
+  if (es.eigenvalues().minCoeff() < -1e-12 * lmax)
+    throw ModelError(where + ": inertia is not positive semi-definite (principal moments " +
+                     numberText(es.eigenvalues()[0]) + ", " + numberText(es.eigenvalues()[1]) + ", " +
+                     numberText(es.eigenvalues()[2]) + ")");
+  editModel(m, "setBodyInertia " + m.body_names[body] + ": mass " + numberText(mass), [&](Model& c) {
+    c.mass[body] = mass;
+    c.com[body] = com;
+    c.inertia[body] = sym;
+  });
+}
+
+void scaleBodyInertia(Model& m, int body, double factor) {
+  checkBody(m, body, "scaleBodyInertia");
+  if (!(factor > 0.0) || !std::isfinite(factor))
+    throw ModelError(modelName(m) + ": body '" + m.body_names[body] + "': scale factor " +
+                     numberText(factor) + " is not a finite number > 0");
+  setBodyInertia(m, body, factor * m.mass[body], m.com[body], factor * m.inertia[body]);
+}
+
+void addPointMass(Model& m, int frame, double mass, const Vec3& offset) {
+  if (frame < 0 || frame >= static_cast<int>(m.frames.size()))
+    throw ModelError(modelName(m) + ": addPointMass: frame " + std::to_string(frame) + " does not exist");
+  const Frame& f = m.frames[frame];
+  const std::string where = modelName(m) + ": frame '" + f.name + "'";
+  if (!(mass >= 0.0) || !std::isfinite(mass))
+    throw ModelError(where + ": point mass " + numberText(mass) + " is not a finite number >= 0");
+  if (!offset.allFinite()) throw ModelError(where + ": point mass offset is not finite");
+  const int b = f.body;
+  const Vec3 p = f.placement.p + f.placement.R * offset;  // the point, body frame
+  const double m0 = m.mass[b], m1 = m0 + mass;
+  const Vec3 c1 = (m0 * m.com[b] + mass * p) / m1;
+  // both parts' inertia about the new centre of mass (parallel axis)
+  const Mat3 I1 = m.inertia[b] + parallelAxis(m0, m.com[b] - c1) + parallelAxis(mass, p - c1);
+  setBodyInertia(m, b, m1, c1, I1);
+}
+
+void setJointPlacement(Model& m, int joint, const Pose& placement) {
+  if (joint < 0 || joint >= m.nq)
+    throw ModelError(modelName(m) + ": setJointPlacement: joint " + std::to_string(joint) + " does not exist");
+  const std::string where = modelName(m) + ": joint '" + m.joint_names[joint] + "'";
+  if (!placement.p.allFinite() || !placement.R.allFinite() ||
+      !((placement.R.transpose() * placement.R - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12) ||
+      !(placement.R.determinant() > 0.0))
+    throw ModelError(where + ": placement must be finite with a proper rotation (orthonormal, det +1)");
+  editModel(m, "setJointPlacement " + m.joint_names[joint], [&](Model& c) { c.joint_placement[joint] = placement; });
+}
+
 }  // namespace rnsim

@@ -78,6 +78,9 @@ struct Model {
   std::vector<Arm> arms;             ///< one per subtree of the base
 
   std::vector<std::string> warnings;  ///< oddities accepted while loading (one line each)
+  /// variations applied after loading (setBodyInertia, ...; one line each): urdf_text describes
+  /// the model before them
+  std::vector<std::string> edits;
 
   /// Index of the joint with this name, or -1.
   int jointIndex(const std::string& joint_name) const;
@@ -92,5 +95,25 @@ struct Model {
 /// the depth-first ordering and that the base inertia of the whole system is not singular.
 /// Throws ModelError naming the problem.
 void finalizeModel(Model& model);
+
+// ---- changing a finalised Model ----
+// Some fields are derived from others when the model is finalised (total_mass, the inertia and
+// placement fast paths, arms, ...), and algorithms read either kind. Assigning a field of a
+// finalised Model directly can leave the derived ones stale (the composite inertia would read a
+// cached diagonal the recursive Newton-Euler does not), so model variations go through these
+// functions: each validates the new values, changes the primary data and recomputes every derived
+// field (finalizeModel), so every algorithm sees the same model. Each throws ModelError naming the
+// body, frame or joint and the problem, and leaves the model unchanged when it throws.
+
+/// Replaces body's mass (kg, > 0), centre of mass (body frame, m) and rotational inertia about
+/// the centre of mass (body axes, kg m^2; symmetric, positive semi-definite).
+void setBodyInertia(Model& model, int body, double mass, const Vec3& com, const Mat3& inertia);
+/// Multiplies body's mass and rotational inertia by factor (> 0); the centre of mass stays.
+void scaleBodyInertia(Model& model, int body, double factor);
+/// Adds a point mass (kg, >= 0) at offset (m, in the frame's axes) from the origin of a frame (e.g.
+/// an end effector: a payload), merged into the inertia of the frame's body.
+void addPointMass(Model& model, int frame, double mass, const Vec3& offset);
+/// Replaces joint's placement in its parent body (e.g. an arm's mount offset on the base).
+void setJointPlacement(Model& model, int joint, const Pose& placement);
 
 }  // namespace rnsim

@@ -16,6 +16,8 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       rws_(model, options.rns),
       tmp1_(VecX::Zero(model.nq)),
       tmp2_(VecX::Zero(model.nq)),
+      tmp3_(VecX::Zero(model.nq)),
+      zdd_(VecX::Zero(model.nq)),
       zeta_dot_(VecX::Zero(model.nq)),
       theta_dot_(VecX::Zero(model.nq)),
       delta_(VecX::Zero(model.nq)),
@@ -47,7 +49,7 @@ void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) 
   forwardKinematics(model_, ws_, BasePose{}, theta);
   computeCoupling(model_, ws_);
   desiredRates(t, zeta_dot_);
-  report_ = projectReactionNullSpace(model_, ws_, options_.rns, rws_, zeta_dot_, theta_dot_);
+  report_ = projectReactionNullSpace(model_, ws_, rws_, zeta_dot_, theta_dot_);
   // base twist in base axes from zero total momentum
   twist_b_ = zeroMomentumBaseTwist(model_, ws_, theta_dot_);
 }
@@ -83,7 +85,7 @@ void ReactionlessOde::roots(double t, const double* y, double* g) {
   } else {
     forwardKinematics(model_, ws_, BasePose{}, theta);
     computeCoupling(model_, ws_);
-    g[Singular] = couplingSigmaRatio(model_, ws_, options_.rns, rws_) - options_.singular_stop;
+    g[Singular] = couplingSigmaRatio(model_, ws_, rws_) - options_.singular_stop;
   }
   double margin = 1.0;
   if (any_limit_) {
@@ -120,17 +122,31 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   computeCouplingRate(model_, ws_, theta_dot_);
   using ConstRef = Eigen::Ref<const Eigen::MatrixXd>;
   const ConstRef Adot = angular ? ConstRef(ws_.Ht_bm_dot) : ConstRef(ws_.Hbm_dot);
-  qdd.setZero();
-  for (const auto& b : rws_.blocks) {
-    if (b.rank >= b.size || b.rank == 0) continue;  // frozen block, or nothing to remove
-    const auto Q = b.Q.leftCols(b.rank);             // size x rank, orthonormal
-    const auto R = b.R.topRows(b.rank);              // rank x rows, A^T = Q R
+  const ConstRef A_all = angular ? ConstRef(ws_.Ht_bm) : ConstRef(ws_.Hbm);
+  for (auto& b : rws_.blocks) {
+    auto out = qdd.segment(b.first, b.size);
+    auto zdd = zdd_.segment(b.first, b.size);
+    zdd = g2 * delta_.segment(b.first, b.size);
+    if (b.rank >= b.size) {  // frozen block: theta' = 0 throughout
+      out.setZero();
+      continue;
+    }
+    if (b.rank == 0) {  // nothing to remove: theta' = zeta'
+      out = zdd;
+      continue;
+    }
     const auto Ad = Adot.middleCols(b.first, b.size);
     const auto zd = zeta_dot_.segment(b.first, b.size);
+    auto t1 = tmp1_.segment(b.first, b.size), t2 = tmp2_.segment(b.first, b.size);
+    if (b.damped) {
+      dampedAcceleration(b, A_all.middleCols(b.first, b.size), Ad, zd, zdd, out);
+      continue;
+    }
+    const auto Q = b.Q.leftCols(b.rank);             // size x rank, orthonormal
+    const auto R = b.R.topRows(b.rank);              // rank x rows, A^T = Q R
     const auto td = theta_dot_.segment(b.first, b.size);
     rrt_.noalias() = R * R.transpose();
     rrt_ldlt_.compute(rrt_);
-    auto t1 = tmp1_.segment(b.first, b.size), t2 = tmp2_.segment(b.first, b.size);
     // A^+ (Adot theta'), with A^+ x = Q (R R^T)^{-1} R x
     small1_.noalias() = Ad * td;
     small2_.noalias() = R * small1_;
@@ -142,12 +158,60 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
     small1_.noalias() = R.transpose() * small2_;
     t2.noalias() = Ad.transpose() * small1_;
     // P zeta'' - both terms, the projector applied to the zeta'' and second terms
-    auto out = qdd.segment(b.first, b.size);
-    out = g2 * delta_.segment(b.first, b.size) - t2;
+    out = zdd - t2;
     small2_.noalias() = Q.transpose() * out;
     out.noalias() -= Q * small2_;
     out -= t1;
   }
+}
+
+void ReactionlessOde::dampedAcceleration(const RnsWorkspace::Block& b,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                         const Eigen::Ref<const VecX>& zd,
+                                         const Eigen::Ref<const VecX>& zdd, Eigen::Ref<VecX> out) {
+  // A (rows x size) = V S (Q U)^T from A^T = Q R and R = U S V^T (rank = rows when damped), so
+  // M^-1 = V (S^2 + lambda^2)^-1 V^T is applied in the singular basis, well conditioned
+  // (s_k^2 + lambda^2 >= (damping_threshold s_max)^2)
+  const int r = b.rank;
+  auto& svd = rws_.svd;
+  svd.compute(b.R.topRows(r), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const auto& U = svd.matrixU();
+  const auto& V = svd.matrixV();
+  const auto& s = svd.singularValues();
+  const auto Q = b.Q.leftCols(r);
+  auto u = tmp3_.segment(b.first, b.size);
+  auto minv = [&](Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>& v) {
+    small3_.noalias() = V.transpose() * v;
+    for (int k = 0; k < r; ++k) small3_[k] /= s[k] * s[k] + b.lambda2;
+    v.noalias() = V * small3_;
+  };
+  // (lambda^2)' = 2 tau^2 s_max s_max' - 2 s_min s_min',  s_k' = v_k^T Adot u_k, u_k = Q U_k
+  const double tau = rws_.options().damping_threshold;
+  auto sdot = [&](int k) {
+    small1_.noalias() = U.col(k);
+    u.noalias() = Q * small1_;
+    small2_.noalias() = Ad * u;
+    return V.col(k).dot(small2_);
+  };
+  const double lambda2_dot = 2.0 * tau * tau * s[0] * sdot(0) - 2.0 * s[r - 1] * sdot(r - 1);
+  // x = M^-1 A zeta'
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> x = A * zd;  // fixed capacity: no heap
+  minv(x);
+  // y = Adot zeta' - Adot A^T x - A Adot^T x - (lambda^2)' x
+  auto t1 = tmp1_.segment(b.first, b.size), t2 = tmp2_.segment(b.first, b.size);
+  t1.noalias() = A.transpose() * x;   // A^T x
+  t2.noalias() = Ad.transpose() * x;  // Adot^T x
+  u = zd - t1;
+  small1_.noalias() = Ad * u;
+  small1_.noalias() -= A * t2;
+  small1_ -= lambda2_dot * x;
+  // the zeta'' term: M^-1 A zeta''
+  small2_.noalias() = A * zdd;
+  small2_ += small1_;
+  minv(small2_);
+  out = zdd - t2;
+  out.noalias() -= A.transpose() * small2_;
 }
 
 void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s) {
@@ -167,7 +231,7 @@ void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s)
   for (int e = 0; e < static_cast<int>(model_.end_effectors.size()); ++e)
     s.end_effector_position.col(e) = r0 + R * (framePose(model_, ws_, model_.end_effectors[e]).p);
   // exact singular values for the output (the projection only needed a bound)
-  s.sigma_ratio = factorCoupling(model_, ws_, options_.rns, rws_);
+  s.sigma_ratio = factorCoupling(model_, ws_, rws_);
 }
 
 double ReactionlessOde::attitudeDeviation(const Vec4& q, const Vec4& q_ref) {

@@ -55,8 +55,8 @@ class ReactionlessOde {
 
   int size() const { return 7 + model_.nq; }
   const Model& model() const { return model_; }
+  /// The options it was built with (fixed: the projection's workspace is laid out for them).
   const ReactionlessOptions& options() const { return options_; }
-  ReactionlessOptions& options() { return options_; }
 
   /// Starts segment k: zeta' drives theta_start -> goal over [t_start, t_start + tf].
   void setSegment(double t_start, double tf, const Eigen::Ref<const VecX>& theta_start,
@@ -69,11 +69,17 @@ class ReactionlessOde {
   /// y' = f(t, y). Allocates nothing. Returns the projection report.
   RnsReport rates(double t, const double* y, double* ydot);
 
-  /// Joint accelerations theta'' = d/dt (P(theta) zeta'(t)) along the solution at (t, y):
-  ///   theta'' = P zeta'' - A^+ Adot theta' - P Adot^T A^+T zeta'   (per block)
-  /// the derivative of the orthogonal projector P = I - A^+ A, with Adot the derivative of the
-  /// coupling along theta' (computeCouplingRate, analytic). Used for the feedforward torques of
-  /// the torque-level simulation and for the plan's /trajectory/joint_acceleration.
+  /// Joint accelerations theta'' = d/dt theta'(t, theta(t)) along the solution at (t, y): the
+  /// derivative of what rates() integrates, per block, with Adot the derivative of the coupling
+  /// along theta' (computeCouplingRate, analytic):
+  ///   exact projection P = I - A^+ A:  theta'' = P zeta'' - A^+ Adot theta' - P Adot^T A^+T zeta'
+  ///   damped (M = A A^T + lambda^2 I, x = M^-1 A zeta', lambda^2 = (tau s_max)^2 - s_min^2):
+  ///     theta'' = zeta'' - A^T M^-1 A zeta'' - Adot^T x
+  ///               - A^T M^-1 (Adot zeta' - Adot A^T x - A Adot^T x - (lambda^2)' x)
+  ///     with s_k' = v_k^T Adot u_k for the singular triplets (s_k, v_k, u_k) of A;
+  ///   coupling of rank 0 (theta' = zeta'): theta'' = zeta'';  frozen block (theta' = 0): 0.
+  /// Used for the feedforward torques of the torque-level simulation and for the plan's
+  /// /trajectory/joint_acceleration.
   /// \param qd when given, also receives theta' at (t, y).
   void jointAcceleration(double t, const double* y, Eigen::Ref<VecX> qdd, Eigen::Ref<VecX>* qd = nullptr);
 
@@ -89,16 +95,20 @@ class ReactionlessOde {
 
  private:
   void jointRates(double t, const Eigen::Ref<const VecX>& theta);  // fills ws_, theta_dot_, twist_b_
+  // theta'' of a damped block (see jointAcceleration), A and Adot its coupling columns
+  void dampedAcceleration(const RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                          const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const VecX>& zd,
+                          const Eigen::Ref<const VecX>& zdd, Eigen::Ref<VecX> out);
 
   const Model& model_;
   ReactionlessOptions options_;
   Workspace ws_;
   RnsWorkspace rws_;
   // scratch of jointAcceleration (no allocation in the simulation's right-hand side)
-  VecX tmp1_, tmp2_;
+  VecX tmp1_, tmp2_, tmp3_, zdd_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> rrt_;
   Eigen::LDLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> rrt_ldlt_{6};
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> small1_, small2_;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> small1_, small2_, small3_;
   VecX zeta_dot_, theta_dot_, delta_, goal_;
   Vec6 twist_b_ = Vec6::Zero();
   RnsReport report_;

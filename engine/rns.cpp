@@ -33,7 +33,7 @@ CouplingKind parseCouplingKind(const std::string& s) {
   throw InputError("coupling: '" + s + "' is not one of angular, full");
 }
 
-RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6) {
+RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), options_(o) {
   const int rows = o.coupling == CouplingKind::Angular ? 3 : 6;
   auto add = [&](int first, int size) {
     Block b;
@@ -49,6 +49,18 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6) {
     for (const Arm& a : m.arms) add(a.first_joint, a.num_joints);
   else if (o.mode == RnsMode::Combined)
     add(0, m.nq);
+}
+
+bool RnsWorkspace::fits(const Model& m) const {
+  const int rows = options_.coupling == CouplingKind::Angular ? 3 : 6;
+  if (options_.mode == RnsMode::Combined)
+    return blocks.size() == 1 && blocks[0].first == 0 && blocks[0].size == m.nq && blocks[0].rows == rows;
+  if (blocks.size() != m.arms.size()) return false;
+  for (std::size_t a = 0; a < blocks.size(); ++a)
+    if (blocks[a].first != m.arms[a].first_joint || blocks[a].size != m.arms[a].num_joints ||
+        blocks[a].rows != rows)
+      return false;
+  return true;
 }
 
 namespace {
@@ -196,8 +208,8 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
 
 }  // namespace
 
-double factorCoupling(const Model&, const Workspace& ws, const RnsOptions& o, RnsWorkspace& rws,
-                      bool exact) {
+double factorCoupling(const Model&, const Workspace& ws, RnsWorkspace& rws, bool exact) {
+  const RnsOptions& o = rws.options();
   // exact singular values always, or only where the cheap bound is below the damping threshold
   const double exact_below = exact ? std::numeric_limits<double>::infinity() : o.damping_threshold;
   double ratio = 1.0;
@@ -217,8 +229,8 @@ double factorCoupling(const Model&, const Workspace& ws, const RnsOptions& o, Rn
   return ratio;
 }
 
-double couplingSigmaRatio(const Model&, const Workspace& ws, const RnsOptions& o,
-                          RnsWorkspace& rws) {
+double couplingSigmaRatio(const Model&, const Workspace& ws, RnsWorkspace& rws) {
+  const RnsOptions& o = rws.options();
   double ratio = 1.0;
   for (const auto& b : rws.blocks) {
     double lmin, lmax;
@@ -244,17 +256,21 @@ double couplingSigmaRatio(const Model&, const Workspace& ws, const RnsOptions& o
   return ratio;
 }
 
-RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, const RnsOptions& o,
-                                   RnsWorkspace& rws, const Eigen::Ref<const VecX>& zeta_dot,
+RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorkspace& rws,
+                                   const Eigen::Ref<const VecX>& zeta_dot,
                                    Eigen::Ref<VecX> theta_dot) {
+  const RnsOptions& o = rws.options();
+  if (!rws.fits(m)) throw InputError("RNS workspace: built for another model");
   RNSIM_CHECK_SIZE(zeta_dot.size(), m.nq, "desired joint rates");
   RNSIM_CHECK_SIZE(theta_dot.size(), m.nq, "projected joint rates");
   RnsReport rep;
   theta_dot = zeta_dot;
   if (o.mode == RnsMode::None) return rep;
-  rep.min_sigma_ratio = factorCoupling(m, ws, o, rws, /*exact=*/false);
+  rep.min_sigma_ratio = factorCoupling(m, ws, rws, /*exact=*/false);
   for (auto& b : rws.blocks) {
     auto th = theta_dot.segment(b.first, b.size);
+    b.damped = false;
+    b.lambda2 = 0.0;
     if (b.rank >= b.size) {
       // the coupling has full column rank: no joint motion of this block is reactionless
       ++rep.frozen_blocks;
@@ -268,6 +284,8 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, const Rn
       rep.damped = true;
       const double eps = o.damping_threshold * b.sigma_max;
       const double lambda2 = (1.0 - (b.sigma_min * b.sigma_min) / (eps * eps)) * eps * eps;
+      b.damped = true;
+      b.lambda2 = lambda2;
       rws.svd.compute(b.R.topRows(b.rank), Eigen::ComputeFullU);
       const auto& U = rws.svd.matrixU();
       const auto& s = rws.svd.singularValues();

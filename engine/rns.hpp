@@ -38,9 +38,16 @@ struct RnsOptions {
   double damping_threshold = 1e-6;  ///< damp when sigma_min / sigma_max falls below this
 };
 
-/// Per-evaluation buffers of the projection (built from a Model; allocates only here).
+/// Per-evaluation buffers of the projection, and the options they were built for (the blocks
+/// follow the mode, their row count the coupling kind): the functions below take the options
+/// from here, so a workspace cannot be used with options it was not laid out for. Built from a
+/// Model; allocates only here.
 struct RnsWorkspace {
   RnsWorkspace(const Model& model, const RnsOptions& options);
+  /// True when the blocks are those of this model (the arms, or all joints for Combined).
+  bool fits(const Model& model) const;
+  const RnsOptions& options() const { return options_; }
+
   struct Block {
     int first = 0, size = 0;  ///< joints [first, first + size)
     int rows = 0;             ///< 3 (angular) or 6 (full)
@@ -50,12 +57,18 @@ struct RnsWorkspace {
     double sigma_max = 0.0, sigma_min = 0.0;  ///< singular values of A (sigma_min = 0 if rank < rows)
     bool sigma_exact = true;  ///< false: sigma_max is the upper bound |R|_F, sigma_min a lower bound
     int sweeps = 1;           ///< projection sweeps Q needs: 1 (Gram-Schmidt), 2 (Cholesky QR)
+    // set by the last projectReactionNullSpace: how this block's rates were formed
+    bool damped = false;      ///< damped least squares: theta' = zeta' - A^T (A A^T + lambda2 I)^{-1} A zeta'
+    double lambda2 = 0.0;     ///< the damping (sigma_max damping_threshold)^2 - sigma_min^2, when damped
   };
   std::vector<Block> blocks;
   Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> svd;
   Eigen::SelfAdjointEigenSolver<Mat3> eig3;
   Eigen::SelfAdjointEigenSolver<Mat6> eig6;
   Eigen::Matrix<double, 6, 1> coeff;  ///< scratch: Q^T zeta'
+
+ private:
+  RnsOptions options_;
 };
 
 /// Outcome of one projection.
@@ -70,23 +83,21 @@ struct RnsReport {
 /// Projects zeta' into the reaction null space: result in theta_dot (nq).
 /// Needs computeCoupling (ws.Ht_bm or ws.Hbm, in any one frame: the null space does not depend on
 /// the frame). With RnsMode::None theta' = zeta' (no projection, for comparison).
-RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, const RnsOptions& options,
-                                   RnsWorkspace& rws, const Eigen::Ref<const VecX>& zeta_dot,
+/// Throws InputError when rws does not fit the model.
+RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsWorkspace& rws, const Eigen::Ref<const VecX>& zeta_dot,
                                    Eigen::Ref<VecX> theta_dot);
 
 /// Factorises the coupling blocks only (orthonormal bases and singular values), as used by
 /// projectReactionNullSpace. Needs computeCoupling. Returns min over blocks sigma_min/sigma_max.
 /// With exact = false the singular values are computed only where the cheap lower bound
-/// |det R| / |R|_F^r on the ratio falls below options.damping_threshold (elsewhere the block
-/// holds the bounds), which is all the projection needs.
-double factorCoupling(const Model& model, const Workspace& ws, const RnsOptions& options,
-                      RnsWorkspace& rws, bool exact = true);
+/// |det R| / |R|_F^r on the ratio falls below the damping threshold (elsewhere the block holds
+/// the bounds), which is all the projection needs.
+double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws, bool exact = true);
 
 /// min over blocks of sigma_min / sigma_max of the coupling, from the eigenvalues of the Gram
 /// matrices A A^T (closed form for 3 rows): cheaper than factorCoupling, accurate to about
 /// eps / ratio^2 relative (1 % at a ratio of 1e-7), which suits an event threshold.
 /// Needs computeCoupling. Allocates nothing.
-double couplingSigmaRatio(const Model& model, const Workspace& ws, const RnsOptions& options,
-                          RnsWorkspace& rws);
+double couplingSigmaRatio(const Model& model, const Workspace& ws, RnsWorkspace& rws);
 
 }  // namespace rnsim

@@ -148,7 +148,7 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
     forwardKinematics(model, ws, BasePose{}, y.tail(n));
     computeCoupling(model, ws);
     VecX pe(n);
-    projectReactionNullSpace(model, ws, ro.rns, rws, e, pe);
+    projectReactionNullSpace(model, ws, rws, e, pe);
     return pe.norm() / e.norm();
   };
 

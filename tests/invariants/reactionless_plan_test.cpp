@@ -227,7 +227,7 @@ TEST(Plan, ReachesAGoalAlongTheNullSpace) {
   RnsOptions o;
   RnsWorkspace rws(model, o);
   VecX d = VecX::LinSpaced(model.nq, -1, 1), pd(model.nq);
-  projectReactionNullSpace(model, ws, o, rws, d, pd);
+  projectReactionNullSpace(model, ws, rws, d, pd);
   const VecX qf = q0 + 0.01 * pd / pd.cwiseAbs().maxCoeff();
   cfg.qf.assign(qf.data(), qf.data() + model.nq);
   // the first segment leaves a second-order error (~1e-5 here) that further segments do not

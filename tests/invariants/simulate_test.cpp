@@ -13,8 +13,10 @@
 namespace rnsim {
 namespace {
 
-PlanFile planFor(const Model& model, const std::string& name, double sample_dt, PlanResult* out = nullptr) {
+PlanFile planFor(const Model& model, const std::string& name, double sample_dt, PlanResult* out = nullptr,
+                 double damping_threshold = 1e-6) {
   PlanConfig cfg;
+  cfg.damping_threshold = damping_threshold;
   cfg.model = name;
   std::mt19937 rng(17);
   cfg.q0 = test::randomJoints(model, rng);
@@ -61,6 +63,31 @@ TEST_P(SimulateEveryModel, FeedforwardReproducesThePlanWithTheBaseFree) {
     accel = std::max(accel, (r.accel[i].segment(6, model.nq) - plan.qdd[i]).cwiseAbs().maxCoeff());
   EXPECT_LT(accel, 1e-6);
   EXPECT_GT(plan.qdd.back().cwiseAbs().maxCoeff() + plan.qdd[plan.qdd.size() / 3].cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST_P(SimulateEveryModel, DampedPlanIsTrackedAsWellAsAnUndampedOne) {
+  // a damping threshold of 0.9 keeps damped least squares active along the whole plan; the
+  // feedforward torques come from the plan's joint accelerations, so they are right only if
+  // those are the derivative of the damped rates that were integrated
+  const Model model = test::loadModel(GetParam());
+  PlanResult damped_plan, exact_plan;
+  const PlanFile damped = planFor(model, GetParam(), 0.02, &damped_plan, 0.9);
+  const PlanFile exact = planFor(model, GetParam(), 0.02, &exact_plan, 1e-6);
+  // the damped plan really differs: the base turns (damping trades reactionlessness for rates)
+  EXPECT_GT(damped_plan.max_attitude_deviation, 1e3 * exact_plan.max_attitude_deviation + 1e-12);
+  for (const char* reference : {"plan-ode", "samples"}) {
+    SimulateConfig cfg;
+    cfg.reference = reference;
+    cfg.integrator.rtol = 1e-12;
+    cfg.integrator.atol = 1e-14;
+    const SimulateResult a = runSimulation(model, exact, cfg);
+    const SimulateResult b = runSimulation(model, damped, cfg);
+    EXPECT_GT(b.max_joint_torque, 1e-3) << reference;
+    EXPECT_LT(a.max_tracking_error, 1e-7) << reference;
+    EXPECT_LT(b.max_tracking_error, 1e-7) << reference;
+    EXPECT_LT(b.max_tracking_error, 10.0 * a.max_tracking_error + 1e-9) << reference;
+    EXPECT_TRUE(b.goal_reached) << reference;
+  }
 }
 
 TEST_P(SimulateEveryModel, IdaDaeFormAgreesWithCvodeAndHoldsTheMomentumByItsConstraint) {

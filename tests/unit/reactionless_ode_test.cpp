@@ -3,26 +3,62 @@
 // trajectory against a polynomial it must reproduce exactly.
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <set>
+
 #include "engine/reactionless_ode.hpp"
 #include "engine/error.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/momentum.hpp"
 #include "engine/trajectory.hpp"
 #include "tests/support/fixture.hpp"
 
 namespace rnsim {
 namespace {
 
+// the shipped models and the test models with the rare block ranks: rank 0 (sliders through the
+// centre of mass: theta' = zeta') and partial rank (planar arms: rank 1 of 3 rows)
+std::vector<std::string> accelerationModels() {
+  std::vector<std::string> m = test::shippedModels();
+  m.push_back(test::sourcePath("tests/models/sliders_through_com.urdf"));
+  m.push_back(test::sourcePath("tests/models/planar_arms.urdf"));
+  return m;
+}
+
+// the RNS variants: per-arm angular, combined full, none, and the damped projection (a damping
+// threshold of 0.9, so damped least squares is active at ordinary poses) per arm and combined
+struct Variant {
+  const char* name;
+  RnsMode mode;
+  CouplingKind coupling;
+  double damping_threshold;
+};
+const Variant kVariants[] = {
+    {"PerArmAngular", RnsMode::PerArm, CouplingKind::Angular, 1e-6},
+    {"CombinedFull", RnsMode::Combined, CouplingKind::Full, 1e-6},
+    {"None", RnsMode::None, CouplingKind::Angular, 1e-6},
+    {"PerArmAngularDamped", RnsMode::PerArm, CouplingKind::Angular, 0.9},
+    {"CombinedFullDamped", RnsMode::Combined, CouplingKind::Full, 0.9},
+    {"CombinedAngularDamped", RnsMode::Combined, CouplingKind::Angular, 0.9},
+};
+
 class JointAccelerationEveryModel : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
 
 TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
   const Model model = test::loadModel(std::get<0>(GetParam()));
+  const Variant& v = kVariants[std::get<1>(GetParam())];
   ReactionlessOptions o;
-  const int variant = std::get<1>(GetParam());
-  o.rns.mode = variant == 0 ? RnsMode::PerArm : variant == 1 ? RnsMode::Combined : RnsMode::None;
-  o.rns.coupling = variant == 1 ? CouplingKind::Full : CouplingKind::Angular;
+  o.rns.mode = v.mode;
+  o.rns.coupling = v.coupling;
+  o.rns.damping_threshold = v.damping_threshold;
   ReactionlessOde ode(model, o);
+  // an independent look at the block ranks (which branch of jointAcceleration runs)
+  Workspace ws(model);
+  RnsWorkspace rws(model, o.rns);
   std::mt19937 rng(4);
   const int n = model.nq;
-  int checked = 0;
+  int checked = 0, damped = 0, still = 0;
+  std::set<int> ranks;
   for (int trial = 0; trial < 10; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
     VecX y(ode.size());
@@ -31,7 +67,14 @@ TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
     const double t = 0.5 + 4.0 * (trial + 0.5) / 10.0;  // inside the segment
     VecX qdd(n), f(ode.size());
     ode.jointAcceleration(t, y.data(), qdd);
-    ode.rates(t, y.data(), f.data());
+    const RnsReport rep = ode.rates(t, y.data(), f.data());
+    if (rep.damped) ++damped;
+    if (v.mode != RnsMode::None) {
+      forwardKinematics(model, ws, BasePose{}, s.q);
+      computeCoupling(model, ws);
+      factorCoupling(model, ws, rws);
+      for (const auto& b : rws.blocks) ranks.insert(b.rank >= b.size ? -1 : b.rank);
+    }
     const VecX thd = f.tail(n);
     // g(e) = theta'(t + e, theta + e theta'): g'(0) is the total derivative (4-point stencil)
     const double h = 5e-3;  // the rates carry rounding noise: a large step with a 4th-order stencil
@@ -45,16 +88,66 @@ TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
       fd += w[i] * fk.tail(n);
     }
     fd /= 12 * h;
+    if (rep.empty_null_space) {
+      // every block frozen: no joint moves, so none accelerates
+      EXPECT_EQ(qdd.norm(), 0.0) << "trial " << trial;
+      EXPECT_EQ(fd.norm(), 0.0) << "trial " << trial;
+      ++still;
+      continue;
+    }
     if (fd.norm() < 1e-6) continue;
     ++checked;
     EXPECT_TRUE(test::isClose(qdd, fd, 1e-8 * fd.norm(), 0.0)) << "trial " << trial;
   }
-  EXPECT_GT(checked, 5);
+  EXPECT_GT(checked + still, 5);
+  // the damped variants exercise damped least squares wherever a block has full row rank
+  if (v.damping_threshold > 0.5 && ranks.count(v.coupling == CouplingKind::Angular ? 3 : 6)) {
+    EXPECT_GT(damped, 0);
+  }
+  if (v.damping_threshold < 0.5) {
+    EXPECT_EQ(damped, 0);
+  }
+  std::string seen;
+  for (int r : ranks) seen += (r < 0 ? std::string("frozen") : std::to_string(r)) + " ";
+  RecordProperty("block_ranks", seen);
+}
+
+std::string accelerationParamName(const ::testing::TestParamInfo<std::tuple<std::string, int>>& info) {
+  std::string m = std::get<0>(info.param);
+  m = m.substr(m.find_last_of('/') + 1);
+  m = m.substr(0, m.find('.'));
+  return m + "_" + kVariants[std::get<1>(info.param)].name;
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, JointAccelerationEveryModel,
-                         ::testing::Combine(::testing::ValuesIn(test::shippedModels()),
-                                            ::testing::Range(0, 3)));
+                         ::testing::Combine(::testing::ValuesIn(accelerationModels()),
+                                            ::testing::Range(0, static_cast<int>(std::size(kVariants)))),
+                         accelerationParamName);
+
+// the rare ranks are really there: rank 0 on the sliders, rank 1 of 3 on the planar arms, and a
+// frozen block (full column rank) for the sliders under full coupling
+TEST(JointAcceleration, TestModelsHaveTheRareBlockRanks) {
+  auto ranks = [](const std::string& file, RnsMode mode, CouplingKind coupling) {
+    const Model model = test::loadModel(test::sourcePath("tests/models/" + file));
+    Workspace ws(model);
+    RnsOptions o;
+    o.mode = mode;
+    o.coupling = coupling;
+    RnsWorkspace rws(model, o);
+    std::mt19937 rng(11);
+    forwardKinematics(model, ws, BasePose{}, test::randomState(model, rng).q);
+    computeCoupling(model, ws);
+    factorCoupling(model, ws, rws);
+    std::vector<int> r;
+    for (const auto& b : rws.blocks) r.push_back(b.rank >= b.size ? -1 : b.rank);
+    return r;
+  };
+  EXPECT_EQ(ranks("sliders_through_com.urdf", RnsMode::PerArm, CouplingKind::Angular), (std::vector<int>{0, 0}));
+  EXPECT_EQ(ranks("sliders_through_com.urdf", RnsMode::Combined, CouplingKind::Angular), (std::vector<int>{0}));
+  EXPECT_EQ(ranks("sliders_through_com.urdf", RnsMode::PerArm, CouplingKind::Full), (std::vector<int>{-1, -1}));
+  EXPECT_EQ(ranks("planar_arms.urdf", RnsMode::PerArm, CouplingKind::Angular), (std::vector<int>{1, 1}));
+  EXPECT_EQ(ranks("planar_arms.urdf", RnsMode::Combined, CouplingKind::Angular), (std::vector<int>{1}));
+}
 
 TEST(JointTrajectory, QuinticHermiteReproducesAQuinticExactly) {
   // p(t) = sum c_k t^k, k <= 5, sampled with its derivatives at uneven times

@@ -5,6 +5,7 @@
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 #include "engine/rns.hpp"
+#include "engine/error.hpp"
 #include "tests/support/fixture.hpp"
 
 namespace rnsim {
@@ -43,7 +44,7 @@ TEST_P(RnsEveryModel, ProjectedRatesAreReactionlessToRounding) {
     const test::RandomState s = test::randomState(model, rng);
     forwardKinematics(model, ws, s.base, s.q);
     computeCoupling(model, ws);
-    const RnsReport rep = projectReactionNullSpace(model, ws, o, rws, s.qd, th);
+    const RnsReport rep = projectReactionNullSpace(model, ws, rws, s.qd, th);
     for (const auto& b : rws.blocks) {
       const MatX A = couplingBlock(ws, v.coupling, b.first, b.size);
       const double ref = (A * s.qd.segment(b.first, b.size)).norm();
@@ -73,7 +74,7 @@ TEST_P(RnsEveryModel, ProjectedRatesAreReactionlessToRounding) {
       EXPECT_LT(twist.head<3>().norm(), 1e-13 * (1.0 + s.qd.norm()));
     }
     // idempotent and minimal: projecting again changes nothing; theta' - zeta' is in the row space
-    projectReactionNullSpace(model, ws, o, rws, th, th2);
+    projectReactionNullSpace(model, ws, rws, th, th2);
     EXPECT_TRUE(test::isClose(th2, th, 1e-13 * s.qd.norm(), 0.0));
     EXPECT_NEAR((s.qd - th).dot(th), 0.0, 1e-12 * s.qd.squaredNorm());
     if (th.norm() > 1e-3 * s.qd.norm()) ++nonzero;
@@ -101,7 +102,7 @@ TEST(Rns, EmptyNullSpaceIsReported) {
   VecX q = VecX::Constant(model.nq, 0.3), zd = VecX::Ones(model.nq), th(model.nq);
   forwardKinematics(model, ws, BasePose{}, q);
   computeCoupling(model, ws);
-  const RnsReport rep = projectReactionNullSpace(model, ws, o, rws, zd, th);
+  const RnsReport rep = projectReactionNullSpace(model, ws, rws, zd, th);
   EXPECT_TRUE(rep.empty_null_space);
   EXPECT_LT(th.norm(), 1e-12);
 }
@@ -115,7 +116,7 @@ TEST(Rns, NoneLeavesRatesAlone) {
   VecX zd = VecX::LinSpaced(model.nq, -1, 1), th(model.nq);
   forwardKinematics(model, ws, BasePose{}, VecX::Zero(model.nq));
   computeCoupling(model, ws);
-  projectReactionNullSpace(model, ws, o, rws, zd, th);
+  projectReactionNullSpace(model, ws, rws, zd, th);
   EXPECT_EQ(th, zd);
 }
 
@@ -128,7 +129,7 @@ TEST(Rns, SingularValuesMatchAnSvdOfTheCoupling) {
   const test::RandomState s = test::randomState(model, rng);
   forwardKinematics(model, ws, s.base, s.q);
   computeCoupling(model, ws);
-  factorCoupling(model, ws, o, rws);
+  factorCoupling(model, ws, rws);
   for (const auto& b : rws.blocks) {
     Eigen::JacobiSVD<MatX> svd(MatX(ws.Ht_bm.middleCols(b.first, b.size)));
     EXPECT_NEAR(b.sigma_max, svd.singularValues()[0], 1e-12 * b.sigma_max);
@@ -149,11 +150,38 @@ TEST(Rns, DampedNearSingularityStaysBounded) {
   forwardKinematics(model, ws, s.base, s.q);
   computeCoupling(model, ws);
   VecX th(model.nq);
-  const RnsReport rep = projectReactionNullSpace(model, ws, o, rws, s.qd, th);
+  const RnsReport rep = projectReactionNullSpace(model, ws, rws, s.qd, th);
   EXPECT_TRUE(rep.damped);
   EXPECT_TRUE(th.allFinite());
   EXPECT_LE(th.norm(), s.qd.norm() * (1 + 1e-12));
   EXPECT_LT((ws.Ht_bm * th).norm(), (ws.Ht_bm * s.qd).norm());
+}
+
+// the workspace carries the options it was laid out for (blocks per arm or combined, 3 or 6
+// rows): a projection cannot be asked for options other than those; a workspace of another model
+// is refused, not used
+TEST(RnsWorkspace, OwnsItsOptionsAndRefusesAnotherModel) {
+  const Model dual = test::loadModel("paper_dual6dof.urdf");
+  const Model tri = test::loadModel("tri_arm.urdf");
+  RnsOptions o;
+  o.mode = RnsMode::PerArm;
+  o.coupling = CouplingKind::Full;
+  RnsWorkspace rws(dual, o);
+  EXPECT_EQ(rws.options().coupling, CouplingKind::Full);
+  ASSERT_EQ(rws.blocks.size(), 2u);
+  EXPECT_EQ(rws.blocks[0].rows, 6);
+  EXPECT_TRUE(rws.fits(dual));
+  EXPECT_FALSE(rws.fits(tri));
+  Workspace ws(tri);
+  forwardKinematics(tri, ws, BasePose{}, VecX::Zero(tri.nq));
+  computeCoupling(tri, ws);
+  VecX zd = VecX::Ones(tri.nq), th(tri.nq);
+  EXPECT_THROW(projectReactionNullSpace(tri, ws, rws, zd, th), InputError);
+  // combined: one block over all joints
+  o.mode = RnsMode::Combined;
+  RnsWorkspace comb(tri, o);
+  EXPECT_TRUE(comb.fits(tri));
+  EXPECT_FALSE(comb.fits(dual));
 }
 
 }  // namespace
