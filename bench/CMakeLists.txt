@@ -3,7 +3,8 @@
 find_package(benchmark REQUIRED)
 
 # bench_planner: right-hand side and whole-plan cost of the reactionless planner, per integrator
-add_executable(bench_planner bench_planner.cpp alloc_counter.cpp)
+add_executable(bench_planner bench_planner.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp)
 target_include_directories(bench_planner PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_planner PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_planner PRIVATE rnsim_cli rnsim_warnings)
@@ -34,7 +35,8 @@ if(NOT RNSIM_WITH_MUJOCO_ORACLE)
 endif()
 
 # bench_coupling: rnsim coupling / mass matrix against MuJoCo's mass matrix, same binary
-add_executable(bench_coupling bench_coupling.cpp alloc_counter.cpp)
+add_executable(bench_coupling bench_coupling.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp)
 if(TARGET rnsim_mujoco_oracle)
   target_link_libraries(bench_coupling PRIVATE rnsim_mujoco_oracle)
 else()
@@ -46,7 +48,7 @@ target_include_directories(bench_coupling PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_coupling PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_coupling PRIVATE rnsim::engine benchmark::benchmark rnsim_warnings)
 
-# zero heap allocation per evaluation, checked by a counting operator new: fast mode, no timing
+# zero heap allocation per evaluation, counted with operator new and malloc: fast mode, no timing
 if(RNSIM_BUILD_TESTS)
   add_test(NAME bench_coupling_no_allocation COMMAND bench_coupling --rnsim_check_allocations)
 endif()

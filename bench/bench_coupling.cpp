@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "engine/crba.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"

@@ -16,7 +16,7 @@
 #include <random>
 #include <vector>
 
-#include "bench/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "engine/reactionless_ode.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/plan_config.hpp"

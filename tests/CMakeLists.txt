@@ -22,8 +22,9 @@ rnsim_add_test(momentum_crosscheck_test crosscheck/momentum_crosscheck_test.cpp 
 rnsim_add_test(rns_test unit/rns_test.cpp LIBS rnsim::engine)
 rnsim_add_test(spatial_test unit/spatial_test.cpp LIBS rnsim::engine)
 rnsim_add_test(reactionless_ode_test unit/reactionless_ode_test.cpp LIBS rnsim::engine)
-# counts operator new and malloc (bench/alloc_counter.cpp): no other replacement in this binary
-rnsim_add_test(dynamics_test unit/dynamics_test.cpp ${PROJECT_SOURCE_DIR}/bench/alloc_counter.cpp
+# dynamics_test, h5_test and integrators_test count operator new and malloc
+# (support/alloc_counter.cpp, linked into the executable: no other replacement in the binary)
+rnsim_add_test(dynamics_test unit/dynamics_test.cpp support/alloc_counter.cpp
                LIBS rnsim::engine rnsim::integrators)
 
 # ---- planner: invariants along integrated runs ----
@@ -35,8 +36,9 @@ rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_
 add_dependencies(cli_test rnsim)
 
 # ---- io, integrators ----
-rnsim_add_test(h5_test unit/h5_test.cpp LIBS rnsim::io)
-rnsim_add_test(integrators_test unit/integrators_test.cpp LIBS rnsim::integrators)
+rnsim_add_test(h5_test unit/h5_test.cpp support/alloc_counter.cpp LIBS rnsim::io)
+rnsim_add_test(integrators_test unit/integrators_test.cpp support/alloc_counter.cpp
+               LIBS rnsim::integrators)
 rnsim_add_test(serial_kernels_test unit/serial_kernels_test.cpp LIBS rnsim::integrators)
 
 # ---- oracle: MuJoCo (Debian libmujoco-dev 2.2.2) as independent code ----

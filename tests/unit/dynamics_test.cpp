@@ -14,7 +14,7 @@
 #include <cstdio>
 #include <string>
 
-#include "bench/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "engine/crba.hpp"
 #include "engine/dynamics.hpp"
 #include "engine/error.hpp"

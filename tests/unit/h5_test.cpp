@@ -1,14 +1,14 @@
 /// \file h5_test.cpp
 /// Tests of experiments/io/h5 (the HDF5 layer): round trips read back bit-exactly, an independent
 /// reader (h5py, h5dump) sees the same file, temp-then-rename never exposes a partial file,
-/// errors name the file and the object, and appending rows allocates nothing.
+/// errors name the file and the object, and appending rows allocates nothing but HDF5's chunk
+/// cache and chunk index (counted with malloc).
 #include "experiments/io/h5.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <climits>
 #include <cmath>
@@ -26,21 +26,7 @@
 #include <thread>
 #include <vector>
 
-// ---- counting global operator new: evidence for "append allocates nothing" ----
-namespace {
-std::atomic<bool> g_count_news{false};
-std::atomic<long> g_news{0};
-}  // namespace
-
-// noinline on all three: once inlined into the standard containers, GCC 12 pairs malloc/free
-// with new/delete and reports a false -Wmismatched-new-delete for replaced operators
-[[gnu::noinline]] void* operator new(std::size_t n) {
-  if (g_count_news.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n != 0 ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/alloc_counter.hpp"
 
 namespace {
 
@@ -617,23 +603,50 @@ TEST_F(H5Test, AppendableDestroyedBeforeCommitIsFlushed) {
   EXPECT_EQ(v[19], 4.0);
 }
 
-TEST_F(H5Test, AppendAllocatesNothing) {
+// Appending, counted with malloc (tests/support/alloc_counter.hpp; bench/README.md, "Allocations,
+// counted with malloc"): rnsim's code allocates nothing, HDF5 does, in H5Dwrite, and only while its
+// chunk cache fills and when the chunk index grows. Found with a gdb breakpoint on malloc inside
+// the counted loop; measured with HDF5 1.10.8 (Debian 12), 64-row chunks of 6 doubles:
+//   - each new chunk: 2 mallocs, its 3 KiB buffer and its cache entry (H5FL_blk_malloc,
+//     H5FL_reg_calloc under H5D__write), held by the 1 MiB default chunk cache. Once it holds
+//     1 MiB / 3080 B = 340 chunks it evicts, the free lists hand the freed blocks back, and new
+//     chunks cost nothing;
+//   - once, on the first flushes: 39 (the chunk B-tree's root, free-list heads, selection
+//     iterators);
+//   - the chunk B-tree splits a node now and then: 3 mallocs each (H5B_insert -> H5B_create).
+// First 10,000 appends to a new dataset: 351 mallocs (2 x 156 chunks + 39); 10,000 appends
+// past 400 chunks: 12 (B-tree splits only).
+TEST_F(H5Test, AppendAllocatesOnlyInHdf5sChunkCacheAndChunkIndex) {
+  ASSERT_TRUE(rnsim::bench::countsMalloc());
   File f = File::create(file("alloc.h5"));
-  AppendableDataset a = f.createAppendable("a", {6}, "rad", 64);
+  const std::size_t chunk_rows = 64;
+  AppendableDataset a = f.createAppendable("a", {6}, "rad", chunk_rows);
   double row[6] = {0, 1, 2, 3, 4, 5};
   // 10000 rows cross 156 chunk flushes (H5Dset_extent + H5Dwrite each)
-  g_news = 0;
-  g_count_news = true;
+  const unsigned long flushes = 10001 / chunk_rows;
+  const rnsim::bench::AllocScope scope;
   for (int i = 0; i < 10000; ++i) {
     row[0] = i;
     a.append(row);
   }
   a.appendRows(row, 1);
-  g_count_news = false;
-  EXPECT_EQ(g_news.load(), 0) << "operator new calls while appending";
+  const rnsim::bench::AllocCount first = scope.sinceStart();
+  EXPECT_EQ(first.operator_new, 0u) << "operator new calls while appending";
+  EXPECT_LE(first.malloc, 2 * flushes + 40) << "first 10,000 appends (measured 351)";
+
+  // past 400 chunks the cache is full: only the chunk index still allocates
+  for (std::size_t i = 10001; i < 400 * chunk_rows; ++i) a.append(row);
+  const rnsim::bench::AllocScope steady;
+  for (int i = 0; i < 10000; ++i) {
+    row[0] = i;
+    a.append(row);
+  }
+  const rnsim::bench::AllocCount later = steady.sinceStart();
+  EXPECT_EQ(later.operator_new, 0u) << "operator new calls while appending";
+  EXPECT_LE(later.malloc, 16u) << "10,000 appends with a full chunk cache (measured 12)";
   f.commit();
   EXPECT_EQ(File::openReadOnly(file("alloc.h5")).openDataset("a").dims(),
-            (std::vector<std::size_t>{10001, 6}));
+            (std::vector<std::size_t>{400 * chunk_rows + 10000, 6}));
 }
 
 // ---- errors name the file and the object ----

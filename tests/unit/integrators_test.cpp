@@ -1,15 +1,15 @@
 // Unit tests of integrators/: every integrator against closed-form solutions, root finding, stop
 // times, reset, projection, option validation, error propagation, the coloured finite-difference
-// sparse Jacobian against an analytic one, and zero heap allocation in the stepping loop. IDA is
+// sparse Jacobian against an analytic one, and heap allocation in the stepping loop (none but
+// SUNDIALS' dense difference-quotient Jacobian, counted with malloc). IDA is
 // tested on an oscillator written as a semi-explicit index-1 DAE.
-#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <initializer_list>
 #include <iterator>
-#include <new>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,39 +21,21 @@
 #include "integrators/fixed_step_integrator.hpp"
 #include "integrators/ida_integrator.hpp"
 #include "integrators/integrator.hpp"
-
-// ---- counting global operator new: allocations inside a measured block ----
-
-namespace {
-std::atomic<long> g_new_calls{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// noinline keeps GCC from pairing the inlined malloc/free with new/delete (-Wmismatched-new-delete)
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_new_calls.fetch_add(1);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/alloc_counter.hpp"
 
 namespace rnsim {
 namespace {
 
 const double kPi = std::acos(-1.0);
 
-// counts operator new calls between construction and stop()
-struct NewCounter {
-  NewCounter() {
-    g_new_calls = 0;
-    g_counting = true;
-  }
-  long stop() {
-    g_counting = false;
-    return g_new_calls.load();
-  }
-};
+// Heap allocations are counted with malloc (every malloc-family call, operator new included;
+// tests/support/alloc_counter.hpp). The only ones in the stepping loops below are SUNDIALS' own:
+// its dense difference-quotient Jacobians (cvLsDenseDQJac, idaLsDenseDQJac, used when the
+// problem has no jacobian()) wrap each matrix column in a vector made by N_VCloneEmpty and freed
+// at the end: 3 mallocs per Jacobian evaluation (N_VNewEmpty: the vector and its operation
+// table; N_VCloneEmpty_Serial: the content), found by a gdb breakpoint on malloc inside the
+// counted loop (bench/README.md, "Allocations, counted with malloc").
+constexpr unsigned long kMallocsPerDqJacobian = 3;
 
 // ---- test problems with closed-form solutions ----
 
@@ -1158,38 +1140,58 @@ TEST(Ida, OptionsOutsideWhatIdaDoesAreInputErrors) {
   EXPECT_EQ(effectiveNonlinearConvergenceCoef(idaOptions()), 0.33);  // IDA's own default
 }
 
-TEST(Ida, AdvanceDoesNotCallOperatorNew) {
+TEST(Ida, AdvanceAllocatesOnlyInIdasDifferenceQuotientJacobian) {
+  ASSERT_TRUE(bench::countsMalloc());
   DaeOscillator p;
   auto integ = makeIntegrator(p, idaOptions());
   double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
   integ->reset(0.0, y);
   integ->advance(0.5, y, &t);
-  NewCounter counter;
+  const IntegratorStats before = integ->stats();
+  const bench::AllocScope scope;
   for (double tout = 1.0; tout <= 8.0; tout += 0.5) integ->advance(tout, y, &t);
-  EXPECT_EQ(counter.stop(), 0);
+  const bench::AllocCount allocs = scope.sinceStart();
+  const IntegratorStats run = integ->stats().since(before);
+  // 15 advances: 16 Jacobians, 48 mallocs when measured (SUNDIALS 6.4.1); nothing else allocates
+  EXPECT_GT(run.jac_evals, 0);
+  EXPECT_EQ(allocs.operator_new, 0u);
+  EXPECT_EQ(allocs.malloc, kMallocsPerDqJacobian * run.jac_evals) << run.jac_evals << " Jacobians";
 }
 
-// ---- no heap allocation in the stepping loop ----
+// ---- no heap allocation in the stepping loop but SUNDIALS' dense difference quotient ----
 
-TEST(NoAllocation, AdvanceDoesNotCallOperatorNew) {
+TEST(NoAllocation, AdvanceAllocatesOnlyInCvodesDifferenceQuotientJacobian) {
+  ASSERT_TRUE(bench::countsMalloc());
+  {
+    // the counter is live: it sees a malloc and an operator new
+    const bench::AllocScope scope;
+    void* volatile p = std::malloc(16);
+    std::free(p);
+    auto q = std::make_unique<std::vector<double>>(3);
+    EXPECT_GE(scope.sinceStart().malloc, 3u);
+    EXPECT_GE(scope.sinceStart().operator_new, 2u);
+  }
   Oscillator osc(2);
   Circle circle;
   HeatChain heat(HeatChain::Jac::None);
+  HeatChain heat_dense(HeatChain::Jac::Dense);
   struct Case {
     OdeProblem* problem;
     IntegratorOptions options;
     const char* name;
+    bool dq_jacobian;  // CVODE's dense difference quotient: 3 mallocs per Jacobian
   };
   IntegratorOptions proj = adaptive(Method::BDF);
   proj.projection = true;
   const Case cases[] = {
-      {&osc, fixedStep(Method::RK4, 1e-3), "rk4 with roots"},
-      {&osc, fixedStep(Method::Euler, 1e-3), "euler with roots"},
-      {&osc, adaptive(Method::Adams), "adams dense with roots"},
-      {&osc, adaptive(Method::Adams, NonlinearSolverKind::FixedPoint), "adams fixed point"},
+      {&osc, fixedStep(Method::RK4, 1e-3), "rk4 with roots", false},
+      {&osc, fixedStep(Method::Euler, 1e-3), "euler with roots", false},
+      {&osc, adaptive(Method::Adams), "adams dense with roots", true},
+      {&osc, adaptive(Method::Adams, NonlinearSolverKind::FixedPoint), "adams fixed point", false},
       {&heat, adaptive(Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::KLU),
-       "bdf klu coloured"},
-      {&circle, proj, "bdf projection"},
+       "bdf klu coloured", false},
+      {&heat_dense, adaptive(Method::BDF), "bdf dense, the problem's Jacobian", false},
+      {&circle, proj, "bdf projection", true},
   };
   for (const Case& c : cases) {
     auto integ = makeIntegrator(*c.problem, c.options);
@@ -1198,12 +1200,24 @@ TEST(NoAllocation, AdvanceDoesNotCallOperatorNew) {
     double t = 0.0;
     integ->reset(0.0, y.data());
     integ->advance(0.5, y.data(), &t);  // warm-up: KLU's symbolic analysis and the like
-    NewCounter counter;
+    const IntegratorStats before = integ->stats();
+    const bench::AllocScope scope;
     for (double tout = 1.0; tout <= 8.0; tout += 0.5) {
       while (integ->advance(tout, y.data(), &t) == AdvanceStatus::RootFound) {
       }
     }
-    EXPECT_EQ(counter.stop(), 0) << c.name;
+    const bench::AllocCount allocs = scope.sinceStart();
+    const IntegratorStats run = integ->stats().since(before);
+    EXPECT_EQ(allocs.operator_new, 0u) << c.name;
+    // measured in 15 advances (SUNDIALS 6.4.1): adams dense 2 Jacobians (6 mallocs), bdf
+    // projection 509 (1527 mallocs); every other case none
+    if (c.dq_jacobian) {
+      EXPECT_GT(run.jac_evals, 0) << c.name;
+      EXPECT_EQ(allocs.malloc, kMallocsPerDqJacobian * run.jac_evals)
+          << c.name << ": " << run.jac_evals << " Jacobians";
+    } else {
+      EXPECT_EQ(allocs.malloc, 0u) << c.name;
+    }
   }
 }
 

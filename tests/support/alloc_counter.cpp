@@ -1,7 +1,7 @@
 // Counting replacements of the global operator new and of glibc's malloc family (see
 // alloc_counter.hpp). Counters are lock-free atomics, constant-initialised, so they work for
 // allocations made before main.
-#include "bench/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 #include <atomic>
 #include <cstddef>
