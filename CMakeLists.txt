@@ -46,10 +46,23 @@ endif()
 add_library(rnsim_warnings INTERFACE)
 target_compile_options(rnsim_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# ---- build-wide definitions, as one INTERFACE target every rnsim library links PUBLIC: the
+# allocation check and NaN initialisation change what Eigen's headers compile to, so they must be
+# the same in every file (otherwise NoMallocScope in one library checks nothing and Eigen's inline
+# functions differ between translation units) ----
+add_library(rnsim_options INTERFACE)
+if(RNSIM_CHECK_MALLOC)
+  target_compile_definitions(rnsim_options INTERFACE RNSIM_CHECK_MALLOC EIGEN_RUNTIME_NO_MALLOC)
+endif()
+if(RNSIM_INIT_NAN)
+  target_compile_definitions(rnsim_options INTERFACE EIGEN_INITIALIZE_MATRICES_BY_NAN)
+endif()
+
 # ---- provenance: the git revision is written at build time (experiments/CMakeLists.txt) ----
 
 add_subdirectory(engine)
 add_subdirectory(integrators)
+add_subdirectory(planning)
 add_subdirectory(experiments)
 
 if(RNSIM_BUILD_TESTS)

@@ -46,7 +46,7 @@
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
 #include "tests/support/problems.hpp"
 #include "tests/support/replay.hpp"
@@ -289,7 +289,7 @@ Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig
         s.points.back().push_back(p);
         continue;
       }
-      if (r.stop_reason != "max_segments") p.status = "stopped: " + r.stop_reason;
+      if (r.stop_reason != StopReason::MaxSegments) p.status = std::string("stopped: ") + toString(r.stop_reason);
       p.attitude_state = r.max_attitude_deviation;
       p.attitude_replay = replayAttitude(model, r);
       p.final_error = (r.state.back().tail(n) - qref).cwiseAbs().maxCoeff();
@@ -618,31 +618,29 @@ int main(int argc, char** argv) {
   // ---- the two problems, per model ----
   struct Case {
     std::string name;
+    std::string model;  // URDF path
     PlanConfig cfg;
   };
   std::vector<Case> cases;
   {
     // paper model: q0 and qf from the example configuration
-    PlanConfig c;
+    PlanJob c;
     applyYamlConfig(src + "/models/examples/paper_plan.yaml", c);
-    c.model = src + "/models/paper_dual6dof.urdf";
-    cases.push_back({"paper_dual6dof", c});
+    cases.push_back({"paper_dual6dof", src + "/models/paper_dual6dof.urdf", c.plan});
     // kuka7: all joints 0.3 -> 0.3 + 0.4 (-1)^j (0.7, -0.1, 0.7, ...), well within the limits
     PlanConfig k;
-    k.model = src + "/models/kuka7_base.urdf";
     for (int j = 0; j < 7; ++j) {
       k.q0.push_back(0.3);
       k.qf.push_back(0.3 + 0.4 * (j % 2 == 0 ? 1.0 : -1.0));
     }
-    cases.push_back({"kuka7_base", k});
+    cases.push_back({"kuka7_base", src + "/models/kuka7_base.urdf", k});
   }
   std::vector<Sweep> sweeps;
   for (Case& c : cases) {
-    const Model model = parseUrdfFile(c.cfg.model);
+    const Model model = parseUrdfFile(c.model);
     c.cfg.max_segments = 1;
     c.cfg.tf = 10.0;
     c.cfg.sample_dt = 0.01;  // the replay interpolates between samples: sample finely
-    c.cfg.out.clear();
     // the reference, which is also the tight plan the simulation follows
     PlanConfig ref_cfg = c.cfg;
     ref_cfg.integrator = PlanConfig::defaultIntegrator();  // Adams, fixed-point
@@ -651,7 +649,7 @@ int main(int argc, char** argv) {
     ref_cfg.integrator.nonlinear_convergence_coef = 0.1;  // the tight iteration for the reference
     const PlanResult reference = runPlan(model, ref_cfg);
     std::fprintf(stderr, "%s: reference plan %s, %zu samples; planner sweep...\n", c.name.c_str(),
-                 reference.stop_reason.c_str(), reference.time.size());
+                 toString(reference.stop_reason), reference.time.size());
     sweeps.push_back(plannerSweep(c.name, model, c.cfg, reference));
     {
       // the replay attitude against the sample spacing: at 0.1 s the samples are RK4's own
@@ -683,7 +681,7 @@ int main(int argc, char** argv) {
     });
     // the plan through a file, as rnsim simulate reads it
     const std::string plan_path = std::string(tmp) + "/" + c.name + "_plan.h5";
-    writePlanFile(plan_path, model, ref_cfg, reference);
+    writePlanFile(plan_path, model, PlanJob{c.model, plan_path, "", ref_cfg}, reference);
     const PlanFile plan = readPlanFile(plan_path);
     std::filesystem::remove(plan_path);
     std::fprintf(stderr, "%s: simulation sweep...\n", c.name.c_str());
@@ -726,7 +724,7 @@ int main(int argc, char** argv) {
     for (const Sweep& s : sweeps) writeSweep(f, s);
     for (const Case& c : cases) {
       h5::Group g = f.openGroup(c.name);
-      g.setAttribute("model", std::filesystem::path(c.cfg.model).filename().string());
+      g.setAttribute("model", std::filesystem::path(c.model).filename().string());
       g.setAttribute("q0", c.cfg.q0);
       g.setAttribute("qf", c.cfg.qf);
       g.setAttribute("tf", c.cfg.tf);

@@ -20,7 +20,7 @@
 #include "engine/reactionless_ode.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/plan_config.hpp"
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
@@ -55,9 +55,9 @@ int main(int argc, char** argv) {
   }
   const std::string src = RNSIM_SOURCE_DIR;
   const Model model = parseUrdfFile(src + "/models/paper_dual6dof.urdf");
-  PlanConfig base;
-  applyYamlConfig(src + "/models/examples/paper_plan.yaml", base);
-  base.model = src + "/models/paper_dual6dof.urdf";
+  PlanJob job;
+  applyYamlConfig(src + "/models/examples/paper_plan.yaml", job);
+  PlanConfig base = job.plan;
   base.sample_dt = base.tf;  // measure the plan, not the output sampling
   if (profile_plans > 0) {
     long rhs = 0;
@@ -160,12 +160,12 @@ int main(int argc, char** argv) {
 
   std::printf("Extended RNS plan, paper model, arbitrary goal (models/examples/paper_plan.yaml), rtol 1e-10, atol 1e-12,\n");
   std::printf("reference rtol 1e-13 (%zu segments, %s); median of %d plans each\n\n", reference.segments.size(),
-              reference.stop_reason.c_str(), reps);
+              toString(reference.stop_reason), reps);
   std::printf("| method | segments | stop | wall ms | RHS evals | steps | final error vs reference [rad] | time / adams | RHS / adams |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : runs)
     std::printf("| %s | %zu | %s | %.3f | %ld | %ld | %.2e | %.2f | %.2f |\n", r.name.c_str(),
-                r.result.segments.size(), r.result.stop_reason.c_str(), r.ms, r.result.rhs_evaluations,
+                r.result.segments.size(), toString(r.result.stop_reason), r.ms, r.result.rhs_evaluations,
                 r.result.stats.steps, r.error, r.ms / runs[0].ms,
                 double(r.result.rhs_evaluations) / runs[0].result.rhs_evaluations);
   // the goal is for the plan as `rnsim plan` runs it by default (Adams, fixed point, every event)

@@ -20,7 +20,7 @@
 #include "engine/urdf.hpp"
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
 
 using namespace rnsim;
@@ -29,7 +29,6 @@ namespace {
 
 PlanFile makePlan(const Model& model, const std::string& model_path, const std::string& file) {
   PlanConfig cfg;
-  cfg.model = model_path;
   for (int j = 0; j < model.nq; ++j) {
     const double lo = std::max(model.lower[j], -0.8), hi = std::min(model.upper[j], 0.8);
     const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
@@ -41,7 +40,7 @@ PlanFile makePlan(const Model& model, const std::string& model_path, const std::
   cfg.sample_dt = 0.05;
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
-  writePlanFile(file, model, cfg, runPlan(model, cfg));
+  writePlanFile(file, model, PlanJob{model_path, file, "", cfg}, runPlan(model, cfg));
   return readPlanFile(file);
 }
 

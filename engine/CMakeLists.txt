@@ -1,6 +1,7 @@
+# rnsim_engine: the physics over a constant Model and a Workspace (Eigen only: no SUNDIALS, no
+# HDF5, no XML). rnsim_urdf: the URDF parser beside it (tinyxml2), building Models.
 add_library(rnsim_engine
   model.cpp
-  urdf.cpp
   workspace.cpp
   kinematics.cpp
   crba.cpp
@@ -13,10 +14,8 @@ add_library(rnsim_engine
 )
 add_library(rnsim::engine ALIAS rnsim_engine)
 target_include_directories(rnsim_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(rnsim_engine PUBLIC Eigen3::Eigen PRIVATE tinyxml2::tinyxml2 rnsim_warnings)
-if(RNSIM_CHECK_MALLOC)
-  target_compile_definitions(rnsim_engine PUBLIC RNSIM_CHECK_MALLOC EIGEN_RUNTIME_NO_MALLOC)
-endif()
-if(RNSIM_INIT_NAN)
-  target_compile_definitions(rnsim_engine PUBLIC EIGEN_INITIALIZE_MATRICES_BY_NAN)
-endif()
+target_link_libraries(rnsim_engine PUBLIC Eigen3::Eigen rnsim_options PRIVATE rnsim_warnings)
+
+add_library(rnsim_urdf urdf.cpp)
+add_library(rnsim::urdf ALIAS rnsim_urdf)
+target_link_libraries(rnsim_urdf PUBLIC rnsim_engine PRIVATE tinyxml2::tinyxml2 rnsim_warnings)

@@ -3,14 +3,13 @@ add_subdirectory(io)
 add_library(rnsim_cli STATIC
   cli_util.cpp
   inspect.cpp
-  planner.cpp
   plan_config.cpp
   plan_output.cpp
   simulate.cpp
 )
 target_include_directories(rnsim_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(rnsim_cli
-  PUBLIC rnsim::engine rnsim::integrators rnsim::io nlohmann_json::nlohmann_json
+  PUBLIC rnsim::planning rnsim::urdf rnsim::io nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp rnsim_warnings)
 target_compile_definitions(rnsim_cli PRIVATE RNSIM_VERSION="${PROJECT_VERSION}")
 

@@ -51,8 +51,9 @@ bool isConfigKey(const std::string& key) {
   return false;
 }
 
-void setConfigValue(PlanConfig& c, const std::string& key, const std::string& v,
+void setConfigValue(PlanJob& job, const std::string& key, const std::string& v,
                     const std::string& where) {
+  PlanConfig& c = job.plan;
   auto wrap = [&](auto&& f) {
     try {
       f();
@@ -61,8 +62,8 @@ void setConfigValue(PlanConfig& c, const std::string& key, const std::string& v,
       throw InputError(where + ": " + msg);
     }
   };
-  if (key == "model") c.model = v;
-  else if (key == "out") c.out = v;
+  if (key == "model") job.model = v;
+  else if (key == "out") job.out = v;
   else if (key == "q0") c.q0 = cli::parseList(v, where);
   else if (key == "qf") c.qf = cli::parseList(v, where);
   else if (key == "tf") c.tf = number(v, where);
@@ -100,7 +101,7 @@ void setConfigValue(PlanConfig& c, const std::string& key, const std::string& v,
   }
 }
 
-std::set<std::string> applyYamlConfig(const std::string& path, PlanConfig& c) {
+std::set<std::string> applyYamlConfig(const std::string& path, PlanJob& c) {
   std::set<std::string> keys;
   YAML::Node root;
   try {

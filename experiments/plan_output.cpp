@@ -96,10 +96,11 @@ void writeIntegratorAttributes(h5::Group& g, const IntegratorOptions& o) {
   g.setAttribute("projection", o.projection);
 }
 
-std::string configToYaml(const PlanConfig& c) {
+std::string configToYaml(const PlanJob& job) {
+  const PlanConfig& c = job.plan;
   std::ostringstream os;
   os << std::setprecision(17);
-  os << "model: " << c.model << "\n";
+  os << "model: " << job.model << "\n";
   os << "q0: " << list(c.q0) << "\n";
   os << "qf: " << list(c.qf) << "\n";
   os << "tf: " << c.tf << "\n";
@@ -127,12 +128,13 @@ std::string configToYaml(const PlanConfig& c) {
   os << "base_quaternion: "
      << list({c.base.quaternion[0], c.base.quaternion[1], c.base.quaternion[2], c.base.quaternion[3]})
      << "\n";
-  os << "out: " << c.out << "\n";
+  os << "out: " << job.out << "\n";
   return os.str();
 }
 
-void writePlanFile(const std::string& path, const Model& model, const PlanConfig& c,
+void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
                    const PlanResult& r) {
+  const PlanConfig& c = job.plan;
   const std::size_t T = r.time.size();
   const std::size_t N = static_cast<std::size_t>(model.nq);
   h5::File f = h5::File::create(path);
@@ -151,8 +153,8 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
   // ---- config ----
   {
     h5::Group g = f.createGroup("config");
-    g.setAttribute("yaml", configToYaml(c));
-    g.setAttribute("model", c.model);
+    g.setAttribute("yaml", configToYaml(job));
+    g.setAttribute("model", job.model);
     g.setAttribute("q0", c.q0);
     g.setAttribute("qf", c.qf);
     g.setAttribute("tf", c.tf);
@@ -165,7 +167,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
     g.setAttribute("singular_stop", c.singular_stop);
     writeIntegratorAttributes(g, c.integrator);
     g.setAttribute("sample_dt", c.sample_dt);
-    g.setAttribute("config_file", c.config_file);
+    g.setAttribute("config_file", job.config_file);
   }
   // ---- trajectory ----
   {
@@ -214,7 +216,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanConfig
         qg[s * N + j] = c.qf[j];
       }
       stats[s] = sg.stats;
-      ev[s] = sg.end_event;
+      ev[s] = toString(sg.end_event);
     }
     g.writeDataset("start_time", ts.data(), {S}, "s");
     g.writeDataset("end_time", te.data(), {S}, "s");

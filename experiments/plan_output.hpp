@@ -4,16 +4,17 @@
 #include <string>
 
 #include "experiments/io/h5.hpp"
-#include "experiments/planner.hpp"
+#include "experiments/plan_config.hpp"
+#include "planning/planner.hpp"
 
 namespace rnsim {
 
 /// The run's configuration as YAML text (the keys of `rnsim plan --config`).
-std::string configToYaml(const PlanConfig& config);
+std::string configToYaml(const PlanJob& job);
 
 /// Writes the whole file under a temporary name and renames it to path when complete.
 /// Throws IoError naming the path on failure (nothing is left under path then).
-void writePlanFile(const std::string& path, const Model& model, const PlanConfig& config,
+void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
                    const PlanResult& result);
 
 /// The /model group shared by plan and simulation files: the URDF text, joint, end-effector and
@@ -31,7 +32,7 @@ void writeFormatAttributes(h5::Group& root);
 template <class Result>
 void writeSummaryAttributes(h5::Group& root, const Result& r) {
   root.setAttribute("goal_reached", r.goal_reached);
-  root.setAttribute("stop_reason", r.stop_reason);
+  root.setAttribute("stop_reason", toString(r.stop_reason));
   root.setAttribute("goal_error", r.goal_error);
   root.setAttribute("max_attitude_deviation", r.max_attitude_deviation);
   root.setAttribute("max_base_displacement", r.max_base_displacement);

@@ -26,7 +26,7 @@
 #include "experiments/inspect.hpp"
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
 
 namespace {
@@ -105,7 +105,7 @@ nlohmann::json runSummary(const std::string& out, const Result& r) {
   nlohmann::json j;
   j["out"] = out;
   j["goal_reached"] = r.goal_reached;
-  j["stop_reason"] = r.stop_reason;
+  j["stop_reason"] = toString(r.stop_reason);
   j["goal_error"] = r.goal_error;
   j["max_attitude_deviation"] = r.max_attitude_deviation;
   j["max_base_displacement"] = r.max_base_displacement;
@@ -124,12 +124,13 @@ int printSummary(const nlohmann::json& j, bool goal_reached) {
 }
 
 int runPlanCommand(const PlanArgs& a) {
-  PlanConfig cfg;
+  PlanJob job;
+  PlanConfig& cfg = job.plan;
   std::set<std::string> file_keys;
-  if (!a.config.empty()) file_keys = applyYamlConfig(a.config, cfg);
-  for (const auto& [key, value] : a.values) setConfigValue(cfg, key, value, "--" + dashed(key));
-  if (cfg.model.empty()) throw InputError("--model: required (or 'model' in the config file)");
-  if (cfg.out.empty()) throw InputError("--out: required (or 'out' in the config file)");
+  if (!a.config.empty()) file_keys = applyYamlConfig(a.config, job);
+  for (const auto& [key, value] : a.values) setConfigValue(job, key, value, "--" + dashed(key));
+  if (job.model.empty()) throw InputError("--model: required (or 'model' in the config file)");
+  if (job.out.empty()) throw InputError("--out: required (or 'out' in the config file)");
   if (cfg.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
   if (cfg.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
   const bool projection_given = a.values.count("projection") || file_keys.count("projection");
@@ -137,8 +138,8 @@ int runPlanCommand(const PlanArgs& a) {
   const bool nonlinear_given = a.values.count("nonlinear_solver") || file_keys.count("nonlinear_solver");
   if (cfg.integrator.method == Method::BDF && !nonlinear_given)
     cfg.integrator.nonlinear = NonlinearSolverKind::Newton;
-  checkOutputDirectory(cfg.out);
-  const Model model = parseUrdfFile(cfg.model);
+  checkOutputDirectory(job.out);
+  const Model model = parseUrdfFile(job.model);
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   cfg.validate(model);
   const PlanResult r = runPlan(model, cfg);
@@ -146,13 +147,13 @@ int runPlanCommand(const PlanArgs& a) {
     std::cerr << "warning: " << r.frozen_blocks
               << " RNS block(s) have an empty reaction null space (as many coupling rows as "
                  "joints): their joints stay still\n";
-  writePlanFile(cfg.out, model, cfg, r);
+  writePlanFile(job.out, model, job, r);
   if (a.verbose)
     for (std::size_t s = 0; s < r.segments.size(); ++s)
       std::cerr << "segment " << s << " [" << r.segments[s].t_start << ", " << r.segments[s].t_end
-                << "] error " << r.segments[s].error_end << " (" << r.segments[s].end_event << "): "
+                << "] error " << r.segments[s].error_end << " (" << toString(r.segments[s].end_event) << "): "
                 << toString(r.segments[s].stats) << "\n";
-  nlohmann::json j = runSummary(cfg.out, r);
+  nlohmann::json j = runSummary(job.out, r);
   j["null_space_fraction"] = r.null_fraction;
   j["segments"] = r.segments.size();
   j["frozen_blocks"] = r.frozen_blocks;
@@ -207,12 +208,16 @@ void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
 
 int runSimulateCommand(const SimulateArgs& a) {
   SimulateConfig cfg;
-  cfg.plan = a.plan;
-  cfg.out = a.out;
+  if (a.plan.empty()) throw InputError("--plan: required");
+  if (a.out.empty()) throw InputError("--out: required");
   cfg.kp = a.kp;
   cfg.kd = a.kd;
   cfg.feedforward = !a.no_feedforward;
-  cfg.reference = a.reference;
+  try {
+    cfg.reference = parseReferenceKind(a.reference);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--reference: ") + e.what());
+  }
   if (!a.q0_offset.empty()) cfg.initial_joint_offset = cli::parseList(a.q0_offset, "--q0-offset");
   cfg.validate();
   IntegratorOptions& io = cfg.integrator;
@@ -244,13 +249,21 @@ int runSimulateCommand(const SimulateArgs& a) {
   io.initial_step = a.initial_step;
   io.max_step = a.max_step;
   io.nonlinear_convergence_coef = a.nonlinear_convergence_coef;
-  checkOutputDirectory(cfg.out);
-  const PlanFile plan = readPlanFile(cfg.plan);
-  const Model model = parseUrdfString(plan.urdf, cfg.plan + ":/model/urdf");
-  const SimulateResult r = runSimulation(model, plan, cfg);
-  writeSimulationFile(cfg.out, model, plan, cfg, r);
+  checkOutputDirectory(a.out);
+  const PlanFile plan = readPlanFile(a.plan);
+  const Model model = parseUrdfString(plan.urdf, a.plan + ":/model/urdf");
+  SimulateResult r;
+  try {
+    r = runSimulation(model, plan, cfg);
+  } catch (const InputError& e) {
+    // the library names the plan "plan"; the user knows it by its file
+    const std::string msg = e.what();
+    if (msg.rfind("plan: ", 0) == 0) throw InputError(a.plan + ": " + msg.substr(6));
+    throw;
+  }
+  writeSimulationFile(a.out, model, plan, cfg, r);
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
-  nlohmann::json j = runSummary(cfg.out, r);
+  nlohmann::json j = runSummary(a.out, r);
   j["max_tracking_error"] = r.max_tracking_error;
   j["max_joint_torque"] = r.max_joint_torque;
   return printSummary(j, r.goal_reached);

@@ -19,6 +19,7 @@ target_compile_features(rnsim_integrators PUBLIC cxx_std_17)
 target_link_libraries(rnsim_integrators
   PUBLIC
     Eigen3::Eigen
+    rnsim_options
     SUNDIALS::cvode_shared
     SUNDIALS::ida_shared
     SUNDIALS::nvecserial_shared

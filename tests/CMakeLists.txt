@@ -13,13 +13,14 @@ add_library(rnsim_test_support STATIC support/fixture.cpp support/problems.cpp s
 target_include_directories(rnsim_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rnsim_test_support PUBLIC RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            RNSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(rnsim_test_support PUBLIC rnsim::engine GTest::gmock)
+target_link_libraries(rnsim_test_support PUBLIC rnsim::engine rnsim::urdf GTest::gmock)
 
 # ---- engine: unit, finite differences, cross-checks ----
 rnsim_add_test(urdf_test unit/urdf_test.cpp LIBS rnsim::engine)
 rnsim_add_test(kinematics_fd_test fd/kinematics_fd_test.cpp LIBS rnsim::engine)
 rnsim_add_test(momentum_crosscheck_test crosscheck/momentum_crosscheck_test.cpp LIBS rnsim::engine)
 rnsim_add_test(rns_test unit/rns_test.cpp LIBS rnsim::engine)
+rnsim_add_test(model_edit_test unit/model_edit_test.cpp LIBS rnsim::engine)
 rnsim_add_test(spatial_test unit/spatial_test.cpp LIBS rnsim::engine)
 rnsim_add_test(reactionless_ode_test unit/reactionless_ode_test.cpp LIBS rnsim::engine)
 # dynamics_test, h5_test and integrators_test count operator new and malloc
@@ -45,7 +46,7 @@ rnsim_add_test(serial_kernels_test unit/serial_kernels_test.cpp LIBS rnsim::inte
 if(RNSIM_WITH_MUJOCO_ORACLE)
   add_library(rnsim_mujoco_oracle STATIC support/mujoco_oracle.cpp)
   target_include_directories(rnsim_mujoco_oracle PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(rnsim_mujoco_oracle PUBLIC rnsim::engine mujoco::mujoco
+  target_link_libraries(rnsim_mujoco_oracle PUBLIC rnsim::engine rnsim::urdf mujoco::mujoco
                         PRIVATE tinyxml2::tinyxml2 rnsim_warnings)
   rnsim_add_test(mujoco_mass_matrix_test oracle/mujoco_mass_matrix_test.cpp LIBS rnsim_mujoco_oracle)
   rnsim_add_test(mujoco_replay_test oracle/mujoco_replay_test.cpp LIBS rnsim_mujoco_oracle rnsim_cli)

@@ -6,7 +6,7 @@ add_library(rnsim_io
 add_library(rnsim::io ALIAS rnsim_io)
 target_include_directories(rnsim_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(rnsim_io
-  PUBLIC HDF5::HDF5
+  PUBLIC HDF5::HDF5 rnsim_options
   PRIVATE rnsim_warnings
 )
 target_compile_features(rnsim_io PUBLIC cxx_std_17)

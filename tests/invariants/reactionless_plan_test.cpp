@@ -7,7 +7,7 @@
 #include "engine/crba.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/problems.hpp"
 #include "tests/support/replay.hpp"
@@ -31,7 +31,6 @@ std::string caseName(const ::testing::TestParamInfo<Case>& info) {
 
 PlanConfig baseConfig(const Model& m, const Case& c, std::mt19937& rng) {
   PlanConfig cfg;
-  cfg.model = c.model;
   cfg.q0 = test::randomJoints(m, rng);  // within the limits (prismatic joints are short)
   cfg.qf = test::randomJoints(m, rng);
   cfg.tf = 5.0;
@@ -77,7 +76,7 @@ class PlanInvariants : public ::testing::TestWithParam<Case> {
 
 TEST_P(PlanInvariants, CouplingResidualAtRoundingLevelAlongTrajectory) {
   ASSERT_GT(result.time.size(), 50u);
-  ASSERT_NE(result.stop_reason, "empty_null_space");
+  ASSERT_NE(result.stop_reason, StopReason::EmptyNullSpace);
   Workspace ws(model);
   const int n = model.nq;
   double worst = 0.0;
@@ -162,7 +161,7 @@ TEST_P(PlanInvariants, SegmentSwitchesAtMultiplesOfTf) {
   for (std::size_t k = 0; k < result.segments.size(); ++k) {
     const auto& s = result.segments[k];
     EXPECT_NEAR(s.t_start, k * cfg.tf, 1e-12);
-    if (s.end_event == "segment_end") {
+    if (s.end_event == StopReason::SegmentEnd) {
       EXPECT_NEAR(s.t_end, (k + 1) * cfg.tf, 1e-12);
     }
   }
@@ -205,12 +204,12 @@ TEST(Plan, UnprojectedProfileTurnsTheBaseAndReachesTheGoalAtTheGoalEvent) {
   PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::None, CouplingKind::Angular}, rng);
   cfg.goal_tol = 1e-4;
   const PlanResult r = runPlan(model, cfg);
-  EXPECT_EQ(r.stop_reason, "goal_reached");
+  EXPECT_EQ(r.stop_reason, StopReason::GoalReached);
   EXPECT_TRUE(r.goal_reached);
   EXPECT_GT(r.max_attitude_deviation, 1e-3);  // without the projection the base turns
   // the goal event is located at the tolerance, before the end of the segment
   ASSERT_EQ(r.segments.size(), 1u);
-  EXPECT_EQ(r.segments[0].end_event, "goal_reached");
+  EXPECT_EQ(r.segments[0].end_event, StopReason::GoalReached);
   EXPECT_LT(r.segments[0].t_end, cfg.tf);
   EXPECT_NEAR(r.goal_error, cfg.goal_tol, 1e-3 * cfg.goal_tol);
 }
@@ -235,7 +234,7 @@ TEST(Plan, ReachesAGoalAlongTheNullSpace) {
   cfg.goal_tol = 1e-4;
   cfg.max_segments = 20;
   const PlanResult r = runPlan(model, cfg);
-  EXPECT_EQ(r.stop_reason, "goal_reached");
+  EXPECT_EQ(r.stop_reason, StopReason::GoalReached);
   EXPECT_LE(r.goal_error, cfg.goal_tol * (1 + 1e-6));
   EXPECT_LE(r.max_attitude_deviation, 1e-14);
 }
@@ -280,7 +279,7 @@ TEST(Plan, EmptyNullSpaceStopsAtOnce) {
   std::mt19937 rng(2);
   PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::PerArm, CouplingKind::Full}, rng);
   const PlanResult r = runPlan(model, cfg);
-  EXPECT_EQ(r.stop_reason, "empty_null_space");
+  EXPECT_EQ(r.stop_reason, StopReason::EmptyNullSpace);
   EXPECT_FALSE(r.goal_reached);
 }
 
@@ -288,7 +287,6 @@ TEST(Plan, ExtendedRnsStallsOnAnArbitraryGoalWithResidualInRowSpace) {
   // the prototype's finding, reproduced: the error settles where it lies in the row space of Ht
   const Model model = test::loadModel("paper_dual6dof.urdf");
   PlanConfig cfg;
-  cfg.model = "paper_dual6dof.urdf";
   std::mt19937 rng(24);
   std::uniform_real_distribution<double> u(-1.5707963267948966, 1.5707963267948966);
   for (int j = 0; j < model.nq; ++j) {
@@ -297,7 +295,7 @@ TEST(Plan, ExtendedRnsStallsOnAnArbitraryGoalWithResidualInRowSpace) {
   }
   cfg.max_segments = 60;
   const PlanResult r = runPlan(model, cfg);
-  EXPECT_EQ(r.stop_reason, "stalled");
+  EXPECT_EQ(r.stop_reason, StopReason::Stalled);
   EXPECT_GT(r.goal_error, 0.1);
   EXPECT_LT(r.null_fraction, 0.1);  // mostly in the row space
   EXPECT_LE(r.max_attitude_deviation, 1e-14);

@@ -6,9 +6,11 @@
 
 #include "engine/urdf.hpp"
 #include "experiments/plan_output.hpp"
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
+#include "experiments/plan_config.hpp"
 #include "tests/support/fixture.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace rnsim {
 namespace {
@@ -17,7 +19,6 @@ PlanFile planFor(const Model& model, const std::string& name, double sample_dt, 
                  double damping_threshold = 1e-6) {
   PlanConfig cfg;
   cfg.damping_threshold = damping_threshold;
-  cfg.model = name;
   std::mt19937 rng(17);
   cfg.q0 = test::randomJoints(model, rng);
   cfg.qf = test::randomJoints(model, rng);
@@ -28,10 +29,9 @@ PlanFile planFor(const Model& model, const std::string& name, double sample_dt, 
   cfg.integrator.atol = 1e-14;
   const PlanResult r = runPlan(model, cfg);
   // the plan as simulate reads it back from a file
-  char tmpl[] = "/tmp/rnsim-sim-XXXXXX";
-  const std::string dir = mkdtemp(tmpl);
-  const std::string path = dir + "/plan.h5";
-  writePlanFile(path, model, cfg, r);
+  const test::TempDir dir("rnsim-sim-");  // removed once the plan is read back
+  const std::string path = dir.file("plan.h5");
+  writePlanFile(path, model, PlanJob{name, path, "", cfg}, r);
   if (out) *out = r;
   return readPlanFile(path);
 }
@@ -75,18 +75,18 @@ TEST_P(SimulateEveryModel, DampedPlanIsTrackedAsWellAsAnUndampedOne) {
   const PlanFile exact = planFor(model, GetParam(), 0.02, &exact_plan, 1e-6);
   // the damped plan really differs: the base turns (damping trades reactionlessness for rates)
   EXPECT_GT(damped_plan.max_attitude_deviation, 1e3 * exact_plan.max_attitude_deviation + 1e-12);
-  for (const char* reference : {"plan-ode", "samples"}) {
+  for (const ReferenceKind reference : {ReferenceKind::PlanOde, ReferenceKind::Samples}) {
     SimulateConfig cfg;
     cfg.reference = reference;
     cfg.integrator.rtol = 1e-12;
     cfg.integrator.atol = 1e-14;
     const SimulateResult a = runSimulation(model, exact, cfg);
     const SimulateResult b = runSimulation(model, damped, cfg);
-    EXPECT_GT(b.max_joint_torque, 1e-3) << reference;
-    EXPECT_LT(a.max_tracking_error, 1e-7) << reference;
-    EXPECT_LT(b.max_tracking_error, 1e-7) << reference;
-    EXPECT_LT(b.max_tracking_error, 10.0 * a.max_tracking_error + 1e-9) << reference;
-    EXPECT_TRUE(b.goal_reached) << reference;
+    EXPECT_GT(b.max_joint_torque, 1e-3) << toString(reference);
+    EXPECT_LT(a.max_tracking_error, 1e-7) << toString(reference);
+    EXPECT_LT(b.max_tracking_error, 1e-7) << toString(reference);
+    EXPECT_LT(b.max_tracking_error, 10.0 * a.max_tracking_error + 1e-9) << toString(reference);
+    EXPECT_TRUE(b.goal_reached) << toString(reference);
   }
 }
 
@@ -140,9 +140,9 @@ TEST(Simulate, PlannerOdeReferenceIsSmoothAndAgreesWithTheSamples) {
   cfg.integrator.projection = false;
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
-  cfg.reference = "samples";
+  cfg.reference = ReferenceKind::Samples;
   const SimulateResult a = runSimulation(model, plan, cfg);
-  cfg.reference = "plan-ode";
+  cfg.reference = ReferenceKind::PlanOde;
   const SimulateResult b = runSimulation(model, plan, cfg);
   ASSERT_EQ(a.time.size(), b.time.size());
   for (std::size_t i = 0; i < a.time.size(); ++i)

@@ -3,7 +3,7 @@
 // reproduces the planner's base trajectory: attitude fixed, translation as planned.
 #include <gtest/gtest.h>
 
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/mujoco_oracle.hpp"
 #include "tests/support/replay.hpp"
@@ -18,7 +18,6 @@ TEST_P(MujocoReplay, BaseMotionMatchesThePlan) {
   const Model model = test::loadModel(name);
   test::MujocoOracle mj(test::sourcePath("models/" + name), model);
   PlanConfig cfg;
-  cfg.model = name;
   std::mt19937 rng(31);
   cfg.q0 = test::randomJoints(model, rng);
   cfg.qf = test::randomJoints(model, rng);

@@ -285,10 +285,13 @@ TEST_P(EveryModel, DynamicsAllocateNothing) {
 // reference): the coupling rate and the projector derivative allocate nothing either
 TEST_P(EveryModel, PlannerJointAccelerationAllocatesNothing) {
   ASSERT_TRUE(bench::countsMalloc());
+  // exact and damped projection (a damping threshold of 0.9 makes damped least squares active)
+  for (const double damping : {1e-6, 0.9})
   for (const CouplingKind coupling : {CouplingKind::Angular, CouplingKind::Full}) {
     ReactionlessOptions o;
     o.rns.mode = coupling == CouplingKind::Full ? RnsMode::Combined : RnsMode::PerArm;
     o.rns.coupling = coupling;
+    o.rns.damping_threshold = damping;
     ReactionlessOde ode(model, o);
     const test::RandomState s = test::randomState(model, rng);
     ode.setSegment(0.0, 5.0, s.q, s.q + s.qd);

@@ -1,4 +1,4 @@
-#include "experiments/planner.hpp"
+#include "planning/planner.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -23,10 +23,10 @@ void PlanConfig::validate(const Model& m) const {
     return true;
   };
   if (static_cast<int>(q0.size()) != m.nq)
-    throw InputError("q0: expected " + std::to_string(m.nq) + " joint values for " + model +
+    throw InputError("q0: expected " + std::to_string(m.nq) + " joint values for " + m.source +
                      ", got " + std::to_string(q0.size()));
   if (static_cast<int>(qf.size()) != m.nq)
-    throw InputError("qf: expected " + std::to_string(m.nq) + " joint values for " + model +
+    throw InputError("qf: expected " + std::to_string(m.nq) + " joint values for " + m.source +
                      ", got " + std::to_string(qf.size()));
   if (!finite(q0)) throw InputError("q0: values must be finite");
   if (!finite(qf)) throw InputError("qf: values must be finite");
@@ -115,6 +115,9 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
   ro.quaternion_gain = projects ? 0.0 : 1.0;
   ReactionlessOde ode(model, ro);
   ReactionlessProblem problem(ode);
+  // every integrator option is checked now, also when the run stops before integrating (at the
+  // goal already, an empty null space, a singular start)
+  checkOptions(problem, cfg.integrator);
 
   const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
   VecX y(ode.size());
@@ -161,25 +164,25 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
     VecX yd(ode.size());
     const RnsReport rep = ode.rates(0.5 * cfg.tf, y.data(), yd.data());
     res.frozen_blocks = rep.frozen_blocks;
-    if (g[ReactionlessOde::GoalReached] <= 0.0) res.stop_reason = "goal_reached";
-    else if (rep.empty_null_space) res.stop_reason = "empty_null_space";
-    else if (g[ReactionlessOde::Singular] <= 0.0) res.stop_reason = "singular";
+    if (g[ReactionlessOde::GoalReached] <= 0.0) res.stop_reason = StopReason::GoalReached;
+    else if (rep.empty_null_space) res.stop_reason = StopReason::EmptyNullSpace;
+    else if (g[ReactionlessOde::Singular] <= 0.0) res.stop_reason = StopReason::Singular;
   }
 
   std::unique_ptr<Integrator> integ;
-  if (res.stop_reason.empty()) integ = makeIntegrator(problem, cfg.integrator);
+  if (res.stop_reason == StopReason::None) integ = makeIntegrator(problem, cfg.integrator);
   double t = 0.0;
   long grid = 1;  // next grid sample index: t = grid * sample_dt
   IntegratorStats before;
-  for (int k = 0; k < cfg.max_segments && res.stop_reason.empty(); ++k) {
+  for (int k = 0; k < cfg.max_segments && res.stop_reason == StopReason::None; ++k) {
     SegmentRecord seg;
     seg.t_start = t;
     seg.q_start = y.tail(n);
     seg.error_start = maxAbsError(y.tail(n), goal);
     ode.setSegment(t, cfg.tf, y.tail(n), goal);
     integ->reset(t, y.data());
-    std::string event;
-    while (event.empty()) {
+    StopReason event = StopReason::None;
+    while (event == StopReason::None) {
       const double tgrid = grid * cfg.sample_dt;
       double tr = t;
       const AdvanceStatus st = integ->advance(tgrid, y.data(), &tr);
@@ -194,16 +197,16 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
       // a grid time within rounding of the event is the same sample
       if (std::abs(tgrid - t) <= 1e-9 * std::max(1.0, t)) ++grid;
       if (flags[ReactionlessOde::GoalReached] != 0) {
-        event = "goal_reached";
+        event = StopReason::GoalReached;
         record(t, 1 + ReactionlessOde::GoalReached);
       } else if (flags[ReactionlessOde::Singular] < 0) {
-        event = "singular";
+        event = StopReason::Singular;
         record(t, 1 + ReactionlessOde::Singular);
       } else if (flags[ReactionlessOde::JointLimit] < 0) {
-        event = "joint_limit";
+        event = StopReason::JointLimit;
         record(t, 1 + ReactionlessOde::JointLimit);
       } else if (flags[ReactionlessOde::SegmentEnd] != 0) {
-        event = "segment_end";
+        event = StopReason::SegmentEnd;
         record(t, 1 + ReactionlessOde::SegmentEnd);
       }
       // a root that turned back (e.g. the sigma ratio rising again) is not an event: go on
@@ -217,18 +220,18 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
     seg.null_fraction = nullFraction();
     seg.end_event = event;
     res.segments.push_back(seg);
-    if (event != "segment_end") {
+    if (event != StopReason::SegmentEnd) {
       res.stop_reason = event;
     } else if (seg.error_end <= cfg.goal_tol) {
-      res.stop_reason = "goal_reached";
+      res.stop_reason = StopReason::GoalReached;
     } else if (std::abs(seg.error_start - seg.error_end) < cfg.stall_tol * seg.error_start) {
-      res.stop_reason = "stalled";
+      res.stop_reason = StopReason::Stalled;
     }
   }
-  if (res.stop_reason.empty()) res.stop_reason = "max_segments";
+  if (res.stop_reason == StopReason::None) res.stop_reason = StopReason::MaxSegments;
   if (integ) res.stats = integ->stats();
   res.rhs_evaluations = problem.rhsCalls();
-  res.goal_reached = res.stop_reason == "goal_reached";
+  res.goal_reached = res.stop_reason == StopReason::GoalReached;
   res.goal_error = maxAbsError(y.tail(n), goal);
   res.goal_error_norm = (y.tail(n) - goal).norm();
   res.null_fraction = nullFraction();

@@ -10,12 +10,14 @@
 #include <vector>
 
 #include "engine/reactionless_ode.hpp"
+#include "planning/stop_reason.hpp"
 #include "integrators/integrator.hpp"
 
 namespace rnsim {
 
+
+/// The planner's values: no files (the model and the output belong to the front end).
 struct PlanConfig {
-  std::string model;                  ///< URDF path
   std::vector<double> q0, qf;         ///< start and goal joint positions (N)
   double tf = 10.0;                   ///< segment length, s
   int max_segments = 20;
@@ -35,12 +37,10 @@ struct PlanConfig {
     return o;
   }
   double sample_dt = 0.05;            ///< output interval, s (plus every event)
-  std::string out;                    ///< HDF5 output path
   BasePose base;                      ///< initial base pose
-  std::string config_file;            ///< the YAML file the run came from, if any
 
-  /// Checks values against the model (sizes, positivity, finiteness); throws InputError naming the
-  /// field.
+  /// Checks every value, the integrator options included, against the model (sizes, ranges,
+  /// finiteness, limits) before anything runs; throws InputError naming the field.
   void validate(const Model& model) const;
 };
 
@@ -50,7 +50,7 @@ struct SegmentRecord {
   VecX q_start, q_end;
   double error_start = 0.0, error_end = 0.0;  ///< max-abs goal error
   double null_fraction = 0.0;                 ///< |P(q_end) e| / |e|: 0 when e is in the row space
-  std::string end_event;                      ///< segment_end, goal_reached, singular, joint_limit
+  StopReason end_event = StopReason::SegmentEnd;  ///< SegmentEnd, GoalReached, Singular, JointLimit
   IntegratorStats stats;
 };
 
@@ -61,7 +61,7 @@ struct PlanResult {
   std::vector<ReactionlessSample> sample;    ///< derived outputs per sample
   std::vector<int> sample_event;             ///< 0 grid sample, 1 + root index for an event
   std::vector<SegmentRecord> segments;
-  std::string stop_reason;   ///< goal_reached, stalled, max_segments, singular, empty_null_space, joint_limit
+  StopReason stop_reason = StopReason::None;
   bool goal_reached = false;
   double goal_error = 0.0;               ///< max-abs at the end, rad
   double goal_error_norm = 0.0;          ///< 2-norm at the end, rad
