@@ -1,0 +1,219 @@
+#include "planning/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "engine/error.hpp"
+#include "engine/reactionless_ode.hpp"
+#include "planning/planner.hpp"
+
+namespace rnsim {
+
+IntegratorOptions SimulateConfig::automaticIntegrator() const {
+  IntegratorOptions o = integrator;
+  if (kp == 0.0 && kd == 0.0) {
+    o.method = Method::Adams;
+    o.nonlinear = NonlinearSolverKind::FixedPoint;
+    o.projection = false;
+  } else {
+    const IntegratorOptions d = defaultIntegrator();
+    o.method = d.method;
+    o.nonlinear = d.nonlinear;
+    o.projection = d.projection;
+  }
+  return o;
+}
+
+const char* toString(ReferenceKind kind) {
+  return kind == ReferenceKind::PlanOde ? "plan-ode" : "samples";
+}
+
+ReferenceKind parseReferenceKind(const std::string& text) {
+  if (text == "plan-ode") return ReferenceKind::PlanOde;
+  if (text == "samples") return ReferenceKind::Samples;
+  throw InputError("'" + text + "' is not one of plan-ode, samples");
+}
+
+void SimulateConfig::validate() const {
+  if (!std::isfinite(kp) || kp < 0.0) throw InputError("--kp: must be a finite number >= 0");
+  if (!std::isfinite(kd) || kd < 0.0) throw InputError("--kd: must be a finite number >= 0");
+  for (double v : initial_joint_offset)
+    if (!std::isfinite(v)) throw InputError("--q0-offset: values must be finite");
+}
+
+namespace {
+
+// the integrator-facing problem: the free-floating ODE with quaternion projection
+class SimulationProblem : public OdeProblem {
+ public:
+  SimulationProblem(FreeFloatingOde& ode, bool momentum) : ode_(ode), momentum_(momentum) {}
+  int size() const override { return ode_.size(); }
+  int rhs(double t, const double* y, double* ydot) override {
+    ++calls;
+    ode_.rates(t, y, ydot);
+    for (int i = 0; i < size(); ++i)
+      if (!std::isfinite(ydot[i])) return 1;
+    return 0;
+  }
+  bool hasProjection() const override { return true; }
+  int project(double, const double* y, double* corr, double, double* err) override {
+    for (int i = 0; i < size(); ++i) corr[i] = 0.0;
+    if (!projectUnitQuaternion(y + 3, corr + 3, err ? err + 3 : nullptr)) return -1;
+    if (momentum_) ode_.projectMomentum(y, corr, err);
+    return 0;
+  }
+  bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override {
+    // y = [r0 (3), q (4), theta (N), v0 (3), w0 (3), theta' (N)]; the accelerations (rows
+    // 7+N..) depend on everything but r0; r0' on v0; q' on q and w0; theta' on theta'
+    const int n = ode_.model().nq, sz = size(), acc = 7 + n;
+    colptr.assign(1, 0);
+    rowind.clear();
+    for (int c = 0; c < sz; ++c) {
+      if (c >= 3 && c < 7)
+        for (int r = 3; r < 7; ++r) rowind.push_back(r);
+      if (c >= acc && c < acc + 3)
+        for (int r = 0; r < 3; ++r) rowind.push_back(r);
+      if (c >= acc + 3 && c < acc + 6)
+        for (int r = 3; r < 7; ++r) rowind.push_back(r);
+      if (c >= acc + 6)
+        rowind.push_back(7 + (c - acc - 6));
+      if (c >= 3)
+        for (int r = acc; r < sz; ++r) rowind.push_back(r);
+      colptr.push_back(static_cast<int>(rowind.size()));
+    }
+    return true;
+  }
+  long calls = 0;
+
+ private:
+  FreeFloatingOde& ode_;
+  bool momentum_;
+};
+
+// the DAE form for IDA (engine/free_floating_ode.hpp): y' - f = 0 except the base-twist rows,
+// which are the momentum constraint (the base twist is algebraic)
+class SimulationDae : public DaeProblem {
+ public:
+  explicit SimulationDae(FreeFloatingOde& ode) : ode_(ode), f_(VecX::Zero(ode.size())) {}
+  int size() const override { return ode_.size(); }
+  int residual(double t, const double* y, const double* yp, double* r) override {
+    ++calls;
+    ode_.rates(t, y, f_.data());
+    const int n = ode_.model().nq;
+    for (int i = 0; i < size(); ++i) r[i] = yp[i] - f_[i];
+    ode_.momentumResidual(y, r + 7 + n);
+    for (int i = 0; i < size(); ++i)
+      if (!std::isfinite(r[i])) return 1;
+    return 0;
+  }
+  void componentKinds(double* id) const override {
+    const int n = ode_.model().nq;
+    for (int i = 0; i < size(); ++i) id[i] = i >= 7 + n && i < 13 + n ? 0.0 : 1.0;
+  }
+  int consistentDerivative(double t, const double* y, double* yp) override {
+    ode_.rates(t, y, yp);
+    return 0;
+  }
+  long calls = 0;
+
+ private:
+  FreeFloatingOde& ode_;
+  VecX f_;
+};
+
+}  // namespace
+
+SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const int n = model.nq;
+  cfg.validate();
+  if (plan.q.empty() || static_cast<int>(plan.q.front().size()) != n)
+    throw InputError("plan: joint_position has " +
+                     std::to_string(plan.q.empty() ? 0 : plan.q.front().size()) +
+                     " columns, the model " + std::to_string(n) + " joints");
+  const bool ode_reference = cfg.reference == ReferenceKind::PlanOde;
+  if (ode_reference && !plan.has_planner)
+    throw InputError("plan: no planner set-up (/config rns, coupling, tf, qf and /segments) "
+                     "for --reference plan-ode; use --reference samples");
+  // as for the planner: a first step over a whole segment would skip the motion
+  checkFirstStep(cfg.integrator.initial_step,
+                 ode_reference ? plan.tf : plan.time.back() - plan.time.front(), "--initial-step",
+                 "the plan's segment length");
+  SampledReference sampled(JointTrajectory(plan.time, plan.q, plan.qd, plan.qdd));
+  PlannerReference planned(model, plan.planner);
+  JointReference& ref = ode_reference ? static_cast<JointReference&>(planned) : sampled;
+  TrackingOptions to;
+  to.kp = cfg.kp;
+  to.kd = cfg.kd;
+  to.feedforward = cfg.feedforward;
+  to.quaternion_gain = cfg.integrator.projection ? 0.0 : 1.0;
+  FreeFloatingOde ode(model, ref, to);
+  SimulationProblem problem(ode, cfg.momentum_projection && cfg.integrator.projection);
+  SimulationDae dae(ode);
+  const bool use_dae = cfg.integrator.method == Method::IDA;
+  VecX y(ode.size()), ydot(ode.size());
+  y.head(13 + 2 * n) << plan.base0.position, plan.base0.quaternion, plan.q.front(), plan.twist0,
+      plan.qd.front();
+  if (ode_reference) y.tail(n) = plan.q.front();  // the reference's own joint angles
+  if (!cfg.initial_joint_offset.empty()) {
+    if (static_cast<int>(cfg.initial_joint_offset.size()) != n)
+      throw InputError("--q0-offset: expected " + std::to_string(n) + " joint values, got " +
+                       std::to_string(cfg.initial_joint_offset.size()));
+    y.segment(7, n) += Eigen::Map<const VecX>(cfg.initial_joint_offset.data(), n);
+  }
+  SimulateResult res;
+  const Vec3 r_start = plan.base0.position;
+  auto record = [&](double t) {
+    FreeFloatingSample s = ode.makeSample();
+    ode.evaluate(t, y.data(), s);
+    ode.rates(t, y.data(), ydot.data());
+    res.time.push_back(t);
+    res.state.push_back(y);
+    res.accel.push_back(ydot.segment(7 + n, 6 + n));  // [v0'; w0'; theta''], not the reference's rates
+    res.max_attitude_deviation = std::max(
+        res.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), plan.base0.quaternion));
+    res.max_base_displacement = std::max(res.max_base_displacement, (y.head<3>() - r_start).norm());
+    res.max_angular_momentum = std::max(res.max_angular_momentum, s.angular_momentum.norm());
+    res.max_linear_momentum = std::max(res.max_linear_momentum, s.linear_momentum.norm());
+    res.max_tracking_error = std::max(res.max_tracking_error, s.tracking_error.cwiseAbs().maxCoeff());
+    res.max_joint_torque = std::max(res.max_joint_torque, s.joint_torque.cwiseAbs().maxCoeff());
+    res.max_quaternion_norm_error = std::max(res.max_quaternion_norm_error, std::abs(y.segment<4>(3).norm() - 1.0));
+    res.kinetic_energy_max = std::max(res.kinetic_energy_max, s.kinetic_energy);
+    res.sample.push_back(std::move(s));
+  };
+  double t = plan.time.front();
+  // segments: one for a sampled reference; the plan's own for the ODE reference, restarting the
+  // integrator at each switch (the quartic profile restarts there, with a kink in its jerk)
+  std::vector<double> seg_start = {plan.time.front()}, seg_end = {plan.time.back()};
+  if (ode_reference) {
+    seg_start = plan.segment_start;
+    seg_end = plan.segment_end;
+    planned.setSegment(seg_start[0], plan.tf, y.tail(n), plan.goal);
+  }
+  ode.setMomentumReference(y.data());
+  record(t);
+  std::unique_ptr<Integrator> integ =
+      use_dae ? makeIntegrator(dae, cfg.integrator) : makeIntegrator(problem, cfg.integrator);
+  std::size_t i = 1;
+  for (std::size_t k = 0; k < seg_start.size(); ++k) {
+    if (k > 0) planned.setSegment(seg_start[k], plan.tf, y.tail(n), plan.goal);
+    integ->reset(t, y.data());
+    integ->setStopTime(seg_end[k]);
+    for (; i < plan.time.size() && plan.time[i] <= seg_end[k] + 1e-12 * std::max(1.0, seg_end[k]); ++i) {
+      if (plan.time[i] - t <= 1e-12 * std::max(1.0, std::abs(t))) continue;  // an event sampled twice
+      double tr = t;
+      integ->advance(std::min(plan.time[i], seg_end[k]), y.data(), &tr);
+      t = tr;
+      record(t);
+    }
+  }
+  res.stats = integ->stats();
+  res.rhs_evaluations = use_dae ? dae.calls : problem.calls;
+  res.goal_error = (y.segment(7, n) - plan.q.back()).cwiseAbs().maxCoeff();
+  res.goal_reached = res.goal_error <= plan.goal_tol;
+  res.final_base_displacement = (y.head<3>() - r_start).norm();
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace rnsim

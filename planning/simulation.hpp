@@ -1,0 +1,94 @@
+#pragma once
+/// \file simulation.hpp
+/// The torque-level driver: a planned joint path driven with the base free. Integrates
+/// engine/free_floating_ode.hpp with feedforward torques (free-floating inverse dynamics of the
+/// plan) and optional joint-space PD tracking, with CVODE (the ODE form) or IDA (the DAE form:
+/// momentum conservation as the algebraic equation of the base twist). Values in, values out: the
+/// front end reads the plan (experiments/simulate.hpp reads it from a plan file) and writes the
+/// result.
+#include <string>
+#include <vector>
+
+#include "engine/free_floating_ode.hpp"
+#include "integrators/integrator.hpp"
+#include "planning/stop_reason.hpp"
+
+namespace rnsim {
+
+/// What the simulation tracks (JointReference of engine/free_floating_ode.hpp).
+enum class ReferenceKind {
+  PlanOde,  ///< "plan-ode": the plan's own RNS law integrated alongside (smooth, exact to the
+            ///< tolerance; needs the planner's set-up and segment times)
+  Samples,  ///< "samples": quintic Hermite through the plan's samples (C2; any joint path with
+            ///< accelerations)
+};
+const char* toString(ReferenceKind kind);
+/// "plan-ode" or "samples"; throws InputError naming the valid values.
+ReferenceKind parseReferenceKind(const std::string& text);
+
+struct SimulateConfig {
+  double kp = 0.0, kd = 0.0;
+  bool feedforward = true;
+  std::vector<double> initial_joint_offset;  ///< start this far off the plan's first angles (N or empty)
+  bool momentum_projection = true;  ///< with integrator.projection: also keep [P; L] at its initial value
+  ReferenceKind reference = ReferenceKind::PlanOde;
+  IntegratorOptions integrator = defaultIntegrator();
+
+  /// CVODE BDF with Newton, dense linear solver and quaternion projection: with tracking gains
+  /// of 1e4 and up the closed loop is stiff.
+  static IntegratorOptions defaultIntegrator() {
+    IntegratorOptions o;
+    o.method = Method::BDF;
+    o.nonlinear = NonlinearSolverKind::Newton;
+    o.projection = true;
+    return o;
+  }
+  /// The integrator `rnsim simulate` picks when none is named ("auto"): CVODE Adams with
+  /// fixed-point iteration for feedforward only (kp = kd = 0: the ODE is as smooth and non-stiff
+  /// as the plan's, and Adams needs a third of BDF's RHS evaluations for 30x less error,
+  /// bench/README.md), BDF as defaultIntegrator() as soon as a PD gain is set (high gains make
+  /// the loop stiff: bench_stiff). Tolerances and limits are kept from `integrator`.
+  IntegratorOptions automaticIntegrator() const;
+  void validate() const;  ///< throws InputError naming the field
+};
+
+/// A planned joint path with what the torque-level simulation needs of it.
+struct PlannedMotion {
+  std::vector<double> time;
+  std::vector<VecX> q, qd, qdd;
+  BasePose base0;
+  Vec6 twist0 = Vec6::Zero();  ///< [v0; w0] world at the first sample
+  double goal_tol = 1e-6;
+  // the planner's set-up, for ReferenceKind::PlanOde
+  bool has_planner = false;
+  ReactionlessOptions planner;
+  double tf = 0.0;
+  VecX goal;
+  std::vector<double> segment_start, segment_end;
+};
+
+struct SimulateResult {
+  std::vector<double> time;
+  std::vector<VecX> state;  ///< [r0, q0, theta, v0, w0, theta', reference states] per sample (FreeFloatingOde)
+  std::vector<VecX> accel;  ///< [v0'; w0'; theta''] per sample
+  std::vector<FreeFloatingSample> sample;
+  StopReason stop_reason = StopReason::Completed;
+  bool goal_reached = false;     ///< final theta within the plan's goal_tol of its final theta
+  double goal_error = 0.0;       ///< max-abs, against the plan's final joint positions
+  double max_tracking_error = 0.0;
+  double max_joint_torque = 0.0;
+  double max_attitude_deviation = 0.0, max_base_displacement = 0.0, final_base_displacement = 0.0;
+  double max_angular_momentum = 0.0, max_linear_momentum = 0.0;
+  double max_quaternion_norm_error = 0.0;
+  double kinetic_energy_max = 0.0;
+  long rhs_evaluations = 0;
+  IntegratorStats stats;
+  double wall_seconds = 0.0;
+};
+
+/// Runs the simulation of plan over its time span, sampled at the plan's sample times. Throws
+/// InputError ("plan: ..." for a plan that does not fit the model or the reference), NumericalError
+/// when the integrator fails.
+SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& config);
+
+}  // namespace rnsim
