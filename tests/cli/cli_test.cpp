@@ -14,6 +14,7 @@
 
 #include "experiments/io/h5.hpp"
 #include "tests/support/fixture.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace rnsim {
 namespace {
@@ -30,12 +31,10 @@ std::string binary() {
   return std::string(d ? d : RNSIM_BINARY_DIR) + "/rnsim";
 }
 
+// one per test process, removed at exit (tests/support/temp_dir.hpp; RNSIM_KEEP_TMP keeps it)
 std::string tmpDir() {
-  static std::string dir = [] {
-    char tmpl[] = "/tmp/rnsim-cli-XXXXXX";
-    return std::string(mkdtemp(tmpl));
-  }();
-  return dir;
+  static const test::TempDir dir("rnsim-cli-");
+  return dir.path();
 }
 
 CmdResult run(const std::string& args) {

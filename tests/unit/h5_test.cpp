@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "tests/support/alloc_counter.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace {
 
@@ -84,18 +85,9 @@ std::string slurp(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-/// Each test gets its own empty directory.
+/// Each test gets its own empty directory, removed after it (RNSIM_KEEP_TMP keeps it).
 class H5Test : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "rnsim_h5_test_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
   /// Names in the test directory, sorted.
   std::vector<std::string> listing() const {
@@ -106,7 +98,8 @@ class H5Test : public ::testing::Test {
     return names;
   }
 
-  fs::path dir_;
+  const rnsim::test::TempDir tmp_{"rnsim_h5_test_"};
+  const fs::path dir_{tmp_.path()};
 };
 
 /// The message of the IoError thrown by `fn`, or "" when none is thrown.
