@@ -260,4 +260,16 @@ void setJointPlacement(Model& m, int joint, const Pose& placement) {
   editModel(m, "setJointPlacement " + m.joint_names[joint], [&](Model& c) { c.joint_placement[joint] = placement; });
 }
 
+void setJointLimits(Model& m, int joint, double lower, double upper) {
+  if (joint < 0 || joint >= m.nq)
+    throw ModelError(modelName(m) + ": setJointLimits: joint " + std::to_string(joint) + " does not exist");
+  if (std::isnan(lower) || std::isnan(upper) || !(lower <= upper))
+    throw ModelError(modelName(m) + ": joint '" + m.joint_names[joint] + "': limits [" + numberText(lower) +
+                     ", " + numberText(upper) + "] are not an interval");
+  editModel(m, "setJointLimits " + m.joint_names[joint], [&](Model& c) {
+    c.lower[joint] = lower;
+    c.upper[joint] = upper;
+  });
+}
+
 }  // namespace rnsim

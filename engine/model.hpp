@@ -115,5 +115,7 @@ void scaleBodyInertia(Model& model, int body, double factor);
 void addPointMass(Model& model, int frame, double mass, const Vec3& offset);
 /// Replaces joint's placement in its parent body (e.g. an arm's mount offset on the base).
 void setJointPlacement(Model& model, int joint, const Pose& placement);
+/// Replaces joint's position limits (rad or m; lower <= upper, +-inf for none).
+void setJointLimits(Model& model, int joint, double lower, double upper);
 
 }  // namespace rnsim

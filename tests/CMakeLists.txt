@@ -31,6 +31,7 @@ rnsim_add_test(dynamics_test unit/dynamics_test.cpp support/alloc_counter.cpp
 # ---- planner: invariants along integrated runs ----
 rnsim_add_test(reactionless_plan_test invariants/reactionless_plan_test.cpp LIBS rnsim_cli)
 rnsim_add_test(simulate_test invariants/simulate_test.cpp LIBS rnsim_cli)
+rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)

@@ -1,0 +1,213 @@
+// Plans that end on the two rarer events, end to end: an algorithmic singularity (the coupling's
+// sigma_min / sigma_max falling to singular_stop) and a joint reaching a position limit. Each plan
+// is set up from an unconstrained run of the same motion (the threshold between the start's
+// ratio and the path's smallest; the limit inside the path's overshoot of a joint), then checked:
+// the stop reason, the event time against a bisection of the root function along an independent
+// integration (classical RK4 written here, not the integrators under test), and the file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "engine/kinematics.hpp"
+#include "engine/momentum.hpp"
+#include "engine/reactionless_ode.hpp"
+#include "experiments/io/h5.hpp"
+#include "experiments/plan_config.hpp"
+#include "experiments/plan_output.hpp"
+#include "planning/planner.hpp"
+#include "tests/support/fixture.hpp"
+
+namespace rnsim {
+namespace {
+
+PlanConfig firstSegmentPlan(const Model& model, std::uint32_t seed) {
+  PlanConfig cfg;
+  std::mt19937 rng(seed);
+  cfg.q0 = test::randomJoints(model, rng);
+  cfg.qf = test::randomJoints(model, rng);
+  cfg.tf = 5.0;
+  cfg.max_segments = 1;
+  cfg.sample_dt = 0.02;
+  cfg.integrator.rtol = 1e-12;
+  cfg.integrator.atol = 1e-14;
+  return cfg;
+}
+
+// theta(t) of the plan's first segment by classical RK4 on a fine grid, and in between by one RK4
+// step from the grid point before t
+class Rk4Path {
+ public:
+  Rk4Path(const Model& model, const PlanConfig& cfg, int steps)
+      : ode_(model, options(cfg)), h_(cfg.tf / steps) {
+    const int n = model.nq;
+    VecX y(ode_.size());
+    y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), n);
+    ode_.setSegment(0.0, cfg.tf, y.tail(n), Eigen::Map<const VecX>(cfg.qf.data(), n));
+    grid_.push_back(y);
+    for (int k = 0; k < steps; ++k) grid_.push_back(step(k * h_, grid_.back(), h_));
+  }
+  VecX at(double t) {
+    const int k = std::min(static_cast<int>(t / h_), static_cast<int>(grid_.size()) - 2);
+    return step(k * h_, grid_[k], t - k * h_);
+  }
+  double root(double t, int which) {
+    const VecX y = at(t);
+    double g[ReactionlessOde::kNumRoots];
+    ode_.roots(t, y.data(), g);
+    return g[which];
+  }
+  static ReactionlessOptions options(const PlanConfig& c) {
+    ReactionlessOptions o;
+    o.rns.mode = c.rns;
+    o.rns.coupling = c.coupling;
+    o.rns.damping_threshold = c.damping_threshold;
+    o.goal_tol = c.goal_tol;
+    o.singular_stop = c.singular_stop;
+    return o;
+  }
+
+ private:
+  VecX step(double t, const VecX& y, double h) {
+    VecX k1(y.size()), k2(y.size()), k3(y.size()), k4(y.size());
+    ode_.rates(t, y.data(), k1.data());
+    VecX y2 = y + 0.5 * h * k1;
+    ode_.rates(t + 0.5 * h, y2.data(), k2.data());
+    VecX y3 = y + 0.5 * h * k2;
+    ode_.rates(t + 0.5 * h, y3.data(), k3.data());
+    VecX y4 = y + h * k3;
+    ode_.rates(t + h, y4.data(), k4.data());
+    return y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  ReactionlessOde ode_;
+  double h_;
+  std::vector<VecX> grid_;
+};
+
+// the first time in (0, t_hi] where the root function goes from positive to <= 0, by bisection
+double firstRoot(Rk4Path& path, int which, double t_hi) {
+  // bracket on a fine scan, then bisect
+  const int scan = 2000;
+  double a = 0.0;
+  for (int k = 1; k <= scan; ++k) {
+    const double t = t_hi * k / scan;
+    if (path.root(t, which) <= 0.0) {
+      double lo = a, hi = t;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (path.root(mid, which) > 0.0 ? lo : hi) = mid;
+      }
+      return 0.5 * (lo + hi);
+    }
+    a = t;
+  }
+  return -1.0;
+}
+
+// the file says the same: root stop_reason, the last sample flagged as the event, the segment's
+// end event
+void expectFileSays(const Model& model, const PlanConfig& cfg, const PlanResult& r, const char* reason,
+                    int event_code) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("rnsim-events-" + std::to_string(::getpid()) + "-" + reason);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "plan.h5").string();
+  writePlanFile(path, model, PlanJob{model.source, path, "", cfg}, r);
+  {
+    const h5::File f = h5::File::openReadOnly(path);
+    EXPECT_EQ(f.readAttributeString("stop_reason"), reason);
+    EXPECT_FALSE(f.readAttributeBool("goal_reached"));
+    const std::vector<double> ev = f.readDoubles("trajectory/sample_event");
+    ASSERT_FALSE(ev.empty());
+    EXPECT_EQ(ev.back(), event_code);
+    const std::vector<double> time = f.readDoubles("trajectory/time");
+    EXPECT_DOUBLE_EQ(time.back(), r.time.back());
+    EXPECT_EQ(f.readStrings("segments/end_event"), std::vector<std::string>{reason});
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PlanEvents, StopsAtTheSingularityWhereTheSigmaRatioReachesTheThreshold) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = firstSegmentPlan(model, 41);
+  cfg.singular_stop = 0.0;  // unconstrained: the path's ratio
+  const PlanResult free_run = runPlan(model, cfg);
+  const double start = free_run.sample.front().sigma_ratio;
+  double lowest = start;
+  for (const auto& s : free_run.sample) lowest = std::min(lowest, s.sigma_ratio);
+  ASSERT_LT(lowest, 0.8 * start) << "the motion must pass closer to a singularity than it starts";
+  cfg.singular_stop = 0.5 * (start + lowest);
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::Singular);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].end_event, StopReason::Singular);
+  EXPECT_EQ(r.sample_event.back(), 1 + ReactionlessOde::Singular);
+  const double t_event = r.time.back();
+  EXPECT_GT(t_event, 0.0);
+  EXPECT_LT(t_event, cfg.tf);
+  // at the event the exact ratio is the threshold (the root uses Gram eigenvalues: 1e-6 relative)
+  EXPECT_NEAR(r.sample.back().sigma_ratio, cfg.singular_stop, 1e-6 * cfg.singular_stop);
+  Rk4Path path(model, cfg, 4000);
+  const double t_bisect = firstRoot(path, ReactionlessOde::Singular, cfg.tf);
+  EXPECT_NEAR(t_event, t_bisect, 1e-6);
+  expectFileSays(model, cfg, r, "singular", 1 + ReactionlessOde::Singular);
+}
+
+TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
+  Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = firstSegmentPlan(model, 43);
+  const PlanResult free_run = runPlan(model, cfg);
+  // the joint whose path overshoots both its start and its goal the most
+  int joint = -1;
+  double overshoot = 0.0;
+  for (int j = 0; j < model.nq; ++j) {
+    double top = -1e300;
+    for (const auto& y : free_run.state) top = std::max(top, y[7 + j]);
+    const double over = top - std::max(cfg.q0[j], cfg.qf[j]);
+    if (over > overshoot) {
+      overshoot = over;
+      joint = j;
+    }
+  }
+  ASSERT_GE(joint, 0);
+  ASSERT_GT(overshoot, 1e-3);
+  const double upper = std::max(cfg.q0[joint], cfg.qf[joint]) + 0.5 * overshoot;
+  setJointLimits(model, joint, model.lower[joint], upper);
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::JointLimit);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].end_event, StopReason::JointLimit);
+  EXPECT_EQ(r.sample_event.back(), 1 + ReactionlessOde::JointLimit);
+  // the joint stopped at its limit, every joint within its limits
+  EXPECT_NEAR(r.state.back()[7 + joint], upper, 1e-9);
+  for (const auto& y : r.state)
+    for (int j = 0; j < model.nq; ++j) EXPECT_LE(y[7 + j], model.upper[j] + 1e-9);
+  Rk4Path path(model, cfg, 4000);
+  const double t_bisect = firstRoot(path, ReactionlessOde::JointLimit, cfg.tf);
+  EXPECT_NEAR(r.time.back(), t_bisect, 1e-6);
+  expectFileSays(model, cfg, r, "joint_limit", 1 + ReactionlessOde::JointLimit);
+}
+
+// bad input is refused before anything else: a model whose null space is empty (every block
+// frozen: sliders under full coupling) stops the plan at its start, yet a bad integrator option
+// is reported first, not after a written "empty_null_space" file
+TEST(PlanEvents, BadOptionsAreRefusedEvenWhenThePlanWouldStopAtTheStart) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/sliders_through_com.urdf"));
+  PlanConfig cfg;
+  cfg.q0 = {0.0, 0.0};
+  cfg.qf = {0.1, -0.1};
+  cfg.rns = RnsMode::PerArm;
+  cfg.coupling = CouplingKind::Full;
+  EXPECT_EQ(runPlan(model, cfg).stop_reason, StopReason::EmptyNullSpace);
+  for (const double rtol : {0.0, -1.0}) {
+    PlanConfig bad = cfg;
+    bad.integrator.rtol = rtol;
+    EXPECT_THROW(runPlan(model, bad), InputError) << rtol;
+  }
+  PlanConfig bad = cfg;
+  bad.integrator.max_steps = 0;
+  EXPECT_THROW(runPlan(model, bad), InputError);
+}
+
+}  // namespace
+}  // namespace rnsim
