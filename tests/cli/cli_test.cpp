@@ -453,4 +453,25 @@ TEST(CliPlan, SameInputGivesBitIdenticalDatasets) {
 }
 
 }  // namespace
+// every option is checked before the run: a model whose reaction null space is empty (sliders
+// under full coupling: every block frozen) stops a plan at its start with exit 3 and a file, but a
+// bad integrator option is bad input all the same (exit 2, nothing written)
+TEST(Cli, PlanChecksEveryOptionEvenWhenTheNullSpaceIsEmpty) {
+  const std::string sliders = test::sourcePath("tests/models/sliders_through_com.urdf");
+  const std::string out = tmpDir() + "/empty_null.h5";
+  const std::string args = "plan --model " + sliders + " --q0 0,0 --qf 0.1,-0.1 --coupling full --out " + out;
+  const std::pair<const char*, const char*> bad_options[] = {
+      {" --rtol 0", "rtol"}, {" --rtol -1", "rtol"}, {" --max-steps 0", "max_steps"}};
+  for (const auto& [bad, name] : bad_options) {
+    SCOPED_TRACE(bad);
+    expectRejected(args + bad, name);
+    EXPECT_FALSE(exists(out));
+  }
+  const CmdResult ok = run(args);
+  EXPECT_EQ(ok.status, 3);
+  EXPECT_THAT(ok.out, HasSubstr("\"stop_reason\":\"empty_null_space\""));
+  EXPECT_TRUE(exists(out));
+  std::remove(out.c_str());
+}
+
 }  // namespace rnsim
