@@ -35,7 +35,7 @@ namespace {
 }
 
 // spatial cross product of motion vectors, V x M = [w x m_w; w x m_v + v x m_w]
-Vec6 crossMotion(const Vec6& V, const Vec6& M) {
+Vec6AngularFirst crossMotion(const Vec6AngularFirst& V, const Vec6AngularFirst& M) {
   const Vec3 w = V.head<3>(), v = V.tail<3>();
   const Vec3 mw = M.head<3>(), mv = M.tail<3>();
   Vec6 out;
@@ -44,7 +44,7 @@ Vec6 crossMotion(const Vec6& V, const Vec6& M) {
 }
 
 // spatial cross product of a motion with a force vector, V x* F = [w x n + v x f; w x f]
-Vec6 crossForce(const Vec6& V, const Vec6& F) {
+Vec6AngularFirst crossForce(const Vec6AngularFirst& V, const Vec6AngularFirst& F) {
   const Vec3 w = V.head<3>(), v = V.tail<3>();
   const Vec3 n = F.head<3>(), f = F.tail<3>();
   Vec6 out;
@@ -54,7 +54,7 @@ Vec6 crossForce(const Vec6& V, const Vec6& F) {
 
 // spatial inertia of body i alone at X (the base origin), acting on [w; v_X]:
 // [[Ic + m [c]x [c]x^T, m [c]x], [m [c]x^T, m 1]], c the CoM rel. base, Ic = R I R^T
-void bodySpatialInertia(const Model& m, const Workspace& ws, int i, Mat6& I6) {
+void bodySpatialInertia(const Model& m, const Workspace& ws, int i, Mat6AngularFirst& I6) {
   const double mi = m.mass[i];
   const Vec3& c = ws.c[i];
   const Mat3 Icom = ws.R[i] * m.inertia[i] * ws.R[i].transpose();
@@ -71,8 +71,8 @@ void bodySpatialInertia(const Model& m, const Workspace& ws, int i, Mat6& I6) {
 // then f_p += f_i and Ic_p += I_i leaves first. qdd == nullptr means qdd = 0.
 // Results: dws.s, dws.V, dws.A, dws.f (transmitted by joint i - 1 into body i; f[0] is what must
 // act on the base from outside), dws.Ic (composite).
-void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, const Vec6& V0,
-                 const Vec6& A0, const Eigen::Ref<const VecX>& qd, const double* qdd) {
+void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, const Vec6AngularFirst& V0,
+                 const Vec6AngularFirst& A0, const Eigen::Ref<const VecX>& qd, const double* qdd) {
   // base: the prescribed motion and its own inertia
   dws.V[0] = V0;
   dws.A[0] = A0;
@@ -82,7 +82,7 @@ void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, co
     const int j = i - 1;
     const int pi = m.parent[i];
     const Vec3& k = ws.axis[j];
-    Vec6& s = dws.s[j];
+    Vec6AngularFirst& s = dws.s[j];
     if (m.joint_type[j] == JointType::Prismatic) {
       s << Vec3::Zero(), k;
     } else {
@@ -90,7 +90,7 @@ void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, co
       // k x (0 - p_i) = p_i x k
       s << k, ws.p[i].cross(k);
     }
-    const Vec6 vJ = s * qd[j];
+    const Vec6AngularFirst vJ = s * qd[j];
     dws.V[i] = dws.V[pi] + vJ;
     dws.A[i] = dws.A[pi] + crossMotion(dws.V[i], vJ);
     if (qdd) dws.A[i] += s * qdd[j];
@@ -98,7 +98,7 @@ void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, co
   }
   // net force on each body: rate of change of its spatial momentum
   for (int i = 0; i < m.nb; ++i) {
-    const Vec6 h = dws.Ic[i] * dws.V[i];
+    const Vec6AngularFirst h = dws.Ic[i] * dws.V[i];
     dws.f[i].noalias() = dws.Ic[i] * dws.A[i];
     dws.f[i] += crossForce(dws.V[i], h);
   }
@@ -111,8 +111,8 @@ void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, co
 }
 
 // base spatial velocity at X from the twist [v0; w0]: [w0; v0]
-Vec6 baseSpatialVelocity(const Vec6& base_twist) {
-  Vec6 V0;
+Vec6AngularFirst baseSpatialVelocity(const Vec6& base_twist) {
+  Vec6AngularFirst V0;  // [w0; v0]
   V0 << base_twist.tail<3>(), base_twist.head<3>();
   return V0;
 }
@@ -138,7 +138,7 @@ void computeBias(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
   [[maybe_unused]] NoMallocScope guard;
   // nu' = 0: w0' = 0, v0' = 0, so the base spatial acceleration is [0; -w0 x v0]
   const Vec3 v0 = base_twist.head<3>(), w0 = base_twist.tail<3>();
-  Vec6 A0;
+  Vec6AngularFirst A0;
   A0 << Vec3::Zero(), -w0.cross(v0);
   newtonEuler(m, ws, dws, baseSpatialVelocity(base_twist), A0, qd, nullptr);
   // base rows: force and moment about the base origin (= X)

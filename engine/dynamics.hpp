@@ -17,16 +17,16 @@ struct DynamicsWorkspace {
   // spatial vectors [angular; linear] in world axes, taken at the world point where the base
   // origin is at this instant (a fixed point, so the recursion is translation invariant): a
   // motion [w; v] with v the velocity of the body point there, a force [moment about it; force]
-  std::vector<Vec6> V;   ///< body spatial velocity                                  (nb)
-  std::vector<Vec6> A;   ///< body spatial acceleration                              (nb)
-  std::vector<Vec6> f;   ///< spatial force transmitted by joint i - 1 into body i (f[0]: the
+  std::vector<Vec6AngularFirst> V;   ///< body spatial velocity [w; v]                (nb)
+  std::vector<Vec6AngularFirst> A;   ///< body spatial acceleration                   (nb)
+  std::vector<Vec6AngularFirst> f;   ///< spatial force [moment; force] transmitted by joint i - 1 into body i (f[0]: the
                          ///< force needed on the base from outside)                  (nb)
-  std::vector<Vec6> s;   ///< joint motion subspace [k; p x k] (revolute), [0; k]    (nq)
-  std::vector<Mat6> Ic;  ///< composite spatial inertia of the subtree of body i     (nb)
+  std::vector<Vec6AngularFirst> s;   ///< joint motion subspace [k; p x k] (revolute), [0; k] (nq)
+  std::vector<Mat6AngularFirst> Ic;  ///< composite spatial inertia of the subtree of body i (nb)
   // ---- results ----
   VecX bias;             ///< c(q, nu)                                                 (nv)
   VecX tau;              ///< joint torques (inverseDynamics)                          (nq)
-  Vec6 base_acceleration = Vec6::Zero();  ///< [v0'; w0'] (inverseDynamics)
+  Vec6 base_acceleration = Vec6::Zero();  ///< [v0'; w0'], linear first (inverseDynamics)
   VecX nu_dot;           ///< [v0'; w0'; qdd] (forwardDynamics)                        (nv)
   // ---- scratch ----
   Eigen::LLT<MatX> H_llt;  ///< factor of H (forwardDynamics)                          (nv x nv)

@@ -9,9 +9,16 @@ namespace rnsim {
 
 using Vec3 = Eigen::Vector3d;
 using Vec4 = Eigen::Vector4d;
+/// A six-vector in rnsim's order, linear part first, as everywhere outside the recursive
+/// Newton-Euler: twists [v; w], momenta [P; L], wrenches [force; moment], motion columns S.
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat3 = Eigen::Matrix3d;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
+/// Featherstone's order, angular part first, used only inside the recursive Newton-Euler
+/// (DynamicsWorkspace, dynamics.cpp): motions [w; v], forces [moment; force], and the 6x6
+/// spatial inertias acting on them. The name says the order; the type is Vec6 / Mat6.
+using Vec6AngularFirst = Vec6;
+using Mat6AngularFirst = Mat6;
 using VecX = Eigen::VectorXd;
 using MatX = Eigen::MatrixXd;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;

@@ -30,7 +30,7 @@ struct Workspace {
   std::vector<Vec3> p;           ///< body origin (= joint origin), rel. base                (nb)
   std::vector<Vec3> c;           ///< body centre of mass, rel. base                         (nb)
   std::vector<Vec3> axis;        ///< joint axis, world                                      (nq)
-  std::vector<Vec6> S;           ///< joint motion subspace [v at base origin; w], world     (nq)
+  std::vector<Vec6> S;           ///< joint motion subspace [v at base origin; w] (linear first), world (nq)
   double M = 0.0;                ///< total mass, kg
   Vec3 g = Vec3::Zero();         ///< system centre of mass, rel. base                       (3)
 
