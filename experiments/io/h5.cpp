@@ -857,7 +857,8 @@ Dataset Group::writeString(const std::string& name, const std::string& text) {
 
 AppendableDataset Group::createAppendable(const std::string& name,
                                           const std::vector<std::size_t>& row_dims,
-                                          const std::string& units, std::size_t chunk_rows) {
+                                          const std::string& units, std::size_t chunk_rows,
+                                          bool integers) {
   const std::string path = childPath(name);
   const std::string what = "dataset " + path;
   FileState& fs = writable("create", what);
@@ -896,7 +897,8 @@ AppendableDataset Group::createAppendable(const std::string& name,
   const Handle dcpl = untimedCpl(H5P_DATASET_CREATE, fs.path, what);
   check(H5Pset_chunk(dcpl.get(), static_cast<int>(rank), chunk.data()), fs.path, "set chunking of",
         what);
-  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), H5T_IEEE_F64LE, a->file_space.get(),
+  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), integers ? H5T_STD_I64LE : H5T_IEEE_F64LE,
+                                 a->file_space.get(),
                                  lcpl.get(), dcpl.get(), H5P_DEFAULT),
                       fs.path, "create", what));
   if (!units.empty()) {

@@ -255,9 +255,12 @@ class Group : public Object {
   Dataset writeString(const std::string& name, const std::string& text);
   /// Creates an empty appendable float64 dataset of shape (0, row_dims...), maxshape
   /// (unlimited, row_dims...), chunks of (chunk_rows, row_dims...). Adds "units" when non-empty.
+  /// With integers, the file stores 64-bit integers (rows are still appended as doubles, which
+  /// must hold whole numbers; HDF5 converts them when the rows are written).
   AppendableDataset createAppendable(const std::string& name,
                                      const std::vector<std::size_t>& row_dims,
-                                     const std::string& units = "", std::size_t chunk_rows = 256);
+                                     const std::string& units = "", std::size_t chunk_rows = 256,
+                                     bool integers = false);
 
   /// Reads a numeric dataset, converted to double, flattened row-major; its shape goes to *dims.
   std::vector<double> readDoubles(const std::string& name,

@@ -596,6 +596,23 @@ TEST_F(H5Test, AppendableDestroyedBeforeCommitIsFlushed) {
   EXPECT_EQ(v[19], 4.0);
 }
 
+TEST_F(H5Test, AppendableIntegersAreStoredAsIntegers) {
+  const std::string path = file("ints.h5");
+  {
+    File f = File::create(path);
+    AppendableDataset a = f.createAppendable("events", {}, "1", 4, /*integers=*/true);
+    for (const double v : {0.0, 1.0, 3.0, 0.0, 4.0, -2.0}) a.append(&v);
+    f.commit();
+  }
+  EXPECT_EQ(File::openReadOnly(path).readInts("events"), (std::vector<long long>{0, 1, 3, 0, 4, -2}));
+  // stored as an integer type, not as doubles (h5py reads int64), seen through HDF5 itself
+  const rnsim::h5::Handle fid(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  const rnsim::h5::Handle d(H5Dopen2(fid.get(), "events", H5P_DEFAULT));
+  const rnsim::h5::Handle t(H5Dget_type(d.get()));
+  EXPECT_EQ(H5Tget_class(t.get()), H5T_INTEGER);
+  EXPECT_EQ(H5Tget_size(t.get()), 8u);
+}
+
 // Appending, counted with malloc (tests/support/alloc_counter.hpp; bench/README.md, "Allocations,
 // counted with malloc"): rnsim's code allocates nothing, HDF5 does, in H5Dwrite, and only while its
 // chunk cache fills and when the chunk index grows. Found with a gdb breakpoint on malloc inside
