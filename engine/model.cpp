@@ -201,8 +201,11 @@ void checkBody(const Model& m, int body, const char* what) {
 
 }  // namespace
 
-void setBodyInertia(Model& m, int body, double mass, const Vec3& com, const Mat3& inertia) {
-  checkBody(m, body, "setBodyInertia");
+namespace {
+
+// setBodyInertia, recorded in model.edits as `what`
+void replaceBodyInertia(Model& m, int body, double mass, const Vec3& com, const Mat3& inertia,
+                        const std::string& what) {
   const std::string where = modelName(m) + ": body '" + m.body_names[body] + "'";
   if (!(mass > 0.0) || !std::isfinite(mass))
     throw ModelError(where + ": mass " + numberText(mass) + " is not a finite number > 0");
@@ -217,11 +220,19 @@ void setBodyInertia(Model& m, int body, double mass, const Vec3& com, const Mat3
     throw ModelError(where + ": inertia is not positive semi-definite (principal moments " +
                      numberText(es.eigenvalues()[0]) + ", " + numberText(es.eigenvalues()[1]) + ", " +
                      numberText(es.eigenvalues()[2]) + ")");
-  editModel(m, "setBodyInertia " + m.body_names[body] + ": mass " + numberText(mass), [&](Model& c) {
+  editModel(m, what, [&](Model& c) {
     c.mass[body] = mass;
     c.com[body] = com;
     c.inertia[body] = sym;
   });
+}
+
+}  // namespace
+
+void setBodyInertia(Model& m, int body, double mass, const Vec3& com, const Mat3& inertia) {
+  checkBody(m, body, "setBodyInertia");
+  replaceBodyInertia(m, body, mass, com, inertia,
+                     "setBodyInertia " + m.body_names[body] + ": mass " + numberText(mass));
 }
 
 void scaleBodyInertia(Model& m, int body, double factor) {
@@ -229,7 +240,8 @@ void scaleBodyInertia(Model& m, int body, double factor) {
   if (!(factor > 0.0) || !std::isfinite(factor))
     throw ModelError(modelName(m) + ": body '" + m.body_names[body] + "': scale factor " +
                      numberText(factor) + " is not a finite number > 0");
-  setBodyInertia(m, body, factor * m.mass[body], m.com[body], factor * m.inertia[body]);
+  replaceBodyInertia(m, body, factor * m.mass[body], m.com[body], factor * m.inertia[body],
+                     "scaleBodyInertia " + m.body_names[body] + ": factor " + numberText(factor));
 }
 
 void addPointMass(Model& m, int frame, double mass, const Vec3& offset) {
@@ -246,7 +258,9 @@ void addPointMass(Model& m, int frame, double mass, const Vec3& offset) {
   const Vec3 c1 = (m0 * m.com[b] + mass * p) / m1;
   // both parts' inertia about the new centre of mass (parallel axis)
   const Mat3 I1 = m.inertia[b] + parallelAxis(m0, m.com[b] - c1) + parallelAxis(mass, p - c1);
-  setBodyInertia(m, b, m1, c1, I1);
+  replaceBodyInertia(m, b, m1, c1, I1,
+                     "addPointMass " + f.name + ": mass " + numberText(mass) + " at (" + numberText(offset[0]) +
+                         ", " + numberText(offset[1]) + ", " + numberText(offset[2]) + ") m");
 }
 
 void setJointPlacement(Model& m, int joint, const Pose& placement) {

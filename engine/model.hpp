@@ -113,7 +113,9 @@ void scaleBodyInertia(Model& model, int body, double factor);
 /// Adds a point mass (kg, >= 0) at offset (m, in the frame's axes) from the origin of a frame (e.g.
 /// an end effector: a payload), merged into the inertia of the frame's body.
 void addPointMass(Model& model, int frame, double mass, const Vec3& offset);
-/// Replaces joint's placement in its parent body (e.g. an arm's mount offset on the base).
+/// Replaces joint's placement in its parent body (e.g. an arm's mount offset on the base). The
+/// placement is in the parent BODY's frame: for a joint whose URDF parent is a fixed link merged
+/// into that body, it is that link's frame placement (frames[f].placement) times the URDF origin.
 void setJointPlacement(Model& model, int joint, const Pose& placement);
 /// Replaces joint's position limits (rad or m; lower <= upper, +-inf for none).
 void setJointLimits(Model& model, int joint, double lower, double upper);

@@ -78,6 +78,9 @@ class ReactionlessOde {
   ///               - A^T M^-1 (Adot zeta' - Adot A^T x - A Adot^T x - (lambda^2)' x)
   ///     with s_k' = v_k^T Adot u_k for the singular triplets (s_k, v_k, u_k) of A;
   ///   coupling of rank 0 (theta' = zeta'): theta'' = zeta'';  frozen block (theta' = 0): 0.
+  /// theta' is continuous where a block crosses the damping threshold, theta'' is not: lambda^2
+  /// has a kink there (zero on one side, (tau s_max)^2 - s_min^2 on the other), and each side gets
+  /// its own exact derivative, so feedforward torques step at such a crossing.
   /// Used for the feedforward torques of the torque-level simulation and for the plan's
   /// /trajectory/joint_acceleration.
   /// \param qd when given, also receives theta' at (t, y).

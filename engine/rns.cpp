@@ -65,6 +65,12 @@ bool RnsWorkspace::fits(const Model& m) const {
 
 namespace {
 
+// the workspaces must be those of this model (the blocks index the coupling's columns)
+void checkFits(const Model& m, const Workspace& ws, const RnsWorkspace& rws) {
+  if (!rws.fits(m)) throw InputError("RNS workspace: built for another model");
+  if (!ws.fits(m)) throw InputError("workspace: built for another model");
+}
+
 // below this cheap bound on sigma_min / sigma_max the Cholesky fast path hands over to
 // Gram-Schmidt: above it kappa(A) <= 1e4, so the Gram matrix loses at most eps kappa^2 ~ 2e-8
 // and the two projection sweeps leave (eps kappa^2)^2 ~ 5e-16 relative. (The paper model's
@@ -190,16 +196,9 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
     }
   }
   b.sigma_exact = true;
-  if (b.rank == 3) {
-    // the common case (angular coupling): eigenvalues of the 3x3 Gram matrix in closed form;
-    // sigma_min is then accurate to about eps sigma_max^2 / sigma_min, ample for a threshold
-    const Mat3 G = b.R.topRows(3) * b.R.topRows(3).transpose();
-    rws.eig3.computeDirect(G, Eigen::EigenvaluesOnly);
-    const Vec3 lam = rws.eig3.eigenvalues().cwiseMax(0.0);  // ascending
-    b.sigma_max = std::sqrt(lam[2]);
-    b.sigma_min = b.rank < b.rows ? 0.0 : std::sqrt(lam[0]);
-    return;
-  }
+  // the SVD of the small factor: sigma_min to about eps sigma_max absolute. (The closed-form
+  // eigenvalues of the 3x3 Gram matrix, used here before, lost sigma_min entirely near the
+  // damping threshold: at a ratio of 1e-6 they gave 3.8e-6 or 0.)
   rws.svd.compute(b.R.topRows(b.rank));
   const auto& sv = rws.svd.singularValues();
   b.sigma_max = sv[0];
@@ -208,7 +207,8 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
 
 }  // namespace
 
-double factorCoupling(const Model&, const Workspace& ws, RnsWorkspace& rws, bool exact) {
+double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bool exact) {
+  checkFits(m, ws, rws);
   const RnsOptions& o = rws.options();
   // exact singular values always, or only where the cheap bound is below the damping threshold
   const double exact_below = exact ? std::numeric_limits<double>::infinity() : o.damping_threshold;
@@ -229,7 +229,8 @@ double factorCoupling(const Model&, const Workspace& ws, RnsWorkspace& rws, bool
   return ratio;
 }
 
-double couplingSigmaRatio(const Model&, const Workspace& ws, RnsWorkspace& rws) {
+double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws) {
+  checkFits(m, ws, rws);
   const RnsOptions& o = rws.options();
   double ratio = 1.0;
   for (const auto& b : rws.blocks) {
@@ -238,7 +239,9 @@ double couplingSigmaRatio(const Model&, const Workspace& ws, RnsWorkspace& rws) 
       const auto A = ws.Ht_bm.middleCols(b.first, b.size);
       Mat3 G;
       G.noalias() = A * A.transpose();
-      rws.eig3.computeDirect(G, Eigen::EigenvaluesOnly);
+      // iterative (QR) eigenvalues: the closed form (computeDirect) loses the small eigenvalue
+      // near singular poses (negative at a ratio of 1e-6, a false "singular" event)
+      rws.eig3.compute(G, Eigen::EigenvaluesOnly);
       lmin = rws.eig3.eigenvalues()[0];
       lmax = rws.eig3.eigenvalues()[2];
     } else {
@@ -260,7 +263,7 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
                                    const Eigen::Ref<const VecX>& zeta_dot,
                                    Eigen::Ref<VecX> theta_dot) {
   const RnsOptions& o = rws.options();
-  if (!rws.fits(m)) throw InputError("RNS workspace: built for another model");
+  checkFits(m, ws, rws);
   RNSIM_CHECK_SIZE(zeta_dot.size(), m.nq, "desired joint rates");
   RNSIM_CHECK_SIZE(theta_dot.size(), m.nq, "projected joint rates");
   RnsReport rep;
@@ -282,13 +285,16 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       // damped least squares: remove u_k u_k^T with weight s_k^2 / (s_k^2 + lambda^2), u_k the
       // left singular vectors of A^T = Q R = (Q U) S V^T
       rep.damped = true;
-      const double eps = o.damping_threshold * b.sigma_max;
-      const double lambda2 = (1.0 - (b.sigma_min * b.sigma_min) / (eps * eps)) * eps * eps;
-      b.damped = true;
-      b.lambda2 = lambda2;
       rws.svd.compute(b.R.topRows(b.rank), Eigen::ComputeFullU);
       const auto& U = rws.svd.matrixU();
       const auto& s = rws.svd.singularValues();
+      // the damping from these singular values, the ones jointAcceleration differentiates
+      b.sigma_max = s[0];
+      b.sigma_min = s[b.rank - 1];
+      const double eps = o.damping_threshold * b.sigma_max;
+      const double lambda2 = std::max(0.0, eps * eps - b.sigma_min * b.sigma_min);
+      b.damped = true;
+      b.lambda2 = lambda2;
       for (int k = 0; k < b.rank; ++k) {
         // u = Q U_k (size n_b); coefficient u^T th
         double c = 0.0;

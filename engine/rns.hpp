@@ -83,7 +83,7 @@ struct RnsReport {
 /// Projects zeta' into the reaction null space: result in theta_dot (nq).
 /// Needs computeCoupling (ws.Ht_bm or ws.Hbm, in any one frame: the null space does not depend on
 /// the frame). With RnsMode::None theta' = zeta' (no projection, for comparison).
-/// Throws InputError when rws does not fit the model.
+/// Throws InputError when rws or ws does not fit the model.
 RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsWorkspace& rws, const Eigen::Ref<const VecX>& zeta_dot,
                                    Eigen::Ref<VecX> theta_dot);
 
@@ -95,9 +95,10 @@ RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsW
 double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws, bool exact = true);
 
 /// min over blocks of sigma_min / sigma_max of the coupling, from the eigenvalues of the Gram
-/// matrices A A^T (closed form for 3 rows): cheaper than factorCoupling, accurate to about
-/// eps / ratio^2 relative (1 % at a ratio of 1e-7), which suits an event threshold.
-/// Needs computeCoupling. Allocates nothing.
+/// matrices A A^T (iterative, Eigen's SelfAdjointEigenSolver): cheaper than factorCoupling,
+/// accurate to about eps / ratio^2 relative (some percent at a ratio of 1e-7), which suits an
+/// event threshold. Needs computeCoupling. Allocates nothing. Throws InputError when rws or ws
+/// does not fit the model.
 double couplingSigmaRatio(const Model& model, const Workspace& ws, RnsWorkspace& rws);
 
 }  // namespace rnsim

@@ -149,6 +149,93 @@ TEST(JointAcceleration, TestModelsHaveTheRareBlockRanks) {
   EXPECT_EQ(ranks("planar_arms.urdf", RnsMode::Combined, CouplingKind::Angular), (std::vector<int>{1}));
 }
 
+// Damped least squares at the default thresholds (damping below sigma_min/sigma_max = 1e-6, stop
+// at 1e-7), approaching a singular pose of arm A (found by minimising the ratio of its angular
+// coupling over its six joints, arm B fixed) along a line from a regular pose until the ratio is
+// 9e-7 ... 1.2e-7. The ratio is taken from an SVD of the coupling block here; the integrated rates
+// are checked against the damped map built from that SVD, the root function against the ratio,
+// and theta'' against finite differences of the rates along the flow.
+TEST(JointAcceleration, DampedAtTheDefaultThresholdsNearASingularPose) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  const int n = model.nq;
+  ReactionlessOptions o;  // the defaults
+  ASSERT_EQ(o.rns.damping_threshold, 1e-6);
+  ReactionlessOde ode(model, o);
+  Workspace ws(model);
+  std::vector<double> regular = {1.4915544246907966,  1.2976720841044962,  -1.1156266566830819,
+                                 1.497121546395821,   -0.7917330711054924, -0.31025782151217207,
+                                 -0.33626777921831685, 0.50923812134114144, 1.3066172181140407,
+                                 1.038932755034522,   -0.56017946073376024, 0.073644488597209179};
+  const VecX q_regular = Eigen::Map<const VecX>(regular.data(), n);
+  VecX q_singular = q_regular;
+  q_singular.head(6) << 0.35975838589309328, -0.28570427911199553, -1.1193606038729718,
+      -2.8556163332147157e-13, -1.8245515497567459, 1.3048605533321336;
+  auto blockSvd = [&](const VecX& qq) {
+    forwardKinematics(model, ws, BasePose{}, qq);
+    computeCoupling(model, ws);
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(ws.Ht_bm.leftCols(6), Eigen::ComputeThinV);
+  };
+  auto at = [&](double a) { return VecX(q_regular + a * (q_singular - q_regular)); };
+  auto ratio = [&](double a) {
+    const auto sv = blockSvd(at(a)).singularValues();
+    return sv[2] / sv[0];
+  };
+  ASSERT_LT(ratio(1.0), 1e-12);
+  ASSERT_GT(ratio(0.0), 1e-3);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  VecX dir(n);
+  for (int j = 0; j < n; ++j) dir[j] = u(rng);
+  for (const double target : {9e-7, 5e-7, 2e-7, 1.2e-7}) {
+    SCOPED_TRACE(target);
+    double lo = 0.0, hi = 1.0;  // ratio(lo) > target > ratio(hi)
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (ratio(mid) > target ? lo : hi) = mid;
+    }
+    const VecX qq = at(lo);
+    // a slow motion (the goal 1e-3 away): the rates bend on the scale of the distance to the
+    // singularity, so the finite difference needs the motion to be slow there
+    ode.setSegment(0.0, 1.0, qq, qq + 1e-3 * dir);
+    const double t = 0.3;
+    VecX y(ode.size()), f(ode.size());
+    y << Vec3::Zero(), Vec4(1, 0, 0, 0), qq;
+    const RnsReport rep = ode.rates(t, y.data(), f.data());
+    EXPECT_TRUE(rep.damped);
+    // the damped map from this SVD: theta' = zeta' - sum f_k v_k v_k^T zeta', f_k = s_k^2/(s_k^2 + l^2),
+    // l^2 = (1e-6 s_max)^2 - s_min^2
+    const auto svd = blockSvd(qq);
+    const auto sv = svd.singularValues();
+    const double l2 = std::pow(1e-6 * sv[0], 2) - sv[2] * sv[2];
+    VecX zd(n);
+    ode.desiredRates(t, zd);
+    VecX expected = zd.head(6);
+    for (int k = 0; k < 3; ++k) {
+      const VecX v = svd.matrixV().col(k);
+      expected -= sv[k] * sv[k] / (sv[k] * sv[k] + l2) * v.dot(zd.head(6)) * v;
+    }
+    EXPECT_TRUE(test::isClose(f.segment(7, 6), expected, 1e-10 * expected.norm(), 0.0));
+    // the root function sees the same ratio (it stops the plan at 1e-7)
+    double g[ReactionlessOde::kNumRoots];
+    ode.roots(t, y.data(), g);
+    EXPECT_NEAR(g[ReactionlessOde::Singular] + o.singular_stop, target, 0.02 * target);
+    // theta'' against the total derivative of the rates (4-point stencil along the flow)
+    VecX qdd(n);
+    ode.jointAcceleration(t, y.data(), qdd);
+    const VecX thd = f.tail(n);
+    const double h = 1e-2, w[4] = {1, -8, 8, -1}, k[4] = {-2, -1, 1, 2};
+    VecX fd = VecX::Zero(n);
+    for (int i = 0; i < 4; ++i) {
+      VecX yk = y, fk(ode.size());
+      yk.tail(n) += k[i] * h * thd;
+      ode.rates(t + k[i] * h, yk.data(), fk.data());
+      fd += w[i] * fk.tail(n);
+    }
+    fd /= 12 * h;
+    EXPECT_TRUE(test::isClose(qdd, fd, 1e-6 * fd.norm(), 0.0));
+  }
+}
+
 TEST(JointTrajectory, QuinticHermiteReproducesAQuinticExactly) {
   // p(t) = sum c_k t^k, k <= 5, sampled with its derivatives at uneven times
   const double c[6] = {0.3, -1.2, 0.7, 0.25, -0.4, 0.05};
