@@ -1,7 +1,8 @@
 # rnsim_planning: the drivers over engine and integrators, values in and out (no files, no HDF5,
 # YAML or JSON): the Extended RNS planner (runPlan) and the torque-level simulation
-# (runSimulation). Every front end (the rnsim CLI, benchmarks, sweeps, bindings) calls it.
+# (runSimulation), and the one table of their options (options.hpp). Every front end (the rnsim CLI, benchmarks, sweeps, bindings) calls it.
 add_library(rnsim_planning
+  options.cpp
   planner.cpp
   simulation.cpp
   stop_reason.cpp

@@ -6,6 +6,7 @@
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
+#include "planning/options.hpp"
 
 namespace rnsim {
 
@@ -17,32 +18,18 @@ void checkFirstStep(double initial_step, double segment_length, const std::strin
 }
 
 void PlanConfig::validate(const Model& m) const {
-  auto finite = [](const std::vector<double>& v) {
-    for (double x : v)
-      if (!std::isfinite(x)) return false;
-    return true;
-  };
   if (static_cast<int>(q0.size()) != m.nq)
     throw InputError("q0: expected " + std::to_string(m.nq) + " joint values for " + m.source +
                      ", got " + std::to_string(q0.size()));
   if (static_cast<int>(qf.size()) != m.nq)
     throw InputError("qf: expected " + std::to_string(m.nq) + " joint values for " + m.source +
                      ", got " + std::to_string(qf.size()));
-  if (!finite(q0)) throw InputError("q0: values must be finite");
-  if (!finite(qf)) throw InputError("qf: values must be finite");
-  if (!(tf > 0.0) || !std::isfinite(tf)) throw InputError("tf: must be a finite number > 0");
-  if (max_segments < 1) throw InputError("max_segments: must be >= 1");
+  // every value against the option table's range (planning/options.hpp)
+  checkOptionRanges(planOptions(), *this);
   checkFirstStep(integrator.initial_step, tf, "initial_step", "the segment length tf");
   if (integrator.method == Method::IDA)
     throw InputError("integrator: ida integrates the DAE form of `rnsim simulate` only; the planner "
                      "ODE takes adams, bdf, rk4 or euler");
-  if (!(goal_tol > 0.0)) throw InputError("goal_tol: must be > 0");
-  if (!(stall_tol >= 0.0)) throw InputError("stall_tol: must be >= 0");
-  if (!(sample_dt > 0.0) || !std::isfinite(sample_dt)) throw InputError("sample_dt: must be > 0");
-  if (!(damping_threshold >= 0.0 && damping_threshold < 1.0))
-    throw InputError("damping_threshold: must be in [0, 1)");
-  if (!(singular_stop >= 0.0 && singular_stop < 1.0))
-    throw InputError("singular_stop: must be in [0, 1)");
   if (!base.position.allFinite() || !base.quaternion.allFinite() ||
       std::abs(base.quaternion.norm() - 1.0) > 1e-12)
     throw InputError("base: position must be finite and the quaternion unit");

@@ -5,6 +5,7 @@
 
 #include "engine/error.hpp"
 #include "engine/reactionless_ode.hpp"
+#include "planning/options.hpp"
 #include "planning/planner.hpp"
 
 namespace rnsim {
@@ -35,10 +36,7 @@ ReferenceKind parseReferenceKind(const std::string& text) {
 }
 
 void SimulateConfig::validate() const {
-  if (!std::isfinite(kp) || kp < 0.0) throw InputError("--kp: must be a finite number >= 0");
-  if (!std::isfinite(kd) || kd < 0.0) throw InputError("--kd: must be a finite number >= 0");
-  for (double v : initial_joint_offset)
-    if (!std::isfinite(v)) throw InputError("--q0-offset: values must be finite");
+  checkOptionRanges(simulateOptions(), *this);  // planning/options.hpp
 }
 
 namespace {

@@ -35,9 +35,11 @@ struct SimulateConfig {
   IntegratorOptions integrator = defaultIntegrator();
 
   /// CVODE BDF with Newton, dense linear solver and quaternion projection: with tracking gains
-  /// of 1e4 and up the closed loop is stiff.
+  /// of 1e4 and up the closed loop is stiff. The fixed step dt of rk4/euler is 1e-3 s (the
+  /// closed loop's time scale is shorter than the plan's).
   static IntegratorOptions defaultIntegrator() {
     IntegratorOptions o;
+    o.dt = 1e-3;
     o.method = Method::BDF;
     o.nonlinear = NonlinearSolverKind::Newton;
     o.projection = true;
@@ -49,7 +51,9 @@ struct SimulateConfig {
   /// bench/README.md), BDF as defaultIntegrator() as soon as a PD gain is set (high gains make
   /// the loop stiff: bench_stiff). Tolerances and limits are kept from `integrator`.
   IntegratorOptions automaticIntegrator() const;
-  void validate() const;  ///< throws InputError naming the field
+  /// Checks every value against the option table's ranges (planning/options.hpp); throws
+  /// InputError naming the field.
+  void validate() const;
 };
 
 /// A planned joint path with what the torque-level simulation needs of it.

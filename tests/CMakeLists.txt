@@ -31,6 +31,8 @@ rnsim_add_test(dynamics_test unit/dynamics_test.cpp support/alloc_counter.cpp
 # ---- planner: invariants along integrated runs ----
 rnsim_add_test(reactionless_plan_test invariants/reactionless_plan_test.cpp LIBS rnsim_cli)
 rnsim_add_test(simulate_test invariants/simulate_test.cpp LIBS rnsim_cli)
+# the option table of plan and simulate (planning/options.hpp)
+rnsim_add_test(options_test unit/options_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 
 # ---- the command line, as a user runs it ----

@@ -1,0 +1,509 @@
+#include "planning/options.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <type_traits>
+
+namespace rnsim {
+
+const char* toString(OptionType type) {
+  switch (type) {
+    case OptionType::Number: return "number";
+    case OptionType::Integer: return "integer";
+    case OptionType::Bool: return "bool";
+    case OptionType::Choice: return "choice";
+    case OptionType::NumberList: return "list";
+  }
+  return "?";
+}
+
+OptionValue OptionValue::ofNumber(double v) {
+  OptionValue o;
+  o.type = OptionType::Number;
+  o.number = v;
+  return o;
+}
+OptionValue OptionValue::ofInteger(long long v) {
+  OptionValue o;
+  o.type = OptionType::Integer;
+  o.integer = v;
+  return o;
+}
+OptionValue OptionValue::ofBool(bool v) {
+  OptionValue o;
+  o.type = OptionType::Bool;
+  o.boolean = v;
+  return o;
+}
+OptionValue OptionValue::ofChoice(std::string v) {
+  OptionValue o;
+  o.type = OptionType::Choice;
+  o.text = std::move(v);
+  return o;
+}
+OptionValue OptionValue::ofList(std::vector<double> v) {
+  OptionValue o;
+  o.type = OptionType::NumberList;
+  o.list = std::move(v);
+  return o;
+}
+
+bool operator==(const OptionValue& a, const OptionValue& b) {
+  if (a.type != b.type) return false;
+  switch (a.type) {
+    case OptionType::Number: return a.number == b.number;
+    case OptionType::Integer: return a.integer == b.integer;
+    case OptionType::Bool: return a.boolean == b.boolean;
+    case OptionType::Choice: return a.text == b.text;
+    case OptionType::NumberList: return a.list == b.list;
+  }
+  return false;
+}
+
+namespace {
+
+// the shortest %g text that reads back to v, exponent without '+' and leading zeros ("1e-6")
+std::string shortest(double v) {
+  std::string best;
+  char buf[40];
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) != v) continue;
+    std::string s = buf;
+    const auto e = s.find('e');
+    if (e != std::string::npos) {
+      std::string mant = s.substr(0, e), exp = s.substr(e + 1);
+      const bool neg = !exp.empty() && exp[0] == '-';
+      if (!exp.empty() && (exp[0] == '-' || exp[0] == '+')) exp.erase(0, 1);
+      exp.erase(0, std::min(exp.find_first_not_of('0'), exp.size() - 1));
+      s = mant + "e" + (neg ? "-" : "") + exp;
+    }
+    if (best.empty() || s.size() < best.size()) best = s;
+  }
+  return best;
+}
+
+std::string joined(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+std::string formatValue(const OptionValue& v) {
+  switch (v.type) {
+    case OptionType::Number: return shortest(v.number);
+    case OptionType::Integer: return std::to_string(v.integer);
+    case OptionType::Bool: return v.boolean ? "true" : "false";
+    case OptionType::Choice: return v.text;
+    case OptionType::NumberList: {
+      std::string s;
+      for (std::size_t i = 0; i < v.list.size(); ++i) s += (i ? "," : "") + shortest(v.list[i]);
+      return s;
+    }
+  }
+  return "";
+}
+
+bool OptionRange::contains(double v) const {
+  if (min_open ? !(v > min) : !(v >= min)) return false;
+  if (max_open ? !(v < max) : !(v <= max)) return false;
+  return true;
+}
+
+std::string OptionRange::text() const {
+  std::string s;
+  const bool lo = std::isfinite(min), hi = std::isfinite(max);
+  if (lo && hi)
+    s = std::string(min_open ? "(" : "[") + shortest(min) + ", " + shortest(max) + (max_open ? ")" : "]");
+  else if (lo)
+    s = std::string(min_open ? "> " : ">= ") + shortest(min);
+  else if (hi)
+    s = std::string(max_open ? "< " : "<= ") + shortest(max);
+  if (!note.empty()) s += (s.empty() ? "" : " ") + note;
+  return s;
+}
+
+OptionRange atLeast(double min) {
+  OptionRange r;
+  r.min = min;
+  return r;
+}
+OptionRange above(double min) {
+  OptionRange r;
+  r.min = min;
+  r.min_open = true;
+  return r;
+}
+OptionRange interval(double min, double max, bool max_open) {
+  OptionRange r;
+  r.min = min;
+  r.max = max;
+  r.max_open = max_open;
+  return r;
+}
+
+std::string OptionInfo::cliName() const {
+  std::string s = "--" + name;
+  for (char& ch : s)
+    if (ch == '_') ch = '-';
+  return s;
+}
+
+std::string OptionInfo::typeText() const {
+  if (type == OptionType::NumberList && length > 0) return "list of " + std::to_string(length) + " numbers";
+  return toString(type);
+}
+
+std::string OptionInfo::rangeText() const {
+  switch (type) {
+    case OptionType::Number:
+    case OptionType::Integer: return range.text();
+    case OptionType::Bool: return "true, false";
+    case OptionType::Choice: return joined(choices, ", ");
+    case OptionType::NumberList: return length > 0 ? std::to_string(length) + " finite numbers" : "finite numbers";
+  }
+  return "";
+}
+
+std::string OptionInfo::helpText() const {
+  std::string s = help + " (";
+  if (has(kRequired))
+    s += "required";
+  else
+    s += "default " + (default_text.empty() ? std::string("none") : default_text);
+  const std::string r = rangeText();
+  if (!r.empty() && type != OptionType::Bool) s += (type == OptionType::Choice ? "; one of " : "; ") + r;
+  return s + ")";
+}
+
+std::string OptionInfo::label(const std::string& where) const {
+  return where.find(name) == std::string::npos ? where + ": " + name : where;
+}
+
+std::vector<double> parseNumberList(const std::string& text, const std::string& where) {
+  std::vector<double> out;
+  std::string tok;
+  std::istringstream is(text);
+  while (std::getline(is, tok, ',')) {
+    const auto b = tok.find_first_not_of(" \t");
+    const auto e = tok.find_last_not_of(" \t");
+    tok = b == std::string::npos ? std::string() : tok.substr(b, e - b + 1);
+    char* end = nullptr;
+    const double v = std::strtod(tok.c_str(), &end);
+    if (tok.empty() || *end != '\0')
+      throw InputError(where + ": '" + tok + "' is not a number (expected a comma-separated list)");
+    if (!std::isfinite(v)) throw InputError(where + ": '" + tok + "' is not a finite number");
+    out.push_back(v);
+  }
+  if (out.empty()) throw InputError(where + ": empty list");
+  return out;
+}
+
+OptionValue OptionInfo::parse(const std::string& v, const std::string& where) const {
+  const std::string at = label(where);
+  OptionValue out;
+  switch (type) {
+    case OptionType::Number:
+    case OptionType::Integer: {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0') throw InputError(at + ": '" + v + "' is not a number");
+      if (!std::isfinite(x)) throw InputError(at + ": '" + v + "' is not finite");
+      if (type == OptionType::Number) {
+        out = OptionValue::ofNumber(x);
+      } else {
+        if (x != std::floor(x) || std::abs(x) > 9e15) throw InputError(at + ": '" + v + "' is not a whole number");
+        out = OptionValue::ofInteger(static_cast<long long>(x));
+      }
+      break;
+    }
+    case OptionType::Bool:
+      if (v == "true" || v == "1" || v == "yes" || v == "on")
+        out = OptionValue::ofBool(true);
+      else if (v == "false" || v == "0" || v == "no" || v == "off")
+        out = OptionValue::ofBool(false);
+      else
+        throw InputError(at + ": '" + v + "' is not true or false");
+      break;
+    case OptionType::Choice: out = OptionValue::ofChoice(v); break;
+    case OptionType::NumberList: out = OptionValue::ofList(parseNumberList(v, at)); break;
+  }
+  const std::string p = problem(out);
+  if (!p.empty()) throw InputError(at + ": " + p);
+  return out;
+}
+
+std::string OptionInfo::problem(const OptionValue& v) const {
+  switch (type) {
+    case OptionType::Number:
+    case OptionType::Integer: {
+      const double x = type == OptionType::Number ? v.number : static_cast<double>(v.integer);
+      if (std::isfinite(x) && range.contains(x)) return "";
+      const bool two_sided = std::isfinite(range.min) && std::isfinite(range.max);
+      const std::string r = range.text();
+      if (two_sided) return "must be in " + r;
+      if (type == OptionType::Integer) return "must be " + r;
+      return "must be a finite number" + (r.empty() ? "" : " " + r);
+    }
+    case OptionType::Bool: return "";
+    case OptionType::Choice:
+      for (const std::string& c : choices)
+        if (c == v.text) return "";
+      return "'" + v.text + "' is not one of " + joined(choices, ", ");
+    case OptionType::NumberList:
+      for (double x : v.list)
+        if (!std::isfinite(x)) return "values must be finite";
+      if (length > 0 && static_cast<int>(v.list.size()) != length)
+        return "expected " + std::to_string(length) + " values, got " + std::to_string(v.list.size());
+      return "";
+  }
+  return "";
+}
+
+// ---- the rows ----
+
+namespace {
+
+// an accessor of a config's field, for const and non-const configs alike
+#define RNSIM_FIELD(field) [](auto& c) -> auto& { return c.field; }
+
+template <class C>
+OptionSpec<C> row(const char* name, OptionType type, const char* help) {
+  OptionSpec<C> o;
+  o.name = name;
+  o.type = type;
+  o.help = help;
+  return o;
+}
+
+template <class C, class Ref>
+OptionSpec<C> number(const char* name, Ref ref, OptionRange range, const char* help) {
+  OptionSpec<C> o = row<C>(name, OptionType::Number, help);
+  o.range = std::move(range);
+  o.set = [ref](C& c, const OptionValue& v) { ref(c) = v.number; };
+  o.get = [ref](const C& c) { return OptionValue::ofNumber(ref(c)); };
+  return o;
+}
+
+template <class C, class Ref>
+OptionSpec<C> integer(const char* name, Ref ref, OptionRange range, const char* help) {
+  OptionSpec<C> o = row<C>(name, OptionType::Integer, help);
+  o.range = std::move(range);
+  o.set = [ref](C& c, const OptionValue& v) {
+    using T = std::remove_reference_t<decltype(ref(c))>;
+    ref(c) = static_cast<T>(v.integer);
+  };
+  o.get = [ref](const C& c) { return OptionValue::ofInteger(static_cast<long long>(ref(c))); };
+  return o;
+}
+
+template <class C, class Ref>
+OptionSpec<C> boolean(const char* name, Ref ref, const char* help) {
+  OptionSpec<C> o = row<C>(name, OptionType::Bool, help);
+  o.set = [ref](C& c, const OptionValue& v) { ref(c) = v.boolean; };
+  o.get = [ref](const C& c) { return OptionValue::ofBool(ref(c)); };
+  return o;
+}
+
+// a choice over an enum field: parse and print are the enum's own name table
+template <class C, class Ref, class Parse, class Print>
+OptionSpec<C> choice(const char* name, std::vector<std::string> choices, Ref ref, Parse parse,
+                     Print print, const char* help) {
+  OptionSpec<C> o = row<C>(name, OptionType::Choice, help);
+  o.choices = std::move(choices);
+  o.set = [ref, parse](C& c, const OptionValue& v) { ref(c) = parse(v.text); };
+  o.get = [ref, print](const C& c) { return OptionValue::ofChoice(print(ref(c))); };
+  return o;
+}
+
+template <class C, class Ref>
+OptionSpec<C> list(const char* name, Ref ref, const char* help) {
+  OptionSpec<C> o = row<C>(name, OptionType::NumberList, help);
+  o.set = [ref](C& c, const OptionValue& v) { ref(c) = v.list; };
+  o.get = [ref](const C& c) { return OptionValue::ofList(ref(c)); };
+  return o;
+}
+
+// a fixed-size Eigen vector field
+template <class C, int N, class Ref>
+OptionSpec<C> vec(const char* name, Ref ref, const char* help) {
+  OptionSpec<C> o = row<C>(name, OptionType::NumberList, help);
+  o.length = N;
+  o.set = [ref](C& c, const OptionValue& v) {
+    for (int i = 0; i < N; ++i) ref(c)[i] = v.list[static_cast<std::size_t>(i)];
+  };
+  o.get = [ref](const C& c) {
+    std::vector<double> out(N);
+    for (int i = 0; i < N; ++i) out[static_cast<std::size_t>(i)] = ref(c)[i];
+    return OptionValue::ofList(out);
+  };
+  return o;
+}
+
+template <class C>
+OptionSpec<C> with(OptionSpec<C> o, unsigned flags, const char* default_text = nullptr) {
+  o.flags |= flags;
+  if (default_text) o.default_text = default_text;
+  return o;
+}
+
+const auto parseMethodName = [](const std::string& s) { return parseMethod(s); };
+const auto methodName = [](Method m) { return toString(m); };
+const auto nonlinearName = [](NonlinearSolverKind k) { return toString(k); };
+const auto linearName = [](LinearSolverKind k) { return toString(k); };
+
+// the integrator rows both tables share, after their own integrator (method) row
+template <class C>
+void addIntegratorRows(std::vector<OptionSpec<C>>& t) {
+  t.push_back(number<C>("rtol", RNSIM_FIELD(integrator.rtol), interval(1e-15, 1.0, true),
+                        "relative tolerance (CVODE, IDA)"));
+  t.push_back(number<C>("atol", RNSIM_FIELD(integrator.atol), atLeast(0.0),
+                        "absolute tolerance (CVODE, IDA)"));
+  t.push_back(number<C>("dt", RNSIM_FIELD(integrator.dt), above(0.0), "step of rk4 and euler, s"));
+  t.push_back(integer<C>("max_steps", RNSIM_FIELD(integrator.max_steps), atLeast(1.0),
+                         "maximum internal steps per output interval (CVODE, IDA)"));
+  OptionRange order = interval(0.0, 12.0, false);
+  order.note = "for adams, [0, 5] for bdf and ida";
+  t.push_back(integer<C>("max_order", RNSIM_FIELD(integrator.max_order), order,
+                         "maximum order (CVODE, IDA); 0: the solver's, 12 for adams, 5 for bdf and ida"));
+  t.push_back(number<C>("initial_step", RNSIM_FIELD(integrator.initial_step), atLeast(0.0),
+                        "first step, s (CVODE, IDA); 0: the solver's estimate"));
+  t.push_back(number<C>("max_step", RNSIM_FIELD(integrator.max_step), atLeast(0.0),
+                        "maximum step, s (CVODE, IDA); 0: unbounded"));
+  t.push_back(with(choice<C>("nonlinear_solver", {"newton", "fixedpoint"}, RNSIM_FIELD(integrator.nonlinear),
+                             [](const std::string& s) { return parseNonlinearSolver(s); }, nonlinearName,
+                             "nonlinear solver of the implicit corrector (CVODE)"),
+                   kDependsOnIntegrator, "newton for bdf and ida, fixedpoint otherwise"));
+  OptionSpec<C> ncc = number<C>(
+      "nonlinear_convergence_coef", RNSIM_FIELD(integrator.nonlinear_convergence_coef), atLeast(0.0),
+      "nonlinear convergence coefficient (CVODE, IDA); 0: automatic, 1 for adams with fixedpoint, "
+      "0.33 for ida, 0.1 otherwise; files record the coefficient used");
+  ncc.written = [](const C& c) {
+    return OptionValue::ofNumber(effectiveNonlinearConvergenceCoef(c.integrator));
+  };
+  t.push_back(ncc);
+  t.push_back(choice<C>("linear_solver", {"dense", "klu"}, RNSIM_FIELD(integrator.linear_solver),
+                        [](const std::string& s) { return parseLinearSolver(s); }, linearName,
+                        "linear solver of the Newton iteration (ida: dense only)"));
+  t.push_back(with(boolean<C>("projection", RNSIM_FIELD(integrator.projection),
+                              "project the state onto |quaternion| = 1 after every step (bdf only)"),
+                   kDependsOnIntegrator, "true for bdf, false otherwise"));
+}
+
+// rows without a default text take the value of a default-constructed config
+template <class C>
+std::vector<OptionSpec<C>> finished(std::vector<OptionSpec<C>> t) {
+  const C defaults{};
+  for (auto& o : t)
+    if (o.default_text.empty() && !o.has(kRequired)) o.default_text = formatValue(o.get(defaults));
+  return t;
+}
+
+std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
+  using C = PlanConfig;
+  std::vector<OptionSpec<C>> t;
+  t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
+                   kRequired));
+  t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));
+  t.push_back(number<C>("tf", RNSIM_FIELD(tf), above(0.0), "segment length, s"));
+  t.push_back(integer<C>("max_segments", RNSIM_FIELD(max_segments), atLeast(1.0),
+                         "maximum number of segments; 1: the paper's single RNS segment"));
+  t.push_back(number<C>("goal_tol", RNSIM_FIELD(goal_tol), above(0.0), "goal tolerance, max-abs over joints, rad"));
+  t.push_back(number<C>("stall_tol", RNSIM_FIELD(stall_tol), atLeast(0.0),
+                        "stop as stalled when a segment changes the max-abs goal error by less than this fraction"));
+  t.push_back(choice<C>("rns", {"per-arm", "combined", "none"}, RNSIM_FIELD(rns),
+                        [](const std::string& s) { return parseRnsMode(s); },
+                        [](RnsMode m) { return std::string(toString(m)); },
+                        "per-arm (the paper's case 2), combined (case 1) or none (the raw profile, unprojected)"));
+  t.push_back(choice<C>("coupling", {"angular", "full"}, RNSIM_FIELD(coupling),
+                        [](const std::string& s) { return parseCouplingKind(s); },
+                        [](CouplingKind k) { return std::string(toString(k)); },
+                        "angular: the base does not rotate; full: it neither rotates nor translates"));
+  t.push_back(number<C>("damping_threshold", RNSIM_FIELD(damping_threshold), interval(0.0, 1.0, true),
+                        "damped least squares below this sigma_min/sigma_max of the coupling"));
+  t.push_back(number<C>("singular_stop", RNSIM_FIELD(singular_stop), interval(0.0, 1.0, true),
+                        "stop as singular when sigma_min/sigma_max falls below this; 0 turns the event off"));
+  OptionSpec<C> method = choice<C>(
+      "integrator", {"adams", "bdf", "rk4", "euler", "ida"}, RNSIM_FIELD(integrator.method), parseMethodName,
+      methodName,
+      "adams, bdf (then nonlinear_solver newton and projection true unless given), rk4 or euler; "
+      "ida is refused (the DAE form of `simulate` only)");
+  method.set = [](C& c, const OptionValue& v) {
+    c.integrator.method = parseMethod(v.text);
+    if (c.integrator.method == Method::BDF) {
+      c.integrator.nonlinear = NonlinearSolverKind::Newton;
+      c.integrator.projection = true;
+    }
+  };
+  t.push_back(method);
+  addIntegratorRows(t);
+  t.push_back(number<C>("sample_dt", RNSIM_FIELD(sample_dt), above(0.0), "output interval, s; every event is sampled too"));
+  t.push_back(with(vec<C, 3>("base_position", RNSIM_FIELD(base.position), "initial base position x,y,z, m"),
+                   kNoAttribute));
+  t.push_back(with(vec<C, 4>("base_quaternion", RNSIM_FIELD(base.quaternion), "initial base attitude w,x,y,z (unit)"),
+                   kNoAttribute));
+  return finished(std::move(t));
+}
+
+std::vector<OptionSpec<SimulateConfig>> makeSimulateOptions() {
+  using C = SimulateConfig;
+  std::vector<OptionSpec<C>> t;
+  t.push_back(number<C>("kp", RNSIM_FIELD(kp), atLeast(0.0), "joint-space PD stiffness, N m/rad; 0 with kd 0: feedforward only"));
+  t.push_back(number<C>("kd", RNSIM_FIELD(kd), atLeast(0.0), "joint-space PD damping, N m s/rad"));
+  t.push_back(with(boolean<C>("feedforward", RNSIM_FIELD(feedforward),
+                              "apply the inverse-dynamics feedforward torques of the plan"),
+                   kCliNegatedFlag));
+  t.push_back(with(list<C>("q0_offset", RNSIM_FIELD(initial_joint_offset),
+                           "start the joints this far off the plan's first angles, rad (one per joint)"),
+                   kNoAttribute));
+  t.push_back(choice<C>("reference", {"plan-ode", "samples"}, RNSIM_FIELD(reference),
+                        [](const std::string& s) { return parseReferenceKind(s); },
+                        [](ReferenceKind k) { return std::string(toString(k)); },
+                        "plan-ode: the plan's RNS law integrated alongside (smooth); samples: quintic "
+                        "Hermite through the plan's samples (C2)"));
+  OptionSpec<C> method = choice<C>(
+      "integrator", {"auto", "adams", "bdf", "rk4", "euler", "ida"}, RNSIM_FIELD(integrator.method),
+      parseMethodName, methodName,
+      "auto: adams for feedforward only, bdf once kp or kd is set (high gains make the loop stiff); "
+      "ida: the DAE form, momentum conservation as an algebraic equation");
+  method.set = [](C& c, const OptionValue& v) {
+    if (v.text == "auto") {
+      c.integrator = c.automaticIntegrator();
+      return;
+    }
+    IntegratorOptions& io = c.integrator;
+    io.method = parseMethod(v.text);
+    io.nonlinear = io.method == Method::BDF || io.method == Method::IDA ? NonlinearSolverKind::Newton
+                                                                        : NonlinearSolverKind::FixedPoint;
+    io.projection = io.method == Method::BDF;
+  };
+  t.push_back(with(method, kApplyDefault, "auto"));
+  addIntegratorRows(t);
+  OptionSpec<C> mp = boolean<C>("momentum_projection", RNSIM_FIELD(momentum_projection),
+                                "with projection, also project onto the initial momentum; files record "
+                                "whether it was used");
+  mp.written = [](const C& c) { return OptionValue::ofBool(c.momentum_projection && c.integrator.projection); };
+  t.push_back(mp);
+  return finished(std::move(t));
+}
+
+#undef RNSIM_FIELD
+
+}  // namespace
+
+const std::vector<OptionSpec<PlanConfig>>& planOptions() {
+  static const std::vector<OptionSpec<PlanConfig>> table = makePlanOptions();
+  return table;
+}
+
+const std::vector<OptionSpec<SimulateConfig>>& simulateOptions() {
+  static const std::vector<OptionSpec<SimulateConfig>> table = makeSimulateOptions();
+  return table;
+}
+
+}  // namespace rnsim
