@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "planning/options.hpp"
 #include "planning/planner.hpp"
 
 namespace rnsim {
@@ -18,20 +19,20 @@ struct PlanJob {
   PlanConfig plan;
 };
 
-/// Applies the keys of a YAML mapping to config. Unknown keys, wrong types and unreadable files
-/// throw InputError "FILE: key 'k': problem". Returns the keys the file set.
+/// The values of a YAML mapping (keys: planOptions() and model, out), each with where it came
+/// from ("FILE: key 'k'"); lists as [a, b, ...]. Unknown keys, wrong shapes and unreadable files
+/// throw InputError / IoError "FILE: key 'k': problem".
+GivenValues readYamlConfig(const std::string& path);
+
+/// Sets model and out, and the planner's values through planOptions() (in the table's order, so
+/// that integrator bdf brings nonlinear_solver newton and projection true unless they are given).
+/// Throws InputError "WHERE: problem" for a bad value.
+void applyPlanValues(PlanJob& job, const GivenValues& given);
+
+/// readYamlConfig + applyPlanValues; sets job.config_file. Returns the keys the file set.
 std::set<std::string> applyYamlConfig(const std::string& path, PlanJob& job);
 
-/// Sets the key from a text value (shared by YAML and the command line); throws InputError
-/// "WHERE: problem" (WHERE is e.g. "run.yaml: key 'tf'" or "--tf").
-void setConfigValue(PlanJob& job, const std::string& key, const std::string& value,
-                    const std::string& where);
-
-/// true/1/yes/on or false/0/no/off; throws InputError "WHERE: 'v' is not true or false".
-bool parseBool(const std::string& text, const std::string& where);
-
-/// Every configuration key, in documentation order.
+/// Every configuration key, in documentation order: model, out, then planOptions()'s names.
 const std::vector<std::string>& configKeys();
-bool isConfigKey(const std::string& key);
 
 }  // namespace rnsim

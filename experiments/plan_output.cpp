@@ -81,53 +81,32 @@ void writeBasePoseRows(h5::Group& g, const std::vector<VecX>& state) {
                   [&](std::size_t i) { return (state[i].head<3>() - r0).norm(); });
 }
 
-void writeIntegratorAttributes(h5::Group& g, const IntegratorOptions& o) {
-  g.setAttribute("integrator", toString(o.method));
-  g.setAttribute("rtol", o.rtol);
-  g.setAttribute("atol", o.atol);
-  g.setAttribute("dt", o.dt);
-  g.setAttribute("max_steps", static_cast<long long>(o.max_steps));
-  g.setAttribute("max_order", static_cast<long long>(o.max_order));
-  g.setAttribute("initial_step", o.initial_step);
-  g.setAttribute("max_step", o.max_step);
-  g.setAttribute("nonlinear_solver", toString(o.nonlinear));
-  g.setAttribute("nonlinear_convergence_coef", effectiveNonlinearConvergenceCoef(o));
-  g.setAttribute("linear_solver", toString(o.linear_solver));
-  g.setAttribute("projection", o.projection);
+void writeOptionAttribute(h5::Group& g, const std::string& name, const OptionValue& v) {
+  switch (v.type) {
+    case OptionType::Number: g.setAttribute(name, v.number); break;
+    case OptionType::Integer: g.setAttribute(name, static_cast<long long>(v.integer)); break;
+    case OptionType::Bool: g.setAttribute(name, v.boolean); break;
+    case OptionType::Choice: g.setAttribute(name, v.text); break;
+    case OptionType::NumberList: g.setAttribute(name, v.list); break;
+  }
 }
 
 std::string configToYaml(const PlanJob& job) {
-  const PlanConfig& c = job.plan;
   std::ostringstream os;
   os << std::setprecision(17);
   os << "model: " << job.model << "\n";
-  os << "q0: " << list(c.q0) << "\n";
-  os << "qf: " << list(c.qf) << "\n";
-  os << "tf: " << c.tf << "\n";
-  os << "max_segments: " << c.max_segments << "\n";
-  os << "goal_tol: " << c.goal_tol << "\n";
-  os << "stall_tol: " << c.stall_tol << "\n";
-  os << "rns: " << toString(c.rns) << "\n";
-  os << "coupling: " << toString(c.coupling) << "\n";
-  os << "damping_threshold: " << c.damping_threshold << "\n";
-  os << "singular_stop: " << c.singular_stop << "\n";
-  os << "integrator: " << toString(c.integrator.method) << "\n";
-  os << "rtol: " << c.integrator.rtol << "\n";
-  os << "atol: " << c.integrator.atol << "\n";
-  os << "dt: " << c.integrator.dt << "\n";
-  os << "max_steps: " << c.integrator.max_steps << "\n";
-  os << "max_order: " << c.integrator.max_order << "\n";
-  os << "initial_step: " << c.integrator.initial_step << "\n";
-  os << "max_step: " << c.integrator.max_step << "\n";
-  os << "nonlinear_solver: " << toString(c.integrator.nonlinear) << "\n";
-  os << "nonlinear_convergence_coef: " << effectiveNonlinearConvergenceCoef(c.integrator) << "\n";
-  os << "linear_solver: " << toString(c.integrator.linear_solver) << "\n";
-  os << "projection: " << (c.integrator.projection ? "true" : "false") << "\n";
-  os << "sample_dt: " << c.sample_dt << "\n";
-  os << "base_position: " << list({c.base.position.x(), c.base.position.y(), c.base.position.z()}) << "\n";
-  os << "base_quaternion: "
-     << list({c.base.quaternion[0], c.base.quaternion[1], c.base.quaternion[2], c.base.quaternion[3]})
-     << "\n";
+  for (const auto& o : planOptions()) {
+    const OptionValue v = o.fileValue(job.plan);
+    os << o.name << ": ";
+    switch (v.type) {
+      case OptionType::Number: os << v.number; break;
+      case OptionType::Integer: os << v.integer; break;
+      case OptionType::Bool: os << (v.boolean ? "true" : "false"); break;
+      case OptionType::Choice: os << v.text; break;
+      case OptionType::NumberList: os << list(v.list); break;
+    }
+    os << "\n";
+  }
   os << "out: " << job.out << "\n";
   return os.str();
 }
@@ -155,18 +134,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanJob& j
     h5::Group g = f.createGroup("config");
     g.setAttribute("yaml", configToYaml(job));
     g.setAttribute("model", job.model);
-    g.setAttribute("q0", c.q0);
-    g.setAttribute("qf", c.qf);
-    g.setAttribute("tf", c.tf);
-    g.setAttribute("max_segments", static_cast<long long>(c.max_segments));
-    g.setAttribute("goal_tol", c.goal_tol);
-    g.setAttribute("stall_tol", c.stall_tol);
-    g.setAttribute("rns", toString(c.rns));
-    g.setAttribute("coupling", toString(c.coupling));
-    g.setAttribute("damping_threshold", c.damping_threshold);
-    g.setAttribute("singular_stop", c.singular_stop);
-    writeIntegratorAttributes(g, c.integrator);
-    g.setAttribute("sample_dt", c.sample_dt);
+    writeOptionAttributes(g, planOptions(), c);  // the table's, but base_position and base_quaternion
     g.setAttribute("config_file", job.config_file);
   }
   // ---- trajectory ----

@@ -5,6 +5,7 @@
 
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_config.hpp"
+#include "planning/options.hpp"
 #include "planning/planner.hpp"
 
 namespace rnsim {
@@ -49,9 +50,16 @@ void writeSummaryAttributes(h5::Group& root, const Result& r) {
 /// nonlinear_convergence_failures, projection_evaluations.
 void writeSegmentStats(h5::Group& segments, const std::vector<IntegratorStats>& stats);
 
-/// The integrator options as /config attributes (integrator, rtol, atol, dt, max_steps,
-/// nonlinear_solver, linear_solver, projection).
-void writeIntegratorAttributes(h5::Group& config, const IntegratorOptions& options);
+/// One /config attribute per row of an option table (planOptions(), simulateOptions()) but the
+/// kNoAttribute ones, named as the row, with the value the files record (OptionSpec::fileValue):
+/// Number as double, Integer as int64, Bool as bool, Choice as string, NumberList as a double
+/// array.
+void writeOptionAttribute(h5::Group& config, const std::string& name, const OptionValue& value);
+template <class Config>
+void writeOptionAttributes(h5::Group& config, const std::vector<OptionSpec<Config>>& table, const Config& c) {
+  for (const auto& o : table)
+    if (!o.has(kNoAttribute)) writeOptionAttribute(config, o.name, o.fileValue(c));
+}
 
 /// Writes a (T, width) dataset from one vector per sample: row i is get(i) (anything an
 /// Eigen::VectorXd can be built from; width from row 0). For outputs, not hot paths.

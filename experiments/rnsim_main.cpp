@@ -6,8 +6,10 @@
 //   rnsim simulate --plan PLAN.h5 --out SIM.h5 [--kp K --kd D] [integrator options]
 //
 // plan integrates the reactionless ODE (engine/reactionless_ode.hpp) segment by segment
-// (experiments/planner.hpp), writes HDF5 layout version 1 (docs/hdf5-layout.md) and prints one
-// JSON summary object on stdout.
+// (planning/planner.hpp), writes HDF5 layout version 1 (docs/hdf5-layout.md) and prints one
+// JSON summary object on stdout. The options of plan and simulate are the rows of
+// planning/options.hpp's tables; docs/cli.md is generated from them (rnsim help-options
+// --markdown).
 //
 // Exit status: 0 success (plan: goal reached); 3 plan finished without reaching the goal (file
 // written, the summary says why); 2 bad input (one-line message on stderr, nothing written);
@@ -19,6 +21,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
+#include <stdexcept>
 
 #include "engine/error.hpp"
 #include "engine/urdf.hpp"
@@ -26,12 +30,48 @@
 #include "experiments/inspect.hpp"
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
+#include "planning/options.hpp"
 #include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
 
 namespace {
 
 using namespace rnsim;
+
+// the front end's own options (files, output), beside the option tables of planning/options.hpp
+struct FrontOption {
+  const char* name;
+  const char* type;
+  const char* help;
+};
+const FrontOption kInspectOptions[] = {
+    {"model", "path", "URDF file; its root link is the free-floating base (required)"},
+    {"q", "list", "joint positions, comma-separated, rad (m for prismatic), in the joint order printed; "
+                  "default all zero"},
+    {"json", "flag", "print one JSON object: joints, joint_types, arms [{name, joints, end_effectors, Ht_bm, "
+                     "Ht_bm_singular_values}], total_mass, center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm "
+                     "(row-major nested lists), warnings, conventions"},
+};
+const FrontOption kPlanFrontOptions[] = {
+    {"model", "path", "URDF file; its root link is the free-floating base (required, here or in the config file)"},
+    {"out", "path", "HDF5 output file (required, here or in the config file); written under a temporary "
+                    "name, renamed when complete"},
+    {"config", "path", "YAML file with the keys of this table and model, out (underscores, e.g. "
+                       "max_segments: 20; lists as [a, b, ...]); command-line options win"},
+    {"verbose", "flag", "print integrator statistics per segment on stderr"},
+};
+const FrontOption kSimulateFrontOptions[] = {
+    {"plan", "path", "plan file written by `rnsim plan` (required)"},
+    {"out", "path", "HDF5 output file (required); written under a temporary name, renamed when complete"},
+    {"verbose", "flag", "print integrator statistics on stderr"},
+};
+
+template <std::size_t N>
+std::string frontHelp(const FrontOption (&options)[N], const std::string& name) {
+  for (const FrontOption& o : options)
+    if (name == o.name) return o.help;
+  throw std::logic_error("no front-end option " + name);
+}
 
 struct PlanArgs {
   std::string config;
@@ -53,50 +93,41 @@ std::string dashed(std::string key) {
   return key;
 }
 
-void addPlanOptions(CLI::App* plan, PlanArgs& a) {
-  struct Opt {
-    const char* key;
-    const char* help;
-  };
-  static const Opt opts[] = {
-      {"model", "URDF file; its root link is the free-floating base (required)"},
-      {"q0", "start joint positions, comma-separated, rad, in the order `inspect` prints (required)"},
-      {"qf", "goal joint positions, same form (required)"},
-      {"tf", "segment length, s (default 10)"},
-      {"out", "HDF5 output file (required); written under a temporary name, renamed when complete"},
-      {"max_segments", "maximum number of segments; 1 = the paper's single RNS segment (default 20)"},
-      {"goal_tol", "goal tolerance, max-abs over joints, rad (default 1e-6)"},
-      {"stall_tol", "stop as stalled when a segment changes the max-abs goal error by less than this fraction (default 1e-3)"},
-      {"rns", "per-arm (paper case 2) | combined (case 1) | none (raw profile, unprojected) (default per-arm)"},
-      {"coupling", "angular (base does not rotate) | full (neither rotates nor translates) (default angular)"},
-      {"damping_threshold", "damped least squares below this sigma_min/sigma_max of the coupling (default 1e-6)"},
-      {"singular_stop", "stop as singular when sigma_min/sigma_max falls below this (default 1e-7; 0 turns the event off)"},
-      {"integrator", "adams | bdf | rk4 | euler (default adams; see README for why)"},
-      {"rtol", "relative tolerance, CVODE (default 1e-10)"},
-      {"atol", "absolute tolerance, CVODE (default 1e-12)"},
-      {"dt", "step of rk4/euler, s (default 0.01)"},
-      {"max_steps", "CVODE maximum steps per output interval (default 500000)"},
-      {"max_order", "CVODE maximum order, <= 12 for adams, <= 5 for bdf (default 0: CVODE's, 12 and 5)"},
-      {"initial_step", "CVODE first step, s (default 0: CVODE's estimate)"},
-      {"max_step", "CVODE maximum step, s (default 0: unbounded)"},
-      {"nonlinear_solver", "fixedpoint | newton (default fixedpoint for adams, newton for bdf)"},
-      {"nonlinear_convergence_coef", "CVODE's nonlinear convergence coefficient, > 0 (default 0: automatic, "
-                                     "1 for adams with fixedpoint, 0.1 otherwise)"},
-      {"linear_solver", "dense | klu, for the Newton iteration (default dense)"},
-      {"projection", "true|false: project the quaternion onto |q| = 1 (CVODE, bdf only; default true for bdf)"},
-      {"sample_dt", "output interval, s; every event is sampled too (default 0.05)"},
-      {"base_position", "initial base position x,y,z, m (default 0,0,0)"},
-      {"base_quaternion", "initial base attitude w,x,y,z (default 1,0,0,0)"},
-  };
-  for (const Opt& o : opts) {
-    plan->add_option_function<std::string>(
-        "--" + dashed(o.key), [&a, key = std::string(o.key)](const std::string& v) { a.values[key] = v; },
-        o.help);
+// one command-line option per row of an option table; the values are kept as text for the table
+template <class Config>
+void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table,
+                     std::map<std::string, std::string>& values) {
+  for (const auto& o : table) {
+    if (o.has(kCliNegatedFlag)) {
+      app->add_flag_function(
+          "--no-" + dashed(o.name), [&values, key = o.name](std::int64_t) { values[key] = "false"; },
+          "sets " + o.name + " to false (" + o.help + ")");
+      continue;
+    }
+    static const std::map<OptionType, const char*> type_names = {
+        {OptionType::Number, "NUMBER"}, {OptionType::Integer, "INT"}, {OptionType::Bool, "BOOL"},
+        {OptionType::Choice, "CHOICE"}, {OptionType::NumberList, "LIST"}};
+    app->add_option_function<std::string>(
+           o.cliName(), [&values, key = o.name](const std::string& v) { values[key] = v; }, o.helpText())
+        ->type_name(type_names.at(o.type));
   }
-  plan->add_option("--config", a.config,
-                   "YAML file with the same keys (underscores, e.g. max_segments: 20; lists as "
-                   "[a, b, ...]); command-line options win");
-  plan->add_flag("--verbose", a.verbose, "print integrator statistics per segment on stderr");
+}
+
+// the command-line values for the table, named as given
+GivenValues givenOnCommandLine(const std::map<std::string, std::string>& values) {
+  GivenValues given;
+  for (const auto& [key, value] : values) given[key] = {value, "--" + dashed(key)};
+  return given;
+}
+
+void addPlanOptions(CLI::App* plan, PlanArgs& a) {
+  for (const char* key : {"model", "out"})
+    plan->add_option_function<std::string>(
+        "--" + std::string(key), [&a, key = std::string(key)](const std::string& v) { a.values[key] = v; },
+        frontHelp(kPlanFrontOptions, key));
+  addTableOptions(plan, planOptions(), a.values);
+  plan->add_option("--config", a.config, frontHelp(kPlanFrontOptions, "config"));
+  plan->add_flag("--verbose", a.verbose, frontHelp(kPlanFrontOptions, "verbose"));
 }
 
 // the fields the JSON summaries of `plan` and `simulate` share (PlanResult, SimulateResult)
@@ -126,18 +157,18 @@ int printSummary(const nlohmann::json& j, bool goal_reached) {
 int runPlanCommand(const PlanArgs& a) {
   PlanJob job;
   PlanConfig& cfg = job.plan;
-  std::set<std::string> file_keys;
-  if (!a.config.empty()) file_keys = applyYamlConfig(a.config, job);
-  for (const auto& [key, value] : a.values) setConfigValue(job, key, value, "--" + dashed(key));
+  // the file's values, then the command line's over them; set in the table's order
+  GivenValues given;
+  if (!a.config.empty()) {
+    given = readYamlConfig(a.config);
+    job.config_file = a.config;
+  }
+  for (auto& [key, value] : givenOnCommandLine(a.values)) given[key] = value;
+  applyPlanValues(job, given);
   if (job.model.empty()) throw InputError("--model: required (or 'model' in the config file)");
   if (job.out.empty()) throw InputError("--out: required (or 'out' in the config file)");
   if (cfg.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
   if (cfg.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
-  const bool projection_given = a.values.count("projection") || file_keys.count("projection");
-  if (cfg.integrator.method == Method::BDF && !projection_given) cfg.integrator.projection = true;
-  const bool nonlinear_given = a.values.count("nonlinear_solver") || file_keys.count("nonlinear_solver");
-  if (cfg.integrator.method == Method::BDF && !nonlinear_given)
-    cfg.integrator.nonlinear = NonlinearSolverKind::Newton;
   checkOutputDirectory(job.out);
   const Model model = parseUrdfFile(job.model);
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
@@ -161,94 +192,26 @@ int runPlanCommand(const PlanArgs& a) {
 }
 
 struct SimulateArgs {
-  std::string plan, out, integrator, nonlinear, linear, projection, q0_offset, momentum_projection;
-  std::string reference = "plan-ode";
-  double kp = 0.0, kd = 0.0;
-  double rtol = 1e-10, atol = 1e-12, dt = 1e-3, nonlinear_convergence_coef = 0.0;
-  double initial_step = 0.0, max_step = 0.0;
-  int max_order = 0;
-  long max_steps = 500000;
-  bool no_feedforward = false, verbose = false;
+  std::string plan, out;
+  bool verbose = false;
+  std::map<std::string, std::string> values;  // key -> text, for the table's options given
 };
 
 void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
-  sim->add_option("--plan", a.plan, "plan file written by `rnsim plan` (required)");
-  sim->add_option("--out", a.out, "HDF5 output file (required); temporary name, renamed when complete");
-  sim->add_option("--kp", a.kp, "joint-space PD stiffness, N m/rad (default 0: feedforward only)");
-  sim->add_option("--kd", a.kd, "joint-space PD damping, N m s/rad (default 0)");
-  sim->add_flag("--no-feedforward", a.no_feedforward, "drop the inverse-dynamics feedforward torques");
-  sim->add_option("--q0-offset", a.q0_offset, "start the joints this far off the plan, comma-separated rad (default none)");
-  sim->add_option("--integrator", a.integrator,
-                  "auto | bdf | adams | rk4 | euler | ida (default auto: adams for feedforward only, bdf "
-                  "once --kp or --kd is set, since high gains make the loop stiff; ida: the DAE form, "
-                  "momentum conservation as an algebraic equation)");
-  sim->add_option("--rtol", a.rtol, "relative tolerance, CVODE and IDA (default 1e-10)");
-  sim->add_option("--atol", a.atol, "absolute tolerance, CVODE and IDA (default 1e-12)");
-  sim->add_option("--dt", a.dt, "step of rk4/euler, s (default 1e-3)");
-  sim->add_option("--max-steps", a.max_steps, "CVODE/IDA maximum steps per output interval (default 500000)");
-  sim->add_option("--max-order", a.max_order,
-                  "CVODE/IDA maximum order, <= 12 for adams, <= 5 for bdf and ida (default 0: the solver's, "
-                  "12 and 5)");
-  sim->add_option("--initial-step", a.initial_step, "CVODE/IDA first step, s (default 0: the solver's estimate)");
-  sim->add_option("--max-step", a.max_step, "CVODE/IDA maximum step, s (default 0: unbounded)");
-  sim->add_option("--nonlinear-solver", a.nonlinear,
-                  "newton | fixedpoint (default newton for bdf and ida, fixedpoint for adams)");
-  sim->add_option("--nonlinear-convergence-coef", a.nonlinear_convergence_coef,
-                  "the solver's nonlinear convergence coefficient, > 0 (default 0: automatic, 1 for adams "
-                  "with fixedpoint, 0.33 for ida, 0.1 otherwise)");
-  sim->add_option("--linear-solver", a.linear, "dense | klu (default dense; ida: dense only)");
-  sim->add_option("--projection", a.projection, "true|false: quaternion projection (bdf only; default true for bdf)");
-  sim->add_option("--momentum-projection", a.momentum_projection,
-                  "true|false: with --projection, also project onto the initial momentum (default true)");
-  sim->add_option("--reference", a.reference,
-                  "plan-ode: integrate the plan's RNS law alongside as the reference (default; smooth) | "
-                  "samples: quintic Hermite through the plan's samples (C2)");
-  sim->add_flag("--verbose", a.verbose, "print integrator statistics on stderr");
+  sim->add_option("--plan", a.plan, frontHelp(kSimulateFrontOptions, "plan"));
+  sim->add_option("--out", a.out, frontHelp(kSimulateFrontOptions, "out"));
+  addTableOptions(sim, simulateOptions(), a.values);
+  sim->add_flag("--verbose", a.verbose, frontHelp(kSimulateFrontOptions, "verbose"));
 }
 
 int runSimulateCommand(const SimulateArgs& a) {
   SimulateConfig cfg;
   if (a.plan.empty()) throw InputError("--plan: required");
   if (a.out.empty()) throw InputError("--out: required");
-  cfg.kp = a.kp;
-  cfg.kd = a.kd;
-  cfg.feedforward = !a.no_feedforward;
-  try {
-    cfg.reference = parseReferenceKind(a.reference);
-  } catch (const InputError& e) {
-    throw InputError(std::string("--reference: ") + e.what());
-  }
-  if (!a.q0_offset.empty()) cfg.initial_joint_offset = cli::parseList(a.q0_offset, "--q0-offset");
+  // in the table's order: kp and kd before the automatic integrator, the method before the
+  // options whose default follows it
+  applyOptions(simulateOptions(), cfg, givenOnCommandLine(a.values));
   cfg.validate();
-  IntegratorOptions& io = cfg.integrator;
-  if (a.integrator.empty() || a.integrator == "auto") {
-    io = cfg.automaticIntegrator();
-  } else {
-    try {
-      io.method = parseMethod(a.integrator);
-    } catch (const InputError& e) {
-      throw InputError(std::string("--integrator: ") + e.what() + " (or auto)");
-    }
-    io.nonlinear = io.method == Method::BDF || io.method == Method::IDA ? NonlinearSolverKind::Newton
-                                                                        : NonlinearSolverKind::FixedPoint;
-    io.projection = io.method == Method::BDF;
-  }
-  if (!a.nonlinear.empty()) io.nonlinear = parseNonlinearSolver(a.nonlinear);
-  if (!a.linear.empty()) io.linear_solver = parseLinearSolver(a.linear);
-  if (!a.projection.empty()) {
-    io.projection = parseBool(a.projection, "--projection");
-  }
-  if (!a.momentum_projection.empty()) {
-    cfg.momentum_projection = parseBool(a.momentum_projection, "--momentum-projection");
-  }
-  io.rtol = a.rtol;
-  io.atol = a.atol;
-  io.dt = a.dt;
-  io.max_steps = a.max_steps;
-  io.max_order = a.max_order;
-  io.initial_step = a.initial_step;
-  io.max_step = a.max_step;
-  io.nonlinear_convergence_coef = a.nonlinear_convergence_coef;
   checkOutputDirectory(a.out);
   const PlanFile plan = readPlanFile(a.plan);
   const Model model = parseUrdfString(plan.urdf, a.plan + ":/model/urdf");
@@ -269,6 +232,83 @@ int runSimulateCommand(const SimulateArgs& a) {
   return printSummary(j, r.goal_reached);
 }
 
+// ---- docs/cli.md ----
+
+std::string cell(std::string text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '|') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
+template <std::size_t N>
+void frontRows(std::ostringstream& os, const FrontOption (&options)[N]) {
+  for (const FrontOption& o : options)
+    os << "| `--" << o.name << "` | " << o.type << " | | | " << cell(o.help) << " |\n";
+}
+
+template <class Config>
+void tableRows(std::ostringstream& os, const std::vector<OptionSpec<Config>>& table) {
+  for (const auto& o : table) {
+    const std::string name = o.has(kCliNegatedFlag) ? "--no-" + dashed(o.name) : o.cliName();
+    const std::string type = o.typeText();
+    if (o.has(kCliNegatedFlag)) {  // e.g. --no-feedforward: the option's default is true
+      os << "| `" << name << "` | flag | | | sets " << o.name << " to false (" << cell(o.help) << ") |\n";
+      continue;
+    }
+    const std::string def = o.has(kRequired) ? "required" : o.default_text.empty() ? "none" : o.default_text;
+    os << "| `" << name << "` | " << type << " | " << cell(def) << " | " << cell(o.rangeText()) << " | "
+       << cell(o.help) << " |\n";
+  }
+}
+
+const char* const kTableHead =
+    "| option | type | default | range | help |\n|---|---|---|---|---|\n";
+
+std::string optionsMarkdown() {
+  std::ostringstream os;
+  os << "# The rnsim command line\n\n"
+        "<!-- Generated by `rnsim help-options --markdown` from the option tables (planning/options.cpp)\n"
+        "     and the front end's own options (experiments/rnsim_main.cpp). Do not edit: the test\n"
+        "     cli_docs_up_to_date fails when this file differs from the output. Regenerate with\n"
+        "     build/rnsim help-options --markdown > docs/cli.md -->\n\n"
+        "```\n"
+        "rnsim inspect  --model FILE.urdf [--q LIST] [--json]\n"
+        "rnsim plan     --model FILE.urdf --q0 LIST --qf LIST --out FILE.h5 [options] [--config FILE.yaml]\n"
+        "rnsim simulate --plan PLAN.h5 --out SIM.h5 [options]\n"
+        "```\n\n"
+        "Exit status: 0 success (plan: goal reached; simulate: the final joint angles within the plan's\n"
+        "goal_tol of its final angles); 3 finished without reaching the goal (file written, the JSON\n"
+        "summary on stdout says why); 2 bad input (one line on stderr naming the option or file and the\n"
+        "problem, nothing written); 1 internal failure or the integrator giving up (one line on stderr).\n\n"
+        "Lists are comma-separated; a value starting with a minus sign works in both spellings,\n"
+        "`--q0=-0.5,0.2` and `--q0 -0.5,0.2`. Booleans: true/1/yes/on or false/0/no/off. Numbers must\n"
+        "be finite; each option's range is checked when it is given, and a bad value is reported as\n"
+        "`--option: problem` (or `FILE: key 'name': problem` for the config file), followed by the\n"
+        "option's name where the spelling differs (`--max-segments: max_segments: must be >= 1`).\n"
+        "Defaults that follow the integrator are applied unless the option is given.\n\n";
+  os << "## rnsim inspect\n\n" << kTableHead;
+  frontRows(os, kInspectOptions);
+  os << "\n## rnsim plan\n\n"
+        "The config file (`--config`) takes the same keys with underscores (`max_segments: 20`, lists as\n"
+        "`[a, b, ...]`) plus `model` and `out`; command-line options win. The plan file's /config group\n"
+        "records every option but base_position and base_quaternion as an attribute of the same name, and\n"
+        "the whole configuration as YAML (attribute yaml; docs/hdf5-layout.md).\n\n"
+     << kTableHead;
+  frontRows(os, kPlanFrontOptions);
+  tableRows(os, planOptions());
+  os << "\n## rnsim simulate\n\n"
+        "The simulation file's /config group records every option but q0_offset as an attribute of the\n"
+        "same name (momentum_projection: whether it was used), plus plan, momentum_constraint and\n"
+        "goal_tol.\n\n"
+     << kTableHead;
+  frontRows(os, kSimulateFrontOptions);
+  tableRows(os, simulateOptions());
+  return os.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -282,15 +322,11 @@ int main(int argc, char** argv) {
       "the generalized inertia H (blocks H_b 6x6, H_bm 6xN, H_m NxN) and the coupling matrices "
       "Ht_b (3x3) and Ht_bm (3xN per arm) with singular values. The base sits at the origin with "
       "identity attitude, so world axes are base axes.");
-  inspect->add_option("--model", io.model, "URDF file; its root link is the free-floating base")
-      ->required();
+  inspect->add_option("--model", io.model, frontHelp(kInspectOptions, "model"))->required();
   inspect->add_option("--q", io.q,
-                      "joint positions, comma-separated, rad (m for prismatic), in the joint "
-                      "order printed; default all zero. Negative values: --q=-0.5,0.2 or --q -0.5,0.2");
-  inspect->add_flag("--json", io.json,
-                    "print one JSON object: joints, joint_types, arms [{name, joints, "
-                    "end_effectors, Ht_bm, Ht_bm_singular_values}], total_mass, center_of_mass, "
-                    "H_b, H_bm, H_m, Ht_b, Ht_bm (row-major nested lists), warnings, conventions");
+                      frontHelp(kInspectOptions, "q") +
+                          ". Negative values: --q=-0.5,0.2 or --q -0.5,0.2");
+  inspect->add_flag("--json", io.json, frontHelp(kInspectOptions, "json"));
 
   PlanArgs pa;
   CLI::App* plan = app.add_subcommand(
@@ -311,6 +347,12 @@ int main(int argc, char** argv) {
       "final angles, 3 otherwise (file written), 2 bad input, 1 internal failure.");
   addSimulateOptions(simulate, sa);
 
+  // maintainer's: docs/cli.md from the option tables (the test cli_docs_up_to_date diffs them)
+  bool markdown = false;
+  CLI::App* help_options = app.add_subcommand("help-options", "print every option of every command");
+  help_options->group("");  // not listed in --help
+  help_options->add_flag("--markdown", markdown, "as docs/cli.md (the only format)");
+
   std::vector<std::string> args = cli::joinNegativeValues(argc, argv);
   std::vector<const char*> cargs;
   for (const auto& s : args) cargs.push_back(s.c_str());
@@ -330,6 +372,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*simulate) return runSimulateCommand(sa);
+    if (*help_options) {
+      std::cout << optionsMarkdown();
+      return 0;
+    }
     return runPlanCommand(pa);
   } catch (const InputError& e) {
     std::cerr << "rnsim: error: " << e.what() << "\n";

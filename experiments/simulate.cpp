@@ -86,13 +86,8 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
   {
     h5::Group g = f.createGroup("config");
     g.setAttribute("plan", plan.path);
-    g.setAttribute("kp", c.kp);
-    g.setAttribute("kd", c.kd);
-    g.setAttribute("feedforward", c.feedforward);
-    writeIntegratorAttributes(g, c.integrator);
-    g.setAttribute("momentum_projection", c.momentum_projection && c.integrator.projection);
+    writeOptionAttributes(g, simulateOptions(), c);  // the table's, but q0_offset
     g.setAttribute("momentum_constraint", c.integrator.method == Method::IDA);
-    g.setAttribute("reference", toString(c.reference));
     g.setAttribute("goal_tol", plan.goal_tol);
   }
   {
