@@ -38,6 +38,11 @@ rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)
 add_dependencies(cli_test rnsim)
+# docs/cli.md is generated from the option tables (`rnsim help-options --markdown`): this fails,
+# showing the difference, when it is out of date
+add_test(NAME cli_docs_up_to_date
+         COMMAND sh -c "\"$1\" help-options --markdown | diff -u \"$2\" -" sh $<TARGET_FILE:rnsim>
+                 ${PROJECT_SOURCE_DIR}/docs/cli.md)
 
 # ---- io, integrators ----
 rnsim_add_test(h5_test unit/h5_test.cpp support/alloc_counter.cpp LIBS rnsim::io)
