@@ -6,6 +6,7 @@ add_library(rnsim_cli STATIC
   plan_config.cpp
   plan_output.cpp
   simulate.cpp
+  trajectory_writer.cpp
 )
 target_include_directories(rnsim_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(rnsim_cli

@@ -67,20 +67,6 @@ void writeSegmentStats(h5::Group& g, const std::vector<IntegratorStats>& stats) 
   }
 }
 
-void writeBasePoseRows(h5::Group& g, const std::vector<VecX>& state) {
-  const std::size_t T = state.size();
-  writeVectorRows(g, "base_position", T, "m", [&](std::size_t i) { return state[i].head(3); });
-  writeVectorRows(g, "base_orientation", T, "1", [&](std::size_t i) { return state[i].segment(3, 4); });
-  if (T == 0) return;
-  const Vec4 q0 = state.front().segment<4>(3).normalized();
-  const Vec3 r0 = state.front().head<3>();
-  writeScalarRows(g, "attitude_deviation", T, "rad", [&](std::size_t i) {
-    return ReactionlessOde::attitudeDeviation(state[i].segment<4>(3).normalized(), q0);
-  });
-  writeScalarRows(g, "base_displacement", T, "m",
-                  [&](std::size_t i) { return (state[i].head<3>() - r0).norm(); });
-}
-
 void writeOptionAttribute(h5::Group& g, const std::string& name, const OptionValue& v) {
   switch (v.type) {
     case OptionType::Number: g.setAttribute(name, v.number); break;
@@ -111,12 +97,40 @@ std::string configToYaml(const PlanJob& job) {
   return os.str();
 }
 
-void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
-                   const PlanResult& r) {
+PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model)
+    : file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
+      rows_(trajectory_group_, model.nq, static_cast<int>(model.end_effectors.size())),
+      sigma_(rows_.addSeries("coupling_min_singular_value", {}, "1")),
+      event_(rows_.addSeries("sample_event", {}, "1", /*integers=*/true)) {
+  trajectory_group_.setAttribute("sample_event_codes",
+                                 "0 grid sample, 1 segment end, 2 goal reached, 3 singular, 4 joint limit");
+  trajectory_group_.setAttribute("coupling_min_singular_value_definition",
+                                 "min over RNS blocks of sigma_min / sigma_max of the coupling matrix");
+}
+
+void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s, int event) {
+  TrajectorySample row;
+  row.time = t;
+  row.base_pose = y.data();
+  row.joint_position = y.data() + 7;
+  row.joint_velocity = s.joint_velocity.data();
+  row.joint_acceleration = s.joint_acceleration.data();
+  row.base_linear_velocity = s.base_linear_velocity;
+  row.base_angular_velocity = s.base_angular_velocity;
+  row.linear_momentum = s.linear_momentum;
+  row.angular_momentum = s.angular_momentum;
+  row.end_effector_position = &s.end_effector_position;
+  rows_.append(row);
+  sigma_.append(&s.sigma_ratio);
+  const double code = event;
+  event_.append(&code);
+}
+
+void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanResult& r) {
   const PlanConfig& c = job.plan;
-  const std::size_t T = r.time.size();
   const std::size_t N = static_cast<std::size_t>(model.nq);
-  h5::File f = h5::File::create(path);
+  h5::File& f = file_;
+  rows_.finish();
 
   // ---- root: format and summary ----
   writeFormatAttributes(f);
@@ -136,33 +150,6 @@ void writePlanFile(const std::string& path, const Model& model, const PlanJob& j
     g.setAttribute("model", job.model);
     writeOptionAttributes(g, planOptions(), c);  // the table's, but base_position and base_quaternion
     g.setAttribute("config_file", job.config_file);
-  }
-  // ---- trajectory ----
-  {
-    h5::Group g = f.createGroup("trajectory");
-    auto rows = [&](const std::string& name, const std::string& units, auto get) {
-      writeVectorRows(g, name, T, units, get);
-    };
-    const auto& st = r.state;
-    const auto& sm = r.sample;
-    writeScalarRows(g, "time", T, "s", [&](std::size_t i) { return r.time[i]; });
-    rows("joint_position", "rad", [&](std::size_t i) { return st[i].segment(7, N); });
-    rows("joint_velocity", "rad/s", [&](std::size_t i) { return sm[i].joint_velocity; });
-    rows("joint_acceleration", "rad/s^2", [&](std::size_t i) { return sm[i].joint_acceleration; });
-    writeBasePoseRows(g, r.state);
-    rows("base_linear_velocity", "m/s", [&](std::size_t i) { return sm[i].base_linear_velocity; });
-    rows("base_angular_velocity", "rad/s", [&](std::size_t i) { return sm[i].base_angular_velocity; });
-    rows("linear_momentum", "kg m/s", [&](std::size_t i) { return sm[i].linear_momentum; });
-    rows("angular_momentum", "kg m^2/s", [&](std::size_t i) { return sm[i].angular_momentum; });
-    std::vector<Mat3X> ee_pos;
-    for (const auto& s : sm) ee_pos.push_back(s.end_effector_position);
-    writeMatrixRows(g, "end_effector_position", ee_pos, "m");
-    writeScalarRows(g, "coupling_min_singular_value", T, "1", [&](std::size_t i) { return sm[i].sigma_ratio; });
-    std::vector<long long> ev(r.sample_event.begin(), r.sample_event.end());
-    g.writeDataset("sample_event", ev.data(), {T}, "1");
-    g.setAttribute("sample_event_codes", "0 grid sample, 1 segment end, 2 goal reached, 3 singular, 4 joint limit");
-    g.setAttribute("coupling_min_singular_value_definition",
-                   "min over RNS blocks of sigma_min / sigma_max of the coupling matrix");
   }
   // ---- segments ----
   {
@@ -198,6 +185,15 @@ void writePlanFile(const std::string& path, const Model& model, const PlanJob& j
     writeSegmentStats(g, stats);
   }
   f.commit();
+}
+
+void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
+                   const PlanResult& r) {
+  if (r.time.size() != static_cast<std::size_t>(r.samples))
+    throw InputError("writePlanFile: the result's samples were streamed, not kept (use PlanFileWriter)");
+  PlanFileWriter w(path, model);
+  for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
+  w.finish(model, job, r);
 }
 
 }  // namespace rnsim

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "experiments/io/h5.hpp"
+#include "experiments/trajectory_writer.hpp"
 #include "experiments/plan_config.hpp"
 #include "planning/options.hpp"
 #include "planning/planner.hpp"
@@ -13,8 +14,27 @@ namespace rnsim {
 /// The run's configuration as YAML text (the keys of `rnsim plan --config`).
 std::string configToYaml(const PlanJob& job);
 
-/// Writes the whole file under a temporary name and renames it to path when complete.
-/// Throws IoError naming the path on failure (nothing is left under path then).
+/// Writes a plan file while the plan runs: each sample is appended to /trajectory as runPlan
+/// produces it (a PlanSampleSink: memory does not grow with the number of samples), the rest
+/// (summary, model, config, segments) by finish(). The file is written under a temporary name and
+/// appears under path only when finish() completes; destroyed before that (an error, a failed run)
+/// the temporary file is removed and nothing is left under path. Throws IoError naming the path.
+class PlanFileWriter : public PlanSampleSink {
+ public:
+  PlanFileWriter(const std::string& path, const Model& model);
+  void sample(double t, const VecX& state, const ReactionlessSample& sample, int event) override;
+  void finish(const Model& model, const PlanJob& job, const PlanResult& result);
+
+ private:
+  h5::File file_;
+  h5::Group trajectory_group_;
+  TrajectoryWriter rows_;
+  TrajectoryWriter::Series& sigma_;
+  TrajectoryWriter::Series& event_;
+};
+
+/// Writes a plan whose samples were kept in memory (runPlan without a sink), through
+/// PlanFileWriter.
 void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
                    const PlanResult& result);
 
@@ -60,42 +80,6 @@ void writeOptionAttributes(h5::Group& config, const std::vector<OptionSpec<Confi
   for (const auto& o : table)
     if (!o.has(kNoAttribute)) writeOptionAttribute(config, o.name, o.fileValue(c));
 }
-
-/// Writes a (T, width) dataset from one vector per sample: row i is get(i) (anything an
-/// Eigen::VectorXd can be built from; width from row 0). For outputs, not hot paths.
-template <class Get>
-void writeVectorRows(h5::Group& g, const std::string& name, std::size_t rows,
-                     const std::string& units, Get&& get) {
-  const std::size_t width = rows ? static_cast<std::size_t>(VecX(get(0)).size()) : 0;
-  h5::writeRows(g, name, rows, width, {rows, width}, units, [&](std::size_t i, double* o) {
-    const VecX v = get(i);
-    for (std::size_t k = 0; k < width; ++k) o[k] = v[static_cast<Eigen::Index>(k)];
-  });
-}
-
-/// Writes a (T) dataset from one number per sample, get(i).
-template <class Get>
-void writeScalarRows(h5::Group& g, const std::string& name, std::size_t rows,
-                     const std::string& units, Get&& get) {
-  h5::writeRows(g, name, rows, 1, {rows}, units, [&](std::size_t i, double* o) { o[0] = get(i); });
-}
-
-/// Writes a (T, C, R) dataset from one R x C matrix per sample (e.g. end-effector positions,
-/// 3 x E per sample, as (T, E, 3)).
-inline void writeMatrixRows(h5::Group& g, const std::string& name, const std::vector<Mat3X>& m,
-                            const std::string& units) {
-  const std::size_t T = m.size(), C = T ? static_cast<std::size_t>(m[0].cols()) : 0;
-  h5::writeRows(g, name, T, 3 * C, {T, C, 3}, units, [&](std::size_t i, double* o) {
-    for (std::size_t c = 0; c < C; ++c)
-      for (int k = 0; k < 3; ++k) o[c * 3 + k] = m[i](k, static_cast<Eigen::Index>(c));
-  });
-}
-
-/// The base-pose series of /trajectory from states whose first 7 entries are the base pose
-/// [r0, q0 (w x y z)]: base_position (T, 3, m), base_orientation (T, 4), attitude_deviation (T,
-/// rad: rotation angle from the attitude at the first sample) and base_displacement (T, m:
-/// |r0 - r0 at the first sample|).
-void writeBasePoseRows(h5::Group& g, const std::vector<VecX>& state);
 
 /// Software version, and the git revision of the source tree at build time ("-dirty" when tracked
 /// files had uncommitted changes, "unknown" outside a git checkout).

@@ -143,7 +143,7 @@ nlohmann::json runSummary(const std::string& out, const Result& r) {
   j["max_angular_momentum"] = r.max_angular_momentum;
   j["rhs_evaluations"] = r.rhs_evaluations;
   j["steps"] = r.stats.steps;
-  j["samples"] = r.time.size();
+  j["samples"] = r.samples;
   j["wall_seconds"] = r.wall_seconds;
   return j;
 }
@@ -173,12 +173,14 @@ int runPlanCommand(const PlanArgs& a) {
   const Model model = parseUrdfFile(job.model);
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   cfg.validate(model);
-  const PlanResult r = runPlan(model, cfg);
+  // the samples go to the file as they are produced; it appears under its name at finish()
+  PlanFileWriter out(job.out, model);
+  const PlanResult r = runPlan(model, cfg, &out);
   if (r.frozen_blocks > 0)
     std::cerr << "warning: " << r.frozen_blocks
               << " RNS block(s) have an empty reaction null space (as many coupling rows as "
                  "joints): their joints stay still\n";
-  writePlanFile(job.out, model, job, r);
+  out.finish(model, job, r);
   if (a.verbose)
     for (std::size_t s = 0; s < r.segments.size(); ++s)
       std::cerr << "segment " << s << " [" << r.segments[s].t_start << ", " << r.segments[s].t_end
@@ -215,16 +217,17 @@ int runSimulateCommand(const SimulateArgs& a) {
   checkOutputDirectory(a.out);
   const PlanFile plan = readPlanFile(a.plan);
   const Model model = parseUrdfString(plan.urdf, a.plan + ":/model/urdf");
+  SimulationFileWriter out(a.out, model);
   SimulateResult r;
   try {
-    r = runSimulation(model, plan, cfg);
+    r = runSimulation(model, plan, cfg, &out);
   } catch (const InputError& e) {
     // the library names the plan "plan"; the user knows it by its file
     const std::string msg = e.what();
     if (msg.rfind("plan: ", 0) == 0) throw InputError(a.plan + ": " + msg.substr(6));
     throw;
   }
-  writeSimulationFile(a.out, model, plan, cfg, r);
+  out.finish(model, plan, cfg, r);
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
   nlohmann::json j = runSummary(a.out, r);
   j["max_tracking_error"] = r.max_tracking_error;

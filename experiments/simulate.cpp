@@ -69,10 +69,38 @@ PlanFile readPlanFile(const std::string& path) {
   return p;
 }
 
-void writeSimulationFile(const std::string& path, const Model& model, const PlanFile& plan,
-                         const SimulateConfig& c, const SimulateResult& r) {
-  const std::size_t T = r.time.size(), N = static_cast<std::size_t>(model.nq);
-  h5::File f = h5::File::create(path);
+SimulationFileWriter::SimulationFileWriter(const std::string& path, const Model& model)
+    : n_(model.nq),
+      file_(h5::File::create(path)),
+      trajectory_group_(file_.createGroup("trajectory")),
+      rows_(trajectory_group_, model.nq, static_cast<int>(model.end_effectors.size())),
+      torque_(rows_.addSeries("joint_torque", {static_cast<std::size_t>(model.nq)}, "N m")),
+      tracking_(rows_.addSeries("tracking_error", {static_cast<std::size_t>(model.nq)}, "rad")),
+      energy_(rows_.addSeries("kinetic_energy", {}, "J")) {}
+
+void SimulationFileWriter::sample(double t, const VecX& y, const VecX& accel, const FreeFloatingSample& s) {
+  // y = [r0, q0, theta, v0, w0, theta', ...] (FreeFloatingOde), accel = [v0'; w0'; theta'']
+  TrajectorySample row;
+  row.time = t;
+  row.base_pose = y.data();
+  row.joint_position = y.data() + 7;
+  row.joint_velocity = y.data() + 13 + n_;
+  row.joint_acceleration = accel.data() + 6;
+  row.base_linear_velocity = y.segment<3>(7 + n_);
+  row.base_angular_velocity = y.segment<3>(10 + n_);
+  row.linear_momentum = s.linear_momentum;
+  row.angular_momentum = s.angular_momentum;
+  row.end_effector_position = &s.end_effector_position;
+  rows_.append(row);
+  torque_.append(s.joint_torque.data());
+  tracking_.append(s.tracking_error.data());
+  energy_.append(&s.kinetic_energy);
+}
+
+void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, const SimulateConfig& c,
+                                  const SimulateResult& r) {
+  h5::File& f = file_;
+  rows_.finish();
   // ---- root: format and summary (the planner's names, plus tracking) ----
   writeFormatAttributes(f);
   f.setAttribute("content", "simulation");
@@ -91,36 +119,21 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
     g.setAttribute("goal_tol", plan.goal_tol);
   }
   {
-    h5::Group g = f.createGroup("trajectory");
-    auto rows = [&](const std::string& name, const std::string& units, auto get) {
-      writeVectorRows(g, name, T, units, get);
-    };
-    const auto& st = r.state;
-    const auto& sm = r.sample;
-    writeScalarRows(g, "time", T, "s", [&](std::size_t i) { return r.time[i]; });
-    rows("joint_position", "rad", [&](std::size_t i) { return st[i].segment(7, N); });
-    rows("joint_velocity", "rad/s", [&](std::size_t i) { return st[i].segment(13 + N, N); });
-    rows("joint_acceleration", "rad/s^2", [&](std::size_t i) { return r.accel[i].segment(6, N); });
-    writeBasePoseRows(g, r.state);
-    rows("base_linear_velocity", "m/s", [&](std::size_t i) { return st[i].segment(7 + N, 3); });
-    rows("base_angular_velocity", "rad/s", [&](std::size_t i) { return st[i].segment(10 + N, 3); });
-    rows("linear_momentum", "kg m/s", [&](std::size_t i) { return sm[i].linear_momentum; });
-    rows("angular_momentum", "kg m^2/s", [&](std::size_t i) { return sm[i].angular_momentum; });
-    std::vector<Mat3X> ee_pos;
-    for (const auto& s : sm) ee_pos.push_back(s.end_effector_position);
-    writeMatrixRows(g, "end_effector_position", ee_pos, "m");
-    rows("joint_torque", "N m", [&](std::size_t i) { return sm[i].joint_torque; });
-    rows("tracking_error", "rad", [&](std::size_t i) { return sm[i].tracking_error; });
-    writeScalarRows(g, "kinetic_energy", T, "J", [&](std::size_t i) { return sm[i].kinetic_energy; });
-  }
-  {
     h5::Group g = f.createGroup("segments");
-    const double ts = r.time.front(), te = r.time.back();
-    g.writeDataset("start_time", &ts, {1}, "s");
-    g.writeDataset("end_time", &te, {1}, "s");
+    g.writeDataset("start_time", &r.t_start, {1}, "s");
+    g.writeDataset("end_time", &r.t_end, {1}, "s");
     writeSegmentStats(g, {r.stats});
   }
   f.commit();
+}
+
+void writeSimulationFile(const std::string& path, const Model& model, const PlanFile& plan,
+                         const SimulateConfig& c, const SimulateResult& r) {
+  if (r.time.size() != static_cast<std::size_t>(r.samples))
+    throw InputError("writeSimulationFile: the result's samples were streamed, not kept (use SimulationFileWriter)");
+  SimulationFileWriter w(path, model);
+  for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.accel[i], r.sample[i]);
+  w.finish(model, plan, c, r);
 }
 
 }  // namespace rnsim

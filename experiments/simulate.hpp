@@ -6,6 +6,8 @@
 /// itself is planning/simulation.hpp.
 #include <string>
 
+#include "experiments/io/h5.hpp"
+#include "experiments/trajectory_writer.hpp"
 #include "planning/simulation.hpp"
 
 namespace rnsim {
@@ -18,7 +20,25 @@ struct PlanFile : PlannedMotion {
 /// Reads a plan file; throws IoError / InputError naming the file and the missing or bad part.
 PlanFile readPlanFile(const std::string& path);
 
-/// Writes the result (temporary name, renamed when complete).
+/// Writes a simulation file while the simulation runs (a SimulationSampleSink: each sample is
+/// appended to /trajectory as it is produced), the rest by finish(), as PlanFileWriter: temporary
+/// name until finish() completes, removed when destroyed before.
+class SimulationFileWriter : public SimulationSampleSink {
+ public:
+  SimulationFileWriter(const std::string& path, const Model& model);
+  void sample(double t, const VecX& state, const VecX& accel, const FreeFloatingSample& sample) override;
+  void finish(const Model& model, const PlanFile& plan, const SimulateConfig& config,
+              const SimulateResult& result);
+
+ private:
+  int n_;
+  h5::File file_;
+  h5::Group trajectory_group_;
+  TrajectoryWriter rows_;
+  TrajectoryWriter::Series &torque_, &tracking_, &energy_;
+};
+
+/// Writes a result whose samples were kept in memory, through SimulationFileWriter.
 void writeSimulationFile(const std::string& path, const Model& model, const PlanFile& plan,
                          const SimulateConfig& config, const SimulateResult& result);
 

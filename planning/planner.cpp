@@ -41,6 +41,12 @@ void PlanConfig::validate(const Model& m) const {
       throw InputError("qf: " + m.joint_names[j] + " = " + std::to_string(qf[j]) +
                        " is outside its limits");
   }
+  // the integrator's own checks (tolerances, step limits, order, solvers) too, so that every
+  // option is refused before anything runs, also when the run would stop at its start (at the
+  // goal already, an empty null space, a singular start)
+  ReactionlessOde ode(m, ReactionlessOptions{});
+  ReactionlessProblem problem(ode);
+  checkOptions(problem, integrator);
 }
 
 int ReactionlessProblem::rhs(double t, const double* y, double* ydot) {
@@ -88,7 +94,7 @@ double maxAbsError(const Eigen::Ref<const VecX>& theta, const Eigen::Ref<const V
 
 }  // namespace
 
-PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
+PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink) {
   cfg.validate(model);
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.nq;
@@ -102,9 +108,6 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
   ro.quaternion_gain = projects ? 0.0 : 1.0;
   ReactionlessOde ode(model, ro);
   ReactionlessProblem problem(ode);
-  // every integrator option is checked now, also when the run stops before integrating (at the
-  // goal already, an empty null space, a singular start)
-  checkOptions(problem, cfg.integrator);
 
   const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
   VecX y(ode.size());
@@ -113,13 +116,18 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg) {
   const Vec4 q_start = cfg.base.quaternion;
 
   PlanResult res;
+  ReactionlessSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
   auto record = [&](double t, int event) {
-    ReactionlessSample s = ode.makeSample();
     ode.evaluate(t, y.data(), s);
-    res.time.push_back(t);
-    res.state.push_back(y);
-    res.sample.push_back(s);
-    res.sample_event.push_back(event);
+    ++res.samples;
+    if (sink) {
+      sink->sample(t, y, s, event);
+    } else {
+      res.time.push_back(t);
+      res.state.push_back(y);
+      res.sample.push_back(s);
+      res.sample_event.push_back(event);
+    }
     res.max_attitude_deviation = std::max(
         res.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), q_start));
     res.max_base_displacement = std::max(res.max_base_displacement, (y.head<3>() - r_start).norm());

@@ -55,7 +55,20 @@ struct SegmentRecord {
 };
 
 /// The sampled trajectory and summary of a run.
+/// Receives a run's samples as they are produced, in time order (to stream them to a file, say).
+/// With a sink, PlanResult's per-sample vectors stay empty, so memory does not grow with the
+/// number of samples; the summary is computed either way.
+class PlanSampleSink {
+ public:
+  virtual ~PlanSampleSink() = default;
+  /// state [r0, q0, theta]; event 0 for a grid sample, 1 + ReactionlessOde::Root for an event.
+  /// May throw (e.g. IoError): the run stops and the exception reaches runPlan's caller.
+  virtual void sample(double t, const VecX& state, const ReactionlessSample& sample, int event) = 0;
+};
+
+/// The sampled trajectory (unless streamed to a PlanSampleSink) and summary of a run.
 struct PlanResult {
+  long samples = 0;                          ///< samples produced (kept here or streamed)
   std::vector<double> time;
   std::vector<VecX> state;                   ///< [r0, q0, theta] per sample
   std::vector<ReactionlessSample> sample;    ///< derived outputs per sample
@@ -87,7 +100,7 @@ void checkFirstStep(double initial_step, double segment_length, const std::strin
 
 /// Runs the plan (no output files). Throws InputError for a bad configuration, NumericalError when
 /// the integrator fails.
-PlanResult runPlan(const Model& model, const PlanConfig& config);
+PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr);
 
 /// The integrator-facing problem: the reactionless ODE with its events and quaternion projection.
 class ReactionlessProblem : public OdeProblem {

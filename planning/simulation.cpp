@@ -121,7 +121,8 @@ class SimulationDae : public DaeProblem {
 
 }  // namespace
 
-SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg) {
+SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg,
+                             SimulationSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.nq;
   cfg.validate();
@@ -161,13 +162,22 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   }
   SimulateResult res;
   const Vec3 r_start = plan.base0.position;
+  FreeFloatingSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
+  VecX accel(6 + n);
   auto record = [&](double t) {
-    FreeFloatingSample s = ode.makeSample();
     ode.evaluate(t, y.data(), s);
     ode.rates(t, y.data(), ydot.data());
-    res.time.push_back(t);
-    res.state.push_back(y);
-    res.accel.push_back(ydot.segment(7 + n, 6 + n));  // [v0'; w0'; theta''], not the reference's rates
+    accel = ydot.segment(7 + n, 6 + n);  // [v0'; w0'; theta''], not the reference's rates
+    if (res.samples++ == 0) res.t_start = t;
+    res.t_end = t;
+    if (sink) {
+      sink->sample(t, y, accel, s);
+    } else {
+      res.time.push_back(t);
+      res.state.push_back(y);
+      res.accel.push_back(accel);
+      res.sample.push_back(s);
+    }
     res.max_attitude_deviation = std::max(
         res.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), plan.base0.quaternion));
     res.max_base_displacement = std::max(res.max_base_displacement, (y.head<3>() - r_start).norm());
@@ -177,7 +187,6 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
     res.max_joint_torque = std::max(res.max_joint_torque, s.joint_torque.cwiseAbs().maxCoeff());
     res.max_quaternion_norm_error = std::max(res.max_quaternion_norm_error, std::abs(y.segment<4>(3).norm() - 1.0));
     res.kinetic_energy_max = std::max(res.kinetic_energy_max, s.kinetic_energy);
-    res.sample.push_back(std::move(s));
   };
   double t = plan.time.front();
   // segments: one for a sampled reference; the plan's own for the ODE reference, restarting the

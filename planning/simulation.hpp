@@ -71,7 +71,18 @@ struct PlannedMotion {
   std::vector<double> segment_start, segment_end;
 };
 
+/// Receives a simulation's samples as they are produced, in time order (see PlanSampleSink).
+class SimulationSampleSink {
+ public:
+  virtual ~SimulationSampleSink() = default;
+  /// state as FreeFloatingOde's; accel [v0'; w0'; theta''].
+  virtual void sample(double t, const VecX& state, const VecX& accel, const FreeFloatingSample& sample) = 0;
+};
+
+/// The sampled trajectory (unless streamed to a SimulationSampleSink) and summary.
 struct SimulateResult {
+  long samples = 0;         ///< samples produced (kept here or streamed)
+  double t_start = 0.0, t_end = 0.0;  ///< the simulated span, s (first and last sample)
   std::vector<double> time;
   std::vector<VecX> state;  ///< [r0, q0, theta, v0, w0, theta', reference states] per sample (FreeFloatingOde)
   std::vector<VecX> accel;  ///< [v0'; w0'; theta''] per sample
@@ -93,6 +104,7 @@ struct SimulateResult {
 /// Runs the simulation of plan over its time span, sampled at the plan's sample times. Throws
 /// InputError ("plan: ..." for a plan that does not fit the model or the reference), NumericalError
 /// when the integrator fails.
-SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& config);
+SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& config,
+                             SimulationSampleSink* sink = nullptr);
 
 }  // namespace rnsim

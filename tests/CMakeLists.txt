@@ -34,6 +34,7 @@ rnsim_add_test(simulate_test invariants/simulate_test.cpp LIBS rnsim_cli)
 # the option table of plan and simulate (planning/options.hpp)
 rnsim_add_test(options_test unit/options_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
+rnsim_add_test(streamed_files_test invariants/streamed_files_test.cpp LIBS rnsim_cli)
 
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)

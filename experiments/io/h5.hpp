@@ -322,15 +322,4 @@ class File : public Group {
   std::shared_ptr<detail::FileState> owner_;
 };
 
-/// Writes a dataset of T rows of `width` doubles each, shaped `dims` (dims[0] = T), filling row i
-/// through fill(i, row) (row points at `width` doubles). For per-sample outputs held in C++
-/// containers.
-template <class Fill>
-Dataset writeRows(Group& group, const std::string& name, std::size_t rows, std::size_t width,
-                  const std::vector<std::size_t>& dims, const std::string& units, Fill&& fill) {
-  std::vector<double> buf(rows * width, 0.0);
-  for (std::size_t i = 0; i < rows; ++i) fill(i, buf.data() + i * width);
-  return group.writeDataset(name, buf.data(), dims, units);
-}
-
 }  // namespace rnsim::h5

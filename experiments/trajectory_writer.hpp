@@ -1,0 +1,76 @@
+#pragma once
+/// \file trajectory_writer.hpp
+/// The one writer of the layout-v1 /trajectory block that plan and simulation files share
+/// (docs/hdf5-layout.md), streamed: every sample is appended to the file's datasets as it is
+/// produced, so memory does not depend on the number of samples. Plan and simulation writers add
+/// their own series (coupling_min_singular_value and sample_event; joint_torque, tracking_error
+/// and kinetic_energy) with addSeries.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/spatial.hpp"
+#include "experiments/io/h5.hpp"
+
+namespace rnsim {
+
+/// One sample of the shared series; the references must live for the append call only.
+struct TrajectorySample {
+  double time = 0.0;
+  const double* base_pose = nullptr;  ///< [r0 (3), q0 (4: w x y z)], world
+  const double* joint_position = nullptr;      ///< (N), rad
+  const double* joint_velocity = nullptr;      ///< (N), rad/s
+  const double* joint_acceleration = nullptr;  ///< (N), rad/s^2
+  Vec3 base_linear_velocity = Vec3::Zero(), base_angular_velocity = Vec3::Zero();  ///< world
+  Vec3 linear_momentum = Vec3::Zero(), angular_momentum = Vec3::Zero();            ///< world, L about the CoM
+  const Mat3X* end_effector_position = nullptr;  ///< 3 x E, world
+};
+
+class TrajectoryWriter {
+ public:
+  /// One per-sample dataset, appended row by row; a series with no columns (the joints of a
+  /// model without any) is written as (T, 0...) by finish().
+  struct Series {
+    std::string name, units;
+    std::vector<std::size_t> row_dims;
+    h5::AppendableDataset rows;
+    bool empty = false;
+    void append(const double* row) {
+      if (!empty) rows.append(row);
+    }
+  };
+
+  /// Creates the shared datasets of /trajectory in group for joints N and end effectors E:
+  /// time (T), joint_position/velocity/acceleration (T, N), base_position (T, 3),
+  /// base_orientation (T, 4), attitude_deviation and base_displacement (T: from the first
+  /// sample's pose), base_linear/angular_velocity, linear/angular_momentum (T, 3),
+  /// end_effector_position (T, E, 3).
+  TrajectoryWriter(h5::Group& trajectory, int joints, int end_effectors);
+
+  /// Appends one row to every shared dataset.
+  void append(const TrajectorySample& sample);
+
+  /// A further per-sample dataset of shape (T, row_dims...), appended by the caller row by row.
+  Series& addSeries(const std::string& name, const std::vector<std::size_t>& row_dims,
+                    const std::string& units, bool integers = false);
+  std::size_t rows() const { return time_.rows.rows(); }
+
+  /// Writes what cannot be appended (series with no columns, e.g. the joints of a model without
+  /// any: (T, 0)); call once after the last sample, before the file is committed.
+  void finish();
+
+ private:
+  h5::Group& group_;
+  int joints_, end_effectors_;
+  Series make(const std::string& name, const std::vector<std::size_t>& row_dims,
+              const std::string& units, bool integers = false);
+  Series time_, q_, qd_, qdd_, base_position_, base_orientation_, attitude_, displacement_, v_, w_, P_,
+      L_, ee_;
+  std::vector<std::unique_ptr<Series>> extra_;
+  bool have_first_ = false;
+  Vec3 r_first_ = Vec3::Zero();
+  Vec4 q_first_ = Vec4(1, 0, 0, 0);
+  std::vector<double> ee_row_;  ///< (E * 3) scratch
+};
+
+}  // namespace rnsim
