@@ -229,7 +229,7 @@ double replayAttitude(const Model& model, const PlanResult& r) {
   std::vector<VecX> q, qd;
   std::vector<BasePose> pose;
   for (std::size_t i = 0; i < r.time.size(); ++i) {
-    q.push_back(r.state[i].tail(model.nq));
+    q.push_back(r.state[i].tail(model.njoints));
     qd.push_back(r.sample[i].joint_velocity);
     pose.push_back(BasePose{r.state[i].head<3>(), r.state[i].segment<4>(3)});
   }
@@ -241,7 +241,7 @@ double replayAttitude(const Model& model, const PlanResult& r) {
 // simulated base. Small: the simulated base turns as momentum conservation dictates for the
 // simulated joints (whatever their drift from the plan)
 double replayAttitude(const Model& model, const SimulateResult& r) {
-  const int n = model.nq;
+  const int n = model.njoints;
   std::vector<VecX> q, qd;
   std::vector<BasePose> pose;
   for (const VecX& y : r.state) {  // [r0, q0, theta, v0, w0, theta', reference states]
@@ -270,7 +270,7 @@ std::string tolText(const MethodSpec& m, double tol) {
 Sweep plannerSweep(const std::string& name, const Model& model, const PlanConfig& base,
                    const PlanResult& reference) {
   Sweep s{name, "planner", {}, {}, {}, {}, {}};
-  const int n = model.nq;
+  const int n = model.njoints;
   const VecX qref = reference.state.back().tail(n);
   double worst_rhs_change = 0.0;  // relative, between the runs with and without output
   for (const MethodSpec& m : kMethods) {
@@ -671,12 +671,12 @@ int main(int argc, char** argv) {
       sweeps.back().notes.push_back(note + " At 0.1 s the samples are RK4's own steps; finer ones come from its cubic "
                                     "Hermite interpolant between steps. Adams' path is equally consistent at every spacing.");
     }
-    const VecX qref = reference.state.back().tail(model.nq);
+    const VecX qref = reference.state.back().tail(model.njoints);
     searchReach(sweeps.back(), [&](const MethodSpec& m, double tol) {
       PlanConfig cfg = c.cfg;
       cfg.integrator = optionsFor(m, tol);
       const PlanResult r = runPlan(model, cfg);
-      return ReachRun{replayAttitude(model, r), (r.state.back().tail(model.nq) - qref).cwiseAbs().maxCoeff(),
+      return ReachRun{replayAttitude(model, r), (r.state.back().tail(model.njoints) - qref).cwiseAbs().maxCoeff(),
                       r.rhs_evaluations};
     });
     // the plan through a file, as rnsim simulate reads it

@@ -97,7 +97,7 @@ struct Problem {
   Workspace ws;
   test::MujocoOracle mujoco;
   std::vector<State> states;
-  std::vector<double> qpos;  // the same states as MuJoCo qpos                   (kStates x nq)
+  std::vector<double> qpos;  // the same states as MuJoCo qpos                   (kStates x njoints)
   std::vector<double> M;     // mj_fullM output                                   (nv x nv)
   ReactionlessOde ode;       // the planner ODE (per-arm angular RNS, a 10 s segment)
   std::vector<VecX> y;       // ODE states [r0, q0, theta] of the same states      (kStates)
@@ -117,8 +117,8 @@ struct Problem {
       State s;
       s.base.position = Vec3(u(rng), u(rng), u(rng));
       s.base.quaternion = Vec4(n(rng), n(rng), n(rng), n(rng)).normalized();
-      s.q.resize(model.nq);
-      for (int j = 0; j < model.nq; ++j) {
+      s.q.resize(model.njoints);
+      for (int j = 0; j < model.njoints; ++j) {
         const double lo = std::max(model.lower[j], -1.5707963267948966);
         const double hi = std::min(model.upper[j], 1.5707963267948966);
         s.q[j] = lo + (hi - lo) * 0.5 * (u(rng) + 1.0);
@@ -126,13 +126,13 @@ struct Problem {
       mujoco.setPosition(s.base, s.q);
       std::memcpy(&qpos[static_cast<size_t>(k) * nq_mj], mujoco.mujocoData()->qpos,
                   sizeof(double) * nq_mj);
-      VecX yk(7 + model.nq);
+      VecX yk(7 + model.njoints);
       yk << s.base.position, s.base.quaternion, s.q;
       y.push_back(yk);
       states.push_back(std::move(s));
     }
     ode.setSegment(0.0, 10.0, states[0].q, states[1].q);
-    ydot = VecX::Zero(7 + model.nq);
+    ydot = VecX::Zero(7 + model.njoints);
     M.assign(static_cast<size_t>(mujoco.nv()) * mujoco.nv(), 0.0);
     // warm-up: touch every buffer once
     for (int k = 0; k < kStates; ++k) {

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   // ---- 1. right-hand side ----
   ReactionlessOptions ro;
   ReactionlessOde ode(model, ro);
-  const int n = model.nq;
+  const int n = model.njoints;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   const int kStates = 64;

@@ -29,7 +29,7 @@ namespace {
 
 PlanFile makePlan(const Model& model, const std::string& model_path, const std::string& file) {
   PlanConfig cfg;
-  for (int j = 0; j < model.nq; ++j) {
+  for (int j = 0; j < model.njoints; ++j) {
     const double lo = std::max(model.lower[j], -0.8), hi = std::min(model.upper[j], 0.8);
     const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
     cfg.q0.push_back(mid + 0.3 * half * std::sin(1.0 + j));
@@ -60,7 +60,7 @@ int main() {
     // the state: base pose, joints, base twist, joint rates (13 + 2N) and the reference's own
     // joint angles (N, the default plan-ode reference)
     std::printf("\n%s (N = %d, state %d), plan tf = 5 s, feedforward + PD, start 0.01 rad off the plan, rtol 1e-8\n\n",
-                c.name.c_str(), model.nq, 13 + 3 * model.nq);
+                c.name.c_str(), model.njoints, 13 + 3 * model.njoints);
     std::printf("| kp [N m/rad] | integrator | steps | RHS evals | wall ms | final tracking error [rad] | max abs L [kg m^2/s] | max attitude [rad] |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (double kp : {0.0, 1e2, 1e4, 1e6}) {
@@ -78,7 +78,7 @@ int main() {
         SimulateConfig cfg;
         cfg.kp = kp;
         cfg.kd = 2.0 * std::sqrt(kp);
-        cfg.initial_joint_offset.assign(model.nq, 0.01);
+        cfg.initial_joint_offset.assign(model.njoints, 0.01);
         cfg.integrator.method = v.m;
         cfg.integrator.nonlinear = v.nl;
         cfg.integrator.linear_solver = v.ls;

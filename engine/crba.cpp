@@ -49,7 +49,7 @@ void computeCompositeInertia(const Model& m, Workspace& ws) {
   // composite momentum per unit joint rate: F = Ic S, Ic S = [m v - h x w; h x v + I w]
   // (written out: Eigen's cross products here went through the stack and stalled on store
   // forwarding)
-  for (int j = 0; j < m.nq; ++j) {
+  for (int j = 0; j < m.njoints; ++j) {
     const int i = j + 1;
     const double* v = ws.S[j].data();
     const double* w = v + 3;
@@ -77,14 +77,14 @@ void computeMassMatrix(const Model& m, Workspace& ws) {
   computeCompositeInertia(m, ws);
   const Mat3 hx = skew(ws.hc[0]);
   ws.Hb << ws.M * Mat3::Identity(), -hx, hx, ws.Ic[0];
-  for (int j = 0; j < m.nq; ++j) ws.Hbm.col(j) = ws.F[j];
+  for (int j = 0; j < m.njoints; ++j) ws.Hbm.col(j) = ws.F[j];
   auto& H = ws.H;
   H.topLeftCorner<6, 6>() = ws.Hb;
-  H.topRightCorner(6, m.nq) = ws.Hbm;
-  H.bottomLeftCorner(m.nq, 6) = ws.Hbm.transpose();
+  H.topRightCorner(6, m.njoints) = ws.Hbm;
+  H.bottomLeftCorner(m.njoints, 6) = ws.Hbm.transpose();
   // joint block: Hm(a, j) = S_a^T F_j for every ancestor joint a of joint j (and a = j)
-  H.bottomRightCorner(m.nq, m.nq).setZero();
-  for (int j = 0; j < m.nq; ++j) {
+  H.bottomRightCorner(m.njoints, m.njoints).setZero();
+  for (int j = 0; j < m.njoints; ++j) {
     for (int i = j + 1; i > 0; i = m.parent[i]) {
       const int a = i - 1;
       const double h = ws.S[a].dot(ws.F[j]);

@@ -30,8 +30,8 @@ namespace {
 [[maybe_unused]] bool fits(const Model& m, const DynamicsWorkspace& dws) {
   return static_cast<int>(dws.V.size()) == m.nb && static_cast<int>(dws.A.size()) == m.nb &&
          static_cast<int>(dws.f.size()) == m.nb && static_cast<int>(dws.Ic.size()) == m.nb &&
-         static_cast<int>(dws.s.size()) == m.nq && dws.bias.size() == m.nv() &&
-         dws.tau.size() == m.nq && dws.nu_dot.size() == m.nv() && dws.rhs.size() == m.nv();
+         static_cast<int>(dws.s.size()) == m.njoints && dws.bias.size() == m.nv() &&
+         dws.tau.size() == m.njoints && dws.nu_dot.size() == m.nv() && dws.rhs.size() == m.nv();
 }
 
 // spatial cross product of motion vectors, V x M = [w x m_w; w x m_v + v x m_w]
@@ -123,10 +123,10 @@ DynamicsWorkspace::DynamicsWorkspace(const Model& m)
     : V(m.nb, Vec6::Zero()),
       A(m.nb, Vec6::Zero()),
       f(m.nb, Vec6::Zero()),
-      s(m.nq, Vec6::Zero()),
+      s(m.njoints, Vec6::Zero()),
       Ic(m.nb, Mat6::Zero()),
       bias(VecX::Zero(m.nv())),
-      tau(VecX::Zero(m.nq)),
+      tau(VecX::Zero(m.njoints)),
       nu_dot(VecX::Zero(m.nv())),
       H_llt(m.nv()),
       rhs(VecX::Zero(m.nv())) {}
@@ -134,7 +134,7 @@ DynamicsWorkspace::DynamicsWorkspace(const Model& m)
 void computeBias(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
                  const Vec6& base_twist, const Eigen::Ref<const VecX>& qd) {
   assert(ws.fits(m) && fits(m, dws));
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   [[maybe_unused]] NoMallocScope guard;
   // nu' = 0: w0' = 0, v0' = 0, so the base spatial acceleration is [0; -w0 x v0]
   const Vec3 v0 = base_twist.head<3>(), w0 = base_twist.tail<3>();
@@ -145,15 +145,15 @@ void computeBias(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
   dws.bias.head<3>() = dws.f[0].tail<3>();
   dws.bias.segment<3>(3) = dws.f[0].head<3>();
   // joint rows: projection of the transmitted force on the motion subspace
-  for (int j = 0; j < m.nq; ++j) dws.bias[6 + j] = dws.s[j].dot(dws.f[j + 1]);
+  for (int j = 0; j < m.njoints; ++j) dws.bias[6 + j] = dws.s[j].dot(dws.f[j + 1]);
 }
 
 void inverseDynamics(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
                      const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
                      const Eigen::Ref<const VecX>& qdd, const Vec6& base_wrench) {
   assert(ws.fits(m) && fits(m, dws));
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
-  RNSIM_CHECK_SIZE(qdd.size(), m.nq, "joint accelerations");
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
+  RNSIM_CHECK_SIZE(qdd.size(), m.njoints, "joint accelerations");
   [[maybe_unused]] NoMallocScope guard;
   // pass with zero base spatial acceleration: f_i(A_0) = f_i(0) + Ic_i A_0
   newtonEuler(m, ws, dws, baseSpatialVelocity(base_twist), Vec6::Zero(), qd, qdd.data());
@@ -172,7 +172,7 @@ void inverseDynamics(const Model& m, const Workspace& ws, DynamicsWorkspace& dws
     dws.f[i].noalias() += dws.Ic[i] * A0;
   }
   // joint torques
-  for (int j = 0; j < m.nq; ++j) dws.tau[j] = dws.s[j].dot(dws.f[j + 1]);
+  for (int j = 0; j < m.njoints; ++j) dws.tau[j] = dws.s[j].dot(dws.f[j + 1]);
   // back to [v0'; w0']: v0' = a_X + w0 x v0
   const Vec3 v0 = base_twist.head<3>(), w0 = base_twist.tail<3>();
   dws.base_acceleration << A0.tail<3>() + w0.cross(v0), A0.head<3>();
@@ -182,14 +182,14 @@ void forwardDynamics(const Model& m, Workspace& ws, DynamicsWorkspace& dws,
                      const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
                      const Eigen::Ref<const VecX>& tau, const Vec6& base_wrench) {
   assert(ws.fits(m) && fits(m, dws));
-  RNSIM_CHECK_SIZE(tau.size(), m.nq, "joint torques");
+  RNSIM_CHECK_SIZE(tau.size(), m.njoints, "joint torques");
   [[maybe_unused]] NoMallocScope guard;
   // H and c at the current state
   computeMassMatrix(m, ws);
   computeBias(m, ws, dws, base_twist, qd);
   // right-hand side [w_ext; tau] - c
   dws.rhs.head<6>() = base_wrench - dws.bias.head<6>();
-  dws.rhs.tail(m.nq) = tau - dws.bias.tail(m.nq);
+  dws.rhs.tail(m.njoints) = tau - dws.bias.tail(m.njoints);
   // H nu' = rhs by Cholesky, in the preallocated factor
   dws.H_llt.compute(ws.H);
   if (dws.H_llt.info() != Eigen::Success)

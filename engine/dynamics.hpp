@@ -21,11 +21,11 @@ struct DynamicsWorkspace {
   std::vector<Vec6AngularFirst> A;   ///< body spatial acceleration                   (nb)
   std::vector<Vec6AngularFirst> f;   ///< spatial force [moment; force] transmitted by joint i - 1 into body i (f[0]: the
                          ///< force needed on the base from outside)                  (nb)
-  std::vector<Vec6AngularFirst> s;   ///< joint motion subspace [k; p x k] (revolute), [0; k] (nq)
+  std::vector<Vec6AngularFirst> s;   ///< joint motion subspace [k; p x k] (revolute), [0; k] (njoints)
   std::vector<Mat6AngularFirst> Ic;  ///< composite spatial inertia of the subtree of body i (nb)
   // ---- results ----
   VecX bias;             ///< c(q, nu)                                                 (nv)
-  VecX tau;              ///< joint torques (inverseDynamics)                          (nq)
+  VecX tau;              ///< joint torques (inverseDynamics)                          (njoints)
   Vec6 base_acceleration = Vec6::Zero();  ///< [v0'; w0'], linear first (inverseDynamics)
   VecX nu_dot;           ///< [v0'; w0'; qdd] (forwardDynamics)                        (nv)
   // ---- scratch ----

@@ -15,15 +15,15 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       ws_ref_(model),
       dws_(model),
       dws_ref_(model),
-      qr_(VecX::Zero(model.nq)),
-      qdr_(VecX::Zero(model.nq)),
-      qddr_(VecX::Zero(model.nq)),
-      tau_(VecX::Zero(model.nq)),
-      err_(VecX::Zero(model.nq)) {}
+      qr_(VecX::Zero(model.njoints)),
+      qdr_(VecX::Zero(model.njoints)),
+      qddr_(VecX::Zero(model.njoints)),
+      tau_(VecX::Zero(model.njoints)),
+      err_(VecX::Zero(model.njoints)) {}
 
 void FreeFloatingOde::torques(double t, const double* y, Eigen::Ref<VecX> tau,
                               Eigen::Ref<VecX> error) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n), theta_dot(y + 13 + n, n);
   ref_.evaluate(t, y + 13 + 2 * n, qr_, qdr_, qddr_);
   tau.setZero();
@@ -41,7 +41,7 @@ void FreeFloatingOde::torques(double t, const double* y, Eigen::Ref<VecX> tau,
 }
 
 void FreeFloatingOde::rates(double t, const double* y, double* ydot) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   torques(t, y, tau_, err_);
   const Eigen::Map<const Vec4> q(y + 3);
   const double qn2 = q.squaredNorm();
@@ -72,7 +72,7 @@ void FreeFloatingOde::rates(double t, const double* y, double* ydot) {
 }
 
 Vec6 FreeFloatingOde::momentumOf(const double* y) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   BasePose base;
   base.position = Eigen::Map<const Vec3>(y);
   base.quaternion = Eigen::Map<const Vec4>(y + 3).normalized();
@@ -95,7 +95,7 @@ void FreeFloatingOde::momentumResidual(const double* y, double* r) {
 }
 
 void FreeFloatingOde::projectMomentum(const double* y, double* corr, double* err) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   const Vec6 dh = momentumOf(y) - h0_;
   // the constraint in [v0; w0] with L about the world origin: [P; L_O] = T (Hb nu_b + Hbm qd),
   // T = [[I, 0], [[r0]x, I]]; solve Hb d = T^{-1} dh for the base-twist correction
@@ -114,14 +114,14 @@ void FreeFloatingOde::projectMomentum(const double* y, double* corr, double* err
 
 FreeFloatingSample FreeFloatingOde::makeSample() const {
   FreeFloatingSample s;
-  s.joint_torque = VecX::Zero(model_.nq);
-  s.tracking_error = VecX::Zero(model_.nq);
+  s.joint_torque = VecX::Zero(model_.njoints);
+  s.tracking_error = VecX::Zero(model_.njoints);
   s.end_effector_position = Mat3X::Zero(3, static_cast<int>(model_.end_effectors.size()));
   return s;
 }
 
 void FreeFloatingOde::evaluate(double t, const double* y, FreeFloatingSample& s) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   torques(t, y, s.joint_torque, s.tracking_error);
   BasePose base;
   base.position = Eigen::Map<const Vec3>(y);

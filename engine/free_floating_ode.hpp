@@ -60,7 +60,7 @@ class SampledReference : public JointReference {
 class PlannerReference : public JointReference {
  public:
   PlannerReference(const Model& model, const ReactionlessOptions& options)
-      : ode_(model, options), y_(VecX::Zero(7 + model.nq)) {
+      : ode_(model, options), y_(VecX::Zero(7 + model.njoints)) {
     y_[3] = 1.0;
   }
   int numStates() const override { return static_cast<int>(y_.size()) - 7; }
@@ -103,7 +103,7 @@ class FreeFloatingOde {
   FreeFloatingOde(const Model& model, JointReference& reference, const TrackingOptions& o);
 
   /// 13 + 2N, plus the reference's own states (at the end of y).
-  int size() const { return 13 + 2 * model_.nq + ref_.numStates(); }
+  int size() const { return 13 + 2 * model_.njoints + ref_.numStates(); }
   const Model& model() const { return model_; }
   TrackingOptions& options() { return options_; }
 

@@ -36,7 +36,7 @@ Pose jointMotion(const Model& m, int j, double qj) {
 void forwardKinematics(const Model& m, Workspace& ws, const BasePose& base,
                        const Eigen::Ref<const VecX>& q) {
   assert(ws.fits(m));
-  RNSIM_CHECK_SIZE(q.size(), m.nq, "joint positions");
+  RNSIM_CHECK_SIZE(q.size(), m.njoints, "joint positions");
   // base
   ws.r0 = base.position;
   ws.R0 = rotationFromQuaternion(base.quaternion);
@@ -124,7 +124,7 @@ void frameJacobian(const Model& m, const Workspace& ws, int f, Eigen::Ref<Mat6X>
 void computeBodyVelocities(const Model& m, Workspace& ws, const Vec6& base_twist,
                            const Eigen::Ref<const VecX>& qd) {
   assert(ws.fits(m));
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   // velocity of each body's origin, propagated outward with the body angular velocity
   const Vec3 v0 = base_twist.head<3>();
   ws.w[0] = base_twist.tail<3>();

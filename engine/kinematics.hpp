@@ -11,7 +11,7 @@ Pose jointMotion(const Model& model, int j, double qj);
 
 /// Poses of every body, joint axes and motion subspaces, centres of mass and the system CoM.
 /// \param base base pose (position world, quaternion w x y z, base to world; must be unit)
-/// \param q    joint positions (nq), in Model joint order
+/// \param q    joint positions (njoints), in Model joint order
 /// Results stored in ws.r0, ws.R0, ws.R, ws.p, ws.c, ws.axis, ws.S, ws.M, ws.g.
 void forwardKinematics(const Model& model, Workspace& ws, const BasePose& base,
                        const Eigen::Ref<const VecX>& q);
@@ -26,7 +26,7 @@ Pose framePose(const Model& model, const Workspace& ws, int f);
 void frameJacobian(const Model& model, const Workspace& ws, int f, Eigen::Ref<Mat6X> J);
 
 /// Angular velocity and CoM velocity of every body (world) by forward velocity propagation.
-/// \param base_twist [v0; w0] (6), world; \param qd joint rates (nq).
+/// \param base_twist [v0; w0] (6), world; \param qd joint rates (njoints).
 /// Needs forwardKinematics. Results stored in ws.w, ws.vc.
 void computeBodyVelocities(const Model& model, Workspace& ws, const Vec6& base_twist,
                            const Eigen::Ref<const VecX>& qd);

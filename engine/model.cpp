@@ -61,7 +61,7 @@ std::string armName(const std::vector<std::string>& names, int first, int n, int
 
 void finalizeModel(Model& m) {
   const std::string where = m.source.empty() ? std::string("<model>") : m.source;
-  m.nq = m.nb - 1;
+  m.njoints = m.nb - 1;
   if (static_cast<int>(m.parent.size()) != m.nb || m.parent[0] != -1)
     throw ModelError(where + ": body 0 must be the base (parent -1)");
   for (int i = 1; i < m.nb; ++i)
@@ -85,9 +85,9 @@ void finalizeModel(Model& m) {
   for (double mi : m.mass) m.total_mass += mi;
   // quarter-turn placements (rpy in multiples of pi/2) become exact signed permutations, which
   // forwardKinematics applies by selecting columns (the snap changes entries by < 1e-12)
-  m.placement_perm.assign(m.nq, {-1, -1, -1});
-  m.placement_sign.assign(m.nq, {1.0, 1.0, 1.0});
-  for (int j = 0; j < m.nq; ++j) {
+  m.placement_perm.assign(m.njoints, {-1, -1, -1});
+  m.placement_sign.assign(m.njoints, {1.0, 1.0, 1.0});
+  for (int j = 0; j < m.njoints; ++j) {
     Mat3& R = m.joint_placement[j].R;
     std::array<int, 3> perm{-1, -1, -1};
     std::array<double, 3> sign{1.0, 1.0, 1.0};
@@ -114,9 +114,9 @@ void finalizeModel(Model& m) {
     m.placement_sign[j] = sign;
   }
   // coordinate axes get a cheaper joint rotation in forwardKinematics
-  m.joint_axis_index.assign(m.nq, -1);
-  m.joint_axis_sign.assign(m.nq, 1.0);
-  for (int j = 0; j < m.nq; ++j)
+  m.joint_axis_index.assign(m.njoints, -1);
+  m.joint_axis_sign.assign(m.njoints, 1.0);
+  for (int j = 0; j < m.njoints; ++j)
     for (int a = 0; a < 3; ++a)
       if (std::abs(m.joint_axis[j][a]) == 1.0 && m.joint_axis[j][(a + 1) % 3] == 0.0 &&
           m.joint_axis[j][(a + 2) % 3] == 0.0) {
@@ -166,7 +166,7 @@ void finalizeModel(Model& m) {
   if (!(m.total_mass > 0.0))
     throw ModelError(where + ": total mass is zero: a free-floating system needs mass");
   Workspace ws(m);
-  forwardKinematics(m, ws, BasePose{}, VecX::Zero(m.nq));
+  forwardKinematics(m, ws, BasePose{}, VecX::Zero(m.njoints));
   computeCompositeInertia(m, ws);
   Eigen::SelfAdjointEigenSolver<Mat3> es(ws.Ic[0] - parallelAxis(ws.M, ws.g));
   const double lmax = es.eigenvalues().maxCoeff();
@@ -264,7 +264,7 @@ void addPointMass(Model& m, int frame, double mass, const Vec3& offset) {
 }
 
 void setJointPlacement(Model& m, int joint, const Pose& placement) {
-  if (joint < 0 || joint >= m.nq)
+  if (joint < 0 || joint >= m.njoints)
     throw ModelError(modelName(m) + ": setJointPlacement: joint " + std::to_string(joint) + " does not exist");
   const std::string where = modelName(m) + ": joint '" + m.joint_names[joint] + "'";
   if (!placement.p.allFinite() || !placement.R.allFinite() ||
@@ -275,7 +275,7 @@ void setJointPlacement(Model& m, int joint, const Pose& placement) {
 }
 
 void setJointLimits(Model& m, int joint, double lower, double upper) {
-  if (joint < 0 || joint >= m.nq)
+  if (joint < 0 || joint >= m.njoints)
     throw ModelError(modelName(m) + ": setJointLimits: joint " + std::to_string(joint) + " does not exist");
   if (std::isnan(lower) || std::isnan(upper) || !(lower <= upper))
     throw ModelError(modelName(m) + ": joint '" + m.joint_names[joint] + "': limits [" + numberText(lower) +

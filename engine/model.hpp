@@ -42,8 +42,9 @@ struct Model {
 
   // ---- sizes ----
   int nb = 1;  ///< bodies, the base (index 0) included; body i >= 1 is moved by joint i - 1
-  int nq = 0;  ///< actuated one-DOF joints (= nb - 1)
-  int nv() const { return 6 + nq; }  ///< generalized velocities: base twist (6) + joint rates
+  int njoints = 0;  ///< one-DOF joints (= nb - 1); not MuJoCo/Pinocchio nq, which counts
+                    ///< configuration coordinates (7 + njoints for a free base)
+  int nv() const { return 6 + njoints; }  ///< generalized velocities: base twist (6) + joint rates
 
   // ---- topology (depth first from the base, children in file order) ----
   std::vector<int> parent;       ///< parent body of body i; -1 for the base              (nb)
@@ -51,18 +52,18 @@ struct Model {
   std::vector<std::string> body_names;  ///< URDF link that starts the body                 (nb)
 
   // ---- joints: joint j moves body j + 1 ----
-  std::vector<std::string> joint_names;  ///<                                               (nq)
-  std::vector<JointType> joint_type;     ///<                                               (nq)
-  std::vector<Pose> joint_placement;     ///< joint frame in parent-body frame at q = 0     (nq)
-  std::vector<Vec3> joint_axis;          ///< unit axis in the joint (= child body) frame   (nq)
-  std::vector<int> joint_axis_index;     ///< 0/1/2 when the axis is +-x/y/z exactly, else -1 (nq)
-  std::vector<double> joint_axis_sign;   ///< +1 or -1 with joint_axis_index >= 0             (nq)
+  std::vector<std::string> joint_names;  ///<                                               (njoints)
+  std::vector<JointType> joint_type;     ///<                                               (njoints)
+  std::vector<Pose> joint_placement;     ///< joint frame in parent-body frame at q = 0     (njoints)
+  std::vector<Vec3> joint_axis;          ///< unit axis in the joint (= child body) frame   (njoints)
+  std::vector<int> joint_axis_index;     ///< 0/1/2 when the axis is +-x/y/z exactly, else -1 (njoints)
+  std::vector<double> joint_axis_sign;   ///< +1 or -1 with joint_axis_index >= 0             (njoints)
   /// joint_placement[j].R as a signed permutation, when it is one (rpy in multiples of pi/2,
   /// snapped to exact 0/+-1 when within 1e-12): column c is sign * e_perm; perm[0] = -1 otherwise
-  std::vector<std::array<int, 3>> placement_perm;    ///<                                   (nq)
-  std::vector<std::array<double, 3>> placement_sign; ///<                                   (nq)
-  std::vector<double> lower, upper;      ///< position limits (rad or m; +-inf if none)    (nq)
-  std::vector<double> velocity_limit, effort_limit;  ///< +inf if none                     (nq)
+  std::vector<std::array<int, 3>> placement_perm;    ///<                                   (njoints)
+  std::vector<std::array<double, 3>> placement_sign; ///<                                   (njoints)
+  std::vector<double> lower, upper;      ///< position limits (rad or m; +-inf if none)    (njoints)
+  std::vector<double> velocity_limit, effort_limit;  ///< +inf if none                     (njoints)
 
   // ---- inertia of each body, in its own frame (merged fixed links included) ----
   std::vector<double> mass;     ///< kg                                                    (nb)
@@ -91,7 +92,7 @@ struct Model {
 };
 
 /// Completes a Model whose topology, joints and inertias are filled (nb, parent, joint_*, mass,
-/// com, inertia, frames): derives nq, subtree_end, total_mass, end effectors and arms, and checks
+/// com, inertia, frames): derives njoints, subtree_end, total_mass, end effectors and arms, and checks
 /// the depth-first ordering and that the base inertia of the whole system is not singular.
 /// Throws ModelError naming the problem.
 void finalizeModel(Model& model);

@@ -13,14 +13,14 @@ void computeCoupling(const Model& m, Workspace& ws) {
   // base block about the base origin
   const Mat3 hx = skew(ws.hc[0]);
   ws.Hb << ws.M * Mat3::Identity(), -hx, hx, ws.Ic[0];
-  for (int j = 0; j < m.nq; ++j) ws.Hbm.col(j) = ws.F[j];
+  for (int j = 0; j < m.njoints; ++j) ws.Hbm.col(j) = ws.F[j];
   // Schur complement of the linear block: eliminate v0 through P = 0, i.e. take the angular
   // momentum about the system centre of mass g: L_g = L_o - g x P, column by column
   ws.Ht_b = ws.Ic[0] - parallelAxis(ws.M, ws.g);
   // (scalar code: Eigen's cross product here went through the stack and stalled on store
   // forwarding, a third of this function's time)
   const double gx = ws.g[0], gy = ws.g[1], gz = ws.g[2];
-  for (int j = 0; j < m.nq; ++j) {
+  for (int j = 0; j < m.njoints; ++j) {
     const double* f = ws.F[j].data();
     double* h = ws.Ht_bm.col(j).data();
     h[0] = f[3] - (gy * f[2] - gz * f[1]);
@@ -40,7 +40,7 @@ inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
 }  // namespace
 
 void computeCouplingRate(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& qd) {
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   computeBodyVelocities(m, ws, Vec6::Zero(), qd);
   // each body alone: d/dt of its first mass moment and of its inertia about the base origin
   for (int i = 0; i < m.nb; ++i) {
@@ -64,7 +64,7 @@ void computeCouplingRate(const Model& m, Workspace& ws, const Eigen::Ref<const V
     ws.Ic_dot[pi] += ws.Ic_dot[i];
   }
   const Vec3 gd = ws.hc_dot[0] / ws.M;
-  for (int j = 0; j < m.nq; ++j) {
+  for (int j = 0; j < m.njoints; ++j) {
     const int i = j + 1;
     const Vec3& k = ws.axis[j];
     const Vec3 kd = crossOf(ws.w[m.parent[i]], k);  // the axis turns with the parent body
@@ -94,7 +94,7 @@ void computeCouplingRate(const Model& m, Workspace& ws, const Eigen::Ref<const V
 
 Momentum computeMomentum(const Model& m, const Workspace& ws, const Vec6& base_twist,
                          const Eigen::Ref<const VecX>& qd) {
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   Vec6 h = ws.Hb * base_twist;
   h.noalias() += ws.Hbm * qd;
   Momentum mom;
@@ -106,8 +106,8 @@ Momentum computeMomentum(const Model& m, const Workspace& ws, const Vec6& base_t
 
 double kineticEnergy(const Model& m, const Workspace& ws, const Vec6& base_twist,
                      const Eigen::Ref<const VecX>& qd) {
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
-  const int n = m.nq;
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
+  const int n = m.njoints;
   double T = base_twist.dot(ws.H.topLeftCorner<6, 6>() * base_twist);
   T += 2.0 * base_twist.dot(ws.H.topRightCorner(6, n) * qd);
   T += qd.dot(ws.H.bottomRightCorner(n, n) * qd);
@@ -116,7 +116,7 @@ double kineticEnergy(const Model& m, const Workspace& ws, const Vec6& base_twist
 
 Vec6 zeroMomentumBaseTwist(const Model& m, const Workspace& ws,
                            const Eigen::Ref<const VecX>& qd) {
-  RNSIM_CHECK_SIZE(qd.size(), m.nq, "joint rates");
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   Vec3 w0;
   w0.noalias() = ws.Ht_bm * qd;
   w0 = -w0;
@@ -130,12 +130,12 @@ Vec6 zeroMomentumBaseTwist(const Model& m, const Workspace& ws,
 
 void generalizedJacobian(const Model& m, const Workspace& ws, int f, Eigen::Ref<Mat6X> Jframe,
                          Eigen::Ref<Mat6X> Jstar) {
-  RNSIM_CHECK_SIZE(Jstar.cols(), m.nq, "generalized Jacobian columns");
+  RNSIM_CHECK_SIZE(Jstar.cols(), m.njoints, "generalized Jacobian columns");
   frameJacobian(m, ws, f, Jframe);
   // J* = J_m - J_b Hb^{-1} Hbm, column by column: the base twist of a unit joint rate
-  Jstar = Jframe.rightCols(m.nq);
-  VecX e = VecX::Zero(m.nq);
-  for (int j = 0; j < m.nq; ++j) {
+  Jstar = Jframe.rightCols(m.njoints);
+  VecX e = VecX::Zero(m.njoints);
+  for (int j = 0; j < m.njoints; ++j) {
     e[j] = 1.0;
     Jstar.col(j).noalias() += Jframe.leftCols<6>() * zeroMomentumBaseTwist(m, ws, e);
     e[j] = 0.0;

@@ -6,10 +6,10 @@
 
 namespace rnsim {
 
-/// Base block Hb (6x6) and coupling Hbm (6 x nq) of [P; L_o] = Hb [v0; w0] + Hbm qd, L_o about
+/// Base block Hb (6x6) and coupling Hbm (6 x njoints) of [P; L_o] = Hb [v0; w0] + Hbm qd, L_o about
 /// the base origin, all world axes; and, with P = 0 eliminated (Schur complement),
 ///   Ht_b  = I_o - M [g]x^T [g]x          (system inertia about its CoM, 3x3)
-///   Ht_bm = Hbm_w - [g]x Hbm_v            (angular momentum about the CoM per joint rate, 3 x nq)
+///   Ht_bm = Hbm_w - [g]x Hbm_v            (angular momentum about the CoM per joint rate, 3 x njoints)
 /// so that L_com = Ht_b w0 + Ht_bm qd whenever P = 0. Also factors Hb.
 /// Needs forwardKinematics; calls computeCompositeInertia.
 /// Results stored in ws.Hb, ws.Hbm, ws.Ht_b, ws.Ht_bm, ws.Ht_b_llt.
@@ -49,8 +49,8 @@ Vec6 zeroMomentumBaseTwist(const Model& model, const Workspace& ws,
                            const Eigen::Ref<const VecX>& qd);
 
 /// Generalized Jacobian of frame f (Umetani & Yoshida 1989): world twist of the frame per unit
-/// joint rate with the base free and total momentum zero, J* = J_m - J_b Hb^{-1} Hbm (6 x nq).
-/// Needs computeCoupling. \param Jframe scratch (6 x nv) \param Jstar output (6 x nq).
+/// joint rate with the base free and total momentum zero, J* = J_m - J_b Hb^{-1} Hbm (6 x njoints).
+/// Needs computeCoupling. \param Jframe scratch (6 x nv) \param Jstar output (6 x njoints).
 void generalizedJacobian(const Model& model, const Workspace& ws, int f, Eigen::Ref<Mat6X> Jframe,
                          Eigen::Ref<Mat6X> Jstar);
 

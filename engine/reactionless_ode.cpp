@@ -14,22 +14,22 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       options_(options),
       ws_(model),
       rws_(model, options.rns),
-      tmp1_(VecX::Zero(model.nq)),
-      tmp2_(VecX::Zero(model.nq)),
-      tmp3_(VecX::Zero(model.nq)),
-      zdd_(VecX::Zero(model.nq)),
-      zeta_dot_(VecX::Zero(model.nq)),
-      theta_dot_(VecX::Zero(model.nq)),
-      delta_(VecX::Zero(model.nq)),
-      goal_(VecX::Zero(model.nq)) {
-  for (int j = 0; j < model.nq; ++j)
+      tmp1_(VecX::Zero(model.njoints)),
+      tmp2_(VecX::Zero(model.njoints)),
+      tmp3_(VecX::Zero(model.njoints)),
+      zdd_(VecX::Zero(model.njoints)),
+      zeta_dot_(VecX::Zero(model.njoints)),
+      theta_dot_(VecX::Zero(model.njoints)),
+      delta_(VecX::Zero(model.njoints)),
+      goal_(VecX::Zero(model.njoints)) {
+  for (int j = 0; j < model.njoints; ++j)
     if (std::isfinite(model.lower[j]) || std::isfinite(model.upper[j])) any_limit_ = true;
 }
 
 void ReactionlessOde::setSegment(double t_start, double tf, const Eigen::Ref<const VecX>& start,
                                  const Eigen::Ref<const VecX>& goal) {
-  RNSIM_CHECK_SIZE(start.size(), model_.nq, "segment start angles");
-  RNSIM_CHECK_SIZE(goal.size(), model_.nq, "goal angles");
+  RNSIM_CHECK_SIZE(start.size(), model_.njoints, "segment start angles");
+  RNSIM_CHECK_SIZE(goal.size(), model_.njoints, "goal angles");
   if (!(tf > 0.0)) throw InputError("tf: must be > 0");
   t_start_ = t_start;
   tf_ = tf;
@@ -55,7 +55,7 @@ void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) 
 }
 
 RnsReport ReactionlessOde::rates(double t, const double* y, double* ydot) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n);
   jointRates(t, theta);
   const Eigen::Map<const Vec4> q(y + 3);
@@ -76,7 +76,7 @@ RnsReport ReactionlessOde::rates(double t, const double* y, double* ydot) {
 }
 
 void ReactionlessOde::roots(double t, const double* y, double* g) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n);
   g[SegmentEnd] = t - (t_start_ + tf_);
   g[GoalReached] = (theta - goal_).cwiseAbs().maxCoeff() - options_.goal_tol;
@@ -97,15 +97,15 @@ void ReactionlessOde::roots(double t, const double* y, double* g) {
 
 ReactionlessSample ReactionlessOde::makeSample() const {
   ReactionlessSample s;
-  s.joint_velocity = VecX::Zero(model_.nq);
-  s.joint_acceleration = VecX::Zero(model_.nq);
+  s.joint_velocity = VecX::Zero(model_.njoints);
+  s.joint_acceleration = VecX::Zero(model_.njoints);
   s.end_effector_position = Mat3X::Zero(3, static_cast<int>(model_.end_effectors.size()));
   return s;
 }
 
 void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<VecX> qdd,
                                         Eigen::Ref<VecX>* qd) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n);
   jointRates(t, theta);
   if (qd) *qd = theta_dot_;
@@ -215,7 +215,7 @@ void ReactionlessOde::dampedAcceleration(const RnsWorkspace::Block& b,
 }
 
 void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s) {
-  const int n = model_.nq;
+  const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n);
   jointAcceleration(t, y, s.joint_acceleration);  // also evaluates the rates at (t, y)
   const Eigen::Map<const Vec4> q(y + 3);

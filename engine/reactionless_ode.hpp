@@ -53,7 +53,7 @@ class ReactionlessOde {
 
   ReactionlessOde(const Model& model, const ReactionlessOptions& options);
 
-  int size() const { return 7 + model_.nq; }
+  int size() const { return 7 + model_.njoints; }
   const Model& model() const { return model_; }
   /// The options it was built with (fixed: the projection's workspace is laid out for them).
   const ReactionlessOptions& options() const { return options_; }

@@ -48,13 +48,13 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), opt
   if (o.mode == RnsMode::PerArm || o.mode == RnsMode::None)
     for (const Arm& a : m.arms) add(a.first_joint, a.num_joints);
   else if (o.mode == RnsMode::Combined)
-    add(0, m.nq);
+    add(0, m.njoints);
 }
 
 bool RnsWorkspace::fits(const Model& m) const {
   const int rows = options_.coupling == CouplingKind::Angular ? 3 : 6;
   if (options_.mode == RnsMode::Combined)
-    return blocks.size() == 1 && blocks[0].first == 0 && blocks[0].size == m.nq && blocks[0].rows == rows;
+    return blocks.size() == 1 && blocks[0].first == 0 && blocks[0].size == m.njoints && blocks[0].rows == rows;
   if (blocks.size() != m.arms.size()) return false;
   for (std::size_t a = 0; a < blocks.size(); ++a)
     if (blocks[a].first != m.arms[a].first_joint || blocks[a].size != m.arms[a].num_joints ||
@@ -264,8 +264,8 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
                                    Eigen::Ref<VecX> theta_dot) {
   const RnsOptions& o = rws.options();
   checkFits(m, ws, rws);
-  RNSIM_CHECK_SIZE(zeta_dot.size(), m.nq, "desired joint rates");
-  RNSIM_CHECK_SIZE(theta_dot.size(), m.nq, "projected joint rates");
+  RNSIM_CHECK_SIZE(zeta_dot.size(), m.njoints, "desired joint rates");
+  RNSIM_CHECK_SIZE(theta_dot.size(), m.njoints, "projected joint rates");
   RnsReport rep;
   theta_dot = zeta_dot;
   if (o.mode == RnsMode::None) return rep;

@@ -80,7 +80,7 @@ struct RnsReport {
   bool empty_null_space = false;  ///< every block is frozen: no joint can move reactionlessly
 };
 
-/// Projects zeta' into the reaction null space: result in theta_dot (nq).
+/// Projects zeta' into the reaction null space: result in theta_dot (njoints).
 /// Needs computeCoupling (ws.Ht_bm or ws.Hbm, in any one frame: the null space does not depend on
 /// the frame). With RnsMode::None theta' = zeta' (no projection, for comparison).
 /// Throws InputError when rws or ws does not fit the model.

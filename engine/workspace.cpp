@@ -6,26 +6,26 @@ Workspace::Workspace(const Model& m)
     : R(m.nb, Mat3::Identity()),
       p(m.nb, Vec3::Zero()),
       c(m.nb, Vec3::Zero()),
-      axis(m.nq, Vec3::Zero()),
-      S(m.nq, Vec6::Zero()),
+      axis(m.njoints, Vec3::Zero()),
+      S(m.njoints, Vec6::Zero()),
       mc(m.nb, 0.0),
       hc(m.nb, Vec3::Zero()),
       Ic(m.nb, Mat3::Zero()),
-      F(m.nq, Vec6::Zero()),
-      Hbm(Mat6X::Zero(6, m.nq)),
-      Ht_bm(Mat3X::Zero(3, m.nq)),
-      Hbm_dot(Mat6X::Zero(6, m.nq)),
-      Ht_bm_dot(Mat3X::Zero(3, m.nq)),
+      F(m.njoints, Vec6::Zero()),
+      Hbm(Mat6X::Zero(6, m.njoints)),
+      Ht_bm(Mat3X::Zero(3, m.njoints)),
+      Hbm_dot(Mat6X::Zero(6, m.njoints)),
+      Ht_bm_dot(Mat3X::Zero(3, m.njoints)),
       hc_dot(m.nb, Vec3::Zero()),
       Ic_dot(m.nb, Mat3::Zero()),
       H(MatX::Zero(m.nv(), m.nv())),
       w(m.nb, Vec3::Zero()),
       vc(m.nb, Vec3::Zero()),
-      tmp6x(Mat6X::Zero(6, m.nq)) {}
+      tmp6x(Mat6X::Zero(6, m.njoints)) {}
 
 bool Workspace::fits(const Model& m) const {
-  return static_cast<int>(R.size()) == m.nb && static_cast<int>(S.size()) == m.nq &&
-         Hbm.cols() == m.nq && H.rows() == m.nv();
+  return static_cast<int>(R.size()) == m.nb && static_cast<int>(S.size()) == m.njoints &&
+         Hbm.cols() == m.njoints && H.rows() == m.nv();
 }
 
 }  // namespace rnsim

@@ -29,8 +29,8 @@ struct Workspace {
   std::vector<Mat3> R;           ///< body orientation, body to world                        (nb)
   std::vector<Vec3> p;           ///< body origin (= joint origin), rel. base                (nb)
   std::vector<Vec3> c;           ///< body centre of mass, rel. base                         (nb)
-  std::vector<Vec3> axis;        ///< joint axis, world                                      (nq)
-  std::vector<Vec6> S;           ///< joint motion subspace [v at base origin; w] (linear first), world (nq)
+  std::vector<Vec3> axis;        ///< joint axis, world                                      (njoints)
+  std::vector<Vec6> S;           ///< joint motion subspace [v at base origin; w] (linear first), world (njoints)
   double M = 0.0;                ///< total mass, kg
   Vec3 g = Vec3::Zero();         ///< system centre of mass, rel. base                       (3)
 
@@ -40,17 +40,17 @@ struct Workspace {
   std::vector<double> mc;        ///< subtree mass                                           (nb)
   std::vector<Vec3> hc;          ///< sum m c, rel. base                                     (nb)
   std::vector<Mat3> Ic;          ///< sum (R I R^T + m[c]x^T[c]x), about base origin         (nb)
-  std::vector<Vec6> F;           ///< composite momentum per unit rate of joint j: Ic_j S_j  (nq)
+  std::vector<Vec6> F;           ///< composite momentum per unit rate of joint j: Ic_j S_j  (njoints)
 
   // ---- coupling (computeCoupling): [P; L_o] = Hb [v0; w0] + Hbm qd ----
   Mat6 Hb = Mat6::Zero();        ///< base block, about the base origin, world               (6x6)
-  Mat6X Hbm;                     ///< base-joint coupling                                    (6 x nq)
+  Mat6X Hbm;                     ///< base-joint coupling                                    (6 x njoints)
   Mat3 Ht_b = Mat3::Zero();      ///< system inertia about its CoM (Schur complement)        (3x3)
-  Mat3X Ht_bm;                   ///< angular momentum about the CoM per unit joint rate     (3 x nq)
+  Mat3X Ht_bm;                   ///< angular momentum about the CoM per unit joint rate     (3 x njoints)
 
   // ---- coupling rate (computeCouplingRate): d/dt along qd, base at rest ----
-  Mat6X Hbm_dot;                 ///< d/dt Hbm                                               (6 x nq)
-  Mat3X Ht_bm_dot;               ///< d/dt Ht_bm                                             (3 x nq)
+  Mat6X Hbm_dot;                 ///< d/dt Hbm                                               (6 x njoints)
+  Mat3X Ht_bm_dot;               ///< d/dt Ht_bm                                             (3 x njoints)
   std::vector<Vec3> hc_dot;      ///< d/dt hc (subtree linear momentum), world               (nb)
   std::vector<Mat3> Ic_dot;      ///< d/dt Ic, about the base origin, world                  (nb)
 
@@ -63,7 +63,7 @@ struct Workspace {
 
   // ---- scratch ----
   Cholesky3 Ht_b_llt;            ///< factor of Ht_b (computeCoupling)
-  Mat6X tmp6x;                   ///<                                                        (6 x nq)
+  Mat6X tmp6x;                   ///<                                                        (6 x njoints)
 };
 
 }  // namespace rnsim

@@ -42,19 +42,19 @@ void printMatrix(std::ostream& out, const std::string& title, const Eigen::Ref<c
 void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   const Model model = parseUrdfFile(o.model);
   for (const std::string& w : model.warnings) err << "warning: " << w << "\n";
-  VecX q = VecX::Zero(model.nq);
+  VecX q = VecX::Zero(model.njoints);
   if (!o.q.empty()) {
     const std::vector<double> v = cli::parseList(o.q, "--q");
-    if (static_cast<int>(v.size()) != model.nq)
-      throw InputError("--q: expected " + std::to_string(model.nq) + " joint values for " +
+    if (static_cast<int>(v.size()) != model.njoints)
+      throw InputError("--q: expected " + std::to_string(model.njoints) + " joint values for " +
                        o.model + ", got " + std::to_string(v.size()));
-    q = Eigen::Map<const VecX>(v.data(), model.nq);
+    q = Eigen::Map<const VecX>(v.data(), model.njoints);
   }
   Workspace ws(model);
   forwardKinematics(model, ws, BasePose{}, q);
   computeMassMatrix(model, ws);
   computeCoupling(model, ws);
-  const int n = model.nq;
+  const int n = model.njoints;
 
   if (o.json) {
     nlohmann::json j;

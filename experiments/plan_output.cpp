@@ -99,7 +99,7 @@ std::string configToYaml(const PlanJob& job) {
 
 PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model)
     : file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
-      rows_(trajectory_group_, model.nq, static_cast<int>(model.end_effectors.size())),
+      rows_(trajectory_group_, model.njoints, static_cast<int>(model.end_effectors.size())),
       sigma_(rows_.addSeries("coupling_min_singular_value", {}, "1")),
       event_(rows_.addSeries("sample_event", {}, "1", /*integers=*/true)) {
   trajectory_group_.setAttribute("sample_event_codes",
@@ -128,7 +128,7 @@ void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s
 
 void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanResult& r) {
   const PlanConfig& c = job.plan;
-  const std::size_t N = static_cast<std::size_t>(model.nq);
+  const std::size_t N = static_cast<std::size_t>(model.njoints);
   h5::File& f = file_;
   rows_.finish();
 

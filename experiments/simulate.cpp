@@ -70,12 +70,12 @@ PlanFile readPlanFile(const std::string& path) {
 }
 
 SimulationFileWriter::SimulationFileWriter(const std::string& path, const Model& model)
-    : n_(model.nq),
+    : n_(model.njoints),
       file_(h5::File::create(path)),
       trajectory_group_(file_.createGroup("trajectory")),
-      rows_(trajectory_group_, model.nq, static_cast<int>(model.end_effectors.size())),
-      torque_(rows_.addSeries("joint_torque", {static_cast<std::size_t>(model.nq)}, "N m")),
-      tracking_(rows_.addSeries("tracking_error", {static_cast<std::size_t>(model.nq)}, "rad")),
+      rows_(trajectory_group_, model.njoints, static_cast<int>(model.end_effectors.size())),
+      torque_(rows_.addSeries("joint_torque", {static_cast<std::size_t>(model.njoints)}, "N m")),
+      tracking_(rows_.addSeries("tracking_error", {static_cast<std::size_t>(model.njoints)}, "rad")),
       energy_(rows_.addSeries("kinetic_energy", {}, "J")) {}
 
 void SimulationFileWriter::sample(double t, const VecX& y, const VecX& accel, const FreeFloatingSample& s) {

@@ -18,11 +18,11 @@ void checkFirstStep(double initial_step, double segment_length, const std::strin
 }
 
 void PlanConfig::validate(const Model& m) const {
-  if (static_cast<int>(q0.size()) != m.nq)
-    throw InputError("q0: expected " + std::to_string(m.nq) + " joint values for " + m.source +
+  if (static_cast<int>(q0.size()) != m.njoints)
+    throw InputError("q0: expected " + std::to_string(m.njoints) + " joint values for " + m.source +
                      ", got " + std::to_string(q0.size()));
-  if (static_cast<int>(qf.size()) != m.nq)
-    throw InputError("qf: expected " + std::to_string(m.nq) + " joint values for " + m.source +
+  if (static_cast<int>(qf.size()) != m.njoints)
+    throw InputError("qf: expected " + std::to_string(m.njoints) + " joint values for " + m.source +
                      ", got " + std::to_string(qf.size()));
   // every value against the option table's range (planning/options.hpp)
   checkOptionRanges(planOptions(), *this);
@@ -33,7 +33,7 @@ void PlanConfig::validate(const Model& m) const {
   if (!base.position.allFinite() || !base.quaternion.allFinite() ||
       std::abs(base.quaternion.norm() - 1.0) > 1e-12)
     throw InputError("base: position must be finite and the quaternion unit");
-  for (int j = 0; j < m.nq; ++j) {
+  for (int j = 0; j < m.njoints; ++j) {
     if (q0[j] < m.lower[j] || q0[j] > m.upper[j])
       throw InputError("q0: " + m.joint_names[j] + " = " + std::to_string(q0[j]) +
                        " is outside its limits");
@@ -97,7 +97,7 @@ double maxAbsError(const Eigen::Ref<const VecX>& theta, const Eigen::Ref<const V
 PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink) {
   cfg.validate(model);
   const auto wall0 = std::chrono::steady_clock::now();
-  const int n = model.nq;
+  const int n = model.njoints;
   ReactionlessOptions ro;
   ro.rns.mode = cfg.rns;
   ro.rns.coupling = cfg.coupling;

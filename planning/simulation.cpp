@@ -63,7 +63,7 @@ class SimulationProblem : public OdeProblem {
   bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override {
     // y = [r0 (3), q (4), theta (N), v0 (3), w0 (3), theta' (N)]; the accelerations (rows
     // 7+N..) depend on everything but r0; r0' on v0; q' on q and w0; theta' on theta'
-    const int n = ode_.model().nq, sz = size(), acc = 7 + n;
+    const int n = ode_.model().njoints, sz = size(), acc = 7 + n;
     colptr.assign(1, 0);
     rowind.clear();
     for (int c = 0; c < sz; ++c) {
@@ -97,7 +97,7 @@ class SimulationDae : public DaeProblem {
   int residual(double t, const double* y, const double* yp, double* r) override {
     ++calls;
     ode_.rates(t, y, f_.data());
-    const int n = ode_.model().nq;
+    const int n = ode_.model().njoints;
     for (int i = 0; i < size(); ++i) r[i] = yp[i] - f_[i];
     ode_.momentumResidual(y, r + 7 + n);
     for (int i = 0; i < size(); ++i)
@@ -105,7 +105,7 @@ class SimulationDae : public DaeProblem {
     return 0;
   }
   void componentKinds(double* id) const override {
-    const int n = ode_.model().nq;
+    const int n = ode_.model().njoints;
     for (int i = 0; i < size(); ++i) id[i] = i >= 7 + n && i < 13 + n ? 0.0 : 1.0;
   }
   int consistentDerivative(double t, const double* y, double* yp) override {
@@ -124,7 +124,7 @@ class SimulationDae : public DaeProblem {
 SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg,
                              SimulationSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const int n = model.nq;
+  const int n = model.njoints;
   cfg.validate();
   if (plan.q.empty() || static_cast<int>(plan.q.front().size()) != n)
     throw InputError("plan: joint_position has " +

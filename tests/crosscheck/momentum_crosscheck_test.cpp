@@ -150,7 +150,7 @@ TEST_P(EveryModel, CouplingIndependentOfBasePositionAndRotatesWithBase) {
 
 TEST_P(EveryModel, GeneralizedJacobianGivesEndEffectorVelocityWithFreeBase) {
   Workspace ws(model);
-  Mat6X J(6, model.nv()), Jstar(6, model.nq);
+  Mat6X J(6, model.nv()), Jstar(6, model.njoints);
   ASSERT_FALSE(model.end_effectors.empty());
   for (int trial = 0; trial < 20; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
@@ -165,7 +165,7 @@ TEST_P(EveryModel, GeneralizedJacobianGivesEndEffectorVelocityWithFreeBase) {
       const Vec6 v_star = Jstar * s.qd;
       EXPECT_TRUE(isClose(v_star, v_full, 1e-12 * v_full.norm(), 0.0));
       // and the free base really changes it (the base moves): not equal to J_m qd
-      const Vec6 v_fixed = J.rightCols(model.nq) * s.qd;
+      const Vec6 v_fixed = J.rightCols(model.njoints) * s.qd;
       EXPECT_GT((v_fixed - v_full).norm(), 1e-6);
     }
   }
@@ -203,8 +203,8 @@ TEST(FixedJointMerging, ChangesNothingPhysical) {
   </robot>)", cx, m, ixx, iyy, izz);
   const Model A = parseUrdfString(split, "split");
   const Model B = parseUrdfString(merged, "merged");
-  ASSERT_EQ(A.nq, 2);
-  ASSERT_EQ(B.nq, 2);
+  ASSERT_EQ(A.njoints, 2);
+  ASSERT_EQ(B.njoints, 2);
   EXPECT_EQ(A.frames.size(), 4u);  // the merged link b stays addressable as a frame
   EXPECT_EQ(A.frames[A.frameIndex("b")].body, 1);
   Workspace wa(A), wb(B);

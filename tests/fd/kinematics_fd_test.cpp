@@ -50,7 +50,7 @@ TEST_P(EveryModel, FrameJacobianMatchesFiniteDifferences) {
       Mat6X Jfd(6, model.nv());
       for (int k = 0; k < model.nv(); ++k) {
         Vec6 twist = Vec6::Zero();
-        VecX qd = VecX::Zero(model.nq);
+        VecX qd = VecX::Zero(model.njoints);
         if (k < 6) twist[k] = 1.0; else qd[k - 6] = 1.0;
         moveBothWays(wp, wm, s, twist, qd);
         const Pose Xp = framePose(model, wp, f), Xm = framePose(model, wm, f);

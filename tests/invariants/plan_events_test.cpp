@@ -40,7 +40,7 @@ class Rk4Path {
  public:
   Rk4Path(const Model& model, const PlanConfig& cfg, int steps)
       : ode_(model, options(cfg)), h_(cfg.tf / steps) {
-    const int n = model.nq;
+    const int n = model.njoints;
     VecX y(ode_.size());
     y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), n);
     ode_.setSegment(0.0, cfg.tf, y.tail(n), Eigen::Map<const VecX>(cfg.qf.data(), n));
@@ -160,7 +160,7 @@ TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
   // the joint whose path overshoots both its start and its goal the most
   int joint = -1;
   double overshoot = 0.0;
-  for (int j = 0; j < model.nq; ++j) {
+  for (int j = 0; j < model.njoints; ++j) {
     double top = -1e300;
     for (const auto& y : free_run.state) top = std::max(top, y[7 + j]);
     const double over = top - std::max(cfg.q0[j], cfg.qf[j]);
@@ -181,7 +181,7 @@ TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
   // the joint stopped at its limit, every joint within its limits
   EXPECT_NEAR(r.state.back()[7 + joint], upper, 1e-9);
   for (const auto& y : r.state)
-    for (int j = 0; j < model.nq; ++j) EXPECT_LE(y[7 + j], model.upper[j] + 1e-9);
+    for (int j = 0; j < model.njoints; ++j) EXPECT_LE(y[7 + j], model.upper[j] + 1e-9);
   Rk4Path path(model, cfg, 4000);
   const double t_bisect = firstRoot(path, ReactionlessOde::JointLimit, cfg.tf);
   EXPECT_NEAR(r.time.back(), t_bisect, 1e-6);

@@ -56,7 +56,7 @@ class PlanInvariants : public ::testing::TestWithParam<Case> {
   }
   std::vector<VecX> jointPositions() const {
     std::vector<VecX> out;
-    for (const auto& y : result.state) out.push_back(y.tail(model.nq));
+    for (const auto& y : result.state) out.push_back(y.tail(model.njoints));
     return out;
   }
   std::vector<VecX> jointVelocities() const {
@@ -78,7 +78,7 @@ TEST_P(PlanInvariants, CouplingResidualAtRoundingLevelAlongTrajectory) {
   ASSERT_GT(result.time.size(), 50u);
   ASSERT_NE(result.stop_reason, StopReason::EmptyNullSpace);
   Workspace ws(model);
-  const int n = model.nq;
+  const int n = model.njoints;
   double worst = 0.0;
   double moved = 0.0;
   for (std::size_t i = 0; i < result.time.size(); ++i) {
@@ -124,7 +124,7 @@ TEST_P(PlanInvariants, BaseTranslationEqualsClosedForm) {
   cfg.integrator.atol = 1e-14;
   result = runPlan(model, cfg);
   Workspace ws(model);
-  const int n = model.nq;
+  const int n = model.njoints;
   forwardKinematics(model, ws, BasePose{}, result.state.front().tail(n));
   const Vec3 g0 = ws.g;
   const Mat3 R = rotationFromQuaternion(cfg.base.quaternion);
@@ -220,15 +220,15 @@ TEST(Plan, ReachesAGoalAlongTheNullSpace) {
   std::mt19937 rng(8);
   PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::PerArm, CouplingKind::Angular}, rng);
   Workspace ws(model);
-  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.nq);
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
   forwardKinematics(model, ws, BasePose{}, q0);
   computeCoupling(model, ws);
   RnsOptions o;
   RnsWorkspace rws(model, o);
-  VecX d = VecX::LinSpaced(model.nq, -1, 1), pd(model.nq);
+  VecX d = VecX::LinSpaced(model.njoints, -1, 1), pd(model.njoints);
   projectReactionNullSpace(model, ws, rws, d, pd);
   const VecX qf = q0 + 0.01 * pd / pd.cwiseAbs().maxCoeff();
-  cfg.qf.assign(qf.data(), qf.data() + model.nq);
+  cfg.qf.assign(qf.data(), qf.data() + model.njoints);
   // the first segment leaves a second-order error (~1e-5 here) that further segments do not
   // remove (it lies mostly in the row space): the goal tolerance is set above it
   cfg.goal_tol = 1e-4;
@@ -289,7 +289,7 @@ TEST(Plan, ExtendedRnsStallsOnAnArbitraryGoalWithResidualInRowSpace) {
   PlanConfig cfg;
   std::mt19937 rng(24);
   std::uniform_real_distribution<double> u(-1.5707963267948966, 1.5707963267948966);
-  for (int j = 0; j < model.nq; ++j) {
+  for (int j = 0; j < model.njoints; ++j) {
     cfg.q0.push_back(u(rng));
     cfg.qf.push_back(u(rng));
   }

@@ -60,7 +60,7 @@ TEST_P(SimulateEveryModel, FeedforwardReproducesThePlanWithTheBaseFree) {
   // (its analytic joint accelerations, written by the planner), not the reference's rates
   double accel = 0.0;
   for (std::size_t i = 0; i < r.time.size(); ++i)
-    accel = std::max(accel, (r.accel[i].segment(6, model.nq) - plan.qdd[i]).cwiseAbs().maxCoeff());
+    accel = std::max(accel, (r.accel[i].segment(6, model.njoints) - plan.qdd[i]).cwiseAbs().maxCoeff());
   EXPECT_LT(accel, 1e-6);
   EXPECT_GT(plan.qdd.back().cwiseAbs().maxCoeff() + plan.qdd[plan.qdd.size() / 3].cwiseAbs().maxCoeff(), 1e-4);
 }
@@ -106,7 +106,7 @@ TEST_P(SimulateEveryModel, IdaDaeFormAgreesWithCvodeAndHoldsTheMomentumByItsCons
   dae_cfg.integrator.atol = 1e-12;
   const SimulateResult b = runSimulation(model, plan, dae_cfg);
   ASSERT_EQ(a.time.size(), b.time.size());
-  const int n = model.nq;
+  const int n = model.njoints;
   double joints = 0.0, base = 0.0, twist = 0.0;
   for (std::size_t i = 0; i < a.time.size(); ++i) {
     joints = std::max(joints, (a.state[i].segment(7, n) - b.state[i].segment(7, n)).cwiseAbs().maxCoeff());
@@ -146,7 +146,7 @@ TEST(Simulate, PlannerOdeReferenceIsSmoothAndAgreesWithTheSamples) {
   const SimulateResult b = runSimulation(model, plan, cfg);
   ASSERT_EQ(a.time.size(), b.time.size());
   for (std::size_t i = 0; i < a.time.size(); ++i)
-    ASSERT_LT((a.state[i].segment(7, model.nq) - b.state[i].segment(7, model.nq)).cwiseAbs().maxCoeff(), 1e-8);
+    ASSERT_LT((a.state[i].segment(7, model.njoints) - b.state[i].segment(7, model.njoints)).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_LT(b.max_attitude_deviation, 1e-12);
   EXPECT_LT(b.max_attitude_deviation, a.max_attitude_deviation);
   EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
@@ -158,7 +158,7 @@ TEST(Simulate, NoTorquesMeansNoMotion) {
   SimulateConfig cfg;
   cfg.feedforward = false;
   const SimulateResult r = runSimulation(model, plan, cfg);
-  const int n = model.nq;
+  const int n = model.njoints;
   EXPECT_LT((r.state.back().segment(7, n) - plan.q.front()).cwiseAbs().maxCoeff(), 1e-12);
   // the tracking error is the whole planned motion (the reference is integrated at rtol 1e-10)
   EXPECT_NEAR(r.max_tracking_error, (plan.q.back() - plan.q.front()).cwiseAbs().maxCoeff(), 1e-7);
@@ -169,7 +169,7 @@ TEST(Simulate, StiffPdTrackingPullsAPerturbedStartOntoThePlan) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   const PlanFile plan = planFor(model, "paper_dual6dof.urdf", 0.05);
   SimulateConfig cfg;
-  cfg.initial_joint_offset.assign(model.nq, 0.01);  // start 0.01 rad off the plan
+  cfg.initial_joint_offset.assign(model.njoints, 0.01);  // start 0.01 rad off the plan
   cfg.kp = 1e4;
   cfg.kd = 200.0;
   const SimulateResult r = runSimulation(model, plan, cfg);
@@ -183,7 +183,7 @@ TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   const PlanFile plan = planFor(model, "paper_dual6dof.urdf", 0.05);
   SimulateConfig cfg;
-  cfg.initial_joint_offset.assign(model.nq, 0.01);
+  cfg.initial_joint_offset.assign(model.njoints, 0.01);
   cfg.kp = 1e4;
   cfg.kd = 200.0;
   cfg.integrator.rtol = 1e-8;
@@ -193,7 +193,7 @@ TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
   cfg.integrator.projection = false;
   const SimulateResult ida = runSimulation(model, plan, cfg);
   EXPECT_LT(ida.sample.back().tracking_error.cwiseAbs().maxCoeff(), 1e-4);
-  EXPECT_LT((ida.state.back().segment(7, model.nq) - bdf.state.back().segment(7, model.nq)).cwiseAbs().maxCoeff(),
+  EXPECT_LT((ida.state.back().segment(7, model.njoints) - bdf.state.back().segment(7, model.njoints)).cwiseAbs().maxCoeff(),
             1e-6);
   EXPECT_LT(ida.max_angular_momentum, 1e-7);
   // implicit like BDF: steps of the same order, not the stiff explicit-type step count

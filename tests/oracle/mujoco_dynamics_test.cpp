@@ -79,9 +79,9 @@ TEST_P(EveryModel, ForwardDynamicsMatchesMujoco) {
   double worst[4] = {0.0, 0.0, 0.0, 0.0};
   for (int trial = 0; trial < kStates; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
-    const VecX tau = randomVector(model.nq, rng);
+    const VecX tau = randomVector(model.njoints, rng);
     const Vec6 wrench = randomVector(6, rng);
-    const VecX zero_q = VecX::Zero(model.nq);
+    const VecX zero_q = VecX::Zero(model.njoints);
     const Vec6 zero6 = Vec6::Zero();
     forwardKinematics(model, ws, s.base, s.q);
     oracle->setPosition(s.base, s.q);
@@ -125,7 +125,7 @@ TEST_P(EveryModel, ForwardDynamicsMatchesMujoco) {
 // wrench's response alone.
 TEST_P(EveryModel, BaseWrenchMappingMatchesCartesianRoute) {
   double worst = 0.0;
-  const VecX tau = VecX::Zero(model.nq);
+  const VecX tau = VecX::Zero(model.njoints);
   for (int trial = 0; trial < kStates; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
     const Vec6 wrench = randomVector(6, rng);

@@ -39,7 +39,7 @@ class EveryModel : public ::testing::TestWithParam<std::string> {
 // armature, the same mass, the joints found by name
 TEST_P(EveryModel, MujocoSeesTheSameSystem) {
   const mjModel* m = oracle->mujocoModel();
-  EXPECT_EQ(oracle->nq(), 7 + model.nq);
+  EXPECT_EQ(oracle->nq(), 7 + model.njoints);
   EXPECT_EQ(oracle->nv(), model.nv());
   EXPECT_EQ(m->jnt_qposadr[oracle->freeJoint()], 0);
   EXPECT_EQ(m->jnt_dofadr[oracle->freeJoint()], 0);

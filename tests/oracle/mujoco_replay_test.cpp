@@ -28,7 +28,7 @@ TEST_P(MujocoReplay, BaseMotionMatchesThePlan) {
   cfg.base.quaternion = test::randomQuaternion(rng);
   const PlanResult r = runPlan(model, cfg);
   ASSERT_GT(r.time.size(), 50u);
-  const int n = model.nq;
+  const int n = model.njoints;
   std::vector<VecX> q, qd;
   std::vector<BasePose> base;
   for (std::size_t i = 0; i < r.time.size(); ++i) {

@@ -66,7 +66,7 @@ testing::AssertionResult isClose(const Eigen::Ref<const MatX>& a, const Eigen::R
 std::vector<double> randomJoints(const Model& m, std::mt19937& rng, double fraction) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<double> q;
-  for (int j = 0; j < m.nq; ++j) {
+  for (int j = 0; j < m.njoints; ++j) {
     const double lo = std::max(m.lower[j], -0.8), hi = std::min(m.upper[j], 0.8);
     q.push_back(0.5 * (lo + hi) + 0.5 * fraction * (hi - lo) * u(rng));
   }
@@ -84,9 +84,9 @@ RandomState randomState(const Model& m, std::mt19937& rng) {
   RandomState s;
   s.base.position = Vec3(u(rng), u(rng), u(rng)) * 2.0;
   s.base.quaternion = randomQuaternion(rng);
-  s.q.resize(m.nq);
-  s.qd.resize(m.nq);
-  for (int j = 0; j < m.nq; ++j) {
+  s.q.resize(m.njoints);
+  s.qd.resize(m.njoints);
+  for (int j = 0; j < m.njoints; ++j) {
     const double lo = std::max(m.lower[j], -1.5707963267948966);
     const double hi = std::min(m.upper[j], 1.5707963267948966);
     s.q[j] = lo + (hi - lo) * 0.5 * (u(rng) + 1.0);

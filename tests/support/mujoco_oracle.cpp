@@ -210,7 +210,7 @@ void MujocoOracle::ModelDeleter::operator()(mjModel* m) const { mj_deleteModel(m
 void MujocoOracle::DataDeleter::operator()(mjData* d) const { mj_deleteData(d); }
 
 MujocoOracle::MujocoOracle(const std::string& urdf_path, const Model& model, bool fuse_static)
-    : urdf_text_(mujocoUrdf(readFile(urdf_path), fuse_static)), nj_(model.nq) {
+    : urdf_text_(mujocoUrdf(readFile(urdf_path), fuse_static)), nj_(model.njoints) {
   // load from memory through the virtual file system (2 MB struct: on the heap)
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
@@ -238,12 +238,12 @@ MujocoOracle::MujocoOracle(const std::string& urdf_path, const Model& model, boo
   free_dof_ = m->jnt_dofadr[free_joint_];
 
   // joints by name; every one a single dof of the same kind
-  if (m->njnt != 1 + model.nq)
-    fail("MuJoCo has " + std::to_string(m->njnt) + " joints, rnsim " + std::to_string(model.nq) +
+  if (m->njnt != 1 + model.njoints)
+    fail("MuJoCo has " + std::to_string(m->njnt) + " joints, rnsim " + std::to_string(model.njoints) +
          " + the free joint");
-  qpos_.resize(model.nq);
-  dof_.resize(model.nq);
-  for (int j = 0; j < model.nq; ++j) {
+  qpos_.resize(model.njoints);
+  dof_.resize(model.njoints);
+  for (int j = 0; j < model.njoints; ++j) {
     const std::string& name = model.joint_names[j];
     const int id = mj_name2id(m, mjOBJ_JOINT, name.c_str());
     if (id < 0) fail("joint '" + name + "' not in the MuJoCo model");

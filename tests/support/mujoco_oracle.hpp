@@ -55,8 +55,8 @@ class MujocoOracle {
   MujocoOracle& operator=(const MujocoOracle&) = delete;
 
   // ---- sizes and names ----
-  int nq() const;  ///< MuJoCo position coordinates (7 + rnsim nq)
-  int nv() const;  ///< MuJoCo velocity coordinates (6 + rnsim nq)
+  int nq() const;  ///< MuJoCo position coordinates (7 + rnsim njoints)
+  int nv() const;  ///< MuJoCo velocity coordinates (6 + rnsim njoints)
   int freeJoint() const { return free_joint_; }      ///< MuJoCo id of the base's free joint
   int baseBody() const { return base_body_; }        ///< MuJoCo id of the base body
   int dofOfJoint(int j) const { return dof_[j]; }    ///< MuJoCo dof of rnsim joint j

@@ -26,7 +26,7 @@ void momentumBySum(const Model& m, const Workspace& ws, const Vec3& x, Vec3& P, 
 
 Vec6 zeroMomentumTwistBySum(const Model& model, Workspace& ws, const BasePose& base,
                             const VecX& q, const VecX& qd) {
-  const int n = model.nq;
+  const int n = model.njoints;
   forwardKinematics(model, ws, base, q);
   Mat6 A;
   Vec3 P, L;

@@ -66,7 +66,7 @@ TEST_P(EveryModel, ForwardDynamicsInvertsInverseDynamics) {
   DynamicsWorkspace dws(model);
   for (int trial = 0; trial < kStates; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
-    const VecX qdd = randomVector(model.nq, rng);
+    const VecX qdd = randomVector(model.njoints, rng);
     // free floating, then with a base wrench
     for (const Vec6& wrench : {Vec6::Zero().eval(), randomWrench(rng)}) {
       forwardKinematics(model, ws, s.base, s.q);
@@ -87,12 +87,12 @@ TEST_P(EveryModel, InverseDynamicsInvertsForwardDynamics) {
   DynamicsWorkspace dws(model);
   for (int trial = 0; trial < kStates; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
-    const VecX tau = randomVector(model.nq, rng);
+    const VecX tau = randomVector(model.njoints, rng);
     const Vec6 wrench = randomWrench(rng);
     forwardKinematics(model, ws, s.base, s.q);
     forwardDynamics(model, ws, dws, s.twist, s.qd, tau, wrench);
     const VecX nu_dot = dws.nu_dot;
-    inverseDynamics(model, ws, dws, s.twist, s.qd, nu_dot.tail(model.nq), wrench);
+    inverseDynamics(model, ws, dws, s.twist, s.qd, nu_dot.tail(model.njoints), wrench);
     EXPECT_TRUE(isClose(dws.tau, tau, kInverseTol * tau.norm(), kInverseTol)) << "trial " << trial;
     EXPECT_TRUE(isClose(dws.base_acceleration, nu_dot.head<6>(),
                         kInverseTol * nu_dot.norm(), kInverseTol))
@@ -137,7 +137,7 @@ VecX generalizedForceByDifferences(const Model& m, const test::RandomState& s,
   Q.head<3>() = dhO.head<3>();
   Q.segment<3>(3) = dhO.tail<3>() - s.base.position.cross(dhO.head<3>());
   // dT/dq_j at fixed base pose and velocities
-  for (int j = 0; j < m.nq; ++j) {
+  for (int j = 0; j < m.njoints; ++j) {
     VecX q = s.q;
     q[j] += h;
     forwardKinematics(m, ws, s.base, q);
@@ -172,7 +172,7 @@ TEST_P(EveryModel, EquationsOfMotionMatchMomentumBalanceAndLagrange) {
   DynamicsWorkspace dws(model);
   for (int trial = 0; trial < 5; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
-    const VecX tau = randomVector(model.nq, rng);
+    const VecX tau = randomVector(model.njoints, rng);
     const Vec6 wrench = randomWrench(rng);
     forwardKinematics(model, ws, s.base, s.q);
     forwardDynamics(model, ws, dws, s.twist, s.qd, tau, wrench);
@@ -215,7 +215,7 @@ TEST_P(EveryModel, InvariantUnderTranslation) {
   const Vec3 offset(1000.0, -500.0, 250.0);
   for (int trial = 0; trial < kStates; ++trial) {
     test::RandomState s = test::randomState(model, rng);
-    const VecX tau = randomVector(model.nq, rng);
+    const VecX tau = randomVector(model.njoints, rng);
     const Vec6 wrench = randomWrench(rng);
     forwardKinematics(model, ws, s.base, s.q);
     forwardDynamics(model, ws, dws, s.twist, s.qd, tau, wrench);
@@ -235,15 +235,15 @@ TEST_P(EveryModel, WrongSizesThrow) {
   DynamicsWorkspace dws(model);
   const test::RandomState s = test::randomState(model, rng);
   forwardKinematics(model, ws, s.base, s.q);
-  const VecX short_q = VecX::Zero(model.nq - 1);
+  const VecX short_q = VecX::Zero(model.njoints - 1);
   EXPECT_THROW(computeBias(model, ws, dws, s.twist, short_q), SizeError);
   EXPECT_THROW(inverseDynamics(model, ws, dws, s.twist, s.qd, short_q), SizeError);
   try {
     forwardDynamics(model, ws, dws, s.twist, s.qd, short_q);
     ADD_FAILURE() << "no SizeError";
   } catch (const SizeError& e) {
-    EXPECT_EQ(std::string(e.what()), "joint torques: expected " + std::to_string(model.nq) +
-                                         ", got " + std::to_string(model.nq - 1));
+    EXPECT_EQ(std::string(e.what()), "joint torques: expected " + std::to_string(model.njoints) +
+                                         ", got " + std::to_string(model.njoints - 1));
   }
 }
 
@@ -254,8 +254,8 @@ TEST_P(EveryModel, DynamicsAllocateNothing) {
   Workspace ws(model);
   DynamicsWorkspace dws(model);
   const test::RandomState s = test::randomState(model, rng);
-  const VecX tau = randomVector(model.nq, rng);
-  const VecX qdd = randomVector(model.nq, rng);
+  const VecX tau = randomVector(model.njoints, rng);
+  const VecX qdd = randomVector(model.njoints, rng);
   const Vec6 wrench = randomWrench(rng);
   forwardKinematics(model, ws, s.base, s.q);
   // the counter sees an Eigen allocation (so zero below means something)
@@ -295,7 +295,7 @@ TEST_P(EveryModel, PlannerJointAccelerationAllocatesNothing) {
     ReactionlessOde ode(model, o);
     const test::RandomState s = test::randomState(model, rng);
     ode.setSegment(0.0, 5.0, s.q, s.q + s.qd);
-    VecX y(ode.size()), qdd(model.nq), qd(model.nq);
+    VecX y(ode.size()), qdd(model.njoints), qd(model.njoints);
     y << s.base.position, s.base.quaternion, s.q;
     Eigen::Ref<VecX> qd_ref(qd);
     ode.jointAcceleration(2.0, y.data(), qdd, &qd_ref);  // warm-up
@@ -345,7 +345,7 @@ TEST_P(EveryModel, FreeFloatingOdeAndDaeResidualAllocateNothing) {
   // the moment to the world origin (Hb from the coupling code at the same configuration)
   const Vec6 delta = randomWrench(rng);
   VecX y2 = y;
-  y2.segment<6>(7 + model.nq) += delta;
+  y2.segment<6>(7 + model.njoints) += delta;
   ode.momentumResidual(y2.data(), r.data());
   Workspace ws(model);
   forwardKinematics(model, ws, s.base, s.q);
@@ -366,10 +366,10 @@ TEST_P(EveryModel, FreeFloatingOdeAndDaeResidualAllocateNothing) {
 // the normalised q0.
 class FreeMotion : public OdeProblem {
  public:
-  explicit FreeMotion(const Model& m) : m_(m), ws_(m), dws_(m), zero_tau_(VecX::Zero(m.nq)) {}
-  int size() const override { return 13 + 2 * m_.nq; }
+  explicit FreeMotion(const Model& m) : m_(m), ws_(m), dws_(m), zero_tau_(VecX::Zero(m.njoints)) {}
+  int size() const override { return 13 + 2 * m_.njoints; }
   int rhs(double, const double* y, double* ydot) override {
-    const int n = m_.nq;
+    const int n = m_.njoints;
     BasePose base;
     base.position = Eigen::Map<const Vec3>(y);
     const Vec4 quat = Eigen::Map<const Vec4>(y + 3);
@@ -407,7 +407,7 @@ struct Invariants {
 
 // invariants of the state y through the engine (computeCoupling, computeMomentum, H)
 Invariants invariantsOf(const Model& m, Workspace& ws, const VecX& y, test::RandomState& s) {
-  const int n = m.nq;
+  const int n = m.njoints;
   s.base.position = y.head<3>();
   s.base.quaternion = y.segment<4>(3).normalized();
   s.q = y.segment(7, n);
@@ -428,7 +428,7 @@ Invariants invariantsOf(const Model& m, Workspace& ws, const VecX& y, test::Rand
 constexpr double kVelocityScale = 0.1;
 
 TEST_P(EveryModel, FreeMotionConservesMomentumAndEnergy) {
-  const int n = model.nq;
+  const int n = model.njoints;
   FreeMotion problem(model);
   IntegratorOptions opt;
   opt.method = Method::Adams;

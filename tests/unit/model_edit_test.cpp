@@ -37,8 +37,8 @@ Evaluated evaluate(const Model& m, std::mt19937& rng_in) {
   e.H = ws.H;
   e.bias = dws.bias;
   std::normal_distribution<double> n(0.0, 1.0);
-  VecX qdd(m.nq);
-  for (int j = 0; j < m.nq; ++j) qdd[j] = n(rng);
+  VecX qdd(m.njoints);
+  for (int j = 0; j < m.njoints; ++j) qdd[j] = n(rng);
   // inverse dynamics with the base wrench that makes the base acceleration zero: [w; tau] = H
   // [0; qdd] + c, checked below through the joint torques and base wrench
   inverseDynamics(m, ws, dws, s.twist, s.qd, qdd);

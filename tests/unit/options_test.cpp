@@ -227,8 +227,8 @@ TEST(Options, FilesRecordTheValuesUsed) {
 TEST(Options, ValidateChecksTheTableRanges) {
   const Model model = test::loadModel(test::sourcePath("models/paper_dual6dof.urdf"));
   PlanConfig c;
-  c.q0.assign(static_cast<std::size_t>(model.nq), 0.1);
-  c.qf.assign(static_cast<std::size_t>(model.nq), 0.2);
+  c.q0.assign(static_cast<std::size_t>(model.njoints), 0.1);
+  c.qf.assign(static_cast<std::size_t>(model.njoints), 0.2);
   EXPECT_EQ(errorOf([&] { c.validate(model); }), "");
   PlanConfig bad = c;
   bad.goal_tol = 0.0;

@@ -56,7 +56,7 @@ TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
   Workspace ws(model);
   RnsWorkspace rws(model, o.rns);
   std::mt19937 rng(4);
-  const int n = model.nq;
+  const int n = model.njoints;
   int checked = 0, damped = 0, still = 0;
   std::set<int> ranks;
   for (int trial = 0; trial < 10; ++trial) {
@@ -157,7 +157,7 @@ TEST(JointAcceleration, TestModelsHaveTheRareBlockRanks) {
 // and theta'' against finite differences of the rates along the flow.
 TEST(JointAcceleration, DampedAtTheDefaultThresholdsNearASingularPose) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
-  const int n = model.nq;
+  const int n = model.njoints;
   ReactionlessOptions o;  // the defaults
   ASSERT_EQ(o.rns.damping_threshold, 1e-6);
   ReactionlessOde ode(model, o);

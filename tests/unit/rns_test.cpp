@@ -38,7 +38,7 @@ TEST_P(RnsEveryModel, ProjectedRatesAreReactionlessToRounding) {
   Workspace ws(model);
   RnsWorkspace rws(model, o);
   std::mt19937 rng(3);
-  VecX th(model.nq), th2(model.nq);
+  VecX th(model.njoints), th2(model.njoints);
   int nonzero = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
@@ -99,7 +99,7 @@ TEST(Rns, EmptyNullSpaceIsReported) {
   o.coupling = CouplingKind::Full;
   Workspace ws(model);
   RnsWorkspace rws(model, o);
-  VecX q = VecX::Constant(model.nq, 0.3), zd = VecX::Ones(model.nq), th(model.nq);
+  VecX q = VecX::Constant(model.njoints, 0.3), zd = VecX::Ones(model.njoints), th(model.njoints);
   forwardKinematics(model, ws, BasePose{}, q);
   computeCoupling(model, ws);
   const RnsReport rep = projectReactionNullSpace(model, ws, rws, zd, th);
@@ -113,8 +113,8 @@ TEST(Rns, NoneLeavesRatesAlone) {
   o.mode = RnsMode::None;
   Workspace ws(model);
   RnsWorkspace rws(model, o);
-  VecX zd = VecX::LinSpaced(model.nq, -1, 1), th(model.nq);
-  forwardKinematics(model, ws, BasePose{}, VecX::Zero(model.nq));
+  VecX zd = VecX::LinSpaced(model.njoints, -1, 1), th(model.njoints);
+  forwardKinematics(model, ws, BasePose{}, VecX::Zero(model.njoints));
   computeCoupling(model, ws);
   projectReactionNullSpace(model, ws, rws, zd, th);
   EXPECT_EQ(th, zd);
@@ -149,7 +149,7 @@ TEST(Rns, DampedNearSingularityStaysBounded) {
   const test::RandomState s = test::randomState(model, rng);
   forwardKinematics(model, ws, s.base, s.q);
   computeCoupling(model, ws);
-  VecX th(model.nq);
+  VecX th(model.njoints);
   const RnsReport rep = projectReactionNullSpace(model, ws, rws, s.qd, th);
   EXPECT_TRUE(rep.damped);
   EXPECT_TRUE(th.allFinite());
@@ -173,9 +173,9 @@ TEST(RnsWorkspace, OwnsItsOptionsAndRefusesAnotherModel) {
   EXPECT_TRUE(rws.fits(dual));
   EXPECT_FALSE(rws.fits(tri));
   Workspace ws(tri);
-  forwardKinematics(tri, ws, BasePose{}, VecX::Zero(tri.nq));
+  forwardKinematics(tri, ws, BasePose{}, VecX::Zero(tri.njoints));
   computeCoupling(tri, ws);
-  VecX zd = VecX::Ones(tri.nq), th(tri.nq);
+  VecX zd = VecX::Ones(tri.njoints), th(tri.njoints);
   EXPECT_THROW(projectReactionNullSpace(tri, ws, rws, zd, th), InputError);
   // combined: one block over all joints
   o.mode = RnsMode::Combined;

@@ -108,7 +108,7 @@ TEST(UrdfBadInput, ErrorsCarryLineNumbers) {
 
 TEST(UrdfMessy, ValidRobotLoadsWithoutWarnings) {
   const Model m = parseUrdfString(robot());
-  EXPECT_EQ(m.nq, 2);
+  EXPECT_EQ(m.njoints, 2);
   EXPECT_TRUE(m.warnings.empty());
 }
 
@@ -126,7 +126,7 @@ TEST(UrdfMessy, UsableOdditiesLoadWithWarnings) {
     <joint name="tool_joint" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="1 0 0"/></joint>
   </robot>)";
   const Model m = parseUrdfString(t, "messy.urdf");
-  EXPECT_EQ(m.nq, 2);
+  EXPECT_EQ(m.njoints, 2);
   EXPECT_EQ(m.nb, 3);
   EXPECT_DOUBLE_EQ(m.total_mass, 102.0);
   auto warned = [&](const std::string& s) {
@@ -171,7 +171,7 @@ TEST(UrdfOrder, DepthFirstChildrenInFileOrder) {
 TEST(PaperModel, MassJointOrderArmsAndZeroPose) {
   const Model m = test::loadModel("paper_dual6dof.urdf");
   EXPECT_NEAR(m.total_mass, 461.0, 1e-12);
-  ASSERT_EQ(m.nq, 12);
+  ASSERT_EQ(m.njoints, 12);
   for (int j = 0; j < 6; ++j) {
     EXPECT_EQ(m.joint_names[j], "arm_a_joint" + std::to_string(j + 1));
     EXPECT_EQ(m.joint_names[6 + j], "arm_b_joint" + std::to_string(j + 1));
