@@ -51,19 +51,10 @@ void writeFormatAttributes(h5::Group& f) {
 
 void writeSegmentStats(h5::Group& g, const std::vector<IntegratorStats>& stats) {
   const std::size_t S = stats.size();
-  const std::pair<const char*, long IntegratorStats::*> fields[] = {
-      {"steps", &IntegratorStats::steps},
-      {"rhs_evaluations", &IntegratorStats::rhs_evals},
-      {"rhs_evaluations_jacobian", &IntegratorStats::rhs_evals_jac},
-      {"jacobian_evaluations", &IntegratorStats::jac_evals},
-      {"error_test_failures", &IntegratorStats::err_test_fails},
-      {"nonlinear_iterations", &IntegratorStats::nonlin_iters},
-      {"nonlinear_convergence_failures", &IntegratorStats::nonlin_conv_fails},
-      {"projection_evaluations", &IntegratorStats::proj_evals}};
   std::vector<long long> v(S);
-  for (const auto& [name, field] : fields) {
-    for (std::size_t s = 0; s < S; ++s) v[s] = stats[s].*field;
-    g.writeDataset(name, v.data(), {S}, "1");
+  for (const IntegratorStatsField& field : kIntegratorStatsFields) {
+    for (std::size_t s = 0; s < S; ++s) v[s] = stats[s].*field.member;
+    g.writeDataset(field.name, v.data(), {S}, "1").setAttribute("help", field.help);
   }
 }
 

@@ -65,9 +65,8 @@ void writeSummaryAttributes(h5::Group& root, const Result& r) {
   root.setAttribute("wall_seconds", r.wall_seconds);
 }
 
-/// The /segments integrator statistics, one (S) dataset each: steps, rhs_evaluations,
-/// rhs_evaluations_jacobian, jacobian_evaluations, error_test_failures, nonlinear_iterations,
-/// nonlinear_convergence_failures, projection_evaluations.
+/// The /segments integrator statistics, one (S) int dataset per counter of IntegratorStats
+/// (kIntegratorStatsFields: its file name, and its help text as the attribute "help").
 void writeSegmentStats(h5::Group& segments, const std::vector<IntegratorStats>& stats);
 
 /// One /config attribute per row of an option table (planOptions(), simulateOptions()) but the
