@@ -9,6 +9,7 @@
 #include "engine/momentum.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/cli_util.hpp"
+#include "planning/options.hpp"
 
 namespace rnsim {
 
@@ -44,7 +45,7 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   for (const std::string& w : model.warnings) err << "warning: " << w << "\n";
   VecX q = VecX::Zero(model.njoints);
   if (!o.q.empty()) {
-    const std::vector<double> v = cli::parseList(o.q, "--q");
+    const std::vector<double> v = parseNumberList(o.q, "--q");
     if (static_cast<int>(v.size()) != model.njoints)
       throw InputError("--q: expected " + std::to_string(model.njoints) + " joint values for " +
                        o.model + ", got " + std::to_string(v.size()));

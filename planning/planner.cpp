@@ -17,6 +17,17 @@ void checkFirstStep(double initial_step, double segment_length, const std::strin
                    " (" + numberText(segment_length) + " s): the first step would skip the motion");
 }
 
+ReactionlessOptions PlanConfig::reactionlessOptions() const {
+  ReactionlessOptions ro;
+  ro.rns.mode = rns;
+  ro.rns.coupling = coupling;
+  ro.rns.damping_threshold = damping_threshold;
+  ro.goal_tol = goal_tol;
+  ro.singular_stop = singular_stop;
+  ro.quaternion_gain = integrator.projection ? 0.0 : 1.0;
+  return ro;
+}
+
 void PlanConfig::validate(const Model& m) const {
   if (static_cast<int>(q0.size()) != m.njoints)
     throw InputError("q0: expected " + std::to_string(m.njoints) + " joint values for " + m.source +
@@ -98,14 +109,7 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* si
   cfg.validate(model);
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
-  ReactionlessOptions ro;
-  ro.rns.mode = cfg.rns;
-  ro.rns.coupling = cfg.coupling;
-  ro.rns.damping_threshold = cfg.damping_threshold;
-  ro.goal_tol = cfg.goal_tol;
-  ro.singular_stop = cfg.singular_stop;
-  const bool projects = cfg.integrator.projection;
-  ro.quaternion_gain = projects ? 0.0 : 1.0;
+  const ReactionlessOptions ro = cfg.reactionlessOptions();
   ReactionlessOde ode(model, ro);
   ReactionlessProblem problem(ode);
 

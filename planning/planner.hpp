@@ -39,6 +39,10 @@ struct PlanConfig {
   double sample_dt = 0.05;            ///< output interval, s (plus every event)
   BasePose base;                      ///< initial base pose
 
+  /// The planner ODE's options from these values (the quaternion gain for this integrator: 0
+  /// when it projects onto |q| = 1).
+  ReactionlessOptions reactionlessOptions() const;
+
   /// Checks every value, the integrator options included, against the model (sizes, ranges,
   /// finiteness, limits) before anything runs; throws InputError naming the field.
   void validate(const Model& model) const;

@@ -39,7 +39,7 @@ PlanConfig firstSegmentPlan(const Model& model, std::uint32_t seed) {
 class Rk4Path {
  public:
   Rk4Path(const Model& model, const PlanConfig& cfg, int steps)
-      : ode_(model, options(cfg)), h_(cfg.tf / steps) {
+      : ode_(model, cfg.reactionlessOptions()), h_(cfg.tf / steps) {
     const int n = model.njoints;
     VecX y(ode_.size());
     y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), n);
@@ -56,15 +56,6 @@ class Rk4Path {
     double g[ReactionlessOde::kNumRoots];
     ode_.roots(t, y.data(), g);
     return g[which];
-  }
-  static ReactionlessOptions options(const PlanConfig& c) {
-    ReactionlessOptions o;
-    o.rns.mode = c.rns;
-    o.rns.coupling = c.coupling;
-    o.rns.damping_threshold = c.damping_threshold;
-    o.goal_tol = c.goal_tol;
-    o.singular_stop = c.singular_stop;
-    return o;
   }
 
  private:
