@@ -3,7 +3,7 @@
 //  1. one right-hand-side evaluation of the reactionless ODE (kinematics, coupling, RNS
 //     projection per arm, zero-momentum base twist, quaternion rate): median time and heap
 //     allocations per evaluation (goal: < 1 us, 0 allocations);
-//  2. one whole Extended RNS plan (the README's arbitrary goal, until it stalls), rtol 1e-10,
+//  2. one whole Extended RNS plan (the arbitrary goal of models/examples/paper_plan.yaml, until it stalls), rtol 1e-10,
 //     with CVODE Adams (fixed-point and Newton), CVODE BDF and fixed-step RK4 at the step that
 //     reaches the same final accuracy as Adams; wall time (median of repetitions), RHS
 //     evaluations, final error against a rtol 1e-13 reference; ratios to Adams

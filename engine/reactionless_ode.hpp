@@ -1,7 +1,7 @@
 #pragma once
 /// \file reactionless_ode.hpp
 /// The reactionless planner as one ODE (no integrator types here; the planner,
-/// experiments/planner.hpp, adapts it to an integrator).
+/// planning/planner.hpp, adapts it to an integrator).
 ///
 /// State y = [r0 (3), q0 (4: w x y z), theta (N)]: base-frame origin in world (m), base attitude
 /// (unit quaternion, base to world), joint positions. Right-hand side, per segment k with start

@@ -29,7 +29,7 @@ struct PlanConfig {
   double singular_stop = 1e-7;        ///< sigma ratio at which the run stops ("singular"); 0: off
   IntegratorOptions integrator = defaultIntegrator();  ///< method, rtol, atol, dt, ...
 
-  /// CVODE Adams with fixed-point iteration: the planner ODE is not stiff (README, bench/).
+  /// CVODE Adams with fixed-point iteration: the planner ODE is not stiff (bench/README.md, "Why Adams with fixed-point iteration is the default").
   static IntegratorOptions defaultIntegrator() {
     IntegratorOptions o;
     o.method = Method::Adams;

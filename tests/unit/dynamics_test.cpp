@@ -6,7 +6,7 @@
 //    d/dt (H nu)_j - 1/2 nu^T (dH/dq_j) nu = tau_j for the joint rows;
 //  - invariance under a translation of the whole system;
 //  - a 100 s free motion integrated by CVODE conserves momentum and kinetic energy;
-//  - no heap allocation (this binary counts operator new and malloc, bench/alloc_counter.cpp).
+//  - no heap allocation (this binary counts operator new and malloc, tests/support/alloc_counter.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
