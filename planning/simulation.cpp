@@ -136,7 +136,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
                      "for --reference plan-ode; use --reference samples");
   // as for the planner: a first step over a whole segment would skip the motion
   checkFirstStep(cfg.integrator.initial_step,
-                 ode_reference ? plan.tf : plan.time.back() - plan.time.front(), "--initial-step",
+                 ode_reference ? plan.tf : plan.time.back() - plan.time.front(), "initial_step",
                  "the plan's segment length");
   SampledReference sampled(JointTrajectory(plan.time, plan.q, plan.qd, plan.qdd));
   PlannerReference planned(model, plan.planner);
@@ -156,7 +156,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   if (ode_reference) y.tail(n) = plan.q.front();  // the reference's own joint angles
   if (!cfg.initial_joint_offset.empty()) {
     if (static_cast<int>(cfg.initial_joint_offset.size()) != n)
-      throw InputError("--q0-offset: expected " + std::to_string(n) + " joint values, got " +
+      throw InputError("q0_offset: expected " + std::to_string(n) + " joint values, got " +
                        std::to_string(cfg.initial_joint_offset.size()));
     y.segment(7, n) += Eigen::Map<const VecX>(cfg.initial_joint_offset.data(), n);
   }

@@ -382,9 +382,9 @@ TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
       {"simulate --plan " + plan + " --out " + out + " --integrator ida --projection true",
        "projection: not used with ida"},
       {"simulate --plan " + plan + " --out " + out + " --initial-step 100",
-       "--initial-step: 100 s is not below half the plan's segment length"},
+       "initial_step: 100 s is not below half the plan's segment length"},
       {"simulate --plan " + plan + " --out " + out + " --nonlinear-convergence-coef -2", "nonlinear_convergence_coef"},
-      {"simulate --plan " + plan + " --out " + out + " --q0-offset 1,2", "--q0-offset: expected 12 joint values"},
+      {"simulate --plan " + plan + " --out " + out + " --q0-offset 1,2", "q0_offset: expected 12 joint values"},
       {"simulate --plan " + plan, "--out: required"},
       {"simulate --plan " + plan + " --out /nonexistent/dir/s.h5", "does not exist"},
   };
