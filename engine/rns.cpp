@@ -223,6 +223,9 @@ double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bo
       if (!factorBlockCholesky<6>(A.data(), A.outerStride(), b, exact_below))
         factorBlock(A, b, rws, exact_below);
     }
+    // a frozen block (full column rank: it stays still) or one with nothing to remove (rank 0:
+    // theta' = zeta') has no singularity to watch
+    if (b.rank >= b.size || b.rank == 0) continue;
     const double r = b.sigma_max > 0.0 ? b.sigma_min / b.sigma_max : 0.0;
     ratio = std::min(ratio, r);
   }
@@ -234,7 +237,8 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
   const RnsOptions& o = rws.options();
   double ratio = 1.0;
   for (const auto& b : rws.blocks) {
-    double lmin, lmax;
+    // eigenvalues ascending, rows of them
+    const double* lam = nullptr;
     if (o.coupling == CouplingKind::Angular) {
       const auto A = ws.Ht_bm.middleCols(b.first, b.size);
       Mat3 G;
@@ -242,18 +246,26 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
       // iterative (QR) eigenvalues: the closed form (computeDirect) loses the small eigenvalue
       // near singular poses (negative at a ratio of 1e-6, a false "singular" event)
       rws.eig3.compute(G, Eigen::EigenvaluesOnly);
-      lmin = rws.eig3.eigenvalues()[0];
-      lmax = rws.eig3.eigenvalues()[2];
+      lam = rws.eig3.eigenvalues().data();
     } else {
       const auto A = ws.Hbm.middleCols(b.first, b.size);
       Mat6 G;
       G.noalias() = A * A.transpose();
       rws.eig6.compute(G, Eigen::EigenvaluesOnly);
-      lmin = rws.eig6.eigenvalues()[0];
-      lmax = rws.eig6.eigenvalues()[5];
+      lam = rws.eig6.eigenvalues().data();
     }
-    // fewer joints than rows: sigma_min is zero
-    const double r = (b.size < b.rows || !(lmax > 0.0)) ? 0.0 : std::sqrt(std::max(lmin, 0.0) / lmax);
+    // the rank as the projection's Gram-Schmidt sees it: singular values above 64 eps |A|_F
+    double trace = 0.0;
+    for (int k = 0; k < b.rows; ++k) trace += lam[k];
+    const double drop = 64.0 * std::numeric_limits<double>::epsilon();
+    int rank = 0;
+    for (int k = 0; k < b.rows; ++k)
+      if (lam[k] > drop * drop * trace) ++rank;
+    // a frozen block (it stays still) or one with nothing to remove: no singularity to watch
+    if (rank >= b.size || rank == 0) continue;
+    // the smallest of the min(size, rows) singular values the block can have
+    const double lmin = lam[b.rows - std::min(b.size, b.rows)], lmax = lam[b.rows - 1];
+    const double r = lmax > 0.0 ? std::sqrt(std::max(lmin, 0.0) / lmax) : 0.0;
     ratio = std::min(ratio, r);
   }
   return ratio;

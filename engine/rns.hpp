@@ -88,13 +88,17 @@ RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsW
                                    Eigen::Ref<VecX> theta_dot);
 
 /// Factorises the coupling blocks only (orthonormal bases and singular values), as used by
-/// projectReactionNullSpace. Needs computeCoupling. Returns min over blocks sigma_min/sigma_max.
+/// projectReactionNullSpace. Needs computeCoupling. Returns min over the watched blocks of
+/// sigma_min/sigma_max (1 when none is watched). Frozen blocks (full column rank: their joints
+/// stay still) and blocks of rank 0 (nothing to remove) are not watched: they have no singularity
+/// that could end a plan, so an antenna or pan-tilt unit on the base does not stop the arms.
 /// With exact = false the singular values are computed only where the cheap lower bound
 /// |det R| / |R|_F^r on the ratio falls below the damping threshold (elsewhere the block holds
 /// the bounds), which is all the projection needs.
 double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws, bool exact = true);
 
-/// min over blocks of sigma_min / sigma_max of the coupling, from the eigenvalues of the Gram
+/// min over the watched blocks of sigma_min / sigma_max of the coupling (sigma_min the smallest of
+/// the min(size, rows) singular values a block can have), from the eigenvalues of the Gram
 /// matrices A A^T (iterative, Eigen's SelfAdjointEigenSolver): cheaper than factorCoupling,
 /// accurate to about eps / ratio^2 relative (some percent at a ratio of 1e-7), which suits an
 /// event threshold. Needs computeCoupling. Allocates nothing. Throws InputError when rws or ws

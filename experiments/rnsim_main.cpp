@@ -178,8 +178,8 @@ int runPlanCommand(const PlanArgs& a) {
   const PlanResult r = runPlan(model, cfg, &out);
   if (r.frozen_blocks > 0)
     std::cerr << "warning: " << r.frozen_blocks
-              << " RNS block(s) have an empty reaction null space (as many coupling rows as "
-                 "joints): their joints stay still\n";
+              << " RNS block(s) have an empty reaction null space (their coupling has full column "
+                 "rank: no motion of their joints is reactionless): their joints stay still\n";
   out.finish(model, job, r);
   if (a.verbose)
     for (std::size_t s = 0; s < r.segments.size(); ++s)

@@ -12,6 +12,7 @@
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 #include "engine/reactionless_ode.hpp"
+#include "engine/urdf.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
@@ -177,6 +178,37 @@ TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
   const double t_bisect = firstRoot(path, ReactionlessOde::JointLimit, cfg.tf);
   EXPECT_NEAR(r.time.back(), t_bisect, 1e-6);
   expectFileSays(model, cfg, r, "joint_limit", 1 + ReactionlessOde::JointLimit);
+}
+
+// an antenna on the base (one revolute joint, its child's CoM off the axis) is an RNS block of its
+// own whose 3 x 1 angular coupling has full column rank: it is frozen and stays still, and the
+// arms plan as without it (it used to end every per-arm plan at t = 0 as "singular")
+TEST(PlanEvents, AFrozenAntennaStaysStillAndDoesNotStopThePlan) {
+  const Model plain = test::loadModel("paper_dual6dof.urdf");
+  std::string urdf = plain.urdf_text;
+  urdf.insert(urdf.rfind("</robot>"),
+              "<joint name=\"antenna\" type=\"revolute\"><parent link=\"" + plain.body_names[0] +
+                  "\"/><child link=\"antenna_link\"/><origin xyz=\"0 0 0.8\" rpy=\"0 0 0\"/>"
+                  "<axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>"
+                  "<link name=\"antenna_link\"><inertial><origin xyz=\"0.2 0 0\"/><mass value=\"2\"/>"
+                  "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n");
+  const Model model = parseUrdfString(urdf, "paper_dual6dof + antenna");
+  ASSERT_EQ(model.njoints, plain.njoints + 1);
+  ASSERT_EQ(model.arms.size(), 3u);
+  PlanConfig cfg = firstSegmentPlan(plain, 47);
+  cfg.q0.push_back(0.3);
+  cfg.qf.push_back(-0.4);  // the antenna is asked to move, but cannot without turning the base
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.frozen_blocks, 1);
+  EXPECT_EQ(r.stop_reason, StopReason::MaxSegments);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].end_event, StopReason::SegmentEnd);
+  EXPECT_EQ(r.sample_event.back(), 1 + ReactionlessOde::SegmentEnd);
+  EXPECT_GT(r.min_sigma_ratio, 1e-7);
+  // the antenna stays where it started, the arms moved as far as without the antenna's block
+  for (const auto& y : r.state) EXPECT_EQ(y[7 + plain.njoints], 0.3);
+  EXPECT_GT((r.state.back().segment(7, plain.njoints) - r.state.front().segment(7, plain.njoints)).norm(), 0.1);
+  EXPECT_LT(r.max_attitude_deviation, 1e-14);
 }
 
 // bad input is refused before anything else: a model whose null space is empty (every block
