@@ -155,17 +155,25 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* si
   };
 
   // initial checks: at the goal already, an empty null space, a singular start
+  // (the first sample carries the event that ends the run there, as a later event's sample does)
   ode.setSegment(0.0, cfg.tf, y.tail(n), goal);
-  record(0.0, 0);
   {
     double g[ReactionlessOde::kNumRoots];
     ode.roots(0.0, y.data(), g);
     VecX yd(ode.size());
     const RnsReport rep = ode.rates(0.5 * cfg.tf, y.data(), yd.data());
     res.frozen_blocks = rep.frozen_blocks;
-    if (g[ReactionlessOde::GoalReached] <= 0.0) res.stop_reason = StopReason::GoalReached;
-    else if (rep.empty_null_space) res.stop_reason = StopReason::EmptyNullSpace;
-    else if (g[ReactionlessOde::Singular] <= 0.0) res.stop_reason = StopReason::Singular;
+    int event = 0;
+    if (g[ReactionlessOde::GoalReached] <= 0.0) {
+      res.stop_reason = StopReason::GoalReached;
+      event = 1 + ReactionlessOde::GoalReached;
+    } else if (rep.empty_null_space) {
+      res.stop_reason = StopReason::EmptyNullSpace;
+    } else if (g[ReactionlessOde::Singular] <= 0.0) {
+      res.stop_reason = StopReason::Singular;
+      event = 1 + ReactionlessOde::Singular;
+    }
+    record(0.0, event);
   }
 
   std::unique_ptr<Integrator> integ;

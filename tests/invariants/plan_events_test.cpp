@@ -211,6 +211,24 @@ TEST(PlanEvents, AFrozenAntennaStaysStillAndDoesNotStopThePlan) {
   EXPECT_LT(r.max_attitude_deviation, 1e-14);
 }
 
+// a run that ends at its start flags its one sample with that event, as a later event's sample is
+TEST(PlanEvents, ARunEndingAtItsStartFlagsItsSample) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig at_goal = firstSegmentPlan(model, 53);
+  at_goal.qf = at_goal.q0;
+  const PlanResult a = runPlan(model, at_goal);
+  EXPECT_EQ(a.stop_reason, StopReason::GoalReached);
+  ASSERT_EQ(a.sample_event.size(), 1u);
+  EXPECT_EQ(a.sample_event[0], 1 + ReactionlessOde::GoalReached);
+  PlanConfig singular = firstSegmentPlan(model, 53);
+  singular.singular_stop = 0.999;  // every pose is closer to a singularity than that
+  const PlanResult b = runPlan(model, singular);
+  EXPECT_EQ(b.stop_reason, StopReason::Singular);
+  ASSERT_EQ(b.sample_event.size(), 1u);
+  EXPECT_EQ(b.sample_event[0], 1 + ReactionlessOde::Singular);
+  EXPECT_TRUE(b.segments.empty());
+}
+
 // bad input is refused before anything else: a model whose null space is empty (every block
 // frozen: sliders under full coupling) stops the plan at its start, yet a bad integrator option
 // is reported first, not after a written "empty_null_space" file
