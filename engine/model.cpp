@@ -172,9 +172,9 @@ void finalizeModel(Model& m) {
   const double lmax = es.eigenvalues().maxCoeff();
   if (!(es.eigenvalues().minCoeff() > 1e-12 * std::max(lmax, 1e-300)))
     throw ModelError(where + ": the inertia of the whole system about its centre of mass is "
-                     "singular (eigenvalues " + std::to_string(es.eigenvalues()[0]) + ", " +
-                     std::to_string(es.eigenvalues()[1]) + ", " +
-                     std::to_string(es.eigenvalues()[2]) + " kg m^2): the base attitude "
+                     "singular (eigenvalues " + numberText(es.eigenvalues()[0]) + ", " +
+                     numberText(es.eigenvalues()[1]) + ", " +
+                     numberText(es.eigenvalues()[2]) + " kg m^2): the base attitude "
                      "cannot be simulated");
 }
 
@@ -215,8 +215,7 @@ void replaceBodyInertia(Model& m, int body, double mass, const Vec3& com, const 
     throw ModelError(where + ": inertia is not a finite symmetric matrix");
   const Mat3 sym = 0.5 * (inertia + inertia.transpose());
   Eigen::SelfAdjointEigenSolver<Mat3> es(sym, Eigen::EigenvaluesOnly);
-  const double lmax = std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
-  if (es.eigenvalues().minCoeff() < -1e-12 * lmax)
+  if (es.eigenvalues().minCoeff() < -inertiaTolerance(es.eigenvalues()))
     throw ModelError(where + ": inertia is not positive semi-definite (principal moments " +
                      numberText(es.eigenvalues()[0]) + ", " + numberText(es.eigenvalues()[1]) + ", " +
                      numberText(es.eigenvalues()[2]) + ")");

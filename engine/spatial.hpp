@@ -1,6 +1,7 @@
 #pragma once
 /// \file spatial.hpp
 /// Small fixed-size types and 3-D helpers shared by the engine. Conventions: docs/conventions.md.
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -113,6 +114,14 @@ struct Cholesky3 {
     x[0] = (y0 - l10 * x[1] - l20 * x[2]) * i00;
   }
 };
+
+/// Tolerance of the positive semi-definiteness check of a rotational inertia: principal moments
+/// may be negative by up to 1e-9 of the largest one's magnitude or 1e-20 kg m^2, whichever is
+/// larger (rounding in the file's numbers: e.g. an all-zero tensor written with ixz = 2.4e-35).
+/// A tensor that passes is used as given.
+inline double inertiaTolerance(const Vec3& principal_moments) {
+  return std::max(1e-9 * principal_moments.cwiseAbs().maxCoeff(), 1e-20);
+}
 
 /// Rotational inertia about a point displaced by c from the centre of mass: m (|c|^2 I - c c^T).
 inline Mat3 parallelAxis(double m, const Vec3& c) {

@@ -127,7 +127,7 @@ UrdfLink Parser::readLink(const tinyxml2::XMLElement* e) {
   const Pose X = origin(in, ctx + " <inertial>");
   const tinyxml2::XMLElement* me = in->FirstChildElement("mass");
   if (me && !number(me, "value", ctx, &L.mass)) fail(me->GetLineNum(), ctx + " <mass> has no value");
-  if (L.mass < 0.0) fail(me->GetLineNum(), ctx + ": negative mass " + std::to_string(L.mass));
+  if (L.mass < 0.0) fail(me->GetLineNum(), ctx + ": negative mass " + numberText(L.mass));
   Mat3 I = Mat3::Zero();
   if (const tinyxml2::XMLElement* ie = in->FirstChildElement("inertia")) {
     const char* names[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
@@ -140,14 +140,15 @@ UrdfLink Parser::readLink(const tinyxml2::XMLElement* e) {
     Eigen::SelfAdjointEigenSolver<Mat3> es(I);
     const Vec3 lam = es.eigenvalues();
     const double scale = std::max(std::abs(lam.maxCoeff()), 1e-300);
-    if (lam.minCoeff() < -1e-12 * scale)
+    const double tol = inertiaTolerance(lam);
+    if (lam.minCoeff() < -tol)
       fail(ie->GetLineNum(), ctx + ": inertia is not positive semi-definite (principal moments " +
-                                 std::to_string(lam[0]) + ", " + std::to_string(lam[1]) + ", " +
-                                 std::to_string(lam[2]) + ")");
-    if (lam[0] + lam[1] < lam[2] * (1.0 - 1e-9) && lam[2] > 0.0)
+                                 numberText(lam[0]) + ", " + numberText(lam[1]) + ", " +
+                                 numberText(lam[2]) + " kg m^2; tolerance " + numberText(tol) + ")");
+    if (lam[0] + lam[1] < lam[2] * (1.0 - 1e-9) - tol && lam[2] > tol)
       warn(ie->GetLineNum(), ctx + ": principal moments violate the triangle inequality (" +
-                                 std::to_string(lam[0]) + " + " + std::to_string(lam[1]) +
-                                 " < " + std::to_string(lam[2]) + "): kept as given");
+                                 numberText(lam[0]) + " + " + numberText(lam[1]) +
+                                 " < " + numberText(lam[2]) + "): kept as given");
     if (L.mass == 0.0 && scale > 0.0 && lam.maxCoeff() > 0.0)
       warn(ie->GetLineNum(), ctx + ": zero mass but nonzero inertia: kept (rotational inertia only)");
   }
@@ -187,7 +188,7 @@ UrdfJoint Parser::readJoint(const tinyxml2::XMLElement* e) {
     const double n = J.axis.norm();
     if (n == 0.0) fail(ae->GetLineNum(), ctx + ": zero axis");
     if (std::abs(n - 1.0) > 1e-6)
-      warn(ae->GetLineNum(), ctx + ": axis of length " + std::to_string(n) + " normalised");
+      warn(ae->GetLineNum(), ctx + ": axis of length " + numberText(n) + " normalised");
     J.axis /= n;
   }
   if (e->FirstChildElement("mimic"))
@@ -214,8 +215,8 @@ UrdfJoint Parser::readJoint(const tinyxml2::XMLElement* e) {
     if (!has_hi) J.upper = kInf;
   }
   if (J.lower > J.upper)
-    fail(le->GetLineNum(), ctx + ": lower limit " + std::to_string(J.lower) +
-                               " is above upper limit " + std::to_string(J.upper));
+    fail(le->GetLineNum(), ctx + ": lower limit " + numberText(J.lower) +
+                               " is above upper limit " + numberText(J.upper));
   return J;
 }
 

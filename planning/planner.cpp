@@ -46,10 +46,10 @@ void PlanConfig::validate(const Model& m) const {
     throw InputError("base: position must be finite and the quaternion unit");
   for (int j = 0; j < m.njoints; ++j) {
     if (q0[j] < m.lower[j] || q0[j] > m.upper[j])
-      throw InputError("q0: " + m.joint_names[j] + " = " + std::to_string(q0[j]) +
+      throw InputError("q0: " + m.joint_names[j] + " = " + numberText(q0[j]) +
                        " is outside its limits");
     if (qf[j] < m.lower[j] || qf[j] > m.upper[j])
-      throw InputError("qf: " + m.joint_names[j] + " = " + std::to_string(qf[j]) +
+      throw InputError("qf: " + m.joint_names[j] + " = " + numberText(qf[j]) +
                        " is outside its limits");
   }
   // the integrator's own checks (tolerances, step limits, order, solvers) too, so that every

@@ -61,7 +61,7 @@ std::vector<BadCase> badCases() {
       {"short_vector", robot("", "", "100", "0 1"), "joint 'j1' <axis xyz>: expected 3 numbers, got 2"},
       {"not_psd", robot("", "", "100", "0 0 1", "revolute", R"(ixx="0.1" ixy="0" ixz="0" iyy="-0.1" iyz="0" izz="0.05")"), "link 'l1': inertia is not positive semi-definite"},
       {"nan_inertia", robot("", "", "100", "0 0 1", "revolute", R"(ixx="0.1" ixy="NaN" ixz="0" iyy="0.1" iyz="0" izz="0.05")"), "link 'l1' <inertia ixy>: 'NaN' is not a finite number"},
-      {"bad_limits", [] { std::string t = robot(); t.replace(t.find("lower=\"-3\" upper=\"3\""), 21, "lower=\"2\" upper=\"1\""); return t; }(), "joint 'j1': lower limit 2.000000 is above upper limit 1.000000"},
+      {"bad_limits", [] { std::string t = robot(); t.replace(t.find("lower=\"-3\" upper=\"3\""), 21, "lower=\"2\" upper=\"1\""); return t; }(), "joint 'j1': lower limit 2 is above upper limit 1"},
       {"xml_error", "<robot name='x'><link name='a'></robot>", "XML error"},
       {"not_urdf", "<sdf version='1.6'/>", "no <robot> element"},
       {"no_links", "<robot name='x'/>", "robot has no <link>"},
@@ -146,6 +146,28 @@ TEST(UrdfMessy, UsableOdditiesLoadWithWarnings) {
   EXPECT_TRUE(test::isClose(m.frames[m.end_effectors[0]].placement.p, Vec3(1, 0, 0), 1e-15, 0));
   EXPECT_TRUE(std::isinf(m.upper[0]));
   EXPECT_TRUE(test::isClose(m.joint_axis[0], Vec3(0, 0, 1), 1e-15, 0));
+}
+
+// an inertia that is positive semi-definite to rounding loads (iCub writes all-zero tensors with
+// ixz = 2.40741e-35); the tolerance is 1e-9 of the largest principal moment or 1e-20 kg m^2
+// (inertiaTolerance); numbers in messages keep their significant digits (%g), not six decimals
+TEST(UrdfMessy, InertiaPsdToRoundingLoadsAndMessagesKeepSignificantDigits) {
+  const Model m = parseUrdfString(
+      robot("", "", "100", "0 0 1", "revolute", R"(ixx="0" ixy="0" ixz="2.40741e-35" iyy="0" iyz="0" izz="0")"));
+  EXPECT_EQ(m.njoints, 2);
+  EXPECT_NO_THROW(parseUrdfString(
+      robot("", "", "100", "0 0 1", "revolute", R"(ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="-5e-16")")));
+  try {
+    parseUrdfString(robot("", "", "100", "0 0 1", "revolute", R"(ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="-3e-8")"));
+    ADD_FAILURE() << "an inertia with a principal moment of -3e-8 kg m^2 loaded";
+  } catch (const ModelError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("principal moments -3e-08, 1e-07, 1e-07 kg m^2"));
+    EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("0.000000")));
+  }
+  const Model tri = parseUrdfString(
+      robot("", "", "100", "0 0 1", "revolute", R"(ixx="1e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="5e-7")"));
+  ASSERT_FALSE(tri.warnings.empty());
+  EXPECT_THAT(tri.warnings.front(), HasSubstr("(1e-07 + 2e-07 < 5e-07)"));
 }
 
 TEST(UrdfOrder, DepthFirstChildrenInFileOrder) {
