@@ -178,6 +178,19 @@ void finalizeModel(Model& m) {
                      "cannot be simulated");
 }
 
+std::vector<int> jointsMovingNoInertia(const Model& m) {
+  std::vector<int> out;
+  for (int i = 1; i < m.nb; ++i) {
+    double mass = 0.0, inertia = 0.0;
+    for (int k = i; k < m.subtree_end[i]; ++k) {
+      mass += m.mass[k];
+      inertia += m.inertia[k].trace();
+    }
+    if (mass == 0.0 && inertia == 0.0) out.push_back(i - 1);
+  }
+  return out;
+}
+
 namespace {
 
 // applies edit to a copy, finalises it (which validates) and only then replaces the model, so a

@@ -97,6 +97,11 @@ struct Model {
 /// Throws ModelError naming the problem.
 void finalizeModel(Model& model);
 
+/// The joints whose subtree has neither mass nor rotational inertia: their joint-space inertia is
+/// zero, so the mass matrix is singular and no torque can drive them (the planner is not
+/// affected; the torque-level simulation refuses such a model).
+std::vector<int> jointsMovingNoInertia(const Model& model);
+
 // ---- changing a finalised Model ----
 // Some fields are derived from others when the model is finalised (total_mass, the inertia and
 // placement fast paths, arms, ...), and algorithms read either kind. Assigning a field of a

@@ -2,6 +2,7 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -21,6 +22,7 @@ struct UrdfLink {
   std::string name;
   int line = 0;
   double mass = 0.0;
+  bool has_inertial = false;  // an <inertial> element was given
   Vec3 com = Vec3::Zero();    // link frame
   Mat3 inertia = Mat3::Zero();  // about the CoM, link axes
 };
@@ -124,6 +126,7 @@ UrdfLink Parser::readLink(const tinyxml2::XMLElement* e) {
   const std::string ctx = "link '" + L.name + "'";
   const tinyxml2::XMLElement* in = e->FirstChildElement("inertial");
   if (!in) return L;
+  L.has_inertial = true;
   const Pose X = origin(in, ctx + " <inertial>");
   const tinyxml2::XMLElement* me = in->FirstChildElement("mass");
   if (me && !number(me, "value", ctx, &L.mass)) fail(me->GetLineNum(), ctx + " <mass> has no value");
@@ -237,6 +240,10 @@ void Parser::visit(int l, int body, const Pose& placement) {
       visit(child, body, placement * J.origin);
       continue;
     }
+    // a link that starts a moving body but has no <inertial> is massless: say so (a frame hung
+    // on a fixed joint, e.g. a tool frame, is massless by intent and not reported)
+    if (!links_[child].has_inertial)
+      warn(links_[child].line, "link '" + J.child + "' has no <inertial>: taken as massless");
     const int nb = model_.nb++;
     model_.parent.push_back(body);
     model_.body_names.push_back(J.child);
@@ -263,6 +270,14 @@ Model Parser::run(const std::string& text) {
     fail(doc.ErrorLineNum(), std::string("XML error: ") + doc.ErrorStr());
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (!robot) fail(0, "no <robot> element: not a URDF file");
+  // xacro macros, properties and arguments would be ignored and parts of the robot vanish
+  for (const char* mark : {"<xacro:", "${", "$(arg", "$(find"}) {
+    const std::size_t at = text.find(mark);
+    if (at == std::string::npos) continue;
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+    fail(line, std::string("this is a xacro file ('") + mark + "...'): expand it with xacro first "
+               "(xacro FILE.urdf.xacro > FILE.urdf)");
+  }
   model_.name = robot->Attribute("name") ? robot->Attribute("name") : "";
   model_.source = source_;
   model_.urdf_text = text;
@@ -340,16 +355,10 @@ Model Parser::run(const std::string& text) {
   }
   finalizeModel(model_);
   // joints that move nothing cannot be driven by torques
-  for (int i = 1; i < model_.nb; ++i) {
-    double mass = 0.0, inertia = 0.0;
-    for (int k = i; k < model_.subtree_end[i]; ++k) {
-      mass += model_.mass[k];
-      inertia += model_.inertia[k].trace();
-    }
-    if (mass == 0.0 && inertia == 0.0)
-      warn(0, "joint '" + model_.joint_names[i - 1] +
-                  "' moves no mass or inertia (its joint-space inertia is zero)");
-  }
+  for (const int j : jointsMovingNoInertia(model_))
+    warn(0, "joint '" + model_.joint_names[j] +
+                "' moves no mass or inertia (its joint-space inertia is zero): plans work, but "
+                "`rnsim simulate` refuses the model (its mass matrix is singular)");
   return model_;
 }
 

@@ -126,6 +126,13 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
   cfg.validate();
+  // the torque-level dynamics need a positive definite mass matrix: refused up front, not as a
+  // failed factorisation in the first step
+  const std::vector<int> no_inertia = jointsMovingNoInertia(model);
+  if (!no_inertia.empty())
+    throw InputError(model.source + ": joint '" + model.joint_names[no_inertia.front()] +
+                     "' moves no mass or inertia: the torque-level simulation needs every joint to "
+                     "carry inertia (the mass matrix is singular)");
   if (plan.q.empty() || static_cast<int>(plan.q.front().size()) != n)
     throw InputError("plan: joint_position has " +
                      std::to_string(plan.q.empty() ? 0 : plan.q.front().size()) +

@@ -2,6 +2,7 @@
 // from the free-floating inverse dynamics reproduce the planned motion with the base free, the
 // base attitude stays put and momentum stays zero; PD tracking corrects a perturbed start; with
 // no torques at all nothing moves.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "engine/urdf.hpp"
@@ -199,6 +200,29 @@ TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
   // implicit like BDF: steps of the same order, not the stiff explicit-type step count
   EXPECT_LT(ida.stats.steps, 3 * bdf.stats.steps);
   std::printf("steps: BDF %ld, IDA %ld\n", bdf.stats.steps, ida.stats.steps);
+}
+
+// a joint that moves no mass or inertia makes the mass matrix singular: the simulation refuses the
+// model up front, naming the joint (it used to fail in its first step as a numerical failure)
+TEST(Simulate, RefusesAJointThatMovesNoInertia) {
+  const Model plain = test::loadModel("paper_dual6dof.urdf");
+  std::string urdf = plain.urdf_text;
+  urdf.insert(urdf.rfind("</robot>"),
+              "<joint name=\"empty_joint\" type=\"revolute\"><parent link=\"" + plain.body_names[0] +
+                  "\"/><child link=\"empty_link\"/><axis xyz=\"0 0 1\"/>"
+                  "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint><link name=\"empty_link\"/>\n");
+  const Model model = parseUrdfString(urdf, "with_empty_joint.urdf");
+  PlannedMotion plan;
+  plan.time = {0.0, 1.0};
+  plan.q = plan.qd = plan.qdd = std::vector<VecX>(2, VecX::Zero(model.njoints));
+  SimulateConfig cfg;
+  cfg.reference = ReferenceKind::Samples;
+  try {
+    runSimulation(model, plan, cfg);
+    ADD_FAILURE() << "simulated a model with a joint that moves nothing";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("joint 'empty_joint' moves no mass or inertia"));
+  }
 }
 
 }  // namespace

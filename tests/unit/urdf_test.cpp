@@ -56,6 +56,8 @@ std::vector<BadCase> badCases() {
       {"zero_axis", robot("", "", "100", "0 0 0"), "joint 'j1': zero axis"},
       {"negative_mass", robot("", "", "-1"), "link 'base': negative mass"},
       {"nan_mass", robot("", "", "nan"), "link 'base' <mass value>: 'nan' is not a finite number"},
+      {"xacro_include", robot(R"(<xacro:include filename="$(find arm)/arm.xacro"/>)"), "this is a xacro file ('<xacro:...'): expand it with xacro first"},
+      {"xacro_property", robot("", "", "${base_mass}"), "this is a xacro file ('${...'): expand it with xacro first"},
       {"inf_origin", robot("", "", "100", "0 0 1", "revolute", R"(ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.05")", "0.5 inf 0"), "joint 'j1' <origin xyz>: 'inf' is not a finite number"},
       {"garbage_number", robot("", "", "100", "0 0 x1"), "joint 'j1' <axis xyz>: 'x1' is not a number"},
       {"short_vector", robot("", "", "100", "0 1"), "joint 'j1' <axis xyz>: expected 3 numbers, got 2"},
@@ -168,6 +170,23 @@ TEST(UrdfMessy, InertiaPsdToRoundingLoadsAndMessagesKeepSignificantDigits) {
       robot("", "", "100", "0 0 1", "revolute", R"(ixx="1e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="5e-7")"));
   ASSERT_FALSE(tri.warnings.empty());
   EXPECT_THAT(tri.warnings.front(), HasSubstr("(1e-07 + 2e-07 < 5e-07)"));
+}
+
+// a link without <inertial> that a moving joint carries is massless: said, naming the link; a
+// frame on a fixed joint (a tool frame) is massless by intent and not reported; a joint that
+// moves nothing is reported with what it prevents
+TEST(UrdfMessy, LinksWithoutInertialAndJointsMovingNothingAreReported) {
+  const std::string l3 = R"(<link name="l3"/><link name="tool"/>)";
+  const Model m = parseUrdfString(robot(l3, R"(<joint name="j3" type="revolute"><parent link="l1"/><child link="l3"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint><joint name="tool_joint" type="fixed"><parent link="l2"/><child link="tool"/></joint>)"));
+  auto warned = [&](const std::string& s) {
+    for (const auto& w : m.warnings)
+      if (w.find(s) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(warned("link 'l3' has no <inertial>: taken as massless"));
+  EXPECT_FALSE(warned("link 'tool'"));
+  EXPECT_TRUE(warned("joint 'j3' moves no mass or inertia (its joint-space inertia is zero): plans work, but `rnsim simulate` refuses the model"));
+  EXPECT_EQ(jointsMovingNoInertia(m), std::vector<int>{m.jointIndex("j3")});
 }
 
 TEST(UrdfOrder, DepthFirstChildrenInFileOrder) {
