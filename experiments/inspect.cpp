@@ -1,5 +1,7 @@
 #include "experiments/inspect.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 
@@ -7,6 +9,7 @@
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
+#include "engine/rns.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/cli_util.hpp"
 #include "planning/options.hpp"
@@ -30,6 +33,28 @@ nlohmann::json rows(const Eigen::Ref<const MatX>& A) {
     out.push_back(row);
   }
   return out;
+}
+
+// JSON has no infinity: an absent limit is null
+nlohmann::json limitValue(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+const char* jointUnit(JointType t) { return t == JointType::Prismatic ? "m" : "rad"; }
+
+// rank of an arm's coupling as the projection sees it, and whether the block is frozen (full
+// column rank: no motion of the arm is reactionless)
+struct BlockRank {
+  int rank = 0;
+  bool frozen = false;
+};
+BlockRank blockRank(const Model& model, const Workspace& ws, const Arm& a, CouplingKind kind) {
+  RnsOptions o;
+  o.mode = RnsMode::PerArm;
+  o.coupling = kind;
+  RnsWorkspace rws(model, o);
+  factorCoupling(model, ws, rws);
+  for (const auto& b : rws.blocks)
+    if (b.first == a.first_joint) return {b.rank, b.rank >= b.size};
+  return {};
 }
 
 void printMatrix(std::ostream& out, const std::string& title, const Eigen::Ref<const MatX>& A) {
@@ -64,8 +89,20 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
     j["q"] = std::vector<double>(q.data(), q.data() + n);
     j["joints"] = model.joint_names;
     std::vector<std::string> types;
-    for (JointType t : model.joint_type) types.push_back(toString(t));
+    std::vector<std::string> units;
+    for (JointType t : model.joint_type) {
+      types.push_back(toString(t));
+      units.push_back(jointUnit(t));
+    }
     j["joint_types"] = types;
+    j["joint_units"] = units;  // of positions (rad or m); rates and limits per second, efforts N m or N
+    nlohmann::json lim = nlohmann::json::array();
+    for (int jj = 0; jj < n; ++jj)
+      lim.push_back({{"lower", limitValue(model.lower[jj])},
+                     {"upper", limitValue(model.upper[jj])},
+                     {"velocity", limitValue(model.velocity_limit[jj])},
+                     {"effort", limitValue(model.effort_limit[jj])}});
+    j["joint_limits"] = lim;  // null: none given
     j["arms"] = nlohmann::json::array();
     for (const Arm& a : model.arms) {
       nlohmann::json ja;
@@ -80,6 +117,11 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
       Eigen::JacobiSVD<MatX> svd(A);
       const VecX sv = svd.singularValues();
       ja["Ht_bm_singular_values"] = std::vector<double>(sv.data(), sv.data() + sv.size());
+      // the arm as a per-arm RNS block: its rank and whether it is frozen, per coupling kind
+      for (const CouplingKind kind : {CouplingKind::Angular, CouplingKind::Full}) {
+        const BlockRank br = blockRank(model, ws, a, kind);
+        ja["rns_block"][toString(kind)] = {{"rank", br.rank}, {"frozen", br.frozen}};
+      }
       j["arms"].push_back(ja);
     }
     j["total_mass"] = ws.M;
@@ -100,17 +142,24 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   out << "centre of mass (base frame) " << ws.g.transpose() << " m\n";
   out << "bodies " << model.nb << ", joints " << n << ", arms " << model.arms.size() << "\n\n";
   out << "joint order (depth first from the base, children in file order):\n";
+  std::size_t width = 8;
+  for (const std::string& name : model.joint_names) width = std::max(width, name.size() + 2);
   for (int jj = 0; jj < n; ++jj) {
-    out << "  " << std::setw(3) << jj << "  " << std::left << std::setw(24) << model.joint_names[jj]
-        << std::right << std::setw(11) << toString(model.joint_type[jj]) << "  arm "
-        << model.arms[model.armOfJoint(jj)].name << "  limits [" << model.lower[jj] << ", "
-        << model.upper[jj] << "]  q = " << q[jj] << "\n";
+    const char* unit = jointUnit(model.joint_type[jj]);
+    out << "  " << std::setw(3) << jj << "  " << std::left << std::setw(static_cast<int>(width))
+        << model.joint_names[jj] << std::right << std::setw(11) << toString(model.joint_type[jj])
+        << "  arm " << model.arms[model.armOfJoint(jj)].name << "  limits [" << model.lower[jj]
+        << ", " << model.upper[jj] << "] " << unit << "  q = " << q[jj] << " " << unit << "\n";
   }
   out << "\narms:\n";
   for (const Arm& a : model.arms) {
     out << "  " << a.name << ": joints " << a.first_joint << ".." << a.first_joint + a.num_joints - 1
         << "; end effectors";
     for (int e : a.end_effectors) out << " " << model.frames[model.end_effectors[e]].name;
+    for (const CouplingKind kind : {CouplingKind::Angular, CouplingKind::Full}) {
+      const BlockRank br = blockRank(model, ws, a, kind);
+      out << "; " << toString(kind) << " coupling rank " << br.rank << (br.frozen ? " (frozen)" : "");
+    }
     out << "\n";
   }
   out << "\nconventions: " << kConventions << "\n\n";

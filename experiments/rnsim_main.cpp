@@ -48,9 +48,10 @@ const FrontOption kInspectOptions[] = {
     {"model", "path", "URDF file; its root link is the free-floating base (required)"},
     {"q", "list", "joint positions, comma-separated, rad (m for prismatic), in the joint order printed; "
                   "default all zero"},
-    {"json", "flag", "print one JSON object: joints, joint_types, arms [{name, joints, end_effectors, Ht_bm, "
-                     "Ht_bm_singular_values}], total_mass, center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm "
-                     "(row-major nested lists), warnings, conventions"},
+    {"json", "flag", "print one JSON object: joints, joint_types, joint_units (rad or m), joint_limits "
+                     "[{lower, upper, velocity, effort}, null where none], arms [{name, joints, end_effectors, "
+                     "Ht_bm, Ht_bm_singular_values, rns_block {angular, full: {rank, frozen}}}], total_mass, "
+                     "center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm (row-major nested lists), warnings, conventions"},
 };
 const FrontOption kPlanFrontOptions[] = {
     {"model", "path", "URDF file; its root link is the free-floating base (required, here or in the config file)"},

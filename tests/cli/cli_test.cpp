@@ -73,6 +73,33 @@ std::string planArgs(const std::string& out, const std::string& extra = "") {
          " " + extra;
 }
 
+// joint types, units, limits (null where the URDF gives none) and each arm's RNS block rank and
+// whether it is frozen, on the model with a prismatic joint and a 3-joint arm (its 3 x 3 angular
+// coupling has full rank: frozen)
+TEST(CliInspect, JsonHasJointLimitsUnitsAndTheBlocks) {
+  const CmdResult r = run("inspect --model " + test::sourcePath("models/tri_arm.urdf") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::size_t n = j["joints"].size();
+  ASSERT_EQ(j["joint_types"].size(), n);
+  ASSERT_EQ(j["joint_units"].size(), n);
+  ASSERT_EQ(j["joint_limits"].size(), n);
+  for (std::size_t k = 0; k < n; ++k) {
+    EXPECT_EQ(j["joint_units"][k], j["joint_types"][k] == "prismatic" ? "m" : "rad") << k;
+    for (const char* key : {"lower", "upper", "velocity", "effort"})
+      EXPECT_TRUE(j["joint_limits"][k].contains(key)) << k << key;
+  }
+  EXPECT_EQ(j["joint_types"][2], "prismatic");
+  // the continuous wrist roll has no position limits
+  bool any_unlimited = false;
+  for (std::size_t k = 0; k < n; ++k) any_unlimited = any_unlimited || j["joint_limits"][k]["upper"].is_null();
+  EXPECT_TRUE(any_unlimited);
+  ASSERT_EQ(j["arms"].size(), 3u);
+  EXPECT_EQ(j["arms"][0]["rns_block"]["angular"]["rank"], 3);
+  EXPECT_EQ(j["arms"][0]["rns_block"]["angular"]["frozen"], true);   // 3 joints, rank 3
+  EXPECT_EQ(j["arms"][2]["rns_block"]["angular"]["frozen"], false);  // 10 joints
+}
+
 TEST(CliInspect, JsonHasTheDocumentedKeys) {
   const CmdResult r = run("inspect --model " + kModel + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
