@@ -14,6 +14,7 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       options_(options),
       ws_(model),
       rws_(model, options.rns),
+      dws_(model),
       tmp1_(VecX::Zero(model.njoints)),
       tmp2_(VecX::Zero(model.njoints)),
       tmp3_(VecX::Zero(model.njoints)),
@@ -99,6 +100,7 @@ ReactionlessSample ReactionlessOde::makeSample() const {
   ReactionlessSample s;
   s.joint_velocity = VecX::Zero(model_.njoints);
   s.joint_acceleration = VecX::Zero(model_.njoints);
+  s.joint_torque = VecX::Zero(model_.njoints);
   s.end_effector_position = Mat3X::Zero(3, static_cast<int>(model_.end_effectors.size()));
   return s;
 }
@@ -232,6 +234,10 @@ void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s)
     s.end_effector_position.col(e) = r0 + R * (framePose(model_, ws_, model_.end_effectors[e]).p);
   // exact singular values for the output (the projection only needed a bound)
   s.sigma_ratio = factorCoupling(model_, ws_, rws_);
+  // the torques that drive this motion with the base free (no gravity: they do not depend on the
+  // base pose, so the base-axes kinematics of jointRates serve)
+  inverseDynamics(model_, ws_, dws_, twist_b_, theta_dot_, s.joint_acceleration);
+  s.joint_torque = dws_.tau;
 }
 
 double ReactionlessOde::attitudeDeviation(const Vec4& q, const Vec4& q_ref) {

@@ -22,6 +22,7 @@
 ///   g1 = max_j |theta_j - theta_goal_j| - goal_tol        goal reached
 ///   g2 = min_blocks sigma_min/sigma_max - singular_stop   algorithmic singularity
 ///   g3 = min_j min(theta_j - lower_j, upper_j - theta_j)  joint limit crossed
+#include "engine/dynamics.hpp"
 #include "engine/rns.hpp"
 #include "engine/workspace.hpp"
 
@@ -44,6 +45,7 @@ struct ReactionlessSample {
   Vec3 angular_momentum;          ///< about the system CoM, world, kg m^2/s
   Mat3X end_effector_position;    ///< world, m (3 x E)
   double sigma_ratio = 1.0;       ///< min over blocks of sigma_min / sigma_max
+  VecX joint_torque;              ///< (N) the free-floating inverse dynamics of the motion, N m or N
 };
 
 class ReactionlessOde {
@@ -107,6 +109,7 @@ class ReactionlessOde {
   ReactionlessOptions options_;
   Workspace ws_;
   RnsWorkspace rws_;
+  DynamicsWorkspace dws_;  // the sample's joint torques (evaluate)
   // scratch of jointAcceleration (no allocation in the simulation's right-hand side)
   VecX tmp1_, tmp2_, tmp3_, zdd_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> rrt_;

@@ -131,6 +131,9 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("segments", static_cast<long long>(r.segments.size()));
   f.setAttribute("min_coupling_singular_value_ratio", r.min_sigma_ratio);
   f.setAttribute("frozen_blocks", static_cast<long long>(r.frozen_blocks));
+  f.setAttribute("max_velocity_limit_ratio", r.max_velocity_ratio);
+  f.setAttribute("max_effort_limit_ratio", r.max_effort_ratio);
+  f.setAttribute("shortest_tf_within_limits", r.shortest_tf_within_limits);
   f.setAttribute("units", "SI: m, rad, s, kg; angles rad, momentum kg m/s and kg m^2/s");
 
   writeModelGroup(f, model);

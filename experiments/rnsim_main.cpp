@@ -191,6 +191,9 @@ int runPlanCommand(const PlanArgs& a) {
   j["null_space_fraction"] = r.null_fraction;
   j["segments"] = r.segments.size();
   j["frozen_blocks"] = r.frozen_blocks;
+  j["max_velocity_limit_ratio"] = r.max_velocity_ratio;
+  j["max_effort_limit_ratio"] = r.max_effort_ratio;
+  j["shortest_tf_within_limits"] = r.shortest_tf_within_limits;
   return printSummary(j, r.goal_reached);
 }
 

@@ -140,6 +140,13 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* si
     res.max_quaternion_norm_error =
         std::max(res.max_quaternion_norm_error, std::abs(y.segment<4>(3).norm() - 1.0));
     res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
+    for (int j = 0; j < n; ++j) {
+      const double v = model.velocity_limit[j], e = model.effort_limit[j];
+      if (v > 0.0 && std::isfinite(v))
+        res.max_velocity_ratio = std::max(res.max_velocity_ratio, std::abs(s.joint_velocity[j]) / v);
+      if (e > 0.0 && std::isfinite(e))
+        res.max_effort_ratio = std::max(res.max_effort_ratio, std::abs(s.joint_torque[j]) / e);
+    }
   };
   // |P e| / |e| at the current joint angles (0 when the error lies in the row space)
   auto nullFraction = [&]() {
@@ -243,6 +250,8 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* si
   res.goal_error_norm = (y.tail(n) - goal).norm();
   res.null_fraction = nullFraction();
   res.final_base_displacement = (y.head<3>() - r_start).norm();
+  res.shortest_tf_within_limits =
+      cfg.tf * std::max(res.max_velocity_ratio, std::sqrt(res.max_effort_ratio));
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

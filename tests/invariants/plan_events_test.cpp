@@ -229,6 +229,40 @@ TEST(PlanEvents, ARunEndingAtItsStartFlagsItsSample) {
   EXPECT_TRUE(b.segments.empty());
 }
 
+// the robot's velocity and effort limits: the summary's largest ratios scale as 1/tf and 1/tf^2
+// (the path does not depend on tf), and the shortest tf within the limits it reports is where a
+// brute-force scan over tf (sampled at the same fractions of the segment) first keeps both <= 1
+TEST(PlanLimits, ShortestTfWithinLimitsAgreesWithABruteForceScan) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  auto plan = [&](double tf) {
+    PlanConfig cfg;
+    cfg.q0 = {0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};
+    cfg.qf = {0.7, -0.1, 0.7, -0.1, 0.7, -0.1, 0.7};
+    cfg.tf = tf;
+    cfg.max_segments = 1;
+    cfg.sample_dt = tf / 400.0;
+    cfg.integrator.rtol = 1e-12;
+    cfg.integrator.atol = 1e-14;
+    return runPlan(model, cfg);
+  };
+  const PlanResult nominal = plan(2.0);
+  ASSERT_GT(nominal.max_velocity_ratio, 0.0);
+  ASSERT_GT(nominal.max_effort_ratio, 0.0);
+  const double shortest = nominal.shortest_tf_within_limits;
+  EXPECT_NEAR(shortest, 2.0 * std::max(nominal.max_velocity_ratio, std::sqrt(nominal.max_effort_ratio)), 1e-12);
+  double first_within = 0.0;
+  for (int k = 0; k <= 60; ++k) {
+    const double tf = shortest * (0.7 + 0.01 * k);
+    const PlanResult r = plan(tf);
+    EXPECT_NEAR(r.max_velocity_ratio * tf, nominal.max_velocity_ratio * 2.0, 1e-6 * nominal.max_velocity_ratio * 2.0);
+    EXPECT_NEAR(r.max_effort_ratio * tf * tf, nominal.max_effort_ratio * 4.0, 1e-6 * nominal.max_effort_ratio * 4.0);
+    if (first_within == 0.0 && r.max_velocity_ratio <= 1.0 && r.max_effort_ratio <= 1.0) first_within = tf;
+  }
+  // the scan's first tf within the limits is the first scan point at or past the shortest tf
+  EXPECT_GE(first_within, shortest * (1.0 - 1e-6));
+  EXPECT_LT(first_within, shortest * 1.0100001);
+}
+
 // bad input is refused before anything else: a model whose null space is empty (every block
 // frozen: sliders under full coupling) stops the plan at its start, yet a bad integrator option
 // is reported first, not after a written "empty_null_space" file
