@@ -405,7 +405,9 @@ def markdown_table(header, rows):
 def summary_markdown(runs):
     header = ["run", "rns", "coupling", "segments", "stop_reason", "goal_error (max-abs, rad)",
               "max attitude dev. (rad)", "max base disp. (m)", "max abs(L) (kg m^2/s)",
-              "null-space fraction at end", "RHS evaluations", "wall time (ms)"]
+              "null-space fraction at end", "RHS evaluations"]
+    # no wall time: one absolute time on a shared machine says little (RHS evaluations measure the
+    # cost and are the same on every run)
     rows = []
     for name in RUNS:
         run = runs[name]
@@ -413,8 +415,7 @@ def summary_markdown(runs):
         rows.append([name, run["rns"], run["coupling"], str(int(a["segments"])), a["stop_reason"],
                      sig3(a["goal_error"]), sig3(a["max_attitude_deviation"]),
                      sig3(a["max_base_displacement"]), sig3(a["max_angular_momentum"]),
-                     sig3(a["null_space_fraction"]), str(int(a["rhs_evaluations"])),
-                     sig3(1e3 * float(a["wall_seconds"]))])
+                     sig3(a["null_space_fraction"]), str(int(a["rhs_evaluations"]))])
     lines = markdown_table(header, rows)
     lines += ["", revision_line(runs, RUNS)]
     return "\n".join(lines) + "\n"
