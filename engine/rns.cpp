@@ -71,6 +71,10 @@ void checkFits(const Model& m, const Workspace& ws, const RnsWorkspace& rws) {
   if (!ws.fits(m)) throw InputError("workspace: built for another model");
 }
 
+// rank cutoff of a block: a row (singular value) at or below kRankDrop |A|_F is dependent, its
+// direction already removed (the Gram-Schmidt of factorBlock and the rank of couplingSigmaRatio)
+constexpr double kRankDrop = 64.0 * std::numeric_limits<double>::epsilon();
+
 // below this cheap bound on sigma_min / sigma_max the Cholesky fast path hands over to
 // Gram-Schmidt: above it kappa(A) <= 1e4, so the Gram matrix loses at most eps kappa^2 ~ 2e-8
 // and the two projection sweeps leave (eps kappa^2)^2 ~ 5e-16 relative. (The paper model's
@@ -143,7 +147,7 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
   double anorm2 = 0.0;
   for (int c = 0; c < n; ++c)
     for (int r = 0; r < b.rows; ++r) anorm2 += a[r + c * lda] * a[r + c * lda];
-  const double drop = 64.0 * std::numeric_limits<double>::epsilon() * std::sqrt(anorm2);
+  const double drop = kRankDrop * std::sqrt(anorm2);
   b.rank = 0;
   b.sweeps = 1;
   b.R.setZero(b.rows, b.rows);
@@ -257,10 +261,9 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
     // the rank as the projection's Gram-Schmidt sees it: singular values above 64 eps |A|_F
     double trace = 0.0;
     for (int k = 0; k < b.rows; ++k) trace += lam[k];
-    const double drop = 64.0 * std::numeric_limits<double>::epsilon();
     int rank = 0;
     for (int k = 0; k < b.rows; ++k)
-      if (lam[k] > drop * drop * trace) ++rank;
+      if (lam[k] > kRankDrop * kRankDrop * trace) ++rank;
     // a frozen block (it stays still) or one with nothing to remove: no singularity to watch
     if (rank >= b.size || rank == 0) continue;
     // the smallest of the min(size, rows) singular values the block can have

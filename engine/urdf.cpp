@@ -270,13 +270,24 @@ Model Parser::run(const std::string& text) {
     fail(doc.ErrorLineNum(), std::string("XML error: ") + doc.ErrorStr());
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (!robot) fail(0, "no <robot> element: not a URDF file");
-  // xacro macros, properties and arguments would be ignored and parts of the robot vanish
-  for (const char* mark : {"<xacro:", "${", "$(arg", "$(find"}) {
-    const std::size_t at = text.find(mark);
-    if (at == std::string::npos) continue;
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
-    fail(line, std::string("this is a xacro file ('") + mark + "...'): expand it with xacro first "
-               "(xacro FILE.urdf.xacro > FILE.urdf)");
+  // xacro macros, properties and arguments would be ignored and parts of the robot vanish: any
+  // element named xacro:... or attribute holding ${...} or $(...) (the parsed tree, so comments
+  // do not count), walked without recursion
+  std::vector<const tinyxml2::XMLElement*> stack = {robot};
+  while (!stack.empty()) {
+    const tinyxml2::XMLElement* e = stack.back();
+    stack.pop_back();
+    const std::string name = e->Name();
+    if (name.rfind("xacro:", 0) == 0)
+      fail(e->GetLineNum(), "this is a xacro file ('<" + name + ">'): expand it with xacro first "
+                            "(xacro FILE.urdf.xacro > FILE.urdf)");
+    for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+      const std::string v = a->Value();
+      if (v.find("${") != std::string::npos || v.find("$(") != std::string::npos)
+        fail(e->GetLineNum(), "this is a xacro file ('" + v + "'): expand it with xacro first "
+                              "(xacro FILE.urdf.xacro > FILE.urdf)");
+    }
+    for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) stack.push_back(c);
   }
   model_.name = robot->Attribute("name") ? robot->Attribute("name") : "";
   model_.source = source_;

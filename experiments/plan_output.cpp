@@ -1,6 +1,7 @@
 #include "experiments/plan_output.hpp"
 
 #include <sstream>
+#include <stdexcept>
 #include <iomanip>
 
 #include "experiments/io/h5.hpp"
@@ -89,7 +90,8 @@ std::string configToYaml(const PlanJob& job) {
 }
 
 PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model)
-    : file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
+    : joints_(model.njoints),
+      file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
       rows_(trajectory_group_, model.njoints, static_cast<int>(model.end_effectors.size())),
       sigma_(rows_.addSeries("coupling_min_singular_value", {}, "1")),
       event_(rows_.addSeries("sample_event", {}, "1", /*integers=*/true)) {
@@ -120,6 +122,8 @@ void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s
 void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanResult& r) {
   const PlanConfig& c = job.plan;
   const std::size_t N = static_cast<std::size_t>(model.njoints);
+  if (model.njoints != joints_ || c.qf.size() != N)
+    throw std::logic_error("PlanFileWriter::finish: model or goal of another plan");
   h5::File& f = file_;
   rows_.finish();
 
@@ -184,7 +188,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
 void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
                    const PlanResult& r) {
   if (r.time.size() != static_cast<std::size_t>(r.samples))
-    throw InputError("writePlanFile: the result's samples were streamed, not kept (use PlanFileWriter)");
+    throw std::logic_error("writePlanFile: the result's samples were streamed, not kept (use PlanFileWriter)");
   PlanFileWriter w(path, model);
   for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
   w.finish(model, job, r);

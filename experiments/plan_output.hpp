@@ -22,10 +22,14 @@ std::string configToYaml(const PlanJob& job);
 class PlanFileWriter : public PlanSampleSink {
  public:
   PlanFileWriter(const std::string& path, const Model& model);
+  PlanFileWriter(const PlanFileWriter&) = delete;  // its series refer to its own members
+  PlanFileWriter& operator=(const PlanFileWriter&) = delete;
   void sample(double t, const VecX& state, const ReactionlessSample& sample, int event) override;
+  /// model and job must be those the plan ran with (same joints as the constructor's model).
   void finish(const Model& model, const PlanJob& job, const PlanResult& result);
 
  private:
+  int joints_;
   h5::File file_;
   h5::Group trajectory_group_;
   TrajectoryWriter rows_;

@@ -1,6 +1,7 @@
 #include "experiments/simulate.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "engine/error.hpp"
 #include "experiments/io/h5.hpp"
@@ -99,6 +100,7 @@ void SimulationFileWriter::sample(double t, const VecX& y, const VecX& accel, co
 
 void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, const SimulateConfig& c,
                                   const SimulateResult& r) {
+  if (model.njoints != n_) throw std::logic_error("SimulationFileWriter::finish: model of another simulation");
   h5::File& f = file_;
   rows_.finish();
   // ---- root: format and summary (the planner's names, plus tracking) ----
@@ -130,7 +132,7 @@ void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, cons
 void writeSimulationFile(const std::string& path, const Model& model, const PlanFile& plan,
                          const SimulateConfig& c, const SimulateResult& r) {
   if (r.time.size() != static_cast<std::size_t>(r.samples))
-    throw InputError("writeSimulationFile: the result's samples were streamed, not kept (use SimulationFileWriter)");
+    throw std::logic_error("writeSimulationFile: the result's samples were streamed, not kept (use SimulationFileWriter)");
   SimulationFileWriter w(path, model);
   for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.accel[i], r.sample[i]);
   w.finish(model, plan, c, r);

@@ -26,6 +26,8 @@ PlanFile readPlanFile(const std::string& path);
 class SimulationFileWriter : public SimulationSampleSink {
  public:
   SimulationFileWriter(const std::string& path, const Model& model);
+  SimulationFileWriter(const SimulationFileWriter&) = delete;  // its series refer to its own members
+  SimulationFileWriter& operator=(const SimulationFileWriter&) = delete;
   void sample(double t, const VecX& state, const VecX& accel, const FreeFloatingSample& sample) override;
   void finish(const Model& model, const PlanFile& plan, const SimulateConfig& config,
               const SimulateResult& result);

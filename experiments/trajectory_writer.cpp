@@ -26,7 +26,7 @@ TrajectoryWriter::Series TrajectoryWriter::make(const std::string& name,
 }
 
 TrajectoryWriter::TrajectoryWriter(h5::Group& g, int joints, int end_effectors)
-    : group_(g), joints_(joints), end_effectors_(end_effectors), ee_row_(3 * end_effectors, 0.0) {
+    : group_(g), end_effectors_(end_effectors), ee_row_(3 * end_effectors, 0.0) {
   const std::size_t N = static_cast<std::size_t>(joints), E = static_cast<std::size_t>(end_effectors);
   time_ = make("time", {}, "s");
   q_ = make("joint_position", {N}, "rad");

@@ -46,6 +46,9 @@ class TrajectoryWriter {
   /// sample's pose), base_linear/angular_velocity, linear/angular_momentum (T, 3),
   /// end_effector_position (T, E, 3).
   TrajectoryWriter(h5::Group& trajectory, int joints, int end_effectors);
+  // it refers to its group and hands out references to its series: not copied, not moved
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
 
   /// Appends one row to every shared dataset.
   void append(const TrajectorySample& sample);
@@ -61,7 +64,7 @@ class TrajectoryWriter {
 
  private:
   h5::Group& group_;
-  int joints_, end_effectors_;
+  int end_effectors_;
   Series make(const std::string& name, const std::vector<std::size_t>& row_dims,
               const std::string& units, bool integers = false);
   Series time_, q_, qd_, qdd_, base_position_, base_orientation_, attitude_, displacement_, v_, w_, P_,

@@ -1,9 +1,12 @@
 #include "planning/options.hpp"
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 
@@ -294,8 +297,13 @@ template <class C, class Ref>
 OptionSpec<C> integer(const char* name, Ref ref, OptionRange range, const char* help) {
   OptionSpec<C> o = row<C>(name, OptionType::Integer, help);
   o.range = std::move(range);
-  o.set = [ref](C& c, const OptionValue& v) {
+  o.set = [ref, name](C& c, const OptionValue& v) {
     using T = std::remove_reference_t<decltype(ref(c))>;
+    // the range is checked on the long long; the field may be narrower (an int wraps silently)
+    if (v.integer < static_cast<long long>(std::numeric_limits<T>::min()) ||
+        v.integer > static_cast<long long>(std::numeric_limits<T>::max()))
+      throw InputError(std::string(name) + ": " + std::to_string(v.integer) + " is out of range (at most " +
+                       std::to_string(std::numeric_limits<T>::max()) + ")");
     ref(c) = static_cast<T>(v.integer);
   };
   o.get = [ref](const C& c) { return OptionValue::ofInteger(static_cast<long long>(ref(c))); };

@@ -58,7 +58,6 @@ struct SegmentRecord {
   IntegratorStats stats;
 };
 
-/// The sampled trajectory and summary of a run.
 /// Receives a run's samples as they are produced, in time order (to stream them to a file, say).
 /// With a sink, PlanResult's per-sample vectors stay empty, so memory does not grow with the
 /// number of samples; the summary is computed either way.

@@ -202,6 +202,41 @@ TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
   std::printf("steps: BDF %ld, IDA %ld\n", bdf.stats.steps, ida.stats.steps);
 }
 
+// a plan handed to the library directly is checked as a file's would be: too few samples,
+// mismatched series, an inconsistent planner set-up are refused ("plan: ..."), not read past
+TEST(Simulate, RefusesAnInconsistentPlan) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  const int n = model.njoints;
+  PlannedMotion good;
+  good.time = {0.0, 1.0};
+  good.q = good.qd = good.qdd = std::vector<VecX>(2, VecX::Zero(n));
+  SimulateConfig samples;
+  samples.reference = ReferenceKind::Samples;
+  auto refused = [&](const PlannedMotion& p, const SimulateConfig& c) {
+    try {
+      runSimulation(model, p, c);
+    } catch (const InputError& e) {
+      return std::string(e.what()).rfind("plan: ", 0) == 0;
+    }
+    return false;
+  };
+  PlannedMotion one = good;
+  one.time = {0.0};
+  one.q = one.qd = one.qdd = std::vector<VecX>(1, VecX::Zero(n));
+  EXPECT_TRUE(refused(one, samples));
+  PlannedMotion short_rates = good;
+  short_rates.qd.pop_back();
+  EXPECT_TRUE(refused(short_rates, samples));
+  PlannedMotion wrong_width = good;
+  wrong_width.qdd[1] = VecX::Zero(n - 1);
+  EXPECT_TRUE(refused(wrong_width, samples));
+  PlannedMotion no_segments = good;
+  no_segments.has_planner = true;
+  no_segments.tf = 1.0;
+  no_segments.goal = VecX::Zero(n);
+  EXPECT_TRUE(refused(no_segments, SimulateConfig{}));  // plan-ode reference, segment times empty
+}
+
 // a joint that moves no mass or inertia makes the mass matrix singular: the simulation refuses the
 // model up front, naming the joint (it used to fail in its first step as a numerical failure)
 TEST(Simulate, RefusesAJointThatMovesNoInertia) {

@@ -150,6 +150,17 @@ TEST(Options, MessagesNameTheOptionAsGivenAndByName) {
   EXPECT_NO_THROW(findOption(p, "atol")->parse("0", "--atol"));
 }
 
+// an integer beyond the field's type is refused, not wrapped (5e9 into max_segments, an int,
+// became 705032704)
+TEST(Options, IntegersBeyondTheFieldTypeAreRefused) {
+  PlanConfig c;
+  EXPECT_THAT(errorOf([&] { applyOptions(planOptions(), c, {{"max_segments", {"5000000000", "--max-segments"}}}); }),
+              ::testing::HasSubstr("max_segments: 5000000000 is out of range"));
+  EXPECT_EQ(c.max_segments, PlanConfig{}.max_segments);
+  applyOptions(planOptions(), c, {{"max_segments", {"2000000000", "--max-segments"}}});
+  EXPECT_EQ(c.max_segments, 2000000000);
+}
+
 TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
   for (const char* name : {"rtol", "atol", "dt", "max_steps", "max_order", "initial_step", "max_step",
                            "nonlinear_solver", "nonlinear_convergence_coef", "linear_solver", "projection"}) {

@@ -56,8 +56,8 @@ std::vector<BadCase> badCases() {
       {"zero_axis", robot("", "", "100", "0 0 0"), "joint 'j1': zero axis"},
       {"negative_mass", robot("", "", "-1"), "link 'base': negative mass"},
       {"nan_mass", robot("", "", "nan"), "link 'base' <mass value>: 'nan' is not a finite number"},
-      {"xacro_include", robot(R"(<xacro:include filename="$(find arm)/arm.xacro"/>)"), "this is a xacro file ('<xacro:...'): expand it with xacro first"},
-      {"xacro_property", robot("", "", "${base_mass}"), "this is a xacro file ('${...'): expand it with xacro first"},
+      {"xacro_include", robot(R"(<xacro:include filename="$(find arm)/arm.xacro"/>)"), "this is a xacro file ('<xacro:include>'): expand it with xacro first"},
+      {"xacro_property", robot("", "", "${base_mass}"), "this is a xacro file ('${base_mass}'): expand it with xacro first"},
       {"inf_origin", robot("", "", "100", "0 0 1", "revolute", R"(ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.05")", "0.5 inf 0"), "joint 'j1' <origin xyz>: 'inf' is not a finite number"},
       {"garbage_number", robot("", "", "100", "0 0 x1"), "joint 'j1' <axis xyz>: 'x1' is not a number"},
       {"short_vector", robot("", "", "100", "0 1"), "joint 'j1' <axis xyz>: expected 3 numbers, got 2"},
@@ -157,6 +157,8 @@ TEST(UrdfMessy, InertiaPsdToRoundingLoadsAndMessagesKeepSignificantDigits) {
   const Model m = parseUrdfString(
       robot("", "", "100", "0 0 1", "revolute", R"(ixx="0" ixy="0" ixz="2.40741e-35" iyy="0" iyz="0" izz="0")"));
   EXPECT_EQ(m.njoints, 2);
+  // a commented-out xacro line is not a xacro file
+  EXPECT_NO_THROW(parseUrdfString(robot(R"(<!-- was: <xacro:include filename="arm.xacro"/> ${x} -->)")));
   EXPECT_NO_THROW(parseUrdfString(
       robot("", "", "100", "0 0 1", "revolute", R"(ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="-5e-16")")));
   try {
