@@ -222,15 +222,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   const PlanFile plan = readPlanFile(a.plan);
   const Model model = parseUrdfString(plan.urdf, a.plan + ":/model/urdf");
   SimulationFileWriter out(a.out, model);
-  SimulateResult r;
-  try {
-    r = runSimulation(model, plan, cfg, &out);
-  } catch (const InputError& e) {
-    // the library names the plan "plan"; the user knows it by its file
-    const std::string msg = e.what();
-    if (msg.rfind("plan: ", 0) == 0) throw InputError(a.plan + ": " + msg.substr(6));
-    throw;
-  }
+  const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
   out.finish(model, plan, cfg, r);
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
   nlohmann::json j = runSummary(a.out, r);

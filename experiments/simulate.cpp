@@ -12,6 +12,7 @@ namespace rnsim {
 PlanFile readPlanFile(const std::string& path) {
   PlanFile p;
   p.path = path;
+  p.source = path;
   h5::File f = h5::File::openReadOnly(path);
   if (!f.hasAttribute("format") || f.readAttributeString("format") != "rnsim.trajectory")
     throw InputError(path + ": not an rnsim trajectory file (root attribute 'format')");

@@ -134,23 +134,23 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
                      "' moves no mass or inertia: the torque-level simulation needs every joint to "
                      "carry inertia (the mass matrix is singular)");
   if (plan.q.empty() || static_cast<int>(plan.q.front().size()) != n)
-    throw InputError("plan: joint_position has " +
+    throw InputError(plan.source + ": joint_position has " +
                      std::to_string(plan.q.empty() ? 0 : plan.q.front().size()) +
                      " columns, the model " + std::to_string(n) + " joints");
   // the plan's own consistency (a file reader checks it too; a library caller may not have)
   const std::size_t T = plan.time.size();
   if (T < 2 || plan.q.size() != T || plan.qd.size() != T || plan.qdd.size() != T)
-    throw InputError("plan: needs at least two samples, with positions, rates and accelerations for each");
+    throw InputError(plan.source + ": needs at least two samples, with positions, rates and accelerations for each");
   for (std::size_t i = 0; i < T; ++i)
     if (plan.qd[i].size() != n || plan.qdd[i].size() != n || plan.q[i].size() != n)
-      throw InputError("plan: sample " + std::to_string(i) + " does not have " + std::to_string(n) + " joints");
+      throw InputError(plan.source + ": sample " + std::to_string(i) + " does not have " + std::to_string(n) + " joints");
   const bool ode_reference = cfg.reference == ReferenceKind::PlanOde;
   if (ode_reference && plan.has_planner &&
       (plan.goal.size() != n || plan.segment_start.empty() ||
        plan.segment_start.size() != plan.segment_end.size() || !(plan.tf > 0.0)))
-    throw InputError("plan: the planner set-up is inconsistent (goal size, segment times, tf)");
+    throw InputError(plan.source + ": the planner set-up is inconsistent (goal size, segment times, tf)");
   if (ode_reference && !plan.has_planner)
-    throw InputError("plan: no planner set-up (/config rns, coupling, tf, qf and /segments) "
+    throw InputError(plan.source + ": no planner set-up (/config rns, coupling, tf, qf and /segments) "
                      "for --reference plan-ode; use --reference samples");
   // as for the planner: a first step over a whole segment would skip the motion
   checkFirstStep(cfg.integrator.initial_step,

@@ -58,6 +58,7 @@ struct SimulateConfig {
 
 /// A planned joint path with what the torque-level simulation needs of it.
 struct PlannedMotion {
+  std::string source = "plan";  ///< what messages call it (the file it was read from, say)
   std::vector<double> time;
   std::vector<VecX> q, qd, qdd;
   BasePose base0;
@@ -102,8 +103,8 @@ struct SimulateResult {
 };
 
 /// Runs the simulation of plan over its time span, sampled at the plan's sample times. Throws
-/// InputError ("plan: ..." for a plan that does not fit the model or the reference), NumericalError
-/// when the integrator fails.
+/// InputError ("SOURCE: ..." for a plan that does not fit the model or the reference, SOURCE its
+/// plan.source), NumericalError when the integrator fails.
 SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& config,
                              SimulationSampleSink* sink = nullptr);
 
