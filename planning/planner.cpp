@@ -6,6 +6,7 @@
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
+#include "planning/base_summary.hpp"
 #include "planning/options.hpp"
 
 namespace rnsim {
@@ -132,13 +133,7 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* si
       res.sample.push_back(s);
       res.sample_event.push_back(event);
     }
-    res.max_attitude_deviation = std::max(
-        res.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), q_start));
-    res.max_base_displacement = std::max(res.max_base_displacement, (y.head<3>() - r_start).norm());
-    res.max_angular_momentum = std::max(res.max_angular_momentum, s.angular_momentum.norm());
-    res.max_linear_momentum = std::max(res.max_linear_momentum, s.linear_momentum.norm());
-    res.max_quaternion_norm_error =
-        std::max(res.max_quaternion_norm_error, std::abs(y.segment<4>(3).norm() - 1.0));
+    detail::addBaseSample(res, y, r_start, q_start, s.linear_momentum, s.angular_momentum);
     res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
     for (int j = 0; j < n; ++j) {
       const double v = model.velocity_limit[j], e = model.effort_limit[j];

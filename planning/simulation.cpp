@@ -5,6 +5,7 @@
 
 #include "engine/error.hpp"
 #include "engine/reactionless_ode.hpp"
+#include "planning/base_summary.hpp"
 #include "planning/options.hpp"
 #include "planning/planner.hpp"
 
@@ -196,14 +197,9 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
       res.accel.push_back(accel);
       res.sample.push_back(s);
     }
-    res.max_attitude_deviation = std::max(
-        res.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), plan.base0.quaternion));
-    res.max_base_displacement = std::max(res.max_base_displacement, (y.head<3>() - r_start).norm());
-    res.max_angular_momentum = std::max(res.max_angular_momentum, s.angular_momentum.norm());
-    res.max_linear_momentum = std::max(res.max_linear_momentum, s.linear_momentum.norm());
+    detail::addBaseSample(res, y, r_start, plan.base0.quaternion, s.linear_momentum, s.angular_momentum);
     res.max_tracking_error = std::max(res.max_tracking_error, s.tracking_error.cwiseAbs().maxCoeff());
     res.max_joint_torque = std::max(res.max_joint_torque, s.joint_torque.cwiseAbs().maxCoeff());
-    res.max_quaternion_norm_error = std::max(res.max_quaternion_norm_error, std::abs(y.segment<4>(3).norm() - 1.0));
     res.kinetic_energy_max = std::max(res.kinetic_energy_max, s.kinetic_energy);
   };
   double t = plan.time.front();
