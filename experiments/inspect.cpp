@@ -40,21 +40,21 @@ nlohmann::json limitValue(double v) { return std::isfinite(v) ? nlohmann::json(v
 
 const char* jointUnit(JointType t) { return t == JointType::Prismatic ? "m" : "rad"; }
 
-// rank of an arm's coupling as the projection sees it, and whether the block is frozen (full
-// column rank: no motion of the arm is reactionless)
+// each arm's coupling rank as the projection sees it (per-arm blocks, in arm order), and whether
+// the block is frozen (full column rank: no motion of the arm is reactionless)
 struct BlockRank {
   int rank = 0;
   bool frozen = false;
 };
-BlockRank blockRank(const Model& model, const Workspace& ws, const Arm& a, CouplingKind kind) {
+std::vector<BlockRank> blockRanks(const Model& model, const Workspace& ws, CouplingKind kind) {
   RnsOptions o;
   o.mode = RnsMode::PerArm;
   o.coupling = kind;
   RnsWorkspace rws(model, o);
   factorCoupling(model, ws, rws);
-  for (const auto& b : rws.blocks)
-    if (b.first == a.first_joint) return {b.rank, b.rank >= b.size};
-  return {};
+  std::vector<BlockRank> out;
+  for (const auto& b : rws.blocks) out.push_back({b.rank, b.rank >= b.size});
+  return out;
 }
 
 void printMatrix(std::ostream& out, const std::string& title, const Eigen::Ref<const MatX>& A) {
@@ -81,6 +81,8 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   computeMassMatrix(model, ws);
   computeCoupling(model, ws);
   const int n = model.njoints;
+  const CouplingKind kinds[] = {CouplingKind::Angular, CouplingKind::Full};
+  const std::vector<BlockRank> ranks[] = {blockRanks(model, ws, kinds[0]), blockRanks(model, ws, kinds[1])};
 
   if (o.json) {
     nlohmann::json j;
@@ -118,9 +120,9 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
       const VecX sv = svd.singularValues();
       ja["Ht_bm_singular_values"] = std::vector<double>(sv.data(), sv.data() + sv.size());
       // the arm as a per-arm RNS block: its rank and whether it is frozen, per coupling kind
-      for (const CouplingKind kind : {CouplingKind::Angular, CouplingKind::Full}) {
-        const BlockRank br = blockRank(model, ws, a, kind);
-        ja["rns_block"][toString(kind)] = {{"rank", br.rank}, {"frozen", br.frozen}};
+      for (int k = 0; k < 2; ++k) {
+        const BlockRank& br = ranks[k][static_cast<std::size_t>(&a - model.arms.data())];
+        ja["rns_block"][toString(kinds[k])] = {{"rank", br.rank}, {"frozen", br.frozen}};
       }
       j["arms"].push_back(ja);
     }
@@ -156,9 +158,9 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
     out << "  " << a.name << ": joints " << a.first_joint << ".." << a.first_joint + a.num_joints - 1
         << "; end effectors";
     for (int e : a.end_effectors) out << " " << model.frames[model.end_effectors[e]].name;
-    for (const CouplingKind kind : {CouplingKind::Angular, CouplingKind::Full}) {
-      const BlockRank br = blockRank(model, ws, a, kind);
-      out << "; " << toString(kind) << " coupling rank " << br.rank << (br.frozen ? " (frozen)" : "");
+    for (int k = 0; k < 2; ++k) {
+      const BlockRank& br = ranks[k][static_cast<std::size_t>(&a - model.arms.data())];
+      out << "; " << toString(kinds[k]) << " coupling rank " << br.rank << (br.frozen ? " (frozen)" : "");
     }
     out << "\n";
   }
