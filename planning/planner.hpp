@@ -90,12 +90,16 @@ struct PlanResult {
   double max_quaternion_norm_error = 0.0;
   double min_sigma_ratio = 1.0;
   int frozen_blocks = 0;                 ///< RNS blocks (arms) with an empty null space at q0: they stay still
-  // the robot's own limits (joints whose URDF gives a positive, finite limit), over the samples:
+  // the robot's own limits (joints whose URDF gives a positive, finite limit), over the written
+  // samples only: the peak between two samples is missed, so both ratios are lower bounds of the
+  // true peaks (and the shortest tf below too short) by as much as the sampling misses; a finer
+  // sample_dt tightens them (default 0.05 s at tf 5: up to 2e-3 relative, measured)
   double max_velocity_ratio = 0.0;       ///< max |theta'_j| / velocity_limit_j
   double max_effort_ratio = 0.0;         ///< max |tau_j| / effort_limit_j (free-floating inverse dynamics)
   /// The shortest segment length at which the same path keeps both ratios <= 1: rates scale as
   /// 1/tf and torques as 1/tf^2 (no gravity; the path does not depend on tf), so
-  /// tf max(velocity ratio, sqrt(effort ratio)). 0 when no joint has a limit or nothing moves.
+  /// tf max(velocity ratio, sqrt(effort ratio)), from the sampled ratios (see above). 0 when no
+  /// joint has a limit or nothing moves.
   double shortest_tf_within_limits = 0.0;
   long rhs_evaluations = 0;              ///< every RHS call, including those for Jacobians
   IntegratorStats stats;                 ///< totals
