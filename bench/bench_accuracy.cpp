@@ -681,7 +681,7 @@ int main(int argc, char** argv) {
     });
     // the plan through a file, as rnsim simulate reads it
     const std::string plan_path = std::string(tmp) + "/" + c.name + "_plan.h5";
-    writePlanFile(plan_path, model, PlanJob{c.model, plan_path, "", ref_cfg}, reference);
+    writePlanFile(plan_path, model, PlanJob{c.model, plan_path, "", ref_cfg, {}}, reference);
     const PlanFile plan = readPlanFile(plan_path);
     std::filesystem::remove(plan_path);
     std::fprintf(stderr, "%s: simulation sweep...\n", c.name.c_str());

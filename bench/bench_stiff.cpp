@@ -40,7 +40,7 @@ PlanFile makePlan(const Model& model, const std::string& model_path, const std::
   cfg.sample_dt = 0.05;
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
-  writePlanFile(file, model, PlanJob{model_path, file, "", cfg}, runPlan(model, cfg));
+  writePlanFile(file, model, PlanJob{model_path, file, "", cfg, {}}, runPlan(model, cfg));
   return readPlanFile(file);
 }
 

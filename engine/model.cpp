@@ -37,6 +37,12 @@ int Model::armOfJoint(int j) const {
   return -1;
 }
 
+bool Model::hasMimicJoints() const {
+  for (int l : mimic_leader)
+    if (l >= 0) return true;
+  return false;
+}
+
 namespace {
 
 // name of an arm from its joints: their common prefix cut back to the last separator
@@ -83,6 +89,25 @@ void finalizeModel(Model& m) {
   }
   m.total_mass = 0.0;
   for (double mi : m.mass) m.total_mass += mi;
+  // mimic relations: none unless given; leaders are independent joints
+  if (m.mimic_leader.empty()) {
+    m.mimic_leader.assign(m.njoints, -1);
+    m.mimic_multiplier.assign(m.njoints, 1.0);
+    m.mimic_offset.assign(m.njoints, 0.0);
+  }
+  if (static_cast<int>(m.mimic_leader.size()) != m.njoints ||
+      static_cast<int>(m.mimic_multiplier.size()) != m.njoints ||
+      static_cast<int>(m.mimic_offset.size()) != m.njoints)
+    throw ModelError(where + ": mimic relations do not have one entry per joint");
+  for (int j = 0; j < m.njoints; ++j) {
+    const int l = m.mimic_leader[j];
+    if (l < 0) continue;
+    if (l >= m.njoints || l == j || m.mimic_leader[l] >= 0)
+      throw ModelError(where + ": joint '" + m.joint_names[j] +
+                       "' mimics a joint that is not an independent joint of the model");
+    if (!std::isfinite(m.mimic_multiplier[j]) || !std::isfinite(m.mimic_offset[j]))
+      throw ModelError(where + ": joint '" + m.joint_names[j] + "': mimic multiplier and offset must be finite");
+  }
   // quarter-turn placements (rpy in multiples of pi/2) become exact signed permutations, which
   // forwardKinematics applies by selecting columns (the snap changes entries by < 1e-12)
   m.placement_perm.assign(m.njoints, {-1, -1, -1});

@@ -64,6 +64,13 @@ struct Model {
   std::vector<std::array<double, 3>> placement_sign; ///<                                   (njoints)
   std::vector<double> lower, upper;      ///< position limits (rad or m; +-inf if none)    (njoints)
   std::vector<double> velocity_limit, effort_limit;  ///< +inf if none                     (njoints)
+  /// <mimic> joints follow a leader, q_j = mimic_multiplier[j] q_leader + mimic_offset[j]; the
+  /// reaction null space is taken over the independent joints (leader -1), a follower's rate
+  /// following its leader's. Leaders are independent joints (chains are resolved at load).
+  std::vector<int> mimic_leader;                     ///< -1: independent                  (njoints)
+  std::vector<double> mimic_multiplier, mimic_offset;  ///< 1 and 0 for independent joints (njoints)
+  /// joints locked when loading (UrdfOptions::locked), now fixed and merged: name and value
+  std::vector<std::pair<std::string, double>> locked;
 
   // ---- inertia of each body, in its own frame (merged fixed links included) ----
   std::vector<double> mass;     ///< kg                                                    (nb)
@@ -89,6 +96,8 @@ struct Model {
   int frameIndex(const std::string& frame_name) const;
   /// Arm that joint j belongs to.
   int armOfJoint(int j) const;
+  /// True when some joint mimics another.
+  bool hasMimicJoints() const;
 };
 
 /// Completes a Model whose topology, joints and inertias are filled (nb, parent, joint_*, mass,

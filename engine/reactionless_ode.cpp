@@ -17,14 +17,40 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       dws_(model),
       tmp1_(VecX::Zero(model.njoints)),
       tmp2_(VecX::Zero(model.njoints)),
-      tmp3_(VecX::Zero(model.njoints)),
-      zdd_(VecX::Zero(model.njoints)),
       zeta_dot_(VecX::Zero(model.njoints)),
       theta_dot_(VecX::Zero(model.njoints)),
       delta_(VecX::Zero(model.njoints)),
-      goal_(VecX::Zero(model.njoints)) {
-  for (int j = 0; j < model.njoints; ++j)
-    if (std::isfinite(model.lower[j]) || std::isfinite(model.upper[j])) any_limit_ = true;
+      goal_(VecX::Zero(model.njoints)),
+      drive_(VecX::Zero(model.njoints)),
+      limit_centre_(VecX::Zero(model.njoints)),
+      limit_inner_(VecX::Zero(model.njoints)),
+      limit_band_(VecX::Zero(model.njoints)) {
+  if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
+    throw InputError("limit_gain: must be a finite number >= 0");
+  if (!(options.limit_band > 0.0 && options.limit_band <= 1.0))
+    throw InputError("limit_band: must be in (0, 1]");
+  for (int j = 0; j < model.njoints; ++j) {
+    const double lo = model.lower[j], hi = model.upper[j];
+    if (std::isfinite(lo) || std::isfinite(hi)) any_limit_ = true;
+    if (options.limit_gain > 0.0 && std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
+      const double half = 0.5 * (hi - lo);
+      limit_centre_[j] = 0.5 * (lo + hi);
+      limit_band_[j] = options.limit_band * half;
+      limit_inner_[j] = half - limit_band_[j];
+    }
+  }
+}
+
+void ReactionlessOde::drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const {
+  out = delta_;
+  if (!(options_.limit_gain > 0.0)) return;
+  for (int j = 0; j < model_.njoints; ++j) {
+    const double b = limit_band_[j];
+    if (b == 0.0) continue;
+    const double x = theta[j] - limit_centre_[j];
+    const double excess = std::abs(x) - limit_inner_[j];
+    if (excess > 0.0) out[j] -= options_.limit_gain * std::copysign(excess, x);  // k b rho_j
+  }
 }
 
 void ReactionlessOde::setSegment(double t_start, double tf, const Eigen::Ref<const VecX>& start,
@@ -38,18 +64,23 @@ void ReactionlessOde::setSegment(double t_start, double tf, const Eigen::Ref<con
   goal_ = goal;
 }
 
-void ReactionlessOde::desiredRates(double t, Eigen::Ref<VecX> zeta_dot) const {
+void ReactionlessOde::desiredRates(double t, const Eigen::Ref<const VecX>& theta,
+                                   Eigen::Ref<VecX> zeta_dot) const {
   // quartic velocity profile, zero rate and acceleration at both ends; integrates to delta
+  // (without the limit term)
   const double s = (t - t_start_) / tf_;
   const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_;
-  zeta_dot = g * delta_;
+  drive(theta, zeta_dot);
+  zeta_dot *= g;
 }
 
 void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) {
   // kinematics in base axes with the base at the origin: the joint law ignores the base pose
   forwardKinematics(model_, ws_, BasePose{}, theta);
   computeCoupling(model_, ws_);
-  desiredRates(t, zeta_dot_);
+  drive(theta, drive_);
+  const double s = (t - t_start_) / tf_;
+  zeta_dot_ = ((s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_) * drive_;
   report_ = projectReactionNullSpace(model_, ws_, rws_, zeta_dot_, theta_dot_);
   // base twist in base axes from zero total momentum
   twist_b_ = zeroMomentumBaseTwist(model_, ws_, theta_dot_);
@@ -114,8 +145,18 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   // zeta'' of the quartic profile: d/dt 30 s^2 (1-s)^2 / tf = 60 s (1-s)(1-2s) / tf^2
   const double s = (t - t_start_) / tf_;
   const double g2 = (s <= 0.0 || s >= 1.0) ? 0.0 : 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (tf_ * tf_);
+  // zeta'' = g2 drive + g1 d(drive)/dt, the limit term's rate -k theta'_j where it is active
+  // (it has a kink where a joint enters its band: theta'' steps there, theta' does not)
+  const double g1 = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_;
+  auto zetaAcc = [&](int j) {
+    double v = g2 * drive_[j];
+    if (options_.limit_gain > 0.0 && limit_band_[j] > 0.0 &&
+        std::abs(theta[j] - limit_centre_[j]) > limit_inner_[j])
+      v -= g1 * options_.limit_gain * theta_dot_[j];
+    return v;
+  };
   if (options_.rns.mode == RnsMode::None) {
-    qdd = g2 * delta_;
+    for (int j = 0; j < n; ++j) qdd[j] = zetaAcc(j);
     return;
   }
   const bool angular = options_.rns.coupling == CouplingKind::Angular;
@@ -125,49 +166,53 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   using ConstRef = Eigen::Ref<const Eigen::MatrixXd>;
   const ConstRef Adot = angular ? ConstRef(ws_.Ht_bm_dot) : ConstRef(ws_.Hbm_dot);
   const ConstRef A_all = angular ? ConstRef(ws_.Ht_bm) : ConstRef(ws_.Hbm);
+  for (const int j : rws_.still) qdd[j] = 0.0;
   for (auto& b : rws_.blocks) {
-    auto out = qdd.segment(b.first, b.size);
-    auto zdd = zdd_.segment(b.first, b.size);
-    zdd = g2 * delta_.segment(b.first, b.size);
+    // the block's vectors, gathered (scratch columns 0 and 1 are the projection's; column 7 is
+    // t2 here and dampedAcceleration's own scratch there)
+    auto out = b.work.col(2), zdd = b.work.col(3), zd = b.work.col(4), td = b.work.col(5);
+    auto t1 = b.work.col(6), t2 = b.work.col(7);
+    for (int k = 0; k < b.size; ++k) {
+      const int j = b.joints[k];
+      zdd[k] = zetaAcc(j);
+      zd[k] = zeta_dot_[j];
+      td[k] = theta_dot_[j];
+    }
     if (b.rank >= b.size) {  // frozen block: theta' = 0 throughout
       out.setZero();
-      continue;
-    }
-    if (b.rank == 0) {  // nothing to remove: theta' = zeta'
+    } else if (b.rank == 0) {  // nothing to remove: theta' = zeta'
       out = zdd;
-      continue;
+    } else if (b.damped) {
+      const auto Ad = blockColumns(Adot, b, b.Adot);
+      dampedAcceleration(b, blockColumns(A_all, b, b.A), Ad, zd, zdd, out);
+    } else {
+      const auto Ad = blockColumns(Adot, b, b.Adot);
+      const auto Q = b.Q.leftCols(b.rank);             // size x rank, orthonormal
+      const auto R = b.R.topRows(b.rank);              // rank x rows, A^T = Q R
+      rrt_.noalias() = R * R.transpose();
+      rrt_ldlt_.compute(rrt_);
+      // A^+ (Adot theta'), with A^+ x = Q (R R^T)^{-1} R x
+      small1_.noalias() = Ad * td;
+      small2_.noalias() = R * small1_;
+      rrt_ldlt_.solveInPlace(small2_);
+      t1.noalias() = Q * small2_;
+      // P Adot^T A^+T zeta', with A^+T z = R^T (R R^T)^{-1} Q^T z
+      small2_.noalias() = Q.transpose() * zd;
+      rrt_ldlt_.solveInPlace(small2_);
+      small1_.noalias() = R.transpose() * small2_;
+      t2.noalias() = Ad.transpose() * small1_;
+      // P zeta'' - both terms, the projector applied to the zeta'' and second terms
+      out = zdd - t2;
+      small2_.noalias() = Q.transpose() * out;
+      out.noalias() -= Q * small2_;
+      out -= t1;
     }
-    const auto Ad = Adot.middleCols(b.first, b.size);
-    const auto zd = zeta_dot_.segment(b.first, b.size);
-    auto t1 = tmp1_.segment(b.first, b.size), t2 = tmp2_.segment(b.first, b.size);
-    if (b.damped) {
-      dampedAcceleration(b, A_all.middleCols(b.first, b.size), Ad, zd, zdd, out);
-      continue;
-    }
-    const auto Q = b.Q.leftCols(b.rank);             // size x rank, orthonormal
-    const auto R = b.R.topRows(b.rank);              // rank x rows, A^T = Q R
-    const auto td = theta_dot_.segment(b.first, b.size);
-    rrt_.noalias() = R * R.transpose();
-    rrt_ldlt_.compute(rrt_);
-    // A^+ (Adot theta'), with A^+ x = Q (R R^T)^{-1} R x
-    small1_.noalias() = Ad * td;
-    small2_.noalias() = R * small1_;
-    rrt_ldlt_.solveInPlace(small2_);
-    t1.noalias() = Q * small2_;
-    // P Adot^T A^+T zeta', with A^+T z = R^T (R R^T)^{-1} Q^T z
-    small2_.noalias() = Q.transpose() * zd;
-    rrt_ldlt_.solveInPlace(small2_);
-    small1_.noalias() = R.transpose() * small2_;
-    t2.noalias() = Ad.transpose() * small1_;
-    // P zeta'' - both terms, the projector applied to the zeta'' and second terms
-    out = zdd - t2;
-    small2_.noalias() = Q.transpose() * out;
-    out.noalias() -= Q * small2_;
-    out -= t1;
+    for (int k = 0; k < b.size; ++k) qdd[b.joints[k]] = out[k];
+    for (const auto& f : b.followers) qdd[f.joint] = f.multiplier * out[f.column];
   }
 }
 
-void ReactionlessOde::dampedAcceleration(const RnsWorkspace::Block& b,
+void ReactionlessOde::dampedAcceleration(RnsWorkspace::Block& b,
                                          const Eigen::Ref<const Eigen::MatrixXd>& A,
                                          const Eigen::Ref<const Eigen::MatrixXd>& Ad,
                                          const Eigen::Ref<const VecX>& zd,
@@ -182,7 +227,8 @@ void ReactionlessOde::dampedAcceleration(const RnsWorkspace::Block& b,
   const auto& V = svd.matrixV();
   const auto& s = svd.singularValues();
   const auto Q = b.Q.leftCols(r);
-  auto u = tmp3_.segment(b.first, b.size);
+  // scratch: the block's last work column and two of the model-sized vectors
+  auto u = b.work.col(7);
   auto minv = [&](Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>& v) {
     small3_.noalias() = V.transpose() * v;
     for (int k = 0; k < r; ++k) small3_[k] /= s[k] * s[k] + b.lambda2;
@@ -201,7 +247,7 @@ void ReactionlessOde::dampedAcceleration(const RnsWorkspace::Block& b,
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> x = A * zd;  // fixed capacity: no heap
   minv(x);
   // y = Adot zeta' - Adot A^T x - A Adot^T x - (lambda^2)' x
-  auto t1 = tmp1_.segment(b.first, b.size), t2 = tmp2_.segment(b.first, b.size);
+  auto t1 = tmp1_.head(b.size), t2 = tmp2_.head(b.size);
   t1.noalias() = A.transpose() * x;   // A^T x
   t2.noalias() = Ad.transpose() * x;  // Adot^T x
   u = zd - t1;

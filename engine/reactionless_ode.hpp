@@ -7,10 +7,17 @@
 /// (unit quaternion, base to world), joint positions. Right-hand side, per segment k with start
 /// time t_k, length tf, start angles theta_k and goal theta_goal:
 ///   s      = (t - t_k) / tf
-///   zeta'  = (theta_goal - theta_k) 30 s^2 (1 - s)^2 / tf              (paper's quartic profile)
+///   zeta'  = (theta_goal - theta_k - k b rho(theta)) 30 s^2 (1 - s)^2 / tf  (paper's quartic profile)
 ///   theta' = (I - A^+ A) zeta'                                          (rns.hpp)
 ///   [v0; w0]_B = -Hb^{-1} Hbm theta'      (zero total momentum, in base axes)
 ///   r0' = R(q0) v0_B,   q0' = 1/2 q0 (x) (0, w0_B) - gamma (|q0|^2 - 1) q0
+/// The term k b rho(theta) (0 unless limit_gain k > 0) keeps joints away from their position
+/// limits inside the null space: it is the gradient of the limit potential
+/// U = sum_j k b_j^2 rho_j^2 / 2 with rho_j = sign(theta_j - c_j) max(0, |theta_j - c_j| - a_j) / b_j,
+/// c_j the middle of joint j's range, b_j = limit_band times its half-range and a_j the half-range
+/// minus b_j: rho_j is 0 in the middle of the range and reaches +-1 at a limit. Projected with
+/// zeta' (gradient projection), it cannot disturb the base; being a function of theta times the
+/// same profile, the path still does not depend on tf. Joints without both limits have none.
 /// Kinematics are evaluated with the base at the origin in base axes, so the joint equations do
 /// not depend on the base pose and the base pose is a pure quadrature. The last term keeps the
 /// quaternion on the unit sphere for integrators without projection (it vanishes when |q0| = 1,
@@ -33,6 +40,8 @@ struct ReactionlessOptions {
   double goal_tol = 1e-6;         ///< rad (m), max-abs over joints
   double singular_stop = 1e-7;    ///< stop when sigma_min / sigma_max falls below (0: no event)
   double quaternion_gain = 1.0;   ///< gamma, 1/s (0 when the integrator projects)
+  double limit_gain = 0.0;        ///< k of the limit-avoiding term (0: off, the paper's method)
+  double limit_band = 0.2;        ///< b_j / half-range: the outer fraction of each side that repels
 };
 
 /// Outputs derived from a state, in world axes (the layout of trajectory samples).
@@ -65,8 +74,8 @@ class ReactionlessOde {
                   const Eigen::Ref<const VecX>& goal);
   double segmentEnd() const { return t_start_ + tf_; }
 
-  /// The desired rates zeta'(t) of the current segment (N).
-  void desiredRates(double t, Eigen::Ref<VecX> zeta_dot) const;
+  /// The desired rates zeta'(t, theta) of the current segment (N).
+  void desiredRates(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> zeta_dot) const;
 
   /// y' = f(t, y). Allocates nothing. Returns the projection report.
   RnsReport rates(double t, const double* y, double* ydot);
@@ -101,7 +110,7 @@ class ReactionlessOde {
  private:
   void jointRates(double t, const Eigen::Ref<const VecX>& theta);  // fills ws_, theta_dot_, twist_b_
   // theta'' of a damped block (see jointAcceleration), A and Adot its coupling columns
-  void dampedAcceleration(const RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& A,
+  void dampedAcceleration(RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& A,
                           const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const VecX>& zd,
                           const Eigen::Ref<const VecX>& zdd, Eigen::Ref<VecX> out);
 
@@ -111,11 +120,14 @@ class ReactionlessOde {
   RnsWorkspace rws_;
   DynamicsWorkspace dws_;  // the sample's joint torques (evaluate)
   // scratch of jointAcceleration (no allocation in the simulation's right-hand side)
-  VecX tmp1_, tmp2_, tmp3_, zdd_;
+  VecX tmp1_, tmp2_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> rrt_;
   Eigen::LDLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> rrt_ldlt_{6};
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> small1_, small2_, small3_;
-  VecX zeta_dot_, theta_dot_, delta_, goal_;
+  // the segment's drive theta_goal - theta_k - k b rho(theta) (zeta' = profile times drive) at
+  // the last theta, and the limit term's data: centre c, inner half-width a, band b (b = 0: none)
+  void drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
+  VecX zeta_dot_, theta_dot_, delta_, goal_, drive_, limit_centre_, limit_inner_, limit_band_;
   Vec6 twist_b_ = Vec6::Zero();
   RnsReport report_;
   double t_start_ = 0.0, tf_ = 1.0;

@@ -1,5 +1,6 @@
 #include "engine/rns.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -33,34 +34,113 @@ CouplingKind parseCouplingKind(const std::string& s) {
   throw InputError("coupling: '" + s + "' is not one of angular, full");
 }
 
-RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), options_(o) {
+namespace {
+
+// the joint lists of the blocks: the user's, or the independent joints of each arm; Combined takes
+// their union as one block. Throws InputError for user blocks that do not fit the model.
+std::vector<std::vector<int>> blockJoints(const Model& m, const RnsOptions& o) {
+  std::vector<std::vector<int>> lists;
+  if (!o.blocks.empty()) {
+    std::vector<int> owner(m.njoints, -1);
+    for (std::size_t k = 0; k < o.blocks.size(); ++k) {
+      if (o.blocks[k].empty()) throw InputError("RNS block " + std::to_string(k) + ": has no joints");
+      for (const int j : o.blocks[k]) {
+        if (j < 0 || j >= m.njoints)
+          throw InputError("RNS block " + std::to_string(k) + ": joint " + std::to_string(j) + " does not exist");
+        if (m.mimic_leader[j] >= 0)
+          throw InputError("RNS block " + std::to_string(k) + ": joint '" + m.joint_names[j] + "' mimics '" +
+                           m.joint_names[m.mimic_leader[j]] + "' and follows it: name the leader instead");
+        if (owner[j] >= 0)
+          throw InputError("RNS block " + std::to_string(k) + ": joint '" + m.joint_names[j] +
+                           "' is already in block " + std::to_string(owner[j]));
+        owner[j] = static_cast<int>(k);
+      }
+    }
+    lists = o.blocks;
+  } else {
+    for (const Arm& a : m.arms) {
+      std::vector<int> l;
+      for (int j = a.first_joint; j < a.first_joint + a.num_joints; ++j)
+        if (m.mimic_leader[j] < 0) l.push_back(j);
+      if (!l.empty()) lists.push_back(l);
+    }
+  }
+  if (o.mode == RnsMode::Combined) {
+    std::vector<int> all;
+    for (const auto& l : lists) all.insert(all.end(), l.begin(), l.end());
+    std::sort(all.begin(), all.end());
+    lists.assign(1, all);
+    if (all.empty()) lists.clear();
+  }
+  return lists;
+}
+
+}  // namespace
+
+RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), options_(o), njoints_(m.njoints) {
+  if (static_cast<int>(m.mimic_leader.size()) != m.njoints)
+    throw InputError("RNS workspace: the model is not finalised (no mimic relations)");
   const int rows = o.coupling == CouplingKind::Angular ? 3 : 6;
-  auto add = [&](int first, int size) {
+  std::vector<int> in_block(m.njoints, -1);
+  for (const auto& l : blockJoints(m, o)) {
     Block b;
-    b.first = first;
-    b.size = size;
+    b.joints = l;
+    b.first = l.front();
+    b.size = static_cast<int>(l.size());
     b.rows = rows;
-    b.Q = Eigen::MatrixXd::Zero(size, rows);
+    for (int k = 0; k < b.size; ++k) {
+      in_block[l[k]] = static_cast<int>(blocks.size());
+      if (l[k] != b.first + k) b.contiguous = false;
+    }
+    for (int j = 0; j < m.njoints; ++j) {
+      const int leader = m.mimic_leader[j];
+      if (leader < 0) continue;
+      const auto it = std::find(l.begin(), l.end(), leader);
+      if (it == l.end()) continue;
+      b.followers.push_back({j, static_cast<int>(it - l.begin()), m.mimic_multiplier[j]});
+      in_block[j] = static_cast<int>(blocks.size());
+    }
+    if (!b.followers.empty()) b.contiguous = false;
+    b.Q = Eigen::MatrixXd::Zero(b.size, rows);
     b.R.setZero(rows, rows);
-    blocks.push_back(b);
-  };
-  // None projects nothing but keeps the per-arm blocks for reporting singular values
-  if (o.mode == RnsMode::PerArm || o.mode == RnsMode::None)
-    for (const Arm& a : m.arms) add(a.first_joint, a.num_joints);
-  else if (o.mode == RnsMode::Combined)
-    add(0, m.njoints);
+    if (!b.contiguous) {
+      b.A = Eigen::MatrixXd::Zero(rows, b.size);
+      b.Adot = Eigen::MatrixXd::Zero(rows, b.size);
+    }
+    b.work = Eigen::MatrixXd::Zero(b.size, 8);
+    blocks.push_back(std::move(b));
+  }
+  for (int j = 0; j < m.njoints; ++j)
+    if (in_block[j] < 0) still.push_back(j);
 }
 
 bool RnsWorkspace::fits(const Model& m) const {
+  if (m.njoints != njoints_ || static_cast<int>(m.mimic_leader.size()) != m.njoints) return false;
   const int rows = options_.coupling == CouplingKind::Angular ? 3 : 6;
-  if (options_.mode == RnsMode::Combined)
-    return blocks.size() == 1 && blocks[0].first == 0 && blocks[0].size == m.njoints && blocks[0].rows == rows;
-  if (blocks.size() != m.arms.size()) return false;
-  for (std::size_t a = 0; a < blocks.size(); ++a)
-    if (blocks[a].first != m.arms[a].first_joint || blocks[a].size != m.arms[a].num_joints ||
-        blocks[a].rows != rows)
-      return false;
+  for (const Block& b : blocks) {
+    if (b.rows != rows) return false;
+    for (const int j : b.joints)
+      if (m.mimic_leader[j] >= 0) return false;
+    for (const Block::Follower& f : b.followers)
+      if (m.mimic_leader[f.joint] != b.joints[f.column]) return false;
+  }
+  // the model's arms (user blocks are checked against the model when built)
+  if (options_.blocks.empty() && options_.mode != RnsMode::Combined) {
+    if (blocks.size() > m.arms.size()) return false;
+    for (const Block& b : blocks) {
+      const int a = m.armOfJoint(b.first);
+      if (a < 0 || b.joints.back() >= m.arms[a].first_joint + m.arms[a].num_joints) return false;
+    }
+  }
   return true;
+}
+
+Eigen::Ref<const Eigen::MatrixXd> blockColumns(const Eigen::Ref<const Eigen::MatrixXd>& all,
+                                               const RnsWorkspace::Block& b, Eigen::MatrixXd& buffer) {
+  if (b.contiguous) return all.middleCols(b.first, b.size);
+  for (int k = 0; k < b.size; ++k) buffer.col(k) = all.col(b.joints[k]);
+  for (const auto& f : b.followers) buffer.col(f.column) += f.multiplier * all.col(f.joint);
+  return buffer;
 }
 
 namespace {
@@ -219,11 +299,11 @@ double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bo
   double ratio = 1.0;
   for (auto& b : rws.blocks) {
     if (o.coupling == CouplingKind::Angular) {
-      const auto A = ws.Ht_bm.middleCols(b.first, b.size);
+      const auto A = blockColumns(ws.Ht_bm, b, b.A);
       if (!factorBlockCholesky<3>(A.data(), A.outerStride(), b, exact_below))
         factorBlock(A, b, rws, exact_below);
     } else {
-      const auto A = ws.Hbm.middleCols(b.first, b.size);
+      const auto A = blockColumns(ws.Hbm, b, b.A);
       if (!factorBlockCholesky<6>(A.data(), A.outerStride(), b, exact_below))
         factorBlock(A, b, rws, exact_below);
     }
@@ -240,11 +320,11 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
   checkFits(m, ws, rws);
   const RnsOptions& o = rws.options();
   double ratio = 1.0;
-  for (const auto& b : rws.blocks) {
+  for (auto& b : rws.blocks) {
     // eigenvalues ascending, rows of them
     const double* lam = nullptr;
     if (o.coupling == CouplingKind::Angular) {
-      const auto A = ws.Ht_bm.middleCols(b.first, b.size);
+      const auto A = blockColumns(ws.Ht_bm, b, b.A);
       Mat3 G;
       G.noalias() = A * A.transpose();
       // iterative (QR) eigenvalues: the closed form (computeDirect) loses the small eigenvalue
@@ -252,7 +332,7 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
       rws.eig3.compute(G, Eigen::EigenvaluesOnly);
       lam = rws.eig3.eigenvalues().data();
     } else {
-      const auto A = ws.Hbm.middleCols(b.first, b.size);
+      const auto A = blockColumns(ws.Hbm, b, b.A);
       Mat6 G;
       G.noalias() = A * A.transpose();
       rws.eig6.compute(G, Eigen::EigenvaluesOnly);
@@ -285,18 +365,22 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
   theta_dot = zeta_dot;
   if (o.mode == RnsMode::None) return rep;
   rep.min_sigma_ratio = factorCoupling(m, ws, rws, /*exact=*/false);
+  for (const int j : rws.still) theta_dot[j] = 0.0;
   for (auto& b : rws.blocks) {
-    auto th = theta_dot.segment(b.first, b.size);
+    // z: the block's desired rates; t: its projected rates, in place when the block is contiguous
+    auto z = b.work.col(0);
+    for (int k = 0; k < b.size; ++k) z[k] = zeta_dot[b.joints[k]];
+    double* t = b.contiguous ? theta_dot.data() + b.first : b.work.col(1).data();
+    Eigen::Map<VecX> th(t, b.size);
+    th = z;
     b.damped = false;
     b.lambda2 = 0.0;
     if (b.rank >= b.size) {
       // the coupling has full column rank: no joint motion of this block is reactionless
       ++rep.frozen_blocks;
       th.setZero();
-      continue;
-    }
-    const double ratio = b.sigma_max > 0.0 ? b.sigma_min / b.sigma_max : 0.0;
-    if (b.rank == b.rows && ratio < o.damping_threshold) {
+    } else if (const double ratio = b.sigma_max > 0.0 ? b.sigma_min / b.sigma_max : 0.0;
+               b.rank == b.rows && ratio < o.damping_threshold) {
       // damped least squares: remove u_k u_k^T with weight s_k^2 / (s_k^2 + lambda^2), u_k the
       // left singular vectors of A^T = Q R = (Q U) S V^T
       rep.damped = true;
@@ -311,25 +395,27 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       b.damped = true;
       b.lambda2 = lambda2;
       for (int k = 0; k < b.rank; ++k) {
-        // u = Q U_k (size n_b); coefficient u^T th
+        // u = Q U_k (size n_b); coefficient u^T z
         double c = 0.0;
-        for (int i = 0; i < b.rank; ++i) c += U(i, k) * b.Q.col(i).dot(zeta_dot.segment(b.first, b.size));
+        for (int i = 0; i < b.rank; ++i) c += U(i, k) * b.Q.col(i).dot(z);
         const double f = s[k] * s[k] / (s[k] * s[k] + lambda2);
         for (int i = 0; i < b.rank; ++i) th -= (f * c * U(i, k)) * b.Q.col(i);
       }
-      continue;
+    } else {
+      // exact projection: th -= Q (Q^T th). With Q from Gram-Schmidt (orthonormal to rounding)
+      // one (modified Gram-Schmidt) sweep leaves |A th| at rounding level; with Q from Cholesky
+      // QR (orthonormal to eps kappa^2) the second sweep squares the residual away
+      for (int sweep = 0; sweep < b.sweeps; ++sweep)
+        for (int k = 0; k < b.rank; ++k) {
+          const double* qk = b.Q.col(k).data();
+          double d = 0.0;
+          for (int c = 0; c < b.size; ++c) d += qk[c] * t[c];
+          for (int c = 0; c < b.size; ++c) t[c] -= d * qk[c];
+        }
     }
-    // exact projection: th -= Q (Q^T th). With Q from Gram-Schmidt (orthonormal to rounding)
-    // one (modified Gram-Schmidt) sweep leaves |A th| at rounding level; with Q from Cholesky
-    // QR (orthonormal to eps kappa^2) the second sweep squares the residual away
-    double* t = theta_dot.data() + b.first;
-    for (int sweep = 0; sweep < b.sweeps; ++sweep)
-      for (int k = 0; k < b.rank; ++k) {
-        const double* qk = b.Q.col(k).data();
-        double d = 0.0;
-        for (int c = 0; c < b.size; ++c) d += qk[c] * t[c];
-        for (int c = 0; c < b.size; ++c) t[c] -= d * qk[c];
-      }
+    if (!b.contiguous)
+      for (int k = 0; k < b.size; ++k) theta_dot[b.joints[k]] = t[k];
+    for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * t[f.column];
   }
   rep.empty_null_space = !rws.blocks.empty() && rep.frozen_blocks == static_cast<int>(rws.blocks.size());
   return rep;

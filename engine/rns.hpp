@@ -8,7 +8,11 @@
 ///   full coupling:    Hbm columns (6 x n_b), so P and L_o both stay 0: the base neither rotates
 ///                     nor translates (needs n_b > 6 joints for a non-empty null space).
 /// Blocks: per arm ("case 2": every arm reactionless by itself) or all joints at once ("case 1":
-/// one arm may cancel another's reaction).
+/// one arm may cancel another's reaction). The arms are the model's (one per subtree of the base)
+/// or the user's (RnsOptions::blocks: any sets of joints; joints in none are held still). A block
+/// holds independent joints only: a <mimic> follower's coupling column is added, times its
+/// multiplier, to its leader's (the coupling in the independent coordinates, A T), and its rate
+/// follows the leader's.
 /// The row space of A is orthonormalised by Cholesky QR of the small Gram matrix A A^T when the
 /// block is well conditioned (a cheap bound says sigma_min / sigma_max >= 1e-4; the projection
 /// then sweeps twice), and otherwise by classical Gram-Schmidt with reorthogonalisation (rank
@@ -36,6 +40,10 @@ struct RnsOptions {
   RnsMode mode = RnsMode::PerArm;
   CouplingKind coupling = CouplingKind::Angular;
   double damping_threshold = 1e-6;  ///< damp when sigma_min / sigma_max falls below this
+  /// User-defined blocks ("arms"): each a list of independent joints (indices), a joint in at most
+  /// one; the joints in none (and their followers) are held still. Empty: the model's arms. With
+  /// Combined, one block of their union.
+  std::vector<std::vector<int>> blocks;
 };
 
 /// Per-evaluation buffers of the projection, and the options they were built for (the blocks
@@ -49,7 +57,19 @@ struct RnsWorkspace {
   const RnsOptions& options() const { return options_; }
 
   struct Block {
-    int first = 0, size = 0;  ///< joints [first, first + size)
+    std::vector<int> joints;  ///< the independent joints of the block, in column order
+    int first = 0, size = 0;  ///< joints.front(), joints.size()
+    /// joints are [first, first + size) and none has a follower: the coupling's columns are read
+    /// in place; otherwise they are gathered into A (followers folded in)
+    bool contiguous = true;
+    struct Follower {
+      int joint = 0;          ///< the <mimic> joint
+      int column = 0;         ///< its leader's position in joints
+      double multiplier = 1.0;
+    };
+    std::vector<Follower> followers;
+    Eigen::MatrixXd A, Adot;  ///< gathered coupling columns and their rate (rows x size), if !contiguous
+    Eigen::MatrixXd work;     ///< per-block scratch vectors (size x 8)
     int rows = 0;             ///< 3 (angular) or 6 (full)
     Eigen::MatrixXd Q;        ///< orthonormal basis of the row space of A, columns  (size x rows)
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> R;  ///< A^T = Q R  (rank x rows)
@@ -62,6 +82,7 @@ struct RnsWorkspace {
     double lambda2 = 0.0;     ///< the damping (sigma_max damping_threshold)^2 - sigma_min^2, when damped
   };
   std::vector<Block> blocks;
+  std::vector<int> still;  ///< joints held still: in no block (user blocks) and their followers
   Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> svd;
   Eigen::SelfAdjointEigenSolver<Mat3> eig3;
   Eigen::SelfAdjointEigenSolver<Mat6> eig6;
@@ -69,7 +90,14 @@ struct RnsWorkspace {
 
  private:
   RnsOptions options_;
+  int njoints_ = 0;
 };
+
+/// The block's coupling columns, from all columns (ws.Ht_bm or ws.Hbm, or their rates): a view
+/// when the block is contiguous, else gathered into buffer (sized rows x size) with each
+/// follower's column added to its leader's. Allocates nothing.
+Eigen::Ref<const Eigen::MatrixXd> blockColumns(const Eigen::Ref<const Eigen::MatrixXd>& all,
+                                               const RnsWorkspace::Block& b, Eigen::MatrixXd& buffer);
 
 /// Outcome of one projection.
 struct RnsReport {

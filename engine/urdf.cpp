@@ -33,11 +33,17 @@ struct UrdfJoint {
   Pose origin;
   Vec3 axis = Vec3::UnitX();
   double lower = -kInf, upper = kInf, velocity = kInf, effort = kInf;
+  std::string mimic;  // leader's name, "" when independent
+  double mimic_multiplier = 1.0, mimic_offset = 0.0;
+  int mimic_line = 0;
+  bool locked = false;
+  double locked_value = 0.0;
 };
 
 class Parser {
  public:
-  explicit Parser(std::string source) : source_(std::move(source)) {}
+  Parser(std::string source, const UrdfOptions& options)
+      : source_(std::move(source)), options_(options) {}
 
   Model run(const std::string& text);
 
@@ -103,14 +109,17 @@ class Parser {
 
   UrdfLink readLink(const tinyxml2::XMLElement* e);
   UrdfJoint readJoint(const tinyxml2::XMLElement* e);
+  void resolveMimicAndLocks(const std::map<std::string, int>& joint_index);
   void visit(int link, int body, const Pose& placement);
 
   std::string source_;
+  UrdfOptions options_;
   Model model_;
   std::vector<UrdfLink> links_;
   std::vector<UrdfJoint> joints_;
   std::map<std::string, int> link_index_;
   std::vector<std::vector<int>> child_joints_;  // per link, joints in file order
+  std::vector<std::string> mimic_names_;         // per model joint: its leader, "" if none
   // per body: accumulated mass, first moment and inertia about the body origin (body axes)
   std::vector<double> acc_m_;
   std::vector<Vec3> acc_h_;
@@ -194,8 +203,14 @@ UrdfJoint Parser::readJoint(const tinyxml2::XMLElement* e) {
       warn(ae->GetLineNum(), ctx + ": axis of length " + numberText(n) + " normalised");
     J.axis /= n;
   }
-  if (e->FirstChildElement("mimic"))
-    warn(J.line, ctx + ": <mimic> ignored (the joint moves independently)");
+  if (const tinyxml2::XMLElement* me = e->FirstChildElement("mimic")) {
+    const char* leader = me->Attribute("joint");
+    if (!leader || !*leader) fail(me->GetLineNum(), ctx + " <mimic> has no joint");
+    J.mimic = leader;
+    J.mimic_line = me->GetLineNum();
+    number(me, "multiplier", ctx + " <mimic>", &J.mimic_multiplier);
+    number(me, "offset", ctx + " <mimic>", &J.mimic_offset);
+  }
   const tinyxml2::XMLElement* le = e->FirstChildElement("limit");
   if (J.type == "continuous") {
     if (le) {
@@ -221,6 +236,72 @@ UrdfJoint Parser::readJoint(const tinyxml2::XMLElement* e) {
     fail(le->GetLineNum(), ctx + ": lower limit " + numberText(J.lower) +
                                " is above upper limit " + numberText(J.upper));
   return J;
+}
+
+// mimic chains resolved to independent leaders; locked joints (and the followers of a locked
+// leader) become fixed joints at their value, so visit() merges them like any fixed joint
+void Parser::resolveMimicAndLocks(const std::map<std::string, int>& joint_index) {
+  for (UrdfJoint& J : joints_) {
+    if (J.mimic.empty()) continue;
+    const std::string ctx = "joint '" + J.name + "' <mimic joint='" + J.mimic + "'>";
+    const auto it = joint_index.find(J.mimic);
+    if (it == joint_index.end()) fail(J.mimic_line, ctx + ": no such joint");
+    if (J.mimic == J.name) fail(J.mimic_line, ctx + ": a joint cannot mimic itself");
+    if (joints_[it->second].type == "fixed") fail(J.mimic_line, ctx + ": the leader is a fixed joint");
+  }
+  // follow chains (a follower of a follower) to the independent leader, composing the relations
+  for (UrdfJoint& J : joints_) {
+    int hops = 0;
+    while (!J.mimic.empty()) {
+      const UrdfJoint& L = joints_[joint_index.at(J.mimic)];
+      if (L.mimic.empty()) break;
+      if (++hops > static_cast<int>(joints_.size()))
+        fail(J.mimic_line, "joint '" + J.name + "': <mimic> relations form a cycle");
+      J.mimic_offset += J.mimic_multiplier * L.mimic_offset;
+      J.mimic_multiplier *= L.mimic_multiplier;
+      J.mimic = L.mimic;
+    }
+  }
+  for (const auto& [name, value] : options_.locked) {
+    const std::string ctx = "locked joint '" + name + "'";
+    const auto it = joint_index.find(name);
+    if (it == joint_index.end()) fail(0, ctx + ": no such joint");
+    UrdfJoint& J = joints_[it->second];
+    if (J.type == "fixed") fail(J.line, ctx + ": it is a fixed joint already");
+    if (!J.mimic.empty())
+      fail(J.line, ctx + ": it mimics '" + J.mimic + "' (q = " + numberText(J.mimic_multiplier) + " q_" +
+                       J.mimic + " + " + numberText(J.mimic_offset) + "): lock '" + J.mimic + "' instead");
+    if (!std::isfinite(value)) fail(J.line, ctx + ": value " + numberText(value) + " is not a finite number");
+    if (value < J.lower || value > J.upper)
+      fail(J.line, ctx + ": value " + numberText(value) + " is outside its limits [" +
+                       numberText(J.lower) + ", " + numberText(J.upper) + "]");
+    J.locked = true;
+    J.locked_value = value;
+  }
+  // followers of a locked leader are locked with it
+  for (UrdfJoint& J : joints_)
+    if (!J.mimic.empty()) {
+      const UrdfJoint& L = joints_[joint_index.at(J.mimic)];
+      if (!L.locked) continue;
+      J.locked = true;
+      J.locked_value = J.mimic_multiplier * L.locked_value + J.mimic_offset;
+      if (J.locked_value < J.lower || J.locked_value > J.upper)
+        fail(J.line, "joint '" + J.name + "' follows locked '" + L.name + "' to " +
+                         numberText(J.locked_value) + ", outside its limits [" + numberText(J.lower) +
+                         ", " + numberText(J.upper) + "]");
+    }
+  for (UrdfJoint& J : joints_) {
+    if (!J.locked) continue;
+    Pose motion;
+    if (J.type == "prismatic")
+      motion.p = J.axis * J.locked_value;
+    else
+      motion.R = Eigen::AngleAxisd(J.locked_value, J.axis).toRotationMatrix();
+    J.origin = J.origin * motion;
+    J.type = "fixed";
+    J.mimic.clear();
+    model_.locked.emplace_back(J.name, J.locked_value);
+  }
 }
 
 void Parser::visit(int l, int body, const Pose& placement) {
@@ -257,6 +338,9 @@ void Parser::visit(int l, int body, const Pose& placement) {
     model_.upper.push_back(J.upper);
     model_.velocity_limit.push_back(J.velocity);
     model_.effort_limit.push_back(J.effort);
+    mimic_names_.push_back(J.mimic);
+    model_.mimic_multiplier.push_back(J.mimic.empty() ? 1.0 : J.mimic_multiplier);
+    model_.mimic_offset.push_back(J.mimic.empty() ? 0.0 : J.mimic_offset);
     acc_m_.push_back(0.0);
     acc_h_.push_back(Vec3::Zero());
     acc_I_.push_back(Mat3::Zero());
@@ -326,6 +410,7 @@ Model Parser::run(const std::string& text) {
     child_joints_[link_index_[J.parent]].push_back(jj);
     joints_.push_back(J);
   }
+  resolveMimicAndLocks(joint_index);
   // exactly one root
   std::vector<int> roots;
   for (std::size_t l = 0; l < links_.size(); ++l)
@@ -364,6 +449,9 @@ Model Parser::run(const std::string& text) {
     model_.com.push_back(c);
     model_.inertia.push_back(acc_I_[b] - parallelAxis(m, c));
   }
+  model_.mimic_leader.assign(model_.njoints = model_.nb - 1, -1);
+  for (int j = 0; j < model_.njoints; ++j)
+    if (!mimic_names_[j].empty()) model_.mimic_leader[j] = model_.jointIndex(mimic_names_[j]);
   finalizeModel(model_);
   // joints that move nothing cannot be driven by torques
   for (const int j : jointsMovingNoInertia(model_))
@@ -375,17 +463,17 @@ Model Parser::run(const std::string& text) {
 
 }  // namespace
 
-Model parseUrdfString(const std::string& text, const std::string& source) {
-  return Parser(source).run(text);
+Model parseUrdfString(const std::string& text, const std::string& source, const UrdfOptions& options) {
+  return Parser(source, options).run(text);
 }
 
-Model parseUrdfFile(const std::string& path) {
+Model parseUrdfFile(const std::string& path, const UrdfOptions& options) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path + ": cannot open the model file");
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ModelError(path + ": cannot read the model file");
-  return parseUrdfString(ss.str(), path);
+  return parseUrdfString(ss.str(), path, options);
 }
 
 }  // namespace rnsim

@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 
 #include "engine/error.hpp"
 
@@ -10,15 +12,48 @@ namespace rnsim {
 
 const std::vector<std::string>& configKeys() {
   static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k = {"model", "out"};
+    std::vector<std::string> k = {"model", "out", "locked"};
     for (const auto& o : planOptions()) k.push_back(o.name);
     return k;
   }();
   return keys;
 }
 
+std::map<std::string, double> parseLockedJoints(const std::string& text, const std::string& where) {
+  std::map<std::string, double> out;
+  std::string item;
+  std::istringstream is(text);
+  while (std::getline(is, item, ';')) {
+    const auto eq = item.find('=');
+    std::string name = eq == std::string::npos ? "" : item.substr(0, eq);
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    if (name.empty()) throw InputError(where + ": '" + item + "' is not JOINT=VALUE");
+    if (out.count(name)) throw InputError(where + ": joint '" + name + "' is locked twice");
+    const std::vector<double> v = parseNumberList(item.substr(eq + 1), where + ": joint '" + name + "'");
+    if (v.size() != 1) throw InputError(where + ": joint '" + name + "': expected one value");
+    out[name] = v[0];
+  }
+  return out;
+}
+
+std::string formatLockedJoints(const std::map<std::string, double>& locked) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  bool first = true;
+  for (const auto& [name, value] : locked) {
+    os << (first ? "" : ";") << name << "=" << value;
+    first = false;
+  }
+  return os.str();
+}
+
 void applyPlanValues(PlanJob& job, const GivenValues& given) {
   GivenValues plan = given;
+  if (const auto it = plan.find("locked"); it != plan.end()) {
+    job.locked = parseLockedJoints(it->second.text, it->second.where);
+    plan.erase(it);
+  }
   for (const char* key : {"model", "out"}) {
     const auto it = plan.find(key);
     if (it == plan.end()) continue;
@@ -44,7 +79,27 @@ GivenValues readYamlConfig(const std::string& path) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& val = kv.second;
     std::string text;
-    if (val.IsSequence()) {
+    if (val.IsMap() && (key == "arms" || key == "locked")) {
+      // arms: {name: [joint, ...] or "first..last"}; locked: {joint: value}
+      for (const auto& item : val) {
+        const std::string name = item.first.as<std::string>();
+        std::string v;
+        if (item.second.IsSequence()) {
+          for (std::size_t i = 0; i < item.second.size(); ++i) {
+            if (!item.second[i].IsScalar())
+              throw InputError(path + ": key '" + key + "': '" + name + "': expected a list of names");
+            v += (i ? "," : "") + item.second[i].as<std::string>();
+          }
+        } else if (item.second.IsScalar()) {
+          v = item.second.as<std::string>();
+        } else {
+          throw InputError(path + ": key '" + key + "': '" + name + "': expected a value or a list");
+        }
+        if (v.find(';') != std::string::npos || name.find_first_of("=;") != std::string::npos)
+          throw InputError(path + ": key '" + key + "': '" + name + "': names and values must not contain '=' or ';'");
+        text += (text.empty() ? "" : ";") + name + "=" + v;
+      }
+    } else if (val.IsSequence()) {
       for (std::size_t i = 0; i < val.size(); ++i) {
         if (!val[i].IsScalar()) throw InputError(path + ": key '" + key + "': expected a list of numbers");
         text += (i ? "," : "") + val[i].as<std::string>();

@@ -19,6 +19,7 @@ const char* toString(OptionType type) {
     case OptionType::Bool: return "bool";
     case OptionType::Choice: return "choice";
     case OptionType::NumberList: return "list";
+    case OptionType::Text: return "text";
   }
   return "?";
 }
@@ -54,10 +55,26 @@ OptionValue OptionValue::ofList(std::vector<double> v) {
   return o;
 }
 
+OptionValue OptionValue::ofText(std::string v) {
+  OptionValue o;
+  o.type = OptionType::Text;
+  o.text = std::move(v);
+  return o;
+}
+OptionValue OptionValue::ofKeyword(std::string v) {
+  OptionValue o;
+  o.type = OptionType::Number;
+  o.number = std::numeric_limits<double>::quiet_NaN();
+  o.text = std::move(v);
+  return o;
+}
+
 bool operator==(const OptionValue& a, const OptionValue& b) {
   if (a.type != b.type) return false;
   switch (a.type) {
-    case OptionType::Number: return a.number == b.number;
+    case OptionType::Number:
+      return a.text == b.text && (!a.text.empty() || a.number == b.number);
+    case OptionType::Text: return a.text == b.text;
     case OptionType::Integer: return a.integer == b.integer;
     case OptionType::Bool: return a.boolean == b.boolean;
     case OptionType::Choice: return a.text == b.text;
@@ -99,7 +116,8 @@ std::string joined(const std::vector<std::string>& v, const char* sep) {
 
 std::string formatValue(const OptionValue& v) {
   switch (v.type) {
-    case OptionType::Number: return shortest(v.number);
+    case OptionType::Number: return v.text.empty() ? shortest(v.number) : v.text;
+    case OptionType::Text: return v.text;
     case OptionType::Integer: return std::to_string(v.integer);
     case OptionType::Bool: return v.boolean ? "true" : "false";
     case OptionType::Choice: return v.text;
@@ -151,7 +169,7 @@ OptionRange interval(double min, double max, bool max_open) {
 }
 
 std::string OptionInfo::cliName() const {
-  std::string s = "--" + name;
+  std::string s = "--" + (cli.empty() ? name : cli);
   for (char& ch : s)
     if (ch == '_') ch = '-';
   return s;
@@ -159,13 +177,16 @@ std::string OptionInfo::cliName() const {
 
 std::string OptionInfo::typeText() const {
   if (type == OptionType::NumberList && length > 0) return "list of " + std::to_string(length) + " numbers";
+  if (type == OptionType::Number && !keyword.empty()) return "number or " + keyword;
   return toString(type);
 }
 
 std::string OptionInfo::rangeText() const {
   switch (type) {
     case OptionType::Number:
+      return keyword.empty() ? range.text() : range.text() + (range.text().empty() ? "" : ", or ") + keyword;
     case OptionType::Integer: return range.text();
+    case OptionType::Text: return "";
     case OptionType::Bool: return "true, false";
     case OptionType::Choice: return joined(choices, ", ");
     case OptionType::NumberList: return length > 0 ? std::to_string(length) + " finite numbers" : "finite numbers";
@@ -185,7 +206,8 @@ std::string OptionInfo::helpText() const {
 }
 
 std::string OptionInfo::label(const std::string& where) const {
-  return where.find(name) == std::string::npos ? where + ": " + name : where;
+  const bool named = where.find(name) != std::string::npos || (!cli.empty() && where.find(cli) != std::string::npos);
+  return named ? where : where + ": " + name;
 }
 
 std::vector<double> parseNumberList(const std::string& text, const std::string& where) {
@@ -210,12 +232,18 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
 OptionValue OptionInfo::parse(const std::string& v, const std::string& where) const {
   const std::string at = label(where);
   OptionValue out;
+  if (type == OptionType::Number && !keyword.empty() && v == keyword) return OptionValue::ofKeyword(v);
   switch (type) {
+    case OptionType::Text:
+      if (text_check) text_check(v, at);
+      out = OptionValue::ofText(v);
+      break;
     case OptionType::Number:
     case OptionType::Integer: {
       char* end = nullptr;
       const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0') throw InputError(at + ": '" + v + "' is not a number");
+      if (v.empty() || *end != '\0')
+        throw InputError(at + ": '" + v + "' is not a number" + (keyword.empty() ? "" : " or " + keyword));
       if (!std::isfinite(x)) throw InputError(at + ": '" + v + "' is not finite");
       if (type == OptionType::Number) {
         out = OptionValue::ofNumber(x);
@@ -242,7 +270,9 @@ OptionValue OptionInfo::parse(const std::string& v, const std::string& where) co
 }
 
 std::string OptionInfo::problem(const OptionValue& v) const {
+  if (type == OptionType::Number && !keyword.empty() && v.text == keyword) return "";
   switch (type) {
+    case OptionType::Text: return "";
     case OptionType::Number:
     case OptionType::Integer: {
       const double x = type == OptionType::Number ? v.number : static_cast<double>(v.integer);
@@ -418,7 +448,19 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));
-  t.push_back(number<C>("tf", RNSIM_FIELD(tf), above(0.0), "segment length, s"));
+  OptionSpec<C> tf = number<C>("tf", RNSIM_FIELD(tf), above(0.0),
+                               "segment length, s; auto: the shortest that keeps every joint within its "
+                               "velocity and effort limits, times 1 + tf_margin (files record the tf used)");
+  tf.keyword = "auto";
+  tf.set = [](C& c, const OptionValue& v) {
+    c.tf_auto = v.text == "auto";
+    if (!c.tf_auto) c.tf = v.number;
+  };
+  tf.get = [](const C& c) { return c.tf_auto ? OptionValue::ofKeyword("auto") : OptionValue::ofNumber(c.tf); };
+  tf.written = [](const C& c) { return OptionValue::ofNumber(c.tf); };
+  t.push_back(tf);
+  t.push_back(number<C>("tf_margin", RNSIM_FIELD(tf_margin), atLeast(0.0),
+                        "with tf auto: the fraction added to the shortest tf within the limits"));
   t.push_back(integer<C>("max_segments", RNSIM_FIELD(max_segments), atLeast(1.0),
                          "maximum number of segments; 1: the paper's single RNS segment"));
   t.push_back(number<C>("goal_tol", RNSIM_FIELD(goal_tol), above(0.0), "goal tolerance, max-abs over joints, rad"));
@@ -432,6 +474,24 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                         [](const std::string& s) { return parseCouplingKind(s); },
                         [](CouplingKind k) { return std::string(toString(k)); },
                         "angular: the base does not rotate; full: it neither rotates nor translates"));
+  OptionSpec<C> arms = row<C>(
+      "arms", OptionType::Text,
+      "an RNS block of the user's: NAME=joint,joint,... or NAME=first..last (a chain); once per block "
+      "(YAML: a mapping of names to lists); the joints in none are held still; default one block per "
+      "subtree of the base");
+  arms.cli = "arm";
+  arms.flags |= kCliRepeated;
+  arms.text_check = [](const std::string& v, const std::string& where) { parseArmDefinitions(v, where); };
+  arms.set = [](C& c, const OptionValue& v) { c.arms = parseArmDefinitions(v.text, "arms"); };
+  arms.get = [](const C& c) { return OptionValue::ofText(formatArmDefinitions(c.arms)); };
+  t.push_back(arms);
+  t.push_back(number<C>("limit_gain", RNSIM_FIELD(limit_gain), atLeast(0.0),
+                        "gain of the null-space term that keeps joints off their position limits "
+                        "(gradient projection of a limit potential); 0: off, the paper's method"));
+  OptionRange band = interval(0.0, 1.0, false);
+  band.min_open = true;
+  t.push_back(number<C>("limit_band", RNSIM_FIELD(limit_band), band,
+                        "the outer fraction of each joint's half-range where the limit term acts"));
   t.push_back(number<C>("damping_threshold", RNSIM_FIELD(damping_threshold), interval(0.0, 1.0, true),
                         "damped least squares below this sigma_min/sigma_max of the coupling"));
   t.push_back(number<C>("singular_stop", RNSIM_FIELD(singular_stop), interval(0.0, 1.0, true),

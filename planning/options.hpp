@@ -34,9 +34,10 @@ enum class OptionType {
   Integer,    ///< a whole number
   Bool,       ///< true/1/yes/on or false/0/no/off
   Choice,     ///< one of OptionInfo::choices
-  NumberList  ///< comma-separated finite doubles ("[a, b]" in YAML), OptionInfo::length of them if > 0
+  NumberList,  ///< comma-separated finite doubles ("[a, b]" in YAML), OptionInfo::length of them if > 0
+  Text         ///< free text in the row's own syntax (its setter parses it)
 };
-/// "number", "integer", "bool", "choice", "list".
+/// "number", "integer", "bool", "choice", "list", "text".
 const char* toString(OptionType type);
 
 /// A value of an option: the member of its type is meaningful.
@@ -45,7 +46,7 @@ struct OptionValue {
   double number = 0.0;
   long long integer = 0;
   bool boolean = false;
-  std::string text;          ///< Choice
+  std::string text;          ///< Choice, Text; Number: the row's keyword when given instead of a number
   std::vector<double> list;  ///< NumberList
 
   static OptionValue ofNumber(double v);
@@ -53,6 +54,9 @@ struct OptionValue {
   static OptionValue ofBool(bool v);
   static OptionValue ofChoice(std::string v);
   static OptionValue ofList(std::vector<double> v);
+  static OptionValue ofText(std::string v);
+  /// a Number row's keyword ("auto") in place of a number
+  static OptionValue ofKeyword(std::string v);
 };
 bool operator==(const OptionValue& a, const OptionValue& b);
 inline bool operator!=(const OptionValue& a, const OptionValue& b) { return !(a == b); }
@@ -84,6 +88,7 @@ enum OptionFlag : unsigned {
   kApplyDefault = 4u,         ///< applyOptions sets default_text when the value is not given
   kDependsOnIntegrator = 8u,  ///< the default follows the integrator (default_text describes it)
   kCliNegatedFlag = 16u,      ///< Bool with default true: the CLI has a flag --no-NAME instead
+  kCliRepeated = 32u,         ///< Text of ';'-separated items: the CLI option is given once per item
 };
 
 /// What a row says about its option, independent of the config it sets.
@@ -94,13 +99,17 @@ struct OptionInfo {
   OptionRange range;         ///< Number, Integer
   std::vector<std::string> choices;  ///< Choice
   int length = 0;            ///< NumberList: fixed length, 0 for any
+  std::string keyword;       ///< Number: a word accepted instead of a number ("auto"), "" for none
+  std::string cli;           ///< the command-line name when not the row's ("arm" for arms)
+  /// Text: checks the syntax, throwing InputError "WHERE: problem"
+  std::function<void(const std::string& text, const std::string& where)> text_check;
   std::string help;          ///< one sentence, without the default and range
   unsigned flags = 0;
 
   bool has(OptionFlag f) const { return (flags & f) != 0; }
   /// "--max-segments"
   std::string cliName() const;
-  /// "number", "integer", "bool", "choice", "list of 3 numbers", "list"
+  /// "number", "integer", "bool", "choice", "list of 3 numbers", "list", "text", "number or auto"
   std::string typeText() const;
   /// "> 0", "adams, bdf, ...", "true, false", "" (none)
   std::string rangeText() const;

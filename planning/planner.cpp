@@ -1,7 +1,9 @@
 #include "planning/planner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
@@ -18,6 +20,60 @@ void checkFirstStep(double initial_step, double segment_length, const std::strin
                    " (" + numberText(segment_length) + " s): the first step would skip the motion");
 }
 
+bool operator==(const ArmDefinition& a, const ArmDefinition& b) {
+  return a.name == b.name && a.joints == b.joints;
+}
+
+namespace {
+
+std::string trimmed(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string tok;
+  std::istringstream is(s);
+  while (std::getline(is, tok, sep)) out.push_back(trimmed(tok));
+  if (!s.empty() && s.back() == sep) out.push_back("");
+  return out;
+}
+
+}  // namespace
+
+std::vector<ArmDefinition> parseArmDefinitions(const std::string& text, const std::string& where) {
+  std::vector<ArmDefinition> arms;
+  if (trimmed(text).empty()) return arms;
+  for (const std::string& item : split(text, ';')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos)
+      throw InputError(where + ": '" + item + "' is not NAME=joint,joint,... or NAME=first..last");
+    ArmDefinition a;
+    a.name = trimmed(item.substr(0, eq));
+    if (a.name.empty()) throw InputError(where + ": '" + item + "' has no arm name before '='");
+    for (const auto& b : arms)
+      if (b.name == a.name) throw InputError(where + ": arm '" + a.name + "' is defined twice");
+    for (const std::string& j : split(item.substr(eq + 1), ',')) {
+      if (j.empty()) throw InputError(where + ": arm '" + a.name + "': empty joint name");
+      a.joints.push_back(j);
+    }
+    if (a.joints.empty()) throw InputError(where + ": arm '" + a.name + "' has no joints");
+    arms.push_back(a);
+  }
+  return arms;
+}
+
+std::string formatArmDefinitions(const std::vector<ArmDefinition>& arms) {
+  std::string s;
+  for (std::size_t a = 0; a < arms.size(); ++a) {
+    s += (a ? ";" : "") + arms[a].name + "=";
+    for (std::size_t j = 0; j < arms[a].joints.size(); ++j) s += (j ? "," : "") + arms[a].joints[j];
+  }
+  return s;
+}
+
 ReactionlessOptions PlanConfig::reactionlessOptions() const {
   ReactionlessOptions ro;
   ro.rns.mode = rns;
@@ -26,16 +82,94 @@ ReactionlessOptions PlanConfig::reactionlessOptions() const {
   ro.goal_tol = goal_tol;
   ro.singular_stop = singular_stop;
   ro.quaternion_gain = integrator.projection ? 0.0 : 1.0;
+  ro.limit_gain = limit_gain;
+  ro.limit_band = limit_band;
   return ro;
 }
 
+ReactionlessOptions PlanConfig::reactionlessOptions(const Model& m) const {
+  ReactionlessOptions ro = reactionlessOptions();
+  std::vector<int> owner(m.njoints, -1);
+  for (std::size_t a = 0; a < arms.size(); ++a) {
+    const std::string where = "arms: '" + arms[a].name + "'";
+    std::vector<int> joints;
+    auto index = [&](const std::string& name) {
+      const int j = m.jointIndex(name);
+      if (j < 0) throw InputError(where + ": joint '" + name + "' does not exist in " + m.source);
+      return j;
+    };
+    for (const std::string& item : arms[a].joints) {
+      const auto dots = item.find("..");
+      if (dots == std::string::npos) {
+        joints.push_back(index(item));
+        continue;
+      }
+      // a chain: the path from joint first down to joint last (body j + 1 is moved by joint j)
+      const int first = index(trimmed(item.substr(0, dots))), last = index(trimmed(item.substr(dots + 2)));
+      std::vector<int> path;
+      int b = last + 1;
+      while (b > 0 && b != first + 1) {
+        path.push_back(b - 1);
+        b = m.parent[b];
+      }
+      if (b != first + 1)
+        throw InputError(where + ": '" + item + "': joint '" + m.joint_names[first] +
+                         "' is not on the path from the base to joint '" + m.joint_names[last] + "'");
+      path.push_back(first);
+      joints.insert(joints.end(), path.rbegin(), path.rend());
+    }
+    std::vector<int> block;
+    for (const int j : joints) {
+      if (owner[j] == static_cast<int>(a)) continue;  // named twice in one arm
+      if (owner[j] >= 0)
+        throw InputError(where + ": joint '" + m.joint_names[j] + "' is also in arm '" + arms[owner[j]].name + "'");
+      owner[j] = static_cast<int>(a);
+      // a mimic follower follows its leader: it is not a column of the block
+      if (m.mimic_leader[j] >= 0) {
+        const int l = m.mimic_leader[j];
+        if (std::find(joints.begin(), joints.end(), l) == joints.end())
+          throw InputError(where + ": joint '" + m.joint_names[j] + "' mimics '" + m.joint_names[l] +
+                           "', which is not in the arm: add it (the follower moves with its leader)");
+        continue;
+      }
+      block.push_back(j);
+    }
+    std::sort(block.begin(), block.end());
+    ro.rns.blocks.push_back(block);
+  }
+  return ro;
+}
+
+PlanConfig PlanConfig::resolvedFor(const Model& m) const {
+  PlanConfig c = *this;
+  int independent = 0;
+  for (int j = 0; j < m.njoints; ++j) independent += m.mimic_leader[j] < 0 ? 1 : 0;
+  auto resolve = [&](std::vector<double>& q, const char* field) {
+    if (static_cast<int>(q.size()) == m.njoints) return;
+    if (independent < m.njoints && static_cast<int>(q.size()) == independent) {
+      std::vector<double> full(m.njoints);
+      for (int j = 0, k = 0; j < m.njoints; ++j)
+        if (m.mimic_leader[j] < 0) full[j] = q[k++];
+      for (int j = 0; j < m.njoints; ++j)
+        if (m.mimic_leader[j] >= 0) full[j] = m.mimic_multiplier[j] * full[m.mimic_leader[j]] + m.mimic_offset[j];
+      q = full;
+      return;
+    }
+    throw InputError(std::string(field) + ": expected " + std::to_string(m.njoints) + " joint values for " +
+                     m.source + (independent < m.njoints
+                                     ? " (or " + std::to_string(independent) + ", one per joint that mimics none)"
+                                     : std::string()) +
+                     ", got " + std::to_string(q.size()));
+  };
+  resolve(c.q0, "q0");
+  resolve(c.qf, "qf");
+  return c;
+}
+
 void PlanConfig::validate(const Model& m) const {
-  if (static_cast<int>(q0.size()) != m.njoints)
-    throw InputError("q0: expected " + std::to_string(m.njoints) + " joint values for " + m.source +
-                     ", got " + std::to_string(q0.size()));
-  if (static_cast<int>(qf.size()) != m.njoints)
-    throw InputError("qf: expected " + std::to_string(m.njoints) + " joint values for " + m.source +
-                     ", got " + std::to_string(qf.size()));
+  const PlanConfig c = resolvedFor(m);
+  const std::vector<double>& q0 = c.q0;
+  const std::vector<double>& qf = c.qf;
   // every value against the option table's range (planning/options.hpp)
   checkOptionRanges(planOptions(), *this);
   checkFirstStep(integrator.initial_step, tf, "initial_step", "the segment length tf");
@@ -53,10 +187,39 @@ void PlanConfig::validate(const Model& m) const {
       throw InputError("qf: " + m.joint_names[j] + " = " + numberText(qf[j]) +
                        " is outside its limits");
   }
+  // mimic followers where their leaders put them
+  for (int j = 0; j < m.njoints; ++j) {
+    const int l = m.mimic_leader[j];
+    if (l < 0) continue;
+    for (const auto* q : {&q0, &qf}) {
+      const double want = m.mimic_multiplier[j] * (*q)[l] + m.mimic_offset[j];
+      if (std::abs((*q)[j] - want) > 1e-9 * std::max(1.0, std::abs(want)))
+        throw InputError(std::string(q == &q0 ? "q0" : "qf") + ": joint '" + m.joint_names[j] + "' mimics '" +
+                         m.joint_names[l] + "' (q = " + numberText(m.mimic_multiplier[j]) + " q_" + m.joint_names[l] +
+                         " + " + numberText(m.mimic_offset[j]) + " = " + numberText(want) + "), got " +
+                         numberText((*q)[j]) + " (or give only the joints that mimic none)");
+    }
+  }
+  // the arms resolve against the model; joints in none stay still, so their goal is their start
+  const ReactionlessOptions ro = reactionlessOptions(m);
+  const RnsWorkspace blocks(m, ro.rns);
+  if (!arms.empty())
+    for (const int j : blocks.still)
+      if (qf[j] != q0[j])
+        throw InputError("qf: joint '" + m.joint_names[j] + "' is in no arm of 'arms' (it is held still): its goal " +
+                         numberText(qf[j]) + " must equal its start " + numberText(q0[j]));
+  if (tf_auto) {
+    bool any = false;
+    for (int j = 0; j < m.njoints; ++j)
+      any = any || (m.velocity_limit[j] > 0.0 && std::isfinite(m.velocity_limit[j])) ||
+            (m.effort_limit[j] > 0.0 && std::isfinite(m.effort_limit[j]));
+    if (!any)
+      throw InputError("tf: auto needs a velocity or effort limit, and no joint of " + m.source + " has one");
+  }
   // the integrator's own checks (tolerances, step limits, order, solvers) too, so that every
   // option is refused before anything runs, also when the run would stop at its start (at the
   // goal already, an empty null space, a singular start)
-  ReactionlessOde ode(m, ReactionlessOptions{});
+  ReactionlessOde ode(m, ro);
   ReactionlessProblem problem(ode);
   checkOptions(problem, integrator);
 }
@@ -106,11 +269,57 @@ double maxAbsError(const Eigen::Ref<const VecX>& theta, const Eigen::Ref<const V
 
 }  // namespace
 
-PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink) {
-  cfg.validate(model);
+namespace {
+
+// takes the samples of the reference run of tf auto and keeps none
+class DiscardSamples : public PlanSampleSink {
+ public:
+  void sample(double, const VecX&, const ReactionlessSample&, int) override {}
+};
+
+// samples per segment of the reference run of tf auto: the peaks of the smooth rates and torques
+// are then missed by about (pi / 2000)^2 / 2 ~ 1e-6 relative, well inside tf_margin
+constexpr double kAutoReferenceSamples = 2000.0;
+
+PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink);
+
+}  // namespace
+
+PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* sink) {
+  given.validate(model);
+  const PlanConfig cfg = given.resolvedFor(model);
+  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink);
+  // the path does not depend on tf: one finely sampled reference run gives the ratios at any tf
+  const auto wall0 = std::chrono::steady_clock::now();
+  PlanConfig ref = cfg;
+  ref.tf_auto = false;
+  ref.sample_dt = cfg.tf / kAutoReferenceSamples;
+  DiscardSamples discard;
+  const PlanResult r0 = runPlanFixed(model, ref, &discard);
+  PlanConfig run = cfg;
+  run.tf_auto = false;
+  if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
+  checkFirstStep(run.integrator.initial_step, run.tf, "initial_step", "the segment length tf (auto: " +
+                                                                         numberText(run.tf) + " s)");
+  PlanResult r = runPlanFixed(model, run, sink);
+  // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
+  // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
+  if (r0.shortest_tf_within_limits > 0.0) {
+    const double scale = ref.tf / run.tf;
+    r.max_velocity_ratio = r0.max_velocity_ratio * scale;
+    r.max_effort_ratio = r0.max_effort_ratio * scale * scale;
+    r.shortest_tf_within_limits = r0.shortest_tf_within_limits;
+  }
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+namespace {
+
+PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
-  const ReactionlessOptions ro = cfg.reactionlessOptions();
+  const ReactionlessOptions ro = cfg.reactionlessOptions(model);
   ReactionlessOde ode(model, ro);
   ReactionlessProblem problem(ode);
 
@@ -247,9 +456,12 @@ PlanResult runPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* si
   res.final_base_displacement = (y.head<3>() - r_start).norm();
   res.shortest_tf_within_limits =
       cfg.tf * std::max(res.max_velocity_ratio, std::sqrt(res.max_effort_ratio));
+  res.tf = cfg.tf;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }
+
+}  // namespace
 
 }  // namespace rnsim

@@ -16,10 +16,33 @@
 namespace rnsim {
 
 
+/// A user-defined RNS block: a name and its joints, each a joint name or a chain "first..last"
+/// (the joints on the path from joint first down to joint last, both included).
+struct ArmDefinition {
+  std::string name;
+  std::vector<std::string> joints;
+};
+bool operator==(const ArmDefinition& a, const ArmDefinition& b);
+
+/// "left=j1,j2;right=a..b" (the option's text form) <-> definitions; parseArmDefinitions throws
+/// InputError "WHERE: problem" for a malformed text or a name given twice.
+std::vector<ArmDefinition> parseArmDefinitions(const std::string& text, const std::string& where);
+std::string formatArmDefinitions(const std::vector<ArmDefinition>& arms);
+
 /// The planner's values: no files (the model and the output belong to the front end).
 struct PlanConfig {
-  std::vector<double> q0, qf;         ///< start and goal joint positions (N)
-  double tf = 10.0;                   ///< segment length, s
+  /// start and goal joint positions: one per joint (N), or one per independent joint when the
+  /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
+  std::vector<double> q0, qf;
+  double tf = 10.0;                   ///< segment length, s (with tf_auto: of the reference run)
+  /// choose tf as the shortest that keeps every joint within its velocity and effort limits,
+  /// times 1 + tf_margin (from a reference run: the path does not depend on tf)
+  bool tf_auto = false;
+  double tf_margin = 0.05;
+  /// user-defined RNS blocks (empty: one per arm of the model); joints in none are held still
+  std::vector<ArmDefinition> arms;
+  double limit_gain = 0.0;            ///< gain of the null-space term that keeps joints off their limits (0: off)
+  double limit_band = 0.2;            ///< fraction of each half-range, at its outer end, that repels
   int max_segments = 20;
   double goal_tol = 1e-6;             ///< rad, max-abs over joints
   double stall_tol = 1e-3;            ///< stop when |e_k - e_{k-1}| < stall_tol e_{k-1}
@@ -40,8 +63,15 @@ struct PlanConfig {
   BasePose base;                      ///< initial base pose
 
   /// The planner ODE's options from these values (the quaternion gain for this integrator: 0
-  /// when it projects onto |q| = 1).
+  /// when it projects onto |q| = 1), without user-defined arms.
   ReactionlessOptions reactionlessOptions() const;
+  /// The same with the arms resolved against the model (joint indices); throws InputError
+  /// "arms: 'NAME': problem" for an unknown joint, a broken chain, a joint in two blocks.
+  ReactionlessOptions reactionlessOptions(const Model& model) const;
+
+  /// A copy with q0 and qf given for every joint (the mimic followers' values filled in when only
+  /// the independent joints were given). Throws InputError naming q0 or qf for a wrong count.
+  PlanConfig resolvedFor(const Model& model) const;
 
   /// Checks every value, the integrator options included, against the model (sizes, ranges,
   /// finiteness, limits) before anything runs; throws InputError naming the field.
@@ -71,6 +101,7 @@ class PlanSampleSink {
 
 /// The sampled trajectory (unless streamed to a PlanSampleSink) and summary of a run.
 struct PlanResult {
+  double tf = 0.0;                           ///< the segment length used (tf_auto: the one chosen)
   long samples = 0;                          ///< samples produced (kept here or streamed)
   std::vector<double> time;
   std::vector<VecX> state;                   ///< [r0, q0, theta] per sample
@@ -94,6 +125,8 @@ struct PlanResult {
   // samples only: the peak between two samples is missed, so both ratios are lower bounds of the
   // true peaks (and the shortest tf below too short) by as much as the sampling misses; a finer
   // sample_dt tightens them (default 0.05 s at tf 5: up to 2e-3 relative, measured)
+  // With tf_auto, the three come from the reference run (2000 samples per segment), the ratios
+  // scaled to the tf used.
   double max_velocity_ratio = 0.0;       ///< max |theta'_j| / velocity_limit_j
   double max_effort_ratio = 0.0;         ///< max |tau_j| / effort_limit_j (free-floating inverse dynamics)
   /// The shortest segment length at which the same path keeps both ratios <= 1: rates scale as

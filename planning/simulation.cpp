@@ -200,6 +200,11 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
     detail::addBaseSample(res, y, r_start, plan.base0.quaternion, s.linear_momentum, s.angular_momentum);
     res.max_tracking_error = std::max(res.max_tracking_error, s.tracking_error.cwiseAbs().maxCoeff());
     res.max_joint_torque = std::max(res.max_joint_torque, s.joint_torque.cwiseAbs().maxCoeff());
+    for (int j = 0; j < std::min(n, static_cast<int>(model.effort_limit.size())); ++j) {
+      const double e = model.effort_limit[static_cast<std::size_t>(j)];
+      if (e > 0.0 && std::isfinite(e))
+        res.max_effort_limit_ratio = std::max(res.max_effort_limit_ratio, std::abs(s.joint_torque[j]) / e);
+    }
     res.kinetic_energy_max = std::max(res.kinetic_energy_max, s.kinetic_energy);
   };
   double t = plan.time.front();

@@ -91,8 +91,12 @@ struct SimulateResult {
   StopReason stop_reason = StopReason::Completed;
   bool goal_reached = false;     ///< final theta within the plan's goal_tol of its final theta
   double goal_error = 0.0;       ///< max-abs, against the plan's final joint positions
-  double max_tracking_error = 0.0;
-  double max_joint_torque = 0.0;
+  double max_tracking_error = 0.0;  ///< rad or m (max-abs over samples and joints)
+  double max_joint_torque = 0.0;    ///< N m or N (max-abs over samples and joints)
+  /// max over samples and joints of |tau_j| / effort_limit_j, tau the applied torque (feedforward
+  /// and PD) of the written samples, over the joints with a positive, finite effort limit (0 if
+  /// none): above 1, the simulation applied more than the robot's URDF allows
+  double max_effort_limit_ratio = 0.0;
   double max_attitude_deviation = 0.0, max_base_displacement = 0.0, final_base_displacement = 0.0;
   double max_angular_momentum = 0.0, max_linear_momentum = 0.0;
   double max_quaternion_norm_error = 0.0;

@@ -104,7 +104,7 @@ void expectFileSays(const Model& model, const PlanConfig& cfg, const PlanResult&
                                     ("rnsim-events-" + std::to_string(::getpid()) + "-" + reason);
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "plan.h5").string();
-  writePlanFile(path, model, PlanJob{model.source, path, "", cfg}, r);
+  writePlanFile(path, model, PlanJob{model.source, path, "", cfg, {}}, r);
   {
     const h5::File f = h5::File::openReadOnly(path);
     EXPECT_EQ(f.readAttributeString("stop_reason"), reason);

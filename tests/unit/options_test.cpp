@@ -40,6 +40,7 @@ OptionValue sampleValue(const OptionInfo& o, int variant) {
     case OptionType::Integer: return OptionValue::ofInteger(static_cast<long long>(o.range.min) + (variant ? 1 : 3));
     case OptionType::Bool: return OptionValue::ofBool(variant != 0);
     case OptionType::Choice: return OptionValue::ofChoice(o.choices.back());
+    case OptionType::Text: return OptionValue::ofText(variant ? "left=j1,j2;right=j3..j4" : "a=b");
     case OptionType::NumberList: {
       std::vector<double> v(o.length > 0 ? static_cast<std::size_t>(o.length) : 5u);
       for (std::size_t i = 0; i < v.size(); ++i) v[i] = (variant ? 0.1 : -0.7) * static_cast<double>(i + 1);
@@ -68,8 +69,9 @@ void expectTableIsSound(const std::vector<OptionSpec<Config>>& table) {
     } else if (o.has(kDependsOnIntegrator)) {
       EXPECT_FALSE(o.default_text.empty());  // a description, e.g. "true for bdf, false otherwise"
     } else if (o.default_text.empty()) {
-      EXPECT_EQ(o.type, OptionType::NumberList);  // an empty list: none
-      EXPECT_TRUE(o.get(defaults).list.empty());
+      // an empty list or text: none
+      EXPECT_TRUE(o.type == OptionType::NumberList || o.type == OptionType::Text);
+      EXPECT_TRUE(o.get(defaults).list.empty() && o.get(defaults).text.empty());
     } else {
       OptionValue v;
       EXPECT_NO_THROW(v = o.parse(o.default_text, "default")) << o.default_text;
@@ -92,12 +94,21 @@ void expectTableIsSound(const std::vector<OptionSpec<Config>>& table) {
       o.setText(d, formatValue(v), "text");
       EXPECT_EQ(o.get(d), o.get(c));
     }
+    // a Number row's keyword (tf auto) is accepted and round-trips
+    if (!o.keyword.empty()) {
+      const OptionValue k = o.parse(o.keyword, o.cliName());
+      EXPECT_EQ(formatValue(k), o.keyword);
+      Config c;
+      o.set(c, k);
+      EXPECT_EQ(o.get(c), k);
+      EXPECT_EQ(o.problem(o.get(c)), "");
+    }
     // every choice is accepted, anything else refused naming the option
     for (const std::string& ch : o.choices) EXPECT_NO_THROW(o.parse(ch, o.cliName()));
     // wrong types are refused with the option's name in the message
     const char* bad = o.type == OptionType::NumberList ? "1,x" : "x-not-a-value";
     const std::string msg = errorOf([&] { o.parse(bad, o.cliName()); });
-    EXPECT_THAT(msg, HasSubstr(o.name)) << msg;
+    EXPECT_THAT(msg, HasSubstr(o.cli.empty() ? o.name : o.cli)) << msg;
     EXPECT_THAT(msg, HasSubstr(o.cliName())) << msg;
     // below the range's lower bound: refused, naming the option
     if ((o.type == OptionType::Number || o.type == OptionType::Integer) && std::isfinite(o.range.min)) {

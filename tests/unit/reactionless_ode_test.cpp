@@ -208,7 +208,7 @@ TEST(JointAcceleration, DampedAtTheDefaultThresholdsNearASingularPose) {
     const auto sv = svd.singularValues();
     const double l2 = std::pow(1e-6 * sv[0], 2) - sv[2] * sv[2];
     VecX zd(n);
-    ode.desiredRates(t, zd);
+    ode.desiredRates(t, qq, zd);
     VecX expected = zd.head(6);
     for (int k = 0; k < 3; ++k) {
       const VecX v = svd.matrixV().col(k);

@@ -141,7 +141,11 @@ TEST(UrdfMessy, UsableOdditiesLoadWithWarnings) {
   EXPECT_TRUE(warned("joint 'j1': axis of length 2"));
   EXPECT_TRUE(warned("joint 'j1': revolute joint without <limit>"));
   EXPECT_TRUE(warned("link 'l2' <inertia> lacks ixy"));
-  EXPECT_TRUE(warned("joint 'j2': <mimic> ignored"));
+  // <mimic> without multiplier and offset: q_j2 = 1 q_j1 + 0
+  EXPECT_EQ(m.mimic_leader[1], 0);
+  EXPECT_EQ(m.mimic_leader[0], -1);
+  EXPECT_EQ(m.mimic_multiplier[1], 1.0);
+  EXPECT_EQ(m.mimic_offset[1], 0.0);
   // the massless tool link is the end effector, one metre beyond l2's origin
   ASSERT_EQ(m.end_effectors.size(), 1u);
   EXPECT_EQ(m.frames[m.end_effectors[0]].name, "tool");
