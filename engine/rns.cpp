@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "engine/error.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/momentum.hpp"
 
 namespace rnsim {
 
@@ -112,6 +114,27 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), opt
   }
   for (int j = 0; j < m.njoints; ++j)
     if (in_block[j] < 0) still.push_back(j);
+  // the generic rank of each block: the largest over a few poses spread over the joint ranges
+  // (deterministic), so that a block whose coupling is rank deficient by structure is not taken
+  // for singular everywhere
+  for (Block& b : blocks) b.generic_rank = std::min(b.rows, b.size);
+  if (blocks.empty() || o.mode == RnsMode::None) return;
+  std::vector<int> rank(blocks.size(), 0);
+  Workspace ws(m);
+  VecX q(m.njoints);
+  for (int k = 0; k < 3; ++k) {
+    for (int j = 0; j < m.njoints; ++j) {
+      const double lo = std::isfinite(m.lower[j]) ? m.lower[j] : -3.0, hi = std::isfinite(m.upper[j]) ? m.upper[j] : 3.0;
+      q[j] = lo + (hi - lo) * (0.5 + 0.4 * std::sin(1.3 * j + 2.1 * k + 0.4));
+    }
+    for (int j = 0; j < m.njoints; ++j)
+      if (m.mimic_leader[j] >= 0) q[j] = m.mimic_multiplier[j] * q[m.mimic_leader[j]] + m.mimic_offset[j];
+    forwardKinematics(m, ws, BasePose{}, q);
+    computeCoupling(m, ws);
+    factorCoupling(m, ws, *this);
+    for (std::size_t i = 0; i < blocks.size(); ++i) rank[i] = std::max(rank[i], blocks[i].rank);
+  }
+  for (std::size_t i = 0; i < blocks.size(); ++i) blocks[i].generic_rank = rank[i];
 }
 
 bool RnsWorkspace::fits(const Model& m) const {
@@ -286,7 +309,8 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
   rws.svd.compute(b.R.topRows(b.rank));
   const auto& sv = rws.svd.singularValues();
   b.sigma_max = sv[0];
-  b.sigma_min = b.rank < b.rows ? 0.0 : sv[b.rank - 1];
+  const int g = std::max(b.generic_rank, 1);
+  b.sigma_min = b.rank < g ? 0.0 : sv[g - 1];
 }
 
 }  // namespace
@@ -346,8 +370,9 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
       if (lam[k] > kRankDrop * kRankDrop * trace) ++rank;
     // a frozen block (it stays still) or one with nothing to remove: no singularity to watch
     if (rank >= b.size || rank == 0) continue;
-    // the smallest of the min(size, rows) singular values the block can have
-    const double lmin = lam[b.rows - std::min(b.size, b.rows)], lmax = lam[b.rows - 1];
+    // the generic_rank-th singular value, 0 when the rank has dropped below it
+    const int g = std::max(b.generic_rank, 1);
+    const double lmin = rank < g ? 0.0 : lam[b.rows - g], lmax = lam[b.rows - 1];
     const double r = lmax > 0.0 ? std::sqrt(std::max(lmin, 0.0) / lmax) : 0.0;
     ratio = std::min(ratio, r);
   }

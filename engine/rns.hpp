@@ -74,7 +74,12 @@ struct RnsWorkspace {
     Eigen::MatrixXd Q;        ///< orthonormal basis of the row space of A, columns  (size x rows)
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> R;  ///< A^T = Q R  (rank x rows)
     int rank = 0;
-    double sigma_max = 0.0, sigma_min = 0.0;  ///< singular values of A (sigma_min = 0 if rank < rows)
+    /// the rank of A at generic poses (the largest over a few poses when the workspace is built):
+    /// below rows for a structurally rank-deficient block (planar arms: angular coupling rank 1)
+    int generic_rank = 0;
+    /// singular values of A: sigma_min is the generic_rank-th (0 when the rank has dropped below
+    /// generic_rank), so a structurally rank-deficient block is singular only where it loses more
+    double sigma_max = 0.0, sigma_min = 0.0;
     bool sigma_exact = true;  ///< false: sigma_max is the upper bound |R|_F, sigma_min a lower bound
     int sweeps = 1;           ///< projection sweeps Q needs: 1 (Gram-Schmidt), 2 (Cholesky QR)
     // set by the last projectReactionNullSpace: how this block's rates were formed
@@ -125,8 +130,8 @@ RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsW
 /// the bounds), which is all the projection needs.
 double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws, bool exact = true);
 
-/// min over the watched blocks of sigma_min / sigma_max of the coupling (sigma_min the smallest of
-/// the min(size, rows) singular values a block can have), from the eigenvalues of the Gram
+/// min over the watched blocks of sigma_min / sigma_max of the coupling (sigma_min the
+/// generic_rank-th singular value), from the eigenvalues of the Gram
 /// matrices A A^T (iterative, Eigen's SelfAdjointEigenSolver): cheaper than factorCoupling,
 /// accurate to about eps / ratio^2 relative (some percent at a ratio of 1e-7), which suits an
 /// event threshold. Needs computeCoupling. Allocates nothing. Throws InputError when rws or ws

@@ -286,3 +286,35 @@ TEST(PlanEvents, BadOptionsAreRefusedEvenWhenThePlanWouldStopAtTheStart) {
 
 }  // namespace
 }  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// planar arms (all axes parallel): the angular coupling of each arm has rank 1 at every pose. The
+// singularity watch compares the generic_rank-th singular value, so such an arm is not taken for
+// singular at its start (it was: the plan stopped at t = 0 with 0 segments), and a pose where the
+// rank drops below the generic rank still reads as ratio 0
+TEST(PlanEvents, AStructurallyRankDeficientArmIsNotSingular) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/planar_arms.urdf"));
+  RnsWorkspace rws(model, RnsOptions{});
+  ASSERT_EQ(rws.blocks.size(), 2u);
+  for (const auto& b : rws.blocks) EXPECT_EQ(b.generic_rank, 1);
+  PlanConfig cfg;
+  cfg.q0 = {0.1, 0.2, 0.3, 0.1, 0.2, 0.3};
+  cfg.qf = {0.5, 0.1, 0.2, 0.3, 0.1, 0.0};
+  cfg.tf = 3.0;
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_NE(r.stop_reason, StopReason::Singular);
+  EXPECT_GE(r.segments.size(), 1u);
+  EXPECT_GT(r.min_sigma_ratio, 1e-3);
+  EXPECT_LT(r.max_angular_momentum, 1e-12);
+  // the independent check of the ratio: sigma_1 / sigma_1 of a rank-1 block is 1
+  Workspace ws(model);
+  forwardKinematics(model, ws, BasePose{}, Eigen::Map<const VecX>(cfg.q0.data(), 6));
+  computeCoupling(model, ws);
+  EXPECT_NEAR(couplingSigmaRatio(model, ws, rws), 1.0, 1e-9);
+  EXPECT_NEAR(factorCoupling(model, ws, rws), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace rnsim
