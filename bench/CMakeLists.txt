@@ -15,6 +15,11 @@ target_include_directories(bench_stiff PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_stiff PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_stiff PRIVATE rnsim_cli rnsim_warnings)
 
+# bench_model_loading: URDF loading against the chain length (linear?), tinyxml2 alone as baseline
+add_executable(bench_model_loading bench_model_loading.cpp)
+target_include_directories(bench_model_loading PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_model_loading PRIVATE rnsim::urdf tinyxml2::tinyxml2 rnsim_warnings)
+
 # bench_accuracy: work-precision sweep of the integrators, planner ODE and torque-level
 # simulation (not a test: about 30 s)
 add_executable(bench_accuracy bench_accuracy.cpp)

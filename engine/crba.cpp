@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include "engine/error.hpp"
+
 namespace rnsim {
 
 void computeCompositeInertia(const Model& m, Workspace& ws) {
@@ -74,6 +76,7 @@ Mat6 compositeSpatialInertia(const Workspace& ws, int i) {
 }
 
 void computeMassMatrix(const Model& m, Workspace& ws) {
+  RNSIM_CHECK_SIZE(ws.H.rows(), m.nv(), "mass matrix of the workspace (built without one?)");
   computeCompositeInertia(m, ws);
   const Mat3 hx = skew(ws.hc[0]);
   ws.Hb << ws.M * Mat3::Identity(), -hx, hx, ws.Ic[0];

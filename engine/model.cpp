@@ -74,19 +74,21 @@ void finalizeModel(Model& m) {
     if (m.parent[i] < 0 || m.parent[i] >= i)
       throw ModelError(where + ": bodies are not in depth-first order (body " +
                        std::to_string(i) + ")");
-  // subtree ranges: in depth-first order the subtree of i ends at the first later body whose
-  // parent chain does not pass through i
-  m.subtree_end.assign(m.nb, m.nb);
-  for (int i = 0; i < m.nb; ++i) {
-    int e = i + 1;
-    while (e < m.nb) {
-      int a = m.parent[e];
-      while (a > i) a = m.parent[a];
-      if (a != i) break;
-      ++e;
+  // depth-first order (every subtree contiguous): the ancestors of body k - 1, as a stack, must
+  // hold k's parent; then the subtree of i ends after its last descendant (one reverse pass)
+  {
+    std::vector<int> path = {0};
+    for (int k = 1; k < m.nb; ++k) {
+      while (!path.empty() && path.back() != m.parent[k]) path.pop_back();
+      if (path.empty())
+        throw ModelError(where + ": bodies are not in depth-first order (body " + std::to_string(k) + ")");
+      path.push_back(k);
     }
-    m.subtree_end[i] = e;
   }
+  m.subtree_end.resize(m.nb);
+  for (int i = 0; i < m.nb; ++i) m.subtree_end[i] = i + 1;
+  for (int i = m.nb - 1; i >= 1; --i)
+    m.subtree_end[m.parent[i]] = std::max(m.subtree_end[m.parent[i]], m.subtree_end[i]);
   m.total_mass = 0.0;
   for (double mi : m.mass) m.total_mass += mi;
   // mimic relations: none unless given; leaders are independent joints
@@ -190,7 +192,7 @@ void finalizeModel(Model& m) {
   // the base inertia of the whole system must be invertible (Hb positive definite)
   if (!(m.total_mass > 0.0))
     throw ModelError(where + ": total mass is zero: a free-floating system needs mass");
-  Workspace ws(m);
+  Workspace ws(m, /*mass_matrix=*/false);
   forwardKinematics(m, ws, BasePose{}, VecX::Zero(m.njoints));
   computeCompositeInertia(m, ws);
   Eigen::SelfAdjointEigenSolver<Mat3> es(ws.Ic[0] - parallelAxis(ws.M, ws.g));
@@ -204,15 +206,16 @@ void finalizeModel(Model& m) {
 }
 
 std::vector<int> jointsMovingNoInertia(const Model& m) {
-  std::vector<int> out;
-  for (int i = 1; i < m.nb; ++i) {
-    double mass = 0.0, inertia = 0.0;
-    for (int k = i; k < m.subtree_end[i]; ++k) {
-      mass += m.mass[k];
-      inertia += m.inertia[k].trace();
-    }
-    if (mass == 0.0 && inertia == 0.0) out.push_back(i - 1);
+  // the subtree sums in one reverse pass (children come after their parent)
+  std::vector<double> mass(m.mass), inertia(m.nb);
+  for (int i = 0; i < m.nb; ++i) inertia[i] = m.inertia[i].trace();
+  for (int i = m.nb - 1; i >= 1; --i) {
+    mass[m.parent[i]] += mass[i];
+    inertia[m.parent[i]] += inertia[i];
   }
+  std::vector<int> out;
+  for (int i = 1; i < m.nb; ++i)
+    if (mass[i] == 0.0 && inertia[i] == 0.0) out.push_back(i - 1);
   return out;
 }
 

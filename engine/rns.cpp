@@ -120,7 +120,7 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), opt
   for (Block& b : blocks) b.generic_rank = std::min(b.rows, b.size);
   if (blocks.empty() || o.mode == RnsMode::None) return;
   std::vector<int> rank(blocks.size(), 0);
-  Workspace ws(m);
+  Workspace ws(m, /*mass_matrix=*/false);
   VecX q(m.njoints);
   for (int k = 0; k < 3; ++k) {
     for (int j = 0; j < m.njoints; ++j) {

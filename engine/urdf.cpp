@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <string_view>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -63,26 +65,31 @@ class Parser {
     model_.warnings.push_back(os.str());
   }
 
-  // a whitespace-separated list of exactly n finite numbers
+  // a whitespace-separated list of exactly n finite numbers (strtod over the attribute text: no
+  // stream or string per number, since loading a 100,000-link chain parses millions of them)
   void numbers(const tinyxml2::XMLElement* e, const char* attr, const std::string& ctx, int n,
                double* out) const {
     const char* s = e->Attribute(attr);
-    std::istringstream is(s ? s : "");
-    std::string tok;
+    if (!s) s = "";
     int k = 0;
-    while (is >> tok) {
+    for (;;) {
+      while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r') ++s;
+      if (!*s) break;
+      const char* tok_end = s;
+      while (*tok_end && *tok_end != ' ' && *tok_end != '\t' && *tok_end != '\n' && *tok_end != '\r') ++tok_end;
+      const std::string_view tok(s, static_cast<std::size_t>(tok_end - s));
       if (k == n) fail(e->GetLineNum(), ctx + " <" + e->Name() + " " + attr + ">: expected " +
                                            std::to_string(n) + " numbers, got more");
-      errno = 0;
       char* end = nullptr;
-      const double v = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0')
+      const double v = std::strtod(s, &end);
+      if (end != tok_end)
         fail(e->GetLineNum(),
-             ctx + " <" + e->Name() + " " + attr + ">: '" + tok + "' is not a number");
+             ctx + " <" + e->Name() + " " + attr + ">: '" + std::string(tok) + "' is not a number");
       if (!std::isfinite(v))
         fail(e->GetLineNum(),
-             ctx + " <" + e->Name() + " " + attr + ">: '" + tok + "' is not a finite number");
+             ctx + " <" + e->Name() + " " + attr + ">: '" + std::string(tok) + "' is not a finite number");
       out[k++] = v;
+      s = tok_end;
     }
     if (k != n)
       fail(e->GetLineNum(), ctx + " <" + e->Name() + " " + attr + ">: expected " +
@@ -304,47 +311,65 @@ void Parser::resolveMimicAndLocks(const std::map<std::string, int>& joint_index)
   }
 }
 
-void Parser::visit(int l, int body, const Pose& placement) {
-  const UrdfLink& L = links_[l];
-  model_.frames.push_back(Frame{L.name, body, placement});
-  const int frame = static_cast<int>(model_.frames.size()) - 1;
-  // merge this link's inertia into its body (exact: parallel axis about the body origin)
-  const Vec3 c = placement.act(L.com);
-  acc_m_[body] += L.mass;
-  acc_h_[body] += L.mass * c;
-  acc_I_[body] += placement.R * L.inertia * placement.R.transpose() + parallelAxis(L.mass, c);
-  if (child_joints_[l].empty() && body != 0) model_.end_effectors.push_back(frame);
-  for (int jj : child_joints_[l]) {
-    const UrdfJoint& J = joints_[jj];
-    const int child = link_index_.at(J.child);
-    if (J.type == "fixed") {
-      visit(child, body, placement * J.origin);
-      continue;
+void Parser::visit(int root, int root_body, const Pose& root_placement) {
+  // depth first in file order without recursion (a chain of 100,000 links would overflow the
+  // stack): each item is a link to visit, reached from its parent body through a joint (-1 for
+  // the root); a moving joint's body is created when its item is taken, so bodies are numbered
+  // in the same preorder as a recursive walk
+  struct Item {
+    int link, body, joint;
+    Pose placement;  // of the joint's parent frame (of the link, for the root) in the body
+  };
+  std::vector<Item> stack = {{root, root_body, -1, root_placement}};
+  while (!stack.empty()) {
+    const Item it = stack.back();
+    stack.pop_back();
+    int body = it.body;
+    Pose placement = it.placement;
+    if (it.joint >= 0) {
+      const UrdfJoint& J = joints_[it.joint];
+      if (J.type == "fixed") {
+        placement = placement * J.origin;
+      } else {
+        // a link that starts a moving body but has no <inertial> is massless: say so (a frame
+        // hung on a fixed joint, e.g. a tool frame, is massless by intent and not reported)
+        if (!links_[it.link].has_inertial)
+          warn(links_[it.link].line, "link '" + J.child + "' has no <inertial>: taken as massless");
+        body = model_.nb++;
+        model_.parent.push_back(it.body);
+        model_.body_names.push_back(J.child);
+        model_.joint_names.push_back(J.name);
+        model_.joint_type.push_back(J.type == "prismatic"    ? JointType::Prismatic
+                                    : J.type == "continuous" ? JointType::Continuous
+                                                             : JointType::Revolute);
+        model_.joint_placement.push_back(placement * J.origin);
+        model_.joint_axis.push_back(J.axis);
+        model_.lower.push_back(J.lower);
+        model_.upper.push_back(J.upper);
+        model_.velocity_limit.push_back(J.velocity);
+        model_.effort_limit.push_back(J.effort);
+        mimic_names_.push_back(J.mimic);
+        model_.mimic_multiplier.push_back(J.mimic.empty() ? 1.0 : J.mimic_multiplier);
+        model_.mimic_offset.push_back(J.mimic.empty() ? 0.0 : J.mimic_offset);
+        acc_m_.push_back(0.0);
+        acc_h_.push_back(Vec3::Zero());
+        acc_I_.push_back(Mat3::Zero());
+        placement = Pose{};
+      }
     }
-    // a link that starts a moving body but has no <inertial> is massless: say so (a frame hung
-    // on a fixed joint, e.g. a tool frame, is massless by intent and not reported)
-    if (!links_[child].has_inertial)
-      warn(links_[child].line, "link '" + J.child + "' has no <inertial>: taken as massless");
-    const int nb = model_.nb++;
-    model_.parent.push_back(body);
-    model_.body_names.push_back(J.child);
-    model_.joint_names.push_back(J.name);
-    model_.joint_type.push_back(J.type == "prismatic"    ? JointType::Prismatic
-                                : J.type == "continuous" ? JointType::Continuous
-                                                         : JointType::Revolute);
-    model_.joint_placement.push_back(placement * J.origin);
-    model_.joint_axis.push_back(J.axis);
-    model_.lower.push_back(J.lower);
-    model_.upper.push_back(J.upper);
-    model_.velocity_limit.push_back(J.velocity);
-    model_.effort_limit.push_back(J.effort);
-    mimic_names_.push_back(J.mimic);
-    model_.mimic_multiplier.push_back(J.mimic.empty() ? 1.0 : J.mimic_multiplier);
-    model_.mimic_offset.push_back(J.mimic.empty() ? 0.0 : J.mimic_offset);
-    acc_m_.push_back(0.0);
-    acc_h_.push_back(Vec3::Zero());
-    acc_I_.push_back(Mat3::Zero());
-    visit(child, nb, Pose{});
+    const int l = it.link;
+    const UrdfLink& L = links_[l];
+    model_.frames.push_back(Frame{L.name, body, placement});
+    const int frame = static_cast<int>(model_.frames.size()) - 1;
+    // merge this link's inertia into its body (exact: parallel axis about the body origin)
+    const Vec3 c = placement.act(L.com);
+    acc_m_[body] += L.mass;
+    acc_h_[body] += L.mass * c;
+    acc_I_[body] += placement.R * L.inertia * placement.R.transpose() + parallelAxis(L.mass, c);
+    if (child_joints_[l].empty() && body != 0) model_.end_effectors.push_back(frame);
+    // children in reverse, so that the first is taken first
+    for (auto jj = child_joints_[l].rbegin(); jj != child_joints_[l].rend(); ++jj)
+      stack.push_back({link_index_.at(joints_[*jj].child), body, *jj, placement});
   }
 }
 
@@ -361,14 +386,14 @@ Model Parser::run(const std::string& text) {
   while (!stack.empty()) {
     const tinyxml2::XMLElement* e = stack.back();
     stack.pop_back();
-    const std::string name = e->Name();
-    if (name.rfind("xacro:", 0) == 0)
-      fail(e->GetLineNum(), "this is a xacro file ('<" + name + ">'): expand it with xacro first "
+    const char* name = e->Name();
+    if (std::strncmp(name, "xacro:", 6) == 0)
+      fail(e->GetLineNum(), std::string("this is a xacro file ('<") + name + ">'): expand it with xacro first "
                             "(xacro FILE.urdf.xacro > FILE.urdf)");
     for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
-      const std::string v = a->Value();
-      if (v.find("${") != std::string::npos || v.find("$(") != std::string::npos)
-        fail(e->GetLineNum(), "this is a xacro file ('" + v + "'): expand it with xacro first "
+      const char* v = a->Value();
+      if (std::strstr(v, "${") || std::strstr(v, "$("))
+        fail(e->GetLineNum(), std::string("this is a xacro file ('") + v + "'): expand it with xacro first "
                               "(xacro FILE.urdf.xacro > FILE.urdf)");
     }
     for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) stack.push_back(c);

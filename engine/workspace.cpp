@@ -2,7 +2,7 @@
 
 namespace rnsim {
 
-Workspace::Workspace(const Model& m)
+Workspace::Workspace(const Model& m, bool mass_matrix)
     : R(m.nb, Mat3::Identity()),
       p(m.nb, Vec3::Zero()),
       c(m.nb, Vec3::Zero()),
@@ -18,14 +18,14 @@ Workspace::Workspace(const Model& m)
       Ht_bm_dot(Mat3X::Zero(3, m.njoints)),
       hc_dot(m.nb, Vec3::Zero()),
       Ic_dot(m.nb, Mat3::Zero()),
-      H(MatX::Zero(m.nv(), m.nv())),
+      H(mass_matrix ? MatX::Zero(m.nv(), m.nv()) : MatX()),
       w(m.nb, Vec3::Zero()),
       vc(m.nb, Vec3::Zero()),
       tmp6x(Mat6X::Zero(6, m.njoints)) {}
 
 bool Workspace::fits(const Model& m) const {
   return static_cast<int>(R.size()) == m.nb && static_cast<int>(S.size()) == m.njoints &&
-         Hbm.cols() == m.njoints && H.rows() == m.nv();
+         Hbm.cols() == m.njoints && (H.size() == 0 || (H.rows() == m.nv() && H.cols() == m.nv()));
 }
 
 }  // namespace rnsim

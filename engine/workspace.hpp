@@ -19,8 +19,10 @@ struct BasePose {
 };
 
 struct Workspace {
-  explicit Workspace(const Model& model);
-  /// True when the buffers have the sizes of this model.
+  /// \param mass_matrix false leaves H empty (an N^2 buffer: 80 GB at 100,000 joints) for the
+  /// uses that never form it (kinematics, coupling, composite inertia)
+  explicit Workspace(const Model& model, bool mass_matrix = true);
+  /// True when the buffers have the sizes of this model (H may be empty, see the constructor).
   bool fits(const Model& model) const;
 
   // ---- position-dependent (forwardKinematics) ----
@@ -55,7 +57,7 @@ struct Workspace {
   std::vector<Mat3> Ic_dot;      ///< d/dt Ic, about the base origin, world                  (nb)
 
   // ---- mass matrix (computeMassMatrix) ----
-  MatX H;                        ///< generalized inertia [[Hb, Hbm]; [Hbm^T, Hm]]          (nv x nv)
+  MatX H;                        ///< generalized inertia [[Hb, Hbm]; [Hbm^T, Hm]]   (nv x nv, or empty)
 
   // ---- velocity-dependent (computeBodyVelocities) ----
   std::vector<Vec3> w;           ///< body angular velocity, world                           (nb)

@@ -242,3 +242,33 @@ TEST(PaperModel, MassJointOrderArmsAndZeroPose) {
 
 }  // namespace
 }  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// a serial chain of 50,000 links loads (the tree walk is iterative: a recursive one overflowed
+// the stack near 2,000 joints under ASan) with the subtree ranges and total mass of a chain
+TEST(UrdfLarge, AFiftyThousandLinkChainLoads) {
+  const int n = 50000;
+  std::string t = "<robot name=\"chain\"><link name=\"base\"><inertial><mass value=\"100\"/>"
+                  "<inertia ixx=\"10\" ixy=\"0\" ixz=\"0\" iyy=\"10\" iyz=\"0\" izz=\"10\"/></inertial></link>";
+  for (int k = 0; k < n; ++k) {
+    const std::string l = "l" + std::to_string(k), parent = k ? "l" + std::to_string(k - 1) : "base";
+    t += "<link name=\"" + l + "\"><inertial><mass value=\"0.5\"/><inertia ixx=\"1e-3\" ixy=\"0\" ixz=\"0\" "
+         "iyy=\"1e-3\" iyz=\"0\" izz=\"1e-3\"/></inertial></link>";
+    // every other joint fixed: merging along a long chain too
+    t += "<joint name=\"j" + std::to_string(k) + "\" type=\"" + (k % 2 ? "fixed" : "revolute") + "\"><parent link=\"" +
+         parent + "\"/><child link=\"" + l + "\"/><origin xyz=\"0 0 0.01\"/><axis xyz=\"1 0 0\"/>"
+         "<limit lower=\"-1\" upper=\"1\"/></joint>";
+  }
+  t += "</robot>";
+  const Model m = parseUrdfString(t, "chain");
+  EXPECT_EQ(m.njoints, n / 2);
+  EXPECT_DOUBLE_EQ(m.total_mass, 100.0 + 0.5 * n);
+  for (int i = 0; i < m.nb; ++i) ASSERT_EQ(m.subtree_end[i], m.nb) << i;  // a chain: every subtree runs to the end
+  EXPECT_EQ(m.frames.size(), static_cast<std::size_t>(n + 1));
+  EXPECT_EQ(m.frames.back().name, "l" + std::to_string(n - 1));
+}
+
+}  // namespace
+}  // namespace rnsim
