@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "engine/crba.hpp"
@@ -39,6 +40,19 @@ nlohmann::json rows(const Eigen::Ref<const MatX>& A) {
 nlohmann::json limitValue(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 const char* jointUnit(JointType t) { return t == JointType::Prismatic ? "m" : "rad"; }
+
+// joint j's leader, -1 for an independent joint (or a model without mimic relations)
+int mimicLeader(const Model& model, int j) {
+  return static_cast<std::size_t>(j) < model.mimic_leader.size() ? model.mimic_leader[static_cast<std::size_t>(j)] : -1;
+}
+
+// a table cell: the number, or "none" where there is no limit
+std::string cell(double v) {
+  if (!std::isfinite(v)) return "none";
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
 
 // each arm's coupling rank as the projection sees it (per-arm blocks, in arm order), and whether
 // the block is frozen (full column rank: no motion of the arm is reactionless)
@@ -105,6 +119,18 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
                      {"velocity", limitValue(model.velocity_limit[jj])},
                      {"effort", limitValue(model.effort_limit[jj])}});
     j["joint_limits"] = lim;  // null: none given
+    // mimic relations, q_j = multiplier q_leader + offset (leader null: an independent joint)
+    nlohmann::json mimic = nlohmann::json::array();
+    for (int jj = 0; jj < n; ++jj) {
+      const int l = mimicLeader(model, jj);
+      mimic.push_back({{"leader", l >= 0 ? nlohmann::json(model.joint_names[l]) : nlohmann::json()},
+                       {"multiplier", l >= 0 ? model.mimic_multiplier[jj] : 1.0},
+                       {"offset", l >= 0 ? model.mimic_offset[jj] : 0.0}});
+    }
+    j["mimic"] = mimic;
+    nlohmann::json locked = nlohmann::json::object();  // joints fixed at load: name -> value
+    for (const auto& [name, value] : model.locked) locked[name] = value;
+    j["locked"] = locked;
     j["arms"] = nlohmann::json::array();
     for (const Arm& a : model.arms) {
       nlohmann::json ja;
@@ -143,15 +169,46 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   out << "total mass   " << std::setprecision(10) << ws.M << " kg\n";
   out << "centre of mass (base frame) " << ws.g.transpose() << " m\n";
   out << "bodies " << model.nb << ", joints " << n << ", arms " << model.arms.size() << "\n\n";
-  out << "joint order (depth first from the base, children in file order):\n";
-  std::size_t width = 8;
-  for (const std::string& name : model.joint_names) width = std::max(width, name.size() + 2);
+  // the joint table: columns as wide as their longest entry (no name is cut), names, types, arms
+  // and units left-aligned, numbers right-aligned under their headings
+  out << "joint order (depth first from the base, children in file order); lower, upper and q in\n"
+         "the row's unit, velocity in unit/s, effort in N m (rad) or N (m); none: no limit:\n";
+  std::size_t name_w = 5, arm_w = 3;  // "joint", "arm"
+  for (const std::string& name : model.joint_names) name_w = std::max(name_w, name.size());
+  for (const Arm& a : model.arms) arm_w = std::max(arm_w, a.name.size());
+  struct Row {
+    std::string lower, upper, q, velocity, effort;
+  };
+  std::vector<Row> table;
+  std::size_t num_w = 8;  // "velocity"
   for (int jj = 0; jj < n; ++jj) {
-    const char* unit = jointUnit(model.joint_type[jj]);
-    out << "  " << std::setw(3) << jj << "  " << std::left << std::setw(static_cast<int>(width))
-        << model.joint_names[jj] << std::right << std::setw(11) << toString(model.joint_type[jj])
-        << "  arm " << model.arms[model.armOfJoint(jj)].name << "  limits [" << model.lower[jj]
-        << ", " << model.upper[jj] << "] " << unit << "  q = " << q[jj] << " " << unit << "\n";
+    Row r{cell(model.lower[jj]), cell(model.upper[jj]), cell(q[jj]), cell(model.velocity_limit[jj]),
+          cell(model.effort_limit[jj])};
+    for (const std::string* c : {&r.lower, &r.upper, &r.q, &r.velocity, &r.effort}) num_w = std::max(num_w, c->size());
+    table.push_back(r);
+  }
+  const int nw = static_cast<int>(name_w), aw = static_cast<int>(arm_w), uw = static_cast<int>(num_w);
+  out << std::right << std::setw(5) << "#" << "  " << std::left << std::setw(nw) << "joint" << "  "
+      << std::setw(10) << "type" << "  " << std::setw(aw) << "arm" << "  " << std::setw(4) << "unit"
+      << std::right;
+  for (const char* h : {"lower", "upper", "q", "velocity", "effort"}) out << "  " << std::setw(uw) << h;
+  out << (model.hasMimicJoints() ? "  mimics" : "") << "\n";
+  for (int jj = 0; jj < n; ++jj) {
+    const Row& r = table[static_cast<std::size_t>(jj)];
+    out << std::right << std::setw(5) << jj << "  " << std::left << std::setw(nw) << model.joint_names[jj]
+        << "  " << std::setw(10) << toString(model.joint_type[jj]) << "  " << std::setw(aw)
+        << model.arms[model.armOfJoint(jj)].name << "  " << std::setw(4) << jointUnit(model.joint_type[jj])
+        << std::right;
+    for (const std::string* c : {&r.lower, &r.upper, &r.q, &r.velocity, &r.effort}) out << "  " << std::setw(uw) << *c;
+    if (const int l = mimicLeader(model, jj); l >= 0)
+      out << "  " << cell(model.mimic_multiplier[jj]) << " * " << model.joint_names[l] << " + "
+          << cell(model.mimic_offset[jj]);
+    out << "\n";
+  }
+  if (!model.locked.empty()) {
+    out << "locked at load (fixed, no longer joints; rad or m by the joint's type):";
+    for (const auto& [name, value] : model.locked) out << " " << name << " = " << cell(value) << ";";
+    out << "\n";
   }
   out << "\narms:\n";
   for (const Arm& a : model.arms) {

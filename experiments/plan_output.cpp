@@ -3,6 +3,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <iomanip>
+#include <limits>
 
 #include "experiments/io/h5.hpp"
 
@@ -27,10 +28,68 @@ std::string list(const std::vector<double>& v) {
 
 }  // namespace
 
+std::string maxOverJointsUnits(const std::vector<JointType>& types) {
+  const std::string u = jointQuantityUnits(types, JointQuantity::Position);
+  return u == "rad" || u == "m" ? u : "rad or m (a maximum over joints of both kinds)";
+}
+
 void writeModelGroup(h5::Group& parent, const Model& model) {
   h5::Group g = parent.createGroup("model");
+  const std::size_t N = static_cast<std::size_t>(model.njoints);
+  const std::vector<JointType>& types = model.joint_type;
   g.writeString("urdf", model.urdf_text).setAttribute("units", "none");
   g.writeDataset("joint_names", model.joint_names).setAttribute("units", "none");
+  std::vector<std::string> type_names;
+  for (JointType t : types) type_names.push_back(toString(t));
+  g.writeDataset("joint_types", type_names).setAttribute("units", "none");
+  g.writeDataset("joint_units", jointUnits(types)).setAttribute("units", "none");
+  // limits: +-inf where the URDF gives none (HDF5 stores IEEE doubles; h5py reads inf)
+  // (a Model built by hand may leave a limit vector empty: no limits)
+  const double inf = std::numeric_limits<double>::infinity();
+  auto per_joint = [&](const char* name, const std::vector<double>& v, JointQuantity quantity, double none) {
+    if (v.size() != N && !v.empty())
+      throw std::logic_error(std::string("writeModelGroup: ") + name + " does not have one value per joint");
+    const std::vector<double> values = v.empty() ? std::vector<double>(N, none) : v;
+    h5::Dataset d = g.writeDataset(name, values.data(), {N});
+    setJointUnits(d, types, quantity);
+  };
+  per_joint("lower_limit", model.lower, JointQuantity::Position, -inf);
+  per_joint("upper_limit", model.upper, JointQuantity::Position, inf);
+  per_joint("velocity_limit", model.velocity_limit, JointQuantity::Velocity, inf);
+  per_joint("effort_limit", model.effort_limit, JointQuantity::Effort, inf);
+  // mimic relations: q_j = multiplier_j q_leader + offset_j; leader "" (multiplier 1, offset 0)
+  // for an independent joint. A Model built by hand may leave them empty: all independent.
+  std::vector<std::string> leader(N);
+  std::vector<double> multiplier(N, 1.0), offset(N, 0.0);
+  bool mixed_kinds = false;  // a follower of another kind than its leader (m per rad, rad per m)
+  if (!model.mimic_leader.empty()) {
+    if (model.mimic_leader.size() != N || model.mimic_multiplier.size() != N || model.mimic_offset.size() != N)
+      throw std::logic_error("writeModelGroup: mimic relations do not have one entry per joint");
+    for (std::size_t j = 0; j < N; ++j) {
+      const int l = model.mimic_leader[j];
+      if (l < 0) continue;
+      leader[j] = model.joint_names.at(static_cast<std::size_t>(l));
+      multiplier[j] = model.mimic_multiplier[j];
+      offset[j] = model.mimic_offset[j];
+      mixed_kinds = mixed_kinds || ((types[j] == JointType::Prismatic) != (types[l] == JointType::Prismatic));
+    }
+  }
+  g.writeDataset("mimic_leader", leader).setAttribute("units", "none");
+  h5::Dataset m = g.writeDataset("mimic_multiplier", multiplier.data(), {N},
+                                 mixed_kinds ? "joint's unit per its leader's unit, per joint_units" : "1");
+  m.setAttribute("joint_units", jointUnits(types));
+  per_joint("mimic_offset", offset, JointQuantity::Position, 0.0);
+  // joints locked at load (UrdfOptions::locked): no longer joints of the model; their type is in
+  // /model/urdf. Possibly none: datasets of length 0.
+  std::vector<std::string> locked_names;
+  std::vector<double> locked_values;
+  for (const auto& [name, value] : model.locked) {
+    locked_names.push_back(name);
+    locked_values.push_back(value);
+  }
+  g.writeDataset("locked_joint_names", locked_names).setAttribute("units", "none");
+  g.writeDataset("locked_joint_values", locked_values.data(), {locked_values.size()},
+                 "rad or m, as the joint's type in /model/urdf (revolute, continuous: rad; prismatic: m)");
   std::vector<std::string> ee;
   for (int e : model.end_effectors) ee.push_back(model.frames[e].name);
   g.writeDataset("end_effector_names", ee).setAttribute("units", "none");
@@ -92,7 +151,7 @@ std::string configToYaml(const PlanJob& job) {
 PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model)
     : joints_(model.njoints),
       file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
-      rows_(trajectory_group_, model.njoints, static_cast<int>(model.end_effectors.size())),
+      rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size())),
       sigma_(rows_.addSeries("coupling_min_singular_value", {}, "1")),
       event_(rows_.addSeries("sample_event", {}, "1", /*integers=*/true)) {
   trajectory_group_.setAttribute("sample_event_codes",
@@ -173,11 +232,16 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
     }
     g.writeDataset("start_time", ts.data(), {S}, "s");
     g.writeDataset("end_time", te.data(), {S}, "s");
-    g.writeDataset("start_joint_position", qs.data(), {S, N}, "rad");
-    g.writeDataset("goal_joint_position", qg.data(), {S, N}, "rad");
-    g.writeDataset("end_joint_position", qe.data(), {S, N}, "rad");
-    g.writeDataset("start_goal_error", es.data(), {S}, "rad");
-    g.writeDataset("end_goal_error", ee.data(), {S}, "rad");
+    auto positions = [&](const char* name, const std::vector<double>& values) {
+      h5::Dataset d = g.writeDataset(name, values.data(), {S, N});
+      setJointUnits(d, model.joint_type, JointQuantity::Position);
+    };
+    positions("start_joint_position", qs);
+    positions("goal_joint_position", qg);
+    positions("end_joint_position", qe);
+    const std::string error_units = maxOverJointsUnits(model.joint_type);
+    g.writeDataset("start_goal_error", es.data(), {S}, error_units);
+    g.writeDataset("end_goal_error", ee.data(), {S}, error_units);
     g.writeDataset("end_null_space_fraction", nf.data(), {S}, "1");
     g.writeDataset("end_event", ev).setAttribute("units", "none");
     writeSegmentStats(g, stats);

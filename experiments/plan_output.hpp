@@ -42,9 +42,15 @@ class PlanFileWriter : public PlanSampleSink {
 void writePlanFile(const std::string& path, const Model& model, const PlanJob& job,
                    const PlanResult& result);
 
-/// The /model group shared by plan and simulation files: the URDF text, joint, end-effector and
-/// arm names, model name, source and total mass.
+/// The /model group shared by plan and simulation files: the URDF text, joint names, types and
+/// units, position, velocity and effort limits (+-inf where none), mimic relations (leader name or
+/// "", multiplier, offset), the joints locked at load (names, values; possibly none),
+/// end-effector and arm names, model name, source and total mass (docs/hdf5-layout.md).
 void writeModelGroup(h5::Group& parent, const Model& model);
+
+/// The units of a maximum over joints of their position errors (goal_error): "rad" or "m" when
+/// every joint is of one kind, else a text saying it mixes both.
+std::string maxOverJointsUnits(const std::vector<JointType>& types);
 
 /// The root attributes that name the layout and the software: format ("rnsim.trajectory"),
 /// format_version (1), software, software_version, git_revision.

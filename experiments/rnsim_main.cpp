@@ -49,7 +49,7 @@ const FrontOption kInspectOptions[] = {
     {"q", "list", "joint positions, comma-separated, rad (m for prismatic), in the joint order printed; "
                   "default all zero"},
     {"json", "flag", "print one JSON object: joints, joint_types, joint_units (rad or m), joint_limits "
-                     "[{lower, upper, velocity, effort}, null where none], arms [{name, joints, end_effectors, "
+                     "[{lower, upper, velocity, effort}, null where none], mimic [{leader (null: independent), multiplier, offset}], locked {name: value}, arms [{name, joints, end_effectors, "
                      "Ht_bm, Ht_bm_singular_values, rns_block {angular, full: {rank, frozen}}}], total_mass, "
                      "center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm (row-major nested lists), warnings, conventions"},
 };
@@ -220,7 +220,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   cfg.validate();
   checkOutputDirectory(a.out);
   const PlanFile plan = readPlanFile(a.plan);
-  const Model model = parseUrdfString(plan.urdf, a.plan + ":/model/urdf");
+  const Model model = modelOfPlan(plan, a.plan + ":/model/urdf");  // with the plan's locked joints
   SimulationFileWriter out(a.out, model);
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
   out.finish(model, plan, cfg, r);
@@ -228,6 +228,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   nlohmann::json j = runSummary(a.out, r);
   j["max_tracking_error"] = r.max_tracking_error;
   j["max_joint_torque"] = r.max_joint_torque;
+  j["max_effort_limit_ratio"] = r.max_effort_limit_ratio;
   return printSummary(j, r.goal_reached);
 }
 

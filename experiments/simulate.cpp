@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "engine/error.hpp"
+#include "engine/urdf.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
 
@@ -20,6 +21,25 @@ PlanFile readPlanFile(const std::string& path) {
     throw InputError(path + ": format_version " + std::to_string(f.readAttributeInt("format_version")) +
                      " is not supported (expected 1)");
   p.urdf = f.readString("model/urdf");
+  if (f.exists("model/joint_names")) p.joint_names = f.readStrings("model/joint_names");
+  // the joints locked at load; a file written before they were recorded has neither dataset
+  const bool has_names = f.exists("model/locked_joint_names"), has_values = f.exists("model/locked_joint_values");
+  if (has_names != has_values)
+    throw InputError(path + ": /model/" + (has_names ? "locked_joint_values" : "locked_joint_names") +
+                     " is missing (it comes with /model/" + (has_names ? "locked_joint_names" : "locked_joint_values") + ")");
+  if (has_names) {
+    const std::vector<std::string> names = f.readStrings("model/locked_joint_names");
+    const std::vector<double> values = f.readDoubles("model/locked_joint_values");
+    if (names.size() != values.size())
+      throw InputError(path + ": /model/locked_joint_names has " + std::to_string(names.size()) +
+                       " entries, /model/locked_joint_values " + std::to_string(values.size()));
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (!std::isfinite(values[k]))
+        throw InputError(path + ": /model/locked_joint_values: joint '" + names[k] + "' is locked at a non-finite value");
+      if (!p.locked.emplace(names[k], values[k]).second)
+        throw InputError(path + ": /model/locked_joint_names: joint '" + names[k] + "' is listed twice");
+    }
+  }
   std::vector<std::size_t> dims;
   p.time = f.readDoubles("trajectory/time", &dims);
   const std::size_t T = dims.at(0);
@@ -71,13 +91,31 @@ PlanFile readPlanFile(const std::string& path) {
   return p;
 }
 
+Model modelOfPlan(const PlanFile& plan, const std::string& source) {
+  UrdfOptions options;
+  options.locked = plan.locked;
+  Model model = parseUrdfString(plan.urdf, source, options);
+  if (!plan.joint_names.empty() && model.joint_names != plan.joint_names) {
+    auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const std::string& n : v) s += (s.empty() ? "" : ",") + n;
+      return s;
+    };
+    throw InputError(plan.path + ": the model rebuilt from /model/urdf" +
+                     (plan.locked.empty() ? std::string() : " with its " + std::to_string(plan.locked.size()) + " locked joint(s)") +
+                     " has the joints [" + list(model.joint_names) + "], the plan's /model/joint_names are [" +
+                     list(plan.joint_names) + "]");
+  }
+  return model;
+}
+
 SimulationFileWriter::SimulationFileWriter(const std::string& path, const Model& model)
     : n_(model.njoints),
       file_(h5::File::create(path)),
       trajectory_group_(file_.createGroup("trajectory")),
-      rows_(trajectory_group_, model.njoints, static_cast<int>(model.end_effectors.size())),
-      torque_(rows_.addSeries("joint_torque", {static_cast<std::size_t>(model.njoints)}, "N m")),
-      tracking_(rows_.addSeries("tracking_error", {static_cast<std::size_t>(model.njoints)}, "rad")),
+      rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size())),
+      torque_(rows_.addJointSeries("joint_torque", JointQuantity::Effort)),
+      tracking_(rows_.addJointSeries("tracking_error", JointQuantity::Position)),
       energy_(rows_.addSeries("kinetic_energy", {}, "J")) {}
 
 void SimulationFileWriter::sample(double t, const VecX& y, const VecX& accel, const FreeFloatingSample& s) {
@@ -112,6 +150,7 @@ void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, cons
   f.setAttribute("segments", 1LL);
   f.setAttribute("max_tracking_error", r.max_tracking_error);
   f.setAttribute("max_joint_torque", r.max_joint_torque);
+  f.setAttribute("max_effort_limit_ratio", r.max_effort_limit_ratio);
   f.setAttribute("units", "SI: m, rad, s, kg, N m; momentum kg m/s and kg m^2/s");
   writeModelGroup(f, model);
   {

@@ -4,8 +4,11 @@
 /// library's PlannedMotion, and the simulation written as trajectory layout version 1 plus
 /// /trajectory/joint_torque and /trajectory/tracking_error (docs/hdf5-layout.md). The simulation
 /// itself is planning/simulation.hpp.
+#include <map>
 #include <string>
+#include <vector>
 
+#include "engine/model.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/trajectory_writer.hpp"
 #include "planning/simulation.hpp"
@@ -15,10 +18,21 @@ namespace rnsim {
 /// The plan as read back from its file.
 struct PlanFile : PlannedMotion {
   std::string path, urdf;
+  /// the joints the plan's model had locked at load (/model/locked_joint_names and
+  /// locked_joint_values; none in files written before they existed), rad or m
+  std::map<std::string, double> locked;
+  /// /model/joint_names (empty when the file has none): the joints the rebuilt model must have
+  std::vector<std::string> joint_names;
 };
 
 /// Reads a plan file; throws IoError / InputError naming the file and the missing or bad part.
 PlanFile readPlanFile(const std::string& path);
+
+/// The plan's model rebuilt from its URDF text with its locked joints (parseUrdfString with
+/// UrdfOptions{plan.locked}); source names it in messages. Throws ModelError from the parser, and
+/// InputError naming the plan file when the rebuilt model's joints are not the file's
+/// /model/joint_names.
+Model modelOfPlan(const PlanFile& plan, const std::string& source);
 
 /// Writes a simulation file while the simulation runs (a SimulationSampleSink: each sample is
 /// appended to /trajectory as it is produced), the rest by finish(), as PlanFileWriter: temporary

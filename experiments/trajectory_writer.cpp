@@ -6,6 +6,34 @@
 
 namespace rnsim {
 
+std::vector<std::string> jointUnits(const std::vector<JointType>& types) {
+  std::vector<std::string> out;
+  out.reserve(types.size());
+  for (JointType t : types) out.push_back(t == JointType::Prismatic ? "m" : "rad");
+  return out;
+}
+
+std::string jointQuantityUnits(const std::vector<JointType>& types, JointQuantity quantity) {
+  bool rotational = false, prismatic = false;
+  for (JointType t : types) (t == JointType::Prismatic ? prismatic : rotational) = true;
+  struct Units {
+    const char *rad, *m;
+  };
+  const Units u = quantity == JointQuantity::Position       ? Units{"rad", "m"}
+                  : quantity == JointQuantity::Velocity     ? Units{"rad/s", "m/s"}
+                  : quantity == JointQuantity::Acceleration ? Units{"rad/s^2", "m/s^2"}
+                                                            : Units{"N m", "N"};
+  if (!(rotational && prismatic)) return prismatic ? u.m : u.rad;
+  std::string text = std::string(u.rad) + " or " + u.m + ", per joint_units";
+  if (quantity == JointQuantity::Effort) text += " (rad: N m, m: N)";
+  return text;
+}
+
+void setJointUnits(h5::Dataset& d, const std::vector<JointType>& types, JointQuantity quantity) {
+  d.setAttribute("units", jointQuantityUnits(types, quantity));
+  d.setAttribute("joint_units", jointUnits(types));
+}
+
 TrajectoryWriter::Series TrajectoryWriter::make(const std::string& name,
                                                 const std::vector<std::size_t>& row_dims,
                                                 const std::string& units, bool integers) {
@@ -25,13 +53,24 @@ TrajectoryWriter::Series TrajectoryWriter::make(const std::string& name,
   return s;
 }
 
-TrajectoryWriter::TrajectoryWriter(h5::Group& g, int joints, int end_effectors)
-    : group_(g), end_effectors_(end_effectors), ee_row_(3 * end_effectors, 0.0) {
-  const std::size_t N = static_cast<std::size_t>(joints), E = static_cast<std::size_t>(end_effectors);
+TrajectoryWriter::Series TrajectoryWriter::makeJoint(const std::string& name, JointQuantity quantity) {
+  Series s = make(name, {joint_types_.size()}, jointQuantityUnits(joint_types_, quantity));
+  s.per_joint = true;
+  s.quantity = quantity;
+  if (!s.empty) {
+    h5::Dataset d = group_.openDataset(name);
+    setJointUnits(d, joint_types_, quantity);
+  }
+  return s;
+}
+
+TrajectoryWriter::TrajectoryWriter(h5::Group& g, const std::vector<JointType>& joint_types, int end_effectors)
+    : group_(g), joint_types_(joint_types), end_effectors_(end_effectors), ee_row_(3 * end_effectors, 0.0) {
+  const std::size_t E = static_cast<std::size_t>(end_effectors);
   time_ = make("time", {}, "s");
-  q_ = make("joint_position", {N}, "rad");
-  qd_ = make("joint_velocity", {N}, "rad/s");
-  qdd_ = make("joint_acceleration", {N}, "rad/s^2");
+  q_ = makeJoint("joint_position", JointQuantity::Position);
+  qd_ = makeJoint("joint_velocity", JointQuantity::Velocity);
+  qdd_ = makeJoint("joint_acceleration", JointQuantity::Acceleration);
   base_position_ = make("base_position", {3}, "m");
   base_orientation_ = make("base_orientation", {4}, "1");
   attitude_ = make("attitude_deviation", {}, "rad");
@@ -78,13 +117,19 @@ TrajectoryWriter::Series& TrajectoryWriter::addSeries(const std::string& name,
   return *extra_.back();
 }
 
+TrajectoryWriter::Series& TrajectoryWriter::addJointSeries(const std::string& name, JointQuantity quantity) {
+  extra_.push_back(std::make_unique<Series>(makeJoint(name, quantity)));
+  return *extra_.back();
+}
+
 void TrajectoryWriter::finish() {
   const std::size_t T = rows();
   auto write_empty = [&](const Series& s) {
     if (!s.empty) return;
     std::vector<std::size_t> dims = {T};
     dims.insert(dims.end(), s.row_dims.begin(), s.row_dims.end());
-    group_.writeDataset(s.name, static_cast<const double*>(nullptr), dims, s.units);
+    h5::Dataset d = group_.writeDataset(s.name, static_cast<const double*>(nullptr), dims, s.units);
+    if (s.per_joint) setJointUnits(d, joint_types_, s.quantity);
   };
   for (const Series* s : {&q_, &qd_, &qdd_, &ee_}) write_empty(*s);
   for (const auto& s : extra_) write_empty(*s);

@@ -35,6 +35,7 @@ rnsim_add_test(simulate_test invariants/simulate_test.cpp LIBS rnsim_cli)
 rnsim_add_test(options_test unit/options_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 rnsim_add_test(streamed_files_test invariants/streamed_files_test.cpp LIBS rnsim_cli)
+rnsim_add_test(model_in_files_test invariants/model_in_files_test.cpp support/alloc_counter.cpp LIBS rnsim_cli)
 
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)

@@ -32,7 +32,11 @@ PlanFile planFor(const Model& model, const std::string& name, double sample_dt, 
   // the plan as simulate reads it back from a file
   const test::TempDir dir("rnsim-sim-");  // removed once the plan is read back
   const std::string path = dir.file("plan.h5");
-  writePlanFile(path, model, PlanJob{name, path, "", cfg}, r);
+  PlanJob job;
+  job.model = name;
+  job.out = path;
+  job.plan = cfg;
+  writePlanFile(path, model, job, r);
   if (out) *out = r;
   return readPlanFile(path);
 }
@@ -57,6 +61,10 @@ TEST_P(SimulateEveryModel, FeedforwardReproducesThePlanWithTheBaseFree) {
   const Vec3 plan_end = plan_result.state.back().head<3>();
   EXPECT_LT((r.state.back().head<3>() - plan_end).norm(), 1e-8);
   EXPECT_TRUE(r.goal_reached);
+  // feedforward only: the applied torques are the plan's inverse dynamics, so the largest
+  // effort-limit ratio is the one the planner reported (computed there from its own samples)
+  EXPECT_GT(plan_result.max_effort_ratio, 0.0);
+  EXPECT_NEAR(r.max_effort_limit_ratio, plan_result.max_effort_ratio, 1e-6 * plan_result.max_effort_ratio);
   // the written accelerations are the simulated ones: with feedforward only they are the plan's
   // (its analytic joint accelerations, written by the planner), not the reference's rates
   double accel = 0.0;

@@ -1,8 +1,8 @@
 // Plan and simulation files written while the run goes (PlanFileWriter, SimulationFileWriter as
 // the runs' sample sinks) hold exactly what the in-memory route writes (runPlan / runSimulation
 // keeping every sample, then writePlanFile / writeSimulationFile): every /trajectory dataset,
-// value for value; the streamed run keeps no samples in memory; a run that fails leaves nothing
-// under the output name.
+// value for value, units and joint_units alike; the streamed run keeps no samples in memory; a
+// run that fails leaves nothing under the output name.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -45,6 +45,15 @@ void expectSameTrajectory(const std::string& a, const std::string& b) {
     EXPECT_EQ(da, db) << name;
     EXPECT_EQ(va, vb) << name;
     EXPECT_EQ(ga.openDataset(name).units(), gb.openDataset(name).units()) << name;
+    // a per-joint dataset carries its joints' units, in both routes
+    const bool per_joint = da.size() == 2 && da[1] == fa.readStrings("model/joint_names").size() &&
+                           name.rfind("joint_", 0) == 0;
+    EXPECT_EQ(ga.openDataset(name).hasAttribute("joint_units"), per_joint || name == "tracking_error") << name;
+    if (ga.openDataset(name).hasAttribute("joint_units")) {
+      EXPECT_EQ(ga.openDataset(name).readAttributeStrings("joint_units"),
+                gb.openDataset(name).readAttributeStrings("joint_units")) << name;
+      EXPECT_EQ(ga.openDataset(name).readAttributeStrings("joint_units"), fa.readStrings("model/joint_units")) << name;
+    }
   }
   EXPECT_EQ(fa.readAttributeString("stop_reason"), fb.readAttributeString("stop_reason"));
   EXPECT_EQ(fa.readDoubles("segments/end_time"), fb.readDoubles("segments/end_time"));
@@ -56,7 +65,9 @@ TEST_P(StreamedFiles, PlanAndSimulationEqualTheInMemoryRoute) {
   const Model model = test::loadModel(GetParam());
   const test::TempDir dir("rnsim-stream-");
   const PlanConfig cfg = planConfig(model);
-  const PlanJob job{model.source, "", "", cfg};
+  PlanJob job;
+  job.model = model.source;
+  job.plan = cfg;
   const std::string kept = dir.path() + "/kept.h5", streamed = dir.path() + "/streamed.h5";
   const PlanResult in_memory = runPlan(model, cfg);
   writePlanFile(kept, model, job, in_memory);
