@@ -6,6 +6,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "engine/compose.hpp"
 #include "engine/crba.hpp"
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
@@ -80,7 +81,7 @@ void printMatrix(std::ostream& out, const std::string& title, const Eigen::Ref<c
 }  // namespace
 
 void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
-  const Model model = parseUrdfFile(o.model);
+  const Model model = loadModelFile(o.model);
   for (const std::string& w : model.warnings) err << "warning: " << w << "\n";
   VecX q = VecX::Zero(model.njoints);
   if (!o.q.empty()) {

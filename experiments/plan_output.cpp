@@ -123,7 +123,8 @@ void writeOptionAttribute(h5::Group& g, const std::string& name, const OptionVal
     case OptionType::Number: g.setAttribute(name, v.number); break;
     case OptionType::Integer: g.setAttribute(name, static_cast<long long>(v.integer)); break;
     case OptionType::Bool: g.setAttribute(name, v.boolean); break;
-    case OptionType::Choice: g.setAttribute(name, v.text); break;
+    case OptionType::Choice:
+    case OptionType::Text: g.setAttribute(name, v.text); break;
     case OptionType::NumberList: g.setAttribute(name, v.list); break;
   }
 }
@@ -132,6 +133,7 @@ std::string configToYaml(const PlanJob& job) {
   std::ostringstream os;
   os << std::setprecision(17);
   os << "model: " << job.model << "\n";
+  os << "locked: \"" << formatLockedJoints(job.locked) << "\"\n";
   for (const auto& o : planOptions()) {
     const OptionValue v = o.fileValue(job.plan);
     os << o.name << ": ";
@@ -140,6 +142,7 @@ std::string configToYaml(const PlanJob& job) {
       case OptionType::Integer: os << v.integer; break;
       case OptionType::Bool: os << (v.boolean ? "true" : "false"); break;
       case OptionType::Choice: os << v.text; break;
+      case OptionType::Text: os << '"' << v.text << '"'; break;  // arms: names and , ; = ..
       case OptionType::NumberList: os << list(v.list); break;
     }
     os << "\n";
@@ -205,6 +208,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
     h5::Group g = f.createGroup("config");
     g.setAttribute("yaml", configToYaml(job));
     g.setAttribute("model", job.model);
+    g.setAttribute("locked", formatLockedJoints(job.locked));  // also in /model/locked_joint_*
     writeOptionAttributes(g, planOptions(), c);  // the table's, but base_position and base_quaternion
     g.setAttribute("config_file", job.config_file);
   }

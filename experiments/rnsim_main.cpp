@@ -4,6 +4,7 @@
 //   rnsim plan --model FILE.urdf --q0 LIST --qf LIST --tf SECONDS --out FILE.h5 [options]
 //              [--config FILE.yaml]
 //   rnsim simulate --plan PLAN.h5 --out SIM.h5 [--kp K --kd D] [integrator options]
+//   rnsim compose FILE.yaml --out FILE.urdf
 //
 // plan integrates the reactionless ODE (engine/reactionless_ode.hpp) segment by segment
 // (planning/planner.hpp), writes HDF5 layout version 1 (docs/hdf5-layout.md) and prints one
@@ -14,9 +15,14 @@
 // Exit status: 0 success (plan: goal reached); 3 plan finished without reaching the goal (file
 // written, the summary says why); 2 bad input (one-line message on stderr, nothing written);
 // 1 internal failure.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -24,6 +30,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/compose.hpp"
 #include "engine/error.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/cli_util.hpp"
@@ -45,7 +52,8 @@ struct FrontOption {
   const char* help;
 };
 const FrontOption kInspectOptions[] = {
-    {"model", "path", "URDF file; its root link is the free-floating base (required)"},
+    {"model", "path", "URDF file, or a composition file (.yaml, .yml: arm URDFs mounted on a base, "
+                      "docs/models.md); its root link is the free-floating base (required)"},
     {"q", "list", "joint positions, comma-separated, rad (m for prismatic), in the joint order printed; "
                   "default all zero"},
     {"json", "flag", "print one JSON object: joints, joint_types, joint_units (rad or m), joint_limits "
@@ -54,12 +62,20 @@ const FrontOption kInspectOptions[] = {
                      "center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm (row-major nested lists), warnings, conventions"},
 };
 const FrontOption kPlanFrontOptions[] = {
-    {"model", "path", "URDF file; its root link is the free-floating base (required, here or in the config file)"},
+    {"model", "path", "URDF file, or a composition file (.yaml, .yml: arm URDFs mounted on a base, "
+                      "docs/models.md); its root link is the free-floating base (required, here or in "
+                      "the config file)"},
     {"out", "path", "HDF5 output file (required, here or in the config file); written under a temporary "
                     "name, renamed when complete"},
+    {"lock", "JOINT=VALUE", "lock a joint at a value (rad, m for prismatic): it becomes a fixed joint, merged "
+                            "into its parent body, and takes no part in the motion; once per joint (YAML: "
+                            "locked: {joint: value}); its mimic followers are locked with it"},
     {"config", "path", "YAML file with the keys of this table and model, out (underscores, e.g. "
                        "max_segments: 20; lists as [a, b, ...]); command-line options win"},
     {"verbose", "flag", "print integrator statistics per segment on stderr"},
+};
+const FrontOption kComposeOptions[] = {
+    {"out", "path", "URDF output file (required); written under a temporary name, renamed when complete"},
 };
 const FrontOption kSimulateFrontOptions[] = {
     {"plan", "path", "plan file written by `rnsim plan` (required)"},
@@ -86,6 +102,9 @@ void checkOutputDirectory(const std::string& out) {
   const std::string dir = slash == std::string::npos ? "." : out.substr(0, slash == 0 ? 1 : slash);
   if (access(dir.c_str(), W_OK) != 0)
     throw IoError("--out: " + out + ": directory '" + dir + "' does not exist or is not writable");
+  struct stat st;
+  if (stat(out.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw IoError("--out: " + out + " is a directory: name the file to write");
 }
 
 std::string dashed(std::string key) {
@@ -99,6 +118,20 @@ template <class Config>
 void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table,
                      std::map<std::string, std::string>& values) {
   for (const auto& o : table) {
+    if (o.has(kCliRepeated)) {  // e.g. --arm left=a,b --arm right=c..d: the items joined by ';'
+      app->add_option_function<std::vector<std::string>>(
+             o.cliName(),
+             [&values, key = o.name](const std::vector<std::string>& v) {
+               std::string joined;
+               for (const std::string& item : v) joined += (joined.empty() ? "" : ";") + item;
+               values[key] = joined;
+             },
+             o.helpText())
+          ->type_name("TEXT")
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+          ->allow_extra_args(false);
+      continue;
+    }
     if (o.has(kCliNegatedFlag)) {
       app->add_flag_function(
           "--no-" + dashed(o.name), [&values, key = o.name](std::int64_t) { values[key] = "false"; },
@@ -107,7 +140,7 @@ void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table
     }
     static const std::map<OptionType, const char*> type_names = {
         {OptionType::Number, "NUMBER"}, {OptionType::Integer, "INT"}, {OptionType::Bool, "BOOL"},
-        {OptionType::Choice, "CHOICE"}, {OptionType::NumberList, "LIST"}};
+        {OptionType::Choice, "CHOICE"}, {OptionType::NumberList, "LIST"}, {OptionType::Text, "TEXT"}};
     app->add_option_function<std::string>(
            o.cliName(), [&values, key = o.name](const std::string& v) { values[key] = v; }, o.helpText())
         ->type_name(type_names.at(o.type));
@@ -117,7 +150,15 @@ void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table
 // the command-line values for the table, named as given
 GivenValues givenOnCommandLine(const std::map<std::string, std::string>& values) {
   GivenValues given;
-  for (const auto& [key, value] : values) given[key] = {value, "--" + dashed(key)};
+  for (const auto& [key, value] : values) {
+    // the name the user typed: --lock for locked, a row's own CLI name (--arm for arms)
+    std::string where = "--" + dashed(key);
+    if (key == "locked")
+      where = "--lock";
+    else if (const auto* o = findOption(planOptions(), key))
+      where = o->cliName();
+    given[key] = {value, where};
+  }
   return given;
 }
 
@@ -126,6 +167,17 @@ void addPlanOptions(CLI::App* plan, PlanArgs& a) {
     plan->add_option_function<std::string>(
         "--" + std::string(key), [&a, key = std::string(key)](const std::string& v) { a.values[key] = v; },
         frontHelp(kPlanFrontOptions, key));
+  plan->add_option_function<std::vector<std::string>>(
+         "--lock",
+         [&a](const std::vector<std::string>& v) {
+           std::string joined;
+           for (const std::string& item : v) joined += (joined.empty() ? "" : ";") + item;
+           a.values["locked"] = joined;
+         },
+         frontHelp(kPlanFrontOptions, "lock"))
+      ->type_name("JOINT=VALUE")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
   addTableOptions(plan, planOptions(), a.values);
   plan->add_option("--config", a.config, frontHelp(kPlanFrontOptions, "config"));
   plan->add_flag("--verbose", a.verbose, frontHelp(kPlanFrontOptions, "verbose"));
@@ -171,9 +223,10 @@ int runPlanCommand(const PlanArgs& a) {
   if (cfg.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
   if (cfg.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
   checkOutputDirectory(job.out);
-  const Model model = parseUrdfFile(job.model);
+  const Model model = loadModelFile(job.model, UrdfOptions{job.locked});
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   cfg.validate(model);
+  cfg = cfg.resolvedFor(model);  // q0, qf for every joint (mimic followers filled in)
   // the samples go to the file as they are produced; it appears under its name at finish()
   PlanFileWriter out(job.out, model);
   const PlanResult r = runPlan(model, cfg, &out);
@@ -181,6 +234,7 @@ int runPlanCommand(const PlanArgs& a) {
     std::cerr << "warning: " << r.frozen_blocks
               << " RNS block(s) have an empty reaction null space (their coupling has full column "
                  "rank: no motion of their joints is reactionless): their joints stay still\n";
+  cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)
   out.finish(model, job, r);
   if (a.verbose)
     for (std::size_t s = 0; s < r.segments.size(); ++s)
@@ -194,6 +248,8 @@ int runPlanCommand(const PlanArgs& a) {
   j["max_velocity_limit_ratio"] = r.max_velocity_ratio;
   j["max_effort_limit_ratio"] = r.max_effort_ratio;
   j["shortest_tf_within_limits"] = r.shortest_tf_within_limits;
+  j["tf"] = r.tf;
+  j["tf_auto"] = cfg.tf_auto;
   return printSummary(j, r.goal_reached);
 }
 
@@ -230,6 +286,48 @@ int runSimulateCommand(const SimulateArgs& a) {
   j["max_joint_torque"] = r.max_joint_torque;
   j["max_effort_limit_ratio"] = r.max_effort_limit_ratio;
   return printSummary(j, r.goal_reached);
+}
+
+// ---- compose ----
+
+struct ComposeArgs {
+  std::string file, out;
+};
+
+// text to path under a temporary name, renamed when complete; nothing is left when it fails
+void writeTextFile(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".part-" + std::to_string(static_cast<long>(getpid()));
+  std::ofstream f(temp, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) {
+    const std::string why = std::strerror(errno);
+    std::remove(temp.c_str());
+    throw IoError("--out: " + path + ": cannot write the temporary file " + temp + ": " + why);
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(temp.c_str());
+    throw IoError("--out: " + path + ": cannot rename the temporary file " + temp + ": " + why);
+  }
+}
+
+int runComposeCommand(const ComposeArgs& a) {
+  if (a.out.empty()) throw InputError("--out: required");
+  checkOutputDirectory(a.out);
+  const std::string urdf = composeUrdf(a.file);
+  // what is written must load as a model, as `inspect` and `plan` load the YAML file
+  const Model model = parseUrdfString(urdf, a.file);
+  for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
+  writeTextFile(a.out, urdf);
+  nlohmann::json j;
+  j["out"] = a.out;
+  j["robot"] = model.name;
+  j["joints"] = model.njoints;
+  j["arms"] = model.arms.size();
+  j["total_mass"] = model.total_mass;
+  std::cout << std::setprecision(17) << j.dump() << "\n";
+  return 0;
 }
 
 // ---- docs/cli.md ----
@@ -278,6 +376,7 @@ std::string optionsMarkdown() {
         "rnsim inspect  --model FILE.urdf [--q LIST] [--json]\n"
         "rnsim plan     --model FILE.urdf --q0 LIST --qf LIST --out FILE.h5 [options] [--config FILE.yaml]\n"
         "rnsim simulate --plan PLAN.h5 --out SIM.h5 [options]\n"
+        "rnsim compose  FILE.yaml --out FILE.urdf\n"
         "```\n\n"
         "Exit status: 0 success (plan: goal reached; simulate: the final joint angles within the plan's\n"
         "goal_tol of its final angles); 3 finished without reaching the goal (file written, the JSON\n"
@@ -306,6 +405,14 @@ std::string optionsMarkdown() {
      << kTableHead;
   frontRows(os, kSimulateFrontOptions);
   tableRows(os, simulateOptions());
+  os << "\n## rnsim compose\n\n"
+        "Writes the one URDF a composition file describes: a base (a body given by mass and inertia\n"
+        "or box size, or a base URDF) and arm URDFs mounted on it, every arm name prefixed (schema:\n"
+        "docs/models.md). It is the text `inspect` and `plan` load when `--model` names the YAML\n"
+        "file, checked as a model before it is written; a message about the model gives a line of\n"
+        "this text. Prints a JSON summary (out, robot, joints, arms, total_mass).\n\n"
+     << kTableHead << "| `FILE` | path | | | composition file (YAML; required, positional) |\n";
+  frontRows(os, kComposeOptions);
   return os.str();
 }
 
@@ -347,6 +454,16 @@ int main(int argc, char** argv) {
       "final angles, 3 otherwise (file written), 2 bad input, 1 internal failure.");
   addSimulateOptions(simulate, sa);
 
+  ComposeArgs ca;
+  CLI::App* compose = app.add_subcommand(
+      "compose",
+      "Compose a model from a YAML file (a base body or base URDF, and arm URDFs with their mounts "
+      "and name prefixes; docs/models.md) into one URDF file, the text `inspect` and `plan` load "
+      "from that YAML file. Prints a JSON summary. Exit 0 written, 2 bad input (nothing "
+      "written), 1 internal failure.");
+  compose->add_option("file", ca.file, "composition file (YAML)")->required();
+  compose->add_option("--out", ca.out, frontHelp(kComposeOptions, "out"));
+
   // maintainer's: docs/cli.md from the option tables (the test cli_docs_up_to_date diffs them)
   bool markdown = false;
   CLI::App* help_options = app.add_subcommand("help-options", "print every option of every command");
@@ -372,6 +489,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*simulate) return runSimulateCommand(sa);
+    if (*compose) return runComposeCommand(ca);
     if (*help_options) {
       std::cout << optionsMarkdown();
       return 0;

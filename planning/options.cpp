@@ -206,7 +206,9 @@ std::string OptionInfo::helpText() const {
 }
 
 std::string OptionInfo::label(const std::string& where) const {
-  const bool named = where.find(name) != std::string::npos || (!cli.empty() && where.find(cli) != std::string::npos);
+  // "--max-steps" names max_steps: "--max-steps: max_steps: ..." would say it twice
+  const bool named = where.find(name) != std::string::npos || where.find(cliName()) != std::string::npos ||
+                     (!cli.empty() && where.find(cli) != std::string::npos);
   return named ? where : where + ": " + name;
 }
 
@@ -248,7 +250,11 @@ OptionValue OptionInfo::parse(const std::string& v, const std::string& where) co
       if (type == OptionType::Number) {
         out = OptionValue::ofNumber(x);
       } else {
-        if (x != std::floor(x) || std::abs(x) > 9e15) throw InputError(at + ": '" + v + "' is not a whole number");
+        if (x != std::floor(x)) throw InputError(at + ": '" + v + "' is not a whole number");
+        // beyond 2^53 doubles skip whole numbers, and beyond 2^63 the conversion is undefined
+        if (std::abs(x) > 9e15)
+          throw InputError(at + ": " + v + " is out of range" +
+                           (range.text().empty() ? std::string() : " (must be " + range.text() + ", at most 9e15)"));
         out = OptionValue::ofInteger(static_cast<long long>(x));
       }
       break;
@@ -448,7 +454,9 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));
-  OptionSpec<C> tf = number<C>("tf", RNSIM_FIELD(tf), above(0.0),
+  OptionRange tf_range = interval(1e-6, 1e9, false);
+  tf_range.note = "s";
+  OptionSpec<C> tf = number<C>("tf", RNSIM_FIELD(tf), tf_range,
                                "segment length, s; auto: the shortest that keeps every joint within its "
                                "velocity and effort limits, times 1 + tf_margin (files record the tf used)");
   tf.keyword = "auto";
@@ -511,6 +519,9 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   t.push_back(method);
   addIntegratorRows(t);
   t.push_back(number<C>("sample_dt", RNSIM_FIELD(sample_dt), above(0.0), "output interval, s; every event is sampled too"));
+  t.push_back(integer<C>("max_samples", RNSIM_FIELD(max_samples), atLeast(1.0),
+                         "refuse a run that could write more samples than this (max_segments tf / sample_dt, "
+                         "plus the events), before it starts"));
   t.push_back(with(vec<C, 3>("base_position", RNSIM_FIELD(base.position), "initial base position x,y,z, m"),
                    kNoAttribute));
   t.push_back(with(vec<C, 4>("base_quaternion", RNSIM_FIELD(base.quaternion), "initial base attitude w,x,y,z (unit)"),

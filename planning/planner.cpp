@@ -74,6 +74,32 @@ std::string formatArmDefinitions(const std::vector<ArmDefinition>& arms) {
   return s;
 }
 
+namespace {
+
+// the work a run may do, bounded before it starts: the samples it can write (the grid over every
+// segment plus two events per segment and the first sample) and the steps of a fixed-step method
+constexpr double kMaxFixedSteps = 1e9;
+
+void checkRunSize(const PlanConfig& c, double tf) {
+  const double span = static_cast<double>(c.max_segments) * tf;
+  const double samples = std::floor(span / c.sample_dt) + 2.0 * c.max_segments + 1.0;
+  if (samples > static_cast<double>(c.max_samples))
+    throw InputError("sample_dt: the run could write " + numberText(samples) + " samples (max_segments " +
+                     std::to_string(c.max_segments) + " x tf " + numberText(tf) + " s / sample_dt " +
+                     numberText(c.sample_dt) + " s, plus events), above max_samples " +
+                     std::to_string(c.max_samples) + ": raise sample_dt or max_samples");
+  if (c.integrator.method == Method::RK4 || c.integrator.method == Method::Euler) {
+    if (c.integrator.dt > tf)
+      throw InputError("dt: " + numberText(c.integrator.dt) + " s is longer than the segment (tf " + numberText(tf) +
+                       " s): the fixed step would skip the motion");
+    if (span / c.integrator.dt > kMaxFixedSteps)
+      throw InputError("dt: the run could take " + numberText(span / c.integrator.dt) + " fixed steps (max_segments x tf / dt), above " +
+                       numberText(kMaxFixedSteps) + ": raise dt or use adams or bdf");
+  }
+}
+
+}  // namespace
+
 ReactionlessOptions PlanConfig::reactionlessOptions() const {
   ReactionlessOptions ro;
   ro.rns.mode = rns;
@@ -173,6 +199,7 @@ void PlanConfig::validate(const Model& m) const {
   // every value against the option table's range (planning/options.hpp)
   checkOptionRanges(planOptions(), *this);
   checkFirstStep(integrator.initial_step, tf, "initial_step", "the segment length tf");
+  checkRunSize(*this, tf);
   if (integrator.method == Method::IDA)
     throw InputError("integrator: ida integrates the DAE form of `rnsim simulate` only; the planner "
                      "ODE takes adams, bdf, rk4 or euler");
@@ -301,6 +328,9 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
   checkFirstStep(run.integrator.initial_step, run.tf, "initial_step", "the segment length tf (auto: " +
                                                                          numberText(run.tf) + " s)");
+  if (!(run.tf >= 1e-6 && run.tf <= 1e9))
+    throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
+  checkRunSize(run, run.tf);
   PlanResult r = runPlanFixed(model, run, sink);
   // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
   // 1/tf^2), rather than those of this run's samples, which can be few at a short tf

@@ -60,6 +60,7 @@ struct PlanConfig {
     return o;
   }
   double sample_dt = 0.05;            ///< output interval, s (plus every event)
+  long long max_samples = 1000000;    ///< refuse a run that could write more samples
   BasePose base;                      ///< initial base pose
 
   /// The planner ODE's options from these values (the quaternion gain for this integrator: 0

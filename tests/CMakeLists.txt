@@ -17,6 +17,8 @@ target_link_libraries(rnsim_test_support PUBLIC rnsim::engine rnsim::urdf GTest:
 
 # ---- engine: unit, finite differences, cross-checks ----
 rnsim_add_test(urdf_test unit/urdf_test.cpp LIBS rnsim::engine)
+# model composition (engine/compose.hpp); its plans run through the planning library
+rnsim_add_test(compose_test unit/compose_test.cpp LIBS rnsim::engine rnsim::urdf rnsim::planning)
 rnsim_add_test(kinematics_fd_test fd/kinematics_fd_test.cpp LIBS rnsim::engine)
 rnsim_add_test(momentum_crosscheck_test crosscheck/momentum_crosscheck_test.cpp LIBS rnsim::engine)
 rnsim_add_test(rns_test unit/rns_test.cpp LIBS rnsim::engine)
@@ -34,6 +36,8 @@ rnsim_add_test(simulate_test invariants/simulate_test.cpp LIBS rnsim_cli)
 # the option table of plan and simulate (planning/options.hpp)
 rnsim_add_test(options_test unit/options_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
+# locked and mimic joints, user-defined RNS blocks, tf auto, the limit-avoiding term
+rnsim_add_test(joint_sets_test invariants/joint_sets_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(streamed_files_test invariants/streamed_files_test.cpp LIBS rnsim_cli)
 rnsim_add_test(model_in_files_test invariants/model_in_files_test.cpp support/alloc_counter.cpp LIBS rnsim_cli)
 

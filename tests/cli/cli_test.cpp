@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 
 #include "experiments/io/h5.hpp"
@@ -209,18 +210,26 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + q11 + " --qf " + kQf, "q0: expected 12 joint values"},
       {base + " --q0 " + kQ0 + " --qf " + q11 + ",0,0", "qf: expected 12 joint values"},
       {base + " --q0 0,nan,0,0,0,0,0,0,0,0,0,0 --qf " + kQf, "--q0: 'nan' is not a finite number"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 0", "tf: must be a finite number > 0"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf -1", "tf: must be a finite number > 0"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 0", "tf: must be in [1e-6, 1e9] s"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf -1", "tf: must be in [1e-6, 1e9] s"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 1e-305", "tf: must be in [1e-6, 1e9] s"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 1e308", "tf: must be in [1e-6, 1e9] s"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --sample-dt 1e-6", "sample_dt: the run could write 2e+08 samples"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 1e6", "above max_samples 1000000"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk4 --dt 50", "dt: 50 s is longer than the segment (tf 10 s)"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk4 --dt 1e-9", "fixed steps"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-steps 1e19", "--max-steps: 1e19 is out of range (must be >= 1, at most 9e15)"},
+      {"plan --model " + kModel + " --out " + tmpDir() + " --q0 " + kQ0 + " --qf " + kQf, "is a directory"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rns sideways", "'sideways' is not one of per-arm, combined, none"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --coupling linear", "'linear' is not one of angular, full"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk45", "rk45"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator ida", "integrator: ida integrates the DAE form of `rnsim simulate` only"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rtol -1", "rtol"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --nonlinear-convergence-coef -1", "nonlinear_convergence_coef"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-order 13", "max_order: must be in [0, 12] for adams"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --initial-step -1", "initial_step"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --nonlinear-convergence-coef -1", "--nonlinear-convergence-coef"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-order 13", "--max-order: must be in [0, 12] for adams"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --initial-step -1", "--initial-step"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 2 --initial-step 1", "initial_step: 1 s is not below half the segment length tf (2 s)"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-segments 0", "max_segments: must be >= 1"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-segments 0", "--max-segments: must be >= 1"},
       {base + " --q0 " + kQ0 + " --qf 9,0,0,0,0,0,0,0,0,0,0,0", "outside its limits"},
       {"plan --model /nonexistent.urdf --out " + out + " --q0 " + kQ0 + " --qf " + kQf, "/nonexistent.urdf: cannot open"},
       {"plan --model " + kModel + " --out /nonexistent/dir/x.h5 --q0 " + kQ0 + " --qf " + kQf, "does not exist"},
@@ -229,6 +238,19 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_key, "bad_key.yaml: unknown key 'max_segmnets'"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
+      // which joints move and how fast
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_a_joint1,nosuch", "arms: 'x': joint 'nosuch' does not exist"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_a_joint1 --arm y=arm_a_joint1",
+       "arms: 'y': joint 'arm_a_joint1' is also in arm 'x'"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_b_joint2..arm_a_joint6", "is not on the path from the base"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm arm_a_joint1", "--arm: 'arm_a_joint1' is not NAME=joint"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --lock nosuch=0", "locked joint 'nosuch': no such joint"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --lock arm_a_joint1=9", "locked joint 'arm_a_joint1': value 9 is outside its limits"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --lock arm_a_joint1=nan", "--lock: joint 'arm_a_joint1': 'nan' is not a finite number"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --lock arm_a_joint1", "--lock: 'arm_a_joint1' is not JOINT=VALUE"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf soon", "--tf: 'soon' is not a number or auto"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --limit-gain -1", "--limit-gain: must be a finite number >= 0"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --limit-band 0", "--limit-band: must be in (0, 1]"},
   };
   for (const Bad& c : cases) {
     SCOPED_TRACE(c.args);
@@ -410,7 +432,7 @@ TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
        "projection: not used with ida"},
       {"simulate --plan " + plan + " --out " + out + " --initial-step 100",
        "initial_step: 100 s is not below half the plan's segment length"},
-      {"simulate --plan " + plan + " --out " + out + " --nonlinear-convergence-coef -2", "nonlinear_convergence_coef"},
+      {"simulate --plan " + plan + " --out " + out + " --nonlinear-convergence-coef -2", "--nonlinear-convergence-coef"},
       {"simulate --plan " + plan + " --out " + out + " --q0-offset 1,2", "q0_offset: expected 12 joint values"},
       {"simulate --plan " + plan, "--out: required"},
       {"simulate --plan " + plan + " --out /nonexistent/dir/s.h5", "does not exist"},
@@ -488,7 +510,7 @@ TEST(Cli, PlanChecksEveryOptionEvenWhenTheNullSpaceIsEmpty) {
   const std::string out = tmpDir() + "/empty_null.h5";
   const std::string args = "plan --model " + sliders + " --q0 0,0 --qf 0.1,-0.1 --coupling full --out " + out;
   const std::pair<const char*, const char*> bad_options[] = {
-      {" --rtol 0", "rtol"}, {" --rtol -1", "rtol"}, {" --max-steps 0", "max_steps"}};
+      {" --rtol 0", "rtol"}, {" --rtol -1", "rtol"}, {" --max-steps 0", "--max-steps"}};
   for (const auto& [bad, name] : bad_options) {
     SCOPED_TRACE(bad);
     expectRejected(args + bad, name);
@@ -501,4 +523,161 @@ TEST(Cli, PlanChecksEveryOptionEvenWhenTheNullSpaceIsEmpty) {
   std::remove(out.c_str());
 }
 
+}  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// ---- model composition: a YAML file wherever a URDF is taken, and `rnsim compose` ----
+
+const std::string kComposed = test::sourcePath("models/examples/satellite_two_ur5.yaml");
+const std::string kQ0Ur5 = "0,-1.0,1.2,-0.5,0.3,0.1,0,-1.0,1.2,-0.5,0.3,0.1";
+const std::string kQfUr5 = "0.2,-0.8,1.0,-0.3,0.5,0.3,0.2,-0.8,1.0,-0.3,0.5,0.3";
+
+// inspect, plan and simulate take the composition file; compose writes the URDF they load, and
+// that file inspects as the YAML file does
+TEST(CliCompose, YamlModelInspectsPlansAndSimulatesAndComposeWritesItsUrdf) {
+  const CmdResult yaml = run("inspect --model " + kComposed + " --json");
+  ASSERT_EQ(yaml.status, 0) << yaml.err;
+  EXPECT_TRUE(yaml.err.empty()) << yaml.err;  // no warnings
+  const auto jy = nlohmann::json::parse(yaml.out);
+  EXPECT_EQ(jy["joints"].size(), 12u);
+  EXPECT_EQ(jy["arms"].size(), 2u);
+  EXPECT_EQ(jy["joints"][0], "left_shoulder_pan_joint");
+  EXPECT_NEAR(jy["total_mass"].get<double>(), 241.9878, 1e-9);
+
+  const std::string urdf = tmpDir() + "/satellite_two_ur5.urdf";
+  const CmdResult c = run("compose " + kComposed + " --out " + urdf);
+  ASSERT_EQ(c.status, 0) << c.err;
+  const auto jc = nlohmann::json::parse(c.out);
+  EXPECT_EQ(jc["joints"], 12);
+  EXPECT_EQ(jc["out"], urdf);
+  const CmdResult u = run("inspect --model " + urdf + " --json");
+  ASSERT_EQ(u.status, 0) << u.err;
+  auto ju = nlohmann::json::parse(u.out);
+  for (const char* k : {"joints", "joint_limits", "total_mass", "center_of_mass", "H_b", "H_bm", "H_m", "Ht_bm"})
+    EXPECT_EQ(ju[k], jy[k]) << k;
+  EXPECT_THAT(run("compose " + kComposed + " --out " + tmpDir() + "/again.urdf").status, 0);
+  std::ifstream a(urdf), b(tmpDir() + "/again.urdf");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+
+  // the plan file carries the composed URDF, so simulate needs nothing else
+  const std::string plan = tmpDir() + "/composed_plan.h5";
+  const CmdResult p = run("plan --model " + kComposed + " --q0 " + kQ0Ur5 + " --qf " + kQfUr5 +
+                          " --tf 2 --max-segments 2 --out " + plan);
+  ASSERT_TRUE(p.status == 0 || p.status == 3) << p.err;
+  EXPECT_LT(nlohmann::json::parse(p.out)["max_attitude_deviation"].get<double>(), 1e-12);
+  {
+    h5::File f = h5::File::openReadOnly(plan);
+    std::ifstream in(urdf);
+    EXPECT_EQ(f.readString("model/urdf"), std::string(std::istreambuf_iterator<char>(in), {}));
+    EXPECT_EQ(f.readStrings("model/joint_names").size(), 12u);
+  }
+  const std::string sim = tmpDir() + "/composed_sim.h5";
+  const CmdResult s = run("simulate --plan " + plan + " --out " + sim + " --kp 100 --kd 20");
+  EXPECT_EQ(s.status, 0) << s.err;
+  EXPECT_TRUE(exists(sim));
+}
+
+TEST(CliCompose, BadCompositionExitsTwoWithOneLineAndWritesNothing) {
+  const std::string arm = test::sourcePath("models/examples/ur5_like.urdf");
+  const std::string body = "base: {name: sat, mass: 200, box: [1, 1, 1]}\n";
+  auto armAt = [&](const std::string& prefix, const std::string& extra = "") {
+    return "  - {urdf: " + arm + ", prefix: " + prefix + extra + "}\n";
+  };
+  struct Bad {
+    const char* name;
+    std::string yaml, message;
+  };
+  const Bad cases[] = {
+      {"nan_mount", body + "arms:\n" + armAt("l_", ", mount: {xyz: [0, .nan, 0]}"),
+       "key 'arms[0].mount.xyz': '.nan' is not a finite number"},
+      {"unknown_parent", body + "arms:\n" + armAt("l_", ", parent_link: panel"),
+       "key 'arms[0].parent_link': 'panel' is not a link of the base (sat)"},
+      {"missing_arm", body + "arms:\n  - {urdf: nonexistent_arm.urdf}\n",
+       "key 'arms[0].urdf': " + tmpDir() + "/nonexistent_arm.urdf: cannot open the model file"},
+      {"collision", body + "arms:\n" + armAt("l_") + armAt("l_"),
+       "key 'arms[1].prefix': link 'l_base_link' of arms[1] (" + arm +
+           ") collides with link 'l_base_link' of arms[0] (" + arm + ")"},
+      {"unknown_key", body + "arms:\n" + armAt("l_", ", mont: {xyz: [0, 0.5, 0]}"), "unknown key 'arms[0].mont'"},
+      {"no_base", "base: {name: sat}\narms:\n" + armAt("l_"),
+       "key 'base': neither a base body (mass with inertia or box) nor a base urdf"},
+  };
+  const std::string out = tmpDir() + "/never.urdf";
+  const std::string h5 = tmpDir() + "/never_composed.h5";
+  for (const Bad& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string yaml = tmpDir() + "/bad_" + c.name + ".yaml";
+    std::ofstream(yaml) << c.yaml;
+    for (const std::string& args :
+         {"compose " + yaml + " --out " + out, "inspect --model " + yaml,
+          "plan --model " + yaml + " --q0 " + kQ0Ur5 + " --qf " + kQfUr5 + " --out " + h5}) {
+      SCOPED_TRACE(args);
+      const CmdResult r = expectRejected(args, c.message);
+      EXPECT_THAT(r.err, HasSubstr(yaml + ": "));
+      EXPECT_TRUE(r.out.empty());
+      EXPECT_FALSE(exists(out));
+      EXPECT_FALSE(exists(h5));
+    }
+  }
+  // the output directory is checked before any work; no --out, no work either
+  expectRejected("compose " + kComposed + " --out /nonexistent/dir/x.urdf", "does not exist");
+  expectRejected("compose " + kComposed, "--out: required");
+  expectRejected("compose --out " + out, "file");
+  EXPECT_FALSE(exists(out));
+  EXPECT_EQ(system(("ls " + tmpDir() + " | grep -q part").c_str()) == 0, false);
+}
+
+}  // namespace
+}  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// arms, locked joints and tf auto as a user gives them: on the command line and in YAML
+// (mappings), recorded in the file's /config so that its YAML reruns the same plan, and a locked
+// plan simulates (the simulation rebuilds the model with the plan's locks)
+TEST(CliPlan, ArmsLocksAndTfAutoRoundTripThroughTheFile) {
+  const std::string q11 = "0,0.3,0.5,0.2,-0.3,0.4,0,0.3,0.5,0.2,-0.3";
+  const std::string f11 = "0,0.3,0.5,0.3,-0.2,0.5,0,0.3,0.5,0.2,-0.3";  // arm b stays
+  const std::string out = tmpDir() + "/arms_locks.h5";
+  const CmdResult a = run("plan --model " + kModel + " --q0 " + q11 + " --qf " + f11 + " --out " + out +
+                          " --lock arm_b_joint6=0.4 --arm a=arm_a_joint1..arm_a_joint6 --tf auto --tf-margin 0.2 "
+                          "--max-segments 2");
+  ASSERT_TRUE(a.status == 0 || a.status == 3) << a.err;
+  const nlohmann::json ja = nlohmann::json::parse(a.out);
+  EXPECT_EQ(ja["tf_auto"], true);
+  const double tf = ja["tf"];
+  EXPECT_NEAR(ja["shortest_tf_within_limits"].get<double>() * 1.2, tf, 1e-12 * tf);
+  std::string yaml;
+  {
+    h5::File f = h5::File::openReadOnly(out);
+    h5::Group cfg = f.openGroup("config");
+    EXPECT_EQ(cfg.readAttributeString("arms"), "a=arm_a_joint1..arm_a_joint6");
+    EXPECT_EQ(cfg.readAttributeString("locked"), "arm_b_joint6=0.40000000000000002");
+    EXPECT_EQ(cfg.readAttributeDouble("tf"), tf);  // the tf used
+    yaml = cfg.readAttributeString("yaml");
+  }
+  // the recorded YAML reruns the same plan (at the recorded tf)
+  const std::string yaml_file = tmpDir() + "/rerun.yaml", out2 = tmpDir() + "/rerun.h5";
+  std::ofstream(yaml_file) << yaml;
+  const CmdResult b = run("plan --config " + yaml_file + " --out " + out2);
+  ASSERT_EQ(b.status, a.status) << b.err;
+  const nlohmann::json jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(jb["goal_error"], ja["goal_error"]);
+  EXPECT_EQ(jb["tf"], ja["tf"]);
+  // the same as YAML mappings
+  const std::string yaml2 = tmpDir() + "/maps.yaml", out3 = tmpDir() + "/maps.h5";
+  std::ofstream(yaml2) << "model: " << kModel << "\nq0: [" << q11 << "]\nqf: [" << f11 << "]\nout: " << out3
+                       << "\nlocked: {arm_b_joint6: 0.4}\narms: {a: [arm_a_joint1..arm_a_joint6]}\ntf: "
+                       << std::setprecision(17) << tf << "\nmax_segments: 2\n";
+  const CmdResult c = run("plan --config " + yaml2);
+  ASSERT_EQ(c.status, a.status) << c.err;
+  EXPECT_EQ(nlohmann::json::parse(c.out)["goal_error"], ja["goal_error"]);
+  // a locked plan simulates
+  const CmdResult s = run("simulate --plan " + out + " --out " + tmpDir() + "/arms_locks_sim.h5");
+  EXPECT_TRUE(s.status == 0 || s.status == 3) << s.err;
+}
+
+}  // namespace
 }  // namespace rnsim

@@ -108,14 +108,13 @@ void expectTableIsSound(const std::vector<OptionSpec<Config>>& table) {
     // wrong types are refused with the option's name in the message
     const char* bad = o.type == OptionType::NumberList ? "1,x" : "x-not-a-value";
     const std::string msg = errorOf([&] { o.parse(bad, o.cliName()); });
-    EXPECT_THAT(msg, HasSubstr(o.cli.empty() ? o.name : o.cli)) << msg;
-    EXPECT_THAT(msg, HasSubstr(o.cliName())) << msg;
+    EXPECT_THAT(msg, HasSubstr(o.cliName())) << msg;  // as given
     // below the range's lower bound: refused, naming the option
     if ((o.type == OptionType::Number || o.type == OptionType::Integer) && std::isfinite(o.range.min)) {
       const double low = o.range.min_open ? o.range.min : o.range.min - 1.0;
       const std::string text = o.type == OptionType::Integer ? std::to_string(static_cast<long long>(low)) : formatValue(OptionValue::ofNumber(low));
       const std::string e = errorOf([&] { o.parse(text, o.cliName()); });
-      EXPECT_THAT(e, HasSubstr(o.name)) << text;
+      EXPECT_THAT(e, HasSubstr(o.cliName())) << text;
       EXPECT_THAT(e, HasSubstr("must be")) << e;
       // and the library-level check of a config holding it
       Config c;
@@ -138,9 +137,9 @@ TEST(Options, SimulateTableIsSound) { expectTableIsSound(simulateOptions()); }
 
 TEST(Options, MessagesNameTheOptionAsGivenAndByName) {
   const auto& p = planOptions();
-  EXPECT_EQ(errorOf([&] { findOption(p, "tf")->parse("0", "--tf"); }), "--tf: must be a finite number > 0");
+  EXPECT_EQ(errorOf([&] { findOption(p, "tf")->parse("0", "--tf"); }), "--tf: must be in [1e-6, 1e9] s");
   EXPECT_EQ(errorOf([&] { findOption(p, "max_segments")->parse("0", "--max-segments"); }),
-            "--max-segments: max_segments: must be >= 1");
+            "--max-segments: must be >= 1");  // the name once, as given
   EXPECT_EQ(errorOf([&] { findOption(p, "max_segments")->parse("2.5", "run.yaml: key 'max_segments'"); }),
             "run.yaml: key 'max_segments': '2.5' is not a whole number");
   EXPECT_EQ(errorOf([&] { findOption(p, "rtol")->parse("1", "--rtol"); }), "--rtol: must be in [1e-15, 1)");
@@ -149,10 +148,10 @@ TEST(Options, MessagesNameTheOptionAsGivenAndByName) {
   EXPECT_EQ(errorOf([&] { findOption(p, "projection")->parse("maybe", "--projection"); }),
             "--projection: 'maybe' is not true or false");
   EXPECT_EQ(errorOf([&] { findOption(p, "base_position")->parse("1,2", "--base-position"); }),
-            "--base-position: base_position: expected 3 values, got 2");
+            "--base-position: expected 3 values, got 2");
   EXPECT_EQ(errorOf([&] { findOption(p, "q0")->parse("0,nan", "--q0"); }), "--q0: 'nan' is not a finite number");
   EXPECT_EQ(errorOf([&] { findOption(p, "max_order")->parse("13", "--max-order"); }),
-            "--max-order: max_order: must be in [0, 12] for adams, [0, 5] for bdf and ida");
+            "--max-order: must be in [0, 12] for adams, [0, 5] for bdf and ida");
   EXPECT_EQ(errorOf([&] { findOption(simulateOptions(), "kp")->parse("-1", "--kp"); }),
             "--kp: must be a finite number >= 0");
   // the tolerances the tests and benchmarks use stay valid
