@@ -2,6 +2,7 @@
 # find_package(HDF5 REQUIRED COMPONENTS C) (CMake >= 3.19 FindHDF5 defines the imported target).
 add_library(rnsim_io
   h5.cpp
+  temp_files.cpp
 )
 add_library(rnsim::io ALIAS rnsim_io)
 target_include_directories(rnsim_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

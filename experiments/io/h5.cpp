@@ -4,6 +4,8 @@
 /// carrying the innermost message of HDF5's error stack.
 #include "experiments/io/h5.hpp"
 
+#include "experiments/io/temp_files.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -31,6 +33,14 @@ struct FileState {
   std::vector<std::shared_ptr<AppendState>> appendables;
   // first failure met by a destructor, raised by commit()
   std::string deferred_error;
+
+  FileState() = default;
+  FileState(const FileState&) = delete;
+  FileState& operator=(const FileState&) = delete;
+  /// forgets the temporary file for the signal handler (io/temp_files.hpp) whatever happened to it
+  ~FileState() {
+    if (!temp_path.empty()) io::unregisterTemporaryFile(temp_path);
+  }
 
   /// Marks the file closed, drops the appendables' identifiers, closes the file and so every
   /// object in it; returns the H5Fclose status.
@@ -957,6 +967,8 @@ File File::create(const std::string& final_path) {
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), final_path, "create",
         what);
   const Handle fcpl = untimedCpl(H5P_FILE_CREATE, final_path, what);
+  // recorded before it exists, so that SIGTERM or SIGINT from here on removes it
+  io::registerTemporaryFile(state->temp_path);
   state->file.reset(
       check(H5Fcreate(state->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), final_path,
             "create", what));
@@ -1008,6 +1020,7 @@ void File::abandon() noexcept {
     // a failed commit closed the file but did not rename it
     std::remove(owner_->temp_path.c_str());
   }
+  if (!owner_->temp_path.empty()) io::unregisterTemporaryFile(owner_->temp_path);
   owner_.reset();
 }
 
@@ -1033,6 +1046,7 @@ void File::commit() {
   if (std::rename(fs.temp_path.c_str(), fs.path.c_str()) != 0)
     fail(fs.path, "rename", "temporary file " + fs.temp_path, std::strerror(errno));
   fs.committed = true;
+  io::unregisterTemporaryFile(fs.temp_path);  // renamed: nothing for a signal handler to remove
   // best effort: make the rename itself durable
   const int dir = ::open(directoryOf(fs.path).c_str(), O_RDONLY | O_DIRECTORY);
   if (dir >= 0) {
