@@ -72,7 +72,7 @@ run_lane() {  # lane k b: plans the pairs i with i % 2 == lane; per pair writes 
     (( i % 2 == lane )) || continue
     local rc=0
     "$rnsim" plan --model "$model" --q0="$q0" --qf="$qf" --tf 5 --max-segments 20 \
-      --limit-gain "$k" --limit-band "$b" --out "$tmp/run_$i.h5" > "$tmp/summary_$i.json" 2> "$tmp/stderr_$i" || rc=$?
+      --limit-gain "$k" --limit-band "$b" --out "$tmp/run_$i.h5" --force > "$tmp/summary_$i.json" 2> "$tmp/stderr_$i" || rc=$?
     echo "$rc" > "$tmp/rc_$i"
   done < "$tmp/pairs.txt"
 }

@@ -7,12 +7,15 @@ add_library(rnsim_cli STATIC
   plan_output.cpp
   simulate.cpp
   trajectory_writer.cpp
+  version_info.cpp
 )
 target_include_directories(rnsim_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(rnsim_cli
   PUBLIC rnsim::planning rnsim::urdf rnsim::io nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp rnsim_warnings)
-target_compile_definitions(rnsim_cli PRIVATE RNSIM_VERSION="${PROJECT_VERSION}")
+  PRIVATE yaml-cpp tinyxml2::tinyxml2 rnsim_warnings)
+# yaml-cpp's headers have no version macro: `rnsim --version` reports its CMake package's
+target_compile_definitions(rnsim_cli PRIVATE RNSIM_VERSION="${PROJECT_VERSION}"
+                                             RNSIM_YAML_CPP_VERSION="${yaml-cpp_VERSION}")
 
 # the git revision the binaries report (and write into every result file), refreshed at every
 # build rather than at configure time, with "-dirty" for uncommitted changes

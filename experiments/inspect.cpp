@@ -90,6 +90,14 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
       throw InputError("--q: expected " + std::to_string(model.njoints) + " joint values for " +
                        o.model + ", got " + std::to_string(v.size()));
     q = Eigen::Map<const VecX>(v.data(), model.njoints);
+    // inspect only evaluates: a pose outside the limits is shown, with a warning (plan refuses it)
+    for (int j = 0; j < model.njoints; ++j)
+      if (q[j] < model.lower[j] || q[j] > model.upper[j]) {
+        const char* unit = model.joint_type[j] == JointType::Prismatic ? " m" : " rad";
+        err << "warning: --q: joint '" << model.joint_names[j] << "' = " << numberText(q[j]) << unit
+            << " is outside its limits [" << numberText(model.lower[j]) << ", " << numberText(model.upper[j])
+            << "]" << unit << " (plan refuses such a pose; inspect evaluates it)\n";
+      }
   }
   Workspace ws(model);
   forwardKinematics(model, ws, BasePose{}, q);

@@ -7,16 +7,40 @@
 #include <sstream>
 
 #include "engine/error.hpp"
+#include "experiments/cli_util.hpp"
 
 namespace rnsim {
 
-const std::vector<std::string>& configKeys() {
-  static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k = {"model", "out", "locked"};
-    for (const auto& o : planOptions()) k.push_back(o.name);
-    return k;
+const ConfigSchema& planConfigSchema() {
+  static const ConfigSchema schema = [] {
+    ConfigSchema s;
+    s.keys = {"model", "out", "force", "locked"};
+    for (const auto& o : planOptions()) s.keys.push_back(o.name);
+    s.mapping_keys = {"arms", "locked"};  // arms: {name: [joint, ...] or "first..last"}; locked: {joint: value}
+    s.path_keys = {"model", "out"};
+    return s;
   }();
-  return keys;
+  return schema;
+}
+
+const ConfigSchema& simulateConfigSchema() {
+  static const ConfigSchema schema = [] {
+    ConfigSchema s;
+    s.keys = {"plan", "out", "force"};
+    for (const auto& o : simulateOptions()) s.keys.push_back(o.name);
+    s.path_keys = {"plan", "out"};
+    return s;
+  }();
+  return schema;
+}
+
+const std::vector<std::string>& configKeys() { return planConfigSchema().keys; }
+
+bool parseBoolText(const std::string& text, const std::string& where) {
+  OptionInfo o;
+  o.name = "force";
+  o.type = OptionType::Bool;
+  return o.parse(text, where).boolean;
 }
 
 std::map<std::string, double> parseLockedJoints(const std::string& text, const std::string& where) {
@@ -60,10 +84,16 @@ void applyPlanValues(PlanJob& job, const GivenValues& given) {
     (std::string(key) == "model" ? job.model : job.out) = it->second.text;
     plan.erase(it);
   }
+  if (const auto it = plan.find("force"); it != plan.end()) {
+    job.force = parseBoolText(it->second.text, it->second.where);
+    plan.erase(it);
+  }
   applyOptions(planOptions(), job.plan, plan);
 }
 
-GivenValues readYamlConfig(const std::string& path) {
+GivenValues readYamlConfig(const std::string& path) { return readYamlConfig(path, planConfigSchema()); }
+
+GivenValues readYamlConfig(const std::string& path, const ConfigSchema& schema) {
   GivenValues given;
   YAML::Node root;
   try {
@@ -74,13 +104,12 @@ GivenValues readYamlConfig(const std::string& path) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(path + ": expected a mapping of option names to values");
-  const std::vector<std::string>& keys = configKeys();
+  const std::vector<std::string>& keys = schema.keys;
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& val = kv.second;
     std::string text;
-    if (val.IsMap() && (key == "arms" || key == "locked")) {
-      // arms: {name: [joint, ...] or "first..last"}; locked: {joint: value}
+    if (val.IsMap() && schema.mapping_keys.count(key)) {
       for (const auto& item : val) {
         const std::string name = item.first.as<std::string>();
         std::string v;
@@ -111,10 +140,11 @@ GivenValues readYamlConfig(const std::string& path) {
     }
     if (std::find(keys.begin(), keys.end(), key) == keys.end())
       throw InputError(path + ": unknown key '" + key + "'");
+    // a relative path in the file is relative to the file's directory (docs/cli.md), so that the
+    // file works from any working directory
+    if (schema.path_keys.count(key)) text = cli::relativeToFileOf(path, text);
     given[key] = {text, path + ": key '" + key + "'"};
   }
-  // a relative model path in a config file is relative to the working directory (as on the
-  // command line), documented in docs/cli.md
   return given;
 }
 

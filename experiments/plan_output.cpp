@@ -1,5 +1,6 @@
 #include "experiments/plan_output.hpp"
 
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 #include <iomanip>
@@ -132,7 +133,10 @@ void writeOptionAttribute(h5::Group& g, const std::string& name, const OptionVal
 std::string configToYaml(const PlanJob& job) {
   std::ostringstream os;
   os << std::setprecision(17);
-  os << "model: " << job.model << "\n";
+  // absolute paths: a configuration file's relative paths are relative to its own directory,
+  // and this text may be saved anywhere
+  const auto absolute = [](const std::string& p) { return p.empty() ? p : std::filesystem::absolute(p).string(); };
+  os << "model: " << absolute(job.model) << "\n";
   os << "locked: \"" << formatLockedJoints(job.locked) << "\"\n";
   for (const auto& o : planOptions()) {
     const OptionValue v = o.fileValue(job.plan);
@@ -147,7 +151,7 @@ std::string configToYaml(const PlanJob& job) {
     }
     os << "\n";
   }
-  os << "out: " << job.out << "\n";
+  os << "out: " << absolute(job.out) << "\n";
   return os.str();
 }
 

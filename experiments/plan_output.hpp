@@ -11,7 +11,8 @@
 
 namespace rnsim {
 
-/// The run's configuration as YAML text (the keys of `rnsim plan --config`).
+/// The run's configuration as YAML text (the keys of `rnsim plan --config`); model and out as
+/// absolute paths (relative ones are relative to the working directory of the run).
 std::string configToYaml(const PlanJob& job);
 
 /// Writes a plan file while the plan runs: each sample is appended to /trajectory as runPlan

@@ -4,7 +4,9 @@
 //   rnsim plan --model FILE.urdf --q0 LIST --qf LIST --tf SECONDS --out FILE.h5 [options]
 //              [--config FILE.yaml]
 //   rnsim simulate --plan PLAN.h5 --out SIM.h5 [--kp K --kd D] [integrator options]
+//                  [--config FILE.yaml]
 //   rnsim compose FILE.yaml --out FILE.urdf
+//   rnsim --version | rnsim version
 //
 // plan integrates the reactionless ODE (engine/reactionless_ode.hpp) segment by segment
 // (planning/planner.hpp), writes HDF5 layout version 1 (docs/hdf5-layout.md) and prints one
@@ -14,11 +16,14 @@
 //
 // Exit status: 0 success (plan: goal reached); 3 plan finished without reaching the goal (file
 // written, the summary says why); 2 bad input (one-line message on stderr, nothing written);
-// 1 internal failure.
+// 1 internal failure. plan, simulate and compose refuse an output that is one of their inputs,
+// and an existing output without --force; SIGTERM, SIGINT and SIGHUP remove the temporary file
+// being written before the process dies of the signal (experiments/io/temp_files.hpp).
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -35,6 +40,7 @@
 #include "engine/urdf.hpp"
 #include "experiments/cli_util.hpp"
 #include "experiments/inspect.hpp"
+#include "experiments/io/temp_files.hpp"
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
 #include "planning/options.hpp"
@@ -55,7 +61,8 @@ const FrontOption kInspectOptions[] = {
     {"model", "path", "URDF file, or a composition file (.yaml, .yml: arm URDFs mounted on a base, "
                       "docs/models.md); its root link is the free-floating base (required)"},
     {"q", "list", "joint positions, comma-separated, rad (m for prismatic), in the joint order printed; "
-                  "default all zero"},
+                  "default all zero; a joint outside its limits is evaluated with a warning on stderr "
+                  "(plan refuses such a pose)"},
     {"json", "flag", "print one JSON object: joints, joint_types, joint_units (rad or m), joint_limits "
                      "[{lower, upper, velocity, effort}, null where none], mimic [{leader (null: independent), multiplier, offset}], locked {name: value}, arms [{name, joints, end_effectors, "
                      "Ht_bm, Ht_bm_singular_values, rns_block {angular, full: {rank, frozen}}}], total_mass, "
@@ -66,20 +73,31 @@ const FrontOption kPlanFrontOptions[] = {
                       "docs/models.md); its root link is the free-floating base (required, here or in "
                       "the config file)"},
     {"out", "path", "HDF5 output file (required, here or in the config file); written under a temporary "
-                    "name, renamed when complete"},
+                    "name, renamed when complete; never one of the inputs (the model, the config file)"},
+    {"force", "flag", "replace the output file if it exists (YAML: force: true); without it an existing "
+                      "output is refused"},
     {"lock", "JOINT=VALUE", "lock a joint at a value (rad, m for prismatic): it becomes a fixed joint, merged "
                             "into its parent body, and takes no part in the motion; once per joint (YAML: "
                             "locked: {joint: value}); its mimic followers are locked with it"},
-    {"config", "path", "YAML file with the keys of this table and model, out (underscores, e.g. "
-                       "max_segments: 20; lists as [a, b, ...]); command-line options win"},
+    {"config", "path", "YAML file with the keys of this table and model, out, force (underscores, e.g. "
+                       "max_segments: 20; lists as [a, b, ...]); relative paths in it are relative to its "
+                       "directory; command-line options win"},
     {"verbose", "flag", "print integrator statistics per segment on stderr"},
 };
 const FrontOption kComposeOptions[] = {
-    {"out", "path", "URDF output file (required); written under a temporary name, renamed when complete"},
+    {"out", "path", "URDF output file (required); written under a temporary name, renamed when complete; "
+                    "never one of the inputs (the composition file, the URDF files it names)"},
+    {"force", "flag", "replace the output file if it exists; without it an existing output is refused"},
 };
 const FrontOption kSimulateFrontOptions[] = {
-    {"plan", "path", "plan file written by `rnsim plan` (required)"},
-    {"out", "path", "HDF5 output file (required); written under a temporary name, renamed when complete"},
+    {"plan", "path", "plan file written by `rnsim plan` (required, here or in the config file)"},
+    {"out", "path", "HDF5 output file (required, here or in the config file); written under a temporary "
+                    "name, renamed when complete; never the plan file"},
+    {"force", "flag", "replace the output file if it exists (YAML: force: true); without it an existing "
+                      "output is refused"},
+    {"config", "path", "YAML file with the keys of this table and plan, out, force (underscores, e.g. "
+                       "q0_offset: [0.1, 0, ...]); relative paths in it are relative to its directory; "
+                       "command-line options win"},
     {"verbose", "flag", "print integrator statistics on stderr"},
 };
 
@@ -96,21 +114,37 @@ struct PlanArgs {
   std::map<std::string, std::string> values;  // key -> text, for the options given
 };
 
-// the output directory must exist and be writable before any work is done
-void checkOutputDirectory(const std::string& out) {
-  const auto slash = out.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : out.substr(0, slash == 0 ? 1 : slash);
-  if (access(dir.c_str(), W_OK) != 0)
-    throw IoError("--out: " + out + ": directory '" + dir + "' does not exist or is not writable");
+// an input file must be readable before any work is done: "WHERE: PATH: cannot open the WHAT"
+void checkInputFile(const std::string& path, const std::string& where, const std::string& what) {
   struct stat st;
-  if (stat(out.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
-    throw IoError("--out: " + out + " is a directory: name the file to write");
+  if (access(path.c_str(), R_OK) != 0 || stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
+    throw IoError(where + ": " + path + ": cannot open the " + what);
+}
+
+// a model file and, for a composition file, the URDF files it names: the inputs an output must
+// not be
+void addModelInputs(std::vector<cli::InputFile>& inputs, const std::string& model, const std::string& where) {
+  inputs.push_back({where, model});
+  if (isCompositionFile(model))
+    for (const std::string& part : cli::compositionSources(model))
+      inputs.push_back({"a URDF named by " + where + " " + model, part});
 }
 
 std::string dashed(std::string key) {
   for (char& ch : key)
     if (ch == '_') ch = '-';
   return key;
+}
+
+// the type and unit --help shows after an option of the table: "NUMBER s", "INT", "LIST rad|m"
+std::string helpTypeName(const OptionInfo& o) {
+  static const std::map<OptionType, const char*> type_names = {
+      {OptionType::Number, "NUMBER"}, {OptionType::Integer, "INT"}, {OptionType::Bool, "BOOL"},
+      {OptionType::Choice, "CHOICE"}, {OptionType::NumberList, "LIST"}, {OptionType::Text, "TEXT"}};
+  std::string t = type_names.at(o.type);
+  if (!o.keyword.empty()) t += "|" + o.keyword;
+  if (!o.unit.empty()) t += " " + o.unit;
+  return t;
 }
 
 // one command-line option per row of an option table; the values are kept as text for the table
@@ -138,12 +172,9 @@ void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table
           "sets " + o.name + " to false (" + o.help + ")");
       continue;
     }
-    static const std::map<OptionType, const char*> type_names = {
-        {OptionType::Number, "NUMBER"}, {OptionType::Integer, "INT"}, {OptionType::Bool, "BOOL"},
-        {OptionType::Choice, "CHOICE"}, {OptionType::NumberList, "LIST"}, {OptionType::Text, "TEXT"}};
     app->add_option_function<std::string>(
            o.cliName(), [&values, key = o.name](const std::string& v) { values[key] = v; }, o.helpText())
-        ->type_name(type_names.at(o.type));
+        ->type_name(helpTypeName(o));
   }
 }
 
@@ -157,6 +188,7 @@ GivenValues givenOnCommandLine(const std::map<std::string, std::string>& values)
       where = "--lock";
     else if (const auto* o = findOption(planOptions(), key))
       where = o->cliName();
+    if (value.empty()) throw InputError(where + ": empty value");  // e.g. --q0 ""
     given[key] = {value, where};
   }
   return given;
@@ -165,8 +197,11 @@ GivenValues givenOnCommandLine(const std::map<std::string, std::string>& values)
 void addPlanOptions(CLI::App* plan, PlanArgs& a) {
   for (const char* key : {"model", "out"})
     plan->add_option_function<std::string>(
-        "--" + std::string(key), [&a, key = std::string(key)](const std::string& v) { a.values[key] = v; },
-        frontHelp(kPlanFrontOptions, key));
+            "--" + std::string(key), [&a, key = std::string(key)](const std::string& v) { a.values[key] = v; },
+            frontHelp(kPlanFrontOptions, key))
+        ->type_name("PATH");
+  plan->add_flag_function(
+      "--force", [&a](std::int64_t) { a.values["force"] = "true"; }, frontHelp(kPlanFrontOptions, "force"));
   plan->add_option_function<std::vector<std::string>>(
          "--lock",
          [&a](const std::vector<std::string>& v) {
@@ -179,7 +214,7 @@ void addPlanOptions(CLI::App* plan, PlanArgs& a) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->allow_extra_args(false);
   addTableOptions(plan, planOptions(), a.values);
-  plan->add_option("--config", a.config, frontHelp(kPlanFrontOptions, "config"));
+  plan->add_option("--config", a.config, frontHelp(kPlanFrontOptions, "config"))->type_name("PATH");
   plan->add_flag("--verbose", a.verbose, frontHelp(kPlanFrontOptions, "verbose"));
 }
 
@@ -222,7 +257,14 @@ int runPlanCommand(const PlanArgs& a) {
   if (job.out.empty()) throw InputError("--out: required (or 'out' in the config file)");
   if (cfg.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
   if (cfg.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
-  checkOutputDirectory(job.out);
+  // the files: the model readable, the output none of the inputs and new (or --force)
+  const std::string model_where = given.count("model") ? given.at("model").where : "--model";
+  checkInputFile(job.model, model_where, "model file");
+  std::vector<cli::InputFile> inputs;
+  addModelInputs(inputs, job.model, model_where);
+  if (!a.config.empty()) inputs.push_back({"--config", a.config});
+  cli::checkOutputFile(job.out, given.count("out") ? given.at("out").where : "--out", inputs, job.force);
+  io::installSignalCleanup();  // from here on SIGTERM and SIGINT remove the temporary file
   const Model model = loadModelFile(job.model, UrdfOptions{job.locked});
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   cfg.validate(model);
@@ -254,34 +296,61 @@ int runPlanCommand(const PlanArgs& a) {
 }
 
 struct SimulateArgs {
-  std::string plan, out;
+  std::string config;
   bool verbose = false;
-  std::map<std::string, std::string> values;  // key -> text, for the table's options given
+  std::map<std::string, std::string> values;  // key -> text: plan, out, force and the table's options given
 };
 
 void addSimulateOptions(CLI::App* sim, SimulateArgs& a) {
-  sim->add_option("--plan", a.plan, frontHelp(kSimulateFrontOptions, "plan"));
-  sim->add_option("--out", a.out, frontHelp(kSimulateFrontOptions, "out"));
+  for (const char* key : {"plan", "out"})
+    sim->add_option_function<std::string>(
+            "--" + std::string(key), [&a, key = std::string(key)](const std::string& v) { a.values[key] = v; },
+            frontHelp(kSimulateFrontOptions, key))
+        ->type_name("PATH");
+  sim->add_flag_function(
+      "--force", [&a](std::int64_t) { a.values["force"] = "true"; }, frontHelp(kSimulateFrontOptions, "force"));
+  sim->add_option("--config", a.config, frontHelp(kSimulateFrontOptions, "config"))->type_name("PATH");
   addTableOptions(sim, simulateOptions(), a.values);
   sim->add_flag("--verbose", a.verbose, frontHelp(kSimulateFrontOptions, "verbose"));
 }
 
 int runSimulateCommand(const SimulateArgs& a) {
   SimulateConfig cfg;
-  if (a.plan.empty()) throw InputError("--plan: required");
-  if (a.out.empty()) throw InputError("--out: required");
+  // the file's values, then the command line's over them
+  GivenValues given;
+  if (!a.config.empty()) given = readYamlConfig(a.config, simulateConfigSchema());
+  for (auto& [key, value] : givenOnCommandLine(a.values)) given[key] = value;
+  GivenValue plan_given{"", "--plan"}, out_given{"", "--out"};
+  for (auto [key, value] : {std::pair{"plan", &plan_given}, std::pair{"out", &out_given}})
+    if (const auto it = given.find(key); it != given.end()) {
+      *value = it->second;
+      given.erase(it);
+    }
+  bool force = false;
+  if (const auto it = given.find("force"); it != given.end()) {
+    force = parseBoolText(it->second.text, it->second.where);
+    given.erase(it);
+  }
+  if (plan_given.text.empty()) throw InputError("--plan: required (or 'plan' in the config file)");
+  if (out_given.text.empty()) throw InputError("--out: required (or 'out' in the config file)");
   // in the table's order: kp and kd before the automatic integrator, the method before the
   // options whose default follows it
-  applyOptions(simulateOptions(), cfg, givenOnCommandLine(a.values));
+  applyOptions(simulateOptions(), cfg, given);
   cfg.validate();
-  checkOutputDirectory(a.out);
-  const PlanFile plan = readPlanFile(a.plan);
-  const Model model = modelOfPlan(plan, a.plan + ":/model/urdf");  // with the plan's locked joints
-  SimulationFileWriter out(a.out, model);
+  const std::string& plan_file = plan_given.text;
+  const std::string& out_file = out_given.text;
+  checkInputFile(plan_file, plan_given.where, "plan file");
+  std::vector<cli::InputFile> inputs = {{plan_given.where, plan_file}};
+  if (!a.config.empty()) inputs.push_back({"--config", a.config});
+  cli::checkOutputFile(out_file, out_given.where, inputs, force);
+  io::installSignalCleanup();  // from here on SIGTERM and SIGINT remove the temporary file
+  const PlanFile plan = readPlanFile(plan_file);
+  const Model model = modelOfPlan(plan, plan_file + ":/model/urdf");  // with the plan's locked joints
+  SimulationFileWriter out(out_file, model);
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
   out.finish(model, plan, cfg, r);
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
-  nlohmann::json j = runSummary(a.out, r);
+  nlohmann::json j = runSummary(out_file, r);
   j["max_tracking_error"] = r.max_tracking_error;
   j["max_joint_torque"] = r.max_joint_torque;
   j["max_effort_limit_ratio"] = r.max_effort_limit_ratio;
@@ -292,29 +361,38 @@ int runSimulateCommand(const SimulateArgs& a) {
 
 struct ComposeArgs {
   std::string file, out;
+  bool force = false;
 };
 
 // text to path under a temporary name, renamed when complete; nothing is left when it fails
 void writeTextFile(const std::string& path, const std::string& text) {
   const std::string temp = path + ".part-" + std::to_string(static_cast<long>(getpid()));
+  io::registerTemporaryFile(temp);  // a signal from here on removes it
   std::ofstream f(temp, std::ios::binary);
   f << text;
   f.close();
   if (!f) {
     const std::string why = std::strerror(errno);
     std::remove(temp.c_str());
+    io::unregisterTemporaryFile(temp);
     throw IoError("--out: " + path + ": cannot write the temporary file " + temp + ": " + why);
   }
   if (std::rename(temp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(temp.c_str());
+    io::unregisterTemporaryFile(temp);
     throw IoError("--out: " + path + ": cannot rename the temporary file " + temp + ": " + why);
   }
+  io::unregisterTemporaryFile(temp);
 }
 
 int runComposeCommand(const ComposeArgs& a) {
   if (a.out.empty()) throw InputError("--out: required");
-  checkOutputDirectory(a.out);
+  std::vector<cli::InputFile> inputs = {{"the composition file", a.file}};
+  for (const std::string& part : cli::compositionSources(a.file))
+    inputs.push_back({"a URDF named by the composition file " + a.file, part});
+  cli::checkOutputFile(a.out, "--out", inputs, a.force);
+  io::installSignalCleanup();
   const std::string urdf = composeUrdf(a.file);
   // what is written must load as a model, as `inspect` and `plan` load the YAML file
   const Model model = parseUrdfString(urdf, a.file);
@@ -351,13 +429,13 @@ template <class Config>
 void tableRows(std::ostringstream& os, const std::vector<OptionSpec<Config>>& table) {
   for (const auto& o : table) {
     const std::string name = o.has(kCliNegatedFlag) ? "--no-" + dashed(o.name) : o.cliName();
-    const std::string type = o.typeText();
+    const std::string type = o.typeText() + (o.unit.empty() ? "" : " (" + o.unit + ")");
     if (o.has(kCliNegatedFlag)) {  // e.g. --no-feedforward: the option's default is true
       os << "| `" << name << "` | flag | | | sets " << o.name << " to false (" << cell(o.help) << ") |\n";
       continue;
     }
     const std::string def = o.has(kRequired) ? "required" : o.default_text.empty() ? "none" : o.default_text;
-    os << "| `" << name << "` | " << type << " | " << cell(def) << " | " << cell(o.rangeText()) << " | "
+    os << "| `" << name << "` | " << cell(type) << " | " << cell(def) << " | " << cell(o.rangeText()) << " | "
        << cell(o.help) << " |\n";
   }
 }
@@ -375,8 +453,10 @@ std::string optionsMarkdown() {
         "```\n"
         "rnsim inspect  --model FILE.urdf [--q LIST] [--json]\n"
         "rnsim plan     --model FILE.urdf --q0 LIST --qf LIST --out FILE.h5 [options] [--config FILE.yaml]\n"
-        "rnsim simulate --plan PLAN.h5 --out SIM.h5 [options]\n"
+        "rnsim simulate --plan PLAN.h5 --out SIM.h5 [options] [--config FILE.yaml]\n"
         "rnsim compose  FILE.yaml --out FILE.urdf\n"
+        "rnsim --version        (or rnsim version: the versions of rnsim, its git revision, SUNDIALS,\n"
+        "                        HDF5, Eigen, tinyxml2 and yaml-cpp)\n"
         "```\n\n"
         "Exit status: 0 success (plan: goal reached; simulate: the final joint angles within the plan's\n"
         "goal_tol of its final angles); 3 finished without reaching the goal (file written, the JSON\n"
@@ -387,18 +467,33 @@ std::string optionsMarkdown() {
         "be finite; each option's range is checked when it is given, and a bad value is reported as\n"
         "`--option: problem` (or `FILE: key 'name': problem` for the config file), followed by the\n"
         "option's name where the spelling differs (`--max-segments: max_segments: must be >= 1`).\n"
-        "Defaults that follow the integrator are applied unless the option is given.\n\n";
+        "An empty value (`--q0=`) is an error of its own; an unknown command or option is named with\n"
+        "the closest known one (`--max-segment`: did you mean `--max-segments`?). Defaults that\n"
+        "follow the integrator are applied unless the option is given. The type column gives the\n"
+        "unit in parentheses (`rad|m`: rad, m for prismatic joints); `--help` shows both.\n\n"
+        "Results are never lost: plan, simulate and compose refuse an output that is one of their\n"
+        "inputs (the same file, also through a symbolic or hard link) and an output that exists\n"
+        "unless `--force` is given, before any work. The output is written under a temporary name\n"
+        "(`OUT.part-PID-N`) and renamed when complete; SIGTERM, SIGINT and SIGHUP remove the\n"
+        "temporary file and end the process with that signal. After `kill -9` a temporary file can\n"
+        "remain, never a partial file under the output's name (docs/hdf5-layout.md says how to\n"
+        "find them).\n\n";
   os << "## rnsim inspect\n\n" << kTableHead;
   frontRows(os, kInspectOptions);
   os << "\n## rnsim plan\n\n"
         "The config file (`--config`) takes the same keys with underscores (`max_segments: 20`, lists as\n"
-        "`[a, b, ...]`) plus `model` and `out`; command-line options win. The plan file's /config group\n"
-        "records every option but base_position and base_quaternion as an attribute of the same name, and\n"
-        "the whole configuration as YAML (attribute yaml; docs/hdf5-layout.md).\n\n"
+        "`[a, b, ...]`) plus `model`, `out` and `force`; command-line options win. Relative paths in it\n"
+        "(`model`, `out`) are relative to the config file's directory, so it works from any working\n"
+        "directory; on the command line they are relative to the working directory. The plan file's\n"
+        "/config group records every option but base_position and base_quaternion as an attribute of\n"
+        "the same name, and the whole configuration as YAML (attribute yaml, with absolute paths;\n"
+        "docs/hdf5-layout.md).\n\n"
      << kTableHead;
   frontRows(os, kPlanFrontOptions);
   tableRows(os, planOptions());
   os << "\n## rnsim simulate\n\n"
+        "The config file (`--config`) takes the keys of this table with underscores plus `plan`, `out`\n"
+        "and `force`, relative paths relative to its directory, as for plan; command-line options win.\n"
         "The simulation file's /config group records every option but q0_offset as an attribute of the\n"
         "same name (momentum_projection: whether it was used), plus plan, momentum_constraint and\n"
         "goal_tol.\n\n"
@@ -416,6 +511,56 @@ std::string optionsMarkdown() {
   return os.str();
 }
 
+// one line for a CLI11 parse error; an unknown command or option is named with the closest known
+// one ("rnsim plan: unknown option '--max-segment'; did you mean '--max-segments'?")
+std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& args, const CLI::ParseError& e) {
+  auto longNames = [](const CLI::App* a) {
+    std::vector<std::string> names;
+    for (const CLI::Option* o : a->get_options())
+      for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+    return names;
+  };
+  std::vector<std::string> commands;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App* a) { return !a->get_group().empty(); }))
+    commands.push_back(sub->get_name());
+  const CLI::App* scope = &app;
+  std::string prefix = "rnsim";
+  std::size_t i = 1;
+  for (; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.rfind("-", 0) == 0) break;  // an option of the program itself
+    CLI::App* sub = nullptr;
+    try {
+      sub = app.get_subcommand(a);
+    } catch (const CLI::OptionNotFound&) {
+      const std::string close = cli::closestName(a, commands);
+      std::string line = "rnsim: unknown command '" + a + "'";
+      if (!close.empty()) line += "; did you mean '" + close + "'?";
+      else {
+        line += "; the commands are";
+        for (std::size_t k = 0; k < commands.size(); ++k) line += (k ? ", " : " ") + commands[k];
+      }
+      return line;
+    }
+    scope = sub;
+    prefix += " " + a;
+    ++i;
+    break;
+  }
+  std::vector<std::string> known = longNames(scope);
+  known.push_back("--help");
+  for (; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--") break;
+    if (a.size() < 3 || a.compare(0, 2, "--") != 0) continue;
+    const std::string name = a.substr(0, a.find('='));
+    if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+    const std::string close = cli::closestName(name, known);
+    return prefix + ": unknown option '" + name + "'" + (close.empty() ? "" : "; did you mean '" + close + "'?");
+  }
+  return "rnsim: " + std::string(e.what());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -429,10 +574,11 @@ int main(int argc, char** argv) {
       "the generalized inertia H (blocks H_b 6x6, H_bm 6xN, H_m NxN) and the coupling matrices "
       "Ht_b (3x3) and Ht_bm (3xN per arm) with singular values. The base sits at the origin with "
       "identity attitude, so world axes are base axes.");
-  inspect->add_option("--model", io.model, frontHelp(kInspectOptions, "model"))->required();
+  inspect->add_option("--model", io.model, frontHelp(kInspectOptions, "model"))->required()->type_name("PATH");
   inspect->add_option("--q", io.q,
                       frontHelp(kInspectOptions, "q") +
-                          ". Negative values: --q=-0.5,0.2 or --q -0.5,0.2");
+                          ". Negative values: --q=-0.5,0.2 or --q -0.5,0.2")
+      ->type_name("LIST rad|m");
   inspect->add_flag("--json", io.json, frontHelp(kInspectOptions, "json"));
 
   PlanArgs pa;
@@ -462,7 +608,13 @@ int main(int argc, char** argv) {
       "from that YAML file. Prints a JSON summary. Exit 0 written, 2 bad input (nothing "
       "written), 1 internal failure.");
   compose->add_option("file", ca.file, "composition file (YAML)")->required();
-  compose->add_option("--out", ca.out, frontHelp(kComposeOptions, "out"));
+  compose->add_option("--out", ca.out, frontHelp(kComposeOptions, "out"))->type_name("PATH");
+  compose->add_flag("--force", ca.force, frontHelp(kComposeOptions, "force"));
+
+  CLI::App* version = app.add_subcommand("version", "print the versions of rnsim and of its libraries (as --version)");
+  app.set_version_flag("--version", [] { return cli::versionText(); },
+                       "print the versions of rnsim, its git revision, and of SUNDIALS, HDF5, Eigen, "
+                       "tinyxml2 and yaml-cpp, then exit");
 
   // maintainer's: docs/cli.md from the option tables (the test cli_docs_up_to_date diffs them)
   bool markdown = false;
@@ -474,16 +626,27 @@ int main(int argc, char** argv) {
   std::vector<const char*> cargs;
   for (const auto& s : args) cargs.push_back(s.c_str());
   try {
+    cli::rejectEmptyValues(args);  // "--q0=": CLI11 would take the next argument as its value
     app.parse(static_cast<int>(cargs.size()), cargs.data());
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what();
+    return 0;
   } catch (const CLI::ParseError& e) {
-    std::cerr << "rnsim: " << e.what() << "\n";
+    std::cerr << parseErrorLine(app, args, e) << "\n";
+    return 2;
+  } catch (const InputError& e) {
+    std::cerr << "rnsim: error: " << e.what() << "\n";
     return 2;
   }
   try {
+    if (*version) {
+      std::cout << cli::versionText();
+      return 0;
+    }
     if (*inspect) {
       runInspect(io, std::cout, std::cerr);
       return 0;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <type_traits>
 
@@ -445,6 +446,13 @@ std::vector<OptionSpec<C>> finished(std::vector<OptionSpec<C>> t) {
   const C defaults{};
   for (auto& o : t)
     if (o.default_text.empty() && !o.has(kRequired)) o.default_text = formatValue(o.get(defaults));
+  // the units of the rows that have one, as their help states them (OptionInfo::unit)
+  static const std::map<std::string, const char*> units = {
+      {"q0", "rad|m"}, {"qf", "rad|m"}, {"q0_offset", "rad|m"}, {"goal_tol", "rad|m"}, {"tf", "s"},
+      {"dt", "s"}, {"initial_step", "s"}, {"max_step", "s"}, {"sample_dt", "s"}, {"base_position", "m"},
+      {"kp", "N m/rad"}, {"kd", "N m s/rad"}};
+  for (auto& o : t)
+    if (const auto it = units.find(o.name); it != units.end()) o.unit = it->second;
   return t;
 }
 

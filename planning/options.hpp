@@ -101,6 +101,8 @@ struct OptionInfo {
   int length = 0;            ///< NumberList: fixed length, 0 for any
   std::string keyword;       ///< Number: a word accepted instead of a number ("auto"), "" for none
   std::string cli;           ///< the command-line name when not the row's ("arm" for arms)
+  std::string unit;          ///< of the value, for --help and docs/cli.md ("s", "rad|m": rad, m for
+                             ///< prismatic joints; "N m/rad"); "" for none (counts, ratios, choices)
   /// Text: checks the syntax, throwing InputError "WHERE: problem"
   std::function<void(const std::string& text, const std::string& where)> text_check;
   std::string help;          ///< one sentence, without the default and range

@@ -17,11 +17,12 @@ cfg=$here/models/examples/paper_plan.yaml
 mkdir -p "$out"
 cd "$here"
 
-# plan NAME OPTIONS...: one run; exit 3 (goal not reached) is an expected outcome here
+# plan NAME OPTIONS...: one run; exit 3 (goal not reached) is an expected outcome here. A rerun
+# replaces the files of the previous one (--force: rnsim refuses an existing output otherwise)
 plan() {
   local name=$1; shift
   local rc=0
-  "$rnsim" plan --config "$cfg" --out "$out/$name.h5" "$@" > "$out/$name.json" || rc=$?
+  "$rnsim" plan --config "$cfg" --out "$out/$name.h5" --force "$@" > "$out/$name.json" || rc=$?
   if [[ $rc -ne 0 && $rc -ne 3 ]]; then
     echo "paper_experiment: run $name failed (exit $rc)" >&2
     exit "$rc"

@@ -44,6 +44,9 @@ rnsim_add_test(model_in_files_test invariants/model_in_files_test.cpp support/al
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)
 add_dependencies(cli_test rnsim)
+# outputs that are inputs, --force, signals at random moments, --version, config paths
+rnsim_add_test(cli_safety_test cli/cli_safety_test.cpp LIBS rnsim::io rnsim::integrators tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
+add_dependencies(cli_safety_test rnsim)
 # docs/cli.md is generated from the option tables (`rnsim help-options --markdown`): this fails,
 # showing the difference, when it is out of date
 add_test(NAME cli_docs_up_to_date
