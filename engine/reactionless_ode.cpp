@@ -24,7 +24,8 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       drive_(VecX::Zero(model.njoints)),
       limit_centre_(VecX::Zero(model.njoints)),
       limit_inner_(VecX::Zero(model.njoints)),
-      limit_band_(VecX::Zero(model.njoints)) {
+      limit_band_(VecX::Zero(model.njoints)),
+      zdd_limit_(VecX::Zero(model.njoints)) {
   if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
     throw InputError("limit_gain: must be a finite number >= 0");
   if (!(options.limit_band > 0.0 && options.limit_band <= 1.0))
@@ -44,12 +45,20 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
 void ReactionlessOde::drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const {
   out = delta_;
   if (!(options_.limit_gain > 0.0)) return;
+  // the gradient in the independent coordinates, T^T grad U: a follower's term goes to its
+  // leader, times the multiplier (its own entry is not used: its rate follows the leader's)
   for (int j = 0; j < model_.njoints; ++j) {
     const double b = limit_band_[j];
     if (b == 0.0) continue;
     const double x = theta[j] - limit_centre_[j];
     const double excess = std::abs(x) - limit_inner_[j];
-    if (excess > 0.0) out[j] -= options_.limit_gain * std::copysign(excess, x);  // k b rho_j
+    if (!(excess > 0.0)) continue;
+    const double term = options_.limit_gain * std::copysign(excess, x);  // k b rho_j
+    const int l = model_.mimic_leader[j];
+    if (l < 0)
+      out[j] -= term;
+    else
+      out[l] -= model_.mimic_multiplier[j] * term;
   }
 }
 
@@ -148,15 +157,29 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   // zeta'' = g2 drive + g1 d(drive)/dt, the limit term's rate -k theta'_j where it is active
   // (it has a kink where a joint enters its band: theta'' steps there, theta' does not)
   const double g1 = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_;
+  // the limit term's rate, per independent joint: -k theta'_j where joint j is in its band, and
+  // -k m_f theta'_f = -k m_f^2 theta'_j for each follower f of j in its band
+  auto active = [&](int j) {
+    return options_.limit_gain > 0.0 && limit_band_[j] > 0.0 &&
+           std::abs(theta[j] - limit_centre_[j]) > limit_inner_[j];
+  };
   auto zetaAcc = [&](int j) {
     double v = g2 * drive_[j];
-    if (options_.limit_gain > 0.0 && limit_band_[j] > 0.0 &&
-        std::abs(theta[j] - limit_centre_[j]) > limit_inner_[j])
-      v -= g1 * options_.limit_gain * theta_dot_[j];
+    if (active(j)) v -= g1 * options_.limit_gain * theta_dot_[j];
     return v;
   };
+  zdd_limit_.setZero();
+  if (options_.limit_gain > 0.0)
+    for (int f = 0; f < n; ++f) {
+      const int l = model_.mimic_leader[f];
+      if (l >= 0 && active(f)) zdd_limit_[l] -= g1 * options_.limit_gain * model_.mimic_multiplier[f] * theta_dot_[f];
+    }
   if (options_.rns.mode == RnsMode::None) {
-    for (int j = 0; j < n; ++j) qdd[j] = zetaAcc(j);
+    for (int j = 0; j < n; ++j) qdd[j] = zetaAcc(j) + zdd_limit_[j];
+    // still joints stay, followers follow (as the rates do)
+    for (const int j : rws_.still) qdd[j] = 0.0;
+    for (int f = 0; f < n; ++f)
+      if (model_.mimic_leader[f] >= 0) qdd[f] = model_.mimic_multiplier[f] * qdd[model_.mimic_leader[f]];
     return;
   }
   const bool angular = options_.rns.coupling == CouplingKind::Angular;
@@ -174,7 +197,7 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
     auto t1 = b.work.col(6), t2 = b.work.col(7);
     for (int k = 0; k < b.size; ++k) {
       const int j = b.joints[k];
-      zdd[k] = zetaAcc(j);
+      zdd[k] = zetaAcc(j) + zdd_limit_[j];
       zd[k] = zeta_dot_[j];
       td[k] = theta_dot_[j];
     }

@@ -128,6 +128,7 @@ class ReactionlessOde {
   // the last theta, and the limit term's data: centre c, inner half-width a, band b (b = 0: none)
   void drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
   VecX zeta_dot_, theta_dot_, delta_, goal_, drive_, limit_centre_, limit_inner_, limit_band_;
+  VecX zdd_limit_;  // scratch of jointAcceleration: the followers' limit-term rates, at their leaders
   Vec6 twist_b_ = Vec6::Zero();
   RnsReport report_;
   double t_start_ = 0.0, tf_ = 1.0;

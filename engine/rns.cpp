@@ -388,7 +388,13 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
   RNSIM_CHECK_SIZE(theta_dot.size(), m.njoints, "projected joint rates");
   RnsReport rep;
   theta_dot = zeta_dot;
-  if (o.mode == RnsMode::None) return rep;
+  if (o.mode == RnsMode::None) {
+    // no projection, but the joints in no block stay still and followers follow their leaders
+    for (const int j : rws.still) theta_dot[j] = 0.0;
+    for (const auto& b : rws.blocks)
+      for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * zeta_dot[b.joints[f.column]];
+    return rep;
+  }
   rep.min_sigma_ratio = factorCoupling(m, ws, rws, /*exact=*/false);
   for (const int j : rws.still) theta_dot[j] = 0.0;
   for (auto& b : rws.blocks) {

@@ -275,9 +275,15 @@ void Parser::resolveMimicAndLocks(const std::map<std::string, int>& joint_index)
     if (it == joint_index.end()) fail(0, ctx + ": no such joint");
     UrdfJoint& J = joints_[it->second];
     if (J.type == "fixed") fail(J.line, ctx + ": it is a fixed joint already");
-    if (!J.mimic.empty())
+    if (!J.mimic.empty()) {
+      // a follower locks with its leader; naming it too is fine where the values agree (files
+      // record both, and simulate passes them back)
+      const auto leader = options_.locked.find(J.mimic);
+      const double want = leader == options_.locked.end() ? 0.0 : J.mimic_multiplier * leader->second + J.mimic_offset;
+      if (leader != options_.locked.end() && std::abs(value - want) <= 1e-12 * std::max(1.0, std::abs(want))) continue;
       fail(J.line, ctx + ": it mimics '" + J.mimic + "' (q = " + numberText(J.mimic_multiplier) + " q_" +
                        J.mimic + " + " + numberText(J.mimic_offset) + "): lock '" + J.mimic + "' instead");
+    }
     if (!std::isfinite(value)) fail(J.line, ctx + ": value " + numberText(value) + " is not a finite number");
     if (value < J.lower || value > J.upper)
       fail(J.line, ctx + ": value " + numberText(value) + " is outside its limits [" +

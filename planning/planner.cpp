@@ -236,6 +236,8 @@ void PlanConfig::validate(const Model& m) const {
         throw InputError("qf: joint '" + m.joint_names[j] + "' is in no arm of 'arms' (it is held still): its goal " +
                          numberText(qf[j]) + " must equal its start " + numberText(q0[j]));
   if (tf_auto) {
+    // the table checks the keyword, not the reference run's tf
+    if (!(tf >= 1e-6 && tf <= 1e9)) throw InputError("tf: the reference run's " + numberText(tf) + " s is outside [1e-6, 1e9] s");
     bool any = false;
     for (int j = 0; j < m.njoints; ++j)
       any = any || (m.velocity_limit[j] > 0.0 && std::isfinite(m.velocity_limit[j])) ||
@@ -386,7 +388,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   auto nullFraction = [&]() {
     const VecX e = goal - y.tail(n);
     if (e.norm() == 0.0 || cfg.rns == RnsMode::None) return 0.0;
-    Workspace ws(model);
+    Workspace ws(model, /*mass_matrix=*/false);
     RnsWorkspace rws(model, ro.rns);
     forwardKinematics(model, ws, BasePose{}, y.tail(n));
     computeCoupling(model, ws);

@@ -158,7 +158,13 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
                  ode_reference ? plan.tf : plan.time.back() - plan.time.front(), "initial_step",
                  "the plan's segment length");
   SampledReference sampled(JointTrajectory(plan.time, plan.q, plan.qd, plan.qdd));
-  PlannerReference planned(model, plan.planner);
+  ReactionlessOptions law = plan.planner;
+  if (!plan.arms.empty()) {
+    PlanConfig arms;
+    arms.arms = plan.arms;
+    law.rns.blocks = arms.reactionlessOptions(model).rns.blocks;
+  }
+  PlannerReference planned(model, law);
   JointReference& ref = ode_reference ? static_cast<JointReference&>(planned) : sampled;
   TrackingOptions to;
   to.kp = cfg.kp;

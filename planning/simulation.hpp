@@ -11,6 +11,7 @@
 
 #include "engine/free_floating_ode.hpp"
 #include "integrators/integrator.hpp"
+#include "planning/planner.hpp"
 #include "planning/stop_reason.hpp"
 
 namespace rnsim {
@@ -67,6 +68,7 @@ struct PlannedMotion {
   // the planner's set-up, for ReferenceKind::PlanOde
   bool has_planner = false;
   ReactionlessOptions planner;
+  std::vector<ArmDefinition> arms;  ///< the plan's user-defined RNS blocks (resolved against the model)
   double tf = 0.0;
   VecX goal;
   std::vector<double> segment_start, segment_end;

@@ -437,3 +437,62 @@ TEST(LimitAvoidance, StaysReactionlessAndItsAccelerationMatchesFiniteDifferences
 
 }  // namespace
 }  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// review fixes: a locked leader's files rebuild the model (the follower's recorded lock agrees
+// with its leader), the limit term of a follower acts through its leader, and without projection
+// joints in no arm stay still and followers follow
+TEST(MimicJoint, LockingALeaderRoundTripsThroughTheRecordedLocks) {
+  const Model m = parseUrdfString(mimicText(), "m", UrdfOptions{{{"arm_b_joint5", 0.4}}});
+  ASSERT_EQ(m.locked.size(), 2u);
+  const std::map<std::string, double> recorded(m.locked.begin(), m.locked.end());
+  const Model again = parseUrdfString(mimicText(), "m", UrdfOptions{recorded});
+  EXPECT_EQ(again.joint_names, m.joint_names);
+  EXPECT_EQ(again.locked, m.locked);
+  // a recorded follower value that disagrees is still refused
+  std::map<std::string, double> bad = recorded;
+  bad["arm_b_joint6"] += 0.1;
+  EXPECT_THROW(parseUrdfString(mimicText(), "m", UrdfOptions{bad}), ModelError);
+}
+
+TEST(LimitAvoidance, AFollowerNearItsLimitIsPushedBackThroughItsLeader) {
+  Model m = parseUrdfString(mimicText(), "mimic");
+  for (int j = 0; j < m.njoints; ++j) setJointLimits(m, j, -1.0, 1.0);
+  VecX q = VecX::Zero(12);
+  q[10] = -1.7;               // leader: the follower q11 = -0.5 q10 + 0.1 = 0.95, in its band
+  q[11] = -0.5 * q[10] + 0.1;
+  ReactionlessOptions o;
+  o.rns.mode = RnsMode::None;  // the raw drive, unprojected: its sign is the term's
+  o.limit_gain = 5.0;
+  Model wide = m;
+  setJointLimits(wide, 10, -3.0, 3.0);  // the leader itself far from its limits
+  ReactionlessOde ode(wide, o);
+  ode.setSegment(0.0, 1.0, q, q);  // goal = start: only the limit term drives
+  VecX y(ode.size()), f(ode.size());
+  y << Vec3::Zero(), Vec4(1, 0, 0, 0), q;
+  ode.rates(0.5, y.data(), f.data());
+  const VecX qd = f.tail(12);
+  EXPECT_LT(qd[11], 0.0);                   // the follower moves back from its upper limit
+  EXPECT_NEAR(qd[11], -0.5 * qd[10], 1e-15);  // and follows its leader
+}
+
+TEST(UserArms, WithoutProjectionJointsInNoArmStayStill) {
+  const Model m = parseUrdfString(mimicText(), "mimic");
+  PlanConfig c = plan(kQ0, kQf);
+  c.rns = RnsMode::None;
+  c.arms = parseArmDefinitions("a=arm_a_joint1..arm_a_joint6", "t");
+  std::vector<double> q0 = kQ0, qf = kQf;
+  q0.pop_back();
+  qf.pop_back();
+  for (int j = 6; j < 11; ++j) qf[j] = q0[j];
+  c.q0 = q0;
+  c.qf = qf;
+  const PlanResult r = runPlan(m, c);
+  for (const VecX& y : r.state)
+    for (int j = 6; j < 12; ++j) EXPECT_EQ(y[7 + j], r.state.front()[7 + j]) << j;
+}
+
+}  // namespace
+}  // namespace rnsim
