@@ -7,12 +7,14 @@
 #include "experiments/io/temp_files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <utility>
@@ -20,6 +22,13 @@
 namespace rnsim::h5 {
 
 namespace detail {
+
+/// What the file driver of a written file (see "the file driver" below) found: the first
+/// failed write or truncation, raised by commit().
+struct WriteRecord {
+  bool failed = false;
+  std::string message;  // "No space left on device (writing 18824 bytes at offset 0)"
+};
 
 /// What every object of one file shares: the names used in messages and the open/commit state.
 struct FileState {
@@ -33,6 +42,8 @@ struct FileState {
   std::vector<std::shared_ptr<AppendState>> appendables;
   // first failure met by a destructor, raised by commit()
   std::string deferred_error;
+  // written files: the driver's record of failed writes
+  WriteRecord writes;
 
   FileState() = default;
   FileState(const FileState&) = delete;
@@ -42,8 +53,8 @@ struct FileState {
     if (!temp_path.empty()) io::unregisterTemporaryFile(temp_path);
   }
 
-  /// Marks the file closed, drops the appendables' identifiers, closes the file and so every
-  /// object in it; returns the H5Fclose status.
+  /// Marks the file closed, closes every object of the file still open (children first), then
+  /// the file; returns the H5Fclose status. Never closes anything twice.
   herr_t close() noexcept;
 };
 
@@ -115,7 +126,14 @@ std::string hdf5Message() {
     text = "unknown HDF5 error";
   }
   H5Eclear2(H5E_DEFAULT);
-  return text;
+  // one line: some HDF5 messages carry a ctime() date with its newline
+  std::string line;
+  for (char ch : text) {
+    const bool space = ch == '\n' || ch == '\r' || ch == '\t';
+    if (space && (line.empty() || line.back() == ' ')) continue;
+    line += space ? ' ' : ch;
+  }
+  return line;
 }
 
 /// Throws "<file>: cannot <action> <object>: <innermost HDF5 error>".
@@ -139,6 +157,275 @@ T check(T status, const std::string& file, const char* action, const std::string
 
 /// Errors arrive as exceptions, so HDF5 must not print them (per thread in thread-safe builds).
 void silenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+// ---- the file driver of written files ----
+//
+// Files made by File::create are written through this driver: POSIX I/O as HDF5's own sec2
+// driver (the same feature flags, so the same bytes), which never lets a failed write leave an
+// identifier behind. HDF5 1.10 keeps the identifier of a file whose H5Fclose failed (its last
+// flush met a full disk) pointing at the freed file, and so does a failed H5Dclose; its exit
+// handler then closes them again and crashes. So: outside a close, a failed write is an error
+// for HDF5 (the operation fails, check() throws) and is recorded; after it every write of that
+// file fails at once; while a close runs (ClosingScope: Handle::close, FileState::close) a
+// failing or later write reports success without writing, so that every close completes and
+// frees its identifier. The file is discarded then, and commit() raises the recorded failure.
+
+int g_closing = 0;  // close calls in progress (single-threaded, as the rest of this layer)
+
+struct ClosingScope {
+  ClosingScope() noexcept { ++g_closing; }
+  ~ClosingScope() { --g_closing; }
+  ClosingScope(const ClosingScope&) = delete;
+  ClosingScope& operator=(const ClosingScope&) = delete;
+};
+
+// test hook (testing::failWritesAfter): writes left before every write fails, -1 when off
+std::atomic<long long> g_writes_before_failure{-1};
+std::atomic<long long> g_driver_writes{0};
+
+struct DriverInfo {
+  detail::WriteRecord* record;
+};
+
+struct DriverFile {
+  H5FD_t pub;  // first: HDF5 sees only this part (and fills it in after open)
+  int fd;
+  haddr_t eoa, eof;
+  dev_t device;
+  ino_t inode;
+  detail::WriteRecord* record;
+};
+
+constexpr haddr_t kDriverMaxAddr = (haddr_t{1} << 62) - 1;  // off_t's range, as sec2's
+
+void driverError(hid_t minor, const std::string& text) noexcept {
+  H5Epush2(H5E_DEFAULT, __FILE__, "rnsim file driver", __LINE__, H5E_ERR_CLS, H5E_VFL, minor, "%s",
+           text.c_str());
+}
+
+void* driverFaplGet(H5FD_t* file) {
+  auto* info = static_cast<DriverInfo*>(std::malloc(sizeof(DriverInfo)));
+  if (info != nullptr) info->record = reinterpret_cast<DriverFile*>(file)->record;
+  return info;
+}
+void* driverFaplCopy(const void* old) {
+  auto* info = static_cast<DriverInfo*>(std::malloc(sizeof(DriverInfo)));
+  if (info != nullptr) std::memcpy(info, old, sizeof(DriverInfo));
+  return info;
+}
+herr_t driverFaplFree(void* info) {
+  std::free(info);
+  return 0;
+}
+
+H5FD_t* driverOpen(const char* name, unsigned flags, hid_t fapl, haddr_t maxaddr) {
+  const auto* info = static_cast<const DriverInfo*>(H5Pget_driver_info(fapl));
+  if (name == nullptr || info == nullptr || info->record == nullptr || maxaddr == 0 ||
+      (maxaddr != HADDR_UNDEF && maxaddr > kDriverMaxAddr)) {
+    driverError(H5E_BADVALUE, "invalid arguments to the file driver");
+    return nullptr;
+  }
+  int o = (flags & H5F_ACC_RDWR) ? O_RDWR : O_RDONLY;
+  if (flags & H5F_ACC_TRUNC) o |= O_TRUNC;
+  if (flags & H5F_ACC_CREAT) o |= O_CREAT;
+  if (flags & H5F_ACC_EXCL) o |= O_EXCL;
+  const int fd = ::open(name, o | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    driverError(H5E_CANTOPENFILE, std::strerror(errno));
+    return nullptr;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    driverError(H5E_CANTOPENFILE, std::strerror(errno));
+    ::close(fd);
+    return nullptr;
+  }
+  auto* f = static_cast<DriverFile*>(std::calloc(1, sizeof(DriverFile)));
+  if (f == nullptr) {
+    driverError(H5E_CANTALLOC, "out of memory");
+    ::close(fd);
+    return nullptr;
+  }
+  f->fd = fd;
+  f->eof = static_cast<haddr_t>(st.st_size);
+  f->device = st.st_dev;
+  f->inode = st.st_ino;
+  f->record = info->record;
+  return &f->pub;
+}
+
+/// A failed write or truncation: recorded (the first only); an error outside a close.
+herr_t driverFailed(DriverFile* f, const std::string& what) noexcept {
+  try {
+    if (!f->record->failed) {
+      f->record->failed = true;
+      f->record->message = what;
+    }
+  } catch (...) {
+    f->record->failed = true;
+  }
+  if (g_closing > 0) return 0;
+  driverError(H5E_WRITEERROR, what);
+  return -1;
+}
+
+herr_t driverClose(H5FD_t* file) {
+  auto* f = reinterpret_cast<DriverFile*>(file);
+  const int rc = ::close(f->fd);
+  const int err = errno;
+  herr_t status = 0;
+  if (rc != 0) status = driverFailed(f, std::string(std::strerror(err)) + " (closing the file)");
+  std::free(f);
+  return status;
+}
+
+int driverCmp(const H5FD_t* a, const H5FD_t* b) {
+  const auto* f1 = reinterpret_cast<const DriverFile*>(a);
+  const auto* f2 = reinterpret_cast<const DriverFile*>(b);
+  if (f1->device != f2->device) return f1->device < f2->device ? -1 : 1;
+  if (f1->inode != f2->inode) return f1->inode < f2->inode ? -1 : 1;
+  return 0;
+}
+
+herr_t driverQuery(const H5FD_t*, unsigned long* flags) {
+  if (flags != nullptr)
+    *flags = H5FD_FEAT_AGGREGATE_METADATA | H5FD_FEAT_ACCUMULATE_METADATA | H5FD_FEAT_DATA_SIEVE |
+             H5FD_FEAT_AGGREGATE_SMALLDATA | H5FD_FEAT_POSIX_COMPAT_HANDLE |
+             H5FD_FEAT_SUPPORTS_SWMR_IO | H5FD_FEAT_DEFAULT_VFD_COMPATIBLE;
+  return 0;
+}
+
+haddr_t driverGetEoa(const H5FD_t* file, H5FD_mem_t) {
+  return reinterpret_cast<const DriverFile*>(file)->eoa;
+}
+herr_t driverSetEoa(H5FD_t* file, H5FD_mem_t, haddr_t addr) {
+  reinterpret_cast<DriverFile*>(file)->eoa = addr;
+  return 0;
+}
+haddr_t driverGetEof(const H5FD_t* file, H5FD_mem_t) {
+  return reinterpret_cast<const DriverFile*>(file)->eof;
+}
+herr_t driverGetHandle(H5FD_t* file, hid_t, void** handle) {
+  if (handle == nullptr) return -1;
+  *handle = &reinterpret_cast<DriverFile*>(file)->fd;
+  return 0;
+}
+
+bool outOfRange(const DriverFile* f, haddr_t addr, std::size_t size) {
+  return addr == HADDR_UNDEF || addr > kDriverMaxAddr || size > kDriverMaxAddr - addr ||
+         addr + size > f->eoa;
+}
+
+herr_t driverRead(H5FD_t* file, H5FD_mem_t, hid_t, haddr_t addr, std::size_t size, void* buf) {
+  auto* f = reinterpret_cast<DriverFile*>(file);
+  if (outOfRange(f, addr, size)) {
+    driverError(H5E_OVERFLOW, "read beyond the end of the allocated file");
+    return -1;
+  }
+  auto* p = static_cast<unsigned char*>(buf);
+  while (size > 0) {
+    const ssize_t n = ::pread(f->fd, p, std::min<std::size_t>(size, std::size_t{1} << 30),
+                              static_cast<off_t>(addr));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      driverError(H5E_READERROR, std::strerror(errno));
+      return -1;
+    }
+    if (n == 0) {  // beyond the end of the file: zeros, as sec2
+      std::memset(p, 0, size);
+      break;
+    }
+    p += n;
+    addr += static_cast<haddr_t>(n);
+    size -= static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
+herr_t driverWrite(H5FD_t* file, H5FD_mem_t, hid_t, haddr_t addr, std::size_t size, const void* buf) {
+  auto* f = reinterpret_cast<DriverFile*>(file);
+  g_driver_writes.fetch_add(1);
+  if (f->record->failed) {
+    if (g_closing > 0) return 0;
+    driverError(H5E_WRITEERROR, "an earlier write failed: " + f->record->message);
+    return -1;
+  }
+  if (outOfRange(f, addr, size)) {
+    driverError(H5E_OVERFLOW, "write beyond the end of the allocated file");
+    return -1;
+  }
+  auto where = [&](int err) {
+    return std::string(std::strerror(err)) + " (writing " + std::to_string(size) + " bytes at offset " +
+           std::to_string(addr) + ")";
+  };
+  // the test hook: a disk that is full after this many writes
+  long long left = g_writes_before_failure.load();
+  while (left >= 0 && !g_writes_before_failure.compare_exchange_weak(left, left > 0 ? left - 1 : 0)) {
+  }
+  if (left == 0) return driverFailed(f, where(ENOSPC));
+  const auto* p = static_cast<const unsigned char*>(buf);
+  haddr_t at = addr;
+  std::size_t rest = size;
+  while (rest > 0) {
+    const ssize_t n = ::pwrite(f->fd, p, std::min<std::size_t>(rest, std::size_t{1} << 30),
+                               static_cast<off_t>(at));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return driverFailed(f, where(n < 0 ? errno : ENOSPC));
+    p += n;
+    at += static_cast<haddr_t>(n);
+    rest -= static_cast<std::size_t>(n);
+  }
+  f->eof = std::max(f->eof, addr + size);
+  return 0;
+}
+
+herr_t driverTruncate(H5FD_t* file, hid_t, hbool_t) {
+  auto* f = reinterpret_cast<DriverFile*>(file);
+  if (f->eoa == f->eof) return 0;
+  if (f->record->failed) return g_closing > 0 ? 0 : -1;
+  if (::ftruncate(f->fd, static_cast<off_t>(f->eoa)) != 0)
+    return driverFailed(f, std::string(std::strerror(errno)) + " (setting the file's size to " +
+                               std::to_string(f->eoa) + " bytes)");
+  f->eof = f->eoa;
+  return 0;
+}
+
+H5FD_class_t makeDriverClass() {
+  H5FD_class_t c{};
+#if H5_VERSION_GE(1, 13, 0)
+  c.version = H5FD_CLASS_VERSION;
+  c.value = static_cast<H5FD_class_value_t>(0x1A5);  // the range of user drivers, 256..511
+#endif
+  c.name = "rnsim_posix";
+  c.maxaddr = kDriverMaxAddr;
+  c.fc_degree = H5F_CLOSE_WEAK;
+  c.fapl_size = sizeof(DriverInfo);
+  c.fapl_get = driverFaplGet;
+  c.fapl_copy = driverFaplCopy;
+  c.fapl_free = driverFaplFree;
+  c.open = driverOpen;
+  c.close = driverClose;
+  c.cmp = driverCmp;
+  c.query = driverQuery;
+  c.get_eoa = driverGetEoa;
+  c.set_eoa = driverSetEoa;
+  c.get_eof = driverGetEof;
+  c.get_handle = driverGetHandle;
+  c.read = driverRead;
+  c.write = driverWrite;
+  c.truncate = driverTruncate;
+  const H5FD_mem_t map[H5FD_MEM_NTYPES] = H5FD_FLMAP_DICHOTOMY;
+  std::copy(map, map + H5FD_MEM_NTYPES, c.fl_map);
+  return c;
+}
+
+/// The driver's identifier, registered on first use (again if the library was closed since).
+hid_t driverId(const std::string& file, const std::string& object) {
+  static const H5FD_class_t cls = makeDriverClass();
+  static hid_t id = H5I_INVALID_HID;
+  if (id < 0 || H5Iis_valid(id) <= 0) id = check(H5FDregister(&cls), file, "register the file driver for", object);
+  return id;
+}
 
 // ---- strings ----
 
@@ -249,6 +536,25 @@ struct Source {
     return Handle(
         check(attribute ? H5Aget_space(id) : H5Dget_space(id), file, "query shape of", object));
   }
+  /// Throws unless the file holds the data of n elements of `type` (datasets only; attribute
+  /// data is stored with the attribute): without filters the storage holds every byte, with
+  /// them (compression) at most deflate's ratio of 1032:1 (plus a margin) is believed.
+  void checkStored(hid_t type, hssize_t n) const {
+    if (attribute || n <= 0) return;
+    const std::size_t size = H5Tget_size(type);
+    if (size == 0) fail(file, "read", object, "element type of size 0");
+    const hsize_t storage = H5Dget_storage_size(id);
+    const Handle dcpl(check(H5Dget_create_plist(id), file, "query layout of", object));
+    const int filters = check(H5Pget_nfilters(dcpl.get()), file, "query layout of", object);
+    const double declared = static_cast<double>(n) * static_cast<double>(size);
+    const double held = static_cast<double>(storage);
+    const double limit = filters > 0 ? 1032.0 * held + 65536.0 : held;
+    if (declared > limit)
+      fail(file, "read", object,
+           "its shape declares " + std::to_string(n) + " elements (" + std::to_string(static_cast<unsigned long long>(declared)) +
+               " bytes) but the file holds " + std::to_string(storage) +
+               " bytes of data for it (a damaged or truncated file)");
+  }
   void read(hid_t mem_type, void* buf) const {
     check(attribute ? H5Aread(id, mem_type, buf)
                     : H5Dread(id, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf),
@@ -272,6 +578,7 @@ std::vector<T> readNumbers(const Source& src, hid_t mem_type, bool allow_float,
   const hssize_t n =
       check(H5Sget_simple_extent_npoints(space.get()), src.file, "query shape of", src.object);
   if (dims != nullptr) *dims = spaceDims(space.get(), src.file, src.object);
+  src.checkStored(type.get(), n);
   std::vector<T> out(static_cast<std::size_t>(n));
   if (n > 0) src.read(mem_type, out.data());
   return out;
@@ -288,6 +595,7 @@ std::vector<std::string> readText(const Source& src) {
       check(H5Sget_simple_extent_npoints(space.get()), src.file, "query shape of", src.object);
   std::vector<std::string> out;
   if (n == 0) return out;
+  src.checkStored(type.get(), n);
   out.reserve(static_cast<std::size_t>(n));
   const H5T_cset_t cset = H5Tget_cset(type.get());
   check(static_cast<int>(cset), src.file, "query type of", src.object);
@@ -429,8 +737,10 @@ hid_t Handle::release() noexcept {
 }
 
 herr_t Handle::close() noexcept {
+  // forgotten first: a failed close is never retried (HDF5 may have freed the object anyway)
   const hid_t id = release();
   if (id < 0 || H5Iis_valid(id) <= 0) return 0;
+  const ClosingScope closing;  // a close always completes (see "the file driver")
   // the matching close for each kind of identifier
   switch (H5Iget_type(id)) {
     case H5I_FILE:
@@ -456,9 +766,26 @@ herr_t Handle::close() noexcept {
 
 herr_t detail::FileState::close() noexcept {
   open = false;
-  // strong close invalidates these identifiers; forget them rather than close twice
-  for (auto& a : appendables) a->dset.release();
+  const ClosingScope closing;
+  // children before the file: the appendable datasets, then whatever else of the file is still
+  // open (groups and datasets held by Group and Dataset objects, which forget their identifiers
+  // once the file is closed); each identifier closed once, by its owner or here
+  for (auto& a : appendables) a->dset.close();
   appendables.clear();
+  if (file.get() >= 0 && H5Iis_valid(file.get()) > 0) {
+    const unsigned kinds = H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR | H5F_OBJ_LOCAL;
+    const ssize_t n = H5Fget_obj_count(file.get(), kinds);
+    if (n > 0) {
+      std::vector<hid_t> ids(static_cast<std::size_t>(n));
+      const ssize_t got = H5Fget_obj_ids(file.get(), kinds, ids.size(), ids.data());
+      for (ssize_t k = 0; k < got; ++k) {
+        // an identifier may carry several references (H5Iinc_ref): one close each
+        for (int r = H5Iget_ref(ids[static_cast<std::size_t>(k)]); r > 0; --r)
+          if (Handle(ids[static_cast<std::size_t>(k)]).close() < 0) break;
+      }
+    }
+    H5Eclear2(H5E_DEFAULT);
+  }
   return file.close();
 }
 
@@ -628,7 +955,51 @@ std::vector<std::string> Object::attributeNames() const {
   return names;
 }
 
+namespace {
+TypeClass classOf(hid_t type, const std::string& file, const std::string& object) {
+  const H5T_class_t cls = H5Tget_class(type);
+  check(static_cast<int>(cls), file, "query type of", object);
+  switch (cls) {
+    case H5T_INTEGER: return TypeClass::Integer;
+    case H5T_FLOAT: return TypeClass::Float;
+    case H5T_STRING: return TypeClass::String;
+    default: return TypeClass::Other;
+  }
+}
+}  // namespace
+
+const char* toString(TypeClass c) noexcept {
+  switch (c) {
+    case TypeClass::Integer: return "integer";
+    case TypeClass::Float: return "floating-point";
+    case TypeClass::String: return "string";
+    case TypeClass::Other: break;
+  }
+  return "other";
+}
+
+TypeClass Object::attributeTypeClass(const std::string& name) const {
+  const Handle attr = openAttribute(name);
+  const std::string what = "attribute " + name + " of " + path_;
+  const Source src{attr.get(), true, file_->path, what};
+  return classOf(src.type().get(), file_->path, what);
+}
+
+std::vector<std::size_t> Object::attributeDims(const std::string& name) const {
+  const Handle attr = openAttribute(name);
+  const std::string what = "attribute " + name + " of " + path_;
+  const Source src{attr.get(), true, file_->path, what};
+  return spaceDims(src.space().get(), file_->path, what);
+}
+
 // ==== Dataset ====
+
+TypeClass Dataset::typeClass() const {
+  const std::string what = "dataset " + path_;
+  const FileState& fs = live("query type of", what);
+  const Handle type(check(H5Dget_type(id_.get()), fs.path, "query type of", what));
+  return classOf(type.get(), fs.path, what);
+}
 
 std::vector<std::size_t> Dataset::dims() const {
   const std::string what = "dataset " + path_;
@@ -771,6 +1142,18 @@ bool Group::exists(const std::string& name) const {
   const htri_t obj = H5Oexists_by_name(id_.get(), prefix.c_str(), H5P_DEFAULT);
   if (obj < 0) failHdf5(fs.path, "look up", childPath(name));
   return obj > 0;
+}
+
+ObjectKind Group::kindOf(const std::string& name) const {
+  if (!exists(name)) return ObjectKind::None;
+  const std::string what = "object " + childPath(name);
+  const FileState& fs = live("open", what);
+  const Handle o(check(H5Oopen(id_.get(), name.c_str(), H5P_DEFAULT), fs.path, "open", what));
+  switch (H5Iget_type(o.get())) {
+    case H5I_GROUP: return ObjectKind::Group;
+    case H5I_DATASET: return ObjectKind::Dataset;
+    default: return ObjectKind::Other;
+  }
 }
 
 std::vector<std::string> Group::childNames() const {
@@ -961,17 +1344,24 @@ File File::create(const std::string& final_path) {
   state->temp_path = temporaryPath(final_path);
   state->writable = true;
   const std::string what = "file (temporary " + state->temp_path + ")";
-  // strong close: closing the file closes every object in it; formats no newer than 1.8
+  // written through the file driver above (failed writes recorded in state->writes); strong
+  // close: closing the file closes every object in it; formats no newer than 1.8
   const Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), final_path, "create", what));
+  const DriverInfo info{&state->writes};
+  check(H5Pset_driver(fapl.get(), driverId(final_path, what), &info), final_path, "create", what);
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), final_path, "create", what);
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), final_path, "create",
         what);
   const Handle fcpl = untimedCpl(H5P_FILE_CREATE, final_path, what);
   // recorded before it exists, so that SIGTERM or SIGINT from here on removes it
   io::registerTemporaryFile(state->temp_path);
-  state->file.reset(
-      check(H5Fcreate(state->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), final_path,
-            "create", what));
+  const hid_t id = H5Fcreate(state->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+  if (id < 0) {
+    const std::string hdf5 = hdf5Message();
+    std::remove(state->temp_path.c_str());  // the driver may have made it before HDF5 failed
+    throw IoError(final_path + ": cannot create " + what + ": " + hdf5);
+  }
+  state->file.reset(id);
   state->open = true;
   Handle root(H5Gopen2(state->file.get(), "/", H5P_DEFAULT));
   if (root.get() < 0) {
@@ -1034,8 +1424,11 @@ void File::commit() {
   // buffered rows first, then any failure a destructor could not report
   for (const auto& a : fs.appendables) flushRows(fs, *a);
   if (!fs.deferred_error.empty()) throw IoError(fs.deferred_error);
-  // close everything (strong close), then make the bytes durable and rename
+  // close everything (children, then the file), then make the bytes durable and rename; a write
+  // that failed during the close (the last metadata flush) is in fs.writes
   if (fs.close() < 0) failHdf5(fs.path, "close", "file (temporary " + fs.temp_path + ")");
+  if (fs.writes.failed)
+    fail(fs.path, "write", "file (temporary " + fs.temp_path + ")", fs.writes.message);
   const int fd = ::open(fs.temp_path.c_str(), O_RDONLY);
   if (fd < 0 || ::fsync(fd) != 0) {
     const std::string reason = std::strerror(errno);
@@ -1061,5 +1454,13 @@ const std::string& File::path() const noexcept {
 }
 
 bool File::committed() const noexcept { return owner_ && owner_->committed; }
+
+// ==== test hooks ====
+
+void testing::failWritesAfter(long long writes) noexcept {
+  g_writes_before_failure.store(writes < 0 ? -1 : writes);
+}
+
+long long testing::driverWrites() noexcept { return g_driver_writes.load(); }
 
 }  // namespace rnsim::h5

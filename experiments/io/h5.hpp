@@ -11,6 +11,13 @@
 /// File destroyed without commit() removes its temporary file, so a half-written result never
 /// appears under the final name, and an older file of that name survives an abandoned write.
 ///
+/// A failed write (a full disk: "No space left on device") throws IoError from the operation
+/// that met it, or from commit() when it came with the final flush; the temporary file is then
+/// removed at destruction like any abandoned one. Every HDF5 identifier of the file is closed
+/// exactly once on that path too (children before the file): files are written through a POSIX
+/// file driver of this layer that records the failure and lets the closes complete, since HDF5
+/// 1.10 keeps a half-freed identifier after a failed H5Fclose and crashes at exit closing it.
+///
 /// File format: the library version bounds are (H5F_LIBVER_EARLIEST, H5F_LIBVER_V18): every
 /// object uses the oldest format that can hold it and never anything newer than HDF5 1.8, so
 /// h5py 3.x, MATLAB, h5dump and HDF5 >= 1.8 all read the files. Object modification times are
@@ -58,6 +65,14 @@ template <class T>
 inline constexpr bool is_stored_integer_v =
     std::is_integral_v<T> && !std::is_same_v<T, bool> && !std::is_same_v<T, char>;
 }  // namespace detail
+
+/// The class of a dataset's or attribute's element type, as readers need to tell them apart.
+enum class TypeClass { Integer, Float, String, Other };
+/// "integer", "floating-point", "string", "other".
+const char* toString(TypeClass c) noexcept;
+
+/// What a path of a group leads to.
+enum class ObjectKind { None, Group, Dataset, Other };
 
 /// Owner of one HDF5 identifier (hid_t): file, group, dataset, dataspace, datatype, attribute
 /// or property list. Closes it with the matching H5?close when destroyed; an identifier that
@@ -131,6 +146,10 @@ class Object {
   std::vector<std::string> readAttributeStrings(const std::string& name) const;
   /// Names of this object's attributes, sorted by name.
   std::vector<std::string> attributeNames() const;
+  /// The element type class of attribute `name`.
+  TypeClass attributeTypeClass(const std::string& name) const;
+  /// The shape of attribute `name` (empty for a scalar).
+  std::vector<std::size_t> attributeDims(const std::string& name) const;
 
   /// Absolute path of this object inside its file ("/" for the root group).
   const std::string& objectPath() const noexcept { return path_; }
@@ -169,6 +188,8 @@ class Dataset : public Object {
   Dataset() = default;
   /// Current shape (empty for a scalar dataset).
   std::vector<std::size_t> dims() const;
+  /// The element type class.
+  TypeClass typeClass() const;
   /// The "units" attribute, or "" when the dataset has none.
   std::string units() const;
 
@@ -233,6 +254,8 @@ class Group : public Object {
   /// True when `name` (nested paths allowed) leads to an existing object; false, not an error,
   /// when any component along the way is missing.
   bool exists(const std::string& name) const;
+  /// What `name` leads to: ObjectKind::None when it does not exist (as exists()).
+  ObjectKind kindOf(const std::string& name) const;
   /// Names of the links (groups, datasets) directly in this group, sorted by name.
   std::vector<std::string> childNames() const;
   /// Opens the existing dataset `name`.
@@ -263,6 +286,9 @@ class Group : public Object {
                                      bool integers = false);
 
   /// Reads a numeric dataset, converted to double, flattened row-major; its shape goes to *dims.
+  /// Every read of a dataset first checks that the file holds its data: a shape larger than the
+  /// dataset's storage (a damaged or hand-edited file, whose reading would allocate what its
+  /// header claims) throws IoError, before anything is allocated.
   std::vector<double> readDoubles(const std::string& name,
                                   std::vector<std::size_t>* dims = nullptr) const;
   /// Reads an integer dataset, flattened row-major; its shape goes to *dims.
@@ -321,5 +347,15 @@ class File : public Group {
   // owns the life cycle; Group::file_ only refers to it (so slicing a File cannot leak it)
   std::shared_ptr<detail::FileState> owner_;
 };
+
+/// Fault injection for tests of the error path of a full disk, where no small filesystem can be
+/// mounted: after `writes` more low-level writes to files made by File::create (0: the next one),
+/// every such write fails with ENOSPC, as on a full disk, until called with a negative value
+/// (off, the default). Process-wide.
+namespace testing {
+void failWritesAfter(long long writes) noexcept;
+/// Low-level writes to files made by File::create so far in this process (all files).
+long long driverWrites() noexcept;
+}  // namespace testing
 
 }  // namespace rnsim::h5
