@@ -1,111 +1,424 @@
 #include "experiments/simulate.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "engine/error.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/momentum.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
+#include "planning/options.hpp"
 
 namespace rnsim {
+
+namespace {
+
+// |q| - 1 of a stored base quaternion: the planner integrates it to ~1e-12 (its projection or
+// the quaternion gain); anything beyond this is not a rotation
+constexpr double kQuaternionNormTol = 1e-6;
+// two times of the plan that must agree (a sample at a segment's end), relative to max(1, |t|)
+constexpr double kTimeTol = 1e-9;
+
+bool sameTime(double a, double b) { return std::abs(a - b) <= kTimeTol * std::max({1.0, std::abs(a), std::abs(b)}); }
+
+std::string shapeText(const std::vector<std::size_t>& d) {
+  if (d.empty()) return "scalar";
+  std::string s = "(";
+  for (std::size_t k = 0; k < d.size(); ++k) s += (k ? ", " : "") + std::to_string(d[k]);
+  return s + ")";
+}
+
+// A plan file read value by value, each checked as it is read: presence, type, shape, finite
+// values, and the /config options through the plan option table's own checks (the same as on
+// the command line). Problems are InputError "FILE: /path: problem".
+class PlanReader {
+ public:
+  explicit PlanReader(const std::string& path) : path_(path), f_(h5::File::openReadOnly(path)) {}
+
+  const h5::File& file() const { return f_; }
+
+  [[noreturn]] void bad(const std::string& where, const std::string& problem) const {
+    throw InputError(path_ + ": " + where + ": " + problem);
+  }
+
+  /// True when the dataset exists; a group or other object under its name is refused.
+  bool hasDataset(const std::string& p) const {
+    const h5::ObjectKind k = f_.kindOf(p);
+    if (k == h5::ObjectKind::None) return false;
+    if (k != h5::ObjectKind::Dataset) bad(p, "is not a dataset");
+    return true;
+  }
+  h5::Dataset dataset(const std::string& p) const {
+    if (!hasDataset(p)) bad(p, "missing (a plan written by rnsim plan has it)");
+    return f_.openDataset(p);
+  }
+
+  /// A numeric dataset of rank shape.size() whose dimensions are shape's, kAny matching any;
+  /// every value finite. The shape read goes to *dims.
+  static constexpr std::size_t kAny = static_cast<std::size_t>(-1);
+  std::vector<double> numbers(const std::string& p, const std::vector<std::size_t>& shape, const std::string& shape_name,
+                              std::vector<std::size_t>* dims = nullptr) const {
+    const h5::Dataset d = dataset(p);
+    const h5::TypeClass c = d.typeClass();
+    if (c != h5::TypeClass::Float && c != h5::TypeClass::Integer)
+      bad(p, std::string("is a dataset of ") + h5::toString(c) + " values, expected numbers");
+    const std::vector<std::size_t> got = d.dims();
+    bool fits = got.size() == shape.size();
+    for (std::size_t k = 0; fits && k < got.size(); ++k) fits = shape[k] == kAny || shape[k] == got[k];
+    if (!fits) bad(p, "has shape " + shapeText(got) + ", expected " + shape_name);
+    std::vector<double> v = f_.readDoubles(p);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i])) {
+        std::string at = "element " + std::to_string(i);
+        if (got.size() == 2 && got[1] > 0)
+          at = "row " + std::to_string(i / got[1]) + ", column " + std::to_string(i % got[1]);
+        bad(p, at + " is " + numberText(v[i]) + ", not a finite number");
+      }
+    if (dims) *dims = got;
+    return v;
+  }
+
+  /// A 1-D string dataset (of n entries unless n is kAny).
+  std::vector<std::string> strings(const std::string& p, std::size_t n = kAny) const {
+    const h5::Dataset d = dataset(p);
+    const h5::TypeClass c = d.typeClass();
+    if (c != h5::TypeClass::String) bad(p, std::string("is a dataset of ") + h5::toString(c) + " values, expected strings");
+    const std::vector<std::size_t> got = d.dims();
+    if (got.size() != 1 || (n != kAny && got[0] != n))
+      bad(p, "has shape " + shapeText(got) + ", expected (" + (n == kAny ? std::string("n") : std::to_string(n)) + ")");
+    return f_.readStrings(p);
+  }
+
+  /// A scalar string dataset.
+  std::string text(const std::string& p) const {
+    const h5::Dataset d = dataset(p);
+    if (d.typeClass() != h5::TypeClass::String) bad(p, "is not a string dataset");
+    const std::vector<std::size_t> got = d.dims();
+    if (!(got.empty() || (got.size() == 1 && got[0] == 1))) bad(p, "has shape " + shapeText(got) + ", expected scalar");
+    return f_.readString(p);
+  }
+
+  // ---- attributes: `where` names them in messages ----
+
+  /// A one-element attribute of numbers (an integer one too).
+  double attributeNumber(const h5::Object& o, const std::string& name, const std::string& where) const {
+    const h5::TypeClass c = o.attributeTypeClass(name);
+    if (c != h5::TypeClass::Float && c != h5::TypeClass::Integer)
+      bad(where, std::string("is a ") + h5::toString(c) + " attribute, expected a number");
+    const std::vector<double> v = o.readAttributeDoubles(name);
+    if (v.size() != 1) bad(where, "has " + std::to_string(v.size()) + " elements, expected 1");
+    return v[0];
+  }
+  long long attributeInteger(const h5::Object& o, const std::string& name, const std::string& where) const {
+    const h5::TypeClass c = o.attributeTypeClass(name);
+    if (c != h5::TypeClass::Integer) bad(where, std::string("is a ") + h5::toString(c) + " attribute, expected an integer");
+    const std::vector<std::size_t> d = o.attributeDims(name);
+    if (!(d.empty() || (d.size() == 1 && d[0] == 1))) bad(where, "has shape " + shapeText(d) + ", expected scalar");
+    return o.readAttributeInt(name);
+  }
+  std::string attributeText(const h5::Object& o, const std::string& name, const std::string& where) const {
+    const h5::TypeClass c = o.attributeTypeClass(name);
+    if (c != h5::TypeClass::String) bad(where, std::string("is a ") + h5::toString(c) + " attribute, expected a string");
+    const std::vector<std::string> v = o.readAttributeStrings(name);
+    if (v.size() != 1) bad(where, "has " + std::to_string(v.size()) + " elements, expected 1");
+    return v[0];
+  }
+  std::vector<double> attributeNumbers(const h5::Object& o, const std::string& name, const std::string& where) const {
+    const h5::TypeClass c = o.attributeTypeClass(name);
+    if (c != h5::TypeClass::Float && c != h5::TypeClass::Integer)
+      bad(where, std::string("is a ") + h5::toString(c) + " attribute, expected numbers");
+    if (o.attributeDims(name).size() > 1) bad(where, "has shape " + shapeText(o.attributeDims(name)) + ", expected a list");
+    return o.readAttributeDoubles(name);
+  }
+
+  /// A /config attribute as the plan option of the same name: read by the row's type, checked
+  /// by the row (its range, finiteness, choices: the command line's checks).
+  OptionValue option(const h5::Group& config, const std::string& name) const {
+    const OptionSpec<PlanConfig>* o = findOption(planOptions(), name);
+    if (o == nullptr) throw std::logic_error("readPlanFile: no plan option '" + name + "'");
+    const std::string where = "/config/" + name;
+    OptionValue v;
+    switch (o->type) {
+      case OptionType::Number: v = OptionValue::ofNumber(attributeNumber(config, name, where)); break;
+      case OptionType::Integer: v = OptionValue::ofInteger(attributeInteger(config, name, where)); break;
+      case OptionType::Choice: v = OptionValue::ofChoice(attributeText(config, name, where)); break;
+      case OptionType::NumberList: v = OptionValue::ofList(attributeNumbers(config, name, where)); break;
+      case OptionType::Text: {
+        v = OptionValue::ofText(attributeText(config, name, where));
+        if (o->text_check) o->text_check(v.text, path_ + ": " + where);
+        break;
+      }
+      case OptionType::Bool: v = OptionValue::ofBool(attributeInteger(config, name, where) != 0); break;
+    }
+    const std::string problem = o->problem(v);
+    if (!problem.empty()) bad(where, problem);
+    return v;
+  }
+
+ private:
+  std::string path_;
+  h5::File f_;
+};
+
+std::vector<VecX> rowsOf(const std::vector<double>& v, std::size_t T, std::size_t width) {
+  std::vector<VecX> out(T, VecX(static_cast<Eigen::Index>(width)));
+  for (std::size_t i = 0; i < T; ++i)
+    for (std::size_t k = 0; k < width; ++k) out[i][static_cast<Eigen::Index>(k)] = v[i * width + k];
+  return out;
+}
+
+}  // namespace
 
 PlanFile readPlanFile(const std::string& path) {
   PlanFile p;
   p.path = path;
   p.source = path;
-  h5::File f = h5::File::openReadOnly(path);
-  if (!f.hasAttribute("format") || f.readAttributeString("format") != "rnsim.trajectory")
-    throw InputError(path + ": not an rnsim trajectory file (root attribute 'format')");
-  if (f.readAttributeInt("format_version") != 1)
-    throw InputError(path + ": format_version " + std::to_string(f.readAttributeInt("format_version")) +
-                     " is not supported (expected 1)");
-  p.urdf = f.readString("model/urdf");
-  if (f.exists("model/joint_names")) p.joint_names = f.readStrings("model/joint_names");
+  const PlanReader r(path);
+  const h5::File& f = r.file();
+  // ---- what the file is ----
+  if (!f.hasAttribute("format")) r.bad("root attribute format", "missing: not an rnsim trajectory file");
+  const std::string format = r.attributeText(f, "format", "root attribute format");
+  if (format != "rnsim.trajectory") r.bad("root attribute format", "'" + format + "' is not rnsim.trajectory");
+  if (!f.hasAttribute("format_version")) r.bad("root attribute format_version", "missing");
+  const long long version = r.attributeInteger(f, "format_version", "root attribute format_version");
+  if (version != 1) r.bad("root attribute format_version", std::to_string(version) + " is not supported (expected 1)");
+  if (f.hasAttribute("content")) {
+    const std::string content = r.attributeText(f, "content", "root attribute content");
+    std::string from;
+    if (content == "simulation" && f.hasAttribute("plan_file") && f.attributeTypeClass("plan_file") == h5::TypeClass::String)
+      from = " from " + r.attributeText(f, "plan_file", "root attribute plan_file");
+    if (content == "simulation")
+      throw InputError(path + ": a simulation file (root attribute content = \"simulation\", written by rnsim simulate" +
+                       from + "), not a plan: rnsim simulate drives the plan file written by rnsim plan");
+    r.bad("root attribute content", "'" + content + "': not a plan file (rnsim plan writes no content attribute)");
+  }
+  // ---- the model: its URDF, joints and locked joints ----
+  p.urdf = r.text("/model/urdf");
+  if (r.hasDataset("/model/joint_names")) {
+    p.joint_names = r.strings("/model/joint_names");
+    std::set<std::string> seen;
+    for (const std::string& n : p.joint_names)
+      if (n.empty() || !seen.insert(n).second)
+        r.bad("/model/joint_names", n.empty() ? "an empty joint name" : "joint '" + n + "' is listed twice");
+  }
   // the joints locked at load; a file written before they were recorded has neither dataset
-  const bool has_names = f.exists("model/locked_joint_names"), has_values = f.exists("model/locked_joint_values");
+  const bool has_names = r.hasDataset("/model/locked_joint_names"), has_values = r.hasDataset("/model/locked_joint_values");
   if (has_names != has_values)
     throw InputError(path + ": /model/" + (has_names ? "locked_joint_values" : "locked_joint_names") +
                      " is missing (it comes with /model/" + (has_names ? "locked_joint_names" : "locked_joint_values") + ")");
   if (has_names) {
-    const std::vector<std::string> names = f.readStrings("model/locked_joint_names");
-    const std::vector<double> values = f.readDoubles("model/locked_joint_values");
-    if (names.size() != values.size())
-      throw InputError(path + ": /model/locked_joint_names has " + std::to_string(names.size()) +
-                       " entries, /model/locked_joint_values " + std::to_string(values.size()));
-    for (std::size_t k = 0; k < names.size(); ++k) {
-      if (!std::isfinite(values[k]))
-        throw InputError(path + ": /model/locked_joint_values: joint '" + names[k] + "' is locked at a non-finite value");
+    const std::vector<std::string> names = r.strings("/model/locked_joint_names");
+    const std::vector<double> values = r.numbers("/model/locked_joint_values", {names.size()},
+                                                 "(" + std::to_string(names.size()) + "), one per /model/locked_joint_names");
+    for (std::size_t k = 0; k < names.size(); ++k)
       if (!p.locked.emplace(names[k], values[k]).second)
         throw InputError(path + ": /model/locked_joint_names: joint '" + names[k] + "' is listed twice");
+  }
+  // ---- segments (before the samples: a plan of none has a single sample) ----
+  const bool has_segments = f.kindOf("segments") == h5::ObjectKind::Group;
+  std::size_t S = 0;
+  if (has_segments) {
+    std::vector<std::size_t> sd;
+    p.segment_start = r.numbers("/segments/start_time", {PlanReader::kAny}, "(S)", &sd);
+    S = sd[0];
+    p.segment_end = r.numbers("/segments/end_time", {S}, "(" + std::to_string(S) + "), as /segments/start_time");
+    if (f.hasAttribute("segments")) {
+      const long long s = r.attributeInteger(f, "segments", "root attribute segments");
+      if (s < 0 || static_cast<std::size_t>(s) != S)
+        r.bad("root attribute segments", std::to_string(s) + ", but /segments/start_time has " + std::to_string(S) + " rows");
+    }
+    if (S == 0) {
+      std::string why;
+      if (f.hasAttribute("stop_reason") && f.attributeTypeClass("stop_reason") == h5::TypeClass::String)
+        why = " (stop_reason \"" + r.attributeText(f, "stop_reason", "root attribute stop_reason") + "\")";
+      throw InputError(path + ": a plan of 0 segments: the planner stopped at its first sample" + why +
+                       ", so the plan holds no motion to simulate");
+    }
+    for (std::size_t k = 0; k < S; ++k) {
+      if (!(p.segment_end[k] > p.segment_start[k]))
+        r.bad("/segments/end_time", "segment " + std::to_string(k) + " ends at t = " + numberText(p.segment_end[k]) +
+                                        ", not after its start_time " + numberText(p.segment_start[k]));
+      if (k > 0 && !sameTime(p.segment_start[k], p.segment_end[k - 1]))
+        r.bad("/segments/start_time", "segment " + std::to_string(k) + " starts at t = " + numberText(p.segment_start[k]) +
+                                          ", not where segment " + std::to_string(k - 1) + " ended (" +
+                                          numberText(p.segment_end[k - 1]) + ")");
     }
   }
-  std::vector<std::size_t> dims;
-  p.time = f.readDoubles("trajectory/time", &dims);
-  const std::size_t T = dims.at(0);
-  auto rows = [&](const std::string& name, std::size_t width) {
-    if (!f.exists(name))
-      throw InputError(path + ": " + name + " is missing (a plan written by rnsim plan has it)");
-    std::vector<std::size_t> d;
-    const std::vector<double> v = f.readDoubles(name, &d);
-    if (d.size() < 1 || d[0] != T || v.size() != T * width)
-      throw InputError(path + ": " + name + " has the wrong shape");
-    std::vector<VecX> out(T, VecX(width));
-    for (std::size_t i = 0; i < T; ++i)
-      for (std::size_t k = 0; k < width; ++k) {
-        out[i][k] = v[i * width + k];
-        if (!std::isfinite(out[i][k])) throw InputError(path + ": " + name + " contains a non-finite value");
-      }
-    return out;
-  };
+  // ---- the samples ----
+  std::vector<std::size_t> td;
+  p.time = r.numbers("/trajectory/time", {PlanReader::kAny}, "(T)", &td);
+  const std::size_t T = td[0];
+  if (T < 2) r.bad("/trajectory/time", std::to_string(T) + " sample(s): a plan to simulate needs at least two");
+  for (std::size_t i = 1; i < T; ++i)
+    if (p.time[i] < p.time[i - 1])
+      r.bad("/trajectory/time", "sample " + std::to_string(i) + " (t = " + numberText(p.time[i]) + ") comes before sample " +
+                                    std::to_string(i - 1) + " (t = " + numberText(p.time[i - 1]) + "): times must not decrease");
+  if (!(p.time.back() > p.time.front()))
+    r.bad("/trajectory/time", "every sample is at t = " + numberText(p.time.front()) + ": the plan spans no time");
+  if (has_segments) {
+    if (!sameTime(p.time.front(), p.segment_start.front()))
+      r.bad("/trajectory/time", "the first sample is at t = " + numberText(p.time.front()) + ", the first segment starts at " +
+                                    numberText(p.segment_start.front()) + " (/segments/start_time)");
+    if (!sameTime(p.time.back(), p.segment_end.back()))
+      r.bad("/trajectory/time", "the last sample is at t = " + numberText(p.time.back()) + ", the last segment ends at " +
+                                    numberText(p.segment_end.back()) + " (/segments/end_time)");
+  }
+  // N: the joints of /model/joint_names (files before it: joint_position's columns)
   std::vector<std::size_t> qd;
-  f.readDoubles("trajectory/joint_position", &qd);
-  const std::size_t N = qd.size() == 2 ? qd[1] : 0;
-  p.q = rows("trajectory/joint_position", N);
-  p.qd = rows("trajectory/joint_velocity", N);
-  p.qdd = rows("trajectory/joint_acceleration", N);
-  const auto bp = rows("trajectory/base_position", 3), bo = rows("trajectory/base_orientation", 4);
-  const auto bv = rows("trajectory/base_linear_velocity", 3), bw = rows("trajectory/base_angular_velocity", 3);
+  if (p.joint_names.empty()) {
+    r.numbers("/trajectory/joint_position", {T, PlanReader::kAny}, "(T, N) with T = " + std::to_string(T), &qd);
+  }
+  const std::size_t N = p.joint_names.empty() ? qd[1] : p.joint_names.size();
+  const std::string tn = "(T, N) = (" + std::to_string(T) + ", " + std::to_string(N) + ")";
+  auto rows = [&](const char* name, std::size_t width, const std::string& shape) {
+    return rowsOf(r.numbers(name, {T, width}, shape), T, width);
+  };
+  p.q = rows("/trajectory/joint_position", N, tn + ", one column per /model/joint_names");
+  p.qd = rows("/trajectory/joint_velocity", N, tn);
+  p.qdd = rows("/trajectory/joint_acceleration", N, tn);
+  const std::string t3 = "(T, 3) with T = " + std::to_string(T);
+  const auto bp = rows("/trajectory/base_position", 3, t3);
+  const auto bo = rows("/trajectory/base_orientation", 4, "(T, 4) with T = " + std::to_string(T));
+  const auto bv = rows("/trajectory/base_linear_velocity", 3, t3);
+  const auto bw = rows("/trajectory/base_angular_velocity", 3, t3);
+  const auto lm = rows("/trajectory/linear_momentum", 3, t3);
+  const auto am = rows("/trajectory/angular_momentum", 3, t3);
+  for (std::size_t i = 0; i < T; ++i)
+    if (std::abs(bo[i].norm() - 1.0) > kQuaternionNormTol)
+      r.bad("/trajectory/base_orientation", "row " + std::to_string(i) + " has norm " + numberText(bo[i].norm()) +
+                                                ", not a unit quaternion (w, x, y, z)");
   p.base0.position = bp[0];
   p.base0.quaternion = bo[0].normalized();
   p.twist0 << bv[0], bw[0];
-  if (f.exists("config") && f.openGroup("config").hasAttribute("goal_tol"))
-    p.goal_tol = f.openGroup("config").readAttributeDouble("goal_tol");
-  // the planner's own set-up, when the file has it (rnsim plan writes it)
-  if (f.exists("config") && f.exists("segments")) {
-    h5::Group c = f.openGroup("config");
-    if (c.hasAttribute("rns") && c.hasAttribute("coupling") && c.hasAttribute("tf") && c.hasAttribute("qf")) {
-      p.planner.rns.mode = parseRnsMode(c.readAttributeString("rns"));
-      p.planner.rns.coupling = parseCouplingKind(c.readAttributeString("coupling"));
-      if (c.hasAttribute("damping_threshold"))
-        p.planner.rns.damping_threshold = c.readAttributeDouble("damping_threshold");
-      p.tf = c.readAttributeDouble("tf");
-      const std::vector<double> qf = c.readAttributeDoubles("qf");
+  auto vec3s = [](const std::vector<VecX>& v) {
+    std::vector<Vec3> out;
+    out.reserve(v.size());
+    for (const VecX& x : v) out.emplace_back(x.head<3>());
+    return out;
+  };
+  p.base_position = vec3s(bp);
+  p.base_linear_velocity = vec3s(bv);
+  p.base_angular_velocity = vec3s(bw);
+  p.linear_momentum = vec3s(lm);
+  p.angular_momentum = vec3s(am);
+  for (const VecX& x : bo) p.base_orientation.emplace_back(x.head<4>());
+  // ---- the planner's set-up, when the file has it (rnsim plan writes it) ----
+  const bool has_config = f.kindOf("config") == h5::ObjectKind::Group;
+  if (has_config) {
+    const h5::Group c = f.openGroup("config");
+    if (c.hasAttribute("goal_tol")) p.goal_tol = r.option(c, "goal_tol").number;
+    if (has_segments && c.hasAttribute("rns") && c.hasAttribute("coupling") && c.hasAttribute("tf") && c.hasAttribute("qf")) {
+      p.planner.rns.mode = parseRnsMode(r.option(c, "rns").text);
+      p.planner.rns.coupling = parseCouplingKind(r.option(c, "coupling").text);
+      if (c.hasAttribute("damping_threshold")) p.planner.rns.damping_threshold = r.option(c, "damping_threshold").number;
+      // the rest of the plan's law: the user's arms and the limit term (files before them: none)
+      if (c.hasAttribute("arms")) p.arms = parseArmDefinitions(r.option(c, "arms").text, path + ": /config/arms");
+      if (c.hasAttribute("limit_gain")) p.planner.limit_gain = r.option(c, "limit_gain").number;
+      if (c.hasAttribute("limit_band")) p.planner.limit_band = r.option(c, "limit_band").number;
+      p.tf = r.option(c, "tf").number;
+      const std::vector<double> qf = r.option(c, "qf").list;
+      if (qf.size() != N)
+        r.bad("/config/qf", "expected " + std::to_string(N) + " values (one per joint of /model/joint_names), got " +
+                                std::to_string(qf.size()));
       p.goal = Eigen::Map<const VecX>(qf.data(), static_cast<Eigen::Index>(qf.size()));
-      p.segment_start = f.readDoubles("segments/start_time");
-      p.segment_end = f.readDoubles("segments/end_time");
-      p.has_planner = p.goal.size() == static_cast<Eigen::Index>(N) && !p.segment_start.empty() &&
-                      p.segment_start.size() == p.segment_end.size() && p.tf > 0.0;
+      for (std::size_t k = 0; k < S; ++k)
+        if (p.segment_end[k] - p.segment_start[k] > p.tf * (1.0 + kTimeTol))
+          r.bad("/segments/end_time", "segment " + std::to_string(k) + " lasts " +
+                                          numberText(p.segment_end[k] - p.segment_start[k]) + " s, longer than /config/tf (" +
+                                          numberText(p.tf) + " s)");
+      p.has_planner = true;
     }
   }
   return p;
 }
 
+namespace {
+
+// a sample may end a hair beyond a limit (the joint-limit event's root tolerance)
+constexpr double kLimitTol = 1e-6;
+// the momentum the file records against the one its sample's state carries, relative to the
+// size of the terms that make it up (both are the same sums, in another order and frame)
+constexpr double kMomentumTol = 1e-6;
+
+void checkSamplesAgainstModel(const PlanFile& plan, const Model& model) {
+  const std::size_t T = plan.q.size(), n = static_cast<std::size_t>(model.njoints);
+  if (plan.qd.size() != T || plan.base_orientation.size() != T || plan.base_linear_velocity.size() != T ||
+      plan.base_angular_velocity.size() != T || plan.linear_momentum.size() != T || plan.angular_momentum.size() != T)
+    return;  // not read from a file (a library caller's PlanFile): nothing to compare
+  for (std::size_t i = 0; i < T; ++i)
+    for (std::size_t j = 0; j < n && j < model.lower.size() && j < model.upper.size(); ++j) {
+      const double v = plan.q[i][static_cast<Eigen::Index>(j)];
+      if (v < model.lower[j] - kLimitTol || v > model.upper[j] + kLimitTol)
+        throw InputError(plan.path + ": /trajectory/joint_position: row " + std::to_string(i) + ": joint '" +
+                         model.joint_names[j] + "' = " + numberText(v) + " is outside its limits [" +
+                         numberText(model.lower[j]) + ", " + numberText(model.upper[j]) + "]");
+    }
+  Workspace ws(model, /*mass_matrix=*/false);
+  for (std::size_t i = 0; i < T; ++i) {
+    BasePose base;  // momentum about the CoM does not depend on where the base is
+    base.quaternion = plan.base_orientation[i].normalized();
+    forwardKinematics(model, ws, base, plan.q[i]);
+    computeCoupling(model, ws);
+    Vec6 twist;
+    twist << plan.base_linear_velocity[i], plan.base_angular_velocity[i];
+    const Momentum h = computeMomentum(model, ws, twist, plan.qd[i]);
+    const double scale = (ws.Hb.cwiseAbs() * twist.cwiseAbs() + ws.Hbm.cwiseAbs() * plan.qd[i].cwiseAbs()).maxCoeff() *
+                         (1.0 + ws.g.norm());
+    const double tol = kMomentumTol * scale + 1e-12 * (1.0 + model.total_mass);
+    const double dp = (h.P - plan.linear_momentum[i]).cwiseAbs().maxCoeff();
+    const double dl = (h.L_com - plan.angular_momentum[i]).cwiseAbs().maxCoeff();
+    if (!(dp <= tol && dl <= tol)) {
+      const bool linear = !(dp <= tol);
+      const Vec3& file = linear ? plan.linear_momentum[i] : plan.angular_momentum[i];
+      const Vec3& state = linear ? h.P : h.L_com;
+      auto text = [](const Vec3& v) {
+        return "(" + numberText(v[0]) + ", " + numberText(v[1]) + ", " + numberText(v[2]) + ")";
+      };
+      throw InputError(plan.path + ": /trajectory/" + (linear ? "linear_momentum" : "angular_momentum") + ": row " +
+                       std::to_string(i) + " is " + text(file) + ", but the sample's base twist, joint rates and "
+                       "pose carry " + text(state) + " (the file disagrees with itself)");
+    }
+  }
+}
+
+}  // namespace
+
 Model modelOfPlan(const PlanFile& plan, const std::string& source) {
   UrdfOptions options;
   options.locked = plan.locked;
   Model model = parseUrdfString(plan.urdf, source, options);
-  if (!plan.joint_names.empty() && model.joint_names != plan.joint_names) {
-    auto list = [](const std::vector<std::string>& v) {
-      std::string s;
-      for (const std::string& n : v) s += (s.empty() ? "" : ",") + n;
-      return s;
-    };
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& n : v) s += (s.empty() ? "" : ",") + n;
+    return s;
+  };
+  if (!plan.joint_names.empty() && model.joint_names != plan.joint_names)
     throw InputError(plan.path + ": the model rebuilt from /model/urdf" +
                      (plan.locked.empty() ? std::string() : " with its " + std::to_string(plan.locked.size()) + " locked joint(s)") +
                      " has the joints [" + list(model.joint_names) + "], the plan's /model/joint_names are [" +
                      list(plan.joint_names) + "]");
-  }
+  const std::size_t n = static_cast<std::size_t>(model.njoints);
+  if (!plan.q.empty() && static_cast<std::size_t>(plan.q.front().size()) != n)
+    throw InputError(plan.path + ": /trajectory/joint_position has " + std::to_string(plan.q.front().size()) +
+                     " columns, the model rebuilt from /model/urdf " + std::to_string(n) + " joints");
+  // where the plan starts and where it goes, as the planner checked its q0 and qf: within the
+  // model's position limits
+  auto within = [&](const VecX& q, const std::string& where) {
+    if (static_cast<std::size_t>(q.size()) != n) return;
+    for (std::size_t j = 0; j < n && j < model.lower.size() && j < model.upper.size(); ++j) {
+      const double v = q[static_cast<Eigen::Index>(j)];
+      if (v < model.lower[j] || v > model.upper[j])
+        throw InputError(plan.path + ": " + where + ": joint '" + model.joint_names[j] + "' = " + numberText(v) +
+                         " is outside its limits [" + numberText(model.lower[j]) + ", " + numberText(model.upper[j]) + "]");
+    }
+  };
+  if (!plan.q.empty()) within(plan.q.front(), "/trajectory/joint_position (the first sample)");
+  if (plan.has_planner) within(plan.goal, "/config/qf");
+  checkSamplesAgainstModel(plan, model);
   return model;
 }
 

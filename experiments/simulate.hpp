@@ -23,15 +23,27 @@ struct PlanFile : PlannedMotion {
   std::map<std::string, double> locked;
   /// /model/joint_names (empty when the file has none): the joints the rebuilt model must have
   std::vector<std::string> joint_names;
+  /// every sample's base state and momentum (/trajectory/base_*, linear_momentum,
+  /// angular_momentum, world axes), which modelOfPlan checks against the model
+  std::vector<Vec3> base_position, base_linear_velocity, base_angular_velocity, linear_momentum, angular_momentum;
+  std::vector<Vec4> base_orientation;
 };
 
-/// Reads a plan file; throws IoError / InputError naming the file and the missing or bad part.
+/// Reads a plan file and checks everything simulate takes from it: every dataset and attribute
+/// read must be there with its type and shape (N joints from /model/joint_names, else from
+/// /trajectory/joint_position), hold finite values, times that do not decrease and lie within
+/// the segments, unit base quaternions, a data size the file holds, and /config values that pass
+/// the plan option table's checks (as on the command line). A simulation file or a plan of 0
+/// segments is refused saying so. Throws IoError / InputError "FILE: /dataset: problem".
 PlanFile readPlanFile(const std::string& path);
 
 /// The plan's model rebuilt from its URDF text with its locked joints (parseUrdfString with
 /// UrdfOptions{plan.locked}); source names it in messages. Throws ModelError from the parser, and
 /// InputError naming the plan file when the rebuilt model's joints are not the file's
-/// /model/joint_names.
+/// /model/joint_names, when the plan's first sample or goal (/config/qf) lies outside the joint
+/// limits, when a sample lies more than 1e-6 beyond them, or when a sample's state (base
+/// orientation and twist, joint positions and rates) does not carry the momentum the file
+/// records for it (the plan recomputed it from that same state: an edited rate or momentum).
 Model modelOfPlan(const PlanFile& plan, const std::string& source);
 
 /// Writes a simulation file while the simulation runs (a SimulationSampleSink: each sample is

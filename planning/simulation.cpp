@@ -42,6 +42,9 @@ void SimulateConfig::validate() const {
 
 namespace {
 
+// the most steps a fixed-step simulation may take (the planner's bound too)
+constexpr double kMaxSimulationFixedSteps = 1e9;
+
 // the integrator-facing problem: the free-floating ODE with quaternion projection
 class SimulationProblem : public OdeProblem {
  public:
@@ -145,6 +148,20 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   for (std::size_t i = 0; i < T; ++i)
     if (plan.qd[i].size() != n || plan.qdd[i].size() != n || plan.q[i].size() != n)
       throw InputError(plan.source + ": sample " + std::to_string(i) + " does not have " + std::to_string(n) + " joints");
+  for (std::size_t i = 0; i < T; ++i)
+    if (!std::isfinite(plan.time[i]) || (i > 0 && plan.time[i] < plan.time[i - 1]))
+      throw InputError(plan.source + ": sample " + std::to_string(i) + " is at t = " + numberText(plan.time[i]) +
+                       ": sample times must be finite and must not decrease");
+  const double span = plan.time.back() - plan.time.front();
+  if (!(span > 0.0))
+    throw InputError(plan.source + ": every sample is at t = " + numberText(plan.time.front()) +
+                     ": the plan spans no time, so there is no motion to simulate");
+  // a fixed-step method's work is bounded before it starts, as the planner's
+  if ((cfg.integrator.method == Method::RK4 || cfg.integrator.method == Method::Euler) &&
+      span / cfg.integrator.dt > kMaxSimulationFixedSteps)
+    throw InputError("dt: the simulation would take " + numberText(span / cfg.integrator.dt) + " fixed steps (the plan's " +
+                     numberText(span) + " s / dt " + numberText(cfg.integrator.dt) + " s), above " +
+                     numberText(kMaxSimulationFixedSteps) + ": raise dt or use adams, bdf or ida");
   const bool ode_reference = cfg.reference == ReferenceKind::PlanOde;
   if (ode_reference && plan.has_planner &&
       (plan.goal.size() != n || plan.segment_start.empty() ||

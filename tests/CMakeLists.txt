@@ -40,6 +40,7 @@ rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 rnsim_add_test(joint_sets_test invariants/joint_sets_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(streamed_files_test invariants/streamed_files_test.cpp LIBS rnsim_cli)
 rnsim_add_test(model_in_files_test invariants/model_in_files_test.cpp support/alloc_counter.cpp LIBS rnsim_cli)
+rnsim_add_test(damaged_plan_test invariants/damaged_plan_test.cpp LIBS rnsim_cli)  # simulate given damaged plans
 rnsim_add_test(full_disk_test invariants/full_disk_test.cpp LIBS rnsim_cli)  # write failures: one line, nothing left
 
 # ---- the command line, as a user runs it ----
