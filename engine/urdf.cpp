@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "engine/error.hpp"
 
@@ -379,7 +381,56 @@ void Parser::visit(int root, int root_body, const Pose& root_placement) {
   }
 }
 
+// Where text is not valid UTF-8 (overlong forms, surrogates and code points beyond U+10FFFF
+// included) or holds a NUL byte: 1-based line and column (characters before it + 1) and what,
+// e.g. "not valid UTF-8 (byte 0xE9 at column 17)"; line 0 when the text is fine. Names in a URDF
+// end up in HDF5 files, whose strings are UTF-8: a Latin-1 'café' must be refused here, not
+// after a whole plan when the file is written.
+std::pair<int, std::string> textProblem(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  int line = 1;
+  long column = 1;
+  for (std::size_t i = 0; i < n; ++column) {
+    const unsigned c = p[i];
+    auto bad = [&](unsigned byte) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", byte);
+      return std::make_pair(line, std::string("not valid UTF-8 (byte ") + hex + " at column " + std::to_string(column) + ")");
+    };
+    if (c == 0) return {line, "contains a NUL byte (at column " + std::to_string(column) + ")"};
+    if (c < 0x80) {
+      if (c == '\n') {
+        ++line;
+        column = 0;
+      }
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    unsigned long cp = 0, min = 0;
+    if ((c & 0xE0) == 0xC0) {
+      len = 2, cp = c & 0x1F, min = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+      len = 3, cp = c & 0x0F, min = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+      len = 4, cp = c & 0x07, min = 0x10000;
+    } else {
+      return bad(c);
+    }
+    if (i + len > n) return bad(c);
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((p[i + k] & 0xC0) != 0x80) return bad(c);
+      cp = (cp << 6) | (p[i + k] & 0x3F);
+    }
+    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return bad(c);
+    i += len;
+  }
+  return {0, {}};
+}
+
 Model Parser::run(const std::string& text) {
+  if (const auto [line, problem] = textProblem(text); line > 0) fail(line, problem);
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS)
     fail(doc.ErrorLineNum(), std::string("XML error: ") + doc.ErrorStr());

@@ -272,3 +272,49 @@ TEST(UrdfLarge, AFiftyThousandLinkChainLoads) {
 
 }  // namespace
 }  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// URDF text must be UTF-8 (its names go into the HDF5 files, whose strings are UTF-8): a Latin-1
+// 'café' is refused when the model loads, naming the line, the byte and its column (characters
+// before it + 1), not after a whole plan when /model/urdf is written; valid UTF-8 names load
+// unchanged
+TEST(UrdfText, NotUtf8IsRefusedNamingLineByteAndColumn) {
+  const std::string inertial =
+      "<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>";
+  auto robot = [&](const std::string& name, const std::string& link) {
+    return "<robot name='" + name + "'>\n  <link name='" + link + "'>" + inertial + "</link>\n</robot>\n";
+  };
+  struct Case {
+    const char* what;
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {"Latin-1 e acute in a link name", robot("r", "caf\xE9"), "t.urdf:2: not valid UTF-8 (byte 0xE9 at column 18)"},
+      {"after a two-byte character", robot("r", "\xC3\xA9t\xE9"), "t.urdf:2: not valid UTF-8 (byte 0xE9 at column 17)"},
+      {"in the robot name, line 1", robot("caf\xE9", "base"), "t.urdf:1: not valid UTF-8 (byte 0xE9 at column 17)"},
+      {"a lone continuation byte", robot("r", "a\x80"), "t.urdf:2: not valid UTF-8 (byte 0x80 at column 16)"},
+      {"an overlong '/'", robot("r", "\xC0\xAF"), "t.urdf:2: not valid UTF-8 (byte 0xC0 at column 15)"},
+      {"a UTF-16 surrogate", robot("r", "\xED\xA0\x80"), "t.urdf:2: not valid UTF-8 (byte 0xED at column 15)"},
+      {"beyond U+10FFFF", robot("r", "\xF4\x90\x80\x80"), "t.urdf:2: not valid UTF-8 (byte 0xF4 at column 15)"},
+      {"cut off at the end", robot("r", "base") + "<!-- \xE2\x82", "t.urdf:4: not valid UTF-8 (byte 0xE2 at column 6)"},
+      {"a NUL byte", robot("r", std::string("a\0b", 3)), "t.urdf:2: contains a NUL byte (at column 16)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      parseUrdfString(c.text, "t.urdf");
+      ADD_FAILURE() << "loaded";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(std::string(e.what()), c.message);
+    }
+  }
+  // UTF-8 of every length loads, the names as written
+  const Model m = parseUrdfString(robot("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x9A\x80", "b\xC3\xA4se"), "t.urdf");
+  EXPECT_EQ(m.name, "caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x9A\x80");
+  EXPECT_EQ(m.body_names[0], "b\xC3\xA4se");
+}
+
+}  // namespace
+}  // namespace rnsim
