@@ -1,7 +1,12 @@
 #include "experiments/simulate.hpp"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <stdexcept>
 
@@ -164,6 +169,60 @@ class PlanReader {
   h5::File f_;
 };
 
+// HDF5 1.10 is not hardened against damaged files: some damage to its internal structures (a
+// local heap's size, a string's heap reference in a dataset) makes it read out of bounds. A
+// crash while the plan is read ends the process with one line and exit status 2, as for other
+// damaged input, not with a segmentation fault: nothing has been written yet (simulate creates
+// its output after reading the plan), and HDF5's state is past saving, so no exit handler runs
+// (_exit). Global heaps, whose damage makes HDF5 loop forever, are checked before HDF5 reads
+// them (h5::File::openReadOnly).
+char g_crash_file[1024];
+std::size_t g_crash_file_len = 0;
+
+void writeAll(const char* s, std::size_t n) noexcept {
+  while (n > 0) {
+    const ssize_t w = ::write(2, s, n);
+    if (w <= 0) return;
+    s += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+extern "C" void onReadCrash(int sig) {
+  // async-signal-safe only: write(2) and _exit(2)
+  static const char prefix[] = "rnsim: error: ";
+  static const char middle[] = ": damaged HDF5 file: the HDF5 library crashed reading it (";
+  static const char suffix[] = ")\n";
+  const char* name = sig == SIGSEGV ? "SIGSEGV" : sig == SIGBUS ? "SIGBUS" : sig == SIGFPE ? "SIGFPE" : "SIGILL";
+  writeAll(prefix, sizeof prefix - 1);
+  writeAll(g_crash_file, g_crash_file_len);
+  writeAll(middle, sizeof middle - 1);
+  writeAll(name, std::strlen(name));
+  writeAll(suffix, sizeof suffix - 1);
+  ::_exit(2);
+}
+
+class ReadCrashGuard {
+ public:
+  explicit ReadCrashGuard(const std::string& path) {
+    g_crash_file_len = std::min(path.size(), sizeof g_crash_file);
+    std::memcpy(g_crash_file, path.data(), g_crash_file_len);
+    struct sigaction sa {};
+    sa.sa_handler = onReadCrash;
+    sigemptyset(&sa.sa_mask);
+    for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &sa, &old_[k]);
+  }
+  ~ReadCrashGuard() {
+    for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &old_[k], nullptr);
+  }
+  ReadCrashGuard(const ReadCrashGuard&) = delete;
+  ReadCrashGuard& operator=(const ReadCrashGuard&) = delete;
+
+ private:
+  static constexpr std::array<int, 4> kSignals = {SIGSEGV, SIGBUS, SIGFPE, SIGILL};
+  std::array<struct sigaction, 4> old_{};
+};
+
 std::vector<VecX> rowsOf(const std::vector<double>& v, std::size_t T, std::size_t width) {
   std::vector<VecX> out(T, VecX(static_cast<Eigen::Index>(width)));
   for (std::size_t i = 0; i < T; ++i)
@@ -174,6 +233,7 @@ std::vector<VecX> rowsOf(const std::vector<double>& v, std::size_t T, std::size_
 }  // namespace
 
 PlanFile readPlanFile(const std::string& path) {
+  const ReadCrashGuard guard(path);
   PlanFile p;
   p.path = path;
   p.source = path;

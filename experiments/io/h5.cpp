@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -664,6 +665,88 @@ herr_t collectAttribute(hid_t, const char* name, const H5A_info_t*, void* data) 
   } catch (...) {
     return -1;
   }
+}
+
+/// What is wrong with the global heap collections of the HDF5 file at `path` (the blocks that hold
+/// variable-length strings), "" when nothing is. HDF5 1.10 decodes a collection trusting its
+/// sizes: a damaged one sends it into an endless loop or out of bounds (a hang or a crash while
+/// a string is read). So every collection ("GCOL", version 1, three zero bytes) is walked here
+/// first the way HDF5 walks it, with every size checked: the collection within the file, each
+/// object (16-byte header, then its data padded to 8 bytes) within the collection, ending
+/// exactly at its end. `length_size` is the file's size of lengths (H5Pget_sizes).
+std::string globalHeapProblem(const std::string& path, std::size_t length_size) {
+  if (length_size == 0 || length_size > 8) return "";  // not a layout this check knows
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return "";  // HDF5 opened it: let its own reads report what fails
+  struct Fd {
+    int fd;
+    ~Fd() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return "";
+  const auto file_size = static_cast<std::uint64_t>(st.st_size);
+  auto readAt = [&](std::uint64_t at, std::size_t n, unsigned char* out) {
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::pread(fd, out + got, n - got, static_cast<off_t>(at + got));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) return false;
+      got += static_cast<std::size_t>(r);
+    }
+    return true;
+  };
+  auto decode = [&](const unsigned char* p, std::size_t n) {
+    std::uint64_t v = 0;
+    for (std::size_t k = 0; k < n; ++k) v |= static_cast<std::uint64_t>(p[k]) << (8 * k);
+    return v;
+  };
+  const std::size_t header = (8 + length_size + 7) / 8 * 8;   // signature, version, reserved, size
+  const std::size_t object_header = 8 + length_size;          // index, refcount, reserved, size
+  // the collections: every "GCOL" of version 1 with three zero bytes (8 fixed bytes: data that
+  // happens to look so has odds of 2^-64 per position)
+  std::vector<std::uint64_t> found;
+  {
+    std::vector<unsigned char> block(std::size_t{1} << 22);
+    std::uint64_t at = 0;
+    while (at < file_size) {
+      const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(block.size(), file_size - at));
+      if (!readAt(at, n, block.data())) return "";
+      for (std::size_t i = 0; i + 8 <= n; ++i)
+        if (block[i] == 'G' && std::memcmp(&block[i], "GCOL\x01\0\0\0", 8) == 0) found.push_back(at + i);
+      if (n < 8 || at + n >= file_size) break;
+      at += n - 7;  // overlap: a signature across two blocks
+    }
+  }
+  std::vector<unsigned char> heap;
+  for (const std::uint64_t at : found) {
+    const std::string where = "the global heap collection at byte " + std::to_string(at);
+    unsigned char h[16] = {};
+    if (at + header > file_size || !readAt(at, header, h)) return where + " is cut off";
+    const std::uint64_t size = decode(h + 8, length_size);
+    if (size < header || size > file_size - at)
+      return where + " claims " + std::to_string(size) + " bytes (the file has " + std::to_string(file_size - at) +
+             " from there)";
+    heap.resize(static_cast<std::size_t>(size));
+    if (!readAt(at, heap.size(), heap.data())) return where + " cannot be read";
+    std::uint64_t p = header;
+    while (p < size) {
+      if (p + object_header > size) break;  // a tail too small for an object: free space
+      const unsigned idx = static_cast<unsigned>(decode(&heap[p], 2));
+      const std::uint64_t len = decode(&heap[p + 8], length_size);
+      std::uint64_t need = 0;
+      if (idx > 0) {
+        if (len > size) return where + ": object " + std::to_string(idx) + " claims " + std::to_string(len) + " bytes";
+        need = object_header + (len + 7) / 8 * 8;
+      } else {
+        need = len;  // the free space, its header included
+      }
+      if (need < object_header || need > size - p)
+        return where + ": the object at byte " + std::to_string(at + p) + " claims " + std::to_string(len) +
+               " bytes, beyond the collection's end";
+      p += need;
+    }
+  }
+  return "";
 }
 
 /// Unique temporary names within this process: "<final>.part-<pid>-<n>".
@@ -1381,6 +1464,17 @@ File File::openReadOnly(const std::string& path) {
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), path, "open", "file");
   state->file.reset(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), path, "open", "file"));
   state->open = true;
+  {
+    // a damaged global heap would hang or crash HDF5 when a string is read: refused now
+    std::size_t length_size = 0;
+    const Handle fcpl(H5Fget_create_plist(state->file.get()));
+    if (fcpl.get() < 0 || H5Pget_sizes(fcpl.get(), nullptr, &length_size) < 0) length_size = 0;
+    H5Eclear2(H5E_DEFAULT);
+    if (const std::string problem = globalHeapProblem(path, length_size); !problem.empty()) {
+      state->close();
+      throw IoError(path + ": damaged file: " + problem);
+    }
+  }
   Handle root(H5Gopen2(state->file.get(), "/", H5P_DEFAULT));
   if (root.get() < 0) {
     const std::string hdf5 = hdf5Message();

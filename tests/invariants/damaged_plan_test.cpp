@@ -6,7 +6,8 @@
 // Inf, 0, signs, huge and tiny numbers, single bit flips, strings) or a dataset or attribute
 // deleted or cut short, none of which may make simulate exit 1 or crash (0, 2 or 3 only), and
 // whose output files never hold a NaN. Also: a fixed-step simulation too long for its step, and a
-// hand-made path of no duration, refused before they start. The copies are edited with HDF5's C
+// hand-made path of no duration, refused before they start. Also copies damaged byte by byte
+// (below the HDF5 API), which must not crash or hang simulate. The copies are edited with HDF5's C
 // API: rnsim's own layer never edits a file.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -49,10 +50,12 @@ const test::TempDir& tmp() {
   return dir;
 }
 
-CmdResult run(const std::string& args) {
+// timeout_s > 0: under timeout(1), which kills a run that takes longer (exit status 124)
+CmdResult run(const std::string& args, int timeout_s = 0) {
   const std::string err_file = tmp().file("stderr.txt");
   const char* dir = std::getenv("RNSIM_BINARY_DIR");  // override, else the build tree's
-  const std::string cmd = std::string(dir ? dir : RNSIM_BINARY_DIR) + "/rnsim " + args + " 2>" + err_file;
+  const std::string cmd = (timeout_s > 0 ? "timeout -s KILL " + std::to_string(timeout_s) + " " : std::string()) +
+                          std::string(dir ? dir : RNSIM_BINARY_DIR) + "/rnsim " + args + " 2>" + err_file;
   CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -735,6 +738,24 @@ std::vector<std::string> nanIn(const std::string& path) {
   return found;
 }
 
+// simulate given a damaged plan keeps its contract: no signal (a crash, or the timeout's kill),
+// exit 0, 2 or 3; exit 2 is one line with nothing written; a written file holds no NaN. Returns
+// the exit status.
+int simulateKeepsItsContract(const std::string& plan, const std::string& out, int timeout_s) {
+  std::filesystem::remove(out);
+  const CmdResult r = run("simulate --plan " + plan + " --out " + out, timeout_s);
+  EXPECT_EQ(r.signal, 0) << r.err;
+  EXPECT_TRUE(r.status == 0 || r.status == 2 || r.status == 3) << "exit " << r.status << ": " << r.err;
+  if (r.status == 2) {
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(exists(out));
+  } else if (r.status == 0 || r.status == 3) {
+    EXPECT_TRUE(exists(out));
+    EXPECT_THAT(nanIn(out), ::testing::IsEmpty());
+  }
+  return r.status;
+}
+
 TEST(DamagedPlan, TwoHundredMutantsNeverExitOneCrashOrWriteNaN) {
   const std::vector<Target> targets = targetsOf(planFile());
   std::vector<Target> read;
@@ -766,25 +787,100 @@ TEST(DamagedPlan, TwoHundredMutantsNeverExitOneCrashOrWriteNaN) {
       H5Fclose(f);
     }
     SCOPED_TRACE("mutant " + std::to_string(m) + ": " + what);
-    const std::string out = tmp().file("mutant_sim.h5");
-    std::filesystem::remove(out);
-    const CmdResult r = run("simulate --plan " + path + " --out " + out);
-    EXPECT_EQ(r.signal, 0) << r.err;
-    EXPECT_TRUE(r.status == 0 || r.status == 2 || r.status == 3) << "exit " << r.status << ": " << r.err;
-    if (r.status == 2) {
-      ++refused;
-      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-      EXPECT_FALSE(exists(out));
-    } else if (r.status == 0 || r.status == 3) {
-      ++simulated;
-      EXPECT_TRUE(exists(out));
-      EXPECT_THAT(nanIn(out), ::testing::IsEmpty());
-    }
+    const int status = simulateKeepsItsContract(path, tmp().file("mutant_sim.h5"), 0);
+    if (status == 2) ++refused;
+    if (status == 0 || status == 3) ++simulated;
   }
   std::printf("%d mutants refused (exit 2), %d simulated\n", refused, simulated);
   // both outcomes occur: the mutations reach what simulate checks and what it does not need
   EXPECT_GT(refused, mutants / 10);
   EXPECT_GT(simulated, mutants / 10);
+}
+
+// the bytes of the plan file, and where its first global heap collection starts (end: none)
+std::vector<char> planBytes() {
+  std::ifstream in(planFile(), std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+std::vector<char>::iterator firstCollection(std::vector<char>& bytes) {
+  const std::string sig("GCOL\x01\0\0\0", 8);
+  return std::search(bytes.begin(), bytes.end(), sig.begin(), sig.end());
+}
+
+// Damage below the HDF5 API: bytes of the file overwritten at random (the superblock, object
+// headers, B-trees, heaps, data). HDF5 1.10 trusts its own structures, so this reaches code that
+// no check of datasets can: a damaged global heap made it loop forever, other damage made it read
+// out of bounds. simulate must still answer 0, 2 or 3 within a bounded time (run under timeout(1):
+// 124 is a hang), and an exit 2 is one line with nothing written.
+TEST(DamagedPlan, ByteDamagedCopiesNeverCrashOrHang) {
+  const std::vector<char> original = planBytes();
+  ASSERT_GT(original.size(), 4096u);
+  const char* count = std::getenv("RNSIM_MUTANTS");
+  // 400: the binary before the global heap check and the crash guard hung on some and crashed on
+  // two of these (mutants 325 and 378, exit 139)
+  const int mutants = count ? std::atoi(count) : 400;
+  std::mt19937 rng(20261217u);
+  int refused = 0;
+  for (int m = 0; m < mutants; ++m) {
+    std::vector<char> bytes = original;
+    const int n = std::uniform_int_distribution<int>(1, 8)(rng);
+    std::string what;
+    for (int k = 0; k < n; ++k) {
+      // half of them within the first 4 KiB, where the superblock and the root group's headers are
+      const std::size_t limit = std::uniform_int_distribution<int>(0, 1)(rng) ? 4096 : bytes.size();
+      const std::size_t at = std::uniform_int_distribution<std::size_t>(0, limit - 1)(rng);
+      bytes[at] = static_cast<char>(std::uniform_int_distribution<int>(0, 255)(rng));
+      what += " " + std::to_string(at);
+    }
+    const std::string path = tmp().file("bytes.h5");
+    {
+      std::ofstream o(path, std::ios::binary | std::ios::trunc);
+      o.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    SCOPED_TRACE("mutant " + std::to_string(m) + ", bytes at" + what);
+    if (simulateKeepsItsContract(path, tmp().file("bytes_sim.h5"), /*timeout_s=*/60) == 2) ++refused;
+  }
+  EXPECT_GT(refused, mutants / 10);
+}
+
+// simulate given these bytes as its plan: exit 2 within the timeout, one line naming the damaged
+// collection, nothing written
+void expectGlobalHeapRefused(const std::vector<char>& bytes, const std::string& name) {
+  const std::string path = tmp().file(name);
+  {
+    std::ofstream o(path, std::ios::binary | std::ios::trunc);
+    o.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  const std::string out = tmp().file("gcol_sim.h5");
+  std::filesystem::remove(out);
+  const CmdResult r = run("simulate --plan " + path + " --out " + out, 60);
+  EXPECT_EQ(r.signal, 0) << "killed: a hang";
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("damaged file: the global heap collection at byte"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(exists(out));
+}
+
+// The global heap (where variable-length strings live) is walked before HDF5 reads it: a
+// collection whose size runs past the end of the file is refused by name, not looped over.
+TEST(DamagedPlan, GlobalHeapSizeBeyondTheFileIsRefused) {
+  std::vector<char> bytes = planBytes();
+  const auto at = firstCollection(bytes);
+  ASSERT_NE(at, bytes.end()) << "the plan file holds no global heap collection";
+  // the collection's size: the 8 bytes after the signature (the file's size of lengths is 8)
+  for (int k = 0; k < 8; ++k) *(at + 8 + k) = static_cast<char>(k == 6 ? 0x7f : 0);
+  expectGlobalHeapRefused(bytes, "gcol.h5");
+}
+
+// A free-space entry of size 0 as the collection's first object: HDF5 1.10 steps over free space
+// by its size, so it would loop forever here (no progress): refused before HDF5 reads it.
+TEST(DamagedPlan, GlobalHeapFreeSpaceOfSizeZeroIsRefused) {
+  std::vector<char> bytes = planBytes();
+  const auto at = firstCollection(bytes);
+  ASSERT_NE(at, bytes.end()) << "the plan file holds no global heap collection";
+  // the first object, after the 16-byte collection header: index 0 (free space), size 0
+  for (int k = 0; k < 16; ++k) *(at + 16 + k) = 0;
+  expectGlobalHeapRefused(bytes, "gcol0.h5");
 }
 
 }  // namespace
