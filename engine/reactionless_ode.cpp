@@ -240,9 +240,11 @@ void ReactionlessOde::dampedAcceleration(RnsWorkspace::Block& b,
                                          const Eigen::Ref<const Eigen::MatrixXd>& Ad,
                                          const Eigen::Ref<const VecX>& zd,
                                          const Eigen::Ref<const VecX>& zdd, Eigen::Ref<VecX> out) {
-  // A (rows x size) = V S (Q U)^T from A^T = Q R and R = U S V^T (rank = rows when damped), so
-  // M^-1 = V (S^2 + lambda^2)^-1 V^T is applied in the singular basis, well conditioned
-  // (s_k^2 + lambda^2 >= (damping_threshold s_max)^2)
+  // A (rows x size) = V S (Q U)^T from A^T = Q R and R = U S V^T (rank = the generic rank when
+  // damped), so M^-1 = V (S^2 + lambda^2)^-1 V^T is applied in the singular basis, well
+  // conditioned (s_k^2 + lambda^2 >= (damping_threshold scale)^2). Below full row rank the
+  // directions V leaves out (s = 0) are not divided: every M^-1 result is used through A^T (or
+  // is in A's range), which is 0 on them
   const int r = b.rank;
   auto& svd = rws_.svd;
   svd.compute(b.R.topRows(r), Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -258,6 +260,7 @@ void ReactionlessOde::dampedAcceleration(RnsWorkspace::Block& b,
     v.noalias() = V * small3_;
   };
   // (lambda^2)' = 2 tau^2 s_max s_max' - 2 s_min s_min',  s_k' = v_k^T Adot u_k, u_k = Q U_k
+  // (generic rank 1: lambda^2 = (tau sigma_scale)^2 - s_1^2, a constant scale)
   const double tau = rws_.options().damping_threshold;
   auto sdot = [&](int k) {
     small1_.noalias() = U.col(k);
@@ -265,7 +268,8 @@ void ReactionlessOde::dampedAcceleration(RnsWorkspace::Block& b,
     small2_.noalias() = Ad * u;
     return V.col(k).dot(small2_);
   };
-  const double lambda2_dot = 2.0 * tau * tau * s[0] * sdot(0) - 2.0 * s[r - 1] * sdot(r - 1);
+  const double lambda2_dot =
+      (b.generic_rank == 1 ? 0.0 : 2.0 * tau * tau * s[0] * sdot(0)) - 2.0 * s[r - 1] * sdot(r - 1);
   // x = M^-1 A zeta'
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> x = A * zd;  // fixed capacity: no heap
   minv(x);

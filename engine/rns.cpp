@@ -120,6 +120,7 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), opt
   for (Block& b : blocks) b.generic_rank = std::min(b.rows, b.size);
   if (blocks.empty() || o.mode == RnsMode::None) return;
   std::vector<int> rank(blocks.size(), 0);
+  std::vector<double> scale(blocks.size(), 0.0);
   Workspace ws(m, /*mass_matrix=*/false);
   VecX q(m.njoints);
   for (int k = 0; k < 3; ++k) {
@@ -132,9 +133,15 @@ RnsWorkspace::RnsWorkspace(const Model& m, const RnsOptions& o) : svd(6, 6), opt
     forwardKinematics(m, ws, BasePose{}, q);
     computeCoupling(m, ws);
     factorCoupling(m, ws, *this);
-    for (std::size_t i = 0; i < blocks.size(); ++i) rank[i] = std::max(rank[i], blocks[i].rank);
+    for (std::size_t i = 0; i < blocks.size(); ++i) {
+      rank[i] = std::max(rank[i], blocks[i].rank);
+      scale[i] = std::max(scale[i], blocks[i].sigma_max);  // exact: factorCoupling's default
+    }
   }
-  for (std::size_t i = 0; i < blocks.size(); ++i) blocks[i].generic_rank = rank[i];
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    blocks[i].generic_rank = rank[i];
+    blocks[i].sigma_scale = rank[i] == 1 ? scale[i] : 0.0;
+  }
 }
 
 bool RnsWorkspace::fits(const Model& m) const {
@@ -147,6 +154,14 @@ bool RnsWorkspace::fits(const Model& m) const {
     for (const Block::Follower& f : b.followers)
       if (m.mimic_leader[f.joint] != b.joints[f.column]) return false;
   }
+  // every joint accounted for once (in a block, as a block's follower, or still), and a still
+  // follower's leader still too: another model's mimic relations do not fit
+  std::size_t accounted = still.size();
+  for (const Block& b : blocks) accounted += b.joints.size() + b.followers.size();
+  if (accounted != static_cast<std::size_t>(m.njoints)) return false;
+  // (a search, not a table: fits runs in every projection, which allocates nothing)
+  for (const int j : still)
+    if (m.mimic_leader[j] >= 0 && std::find(still.begin(), still.end(), m.mimic_leader[j]) == still.end()) return false;
   // the model's arms (user blocks are checked against the model when built)
   if (options_.blocks.empty() && options_.mode != RnsMode::Combined) {
     if (blocks.size() > m.arms.size()) return false;
@@ -331,11 +346,10 @@ double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bo
       if (!factorBlockCholesky<6>(A.data(), A.outerStride(), b, exact_below))
         factorBlock(A, b, rws, exact_below);
     }
-    // a frozen block (full column rank: it stays still) or one with nothing to remove (rank 0:
-    // theta' = zeta') has no singularity to watch
-    if (b.rank >= b.size || b.rank == 0) continue;
-    const double r = b.sigma_max > 0.0 ? b.sigma_min / b.sigma_max : 0.0;
-    ratio = std::min(ratio, r);
+    // a frozen block (full column rank: it stays still) or one with nothing to remove at any
+    // pose (generic rank 0: theta' = zeta') has no singularity to watch
+    if (b.rank >= b.size || b.generic_rank == 0) continue;
+    ratio = std::min(ratio, b.sigmaRatio());
   }
   return ratio;
 }
@@ -368,12 +382,17 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
     int rank = 0;
     for (int k = 0; k < b.rows; ++k)
       if (lam[k] > kRankDrop * kRankDrop * trace) ++rank;
-    // a frozen block (it stays still) or one with nothing to remove: no singularity to watch
-    if (rank >= b.size || rank == 0) continue;
-    // the generic_rank-th singular value, 0 when the rank has dropped below it
-    const int g = std::max(b.generic_rank, 1);
-    const double lmin = rank < g ? 0.0 : lam[b.rows - g], lmax = lam[b.rows - 1];
-    const double r = lmax > 0.0 ? std::sqrt(std::max(lmin, 0.0) / lmax) : 0.0;
+    // a frozen block (it stays still) or one with nothing to remove anywhere: no singularity
+    if (rank >= b.size || b.generic_rank == 0) continue;
+    // the generic_rank-th singular value, 0 when the rank has dropped below it; for generic rank
+    // 1 the largest against its generic size
+    const int g = b.generic_rank;
+    const double lmin = rank < g ? 0.0 : lam[b.rows - g], lmax = std::max(lam[b.rows - 1], 0.0);
+    double r = 0.0;
+    if (g == 1)
+      r = b.sigma_scale > 0.0 ? std::sqrt(lmax) / b.sigma_scale : 0.0;
+    else
+      r = lmax > 0.0 ? std::sqrt(std::max(lmin, 0.0) / lmax) : 0.0;
     ratio = std::min(ratio, r);
   }
   return ratio;
@@ -410,10 +429,10 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       // the coupling has full column rank: no joint motion of this block is reactionless
       ++rep.frozen_blocks;
       th.setZero();
-    } else if (const double ratio = b.sigma_max > 0.0 ? b.sigma_min / b.sigma_max : 0.0;
-               b.rank == b.rows && ratio < o.damping_threshold) {
+    } else if (b.generic_rank > 0 && b.rank == b.generic_rank && b.sigmaRatio() < o.damping_threshold) {
       // damped least squares: remove u_k u_k^T with weight s_k^2 / (s_k^2 + lambda^2), u_k the
-      // left singular vectors of A^T = Q R = (Q U) S V^T
+      // left singular vectors of A^T = Q R = (Q U) S V^T (at the block's generic rank, which is
+      // below its rows for a structurally rank-deficient block: the rest of the rows are empty)
       rep.damped = true;
       rws.svd.compute(b.R.topRows(b.rank), Eigen::ComputeFullU);
       const auto& U = rws.svd.matrixU();
@@ -421,7 +440,7 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       // the damping from these singular values, the ones jointAcceleration differentiates
       b.sigma_max = s[0];
       b.sigma_min = s[b.rank - 1];
-      const double eps = o.damping_threshold * b.sigma_max;
+      const double eps = o.damping_threshold * b.dampingScale();
       const double lambda2 = std::max(0.0, eps * eps - b.sigma_min * b.sigma_min);
       b.damped = true;
       b.lambda2 = lambda2;

@@ -19,6 +19,9 @@
 /// revealing: rows dependent to rounding are dropped). Either way |A theta'| stays at rounding
 /// level; the singular values of A come from the small triangular factor. Below a threshold on
 /// sigma_min / sigma_max the projection is damped (damped least squares, Maciejewski-Klein).
+/// A block whose coupling is rank deficient by structure (planar arms) is measured at its generic
+/// rank: sigma_min is the generic_rank-th singular value, and a block of generic rank 1 compares
+/// |A| with its size at generic poses (Block::sigmaRatio), so both are damped and watched too.
 #include <string>
 #include <vector>
 
@@ -80,11 +83,24 @@ struct RnsWorkspace {
     /// singular values of A: sigma_min is the generic_rank-th (0 when the rank has dropped below
     /// generic_rank), so a structurally rank-deficient block is singular only where it loses more
     double sigma_max = 0.0, sigma_min = 0.0;
+    /// generic rank 1 only: the largest sigma_max over the poses that found the generic rank. Such
+    /// a block's only singularity is A -> 0 (the projector I - a a^T / |a|^2 turns ever faster),
+    /// which sigma_min / sigma_max (always 1) cannot see: its ratio is sigma_max / sigma_scale
+    double sigma_scale = 0.0;
+    /// sigma_min / sigma_max, or sigma_max / sigma_scale for generic rank 1 (which may exceed 1):
+    /// what the damping threshold and the singular event compare with (0 when the rank has dropped)
+    double sigmaRatio() const {
+      if (generic_rank == 1) return sigma_scale > 0.0 ? sigma_max / sigma_scale : 0.0;
+      return sigma_max > 0.0 ? sigma_min / sigma_max : 0.0;
+    }
+    /// the scale damped least squares sets its damping by: sigma_scale for generic rank 1, else
+    /// sigma_max (lambda^2 = (damping_threshold scale)^2 - sigma_min^2)
+    double dampingScale() const { return generic_rank == 1 ? sigma_scale : sigma_max; }
     bool sigma_exact = true;  ///< false: sigma_max is the upper bound |R|_F, sigma_min a lower bound
     int sweeps = 1;           ///< projection sweeps Q needs: 1 (Gram-Schmidt), 2 (Cholesky QR)
     // set by the last projectReactionNullSpace: how this block's rates were formed
     bool damped = false;      ///< damped least squares: theta' = zeta' - A^T (A A^T + lambda2 I)^{-1} A zeta'
-    double lambda2 = 0.0;     ///< the damping (sigma_max damping_threshold)^2 - sigma_min^2, when damped
+    double lambda2 = 0.0;     ///< the damping (dampingScale() damping_threshold)^2 - sigma_min^2, when damped
   };
   std::vector<Block> blocks;
   std::vector<int> still;  ///< joints held still: in no block (user blocks) and their followers
@@ -122,16 +138,17 @@ RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsW
 
 /// Factorises the coupling blocks only (orthonormal bases and singular values), as used by
 /// projectReactionNullSpace. Needs computeCoupling. Returns min over the watched blocks of
-/// sigma_min/sigma_max (1 when none is watched). Frozen blocks (full column rank: their joints
-/// stay still) and blocks of rank 0 (nothing to remove) are not watched: they have no singularity
-/// that could end a plan, so an antenna or pan-tilt unit on the base does not stop the arms.
+/// Block::sigmaRatio() (1 when none is watched). Frozen blocks (full column rank: their joints
+/// stay still) and blocks of generic rank 0 (nothing to remove anywhere) are not watched: they
+/// have no singularity that could end a plan, so an antenna or pan-tilt unit on the base does not
+/// stop the arms. A block whose rank drops below its generic rank (to 0 included) has ratio 0.
 /// With exact = false the singular values are computed only where the cheap lower bound
 /// |det R| / |R|_F^r on the ratio falls below the damping threshold (elsewhere the block holds
 /// the bounds), which is all the projection needs.
 double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws, bool exact = true);
 
-/// min over the watched blocks of sigma_min / sigma_max of the coupling (sigma_min the
-/// generic_rank-th singular value), from the eigenvalues of the Gram
+/// min over the watched blocks of Block::sigmaRatio() (sigma_min the generic_rank-th singular
+/// value; sigma_max / sigma_scale for generic rank 1), from the eigenvalues of the Gram
 /// matrices A A^T (iterative, Eigen's SelfAdjointEigenSolver): cheaper than factorCoupling,
 /// accurate to about eps / ratio^2 relative (some percent at a ratio of 1e-7), which suits an
 /// event threshold. Needs computeCoupling. Allocates nothing. Throws InputError when rws or ws

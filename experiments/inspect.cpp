@@ -55,11 +55,13 @@ std::string cell(double v) {
   return os.str();
 }
 
-// each arm's coupling rank as the projection sees it (per-arm blocks, in arm order), and whether
-// the block is frozen (full column rank: no motion of the arm is reactionless)
+// each arm's coupling rank as the projection sees it (per-arm blocks), and whether the block is
+// frozen (full column rank: no motion of the arm is reactionless). An arm whose joints all mimic
+// joints of another arm has no block of its own: it moves with that arm (follows names it).
 struct BlockRank {
   int rank = 0;
   bool frozen = false;
+  std::string follows;  ///< non-empty: no block; the arm whose joints lead this arm's
 };
 std::vector<BlockRank> blockRanks(const Model& model, const Workspace& ws, CouplingKind kind) {
   RnsOptions o;
@@ -67,8 +69,20 @@ std::vector<BlockRank> blockRanks(const Model& model, const Workspace& ws, Coupl
   o.coupling = kind;
   RnsWorkspace rws(model, o);
   factorCoupling(model, ws, rws);
-  std::vector<BlockRank> out;
-  for (const auto& b : rws.blocks) out.push_back({b.rank, b.rank >= b.size});
+  std::vector<BlockRank> out(model.arms.size());
+  std::vector<bool> has_block(model.arms.size(), false);
+  for (const auto& b : rws.blocks) {
+    const int a = model.armOfJoint(b.first);
+    if (a < 0) continue;
+    out[static_cast<std::size_t>(a)] = {b.rank, b.rank >= b.size, ""};
+    has_block[static_cast<std::size_t>(a)] = true;
+  }
+  for (std::size_t a = 0; a < model.arms.size(); ++a) {
+    if (has_block[a]) continue;
+    const int leader = model.mimic_leader[static_cast<std::size_t>(model.arms[a].first_joint)];
+    const int la = leader >= 0 ? model.armOfJoint(leader) : -1;
+    out[a].follows = la >= 0 ? model.arms[static_cast<std::size_t>(la)].name : "?";
+  }
   return out;
 }
 
@@ -157,7 +171,10 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
       // the arm as a per-arm RNS block: its rank and whether it is frozen, per coupling kind
       for (int k = 0; k < 2; ++k) {
         const BlockRank& br = ranks[k][static_cast<std::size_t>(&a - model.arms.data())];
-        ja["rns_block"][toString(kinds[k])] = {{"rank", br.rank}, {"frozen", br.frozen}};
+        if (!br.follows.empty())  // no block of its own: its joints mimic another arm's
+          ja["rns_block"][toString(kinds[k])] = {{"follows", br.follows}};
+        else
+          ja["rns_block"][toString(kinds[k])] = {{"rank", br.rank}, {"frozen", br.frozen}};
       }
       j["arms"].push_back(ja);
     }
@@ -226,6 +243,10 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
     for (int e : a.end_effectors) out << " " << model.frames[model.end_effectors[e]].name;
     for (int k = 0; k < 2; ++k) {
       const BlockRank& br = ranks[k][static_cast<std::size_t>(&a - model.arms.data())];
+      if (!br.follows.empty()) {  // once: the same for both coupling kinds
+        if (k == 0) out << "; no RNS block: its joints mimic arm " << br.follows << "'s and move with it";
+        continue;
+      }
       out << "; " << toString(kinds[k]) << " coupling rank " << br.rank << (br.frozen ? " (frozen)" : "");
     }
     out << "\n";

@@ -121,7 +121,13 @@ ReactionlessOptions PlanConfig::reactionlessOptions(const Model& m) const {
     std::vector<int> joints;
     auto index = [&](const std::string& name) {
       const int j = m.jointIndex(name);
-      if (j < 0) throw InputError(where + ": joint '" + name + "' does not exist in " + m.source);
+      if (j < 0) {
+        for (const auto& [locked, value] : m.locked)
+          if (locked == name)
+            throw InputError(where + ": joint '" + name + "' is locked (at " + numberText(value) +
+                             "): a locked joint is fixed and cannot be in an arm");
+        throw InputError(where + ": no moving joint '" + name + "' in " + m.source);
+      }
       return j;
     };
     for (const std::string& item : arms[a].joints) {

@@ -101,6 +101,43 @@ TEST(CliInspect, JsonHasJointLimitsUnitsAndTheBlocks) {
   EXPECT_EQ(j["arms"][2]["rns_block"]["angular"]["frozen"], false);  // 10 joints
 }
 
+// An arm whose joints all mimic another arm's has no RNS block of its own (its coupling columns
+// are folded into the leader's block): inspect says so for that arm and still gives the leader
+// arm its own block (it read the blocks by arm position, so this arm was shown another's block)
+TEST(CliInspect, AnArmOfFollowersOnlySaysItMovesWithItsLeaderArm) {
+  std::ifstream in(test::sourcePath("models/paper_dual6dof.urdf"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (int k = 1; k <= 6; ++k) {
+    const std::string head = "<joint name=\"arm_b_joint" + std::to_string(k) + "\"";
+    const std::size_t at = text.find("</joint>", text.find(head));
+    ASSERT_NE(at, std::string::npos) << head;
+    text.insert(at, "<mimic joint=\"arm_a_joint" + std::to_string(k) + "\"/>");
+  }
+  const std::string urdf = tmpDir() + "/mirrored.urdf";
+  std::ofstream(urdf) << text;
+  const CmdResult r = run("inspect --model " + urdf + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["arms"].size(), 2u);
+  for (const char* kind : {"angular", "full"}) {
+    EXPECT_EQ(j["arms"][1]["rns_block"][kind]["follows"], "arm_a") << kind;
+    EXPECT_FALSE(j["arms"][1]["rns_block"][kind].contains("rank")) << kind;
+  }
+  // arm_a's block holds arm_b's columns folded in (multiplier 1): its rank is that of the sum of
+  // the two arms' coupling columns, by an SVD here (the mirrored arms cancel in part at q = 0)
+  Eigen::MatrixXd A(3, 6);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 6; ++c) A(r, c) = j["Ht_bm"][r][c].get<double>() + j["Ht_bm"][r][c + 6].get<double>();
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues();
+  int rank = 0;
+  for (int k = 0; k < sv.size(); ++k) rank += sv[k] > 1e-9 * sv[0] ? 1 : 0;
+  EXPECT_EQ(j["arms"][0]["rns_block"]["angular"]["rank"], rank);
+  EXPECT_EQ(j["arms"][0]["rns_block"]["angular"]["frozen"], false);
+  const CmdResult t = run("inspect --model " + urdf);
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_THAT(t.out, HasSubstr("no RNS block: its joints mimic arm arm_a's and move with it"));
+}
+
 TEST(CliInspect, JsonHasTheDocumentedKeys) {
   const CmdResult r = run("inspect --model " + kModel + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -239,7 +276,7 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
       // which joints move and how fast
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_a_joint1,nosuch", "arms: 'x': joint 'nosuch' does not exist"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_a_joint1,nosuch", "arms: 'x': no moving joint 'nosuch' in"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_a_joint1 --arm y=arm_a_joint1",
        "arms: 'y': joint 'arm_a_joint1' is also in arm 'x'"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_b_joint2..arm_a_joint6", "is not on the path from the base"},
@@ -654,7 +691,7 @@ TEST(CliPlan, ArmsLocksAndTfAutoRoundTripThroughTheFile) {
     h5::File f = h5::File::openReadOnly(out);
     h5::Group cfg = f.openGroup("config");
     EXPECT_EQ(cfg.readAttributeString("arms"), "a=arm_a_joint1..arm_a_joint6");
-    EXPECT_EQ(cfg.readAttributeString("locked"), "arm_b_joint6=0.40000000000000002");
+    EXPECT_EQ(cfg.readAttributeString("locked"), "arm_b_joint6=0.4");
     EXPECT_EQ(cfg.readAttributeDouble("tf"), tf);  // the tf used
     yaml = cfg.readAttributeString("yaml");
   }

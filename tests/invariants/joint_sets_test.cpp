@@ -355,7 +355,23 @@ TEST(UserArms, BadArmsAreRefusedNamingTheArmAndTheJoint) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message("x=arm_a_joint1,nosuch").find("arms: 'x': joint 'nosuch' does not exist"), std::string::npos);
+  EXPECT_NE(message("x=arm_a_joint1,nosuch").find("arms: 'x': no moving joint 'nosuch' in"), std::string::npos);
+  EXPECT_NE(message("x=arm_a_joint1,arm_a_ee_joint").find("arms: 'x': no moving joint 'arm_a_ee_joint' in"),
+            std::string::npos);  // a fixed joint
+  {
+    // a locked joint is named as locked, with its value
+    const Model ml = parseUrdfString(paperText(), "paper", UrdfOptions{{{"arm_b_joint3", 0.4}}});
+    PlanConfig c;
+    c.arms = parseArmDefinitions("x=arm_b_joint2,arm_b_joint3", "--arm");
+    try {
+      static_cast<void>(c.reactionlessOptions(ml));
+      ADD_FAILURE() << "a locked joint in an arm was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("arms: 'x': joint 'arm_b_joint3' is locked (at 0.4): a locked joint is fixed"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   EXPECT_NE(message("x=arm_a_joint1;y=arm_a_joint1").find("arms: 'y': joint 'arm_a_joint1' is also in arm 'x'"),
             std::string::npos);
   EXPECT_NE(message("x=arm_b_joint1..arm_a_joint6").find("is not on the path from the base"), std::string::npos);

@@ -265,6 +265,16 @@ TEST(ModelInFiles, MimicRelationsAreWrittenByLeaderName) {
   EXPECT_EQ(f.openDataset("model/mimic_multiplier").units(), "joint's unit per its leader's unit, per joint_units");
 }
 
+// the locks as text (the summary and /config's locked attribute): each value in the fewest digits
+// that read back to the same double, and read back exactly
+TEST(ModelInFiles, LockedJointsAsTextAreShortAndReadBackExactly) {
+  const std::map<std::string, double> locked = {
+      {"a", 0.4}, {"b", 0.1 + 0.2}, {"c", -1e-300}, {"d", 3.0}, {"e", 2.9670597283903604}};
+  const std::string text = formatLockedJoints(locked);
+  EXPECT_EQ(text, "a=0.4;b=0.30000000000000004;c=-1e-300;d=3;e=2.9670597283903604");
+  EXPECT_EQ(parseLockedJoints(text, "t"), locked);
+}
+
 TEST(ModelInFiles, LockedJointsAreWrittenReadBackAndRebuildTheSameModel) {
   const test::TempDir dir("rnsim-model-");
   UrdfOptions lock;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include "engine/kinematics.hpp"
@@ -308,12 +309,60 @@ TEST(PlanEvents, AStructurallyRankDeficientArmIsNotSingular) {
   EXPECT_GE(r.segments.size(), 1u);
   EXPECT_GT(r.min_sigma_ratio, 1e-3);
   EXPECT_LT(r.max_angular_momentum, 1e-12);
-  // the independent check of the ratio: sigma_1 / sigma_1 of a rank-1 block is 1
+  // the independent check of the ratio: a block of generic rank 1 compares |A| (an SVD of its
+  // coupling columns) with its generic size sigma_scale
   Workspace ws(model);
   forwardKinematics(model, ws, BasePose{}, Eigen::Map<const VecX>(cfg.q0.data(), 6));
   computeCoupling(model, ws);
-  EXPECT_NEAR(couplingSigmaRatio(model, ws, rws), 1.0, 1e-9);
-  EXPECT_NEAR(factorCoupling(model, ws, rws), 1.0, 1e-12);
+  double expected = 1.0;
+  for (const auto& b : rws.blocks) {
+    ASSERT_GT(b.sigma_scale, 0.0);
+    const Eigen::MatrixXd A = ws.Ht_bm.middleCols(b.first, b.size);
+    expected = std::min(expected, Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()[0] / b.sigma_scale);
+  }
+  EXPECT_NEAR(couplingSigmaRatio(model, ws, rws), expected, 1e-9);
+  EXPECT_NEAR(factorCoupling(model, ws, rws), expected, 1e-12);
+}
+
+// A block of generic rank 1 has one singularity, A -> 0 (the projector I - a a^T / |a|^2 turns
+// ever faster there), which sigma_min / sigma_max (always 1) could never flag: the watch compares
+// |A| with its generic size instead. With singular_stop between the ratio at the start and its
+// smallest along the plan, the plan stops as singular where an independent SVD of the coupling
+// puts the ratio at singular_stop.
+TEST(PlanEvents, AGenericRankOneBlockStopsAsSingularWhereItsCouplingShrinks) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/planar_arms.urdf"));
+  const RnsWorkspace rws(model, RnsOptions{});
+  auto ratioAt = [&](const VecX& q) {
+    Workspace ws(model);
+    forwardKinematics(model, ws, BasePose{}, q);
+    computeCoupling(model, ws);
+    double r = std::numeric_limits<double>::infinity();
+    for (const auto& b : rws.blocks) {
+      const Eigen::MatrixXd A = ws.Ht_bm.middleCols(b.first, b.size);
+      r = std::min(r, Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()[0] / b.sigma_scale);
+    }
+    return r;
+  };
+  PlanConfig cfg;
+  cfg.q0 = {0.1, 0.2, 0.3, 0.1, 0.2, 0.3};
+  cfg.qf = {2.0, 2.2, 2.4, -1.5, -2.0, -2.4};
+  cfg.tf = 3.0;
+  cfg.max_segments = 1;
+  cfg.singular_stop = 0.0;  // off: the ratio along the whole segment
+  const PlanResult free = runPlan(model, cfg);
+  ASSERT_FALSE(free.state.empty());
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), 6);
+  double lowest = ratioAt(q0);
+  for (const VecX& y : free.state) lowest = std::min(lowest, ratioAt(y.tail(6)));
+  const double start = ratioAt(q0);
+  // (the ratio of a generic-rank-1 block may exceed 1; singular_stop is below 1)
+  const double top = std::min(start, 0.999);
+  ASSERT_LT(lowest, 0.9 * top) << "this path does not shrink the coupling: choose another goal";
+  cfg.singular_stop = 0.5 * (lowest + top);
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::Singular);
+  ASSERT_FALSE(r.state.empty());
+  EXPECT_NEAR(ratioAt(r.state.back().tail(6)), cfg.singular_stop, 1e-6);
 }
 
 }  // namespace

@@ -40,6 +40,10 @@ const Variant kVariants[] = {
     {"PerArmAngularDamped", RnsMode::PerArm, CouplingKind::Angular, 0.9},
     {"CombinedFullDamped", RnsMode::Combined, CouplingKind::Full, 0.9},
     {"CombinedAngularDamped", RnsMode::Combined, CouplingKind::Angular, 0.9},
+    // above 1: damped wherever a block is watched (the ratio is at most 1), the planar arms'
+    // blocks of generic rank 1 included
+    {"PerArmAngularDampedEverywhere", RnsMode::PerArm, CouplingKind::Angular, 2.0},
+    {"CombinedFullDampedEverywhere", RnsMode::Combined, CouplingKind::Full, 2.0},
 };
 
 class JointAccelerationEveryModel : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
@@ -57,7 +61,7 @@ TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
   RnsWorkspace rws(model, o.rns);
   std::mt19937 rng(4);
   const int n = model.njoints;
-  int checked = 0, damped = 0, still = 0;
+  int checked = 0, damped = 0, still = 0, watched = 0;
   std::set<int> ranks;
   for (int trial = 0; trial < 10; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
@@ -73,7 +77,10 @@ TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
       forwardKinematics(model, ws, BasePose{}, s.q);
       computeCoupling(model, ws);
       factorCoupling(model, ws, rws);
-      for (const auto& b : rws.blocks) ranks.insert(b.rank >= b.size ? -1 : b.rank);
+      for (const auto& b : rws.blocks) {
+        ranks.insert(b.rank >= b.size ? -1 : b.rank);
+        if (b.generic_rank > 0 && b.rank == b.generic_rank && b.rank < b.size) ++watched;
+      }
     }
     const VecX thd = f.tail(n);
     // g(e) = theta'(t + e, theta + e theta'): g'(0) is the total derivative (4-point stencil)
@@ -100,8 +107,13 @@ TEST_P(JointAccelerationEveryModel, MatchesTotalDerivativeOfTheRates) {
     EXPECT_TRUE(test::isClose(qdd, fd, 1e-8 * fd.norm(), 0.0)) << "trial " << trial;
   }
   EXPECT_GT(checked + still, 5);
-  // the damped variants exercise damped least squares wherever a block has full row rank
+  // the damped variants exercise damped least squares where a block has full row rank (0.9), and
+  // wherever a block is watched at its generic rank (above 1), below full row rank included: the
+  // planar arms' blocks of rank 1 of 3 (angular) and 3 of 6 (full)
   if (v.damping_threshold > 0.5 && ranks.count(v.coupling == CouplingKind::Angular ? 3 : 6)) {
+    EXPECT_GT(damped, 0);
+  }
+  if (v.damping_threshold > 1.0 && watched > 0) {
     EXPECT_GT(damped, 0);
   }
   if (v.damping_threshold < 0.5) {

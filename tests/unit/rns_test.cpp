@@ -2,9 +2,15 @@
 // projector properties (idempotent, theta' orthogonal to the row space), every variant and model.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+#include <string>
+
+
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 #include "engine/rns.hpp"
+#include "engine/urdf.hpp"
 #include "engine/error.hpp"
 #include "tests/support/fixture.hpp"
 
@@ -182,6 +188,27 @@ TEST(RnsWorkspace, OwnsItsOptionsAndRefusesAnotherModel) {
   RnsWorkspace comb(tri, o);
   EXPECT_TRUE(comb.fits(tri));
   EXPECT_FALSE(comb.fits(dual));
+}
+
+// the same joints with other mimic relations are another model: a workspace whose held-still
+// joints include a follower of a moving joint (user blocks: arm_a moves, arm_b stays) does not fit
+TEST(RnsWorkspace, RefusesTheSameJointsWithOtherMimicRelations) {
+  const Model dual = test::loadModel("paper_dual6dof.urdf");
+  std::ifstream in(test::sourcePath("models/paper_dual6dof.urdf"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t at = text.find("</joint>", text.find("<joint name=\"arm_b_joint6\""));
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at, "<mimic joint=\"arm_a_joint6\"/>");
+  const Model mimic = parseUrdfString(text, "mimic");
+  ASSERT_EQ(mimic.njoints, dual.njoints);
+  RnsOptions o;
+  o.blocks = {{0, 1, 2, 3, 4, 5}};  // arm_a; arm_b held still
+  RnsWorkspace plain(dual, o);
+  EXPECT_TRUE(plain.fits(dual));
+  EXPECT_FALSE(plain.fits(mimic));  // arm_b_joint6 would be still while its leader moves
+  RnsWorkspace folded(mimic, o);     // arm_b_joint6 a follower in arm_a's block
+  EXPECT_TRUE(folded.fits(mimic));
+  EXPECT_FALSE(folded.fits(dual));
 }
 
 }  // namespace
