@@ -75,3 +75,9 @@ endif()
 # ---- an independent reading of the model files (Python + numpy, no rnsim code) ----
 add_test(NAME check_models_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_models.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# ---- scripts/plot_run.py (figures of any plan or simulation file) on files rnsim writes here ----
+add_test(NAME plot_run_py
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/plot_run_test.py
+                 $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_run_py PROPERTIES TIMEOUT 300)
