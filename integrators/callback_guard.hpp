@@ -11,14 +11,22 @@
 #include <string>
 #include <utility>
 
+#include "integrators/wall_budget.hpp"
+
 namespace rnsim::detail {
 
 class CallbackGuard {
  public:
-  /// Calls fn() (returning a status) unless an earlier callback failed; exceptions are kept.
+  explicit CallbackGuard(double max_wall_seconds = 0.0) : budget_(max_wall_seconds) {}
+  /// Calls fn() (returning a status) unless an earlier callback failed; exceptions are kept. Once
+  /// the wall-clock budget has run out the callback fails with its NumericalError kept.
   template <class Fn>
   int run(const char* callback, double t, Fn&& fn) noexcept {
     if (pending_ || failed_in_ != nullptr) return -1;
+    if (budget_.exhausted()) {
+      pending_ = std::make_exception_ptr(budget_.error(t));
+      return -1;
+    }
     try {
       const int status = fn();
       if (status < 0 && failed_in_ == nullptr) {
@@ -54,6 +62,7 @@ class CallbackGuard {
   }
 
  private:
+  WallBudget budget_;
   std::exception_ptr pending_;
   const char* failed_in_ = nullptr;
   int failed_status_ = 0;

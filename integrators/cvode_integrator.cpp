@@ -98,7 +98,7 @@ struct CvodeIntegrator::Impl {
   const int n;
   const int nroots;
   sundials_compat::MessageLog log;
-  detail::CallbackGuard guard;  // callbacks run through it (callback_guard.hpp)
+  detail::CallbackGuard guard{opt.max_wall_seconds};  // callbacks run through it (callback_guard.hpp)
   detail::SolverRun run{kCvodeApi, log, guard};  // reset / stop time / advance bookkeeping
 
   // ---- SUNDIALS objects, destroyed in reverse order: cvode_mem first, the context last ----

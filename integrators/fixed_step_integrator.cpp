@@ -194,6 +194,7 @@ AdvanceStatus FixedStepIntegrator::advanceImpl(double tout, double* y, double* t
          << " steps taken before reaching tout = " << tout << " (t = " << tb_ << ")";
       throw NumericalError(os.str());
     }
+    if (budget_.exhausted()) throw budget_.error(tb_);
     step();
   }
 }

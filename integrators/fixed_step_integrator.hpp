@@ -17,6 +17,7 @@
 
 #include "integrators/integrator.hpp"
 #include "integrators/ode_problem.hpp"
+#include "integrators/wall_budget.hpp"
 
 namespace rnsim {
 
@@ -64,6 +65,7 @@ class FixedStepIntegrator final : public Integrator {
 
   OdeProblem& problem_;
   const IntegratorOptions opt_;
+  detail::WallBudget budget_{opt_.max_wall_seconds};
   const detail::ButcherTableau& tab_;
   const int n_;
   const int nroots_;

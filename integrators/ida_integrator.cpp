@@ -68,7 +68,7 @@ struct IdaIntegrator::Impl {
   const IntegratorOptions opt;
   const int n;
   sundials_compat::MessageLog log;
-  detail::CallbackGuard guard;  // the residual runs through it (callback_guard.hpp)
+  detail::CallbackGuard guard{opt.max_wall_seconds};  // the residual runs through it (callback_guard.hpp)
   detail::SolverRun run{kIdaApi, log, guard};  // reset / stop time / advance bookkeeping
 
   ContextPtr ctx;

@@ -112,6 +112,12 @@ double effectiveNonlinearConvergenceCoef(const IntegratorOptions& o) {
 
 namespace {
 
+// a budget the steady clock can hold (nanoseconds in 64 bits: about 292 years)
+void checkWallBudget(const IntegratorOptions& o) {
+  if (!(o.max_wall_seconds >= 0.0 && o.max_wall_seconds <= 1e9))
+    badOption("max_wall_seconds", "must be in [0, 1e9] s", o.max_wall_seconds);
+}
+
 // the options CVODE and IDA share: tolerances, step and order bounds
 void checkAdaptiveOptions(int n, const IntegratorOptions& o) {
   if (!(o.max_steps > 0)) badOption("max_steps", "must be > 0", o.max_steps);
@@ -160,6 +166,7 @@ void checkOptions(const OdeProblem& problem, const IntegratorOptions& o) {
     badOption("method", "ida solves differential-algebraic problems only (rnsim simulate)", "ida");
   }
   if (!(o.max_steps > 0)) badOption("max_steps", "must be > 0", o.max_steps);
+  checkWallBudget(o);
 
   if (!isAdaptive(o.method)) {
     // fixed-step methods: only dt matters (rtol and atol are ignored)
@@ -201,6 +208,7 @@ void checkOptions(const DaeProblem& problem, const IntegratorOptions& o) {
   if (o.method != Method::IDA) {
     badOption("method", "a differential-algebraic problem needs ida", toString(o.method));
   }
+  checkWallBudget(o);
   checkAdaptiveOptions(n, o);
   if (o.nonlinear != NonlinearSolverKind::Newton) {
     badOption("nonlinear", "ida iterates by Newton only", toString(o.nonlinear));

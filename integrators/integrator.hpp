@@ -61,6 +61,11 @@ struct IntegratorOptions {
   std::vector<double> atol_vector;
   /// maximum internal steps per call of advance (CVodeSetMaxNumSteps), > 0
   long max_steps = 500000;
+  /// wall-clock budget of the integrator, s, from its construction; 0 = none. Once it has run
+  /// out, advance throws NumericalError "max_wall_seconds: ... ran out at t = ..." (CVODE and IDA
+  /// notice it in their next callback, the fixed-step methods before their next step), so no
+  /// input makes a run go on without end
+  double max_wall_seconds = 3600.0;
   /// maximum |h| (CVodeSetMaxStep); 0 = unbounded
   double max_step = 0.0;
   /// first step (CVodeSetInitStep); 0 = CVODE's estimate

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -447,6 +448,30 @@ TEST(CliSimulate, SolverFailureExitsOneWithOneLineAndWritesNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(exists(out));
   }
+}
+
+// extreme gains (kp 1e8 without damping: an oscillation of ~1e4 rad/s to resolve over the whole
+// plan) crawl for many minutes; the wall-clock budget ends such a run as a numerical failure
+// naming the time it reached, one line, nothing written (no temporary file either), soon after
+// the budget; the plan takes the same option
+TEST(CliSimulate, AWallClockBudgetEndsACrawlingSimulation) {
+  const std::string plan = tmpDir() + "/for_sim_budget.h5";
+  ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);
+  const std::string out = tmpDir() + "/budget/sim.h5";
+  ASSERT_EQ(system(("mkdir -p " + tmpDir() + "/budget").c_str()), 0);
+  const auto start = std::chrono::steady_clock::now();
+  const CmdResult r = run("simulate --plan " + plan + " --out " + out + " --kp 1e8 --max-wall-seconds 1");
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("rnsim: numerical failure: max_wall_seconds: the run's wall-clock budget of 1 s ran out at t = "));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_LT(took, 30.0);
+  EXPECT_FALSE(exists(out));
+  EXPECT_EQ(system(("test -z \"$(ls -A " + tmpDir() + "/budget)\"").c_str()), 0) << "a file was left behind";
+  const CmdResult p = run(planArgs(tmpDir() + "/budget/plan.h5", "--max-wall-seconds 1e-9"));
+  EXPECT_EQ(p.status, 1) << p.err;
+  EXPECT_THAT(p.err, HasSubstr("wall-clock budget of 1e-09 s ran out at t = "));
+  EXPECT_EQ(system(("test -z \"$(ls -A " + tmpDir() + "/budget)\"").c_str()), 0) << "a file was left behind";
 }
 
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {

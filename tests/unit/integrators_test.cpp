@@ -3,6 +3,7 @@
 // sparse Jacobian against an analytic one, and heap allocation in the stepping loop (none but
 // SUNDIALS' dense difference-quotient Jacobian, counted with malloc). IDA is
 // tested on an oscillator written as a semi-explicit index-1 DAE.
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
@@ -972,6 +973,82 @@ struct DaeOscillator : DaeProblem {
 };
 
 IntegratorOptions idaOptions() { return adaptive(Method::IDA); }
+
+// ---- the wall-clock budget ----
+
+// spins for about 20 microseconds per evaluation: a run to t = 1e6 with steps of at most 1e-3
+// would take hours
+void spin() {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(20);
+  while (std::chrono::steady_clock::now() < until) {
+  }
+}
+struct SlowOscillator : Oscillator {
+  int rhs(double t, const double* y, double* ydot) override {
+    spin();
+    return Oscillator::rhs(t, y, ydot);
+  }
+};
+struct SlowDaeOscillator : DaeOscillator {
+  int residual(double t, const double* y, const double* yp, double* r) override {
+    spin();
+    return DaeOscillator::residual(t, y, yp, r);
+  }
+};
+
+// advance(1e6) under a budget of 0.2 s: a NumericalError naming the budget and a time reached
+// past 0, thrown soon after the budget (well before the run could end)
+template <class Problem>
+void expectBudgetStops(Problem& p, IntegratorOptions o, std::vector<double> y) {
+  SCOPED_TRACE(toString(o.method));
+  o.max_wall_seconds = 0.2;
+  o.max_steps = 1000000000;
+  o.max_step = 1e-3;
+  o.dt = 1e-3;
+  const auto start = std::chrono::steady_clock::now();
+  auto integ = makeIntegrator(p, o);
+  double t = 0.0;
+  integ->reset(0.0, y.data());
+  try {
+    integ->advance(1e6, y.data(), &t);
+    ADD_FAILURE() << "no exception";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("max_wall_seconds: the run's wall-clock budget of 0.2 s ran out at t = ", 0), 0u) << what;
+    const double reached = std::strtod(what.c_str() + what.find("at t = ") + 7, nullptr);
+    EXPECT_GT(reached, 0.0) << what;
+    EXPECT_LT(reached, 1e6) << what;
+  }
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GE(took, 0.2);
+  EXPECT_LT(took, 5.0);
+}
+
+TEST(WallBudget, EveryMethodStopsSoonAfterItsBudgetNamingTheTimeReached) {
+  for (const Method m : {Method::Adams, Method::BDF, Method::RK4, Method::Euler}) {
+    SlowOscillator p;
+    IntegratorOptions o = adaptive(m);
+    o.method = m;
+    expectBudgetStops(p, o, {1.0, 0.0});
+  }
+  SlowDaeOscillator dae;
+  expectBudgetStops(dae, idaOptions(), {1.0, 0.0, -1.0});
+}
+
+TEST(WallBudget, OutsideItsRangeIsAnInputErrorNamingTheOption) {
+  Decay p;
+  for (const double bad : {-1.0, 2e9, std::nan("")}) {
+    IntegratorOptions o = adaptive(Method::Adams);
+    o.max_wall_seconds = bad;
+    try {
+      makeIntegrator(p, o);
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("max_wall_seconds"), std::string::npos) << e.what();
+    }
+  }
+}
+
 
 TEST(Ida, OscillatorMatchesCosSinAndKeepsTheConstraint) {
   DaeOscillator p;
