@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/error.hpp"
+#include "engine/file_kind.hpp"
 
 namespace rnsim {
 namespace {
@@ -124,6 +125,8 @@ class Composer {
 void Composer::readPart(const std::string& relative, const std::string& key, UrdfPart& part) const {
   const std::filesystem::path p(relative);
   part.path = (p.is_absolute() || dir_.empty() ? p : dir_ / p).string();
+  if (const std::string kind = notRegularFile(part.path); !kind.empty())
+    throw IoError(file_ + ": key '" + key + "': " + part.path + ": is " + kind + ", not a regular file");
   std::ifstream in(part.path, std::ios::binary);
   if (!in) throw IoError(file_ + ": key '" + key + "': " + part.path + ": cannot open the model file");
   std::ostringstream ss;
@@ -233,6 +236,7 @@ tinyxml2::XMLElement* Composer::baseBody(const YAML::Node& base) {
 
 std::string Composer::run() {
   YAML::Node root;
+  requireRegularFile<IoError>(file_);
   try {
     root = YAML::LoadFile(file_);
   } catch (const YAML::BadFile&) {

@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "engine/error.hpp"
+#include "engine/file_kind.hpp"
 
 namespace rnsim {
 namespace {
@@ -550,6 +551,7 @@ Model parseUrdfString(const std::string& text, const std::string& source, const 
 }
 
 Model parseUrdfFile(const std::string& path, const UrdfOptions& options) {
+  requireRegularFile<ModelError>(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path + ": cannot open the model file");
   std::ostringstream ss;

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "engine/error.hpp"
+#include "engine/file_kind.hpp"
 
 namespace rnsim::cli {
 
@@ -94,6 +95,7 @@ void checkOutputFile(const std::string& out, const std::string& where, const std
 
 std::vector<std::string> compositionSources(const std::string& yaml_path) {
   std::vector<std::string> sources;
+  if (!notRegularFile(yaml_path).empty()) return sources;  // its reader refuses it
   try {
     const YAML::Node root = YAML::LoadFile(yaml_path);
     if (!root.IsMap()) return sources;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/error.hpp"
+#include "engine/file_kind.hpp"
 #include "experiments/cli_util.hpp"
 
 namespace rnsim {
@@ -104,6 +105,7 @@ GivenValues readYamlConfig(const std::string& path) { return readYamlConfig(path
 GivenValues readYamlConfig(const std::string& path, const ConfigSchema& schema) {
   GivenValues given;
   YAML::Node root;
+  requireRegularFile<IoError>(path);
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {

@@ -4,6 +4,7 @@
 /// carrying the innermost message of HDF5's error stack.
 #include "experiments/io/h5.hpp"
 
+#include "engine/file_kind.hpp"
 #include "experiments/io/temp_files.hpp"
 
 #include <fcntl.h>
@@ -1457,6 +1458,7 @@ File File::create(const std::string& final_path) {
 }
 
 File File::openReadOnly(const std::string& path) {
+  requireRegularFile<IoError>(path);  // a FIFO would block HDF5's open
   silenceHdf5();
   auto state = std::make_shared<FileState>();
   state->path = path;

@@ -39,9 +39,10 @@ std::string tmpDir() {
   return dir.path();
 }
 
+// every run under timeout(1): a hang fails its test (exit 137) instead of stopping the suite
 CmdResult run(const std::string& args) {
   const std::string err_file = tmpDir() + "/stderr.txt";
-  const std::string cmd = binary() + " " + args + " 2>" + err_file;
+  const std::string cmd = "timeout -s KILL 120 " + binary() + " " + args + " 2>" + err_file;
   CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -472,6 +473,38 @@ TEST(CliSimulate, AWallClockBudgetEndsACrawlingSimulation) {
   EXPECT_EQ(p.status, 1) << p.err;
   EXPECT_THAT(p.err, HasSubstr("wall-clock budget of 1e-09 s ran out at t = "));
   EXPECT_EQ(system(("test -z \"$(ls -A " + tmpDir() + "/budget)\"").c_str()), 0) << "a file was left behind";
+}
+
+// an input path that is not a regular file is refused before it is opened: a FIFO would block
+// the open until a writer came (a hang: every run is under timeout(1), whose kill is exit 137),
+// /dev/zero would be read without end, a directory misleads
+TEST(Cli, InputsThatAreNotRegularFilesAreRefusedAtOnce) {
+  const std::string dir = tmpDir() + "/not_regular";
+  const std::string fifo = dir + "/pipe";
+  ASSERT_EQ(system(("mkdir -p " + dir + " && rm -f " + fifo + " && mkfifo " + fifo).c_str()), 0);
+  // a configuration and a composition naming the FIFO as their model
+  std::ofstream(dir + "/cfg.yaml") << "model: pipe\nq0: [" << kQ0 << "]\nqf: [" << kQf << "]\n";
+  std::ofstream(dir + "/compose.yaml") << "base: {mass: 100, box: [1, 1, 1]}\n"
+                                          "arms:\n  - {urdf: pipe, prefix: a_}\n";
+  const std::string out = dir + "/out.h5";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"plan --config " + fifo + " --out " + out, fifo + ": is a FIFO (named pipe), not a regular file"},
+      {"plan --model " + fifo + " --q0 0 --qf 0 --out " + out, fifo + ": is a FIFO (named pipe), not a regular file"},
+      {"plan --config " + dir + "/cfg.yaml --out " + out, "pipe: is a FIFO (named pipe), not a regular file"},
+      {"inspect --model " + dir + "/compose.yaml", "pipe: is a FIFO (named pipe), not a regular file"},
+      {"simulate --plan " + fifo + " --out " + out, fifo + ": is a FIFO (named pipe), not a regular file"},
+      {"compose " + fifo + " --out " + dir + "/x.urdf", fifo + ": is a FIFO (named pipe), not a regular file"},
+      {"inspect --model /dev/zero", "/dev/zero: is a device, not a regular file"},
+      {"inspect --model " + dir, dir + ": is a directory, not a regular file"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    expectRejected(c.args, c.message);
+  }
+  EXPECT_FALSE(exists(out));
 }
 
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
