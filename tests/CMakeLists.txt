@@ -81,3 +81,9 @@ add_test(NAME plot_run_py
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/plot_run_test.py
                  $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_run_py PROPERTIES TIMEOUT 300)
+
+# ---- scripts/stress.sh --quick: long plans streamed (peak memory within 1.5x + 20 MB at 10x the
+# samples), oversized runs refused, a crawling simulation ended by its wall-clock budget, a full
+# tmpfs (where mounting is allowed) ----
+add_test(NAME stress_quick COMMAND ${PROJECT_SOURCE_DIR}/scripts/stress.sh --quick $<TARGET_FILE:rnsim>)
+set_tests_properties(stress_quick PROPERTIES TIMEOUT 300)
