@@ -6,13 +6,14 @@ add_library(rnsim_cli STATIC
   plan_config.cpp
   plan_output.cpp
   simulate.cpp
+  sweep.cpp
   trajectory_writer.cpp
   version_info.cpp
 )
 target_include_directories(rnsim_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(rnsim_cli
   PUBLIC rnsim::planning rnsim::urdf rnsim::io nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp tinyxml2::tinyxml2 rnsim_warnings)
+  PRIVATE yaml-cpp tinyxml2::tinyxml2 Threads::Threads rnsim_warnings)
 # yaml-cpp's headers have no version macro: `rnsim --version` reports its CMake package's
 target_compile_definitions(rnsim_cli PRIVATE RNSIM_VERSION="${PROJECT_VERSION}"
                                              RNSIM_YAML_CPP_VERSION="${yaml-cpp_VERSION}")

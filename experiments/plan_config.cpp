@@ -103,7 +103,6 @@ void applyPlanValues(PlanJob& job, const GivenValues& given) {
 GivenValues readYamlConfig(const std::string& path) { return readYamlConfig(path, planConfigSchema()); }
 
 GivenValues readYamlConfig(const std::string& path, const ConfigSchema& schema) {
-  GivenValues given;
   YAML::Node root;
   requireRegularFile<IoError>(path);
   try {
@@ -114,12 +113,19 @@ GivenValues readYamlConfig(const std::string& path, const ConfigSchema& schema) 
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(path + ": expected a mapping of option names to values");
+  return readYamlMapping(root, path, "", schema);
+}
+
+GivenValues readYamlMapping(const YAML::Node& root, const std::string& path, const std::string& prefix,
+                            const ConfigSchema& schema) {
+  GivenValues given;
   const std::vector<std::string>& keys = schema.keys;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key_name = kv.first.as<std::string>();
+    const std::string key = prefix + key_name;  // as messages name it
     const YAML::Node& val = kv.second;
     std::string text;
-    if (val.IsMap() && schema.mapping_keys.count(key)) {
+    if (val.IsMap() && schema.mapping_keys.count(key_name)) {
       for (const auto& item : val) {
         const std::string name = item.first.as<std::string>();
         std::string v;
@@ -148,12 +154,12 @@ GivenValues readYamlConfig(const std::string& path, const ConfigSchema& schema) 
     } else {
       throw InputError(path + ": key '" + key + "': expected a value or a list");
     }
-    if (std::find(keys.begin(), keys.end(), key) == keys.end())
+    if (std::find(keys.begin(), keys.end(), key_name) == keys.end())
       throw InputError(path + ": unknown key '" + key + "'");
     // a relative path in the file is relative to the file's directory (docs/cli.md), so that the
     // file works from any working directory
-    if (schema.path_keys.count(key)) text = cli::relativeToFileOf(path, text);
-    given[key] = {text, path + ": key '" + key + "'"};
+    if (schema.path_keys.count(key_name)) text = cli::relativeToFileOf(path, text);
+    given[key_name] = {text, path + ": key '" + key + "'"};
   }
   return given;
 }

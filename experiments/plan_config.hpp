@@ -12,6 +12,10 @@
 #include "planning/options.hpp"
 #include "planning/planner.hpp"
 
+namespace YAML {
+class Node;
+}
+
 namespace rnsim {
 
 /// What `rnsim plan` runs: the planner's values and the files the front end reads and writes.
@@ -45,6 +49,10 @@ const ConfigSchema& simulateConfigSchema();
 GivenValues readYamlConfig(const std::string& path, const ConfigSchema& schema);
 /// readYamlConfig(path, planConfigSchema()).
 GivenValues readYamlConfig(const std::string& path);
+/// The values of one YAML mapping of a file (path, for messages and relative paths), as
+/// readYamlConfig reads its top level; keys are named prefix + key in messages ("base.tf").
+GivenValues readYamlMapping(const YAML::Node& map, const std::string& path, const std::string& prefix,
+                            const ConfigSchema& schema);
 
 /// A bool as the option table reads one (true/1/yes/on, false/0/no/off); throws InputError
 /// "WHERE: problem".

@@ -25,9 +25,11 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -46,6 +48,7 @@
 #include "planning/options.hpp"
 #include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
+#include "experiments/sweep.hpp"
 
 namespace {
 
@@ -88,6 +91,14 @@ const FrontOption kComposeOptions[] = {
     {"out", "path", "URDF output file (required); written under a temporary name, renamed when complete; "
                     "never one of the inputs (the composition file, the URDF files it names)"},
     {"force", "flag", "replace the output file if it exists; without it an existing output is refused"},
+};
+const FrontOption kSweepOptions[] = {
+    {"out", "path", "HDF5 results file, one row per case (required unless --dry-run); written under a "
+                    "temporary name, renamed when complete"},
+    {"threads", "integer", "worker threads (default 0: every core)"},
+    {"force", "flag", "replace the results file if it exists; without it an existing one is refused"},
+    {"dry-run", "flag", "print the number of cases and the first few as the plan options they expand to, "
+                        "after checking every case; run nothing"},
 };
 const FrontOption kSimulateFrontOptions[] = {
     {"plan", "path", "plan file written by `rnsim plan` (required, here or in the config file)"},
@@ -408,6 +419,65 @@ int runComposeCommand(const ComposeArgs& a) {
   return 0;
 }
 
+struct SweepArgs {
+  std::string file;
+  SweepOptions o;
+};
+
+int runSweepCommand(const SweepArgs& a) {
+  const SweepDefinition def = readSweepFile(a.file);
+  PlanJob base;
+  applyPlanValues(base, def.base);
+  if (base.model.empty()) throw InputError(a.file + ": key 'base': 'model' is required");
+  const std::string model_where = def.base.at("model").where;
+  checkInputFile(base.model, model_where, "model file");
+  if (a.o.threads < 0) throw InputError("--threads: must be >= 0 (0: every core)");
+  if (!a.o.dry_run) {
+    if (a.o.out.empty()) throw InputError("--out: required (or --dry-run)");
+    std::vector<cli::InputFile> inputs = {{"the sweep file", a.file}};
+    addModelInputs(inputs, base.model, model_where);
+    cli::checkOutputFile(a.o.out, "--out", inputs, a.o.force);
+  }
+  const Model model = loadModelFile(base.model, UrdfOptions{base.locked});
+  for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
+  const SweepCases cases(def, model);
+  if (a.o.dry_run) {
+    // every case checked as the run would, then the first few shown
+    for (long long i = 0; i < cases.size(); ++i) {
+      PlanJob job;
+      applyPlanValues(job, cases.values(i));
+      job.plan.validate(model);
+    }
+    std::cout << cases.size() << " cases (combine " << (def.zip ? "zip" : "product") << ")\n";
+    for (long long i = 0; i < std::min(cases.size(), 5LL); ++i) {
+      std::cout << "case " << i << ":";
+      for (const auto& [key, value] : cases.values(i)) std::cout << " --" << dashed(key) << " " << value.text;
+      std::cout << "\n";
+    }
+    return 0;
+  }
+  io::installSignalCleanup();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<SweepRow> rows = runSweep(cases, model, a.o);
+  writeSweepFile(a.o.out, cases, rows);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json j;
+  j["out"] = a.o.out;
+  j["cases"] = rows.size();
+  std::map<std::string, long long> reasons;
+  long long reached = 0;
+  for (const SweepRow& r : rows) {
+    ++reasons[r.stop_reason];
+    reached += r.goal_reached ? 1 : 0;
+  }
+  j["goal_reached"] = reached;
+  j["stop_reasons"] = reasons;
+  j["wall_seconds"] = wall;
+  j["cases_per_second"] = wall > 0.0 ? static_cast<double>(rows.size()) / wall : 0.0;
+  std::cout << std::setprecision(17) << j.dump() << "\n";
+  return 0;
+}
+
 // ---- docs/cli.md ----
 
 std::string cell(std::string text) {
@@ -508,6 +578,13 @@ std::string optionsMarkdown() {
         "this text. Prints a JSON summary (out, robot, joints, arms, total_mass).\n\n"
      << kTableHead << "| `FILE` | path | | | composition file (YAML; required, positional) |\n";
   frontRows(os, kComposeOptions);
+  os << "\n## rnsim sweep\n\n"
+        "Runs the cases of a sweep file (`base:` the options of plan as its config file takes them,\n"
+        "`vary:` the axes, `combine`, `count`, `seed`; docs/sweeps.md) in process and writes one row\n"
+        "per case to one HDF5 file. Prints a JSON summary (out, cases, goal_reached, stop_reasons,\n"
+        "wall_seconds, cases_per_second).\n\n"
+     << kTableHead << "| `FILE` | path | | | sweep file (YAML; required, positional) |\n";
+  frontRows(os, kSweepOptions);
   return os.str();
 }
 
@@ -611,6 +688,19 @@ int main(int argc, char** argv) {
   compose->add_option("--out", ca.out, frontHelp(kComposeOptions, "out"))->type_name("PATH");
   compose->add_flag("--force", ca.force, frontHelp(kComposeOptions, "force"));
 
+  SweepArgs wa;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep",
+      "Run many plans from one sweep file (base options, axes to vary, combined as a product or "
+      "zipped; docs/sweeps.md) in process on worker threads, and write one row of results per case "
+      "to one HDF5 file. Every case is checked before any runs. Exit 0 when every case ran (whatever "
+      "its outcome: see the stop_reason column), 2 bad sweep file (nothing written), 1 internal failure.");
+  sweep->add_option("file", wa.file, "sweep file (YAML)")->required();
+  sweep->add_option("--out", wa.o.out, frontHelp(kSweepOptions, "out"))->type_name("PATH");
+  sweep->add_option("--threads", wa.o.threads, frontHelp(kSweepOptions, "threads"))->type_name("INT");
+  sweep->add_flag("--force", wa.o.force, frontHelp(kSweepOptions, "force"));
+  sweep->add_flag("--dry-run", wa.o.dry_run, frontHelp(kSweepOptions, "dry-run"));
+
   CLI::App* version = app.add_subcommand("version", "print the versions of rnsim and of its libraries (as --version)");
   app.set_version_flag("--version", [] { return cli::versionText(); },
                        "print the versions of rnsim, its git revision, and of SUNDIALS, HDF5, Eigen, "
@@ -653,6 +743,7 @@ int main(int argc, char** argv) {
     }
     if (*simulate) return runSimulateCommand(sa);
     if (*compose) return runComposeCommand(ca);
+    if (*sweep) return runSweepCommand(wa);
     if (*help_options) {
       std::cout << optionsMarkdown();
       return 0;

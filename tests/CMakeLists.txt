@@ -42,6 +42,7 @@ rnsim_add_test(streamed_files_test invariants/streamed_files_test.cpp LIBS rnsim
 rnsim_add_test(model_in_files_test invariants/model_in_files_test.cpp support/alloc_counter.cpp LIBS rnsim_cli)
 rnsim_add_test(damaged_plan_test invariants/damaged_plan_test.cpp LIBS rnsim_cli)  # simulate given damaged plans
 rnsim_add_test(full_disk_test invariants/full_disk_test.cpp LIBS rnsim_cli)  # write failures: one line, nothing left
+rnsim_add_test(sweep_test invariants/sweep_test.cpp LIBS rnsim_cli)  # rnsim sweep: expansion, validation, rows, file
 
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)

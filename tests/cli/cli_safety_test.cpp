@@ -453,7 +453,7 @@ TEST(CliSafety, UnknownCommandsAndOptionsGetTheClosestName) {
       {"--verison", "rnsim: unknown option '--verison'; did you mean '--version'?"},
       // nothing close: named, no guess
       {plan + " --frobnicate 3", "rnsim plan: unknown option '--frobnicate'"},
-      {"launch", "rnsim: unknown command 'launch'; the commands are inspect, plan, simulate, compose, version"},
+      {"launch", "rnsim: unknown command 'launch'; the commands are inspect, plan, simulate, compose, sweep, version"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);

@@ -507,6 +507,37 @@ TEST(Cli, InputsThatAreNotRegularFilesAreRefusedAtOnce) {
   EXPECT_FALSE(exists(out));
 }
 
+// rnsim sweep as a user runs it: --dry-run counts and shows the shipped sweep's cases, a small
+// sweep writes its results file and a JSON summary, a bad sweep file is one line, exit 2, nothing
+// written
+TEST(CliSweep, DryRunRunAndBadFile) {
+  const std::string shipped = test::sourcePath("experiments/sweeps/paper_random_pairs.yaml");
+  const CmdResult d = run("sweep " + shipped + " --dry-run");
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_EQ(d.out.rfind("4000 cases (combine product)\n", 0), 0u) << d.out;
+  EXPECT_EQ(std::count(d.out.begin(), d.out.end(), '\n'), 6) << d.out;
+  EXPECT_THAT(d.out, HasSubstr("case 4: --coupling angular --max-segments 1 --model "));
+  const std::string dir = tmpDir() + "/sweep";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  std::ofstream(dir + "/small.yaml") << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  qf: [" << kQf
+                                     << "]\n  tf: 2\nvary:\n  max_segments: [1, 2, 3]\n";
+  const std::string out = dir + "/small.h5";
+  const CmdResult r = run("sweep " + dir + "/small.yaml --out " + out + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["cases"], 3);
+  EXPECT_EQ(j["out"], out);
+  ASSERT_TRUE(exists(out));
+  EXPECT_EQ(h5::File::openReadOnly(out).readAttributeString("format"), "rnsim.sweep");
+  // a bad file, an existing output without --force, a bad thread count
+  std::ofstream(dir + "/bad.yaml") << "base:\n  model: " << kModel << "\nvary:\n  tf: [1, -2]\n";
+  expectRejected("sweep " + dir + "/bad.yaml --out " + dir + "/bad.h5", "bad.yaml: key 'base': 'q0' is required (or vary it)");
+  EXPECT_FALSE(exists(dir + "/bad.h5"));
+  expectRejected("sweep " + dir + "/small.yaml --out " + out, "exists: pass --force to replace it");
+  expectRejected("sweep " + dir + "/small.yaml --out " + dir + "/t.h5 --threads -1", "--threads: must be >= 0");
+  EXPECT_FALSE(exists(dir + "/t.h5"));
+}
+
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
   const std::string plan = tmpDir() + "/for_sim_bad.h5";
   ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);

@@ -1,0 +1,596 @@
+#include "experiments/sweep.hpp"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "engine/error.hpp"
+#include "engine/file_kind.hpp"
+#include "experiments/cli_util.hpp"
+#include "experiments/io/h5.hpp"
+#include "experiments/plan_output.hpp"
+#include "planning/planner.hpp"
+
+namespace rnsim {
+
+namespace {
+
+const char* const kSweepKeys[] = {"base", "vary", "combine", "count", "seed", "run"};
+
+// keys of base that are not varied: the files and what belongs to the whole sweep
+bool mayVary(const std::string& key) { return key != "model" && key != "out" && key != "force" && key != "locked"; }
+
+std::string numberText17(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+std::string listText(const std::vector<double>& v) {
+  std::string s;
+  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? "," : "") + numberText17(v[k]);
+  return s;
+}
+
+// a scalar, or a list of scalars as "a,b,c" (the option text of a list)
+std::string valueText(const YAML::Node& n, const std::string& where) {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsSequence()) {
+    std::string s;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (!n[i].IsScalar()) throw InputError(where + ": expected a value or a list of values");
+      s += (i ? "," : "") + n[i].Scalar();
+    }
+    return s;
+  }
+  throw InputError(where + ": expected a value or a list of values");
+}
+
+double numberOf(const YAML::Node& n, const std::string& where) {
+  if (!n.IsScalar()) throw InputError(where + ": expected a number");
+  const std::string t = n.Scalar();
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  if (t.empty() || *end != '\0' || !std::isfinite(v)) throw InputError(where + ": '" + t + "' is not a finite number");
+  return v;
+}
+
+std::vector<double> numbersOf(const YAML::Node& n, const std::string& where) {
+  if (!n.IsSequence()) throw InputError(where + ": expected a list of numbers");
+  std::vector<double> v;
+  for (std::size_t i = 0; i < n.size(); ++i) v.push_back(numberOf(n[i], where));
+  return v;
+}
+
+long long countOf(const YAML::Node& n, const std::string& where) {
+  const double v = numberOf(n, where);
+  if (!(v >= 1 && v <= 1e9) || v != std::floor(v)) throw InputError(where + ": must be a whole number in [1, 1e9]");
+  return static_cast<long long>(v);
+}
+
+SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::string& file) {
+  const std::string where = file + ": vary." + key;
+  SweepAxis a;
+  a.key = key;
+  if (n.IsSequence()) {
+    if (n.size() == 0) throw InputError(where + ": the axis has no values");
+    for (std::size_t i = 0; i < n.size(); ++i) a.values.push_back(valueText(n[i], where));
+    return a;
+  }
+  if (!n.IsMap() || n.size() != 1)
+    throw InputError(where + ": expected a list of values, {linspace: [start, stop, count]}, "
+                             "{logspace: [start, stop, count]} or {uniform: ...}");
+  const std::string kind = n.begin()->first.as<std::string>();
+  const YAML::Node& v = n.begin()->second;
+  if (kind == "linspace" || kind == "logspace") {
+    a.kind = kind == "linspace" ? SweepAxis::Kind::Linspace : SweepAxis::Kind::Logspace;
+    if (a.vector()) throw InputError(where + ": " + kind + " spaces a number; give q0 and qf as lists or uniform");
+    if (!v.IsSequence() || v.size() != 3) throw InputError(where + "." + kind + ": expected [start, stop, count]");
+    a.start = numberOf(v[0], where + "." + kind);
+    a.stop = numberOf(v[1], where + "." + kind);
+    a.count = countOf(v[2], where + "." + kind + " count");
+    if (a.kind == SweepAxis::Kind::Logspace && !(a.start > 0.0 && a.stop > 0.0))
+      throw InputError(where + ".logspace: start and stop must be > 0");
+    return a;
+  }
+  if (kind != "uniform")
+    throw InputError(where + ": unknown axis kind '" + kind + "' (list, linspace, logspace, uniform)");
+  a.kind = SweepAxis::Kind::Uniform;
+  const std::string uw = where + ".uniform";
+  if (!a.vector()) {
+    const std::vector<double> lh = numbersOf(v, uw);
+    if (lh.size() != 2 || !(lh[0] < lh[1])) throw InputError(uw + ": expected [low, high] with low < high");
+    a.start = lh[0];
+    a.stop = lh[1];
+    return a;
+  }
+  if (v.IsScalar() && v.Scalar() == "limits") {
+    a.within_limits = true;
+    return a;
+  }
+  if (!v.IsMap()) throw InputError(uw + ": expected limits, {low: [..], high: [..]} or {around: ..., half_width: a}");
+  for (const auto& kv : v) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "low" && k != "high" && k != "around" && k != "half_width")
+      throw InputError(uw + ": unknown key '" + k + "' (low, high, around, half_width)");
+  }
+  if (v["low"] || v["high"]) {
+    if (!v["low"] || !v["high"] || v["around"] || v["half_width"])
+      throw InputError(uw + ": give low and high, or around and half_width");
+    a.low = numbersOf(v["low"], uw + ".low");
+    a.high = numbersOf(v["high"], uw + ".high");
+    if (a.low.size() != a.high.size()) throw InputError(uw + ": low and high differ in length");
+    for (std::size_t j = 0; j < a.low.size(); ++j)
+      if (!(a.low[j] <= a.high[j])) throw InputError(uw + ": low[" + std::to_string(j) + "] is above high");
+    return a;
+  }
+  if (!v["around"] || !v["half_width"]) throw InputError(uw + ": give low and high, or around and half_width");
+  a.half_width = numberOf(v["half_width"], uw + ".half_width");
+  if (!(a.half_width >= 0.0)) throw InputError(uw + ".half_width: must be >= 0");
+  const YAML::Node& c = v["around"];
+  if (c.IsScalar() && c.Scalar() == "mid") {
+    a.around_mid = true;
+  } else if (c.IsScalar() && (c.Scalar() == "q0" || c.Scalar() == "qf")) {
+    if (c.Scalar() == key) throw InputError(uw + ".around: " + key + " cannot be around itself");
+    a.relative_to = c.Scalar();
+  } else {
+    a.around = numbersOf(c, uw + ".around");
+  }
+  return a;
+}
+
+// SplitMix64: a well-mixed 64-bit value from (seed, axis, sample), so that a sample does not
+// depend on the order in which cases run
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+SweepDefinition readSweepFile(const std::string& path) {
+  SweepDefinition d;
+  d.file = path;
+  requireRegularFile<IoError>(path);
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path + ": cannot read the sweep file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    d.text = ss.str();
+  }
+  YAML::Node loaded;
+  try {
+    loaded = YAML::Load(d.text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
+  }
+  const YAML::Node& root = loaded;  // const: operator[] looks up, it does not insert
+  if (!root.IsMap()) throw InputError(path + ": expected a mapping (base, vary, combine, count, seed, run)");
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (std::find(std::begin(kSweepKeys), std::end(kSweepKeys), k) == std::end(kSweepKeys))
+      throw InputError(path + ": unknown key '" + k + "' (base, vary, combine, count, seed, run)");
+  }
+  if (!root["base"] || !root["base"].IsMap()) throw InputError(path + ": key 'base': expected the options of plan");
+  d.base = readYamlMapping(root["base"], path, "base.", planConfigSchema());
+  if (root["combine"]) {
+    const std::string c = root["combine"].IsScalar() ? root["combine"].Scalar() : "";
+    if (c != "product" && c != "zip") throw InputError(path + ": key 'combine': must be product or zip");
+    d.zip = c == "zip";
+  }
+  if (root["run"]) {
+    const std::string r = root["run"].IsScalar() ? root["run"].Scalar() : "";
+    if (r != "plan") throw InputError(path + ": key 'run': must be plan (plan+simulate is not there yet)");
+  }
+  if (root["seed"]) {
+    const double s = numberOf(root["seed"], path + ": key 'seed'");
+    if (!(s >= 0 && s < 9e15) || s != std::floor(s)) throw InputError(path + ": key 'seed': must be a whole number >= 0");
+    d.seed = static_cast<std::uint64_t>(s);
+  }
+  if (root["count"]) d.count = countOf(root["count"], path + ": key 'count'");
+  const YAML::Node& vary = root["vary"];
+  if (vary) {
+    if (!vary.IsMap()) throw InputError(path + ": key 'vary': expected a mapping of option names to axes");
+    for (const auto& kv : vary) {
+      const std::string key = kv.first.as<std::string>();
+      const auto& keys = planConfigSchema().keys;
+      if (std::find(keys.begin(), keys.end(), key) == keys.end())
+        throw InputError(path + ": vary." + key + ": no such option of plan");
+      if (!mayVary(key)) throw InputError(path + ": vary." + key + ": is the same for the whole sweep (set it in base)");
+      d.axes.push_back(readAxis(key, kv.second, path));
+    }
+  }
+  for (const char* key : {"q0", "qf"}) {
+    bool varied = false;
+    for (const SweepAxis& a : d.axes) varied = varied || a.key == key;
+    if (!varied && !d.base.count(key))
+      throw InputError(path + ": key 'base': '" + key + "' is required (or vary it)");
+  }
+  bool any_random = false;
+  for (const SweepAxis& a : d.axes) any_random = any_random || a.random();
+  if (any_random && d.count == 0) throw InputError(path + ": key 'count': required with a uniform axis (how many samples)");
+  if (!any_random && d.count > 0) throw InputError(path + ": key 'count': only for uniform axes");
+  // an axis around another key: that key must be set (base) or varied before it
+  for (std::size_t a = 0; a < d.axes.size(); ++a) {
+    const std::string& r = d.axes[a].relative_to;
+    if (r.empty()) continue;
+    bool before = false;
+    for (std::size_t b = 0; b < a; ++b) before = before || d.axes[b].key == r;
+    if (!before && !d.base.count(r))
+      throw InputError(path + ": vary." + d.axes[a].key + ".uniform.around: " + r + " is neither in base nor varied before");
+  }
+  return d;
+}
+
+SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(def), model_(model) {
+  const std::size_t A = def.axes.size();
+  length_.assign(A, 1);
+  stride_.assign(A, 0);
+  const int n = model.njoints;
+  for (std::size_t a = 0; a < A; ++a) {
+    const SweepAxis& x = def.axes[a];
+    const std::string where = def.file + ": vary." + x.key;
+    length_[a] = x.kind == SweepAxis::Kind::List ? static_cast<long long>(x.values.size())
+                 : x.random()                    ? def.count
+                                                 : x.count;
+    if (!x.random() || !x.vector()) continue;
+    // the boxes of q0 / qf samples, checked against the joint limits
+    auto box = [&](int j, double lo, double hi) {
+      const bool inside = lo >= model.lower[j] && hi <= model.upper[j];
+      if (!inside)
+        throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "': [" + numberText(lo) + ", " +
+                         numberText(hi) + "] leaves its limits [" + numberText(model.lower[j]) + ", " +
+                         numberText(model.upper[j]) + "]");
+    };
+    auto sized = [&](const std::vector<double>& v, const char* what) {
+      if (static_cast<int>(v.size()) != n)
+        throw InputError(where + ".uniform." + what + ": expected " + std::to_string(n) + " joint values, got " +
+                         std::to_string(v.size()));
+    };
+    for (int j = 0; j < n; ++j)
+      if (model.mimic_leader[j] >= 0)
+        throw InputError(where + ".uniform: the model has mimic joints ('" + model.joint_names[j] +
+                         "'): random q0 and qf are not there yet for them");
+    if (x.within_limits) {
+      for (int j = 0; j < n; ++j)
+        if (!std::isfinite(model.lower[j]) || !std::isfinite(model.upper[j]))
+          throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "' has no limits: give a box");
+    } else if (!x.low.empty()) {
+      sized(x.low, "low");
+      for (int j = 0; j < n; ++j) box(j, x.low[j], x.high[j]);
+    } else if (x.relative_to.empty()) {
+      if (!x.around_mid) sized(x.around, "around");
+      for (int j = 0; j < n; ++j) {
+        if (x.around_mid && (!std::isfinite(model.lower[j]) || !std::isfinite(model.upper[j])))
+          throw InputError(where + ".uniform.around: joint '" + model.joint_names[j] + "' has no limits, so no mid");
+        const double c = x.around_mid ? 0.5 * (model.lower[j] + model.upper[j]) : x.around[j];
+        box(j, c - x.half_width, c + x.half_width);
+      }
+    }
+  }
+  if (def.zip) {
+    size_ = A == 0 ? 1 : length_[0];
+    for (std::size_t a = 0; a < A; ++a)
+      if (length_[a] != size_)
+        throw InputError(def.file + ": combine zip: vary." + def.axes[a].key + " has " + std::to_string(length_[a]) +
+                         " values, vary." + def.axes[0].key + " " + std::to_string(size_));
+    return;
+  }
+  // product: the first axis slowest; the random axes together as one factor of count samples,
+  // at the place of the first of them
+  std::vector<std::size_t> factors;  // one axis per factor (the first random axis for the random group)
+  bool random_placed = false;
+  for (std::size_t a = 0; a < A; ++a) {
+    if (def.axes[a].random()) {
+      if (random_placed) continue;
+      random_placed = true;
+    }
+    factors.push_back(a);
+  }
+  long long stride = 1;
+  for (auto it = factors.rbegin(); it != factors.rend(); ++it) {
+    stride_[*it] = stride;
+    if (stride > static_cast<long long>(1e9) / std::max(1LL, length_[*it]))
+      throw InputError(def.file + ": the sweep has more than 1e9 cases");
+    stride *= length_[*it];
+  }
+  // every random axis has the stride of the first (they draw the same sample index)
+  for (std::size_t a = 0, first = A; a < A; ++a)
+    if (def.axes[a].random()) {
+      if (first == A) first = a;
+      stride_[a] = stride_[first];
+    }
+  size_ = stride;
+}
+
+long long SweepCases::elementOf(std::size_t a, long long i) const {
+  if (def_.zip) return i;
+  return (i / stride_[a]) % length_[a];
+}
+
+std::vector<double> SweepCases::draw(std::size_t a, long long k, const std::vector<double>& centre) const {
+  const SweepAxis& x = def_.axes[a];
+  const int n = x.vector() ? model_.njoints : 1;
+  std::vector<double> v(static_cast<std::size_t>(n));
+  std::uint64_t state = mix(def_.seed ^ mix(static_cast<std::uint64_t>(a) * 0x100000001b3ull ^ mix(static_cast<std::uint64_t>(k))));
+  auto uniform01 = [&] {
+    state = mix(state);
+    return static_cast<double>(state >> 11) * 0x1.0p-53;  // [0, 1)
+  };
+  for (int j = 0; j < n; ++j) {
+    double lo = x.start, hi = x.stop;
+    if (x.vector()) {
+      if (x.within_limits) {
+        lo = model_.lower[j];
+        hi = model_.upper[j];
+      } else if (!x.low.empty()) {
+        lo = x.low[j];
+        hi = x.high[j];
+      } else {
+        const double c = !x.relative_to.empty() ? centre[static_cast<std::size_t>(j)]
+                         : x.around_mid         ? 0.5 * (model_.lower[j] + model_.upper[j])
+                                                : x.around[j];
+        lo = c - x.half_width;
+        hi = c + x.half_width;
+        if (!x.relative_to.empty()) {  // kept inside the limits
+          lo = std::max(lo, model_.lower[j]);
+          hi = std::min(hi, model_.upper[j]);
+        }
+      }
+    }
+    v[static_cast<std::size_t>(j)] = lo + (hi - lo) * uniform01();
+  }
+  return v;
+}
+
+std::string SweepCases::axisValue(std::size_t a, long long i) const {
+  const SweepAxis& x = def_.axes[a];
+  const long long e = elementOf(a, i);
+  switch (x.kind) {
+    case SweepAxis::Kind::List: return x.values[static_cast<std::size_t>(e)];
+    case SweepAxis::Kind::Linspace:
+      return numberText17(x.count == 1 ? x.start : x.start + (x.stop - x.start) * static_cast<double>(e) / (x.count - 1));
+    case SweepAxis::Kind::Logspace:
+      return numberText17(x.count == 1 ? x.start
+                                       : x.start * std::pow(x.stop / x.start, static_cast<double>(e) / (x.count - 1)));
+    case SweepAxis::Kind::Uniform: {
+      std::vector<double> centre;
+      if (!x.relative_to.empty()) {
+        // the case's value of the key it is around: varied before it, or base's
+        std::string text;
+        for (std::size_t b = 0; b < a; ++b)
+          if (def_.axes[b].key == x.relative_to) text = axisValue(b, i);
+        if (text.empty()) text = def_.base.at(x.relative_to).text;
+        centre = parseNumberList(text, x.relative_to);
+        if (static_cast<int>(centre.size()) != model_.njoints)
+          throw InputError(def_.file + ": vary." + x.key + ".uniform.around: " + x.relative_to + " has " +
+                           std::to_string(centre.size()) + " values, the model " + std::to_string(model_.njoints) +
+                           " joints");
+      }
+      const std::vector<double> v = draw(a, e, centre);
+      return x.vector() ? listText(v) : numberText17(v[0]);
+    }
+  }
+  return "";
+}
+
+GivenValues SweepCases::values(long long i) const {
+  GivenValues g = def_.base;
+  for (std::size_t a = 0; a < def_.axes.size(); ++a) {
+    const std::string& key = def_.axes[a].key;
+    g[key] = {axisValue(a, i), def_.file + ": case " + std::to_string(i) + ": vary." + key};
+  }
+  return g;
+}
+
+namespace {
+
+// takes a plan's samples and keeps none: a sweep needs the summary only
+class NoSamples : public PlanSampleSink {
+ public:
+  void sample(double, const VecX&, const ReactionlessSample&, int) override {}
+};
+
+// the plan configuration of case i, checked as `rnsim plan` checks its options
+PlanConfig caseConfig(const SweepCases& cases, const Model& model, long long i) {
+  PlanJob job;
+  applyPlanValues(job, cases.values(i));
+  job.plan.validate(model);
+  return job.plan.resolvedFor(model);
+}
+
+SweepRow runCase(const SweepCases& cases, const Model& model, long long i, int worker) {
+  SweepRow row;
+  row.index = i;
+  row.worker = worker;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const PlanConfig cfg = caseConfig(cases, model, i);
+    NoSamples none;
+    const PlanResult r = runPlan(model, cfg, &none);
+    row.goal_reached = r.goal_reached;
+    row.exit_code = r.goal_reached ? 0 : 3;
+    row.stop_reason = toString(r.stop_reason);
+    row.goal_error = r.goal_error;
+    row.max_attitude_deviation = r.max_attitude_deviation;
+    row.max_base_displacement = r.max_base_displacement;
+    row.max_angular_momentum = r.max_angular_momentum;
+    row.segments = static_cast<long long>(r.segments.size());
+    row.rhs_evaluations = r.rhs_evaluations;
+  } catch (const NumericalError& e) {
+    row.exit_code = 1;
+    row.stop_reason = "numerical_failure";
+    row.error = e.what();
+  } catch (const InputError& e) {  // validated before the run: not expected here
+    row.exit_code = 2;
+    row.stop_reason = "bad_input";
+    row.error = e.what();
+  }
+  row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return row;
+}
+
+// progress on stderr: a bar redrawn in place on a terminal, a plain line every 5 s otherwise
+class Progress {
+ public:
+  explicit Progress(long long total) : total_(total), tty_(isatty(2) != 0), start_(clock::now()), last_(start_) {}
+  void update(long long done, bool final = false) {
+    const auto now = clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (!final && since < (tty_ ? 0.2 : 5.0)) return;
+    last_ = now;
+    const double t = std::chrono::duration<double>(now - start_).count();
+    const double rate = t > 0.0 ? static_cast<double>(done) / t : 0.0;
+    const double eta = rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0;
+    std::ostringstream os;
+    os.precision(3);
+    if (tty_) {
+      const int width = 30, filled = total_ > 0 ? static_cast<int>(width * done / total_) : width;
+      os << "\r[" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), ' ')
+         << "] " << done << "/" << total_ << "  " << rate << " cases/s  ETA " << eta << " s " << (final ? "\n" : "");
+    } else {
+      os << "sweep: " << done << "/" << total_ << " cases, " << rate << " cases/s, ETA " << eta << " s\n";
+    }
+    std::cerr << os.str() << std::flush;
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  long long total_;
+  bool tty_;
+  clock::time_point start_, last_;
+};
+
+}  // namespace
+
+std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o) {
+  const long long N = cases.size();
+  // every case checked before any runs: one bad case is a bad sweep file (exit 2)
+  for (long long i = 0; i < N; ++i) {
+    try {
+      static_cast<void>(caseConfig(cases, model, i));
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      const std::string prefix = cases.definition().file + ": case " + std::to_string(i);
+      throw InputError(what.rfind(cases.definition().file, 0) == 0 ? what : prefix + ": " + what);
+    }
+  }
+  std::vector<SweepRow> rows(static_cast<std::size_t>(N));
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = static_cast<int>(std::min<long long>(o.threads > 0 ? o.threads : hw, std::max(1LL, N)));
+  // workers pull case indices from one counter and write their own rows: nothing is locked,
+  // nothing shared but the read-only model and definition
+  std::atomic<long long> next{0}, done{0};
+  auto work = [&](int worker) {
+    for (long long i; (i = next.fetch_add(1)) < N;) {
+      rows[static_cast<std::size_t>(i)] = runCase(cases, model, i, worker);
+      done.fetch_add(1);
+    }
+  };
+  Progress progress(N);
+  std::vector<std::thread> pool;
+  for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
+  std::thread watcher;
+  std::atomic<bool> finished{false};
+  watcher = std::thread([&] {
+    while (!finished.load()) {
+      progress.update(done.load());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  work(0);
+  for (std::thread& t : pool) t.join();
+  finished = true;
+  watcher.join();
+  progress.update(done.load(), true);
+  return rows;
+}
+
+void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows) {
+  const SweepDefinition& def = cases.definition();
+  h5::File f = h5::File::create(path);
+  f.setAttribute("format", "rnsim.sweep");
+  f.setAttribute("format_version", 1LL);
+  f.setAttribute("software", std::string("rnsim ") + rnsimVersion());
+  f.setAttribute("software_version", rnsimVersion());
+  f.setAttribute("git_revision", rnsimGitRevision());
+  f.setAttribute("sweep_file", def.file);
+  f.setAttribute("cases", static_cast<long long>(rows.size()));
+  f.writeString("sweep", def.text).setAttribute("units", "none");
+  h5::Group g = f.createGroup("cases");
+  const std::size_t N = rows.size();
+  auto doubles = [&](const char* name, double SweepRow::*m, const char* units) {
+    std::vector<double> v(N);
+    for (std::size_t i = 0; i < N; ++i) v[i] = rows[i].*m;
+    g.writeDataset(name, v.data(), {N}, units);
+  };
+  auto integers = [&](const char* name, auto get, const char* units) {
+    std::vector<long long> v(N);
+    for (std::size_t i = 0; i < N; ++i) v[i] = get(rows[i]);
+    g.writeDataset(name, v.data(), {N}, units);
+  };
+  auto texts = [&](const char* name, std::string SweepRow::*m) {
+    std::vector<std::string> v(N);
+    for (std::size_t i = 0; i < N; ++i) v[i] = rows[i].*m;
+    g.writeDataset(name, v).setAttribute("units", "none");
+  };
+  integers("case", [](const SweepRow& r) { return r.index; }, "1");
+  integers("exit_code", [](const SweepRow& r) { return static_cast<long long>(r.exit_code); }, "1");
+  integers("goal_reached", [](const SweepRow& r) { return r.goal_reached ? 1LL : 0LL; }, "1");
+  texts("stop_reason", &SweepRow::stop_reason);
+  texts("error", &SweepRow::error);
+  doubles("goal_error", &SweepRow::goal_error, "rad|m, max-abs over joints");
+  integers("segments", [](const SweepRow& r) { return r.segments; }, "1");
+  doubles("max_attitude_deviation", &SweepRow::max_attitude_deviation, "rad");
+  doubles("max_base_displacement", &SweepRow::max_base_displacement, "m");
+  doubles("max_angular_momentum", &SweepRow::max_angular_momentum, "kg m^2/s");
+  integers("rhs_evaluations", [](const SweepRow& r) { return r.rhs_evaluations; }, "1");
+  doubles("wall_seconds", &SweepRow::wall_seconds, "s");
+  integers("worker", [](const SweepRow& r) { return static_cast<long long>(r.worker); }, "1");
+  // the varied parameters, one column each: numbers as float64 (lists as (cases, N)), choices
+  // and texts as strings
+  for (std::size_t a = 0; a < def.axes.size(); ++a) {
+    const std::string& key = def.axes[a].key;
+    const OptionSpec<PlanConfig>* o = findOption(planOptions(), key);
+    const bool numeric = o && (o->type == OptionType::Number || o->type == OptionType::Integer ||
+                               o->type == OptionType::NumberList);
+    std::vector<std::string> text(N);
+    for (std::size_t i = 0; i < N; ++i) text[i] = cases.axisValue(a, rows[i].index);
+    const std::string units = o ? (o->unit.empty() ? "1" : o->unit) : "none";
+    if (!numeric) {
+      g.writeDataset(key, text).setAttribute("units", "none");
+      continue;
+    }
+    std::vector<double> v;
+    std::size_t width = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::vector<double> x = parseNumberList(text[i], key);
+      if (i == 0) width = x.size();
+      if (x.size() != width) throw InputError(def.file + ": vary." + key + ": values of different lengths");
+      v.insert(v.end(), x.begin(), x.end());
+    }
+    if (o->type == OptionType::Integer) {  // counts stay integers (int64)
+      std::vector<long long> n(v.begin(), v.end());
+      g.writeDataset(key, n.data(), {N}, units);
+      continue;
+    }
+    const bool list = o->type == OptionType::NumberList;
+    g.writeDataset(key, v.data(), list ? std::vector<std::size_t>{N, width} : std::vector<std::size_t>{N}, units);
+  }
+  f.commit();
+}
+
+}  // namespace rnsim

@@ -1,0 +1,256 @@
+// `rnsim sweep`: the expansion of every axis kind (values, counts, order), random samples inside
+// their boxes and independent of the order cases run in, the validation of sweep files (one
+// InputError naming the file and the key per kind of mistake), rows that equal the plan run on
+// its own, the same rows with 1 and 2 threads, and the results file as documented.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/compose.hpp"
+#include "engine/error.hpp"
+#include "experiments/io/h5.hpp"
+#include "experiments/sweep.hpp"
+#include "planning/planner.hpp"
+#include "tests/support/fixture.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace rnsim {
+namespace {
+
+using ::testing::HasSubstr;
+
+const test::TempDir& tmp() {
+  static const test::TempDir dir("rnsim-sweep-");
+  return dir;
+}
+
+const std::string kBase =
+    "base:\n"
+    "  model: " + test::sourcePath("models/paper_dual6dof.urdf") + "\n"
+    "  q0: [0, 0.3, 0.5, 0.2, -0.3, 0.4, 0, 0.3, 0.5, 0.2, -0.3, 0.4]\n"
+    "  qf: [0, 0.3, 0.5, 0.3, -0.2, 0.5, 0, 0.3, 0.5, 0.3, -0.2, 0.5]\n"
+    "  tf: 2\n"
+    "  max_segments: 1\n";
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = tmp().file(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+const Model& paper() {
+  static const Model m = test::loadModel("paper_dual6dof.urdf");
+  return m;
+}
+
+std::vector<double> numbers(const std::string& text) { return parseNumberList(text, "t"); }
+
+TEST(SweepExpansion, ListLinspaceAndLogspaceInProductOrderFirstAxisSlowest) {
+  const SweepDefinition d = readSweepFile(write("grid.yaml", kBase +
+                                                                  "vary:\n"
+                                                                  "  rns: [per-arm, combined]\n"
+                                                                  "  tf: {linspace: [1, 4, 4]}\n"
+                                                                  "  rtol: {logspace: [1e-12, 1e-6, 3]}\n"));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 2 * 4 * 3);
+  // case i = ((rns * 4) + tf) * 3 + rtol
+  for (long long i = 0; i < c.size(); ++i) {
+    const long long r = i / 12, t = (i / 3) % 4, k = i % 3;
+    const GivenValues g = c.values(i);
+    EXPECT_EQ(g.at("rns").text, r == 0 ? "per-arm" : "combined") << i;
+    EXPECT_DOUBLE_EQ(numbers(g.at("tf").text)[0], 1.0 + t) << i;
+    EXPECT_NEAR(std::log10(numbers(g.at("rtol").text)[0]), -12.0 + 3.0 * k, 1e-12) << i;
+    EXPECT_EQ(g.at("max_segments").text, "1");  // base kept
+  }
+}
+
+TEST(SweepExpansion, ZipPairsTheAxesAndRandomAxesShareTheirSampleAcrossTheOthers) {
+  const SweepDefinition z = readSweepFile(write("zip.yaml", kBase +
+                                                                "vary:\n"
+                                                                "  tf: [1, 2, 3]\n"
+                                                                "  goal_tol: [1e-3, 1e-4, 1e-5]\n"
+                                                                "combine: zip\n"));
+  const SweepCases cz(z, paper());
+  ASSERT_EQ(cz.size(), 3);
+  EXPECT_EQ(cz.values(2).at("tf").text, "3");
+  EXPECT_EQ(cz.values(2).at("goal_tol").text, "1e-5");
+  // product with a random group: the same pair for every value of the other axes
+  const SweepDefinition d = readSweepFile(write("pairs.yaml", kBase +
+                                                                  "vary:\n"
+                                                                  "  max_segments: [1, 20]\n"
+                                                                  "  q0: {uniform: {around: mid, half_width: 1}}\n"
+                                                                  "  qf: {uniform: {around: q0, half_width: 0.5}}\n"
+                                                                  "count: 50\nseed: 7\n"));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 100);
+  std::set<std::string> distinct;
+  for (long long k = 0; k < 50; ++k) {
+    const GivenValues a = c.values(k), b = c.values(50 + k);
+    EXPECT_EQ(a.at("max_segments").text, "1");
+    EXPECT_EQ(b.at("max_segments").text, "20");
+    EXPECT_EQ(a.at("q0").text, b.at("q0").text) << k;
+    EXPECT_EQ(a.at("qf").text, b.at("qf").text) << k;
+    distinct.insert(a.at("q0").text);
+    const std::vector<double> q0 = numbers(a.at("q0").text), qf = numbers(a.at("qf").text);
+    ASSERT_EQ(q0.size(), 12u);
+    for (int j = 0; j < 12; ++j) {
+      const double mid = 0.5 * (paper().lower[j] + paper().upper[j]);
+      EXPECT_LE(std::abs(q0[j] - mid), 1.0);
+      EXPECT_LE(std::abs(qf[j] - q0[j]), 0.5);
+      EXPECT_GE(qf[j], paper().lower[j]);
+      EXPECT_LE(qf[j], paper().upper[j]);
+    }
+  }
+  EXPECT_EQ(distinct.size(), 50u);
+  // deterministic: a second reading of the file gives the same samples; another seed others
+  const SweepCases again(readSweepFile(d.file), paper());
+  EXPECT_EQ(again.values(17).at("q0").text, c.values(17).at("q0").text);
+  SweepDefinition other = d;
+  other.seed = 8;
+  EXPECT_NE(SweepCases(other, paper()).values(17).at("q0").text, c.values(17).at("q0").text);
+}
+
+TEST(SweepExpansion, UniformSamplesFillTheirBoxes) {
+  // an independent look at the distribution: means and ranges of 4000 samples of [0.5, 2]
+  const SweepDefinition d = readSweepFile(write("u.yaml", kBase + "vary:\n  tf: {uniform: [0.5, 2]}\ncount: 4000\n"));
+  const SweepCases c(d, paper());
+  double lo = 1e9, hi = -1e9, sum = 0;
+  for (long long i = 0; i < c.size(); ++i) {
+    const double v = numbers(c.values(i).at("tf").text)[0];
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+    sum += v;
+  }
+  EXPECT_GE(lo, 0.5);
+  EXPECT_LT(hi, 2.0);
+  EXPECT_LT(lo, 0.51);
+  EXPECT_GT(hi, 1.99);
+  EXPECT_NEAR(sum / c.size(), 1.25, 0.03);  // 4 standard errors (0.43 / sqrt(4000) = 0.007)
+}
+
+// each kind of mistake: InputError naming the file and the key, before anything runs
+TEST(SweepValidation, EveryKindOfMistakeNamesTheFileAndTheKey) {
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {kBase + "varry: {tf: [1]}\n", "unknown key 'varry'"},
+      {kBase + "vary: {tf: [1]}\ncombine: cross\n", "key 'combine': must be product or zip"},
+      {kBase + "vary: {nosuch: [1, 2]}\n", "vary.nosuch: no such option of plan"},
+      {kBase + "vary: {tf: []}\n", "vary.tf: the axis has no values"},
+      {kBase + "vary: {tf: [1, 2], goal_tol: [1e-3]}\ncombine: zip\n", "combine zip: vary.goal_tol has 1 values, vary.tf 2"},
+      {kBase + "vary: {q0: {uniform: {around: mid, half_width: 4}}}\ncount: 3\n", "vary.q0.uniform: joint 'arm_a_joint1': [-4, 4] leaves its limits"},
+      {kBase + "vary: {q0: {uniform: limits}}\n", "key 'count': required with a uniform axis"},
+      {kBase + "vary: {tf: {linspace: [1, 2]}}\n", "vary.tf.linspace: expected [start, stop, count]"},
+      {kBase + "vary: {tf: {linspace: [1, 2, 0]}}\n", "vary.tf.linspace count: must be a whole number in [1, 1e9]"},
+      {kBase + "vary: {tf: {gauss: [1, 2]}}\n", "vary.tf: unknown axis kind 'gauss'"},
+      {kBase + "vary: {model: [a.urdf]}\n", "vary.model: is the same for the whole sweep"},
+      {"base:\n  tff: 2\n", "key 'base.tff'"},
+      {kBase + "vary: {qf: {uniform: {around: qf, half_width: 1}}}\ncount: 2\n", "cannot be around itself"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    const std::string path = write("bad.yaml", c.text);
+    try {
+      const SweepDefinition d = readSweepFile(path);
+      const SweepCases cs(d, paper());
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path));
+      EXPECT_THAT(e.what(), HasSubstr(c.message));
+    }
+  }
+  // a value the plan refuses is found before the run, naming the case
+  const SweepDefinition d = readSweepFile(write("badvalue.yaml", kBase + "vary: {tf: [2, -1]}\n"));
+  const SweepCases cs(d, paper());
+  SweepOptions o;
+  o.threads = 1;
+  try {
+    runSweep(cs, paper(), o);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("case 1: vary.tf"));
+  }
+}
+
+TEST(SweepRun, RowsEqualThePlansRunAloneWhateverTheThreadCount) {
+  const SweepDefinition d = readSweepFile(write("run.yaml", kBase +
+                                                                "vary:\n"
+                                                                "  rns: [per-arm, combined]\n"
+                                                                "  q0: {uniform: {around: mid, half_width: 0.8}}\n"
+                                                                "  qf: {uniform: {around: mid, half_width: 0.8}}\n"
+                                                                "count: 6\n"));
+  const SweepCases c(d, paper());
+  SweepOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const std::vector<SweepRow> a = runSweep(c, paper(), one), b = runSweep(c, paper(), two);
+  ASSERT_EQ(a.size(), 12u);
+  ASSERT_EQ(b.size(), 12u);
+  std::set<int> workers;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].index, static_cast<long long>(i));
+    EXPECT_EQ(a[i].stop_reason, b[i].stop_reason);
+    EXPECT_EQ(a[i].goal_error, b[i].goal_error);  // bitwise
+    EXPECT_EQ(a[i].max_base_displacement, b[i].max_base_displacement);
+    EXPECT_EQ(a[i].rhs_evaluations, b[i].rhs_evaluations);
+    workers.insert(b[i].worker);
+    // the same plan run on its own, from the same values
+    PlanJob job;
+    applyPlanValues(job, c.values(static_cast<long long>(i)));
+    const PlanResult r = runPlan(paper(), job.plan.resolvedFor(paper()));
+    EXPECT_EQ(a[i].goal_error, r.goal_error);
+    EXPECT_EQ(a[i].segments, static_cast<long long>(r.segments.size()));
+    EXPECT_EQ(a[i].max_attitude_deviation, r.max_attitude_deviation);
+    EXPECT_EQ(a[i].stop_reason, toString(r.stop_reason));
+    EXPECT_LT(a[i].max_angular_momentum, 1e-10);  // reactionless
+  }
+  EXPECT_EQ(workers.size(), 2u);
+}
+
+TEST(SweepFile, HoldsOneColumnPerResultAndPerVariedKeyWithUnits) {
+  const SweepDefinition d = readSweepFile(write("file.yaml", kBase +
+                                                                 "vary:\n"
+                                                                 "  max_segments: [1, 3]\n"
+                                                                 "  rns: [per-arm, combined]\n"
+                                                                 "  qf: {uniform: {around: q0, half_width: 0.3}}\n"
+                                                                 "count: 2\n"));
+  const SweepCases c(d, paper());
+  SweepOptions o;
+  o.threads = 2;
+  const std::vector<SweepRow> rows = runSweep(c, paper(), o);
+  const std::string out = tmp().file("results.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File f = h5::File::openReadOnly(out);
+  EXPECT_EQ(f.readAttributeString("format"), "rnsim.sweep");
+  EXPECT_EQ(f.readAttributeInt("format_version"), 1);
+  EXPECT_THAT(f.readString("sweep"), HasSubstr("half_width: 0.3"));
+  const h5::Group g = f.openGroup("cases");
+  for (const char* k : {"case", "exit_code", "goal_reached", "stop_reason", "error", "goal_error", "segments",
+                        "max_attitude_deviation", "max_base_displacement", "max_angular_momentum",
+                        "rhs_evaluations", "wall_seconds", "worker", "max_segments", "rns", "qf"}) {
+    ASSERT_TRUE(g.exists(k)) << k;
+    EXPECT_FALSE(g.openDataset(k).units().empty()) << k;
+  }
+  std::vector<std::size_t> dims;
+  const std::vector<double> qf = g.readDoubles("qf", &dims);
+  EXPECT_EQ(dims, (std::vector<std::size_t>{8, 12}));
+  EXPECT_EQ(g.readInts("max_segments"), (std::vector<long long>{1, 1, 1, 1, 3, 3, 3, 3}));
+  EXPECT_EQ(g.readStrings("rns"), (std::vector<std::string>{"per-arm", "per-arm", "combined", "combined",
+                                                             "per-arm", "per-arm", "combined", "combined"}));
+  const std::vector<double> ge = g.readDoubles("goal_error");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(ge[i], rows[i].goal_error);
+    const std::vector<double> want = numbers(c.values(static_cast<long long>(i)).at("qf").text);
+    for (std::size_t j = 0; j < 12; ++j) EXPECT_EQ(qf[i * 12 + j], want[j]);
+  }
+}
+
+}  // namespace
+}  // namespace rnsim
