@@ -15,6 +15,7 @@
 
 #include "engine/error.hpp"
 #include "engine/file_kind.hpp"
+#include "engine/yaml_key.hpp"
 
 namespace rnsim {
 namespace {
@@ -70,7 +71,7 @@ class Composer {
       fail(key, "expected a mapping");
     }
     for (const auto& kv : node) {
-      const std::string k = kv.first.as<std::string>();
+      const std::string k = yamlKeyText(kv.first, file_);
       if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
         throw InputError(file_ + ": unknown key '" + (key.empty() ? k : key + "." + k) + "'");
     }

@@ -10,9 +10,30 @@
 
 namespace rnsim {
 
-/// Base of everything rnsim throws.
+/// \p text as one line: every control character but the tab (a line break or a carriage return
+/// quoted from an input file, or in a YAML parser's message) written as \xNN.
+inline std::string oneLine(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if ((c < 0x20 && c != '\t') || c == 0x7F) {
+      static const char hex[] = "0123456789ABCDEF";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 0xF];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+/// Base of everything rnsim throws. what() is always one line (oneLine): the CLI prints it after
+/// "rnsim: error: " as the one line of a failed run.
 struct Error : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& what) : std::runtime_error(oneLine(what)) {}
+  explicit Error(const char* what) : Error(std::string(what)) {}
 };
 
 /// Bad input from the user: a model file, a configuration file, a command-line value.

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/error.hpp"
+#include "engine/yaml_key.hpp"
 #include "engine/file_kind.hpp"
 #include "experiments/cli_util.hpp"
 
@@ -121,13 +122,13 @@ GivenValues readYamlMapping(const YAML::Node& root, const std::string& path, con
   GivenValues given;
   const std::vector<std::string>& keys = schema.keys;
   for (const auto& kv : root) {
-    const std::string key_name = kv.first.as<std::string>();
+    const std::string key_name = yamlKeyText(kv.first, path);
     const std::string key = prefix + key_name;  // as messages name it
     const YAML::Node& val = kv.second;
     std::string text;
     if (val.IsMap() && schema.mapping_keys.count(key_name)) {
       for (const auto& item : val) {
-        const std::string name = item.first.as<std::string>();
+        const std::string name = yamlKeyText(item.first, path);
         std::string v;
         if (item.second.IsSequence()) {
           for (std::size_t i = 0; i < item.second.size(); ++i) {

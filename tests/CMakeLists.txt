@@ -44,6 +44,21 @@ rnsim_add_test(damaged_plan_test invariants/damaged_plan_test.cpp LIBS rnsim_cli
 rnsim_add_test(full_disk_test invariants/full_disk_test.cpp LIBS rnsim_cli)  # write failures: one line, nothing left
 rnsim_add_test(sweep_test invariants/sweep_test.cpp LIBS rnsim_cli)  # rnsim sweep: expansion, validation, rows, file
 
+# ---- bad input: the fuzz driver (tests/fuzz/fuzz_inputs.cpp: mutants of every shipped URDF,
+# composition and plan file through the CLI's calls; a crash, hang or exception outside rnsim's
+# input errors fails it; scripts/fuzz.sh for longer runs) and the corpus of what it found ----
+add_library(rnsim_fuzz_support STATIC fuzz/cli_inputs.cpp)
+target_include_directories(rnsim_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rnsim_fuzz_support PUBLIC rnsim_cli PRIVATE rnsim_warnings)
+add_executable(rnsim_fuzz_inputs fuzz/fuzz_inputs.cpp)
+target_link_libraries(rnsim_fuzz_inputs PRIVATE rnsim_fuzz_support rnsim_warnings)
+add_test(NAME fuzz_inputs_60s
+         COMMAND rnsim_fuzz_inputs --root ${PROJECT_SOURCE_DIR} --seconds 60 --seed 1
+                 --findings ${PROJECT_BINARY_DIR}/fuzz-findings)
+set_tests_properties(fuzz_inputs_60s PROPERTIES LABELS fuzz TIMEOUT 300)
+# every file of tests/bad_input/ refused with its error class and message (tests/bad_input/cases.txt)
+rnsim_add_test(bad_input_test unit/bad_input_test.cpp LIBS rnsim_fuzz_support)
+
 # ---- the command line, as a user runs it ----
 rnsim_add_test(cli_test cli/cli_test.cpp LIBS rnsim::io nlohmann_json::nlohmann_json)
 add_dependencies(cli_test rnsim)
