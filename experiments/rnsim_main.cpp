@@ -99,6 +99,9 @@ const FrontOption kSweepOptions[] = {
     {"force", "flag", "replace the results file if it exists; without it an existing one is refused"},
     {"dry-run", "flag", "print the number of cases and the first few as the plan options they expand to, "
                         "after checking every case; run nothing"},
+    {"snapshot-seconds", "number", "rewrite the results file with the cases finished so far this often, s "
+                                   "(default 10; > 0); finished cases are also in OUT.journal, from which the "
+                                   "same command resumes after a kill"},
 };
 const FrontOption kSimulateFrontOptions[] = {
     {"plan", "path", "plan file written by `rnsim plan` (required, here or in the config file)"},
@@ -432,11 +435,17 @@ int runSweepCommand(const SweepArgs& a) {
   const std::string model_where = def.base.at("model").where;
   checkInputFile(base.model, model_where, "model file");
   if (a.o.threads < 0) throw InputError("--threads: must be >= 0 (0: every core)");
+  if (!(a.o.snapshot_seconds > 0.0 && a.o.snapshot_seconds <= 1e9))
+    throw InputError("--snapshot-seconds: must be in (0, 1e9] s");
+  // a journal beside the output: the same command again resumes (the output is then the
+  // sweep's own snapshot, replaced without --force); --force starts again
+  const std::string journal_path = a.o.out + ".journal";
+  const bool resume = !a.o.dry_run && !a.o.out.empty() && !a.o.force && access(journal_path.c_str(), F_OK) == 0;
   if (!a.o.dry_run) {
     if (a.o.out.empty()) throw InputError("--out: required (or --dry-run)");
     std::vector<cli::InputFile> inputs = {{"the sweep file", a.file}};
     addModelInputs(inputs, base.model, model_where);
-    cli::checkOutputFile(a.o.out, "--out", inputs, a.o.force);
+    cli::checkOutputFile(a.o.out, "--out", inputs, a.o.force || resume);
   }
   const Model model = loadModelFile(base.model, UrdfOptions{base.locked});
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
@@ -458,8 +467,13 @@ int runSweepCommand(const SweepArgs& a) {
   }
   io::installSignalCleanup();
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<SweepRow> rows = runSweep(cases, model, a.o);
+  if (a.o.force) ::unlink(journal_path.c_str());
+  SweepJournal journal(journal_path, sweepIdentity(cases, base.model));
+  const std::vector<SweepRow> rows = runSweep(cases, model, a.o, &journal, [&](const std::vector<SweepRow>& done) {
+    writeSweepFile(a.o.out, cases, done, /*complete=*/false);
+  });
   writeSweepFile(a.o.out, cases, rows);
+  journal.remove();  // the file holds every case now
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j;
   j["out"] = a.o.out;
@@ -471,6 +485,7 @@ int runSweepCommand(const SweepArgs& a) {
     reached += r.goal_reached ? 1 : 0;
   }
   j["goal_reached"] = reached;
+  j["cases_from_journal"] = journal.recovered().size();  // resumed: finished by an earlier run
   j["stop_reasons"] = reasons;
   j["wall_seconds"] = wall;
   j["cases_per_second"] = wall > 0.0 ? static_cast<double>(rows.size()) / wall : 0.0;
@@ -700,6 +715,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--threads", wa.o.threads, frontHelp(kSweepOptions, "threads"))->type_name("INT");
   sweep->add_flag("--force", wa.o.force, frontHelp(kSweepOptions, "force"));
   sweep->add_flag("--dry-run", wa.o.dry_run, frontHelp(kSweepOptions, "dry-run"));
+  sweep->add_option("--snapshot-seconds", wa.o.snapshot_seconds, frontHelp(kSweepOptions, "snapshot-seconds"))
+      ->type_name("NUMBER s");
 
   CLI::App* version = app.add_subcommand("version", "print the versions of rnsim and of its libraries (as --version)");
   app.set_version_flag("--version", [] { return cli::versionText(); },

@@ -1,5 +1,7 @@
 #include "experiments/sweep.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -9,7 +11,12 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <cerrno>
+#include <cstring>
+#include <exception>
 #include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -91,7 +98,7 @@ SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::strin
     throw InputError(where + ": expected a list of values, {linspace: [start, stop, count]}, "
                              "{logspace: [start, stop, count]} or {uniform: ...}");
   const std::string kind = n.begin()->first.as<std::string>();
-  const YAML::Node& v = n.begin()->second;
+  const YAML::Node v = n.begin()->second;  // a handle (the iterator's pair is a temporary)
   if (kind == "linspace" || kind == "logspace") {
     a.kind = kind == "linspace" ? SweepAxis::Kind::Linspace : SweepAxis::Kind::Logspace;
     if (a.vector()) throw InputError(where + ": " + kind + " spaces a number; give q0 and qf as lists or uniform");
@@ -476,7 +483,9 @@ class Progress {
 
 }  // namespace
 
-std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o) {
+std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
+                               SweepJournal* journal,
+                               const std::function<void(const std::vector<SweepRow>&)>& snapshot) {
   const long long N = cases.size();
   // every case checked before any runs: one bad case is a bad sweep file (exit 2)
   for (long long i = 0; i < N; ++i) {
@@ -489,37 +498,248 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
     }
   }
   std::vector<SweepRow> rows(static_cast<std::size_t>(N));
+  // finished[i]: row i is final (set with release by its worker, read with acquire by the
+  // snapshots); the journal's rows are finished from the start
+  std::vector<std::atomic<char>> finished(static_cast<std::size_t>(N));
+  for (auto& f : finished) f.store(0, std::memory_order_relaxed);
+  long long recovered = 0;
+  if (journal)
+    for (const SweepRow& r : journal->recovered())
+      if (r.index >= 0 && r.index < N && !finished[static_cast<std::size_t>(r.index)].load()) {
+        rows[static_cast<std::size_t>(r.index)] = r;
+        finished[static_cast<std::size_t>(r.index)].store(1, std::memory_order_release);
+        ++recovered;
+      }
+  std::vector<long long> todo;
+  for (long long i = 0; i < N; ++i)
+    if (!finished[static_cast<std::size_t>(i)].load(std::memory_order_relaxed)) todo.push_back(i);
+  const long long T = static_cast<long long>(todo.size());
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = static_cast<int>(std::min<long long>(o.threads > 0 ? o.threads : hw, std::max(1LL, N)));
-  // workers pull case indices from one counter and write their own rows: nothing is locked,
-  // nothing shared but the read-only model and definition
+  const int threads = static_cast<int>(std::min<long long>(o.threads > 0 ? o.threads : hw, std::max(1LL, T)));
+  // workers pull indices into todo from one counter and write their own rows: no lock while a
+  // case runs (the journal's append takes one per finished case); they share the read-only
+  // model and definition. An exception other than a case's own failure stops the sweep.
   std::atomic<long long> next{0}, done{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  std::mutex failure_lock;
   auto work = [&](int worker) {
-    for (long long i; (i = next.fetch_add(1)) < N;) {
-      rows[static_cast<std::size_t>(i)] = runCase(cases, model, i, worker);
-      done.fetch_add(1);
+    try {
+      for (long long k; !stop.load() && (k = next.fetch_add(1)) < T;) {
+        const long long i = todo[static_cast<std::size_t>(k)];
+        SweepRow row = runCase(cases, model, i, worker);
+        if (journal) journal->append(row);
+        rows[static_cast<std::size_t>(i)] = std::move(row);
+        finished[static_cast<std::size_t>(i)].store(1, std::memory_order_release);
+        done.fetch_add(1);
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> g(failure_lock);
+      if (!failure) failure = std::current_exception();
+      stop = true;
     }
   };
-  Progress progress(N);
+  auto finishedRows = [&] {
+    std::vector<SweepRow> out;
+    for (long long i = 0; i < N; ++i)
+      if (finished[static_cast<std::size_t>(i)].load(std::memory_order_acquire)) out.push_back(rows[static_cast<std::size_t>(i)]);
+    return out;
+  };
+  if (recovered > 0) std::cerr << "sweep: " << recovered << " of " << N << " cases from the journal, " << T << " to run\n";
+  Progress progress(T);
   std::vector<std::thread> pool;
-  for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
-  std::thread watcher;
-  std::atomic<bool> finished{false};
-  watcher = std::thread([&] {
-    while (!finished.load()) {
-      progress.update(done.load());
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (int w = 0; w < threads && T > 0; ++w) pool.emplace_back(work, w);
+  // this thread: progress, and the snapshots of the results file
+  auto last_snapshot = std::chrono::steady_clock::now();
+  while (done.load() < T && !stop.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    progress.update(done.load());
+    if (snapshot && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_snapshot).count() >= o.snapshot_seconds) {
+      snapshot(finishedRows());
+      last_snapshot = std::chrono::steady_clock::now();
     }
-  });
-  work(0);
+  }
   for (std::thread& t : pool) t.join();
-  finished = true;
-  watcher.join();
+  if (failure) std::rethrow_exception(failure);
   progress.update(done.load(), true);
   return rows;
 }
 
-void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows) {
+// ---- the journal ----
+
+namespace {
+
+std::uint32_t crc32(const std::string& s) {
+  std::uint32_t c = 0xffffffffu;
+  for (const unsigned char ch : s) {
+    c ^= ch;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+std::uint64_t fnv1a(std::uint64_t h, const std::string& s) {
+  for (const unsigned char ch : s) {
+    h ^= ch;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string hex(std::uint64_t v, int digits) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%0*llx", digits, static_cast<unsigned long long>(v));
+  return buf;
+}
+
+nlohmann::json rowJson(const SweepRow& r) {
+  return {{"case", r.index},
+          {"exit_code", r.exit_code},
+          {"stop_reason", r.stop_reason},
+          {"error", r.error},
+          {"goal_reached", r.goal_reached},
+          {"goal_error", r.goal_error},
+          {"max_attitude_deviation", r.max_attitude_deviation},
+          {"max_base_displacement", r.max_base_displacement},
+          {"max_angular_momentum", r.max_angular_momentum},
+          {"wall_seconds", r.wall_seconds},
+          {"segments", r.segments},
+          {"rhs_evaluations", r.rhs_evaluations},
+          {"worker", r.worker}};
+}
+
+SweepRow rowOf(const nlohmann::json& j) {
+  SweepRow r;
+  r.index = j.at("case").get<long long>();
+  r.exit_code = j.at("exit_code").get<int>();
+  r.stop_reason = j.at("stop_reason").get<std::string>();
+  r.error = j.at("error").get<std::string>();
+  r.goal_reached = j.at("goal_reached").get<bool>();
+  r.goal_error = j.at("goal_error").get<double>();
+  r.max_attitude_deviation = j.at("max_attitude_deviation").get<double>();
+  r.max_base_displacement = j.at("max_base_displacement").get<double>();
+  r.max_angular_momentum = j.at("max_angular_momentum").get<double>();
+  r.wall_seconds = j.at("wall_seconds").get<double>();
+  r.segments = j.at("segments").get<long long>();
+  r.rhs_evaluations = j.at("rhs_evaluations").get<long long>();
+  r.worker = j.at("worker").get<int>();
+  return r;
+}
+
+const char kJournalMagic[] = "rnsim.sweep.journal 1 ";
+
+}  // namespace
+
+struct SweepJournal::Lock {
+  std::mutex m;
+};
+
+std::string sweepIdentity(const SweepCases& cases, const std::string& model_path) {
+  std::uint64_t h = fnv1a(0xcbf29ce484222325ull, cases.definition().text);
+  std::ifstream in(model_path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  h = fnv1a(h, "\n--model--\n" + ss.str() + "\n--cases--\n" + std::to_string(cases.size()));
+  return hex(h, 16) + " cases " + std::to_string(cases.size());
+}
+
+SweepJournal::SweepJournal(const std::string& path, const std::string& id) : path_(path), lock_(new Lock) {
+  const std::string header = std::string(kJournalMagic) + id + "\n";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    delete lock_;
+    throw IoError(path + ": cannot open the journal: " + std::strerror(errno));
+  }
+  std::string text;
+  {
+    char buf[65536];
+    for (ssize_t n; (n = ::read(fd_, buf, sizeof buf)) != 0;) {
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) break;
+      text.append(buf, static_cast<std::size_t>(n));
+    }
+  }
+  std::size_t keep = 0;  // the bytes up to the last valid line
+  if (text.empty()) {
+    keep = 0;
+  } else if (text.rfind(kJournalMagic, 0) != 0) {
+    ::close(fd_);
+    delete lock_;
+    throw InputError(path + ": not an rnsim sweep journal: remove it or give another --out");
+  } else if (text.compare(0, header.size(), header) != 0) {
+    ::close(fd_);
+    delete lock_;
+    throw InputError(path + ": the journal of another sweep (its file, model or number of cases differ): "
+                     "remove it (or pass --force) to start again, or give another --out");
+  } else {
+    keep = header.size();
+    std::vector<char> seen;
+    for (std::size_t at = header.size(); at < text.size();) {
+      const std::size_t nl = text.find('\n', at);
+      if (nl == std::string::npos) break;  // cut by a kill: dropped
+      const std::string line = text.substr(at, nl - at);
+      at = nl + 1;
+      const std::size_t sp = line.rfind(' ');
+      if (sp == std::string::npos || line.size() - sp - 1 != 8) continue;
+      const std::string body = line.substr(0, sp);
+      if (hex(crc32(body), 8) != line.substr(sp + 1)) continue;  // damaged: dropped
+      try {
+        const SweepRow r = rowOf(nlohmann::json::parse(body));
+        if (r.index < 0 || r.index >= 1000000000LL) continue;  // no sweep has more cases
+        if (static_cast<std::size_t>(r.index) >= seen.size()) seen.resize(static_cast<std::size_t>(r.index) + 1, 0);
+        if (!seen[static_cast<std::size_t>(r.index)]) recovered_.push_back(r);
+        seen[static_cast<std::size_t>(r.index)] = 1;
+        keep = at;
+      } catch (const std::exception&) {
+        continue;
+      }
+    }
+  }
+  // appended lines start after the last valid one (a cut line would swallow the next)
+  std::string fresh = text.empty() ? header : "";
+  if (text.size() != keep || text.empty()) {
+    if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd_);
+      delete lock_;
+      throw IoError(path + ": cannot cut the journal's damaged end: " + why);
+    }
+  }
+  if (::lseek(fd_, static_cast<off_t>(keep), SEEK_SET) < 0 ||
+      (!fresh.empty() && ::write(fd_, fresh.data(), fresh.size()) != static_cast<ssize_t>(fresh.size()))) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    delete lock_;
+    throw IoError(path + ": cannot write the journal: " + why);
+  }
+}
+
+SweepJournal::~SweepJournal() {
+  if (fd_ >= 0) ::close(fd_);
+  delete lock_;
+}
+
+void SweepJournal::append(const SweepRow& row) {
+  const std::string body = rowJson(row).dump();
+  const std::string line = body + " " + hex(crc32(body), 8) + "\n";
+  const std::lock_guard<std::mutex> g(lock_->m);
+  std::size_t put = 0;
+  while (put < line.size()) {
+    const ssize_t w = ::write(fd_, line.data() + put, line.size() - put);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) throw IoError(path_ + ": cannot write the journal: " + std::strerror(errno));
+    put += static_cast<std::size_t>(w);
+  }
+}
+
+void SweepJournal::remove() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(path_.c_str());
+}
+
+void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows,
+                    bool complete) {
   const SweepDefinition& def = cases.definition();
   h5::File f = h5::File::create(path);
   f.setAttribute("format", "rnsim.sweep");
@@ -528,7 +748,9 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
   f.setAttribute("software_version", rnsimVersion());
   f.setAttribute("git_revision", rnsimGitRevision());
   f.setAttribute("sweep_file", def.file);
-  f.setAttribute("cases", static_cast<long long>(rows.size()));
+  f.setAttribute("cases", static_cast<long long>(cases.size()));
+  f.setAttribute("cases_done", static_cast<long long>(rows.size()));
+  f.setAttribute("complete", complete);
   f.writeString("sweep", def.text).setAttribute("units", "none");
   h5::Group g = f.createGroup("cases");
   const std::size_t N = rows.size();

@@ -22,6 +22,7 @@
 ///   run:     plan (the only kind so far)
 /// Every case is expanded and validated before any runs.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -109,15 +110,54 @@ struct SweepOptions {
   int threads = 0;    ///< 0: every core
   bool force = false;
   bool dry_run = false;
+  double snapshot_seconds = 10.0;  ///< with a journal: the results file is rewritten this often
 };
 
-/// Runs every case (threads: one worker each, pulling case indices; the model is loaded once and
-/// shared read-only: runPlan builds its own workspaces and integrator) and writes the results
-/// file. Progress on stderr. Returns the rows in case order.
-std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o);
+/// The journal of a sweep, OUT.journal beside the results file: an append-only text file, a
+/// header line naming the sweep (a digest of its text, its model file and its case count), then
+/// one line per finished case: the row as JSON (numbers that read back bitwise) and a CRC-32 of
+/// it. A line cut by kill -9 or damaged fails its CRC and is dropped: that case runs again.
+class SweepJournal {
+ public:
+  /// Opens (or creates) the journal at path for the sweep whose identity is `id`; throws
+  /// InputError "PATH: the journal of another sweep ..." when its header names another sweep.
+  SweepJournal(const std::string& path, const std::string& id);
+  ~SweepJournal();
+  SweepJournal(const SweepJournal&) = delete;
+  SweepJournal& operator=(const SweepJournal&) = delete;
+  /// The rows the journal held when opened (valid lines only, first of each case).
+  const std::vector<SweepRow>& recovered() const { return recovered_; }
+  /// Appends one row (thread-safe: one write(2) of the whole line under a lock).
+  void append(const SweepRow& row);
+  /// Removes the journal (the results file is complete).
+  void remove();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::vector<SweepRow> recovered_;
+  struct Lock;
+  Lock* lock_;
+};
+
+/// The identity of a sweep for its journal: a digest of the sweep file's text, of its model
+/// file's bytes and of the number of cases.
+std::string sweepIdentity(const SweepCases& cases, const std::string& model_path);
+
+/// Runs every case not already in `done` (threads: one worker each, pulling case indices; the
+/// model is loaded once and shared read-only: runPlan builds its own workspaces and integrator),
+/// appending each finished row to the journal (if any) and calling snapshot(rows so far) every
+/// o.snapshot_seconds from the main thread. Progress on stderr. Returns the rows in case order.
+std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
+                               SweepJournal* journal = nullptr,
+                               const std::function<void(const std::vector<SweepRow>&)>& snapshot = {});
 
 /// Writes the results file (format rnsim.sweep, version 1): root attributes, the sweep text, and
-/// /cases: one dataset per column (docs/sweeps.md). Temporary name, renamed when complete.
-void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows);
+/// /cases: one dataset per column (docs/sweeps.md), the rows given (in case order; a snapshot
+/// holds the finished ones only: the root attribute complete says which). Temporary name,
+/// renamed when complete.
+void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows,
+                    bool complete = true);
 
 }  // namespace rnsim

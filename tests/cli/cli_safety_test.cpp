@@ -26,6 +26,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -598,6 +599,127 @@ TEST(CliSafety, InspectWarnsAboutAPoseOutsideTheLimitsAndEvaluatesIt) {
   EXPECT_TRUE(run("inspect --model " + kModel + " --json").err.empty());
   expectRejected("plan --model " + kModel + " --q0 " + q + " --qf " + kQf + " --out " + tmpDir() + "/lim.h5",
                  "q0: arm_a_joint2 = ");
+}
+
+// a 500-case sweep killed with SIGKILL at least 20 times at random moments, resumed each time by
+// the same command: between kills the results file is absent or a whole file whose rows equal
+// those of an uninterrupted run; at the end every case is there once and equal to that run
+// (wall_seconds and worker aside), and the journal is gone. A journal of another sweep is refused.
+TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
+  const std::string dir = tmpDir() + "/sweep_resume";
+  fs::create_directories(dir);
+  const std::string sweep = dir + "/sweep.yaml";
+  auto writeSweep = [&](int count) {
+    std::ofstream(sweep) << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  tf: 2\n"
+                         << "vary:\n  max_segments: [1, 3]\n  qf: {uniform: {around: q0, half_width: 0.5}}\n"
+                         << "count: " << count << "\n";
+  };
+  writeSweep(250);
+  const std::string ref = dir + "/ref.h5", out = dir + "/out.h5";
+  auto sweepArgs = [&](const std::string& o) {
+    return std::vector<std::string>{"sweep", sweep, "--out", o, "--threads", "2", "--snapshot-seconds", "0.05"};
+  };
+  auto runToEnd = [&](const std::vector<std::string>& args) {
+    const pid_t pid = spawnRnsim(args);
+    int status = 0;
+    EXPECT_EQ(waitpid(pid, &status, 0), pid);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  ASSERT_EQ(runToEnd(sweepArgs(ref)), 0);
+  const char* const columns[] = {"case", "exit_code", "goal_reached", "goal_error", "segments",
+                                 "max_attitude_deviation", "max_base_displacement", "max_angular_momentum",
+                                 "rhs_evaluations", "max_segments", "qf"};
+  std::map<std::string, std::vector<double>> want;
+  {
+    const h5::File f = h5::File::openReadOnly(ref);
+    for (const char* c : columns) want[c] = f.openGroup("cases").readDoubles(c);
+    EXPECT_EQ(f.openGroup("cases").readDoubles("case").size(), 500u);
+  }
+  // the rows a file holds equal the reference's rows of the same cases
+  auto expectRowsOfReference = [&](const std::string& path) -> std::size_t {
+    const h5::File f = h5::File::openReadOnly(path);
+    const h5::Group g = f.openGroup("cases");
+    const std::vector<double> cases = g.readDoubles("case");
+    for (const char* c : columns) {
+      const std::vector<double> got = g.readDoubles(c);
+      const std::size_t width = got.size() / std::max<std::size_t>(cases.size(), 1);
+      if (got.size() != cases.size() * width) {
+        ADD_FAILURE() << c << ": " << got.size() << " values for " << cases.size() << " cases";
+        return 0;
+      }
+      for (std::size_t r = 0; r < cases.size(); ++r)
+        for (std::size_t k = 0; k < width; ++k)
+          if (got[r * width + k] != want[c][static_cast<std::size_t>(cases[r]) * width + k]) {
+            ADD_FAILURE() << path << ": " << c << " of case " << cases[r] << " differs from the uninterrupted run";
+            return 0;
+          }
+    }
+    return cases.size();
+  };
+  std::mt19937 rng(20261217);
+  int kills = 0, attempts = 0;
+  std::size_t snapshots_seen = 0;
+  while (kills < 20 && attempts < 80) {
+    ++attempts;
+    const pid_t pid = spawnRnsim(sweepArgs(out));
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(20, 400)(rng)));
+    kill(pid, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    if (WIFSIGNALED(status)) ++kills;
+    if (WIFEXITED(status)) {  // it finished first: start again from nothing
+      ASSERT_EQ(WEXITSTATUS(status), 0);
+      fs::remove(out);
+      continue;
+    }
+    if (exists(out)) {
+      snapshots_seen += expectRowsOfReference(out) > 0 ? 1 : 0;
+      EXPECT_FALSE(h5::File::openReadOnly(out).readAttributeBool("complete"));
+    }
+  }
+  EXPECT_GE(kills, 20);
+  EXPECT_GT(snapshots_seen, 0u) << "no kill fell after a snapshot";
+  // the last run continues where the others stopped: it takes their cases from the journal
+  {
+    std::ifstream j(out + ".journal");
+    const std::string text((std::istreambuf_iterator<char>(j)), {});
+    const long lines = static_cast<long>(std::count(text.begin(), text.end(), '\n'));
+    ASSERT_GT(lines, 1) << "the journal holds no case";
+    std::string cmd = binary();
+    for (const std::string& a : sweepArgs(out)) cmd += " " + a;
+    FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
+    std::string summary;
+    char buf[4096];
+    for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) summary.append(buf, n);
+    EXPECT_EQ(WEXITSTATUS(pclose(p)), 0);
+    EXPECT_THAT(summary, HasSubstr("\"cases_from_journal\":" + std::to_string(lines - 1) + ","));  // header aside
+  }
+  EXPECT_EQ(expectRowsOfReference(out), 500u);
+  EXPECT_TRUE(h5::File::openReadOnly(out).readAttributeBool("complete"));
+  EXPECT_FALSE(exists(out + ".journal"));
+  for (const std::string& p : partFiles(dir)) fs::remove(p);
+  // a journal left by another sweep definition (here: the same file with another count) is
+  // refused, not mixed in; so is a file that is no journal; --force starts again
+  const std::string other = dir + "/other.h5";
+  writeSweep(251);
+  std::ofstream(other + ".journal") << "rnsim.sweep.journal 1 0123456789abcdef cases 500\n";  // another sweep's
+  auto refusal = [&](const std::string& message) {
+    const std::string err = dir + "/err.txt";
+    const std::string cmd = binary() + " sweep " + sweep + " --out " + other + " 2>" + err;
+    EXPECT_EQ(WEXITSTATUS(system(cmd.c_str())), 2);
+    std::ifstream e(err);
+    const std::string text((std::istreambuf_iterator<char>(e)), {});
+    EXPECT_THAT(text, HasSubstr(message));
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+    EXPECT_FALSE(exists(other));
+  };
+  refusal("other.h5.journal: the journal of another sweep (its file, model or number of cases differ)");
+  std::ofstream(other + ".journal") << "hello\n";
+  refusal("other.h5.journal: not an rnsim sweep journal");
+  std::vector<std::string> forced = sweepArgs(other);
+  forced.push_back("--force");
+  EXPECT_EQ(runToEnd(forced), 0);
+  EXPECT_FALSE(exists(other + ".journal"));
 }
 
 }  // namespace
