@@ -71,6 +71,10 @@ struct Seed {
 };
 
 // ---- what the mutations insert ----
+// the most a repetition adds to a mutant (a value repeated, an element copied): larger inputs
+// only measure the parser's linear speed (a 160 MB mutant took 14 s)
+constexpr std::size_t kMaxGrowth = std::size_t{4} << 20;
+
 const std::vector<std::string> kExtremeNumbers = {
     "1e308", "-1e308", "1.8e308", "-0", "0", "nan", "NaN", "-nan", "inf", "-inf", "Infinity", ".inf", "-.inf",
     ".nan", "1e-320", "4.9e-324", "-1e-320", "99999999999999999999", "18446744073709551616",
@@ -323,7 +327,8 @@ std::string longValue(std::string& t, Rng& r, InputKind) {
     case 1: nv = ""; break;
     case 2: nv = old + r.pick(kNonUtf8); break;
     default:
-      for (std::size_t k = 0, n = 1 + r.below(2000); k < n; ++k) nv += old + " ";
+      for (std::size_t k = 0, n = 1 + r.below(std::min<std::size_t>(2000, kMaxGrowth / (old.size() + 1))); k < n; ++k)
+        nv += old + " ";
       break;
   }
   t.replace(s.begin, s.end - s.begin, nv);
@@ -373,7 +378,7 @@ std::string duplicateSpan(std::string& t, Rng& r, const std::vector<Span>& spans
   if (spans.empty()) return std::string("duplicate ") + what + " (none)";
   const Span s = r.pick(spans);
   const std::string piece = t.substr(s.begin, s.end - s.begin);
-  const std::size_t copies = r.chance(10) ? 1000 : 1 + r.below(2);
+  const std::size_t copies = std::min(r.chance(10) ? 1000 : 1 + r.below(2), 1 + kMaxGrowth / (piece.size() + 1));
   std::string rep;
   for (std::size_t k = 0; k < copies; ++k) rep += piece;
   t.insert(s.end, rep);
@@ -634,6 +639,8 @@ int main(int argc, char** argv) {
   std::map<std::string, long> by_kind;
   std::set<std::string> seen;  // findings by (kind, type, problem, message without digits)
   long accepted = 0, findings = 0, n = o.first;
+  double slowest = 0;  // the longest judge of one mutant, s (against --timeout)
+  long slowest_n = -1;
   const auto start = std::chrono::steady_clock::now();
   for (; o.count < 0 || n < o.first + o.count; ++n) {
     if (o.seconds > 0 &&
@@ -670,8 +677,14 @@ int main(int argc, char** argv) {
     if (o.verbose) std::cerr << description << "\n";
 
     alarm(o.timeout);
+    const auto t0 = std::chrono::steady_clock::now();
     const rnsim::fuzz::Outcome out = rnsim::fuzz::judge(seed.kind, mutant.string(), scratch.string());
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alarm(0);
+    if (took > slowest) {
+      slowest = took;
+      slowest_n = n;
+    }
     ++by_kind[kind];
     if (out.category == rnsim::fuzz::Outcome::Accepted) {
       ++accepted;
@@ -697,6 +710,7 @@ int main(int argc, char** argv) {
   for (const auto& [k, c] : by_kind) std::cout << k << " " << c << (k == by_kind.rbegin()->first ? "" : ", ");
   std::cout << "): " << accepted << " accepted, ";
   for (const auto& [t, c] : refused) std::cout << c << " " << t << ", ";
-  std::cout << findings << " findings (" << seen.size() << " distinct)\n";
+  std::cout << findings << " findings (" << seen.size() << " distinct); slowest: mutant " << slowest_n << ", "
+            << slowest << " s\n";
   return findings > 0 ? 1 : 0;
 }
