@@ -14,6 +14,7 @@ option(RNSIM_BUILD_BENCH "Build the benchmarks" ON)
 option(RNSIM_CHECK_MALLOC "Abort on Eigen heap allocation inside NoMallocScope" OFF)
 option(RNSIM_INIT_NAN "Initialise Eigen matrices with NaN" OFF)
 option(RNSIM_WITH_MUJOCO_ORACLE "Build the MuJoCo cross-check tests and benchmark" ON)
+option(RNSIM_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test-sanitize.sh)" OFF)
 
 # ---- dependencies (all Debian 12 packages, see scripts/install-deps.sh) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -40,6 +41,16 @@ if(RNSIM_WITH_MUJOCO_ORACLE)
     endif()
   endforeach()
   set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_inc_ok}")
+endif()
+
+# ---- sanitizers: every target of the build (libraries, tests, the rnsim binary the CLI tests
+# run), so a finding anywhere fails the suite; undefined behaviour aborts rather than printing and
+# going on. The allocation-counting tests cannot run this way (tests/support/alloc_counter.cpp
+# replaces malloc; scripts/test-sanitize.sh excludes them) ----
+if(RNSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(RNSIM_SANITIZE)
 endif()
 
 # ---- warnings, as an INTERFACE target ----

@@ -1,6 +1,9 @@
 // Counting replacements of the global operator new and of glibc's malloc family (see
 // alloc_counter.hpp). Counters are lock-free atomics, constant-initialised, so they work for
-// allocations made before main.
+// allocations made before main. In a sanitizer build (RNSIM_SANITIZE) nothing is replaced:
+// AddressSanitizer owns malloc and operator new, and memory from glibc's __libc_malloc freed
+// through it would be reported; the counters stay 0, countsMalloc() is false, and
+// scripts/test-sanitize.sh leaves out the tests that count.
 #include "tests/support/alloc_counter.hpp"
 
 #include <atomic>
@@ -13,6 +16,7 @@ namespace {
 std::atomic<unsigned long> g_operator_new{0};
 std::atomic<unsigned long> g_malloc{0};
 
+#if !defined(RNSIM_SANITIZE)
 void* allocate(std::size_t n) {
   g_operator_new.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -27,6 +31,7 @@ void* allocateAligned(std::size_t n, std::align_val_t a) {
   if (posix_memalign(&p, align, n ? n : 1) != 0) throw std::bad_alloc();
   return p;
 }
+#endif
 
 }  // namespace
 
@@ -40,7 +45,7 @@ AllocCount allocCount() {
 }
 
 bool countsMalloc() {
-#if defined(__GLIBC__)
+#if defined(__GLIBC__) && !defined(RNSIM_SANITIZE)
   return true;
 #else
   return false;
@@ -49,6 +54,7 @@ bool countsMalloc() {
 
 }  // namespace rnsim::bench
 
+#if !defined(RNSIM_SANITIZE)
 // ---- global operator new / delete ----
 void* operator new(std::size_t n) { return allocate(n); }
 void* operator new[](std::size_t n) { return allocate(n); }
@@ -129,4 +135,5 @@ void* pvalloc(std::size_t n) noexcept {
 }
 void free(void* p) noexcept { __libc_free(p); }
 }
-#endif
+#endif  // __GLIBC__
+#endif  // !RNSIM_SANITIZE
