@@ -9,6 +9,12 @@ target_include_directories(bench_planner PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_planner PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_planner PRIVATE rnsim_cli rnsim_warnings)
 
+# bench_plan_file: writing the paper plan's HDF5 file, against the plan's own computation
+add_executable(bench_plan_file bench_plan_file.cpp)
+target_include_directories(bench_plan_file PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_plan_file PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_plan_file PRIVATE rnsim_cli rnsim_warnings)
+
 # bench_stiff: closed-loop simulation with rising PD stiffness, Adams vs BDF (dense, KLU)
 add_executable(bench_stiff bench_stiff.cpp)
 target_include_directories(bench_stiff PRIVATE ${PROJECT_SOURCE_DIR})
