@@ -97,6 +97,10 @@ add_test(NAME plot_run_py
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/plot_run_test.py
                  $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_run_py PROPERTIES TIMEOUT 300)
+# the strings of a plan file of UTF-8 joint names as h5py reads them (docs/hdf5-layout.md, Strings)
+add_test(NAME h5py_strings_py
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/h5py_strings_test.py $<TARGET_FILE:rnsim>)
+set_tests_properties(h5py_strings_py PROPERTIES TIMEOUT 300)
 
 # ---- scripts/stress.sh --quick: long plans streamed (peak memory within 1.5x + 20 MB at 10x the
 # samples), oversized runs refused, a crawling simulation ended by its wall-clock budget, a full

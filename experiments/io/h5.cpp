@@ -46,6 +46,14 @@ struct FileState {
   std::string deferred_error;
   // written files: the driver's record of failed writes
   WriteRecord writes;
+  // written files: the property lists every group and dataset is created and written with, made
+  // once per file (making and closing them for each object was about 8 % of a plan file's time)
+  Handle link_cpl;     // creates missing intermediate groups
+  Handle group_cpl;    // records no modification times
+  Handle dataset_cpl;  // records no modification times
+  Handle compact_cpl;  // as dataset_cpl, compact layout (kCompactBytes)
+  Handle transfer;     // type-conversion buffers of kTransferBytes (transferList)
+  Handle utf8;         // the variable-length UTF-8 string type (vlenUtf8)
 
   FileState() = default;
   FileState(const FileState&) = delete;
@@ -65,11 +73,13 @@ struct AppendState {
   std::string path;              // dataset path inside the file
   Handle dset;                   // the dataset
   Handle file_space;             // its dataspace, kept at the dataset's extent
-  Handle mem_space;              // 1-D space over the buffer
+  Handle mem_space;              // the buffer as (chunk_rows, row_dims...), the file's rank
+  Handle transfer;               // transfer list, conversion buffers sized to the buffer
   std::vector<hsize_t> dims;     // (rank) current extent
   std::vector<hsize_t> maxdims;  // (rank) H5S_UNLIMITED, row_dims...
   std::vector<hsize_t> start;    // (rank) hyperslab of the rows being written
   std::vector<hsize_t> count;    // (rank)
+  std::vector<hsize_t> origin;   // (rank) zeros: the buffer's rows start at its first row
   hsize_t row_size = 0;          // doubles per row
   hsize_t chunk_rows = 0;        // rows per chunk = rows in the buffer
   hsize_t rows_written = 0;      // rows already in the file
@@ -505,6 +515,29 @@ Handle intermediateLcpl(const std::string& file, const std::string& object) {
   return lcpl;
 }
 
+/// The type-conversion buffer of a written file's dataset writes: 256 elements of the largest
+/// type rnsim writes (a variable-length string: a pointer in memory, 16 bytes in the file).
+constexpr std::size_t kTransferBytes = 4096;
+
+/// Datasets written whole (Group::writeDataset, writeString) of at most this many bytes are
+/// stored compact, in their object header: no separate block of raw data to allocate, cache and
+/// write at close (a tenth of a plan file's writing time went to its ~40 small datasets).
+/// Readers see no difference (HDF5 >= 1.6, h5py, MATLAB); an object header holds up to 64 KiB.
+constexpr std::size_t kCompactBytes = 8192;
+
+/// Transfer list whose type-conversion buffers hold `bytes` (at least kTransferBytes, at most
+/// HDF5's default of 1 MiB). HDF5 1.10 allocates and zeroes two buffers of the default size for
+/// every H5Dwrite that converts (a variable-length string, a double stored as int64): 2 MiB
+/// zeroed for a dozen joint names was most of the time a plan file took to write
+/// (bench/bench_plan_file.cpp). The size only sets how many elements one conversion pass takes;
+/// the bytes written are the same.
+Handle transferList(std::size_t bytes, const std::string& file, const std::string& object) {
+  bytes = std::clamp<std::size_t>(bytes, kTransferBytes, std::size_t{1} << 20);
+  Handle dxpl(check(H5Pcreate(H5P_DATASET_XFER), file, "create property list for", object));
+  check(H5Pset_buffer(dxpl.get(), bytes, nullptr, nullptr), file, "create property list for", object);
+  return dxpl;
+}
+
 /// Object creation list (group or dataset) that records no modification times.
 Handle untimedCpl(hid_t cls, const std::string& file, const std::string& object) {
   Handle cpl(check(H5Pcreate(cls), file, "create property list for", object));
@@ -783,12 +816,13 @@ void flushRows(const FileState& fs, AppendState& a) {
     check(H5Sselect_hyperslab(a.file_space.get(), H5S_SELECT_SET, a.start.data(), nullptr,
                               a.count.data(), nullptr),
           fs.path, "select rows of", a.path);
-    const hsize_t mem_start = 0, mem_count = a.rows_buffered * a.row_size;
-    check(H5Sselect_hyperslab(a.mem_space.get(), H5S_SELECT_SET, &mem_start, nullptr, &mem_count,
-                              nullptr),
+    // the buffer's selection has the shape of the file's (HDF5 1.10 maps a selection of another
+    // shape onto the chunks element by element: most of a plan file's writing time)
+    check(H5Sselect_hyperslab(a.mem_space.get(), H5S_SELECT_SET, a.origin.data(), nullptr,
+                              a.count.data(), nullptr),
           fs.path, "select buffer of", a.path);
     check(H5Dwrite(a.dset.get(), H5T_NATIVE_DOUBLE, a.mem_space.get(), a.file_space.get(),
-                   H5P_DEFAULT, a.buffer.data()),
+                   a.transfer.get(), a.buffer.data()),
           fs.path, "write rows of dataset", a.path);
   } catch (const IoError& e) {
     a.failure = e.what();
@@ -956,9 +990,9 @@ void Object::setAttribute(const std::string& name, const std::string& v) {
   const std::string what = "attribute " + name + " of " + path_;
   const FileState& fs = writable("write", what);
   if (const std::string bad = textProblem(v); !bad.empty()) fail(fs.path, "write", what, bad);
-  const Handle type = vlenUtf8(fs.path, what);
+  const hid_t type = fs.utf8.get();
   const char* p = v.c_str();
-  writeAttribute(name, type.get(), type.get(), nullptr, &p);
+  writeAttribute(name, type, type, nullptr, &p);
 }
 
 void Object::setAttribute(const std::string& name, const std::vector<double>& v) {
@@ -975,9 +1009,9 @@ void Object::setAttribute(const std::string& name, const std::vector<std::string
     if (const std::string bad = textProblem(s); !bad.empty()) fail(fs.path, "write", what, bad);
     ptrs.push_back(s.c_str());
   }
-  const Handle type = vlenUtf8(fs.path, what);
+  const hid_t type = fs.utf8.get();
   const std::vector<std::size_t> dims{v.size()};
-  writeAttribute(name, type.get(), type.get(), &dims, ptrs.data());
+  writeAttribute(name, type, type, &dims, ptrs.data());
 }
 
 bool Object::hasAttribute(const std::string& name) const {
@@ -1186,10 +1220,8 @@ Group Group::createGroup(const std::string& name) {
   const std::string what = "group " + path;
   const FileState& fs = writable("create", what);
   if (exists(name)) fail(fs.path, "create", what, "already exists");
-  const Handle lcpl = intermediateLcpl(fs.path, what);
-  const Handle gcpl = untimedCpl(H5P_GROUP_CREATE, fs.path, what);
-  Handle g(check(H5Gcreate2(id_.get(), name.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), fs.path,
-                 "create", what));
+  Handle g(check(H5Gcreate2(id_.get(), name.c_str(), fs.link_cpl.get(), fs.group_cpl.get(), H5P_DEFAULT),
+                 fs.path, "create", what));
   return Group(std::move(g), file_, path);
 }
 
@@ -1267,13 +1299,13 @@ Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_typ
   const hsize_t n = dims != nullptr ? elementCount(*dims, fs.path, what) : 1;
   if (n > 0 && buf == nullptr) fail(fs.path, "write", what, "null data pointer");
   const Handle space = makeSpace(dims, fs.path, what);
-  const Handle lcpl = intermediateLcpl(fs.path, what);
-  const Handle dcpl = untimedCpl(H5P_DATASET_CREATE, fs.path, what);
-  Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(),
-                            H5P_DEFAULT),
+  // a variable-length string is 16 bytes in the file (H5Tget_size gives its size in memory)
+  const bool compact = n > 0 && n <= kCompactBytes / std::max<std::size_t>(H5Tget_size(file_type), 16);
+  Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), fs.link_cpl.get(),
+                            compact ? fs.compact_cpl.get() : fs.dataset_cpl.get(), H5P_DEFAULT),
                  fs.path, "create", what));
   if (n > 0)
-    check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf), fs.path, "write", what);
+    check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, fs.transfer.get(), buf), fs.path, "write", what);
   Dataset ds(std::move(d), file_, path);
   if (!units.empty()) ds.setAttribute("units", units);
   return ds;
@@ -1318,18 +1350,18 @@ Dataset Group::writeDataset(const std::string& name, const std::vector<std::stri
     if (const std::string bad = textProblem(s); !bad.empty()) fail(fs.path, "write", what, bad);
     ptrs.push_back(s.c_str());
   }
-  const Handle type = vlenUtf8(fs.path, what);
+  const hid_t type = fs.utf8.get();
   const std::vector<std::size_t> dims{strings.size()};
-  return writeData(name, type.get(), type.get(), &dims, ptrs.data(), "");
+  return writeData(name, type, type, &dims, ptrs.data(), "");
 }
 
 Dataset Group::writeString(const std::string& name, const std::string& text) {
   const std::string what = "dataset " + childPath(name);
   const FileState& fs = writable("create", what);
   if (const std::string bad = textProblem(text); !bad.empty()) fail(fs.path, "write", what, bad);
-  const Handle type = vlenUtf8(fs.path, what);
+  const hid_t type = fs.utf8.get();
   const char* p = text.c_str();
-  return writeData(name, type.get(), type.get(), nullptr, &p, "");
+  return writeData(name, type, type, nullptr, &p, "");
 }
 
 AppendableDataset Group::createAppendable(const std::string& name,
@@ -1357,6 +1389,7 @@ AppendableDataset Group::createAppendable(const std::string& name,
   a->maxdims.assign(rank, 0);
   a->start.assign(rank, 0);
   a->count.assign(rank, 0);
+  a->origin.assign(rank, 0);
   a->maxdims[0] = H5S_UNLIMITED;
   for (std::size_t k = 1; k < rank; ++k) a->dims[k] = a->maxdims[k] = a->count[k] = row_dims[k - 1];
   std::vector<hsize_t> chunk(a->dims);
@@ -1367,16 +1400,15 @@ AppendableDataset Group::createAppendable(const std::string& name,
   a->file_space.reset(
       check(H5Screate_simple(static_cast<int>(rank), a->dims.data(), a->maxdims.data()), fs.path,
             "create dataspace for", what));
-  const hsize_t mem_n = row_size * chunk_rows;
-  a->mem_space.reset(
-      check(H5Screate_simple(1, &mem_n, nullptr), fs.path, "create dataspace for", what));
-  const Handle lcpl = intermediateLcpl(fs.path, what);
+  a->mem_space.reset(check(H5Screate_simple(static_cast<int>(rank), chunk.data(), nullptr), fs.path,
+                           "create dataspace for", what));
+  const hid_t file_type = integers ? H5T_STD_I64LE : H5T_IEEE_F64LE;
+  a->transfer = transferList(static_cast<std::size_t>(row_size * chunk_rows * sizeof(double)), fs.path, what);
   const Handle dcpl = untimedCpl(H5P_DATASET_CREATE, fs.path, what);
   check(H5Pset_chunk(dcpl.get(), static_cast<int>(rank), chunk.data()), fs.path, "set chunking of",
         what);
-  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), integers ? H5T_STD_I64LE : H5T_IEEE_F64LE,
-                                 a->file_space.get(),
-                                 lcpl.get(), dcpl.get(), H5P_DEFAULT),
+  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), file_type, a->file_space.get(),
+                                 fs.link_cpl.get(), dcpl.get(), H5P_DEFAULT),
                       fs.path, "create", what));
   if (!units.empty()) {
     // a second reference to the same dataset, released by `view`
@@ -1437,6 +1469,13 @@ File File::create(const std::string& final_path) {
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), final_path, "create",
         what);
   const Handle fcpl = untimedCpl(H5P_FILE_CREATE, final_path, what);
+  state->link_cpl = intermediateLcpl(final_path, what);
+  state->group_cpl = untimedCpl(H5P_GROUP_CREATE, final_path, what);
+  state->dataset_cpl = untimedCpl(H5P_DATASET_CREATE, final_path, what);
+  state->compact_cpl = untimedCpl(H5P_DATASET_CREATE, final_path, what);
+  check(H5Pset_layout(state->compact_cpl.get(), H5D_COMPACT), final_path, "create", what);
+  state->transfer = transferList(kTransferBytes, final_path, what);
+  state->utf8 = vlenUtf8(final_path, what);
   // recorded before it exists, so that SIGTERM or SIGINT from here on removes it
   io::registerTemporaryFile(state->temp_path);
   const hid_t id = H5Fcreate(state->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());

@@ -24,8 +24,9 @@
 /// not recorded, so identical runs give identical bytes (golden-file regression tests).
 ///
 /// Conventions:
-/// - strings (attributes and datasets) are variable-length UTF-8; h5py reads them as str. A
-///   string that is not valid UTF-8 or contains NUL is rejected with IoError;
+/// - strings (attributes and datasets) are variable-length UTF-8, stored whole; h5py 3 reads
+///   string attributes as str and string datasets as bytes (`.asstr()` for str). A string that
+///   is not valid UTF-8 or contains NUL is rejected with IoError;
 /// - doubles are stored as IEEE 64-bit little-endian, integers as 64-bit signed (unsigned types
 ///   as 64-bit unsigned); bool attributes as uint8 0/1;
 /// - datasets are row-major (C order), as h5py shows them; MATLAB shows the dimensions reversed
@@ -261,8 +262,10 @@ class Group : public Object {
   /// Opens the existing dataset `name`.
   Dataset openDataset(const std::string& name) const;
 
-  /// Writes a contiguous float64 dataset of shape `dims` (row-major; empty dims is a scalar)
-  /// from prod(dims) doubles at `data`. Adds the "units" attribute when `units` is non-empty.
+  /// Writes a float64 dataset of shape `dims` (row-major; empty dims is a scalar) from
+  /// prod(dims) doubles at `data`. Adds the "units" attribute when `units` is non-empty.
+  /// Datasets written whole (this, the integer and string overloads, writeString) are stored
+  /// compact (in their object header) up to 8 KiB, contiguous above: readers see no difference.
   Dataset writeDataset(const std::string& name, const double* data,
                        const std::vector<std::size_t>& dims, const std::string& units = "");
   /// Writes an integer dataset of shape `dims` from prod(dims) values at `data`, stored as

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -48,30 +49,39 @@ std::string inertial(double mass, const char* xyz = "0 0 0") {
   return os.str();
 }
 
+// the robot's names (the UTF-8 variant: EveryModelStringRoundTripsExactly); tip_extra follows the
+// tip's <axis> (its <limit>, a <mimic>)
+struct RobotNames {
+  std::string robot = "limits_bot", base = "base", shoulder = "shoulder", upper = "upper", slide = "slide",
+              carriage = "carriage", wrist = kLongName, hand = "hand", elbow = "elbow", other = "other",
+              tip = "tip", tip_link = "tip_link", tip_extra;
+};
+
 // arm 1: shoulder (revolute), slide (prismatic), the long-named wrist (continuous: velocity and
 // effort limits only); arm 2: elbow (revolute, the one tests lock), then tip (revolute without
 // any <limit>: none of the four limits)
-std::string robotUrdf(const std::string& shoulder_effort = "40") {
-  return "<robot name='limits_bot'>"
-         "<link name='base'><inertial><mass value='50'/><inertia ixx='5' ixy='0' ixz='0' iyy='6' iyz='0' izz='7'/></inertial></link>"
-         "<joint name='shoulder' type='revolute'><parent link='base'/><child link='upper'/>"
-         "<origin xyz='0.3 0 0'/><axis xyz='0 0 1'/>"
+std::string robotUrdf(const std::string& shoulder_effort = "40", const RobotNames& n = {}) {
+  const auto joint = [](const std::string& name, const char* type, const std::string& parent,
+                        const std::string& child, const char* xyz, const char* axis) {
+    return "<joint name='" + name + "' type='" + type + "'><parent link='" + parent + "'/><child link='" + child +
+           "'/><origin xyz='" + xyz + "'/><axis xyz='" + axis + "'/>";
+  };
+  return "<robot name='" + n.robot + "'>"
+         "<link name='" + n.base + "'><inertial><mass value='50'/><inertia ixx='5' ixy='0' ixz='0' iyy='6' iyz='0' izz='7'/></inertial></link>" +
+         joint(n.shoulder, "revolute", n.base, n.upper, "0.3 0 0", "0 0 1") +
          "<limit lower='-1.5' upper='2' effort='" + shoulder_effort + "' velocity='1.25'/></joint>"
-         "<link name='upper'>" + inertial(4, "0.2 0 0") + "</link>"
-         "<joint name='slide' type='prismatic'><parent link='upper'/><child link='carriage'/>"
-         "<origin xyz='0.4 0 0'/><axis xyz='1 0 0'/>"
+         "<link name='" + n.upper + "'>" + inertial(4, "0.2 0 0") + "</link>" +
+         joint(n.slide, "prismatic", n.upper, n.carriage, "0.4 0 0", "1 0 0") +
          "<limit lower='-0.1' upper='0.25' effort='300' velocity='0.5'/></joint>"
-         "<link name='carriage'>" + inertial(2, "0.05 0.02 0") + "</link>"
-         "<joint name='" + kLongName + "' type='continuous'><parent link='carriage'/><child link='hand'/>"
-         "<origin xyz='0.1 0 0'/><axis xyz='0 1 0'/><limit effort='5' velocity='3'/></joint>"
-         "<link name='hand'>" + inertial(1, "0.05 0 0.03") + "</link>"
-         "<joint name='elbow' type='revolute'><parent link='base'/><child link='other'/>"
-         "<origin xyz='-0.3 0 0'/><axis xyz='0 0 1'/>"
+         "<link name='" + n.carriage + "'>" + inertial(2, "0.05 0.02 0") + "</link>" +
+         joint(n.wrist, "continuous", n.carriage, n.hand, "0.1 0 0", "0 1 0") +
+         "<limit effort='5' velocity='3'/></joint>"
+         "<link name='" + n.hand + "'>" + inertial(1, "0.05 0 0.03") + "</link>" +
+         joint(n.elbow, "revolute", n.base, n.other, "-0.3 0 0", "0 0 1") +
          "<limit lower='-1' upper='1' effort='20' velocity='2'/></joint>"
-         "<link name='other'>" + inertial(3, "-0.2 0 0") + "</link>"
-         "<joint name='tip' type='revolute'><parent link='other'/><child link='tip_link'/>"
-         "<origin xyz='-0.4 0 0'/><axis xyz='0 1 0'/></joint>"
-         "<link name='tip_link'>" + inertial(1.5, "-0.1 0 0.02") + "</link>"
+         "<link name='" + n.other + "'>" + inertial(3, "-0.2 0 0") + "</link>" +
+         joint(n.tip, "revolute", n.other, n.tip_link, "-0.4 0 0", "0 1 0") + n.tip_extra + "</joint>"
+         "<link name='" + n.tip_link + "'>" + inertial(1.5, "-0.1 0 0.02") + "</link>"
          "</robot>";
 }
 
@@ -594,6 +604,181 @@ TEST(ModelInFiles, NoJointsGiveEmptyJointUnits) {
   EXPECT_EQ(f.openDataset("trajectory/joint_position").units(), "rad");
   EXPECT_TRUE(f.readDoubles("model/effort_limit").empty());
   EXPECT_TRUE(f.readStrings("model/mimic_leader").empty());
+}
+
+
+// ---- every string of /model, as written now, read back byte for byte ----
+
+// 2-, 3- and 4-byte UTF-8 characters; the long name has 100 of each (900 bytes of 300 characters:
+// a fixed-length or byte-counted store that cut it would split a character)
+std::string longUtf8Name() {
+  std::string s;
+  for (int i = 0; i < 100; ++i) s += "\u00e4\u6f22\U0001F9BE";
+  return s;
+}
+
+// robotUrdf's robot named in UTF-8: 'épaule' (revolute), '肘関節' (prismatic), the long name
+// (continuous); 'Ω_2', then 'tête', which mimics 'Ω_2'; links and the robot too (end-effector
+// names are the leaf links' names)
+std::string utf8Urdf() {
+  RobotNames n;
+  n.robot = "robot_\u00fcn\u00efcode_\U0001F9BE";
+  n.base = "b\u00e1sico";
+  n.shoulder = "\u00e9paule";
+  n.upper = "bras";
+  n.slide = "\u8098\u95a2\u7bc0";
+  n.carriage = "avant_bras";
+  n.wrist = longUtf8Name();
+  n.hand = "\U0001F9BE_main";
+  n.elbow = "\u03a9_2";
+  n.other = "autre";
+  n.tip = "t\u00eate";
+  n.tip_link = "bout_\U0001F9BE";
+  n.tip_extra = "<limit lower='-1' upper='1' effort='20' velocity='2'/><mimic joint='\u03a9_2' multiplier='1' offset='0'/>";
+  return robotUrdf("40", n);
+}
+
+// the type of a dataset or attribute: a string of variable length, UTF-8
+void expectVariableLengthUtf8(hid_t type, const std::string& what) {
+  EXPECT_EQ(H5Tget_class(type), H5T_STRING) << what;
+  EXPECT_GT(H5Tis_variable_str(type), 0) << what;
+  EXPECT_EQ(H5Tget_cset(type), H5T_CSET_UTF8) << what;
+}
+
+// every string dataset and string attribute of /model holds exactly what the model gave the
+// writer, as variable-length UTF-8 (the layout h5py and MATLAB read, docs/hdf5-layout.md); the
+// set of attributes is exactly the expected one, so none goes unchecked
+void expectModelStringsRoundTrip(const std::string& path, const Model& model) {
+  SCOPED_TRACE(path);
+  const std::vector<JointType>& types = model.joint_type;
+  const std::vector<std::string> units = jointUnits(types);
+  std::vector<std::string> type_names, leaders, locked, ee, arms;
+  for (JointType t : types) type_names.push_back(toString(t));
+  for (std::size_t j = 0; j < model.joint_names.size(); ++j) {
+    const int l = model.mimic_leader.empty() ? -1 : model.mimic_leader[j];
+    leaders.push_back(l < 0 ? "" : model.joint_names[static_cast<std::size_t>(l)]);
+  }
+  for (const auto& [name, value] : model.locked) locked.push_back(name);
+  for (int e : model.end_effectors) ee.push_back(model.frames[static_cast<std::size_t>(e)].name);
+  for (const Arm& a : model.arms) arms.push_back(a.name);
+  const std::map<std::string, std::vector<std::string>> strings = {
+      {"joint_names", model.joint_names}, {"joint_types", type_names}, {"joint_units", units},
+      {"mimic_leader", leaders},          {"locked_joint_names", locked}, {"end_effector_names", ee},
+      {"arm_names", arms}};
+  // the string attributes of each object of /model, by name (joint_units: one string per joint)
+  using Attributes = std::map<std::string, std::vector<std::string>>;
+  const auto per_joint = [&](JointQuantity q) {
+    return Attributes{{"units", {jointQuantityUnits(types, q)}}, {"joint_units", units}};
+  };
+  std::map<std::string, Attributes> attributes = {
+      {"", {{"name", {model.name}}, {"source", {model.source}}}},
+      {"urdf", {{"units", {"none"}}}},
+      {"lower_limit", per_joint(JointQuantity::Position)},
+      {"upper_limit", per_joint(JointQuantity::Position)},
+      {"velocity_limit", per_joint(JointQuantity::Velocity)},
+      {"effort_limit", per_joint(JointQuantity::Effort)},
+      {"mimic_offset", per_joint(JointQuantity::Position)},
+      {"mimic_multiplier", {{"units", {"1"}}, {"joint_units", units}}},
+      {"locked_joint_values", {{"units", {"rad or m, as the joint's type in /model/urdf (revolute, continuous: rad; prismatic: m)"}}}}};
+  for (const auto& [name, values] : strings) attributes[name] = {{"units", {"none"}}};
+
+  const h5::File f = h5::File::openReadOnly(path);
+  const h5::Group m = f.openGroup("model");
+  EXPECT_EQ(m.readString("urdf"), model.urdf_text);
+  for (const auto& [name, values] : strings) {
+    EXPECT_EQ(m.readStrings(name), values) << name;
+    EXPECT_EQ(m.openDataset(name).dims(), std::vector<std::size_t>{values.size()}) << name;
+  }
+  // every dataset of /model is one of those above (a new one must be added here)
+  std::vector<std::string> expected_children;
+  for (const auto& [name, a] : attributes)
+    if (!name.empty()) expected_children.push_back(name);
+  EXPECT_EQ(m.childNames(), expected_children);
+  // types, from the C API (rnsim's reader accepts fixed-length strings too)
+  // opened a second time: with the close degree of rnsim's own reader (HDF5 refuses another)
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
+  H5Pclose(fapl);
+  ASSERT_GE(file, 0);
+  for (const auto& [name, expected] : attributes) {
+    const std::string object = name.empty() ? "/model" : "/model/" + name;
+    SCOPED_TRACE(object);
+    const h5::Dataset dataset = name.empty() ? h5::Dataset() : m.openDataset(name);
+    const h5::Object& o = name.empty() ? static_cast<const h5::Object&>(m) : dataset;
+    if (strings.count(name) || name == "urdf") {
+      const hid_t d = H5Dopen2(file, object.c_str(), H5P_DEFAULT);
+      const hid_t t = H5Dget_type(d);
+      expectVariableLengthUtf8(t, object);
+      H5Tclose(t);
+      H5Dclose(d);
+    }
+    std::vector<std::string> string_attributes;
+    for (const std::string& a : o.attributeNames())
+      if (o.attributeTypeClass(a) == h5::TypeClass::String) string_attributes.push_back(a);
+    std::vector<std::string> expected_names;
+    for (const auto& [a, values] : expected) expected_names.push_back(a);
+    EXPECT_EQ(string_attributes, expected_names);
+    for (const auto& [a, values] : expected) {
+      if (!o.hasAttribute(a)) continue;  // reported above
+      EXPECT_EQ(o.readAttributeStrings(a), values) << a;
+      const hid_t at = H5Aopen_by_name(file, object.c_str(), a.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t t = H5Aget_type(at);
+      expectVariableLengthUtf8(t, object + " " + a);
+      H5Tclose(t);
+      H5Aclose(at);
+    }
+  }
+  H5Fclose(file);
+}
+
+TEST(ModelInFiles, EveryModelStringRoundTripsExactly) {
+  const test::TempDir dir("rnsim-model-");
+  struct Case {
+    const char* file;
+    UrdfOptions options;
+  };
+  UrdfOptions lock;
+  lock.locked = {{"\u00e9paule", 0.25}};
+  for (const Case& c : {Case{"utf8.h5", UrdfOptions{}}, Case{"utf8_locked.h5", lock}}) {
+    SCOPED_TRACE(c.file);
+    const Model model = parseUrdfString(utf8Urdf(), "mod\u00e8le_\U0001F9BE.urdf", c.options);
+    ASSERT_EQ(model.joint_names.size(), c.options.locked.empty() ? 5u : 4u);
+    EXPECT_EQ(model.joint_names[c.options.locked.empty() ? 2 : 1], longUtf8Name());
+    ASSERT_FALSE(model.mimic_leader.empty());
+    EXPECT_EQ(model.locked.size(), c.options.locked.size());
+    EXPECT_FALSE(model.end_effectors.empty());
+    // planned as `rnsim plan` does (the follower's goal from its leader's)
+    const std::string path = dir.file(c.file);
+    PlanConfig cfg = planConfig(model.njoints);
+    for (std::size_t j = 0; j < model.joint_type.size(); ++j)
+      if (model.joint_type[j] == JointType::Prismatic) cfg.qf[j] = 0.1;  // within [-0.1, 0.25] m
+    for (std::size_t j = 0; j < model.mimic_leader.size(); ++j)
+      if (const int l = model.mimic_leader[j]; l >= 0) {  // multiplier 1, offset 0
+        cfg.q0[j] = cfg.q0[static_cast<std::size_t>(l)];
+        cfg.qf[j] = cfg.qf[static_cast<std::size_t>(l)];
+      }
+    cfg.validate(model);
+    cfg = cfg.resolvedFor(model);
+    writePlanFile(path, model, planJob(model, path, cfg), runPlan(model, cfg));
+    expectModelStringsRoundTrip(path, model);
+    // and simulate reads it: the same joints rebuilt from /model/urdf
+    const PlanFile plan = readPlanFile(path);
+    EXPECT_EQ(plan.joint_names, model.joint_names);
+    EXPECT_EQ(modelOfPlan(plan, path + ":/model/urdf").joint_names, model.joint_names);
+  }
+  // a model without joints: every list empty
+  const Model lone = parseUrdfString(
+      "<robot name='lone'><link name='base'><inertial><mass value='5'/><inertia ixx='1' ixy='0' ixz='0' "
+      "iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
+      "lone.urdf");
+  ASSERT_EQ(lone.njoints, 0);
+  {
+    h5::File f = h5::File::create(dir.file("lone.h5"));
+    writeModelGroup(f, lone);
+    f.commit();
+  }
+  expectModelStringsRoundTrip(dir.file("lone.h5"), lone);
 }
 
 }  // namespace
