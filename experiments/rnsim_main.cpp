@@ -434,7 +434,7 @@ int runSweepCommand(const SweepArgs& a) {
   if (base.model.empty()) throw InputError(a.file + ": key 'base': 'model' is required");
   const std::string model_where = def.base.at("model").where;
   checkInputFile(base.model, model_where, "model file");
-  if (a.o.threads < 0) throw InputError("--threads: must be >= 0 (0: every core)");
+  if (a.o.threads < 0 || a.o.threads > 1024) throw InputError("--threads: must be in [0, 1024] (0: every core)");
   if (!(a.o.snapshot_seconds > 0.0 && a.o.snapshot_seconds <= 1e9))
     throw InputError("--snapshot-seconds: must be in (0, 1e9] s");
   // a journal beside the output: the same command again resumes (the output is then the
@@ -451,12 +451,7 @@ int runSweepCommand(const SweepArgs& a) {
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   const SweepCases cases(def, model);
   if (a.o.dry_run) {
-    // every case checked as the run would, then the first few shown
-    for (long long i = 0; i < cases.size(); ++i) {
-      PlanJob job;
-      applyPlanValues(job, cases.values(i));
-      job.plan.validate(model);
-    }
+    checkSweepCases(cases, model);  // every case checked as the run would, then the first few shown
     std::cout << cases.size() << " cases (combine " << (def.zip ? "zip" : "product") << ")\n";
     for (long long i = 0; i < std::min(cases.size(), 5LL); ++i) {
       std::cout << "case " << i << ":";

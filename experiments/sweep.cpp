@@ -17,11 +17,13 @@
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "engine/error.hpp"
 #include "engine/file_kind.hpp"
+#include "engine/yaml_key.hpp"
 #include "experiments/cli_util.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
@@ -32,6 +34,10 @@ namespace rnsim {
 namespace {
 
 const char* const kSweepKeys[] = {"base", "vary", "combine", "count", "seed", "run"};
+
+// the most cases of one sweep: rows are kept in memory (about 150 bytes each) and every case is
+// checked before any runs
+constexpr long long kMaxCases = 10000000;
 
 // keys of base that are not varied: the files and what belongs to the whole sweep
 bool mayVary(const std::string& key) { return key != "model" && key != "out" && key != "force" && key != "locked"; }
@@ -97,7 +103,7 @@ SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::strin
   if (!n.IsMap() || n.size() != 1)
     throw InputError(where + ": expected a list of values, {linspace: [start, stop, count]}, "
                              "{logspace: [start, stop, count]} or {uniform: ...}");
-  const std::string kind = n.begin()->first.as<std::string>();
+  const std::string kind = yamlKeyText(n.begin()->first, file);
   const YAML::Node v = n.begin()->second;  // a handle (the iterator's pair is a temporary)
   if (kind == "linspace" || kind == "logspace") {
     a.kind = kind == "linspace" ? SweepAxis::Kind::Linspace : SweepAxis::Kind::Logspace;
@@ -127,7 +133,7 @@ SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::strin
   }
   if (!v.IsMap()) throw InputError(uw + ": expected limits, {low: [..], high: [..]} or {around: ..., half_width: a}");
   for (const auto& kv : v) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = yamlKeyText(kv.first, file);
     if (k != "low" && k != "high" && k != "around" && k != "half_width")
       throw InputError(uw + ": unknown key '" + k + "' (low, high, around, half_width)");
   }
@@ -186,13 +192,18 @@ SweepDefinition readSweepFile(const std::string& path) {
   }
   const YAML::Node& root = loaded;  // const: operator[] looks up, it does not insert
   if (!root.IsMap()) throw InputError(path + ": expected a mapping (base, vary, combine, count, seed, run)");
+  std::set<std::string> top;
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = yamlKeyText(kv.first, path);
     if (std::find(std::begin(kSweepKeys), std::end(kSweepKeys), k) == std::end(kSweepKeys))
       throw InputError(path + ": unknown key '" + k + "' (base, vary, combine, count, seed, run)");
+    if (!top.insert(k).second) throw InputError(path + ": key '" + k + "' is given twice");
   }
   if (!root["base"] || !root["base"].IsMap()) throw InputError(path + ": key 'base': expected the options of plan");
   d.base = readYamlMapping(root["base"], path, "base.", planConfigSchema());
+  for (const char* key : {"out", "force"})
+    if (d.base.count(key))
+      throw InputError(path + ": key 'base." + key + "': the results file is the command's: give --" + key);
   if (root["combine"]) {
     const std::string c = root["combine"].IsScalar() ? root["combine"].Scalar() : "";
     if (c != "product" && c != "zip") throw InputError(path + ": key 'combine': must be product or zip");
@@ -212,7 +223,9 @@ SweepDefinition readSweepFile(const std::string& path) {
   if (vary) {
     if (!vary.IsMap()) throw InputError(path + ": key 'vary': expected a mapping of option names to axes");
     for (const auto& kv : vary) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = yamlKeyText(kv.first, path);
+      for (const SweepAxis& a : d.axes)
+        if (a.key == key) throw InputError(path + ": vary." + key + ": is given twice");
       const auto& keys = planConfigSchema().keys;
       if (std::find(keys.begin(), keys.end(), key) == keys.end())
         throw InputError(path + ": vary." + key + ": no such option of plan");
@@ -290,6 +303,9 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
   }
   if (def.zip) {
     size_ = A == 0 ? 1 : length_[0];
+    if (size_ > kMaxCases)
+      throw InputError(def.file + ": the sweep has more than " + std::to_string(kMaxCases) +
+                       " cases (each keeps a row in memory): split it");
     for (std::size_t a = 0; a < A; ++a)
       if (length_[a] != size_)
         throw InputError(def.file + ": combine zip: vary." + def.axes[a].key + " has " + std::to_string(length_[a]) +
@@ -310,8 +326,9 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
   long long stride = 1;
   for (auto it = factors.rbegin(); it != factors.rend(); ++it) {
     stride_[*it] = stride;
-    if (stride > static_cast<long long>(1e9) / std::max(1LL, length_[*it]))
-      throw InputError(def.file + ": the sweep has more than 1e9 cases");
+    if (stride > kMaxCases / std::max(1LL, length_[*it]))
+      throw InputError(def.file + ": the sweep has more than " + std::to_string(kMaxCases) +
+                       " cases (each keeps a row in memory): split it");
     stride *= length_[*it];
   }
   // every random axis has the stride of the first (they draw the same sample index)
@@ -332,7 +349,10 @@ std::vector<double> SweepCases::draw(std::size_t a, long long k, const std::vect
   const SweepAxis& x = def_.axes[a];
   const int n = x.vector() ? model_.njoints : 1;
   std::vector<double> v(static_cast<std::size_t>(n));
-  std::uint64_t state = mix(def_.seed ^ mix(static_cast<std::uint64_t>(a) * 0x100000001b3ull ^ mix(static_cast<std::uint64_t>(k))));
+  // the axis by its key (not its place in vary: adding an axis changes no other's samples)
+  std::uint64_t key_hash = 0xcbf29ce484222325ull;
+  for (const unsigned char ch : x.key) key_hash = (key_hash ^ ch) * 0x100000001b3ull;
+  std::uint64_t state = mix(def_.seed ^ mix(key_hash ^ mix(static_cast<std::uint64_t>(k))));
   auto uniform01 = [&] {
     state = mix(state);
     return static_cast<double>(state >> 11) * 0x1.0p-53;  // [0, 1)
@@ -368,11 +388,14 @@ std::string SweepCases::axisValue(std::size_t a, long long i) const {
   const long long e = elementOf(a, i);
   switch (x.kind) {
     case SweepAxis::Kind::List: return x.values[static_cast<std::size_t>(e)];
-    case SweepAxis::Kind::Linspace:
-      return numberText17(x.count == 1 ? x.start : x.start + (x.stop - x.start) * static_cast<double>(e) / (x.count - 1));
+    case SweepAxis::Kind::Linspace:  // the ends exactly as given
+      if (x.count == 1 || e == 0) return numberText17(x.start);
+      if (e == x.count - 1) return numberText17(x.stop);
+      return numberText17(x.start + (x.stop - x.start) * static_cast<double>(e) / (x.count - 1));
     case SweepAxis::Kind::Logspace:
-      return numberText17(x.count == 1 ? x.start
-                                       : x.start * std::pow(x.stop / x.start, static_cast<double>(e) / (x.count - 1)));
+      if (x.count == 1 || e == 0) return numberText17(x.start);
+      if (e == x.count - 1) return numberText17(x.stop);
+      return numberText17(x.start * std::pow(x.stop / x.start, static_cast<double>(e) / (x.count - 1)));
     case SweepAxis::Kind::Uniform: {
       std::vector<double> centre;
       if (!x.relative_to.empty()) {
@@ -441,7 +464,7 @@ SweepRow runCase(const SweepCases& cases, const Model& model, long long i, int w
     row.exit_code = 1;
     row.stop_reason = "numerical_failure";
     row.error = e.what();
-  } catch (const InputError& e) {  // validated before the run: not expected here
+  } catch (const InputError& e) {  // found by the run itself (tf auto: the tf it chooses)
     row.exit_code = 2;
     row.stop_reason = "bad_input";
     row.error = e.what();
@@ -483,12 +506,8 @@ class Progress {
 
 }  // namespace
 
-std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
-                               SweepJournal* journal,
-                               const std::function<void(const std::vector<SweepRow>&)>& snapshot) {
-  const long long N = cases.size();
-  // every case checked before any runs: one bad case is a bad sweep file (exit 2)
-  for (long long i = 0; i < N; ++i) {
+void checkSweepCases(const SweepCases& cases, const Model& model) {
+  for (long long i = 0; i < cases.size(); ++i) {
     try {
       static_cast<void>(caseConfig(cases, model, i));
     } catch (const InputError& e) {
@@ -497,6 +516,13 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
       throw InputError(what.rfind(cases.definition().file, 0) == 0 ? what : prefix + ": " + what);
     }
   }
+}
+
+std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
+                               SweepJournal* journal,
+                               const std::function<void(const std::vector<SweepRow>&)>& snapshot) {
+  const long long N = cases.size();
+  checkSweepCases(cases, model);
   std::vector<SweepRow> rows(static_cast<std::size_t>(N));
   // finished[i]: row i is final (set with release by its worker, read with acquire by the
   // snapshots); the journal's rows are finished from the start
@@ -515,7 +541,11 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
     if (!finished[static_cast<std::size_t>(i)].load(std::memory_order_relaxed)) todo.push_back(i);
   const long long T = static_cast<long long>(todo.size());
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = static_cast<int>(std::min<long long>(o.threads > 0 ? o.threads : hw, std::max(1LL, T)));
+  int threads = static_cast<int>(std::min<long long>(o.threads > 0 ? o.threads : hw, std::max(1LL, T)));
+#ifdef RNSIM_CHECK_MALLOC
+  // the allocation check toggles Eigen's process-wide flag (NoMallocScope): one worker only
+  threads = 1;
+#endif
   // workers pull indices into todo from one counter and write their own rows: no lock while a
   // case runs (the journal's append takes one per finished case); they share the read-only
   // model and definition. An exception other than a case's own failure stops the sweep.
@@ -548,6 +578,16 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   if (recovered > 0) std::cerr << "sweep: " << recovered << " of " << N << " cases from the journal, " << T << " to run\n";
   Progress progress(T);
   std::vector<std::thread> pool;
+  // the workers are joined on every way out (a thread that cannot start, an exception here)
+  struct Joiner {
+    std::vector<std::thread>& pool;
+    std::atomic<bool>& stop;
+    ~Joiner() {
+      stop = true;
+      for (std::thread& t : pool)
+        if (t.joinable()) t.join();
+    }
+  } joiner{pool, stop};
   for (int w = 0; w < threads && T > 0; ++w) pool.emplace_back(work, w);
   // this thread: progress, and the snapshots of the results file
   auto last_snapshot = std::chrono::steady_clock::now();
@@ -792,16 +832,25 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     std::vector<std::string> text(N);
     for (std::size_t i = 0; i < N; ++i) text[i] = cases.axisValue(a, rows[i].index);
     const std::string units = o ? (o->unit.empty() ? "1" : o->unit) : "none";
-    if (!numeric) {
+    // a value that is a keyword ("auto" for tf) or lists of different lengths: a string column
+    std::size_t width = 0;
+    bool numbers = true;
+    for (std::size_t i = 0; i < N && numeric && numbers; ++i) {
+      try {
+        const std::size_t w = parseNumberList(text[i], key).size();
+        if (i == 0) width = w;
+        numbers = w == width;
+      } catch (const InputError&) {
+        numbers = false;
+      }
+    }
+    if (!numeric || !numbers) {
       g.writeDataset(key, text).setAttribute("units", "none");
       continue;
     }
     std::vector<double> v;
-    std::size_t width = 0;
     for (std::size_t i = 0; i < N; ++i) {
       const std::vector<double> x = parseNumberList(text[i], key);
-      if (i == 0) width = x.size();
-      if (x.size() != width) throw InputError(def.file + ": vary." + key + ": values of different lengths");
       v.insert(v.end(), x.begin(), x.end());
     }
     if (o->type == OptionType::Integer) {  // counts stay integers (int64)

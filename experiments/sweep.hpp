@@ -17,8 +17,9 @@
 ///            by side, all of one length)
 ///   count:   the number of random samples (every random axis draws count of them; with product
 ///            they vary together, as one axis)
-///   seed:    of the random samples (default 1): a sample depends on the seed, its axis and its
-///            index among the samples only, not on the order the cases run in
+///   seed:    of the random samples (default 1): a sample depends on the seed, its axis' key and
+///            its index among the samples only, not on the order the cases run in or on the
+///            other axes
 ///   run:     plan (the only kind so far)
 /// Every case is expanded and validated before any runs.
 #include <cstdint>
@@ -95,8 +96,9 @@ class SweepCases {
 /// One case's outcome: what the summary of `rnsim plan` gives, and how it ended.
 struct SweepRow {
   long long index = 0;
-  int exit_code = 0;          ///< as `rnsim plan` would: 0 goal reached, 3 not, 1 numerical failure
-  std::string stop_reason;    ///< the plan's, or "numerical_failure"
+  int exit_code = 0;          ///< as `rnsim plan` would: 0 goal reached, 3 not, 1 numerical failure,
+                              ///< 2 a value the run itself refused (tf auto: the tf it chose)
+  std::string stop_reason;    ///< the plan's, "numerical_failure" or "bad_input"
   std::string error;          ///< the failure's message, "" otherwise
   bool goal_reached = false;
   double goal_error = 0.0, max_attitude_deviation = 0.0, max_base_displacement = 0.0;
@@ -140,6 +142,10 @@ class SweepJournal {
   struct Lock;
   Lock* lock_;
 };
+
+/// Checks every case as `rnsim plan` checks its options; throws InputError "FILE: case I: ..."
+/// for the first bad one.
+void checkSweepCases(const SweepCases& cases, const Model& model);
 
 /// The identity of a sweep for its journal: a digest of the sweep file's text, of its model
 /// file's bytes and of the number of cases.

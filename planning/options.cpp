@@ -413,8 +413,9 @@ void addIntegratorRows(std::vector<OptionSpec<C>>& t) {
   t.push_back(integer<C>("max_steps", RNSIM_FIELD(integrator.max_steps), atLeast(1.0),
                          "maximum internal steps per output interval (CVODE, IDA)"));
   OptionSpec<C> wall = number<C>("max_wall_seconds", RNSIM_FIELD(integrator.max_wall_seconds), interval(0.0, 1e9, false),
-                                 "wall-clock budget of the run, s: once spent, the run ends as a numerical failure "
-                                 "naming the time it reached (exit 1, nothing written); 0: none");
+                                 "wall-clock budget of the run, s (tf auto: of its reference run and of the run each): "
+                                 "once spent, the run ends as a numerical failure naming the time it reached "
+                                 "(exit 1, nothing written); 0: none");
   t.push_back(wall);
   OptionRange order = interval(0.0, 12.0, false);
   order.note = "for adams, [0, 5] for bdf and ida";

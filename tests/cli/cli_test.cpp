@@ -534,7 +534,7 @@ TEST(CliSweep, DryRunRunAndBadFile) {
   expectRejected("sweep " + dir + "/bad.yaml --out " + dir + "/bad.h5", "bad.yaml: key 'base': 'q0' is required (or vary it)");
   EXPECT_FALSE(exists(dir + "/bad.h5"));
   expectRejected("sweep " + dir + "/small.yaml --out " + out, "exists: pass --force to replace it");
-  expectRejected("sweep " + dir + "/small.yaml --out " + dir + "/t.h5 --threads -1", "--threads: must be >= 0");
+  expectRejected("sweep " + dir + "/small.yaml --out " + dir + "/t.h5 --threads -1", "--threads: must be in [0, 1024]");
   EXPECT_FALSE(exists(dir + "/t.h5"));
 }
 

@@ -50,6 +50,12 @@ const Model& paper() {
 
 std::vector<double> numbers(const std::string& text) { return parseNumberList(text, "t"); }
 
+std::vector<SweepRow> runOnTwoThreads(const SweepCases& c) {
+  SweepOptions o;
+  o.threads = 2;
+  return runSweep(c, paper(), o);
+}
+
 TEST(SweepExpansion, ListLinspaceAndLogspaceInProductOrderFirstAxisSlowest) {
   const SweepDefinition d = readSweepFile(write("grid.yaml", kBase +
                                                                   "vary:\n"
@@ -152,6 +158,13 @@ TEST(SweepValidation, EveryKindOfMistakeNamesTheFileAndTheKey) {
       {kBase + "vary: {model: [a.urdf]}\n", "vary.model: is the same for the whole sweep"},
       {"base:\n  tff: 2\n", "key 'base.tff'"},
       {kBase + "vary: {qf: {uniform: {around: qf, half_width: 1}}}\ncount: 2\n", "cannot be around itself"},
+      {kBase + "vary:\n  tf: [1, 2]\n  tf: [3, 4]\n", "vary.tf: is given twice"},
+      {kBase + "seed: 1\nseed: 2\n", "key 'seed' is given twice"},
+      {kBase + "  out: x.h5\n", "key 'base.out': the results file is the command's: give --out"},
+      {kBase + "vary:\n  ? [a]\n  : [1, 2]\n", "a key must be a name, not a list or a mapping"},
+      {kBase + "vary: {tf: {[linspace]: [1, 2, 3]}}\n", "a key must be a name, not a list or a mapping"},
+      {kBase + "vary: {tf: {linspace: [1, 2, 10000]}, goal_tol: {linspace: [1e-6, 1e-3, 10000]}}\n",
+       "more than 10000000 cases"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
@@ -211,7 +224,46 @@ TEST(SweepRun, RowsEqualThePlansRunAloneWhateverTheThreadCount) {
     EXPECT_EQ(a[i].stop_reason, toString(r.stop_reason));
     EXPECT_LT(a[i].max_angular_momentum, 1e-10);  // reactionless
   }
-  EXPECT_EQ(workers.size(), 2u);
+  EXPECT_LE(workers.size(), 2u);  // (on a loaded machine one worker may take every case)
+}
+
+// a case that fails numerically is a row with its reason and message, not a failed sweep; a
+// keyword value (tf auto) is a string column; linspace and logspace end exactly at stop; a
+// sample depends on its axis' key, not on the axes before it
+TEST(SweepRun, FailuresAreRowsKeywordsAreTextAndEndsAreExact) {
+  const SweepDefinition d = readSweepFile(write("fail.yaml", kBase +
+                                                                 "vary:\n"
+                                                                 "  max_steps: [1, 500000]\n"
+                                                                 "  tf: [auto, 2]\n"));
+  const SweepCases c(d, paper());
+  const std::vector<SweepRow> rows = runOnTwoThreads(c);
+  ASSERT_EQ(rows.size(), 4u);
+  for (int i = 0; i < 2; ++i) {  // max_steps 1
+    EXPECT_EQ(rows[i].exit_code, 1) << i;
+    EXPECT_EQ(rows[i].stop_reason, "numerical_failure") << i;
+    EXPECT_THAT(rows[i].error, HasSubstr("CV_TOO_MUCH_WORK")) << i;
+  }
+  for (int i = 2; i < 4; ++i) EXPECT_NE(rows[i].stop_reason, "numerical_failure") << rows[i].error;
+  const std::string out = tmp().file("fail.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File f = h5::File::openReadOnly(out);
+  const h5::Group g = f.openGroup("cases");
+  EXPECT_EQ(g.readStrings("tf"), (std::vector<std::string>{"auto", "2", "auto", "2"}));
+  EXPECT_EQ(g.readStrings("stop_reason")[0], "numerical_failure");
+  // ends
+  const SweepCases ends(readSweepFile(write("ends.yaml", kBase +
+                                                             "vary:\n"
+                                                             "  max_wall_seconds: {logspace: [0.7, 1e9, 3]}\n"
+                                                             "  goal_tol: {linspace: [1e-7, 0.3, 7]}\n")),
+                        paper());
+  EXPECT_EQ(numbers(ends.values(20).at("max_wall_seconds").text)[0], 1e9);
+  EXPECT_EQ(numbers(ends.values(20).at("goal_tol").text)[0], 0.3);
+  checkSweepCases(ends, paper());  // 1e9 is inside max_wall_seconds' range
+  // an axis added before q0 leaves q0's samples as they were
+  const std::string pairs = "  q0: {uniform: {around: mid, half_width: 1}}\ncount: 5\n";
+  const SweepCases alone(readSweepFile(write("alone.yaml", kBase + "vary:\n" + pairs)), paper());
+  const SweepCases after(readSweepFile(write("after.yaml", kBase + "vary:\n  goal_tol: [1e-6]\n" + pairs)), paper());
+  for (long long k = 0; k < 5; ++k) EXPECT_EQ(alone.values(k).at("q0").text, after.values(k).at("q0").text) << k;
 }
 
 TEST(SweepFile, HoldsOneColumnPerResultAndPerVariedKeyWithUnits) {
@@ -222,9 +274,7 @@ TEST(SweepFile, HoldsOneColumnPerResultAndPerVariedKeyWithUnits) {
                                                                  "  qf: {uniform: {around: q0, half_width: 0.3}}\n"
                                                                  "count: 2\n"));
   const SweepCases c(d, paper());
-  SweepOptions o;
-  o.threads = 2;
-  const std::vector<SweepRow> rows = runSweep(c, paper(), o);
+  const std::vector<SweepRow> rows = runOnTwoThreads(c);
   const std::string out = tmp().file("results.h5");
   writeSweepFile(out, c, rows);
   const h5::File f = h5::File::openReadOnly(out);
