@@ -4,6 +4,7 @@
 /// typed exceptions whose what() is one line naming the file, element or field, and the problem;
 /// command-line programs map InputError to exit status 2. Failures of the numerics (an integrator
 /// giving up) are NumericalError and map to exit status 1.
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -64,6 +65,22 @@ struct NumericalError : Error {
 /// A number as error messages show it: 6 significant digits, no trailing zeros (100, 0.5, 1e-12).
 inline std::string numberText(double v) {
   std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+/// A number in the fewest digits that read back to the same double (0.4, 3.141592653589793,
+/// 3.1415926535897936 for the next double up): for messages that compare a value with a limit,
+/// and for text that is read back.
+inline std::string exactNumberText(double v) {
+  for (int digits = 1; digits < 17; ++digits) {
+    std::ostringstream os;
+    os.precision(digits);
+    os << v;
+    if (std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  }
+  std::ostringstream os;
+  os.precision(17);
   os << v;
   return os.str();
 }

@@ -67,18 +67,8 @@ std::map<std::string, double> parseLockedJoints(const std::string& text, const s
 std::string formatLockedJoints(const std::map<std::string, double>& locked) {
   // each value in the fewest digits that read back to the same double (0.4, not
   // 0.40000000000000002): the text is shown to users and read back by simulate
-  auto shortest = [](double v) {
-    for (int digits = 1; digits < 17; ++digits) {
-      std::ostringstream t;
-      t << std::setprecision(digits) << v;
-      if (std::strtod(t.str().c_str(), nullptr) == v) return t.str();
-    }
-    std::ostringstream t;
-    t << std::setprecision(17) << v;
-    return t.str();
-  };
   std::string out;
-  for (const auto& [name, value] : locked) out += (out.empty() ? "" : ";") + name + "=" + shortest(value);
+  for (const auto& [name, value] : locked) out += (out.empty() ? "" : ";") + name + "=" + exactNumberText(value);
   return out;
 }
 

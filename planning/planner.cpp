@@ -212,13 +212,17 @@ void PlanConfig::validate(const Model& m) const {
   if (!base.position.allFinite() || !base.quaternion.allFinite() ||
       std::abs(base.quaternion.norm() - 1.0) > 1e-12)
     throw InputError("base: position must be finite and the quaternion unit");
+  // the value and the limits in digits enough to tell them apart (a value one rounding above a
+  // limit of 2.9670597283903604 is not '2.96706')
+  auto outside = [&](const char* key, int j, double v) {
+    const char* unit = m.joint_type[j] == JointType::Prismatic ? " m" : " rad";
+    return InputError(std::string(key) + ": joint '" + m.joint_names[j] + "' = " + exactNumberText(v) + unit +
+                      " is outside its limits [" + exactNumberText(m.lower[j]) + ", " + exactNumberText(m.upper[j]) +
+                      "]" + unit);
+  };
   for (int j = 0; j < m.njoints; ++j) {
-    if (q0[j] < m.lower[j] || q0[j] > m.upper[j])
-      throw InputError("q0: " + m.joint_names[j] + " = " + numberText(q0[j]) +
-                       " is outside its limits");
-    if (qf[j] < m.lower[j] || qf[j] > m.upper[j])
-      throw InputError("qf: " + m.joint_names[j] + " = " + numberText(qf[j]) +
-                       " is outside its limits");
+    if (q0[j] < m.lower[j] || q0[j] > m.upper[j]) throw outside("q0", j, q0[j]);
+    if (qf[j] < m.lower[j] || qf[j] > m.upper[j]) throw outside("qf", j, qf[j]);
   }
   // mimic followers where their leaders put them
   for (int j = 0; j < m.njoints; ++j) {

@@ -598,7 +598,7 @@ TEST(CliSafety, InspectWarnsAboutAPoseOutsideTheLimitsAndEvaluatesIt) {
   // within the limits: no warning; plan refuses the same pose
   EXPECT_TRUE(run("inspect --model " + kModel + " --json").err.empty());
   expectRejected("plan --model " + kModel + " --q0 " + q + " --qf " + kQf + " --out " + tmpDir() + "/lim.h5",
-                 "q0: arm_a_joint2 = ");
+                 "q0: joint 'arm_a_joint2' = ");
 }
 
 // a 500-case sweep killed with SIGKILL at least 20 times at random moments, resumed each time by

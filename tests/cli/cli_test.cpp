@@ -269,7 +269,11 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --initial-step -1", "--initial-step"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --tf 2 --initial-step 1", "initial_step: 1 s is not below half the segment length tf (2 s)"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --max-segments 0", "--max-segments: must be >= 1"},
-      {base + " --q0 " + kQ0 + " --qf 9,0,0,0,0,0,0,0,0,0,0,0", "outside its limits"},
+      {base + " --q0 " + kQ0 + " --qf 9,0,0,0,0,0,0,0,0,0,0,0", "qf: joint 'arm_a_joint1' = 9 rad is outside its limits"},
+      // one rounding above the limit pi: both printed so that they differ (the next double up
+      // from 3.141592653589793 is 3.1415926535897936)
+      {base + " --qf " + kQf + " --q0=3.1415926535897936" + kQ0.substr(1),
+       "q0: joint 'arm_a_joint1' = 3.1415926535897936 rad is outside its limits [-3.141592653589793, 3.141592653589793] rad"},
       {"plan --model /nonexistent.urdf --out " + out + " --q0 " + kQ0 + " --qf " + kQf, "/nonexistent.urdf: cannot open"},
       {"plan --model " + kModel + " --out /nonexistent/dir/x.h5 --q0 " + kQ0 + " --qf " + kQf, "does not exist"},
       {base + " --qf " + kQf, "--q0: required"},
