@@ -673,8 +673,16 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
       continue;
     }
     if (exists(out)) {
-      snapshots_seen += expectRowsOfReference(out) > 0 ? 1 : 0;
-      EXPECT_FALSE(h5::File::openReadOnly(out).readAttributeBool("complete"));
+      const std::size_t rows = expectRowsOfReference(out);
+      if (h5::File::openReadOnly(out).readAttributeBool("complete")) {
+        // killed after its final file was written (before it removed the journal and exited):
+        // every case is there; start again from nothing
+        EXPECT_EQ(rows, 500u);
+        fs::remove(out);
+        fs::remove(out + ".journal");
+        continue;
+      }
+      snapshots_seen += rows > 0 ? 1 : 0;
     }
   }
   EXPECT_GE(kills, 20);
