@@ -17,6 +17,7 @@
 
 #include "engine/error.hpp"
 #include "engine/file_kind.hpp"
+#include "engine/utf8.hpp"
 
 namespace rnsim {
 namespace {
@@ -388,46 +389,24 @@ void Parser::visit(int root, int root_body, const Pose& root_placement) {
 // end up in HDF5 files, whose strings are UTF-8: a Latin-1 'café' must be refused here, not
 // after a whole plan when the file is written.
 std::pair<int, std::string> textProblem(const std::string& text) {
-  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
-  const std::size_t n = text.size();
+  const Utf8Problem bad = utf8Problem(text);
+  if (!bad) return {0, {}};
+  // its line, and its column in characters (lead bytes) since the line began
   int line = 1;
   long column = 1;
-  for (std::size_t i = 0; i < n; ++column) {
-    const unsigned c = p[i];
-    auto bad = [&](unsigned byte) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02X", byte);
-      return std::make_pair(line, std::string("not valid UTF-8 (byte ") + hex + " at column " + std::to_string(column) + ")");
-    };
-    if (c == 0) return {line, "contains a NUL byte (at column " + std::to_string(column) + ")"};
-    if (c < 0x80) {
-      if (c == '\n') {
-        ++line;
-        column = 0;
-      }
-      ++i;
-      continue;
+  for (std::size_t i = 0; i < bad.at; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      column = 1;
+    } else if ((c & 0xC0) != 0x80) {
+      ++column;
     }
-    std::size_t len = 0;
-    unsigned long cp = 0, min = 0;
-    if ((c & 0xE0) == 0xC0) {
-      len = 2, cp = c & 0x1F, min = 0x80;
-    } else if ((c & 0xF0) == 0xE0) {
-      len = 3, cp = c & 0x0F, min = 0x800;
-    } else if ((c & 0xF8) == 0xF0) {
-      len = 4, cp = c & 0x07, min = 0x10000;
-    } else {
-      return bad(c);
-    }
-    if (i + len > n) return bad(c);
-    for (std::size_t k = 1; k < len; ++k) {
-      if ((p[i + k] & 0xC0) != 0x80) return bad(c);
-      cp = (cp << 6) | (p[i + k] & 0x3F);
-    }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return bad(c);
-    i += len;
   }
-  return {0, {}};
+  if (bad.nul) return {line, "contains a NUL byte (at column " + std::to_string(column) + ")"};
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[bad.at]));
+  return {line, std::string("not valid UTF-8 (byte ") + hex + " at column " + std::to_string(column) + ")"};
 }
 
 Model Parser::run(const std::string& text) {

@@ -5,6 +5,7 @@
 #include "experiments/io/h5.hpp"
 
 #include "engine/file_kind.hpp"
+#include "engine/utf8.hpp"
 #include "experiments/io/temp_files.hpp"
 
 #include <fcntl.h>
@@ -443,37 +444,9 @@ hid_t driverId(const std::string& file, const std::string& object) {
 
 /// Empty when `s` is valid UTF-8 without NUL, otherwise what is wrong with it.
 std::string textProblem(const std::string& s) {
-  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
-  const std::size_t n = s.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned c = p[i];
-    if (c == 0) return "string contains NUL at byte " + std::to_string(i);
-    // expected length and smallest code point for this lead byte
-    std::size_t len = 0;
-    unsigned long cp = 0, min = 0;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    } else if ((c & 0xE0) == 0xC0) {
-      len = 2, cp = c & 0x1F, min = 0x80;
-    } else if ((c & 0xF0) == 0xE0) {
-      len = 3, cp = c & 0x0F, min = 0x800;
-    } else if ((c & 0xF8) == 0xF0) {
-      len = 4, cp = c & 0x07, min = 0x10000;
-    } else {
-      return "string is not valid UTF-8 at byte " + std::to_string(i);
-    }
-    if (i + len > n) return "string is not valid UTF-8 at byte " + std::to_string(i);
-    for (std::size_t k = 1; k < len; ++k) {
-      if ((p[i + k] & 0xC0) != 0x80)
-        return "string is not valid UTF-8 at byte " + std::to_string(i);
-      cp = (cp << 6) | (p[i + k] & 0x3F);
-    }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-      return "string is not valid UTF-8 at byte " + std::to_string(i);
-    i += len;
-  }
-  return {};
+  const Utf8Problem bad = utf8Problem(s);
+  if (!bad) return {};
+  return (bad.nul ? "string contains NUL at byte " : "string is not valid UTF-8 at byte ") + std::to_string(bad.at);
 }
 
 /// The variable-length UTF-8 string type.
