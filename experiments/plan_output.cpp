@@ -102,8 +102,8 @@ void writeModelGroup(h5::Group& parent, const Model& model) {
   g.setAttribute("total_mass", model.total_mass);
 }
 
-void writeFormatAttributes(h5::Group& f) {
-  f.setAttribute("format", "rnsim.trajectory");
+void writeFormatAttributes(h5::Group& f, const char* format) {
+  f.setAttribute("format", format);
   f.setAttribute("format_version", 1LL);
   f.setAttribute("software", std::string("rnsim ") + rnsimVersion());
   f.setAttribute("software_version", rnsimVersion());

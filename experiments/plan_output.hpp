@@ -53,9 +53,10 @@ void writeModelGroup(h5::Group& parent, const Model& model);
 /// every joint is of one kind, else a text saying it mixes both.
 std::string maxOverJointsUnits(const std::vector<JointType>& types);
 
-/// The root attributes that name the layout and the software: format ("rnsim.trajectory"),
-/// format_version (1), software, software_version, git_revision.
-void writeFormatAttributes(h5::Group& root);
+/// The root attributes that name the layout and the software: format ("rnsim.trajectory" for
+/// plan and simulation files, "rnsim.sweep" for sweep results), format_version (1), software,
+/// software_version, git_revision.
+void writeFormatAttributes(h5::Group& root, const char* format = "rnsim.trajectory");
 
 /// The summary attributes plan and simulation files share (a PlanResult or SimulateResult):
 /// goal_reached, stop_reason, goal_error, max_attitude_deviation, max_base_displacement,

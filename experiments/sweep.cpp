@@ -42,16 +42,9 @@ constexpr long long kMaxCases = 10000000;
 // keys of base that are not varied: the files and what belongs to the whole sweep
 bool mayVary(const std::string& key) { return key != "model" && key != "out" && key != "force" && key != "locked"; }
 
-std::string numberText17(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 std::string listText(const std::vector<double>& v) {
   std::string s;
-  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? "," : "") + numberText17(v[k]);
+  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? "," : "") + exactNumberText(v[k]);
   return s;
 }
 
@@ -160,6 +153,31 @@ SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::strin
     a.around = numbersOf(c, uw + ".around");
   }
   return a;
+}
+
+std::uint32_t crc32(const std::string& s) {
+  std::uint32_t c = 0xffffffffu;
+  for (const unsigned char ch : s) {
+    c ^= ch;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+// FNV-1a, 64 bits, from the offset basis kFnvBasis or an earlier hash
+constexpr std::uint64_t kFnvBasis = 0xcbf29ce484222325ull;
+std::uint64_t fnv1a(std::uint64_t h, const std::string& s) {
+  for (const unsigned char ch : s) {
+    h ^= ch;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string hex(std::uint64_t v, int digits) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%0*llx", digits, static_cast<unsigned long long>(v));
+  return buf;
 }
 
 // SplitMix64: a well-mixed 64-bit value from (seed, axis, sample), so that a sample does not
@@ -350,9 +368,7 @@ std::vector<double> SweepCases::draw(std::size_t a, long long k, const std::vect
   const int n = x.vector() ? model_.njoints : 1;
   std::vector<double> v(static_cast<std::size_t>(n));
   // the axis by its key (not its place in vary: adding an axis changes no other's samples)
-  std::uint64_t key_hash = 0xcbf29ce484222325ull;
-  for (const unsigned char ch : x.key) key_hash = (key_hash ^ ch) * 0x100000001b3ull;
-  std::uint64_t state = mix(def_.seed ^ mix(key_hash ^ mix(static_cast<std::uint64_t>(k))));
+  std::uint64_t state = mix(def_.seed ^ mix(fnv1a(kFnvBasis, x.key) ^ mix(static_cast<std::uint64_t>(k))));
   auto uniform01 = [&] {
     state = mix(state);
     return static_cast<double>(state >> 11) * 0x1.0p-53;  // [0, 1)
@@ -389,13 +405,13 @@ std::string SweepCases::axisValue(std::size_t a, long long i) const {
   switch (x.kind) {
     case SweepAxis::Kind::List: return x.values[static_cast<std::size_t>(e)];
     case SweepAxis::Kind::Linspace:  // the ends exactly as given
-      if (x.count == 1 || e == 0) return numberText17(x.start);
-      if (e == x.count - 1) return numberText17(x.stop);
-      return numberText17(x.start + (x.stop - x.start) * static_cast<double>(e) / (x.count - 1));
+      if (x.count == 1 || e == 0) return exactNumberText(x.start);
+      if (e == x.count - 1) return exactNumberText(x.stop);
+      return exactNumberText(x.start + (x.stop - x.start) * static_cast<double>(e) / (x.count - 1));
     case SweepAxis::Kind::Logspace:
-      if (x.count == 1 || e == 0) return numberText17(x.start);
-      if (e == x.count - 1) return numberText17(x.stop);
-      return numberText17(x.start * std::pow(x.stop / x.start, static_cast<double>(e) / (x.count - 1)));
+      if (x.count == 1 || e == 0) return exactNumberText(x.start);
+      if (e == x.count - 1) return exactNumberText(x.stop);
+      return exactNumberText(x.start * std::pow(x.stop / x.start, static_cast<double>(e) / (x.count - 1)));
     case SweepAxis::Kind::Uniform: {
       std::vector<double> centre;
       if (!x.relative_to.empty()) {
@@ -411,7 +427,7 @@ std::string SweepCases::axisValue(std::size_t a, long long i) const {
                            " joints");
       }
       const std::vector<double> v = draw(a, e, centre);
-      return x.vector() ? listText(v) : numberText17(v[0]);
+      return x.vector() ? listText(v) : exactNumberText(v[0]);
     }
   }
   return "";
@@ -609,29 +625,6 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
 
 namespace {
 
-std::uint32_t crc32(const std::string& s) {
-  std::uint32_t c = 0xffffffffu;
-  for (const unsigned char ch : s) {
-    c ^= ch;
-    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
-
-std::uint64_t fnv1a(std::uint64_t h, const std::string& s) {
-  for (const unsigned char ch : s) {
-    h ^= ch;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
-std::string hex(std::uint64_t v, int digits) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%0*llx", digits, static_cast<unsigned long long>(v));
-  return buf;
-}
-
 nlohmann::json rowJson(const SweepRow& r) {
   return {{"case", r.index},
           {"exit_code", r.exit_code},
@@ -668,6 +661,17 @@ SweepRow rowOf(const nlohmann::json& j) {
 
 const char kJournalMagic[] = "rnsim.sweep.journal 1 ";
 
+// all of text to fd (false with errno set when a write fails)
+bool writeAll(int fd, const std::string& text) {
+  for (std::size_t put = 0; put < text.size();) {
+    const ssize_t w = ::write(fd, text.data() + put, text.size() - put);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    put += static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
 }  // namespace
 
 struct SweepJournal::Lock {
@@ -675,7 +679,7 @@ struct SweepJournal::Lock {
 };
 
 std::string sweepIdentity(const SweepCases& cases, const std::string& model_path) {
-  std::uint64_t h = fnv1a(0xcbf29ce484222325ull, cases.definition().text);
+  std::uint64_t h = fnv1a(kFnvBasis, cases.definition().text);
   std::ifstream in(model_path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -683,13 +687,17 @@ std::string sweepIdentity(const SweepCases& cases, const std::string& model_path
   return hex(h, 16) + " cases " + std::to_string(cases.size());
 }
 
-SweepJournal::SweepJournal(const std::string& path, const std::string& id) : path_(path), lock_(new Lock) {
+SweepJournal::SweepJournal(const std::string& path, const std::string& id)
+    : path_(path), lock_(std::make_unique<Lock>()) {
   const std::string header = std::string(kJournalMagic) + id + "\n";
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) {
-    delete lock_;
-    throw IoError(path + ": cannot open the journal: " + std::strerror(errno));
-  }
+  if (fd_ < 0) throw IoError(path + ": cannot open the journal: " + std::strerror(errno));
+  // from here a failure closes the journal before it throws (the destructor does not run)
+  auto fail = [&](const auto& error) {
+    ::close(fd_);
+    fd_ = -1;
+    throw error;
+  };
   std::string text;
   {
     char buf[65536];
@@ -699,77 +707,49 @@ SweepJournal::SweepJournal(const std::string& path, const std::string& id) : pat
       text.append(buf, static_cast<std::size_t>(n));
     }
   }
-  std::size_t keep = 0;  // the bytes up to the last valid line
-  if (text.empty()) {
-    keep = 0;
-  } else if (text.rfind(kJournalMagic, 0) != 0) {
-    ::close(fd_);
-    delete lock_;
-    throw InputError(path + ": not an rnsim sweep journal: remove it or give another --out");
-  } else if (text.compare(0, header.size(), header) != 0) {
-    ::close(fd_);
-    delete lock_;
-    throw InputError(path + ": the journal of another sweep (its file, model or number of cases differ): "
-                     "remove it (or pass --force) to start again, or give another --out");
-  } else {
-    keep = header.size();
-    std::vector<char> seen;
-    for (std::size_t at = header.size(); at < text.size();) {
-      const std::size_t nl = text.find('\n', at);
-      if (nl == std::string::npos) break;  // cut by a kill: dropped
-      const std::string line = text.substr(at, nl - at);
-      at = nl + 1;
-      const std::size_t sp = line.rfind(' ');
-      if (sp == std::string::npos || line.size() - sp - 1 != 8) continue;
-      const std::string body = line.substr(0, sp);
-      if (hex(crc32(body), 8) != line.substr(sp + 1)) continue;  // damaged: dropped
-      try {
-        const SweepRow r = rowOf(nlohmann::json::parse(body));
-        if (r.index < 0 || r.index >= 1000000000LL) continue;  // no sweep has more cases
-        if (static_cast<std::size_t>(r.index) >= seen.size()) seen.resize(static_cast<std::size_t>(r.index) + 1, 0);
-        if (!seen[static_cast<std::size_t>(r.index)]) recovered_.push_back(r);
-        seen[static_cast<std::size_t>(r.index)] = 1;
-        keep = at;
-      } catch (const std::exception&) {
-        continue;
-      }
+  if (!text.empty() && text.rfind(kJournalMagic, 0) != 0)
+    fail(InputError(path + ": not an rnsim sweep journal: remove it or give another --out"));
+  if (!text.empty() && text.compare(0, header.size(), header) != 0)
+    fail(InputError(path + ": the journal of another sweep (its file, model or number of cases differ): "
+                           "remove it (or pass --force) to start again, or give another --out"));
+  std::size_t keep = text.empty() ? 0 : header.size();  // the bytes up to the last valid line
+  std::vector<char> seen;
+  for (std::size_t at = keep; at < text.size();) {
+    const std::size_t nl = text.find('\n', at);
+    if (nl == std::string::npos) break;  // cut by a kill: dropped
+    const std::string line = text.substr(at, nl - at);
+    at = nl + 1;
+    const std::size_t sp = line.rfind(' ');
+    if (sp == std::string::npos || line.size() - sp - 1 != 8) continue;
+    const std::string body = line.substr(0, sp);
+    if (hex(crc32(body), 8) != line.substr(sp + 1)) continue;  // damaged: dropped
+    try {
+      const SweepRow r = rowOf(nlohmann::json::parse(body));
+      if (r.index < 0 || r.index >= kMaxCases) continue;  // no sweep has more cases
+      if (static_cast<std::size_t>(r.index) >= seen.size()) seen.resize(static_cast<std::size_t>(r.index) + 1, 0);
+      if (!seen[static_cast<std::size_t>(r.index)]) recovered_.push_back(r);
+      seen[static_cast<std::size_t>(r.index)] = 1;
+      keep = at;
+    } catch (const std::exception&) {
+      continue;
     }
   }
   // appended lines start after the last valid one (a cut line would swallow the next)
-  std::string fresh = text.empty() ? header : "";
-  if (text.size() != keep || text.empty()) {
-    if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd_);
-      delete lock_;
-      throw IoError(path + ": cannot cut the journal's damaged end: " + why);
-    }
-  }
-  if (::lseek(fd_, static_cast<off_t>(keep), SEEK_SET) < 0 ||
-      (!fresh.empty() && ::write(fd_, fresh.data(), fresh.size()) != static_cast<ssize_t>(fresh.size()))) {
-    const std::string why = std::strerror(errno);
-    ::close(fd_);
-    delete lock_;
-    throw IoError(path + ": cannot write the journal: " + why);
-  }
+  if (text.size() != keep && ::ftruncate(fd_, static_cast<off_t>(keep)) != 0)
+    fail(IoError(path + ": cannot cut the journal's damaged end: " + std::strerror(errno)));
+  if (::lseek(fd_, static_cast<off_t>(keep), SEEK_SET) < 0 || (text.empty() && !writeAll(fd_, header)))
+    fail(IoError(path + ": cannot write the journal: " + std::strerror(errno)));
 }
 
 SweepJournal::~SweepJournal() {
   if (fd_ >= 0) ::close(fd_);
-  delete lock_;
 }
 
 void SweepJournal::append(const SweepRow& row) {
   const std::string body = rowJson(row).dump();
   const std::string line = body + " " + hex(crc32(body), 8) + "\n";
   const std::lock_guard<std::mutex> g(lock_->m);
-  std::size_t put = 0;
-  while (put < line.size()) {
-    const ssize_t w = ::write(fd_, line.data() + put, line.size() - put);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw IoError(path_ + ": cannot write the journal: " + std::strerror(errno));
-    put += static_cast<std::size_t>(w);
-  }
+  if (!writeAll(fd_, line)) throw IoError(path_ + ": cannot write the journal: " + std::strerror(errno));
 }
 
 void SweepJournal::remove() {
@@ -782,11 +762,7 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
                     bool complete) {
   const SweepDefinition& def = cases.definition();
   h5::File f = h5::File::create(path);
-  f.setAttribute("format", "rnsim.sweep");
-  f.setAttribute("format_version", 1LL);
-  f.setAttribute("software", std::string("rnsim ") + rnsimVersion());
-  f.setAttribute("software_version", rnsimVersion());
-  f.setAttribute("git_revision", rnsimGitRevision());
+  writeFormatAttributes(f, "rnsim.sweep");
   f.setAttribute("sweep_file", def.file);
   f.setAttribute("cases", static_cast<long long>(cases.size()));
   f.setAttribute("cases_done", static_cast<long long>(rows.size()));

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -140,7 +141,7 @@ class SweepJournal {
   int fd_ = -1;
   std::vector<SweepRow> recovered_;
   struct Lock;
-  Lock* lock_;
+  std::unique_ptr<Lock> lock_;
 };
 
 /// Checks every case as `rnsim plan` checks its options; throws InputError "FILE: case I: ..."
