@@ -32,6 +32,7 @@
 #include <thread>
 
 #include "experiments/io/h5.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -44,36 +45,18 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-std::string binary() {
-  const char* d = std::getenv("RNSIM_BINARY_DIR");  // override, else the build tree's
-  return std::string(d ? d : RNSIM_BINARY_DIR) + "/rnsim";
-}
+std::string binary() { return test::rnsimBinary(); }
 
 std::string tmpDir() {
   static const test::TempDir dir("rnsim-cli-safety-");
   return dir.path();
 }
 
-struct CmdResult {
-  int status = -1;
-  std::string out, err;
-};
+using CmdResult = test::CliRun;
 
 // runs `rnsim ARGS` through the shell, in the directory cwd when given
 CmdResult run(const std::string& args, const std::string& cwd = "") {
-  const std::string err_file = tmpDir() + "/stderr.txt";
-  const std::string cmd =
-      (cwd.empty() ? "" : "cd '" + cwd + "' && ") + binary() + " " + args + " 2>" + err_file;
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  return r;
+  return test::runRnsim(args, cwd.empty() ? "" : "cd '" + cwd + "' && ");
 }
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
@@ -693,14 +676,11 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
     const std::string text((std::istreambuf_iterator<char>(j)), {});
     const long lines = static_cast<long>(std::count(text.begin(), text.end(), '\n'));
     ASSERT_GT(lines, 1) << "the journal holds no case";
-    std::string cmd = binary();
-    for (const std::string& a : sweepArgs(out)) cmd += " " + a;
-    FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
-    std::string summary;
-    char buf[4096];
-    for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) summary.append(buf, n);
-    EXPECT_EQ(WEXITSTATUS(pclose(p)), 0);
-    EXPECT_THAT(summary, HasSubstr("\"cases_from_journal\":" + std::to_string(lines - 1) + ","));  // header aside
+    std::string args;
+    for (const std::string& a : sweepArgs(out)) args += " " + a;
+    const CmdResult last = run(args);
+    EXPECT_EQ(last.status, 0) << last.err;
+    EXPECT_THAT(last.out, HasSubstr("\"cases_from_journal\":" + std::to_string(lines - 1) + ","));  // header aside
   }
   EXPECT_EQ(expectRowsOfReference(out), 500u);
   EXPECT_TRUE(h5::File::openReadOnly(out).readAttributeBool("complete"));
@@ -712,13 +692,10 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
   writeSweep(251);
   std::ofstream(other + ".journal") << "rnsim.sweep.journal 1 0123456789abcdef cases 500\n";  // another sweep's
   auto refusal = [&](const std::string& message) {
-    const std::string err = dir + "/err.txt";
-    const std::string cmd = binary() + " sweep " + sweep + " --out " + other + " 2>" + err;
-    EXPECT_EQ(WEXITSTATUS(system(cmd.c_str())), 2);
-    std::ifstream e(err);
-    const std::string text((std::istreambuf_iterator<char>(e)), {});
-    EXPECT_THAT(text, HasSubstr(message));
-    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+    const CmdResult r = run("sweep " + sweep + " --out " + other);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_THAT(r.err, HasSubstr(message));
+    EXPECT_EQ(lines(r.err), 1) << r.err;
     EXPECT_FALSE(exists(other));
   };
   refusal("other.h5.journal: the journal of another sweep (its file, model or number of cases differ)");

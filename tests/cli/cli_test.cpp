@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/io/h5.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -23,15 +24,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct CmdResult {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string binary() {
-  const char* d = std::getenv("RNSIM_BINARY_DIR");  // override, else the build tree's
-  return std::string(d ? d : RNSIM_BINARY_DIR) + "/rnsim";
-}
+using CmdResult = test::CliRun;
 
 // one per test process, removed at exit (tests/support/temp_dir.hpp; RNSIM_KEEP_TMP keeps it)
 std::string tmpDir() {
@@ -40,20 +33,7 @@ std::string tmpDir() {
 }
 
 // every run under timeout(1): a hang fails its test (exit 137) instead of stopping the suite
-CmdResult run(const std::string& args) {
-  const std::string err_file = tmpDir() + "/stderr.txt";
-  const std::string cmd = "timeout -s KILL 120 " + binary() + " " + args + " 2>" + err_file;
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  return r;
-}
+CmdResult run(const std::string& args) { return test::runRnsim(args, "timeout -s KILL 120 "); }
 
 bool exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
 

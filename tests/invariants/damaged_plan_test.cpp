@@ -30,6 +30,7 @@
 
 #include "engine/error.hpp"
 #include "planning/simulation.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -39,39 +40,17 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct CmdResult {
-  int status = -1;  // the exit status, -1 when killed by a signal
-  int signal = 0;
-  std::string out, err;
-};
+using CmdResult = test::CliRun;
 
 const test::TempDir& tmp() {
   static const test::TempDir dir("rnsim-damaged-");
   return dir;
 }
 
-// timeout_s > 0: under timeout(1), which kills a run that takes longer (exit status 124)
+// timeout_s > 0: under timeout(1), which kills a run that takes longer (the shell then reports
+// 128 + the signal)
 CmdResult run(const std::string& args, int timeout_s = 0) {
-  const std::string err_file = tmp().file("stderr.txt");
-  const char* dir = std::getenv("RNSIM_BINARY_DIR");  // override, else the build tree's
-  const std::string cmd = (timeout_s > 0 ? "timeout -s KILL " + std::to_string(timeout_s) + " " : std::string()) +
-                          std::string(dir ? dir : RNSIM_BINARY_DIR) + "/rnsim " + args + " 2>" + err_file;
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  if (WIFEXITED(st)) {
-    r.status = WEXITSTATUS(st);
-    // the shell reports a child killed by a signal as 128 + signal
-    if (r.status > 128) r.signal = r.status - 128;
-  } else if (WIFSIGNALED(st)) {
-    r.signal = WTERMSIG(st);
-  }
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  return r;
+  return test::runRnsim(args, timeout_s > 0 ? "timeout -s KILL " + std::to_string(timeout_s) + " " : "");
 }
 
 bool exists(const std::string& path) { return std::filesystem::exists(path); }

@@ -35,6 +35,7 @@
 #include "experiments/simulate.hpp"
 #include "planning/planner.hpp"
 #include "planning/simulation.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -171,21 +172,6 @@ TEST(FullDisk, EveryFailedWriteOfAStreamedSimulationIsReportedAndLeavesNothing) 
 
 // ---- the binary on a real full filesystem ----
 
-struct CmdResult {
-  int status = -1;  // exit status; -1 when killed by a signal
-  std::string err;
-};
-
-CmdResult run(const std::string& args, const std::string& err_file) {
-  const std::string cmd = std::string(RNSIM_BINARY_DIR) + "/rnsim " + args + " >/dev/null 2>" + err_file;
-  const int st = std::system(cmd.c_str());
-  CmdResult r;
-  // a child killed by a signal: the shell exits with 128 + signal
-  r.status = WIFEXITED(st) && WEXITSTATUS(st) < 128 ? WEXITSTATUS(st) : -1;
-  r.err = contentOf(err_file);
-  return r;
-}
-
 // a tmpfs of `size` mounted for the test's lifetime; mounted() false where that is not allowed
 class SmallFilesystem {
  public:
@@ -217,13 +203,13 @@ TEST(FullDisk, PlanAndSimulateOnAFullFilesystemExitTwoWithOneLineAndLeaveNothing
   const SmallFilesystem fs("64k");
   if (!fs.mounted()) GTEST_SKIP() << "cannot mount a 64 KiB tmpfs here (" << fs.why() << "); the fault-hook tests above cover the error path";
   const test::TempDir work("rnsim-full-cli-");
-  const std::string err = work.file("stderr.txt");
   const std::string plan_args = "plan --model " + test::sourcePath(kModel) +
                                 " --q0 0,0.3,0.5,0.2,-0.3,0.4,0,0.3,0.5,0.2,-0.3,0.4"
                                 " --qf 0,0.3,0.5,0.3,-0.2,0.5,0,0.3,0.5,0.3,-0.2,0.5 --tf 2 --max-segments 1";
   // a plan that fits elsewhere, for simulate
   const std::string plan = work.file("plan.h5");
-  ASSERT_EQ(run(plan_args + " --out " + plan, err).status, 3) << contentOf(err);
+  const test::CliRun made = test::runRnsim(plan_args + " --out " + plan);
+  ASSERT_EQ(made.status, 3) << made.err;
   struct Case {
     const char* name;
     std::string args;
@@ -235,7 +221,7 @@ TEST(FullDisk, PlanAndSimulateOnAFullFilesystemExitTwoWithOneLineAndLeaveNothing
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     // nothing there: nothing left
-    CmdResult r = run(c.args, err);
+    test::CliRun r = test::runRnsim(c.args);
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_THAT(r.err, HasSubstr("rnsim: error: " + fs.file("x.h5") + ": cannot "));
     EXPECT_THAT(r.err, HasSubstr("No space left on device"));
@@ -243,7 +229,7 @@ TEST(FullDisk, PlanAndSimulateOnAFullFilesystemExitTwoWithOneLineAndLeaveNothing
     EXPECT_TRUE(filesIn(fs.path()).empty());
     // an older file under that name: left as it was
     std::ofstream(fs.file("x.h5")) << "older\n";
-    r = run(c.args + " --force", err);
+    r = test::runRnsim(c.args + " --force");
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_THAT(r.err, HasSubstr("No space left on device"));
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

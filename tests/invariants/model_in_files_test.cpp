@@ -31,6 +31,7 @@
 #include "planning/planner.hpp"
 #include "planning/simulation.hpp"
 #include "tests/support/alloc_counter.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -326,21 +327,7 @@ const std::vector<std::string> kNewModelDatasets = {
     "/model/velocity_limit", "/model/effort_limit", "/model/mimic_leader", "/model/mimic_multiplier",
     "/model/mimic_offset", "/model/locked_joint_names", "/model/locked_joint_values"};
 
-struct CmdResult {
-  int status = -1;
-  std::string out;
-};
-CmdResult runRnsim(const std::string& args) {
-  const std::string cmd = std::string(RNSIM_BINARY_DIR) + "/rnsim " + args + " 2>&1";
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::runRnsim;
 
 TEST(ModelInFiles, AFileWithoutTheNewDatasetsStillSimulates) {
   const test::TempDir dir("rnsim-model-");
@@ -353,8 +340,8 @@ TEST(ModelInFiles, AFileWithoutTheNewDatasetsStillSimulates) {
   EXPECT_EQ(rebuilt.joint_names, model.joint_names);
   EXPECT_LT(runSimulation(rebuilt, plan, SimulateConfig{}).max_tracking_error, 1e-6);
   // and through the command line
-  const CmdResult r = runRnsim("simulate --plan " + old + " --out " + dir.file("sim_old.h5"));
-  EXPECT_EQ(r.status, 0) << r.out;
+  const test::CliRun r = runRnsim("simulate --plan " + old + " --out " + dir.file("sim_old.h5"));
+  EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(dir.file("sim_old.h5")));
 }
 
@@ -389,8 +376,8 @@ TEST(ModelInFiles, SimulateLocksTheJointsThePlanLocked) {
   const Model model = parseUrdfString(robotUrdf(), "limits_bot.urdf", lock);
   const std::string plan = writePlan(model, dir, "locked.h5");
   const std::string out = dir.file("sim.h5");
-  const CmdResult r = runRnsim("simulate --plan " + plan + " --out " + out);
-  ASSERT_EQ(r.status, 0) << r.out;
+  const test::CliRun r = runRnsim("simulate --plan " + plan + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
   const h5::File f = h5::File::openReadOnly(out);
   EXPECT_EQ(f.readStrings("model/joint_names"), model.joint_names);
   EXPECT_EQ(f.readStrings("model/locked_joint_names"), std::vector<std::string>{"elbow"});
@@ -429,8 +416,8 @@ TEST(ModelInFiles, SimulationReportsTheLargestEffortLimitRatio) {
   EXPECT_EQ(expected, shoulder);       // by the shoulder
   EXPECT_EQ(r.max_effort_limit_ratio, expected);
   EXPECT_EQ(f.readAttributeDouble("max_effort_limit_ratio"), expected);
-  const CmdResult c = runRnsim("simulate --plan " + plan_path + " --out " + dir.file("cli.h5"));
-  ASSERT_TRUE(c.status == 0 || c.status == 3) << c.out;
+  const test::CliRun c = runRnsim("simulate --plan " + plan_path + " --out " + dir.file("cli.h5"));
+  ASSERT_TRUE(c.status == 0 || c.status == 3) << c.err;
   const nlohmann::json j = nlohmann::json::parse(c.out);
   const double cli_ratio = j.at("max_effort_limit_ratio").get<double>();
   EXPECT_EQ(cli_ratio, h5::File::openReadOnly(dir.file("cli.h5")).readAttributeDouble("max_effort_limit_ratio"));
