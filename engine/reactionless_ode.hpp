@@ -84,7 +84,8 @@ class ReactionlessOde {
   /// derivative of what rates() integrates, per block, with Adot the derivative of the coupling
   /// along theta' (computeCouplingRate, analytic):
   ///   exact projection P = I - A^+ A:  theta'' = P zeta'' - A^+ Adot theta' - P Adot^T A^+T zeta'
-  ///   damped (M = A A^T + lambda^2 I, x = M^-1 A zeta', lambda^2 = (tau s_max)^2 - s_min^2):
+  ///   damped (M = A A^T + lambda^2 I, x = M^-1 A zeta', lambda^2 = (tau s_max)^2 - s_min^2, s_min
+  ///   the generic_rank-th singular value; generic rank 1: lambda^2 = (tau sigma_scale)^2 - s_1^2):
   ///     theta'' = zeta'' - A^T M^-1 A zeta'' - Adot^T x
   ///               - A^T M^-1 (Adot zeta' - Adot A^T x - A Adot^T x - (lambda^2)' x)
   ///     with s_k' = v_k^T Adot u_k for the singular triplets (s_k, v_k, u_k) of A;

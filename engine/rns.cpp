@@ -382,6 +382,10 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
     int rank = 0;
     for (int k = 0; k < b.rows; ++k)
       if (lam[k] > kRankDrop * kRankDrop * trace) ++rank;
+    // never above the generic rank: an eigenvalue of A A^T carries rounding of about eps trace,
+    // far above the cutoff, so a structurally empty direction that is not exactly zero in these
+    // axes (a planar arm off the base's xy-plane) would count, and the block read as frozen
+    rank = std::min(rank, b.generic_rank);
     // a frozen block (it stays still) or one with nothing to remove anywhere: no singularity
     if (rank >= b.size || b.generic_rank == 0) continue;
     // the generic_rank-th singular value, 0 when the rank has dropped below it; for generic rank

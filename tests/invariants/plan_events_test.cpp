@@ -365,5 +365,43 @@ TEST(PlanEvents, AGenericRankOneBlockStopsAsSingularWhereItsCouplingShrinks) {
   EXPECT_NEAR(ratioAt(r.state.back().tail(6)), cfg.singular_stop, 1e-6);
 }
 
+// The same planar arms seen in other base axes: their structurally empty coupling directions
+// are rounding, not exact zeros, there. The event's ratio (couplingSigmaRatio, from the Gram
+// matrix's eigenvalues) must still see blocks of generic rank 1 of 3 (per arm, angular) and 3 of
+// 6 (combined, full) and agree with an independent SVD of the coupling at every pose (it took
+// them for frozen at one pose in eleven, where it read 1).
+TEST(PlanEvents, TheRatioOfAPlanarArmOffTheBaseAxesMatchesAnSvdAtEveryPose) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/planar_arms_tilted.urdf"));
+  struct Variant {
+    RnsMode mode;
+    CouplingKind coupling;
+    int generic_rank;
+  };
+  for (const Variant v : {Variant{RnsMode::PerArm, CouplingKind::Angular, 1}, Variant{RnsMode::Combined, CouplingKind::Full, 3}}) {
+    RnsOptions o;
+    o.mode = v.mode;
+    o.coupling = v.coupling;
+    RnsWorkspace rws(model, o);
+    for (const auto& b : rws.blocks) ASSERT_EQ(b.generic_rank, v.generic_rank);
+    Workspace ws(model);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-2.5, 2.5);
+    for (int pose = 0; pose < 300; ++pose) {
+      VecX q(model.njoints);
+      for (int j = 0; j < model.njoints; ++j) q[j] = u(rng);
+      forwardKinematics(model, ws, BasePose{}, q);
+      computeCoupling(model, ws);
+      const Eigen::MatrixXd& all = v.coupling == CouplingKind::Angular ? Eigen::MatrixXd(ws.Ht_bm) : Eigen::MatrixXd(ws.Hbm);
+      double expected = 1.0;
+      for (const auto& b : rws.blocks) {
+        const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(all.middleCols(b.first, b.size)).singularValues();
+        expected = std::min(expected, v.generic_rank == 1 ? sv[0] / b.sigma_scale : sv[v.generic_rank - 1] / sv[0]);
+      }
+      EXPECT_NEAR(couplingSigmaRatio(model, ws, rws), expected, 1e-6 * expected) << "pose " << pose;
+      EXPECT_NEAR(factorCoupling(model, ws, rws), expected, 1e-9 * expected) << "pose " << pose;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rnsim

@@ -22,6 +22,7 @@ std::vector<std::string> accelerationModels() {
   std::vector<std::string> m = test::shippedModels();
   m.push_back(test::sourcePath("tests/models/sliders_through_com.urdf"));
   m.push_back(test::sourcePath("tests/models/planar_arms.urdf"));
+  m.push_back(test::sourcePath("tests/models/planar_arms_tilted.urdf"));  // the same, off the base axes
   return m;
 }
 
@@ -40,8 +41,8 @@ const Variant kVariants[] = {
     {"PerArmAngularDamped", RnsMode::PerArm, CouplingKind::Angular, 0.9},
     {"CombinedFullDamped", RnsMode::Combined, CouplingKind::Full, 0.9},
     {"CombinedAngularDamped", RnsMode::Combined, CouplingKind::Angular, 0.9},
-    // above 1: damped wherever a block is watched (the ratio is at most 1), the planar arms'
-    // blocks of generic rank 1 included
+    // above 1: damped wherever a full-rank block is watched (its ratio is at most 1), and where
+    // a block of generic rank 1 (the planar arms') has |A| below twice its generic size
     {"PerArmAngularDampedEverywhere", RnsMode::PerArm, CouplingKind::Angular, 2.0},
     {"CombinedFullDampedEverywhere", RnsMode::Combined, CouplingKind::Full, 2.0},
 };
