@@ -93,6 +93,12 @@ void checkOutputFile(const std::string& out, const std::string& where, const std
     throw IoError(where + ": " + out + " exists: pass --force to replace it");
 }
 
+void checkInputFile(const std::string& path, const std::string& where, const std::string& what) {
+  struct stat st;
+  if (access(path.c_str(), R_OK) != 0 || stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
+    throw IoError(where + ": " + path + ": cannot open the " + what);
+}
+
 std::vector<std::string> compositionSources(const std::string& yaml_path) {
   std::vector<std::string> sources;
   if (!notRegularFile(yaml_path).empty()) return sources;  // its reader refuses it

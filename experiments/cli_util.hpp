@@ -23,6 +23,10 @@ struct InputFile {
   std::string where, path;
 };
 
+/// An input file must be readable before any work is done: throws IoError "WHERE: PATH: cannot
+/// open the WHAT" when it is missing, unreadable or a directory.
+void checkInputFile(const std::string& path, const std::string& where, const std::string& what);
+
 /// Checks the output path `out` (named at `where`, e.g. "--out") before any work:
 /// - its directory exists and is writable, and out is not a directory;
 /// - it is none of the inputs: the same file, also through a symbolic or hard link (st_dev and

@@ -128,12 +128,6 @@ struct PlanArgs {
   std::map<std::string, std::string> values;  // key -> text, for the options given
 };
 
-// an input file must be readable before any work is done: "WHERE: PATH: cannot open the WHAT"
-void checkInputFile(const std::string& path, const std::string& where, const std::string& what) {
-  struct stat st;
-  if (access(path.c_str(), R_OK) != 0 || stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
-    throw IoError(where + ": " + path + ": cannot open the " + what);
-}
 
 // a model file and, for a composition file, the URDF files it names: the inputs an output must
 // not be
@@ -273,7 +267,7 @@ int runPlanCommand(const PlanArgs& a) {
   if (cfg.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
   // the files: the model readable, the output none of the inputs and new (or --force)
   const std::string model_where = given.count("model") ? given.at("model").where : "--model";
-  checkInputFile(job.model, model_where, "model file");
+  cli::checkInputFile(job.model, model_where, "model file");
   std::vector<cli::InputFile> inputs;
   addModelInputs(inputs, job.model, model_where);
   if (!a.config.empty()) inputs.push_back({"--config", a.config});
@@ -353,7 +347,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   cfg.validate();
   const std::string& plan_file = plan_given.text;
   const std::string& out_file = out_given.text;
-  checkInputFile(plan_file, plan_given.where, "plan file");
+  cli::checkInputFile(plan_file, plan_given.where, "plan file");
   std::vector<cli::InputFile> inputs = {{plan_given.where, plan_file}};
   if (!a.config.empty()) inputs.push_back({"--config", a.config});
   cli::checkOutputFile(out_file, out_given.where, inputs, force);
@@ -433,7 +427,7 @@ int runSweepCommand(const SweepArgs& a) {
   applyPlanValues(base, def.base);
   if (base.model.empty()) throw InputError(a.file + ": key 'base': 'model' is required");
   const std::string model_where = def.base.at("model").where;
-  checkInputFile(base.model, model_where, "model file");
+  cli::checkInputFile(base.model, model_where, "model file");
   if (a.o.threads < 0 || a.o.threads > 1024) throw InputError("--threads: must be in [0, 1024] (0: every core)");
   if (!(a.o.snapshot_seconds > 0.0 && a.o.snapshot_seconds <= 1e9))
     throw InputError("--snapshot-seconds: must be in (0, 1e9] s");

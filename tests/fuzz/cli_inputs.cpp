@@ -26,13 +26,6 @@ std::string demangled(const char* name) {
   return status == 0 && d ? std::string(d.get()) : std::string(name);
 }
 
-// rnsim_main.cpp's check before it loads a file (a directory or an unreadable path is refused)
-void checkReadable(const std::string& path, const std::string& where) {
-  struct stat st;
-  if (access(path.c_str(), R_OK) != 0 || stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
-    throw IoError(where + ": " + path + ": cannot open the model file");
-}
-
 void loadPlan(const std::string& path, const std::string& scratch_dir) {
   // runPlanCommand with --config PATH (and --out when the file has no out:)
   const GivenValues given = readYamlConfig(path);
@@ -43,7 +36,7 @@ void loadPlan(const std::string& path, const std::string& scratch_dir) {
   if (job.plan.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
   if (job.plan.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
   const std::string model_where = given.count("model") ? given.at("model").where : "--model";
-  checkReadable(job.model, model_where);
+  cli::checkInputFile(job.model, model_where, "model file");
   std::vector<cli::InputFile> inputs = {{model_where, job.model}, {"--config", path}};
   if (isCompositionFile(job.model))
     for (const std::string& part : cli::compositionSources(job.model)) inputs.push_back({"a URDF", part});
