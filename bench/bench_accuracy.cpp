@@ -50,6 +50,7 @@
 #include "experiments/simulate.hpp"
 #include "tests/support/problems.hpp"
 #include "tests/support/replay.hpp"
+#include "bench/bench_stats.hpp"
 
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
@@ -197,10 +198,7 @@ IntegratorOptions optionsFor(const MethodSpec& m, double tol) {
   return o;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using rnsim::bench::median;
 
 // runs fn once, and twice more when it took less than kRepeatBelow; returns the median wall time
 template <class Fn>

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/urdf.hpp"
+#include "bench/bench_stats.hpp"
 
 namespace {
 
@@ -49,10 +50,7 @@ double seconds(F&& f) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using rnsim::bench::median;
 
 }  // namespace
 

@@ -31,16 +31,14 @@
 #include "experiments/plan_config.hpp"
 #include "experiments/plan_output.hpp"
 #include "planning/planner.hpp"
+#include "bench/bench_stats.hpp"
 
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using rnsim::bench::median;
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 

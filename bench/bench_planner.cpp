@@ -21,16 +21,14 @@
 #include "engine/urdf.hpp"
 #include "experiments/plan_config.hpp"
 #include "planning/planner.hpp"
+#include "bench/bench_stats.hpp"
 
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using rnsim::bench::median;
 
 __attribute__((noinline)) void evalRates(ReactionlessOde& ode, double t, const double* y, double* yd) {
   ode.rates(t, y, yd);
