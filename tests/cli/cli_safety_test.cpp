@@ -608,7 +608,11 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
     EXPECT_EQ(waitpid(pid, &status, 0), pid);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(runToEnd(sweepArgs(ref)), 0);
+  // the kills fall within the time of a whole run here (start-up included), so that on a slow or
+  // loaded machine they still meet the cases and the snapshots
+  const double full_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const char* const columns[] = {"case", "exit_code", "goal_reached", "goal_error", "segments",
                                  "max_attitude_deviation", "max_base_displacement", "max_angular_momentum",
                                  "rhs_evaluations", "max_segments", "qf"};
@@ -642,10 +646,11 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
   std::mt19937 rng(20261217);
   int kills = 0, attempts = 0;
   std::size_t snapshots_seen = 0;
-  while (kills < 20 && attempts < 80) {
+  while ((kills < 20 || snapshots_seen == 0) && attempts < 120) {
     ++attempts;
     const pid_t pid = spawnRnsim(sweepArgs(out));
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(20, 400)(rng)));
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(
+        std::uniform_real_distribution<double>(0.02, 0.6)(rng) * full_ms));
     kill(pid, SIGKILL);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
