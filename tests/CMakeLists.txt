@@ -101,6 +101,11 @@ set_tests_properties(plot_run_py PROPERTIES TIMEOUT 300)
 add_test(NAME h5py_strings_py
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/h5py_strings_test.py $<TARGET_FILE:rnsim>)
 set_tests_properties(h5py_strings_py PROPERTIES TIMEOUT 300)
+# scripts/sweep_report.py (figures and summary.md of a sweep results file) on a small sweep run here
+add_test(NAME sweep_report_py
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/sweep_report_test.py
+                 $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep_report_py PROPERTIES TIMEOUT 300)
 
 # ---- scripts/stress.sh --quick: long plans streamed (peak memory within 1.5x + 20 MB at 10x the
 # samples), oversized runs refused, a crawling simulation ended by its wall-clock budget, a full
