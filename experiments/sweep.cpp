@@ -458,37 +458,6 @@ PlanConfig caseConfig(const SweepCases& cases, const Model& model, long long i) 
   return job.plan.resolvedFor(model);
 }
 
-SweepRow runCase(const SweepCases& cases, const Model& model, long long i, int worker) {
-  SweepRow row;
-  row.index = i;
-  row.worker = worker;
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    const PlanConfig cfg = caseConfig(cases, model, i);
-    NoSamples none;
-    const PlanResult r = runPlan(model, cfg, &none);
-    row.goal_reached = r.goal_reached;
-    row.exit_code = r.goal_reached ? 0 : 3;
-    row.stop_reason = toString(r.stop_reason);
-    row.goal_error = r.goal_error;
-    row.max_attitude_deviation = r.max_attitude_deviation;
-    row.max_base_displacement = r.max_base_displacement;
-    row.max_angular_momentum = r.max_angular_momentum;
-    row.segments = static_cast<long long>(r.segments.size());
-    row.rhs_evaluations = r.rhs_evaluations;
-  } catch (const NumericalError& e) {
-    row.exit_code = 1;
-    row.stop_reason = "numerical_failure";
-    row.error = e.what();
-  } catch (const InputError& e) {  // found by the run itself (tf auto: the tf it chooses)
-    row.exit_code = 2;
-    row.stop_reason = "bad_input";
-    row.error = e.what();
-  }
-  row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return row;
-}
-
 // progress on stderr: a bar redrawn in place on a terminal, a plain line every 5 s otherwise
 class Progress {
  public:
@@ -522,6 +491,37 @@ class Progress {
 
 }  // namespace
 
+SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, int worker) {
+  SweepRow row;
+  row.index = i;
+  row.worker = worker;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const PlanConfig cfg = caseConfig(cases, model, i);
+    NoSamples none;
+    const PlanResult r = runPlan(model, cfg, &none);
+    row.goal_reached = r.goal_reached;
+    row.exit_code = r.goal_reached ? 0 : 3;
+    row.stop_reason = toString(r.stop_reason);
+    row.goal_error = r.goal_error;
+    row.max_attitude_deviation = r.max_attitude_deviation;
+    row.max_base_displacement = r.max_base_displacement;
+    row.max_angular_momentum = r.max_angular_momentum;
+    row.segments = static_cast<long long>(r.segments.size());
+    row.rhs_evaluations = r.rhs_evaluations;
+  } catch (const NumericalError& e) {
+    row.exit_code = 1;
+    row.stop_reason = "numerical_failure";
+    row.error = e.what();
+  } catch (const InputError& e) {  // found by the run itself (tf auto: the tf it chooses)
+    row.exit_code = 2;
+    row.stop_reason = "bad_input";
+    row.error = e.what();
+  }
+  row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return row;
+}
+
 void checkSweepCases(const SweepCases& cases, const Model& model) {
   for (long long i = 0; i < cases.size(); ++i) {
     try {
@@ -536,7 +536,8 @@ void checkSweepCases(const SweepCases& cases, const Model& model) {
 
 std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
                                SweepJournal* journal,
-                               const std::function<void(const std::vector<SweepRow>&)>& snapshot) {
+                               const std::function<void(const std::vector<SweepRow>&)>& snapshot,
+                               SweepRemote* remote) {
   const long long N = cases.size();
   checkSweepCases(cases, model);
   std::vector<SweepRow> rows(static_cast<std::size_t>(N));
@@ -569,16 +570,24 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   std::atomic<bool> stop{false};
   std::exception_ptr failure;
   std::mutex failure_lock;
+  // a finished row: journalled, kept, counted (a local worker's or one from remote)
+  auto finish = [&](SweepRow&& row) {
+    const long long i = row.index;
+    if (i < 0 || i >= N || finished[static_cast<std::size_t>(i)].load(std::memory_order_acquire))
+      throw std::logic_error("sweep: a row for case " + std::to_string(i) + " that is not outstanding");
+    if (journal) journal->append(row);
+    rows[static_cast<std::size_t>(i)] = std::move(row);
+    finished[static_cast<std::size_t>(i)].store(1, std::memory_order_release);
+    done.fetch_add(1);
+  };
+  auto take = [&]() -> long long {
+    if (stop.load()) return -1;
+    const long long k = next.fetch_add(1);
+    return k < T ? todo[static_cast<std::size_t>(k)] : -1;
+  };
   auto work = [&](int worker) {
     try {
-      for (long long k; !stop.load() && (k = next.fetch_add(1)) < T;) {
-        const long long i = todo[static_cast<std::size_t>(k)];
-        SweepRow row = runCase(cases, model, i, worker);
-        if (journal) journal->append(row);
-        rows[static_cast<std::size_t>(i)] = std::move(row);
-        finished[static_cast<std::size_t>(i)].store(1, std::memory_order_release);
-        done.fetch_add(1);
-      }
+      for (long long i; (i = take()) >= 0;) finish(runSweepCase(cases, model, i, worker));
     } catch (...) {
       const std::lock_guard<std::mutex> g(failure_lock);
       if (!failure) failure = std::current_exception();
@@ -605,10 +614,21 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
     }
   } joiner{pool, stop};
   for (int w = 0; w < threads && T > 0; ++w) pool.emplace_back(work, w);
-  // this thread: progress, and the snapshots of the results file
+  // this thread: progress, the snapshots of the results file, and the remote cases
   auto last_snapshot = std::chrono::steady_clock::now();
   while (done.load() < T && !stop.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (remote) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      try {
+        remote->poll(take, finish);
+      } catch (...) {
+        const std::lock_guard<std::mutex> g(failure_lock);
+        if (!failure) failure = std::current_exception();
+        stop = true;
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     progress.update(done.load());
     if (snapshot && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_snapshot).count() >= o.snapshot_seconds) {
       snapshot(finishedRows());
@@ -616,6 +636,7 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
     }
   }
   for (std::thread& t : pool) t.join();
+  if (remote) remote->stop();
   if (failure) std::rethrow_exception(failure);
   progress.update(done.load(), true);
   return rows;
@@ -674,6 +695,9 @@ bool writeAll(int fd, const std::string& text) {
 
 }  // namespace
 
+std::string sweepRowText(const SweepRow& row) { return rowJson(row).dump(); }
+SweepRow sweepRowFromText(const std::string& text) { return rowOf(nlohmann::json::parse(text)); }
+
 struct SweepJournal::Lock {
   std::mutex m;
 };
@@ -724,7 +748,7 @@ SweepJournal::SweepJournal(const std::string& path, const std::string& id)
     const std::string body = line.substr(0, sp);
     if (hex(crc32(body), 8) != line.substr(sp + 1)) continue;  // damaged: dropped
     try {
-      const SweepRow r = rowOf(nlohmann::json::parse(body));
+      const SweepRow r = sweepRowFromText(body);
       if (r.index < 0 || r.index >= kMaxCases) continue;  // no sweep has more cases
       if (static_cast<std::size_t>(r.index) >= seen.size()) seen.resize(static_cast<std::size_t>(r.index) + 1, 0);
       if (!seen[static_cast<std::size_t>(r.index)]) recovered_.push_back(r);
@@ -746,7 +770,7 @@ SweepJournal::~SweepJournal() {
 }
 
 void SweepJournal::append(const SweepRow& row) {
-  const std::string body = rowJson(row).dump();
+  const std::string body = sweepRowText(row);
   const std::string line = body + " " + hex(crc32(body), 8) + "\n";
   const std::lock_guard<std::mutex> g(lock_->m);
   if (!writeAll(fd_, line)) throw IoError(path_ + ": cannot write the journal: " + std::strerror(errno));

@@ -144,6 +144,30 @@ class SweepJournal {
   std::unique_ptr<Lock> lock_;
 };
 
+/// Runs case i (its configuration checked first): a row whatever the outcome (a case's own
+/// numerical failure or a value its run refuses is a row, with exit_code 1 or 2). Thread-safe
+/// over a shared read-only model and cases; worker is recorded in the row.
+SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, int worker);
+
+/// A row as one line of text (JSON whose numbers read back bitwise) and back; sweepRowFromText
+/// throws std::exception for a text that is not a row. The journal's lines and MPI's messages.
+std::string sweepRowText(const SweepRow& row);
+SweepRow sweepRowFromText(const std::string& text);
+
+/// Cases run elsewhere (MPI ranks): runSweep's main thread calls poll() every millisecond while
+/// the sweep runs. poll hands out case indices with take() (-1: none left) and delivers rows with
+/// finish(row) (journalled and counted as a local worker's). outstanding() is the number of cases
+/// taken and not finished: runSweep ends when none are left to take and none are outstanding,
+/// then calls stop(). A rank lost throws from poll (the sweep stops; the journal keeps what
+/// finished).
+class SweepRemote {
+ public:
+  virtual ~SweepRemote() = default;
+  virtual void poll(const std::function<long long()>& take, const std::function<void(SweepRow&&)>& finish) = 0;
+  virtual long long outstanding() const = 0;
+  virtual void stop() = 0;
+};
+
 /// Checks every case as `rnsim plan` checks its options; throws InputError "FILE: case I: ..."
 /// for the first bad one.
 void checkSweepCases(const SweepCases& cases, const Model& model);
@@ -156,9 +180,11 @@ std::string sweepIdentity(const SweepCases& cases, const std::string& model_path
 /// model is loaded once and shared read-only: runPlan builds its own workspaces and integrator),
 /// appending each finished row to the journal (if any) and calling snapshot(rows so far) every
 /// o.snapshot_seconds from the main thread. Progress on stderr. Returns the rows in case order.
+/// With remote, cases are also handed to it (o.threads local workers besides).
 std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
                                SweepJournal* journal = nullptr,
-                               const std::function<void(const std::vector<SweepRow>&)>& snapshot = {});
+                               const std::function<void(const std::vector<SweepRow>&)>& snapshot = {},
+                               SweepRemote* remote = nullptr);
 
 /// Writes the results file (format rnsim.sweep, version 1): root attributes, the sweep text, and
 /// /cases: one dataset per column (docs/sweeps.md), the rows given (in case order; a snapshot
