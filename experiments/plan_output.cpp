@@ -39,6 +39,8 @@ void writeModelGroup(h5::Group& parent, const Model& model) {
   const std::size_t N = static_cast<std::size_t>(model.njoints);
   const std::vector<JointType>& types = model.joint_type;
   g.writeString("urdf", model.urdf_text).setAttribute("units", "none");
+  // variations applied to the loaded model (a sweep's model.KEY), which the URDF text does not have
+  if (!model.edits.empty()) g.writeDataset("edits", model.edits).setAttribute("units", "none");
   g.writeDataset("joint_names", model.joint_names).setAttribute("units", "none");
   std::vector<std::string> type_names;
   for (JointType t : types) type_names.push_back(toString(t));

@@ -21,11 +21,13 @@
 // being written before the process dies of the signal (experiments/io/temp_files.hpp).
 #include <sys/stat.h>
 #include <unistd.h>
+#include <dirent.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -49,6 +51,9 @@
 #include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
 #include "experiments/sweep.hpp"
+#ifdef RNSIM_HAVE_MPI
+#include "experiments/sweep_mpi.hpp"
+#endif
 
 namespace {
 
@@ -95,8 +100,11 @@ const FrontOption kComposeOptions[] = {
 const FrontOption kSweepOptions[] = {
     {"out", "path", "HDF5 results file, one row per case (required unless --dry-run); written under a "
                     "temporary name, renamed when complete"},
-    {"threads", "integer", "worker threads (default 0: every core)"},
+    {"threads", "integer", "worker threads (default 0: every core); under mpirun with more than one rank, "
+                           "per rank (default 0: one)"},
     {"force", "flag", "replace the results file if it exists; without it an existing one is refused"},
+    {"keep-trajectories", "flag", "also keep each case's plan: /trajectories/CASE in the plan file layout (written "
+                                  "to OUT.trajectories/ while the sweep runs, copied into the results file at the end)"},
     {"dry-run", "flag", "print the number of cases and the first few as the plan options they expand to, "
                         "after checking every case; run nothing"},
     {"snapshot-seconds", "number", "rewrite the results file with the cases finished so far this often, s "
@@ -419,7 +427,21 @@ int runComposeCommand(const ComposeArgs& a) {
 struct SweepArgs {
   std::string file;
   SweepOptions o;
+  bool keep_trajectories = false;
 };
+
+// removes a folder of plain files (the trajectories of a sweep) and the folder; what cannot be
+// removed stays (nothing fails)
+void removeTree(const std::string& dir) {
+  if (DIR* d = ::opendir(dir.c_str())) {
+    while (const dirent* e = ::readdir(d)) {
+      const std::string name = e->d_name;
+      if (name != "." && name != "..") ::unlink((dir + "/" + name).c_str());
+    }
+    ::closedir(d);
+  }
+  ::rmdir(dir.c_str());
+}
 
 int runSweepCommand(const SweepArgs& a) {
   const SweepDefinition def = readSweepFile(a.file);
@@ -444,6 +466,16 @@ int runSweepCommand(const SweepArgs& a) {
   const Model model = loadModelFile(base.model, UrdfOptions{base.locked});
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   const SweepCases cases(def, model);
+  SweepOptions run = a.o;
+  int ranks = 1;
+  std::unique_ptr<SweepRemote> remote;  // rank 0's: the other MPI ranks
+#ifdef RNSIM_HAVE_MPI
+  // under mpirun with more than one rank every rank has read and checked the files as above: rank
+  // 0 goes on to run the sweep and write (remote), the others run the cases it hands them
+  ranks = mpi::ranks();
+  const std::string identity = sweepIdentity(cases, base.model);  // the same on every rank, or refused
+  if (const int status = mpi::startSweepRanks(cases, model, identity, run, remote); status >= 0) return status;
+#endif
   if (a.o.dry_run) {
     checkSweepCases(cases, model);  // every case checked as the run would, then the first few shown
     std::cout << cases.size() << " cases (combine " << (def.zip ? "zip" : "product") << ")\n";
@@ -458,11 +490,30 @@ int runSweepCommand(const SweepArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   if (a.o.force) ::unlink(journal_path.c_str());
   SweepJournal journal(journal_path, sweepIdentity(cases, base.model));
-  const std::vector<SweepRow> rows = runSweep(cases, model, a.o, &journal, [&](const std::vector<SweepRow>& done) {
-    writeSweepFile(a.o.out, cases, done, /*complete=*/false);
-  });
-  writeSweepFile(a.o.out, cases, rows);
+  run.stop_on_signal = true;  // Ctrl-C: the running cases finish, the file is written, the journal kept
+  if (a.keep_trajectories) {  // the cases' plan files, until the results file holds them
+    run.trajectories_dir = a.o.out + ".trajectories";
+    if (a.o.force) removeTree(run.trajectories_dir);
+    if (::mkdir(run.trajectories_dir.c_str(), 0755) != 0 && errno != EEXIST)
+      throw IoError(run.trajectories_dir + ": cannot create the folder of the trajectories: " + std::strerror(errno));
+  }
+  std::vector<SweepRow> rows;
+  try {
+    rows = runSweep(cases, model, run, &journal, [&](const std::vector<SweepRow>& done) {
+      writeSweepFile(a.o.out, cases, done, /*complete=*/false, run.trajectories_dir);
+    }, remote.get());
+  } catch (const SweepInterrupted& e) {
+    std::cerr << "sweep: stopped by signal " << e.signal << ": " << e.finished_cases << " of " << cases.size()
+              << " cases finished, in " << a.o.out << " (complete = false) and " << journal_path
+              << "; the same command resumes\n";
+    std::cout.flush();
+    std::signal(e.signal, SIG_DFL);  // ends as the signal's default would, for the shell that sent it
+    std::raise(e.signal);
+    return 128 + e.signal;
+  }
+  writeSweepFile(a.o.out, cases, rows, /*complete=*/true, run.trajectories_dir);
   journal.remove();  // the file holds every case now
+  if (!run.trajectories_dir.empty()) removeTree(run.trajectories_dir);  // and every trajectory
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j;
   j["out"] = a.o.out;
@@ -475,6 +526,7 @@ int runSweepCommand(const SweepArgs& a) {
   }
   j["goal_reached"] = reached;
   j["cases_from_journal"] = journal.recovered().size();  // resumed: finished by an earlier run
+  j["ranks"] = ranks;  // MPI ranks (1: a threaded run)
   j["stop_reasons"] = reasons;
   j["wall_seconds"] = wall;
   j["cases_per_second"] = wall > 0.0 ? static_cast<double>(rows.size()) / wall : 0.0;
@@ -585,8 +637,9 @@ std::string optionsMarkdown() {
   os << "\n## rnsim sweep\n\n"
         "Runs the cases of a sweep file (`base:` the options of plan as its config file takes them,\n"
         "`vary:` the axes, `combine`, `count`, `seed`; docs/sweeps.md) in process and writes one row\n"
-        "per case to one HDF5 file. Prints a JSON summary (out, cases, goal_reached, stop_reasons,\n"
-        "wall_seconds, cases_per_second).\n\n"
+        "per case to one HDF5 file; `mpirun -np R rnsim sweep ...` splits the cases over R MPI ranks\n"
+        "(rank 0 writes). Prints a JSON summary (out, cases, goal_reached, stop_reasons, cases_from_journal,\n"
+        "ranks, wall_seconds, cases_per_second).\n\n"
      << kTableHead << "| `FILE` | path | | | sweep file (YAML; required, positional) |\n";
   frontRows(os, kSweepOptions);
   return os.str();
@@ -642,9 +695,23 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
   return "rnsim: " + std::string(e.what());
 }
 
+// a failed command: its one line on stderr and its exit status; under mpirun, before the ranks
+// have agreed to run a sweep, every rank joins that agreement and rank 0 prints for all
+int failed(int status, const std::string& line) {
+#ifdef RNSIM_HAVE_MPI
+  if (mpi::setupPending()) return mpi::agreeSetup(status, line);
+#endif
+  std::cerr << line << "\n";
+  return status;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef RNSIM_HAVE_MPI
+  // started by mpirun / mpiexec only: MPI initialised, and ranks > 0 print nothing (rank 0 speaks)
+  const mpi::Session mpi_session;
+#endif
   CLI::App app{"rnsim: reactionless motion of free-floating multi-arm robots"};
   app.require_subcommand(1);
 
@@ -696,14 +763,15 @@ int main(int argc, char** argv) {
   CLI::App* sweep = app.add_subcommand(
       "sweep",
       "Run many plans from one sweep file (base options, axes to vary, combined as a product or "
-      "zipped; docs/sweeps.md) in process on worker threads, and write one row of results per case "
-      "to one HDF5 file. Every case is checked before any runs. Exit 0 when every case ran (whatever "
+      "zipped; docs/sweeps.md) in process on worker threads (or, under mpirun, over MPI ranks), and write "
+      "one row of results per case to one HDF5 file. Every case is checked before any runs. Exit 0 when every case ran (whatever "
       "its outcome: see the stop_reason column), 2 bad sweep file (nothing written), 1 internal failure.");
   sweep->add_option("file", wa.file, "sweep file (YAML)")->required();
   sweep->add_option("--out", wa.o.out, frontHelp(kSweepOptions, "out"))->type_name("PATH");
   sweep->add_option("--threads", wa.o.threads, frontHelp(kSweepOptions, "threads"))->type_name("INT");
   sweep->add_flag("--force", wa.o.force, frontHelp(kSweepOptions, "force"));
   sweep->add_flag("--dry-run", wa.o.dry_run, frontHelp(kSweepOptions, "dry-run"));
+  sweep->add_flag("--keep-trajectories", wa.keep_trajectories, frontHelp(kSweepOptions, "keep-trajectories"));
   sweep->add_option("--snapshot-seconds", wa.o.snapshot_seconds, frontHelp(kSweepOptions, "snapshot-seconds"))
       ->type_name("NUMBER s");
 
@@ -738,6 +806,14 @@ int main(int argc, char** argv) {
     std::cerr << "rnsim: error: " << e.what() << "\n";
     return 2;
   }
+#ifdef RNSIM_HAVE_MPI
+  // under mpirun with more than one rank only sweep runs (its cases over the ranks)
+  if (mpi::ranks() > 1 && !*sweep) {
+    std::cerr << "rnsim " << app.get_subcommands().front()->get_name() << ": started by mpirun with "
+              << mpi::ranks() << " ranks; only `rnsim sweep` runs across MPI ranks (run it without mpirun, or with -np 1)\n";
+    return 2;
+  }
+#endif
   try {
     if (*version) {
       std::cout << cli::versionText();
@@ -756,15 +832,12 @@ int main(int argc, char** argv) {
     }
     return runPlanCommand(pa);
   } catch (const InputError& e) {
-    std::cerr << "rnsim: error: " << e.what() << "\n";
-    return 2;
+    return failed(2, "rnsim: error: " + std::string(e.what()));
   } catch (const NumericalError& e) {
     // the integrator gave up (too much work, repeated convergence failures): not a bug, and not
     // bad input either; the message names the solver call, its flag and the time
-    std::cerr << "rnsim: numerical failure: " << e.what() << "\n";
-    return 1;
+    return failed(1, "rnsim: numerical failure: " + std::string(e.what()));
   } catch (const std::exception& e) {
-    std::cerr << "rnsim: internal error: " << e.what() << "\n";
-    return 1;
+    return failed(1, "rnsim: internal error: " + std::string(e.what()));
   }
 }

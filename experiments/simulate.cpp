@@ -258,6 +258,13 @@ PlanFile readPlanFile(const std::string& path) {
   }
   // ---- the model: its URDF, joints and locked joints ----
   p.urdf = r.text("/model/urdf");
+  if (r.hasDataset("/model/edits")) {
+    std::string edits;
+    for (const std::string& e : r.strings("/model/edits")) edits += (edits.empty() ? "" : "; ") + e;
+    r.bad("/model/edits", "the plan's model was changed after loading (" + edits +
+                              "): simulate rebuilds the model from /model/urdf and cannot repeat that; "
+                              "simulate it in the sweep (run: plan+simulate)");
+  }
   if (r.hasDataset("/model/joint_names")) {
     p.joint_names = r.strings("/model/joint_names");
     std::set<std::string> seen;

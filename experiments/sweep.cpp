@@ -1,6 +1,7 @@
 #include "experiments/sweep.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -28,12 +30,20 @@
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
 #include "planning/planner.hpp"
+#include "planning/simulation.hpp"
 
 namespace rnsim {
 
 namespace {
 
-const char* const kSweepKeys[] = {"base", "vary", "combine", "count", "seed", "run"};
+const char* const kSweepKeys[] = {"base", "vary", "combine", "count", "seed", "run", "simulate"};
+
+// the model variations a sweep can vary (model.KEY; mount_offset.ARM)
+bool isModelVariation(const std::string& key) {
+  return key == "model.base_mass_scale" || key == "model.payload_mass" ||
+         (key.rfind("model.mount_offset.", 0) == 0 && key.size() > std::string("model.mount_offset.").size());
+}
+bool isMountOffset(const std::string& key) { return key.rfind("model.mount_offset.", 0) == 0; }
 
 // the most cases of one sweep: rows are kept in memory (about 150 bytes each) and every case is
 // checked before any runs
@@ -93,6 +103,7 @@ SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::strin
     for (std::size_t i = 0; i < n.size(); ++i) a.values.push_back(valueText(n[i], where));
     return a;
   }
+  if (isMountOffset(key)) throw InputError(where + ": expected a list of offsets [x, y, z] (m)");
   if (!n.IsMap() || n.size() != 1)
     throw InputError(where + ": expected a list of values, {linspace: [start, stop, count]}, "
                              "{logspace: [start, stop, count]} or {uniform: ...}");
@@ -214,7 +225,7 @@ SweepDefinition readSweepFile(const std::string& path) {
   for (const auto& kv : root) {
     const std::string k = yamlKeyText(kv.first, path);
     if (std::find(std::begin(kSweepKeys), std::end(kSweepKeys), k) == std::end(kSweepKeys))
-      throw InputError(path + ": unknown key '" + k + "' (base, vary, combine, count, seed, run)");
+      throw InputError(path + ": unknown key '" + k + "' (base, vary, combine, count, seed, run, simulate)");
     if (!top.insert(k).second) throw InputError(path + ": key '" + k + "' is given twice");
   }
   if (!root["base"] || !root["base"].IsMap()) throw InputError(path + ": key 'base': expected the options of plan");
@@ -229,7 +240,16 @@ SweepDefinition readSweepFile(const std::string& path) {
   }
   if (root["run"]) {
     const std::string r = root["run"].IsScalar() ? root["run"].Scalar() : "";
-    if (r != "plan") throw InputError(path + ": key 'run': must be plan (plan+simulate is not there yet)");
+    if (r != "plan" && r != "plan+simulate") throw InputError(path + ": key 'run': must be plan or plan+simulate");
+    d.simulate = r == "plan+simulate";
+  }
+  if (root["simulate"]) {
+    if (!d.simulate) throw InputError(path + ": key 'simulate': only with run: plan+simulate");
+    if (!root["simulate"].IsMap()) throw InputError(path + ": key 'simulate': expected the options of simulate");
+    d.simulate_base = readYamlMapping(root["simulate"], path, "simulate.", simulateConfigSchema());
+    for (const char* key : {"plan", "out", "force"})
+      if (d.simulate_base.count(key))
+        throw InputError(path + ": key 'simulate." + key + "': the sweep simulates its own plans and writes one results file");
   }
   if (root["seed"]) {
     const double s = numberOf(root["seed"], path + ": key 'seed'");
@@ -244,10 +264,20 @@ SweepDefinition readSweepFile(const std::string& path) {
       const std::string key = yamlKeyText(kv.first, path);
       for (const SweepAxis& a : d.axes)
         if (a.key == key) throw InputError(path + ": vary." + key + ": is given twice");
-      const auto& keys = planConfigSchema().keys;
-      if (std::find(keys.begin(), keys.end(), key) == keys.end())
-        throw InputError(path + ": vary." + key + ": no such option of plan");
-      if (!mayVary(key)) throw InputError(path + ": vary." + key + ": is the same for the whole sweep (set it in base)");
+      if (key.rfind("model.", 0) == 0) {
+        if (!isModelVariation(key))
+          throw InputError(path + ": vary." + key + ": no such model variation (model.base_mass_scale, "
+                                  "model.payload_mass, model.mount_offset.ARM)");
+      } else if (key.rfind("simulate.", 0) == 0) {
+        const std::string name = key.substr(9);
+        if (!d.simulate) throw InputError(path + ": vary." + key + ": simulate options vary only with run: plan+simulate");
+        if (!findOption(simulateOptions(), name)) throw InputError(path + ": vary." + key + ": no such option of simulate");
+      } else {
+        const auto& keys = planConfigSchema().keys;
+        if (std::find(keys.begin(), keys.end(), key) == keys.end())
+          throw InputError(path + ": vary." + key + ": no such option of plan");
+        if (!mayVary(key)) throw InputError(path + ": vary." + key + ": is the same for the whole sweep (set it in base)");
+      }
       d.axes.push_back(readAxis(key, kv.second, path));
     }
   }
@@ -284,6 +314,16 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
     length_[a] = x.kind == SweepAxis::Kind::List ? static_cast<long long>(x.values.size())
                  : x.random()                    ? def.count
                                                  : x.count;
+    if (isMountOffset(x.key)) {
+      const std::string arm = x.key.substr(std::string("model.mount_offset.").size());
+      bool found = false;
+      std::string names;
+      for (const Arm& m : model.arms) {
+        found = found || m.name == arm;
+        names += (names.empty() ? "" : ", ") + m.name;
+      }
+      if (!found) throw InputError(where + ": the model has no arm '" + arm + "' (its arms: " + names + ")");
+    }
     if (!x.random() || !x.vector()) continue;
     // the boxes of q0 / qf samples, checked against the joint limits
     auto box = [&](int j, double lo, double hi) {
@@ -436,10 +476,64 @@ std::string SweepCases::axisValue(std::size_t a, long long i) const {
 GivenValues SweepCases::values(long long i) const {
   GivenValues g = def_.base;
   for (std::size_t a = 0; a < def_.axes.size(); ++a) {
-    const std::string& key = def_.axes[a].key;
-    g[key] = {axisValue(a, i), def_.file + ": case " + std::to_string(i) + ": vary." + key};
+    const SweepAxis& x = def_.axes[a];
+    if (x.modelKey() || x.simulateKey()) continue;
+    g[x.key] = {axisValue(a, i), def_.file + ": case " + std::to_string(i) + ": vary." + x.key};
   }
   return g;
+}
+
+GivenValues SweepCases::simulateValues(long long i) const {
+  GivenValues g = def_.simulate_base;
+  for (std::size_t a = 0; a < def_.axes.size(); ++a) {
+    const SweepAxis& x = def_.axes[a];
+    if (x.simulateKey()) g[x.key.substr(9)] = {axisValue(a, i), def_.file + ": case " + std::to_string(i) + ": vary." + x.key};
+  }
+  return g;
+}
+
+bool SweepCases::variesModel() const {
+  for (const SweepAxis& x : def_.axes)
+    if (x.modelKey()) return true;
+  return false;
+}
+
+Model SweepCases::modelOf(long long i) const {
+  Model m = model_;
+  for (std::size_t a = 0; a < def_.axes.size(); ++a) {
+    const SweepAxis& x = def_.axes[a];
+    if (!x.modelKey()) continue;
+    const std::string where = def_.file + ": case " + std::to_string(i) + ": vary." + x.key;
+    const std::vector<double> v = parseNumberList(axisValue(a, i), where);
+    try {
+      if (isMountOffset(x.key)) {
+        if (v.size() != 3) throw InputError(where + ": expected an offset [x, y, z] (m), got " + std::to_string(v.size()) + " values");
+        const std::string arm = x.key.substr(std::string("model.mount_offset.").size());
+        // (the identity variations change nothing, so the case's model is the loaded one)
+        if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) continue;
+        for (const Arm& r : m.arms)
+          if (r.name == arm) {
+            Pose p = m.joint_placement[static_cast<std::size_t>(r.first_joint)];
+            p.p += Vec3(v[0], v[1], v[2]);
+            setJointPlacement(m, r.first_joint, p);
+          }
+        continue;
+      }
+      if (v.size() != 1) throw InputError(where + ": expected one number, got " + std::to_string(v.size()));
+      if (x.key == "model.base_mass_scale") {
+        if (!(v[0] > 0.0)) throw InputError(where + ": the scale must be > 0, got " + exactNumberText(v[0]));
+        if (v[0] != 1.0) scaleBodyInertia(m, 0, v[0]);
+      } else {  // model.payload_mass
+        if (!(v[0] >= 0.0)) throw InputError(where + ": the payload must be >= 0 kg, got " + exactNumberText(v[0]));
+        const std::vector<int> ends = m.end_effectors;  // (each addition finalises the model again)
+        if (v[0] != 0.0)
+          for (const int f : ends) addPointMass(m, f, v[0], Vec3::Zero());
+      }
+    } catch (const ModelError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+  }
+  return m;
 }
 
 namespace {
@@ -451,12 +545,99 @@ class NoSamples : public PlanSampleSink {
 };
 
 // the plan configuration of case i, checked as `rnsim plan` checks its options
-PlanConfig caseConfig(const SweepCases& cases, const Model& model, long long i) {
+PlanJob caseJob(const SweepCases& cases, const Model& model, long long i) {
   PlanJob job;
   applyPlanValues(job, cases.values(i));
   job.plan.validate(model);
-  return job.plan.resolvedFor(model);
+  job.plan = job.plan.resolvedFor(model);
+  return job;
 }
+PlanConfig caseConfig(const SweepCases& cases, const Model& model, long long i) {
+  return caseJob(cases, model, i).plan;
+}
+
+// HDF5 files are written one at a time (the library serialises its calls anyway, and the
+// temporary-file slots of experiments/io/temp_files.hpp are for one writer): the snapshots and
+// the trajectories of --keep-trajectories
+std::mutex& fileLock() {
+  static std::mutex m;
+  return m;
+}
+
+// the simulate configuration of case i, checked as `rnsim simulate` checks its options
+SimulateConfig caseSimulateConfig(const SweepCases& cases, long long i) {
+  SimulateConfig c;
+  applyOptions(simulateOptions(), c, cases.simulateValues(i));
+  c.validate();
+  return c;
+}
+
+// the torque-level simulation of a finished plan, into the row's sim_ fields: a failure is the
+// row's (sim_exit_code 1 or 2), never the sweep's
+void simulateCase(const Model& model, const PlanConfig& cfg, const PlanResult& plan, const SimulateConfig& sim,
+                  SweepRow& row) {
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const PlannedMotion motion = plannedMotionOf(cfg, plan, "case " + std::to_string(row.index) + " plan");
+    const SimulateResult r = runSimulation(model, motion, sim, nullptr);
+    row.sim_exit_code = r.goal_reached ? 0 : 3;
+    row.sim_stop_reason = toString(r.stop_reason);
+    row.sim_goal_error = r.goal_error;
+    row.sim_max_tracking_error = r.max_tracking_error;
+    row.sim_max_joint_torque = r.max_joint_torque;
+    row.sim_max_effort_limit_ratio = r.max_effort_limit_ratio;
+    row.sim_max_attitude_deviation = r.max_attitude_deviation;
+    row.sim_max_base_displacement = r.max_base_displacement;
+    row.sim_max_angular_momentum = r.max_angular_momentum;
+    row.sim_rhs_evaluations = r.rhs_evaluations;
+  } catch (const NumericalError& e) {
+    row.sim_exit_code = 1;
+    row.sim_stop_reason = "numerical_failure";
+    row.sim_error = e.what();
+  } catch (const InputError& e) {
+    row.sim_exit_code = 2;
+    row.sim_stop_reason = "bad_input";
+    row.sim_error = e.what();
+  }
+  row.sim_wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// the first SIGINT, SIGTERM or SIGHUP of a sweep: recorded here (the main thread stops the
+// sweep), and the handlers before it are back for a second one
+volatile std::sig_atomic_t g_stop_signal = 0;
+struct sigaction g_previous[3];
+constexpr int kStopSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+
+extern "C" void onStopSignal(int sig) {
+  g_stop_signal = sig;
+  for (int k = 0; k < 3; ++k) ::sigaction(kStopSignals[k], &g_previous[k], nullptr);
+}
+
+// installs onStopSignal while it lives (a signal the process ignores stays ignored)
+class StopOnSignal {
+ public:
+  explicit StopOnSignal(bool on) : on_(on) {
+    if (!on_) return;
+    g_stop_signal = 0;
+    for (int k = 0; k < 3; ++k) {
+      ::sigaction(kStopSignals[k], nullptr, &g_previous[k]);
+      if (g_previous[k].sa_handler == SIG_IGN) continue;
+      struct sigaction sa {};
+      sa.sa_handler = onStopSignal;
+      sigemptyset(&sa.sa_mask);
+      ::sigaction(kStopSignals[k], &sa, nullptr);
+    }
+  }
+  ~StopOnSignal() {
+    if (!on_) return;
+    for (int k = 0; k < 3; ++k)
+      if (g_previous[k].sa_handler != SIG_IGN) ::sigaction(kStopSignals[k], &g_previous[k], nullptr);
+  }
+  int signal() const { return g_stop_signal; }
+
+ private:
+  bool on_;
+};
 
 // progress on stderr: a bar redrawn in place on a terminal, a plain line every 5 s otherwise
 class Progress {
@@ -491,15 +672,33 @@ class Progress {
 
 }  // namespace
 
-SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, int worker) {
+std::string sweepTrajectoryPath(const std::string& dir, long long i) { return dir + "/case-" + std::to_string(i) + ".h5"; }
+
+SweepRow runSweepCase(const SweepCases& cases, const Model& shared, long long i, int worker,
+                      const std::string& trajectory_path) {
   SweepRow row;
   row.index = i;
   row.worker = worker;
+  row.simulated = cases.definition().simulate;
+  if (row.simulated) row.sim_stop_reason = "not_run";
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const PlanConfig cfg = caseConfig(cases, model, i);
+    // the case's own model when it varies one (a copy: the shared model stays read-only)
+    Model varied;
+    if (cases.variesModel()) varied = cases.modelOf(i);
+    const Model& model = cases.variesModel() ? varied : shared;
+    const PlanJob job = caseJob(cases, model, i);
+    const PlanConfig& cfg = job.plan;
+    SimulateConfig sim;
+    if (row.simulated) sim = caseSimulateConfig(cases, i);
     NoSamples none;
-    const PlanResult r = runPlan(model, cfg, &none);
+    // simulated or kept: the samples are kept in memory (bounded by max_samples, as a plan's)
+    const bool keep = !trajectory_path.empty();
+    const PlanResult r = runPlan(model, cfg, row.simulated || keep ? nullptr : &none);
+    if (keep) {
+      const std::lock_guard<std::mutex> g(fileLock());
+      writePlanFile(trajectory_path, model, job, r);
+    }
     row.goal_reached = r.goal_reached;
     row.exit_code = r.goal_reached ? 0 : 3;
     row.stop_reason = toString(r.stop_reason);
@@ -509,6 +708,7 @@ SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, 
     row.max_angular_momentum = r.max_angular_momentum;
     row.segments = static_cast<long long>(r.segments.size());
     row.rhs_evaluations = r.rhs_evaluations;
+    if (row.simulated) simulateCase(model, cfg, r, sim, row);
   } catch (const NumericalError& e) {
     row.exit_code = 1;
     row.stop_reason = "numerical_failure";
@@ -525,7 +725,13 @@ SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, 
 void checkSweepCases(const SweepCases& cases, const Model& model) {
   for (long long i = 0; i < cases.size(); ++i) {
     try {
-      static_cast<void>(caseConfig(cases, model, i));
+      if (cases.variesModel()) {
+        const Model varied = cases.modelOf(i);
+        static_cast<void>(caseConfig(cases, varied, i));
+      } else {
+        static_cast<void>(caseConfig(cases, model, i));
+      }
+      if (cases.definition().simulate) static_cast<void>(caseSimulateConfig(cases, i));
     } catch (const InputError& e) {
       const std::string what = e.what();
       const std::string prefix = cases.definition().file + ": case " + std::to_string(i);
@@ -548,7 +754,8 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   long long recovered = 0;
   if (journal)
     for (const SweepRow& r : journal->recovered())
-      if (r.index >= 0 && r.index < N && !finished[static_cast<std::size_t>(r.index)].load()) {
+      if (r.index >= 0 && r.index < N && !finished[static_cast<std::size_t>(r.index)].load() &&
+          (o.trajectories_dir.empty() || ::access(sweepTrajectoryPath(o.trajectories_dir, r.index).c_str(), R_OK) == 0)) {
         rows[static_cast<std::size_t>(r.index)] = r;
         finished[static_cast<std::size_t>(r.index)].store(1, std::memory_order_release);
         ++recovered;
@@ -587,7 +794,9 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   };
   auto work = [&](int worker) {
     try {
-      for (long long i; (i = take()) >= 0;) finish(runSweepCase(cases, model, i, worker));
+      for (long long i; (i = take()) >= 0;)
+        finish(runSweepCase(cases, model, i, worker,
+                            o.trajectories_dir.empty() ? "" : sweepTrajectoryPath(o.trajectories_dir, i)));
     } catch (...) {
       const std::lock_guard<std::mutex> g(failure_lock);
       if (!failure) failure = std::current_exception();
@@ -615,8 +824,20 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   } joiner{pool, stop};
   for (int w = 0; w < threads && T > 0; ++w) pool.emplace_back(work, w);
   // this thread: progress, the snapshots of the results file, and the remote cases
+  const StopOnSignal signals(o.stop_on_signal);
   auto last_snapshot = std::chrono::steady_clock::now();
   while (done.load() < T && !stop.load()) {
+    if (signals.signal() != 0) {
+      // no case starts any more; the running ones finish (a second signal ends the process)
+      const int sig = signals.signal();
+      std::cerr << "\nsweep: stopping on signal " << sig << ": waiting for the running cases (again to stop at once)\n";
+      stop = true;
+      for (std::thread& t : pool) t.join();
+      if (remote) remote->stop();
+      const std::vector<SweepRow> kept = finishedRows();
+      if (snapshot) snapshot(kept);
+      throw SweepInterrupted(sig, static_cast<long long>(kept.size()));
+    }
     if (remote) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
       try {
@@ -647,7 +868,7 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
 namespace {
 
 nlohmann::json rowJson(const SweepRow& r) {
-  return {{"case", r.index},
+  nlohmann::json j = {{"case", r.index},
           {"exit_code", r.exit_code},
           {"stop_reason", r.stop_reason},
           {"error", r.error},
@@ -660,6 +881,21 @@ nlohmann::json rowJson(const SweepRow& r) {
           {"segments", r.segments},
           {"rhs_evaluations", r.rhs_evaluations},
           {"worker", r.worker}};
+  if (r.simulated) {
+    j["sim_exit_code"] = r.sim_exit_code;
+    j["sim_stop_reason"] = r.sim_stop_reason;
+    j["sim_error"] = r.sim_error;
+    j["sim_goal_error"] = r.sim_goal_error;
+    j["sim_max_tracking_error"] = r.sim_max_tracking_error;
+    j["sim_max_joint_torque"] = r.sim_max_joint_torque;
+    j["sim_max_effort_limit_ratio"] = r.sim_max_effort_limit_ratio;
+    j["sim_max_attitude_deviation"] = r.sim_max_attitude_deviation;
+    j["sim_max_base_displacement"] = r.sim_max_base_displacement;
+    j["sim_max_angular_momentum"] = r.sim_max_angular_momentum;
+    j["sim_wall_seconds"] = r.sim_wall_seconds;
+    j["sim_rhs_evaluations"] = r.sim_rhs_evaluations;
+  }
+  return j;
 }
 
 SweepRow rowOf(const nlohmann::json& j) {
@@ -677,6 +913,21 @@ SweepRow rowOf(const nlohmann::json& j) {
   r.segments = j.at("segments").get<long long>();
   r.rhs_evaluations = j.at("rhs_evaluations").get<long long>();
   r.worker = j.at("worker").get<int>();
+  if (j.contains("sim_exit_code")) {
+    r.simulated = true;
+    r.sim_exit_code = j.at("sim_exit_code").get<int>();
+    r.sim_stop_reason = j.at("sim_stop_reason").get<std::string>();
+    r.sim_error = j.at("sim_error").get<std::string>();
+    r.sim_goal_error = j.at("sim_goal_error").get<double>();
+    r.sim_max_tracking_error = j.at("sim_max_tracking_error").get<double>();
+    r.sim_max_joint_torque = j.at("sim_max_joint_torque").get<double>();
+    r.sim_max_effort_limit_ratio = j.at("sim_max_effort_limit_ratio").get<double>();
+    r.sim_max_attitude_deviation = j.at("sim_max_attitude_deviation").get<double>();
+    r.sim_max_base_displacement = j.at("sim_max_base_displacement").get<double>();
+    r.sim_max_angular_momentum = j.at("sim_max_angular_momentum").get<double>();
+    r.sim_wall_seconds = j.at("sim_wall_seconds").get<double>();
+    r.sim_rhs_evaluations = j.at("sim_rhs_evaluations").get<long long>();
+  }
   return r;
 }
 
@@ -783,8 +1034,9 @@ void SweepJournal::remove() {
 }
 
 void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows,
-                    bool complete) {
+                    bool complete, const std::string& trajectories_dir) {
   const SweepDefinition& def = cases.definition();
+  const std::lock_guard<std::mutex> lock(fileLock());
   h5::File f = h5::File::create(path);
   writeFormatAttributes(f, "rnsim.sweep");
   f.setAttribute("sweep_file", def.file);
@@ -792,6 +1044,14 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
   f.setAttribute("cases_done", static_cast<long long>(rows.size()));
   f.setAttribute("complete", complete);
   f.writeString("sweep", def.text).setAttribute("units", "none");
+  if (!trajectories_dir.empty()) {
+    if (complete) {
+      h5::Group t = f.createGroup("trajectories");
+      for (const SweepRow& r : rows) t.copyGroup(h5::File::openReadOnly(sweepTrajectoryPath(trajectories_dir, r.index)), std::to_string(r.index));
+    } else {
+      f.setAttribute("trajectories", "in " + trajectories_dir + " until the sweep is complete");
+    }
+  }
   h5::Group g = f.createGroup("cases");
   const std::size_t N = rows.size();
   auto doubles = [&](const char* name, double SweepRow::*m, const char* units) {
@@ -822,16 +1082,44 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
   integers("rhs_evaluations", [](const SweepRow& r) { return r.rhs_evaluations; }, "1");
   doubles("wall_seconds", &SweepRow::wall_seconds, "s");
   integers("worker", [](const SweepRow& r) { return static_cast<long long>(r.worker); }, "1");
+  if (def.simulate) {  // the torque-level simulation of each plan
+    integers("sim_exit_code", [](const SweepRow& r) { return static_cast<long long>(r.sim_exit_code); }, "1");
+    texts("sim_stop_reason", &SweepRow::sim_stop_reason);
+    texts("sim_error", &SweepRow::sim_error);
+    doubles("sim_goal_error", &SweepRow::sim_goal_error, "rad|m, max-abs over joints");
+    doubles("sim_max_tracking_error", &SweepRow::sim_max_tracking_error, "rad|m, max-abs over joints");
+    doubles("sim_max_joint_torque", &SweepRow::sim_max_joint_torque, "N m|N, max-abs over joints");
+    doubles("sim_max_effort_limit_ratio", &SweepRow::sim_max_effort_limit_ratio, "1");
+    doubles("sim_max_attitude_deviation", &SweepRow::sim_max_attitude_deviation, "rad");
+    doubles("sim_max_base_displacement", &SweepRow::sim_max_base_displacement, "m");
+    doubles("sim_max_angular_momentum", &SweepRow::sim_max_angular_momentum, "kg m^2/s");
+    integers("sim_rhs_evaluations", [](const SweepRow& r) { return r.sim_rhs_evaluations; }, "1");
+    doubles("sim_wall_seconds", &SweepRow::sim_wall_seconds, "s");
+  }
   // the varied parameters, one column each: numbers as float64 (lists as (cases, N)), choices
   // and texts as strings
   for (std::size_t a = 0; a < def.axes.size(); ++a) {
     const std::string& key = def.axes[a].key;
-    const OptionSpec<PlanConfig>* o = findOption(planOptions(), key);
-    const bool numeric = o && (o->type == OptionType::Number || o->type == OptionType::Integer ||
-                               o->type == OptionType::NumberList);
+    // the option's type and unit: of plan, of simulate (simulate.KEY) or of the model variation
+    OptionType type = OptionType::Text;
+    std::string unit = "none";
+    auto from = [&](const auto* o) {
+      if (!o) return;
+      type = o->type;
+      unit = o->unit.empty() ? "1" : o->unit;
+    };
+    if (def.axes[a].modelKey()) {
+      type = isMountOffset(key) ? OptionType::NumberList : OptionType::Number;
+      unit = key == "model.base_mass_scale" ? "1" : key == "model.payload_mass" ? "kg" : "m";
+    } else if (def.axes[a].simulateKey()) {
+      from(findOption(simulateOptions(), key.substr(9)));
+    } else {
+      from(findOption(planOptions(), key));
+    }
+    const bool numeric = type == OptionType::Number || type == OptionType::Integer || type == OptionType::NumberList;
     std::vector<std::string> text(N);
     for (std::size_t i = 0; i < N; ++i) text[i] = cases.axisValue(a, rows[i].index);
-    const std::string units = o ? (o->unit.empty() ? "1" : o->unit) : "none";
+    const std::string& units = unit;
     // a value that is a keyword ("auto" for tf) or lists of different lengths: a string column
     std::size_t width = 0;
     bool numbers = true;
@@ -853,12 +1141,12 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
       const std::vector<double> x = parseNumberList(text[i], key);
       v.insert(v.end(), x.begin(), x.end());
     }
-    if (o->type == OptionType::Integer) {  // counts stay integers (int64)
+    if (type == OptionType::Integer) {  // counts stay integers (int64)
       std::vector<long long> n(v.begin(), v.end());
       g.writeDataset(key, n.data(), {N}, units);
       continue;
     }
-    const bool list = o->type == OptionType::NumberList;
+    const bool list = type == OptionType::NumberList;
     g.writeDataset(key, v.data(), list ? std::vector<std::size_t>{N, width} : std::vector<std::size_t>{N}, units);
   }
   f.commit();

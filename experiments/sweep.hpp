@@ -20,12 +20,21 @@
 ///   seed:    of the random samples (default 1): a sample depends on the seed, its axis' key and
 ///            its index among the samples only, not on the order the cases run in or on the
 ///            other axes
-///   run:     plan (the only kind so far)
+///   run:     plan (default) or plan+simulate: each plan is then simulated at torque level with
+///            the options of the block
+///   simulate: the options of `simulate` exactly as `simulate --config` takes them (not plan, out,
+///            force); its keys vary as simulate.KEY
+/// Besides the keys of base, vary takes model variations, applied to the loaded Model (not to the
+/// URDF text): model.base_mass_scale (the base body's mass and rotational inertia times this),
+/// model.payload_mass (kg, a point mass at the origin of every end effector's frame) and
+/// model.mount_offset.ARM ([x, y, z] m, added to the position of arm ARM's first joint on the
+/// base, base axes).
 /// Every case is expanded and validated before any runs.
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -51,6 +60,9 @@ struct SweepAxis {
   double half_width = 0.0;
   bool random() const { return kind == Kind::Uniform; }
   bool vector() const { return key == "q0" || key == "qf"; }
+  /// a model variation (model.KEY), a simulate option (simulate.KEY) or a plan option
+  bool modelKey() const { return key.rfind("model.", 0) == 0; }
+  bool simulateKey() const { return key.rfind("simulate.", 0) == 0; }
 };
 
 struct SweepDefinition {
@@ -61,7 +73,8 @@ struct SweepDefinition {
   bool zip = false;
   long long count = 0;   ///< random samples
   std::uint64_t seed = 1;
-  std::string run = "plan";
+  bool simulate = false;   ///< run: plan+simulate
+  GivenValues simulate_base;  ///< the simulate: block
 };
 
 /// Reads and checks a sweep file (keys, shapes, axis kinds; not yet against the model); throws
@@ -76,8 +89,15 @@ class SweepCases {
   /// cases.
   SweepCases(const SweepDefinition& def, const Model& model);
   long long size() const { return size_; }
-  /// The values of case i: base with the varied keys set (deterministic in i).
+  /// The plan values of case i: base with the varied keys set (deterministic in i).
   GivenValues values(long long i) const;
+  /// The simulate values of case i: the simulate block with the varied simulate.KEY set.
+  GivenValues simulateValues(long long i) const;
+  /// True when an axis varies the model (model.KEY).
+  bool variesModel() const;
+  /// The model of case i: the shared one with the case's variations applied. Throws InputError
+  /// "FILE: case I: vary.model.KEY: problem" for a variation the model refuses.
+  Model modelOf(long long i) const;
   /// The value of axis a in case i, as option text.
   std::string axisValue(std::size_t a, long long i) const;
   const SweepDefinition& definition() const { return def_; }
@@ -106,6 +126,16 @@ struct SweepRow {
   double max_angular_momentum = 0.0, wall_seconds = 0.0;
   long long segments = 0, rhs_evaluations = 0;
   int worker = -1;
+  // run: plan+simulate: the torque-level simulation of the plan (sim_exit_code -1 and zeros when
+  // the plan failed, so there was nothing to simulate)
+  bool simulated = false;        ///< the sweep simulates (these fields are columns)
+  int sim_exit_code = -1;        ///< as `rnsim simulate` would: 0 goal reached, 3 not, 1 numerical failure, 2 refused
+  std::string sim_stop_reason;   ///< completed, numerical_failure, bad_input, not_run
+  std::string sim_error;
+  double sim_goal_error = 0.0, sim_max_tracking_error = 0.0, sim_max_joint_torque = 0.0;
+  double sim_max_effort_limit_ratio = 0.0, sim_max_attitude_deviation = 0.0, sim_max_base_displacement = 0.0;
+  double sim_max_angular_momentum = 0.0, sim_wall_seconds = 0.0;
+  long long sim_rhs_evaluations = 0;
 };
 
 struct SweepOptions {
@@ -114,6 +144,23 @@ struct SweepOptions {
   bool force = false;
   bool dry_run = false;
   double snapshot_seconds = 10.0;  ///< with a journal: the results file is rewritten this often
+  /// SIGINT, SIGTERM and SIGHUP stop the sweep cleanly (SweepInterrupted); a second one ends the
+  /// process as before (the temporary-file cleanup of experiments/io/temp_files.hpp)
+  bool stop_on_signal = false;
+  /// --keep-trajectories: each case's plan is written to DIR/case-I.h5 (plan file layout, written
+  /// whole before its row is journalled; a journalled case without its file runs again), and the
+  /// complete results file copies them into /trajectories/I. Empty: no trajectories.
+  std::string trajectories_dir;
+};
+
+/// Thrown by runSweep when a signal stopped it (SweepOptions::stop_on_signal): no case was being
+/// started any more, the running ones finished and were journalled, and the last snapshot holds
+/// every finished case. signal is the one that stopped it.
+struct SweepInterrupted : std::runtime_error {
+  SweepInterrupted(int sig, long long finished)
+      : std::runtime_error("interrupted"), signal(sig), finished_cases(finished) {}
+  int signal;
+  long long finished_cases;
 };
 
 /// The journal of a sweep, OUT.journal beside the results file: an append-only text file, a
@@ -147,7 +194,11 @@ class SweepJournal {
 /// Runs case i (its configuration checked first): a row whatever the outcome (a case's own
 /// numerical failure or a value its run refuses is a row, with exit_code 1 or 2). Thread-safe
 /// over a shared read-only model and cases; worker is recorded in the row.
-SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, int worker);
+/// With trajectory_path, the plan is also written there (plan file layout).
+SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, int worker,
+                      const std::string& trajectory_path = "");
+/// DIR/case-I.h5: the file of case i's plan with --keep-trajectories.
+std::string sweepTrajectoryPath(const std::string& dir, long long i);
 
 /// A row as one line of text (JSON whose numbers read back bitwise) and back; sweepRowFromText
 /// throws std::exception for a text that is not a row. The journal's lines and MPI's messages.
@@ -190,7 +241,10 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
 /// /cases: one dataset per column (docs/sweeps.md), the rows given (in case order; a snapshot
 /// holds the finished ones only: the root attribute complete says which). Temporary name,
 /// renamed when complete.
+/// With trajectories_dir (and complete), /trajectories/I holds a copy of each case's plan file
+/// (sweepTrajectoryPath), in the plan layout (docs/hdf5-layout.md); a snapshot holds none (root
+/// attribute trajectories says where they are until the end).
 void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows,
-                    bool complete = true);
+                    bool complete = true, const std::string& trajectories_dir = "");
 
 }  // namespace rnsim

@@ -125,6 +125,43 @@ class SimulationDae : public DaeProblem {
 
 }  // namespace
 
+PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, const std::string& source) {
+  const std::size_t T = r.time.size();
+  if (T == 0 || r.state.size() != T || r.sample.size() != T || r.segments.empty())
+    throw InputError(source + ": the plan kept no samples or ran no segment: nothing to simulate");
+  PlannedMotion p;
+  p.source = source;
+  p.time = r.time;
+  const int n = static_cast<int>(r.state.front().size()) - 7;
+  p.q.reserve(T);
+  p.qd.reserve(T);
+  p.qdd.reserve(T);
+  for (std::size_t i = 0; i < T; ++i) {
+    p.q.emplace_back(r.state[i].tail(n));
+    p.qd.emplace_back(r.sample[i].joint_velocity);
+    p.qdd.emplace_back(r.sample[i].joint_acceleration);
+  }
+  p.base0.position = r.state.front().head<3>();
+  p.base0.quaternion = r.state.front().segment<4>(3).normalized();
+  p.twist0 << r.sample.front().base_linear_velocity, r.sample.front().base_angular_velocity;
+  p.goal_tol = config.goal_tol;
+  // the law as simulate reads it from a plan file's /config (experiments/simulate.cpp)
+  p.planner.rns.mode = config.rns;
+  p.planner.rns.coupling = config.coupling;
+  p.planner.rns.damping_threshold = config.damping_threshold;
+  p.planner.limit_gain = config.limit_gain;
+  p.planner.limit_band = config.limit_band;
+  p.arms = config.arms;
+  p.tf = r.tf;
+  p.goal = Eigen::Map<const VecX>(config.qf.data(), static_cast<Eigen::Index>(config.qf.size()));
+  for (const SegmentRecord& s : r.segments) {
+    p.segment_start.push_back(s.t_start);
+    p.segment_end.push_back(s.t_end);
+  }
+  p.has_planner = true;
+  return p;
+}
+
 SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg,
                              SimulationSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();

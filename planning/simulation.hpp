@@ -74,6 +74,12 @@ struct PlannedMotion {
   std::vector<double> segment_start, segment_end;
 };
 
+/// The motion of a plan run in process, as simulate reads it from the run's plan file (the same
+/// values: `rnsim plan` then `rnsim simulate` and this give the same simulation). config is the
+/// run's configuration, resolved for the model (PlanConfig::resolvedFor); result must have kept its
+/// samples (runPlan without a sink) and have at least one segment. Throws InputError otherwise.
+PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& result, const std::string& source = "plan");
+
 /// Receives a simulation's samples as they are produced, in time order (see PlanSampleSink).
 class SimulationSampleSink {
  public:

@@ -14,6 +14,8 @@ cd "$here/build-asan"
 # ASan's leak check is on (LeakSanitizer, at exit of every test and of every rnsim the CLI tests run)
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export ASAN_OPTIONS=detect_leaks=1
+# leaks inside Debian's HDF5 on damaged files are its own (tests/sanitize/lsan.supp says which)
+export LSAN_OPTIONS=suppressions=$here/tests/sanitize/lsan.supp:print_suppressions=0
 # Left out: the tests that count heap allocations (dynamics_test, integrators_test, h5_test,
 # model_in_files_test: *AllocateNothing*, *AllocatesNothing*, *AllocatesOnlyIn*).
 # tests/support/alloc_counter.cpp counts by replacing malloc and operator new, which ASan must own;

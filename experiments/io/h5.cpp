@@ -1198,6 +1198,15 @@ Group Group::createGroup(const std::string& name) {
   return Group(std::move(g), file_, path);
 }
 
+void Group::copyGroup(const Group& source, const std::string& name) {
+  const std::string path = childPath(name);
+  const std::string what = "group " + path;
+  const FileState& fs = writable("copy", what);
+  source.live("copy from", "group " + source.objectPath());
+  if (exists(name)) fail(fs.path, "copy", what, "already exists");
+  check(H5Ocopy(source.id_.get(), ".", id_.get(), name.c_str(), H5P_DEFAULT, fs.link_cpl.get()), fs.path, "copy", what);
+}
+
 Group Group::openGroup(const std::string& name) const {
   const std::string path = childPath(name);
   const std::string what = "group " + path;

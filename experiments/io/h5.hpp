@@ -252,6 +252,10 @@ class Group : public Object {
   Group createGroup(const std::string& name);
   /// Opens the existing group `name` (nested paths allowed).
   Group openGroup(const std::string& name) const;
+  /// Copies group `source` (of any open file; a File copies its root), with everything in it and
+  /// its attributes, as the new child `name` of this group (H5Ocopy). Throws IoError if `name`
+  /// exists.
+  void copyGroup(const Group& source, const std::string& name);
   /// True when `name` (nested paths allowed) leads to an existing object; false, not an error,
   /// when any component along the way is missing.
   bool exists(const std::string& name) const;

@@ -712,5 +712,66 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
   EXPECT_FALSE(exists(other + ".journal"));
 }
 
+// Ctrl-C (SIGINT, as a terminal sends it) or SIGTERM (a batch system's) stops a sweep cleanly: no
+// case starts any more, the running ones finish, and before the process ends of the signal the
+// results file holds every case the journal holds (complete = false); the same command resumes
+// and ends with the uninterrupted run's table. With --keep-trajectories the cases' plans survive
+// the stop too.
+TEST(CliSafety, CtrlCStopsASweepWithEveryFinishedCaseInTheFile) {
+  const std::string dir = tmpDir() + "/sweep_sigint";
+  fs::create_directories(dir);
+  const std::string sweep = dir + "/sweep.yaml";
+  std::ofstream(sweep) << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  tf: 2\n"
+                       << "vary:\n  max_segments: [1, 3]\n  qf: {uniform: {around: q0, half_width: 0.5}}\n"
+                       << "count: 400\n";
+  const std::string ref = dir + "/ref.h5";
+  ASSERT_EQ(run("sweep " + sweep + " --out " + ref + " --threads 2").status, 0);
+  const std::vector<double> want = h5::File::openReadOnly(ref).openGroup("cases").readDoubles("goal_error");
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const std::string out = dir + "/out" + std::to_string(sig) + ".h5";
+    const pid_t pid = spawnRnsim({"sweep", sweep, "--out", out, "--threads", "2", "--keep-trajectories"});
+    // the signal once some cases are in the journal (and long before the 10 s snapshot)
+    for (int k = 0; k < 2000; ++k) {
+      std::ifstream j(out + ".journal");
+      const std::string text((std::istreambuf_iterator<char>(j)), {});
+      if (std::count(text.begin(), text.end(), '\n') > 10) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    kill(pid, sig);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    if (WIFEXITED(status)) {  // it finished before the signal came (a very fast machine)
+      EXPECT_EQ(WEXITSTATUS(status), 0);
+      continue;
+    }
+    ASSERT_TRUE(WIFSIGNALED(status));
+    EXPECT_EQ(WTERMSIG(status), sig);  // ends as the signal's default would, for the shell
+    ASSERT_TRUE(exists(out)) << "no results file after the signal";
+    std::ifstream j(out + ".journal");
+    const std::string text((std::istreambuf_iterator<char>(j)), {});
+    const long journalled = static_cast<long>(std::count(text.begin(), text.end(), '\n')) - 1;
+    {
+      const h5::File f = h5::File::openReadOnly(out);
+      EXPECT_FALSE(f.readAttributeBool("complete"));
+      const std::vector<double> cases = f.openGroup("cases").readDoubles("case");
+      const std::vector<double> got = f.openGroup("cases").readDoubles("goal_error");
+      EXPECT_EQ(static_cast<long>(cases.size()), journalled);  // every finished case is in the file
+      EXPECT_LT(cases.size(), 800u);
+      for (std::size_t r = 0; r < cases.size(); ++r) EXPECT_EQ(got[r], want[static_cast<std::size_t>(cases[r])]);
+    }
+    const CmdResult again = run("sweep " + sweep + " --out " + out + " --threads 2 --keep-trajectories");
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_THAT(again.out, HasSubstr("\"cases_from_journal\":" + std::to_string(journalled) + ","));
+    const h5::File f = h5::File::openReadOnly(out);
+    EXPECT_TRUE(f.readAttributeBool("complete"));
+    EXPECT_EQ(f.openGroup("cases").readDoubles("goal_error"), want);
+    EXPECT_EQ(f.openGroup("trajectories").childNames().size(), 800u);
+    EXPECT_FALSE(exists(out + ".journal"));
+    EXPECT_FALSE(exists(out + ".trajectories"));
+  }
+  EXPECT_TRUE(partFiles(dir).empty());
+}
+
 }  // namespace
 }  // namespace rnsim

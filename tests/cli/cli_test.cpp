@@ -522,6 +522,37 @@ TEST(CliSweep, DryRunRunAndBadFile) {
   EXPECT_FALSE(exists(dir + "/t.h5"));
 }
 
+// --keep-trajectories: /trajectories/CASE is the plan `rnsim plan` writes for the case's options
+// (its samples bitwise), the folder of the cases' plans is gone at the end
+TEST(CliSweep, KeepTrajectoriesHoldsEachCasesPlanAsPlanWritesIt) {
+  const std::string dir = tmpDir() + "/sweep_keep";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  std::ofstream(dir + "/keep.yaml") << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  qf: [" << kQf
+                                    << "]\n  tf: 2\nvary:\n  max_segments: [1, 3]\n  rns: [per-arm, combined]\n";
+  const std::string out = dir + "/keep.h5";
+  const CmdResult r = run("sweep " + dir + "/keep.yaml --out " + out + " --threads 2 --keep-trajectories");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(exists(out + ".trajectories"));
+  const h5::File f = h5::File::openReadOnly(out);
+  const h5::Group t = f.openGroup("trajectories");
+  EXPECT_EQ(t.childNames(), (std::vector<std::string>{"0", "1", "2", "3"}));
+  const char* const options[] = {"--max-segments 1 --rns per-arm", "--max-segments 1 --rns combined",
+                                 "--max-segments 3 --rns per-arm", "--max-segments 3 --rns combined"};
+  for (int i = 0; i < 4; ++i) {
+    SCOPED_TRACE(i);
+    const std::string plan = dir + "/plan" + std::to_string(i) + ".h5";
+    const CmdResult p = run(planArgs(plan, options[i]));
+    ASSERT_EQ(p.status, 3) << p.err;
+    const h5::File pf = h5::File::openReadOnly(plan);
+    const h5::Group g = t.openGroup(std::to_string(i));
+    EXPECT_EQ(g.readAttributeString("format"), "rnsim.trajectory");
+    for (const char* d : {"trajectory/time", "trajectory/joint_position", "trajectory/joint_velocity",
+                          "trajectory/base_position", "segments/end_time"})
+      EXPECT_EQ(g.readDoubles(d), pf.readDoubles(d)) << d;
+    EXPECT_EQ(g.readString("model/urdf"), pf.readString("model/urdf"));
+  }
+}
+
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {
   const std::string plan = tmpDir() + "/for_sim_bad.h5";
   ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,7 +15,12 @@
 #include "engine/compose.hpp"
 #include "engine/error.hpp"
 #include "experiments/io/h5.hpp"
+#include "engine/urdf.hpp"
+#include "experiments/plan_output.hpp"
+#include "experiments/simulate.hpp"
 #include "experiments/sweep.hpp"
+#include "planning/options.hpp"
+#include "planning/simulation.hpp"
 #include "planning/planner.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -300,6 +306,174 @@ TEST(SweepFile, HoldsOneColumnPerResultAndPerVariedKeyWithUnits) {
     const std::vector<double> want = numbers(c.values(static_cast<long long>(i)).at("qf").text);
     for (std::size_t j = 0; j < 12; ++j) EXPECT_EQ(qf[i * 12 + j], want[j]);
   }
+}
+
+// the model variations, applied to the loaded model, give the plan of a URDF edited by hand to
+// the same robot (the parser's merging of fixed links, not the variation functions): base mass
+// and inertia doubled, 5 kg at each end effector (a fixed link with a point mass), arm A mounted
+// 0.05 m further out, 0.02 m aside and 0.1 m up
+TEST(SweepModelVariations, EqualThePlanOfTheSameRobotWrittenAsUrdf) {
+  std::string urdf;
+  {
+    std::ifstream in(test::sourcePath("models/paper_dual6dof.urdf"));
+    urdf.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto edit = [&](const std::string& from, const std::string& to) {
+    const std::size_t at = urdf.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    urdf.replace(at, from.size(), to);
+  };
+  edit("<mass value=\"300\"/>\n      <inertia ixx=\"76.5\" ixy=\"0\" ixz=\"0\" iyy=\"68.5\" iyz=\"0\" izz=\"32.5\"/>",
+       "<mass value=\"600\"/>\n      <inertia ixx=\"153\" ixy=\"0\" ixz=\"0\" iyy=\"137\" iyz=\"0\" izz=\"65\"/>");
+  for (const char* arm : {"arm_a", "arm_b"})
+    edit(std::string("<link name=\"") + arm + "_ee\"/>",
+         std::string("<link name=\"") + arm +
+             "_ee\"><inertial><mass value=\"5\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>"
+             "</inertial></link>");
+  edit("<origin xyz=\"0.35 0 0\" rpy=\"1.5707963267948966 0 1.5707963267948966\"/>",
+       "<origin xyz=\"0.4 -0.02 0.1\" rpy=\"1.5707963267948966 0 1.5707963267948966\"/>");
+  const std::string edited = write("edited.urdf", urdf);
+  const std::string vary =
+      "vary:\n"
+      "  rns: [per-arm, combined]\n"
+      "  model.base_mass_scale: [1, 2]\n"
+      "  model.payload_mass: [0, 5]\n"
+      "  model.mount_offset.arm_a: [[0, 0, 0], [0.05, -0.02, 0.1]]\n";
+  const SweepDefinition d = readSweepFile(write("model.yaml", kBase + "  max_segments: 3\n" + vary));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 16);
+  ASSERT_TRUE(c.variesModel());
+  const Model hand = parseUrdfFile(edited);
+  EXPECT_NEAR(c.modelOf(7).total_mass, hand.total_mass, 1e-12);
+  EXPECT_NEAR(c.modelOf(7).total_mass, paper().total_mass + 300 + 10, 1e-9);
+  SweepOptions o;
+  o.threads = 2;
+  const std::vector<SweepRow> rows = runSweep(c, paper(), o);
+  for (const long long i : {7LL, 15LL}) {  // every variation on, per arm and combined
+    SCOPED_TRACE(i);
+    PlanJob job;
+    applyPlanValues(job, c.values(i));
+    const PlanResult r = runPlan(hand, job.plan.resolvedFor(hand));
+    const SweepRow& w = rows[static_cast<std::size_t>(i)];
+    EXPECT_EQ(w.stop_reason, toString(r.stop_reason));
+    EXPECT_EQ(w.segments, static_cast<long long>(r.segments.size()));
+    EXPECT_NEAR(w.goal_error, r.goal_error, 1e-9 * std::max(1.0, r.goal_error));
+    EXPECT_NEAR(w.max_base_displacement, r.max_base_displacement, 1e-9 * r.max_base_displacement);
+    EXPECT_LT(w.max_angular_momentum, 1e-9);  // reactionless on the varied robot too
+  }
+  // and each variation changes the plan (it reached the model)
+  for (const long long i : {1LL, 2LL, 4LL})
+    EXPECT_NE(rows[static_cast<std::size_t>(i)].max_base_displacement, rows[0].max_base_displacement) << i;
+  // the columns: numbers with units, the offset as (cases, 3)
+  const std::string out = tmp().file("model.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File file = h5::File::openReadOnly(out);
+  const h5::Group g = file.openGroup("cases");
+  EXPECT_EQ(g.openDataset("model.payload_mass").units(), "kg");
+  std::vector<std::size_t> dims;
+  const std::vector<double> off = g.readDoubles("model.mount_offset.arm_a", &dims);
+  EXPECT_EQ(dims, (std::vector<std::size_t>{16, 3}));
+  EXPECT_EQ(off[3 * 1 + 0], 0.05);
+  EXPECT_EQ(g.readDoubles("model.base_mass_scale")[4], 2.0);
+}
+
+TEST(SweepModelVariations, BadVariationsAreRefusedNamingTheKey) {
+  struct Case {
+    std::string vary, message;
+  };
+  const Case cases[] = {
+      {"  model.base_mass: [2]\n", "vary.model.base_mass: no such model variation"},
+      {"  model.mount_offset.arm_c: [[0, 0, 0]]\n", "vary.model.mount_offset.arm_c: the model has no arm 'arm_c' (its arms: arm_a, arm_b)"},
+      {"  model.mount_offset.arm_a: {linspace: [0, 1, 3]}\n", "vary.model.mount_offset.arm_a: expected a list of offsets"},
+      {"  model.mount_offset.arm_a: [[0, 0]]\n", "case 0: vary.model.mount_offset.arm_a: expected an offset [x, y, z]"},
+      {"  model.base_mass_scale: [1, 0]\n", "case 1: vary.model.base_mass_scale: the scale must be > 0"},
+      {"  model.payload_mass: [-1]\n", "case 0: vary.model.payload_mass: the payload must be >= 0 kg"},
+      {"  simulate.kp: [1]\n", "vary.simulate.kp: simulate options vary only with run: plan+simulate"},
+  };
+  // read, expanded and every case checked, as the sweep does before it runs anything
+  auto expectRefused = [](const std::string& text, const std::string& message) {
+    SCOPED_TRACE(text);
+    const std::string path = write("badvariation.yaml", text);
+    try {
+      const SweepDefinition d = readSweepFile(path);
+      const SweepCases cs(d, paper());
+      checkSweepCases(cs, paper());
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path));
+      EXPECT_THAT(e.what(), HasSubstr(message));
+    }
+  };
+  for (const Case& k : cases) expectRefused(kBase + "vary:\n" + k.vary, k.message);
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {kBase + "simulate: {kp: 1}\n", "key 'simulate': only with run: plan+simulate"},
+           {kBase + "run: plan+simulate\nsimulate: {plan: a.h5}\n", "key 'simulate.plan': the sweep simulates its own plans"},
+           {kBase + "run: plan+simulate\nsimulate: {kpp: 1}\n", "key 'simulate.kpp'"},
+           {kBase + "run: simulate\n", "key 'run': must be plan or plan+simulate"},
+           {kBase + "run: plan+simulate\nvary: {simulate.nosuch: [1]}\n", "vary.simulate.nosuch: no such option of simulate"},
+           {kBase + "run: plan+simulate\nsimulate: {kp: -1}\n", "key 'simulate.kp': must be a finite number >= 0"},
+           {kBase + "run: plan+simulate\nvary: {simulate.kp: [1, -1]}\n", "case 1: vary.simulate.kp"}})
+    expectRefused(text, message);
+}
+
+// run: plan+simulate gives, per case, the simulation `rnsim simulate` computes from the case's
+// plan file (written, read back and its model rebuilt from the file: the files' path, not the
+// sweep's in-memory one), bitwise
+TEST(SweepPlanSimulate, EqualsSimulatingThePlanFile) {
+  const SweepDefinition d = readSweepFile(write("sim.yaml", kBase +
+                                                                "run: plan+simulate\n"
+                                                                "simulate:\n"
+                                                                "  reference: samples\n"
+                                                                "vary:\n"
+                                                                "  rns: [per-arm, combined]\n"
+                                                                "  simulate.kp: [0, 400]\n"
+                                                                "  simulate.kd: [0, 40]\n"
+                                                                "combine: zip\n"));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 2);
+  SweepOptions o;
+  o.threads = 2;
+  const std::vector<SweepRow> rows = runSweep(c, paper(), o);
+  for (long long i = 0; i < c.size(); ++i) {
+    SCOPED_TRACE(i);
+    const SweepRow& w = rows[static_cast<std::size_t>(i)];
+    ASSERT_TRUE(w.simulated);
+    ASSERT_EQ(w.sim_exit_code == 0 || w.sim_exit_code == 3, true) << w.sim_error;
+    PlanJob job;
+    applyPlanValues(job, c.values(i));
+    const PlanConfig cfg = job.plan.resolvedFor(paper());
+    const PlanResult r = runPlan(paper(), cfg);
+    const std::string plan_path = tmp().file("case-plan-" + std::to_string(i) + ".h5");
+    job.plan = cfg;
+    writePlanFile(plan_path, paper(), job, r);
+    const PlanFile plan = readPlanFile(plan_path);
+    const Model m = modelOfPlan(plan, plan_path);
+    SimulateConfig sc;
+    applyOptions(simulateOptions(), sc, c.simulateValues(i));
+    EXPECT_EQ(sc.kp, i == 0 ? 0.0 : 400.0);
+    const SimulateResult s = runSimulation(m, plan, sc);
+    EXPECT_EQ(w.sim_goal_error, s.goal_error);  // bitwise
+    EXPECT_EQ(w.sim_max_tracking_error, s.max_tracking_error);
+    EXPECT_EQ(w.sim_max_joint_torque, s.max_joint_torque);
+    EXPECT_EQ(w.sim_max_attitude_deviation, s.max_attitude_deviation);
+    EXPECT_EQ(w.sim_max_base_displacement, s.max_base_displacement);
+    EXPECT_EQ(w.sim_rhs_evaluations, s.rhs_evaluations);
+    EXPECT_EQ(w.sim_stop_reason, toString(s.stop_reason));
+    EXPECT_LT(w.sim_max_attitude_deviation, 1e-6);  // the plan's reactionless motion, driven by torques
+  }
+  // the row reads back from its text (the journal) with the simulation's fields
+  const SweepRow back = sweepRowFromText(sweepRowText(rows[1]));
+  EXPECT_TRUE(back.simulated);
+  EXPECT_EQ(back.sim_goal_error, rows[1].sim_goal_error);
+  EXPECT_EQ(back.sim_rhs_evaluations, rows[1].sim_rhs_evaluations);
+  const std::string out = tmp().file("sim.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File file = h5::File::openReadOnly(out);
+  const h5::Group g = file.openGroup("cases");
+  for (const char* k : {"sim_exit_code", "sim_stop_reason", "sim_goal_error", "sim_max_tracking_error",
+                        "sim_max_joint_torque", "sim_max_attitude_deviation", "sim_rhs_evaluations", "simulate.kp"})
+    EXPECT_TRUE(g.exists(k)) << k;
+  EXPECT_EQ(g.readDoubles("simulate.kp"), (std::vector<double>{0, 400}));
 }
 
 }  // namespace
