@@ -26,6 +26,19 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
+# ---- MPI (optional): `mpirun -np R rnsim sweep` splits a sweep's cases over ranks
+# (experiments/sweep_mpi.*, docs/sweeps.md). Debian's OpenMPI: libopenmpi-dev, openmpi-bin. Only
+# the C API is used (the MPI_CXX target is the C library plus the C++ compiler's flags); HDF5 stays
+# the serial library, rank 0 is the only writer ----
+if(NOT DEFINED RNSIM_MPI OR RNSIM_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only: not OpenMPI's deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+endif()
+option(RNSIM_MPI "Build rnsim sweep's MPI ranks (default: on when MPI is found)" ${MPI_CXX_FOUND})
+if(RNSIM_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "RNSIM_MPI is ON but MPI (C++) was not found: install libopenmpi-dev, or configure with -DRNSIM_MPI=OFF")
+endif()
+
 if(RNSIM_WITH_MUJOCO_ORACLE)
   # required when on: the oracle tests are the independent evidence, they must not vanish
   # silently (Debian's mujocoConfig.cmake needs OpenGL: libgl-dev, libopengl-dev); turn the

@@ -17,6 +17,13 @@ target_link_libraries(rnsim_cli
 # yaml-cpp's headers have no version macro: `rnsim --version` reports its CMake package's
 target_compile_definitions(rnsim_cli PRIVATE RNSIM_VERSION="${PROJECT_VERSION}"
                                              RNSIM_YAML_CPP_VERSION="${yaml-cpp_VERSION}")
+# rnsim sweep across MPI ranks (experiments/sweep_mpi.*): RNSIM_HAVE_MPI reaches rnsim_main.cpp
+# and the tests through the library
+if(RNSIM_MPI)
+  target_sources(rnsim_cli PRIVATE sweep_mpi.cpp)
+  target_link_libraries(rnsim_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(rnsim_cli PUBLIC RNSIM_HAVE_MPI)
+endif()
 
 # the git revision the binaries report (and write into every result file), refreshed at every
 # build rather than at configure time, with "-dirty" for uncommitted changes

@@ -9,6 +9,7 @@ packages=(
   libsundials-dev
   libsuitesparse-dev
   libhdf5-dev hdf5-tools
+  libopenmpi-dev openmpi-bin
   libtinyxml2-dev
   libyaml-cpp-dev
   libcli11-dev

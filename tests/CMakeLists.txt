@@ -106,6 +106,16 @@ add_test(NAME sweep_report_py
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/sweep_report_test.py
                  $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep_report_py PROPERTIES TIMEOUT 300)
+# `mpirun -np 2 rnsim sweep` against the threaded run (tables equal bit for bit, both ranks ran
+# cases), resumed after a rank is killed, bad input under mpirun (experiments/sweep_mpi.hpp).
+# OpenMPI refuses root without the two variables: set here for this test only (CI runs as root)
+if(RNSIM_MPI AND MPIEXEC_EXECUTABLE AND EXISTS "${MPIEXEC_EXECUTABLE}")
+  add_test(NAME sweep_mpi
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/sweep_mpi_test.py
+                   $<TARGET_FILE:rnsim> ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sweep_mpi PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
 
 # ---- scripts/stress.sh --quick: long plans streamed (peak memory within 1.5x + 20 MB at 10x the
 # samples), oversized runs refused, a crawling simulation ended by its wall-clock budget, a full

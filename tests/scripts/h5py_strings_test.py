@@ -20,14 +20,7 @@ import tempfile
 
 import h5py
 
-failures = []
-
-
-def check(condition, message):
-    if not condition:
-        failures.append(message)
-        print(f"FAIL {message}")
-    return condition
+from checks import check, failures  # tests/scripts/checks.py
 
 
 LONG = "\u00e4\u6f22\U0001F9BE" * 100  # 300 characters, 900 bytes

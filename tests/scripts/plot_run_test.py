@@ -35,14 +35,7 @@ JOINT_FIGURE_UNITS = {
     "tracking_error.png": {"rad": "rad", "m": "m"},
 }
 
-failures = []
-
-
-def check(condition, message):
-    if not condition:
-        failures.append(message)
-        print(f"FAIL {message}")
-    return condition
+from checks import check, failures  # tests/scripts/checks.py
 
 
 def run(cmd, **kw):

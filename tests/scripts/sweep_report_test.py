@@ -36,14 +36,7 @@ VARIED = ["success_rate_vs_max_segments.png", "success_rate_vs_rns.png",
           "success_rate_vs_goal_distance.png"]
 CATEGORICAL = ["max_segments", "rns"]  # the list axes of the small sweep; q0, qf are random
 
-failures = []
-
-
-def check(condition, message):
-    if not condition:
-        failures.append(message)
-        print(f"FAIL {message}")
-    return condition
+from checks import check, failures  # tests/scripts/checks.py
 
 
 def run(cmd, **kw):
