@@ -106,6 +106,11 @@ add_test(NAME sweep_report_py
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/sweep_report_test.py
                  $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep_report_py PROPERTIES TIMEOUT 300)
+# the shipped tf/rtol sweep: a plan's end does not depend on tf; scripts/tf_rtol_table.py on it
+add_test(NAME tf_rtol_py
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/tf_rtol_test.py
+                 $<TARGET_FILE:rnsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tf_rtol_py PROPERTIES TIMEOUT 300)
 # `mpirun -np 2 rnsim sweep` against the threaded run (tables equal bit for bit, both ranks ran
 # cases), resumed after a rank is killed, bad input under mpirun (experiments/sweep_mpi.hpp).
 # OpenMPI refuses root without the two variables: set here for this test only (CI runs as root)

@@ -498,7 +498,7 @@ TEST(CliSweep, DryRunRunAndBadFile) {
   const std::string shipped = test::sourcePath("experiments/sweeps/paper_random_pairs.yaml");
   const CmdResult d = run("sweep " + shipped + " --dry-run");
   ASSERT_EQ(d.status, 0) << d.err;
-  EXPECT_EQ(d.out.rfind("4000 cases (combine product)\n", 0), 0u) << d.out;
+  EXPECT_EQ(d.out.rfind("8000 cases (combine product)\n", 0), 0u) << d.out;
   EXPECT_EQ(std::count(d.out.begin(), d.out.end(), '\n'), 6) << d.out;
   EXPECT_THAT(d.out, HasSubstr("case 4: --coupling angular --max-segments 1 --model "));
   const std::string dir = tmpDir() + "/sweep";
