@@ -467,6 +467,7 @@ int runSweepCommand(const SweepArgs& a) {
   for (const std::string& w : model.warnings) std::cerr << "warning: " << w << "\n";
   const SweepCases cases(def, model);
   SweepOptions run = a.o;
+  if (a.keep_trajectories) run.trajectories_dir = a.o.out + ".trajectories";  // MPI ranks > 0 write there too
   int ranks = 1;
   std::unique_ptr<SweepRemote> remote;  // rank 0's: the other MPI ranks
 #ifdef RNSIM_HAVE_MPI
@@ -490,7 +491,11 @@ int runSweepCommand(const SweepArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   if (a.o.force) ::unlink(journal_path.c_str());
   SweepJournal journal(journal_path, sweepIdentity(cases, base.model));
-  run.stop_on_signal = true;  // Ctrl-C: the running cases finish, the file is written, the journal kept
+  // Ctrl-C: the running cases finish, the file is written, the journal kept. Not under mpirun with
+  // more than one rank: mpirun forwards the signal to every rank and kills the job when one ends,
+  // so rank 0 ends at once as before (its temporary file removed; the last snapshot and the
+  // journal kept, from which the same command resumes)
+  run.stop_on_signal = ranks == 1;
   if (a.keep_trajectories) {  // the cases' plan files, until the results file holds them
     run.trajectories_dir = a.o.out + ".trajectories";
     if (a.o.force) removeTree(run.trajectories_dir);

@@ -265,7 +265,8 @@ class RanksRemote final : public SweepRemote {
 // the rank's worker threads and what they share with its main thread (the only one calling MPI)
 class RankWorkers {
  public:
-  RankWorkers(const SweepCases& cases, const Model& model, int threads) : cases_(cases), model_(model) {
+  RankWorkers(const SweepCases& cases, const Model& model, int threads, const std::string& trajectories_dir)
+      : cases_(cases), model_(model), trajectories_dir_(trajectories_dir) {
     for (int t = 0; t < threads; ++t) pool_.emplace_back([this, t] { work(t); });
   }
   ~RankWorkers() { close(); }
@@ -323,7 +324,9 @@ class RankWorkers {
       lock.unlock();
       std::string text, failure;
       try {
-        text = sweepRowText(runSweepCase(cases_, model_, i, worker));
+        // --keep-trajectories: the plan file written before the row is sent (rank 0 journals it)
+        text = sweepRowText(runSweepCase(cases_, model_, i, worker,
+                                         trajectories_dir_.empty() ? "" : sweepTrajectoryPath(trajectories_dir_, i)));
       } catch (const std::exception& e) {  // not a case's own failure (those are rows)
         failure = "case " + std::to_string(i) + ": " + e.what();
       } catch (...) {
@@ -339,6 +342,7 @@ class RankWorkers {
 
   const SweepCases& cases_;
   const Model& model_;
+  const std::string trajectories_dir_;  // "" without --keep-trajectories
   std::mutex m_;
   std::condition_variable has_work_, main_wake_;
   std::deque<long long> queue_;
@@ -401,14 +405,14 @@ namespace {
 
 // a rank > 0 after the agreement: asks rank 0 for cases, runs them on its threads, sends each row,
 // until rank 0 says stop; its exit status (1 after a failure, which rank 0 reports). Never throws
-int runWorkerRank(const SweepCases& cases, const Model& model, int threads) {
+int runWorkerRank(const SweepCases& cases, const Model& model, int threads, const std::string& trajectories_dir) {
   int threads_here = threads > 0 ? threads : 1;
 #ifdef RNSIM_CHECK_MALLOC
   threads_here = 1;  // as runSweep: Eigen's no-malloc flag is process-wide
 #endif
   bool bye_sent = false;
   try {
-    RankWorkers workers(cases, model, threads_here);
+    RankWorkers workers(cases, model, threads_here, trajectories_dir);
     const std::size_t ahead = static_cast<std::size_t>(threads_here) + 2;  // cases in hand
     std::size_t asked = 0;  // requests not yet answered
     bool none_left = false, stopped = false, failed = false;
@@ -469,7 +473,7 @@ int startSweepRanks(const SweepCases& cases, const Model& model, const std::stri
   checkSweepCases(cases, model);  // as rank 0's runSweep does, at the same time
   if (const int status = report(agree(0, "", identity))) return status;
   if (state.rank == 0) return -1;  // a dry run: rank 0 prints it
-  return run.dry_run ? 0 : runWorkerRank(cases, model, run.threads);
+  return run.dry_run ? 0 : runWorkerRank(cases, model, run.threads, run.trajectories_dir);
 }
 
 }  // namespace rnsim::mpi

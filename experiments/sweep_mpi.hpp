@@ -68,8 +68,9 @@ int agreeSetup(int status, const std::string& line);
 /// rank's sweep; a rank whose identity is not rank 0's, another sweep file, model file or case
 /// count as on a machine with other files, fails the agreement with status 2):
 /// * a rank > 0 checks every case (checkSweepCases) and agrees; then, unless run.dry_run, it
-///   runs the cases rank 0 hands it on run.threads threads (0: one) until told to stop; returns
-///   its exit status;
+///   runs the cases rank 0 hands it on run.threads threads (0: one) until told to stop, writing
+///   their plan files to run.trajectories_dir if set (rank 0's folder: a shared file system on
+///   several machines); returns its exit status;
 /// * rank 0 of a dry run checks and agrees likewise and returns -1 (it prints, the others not);
 /// * rank 0 of a run sets remote (the other ranks, for runSweep) and run.threads (0: one) and
 ///   returns -1 at once: runSweep checks the cases while the other ranks do, and the remote's

@@ -8,6 +8,8 @@ Runs tests/cli/sweep_mpi.yaml (200 cases on the paper model) in a temporary fold
   summary (rank 0 only) with "ranks": 2; every column of /cases equal bit for bit but
   wall_seconds and worker, the root attributes and /sweep equal; both ranks ran cases (worker
   10000 r + t).
+* --keep-trajectories (tests/cli/sweep_report_small.yaml, 32 cases): rank 1 writes its cases'
+  plan files into rank 0's folder; /trajectories equal to the threaded run's.
 * resume: the MPI run killed with SIGKILL, once the journal holds some rows, first at rank 1
   (a worker: mpirun then ends the job), then at rank 0 (the writer); after each kill the results
   file is absent or a whole snapshot (complete = false) whose rows equal the threaded run's; the
@@ -187,6 +189,27 @@ def main():
         print(f"mpirun -np 2: rank 0 ran {n0} cases, rank 1 {n1}; "
               f"{s.get('cases_per_second', 0):.0f} cases/s (threads: "
               f"{summary('threaded run', run([rnsim, 'sweep', sweep, '--out', ref, '--threads', '2', '--force'])).get('cases_per_second', 0):.0f})")
+
+        # ---- --keep-trajectories: ranks > 0 write their cases' plan files into rank 0's folder ----
+        small = os.path.join(src, "tests", "cli", "sweep_report_small.yaml")  # 32 cases
+        kept = {}
+        for how, cmd in (("threaded", [rnsim]), ("mpirun", mpi)):
+            path = os.path.join(tmp, f"kept_{how}.h5")
+            r = run(cmd + ["sweep", small, "--out", path, "--keep-trajectories"] + (["--threads", "2"] if how == "threaded" else []))
+            if check(r.returncode == 0, f"--keep-trajectories, {how}: exit {r.returncode}: {r.stderr}"):
+                kept[how] = path
+                check(not os.path.exists(path + ".trajectories"), f"--keep-trajectories, {how}: the folder is left")
+        if len(kept) == 2:
+            with h5py.File(kept["threaded"], "r") as a, h5py.File(kept["mpirun"], "r") as b:
+                check(sorted(a["trajectories"]) == sorted(b["trajectories"]) and len(a["trajectories"]) == 32,
+                      f"--keep-trajectories: groups {sorted(b['trajectories'])}")
+                check(int(np.sum(b["cases"]["worker"][()] >= WORKER_STRIDE)) > 0, "--keep-trajectories: rank 1 ran no case")
+                for k in a["trajectories"]:
+                    for name in ("trajectory/time", "trajectory/joint_position", "trajectory/base_orientation",
+                                 "segments/end_goal_error"):
+                        da, db = a["trajectories"][k].get(name), b["trajectories"][k].get(name)
+                        check(da is not None and db is not None and same_bits(da[()], db[()]),
+                              f"--keep-trajectories: /trajectories/{k}/{name} differs")
 
         # ---- killed with SIGKILL (a worker rank, then the writer), resumed ----
         for victim in (1, 0):
