@@ -15,6 +15,12 @@ target_include_directories(bench_plan_file PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_plan_file PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_plan_file PRIVATE rnsim_cli rnsim_warnings)
 
+# bench_sweep: the sweep machinery (checks, scheduling, journal, table) against the plans themselves
+add_executable(bench_sweep bench_sweep.cpp)
+target_include_directories(bench_sweep PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_sweep PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_sweep PRIVATE rnsim_cli rnsim_warnings)
+
 # bench_stiff: closed-loop simulation with rising PD stiffness, Adams vs BDF (dense, KLU)
 add_executable(bench_stiff bench_stiff.cpp)
 target_include_directories(bench_stiff PRIVATE ${PROJECT_SOURCE_DIR})

@@ -545,10 +545,12 @@ class NoSamples : public PlanSampleSink {
 };
 
 // the plan configuration of case i, checked as `rnsim plan` checks its options
-PlanJob caseJob(const SweepCases& cases, const Model& model, long long i) {
+// (validate false: checked before, by checkSweepCases; the check builds the planner ODE once
+// more, a quarter of a millisecond on the paper model, bench_sweep)
+PlanJob caseJob(const SweepCases& cases, const Model& model, long long i, bool validate = true) {
   PlanJob job;
   applyPlanValues(job, cases.values(i));
-  job.plan.validate(model);
+  if (validate) job.plan.validate(model);
   job.plan = job.plan.resolvedFor(model);
   return job;
 }
@@ -674,8 +676,10 @@ class Progress {
 
 std::string sweepTrajectoryPath(const std::string& dir, long long i) { return dir + "/case-" + std::to_string(i) + ".h5"; }
 
-SweepRow runSweepCase(const SweepCases& cases, const Model& shared, long long i, int worker,
-                      const std::string& trajectory_path) {
+namespace {
+
+SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int worker,
+                 const std::string& trajectory_path, bool checked) {
   SweepRow row;
   row.index = i;
   row.worker = worker;
@@ -687,7 +691,7 @@ SweepRow runSweepCase(const SweepCases& cases, const Model& shared, long long i,
     Model varied;
     if (cases.variesModel()) varied = cases.modelOf(i);
     const Model& model = cases.variesModel() ? varied : shared;
-    const PlanJob job = caseJob(cases, model, i);
+    const PlanJob job = caseJob(cases, model, i, !checked);
     const PlanConfig& cfg = job.plan;
     SimulateConfig sim;
     if (row.simulated) sim = caseSimulateConfig(cases, i);
@@ -720,6 +724,13 @@ SweepRow runSweepCase(const SweepCases& cases, const Model& shared, long long i,
   }
   row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
+}
+
+}  // namespace
+
+SweepRow runSweepCase(const SweepCases& cases, const Model& model, long long i, int worker,
+                      const std::string& trajectory_path) {
+  return runCase(cases, model, i, worker, trajectory_path, /*checked=*/false);
 }
 
 void checkSweepCases(const SweepCases& cases, const Model& model) {
@@ -795,8 +806,9 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   auto work = [&](int worker) {
     try {
       for (long long i; (i = take()) >= 0;)
-        finish(runSweepCase(cases, model, i, worker,
-                            o.trajectories_dir.empty() ? "" : sweepTrajectoryPath(o.trajectories_dir, i)));
+        finish(runCase(cases, model, i, worker,
+                       o.trajectories_dir.empty() ? "" : sweepTrajectoryPath(o.trajectories_dir, i),
+                       /*checked=*/true));  // checkSweepCases above
     } catch (...) {
       const std::lock_guard<std::mutex> g(failure_lock);
       if (!failure) failure = std::current_exception();
