@@ -15,7 +15,6 @@
 // (wall), is met.
 // --profile-files=K writes K plan files and exits (for perf record).
 // Run it pinned: taskset -c 1 ./bench/bench_plan_file (bench/README.md).
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -39,15 +38,10 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 using rnsim::bench::median;
+using rnsim::bench::threadCpuMs;
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// this thread's CPU time, ms: what other processes on a shared core take is not counted
-double cpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 struct Times {
   double wall = 0.0, cpu = 0.0;  // ms
@@ -57,9 +51,9 @@ struct Times {
 template <class F>
 Times timed(F&& f) {
   const auto t0 = Clock::now();
-  const double c0 = cpuMs();
+  const double c0 = threadCpuMs();
   f();
-  return {msSince(t0), cpuMs() - c0};
+  return {msSince(t0), threadCpuMs() - c0};
 }
 
 // the medians over `files` writes of `write` (one file each)

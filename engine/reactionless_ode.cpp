@@ -1,6 +1,7 @@
 #include "engine/reactionless_ode.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "engine/error.hpp"
@@ -25,7 +26,8 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       limit_centre_(VecX::Zero(model.njoints)),
       limit_inner_(VecX::Zero(model.njoints)),
       limit_band_(VecX::Zero(model.njoints)),
-      zdd_limit_(VecX::Zero(model.njoints)) {
+      zdd_limit_(VecX::Zero(model.njoints)),
+      kinematics_theta_(VecX::Zero(model.njoints)) {
   if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
     throw InputError("limit_gain: must be a finite number >= 0");
   if (!(options.limit_band > 0.0 && options.limit_band <= 1.0))
@@ -83,10 +85,22 @@ void ReactionlessOde::desiredRates(double t, const Eigen::Ref<const VecX>& theta
   zeta_dot *= g;
 }
 
-void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) {
-  // kinematics in base axes with the base at the origin: the joint law ignores the base pose
+void ReactionlessOde::kinematicsAt(const Eigen::Ref<const VecX>& theta) {
+  // kinematics in base axes with the base at the origin: they depend on theta alone. Nothing
+  // else writes what forwardKinematics and computeCoupling fill in (computeCouplingRate writes
+  // the velocities and the *_dot fields only)
+  const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(model_.njoints);
+  if (kinematics_valid_ && (bytes == 0 || std::memcmp(kinematics_theta_.data(), theta.data(), bytes) == 0)) return;
+  kinematics_valid_ = false;  // stays so if forwardKinematics throws
   forwardKinematics(model_, ws_, BasePose{}, theta);
   computeCoupling(model_, ws_);
+  kinematics_theta_ = theta;
+  kinematics_valid_ = true;
+}
+
+void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) {
+  // kinematics in base axes with the base at the origin: the joint law ignores the base pose
+  kinematicsAt(theta);
   drive(theta, drive_);
   const double s = (t - t_start_) / tf_;
   zeta_dot_ = ((s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_) * drive_;
@@ -124,8 +138,7 @@ void ReactionlessOde::roots(double t, const double* y, double* g) {
   if (options_.rns.mode == RnsMode::None || !(options_.singular_stop > 0.0)) {
     g[Singular] = 1.0;  // no projection, or the event switched off (singular_stop = 0)
   } else {
-    forwardKinematics(model_, ws_, BasePose{}, theta);
-    computeCoupling(model_, ws_);
+    kinematicsAt(theta);
     g[Singular] = couplingSigmaRatio(model_, ws_, rws_) - options_.singular_stop;
   }
   double margin = 1.0;
@@ -290,19 +303,9 @@ void ReactionlessOde::dampedAcceleration(RnsWorkspace::Block& b,
 }
 
 void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s) {
-  const int n = model_.njoints;
-  Eigen::Map<const VecX> theta(y + 7, n);
   jointAcceleration(t, y, s.joint_acceleration);  // also evaluates the rates at (t, y)
-  const Eigen::Map<const Vec4> q(y + 3);
-  const Mat3 R = rotationFromQuaternion(q / q.norm());
+  const Mat3 R = rateOutputs(y, s);
   const Eigen::Map<const Vec3> r0(y);
-  s.joint_velocity = theta_dot_;
-  s.base_linear_velocity = R * twist_b_.head<3>();
-  s.base_angular_velocity = R * twist_b_.tail<3>();
-  // momentum recomputed from the matrices (not assumed zero), rotated to world axes
-  const Momentum h = computeMomentum(model_, ws_, twist_b_, theta_dot_);
-  s.linear_momentum = R * h.P;
-  s.angular_momentum = R * h.L_com;
   for (int e = 0; e < static_cast<int>(model_.end_effectors.size()); ++e)
     s.end_effector_position.col(e) = r0 + R * (framePose(model_, ws_, model_.end_effectors[e]).p);
   // exact singular values for the output (the projection only needed a bound)
@@ -311,6 +314,24 @@ void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s)
   // base pose, so the base-axes kinematics of jointRates serve)
   inverseDynamics(model_, ws_, dws_, twist_b_, theta_dot_, s.joint_acceleration);
   s.joint_torque = dws_.tau;
+}
+
+Mat3 ReactionlessOde::rateOutputs(const double* y, ReactionlessSample& s) const {
+  const Eigen::Map<const Vec4> q(y + 3);
+  const Mat3 R = rotationFromQuaternion(q / q.norm());
+  s.joint_velocity = theta_dot_;
+  s.base_linear_velocity = R * twist_b_.head<3>();
+  s.base_angular_velocity = R * twist_b_.tail<3>();
+  // momentum recomputed from the matrices (not assumed zero), rotated to world axes
+  const Momentum h = computeMomentum(model_, ws_, twist_b_, theta_dot_);
+  s.linear_momentum = R * h.P;
+  s.angular_momentum = R * h.L_com;
+  return R;
+}
+
+void ReactionlessOde::evaluateRates(double t, const double* y, ReactionlessSample& s) {
+  jointRates(t, Eigen::Map<const VecX>(y + 7, model_.njoints));
+  rateOutputs(y, s);
 }
 
 double ReactionlessOde::attitudeDeviation(const Vec4& q, const Vec4& q_ref) {

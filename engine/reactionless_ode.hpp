@@ -103,6 +103,11 @@ class ReactionlessOde {
 
   /// World-frame outputs at (t, y) (allocates nothing once sample is sized by makeSample()).
   void evaluate(double t, const double* y, ReactionlessSample& sample);
+  /// Only the outputs of the rates at (t, y): joint_velocity, base_linear_velocity,
+  /// base_angular_velocity, linear_momentum and angular_momentum, bit for bit as evaluate() gives
+  /// them; the other members of sample are left as they are. About a third of evaluate()'s cost
+  /// (no joint accelerations, inverse dynamics, end effectors or singular values).
+  void evaluateRates(double t, const double* y, ReactionlessSample& sample);
   ReactionlessSample makeSample() const;
 
   /// Base attitude (rotation angle from the attitude of q_ref, rad).
@@ -110,6 +115,13 @@ class ReactionlessOde {
 
  private:
   void jointRates(double t, const Eigen::Ref<const VecX>& theta);  // fills ws_, theta_dot_, twist_b_
+  // the rate outputs of a sample from jointRates' results at y (evaluate, evaluateRates); R(q0)
+  Mat3 rateOutputs(const double* y, ReactionlessSample& sample) const;
+  // forwardKinematics + computeCoupling at theta into ws_, unless ws_ holds them at a theta equal
+  // to this one bit for bit (the same inputs give the same bits: the cache is exact). A sample's
+  // state is the one the root function has just been given at that output time, so the sample
+  // reuses the root function's kinematics.
+  void kinematicsAt(const Eigen::Ref<const VecX>& theta);
   // theta'' of a damped block (see jointAcceleration), A and Adot its coupling columns
   void dampedAcceleration(RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& A,
                           const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const VecX>& zd,
@@ -130,6 +142,8 @@ class ReactionlessOde {
   void drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
   VecX zeta_dot_, theta_dot_, delta_, goal_, drive_, limit_centre_, limit_inner_, limit_band_;
   VecX zdd_limit_;  // scratch of jointAcceleration: the followers' limit-term rates, at their leaders
+  VecX kinematics_theta_;         // the theta of ws_'s kinematics and coupling (kinematicsAt)
+  bool kinematics_valid_ = false;
   Vec6 twist_b_ = Vec6::Zero();
   RnsReport report_;
   double t_start_ = 0.0, tf_ = 1.0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <sstream>
 
 #include "engine/error.hpp"
@@ -320,21 +322,23 @@ class DiscardSamples : public PlanSampleSink {
 // are then missed by about (pi / 2000)^2 / 2 ~ 1e-6 relative, well inside tf_margin
 constexpr double kAutoReferenceSamples = 2000.0;
 
-PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink);
+PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs);
 
 }  // namespace
 
-PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* sink) {
+PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* sink, PlanOutputs outputs) {
+  if (outputs == PlanOutputs::SummaryOnly && sink != nullptr)
+    throw std::logic_error("runPlan: PlanOutputs::SummaryOnly produces no samples for a sink");
   given.validate(model);
   const PlanConfig cfg = given.resolvedFor(model);
-  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink);
+  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs);
   // the path does not depend on tf: one finely sampled reference run gives the ratios at any tf
   const auto wall0 = std::chrono::steady_clock::now();
   PlanConfig ref = cfg;
   ref.tf_auto = false;
   ref.sample_dt = cfg.tf / kAutoReferenceSamples;
   DiscardSamples discard;
-  const PlanResult r0 = runPlanFixed(model, ref, &discard);
+  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples);
   PlanConfig run = cfg;
   run.tf_auto = false;
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
@@ -343,7 +347,7 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
   if (!(run.tf >= 1e-6 && run.tf <= 1e9))
     throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
   checkRunSize(run, run.tf);
-  PlanResult r = runPlanFixed(model, run, sink);
+  PlanResult r = runPlanFixed(model, run, sink, outputs);
   // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
   // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
   if (r0.shortest_tf_within_limits > 0.0) {
@@ -358,7 +362,7 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
 
 namespace {
 
-PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink) {
+PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
   const ReactionlessOptions ro = cfg.reactionlessOptions(model);
@@ -373,24 +377,29 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
 
   PlanResult res;
   ReactionlessSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
+  const bool summary_only = outputs == PlanOutputs::SummaryOnly;
   auto record = [&](double t, int event) {
-    ode.evaluate(t, y.data(), s);
     ++res.samples;
-    if (sink) {
-      sink->sample(t, y, s, event);
+    if (summary_only) {
+      ode.evaluateRates(t, y.data(), s);  // what the summary's base maxima need, nothing kept
     } else {
-      res.time.push_back(t);
-      res.state.push_back(y);
-      res.sample.push_back(s);
-      res.sample_event.push_back(event);
+      ode.evaluate(t, y.data(), s);
+      if (sink) {
+        sink->sample(t, y, s, event);
+      } else {
+        res.time.push_back(t);
+        res.state.push_back(y);
+        res.sample.push_back(s);
+        res.sample_event.push_back(event);
+      }
+      res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
     }
     detail::addBaseSample(res, y, r_start, q_start, s.linear_momentum, s.angular_momentum);
-    res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
     for (int j = 0; j < n; ++j) {
       const double v = model.velocity_limit[j], e = model.effort_limit[j];
       if (v > 0.0 && std::isfinite(v))
         res.max_velocity_ratio = std::max(res.max_velocity_ratio, std::abs(s.joint_velocity[j]) / v);
-      if (e > 0.0 && std::isfinite(e))
+      if (!summary_only && e > 0.0 && std::isfinite(e))
         res.max_effort_ratio = std::max(res.max_effort_ratio, std::abs(s.joint_torque[j]) / e);
     }
   };
@@ -498,6 +507,10 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   res.final_base_displacement = (y.head<3>() - r_start).norm();
   res.shortest_tf_within_limits =
       cfg.tf * std::max(res.max_velocity_ratio, std::sqrt(res.max_effort_ratio));
+  if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    res.min_sigma_ratio = res.max_effort_ratio = res.shortest_tf_within_limits = nan;
+  }
   res.tf = cfg.tf;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

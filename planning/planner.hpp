@@ -91,7 +91,8 @@ struct SegmentRecord {
 
 /// Receives a run's samples as they are produced, in time order (to stream them to a file, say).
 /// With a sink, PlanResult's per-sample vectors stay empty, so memory does not grow with the
-/// number of samples; the summary is computed either way.
+/// number of samples; the summary is computed either way, from every sample's outputs (a sink
+/// that discards them saves memory, not the evaluation: PlanOutputs::SummaryOnly does).
 class PlanSampleSink {
  public:
   virtual ~PlanSampleSink() = default;
@@ -146,9 +147,34 @@ struct PlanResult {
 void checkFirstStep(double initial_step, double segment_length, const std::string& field,
                     const std::string& segment_name);
 
+/// What runPlan computes at each sample (every grid time t = k sample_dt and every event).
+enum class PlanOutputs {
+  /// Every output of ReactionlessSample (ReactionlessOde::evaluate: rates, joint accelerations,
+  /// base twist, momentum, end effectors, exact singular values, inverse-dynamics torques), given
+  /// to the sink or kept in PlanResult, and the whole summary. A sink that discards the samples
+  /// (the sweep's) saves only the copies: the samples are still evaluated, since the summary's
+  /// maxima are taken over them.
+  Samples,
+  /// Only what the summary's base maxima need: per sample the rates and momentum
+  /// (ReactionlessOde::evaluateRates) and the state. No sample is kept or streamed (the sink must
+  /// be null). Bit for bit as with Samples: the path, events, segments, stop reason, goal errors,
+  /// null fractions, RHS evaluations, integrator statistics, max_attitude_deviation,
+  /// max/final_base_displacement, max_angular_momentum, max_linear_momentum,
+  /// max_quaternion_norm_error, max_velocity_ratio. Not computed (NaN): min_sigma_ratio,
+  /// max_effort_ratio and shortest_tf_within_limits, which need the exact singular values and
+  /// the torques of every sample; with tf_auto the ratios and the shortest tf come from the
+  /// reference run as always (it computes every output), and only min_sigma_ratio is NaN.
+  /// `samples` still counts the samples. About a third of the sampling cost (bench/README.md).
+  SummaryOnly,
+};
+
 /// Runs the plan (no output files). Throws InputError for a bad configuration, NumericalError when
-/// the integrator fails.
-PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr);
+/// the integrator fails. Every sample (grid and events) is evaluated by `outputs`; with Samples
+/// it goes to the sink, or into PlanResult without one. A sweep case (experiments/sweep.cpp)
+/// needs only the summary (goal, stop reason, base maxima, RHS evaluations): it can run with
+/// PlanOutputs::SummaryOnly and no sink. std::logic_error for SummaryOnly with a sink.
+PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr,
+                   PlanOutputs outputs = PlanOutputs::Samples);
 
 /// The integrator-facing problem: the reactionless ODE with its events and quaternion projection.
 class ReactionlessProblem : public OdeProblem {

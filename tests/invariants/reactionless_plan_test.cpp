@@ -4,6 +4,10 @@
 // switches and goal events are located exactly, and runs are reproducible.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
 #include "engine/crba.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
@@ -272,6 +276,90 @@ TEST(Plan, OptimisedVectorKernelsChangeNoBit) {
     SCOPED_TRACE(method == Method::BDF ? "bdf" : "adams");
     expectBitIdentical(runPlan(model, cfg), runPlan(model, stock));
   }
+}
+
+class Discard : public PlanSampleSink {
+ public:
+  void sample(double, const VecX&, const ReactionlessSample&, int) override {}
+};
+
+// bit for bit, NaN equal to NaN
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(Plan, SamplesAreThoseOfAFreshOdeAtTheSameState) {
+  // the planner's ODE reuses its kinematics when the state is the same to the last bit (the root
+  // function's at an output time): every output of every sample equals that of an ODE that has
+  // evaluated nothing before
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  for (const Case& c : {Case{"", RnsMode::PerArm, CouplingKind::Angular}, Case{"", RnsMode::Combined, CouplingKind::Full}}) {
+    std::mt19937 rng(5);
+    PlanConfig cfg = baseConfig(model, c, rng);
+    cfg.limit_gain = 0.5;
+    const PlanResult r = runPlan(model, cfg);
+    ASSERT_GT(r.time.size(), 10u);
+    const ReactionlessOptions ro = cfg.reactionlessOptions(model);
+    const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), model.njoints);
+    for (std::size_t i = 0; i < r.time.size(); ++i) {
+      std::size_t k = 0;
+      while (k + 1 < r.segments.size() && r.time[i] > r.segments[k].t_end) ++k;
+      ReactionlessOde fresh(model, ro);
+      fresh.setSegment(r.segments[k].t_start, cfg.tf, r.segments[k].q_start, goal);
+      ReactionlessSample s = fresh.makeSample();
+      fresh.evaluate(r.time[i], r.state[i].data(), s);
+      const ReactionlessSample& p = r.sample[i];
+      auto same = [](const auto& a, const auto& b) {
+        return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+      };
+      ASSERT_TRUE(same(s.joint_velocity, p.joint_velocity) && same(s.joint_acceleration, p.joint_acceleration) &&
+                  same(s.base_linear_velocity, p.base_linear_velocity) &&
+                  same(s.base_angular_velocity, p.base_angular_velocity) && same(s.linear_momentum, p.linear_momentum) &&
+                  same(s.angular_momentum, p.angular_momentum) && same(s.end_effector_position, p.end_effector_position) &&
+                  same(s.joint_torque, p.joint_torque) && sameBits(s.sigma_ratio, p.sigma_ratio))
+          << toString(c.rns) << " " << toString(c.coupling) << ", sample " << i << " at t = " << r.time[i];
+    }
+  }
+}
+
+TEST(Plan, SummaryOnlyGivesTheSameSummaryBitForBit) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  for (const Case& c : {Case{"", RnsMode::PerArm, CouplingKind::Angular}, Case{"", RnsMode::Combined, CouplingKind::Full}}) {
+    for (const bool tf_auto : {false, true}) {
+      std::mt19937 rng(3);
+      PlanConfig cfg = baseConfig(model, c, rng);
+      cfg.tf_auto = tf_auto;
+      SCOPED_TRACE(std::string(toString(c.rns)) + " " + toString(c.coupling) + (tf_auto ? ", tf auto" : ""));
+      const PlanResult a = runPlan(model, cfg);
+      const PlanResult b = runPlan(model, cfg, nullptr, PlanOutputs::SummaryOnly);
+      EXPECT_TRUE(b.time.empty() && b.state.empty() && b.sample.empty() && b.sample_event.empty());
+      EXPECT_EQ(a.samples, b.samples);
+      EXPECT_EQ(a.stop_reason, b.stop_reason);
+      EXPECT_EQ(a.segments.size(), b.segments.size());
+      for (std::size_t k = 0; k < std::min(a.segments.size(), b.segments.size()); ++k) {
+        EXPECT_TRUE(sameBits(a.segments[k].t_end, b.segments[k].t_end)) << k;
+        EXPECT_TRUE((a.segments[k].q_end.array() == b.segments[k].q_end.array()).all()) << k;
+        EXPECT_TRUE(sameBits(a.segments[k].null_fraction, b.segments[k].null_fraction)) << k;
+      }
+      for (const auto m : {&PlanResult::tf, &PlanResult::goal_error, &PlanResult::goal_error_norm, &PlanResult::null_fraction,
+                           &PlanResult::max_attitude_deviation, &PlanResult::max_base_displacement,
+                           &PlanResult::final_base_displacement, &PlanResult::max_angular_momentum,
+                           &PlanResult::max_linear_momentum, &PlanResult::max_quaternion_norm_error,
+                           &PlanResult::max_velocity_ratio})
+        EXPECT_TRUE(sameBits(a.*m, b.*m)) << a.*m << " " << b.*m;
+      EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
+      EXPECT_EQ(a.stats.steps, b.stats.steps);
+      EXPECT_TRUE(std::isnan(b.min_sigma_ratio));
+      if (tf_auto) {  // from the reference run, which computes every output
+        EXPECT_TRUE(sameBits(a.max_effort_ratio, b.max_effort_ratio));
+        EXPECT_TRUE(sameBits(a.shortest_tf_within_limits, b.shortest_tf_within_limits));
+      } else {
+        EXPECT_TRUE(std::isnan(b.max_effort_ratio) && std::isnan(b.shortest_tf_within_limits));
+      }
+    }
+  }
+  Discard none;
+  std::mt19937 rng(3);
+  const PlanConfig cfg = baseConfig(model, Case{"", RnsMode::PerArm, CouplingKind::Angular}, rng);
+  EXPECT_THROW(runPlan(model, cfg, &none, PlanOutputs::SummaryOnly), std::logic_error);
 }
 
 TEST(Plan, EmptyNullSpaceStopsAtOnce) {
