@@ -8,7 +8,7 @@
 //   paper:   1000 random +-1 rad pairs, Extended RNS (20 segments), per arm: the plans of
 //            experiments/sweeps/paper_random_pairs.yaml's most common kind
 //   trivial: 2000 cases whose goal is their start (the plan stops at once): machinery only
-// "direct" runs the same plans with runPlan in a loop over configurations made beforehand (no
+// "direct" runs the same plans (summary only, as a sweep's) with runPlan in a loop over configurations made beforehand (no
 // sweep: no checks, no journal, no table); "sweep" is runSweep with its journal, then
 // writeSweepFile. Printed: cases per second both ways, and the machinery's share of the plans'
 // time: on the paper sweep the time outside its cases against the sum of their own wall times
@@ -34,11 +34,6 @@ namespace {
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
 
-class Discard : public PlanSampleSink {
- public:
-  void sample(double, const VecX&, const ReactionlessSample&, int) override {}
-};
-
 struct Sweep {
   std::string file;
   SweepDefinition def;
@@ -62,9 +57,8 @@ double direct(const SweepCases& cases, const Model& model) {
     applyPlanValues(job, cases.values(i));
     configs.push_back(job.plan.resolvedFor(model));
   }
-  Discard none;
-  const auto t0 = Clock::now();
-  for (const PlanConfig& c : configs) static_cast<void>(runPlan(model, c, &none));
+  const auto t0 = Clock::now();  // summary only, as a sweep case
+  for (const PlanConfig& c : configs) static_cast<void>(runPlan(model, c, nullptr, PlanOutputs::SummaryOnly));
   return seconds(t0);
 }
 

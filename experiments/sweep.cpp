@@ -538,12 +538,6 @@ Model SweepCases::modelOf(long long i) const {
 
 namespace {
 
-// takes a plan's samples and keeps none: a sweep needs the summary only
-class NoSamples : public PlanSampleSink {
- public:
-  void sample(double, const VecX&, const ReactionlessSample&, int) override {}
-};
-
 // the plan configuration of case i, checked as `rnsim plan` checks its options
 // (validate false: checked before, by checkSweepCases; the check builds the planner ODE once
 // more, a quarter of a millisecond on the paper model, bench_sweep)
@@ -695,10 +689,12 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     const PlanConfig& cfg = job.plan;
     SimulateConfig sim;
     if (row.simulated) sim = caseSimulateConfig(cases, i);
-    NoSamples none;
     // simulated or kept: the samples are kept in memory (bounded by max_samples, as a plan's)
     const bool keep = !trajectory_path.empty();
-    const PlanResult r = runPlan(model, cfg, row.simulated || keep ? nullptr : &none);
+    // otherwise the summary only: the row's values bit for bit as a sampled run's, without
+    // evaluating every output at every sample (planning/planner.hpp, PlanOutputs)
+    const PlanResult r = runPlan(model, cfg, nullptr,
+                                 row.simulated || keep ? PlanOutputs::Samples : PlanOutputs::SummaryOnly);
     if (keep) {
       const std::lock_guard<std::mutex> g(fileLock());
       writePlanFile(trajectory_path, model, job, r);
