@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <deque>
 #include <iostream>
+#include <list>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -50,9 +51,55 @@ void sendText(int peer, int tag, const std::string& text) {
   check(MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, peer, tag, state.comm), "MPI_Send", peer);
 }
 
-void sendIndex(int peer, long long i) {
-  check(MPI_Send(&i, 1, MPI_LONG_LONG, peer, kCase, state.comm), "MPI_Send", peer);
-}
+// the messages of the sweep, sent without waiting: a blocking MPI_Send of even a short message
+// spins here until the receiver takes it (measured: 0.55 ms of CPU per row on average, up to a
+// poll period of the other side), CPU the rank's worker threads need. Each message is kept until
+// MPI has sent it; MPI keeps the order of the messages from one rank to another
+class Outbox {
+ public:
+  Outbox() = default;
+  Outbox(const Outbox&) = delete;
+  Outbox& operator=(const Outbox&) = delete;
+  ~Outbox() {  // only after an exception: cancel what is still pending
+    for (Message& m : pending_) {
+      MPI_Cancel(&m.request);
+      MPI_Request_free(&m.request);
+    }
+  }
+  void text(int peer, int tag, std::string text) {
+    Message& m = pending_.emplace_back();
+    m.text = std::move(text);
+    check(MPI_Isend(m.text.data(), static_cast<int>(m.text.size()), MPI_CHAR, peer, tag, state.comm, &m.request),
+          "MPI_Isend", peer);
+    progress();
+  }
+  void index(int peer, long long i) {
+    Message& m = pending_.emplace_back();
+    m.index = i;
+    check(MPI_Isend(&m.index, 1, MPI_LONG_LONG, peer, kCase, state.comm, &m.request), "MPI_Isend", peer);
+    progress();
+  }
+  // forgets the messages MPI has sent
+  void progress() {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      int done = 0;
+      check(MPI_Test(&it->request, &done, MPI_STATUS_IGNORE), "MPI_Test", -1);
+      it = done ? pending_.erase(it) : std::next(it);
+    }
+  }
+  // waits (sleeping) until every message is sent: the receivers take them all
+  void flush() {
+    for (progress(); !pending_.empty(); progress()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+
+ private:
+  struct Message {
+    std::string text;
+    long long index = 0;
+    MPI_Request request = MPI_REQUEST_NULL;
+  };
+  std::list<Message> pending_;  // stable addresses: MPI reads the buffers until sent
+};
 
 // the message found by a probe, as text (an empty one for the empty messages)
 std::string receiveText(const MPI_Status& probed) {
@@ -177,6 +224,7 @@ class RanksRemote final : public SweepRemote {
 
   void poll(const std::function<long long()>& take, const std::function<void(SweepRow&&)>& finish) override {
     agreeOnce();
+    out_.progress();
     MPI_Status st;
     for (int n = 0; n < 1000 && probe(MPI_ANY_SOURCE, st); ++n) {  // bounded: progress and snapshots go on
       const int r = st.MPI_SOURCE;
@@ -186,7 +234,7 @@ class RanksRemote final : public SweepRemote {
         case kRequest: {
           receiveText(st);
           const long long i = take();
-          sendIndex(r, i);
+          out_.index(r, i);
           if (i >= 0) {
             given.insert(i);
             ++outstanding_;
@@ -230,13 +278,14 @@ class RanksRemote final : public SweepRemote {
     stopped_ = true;
     agreeOnce();  // a sweep without a case to run (all in the journal) never polled
     if (!started_) return;
-    for (int r = 1; r < state.size; ++r) sendText(r, kStop, "");
+    for (int r = 1; r < state.size; ++r) out_.text(r, kStop, "");
     for (int r = 1; r < state.size; ++r)
       while (!bye_[static_cast<std::size_t>(r)]) {
         const MPI_Status st = waitFor(r);
         receiveText(st);
         if (st.MPI_TAG == kBye) bye_[static_cast<std::size_t>(r)] = true;
       }
+    out_.flush();  // the stops and the last answers: every rank takes them before it returns
   }
 
  private:
@@ -254,6 +303,7 @@ class RanksRemote final : public SweepRemote {
   }
 
   std::string identity_;                     // of rank 0's sweep
+  Outbox out_;
   std::vector<std::set<long long>> given_;  // per rank: the cases handed out, not yet finished
   std::vector<bool> bye_;
   long long outstanding_ = 0;
@@ -410,8 +460,8 @@ int runWorkerRank(const SweepCases& cases, const Model& model, int threads, cons
 #ifdef RNSIM_CHECK_MALLOC
   threads_here = 1;  // as runSweep: Eigen's no-malloc flag is process-wide
 #endif
-  bool bye_sent = false;
   try {
+    Outbox out;  // declared before the workers: their destructor joins the threads first
     RankWorkers workers(cases, model, threads_here, trajectories_dir);
     const std::size_t ahead = static_cast<std::size_t>(threads_here) + 2;  // cases in hand
     std::size_t asked = 0;  // requests not yet answered
@@ -431,18 +481,18 @@ int runWorkerRank(const SweepCases& cases, const Model& model, int threads, cons
       }
       if (stopped) break;
       RankWorkers::Taken t = workers.take();
-      for (const std::string& row : t.rows) sendText(0, kRow, row);
+      out.progress();
+      for (std::string& row : t.rows) out.text(0, kRow, std::move(row));
       if (!t.failure.empty()) {
-        sendText(0, kFail, t.failure);
+        out.text(0, kFail, t.failure);
         failed = true;
         break;
       }
       if (none_left && asked == 0 && t.held == 0) break;  // every row sent
-      for (; !none_left && t.held + asked < ahead; ++asked) sendText(0, kRequest, "");
+      for (; !none_left && t.held + asked < ahead; ++asked) out.text(0, kRequest, "");
     }
     workers.close();  // a stopped or failed rank's running cases finish, their rows dropped
-    sendText(0, kBye, "");
-    bye_sent = true;
+    out.text(0, kBye, "");
     while (!stopped) {  // rank 0's one stop; answers to requests before it are dropped
       const MPI_Status st = waitFor(0);
       if (st.MPI_TAG == kCase) receiveIndex(st);
@@ -451,11 +501,12 @@ int runWorkerRank(const SweepCases& cases, const Model& model, int threads, cons
         stopped = st.MPI_TAG == kStop;
       }
     }
+    out.flush();  // rank 0 takes every message up to the bye
     return failed ? 1 : 0;
   } catch (const std::exception& e) {
     // rank 0 cannot be told (or the protocol broke): say it here and end the job
-    std::fprintf(stderr, "rnsim: rank %d: %s%s\n", state.rank, e.what(), bye_sent ? "" : " (aborting the MPI job)");
-    if (!bye_sent) MPI_Abort(MPI_COMM_WORLD, 1);
+    std::fprintf(stderr, "rnsim: rank %d: %s (aborting the MPI job)\n", state.rank, e.what());
+    MPI_Abort(MPI_COMM_WORLD, 1);
     return 1;
   }
 }

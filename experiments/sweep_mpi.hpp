@@ -9,7 +9,8 @@
 /// SweepRemote; ranks > 0 run cases and send their rows back (sweepRowText). Only the main thread
 /// of each rank calls MPI (MPI_THREAD_FUNNELED).
 ///
-/// Messages, all on a duplicate of MPI_COMM_WORLD, between rank 0 and a rank r > 0:
+/// Messages, all on a duplicate of MPI_COMM_WORLD and sent with MPI_Isend (a blocking MPI_Send
+/// spins until the receiver takes the message), between rank 0 and a rank r > 0:
 ///   r -> 0  request   (empty)      give me a case; r keeps threads + 2 cases in hand (running,
 ///                                  queued, asked for), so that it never waits for an answer
 ///           row       (text)       a finished case, sweepRowText
