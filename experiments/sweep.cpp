@@ -511,12 +511,14 @@ Model SweepCases::modelOf(long long i) const {
         const std::string arm = x.key.substr(std::string("model.mount_offset.").size());
         // (the identity variations change nothing, so the case's model is the loaded one)
         if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) continue;
+        int joint = -1;  // found first: each edit finalises the model again (its arms replaced)
         for (const Arm& r : m.arms)
-          if (r.name == arm) {
-            Pose p = m.joint_placement[static_cast<std::size_t>(r.first_joint)];
-            p.p += Vec3(v[0], v[1], v[2]);
-            setJointPlacement(m, r.first_joint, p);
-          }
+          if (r.name == arm) joint = r.first_joint;
+        if (joint >= 0) {
+          Pose p = m.joint_placement[static_cast<std::size_t>(joint)];
+          p.p += Vec3(v[0], v[1], v[2]);
+          setJointPlacement(m, joint, p);
+        }
         continue;
       }
       if (v.size() != 1) throw InputError(where + ": expected one number, got " + std::to_string(v.size()));

@@ -40,6 +40,16 @@ WORKER_STRIDE = 10000                 # worker = 10000 rank + thread
 from checks import check, failures  # tests/scripts/checks.py
 
 
+TOTAL_CASES = 200  # of tests/cli/sweep_mpi.yaml
+
+
+def rnsim_lines(stderr):
+    """The lines of stderr that rnsim wrote: without hwloc's, which OpenMPI's hardware discovery
+    prints where /sys has no CPU topology (a container: "[hwloc/linux] failed to find sysfs cpu
+    topology directory, aborting linux discovery.")."""
+    return [ln for ln in stderr.splitlines() if ln.strip() and not ln.startswith("[hwloc/")]
+
+
 def run(cmd, timeout=120):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
 
@@ -133,8 +143,8 @@ def killed_run(cmd, out, victim, want):
         p.communicate()
         check(False, f"kill of rank {victim}: mpirun still running 60 s after the kill")
         return True
-    if not killed:
-        return False
+    if not killed or journal_rows(journal) >= TOTAL_CASES:
+        return False  # ended before it could be killed, or every case had run by the time the kill landed
     what = f"after the kill of rank {victim}"
     print(f"rank {victim} killed with SIGKILL: mpirun exit status {p.returncode}, "
           f"{journal_rows(journal)} rows in the journal, results file "
@@ -177,7 +187,7 @@ def main():
             return
         s = summary("mpirun", r)
         check(s.get("ranks") == 2 and s.get("cases") == 200, f"mpirun: summary {s}")
-        check("rnsim" not in r.stderr, f"mpirun: stderr {r.stderr!r}")
+        check(not any("rnsim" in ln for ln in rnsim_lines(r.stderr)), f"mpirun: stderr {r.stderr!r}")
         got, attrs, got_sweep = read(out)
         compare_tables("mpirun", got, want)
         for k in ("format", "format_version", "cases", "cases_done", "complete", "sweep_file"):
@@ -249,7 +259,7 @@ def main():
             with open(os.path.join(folder, "bad.yaml"), "w") as f:
                 f.write(text)
             r = run(cmd + ["sweep", os.path.join(folder, "bad.yaml"), "--out", os.path.join(folder, "bad.h5")])
-            said[how] = (r.returncode, r.stdout, [ln for ln in r.stderr.splitlines() if ln.strip()],
+            said[how] = (r.returncode, r.stdout, rnsim_lines(r.stderr),
                          sorted(os.listdir(folder)))
         check(said["threaded"][0] == 2 and len(said["threaded"][2]) == 1 and said["threaded"][1] == "",
               f"bad case, threaded: {said['threaded']}")
@@ -268,11 +278,11 @@ def main():
             for dry in ([], ["--dry-run"]):
                 r = run(two + ["-np", "1", rnsim, "sweep", os.path.join(folder, "good.yaml"), "--out", os.path.join(folder, "o.h5")] + dry
                         + [":", "-np", "1", rnsim, "sweep", os.path.join(folder, rank1), "--out", os.path.join(folder, "o.h5")] + dry)
-                lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+                lines = rnsim_lines(r.stderr)
                 check(r.returncode == 2 and len(lines) == 1 and lines[0].startswith(want_line) and r.stdout == "",
                       f"rank 1 reads {rank1}{' (dry run)' if dry else ''}: exit {r.returncode}, stderr {r.stderr!r}, stdout {r.stdout[:200]!r}")
         r = run(mpi + ["inspect", "--model", os.path.join(src, "models", "paper_dual6dof.urdf")])
-        lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+        lines = rnsim_lines(r.stderr)
         check(r.returncode == 2 and len(lines) == 1 and "only `rnsim sweep`" in lines[0] and r.stdout == "",
               f"inspect under mpirun -np 2: exit {r.returncode}, stderr {r.stderr!r}, stdout {r.stdout[:200]!r}")
     finally:
