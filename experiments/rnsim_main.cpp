@@ -489,6 +489,9 @@ int runSweepCommand(const SweepArgs& a) {
   }
   io::installSignalCleanup();
   const auto t0 = std::chrono::steady_clock::now();
+  // every case checked before anything is written (no journal for a sweep with a bad case)
+  checkSweepCases(cases, model);
+  run.cases_checked = true;
   if (a.o.force) ::unlink(journal_path.c_str());
   SweepJournal journal(journal_path, sweepIdentity(cases, base.model));
   // Ctrl-C: the running cases finish, the file is written, the journal kept. Not under mpirun with

@@ -754,7 +754,7 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
                                const std::function<void(const std::vector<SweepRow>&)>& snapshot,
                                SweepRemote* remote) {
   const long long N = cases.size();
-  checkSweepCases(cases, model);
+  if (!o.cases_checked) checkSweepCases(cases, model);
   std::vector<SweepRow> rows(static_cast<std::size_t>(N));
   // finished[i]: row i is final (set with release by its worker, read with acquire by the
   // snapshots); the journal's rows are finished from the start

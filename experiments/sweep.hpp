@@ -151,6 +151,8 @@ struct SweepOptions {
   /// whole before its row is journalled; a journalled case without its file runs again), and the
   /// complete results file copies them into /trajectories/I. Empty: no trajectories.
   std::string trajectories_dir;
+  /// the caller ran checkSweepCases already (runSweep checks every case first otherwise)
+  bool cases_checked = false;
 };
 
 /// Thrown by runSweep when a signal stopped it (SweepOptions::stop_on_signal): no case was being

@@ -517,6 +517,12 @@ TEST(CliSweep, DryRunRunAndBadFile) {
   std::ofstream(dir + "/bad.yaml") << "base:\n  model: " << kModel << "\nvary:\n  tf: [1, -2]\n";
   expectRejected("sweep " + dir + "/bad.yaml --out " + dir + "/bad.h5", "bad.yaml: key 'base': 'q0' is required (or vary it)");
   EXPECT_FALSE(exists(dir + "/bad.h5"));
+  // a bad case (found when every case is checked, before any runs): nothing written, no journal
+  std::ofstream(dir + "/badcase.yaml") << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  qf: [" << kQf
+                                       << "]\nvary:\n  tf: [1, -2]\n";
+  expectRejected("sweep " + dir + "/badcase.yaml --out " + dir + "/badcase.h5", "badcase.yaml: case 1: vary.tf");
+  EXPECT_FALSE(exists(dir + "/badcase.h5"));
+  EXPECT_FALSE(exists(dir + "/badcase.h5.journal"));
   expectRejected("sweep " + dir + "/small.yaml --out " + out, "exists: pass --force to replace it");
   expectRejected("sweep " + dir + "/small.yaml --out " + dir + "/t.h5 --threads -1", "--threads: must be in [0, 1024]");
   EXPECT_FALSE(exists(dir + "/t.h5"));
