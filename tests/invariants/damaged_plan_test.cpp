@@ -25,6 +25,7 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -726,7 +727,13 @@ int simulateKeepsItsContract(const std::string& plan, const std::string& out, in
   EXPECT_EQ(r.signal, 0) << r.err;
   EXPECT_TRUE(r.status == 0 || r.status == 2 || r.status == 3) << "exit " << r.status << ": " << r.err;
   if (r.status == 2) {
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    std::string said = r.err;
+#ifdef RNSIM_SANITIZE
+    // AddressSanitizer's own line when a damaged header's absurd allocation returns NULL
+    // (allocator_may_return_null, scripts/test-sanitize.sh) is not rnsim's
+    said = std::regex_replace(said, std::regex("==[0-9]+==WARNING: AddressSanitizer failed to allocate[^\n]*\n"), "");
+#endif
+    EXPECT_EQ(std::count(said.begin(), said.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(exists(out));
   } else if (r.status == 0 || r.status == 3) {
     EXPECT_TRUE(exists(out));
