@@ -29,6 +29,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -819,6 +820,14 @@ int main(int argc, char** argv) {
   if (mpi::ranks() > 1 && !*sweep) {
     std::cerr << "rnsim " << app.get_subcommands().front()->get_name() << ": started by mpirun with "
               << mpi::ranks() << " ranks; only `rnsim sweep` runs across MPI ranks (run it without mpirun, or with -np 1)\n";
+    return 2;
+  }
+#else
+  // a build without MPI started as several ranks would run the same sweep once per rank, all
+  // writing one output: refused (OMPI_COMM_WORLD_SIZE is set by OpenMPI's mpirun for each rank)
+  if (const char* size = std::getenv("OMPI_COMM_WORLD_SIZE"); size && std::atoi(size) > 1) {
+    std::cerr << "rnsim: started by mpirun with " << size << " ranks, but this rnsim is built without MPI "
+              << "(cmake -DRNSIM_MPI=ON with libopenmpi-dev); run it without mpirun\n";
     return 2;
   }
 #endif
