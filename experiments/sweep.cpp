@@ -764,7 +764,8 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   if (journal)
     for (const SweepRow& r : journal->recovered())
       if (r.index >= 0 && r.index < N && !finished[static_cast<std::size_t>(r.index)].load() &&
-          (o.trajectories_dir.empty() || ::access(sweepTrajectoryPath(o.trajectories_dir, r.index).c_str(), R_OK) == 0)) {
+          (o.trajectories_dir.empty() || !(r.exit_code == 0 || r.exit_code == 3) ||  // a plan that ran has its file
+           ::access(sweepTrajectoryPath(o.trajectories_dir, r.index).c_str(), R_OK) == 0)) {
         rows[static_cast<std::size_t>(r.index)] = r;
         finished[static_cast<std::size_t>(r.index)].store(1, std::memory_order_release);
         ++recovered;
@@ -1057,7 +1058,9 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
   if (!trajectories_dir.empty()) {
     if (complete) {
       h5::Group t = f.createGroup("trajectories");
-      for (const SweepRow& r : rows) t.copyGroup(h5::File::openReadOnly(sweepTrajectoryPath(trajectories_dir, r.index)), std::to_string(r.index));
+      for (const SweepRow& r : rows)  // a case whose plan failed (exit 1 or 2) has none
+        if (r.exit_code == 0 || r.exit_code == 3)
+          t.copyGroup(h5::File::openReadOnly(sweepTrajectoryPath(trajectories_dir, r.index)), std::to_string(r.index));
     } else {
       f.setAttribute("trajectories", "in " + trajectories_dir + " until the sweep is complete");
     }

@@ -148,7 +148,7 @@ struct SweepOptions {
   /// process as before (the temporary-file cleanup of experiments/io/temp_files.hpp)
   bool stop_on_signal = false;
   /// --keep-trajectories: each case's plan is written to DIR/case-I.h5 (plan file layout, written
-  /// whole before its row is journalled; a journalled case without its file runs again), and the
+  /// whole before its row is journalled; a journalled case without its file runs again; a case whose plan failed has none), and the
   /// complete results file copies them into /trajectories/I. Empty: no trajectories.
   std::string trajectories_dir;
   /// the caller ran checkSweepCases already (runSweep checks every case first otherwise)
