@@ -13,7 +13,6 @@ precision), then one line per figure written or skipped.
 
 import argparse
 import os
-import signal
 import sys
 import textwrap
 
@@ -23,6 +22,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from rnsim_h5script import BadFile, load_hdf5, one_line, parser_class, run_main, text  # noqa: E402
 
 np.seterr(all="ignore")  # huge values in a file are drawn as they are, without warnings
 
@@ -71,21 +72,7 @@ VECTORS = ("linear_momentum", "angular_momentum")  # (T, 3)
 SCALARS = ("attitude_deviation", "base_displacement")  # (T)
 
 
-class BadFile(Exception):
-    """The file cannot be read as an rnsim plan or simulation: one line, exit status 2."""
-
-
-class Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, not argparse's usage block
-        sys.stderr.write(f"{PROG}: {message} (see --help)\n")
-        sys.exit(2)
-
-
-def text(value):
-    """An HDF5 string (attribute or scalar dataset value) as str."""
-    if isinstance(value, np.ndarray) and value.shape == ():
-        value = value[()]
-    return value.decode("utf-8") if isinstance(value, bytes) else str(value)
+Parser = parser_class(PROG)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -143,10 +130,6 @@ class Reader:
         return text(ds.attrs["units"]) if "units" in ds.attrs else "no units given"
 
 
-def one_line(err):
-    return " ".join(str(err).split())
-
-
 def joint_columns(reader, path, model_kinds):
     """Per-joint dataset -> {kind: (column indices, unit text)} from joint_units and units."""
     ds = reader.dataset(path)
@@ -177,21 +160,7 @@ def joint_columns(reader, path, model_kinds):
 
 def load(path):
     """Everything the figures draw, checked; BadFile (one line) when the file is not usable."""
-    if not os.path.exists(path):
-        raise BadFile("no such file")
-    if os.path.isdir(path):
-        raise BadFile("is a directory, not a file")
-    try:
-        if not h5py.is_hdf5(path):
-            raise BadFile("not an HDF5 file")
-        f = h5py.File(path, "r")
-    except OSError as err:
-        raise BadFile(f"cannot open as HDF5 ({one_line(err)})") from None
-    with f:
-        try:
-            return load_open(f)
-        except (OSError, KeyError, ValueError, TypeError, RuntimeError, UnicodeDecodeError) as err:
-            raise BadFile(f"cannot be read as an rnsim file ({one_line(err)})") from None
+    return load_hdf5(path, load_open, "not an HDF5 file", "an rnsim file")
 
 
 def load_open(f):
@@ -460,13 +429,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    # SIGTERM / SIGHUP end the run through the cleanup of write_figures: no temporary file left
-    for sig in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, lambda signum, frame: sys.exit(128 + signum))
-    try:
-        sys.exit(main(sys.argv[1:]))
-    except KeyboardInterrupt:
-        sys.exit(130)
-    except BrokenPipeError:  # stdout closed early (| head): the figures are written
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(141)
+    run_main(main)  # SIGTERM / SIGHUP end the run through the cleanup of write_figures

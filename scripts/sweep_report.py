@@ -15,7 +15,6 @@ import argparse
 import math
 import os
 import re
-import signal
 import sys
 import textwrap
 
@@ -25,6 +24,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from rnsim_h5script import BadFile, load_hdf5, one_line, parser_class, run_main  # noqa: E402
+from rnsim_h5script import text as hdf5_text  # noqa: E402
 
 np.seterr(all="ignore")
 
@@ -75,29 +77,16 @@ FIGURE_HELP = [
 ]
 
 
-class BadFile(Exception):
-    """The file cannot be read as an rnsim sweep results file: one line, exit status 2."""
-
-
 class WriteError(Exception):
     """A figure or summary.md could not be drawn or written: one line, exit status 1."""
 
 
-class Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, not argparse's usage block
-        sys.stderr.write(f"{PROG}: {message} (see --help)\n")
-        sys.exit(2)
-
-
-def one_line(err):
-    return " ".join(str(err).split())
+Parser = parser_class(PROG)
 
 
 def text(value):
-    """An HDF5 string (attribute or scalar dataset value, str or bytes) as str."""
-    if isinstance(value, np.ndarray) and value.shape == ():
-        value = value[()]
-    return value.decode("utf-8", "replace") if isinstance(value, bytes) else str(value)
+    """An HDF5 string as str (invalid UTF-8 replaced: a label, not a key)."""
+    return hdf5_text(value, errors="replace")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -175,21 +164,8 @@ def vary_block(sweep_text):
 
 def load(path):
     """The sweep's attributes and columns, checked; BadFile (one line) when not usable."""
-    if not os.path.exists(path):
-        raise BadFile("no such file")
-    if os.path.isdir(path):
-        raise BadFile("is a directory, not a file")
-    try:
-        if not h5py.is_hdf5(path):
-            raise BadFile("not an HDF5 file, so not an rnsim sweep results file")
-        f = h5py.File(path, "r")
-    except OSError as err:
-        raise BadFile(f"cannot open as HDF5 ({one_line(err)})") from None
-    with f:
-        try:
-            return load_open(f)
-        except (OSError, KeyError, ValueError, TypeError, RuntimeError, UnicodeDecodeError) as err:
-            raise BadFile(f"cannot be read as an rnsim sweep file ({one_line(err)})") from None
+    return load_hdf5(path, load_open, "not an HDF5 file, so not an rnsim sweep results file",
+                     "an rnsim sweep file")
 
 
 def attribute_int(f, name):
@@ -840,13 +816,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    # SIGTERM / SIGHUP end the run through the cleanup of write_all: no temporary file left
-    for sig in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, lambda signum, frame: sys.exit(128 + signum))
-    try:
-        sys.exit(main(sys.argv[1:]))
-    except KeyboardInterrupt:
-        sys.exit(130)
-    except BrokenPipeError:  # stdout closed early (| head): the files are written
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(141)
+    run_main(main)  # SIGTERM / SIGHUP end the run through the cleanup of write_all
