@@ -15,14 +15,12 @@ dataset of the wrong shape. Prints one line per failed check; exit status 1 if a
 
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 
 import h5py
 import numpy as np
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 COMMON = ["joint_position.png", "joint_velocity.png", "base_motion.png", "momentum.png",
           "end_effector_paths.png"]
 SIMULATION_ONLY = ["joint_torque.png", "tracking_error.png"]
@@ -35,25 +33,7 @@ JOINT_FIGURE_UNITS = {
     "tracking_error.png": {"rad": "rad", "m": "m"},
 }
 
-from checks import check, failures  # tests/scripts/checks.py
-
-
-def run(cmd, **kw):
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, **kw)
-
-
-def listing(folder):
-    return sorted(os.path.relpath(os.path.join(d, f), folder)
-                  for d, _, files in os.walk(folder) for f in files)
-
-
-def is_complete_png(path):
-    if not os.path.isfile(path):
-        return False
-    with open(path, "rb") as fh:
-        data = fh.read()
-    return (len(data) > 64 and data.startswith(PNG_SIGNATURE) and data[12:16] == b"IHDR"
-            and data[-8:-4] == b"IEND")
+from checks import check, failures, is_complete_png, listing, run  # tests/scripts/checks.py
 
 
 def plot(script, h5, out=None):

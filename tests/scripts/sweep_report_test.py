@@ -20,14 +20,12 @@ line per failed check; exit status 1 if any failed.
 
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 
 import h5py
 import numpy as np
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 DISTRIBUTIONS = ["goal_error.png", "max_attitude_deviation.png", "max_base_displacement.png",
                  "max_angular_momentum.png", "wall_seconds.png", "rhs_evaluations.png"]
 ALWAYS = ["segments.png"] + DISTRIBUTIONS + ["summary.md"]
@@ -36,23 +34,7 @@ VARIED = ["success_rate_vs_max_segments.png", "success_rate_vs_rns.png",
           "success_rate_vs_goal_distance.png"]
 CATEGORICAL = ["max_segments", "rns"]  # the list axes of the small sweep; q0, qf are random
 
-from checks import check, failures  # tests/scripts/checks.py
-
-
-def run(cmd, **kw):
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, **kw)
-
-
-def listing(folder):
-    return sorted(os.path.relpath(os.path.join(d, f), folder)
-                  for d, _, files in os.walk(folder) for f in files)
-
-
-def is_complete_png(path):
-    with open(path, "rb") as fh:
-        data = fh.read()
-    return (len(data) > 64 and data.startswith(PNG_SIGNATURE) and data[12:16] == b"IHDR"
-            and data[-8:-4] == b"IEND")
+from checks import check, failures, is_complete_png, listing, run  # tests/scripts/checks.py
 
 
 def read_cases(h5):
