@@ -471,11 +471,12 @@ int runSweepCommand(const SweepArgs& a) {
   if (a.keep_trajectories) run.trajectories_dir = a.o.out + ".trajectories";  // MPI ranks > 0 write there too
   int ranks = 1;
   std::unique_ptr<SweepRemote> remote;  // rank 0's: the other MPI ranks
+  const std::string identity = sweepIdentity(cases, base.model);  // the journal's (and every rank's) name of the sweep
 #ifdef RNSIM_HAVE_MPI
   // under mpirun with more than one rank every rank has read and checked the files as above: rank
-  // 0 goes on to run the sweep and write (remote), the others run the cases it hands them
+  // 0 goes on to run the sweep and write (remote), the others run the cases it hands them; their
+  // identity must be rank 0's
   ranks = mpi::ranks();
-  const std::string identity = sweepIdentity(cases, base.model);  // the same on every rank, or refused
   if (const int status = mpi::startSweepRanks(cases, model, identity, run, remote); status >= 0) return status;
 #endif
   if (a.o.dry_run) {
@@ -494,7 +495,7 @@ int runSweepCommand(const SweepArgs& a) {
   checkSweepCases(cases, model);
   run.cases_checked = true;
   if (a.o.force) ::unlink(journal_path.c_str());
-  SweepJournal journal(journal_path, sweepIdentity(cases, base.model));
+  SweepJournal journal(journal_path, identity);
   // Ctrl-C: the running cases finish, the file is written, the journal kept. Not under mpirun with
   // more than one rank: mpirun forwards the signal to every rank and kills the job when one ends,
   // so rank 0 ends at once as before (its temporary file removed; the last snapshot and the
