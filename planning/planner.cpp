@@ -355,6 +355,11 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
     r.max_velocity_ratio = r0.max_velocity_ratio * scale;
     r.max_effort_ratio = r0.max_effort_ratio * scale * scale;
     r.shortest_tf_within_limits = r0.shortest_tf_within_limits;
+  } else if (outputs == PlanOutputs::SummaryOnly) {
+    // nothing limited moved (at the goal, frozen, singular start): both ratios are 0 in the
+    // reference as in a sampled run, and the summary-only run did not compute them (run.tf is ref.tf)
+    r.max_effort_ratio = r0.max_effort_ratio;
+    r.shortest_tf_within_limits = r0.shortest_tf_within_limits;
   }
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

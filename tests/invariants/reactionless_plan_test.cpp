@@ -323,11 +323,14 @@ TEST(Plan, SamplesAreThoseOfAFreshOdeAtTheSameState) {
 TEST(Plan, SummaryOnlyGivesTheSameSummaryBitForBit) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   for (const Case& c : {Case{"", RnsMode::PerArm, CouplingKind::Angular}, Case{"", RnsMode::Combined, CouplingKind::Full}}) {
-    for (const bool tf_auto : {false, true}) {
+    for (const bool tf_auto : {false, true})
+    for (const bool at_goal : {false, true}) {  // at the goal: nothing moves, the reference's ratios are 0
       std::mt19937 rng(3);
       PlanConfig cfg = baseConfig(model, c, rng);
       cfg.tf_auto = tf_auto;
-      SCOPED_TRACE(std::string(toString(c.rns)) + " " + toString(c.coupling) + (tf_auto ? ", tf auto" : ""));
+      if (at_goal) cfg.qf = cfg.q0;
+      SCOPED_TRACE(std::string(toString(c.rns)) + " " + toString(c.coupling) + (tf_auto ? ", tf auto" : "") +
+                   (at_goal ? ", at the goal" : ""));
       const PlanResult a = runPlan(model, cfg);
       const PlanResult b = runPlan(model, cfg, nullptr, PlanOutputs::SummaryOnly);
       EXPECT_TRUE(b.time.empty() && b.state.empty() && b.sample.empty() && b.sample_event.empty());
