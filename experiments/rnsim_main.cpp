@@ -501,8 +501,7 @@ int runSweepCommand(const SweepArgs& a) {
   // so rank 0 ends at once as before (its temporary file removed; the last snapshot and the
   // journal kept, from which the same command resumes)
   run.stop_on_signal = ranks == 1;
-  if (a.keep_trajectories) {  // the cases' plan files, until the results file holds them
-    run.trajectories_dir = a.o.out + ".trajectories";
+  if (a.keep_trajectories) {  // the cases' plan files (run.trajectories_dir), until the results file holds them
     if (a.o.force) removeTree(run.trajectories_dir);
     if (::mkdir(run.trajectories_dir.c_str(), 0755) != 0 && errno != EEXIST)
       throw IoError(run.trajectories_dir + ": cannot create the folder of the trajectories: " + std::strerror(errno));
