@@ -20,7 +20,7 @@ target_link_libraries(rnsim_integrators
   PUBLIC
     Eigen3::Eigen
     rnsim_options
-    SUNDIALS::cvode_shared
+    SUNDIALS::cvodes_shared
     SUNDIALS::ida_shared
     SUNDIALS::nvecserial_shared
     SUNDIALS::sunmatrixdense_shared

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <ida/ida.h>
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
