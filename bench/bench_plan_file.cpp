@@ -7,7 +7,10 @@
 //   empty  a file with only the root format attributes (create + commit: the fixed cost),
 //   model  a file with the root attributes and /model (writeModelGroup),
 //   file   the whole plan file (writePlanFile: /trajectory, root summary, /model, /config,
-//          /segments), what `rnsim plan` writes,
+//          /segments), what a sweep's --keep-trajectories writes: the number of samples is
+//          known, so /trajectory is contiguous,
+//   stream the same file with the samples streamed (PlanFileWriter fed sample by sample, as
+//          `rnsim plan` writes it while the plan runs: /trajectory chunked and growing),
 // each file written --files times per batch (the batch's median is kept) to a tmpfs
 // (/dev/shm, else /tmp; --dir=DIR for another). Prints the medians over the batches of the wall
 // time and of this thread's CPU time (which other work on a shared core does not inflate), the
@@ -127,7 +130,12 @@ int main(int argc, char** argv) {
     writeModelGroup(f, model);
     f.commit();
   };
-  Column plan, empty, model_only, file;
+  auto writeStreamed = [&] {
+    PlanFileWriter w(job.out, model);
+    for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
+    w.finish(model, job, r);
+  };
+  Column plan, empty, model_only, file, streamed;
   std::vector<double> ratio, cpu_ratio;
   for (int b = 0; b < batches; ++b) {
     PlanResult again;
@@ -136,6 +144,7 @@ int main(int argc, char** argv) {
     empty.add(perFile(files, writeEmpty));
     model_only.add(perFile(files, writeModelOnly));
     file.add(perFile(files, [&] { writePlanFile(job.out, model, job, r); }));
+    streamed.add(perFile(files, writeStreamed));
     ratio.push_back(file.wall.back() / plan.wall.back());
     cpu_ratio.push_back(file.cpu.back() / plan.cpu.back());
   }
@@ -153,6 +162,7 @@ int main(int argc, char** argv) {
   row("empty  file with the root format attributes only", empty);
   row("model  file with root attributes and /model", model_only);
   row("file   the whole plan file (writePlanFile)", file);
+  row("stream the same, samples streamed (PlanFileWriter)", streamed);
   std::printf("ratio file / plan (median of the per-batch ratios): wall %.3f, CPU %.3f\n", median(ratio),
               median(cpu_ratio));
   const double ms = median(file.wall);

@@ -157,10 +157,10 @@ std::string configToYaml(const PlanJob& job) {
   return os.str();
 }
 
-PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model)
+PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model, long long samples)
     : joints_(model.njoints),
       file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
-      rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size())),
+      rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size()), samples),
       sigma_(rows_.addSeries("coupling_min_singular_value", {}, "1")),
       event_(rows_.addSeries("sample_event", {}, "1", /*integers=*/true)) {
   trajectory_group_.setAttribute("sample_event_codes",
@@ -263,7 +263,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanJob& j
                    const PlanResult& r) {
   if (r.time.size() != static_cast<std::size_t>(r.samples))
     throw std::logic_error("writePlanFile: the result's samples were streamed, not kept (use PlanFileWriter)");
-  PlanFileWriter w(path, model);
+  PlanFileWriter w(path, model, static_cast<long long>(r.time.size()));
   for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
   w.finish(model, job, r);
 }

@@ -22,7 +22,10 @@ std::string configToYaml(const PlanJob& job);
 /// the temporary file is removed and nothing is left under path. Throws IoError naming the path.
 class PlanFileWriter : public PlanSampleSink {
  public:
-  PlanFileWriter(const std::string& path, const Model& model);
+  /// `samples`: how many samples will come, when known before the first (writePlanFile: the
+  /// /trajectory datasets are then contiguous, of exactly that size); by default unknown
+  /// (streamed: chunked datasets that grow).
+  PlanFileWriter(const std::string& path, const Model& model, long long samples = TrajectoryWriter::kStreamed);
   PlanFileWriter(const PlanFileWriter&) = delete;  // its series refer to its own members
   PlanFileWriter& operator=(const PlanFileWriter&) = delete;
   void sample(double t, const VecX& state, const ReactionlessSample& sample, int event) override;

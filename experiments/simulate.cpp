@@ -489,11 +489,11 @@ Model modelOfPlan(const PlanFile& plan, const std::string& source) {
   return model;
 }
 
-SimulationFileWriter::SimulationFileWriter(const std::string& path, const Model& model)
+SimulationFileWriter::SimulationFileWriter(const std::string& path, const Model& model, long long samples)
     : n_(model.njoints),
       file_(h5::File::create(path)),
       trajectory_group_(file_.createGroup("trajectory")),
-      rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size())),
+      rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size()), samples),
       torque_(rows_.addJointSeries("joint_torque", JointQuantity::Effort)),
       tracking_(rows_.addJointSeries("tracking_error", JointQuantity::Position)),
       energy_(rows_.addSeries("kinetic_energy", {}, "J")) {}
@@ -553,7 +553,7 @@ void writeSimulationFile(const std::string& path, const Model& model, const Plan
                          const SimulateConfig& c, const SimulateResult& r) {
   if (r.time.size() != static_cast<std::size_t>(r.samples))
     throw std::logic_error("writeSimulationFile: the result's samples were streamed, not kept (use SimulationFileWriter)");
-  SimulationFileWriter w(path, model);
+  SimulationFileWriter w(path, model, static_cast<long long>(r.time.size()));
   for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.accel[i], r.sample[i]);
   w.finish(model, plan, c, r);
 }

@@ -51,7 +51,8 @@ Model modelOfPlan(const PlanFile& plan, const std::string& source);
 /// name until finish() completes, removed when destroyed before.
 class SimulationFileWriter : public SimulationSampleSink {
  public:
-  SimulationFileWriter(const std::string& path, const Model& model);
+  /// `samples`: as PlanFileWriter's (known: contiguous /trajectory datasets of that size).
+  SimulationFileWriter(const std::string& path, const Model& model, long long samples = TrajectoryWriter::kStreamed);
   SimulationFileWriter(const SimulationFileWriter&) = delete;  // its series refer to its own members
   SimulationFileWriter& operator=(const SimulationFileWriter&) = delete;
   void sample(double t, const VecX& state, const VecX& accel, const FreeFloatingSample& sample) override;

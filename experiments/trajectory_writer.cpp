@@ -48,7 +48,9 @@ TrajectoryWriter::Series TrajectoryWriter::make(const std::string& name,
     std::size_t width = 1;
     for (std::size_t d : row_dims) width *= d;
     const std::size_t chunk_rows = std::clamp<std::size_t>(32768 / (8 * width), 64, 4096);
-    s.rows = group_.createAppendable(name, row_dims, units, chunk_rows, integers);
+    s.rows = fixed_rows_ >= 0
+                 ? group_.createFixedRows(name, row_dims, static_cast<std::size_t>(fixed_rows_), units, integers)
+                 : group_.createAppendable(name, row_dims, units, chunk_rows, integers);
   }
   return s;
 }
@@ -64,8 +66,10 @@ TrajectoryWriter::Series TrajectoryWriter::makeJoint(const std::string& name, Jo
   return s;
 }
 
-TrajectoryWriter::TrajectoryWriter(h5::Group& g, const std::vector<JointType>& joint_types, int end_effectors)
-    : group_(g), joint_types_(joint_types), end_effectors_(end_effectors), ee_row_(3 * end_effectors, 0.0) {
+TrajectoryWriter::TrajectoryWriter(h5::Group& g, const std::vector<JointType>& joint_types, int end_effectors,
+                                   long long rows)
+    : group_(g), joint_types_(joint_types), end_effectors_(end_effectors), fixed_rows_(rows),
+      ee_row_(3 * end_effectors, 0.0) {
   const std::size_t E = static_cast<std::size_t>(end_effectors);
   time_ = make("time", {}, "s");
   q_ = makeJoint("joint_position", JointQuantity::Position);

@@ -2,7 +2,8 @@
 /// \file trajectory_writer.hpp
 /// The one writer of the layout-v1 /trajectory block that plan and simulation files share
 /// (docs/hdf5-layout.md), streamed: every sample is appended to the file's datasets as it is
-/// produced, so memory does not depend on the number of samples. Plan and simulation writers add
+/// produced, so memory does not depend on the number of samples (given the number in advance, it
+/// buffers at most 1 MiB per dataset: h5::Group::createFixedRows). Plan and simulation writers add
 /// their own series (coupling_min_singular_value and sample_event; joint_torque, tracking_error
 /// and kinetic_energy) with addSeries and addJointSeries.
 #include <memory>
@@ -72,7 +73,13 @@ class TrajectoryWriter {
   /// as setJointUnits), base_position (T, 3), base_orientation (T, 4), attitude_deviation and
   /// base_displacement (T: from the first sample's pose), base_linear/angular_velocity,
   /// linear/angular_momentum (T, 3), end_effector_position (T, E, 3).
-  TrajectoryWriter(h5::Group& trajectory, const std::vector<JointType>& joint_types, int end_effectors);
+  /// `rows`: the number of samples when it is known before the first (a run kept in memory):
+  /// every series is then stored contiguous with exactly that many rows (h5::createFixedRows),
+  /// and exactly that many must be appended; kStreamed (unknown) stores them chunked, growing.
+  TrajectoryWriter(h5::Group& trajectory, const std::vector<JointType>& joint_types, int end_effectors,
+                   long long rows = kStreamed);
+  /// The number of rows is not known in advance: the series grow (chunked).
+  static constexpr long long kStreamed = -1;
   // it refers to its group and hands out references to its series: not copied, not moved
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
@@ -96,6 +103,7 @@ class TrajectoryWriter {
   h5::Group& group_;
   std::vector<JointType> joint_types_;
   int end_effectors_;
+  long long fixed_rows_;  ///< rows of every series, or kStreamed
   Series make(const std::string& name, const std::vector<std::size_t>& row_dims,
               const std::string& units, bool integers = false);
   Series makeJoint(const std::string& name, JointQuantity quantity);

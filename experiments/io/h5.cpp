@@ -53,6 +53,7 @@ struct FileState {
   Handle group_cpl;    // records no modification times
   Handle dataset_cpl;  // records no modification times
   Handle compact_cpl;  // as dataset_cpl, compact layout (kCompactBytes)
+  Handle chunked_cpl;  // as dataset_cpl, chunked (its chunk dimensions set per dataset), made on first use
   Handle transfer;     // type-conversion buffers of kTransferBytes (transferList)
   Handle utf8;         // the variable-length UTF-8 string type (vlenUtf8)
 
@@ -75,17 +76,19 @@ struct AppendState {
   Handle dset;                   // the dataset
   Handle file_space;             // its dataspace, kept at the dataset's extent
   Handle mem_space;              // the buffer as (chunk_rows, row_dims...), the file's rank
-  Handle transfer;               // transfer list, conversion buffers sized to the buffer
+  Handle transfer;               // integers: transfer list, conversion buffers sized to the buffer
   std::vector<hsize_t> dims;     // (rank) current extent
   std::vector<hsize_t> maxdims;  // (rank) H5S_UNLIMITED, row_dims...
   std::vector<hsize_t> start;    // (rank) hyperslab of the rows being written
   std::vector<hsize_t> count;    // (rank)
   std::vector<hsize_t> origin;   // (rank) zeros: the buffer's rows start at its first row
   hsize_t row_size = 0;          // doubles per row
-  hsize_t chunk_rows = 0;        // rows per chunk = rows in the buffer
+  hsize_t chunk_rows = 0;        // rows per chunk = rows in the buffer (fixed: rows in the buffer)
   hsize_t rows_written = 0;      // rows already in the file
   hsize_t rows_buffered = 0;     // rows waiting in buffer
-  std::vector<double> buffer;    // (chunk_rows * row_size)
+  bool fixed = false;            // createFixedRows: shape (fixed_rows, row_dims...), contiguous
+  hsize_t fixed_rows = 0;        // with fixed: the rows declared
+  std::unique_ptr<double[]> buffer;  // (chunk_rows * row_size), left uninitialised: only rows appended are written
   std::string failure;           // set once a flush failed: the message
 };
 
@@ -770,6 +773,10 @@ std::string directoryOf(const std::string& path) {
   return slash == 0 ? "/" : path.substr(0, slash);
 }
 
+/// The transfer list of a's writes: doubles are stored as they are in memory, so HDF5 allocates
+/// no conversion buffers for them and the default list serves.
+hid_t transferOf(const AppendState& a) { return a.transfer.get() >= 0 ? a.transfer.get() : H5P_DEFAULT; }
+
 /// Writes the buffered rows of `a`: grow the dataset and the cached file space, select the new
 /// rows, write them. Allocates nothing on success; a failure is remembered in a.failure.
 void flushRows(const FileState& fs, AppendState& a) {
@@ -779,11 +786,21 @@ void flushRows(const FileState& fs, AppendState& a) {
   if (!a.failure.empty()) throw IoError(a.failure);
   if (a.rows_buffered == 0) return;
   try {
-    a.dims[0] = a.rows_written + a.rows_buffered;
-    check(H5Dset_extent(a.dset.get(), a.dims.data()), fs.path, "extend dataset", a.path);
-    check(H5Sset_extent_simple(a.file_space.get(), static_cast<int>(a.dims.size()), a.dims.data(),
-                               a.maxdims.data()),
-          fs.path, "extend dataspace of", a.path);
+    if (a.fixed && a.rows_written == 0 && a.rows_buffered == a.fixed_rows) {
+      // the whole dataset from a buffer of its shape
+      check(H5Dwrite(a.dset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, transferOf(a), a.buffer.get()),
+            fs.path, "write rows of dataset", a.path);
+      a.rows_written = a.rows_buffered;
+      a.rows_buffered = 0;
+      return;
+    }
+    if (!a.fixed) {
+      a.dims[0] = a.rows_written + a.rows_buffered;
+      check(H5Dset_extent(a.dset.get(), a.dims.data()), fs.path, "extend dataset", a.path);
+      check(H5Sset_extent_simple(a.file_space.get(), static_cast<int>(a.dims.size()), a.dims.data(),
+                                 a.maxdims.data()),
+            fs.path, "extend dataspace of", a.path);
+    }
     a.start[0] = a.rows_written;
     a.count[0] = a.rows_buffered;
     check(H5Sselect_hyperslab(a.file_space.get(), H5S_SELECT_SET, a.start.data(), nullptr,
@@ -795,7 +812,7 @@ void flushRows(const FileState& fs, AppendState& a) {
                               a.count.data(), nullptr),
           fs.path, "select buffer of", a.path);
     check(H5Dwrite(a.dset.get(), H5T_NATIVE_DOUBLE, a.mem_space.get(), a.file_space.get(),
-                   a.transfer.get(), a.buffer.data()),
+                   transferOf(a), a.buffer.get()),
           fs.path, "write rows of dataset", a.path);
   } catch (const IoError& e) {
     a.failure = e.what();
@@ -803,6 +820,22 @@ void flushRows(const FileState& fs, AppendState& a) {
   }
   a.rows_written += a.rows_buffered;
   a.rows_buffered = 0;
+}
+
+/// With createFixedRows, "" when every declared row was appended, else what is missing.
+std::string missingRows(const AppendState& a) {
+  const hsize_t got = a.rows_written + a.rows_buffered;
+  if (!a.fixed || got == a.fixed_rows) return {};
+  return "only " + std::to_string(got) + " of its " + std::to_string(a.fixed_rows) + " rows were appended";
+}
+
+/// With createFixedRows, throws unless n more rows fit in the declared number.
+[[noreturn]] void tooManyRows(const FileState& fs, const AppendState& a) {
+  fail(fs.path, "append to", "dataset " + a.path,
+       "more rows than the " + std::to_string(a.fixed_rows) + " it was created with");
+}
+inline void checkRowsFit(const FileState& fs, const AppendState& a, hsize_t n) {
+  if (a.fixed && n > a.fixed_rows - (a.rows_written + a.rows_buffered)) tooManyRows(fs, a);
 }
 
 }  // namespace
@@ -927,12 +960,17 @@ void Object::writeAttribute(const std::string& name, hid_t file_type, hid_t mem_
   const std::string what = "attribute " + name + " of " + path_;
   const FileState& fs = writable("write", what);
   const Handle space = makeSpace(dims, fs.path, what);
-  // replace an attribute of the same name
-  if (check(H5Aexists(id_.get(), name.c_str()), fs.path, "query", what) > 0)
+  // replace an attribute of the same name (asked only when creating fails: most attributes are
+  // new, and the question costs a walk of the object's header)
+  Handle attr(H5Acreate2(id_.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT));
+  if (attr.get() < 0) {
+    const std::string create_error = hdf5Message();
+    if (check(H5Aexists(id_.get(), name.c_str()), fs.path, "query", what) <= 0)
+      fail(fs.path, "create", what, create_error);
     check(H5Adelete(id_.get(), name.c_str()), fs.path, "replace", what);
-  const Handle attr(
-      check(H5Acreate2(id_.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-            fs.path, "create", what));
+    attr.reset(check(H5Acreate2(id_.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                     fs.path, "create", what));
+  }
   // HDF5 wants a non-null buffer even for zero elements
   static const double none = 0;
   check(H5Awrite(attr.get(), mem_type, buf != nullptr ? buf : &none), fs.path, "write", what);
@@ -1126,6 +1164,9 @@ void AppendableDataset::detach() noexcept {
     // write what is buffered now; a failure is raised by commit()
     try {
       flush();
+      const std::string missing = missingRows(*impl_);
+      if (!missing.empty() && file_->deferred_error.empty())
+        file_->deferred_error = file_->path + ": cannot write dataset " + impl_->path + ": " + missing;
     } catch (const std::exception& e) {
       if (file_->deferred_error.empty()) {
         try {
@@ -1152,8 +1193,9 @@ void AppendableDataset::append(const double* row) {
   if (!impl_ || !file_) throw IoError("h5: cannot append to appendable dataset: empty object");
   AppendState& a = *impl_;
   if (!file_->open || !a.failure.empty()) flush();  // throws the reason
+  checkRowsFit(*file_, a, 1);
   std::copy(row, row + a.row_size,
-            a.buffer.begin() + static_cast<std::ptrdiff_t>(a.rows_buffered * a.row_size));
+            a.buffer.get() + a.rows_buffered * a.row_size);
   if (++a.rows_buffered == a.chunk_rows) flush();
 }
 
@@ -1161,11 +1203,12 @@ void AppendableDataset::appendRows(const double* rows, std::size_t n) {
   if (!impl_ || !file_) throw IoError("h5: cannot append to appendable dataset: empty object");
   AppendState& a = *impl_;
   if (!file_->open || !a.failure.empty()) flush();  // throws the reason
+  checkRowsFit(*file_, a, n);
   // fill the buffer chunk by chunk
   while (n > 0) {
     const hsize_t take = std::min<hsize_t>(n, a.chunk_rows - a.rows_buffered);
     std::copy(rows, rows + take * a.row_size,
-              a.buffer.begin() + static_cast<std::ptrdiff_t>(a.rows_buffered * a.row_size));
+              a.buffer.get() + a.rows_buffered * a.row_size);
     rows += take * a.row_size;
     n -= static_cast<std::size_t>(take);
     a.rows_buffered += take;
@@ -1350,14 +1393,32 @@ AppendableDataset Group::createAppendable(const std::string& name,
                                           const std::vector<std::size_t>& row_dims,
                                           const std::string& units, std::size_t chunk_rows,
                                           bool integers) {
+  return createRows(name, row_dims, units, chunk_rows, integers, -1);
+}
+
+AppendableDataset Group::createFixedRows(const std::string& name, const std::vector<std::size_t>& row_dims,
+                                         std::size_t rows, const std::string& units, bool integers) {
+  if (rows > static_cast<std::size_t>(std::numeric_limits<long long>::max()))
+    fail(file_ ? file_->path : std::string("h5"), "create", "dataset " + childPath(name), "too many rows");
+  return createRows(name, row_dims, units, 0, integers, static_cast<long long>(rows));
+}
+
+AppendableDataset Group::createRows(const std::string& name, const std::vector<std::size_t>& row_dims,
+                                    const std::string& units, std::size_t chunk_rows, bool integers,
+                                    long long fixed_rows) {
   const std::string path = childPath(name);
   const std::string what = "dataset " + path;
   FileState& fs = writable("create", what);
-  // sizes: rows of prod(row_dims) doubles, chunks of chunk_rows rows
-  if (chunk_rows == 0) fail(fs.path, "create", what, "chunk_rows must be positive");
+  const bool fixed = fixed_rows >= 0;
+  // sizes: rows of prod(row_dims) doubles, chunks (fixed: the buffer) of chunk_rows rows
   for (std::size_t d : row_dims)
     if (d == 0) fail(fs.path, "create", what, "row dimensions must be positive");
   const hsize_t row_size = elementCount(row_dims, fs.path, what);
+  if (fixed) {
+    const hsize_t fit = std::max<hsize_t>(1, kFixedRowsBufferBytes / sizeof(double) / row_size);
+    chunk_rows = static_cast<std::size_t>(std::clamp<hsize_t>(static_cast<hsize_t>(fixed_rows), 1, fit));
+  }
+  if (chunk_rows == 0) fail(fs.path, "create", what, "chunk_rows must be positive");
   if (row_size > std::numeric_limits<hsize_t>::max() / 8 / chunk_rows ||
       row_size * chunk_rows * sizeof(double) >= (hsize_t{1} << 32))
     fail(fs.path, "create", what, "a chunk of chunk_rows rows must be smaller than 4 GiB");
@@ -1366,31 +1427,42 @@ AppendableDataset Group::createAppendable(const std::string& name,
   a->path = path;
   a->row_size = row_size;
   a->chunk_rows = chunk_rows;
+  a->fixed = fixed;
+  a->fixed_rows = fixed ? static_cast<hsize_t>(fixed_rows) : 0;
   const std::size_t rank = row_dims.size() + 1;
   a->dims.assign(rank, 0);
   a->maxdims.assign(rank, 0);
   a->start.assign(rank, 0);
   a->count.assign(rank, 0);
   a->origin.assign(rank, 0);
-  a->maxdims[0] = H5S_UNLIMITED;
+  a->dims[0] = a->fixed_rows;
+  a->maxdims[0] = fixed ? a->fixed_rows : H5S_UNLIMITED;
   for (std::size_t k = 1; k < rank; ++k) a->dims[k] = a->maxdims[k] = a->count[k] = row_dims[k - 1];
   std::vector<hsize_t> chunk(a->dims);
   chunk[0] = chunk_rows;
-  a->buffer.assign(static_cast<std::size_t>(row_size * chunk_rows), 0.0);
+  a->buffer.reset(new double[static_cast<std::size_t>(row_size * chunk_rows)]);
 
-  // dataset of shape (0, row_dims...), chunked, growing along the first dimension
+  // appendable: shape (0, row_dims...), chunked, growing along the first dimension; fixed:
+  // shape (fixed_rows, row_dims...), contiguous
   a->file_space.reset(
       check(H5Screate_simple(static_cast<int>(rank), a->dims.data(), a->maxdims.data()), fs.path,
             "create dataspace for", what));
   a->mem_space.reset(check(H5Screate_simple(static_cast<int>(rank), chunk.data(), nullptr), fs.path,
                            "create dataspace for", what));
   const hid_t file_type = integers ? H5T_STD_I64LE : H5T_IEEE_F64LE;
-  a->transfer = transferList(static_cast<std::size_t>(row_size * chunk_rows * sizeof(double)), fs.path, what);
-  const Handle dcpl = untimedCpl(H5P_DATASET_CREATE, fs.path, what);
-  check(H5Pset_chunk(dcpl.get(), static_cast<int>(rank), chunk.data()), fs.path, "set chunking of",
-        what);
-  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), file_type, a->file_space.get(),
-                                 fs.link_cpl.get(), dcpl.get(), H5P_DEFAULT),
+  if (integers)
+    a->transfer = transferList(static_cast<std::size_t>(row_size * chunk_rows * sizeof(double)), fs.path, what);
+  // fixed: contiguous, or compact when small (as Group::writeDataset); appendable: chunked
+  hid_t dcpl = fs.dataset_cpl.get();
+  if (fixed && a->fixed_rows > 0 && a->fixed_rows * row_size <= kCompactBytes / sizeof(double)) {
+    dcpl = fs.compact_cpl.get();
+  } else if (!fixed) {
+    if (fs.chunked_cpl.get() < 0) fs.chunked_cpl = untimedCpl(H5P_DATASET_CREATE, fs.path, what);
+    check(H5Pset_chunk(fs.chunked_cpl.get(), static_cast<int>(rank), chunk.data()), fs.path, "set chunking of", what);
+    dcpl = fs.chunked_cpl.get();
+  }
+  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), file_type, a->file_space.get(), fs.link_cpl.get(),
+                                 dcpl, H5P_DEFAULT),
                       fs.path, "create", what));
   if (!units.empty()) {
     // a second reference to the same dataset, released by `view`
@@ -1450,9 +1522,14 @@ File File::create(const std::string& final_path) {
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), final_path, "create", what);
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), final_path, "create",
         what);
+  // no sieve buffer: each dataset write goes to the file at once, rather than being copied into
+  // a 64 KiB buffer first and written when the dataset closes (the same bytes; fewer copies)
+  check(H5Pset_sieve_buf_size(fapl.get(), 0), final_path, "create", what);
   const Handle fcpl = untimedCpl(H5P_FILE_CREATE, final_path, what);
   state->link_cpl = intermediateLcpl(final_path, what);
   state->group_cpl = untimedCpl(H5P_GROUP_CREATE, final_path, what);
+  check(H5Pset_local_heap_size_hint(state->group_cpl.get(), 1024), final_path, "create", what);
+  check(H5Pset_local_heap_size_hint(fcpl.get(), 1024), final_path, "create", what);
   state->dataset_cpl = untimedCpl(H5P_DATASET_CREATE, final_path, what);
   state->compact_cpl = untimedCpl(H5P_DATASET_CREATE, final_path, what);
   check(H5Pset_layout(state->compact_cpl.get(), H5D_COMPACT), final_path, "create", what);
@@ -1539,7 +1616,11 @@ void File::commit() {
   if (!fs.open) fail(fs.path, "commit", "file", "file already closed");
   if (!fs.writable) fail(fs.path, "commit", "file", "file is opened read-only");
   // buffered rows first, then any failure a destructor could not report
-  for (const auto& a : fs.appendables) flushRows(fs, *a);
+  for (const auto& a : fs.appendables) {
+    flushRows(fs, *a);
+    if (const std::string missing = missingRows(*a); !missing.empty())
+      fail(fs.path, "write", "dataset " + a->path, missing);
+  }
   if (!fs.deferred_error.empty()) throw IoError(fs.deferred_error);
   // close everything (children, then the file), then make the bytes durable and rename; a write
   // that failed during the close (the last metadata flush) is in fs.writes

@@ -201,7 +201,8 @@ class Dataset : public Object {
 };
 
 /// A dataset of shape (T, row_dims...) whose first dimension is unlimited, chunked with
-/// chunk_rows rows per chunk, grown one row at a time. Rows are buffered in memory and written a
+/// chunk_rows rows per chunk, grown one row at a time (Group::createAppendable); or of a number
+/// of rows T fixed at creation, contiguous, filled row by row (Group::createFixedRows). Rows are buffered in memory and written a
 /// whole chunk at a time (H5Dset_extent + one H5Dwrite); flush() writes a partial chunk, and
 /// File::commit() (or destroying this object) flushes what is left. Once created, append() and
 /// appendRows() allocate nothing: the row buffer and the file/memory dataspaces are reused.
@@ -291,6 +292,17 @@ class Group : public Object {
                                      const std::vector<std::size_t>& row_dims,
                                      const std::string& units = "", std::size_t chunk_rows = 256,
                                      bool integers = false);
+  /// As createAppendable, for a dataset whose number of rows is known when it is created (the
+  /// samples of a finished run kept in memory): shape (rows, row_dims...), fixed, stored
+  /// contiguous with exactly its size (no chunk index, no unfilled tail of a last chunk). Rows
+  /// are buffered (up to kFixedRowsBufferBytes) and written one buffer per H5Dwrite. Appending a
+  /// row beyond `rows` throws IoError, and so does File::commit() when fewer were appended.
+  /// Readers see the same array as an appendable dataset's (h5py: maxshape and chunks differ).
+  AppendableDataset createFixedRows(const std::string& name, const std::vector<std::size_t>& row_dims,
+                                    std::size_t rows, const std::string& units = "",
+                                    bool integers = false);
+  /// The row buffer of createFixedRows: at most this many bytes (and at least one row).
+  static constexpr std::size_t kFixedRowsBufferBytes = std::size_t{1} << 20;
 
   /// Reads a numeric dataset, converted to double, flattened row-major; its shape goes to *dims.
   /// Every read of a dataset first checks that the file holds its data: a shape larger than the
@@ -316,6 +328,10 @@ class Group : public Object {
   Dataset writeData(const std::string& name, hid_t file_type, hid_t mem_type,
                     const std::vector<std::size_t>* dims, const void* buf,
                     const std::string& units);
+  /// createAppendable (fixed_rows < 0) and createFixedRows (fixed_rows >= 0).
+  AppendableDataset createRows(const std::string& name, const std::vector<std::size_t>& row_dims,
+                               const std::string& units, std::size_t chunk_rows, bool integers,
+                               long long fixed_rows);
 };
 
 /// An HDF5 file: its root group plus the temp-then-rename life cycle.

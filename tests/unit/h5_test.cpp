@@ -613,6 +613,129 @@ TEST_F(H5Test, AppendableIntegersAreStoredAsIntegers) {
   EXPECT_EQ(H5Tget_size(t.get()), 8u);
 }
 
+// createFixedRows: the rows appended read back exactly as through createAppendable, in the
+// layout it promises (HDF5's own view: shape = maximum shape, contiguous, compact when small,
+// no chunks), also when more rows than its buffer holds are written in pieces; appending too
+// many rows or too few is an error that names the dataset, and nothing appears under the name.
+TEST_F(H5Test, FixedRowsEqualTheAppendableRowsAndAreContiguous) {
+  const std::string path = file("fixed.h5");
+  // more scalar rows than one buffer holds: written in three pieces
+  const std::size_t big_rows = 2 * (Group::kFixedRowsBufferBytes / sizeof(double)) + 5;
+  std::vector<double> big(big_rows);
+  for (std::size_t i = 0; i < big_rows; ++i) big[i] = 0.5 * static_cast<double>(i) - 7.0;
+  {
+    File f = File::create(path);
+    AppendableDataset grown = f.createAppendable("grown", {4}, "rad");
+    AppendableDataset fixed = f.createFixedRows("fixed", {4}, kRows, "rad");
+    AppendableDataset small = f.createFixedRows("small", {2, 3}, 5, "m");
+    AppendableDataset large = f.createFixedRows("large", {}, big_rows, "s");
+    AppendableDataset ints = f.createFixedRows("ints", {}, 4, "1", /*integers=*/true);
+    AppendableDataset none = f.createFixedRows("none", {3}, 0, "m");
+    double row[6];
+    for (int t = 0; t < kRows; ++t) {
+      trajectoryRow(t, row);
+      grown.append(row);
+      fixed.append(row);
+    }
+    for (int t = 0; t < 5; ++t) {
+      for (int k = 0; k < 6; ++k) row[k] = 10.0 * t + k;
+      small.append(row);
+    }
+    large.appendRows(big.data(), 3);  // blocks that straddle the buffer's end
+    large.appendRows(big.data() + 3, big_rows - 10);
+    large.appendRows(big.data() + big_rows - 7, 7);
+    for (const double v : {3.0, -1.0, 0.0, 4.0}) ints.append(&v);
+    EXPECT_EQ(fixed.rows(), static_cast<std::size_t>(kRows));
+    EXPECT_EQ(none.rows(), 0u);
+    f.commit();
+  }
+  {
+    const File f = File::openReadOnly(path);
+    std::vector<std::size_t> dims, grown_dims;
+    const std::vector<double> fixed = f.readDoubles("fixed", &dims);
+    EXPECT_EQ(bits(fixed), bits(f.readDoubles("grown", &grown_dims)));
+    EXPECT_EQ(dims, grown_dims);
+    EXPECT_EQ(dims, (std::vector<std::size_t>{kRows, 4}));
+    double row[4];
+    trajectoryRow(kRows - 1, row);
+    EXPECT_EQ(std::vector<double>(fixed.end() - 4, fixed.end()), std::vector<double>(row, row + 4));
+    const std::vector<double> small = f.readDoubles("small", &dims);
+    EXPECT_EQ(dims, (std::vector<std::size_t>{5, 2, 3}));
+    ASSERT_EQ(small.size(), 30u);
+    EXPECT_EQ(small[0], 0.0);
+    EXPECT_EQ(small[29], 45.0);
+    EXPECT_EQ(bits(f.readDoubles("large", &dims)), bits(big));
+    EXPECT_EQ(dims, std::vector<std::size_t>{big_rows});
+    EXPECT_EQ(f.readInts("ints"), (std::vector<long long>{3, -1, 0, 4}));
+    EXPECT_EQ(f.readDoubles("none", &dims).size(), 0u);
+    EXPECT_EQ(dims, (std::vector<std::size_t>{0, 3}));
+    EXPECT_EQ(f.openDataset("fixed").units(), "rad");
+  }
+  // the layout, as HDF5 itself reports it (the file closed above: HDF5 opens it again with other
+  // access properties)
+  const rnsim::h5::Handle fid(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  auto layout = [&](const char* name, std::vector<hsize_t>* maxdims) {
+    const rnsim::h5::Handle d(H5Dopen2(fid.get(), name, H5P_DEFAULT));
+    const rnsim::h5::Handle dcpl(H5Dget_create_plist(d.get()));
+    const rnsim::h5::Handle space(H5Dget_space(d.get()));
+    std::vector<hsize_t> cur(3, 0);
+    maxdims->assign(3, 0);
+    H5Sget_simple_extent_dims(space.get(), cur.data(), maxdims->data());
+    cur.resize(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
+    maxdims->resize(cur.size());
+    EXPECT_EQ(*maxdims, cur) << name;  // not extendible
+    return H5Pget_layout(dcpl.get());
+  };
+  std::vector<hsize_t> maxdims;
+  EXPECT_EQ(layout("fixed", &maxdims), H5D_CONTIGUOUS);
+  EXPECT_EQ(layout("large", &maxdims), H5D_CONTIGUOUS);
+  EXPECT_EQ(layout("small", &maxdims), H5D_COMPACT);  // 240 bytes: in the object header
+  EXPECT_EQ(layout("ints", &maxdims), H5D_COMPACT);
+  EXPECT_EQ(layout("none", &maxdims), H5D_CONTIGUOUS);
+  {
+    const rnsim::h5::Handle d(H5Dopen2(fid.get(), "grown", H5P_DEFAULT));
+    const rnsim::h5::Handle dcpl(H5Dget_create_plist(d.get()));
+    EXPECT_EQ(H5Pget_layout(dcpl.get()), H5D_CHUNKED);
+  }
+  // exactly the data: no unfilled chunk tail
+  const rnsim::h5::Handle d(H5Dopen2(fid.get(), "fixed", H5P_DEFAULT));
+  EXPECT_EQ(H5Dget_storage_size(d.get()), hsize_t{kRows} * 4 * sizeof(double));
+}
+
+TEST_F(H5Test, FixedRowsRefuseTooManyRowsAndTooFew) {
+  const std::string path = file("fixed_rows.h5");
+  {
+    File f = File::create(path);
+    AppendableDataset a = f.createFixedRows("trajectory/a", {2}, 3);
+    const double row[6] = {1, 2, 3, 4, 5, 6};
+    a.appendRows(row, 2);
+    std::string msg = ioErrorOf([&] { a.appendRows(row, 2); });
+    EXPECT_NE(msg.find("dataset /trajectory/a"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("more rows than the 3"), std::string::npos) << msg;
+    EXPECT_EQ(a.rows(), 2u);  // the refused rows were not taken
+    msg = ioErrorOf([&] { f.commit(); });  // 2 of 3 rows
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("only 2 of its 3 rows"), std::string::npos) << msg;
+    a.append(row);
+    msg = ioErrorOf([&] { a.append(row); });
+    EXPECT_NE(msg.find("more rows than the 3"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_TRUE(listing().empty());
+  // too few rows, and the dataset object destroyed before the commit: the commit still refuses
+  {
+    File f = File::create(path);
+    {
+      AppendableDataset a = f.createFixedRows("a", {}, 4);
+      const double v = 1.0;
+      a.append(&v);
+    }
+    const std::string msg = ioErrorOf([&] { f.commit(); });
+    EXPECT_NE(msg.find("dataset /a: only 1 of its 4 rows"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(fs::exists(path));
+}
+
 // Appending, counted with malloc (tests/support/alloc_counter.hpp; bench/README.md, "Allocations,
 // counted with malloc"): rnsim's code allocates nothing, HDF5 does, in H5Dwrite, and only while its
 // chunk cache fills and when the chunk index grows. Found with a gdb breakpoint on malloc inside
