@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include <cvodes/cvodes.h>
@@ -121,6 +122,20 @@ struct CvodeIntegrator::Impl {
   std::vector<double> dense_jac;                   // problem's dense Jacobian (n * n)
 
   std::vector<int> root_flags;  // CVodeGetRootInfo of the last RootFound (nroots)
+
+  // ---- roots once per step (options.roots_at_outputs false): CV_ONE_STEP, outputs from the
+  // interpolant; a root or stop time CVODE returned past the requested output is held until an
+  // advance reaches it ----
+  AdvanceStatus advanceStepwise(double tout, double* yout);
+  VectorPtr y_held;             // the state at t_held (n)
+  std::vector<int> held_flags;  // CVodeGetRootInfo of the held root (nroots)
+  double t_held = 0.0;
+  bool held = false;            // a root or the stop time is waiting at t_held
+  bool held_root = false;       // it is a root (else the stop time)
+  bool stepped = false;         // CVODE has stepped since the last reset (the interpolant exists)
+  bool rest_unchecked = false;  // a root was returned: CVODE has not yet searched the rest of its step
+  double direction = 1.0;       // of the integration since the last reset
+  double horizon = 0.0;         // setHorizon's time (NaN: none), CVODE's tout in one-step mode
 };
 
 CvodeIntegrator::Impl::Impl(OdeProblem& p, const IntegratorOptions& o)
@@ -170,8 +185,10 @@ CvodeIntegrator::Impl::Impl(OdeProblem& p, const IntegratorOptions& o)
   }
 
   // events and projection
+  if (!opt.roots_at_outputs) y_held.reset(checkPtr(N_VClone(y.get()), "N_VClone"));
   if (nroots > 0) {
     root_flags.assign(nroots, 0);
+    held_flags.assign(nroots, 0);
     check(CVodeRootInit(mem.get(), nroots, rootAdapter), "CVodeRootInit");
   }
   if (opt.projection) check(CVodeSetProjFn(mem.get(), projAdapter), "CVodeSetProjFn");
@@ -346,7 +363,11 @@ void CvodeIntegrator::reset(double t0, const double* y0) {
     std::fill(s.root_flags.begin(), s.root_flags.end(), 0);
   }
   s.run.restarted(t0);
+  s.held = s.stepped = s.rest_unchecked = false;
+  s.horizon = std::numeric_limits<double>::quiet_NaN();
 }
+
+void CvodeIntegrator::setHorizon(double t) { impl_->horizon = t; }
 
 void CvodeIntegrator::setStopTime(double tstop) { impl_->run.setStopTime(tstop); }
 
@@ -357,6 +378,11 @@ AdvanceStatus CvodeIntegrator::advance(double tout, double* y, double* t_reached
 
   // tout == the time of the held state: nothing to integrate; else CVode, callbacks through guard
   int flag = CV_SUCCESS;
+  if (!s.opt.roots_at_outputs && tout != s.run.lastTime()) {
+    const AdvanceStatus status = s.advanceStepwise(tout, y);
+    *t_reached = s.run.lastTime();
+    return status;
+  }
   if (tout != s.run.lastTime()) {
     flag = s.run.solve(tout, [&](sunrealtype* tret) {
       return CVode(s.mem.get(), tout, s.y.get(), tret, CV_NORMAL);
@@ -371,6 +397,63 @@ AdvanceStatus CvodeIntegrator::advance(double tout, double* y, double* t_reached
     return AdvanceStatus::RootFound;
   }
   return AdvanceStatus::ReachedTime;
+}
+
+AdvanceStatus CvodeIntegrator::Impl::advanceStepwise(double tout, double* yout) {
+  auto output = [&](N_Vector v, double t) {
+    std::copy(data(v), data(v) + n, yout);
+    run.setHeldTime(t);
+  };
+  long steps = 0;  // of this call, against max_steps as CV_NORMAL counts them
+  for (;;) {
+    // a root or the stop time found in the last step comes first once tout is at or past it
+    if (held && (tout - t_held) * direction >= 0.0) {
+      held = false;
+      output(y_held.get(), t_held);
+      if (!held_root) return AdvanceStatus::ReachedTime;
+      std::copy(held_flags.begin(), held_flags.end(), root_flags.begin());
+      rest_unchecked = true;
+      return AdvanceStatus::RootFound;
+    }
+    // tout inside the last step (and before any held root): interpolated, CVODE stays at tn
+    if (stepped && !rest_unchecked) {
+      sunrealtype tn = 0.0;
+      check(CVodeGetCurrentTime(mem.get(), &tn), "CVodeGetCurrentTime");
+      if ((tout - tn) * direction <= 0.0) {
+        check(CVodeGetDky(mem.get(), tout, 0, y.get()), "CVodeGetDky");
+        output(y.get(), tout);
+        return AdvanceStatus::ReachedTime;
+      }
+      if (steps >= opt.max_steps) {
+        std::ostringstream os;
+        os.precision(17);
+        os << "At t = " << tn << ", mxstep steps taken before reaching tout.";
+        detail::throwSolveFailure("CVode", "CV_TOO_MUCH_WORK", tn, os.str().c_str(), guard, false);
+      }
+    }
+    if (!stepped) direction = tout >= run.lastTime() ? 1.0 : -1.0;
+    // one step (or, after a returned root, the search of the rest of its step: no new step). In
+    // one-step mode CVODE uses its tout only at the first step after a reset, for the direction
+    // and the first step's size: the horizon, when one lies ahead in the same direction
+    const bool toward_horizon = std::isfinite(horizon) && (horizon - run.lastTime()) * direction > 0.0;
+    const double target = toward_horizon ? horizon : tout;
+    long nst0 = 0, nst1 = 0;
+    check(CVodeGetNumSteps(mem.get(), &nst0), "CVodeGetNumSteps");
+    const int flag = run.solve(tout, [&](sunrealtype* tret) {
+      return CVode(mem.get(), target, y.get(), tret, CV_ONE_STEP);
+    });
+    check(CVodeGetNumSteps(mem.get(), &nst1), "CVodeGetNumSteps");
+    steps += nst1 >= nst0 ? nst1 - nst0 : nst1;  // ReInit zeroes the count at the first step
+    stepped = true;
+    rest_unchecked = false;
+    if (flag == CV_ROOT_RETURN || flag == CV_TSTOP_RETURN) {
+      held = true;
+      held_root = flag == CV_ROOT_RETURN;
+      t_held = run.lastTime();
+      N_VScale(1.0, y.get(), y_held.get());
+      if (held_root) check(CVodeGetRootInfo(mem.get(), held_flags.data()), "CVodeGetRootInfo");
+    }
+  }
 }
 
 void CvodeIntegrator::rootInfo(int* flags) const {

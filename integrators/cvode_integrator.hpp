@@ -32,6 +32,7 @@ class CvodeIntegrator final : public Integrator {
 
   void reset(double t0, const double* y0) override;
   void setStopTime(double tstop) override;
+  void setHorizon(double t) override;
   AdvanceStatus advance(double tout, double* y, double* t_reached) override;
   void rootInfo(int* flags) const override;
   IntegratorStats stats() const override;

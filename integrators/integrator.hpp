@@ -89,6 +89,13 @@ struct IntegratorOptions {
   /// CVODE's vector arithmetic through rnsim's optimised kernels (serial_kernels.hpp), which
   /// give bit-identical results; false: SUNDIALS' own serial kernels (for comparison)
   bool fast_vector_kernels = true;
+  /// CVODE: also evaluate the root functions at every output time (CV_NORMAL, where an output
+  /// inside a step splits that step's root search). false: once per internal step (CV_ONE_STEP,
+  /// outputs interpolated with CVodeGetDky), so the steps, the roots found and their times do not
+  /// depend on the output times (a root located in a step moves only by rounding); a root
+  /// function that changes sign twice inside one step is missed. The fixed-step methods always
+  /// check once per step.
+  bool roots_at_outputs = true;
 };
 
 /// "adams", "bdf", "rk4", "euler" or "ida".
@@ -188,6 +195,12 @@ class Integrator {
   /// No internal step goes past tstop (CVodeSetStopTime); +inf removes the stop time. The stop
   /// time is one-shot: once advance() has returned at tstop it is cleared.
   virtual void setStopTime(double tstop) = 0;
+
+  /// CVODE with options.roots_at_outputs false: the first step after reset() is estimated for an
+  /// integration toward t (CVODE bounds it by a tenth of the distance), not toward the first tout,
+  /// so that it does not depend on the output times either. reset() clears it (then the first
+  /// tout is used). The other integrators ignore it.
+  virtual void setHorizon(double /*t*/) {}
 
   /// Advances toward tout (CVODE's CV_NORMAL task). On return y (dim n) holds the state at
   /// *t_reached, which is tout (interpolated when the internal step went past it), the root time

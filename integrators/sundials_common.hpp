@@ -147,6 +147,8 @@ class SolverRun {
   bool started() const { return started_; }
   /// Time of the state the wrapper holds (the last output, or t0).
   double lastTime() const { return t_last_; }
+  /// The wrapper now holds the state at t (an interpolated output, a root found earlier).
+  void setHeldTime(double t) { t_last_ = t; }
   /// The linear-solver (and projection) counters still belong to the run before the last reset.
   bool countersStale() const { return counters_stale_; }
   /// Totals of the runs before the last reset.

@@ -443,8 +443,13 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     record(0.0, event);
   }
 
+  // roots are checked once per step, not also at each grid time: the steps, the events and their
+  // times are then those of any sample_dt (and of a summary-only run), the grid samples
+  // interpolated within the steps
+  IntegratorOptions stepping = cfg.integrator;
+  stepping.roots_at_outputs = false;
   std::unique_ptr<Integrator> integ;
-  if (res.stop_reason == StopReason::None) integ = makeIntegrator(problem, cfg.integrator);
+  if (res.stop_reason == StopReason::None) integ = makeIntegrator(problem, stepping);
   double t = 0.0;
   long grid = 1;  // next grid sample index: t = grid * sample_dt
   IntegratorStats before;
@@ -455,6 +460,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     seg.error_start = maxAbsError(y.tail(n), goal);
     ode.setSegment(t, cfg.tf, y.tail(n), goal);
     integ->reset(t, y.data());
+    integ->setHorizon(t + cfg.tf);  // the first step sized for the segment, not the first sample
     StopReason event = StopReason::None;
     while (event == StopReason::None) {
       const double tgrid = grid * cfg.sample_dt;

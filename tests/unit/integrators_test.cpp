@@ -3,6 +3,7 @@
 // sparse Jacobian against an analytic one, and heap allocation in the stepping loop (none but
 // SUNDIALS' dense difference-quotient Jacobian, counted with malloc). IDA is
 // tested on an oscillator written as a semi-explicit index-1 DAE.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -292,6 +293,7 @@ struct AdaptiveCase {
   Method method;
   NonlinearSolverKind nonlinear;
   LinearSolverKind linear;
+  bool roots_at_outputs = true;  // false: CV_ONE_STEP, roots once per step, outputs interpolated
 };
 
 const AdaptiveCase kAdaptiveCases[] = {
@@ -299,12 +301,17 @@ const AdaptiveCase kAdaptiveCases[] = {
     {"bdf_newton_dense", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::Dense},
     {"bdf_newton_klu", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::KLU},
     {"adams_fixedpoint", Method::Adams, NonlinearSolverKind::FixedPoint, LinearSolverKind::Dense},
+    {"adams_newton_dense_stepwise", Method::Adams, NonlinearSolverKind::Newton, LinearSolverKind::Dense, false},
+    {"bdf_newton_klu_stepwise", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::KLU, false},
+    {"adams_fixedpoint_stepwise", Method::Adams, NonlinearSolverKind::FixedPoint, LinearSolverKind::Dense, false},
 };
 
 class Cvode : public ::testing::TestWithParam<AdaptiveCase> {
  protected:
   IntegratorOptions opts() const {
-    return adaptive(GetParam().method, GetParam().nonlinear, GetParam().linear);
+    IntegratorOptions o = adaptive(GetParam().method, GetParam().nonlinear, GetParam().linear);
+    o.roots_at_outputs = GetParam().roots_at_outputs;
+    return o;
   }
 };
 
@@ -474,10 +481,14 @@ TEST_P(Cvode, ExceptionFromRhsPropagates) {
 
 // ---- CVODE specifics ----
 
-TEST(CvodeErrors, TooMuchWorkNamesFlagAndCvodeMessageSilently) {
+// max_steps = 5 toward t = 100: CVODE's CV_TOO_MUCH_WORK with its own message, nothing on
+// stderr, after exactly the five steps (also when roots are checked once per step, CV_ONE_STEP,
+// where the wrapper counts the steps of one advance)
+void expectTooMuchWorkAfterFiveSteps(bool roots_at_outputs) {
   Decay p;
   IntegratorOptions o = adaptive(Method::Adams);
   o.max_steps = 5;
+  o.roots_at_outputs = roots_at_outputs;
   auto integ = makeIntegrator(p, o);
   double y = 1.0, t = 0.0;
   integ->reset(0.0, &y);
@@ -491,6 +502,94 @@ TEST(CvodeErrors, TooMuchWorkNamesFlagAndCvodeMessageSilently) {
     EXPECT_NE(what.find("mxstep"), std::string::npos) << what;  // CVODE's own message
   }
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(integ->stats().steps, 5);
+}
+
+TEST(CvodeErrors, TooMuchWorkNamesFlagAndCvodeMessageSilently) { expectTooMuchWorkAfterFiveSteps(true); }
+
+TEST(CvodeErrors, TooMuchWorkOncePerStepToo) { expectTooMuchWorkAfterFiveSteps(false); }
+
+// the roots (time, state, direction) and the step count of the Oscillator with two root
+// functions from 0 to 7, with outputs every `every` (0: none), the first step sized for t = 7
+struct RootRun {
+  std::vector<double> t, x, v;
+  std::vector<int> f0, f1;
+  long steps = 0, root_evals = 0;
+  double max_output_error = 0.0;
+};
+RootRun rootsWithOutputs(bool roots_at_outputs, double every) {
+  Oscillator p(2);
+  IntegratorOptions o = adaptive(Method::Adams, NonlinearSolverKind::FixedPoint);
+  o.roots_at_outputs = roots_at_outputs;
+  auto integ = makeIntegrator(p, o);
+  double y[2] = {1.0, 0.0}, t = 0.0;
+  integ->reset(0.0, y);
+  integ->setHorizon(7.0);
+  RootRun r;
+  int k = 1;
+  while (t < 7.0) {
+    const double tout = every > 0.0 ? std::min(7.0, k * every) : 7.0;
+    if (integ->advance(tout, y, &t) == AdvanceStatus::ReachedTime) {
+      r.max_output_error = std::max({r.max_output_error, std::abs(y[0] - std::cos(t)), std::abs(y[1] + std::sin(t))});
+      ++k;
+      continue;
+    }
+    int f[2];
+    integ->rootInfo(f);
+    r.t.push_back(t);
+    r.x.push_back(y[0]);
+    r.v.push_back(y[1]);
+    r.f0.push_back(f[0]);
+    r.f1.push_back(f[1]);
+  }
+  r.steps = integ->stats().steps;
+  r.root_evals = integ->stats().root_evals;
+  return r;
+}
+
+TEST(CvodeStepwise, RootsAndStepsDoNotDependOnTheOutputTimes) {
+  const RootRun none = rootsWithOutputs(false, 0.0), dense = rootsWithOutputs(false, 0.01);
+  ASSERT_EQ(none.t.size(), 4u);
+  // the same steps and the same roots to the bit, with no outputs or 700 of them
+  EXPECT_EQ(dense.steps, none.steps);
+  EXPECT_EQ(dense.root_evals, none.root_evals);
+  EXPECT_EQ(dense.t, none.t);
+  EXPECT_EQ(dense.x, none.x);
+  EXPECT_EQ(dense.v, none.v);
+  EXPECT_EQ(dense.f0, none.f0);
+  EXPECT_EQ(dense.f1, none.f1);
+  // the roots where they are, and the interpolated outputs on the solution (rtol 1e-10)
+  const double times[4] = {kPi / 2, kPi, 3 * kPi / 2, 2 * kPi};
+  for (int r = 0; r < 4; ++r) EXPECT_NEAR(none.t[r], times[r], 1e-9) << r;
+  EXPECT_LT(dense.max_output_error, 1e-8);
+  // CV_NORMAL evaluates the roots at every output time as well (and sizes its first step for the
+  // first output, so its path differs by the integration error)
+  const RootRun normal = rootsWithOutputs(true, 0.01);
+  EXPECT_GT(normal.root_evals, dense.root_evals + 600);
+  ASSERT_EQ(normal.t.size(), 4u);
+  for (int r = 0; r < 4; ++r) EXPECT_NEAR(normal.t[r], times[r], 1e-9) << r;
+}
+
+TEST(CvodeStepwise, TheHorizonSizesTheFirstStepNotTheFirstOutput) {
+  // CVODE bounds its first step by a tenth of the distance to the tout of its first call: the
+  // first output (0.01 s) without a horizon, the horizon (10 s) with one. At rtol 1e-3 the
+  // accuracy allows a first step of about 0.02 s, so the horizon's run passes 0.01 in fewer steps
+  auto steps = [](bool horizon) {
+    Decay p;
+    IntegratorOptions o = adaptive(Method::Adams);
+    o.rtol = 1e-3;
+    o.atol = 1e-6;
+    o.roots_at_outputs = false;
+    auto integ = makeIntegrator(p, o);
+    double y = 1.0, t = 0.0;
+    integ->reset(0.0, &y);
+    if (horizon) integ->setHorizon(10.0);
+    integ->advance(0.01, &y, &t);
+    EXPECT_EQ(t, 0.01);
+    EXPECT_NEAR(y, std::exp(-0.01), 1e-3);  // rtol 1e-3
+    return integ->stats().steps;
+  };
+  EXPECT_LT(steps(true), steps(false));
 }
 
 TEST(CvodeErrors, ExceptionFromJacobianPropagates) {
