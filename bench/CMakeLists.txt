@@ -69,3 +69,9 @@ target_link_libraries(bench_coupling PRIVATE rnsim::engine benchmark::benchmark 
 if(RNSIM_BUILD_TESTS)
   add_test(NAME bench_coupling_no_allocation COMMAND bench_coupling --rnsim_check_allocations)
 endif()
+
+# bench_shooting: the shooting method (planning/shooting.hpp) on the paper model
+add_executable(bench_shooting bench_shooting.cpp)
+target_include_directories(bench_shooting PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_shooting PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_shooting PRIVATE rnsim_cli rnsim_warnings)

@@ -69,6 +69,11 @@ class PlannerReference : public JointReference {
                   const Eigen::Ref<const VecX>& goal) {
     ode_.setSegment(t_start, tf, theta_start, goal);
   }
+  /// Starts a shooting plan's segment: its polynomial drive (ReactionlessOde::setSegmentModes).
+  void setSegmentModes(double t_start, double tf, const Eigen::Ref<const MatX>& coefficients,
+                       const Eigen::Ref<const VecX>& goal) {
+    ode_.setSegmentModes(t_start, tf, coefficients, goal);
+  }
   void evaluate(double t, const double* x, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
                 Eigen::Ref<VecX> qdd) override {
     y_.tail(numStates()) = Eigen::Map<const VecX>(x, numStates());

@@ -23,6 +23,7 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       delta_(VecX::Zero(model.njoints)),
       goal_(VecX::Zero(model.njoints)),
       drive_(VecX::Zero(model.njoints)),
+      drive_rate_(VecX::Zero(model.njoints)),
       limit_centre_(VecX::Zero(model.njoints)),
       limit_inner_(VecX::Zero(model.njoints)),
       limit_band_(VecX::Zero(model.njoints)),
@@ -44,8 +45,39 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
   }
 }
 
-void ReactionlessOde::drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const {
-  out = delta_;
+namespace {
+// Legendre polynomials at x: P_0 = 1, P_1 = x, (k+1) P_{k+1} = (2k+1) x P_k - k P_{k-1}, and their
+// derivatives P'_{k+1} = P'_{k-1} + (2k+1) P_k; f(k, P_k, P'_k) for k = 0..K
+template <class F>
+void forEachLegendre(int K, double x, F f) {
+  double p_prev = 0.0, p = 1.0, d_prev = 0.0, d = 0.0;
+  for (int k = 0; k <= K; ++k) {
+    f(k, p, d);
+    const double p_next = ((2.0 * k + 1.0) * x * p - k * p_prev) / (k + 1.0);
+    const double d_next = d_prev + (2.0 * k + 1.0) * p;
+    p_prev = p;
+    p = p_next;
+    d_prev = d;
+    d = d_next;
+  }
+}
+}  // namespace
+
+double ReactionlessOde::legendre(int k, double x) {
+  double v = 0.0;
+  forEachLegendre(k, x, [&](int i, double p, double) {
+    if (i == k) v = p;
+  });
+  return v;
+}
+
+void ReactionlessOde::drive(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const {
+  if (modes_ == 0) {
+    out = delta_;
+  } else {
+    out.setZero();
+    forEachLegendre(modes_ - 1, 2.0 * s - 1.0, [&](int k, double p, double) { out += p * coefficients_.col(k); });
+  }
   if (!(options_.limit_gain > 0.0)) return;
   // the gradient in the independent coordinates, T^T grad U: a follower's term goes to its
   // leader, times the multiplier (its own entry is not used: its rate follows the leader's)
@@ -73,6 +105,29 @@ void ReactionlessOde::setSegment(double t_start, double tf, const Eigen::Ref<con
   tf_ = tf;
   delta_ = goal - start;
   goal_ = goal;
+  modes_ = 0;
+}
+
+void ReactionlessOde::setSegmentModes(double t_start, double tf, const Eigen::Ref<const MatX>& coefficients,
+                                      const Eigen::Ref<const VecX>& goal) {
+  RNSIM_CHECK_SIZE(coefficients.rows(), model_.njoints, "segment coefficients (rows)");
+  RNSIM_CHECK_SIZE(goal.size(), model_.njoints, "goal angles");
+  if (coefficients.cols() < 1) throw InputError("segment coefficients: at least one mode");
+  if (!(tf > 0.0)) throw InputError("tf: must be > 0");
+  if (!coefficients.allFinite()) throw InputError("segment coefficients: must be finite");
+  t_start_ = t_start;
+  tf_ = tf;
+  goal_ = goal;
+  coefficients_ = coefficients;
+  modes_ = static_cast<int>(coefficients.cols());
+}
+
+void ReactionlessOde::driveRate(double s, Eigen::Ref<VecX> out) const {
+  out.setZero();
+  if (modes_ == 0) return;
+  // d/dt sum_k c_k P_k(2s - 1) = (2 / tf) sum_k c_k P'_k(2s - 1)
+  forEachLegendre(modes_ - 1, 2.0 * s - 1.0,
+                  [&](int k, double, double d) { out += (2.0 * d / tf_) * coefficients_.col(k); });
 }
 
 void ReactionlessOde::desiredRates(double t, const Eigen::Ref<const VecX>& theta,
@@ -81,7 +136,7 @@ void ReactionlessOde::desiredRates(double t, const Eigen::Ref<const VecX>& theta
   // (without the limit term)
   const double s = (t - t_start_) / tf_;
   const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_;
-  drive(theta, zeta_dot);
+  drive(s, theta, zeta_dot);
   zeta_dot *= g;
 }
 
@@ -101,12 +156,19 @@ void ReactionlessOde::kinematicsAt(const Eigen::Ref<const VecX>& theta) {
 void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) {
   // kinematics in base axes with the base at the origin: the joint law ignores the base pose
   kinematicsAt(theta);
-  drive(theta, drive_);
   const double s = (t - t_start_) / tf_;
+  drive(s, theta, drive_);
   zeta_dot_ = ((s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_) * drive_;
   report_ = projectReactionNullSpace(model_, ws_, rws_, zeta_dot_, theta_dot_);
   // base twist in base axes from zero total momentum
   twist_b_ = zeroMomentumBaseTwist(model_, ws_, theta_dot_);
+}
+
+RnsReport ReactionlessOde::project(const Eigen::Ref<const VecX>& theta, const Eigen::Ref<const VecX>& zeta_dot,
+                                   Eigen::Ref<VecX> theta_dot) {
+  RNSIM_CHECK_SIZE(theta.size(), model_.njoints, "joint angles");
+  kinematicsAt(theta);
+  return projectReactionNullSpace(model_, ws_, rws_, zeta_dot, theta_dot);
 }
 
 RnsReport ReactionlessOde::rates(double t, const double* y, double* ydot) {
@@ -176,8 +238,11 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
     return options_.limit_gain > 0.0 && limit_band_[j] > 0.0 &&
            std::abs(theta[j] - limit_centre_[j]) > limit_inner_[j];
   };
+  // with polynomial modes (setSegmentModes) the drive also changes with s: + g1 d(drive)/dt
+  if (modes_ > 0) driveRate(s, drive_rate_);
   auto zetaAcc = [&](int j) {
     double v = g2 * drive_[j];
+    if (modes_ > 0) v += g1 * drive_rate_[j];
     if (active(j)) v -= g1 * options_.limit_gain * theta_dot_[j];
     return v;
   };

@@ -72,10 +72,26 @@ class ReactionlessOde {
   /// Starts segment k: zeta' drives theta_start -> goal over [t_start, t_start + tf].
   void setSegment(double t_start, double tf, const Eigen::Ref<const VecX>& theta_start,
                   const Eigen::Ref<const VecX>& goal);
+  /// Starts a segment whose drive is a polynomial in the profile variable s = (t - t_start) / tf
+  /// (the shooting method, planning/shooting.hpp): with C = coefficients (N x (K+1)),
+  ///   zeta' = 30 s^2 (1 - s)^2 / tf (sum_{k=0..K} C.col(k) P_k(2s - 1) - k b rho(theta)),
+  /// P_k the Legendre polynomials. K = 0 with C = goal - start is setSegment's drive. The goal
+  /// (for the goal event) is `goal`; the path still does not depend on tf. setSegment goes back to
+  /// the constant drive.
+  void setSegmentModes(double t_start, double tf, const Eigen::Ref<const MatX>& coefficients,
+                       const Eigen::Ref<const VecX>& goal);
   double segmentEnd() const { return t_start_ + tf_; }
+  double segmentLength() const { return tf_; }
+  /// The Legendre polynomial P_k(x) (the three-term recurrence the drive uses).
+  static double legendre(int k, double x);
 
   /// The desired rates zeta'(t, theta) of the current segment (N).
   void desiredRates(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> zeta_dot) const;
+
+  /// theta' = P(theta) zeta' for a given zeta' (N): the projection rates() applies to the
+  /// desired rates, which is linear in zeta' (damped or not). Allocates nothing.
+  RnsReport project(const Eigen::Ref<const VecX>& theta, const Eigen::Ref<const VecX>& zeta_dot,
+                    Eigen::Ref<VecX> theta_dot);
 
   /// y' = f(t, y). Allocates nothing. Returns the projection report.
   RnsReport rates(double t, const double* y, double* ydot);
@@ -139,8 +155,13 @@ class ReactionlessOde {
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> small1_, small2_, small3_;
   // the segment's drive theta_goal - theta_k - k b rho(theta) (zeta' = profile times drive) at
   // the last theta, and the limit term's data: centre c, inner half-width a, band b (b = 0: none)
-  void drive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
+  void drive(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
+  // d/dt of the polynomial part of the drive at s (zero without modes)
+  void driveRate(double s, Eigen::Ref<VecX> out) const;
   VecX zeta_dot_, theta_dot_, delta_, goal_, drive_, limit_centre_, limit_inner_, limit_band_;
+  VecX drive_rate_;
+  MatX coefficients_;  // setSegmentModes' C (N x modes_); modes_ = 0: the constant drive delta_
+  int modes_ = 0;
   VecX zdd_limit_;  // scratch of jointAcceleration: the followers' limit-term rates, at their leaders
   VecX kinematics_theta_;         // the theta of ws_'s kinematics and coupling (kinematicsAt)
   bool kinematics_valid_ = false;

@@ -187,6 +187,34 @@ void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s
   event_.append(&code);
 }
 
+namespace {
+
+// /shooting: what the shooting solve did, and the drive it found (simulate's plan-ode reference
+// integrates the same law from it)
+void writeShootingGroup(h5::File& f, const Model& model, const ShootingReport& sh) {
+  h5::Group g = f.createGroup("shooting");
+  g.setAttribute("reason", std::string(toString(sh.reason)));
+  g.setAttribute("iterations", static_cast<long long>(sh.iterations));
+  g.setAttribute("accepted_iterations", static_cast<long long>(sh.accepted));
+  g.setAttribute("integrations", static_cast<long long>(sh.integrations));
+  g.setAttribute("rhs_evaluations", static_cast<long long>(sh.rhs_evaluations));
+  g.setAttribute("sensitivity_evaluations", static_cast<long long>(sh.sensitivity_evaluations));
+  g.setAttribute("residual", sh.residual);
+  g.setAttribute("jacobian_sigma_ratio", sh.jacobian_sigma_ratio);
+  g.setAttribute("modes", static_cast<long long>(sh.coefficients.cols() - 1));
+  const std::string units = maxOverJointsUnits(model.joint_type);
+  g.writeDataset("residuals", sh.residuals.data(), {sh.residuals.size()}, units)
+      .setAttribute("help", "max-abs |theta(1) - goal| at the start and after each accepted iteration");
+  // Eigen's N x (K+1) column-major storage is the (K+1, N) row-major dataset: row k is c_k
+  h5::Dataset c = g.writeDataset("coefficients", sh.coefficients.data(),
+                                 {static_cast<std::size_t>(sh.coefficients.cols()), static_cast<std::size_t>(model.njoints)});
+  setJointUnits(c, model.joint_type, JointQuantity::Position);
+  c.setAttribute("help", "row k: c_k of the drive zeta'(s) = 30 s^2 (1-s)^2 / tf sum_k c_k P_k(2s - 1), "
+                         "P_k Legendre, s = (t - t_start) / tf");
+}
+
+}  // namespace
+
 void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanResult& r) {
   const PlanConfig& c = job.plan;
   const std::size_t N = static_cast<std::size_t>(model.njoints);
@@ -207,6 +235,8 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("max_effort_limit_ratio", r.max_effort_ratio);
   f.setAttribute("shortest_tf_within_limits", r.shortest_tf_within_limits);
   f.setAttribute("units", "SI: m, rad, s, kg; angles rad, momentum kg m/s and kg m^2/s");
+  f.setAttribute("method", std::string(toString(r.method)));
+  if (r.method == PlanMethod::Shooting) writeShootingGroup(f, model, r.shooting);
 
   writeModelGroup(f, model);
   // ---- config ----

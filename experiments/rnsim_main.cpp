@@ -309,6 +309,20 @@ int runPlanCommand(const PlanArgs& a) {
   j["shortest_tf_within_limits"] = r.shortest_tf_within_limits;
   j["tf"] = r.tf;
   j["tf_auto"] = cfg.tf_auto;
+  j["method"] = toString(r.method);
+  if (r.method == PlanMethod::Shooting) {
+    const ShootingReport& sh = r.shooting;
+    j["shooting"] = {{"reason", toString(sh.reason)},
+                     {"iterations", sh.iterations},
+                     {"accepted_iterations", sh.accepted},
+                     {"integrations", sh.integrations},
+                     {"rhs_evaluations", sh.rhs_evaluations},
+                     {"sensitivity_evaluations", sh.sensitivity_evaluations},
+                     {"residual", sh.residual},
+                     {"residuals", sh.residuals},
+                     {"jacobian_sigma_ratio", sh.jacobian_sigma_ratio},
+                     {"modes", sh.coefficients.cols() - 1}};
+  }
   return printSummary(j, r.goal_reached);
 }
 

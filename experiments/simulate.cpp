@@ -392,6 +392,15 @@ PlanFile readPlanFile(const std::string& path) {
         r.bad("/config/qf", "expected " + std::to_string(N) + " values (one per joint of /model/joint_names), got " +
                                 std::to_string(qf.size()));
       p.goal = Eigen::Map<const VecX>(qf.data(), static_cast<Eigen::Index>(qf.size()));
+      // a shooting plan's law is its drive (/shooting/coefficients, (K+1, N))
+      if (c.hasAttribute("method") && r.option(c, "method").text == "shooting") {
+        std::vector<std::size_t> cd;
+        const std::vector<double> cf =
+            r.numbers("/shooting/coefficients", {PlanReader::kAny, N}, "(K+1, N) with N = " + std::to_string(N), &cd);
+        if (cd[0] < 1) r.bad("/shooting/coefficients", "no mode: a shooting plan's drive has at least one");
+        p.coefficients = Eigen::Map<const MatX>(cf.data(), static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(cd[0]));
+        if (!p.coefficients.allFinite()) r.bad("/shooting/coefficients", "values must be finite");
+      }
       for (std::size_t k = 0; k < S; ++k)
         if (p.segment_end[k] - p.segment_start[k] > p.tf * (1.0 + kTimeTol))
           r.bad("/segments/end_time", "segment " + std::to_string(k) + " lasts " +

@@ -41,11 +41,16 @@ using CvodePtr = std::unique_ptr<void, CvodeFree>;
 
 using detail::FlagFamily;
 
+double* data(N_Vector v) { return N_VGetArrayPointer(v); }
+
+}  // namespace
+
+namespace detail {
 // what the shared bookkeeping (sundials_common.hpp) calls
-int clearCvodeStopTime(void* mem, double direction) {
+static int clearCvodeStopTime(void* mem, double direction) {
   return sundials_compat::clearStopTime(mem, direction);
 }
-const detail::SolverApi kCvodeApi = {
+const SolverApi kCvodeApi = {
     "CvodeIntegrator",
     "CVode",
     CV_ILL_INPUT,
@@ -59,9 +64,7 @@ const detail::SolverApi kCvodeApi = {
     {clearCvodeStopTime, "CVodeClearStopTime"},
 };
 
-double* data(N_Vector v) { return N_VGetArrayPointer(v); }
-
-}  // namespace
+}  // namespace detail
 
 // =================================================================================================
 // the integrator
@@ -100,7 +103,7 @@ struct CvodeIntegrator::Impl {
   const int nroots;
   sundials_compat::MessageLog log;
   detail::CallbackGuard guard{opt.max_wall_seconds};  // callbacks run through it (callback_guard.hpp)
-  detail::SolverRun run{kCvodeApi, log, guard};  // reset / stop time / advance bookkeeping
+  detail::SolverRun run{detail::kCvodeApi, log, guard};  // reset / stop time / advance bookkeeping
 
   // ---- SUNDIALS objects, destroyed in reverse order: cvode_mem first, the context last ----
   ContextPtr ctx;

@@ -49,6 +49,9 @@ struct SolverApi {
   NamedCall<int (*)(void*, double)> clear_stop_time;
 };
 
+/// CVODE's table (cvode_integrator.cpp), for every wrapper of CVODE(S) memory.
+extern const SolverApi kCvodeApi;
+
 /// Name of a return flag, e.g. "CV_CONV_FAILURE"; "flag <n>" when the family has no name for it.
 std::string flagName(const SolverApi& api, int flag, FlagFamily family);
 

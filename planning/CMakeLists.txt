@@ -4,6 +4,7 @@
 add_library(rnsim_planning
   options.cpp
   planner.cpp
+  shooting.cpp
   simulation.cpp
   stop_reason.cpp
 )

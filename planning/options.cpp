@@ -464,6 +464,16 @@ std::vector<OptionSpec<C>> finished(std::vector<OptionSpec<C>> t) {
 std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   using C = PlanConfig;
   std::vector<OptionSpec<C>> t;
+  t.push_back(choice<C>("method", {"rns", "shooting"}, RNSIM_FIELD(method),
+                        [](const std::string& s) { return parsePlanMethod(s); },
+                        [](PlanMethod m) { return std::string(toString(m)); },
+                        "rns: the paper's RNS law, repeated up to max_segments (Extended RNS); shooting: one "
+                        "reactionless segment whose drive (modes Legendre terms) is solved for the exact goal "
+                        "with CVODES sensitivities"));
+  t.push_back(integer<C>("modes", RNSIM_FIELD(modes), interval(0.0, 20.0, false),
+                         "shooting: Legendre modes of the drive above the constant one (N (modes + 1) unknowns)"));
+  t.push_back(integer<C>("max_iterations", RNSIM_FIELD(max_iterations), atLeast(1.0),
+                         "shooting: Levenberg-Marquardt iterations, each one integration with sensitivities"));
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));
@@ -484,7 +494,22 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                         "with tf auto: the fraction added to the shortest tf within the limits"));
   t.push_back(integer<C>("max_segments", RNSIM_FIELD(max_segments), atLeast(1.0),
                          "maximum number of segments; 1: the paper's single RNS segment"));
-  t.push_back(number<C>("goal_tol", RNSIM_FIELD(goal_tol), above(0.0), "goal tolerance, max-abs over joints, rad"));
+  OptionSpec<C> goal_tol = row<C>("goal_tol", OptionType::Number,
+                                  "goal tolerance, max-abs over joints, rad; auto: 1e-6 for method rns, "
+                                  "1e-8 for shooting (files record the value used)");
+  goal_tol.range = above(0.0);
+  goal_tol.keyword = "auto";
+  goal_tol.set = [](C& c, const OptionValue& v) {
+    if (v.text == "auto")
+      c.goal_tol.reset();
+    else
+      c.goal_tol = v.number;
+  };
+  goal_tol.get = [](const C& c) {
+    return c.goal_tol ? OptionValue::ofNumber(*c.goal_tol) : OptionValue::ofKeyword("auto");
+  };
+  goal_tol.written = [](const C& c) { return OptionValue::ofNumber(c.goalTolerance()); };
+  t.push_back(goal_tol);
   t.push_back(number<C>("stall_tol", RNSIM_FIELD(stall_tol), atLeast(0.0),
                         "stop as stalled when a segment changes the max-abs goal error by less than this fraction"));
   t.push_back(choice<C>("rns", {"per-arm", "combined", "none"}, RNSIM_FIELD(rns),

@@ -12,6 +12,7 @@
 #include "engine/momentum.hpp"
 #include "planning/base_summary.hpp"
 #include "planning/options.hpp"
+#include "planning/shooting.hpp"
 
 namespace rnsim {
 
@@ -107,7 +108,7 @@ ReactionlessOptions PlanConfig::reactionlessOptions() const {
   ro.rns.mode = rns;
   ro.rns.coupling = coupling;
   ro.rns.damping_threshold = damping_threshold;
-  ro.goal_tol = goal_tol;
+  ro.goal_tol = goalTolerance();
   ro.singular_stop = singular_stop;
   ro.quaternion_gain = integrator.projection ? 0.0 : 1.0;
   ro.limit_gain = limit_gain;
@@ -322,7 +323,16 @@ class DiscardSamples : public PlanSampleSink {
 // are then missed by about (pi / 2000)^2 / 2 ~ 1e-6 relative, well inside tf_margin
 constexpr double kAutoReferenceSamples = 2000.0;
 
-PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs);
+// modes: the shooting's drive (one segment, ReactionlessOde::setSegmentModes); nullptr: RNS
+PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                        const MatX* modes);
+
+// runPlan after validation, cfg resolved: a reference run first with tf auto
+PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                        const MatX* modes);
+
+// the shooting's plan: the drive solved first, then timed and sampled as one segment
+PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs);
 
 }  // namespace
 
@@ -331,14 +341,38 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
     throw std::logic_error("runPlan: PlanOutputs::SummaryOnly produces no samples for a sink");
   given.validate(model);
   const PlanConfig cfg = given.resolvedFor(model);
-  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs);
+  if (cfg.method == PlanMethod::Shooting) return runShootingPlan(model, cfg, sink, outputs);
+  return runPlanTimed(model, cfg, sink, outputs, nullptr);
+}
+
+namespace {
+
+PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  ShootingReport shot = solveShooting(model, cfg);
+  PlanConfig run = cfg;
+  run.max_segments = 1;
+  PlanResult r = runPlanTimed(model, run, sink, outputs, &shot.coefficients);
+  r.method = PlanMethod::Shooting;
+  // the timed path's own end decides, unless the solve stopped short: then its reason
+  if (!r.goal_reached && shot.reason != StopReason::GoalReached &&
+      (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments))
+    r.stop_reason = shot.reason;
+  r.shooting = std::move(shot);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                        const MatX* modes) {
+  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs, modes);
   // the path does not depend on tf: one finely sampled reference run gives the ratios at any tf
   const auto wall0 = std::chrono::steady_clock::now();
   PlanConfig ref = cfg;
   ref.tf_auto = false;
   ref.sample_dt = cfg.tf / kAutoReferenceSamples;
   DiscardSamples discard;
-  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples);
+  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, modes);
   PlanConfig run = cfg;
   run.tf_auto = false;
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
@@ -347,7 +381,7 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
   if (!(run.tf >= 1e-6 && run.tf <= 1e9))
     throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
   checkRunSize(run, run.tf);
-  PlanResult r = runPlanFixed(model, run, sink, outputs);
+  PlanResult r = runPlanFixed(model, run, sink, outputs, modes);
   // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
   // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
   if (r0.shortest_tf_within_limits > 0.0) {
@@ -365,9 +399,8 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
   return r;
 }
 
-namespace {
-
-PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
+PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                        const MatX* modes) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
   const ReactionlessOptions ro = cfg.reactionlessOptions(model);
@@ -423,7 +456,13 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
 
   // initial checks: at the goal already, an empty null space, a singular start
   // (the first sample carries the event that ends the run there, as a later event's sample does)
-  ode.setSegment(0.0, cfg.tf, y.tail(n), goal);
+  auto startSegment = [&](double t_start) {
+    if (modes)
+      ode.setSegmentModes(t_start, cfg.tf, *modes, goal);
+    else
+      ode.setSegment(t_start, cfg.tf, y.tail(n), goal);
+  };
+  startSegment(0.0);
   {
     double g[ReactionlessOde::kNumRoots];
     ode.roots(0.0, y.data(), g);
@@ -458,7 +497,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     seg.t_start = t;
     seg.q_start = y.tail(n);
     seg.error_start = maxAbsError(y.tail(n), goal);
-    ode.setSegment(t, cfg.tf, y.tail(n), goal);
+    startSegment(t);
     integ->reset(t, y.data());
     integ->setHorizon(t + cfg.tf);  // the first step sized for the segment, not the first sample
     StopReason event = StopReason::None;
@@ -502,7 +541,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     res.segments.push_back(seg);
     if (event != StopReason::SegmentEnd) {
       res.stop_reason = event;
-    } else if (seg.error_end <= cfg.goal_tol) {
+    } else if (seg.error_end <= cfg.goalTolerance()) {
       res.stop_reason = StopReason::GoalReached;
     } else if (std::abs(seg.error_start - seg.error_end) < cfg.stall_tol * seg.error_start) {
       res.stop_reason = StopReason::Stalled;
@@ -529,5 +568,19 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
 }
 
 }  // namespace
+
+const char* toString(PlanMethod m) {
+  switch (m) {
+    case PlanMethod::Rns: return "rns";
+    case PlanMethod::Shooting: return "shooting";
+  }
+  return "?";
+}
+
+PlanMethod parsePlanMethod(const std::string& name) {
+  if (name == "rns") return PlanMethod::Rns;
+  if (name == "shooting") return PlanMethod::Shooting;
+  throw InputError("method: '" + name + "' is not one of rns|shooting");
+}
 
 }  // namespace rnsim

@@ -6,6 +6,7 @@
 /// toward the same goal. The run stops at the goal (goal event), at a stall (relative decrease of
 /// the max-abs goal error over a segment below stall_tol), at an algorithmic singularity or a joint
 /// limit (events), with an empty null space, or after max_segments.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,8 +30,22 @@ bool operator==(const ArmDefinition& a, const ArmDefinition& b);
 std::vector<ArmDefinition> parseArmDefinitions(const std::string& text, const std::string& where);
 std::string formatArmDefinitions(const std::vector<ArmDefinition>& arms);
 
+/// How the plan reaches the goal.
+enum class PlanMethod {
+  Rns,       ///< "rns": the paper's RNS law, segments repeated (Extended RNS) up to max_segments
+  Shooting,  ///< "shooting": one segment whose polynomial drive is solved for the exact goal (planning/shooting.hpp)
+};
+const char* toString(PlanMethod method);
+/// Inverse of toString(PlanMethod); InputError listing "rns|shooting".
+PlanMethod parsePlanMethod(const std::string& name);
+
 /// The planner's values: no files (the model and the output belong to the front end).
 struct PlanConfig {
+  PlanMethod method = PlanMethod::Rns;
+  /// shooting: Legendre modes of the drive above the constant one (K; the unknowns are N (K + 1))
+  int modes = 3;
+  /// shooting: Levenberg-Marquardt iterations (each one integration with sensitivities)
+  int max_iterations = 30;
   /// start and goal joint positions: one per joint (N), or one per independent joint when the
   /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
   std::vector<double> q0, qf;
@@ -44,7 +59,10 @@ struct PlanConfig {
   double limit_gain = 0.0;            ///< gain of the null-space term that keeps joints off their limits (0: off)
   double limit_band = 0.2;            ///< fraction of each half-range, at its outer end, that repels
   int max_segments = 20;
-  double goal_tol = 1e-6;             ///< rad, max-abs over joints
+  /// rad, max-abs over joints; not given: the method's default (goalTolerance())
+  std::optional<double> goal_tol;
+  /// goal_tol, or when not given 1e-6 for rns and 1e-8 for shooting
+  double goalTolerance() const { return goal_tol.value_or(method == PlanMethod::Shooting ? 1e-8 : 1e-6); }
   double stall_tol = 1e-3;            ///< stop when |e_k - e_{k-1}| < stall_tol e_{k-1}
   RnsMode rns = RnsMode::PerArm;
   CouplingKind coupling = CouplingKind::Angular;
@@ -101,8 +119,27 @@ class PlanSampleSink {
   virtual void sample(double t, const VecX& state, const ReactionlessSample& sample, int event) = 0;
 };
 
+/// What the shooting method did (planning/shooting.hpp).
+struct ShootingReport {
+  MatX coefficients;                 ///< N x (K + 1): the drive's c_k, column k
+  StopReason reason = StopReason::None;  ///< GoalReached, ShootingSingular or MaxIterations
+  int iterations = 0;                ///< Levenberg-Marquardt trials (each one integration)
+  int accepted = 0;                  ///< trials that lowered the residual
+  long integrations = 0;             ///< integrations with sensitivities
+  long rhs_evaluations = 0;          ///< right-hand sides, those of the difference quotients included
+  long sensitivity_evaluations = 0;  ///< sensitivity right-hand sides (all columns at once)
+  /// max-abs residual |theta(1) - goal| of the start and after each accepted iteration, rad
+  std::vector<double> residuals;
+  double residual = 0.0;             ///< the last accepted one
+  /// sigma_min / sigma_max of the shooting Jacobian at the last accepted iterate: near 0, some
+  /// goal direction is almost out of reach of this family of reactionless motions
+  double jacobian_sigma_ratio = 0.0;
+};
+
 /// The sampled trajectory (unless streamed to a PlanSampleSink) and summary of a run.
 struct PlanResult {
+  PlanMethod method = PlanMethod::Rns;
+  ShootingReport shooting;                   ///< method shooting only
   double tf = 0.0;                           ///< the segment length used (tf_auto: the one chosen)
   long samples = 0;                          ///< samples produced (kept here or streamed)
   std::vector<double> time;

@@ -125,6 +125,17 @@ class SimulationDae : public DaeProblem {
 
 }  // namespace
 
+namespace {
+// the plan's law from t_start: the shooting's drive, or RNS's toward the goal from theta
+void startPlannedSegment(PlannerReference& planned, const PlannedMotion& plan, double t_start,
+                         const Eigen::Ref<const VecX>& theta) {
+  if (plan.coefficients.size() > 0)
+    planned.setSegmentModes(t_start, plan.tf, plan.coefficients, plan.goal);
+  else
+    planned.setSegment(t_start, plan.tf, theta, plan.goal);
+}
+}  // namespace
+
 PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, const std::string& source) {
   const std::size_t T = r.time.size();
   if (T == 0 || r.state.size() != T || r.sample.size() != T || r.segments.empty())
@@ -144,7 +155,7 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   p.base0.position = r.state.front().head<3>();
   p.base0.quaternion = r.state.front().segment<4>(3).normalized();
   p.twist0 << r.sample.front().base_linear_velocity, r.sample.front().base_angular_velocity;
-  p.goal_tol = config.goal_tol;
+  p.goal_tol = config.goalTolerance();
   // the law as simulate reads it from a plan file's /config (experiments/simulate.cpp)
   p.planner.rns.mode = config.rns;
   p.planner.rns.coupling = config.coupling;
@@ -154,6 +165,7 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   p.arms = config.arms;
   p.tf = r.tf;
   p.goal = Eigen::Map<const VecX>(config.qf.data(), static_cast<Eigen::Index>(config.qf.size()));
+  if (r.method == PlanMethod::Shooting) p.coefficients = r.shooting.coefficients;
   for (const SegmentRecord& s : r.segments) {
     p.segment_start.push_back(s.t_start);
     p.segment_end.push_back(s.t_end);
@@ -274,7 +286,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   if (ode_reference) {
     seg_start = plan.segment_start;
     seg_end = plan.segment_end;
-    planned.setSegment(seg_start[0], plan.tf, y.tail(n), plan.goal);
+    startPlannedSegment(planned, plan, seg_start[0], y.tail(n));
   }
   ode.setMomentumReference(y.data());
   record(t);
@@ -282,7 +294,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
       use_dae ? makeIntegrator(dae, cfg.integrator) : makeIntegrator(problem, cfg.integrator);
   std::size_t i = 1;
   for (std::size_t k = 0; k < seg_start.size(); ++k) {
-    if (k > 0) planned.setSegment(seg_start[k], plan.tf, y.tail(n), plan.goal);
+    if (k > 0) startPlannedSegment(planned, plan, seg_start[k], y.tail(n));
     integ->reset(t, y.data());
     integ->setStopTime(seg_end[k]);
     for (; i < plan.time.size() && plan.time[i] <= seg_end[k] + 1e-12 * std::max(1.0, seg_end[k]); ++i) {

@@ -71,6 +71,9 @@ struct PlannedMotion {
   std::vector<ArmDefinition> arms;  ///< the plan's user-defined RNS blocks (resolved against the model)
   double tf = 0.0;
   VecX goal;
+  /// the drive of a shooting plan (N x (K+1), ReactionlessOde::setSegmentModes); empty: the
+  /// RNS law's constant drive toward goal
+  MatX coefficients;
   std::vector<double> segment_start, segment_end;
 };
 

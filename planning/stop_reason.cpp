@@ -13,6 +13,8 @@ const char* toString(StopReason r) {
     case StopReason::JointLimit: return "joint_limit";
     case StopReason::SegmentEnd: return "segment_end";
     case StopReason::Completed: return "completed";
+    case StopReason::ShootingSingular: return "shooting_singular";
+    case StopReason::MaxIterations: return "max_iterations";
   }
   return "?";
 }

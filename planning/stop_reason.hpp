@@ -15,6 +15,8 @@ enum class StopReason {
   JointLimit,      ///< "joint_limit": a joint reached a position limit
   SegmentEnd,      ///< "segment_end": a segment ran its full length (segment records only)
   Completed,       ///< "completed": a simulation ran over the plan's whole span
+  ShootingSingular,  ///< "shooting_singular": the shooting Jacobian lost rank short of the goal
+  MaxIterations,   ///< "max_iterations": the shooting ran its iterations short of the goal
 };
 const char* toString(StopReason reason);
 

@@ -175,6 +175,28 @@ TEST(CliPlan, WritesFileAndSummaryAndExitCodeSaysWhetherTheGoalWasReached) {
   EXPECT_TRUE(nlohmann::json::parse(r2.out)["goal_reached"].get<bool>());
 }
 
+// a shooting plan: its report in the summary and the file, and `simulate` follows its drive
+TEST(CliPlan, ShootingReportsItsSolveAndSimulateFollowsItsDrive) {
+  const std::string out = tmpDir() + "/shooting.h5", sim = tmpDir() + "/shooting_sim.h5";
+  const CmdResult r = run(planArgs(out, "--method shooting --modes 1 --max-iterations 2"));
+  EXPECT_EQ(r.status, 3) << r.err;  // this arbitrary goal is not reached in two iterations
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "shooting");
+  EXPECT_EQ(j["stop_reason"], j["shooting"]["reason"]);
+  EXPECT_LE(j["shooting"]["iterations"].get<int>(), 2);
+  EXPECT_EQ(j["shooting"]["modes"].get<int>(), 1);
+  EXPECT_EQ(j["shooting"]["residuals"].size(), j["shooting"]["accepted_iterations"].get<std::size_t>() + 1);
+  EXPECT_LT(j["max_attitude_deviation"].get<double>(), 1e-11);
+  h5::File f = h5::File::openReadOnly(out);
+  EXPECT_EQ(f.readAttributeString("method"), "shooting");
+  EXPECT_EQ(f.openGroup("shooting").readAttributeString("reason"), j["shooting"]["reason"].get<std::string>());
+  // the torque-level simulation tracks the plan: feedforward of the same drive, end within 1e-5 of the plan's
+  const CmdResult s = run("simulate --plan " + out + " --out " + sim + " --rtol 1e-12 --atol 1e-14");
+  ASSERT_TRUE(s.status == 0 || s.status == 3) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
+}
+
 TEST(CliPlan, FileFollowsLayoutVersionOne) {
   const std::string out = tmpDir() + "/layout.h5";
   ASSERT_EQ(run(planArgs(out, "--max-segments 2 --sample-dt 0.1")).status, 3);
@@ -241,6 +263,10 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {"plan --model " + kModel + " --out " + tmpDir() + " --q0 " + kQ0 + " --qf " + kQf, "is a directory"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rns sideways", "'sideways' is not one of per-arm, combined, none"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --coupling linear", "'linear' is not one of angular, full"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --method newton", "'newton' is not one of rns, shooting"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --method shooting --modes -1", "--modes: must be in [0, 20]"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --method shooting --max-iterations 0", "--max-iterations: must be >= 1"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --method shooting --goal-tol nan", "--goal-tol"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk45", "rk45"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator ida", "integrator: ida integrates the DAE form of `rnsim simulate` only"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rtol -1", "rtol"},

@@ -215,7 +215,7 @@ TEST(Plan, UnprojectedProfileTurnsTheBaseAndReachesTheGoalAtTheGoalEvent) {
   ASSERT_EQ(r.segments.size(), 1u);
   EXPECT_EQ(r.segments[0].end_event, StopReason::GoalReached);
   EXPECT_LT(r.segments[0].t_end, cfg.tf);
-  EXPECT_NEAR(r.goal_error, cfg.goal_tol, 1e-3 * cfg.goal_tol);
+  EXPECT_NEAR(r.goal_error, cfg.goalTolerance(), 1e-3 * cfg.goalTolerance());
 }
 
 TEST(Plan, ReachesAGoalAlongTheNullSpace) {
@@ -239,7 +239,7 @@ TEST(Plan, ReachesAGoalAlongTheNullSpace) {
   cfg.max_segments = 20;
   const PlanResult r = runPlan(model, cfg);
   EXPECT_EQ(r.stop_reason, StopReason::GoalReached);
-  EXPECT_LE(r.goal_error, cfg.goal_tol * (1 + 1e-6));
+  EXPECT_LE(r.goal_error, cfg.goalTolerance() * (1 + 1e-6));
   EXPECT_LE(r.max_attitude_deviation, 1e-14);
 }
 

@@ -1,0 +1,108 @@
+// bench_shooting: the shooting method (planning/shooting.hpp) on the paper model, over seeded
+// suites of goals:
+//   reachable: the end points of random reactionless motions from the paper's start (random
+//              polynomial drives of 3 terms, constant term +-AMP rad, the others +-AMP/2);
+//   arbitrary: +-1 rad around the start in every joint (clipped to the limits).
+// Each goal is planned with runPlan (method shooting: the solve, then the timed, sampled plan, as
+// `rnsim plan --method shooting` runs it, without the file), for modes K in {2, 3}. Prints per
+// suite and K: success rate, median iterations and integrations, median and 95th percentile CPU ms
+// per plan (this thread's), the largest goal error of the successes, the largest attitude
+// deviation, and against the goal of a median <= 50 ms, whether it is met. Also the same suite
+// planned by Extended RNS (20 segments) for the success rate it reaches.
+//   bench_shooting [CASES [AMP]]   (default 20 cases, AMP 1.0)
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+#include "bench/bench_stats.hpp"
+#include "engine/urdf.hpp"
+#include "planning/shooting.hpp"
+
+using namespace rnsim;
+
+namespace {
+
+const std::vector<double> kStart = {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4};
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())));
+  return v[i];
+}
+
+struct Row {
+  int reached = 0, cases = 0;
+  std::vector<double> cpu_ms, iterations, integrations;
+  double worst_error = 0.0, worst_attitude = 0.0;
+};
+
+Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, PlanMethod method, int modes) {
+  Row row;
+  for (const auto& g : goals) {
+    PlanConfig c;
+    c.q0 = kStart;
+    c.qf = g;
+    c.tf = 5.0;
+    c.method = method;
+    c.modes = modes;
+    const double t0 = bench::threadCpuMs();
+    const PlanResult r = runPlan(m, c);
+    row.cpu_ms.push_back(bench::threadCpuMs() - t0);
+    ++row.cases;
+    if (r.goal_reached) {
+      ++row.reached;
+      row.worst_error = std::max(row.worst_error, r.goal_error);
+    }
+    row.worst_attitude = std::max(row.worst_attitude, r.max_attitude_deviation);
+    row.iterations.push_back(r.shooting.iterations);
+    row.integrations.push_back(static_cast<double>(r.shooting.integrations));
+  }
+  return row;
+}
+
+void print(const char* suite, const char* method, int modes, const Row& r) {
+  std::printf("%-10s %-16s %2d  %4d/%-4d  %6.0f %6.0f  %9.1f %9.1f  %10.2e %10.2e\n", suite, method, modes, r.reached,
+              r.cases, bench::median(r.iterations), bench::median(r.integrations), bench::median(r.cpu_ms),
+              percentile(r.cpu_ms, 0.95), r.worst_error, r.worst_attitude);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int cases = argc > 1 ? std::atoi(argv[1]) : 20;
+  const double amp = argc > 2 ? std::atof(argv[2]) : 1.0;
+  const Model m = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/paper_dual6dof.urdf");
+  const int n = m.njoints;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::vector<double>> reachable, arbitrary;
+  PlanConfig probe;
+  probe.q0 = probe.qf = kStart;
+  probe.method = PlanMethod::Shooting;
+  for (int k = 0; k < cases; ++k) {
+    MatX C(n, 3);
+    for (int i = 0; i < C.size(); ++i) C.data()[i] = u(rng) * amp * (i < n ? 1.0 : 0.5);
+    const VecX goal = shootingEndPoint(m, probe, C);
+    reachable.emplace_back(goal.data(), goal.data() + n);
+    std::vector<double> a(kStart);
+    for (int j = 0; j < n; ++j) a[j] = std::clamp(a[j] + u(rng), m.lower[j], m.upper[j]);
+    arbitrary.push_back(a);
+  }
+  std::printf("paper model, %d goals per suite, reachable drive amplitude %.2f rad, tf 5 s, rtol 1e-10\n", cases, amp);
+  std::printf("%-10s %-16s %2s  %-9s  %6s %6s  %9s %9s  %10s %10s\n", "suite", "method", "K", "reached", "iters",
+              "integ", "median ms", "p95 ms", "max error", "max att.");
+  double median_reachable = 0.0;
+  for (const auto& [name, goals] : {std::pair<const char*, const std::vector<std::vector<double>>&>{"reachable", reachable},
+                                    {"arbitrary", arbitrary}}) {
+    for (int K : {2, 3}) {
+      const Row r = runSuite(m, goals, PlanMethod::Shooting, K);
+      print(name, "shooting", K, r);
+      if (std::string(name) == "reachable" && K == 3) median_reachable = bench::median(r.cpu_ms);
+    }
+    print(name, "extended RNS", 0, runSuite(m, goals, PlanMethod::Rns, 0));
+  }
+  std::printf("median shooting plan on the reachable suite (K = 3): %.1f ms CPU   goal <= 50 ms: %s\n", median_reachable,
+              median_reachable <= 50.0 ? "met" : "NOT met");
+  return 0;
+}

@@ -1,0 +1,308 @@
+#include "planning/shooting.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+#include "engine/error.hpp"
+#include "integrators/sensitivity_integrator.hpp"
+
+namespace rnsim {
+
+namespace {
+
+// dtheta/ds = P(theta) zeta'(s; c) on s in [0, 1] (the segment with tf = 1), with the forward
+// sensitivities to c: S_i' = (df/dtheta) S_i + g(s) P_k(2s - 1) P(theta) e_j, i = k N + j
+class ShootingProblem final : public SensitivityProblem {
+ public:
+  ShootingProblem(const Model& model, const ReactionlessOptions& options, int modes, const VecX& goal)
+      : ode_(model, options),
+        n_(model.njoints),
+        modes_(modes),
+        goal_(goal),
+        y_(VecX::Zero(7 + model.njoints)),
+        ydot_(VecX::Zero(7 + model.njoints)),
+        f0_(VecX::Zero(model.njoints)),
+        unit_(VecX::Zero(model.njoints)),
+        column_(VecX::Zero(model.njoints)),
+        pert_(VecX::Zero(model.njoints)),
+        J_(MatX::Zero(model.njoints, model.njoints)),
+        P_(MatX::Zero(model.njoints, model.njoints)),
+        jacobian_theta_(VecX::Zero(model.njoints)) {
+    y_[3] = 1.0;  // the base at rest at the origin: the joint law ignores the base pose
+  }
+
+  void setCoefficients(const MatX& c) {
+    ode_.setSegmentModes(0.0, 1.0, c, goal_);
+    jacobian_valid_ = false;
+  }
+
+  int size() const override { return n_; }
+  int numParameters() const override { return n_ * (modes_ + 1); }
+  long rhsCalls() const { return rhs_calls_; }
+
+  int rhs(double s, const double* theta, double* theta_dot) override {
+    evaluate(s, theta, theta_dot);
+    return 0;
+  }
+
+  int sensitivityRhs(double s, const double* theta, const double* theta_dot, const double* const* S,
+                     double* const* Sdot) override {
+    const Eigen::Map<const VecX> th(theta, n_);
+    // the staggered corrector calls again at the same (s, theta) with other S: J and P are the
+    // same bits, kept from the last call
+    if (!(jacobian_valid_ && s == jacobian_s_ && th == jacobian_theta_)) {
+      jacobianAt(s, th, theta_dot);
+      jacobian_valid_ = true;
+      jacobian_s_ = s;
+      jacobian_theta_ = th;
+    }
+    // g(s) P_k(2s - 1) for k = 0..K
+    const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s);
+    for (int k = 0; k <= modes_; ++k) {
+      const double w = g * ReactionlessOde::legendre(k, 2.0 * s - 1.0);
+      for (int j = 0; j < n_; ++j) {
+        const int i = k * n_ + j;
+        Eigen::Map<VecX> out(Sdot[i], n_);
+        out.noalias() = J_ * Eigen::Map<const VecX>(S[i], n_);
+        out += w * P_.col(j);
+      }
+    }
+    return 0;
+  }
+
+ private:
+  // P(theta) and df/dtheta at (s, theta), f(s, theta) = theta_dot
+  void jacobianAt(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
+    // P(theta) column by column (the projection is linear in zeta'), at theta's kinematics
+    for (int j = 0; j < n_; ++j) {
+      unit_.setZero();
+      unit_[j] = 1.0;
+      ode_.project(th, unit_, P_.col(j));
+    }
+    // df/dtheta by forward differences, one column per joint
+    f0_ = Eigen::Map<const VecX>(theta_dot, n_);
+    VecX& pert = pert_;
+    pert = th;
+    for (int j = 0; j < n_; ++j) {
+      const double h = 1.4901161193847656e-8 * std::max(1.0, std::abs(th[j]));  // sqrt(eps) scaled
+      pert[j] = th[j] + h;
+      const double step = pert[j] - th[j];  // the increment as represented
+      evaluate(s, pert.data(), column_.data());
+      J_.col(j) = (column_ - f0_) / step;
+      pert[j] = th[j];
+    }
+  }
+
+  void evaluate(double s, const double* theta, double* theta_dot) {
+    y_.tail(n_) = Eigen::Map<const VecX>(theta, n_);
+    ode_.rates(s, y_.data(), ydot_.data());
+    Eigen::Map<VecX>(theta_dot, n_) = ydot_.tail(n_);
+    ++rhs_calls_;
+  }
+
+  ReactionlessOde ode_;
+  int n_, modes_;
+  VecX goal_, y_, ydot_, f0_, unit_, column_, pert_;
+  MatX J_, P_;
+  VecX jacobian_theta_;  // the (s, theta) of J_ and P_ when jacobian_valid_
+  double jacobian_s_ = 0.0;
+  bool jacobian_valid_ = false;
+  long rhs_calls_ = 0;
+};
+
+// the same ODE without sensitivities (the end point alone, for the geodesic acceleration)
+class EndPointOde final : public OdeProblem {
+ public:
+  explicit EndPointOde(ShootingProblem& p) : p_(p) {}
+  int size() const override { return p_.size(); }
+  int rhs(double t, const double* y, double* ydot) override { return p_.rhs(t, y, ydot); }
+
+ private:
+  ShootingProblem& p_;
+};
+
+// the integrator of the shooting: the plan's CVODE method and tolerances (adams unless bdf)
+IntegratorOptions shootingIntegrator(const PlanConfig& cfg) {
+  IntegratorOptions o = cfg.integrator;
+  if (o.method != Method::BDF) {
+    o.method = Method::Adams;
+    o.nonlinear = NonlinearSolverKind::FixedPoint;
+  }
+  o.projection = false;
+  o.atol_vector.clear();
+  return o;
+}
+
+double maxAbs(const VecX& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+
+struct Shooter {
+  Shooter(const Model& model, const PlanConfig& cfg)
+      : n(model.njoints),
+        np(model.njoints * (cfg.modes + 1)),
+        q0(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)),
+        goal(Eigen::Map<const VecX>(cfg.qf.data(), model.njoints)),
+        problem(model, cfg.reactionlessOptions(model), cfg.modes, goal),
+        integ(problem, shootingIntegrator(cfg)),
+        plain_ode(problem),
+        plain(makeIntegrator(plain_ode, shootingIntegrator(cfg))) {}
+
+  // theta(1; c) alone
+  VecX endPointOnly(const MatX& c) {
+    problem.setCoefficients(c);
+    VecX theta = q0;
+    plain->reset(0.0, theta.data());
+    plain->setStopTime(1.0);
+    double t = 0.0;
+    plain->advance(1.0, theta.data(), &t);
+    ++integrations;
+    return theta;
+  }
+
+  // theta(1; c) and its Jacobian into S (N x np)
+  VecX endPoint(const MatX& c, MatX& S) {
+    problem.setCoefficients(c);
+    VecX theta = q0;
+    S.setZero(n, np);
+    integ.integrate(0.0, 1.0, theta.data(), S.data());
+    ++integrations;
+    return theta;
+  }
+
+  int n, np;
+  VecX q0, goal;
+  ShootingProblem problem;
+  SensitivityIntegrator integ;
+  EndPointOde plain_ode;
+  std::unique_ptr<Integrator> plain;
+  long integrations = 0;
+};
+
+}  // namespace
+
+VecX shootingEndPoint(const Model& model, const PlanConfig& config, const MatX& coefficients, MatX* S) {
+  const PlanConfig cfg = config.resolvedFor(model);
+  Shooter sh(model, cfg);
+  MatX local;
+  return sh.endPoint(coefficients, S ? *S : local);
+}
+
+ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
+  Shooter sh(model, cfg);
+  const int n = sh.n, K = cfg.modes;
+  const double tol = cfg.goalTolerance();
+  ShootingReport sol;
+  sol.coefficients = MatX::Zero(n, K + 1);
+  sol.coefficients.col(0) = sh.goal - sh.q0;  // the first RNS segment
+
+  MatX S, S_trial;
+  VecX r = sh.endPoint(sol.coefficients, S) - sh.goal;
+  sol.residual = maxAbs(r);
+  sol.residuals.push_back(sol.residual);
+  // a candidate that needs far more steps than the start is wild (the trust region is too big):
+  // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end
+  sh.integ.setMaxSteps(std::min(cfg.integrator.max_steps, std::max(2000L, 20 * sh.integ.stats().steps)));
+
+  // trust-region Levenberg-Marquardt with minimum-norm steps. With J J^T = U diag(lam) U^T and
+  // b = U^T r, the step of damping mu is dc = -J^T U diag(1 / (lam + mu)) b, of length
+  // |dc|^2 = sum lam_i b_i^2 / (lam_i + mu)^2, and the model's residual r + J dc has the
+  // components mu b_i / (lam_i + mu); mu is 0 when the Gauss-Newton step fits in the radius,
+  // else the one whose step has the radius' length
+  Eigen::SelfAdjointEigenSolver<MatX> eig;
+  auto factor = [&]() {
+    eig.compute(S * S.transpose());
+    const VecX& lam = eig.eigenvalues();
+    const double lmax = std::max(lam[n - 1], 0.0);
+    sol.jacobian_sigma_ratio = lmax > 0.0 ? std::sqrt(std::max(lam[0], 0.0) / lmax) : 0.0;
+  };
+  factor();
+  double radius = std::max(r.norm(), 1e-6);
+  while (sol.residual > tol && sol.iterations < cfg.max_iterations) {
+    ++sol.iterations;
+    const VecX& lam = eig.eigenvalues();
+    const double lmax = std::max(lam[n - 1], 0.0);
+    const double cut = 1e-13 * lmax;  // directions J cannot move: no step along them
+    const VecX b = eig.eigenvectors().transpose() * r;
+    auto stepNorm = [&](double mu) {
+      double s2 = 0.0;
+      for (int i = 0; i < n; ++i)
+        if (lam[i] > cut) s2 += lam[i] * b[i] * b[i] / ((lam[i] + mu) * (lam[i] + mu));
+      return std::sqrt(s2);
+    };
+    double mu = 0.0;
+    if (stepNorm(0.0) > radius) {
+      double lo = 0.0, hi = std::max(lmax, 1e-300);
+      while (stepNorm(hi) > radius) hi *= 4.0;
+      for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (stepNorm(mid) > radius ? lo : hi) = mid;
+      }
+      mu = hi;
+    }
+    VecX w(n);
+    double predicted2 = 0.0;  // |r + J dc|^2 of the linear model
+    for (int i = 0; i < n; ++i) {
+      w[i] = lam[i] > cut ? b[i] / (lam[i] + mu) : 0.0;
+      const double left = lam[i] > cut ? mu * w[i] : b[i];
+      predicted2 += left * left;
+    }
+    VecX dc = -(S.transpose() * (eig.eigenvectors() * w));
+    const double step = dc.norm();
+    // geodesic acceleration (Transtrum and Sethna): the second directional derivative r_vv of
+    // the residual along v = dc, from one more end point at c + h v, gives the correction
+    // a = -J^+ r_vv (with the step's damping); the step becomes v + a / 2 when |a| is small
+    // against |v|. It follows the curved valley that reachability through Lie brackets makes
+    if (step > 0.0) {
+      const double h = 0.1;
+      try {
+        const VecX rv = sh.endPointOnly(sol.coefficients + h * Eigen::Map<const MatX>(dc.data(), n, K + 1)) - sh.goal;
+        const VecX rvv = (2.0 / h) * ((rv - r) / h - S * dc);
+        VecX wa = eig.eigenvectors().transpose() * rvv;
+        for (int i = 0; i < n; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
+        const VecX a = -(S.transpose() * (eig.eigenvectors() * wa));
+        if (a.allFinite() && 2.0 * a.norm() <= 0.75 * step) dc += 0.5 * a;
+      } catch (const NumericalError&) {
+        // no acceleration for this step
+      }
+    }
+    const MatX trial = sol.coefficients + Eigen::Map<const MatX>(dc.data(), n, K + 1);
+    double rho = -1.0;
+    VecX r_trial;
+    try {
+      r_trial = sh.endPoint(trial, S_trial) - sh.goal;
+      const double r2 = r.squaredNorm(), decrease = r2 - predicted2;
+      if (r_trial.allFinite() && decrease > 0.0) rho = (r2 - r_trial.squaredNorm()) / decrease;
+    } catch (const NumericalError&) {
+      rho = -1.0;  // a candidate the integrator could not follow within its steps: shrink
+    }
+    if (rho > 1e-4) {
+      sol.coefficients = trial;
+      r = r_trial;
+      S.swap(S_trial);
+      sol.residual = maxAbs(r);
+      sol.residuals.push_back(sol.residual);
+      ++sol.accepted;
+      factor();
+    }
+    if (rho < 0.25)
+      radius = 0.25 * step;
+    else if (rho > 0.75 && step > 0.99 * radius)
+      radius *= 2.0;
+    if (!(radius > 1e-14 * (1.0 + sol.coefficients.norm()))) break;  // no step lowers the residual
+    if (step == 0.0) break;
+  }
+  if (sol.residual <= tol)
+    sol.reason = StopReason::GoalReached;
+  else if (sol.jacobian_sigma_ratio < 1e-8)
+    sol.reason = StopReason::ShootingSingular;
+  else
+    sol.reason = StopReason::MaxIterations;
+  sol.integrations = sh.integrations;
+  sol.rhs_evaluations = sh.problem.rhsCalls();
+  sol.sensitivity_evaluations = sh.integ.sensitivityRhsCalls();
+  return sol;
+}
+
+}  // namespace rnsim

@@ -1,0 +1,29 @@
+#pragma once
+/// \file shooting.hpp
+/// Exact joint goals by shooting (PlanConfig::method = shooting). One segment whose desired rates
+/// are the quartic profile times a polynomial drive,
+///   zeta'(s) = g(s) sum_{k=0..K} c_k P_k(2s - 1),   g(s) = 30 s^2 (1 - s)^2,  s in [0, 1],
+/// c_k in R^N, P_k Legendre (ReactionlessOde::setSegmentModes). Every candidate is reactionless by
+/// construction (theta' = P(theta) zeta'), so only its end point moves with c. Integrated in s
+/// (dtheta/ds = P(theta) zeta'(s): autonomous of tf), the end point theta(1; c) is driven to the
+/// goal by Levenberg-Marquardt with minimum-norm steps (c has N (K + 1) unknowns for N equations).
+/// The Jacobian d theta(1) / dc comes from CVODES forward sensitivities
+/// (integrators/sensitivity_integrator.hpp): df/dc is analytic, g(s) P_k(2s - 1) P(theta) e_j, and
+/// (df/dtheta) S is one N x N difference-quotient Jacobian per sensitivity call applied to every
+/// column. It starts from c_0 = goal - start, c_k = 0 (the first RNS segment).
+#include <vector>
+
+#include "planning/planner.hpp"
+
+namespace rnsim {
+
+/// Solves for the drive of one segment from cfg.q0 to cfg.qf (cfg resolved for the model: every
+/// joint given) to cfg.goalTolerance(), with cfg.modes, cfg.max_iterations and the integrator's
+/// rtol / atol. NumericalError when even the start cannot be integrated.
+ShootingReport solveShooting(const Model& model, const PlanConfig& cfg);
+
+/// The end point theta(1; C) and, when S is given, its Jacobian d theta(1) / d vec(C) (N x N(K+1),
+/// column k N + j for c_k of joint j), integrated as solveShooting does. For tests and benchmarks.
+VecX shootingEndPoint(const Model& model, const PlanConfig& cfg, const MatX& coefficients, MatX* S = nullptr);
+
+}  // namespace rnsim

@@ -1,0 +1,181 @@
+// The shooting method (planning/shooting.hpp): CVODES sensitivities against central differences
+// of whole integrations, the polynomial drive against the constant one and against finite
+// differences of its rates, exact and reactionless goals by independent replay, and an honest
+// report when the goal is out of reach.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "planning/shooting.hpp"
+#include "tests/support/fixture.hpp"
+#include "tests/support/problems.hpp"
+#include "tests/support/replay.hpp"
+
+namespace rnsim {
+namespace {
+
+const std::vector<double> kStart = {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4};
+
+PlanConfig shootingConfig(int modes) {
+  PlanConfig c;
+  c.q0 = kStart;
+  c.qf = kStart;
+  c.method = PlanMethod::Shooting;
+  c.modes = modes;
+  c.tf = 5.0;
+  return c;
+}
+
+// random drive coefficients (N x (modes + 1)): the constant one of size `amplitude`, the others half
+MatX randomCoefficients(int n, int modes, double amplitude, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  MatX c(n, modes + 1);
+  for (int k = 0; k <= modes; ++k)
+    for (int j = 0; j < n; ++j) c(j, k) = amplitude * (k == 0 ? 1.0 : 0.5) * u(rng);
+  return c;
+}
+
+TEST(Shooting, SensitivitiesMatchCentralDifferencesOfWholeIntegrations) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig(2);
+  cfg.integrator.rtol = 1e-12;
+  cfg.integrator.atol = 1e-14;
+  std::mt19937 rng(3);
+  const MatX c = randomCoefficients(model.njoints, cfg.modes, 0.6, rng);
+  MatX S;
+  shootingEndPoint(model, cfg, c, &S);
+  ASSERT_EQ(S.rows(), model.njoints);
+  ASSERT_EQ(S.cols(), model.njoints * (cfg.modes + 1));
+  const double h = 1e-4;
+  double worst = 0.0;
+  for (int i = 0; i < S.cols(); ++i) {
+    MatX cp = c, cm = c;
+    cp.data()[i] += h;
+    cm.data()[i] -= h;
+    const VecX fd = (shootingEndPoint(model, cfg, cp) - shootingEndPoint(model, cfg, cm)) / (2.0 * h);
+    worst = std::max(worst, (S.col(i) - fd).norm() / S.norm());
+  }
+  std::printf("[ measured ] max |S_i - central difference| / |S| = %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(S.norm(), 0.1);
+}
+
+// K = 0 with c_0 = goal - start is the RNS segment: the shooting's first residual is the single
+// RNS segment's end error (the one integrated in s, the other in t)
+TEST(Shooting, TheConstantDriveIsTheRnsSegment) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig rns;
+  rns.q0 = kStart;
+  rns.qf = {0.4, -0.3, 1.2, -0.6, 0.5, 1.0, -0.3, 0.8, -0.2, 0.7, 0.4, -0.6};
+  rns.max_segments = 1;
+  rns.tf = 7.0;
+  const PlanResult r = runPlan(model, rns);
+  PlanConfig sh = rns;
+  sh.method = PlanMethod::Shooting;
+  sh.modes = 0;
+  MatX c(model.njoints, 1);
+  for (int j = 0; j < model.njoints; ++j) c(j, 0) = rns.qf[j] - rns.q0[j];
+  const VecX end = shootingEndPoint(model, sh, c);
+  const VecX rns_end = r.state.back().tail(model.njoints);
+  EXPECT_LT((end - rns_end).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_GT(r.goal_error, 0.1);  // and it is a real motion, short of the goal
+}
+
+// theta'' of a polynomial drive (jointAcceleration's d(drive)/dt term) against a central
+// difference of theta' along the solution
+TEST(Shooting, JointAccelerationOfThePolynomialDriveMatchesFiniteDifferences) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  std::mt19937 rng(5);
+  for (const RnsMode mode : {RnsMode::PerArm, RnsMode::None}) {
+    PlanConfig cfg = shootingConfig(3);
+    cfg.rns = mode;
+    ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+    const MatX c = randomCoefficients(model.njoints, 3, 0.8, rng);
+    const double tf = 3.0;
+    ode.setSegmentModes(1.0, tf, c, Eigen::Map<const VecX>(kStart.data(), model.njoints));
+    VecX y(ode.size()), yd(ode.size()), yp(ode.size()), ym(ode.size()), qdd(model.njoints);
+    y << 0, 0, 0, 1, 0, 0, 0, Eigen::Map<const VecX>(kStart.data(), model.njoints);
+    for (const double s : {0.2, 0.55, 0.9}) {
+      const double t = 1.0 + s * tf, h = 1e-5;
+      ode.rates(t, y.data(), yd.data());
+      ode.jointAcceleration(t, y.data(), qdd);
+      VecX a = y + h * yd, b = y - h * yd;
+      ode.rates(t + h, a.data(), yp.data());
+      ode.rates(t - h, b.data(), ym.data());
+      const VecX fd = (yp.tail(model.njoints) - ym.tail(model.njoints)) / (2.0 * h);
+      EXPECT_LT((qdd - fd).norm(), 1e-6 * std::max(1.0, fd.norm())) << "s = " << s;
+      EXPECT_GT(fd.norm(), 1e-3);
+    }
+  }
+}
+
+class ReachableGoal : public ::testing::TestWithParam<int> {};
+
+// a goal that reactionless motion reaches (the end point of a random polynomial drive): reached to
+// 1e-8 rad, the base attitude at rounding level in the plan and in an independent replay
+TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  std::mt19937 rng(GetParam());
+  PlanConfig cfg = shootingConfig(3);
+  const VecX goal = shootingEndPoint(model, cfg, randomCoefficients(model.njoints, 2, 1.0, rng));
+  cfg.qf.assign(goal.data(), goal.data() + goal.size());
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.method, PlanMethod::Shooting);
+  EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  EXPECT_TRUE(r.goal_reached);
+  EXPECT_LE(r.goal_error, 1e-8);
+  EXPECT_EQ(r.shooting.reason, StopReason::GoalReached);
+  EXPECT_LE(r.shooting.residual, 1e-8);
+  EXPECT_EQ(r.shooting.residuals.size(), static_cast<std::size_t>(r.shooting.accepted + 1));
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  EXPECT_GT(r.max_base_displacement, 1e-5);  // angular coupling: the base translates
+  // independent replay: momentum summed over bodies, the base integrated along the samples
+  Workspace ws(model);
+  const int n = model.njoints;
+  std::vector<VecX> q, qd;
+  std::vector<BasePose> base;
+  for (std::size_t i = 0; i < r.time.size(); ++i) {
+    q.push_back(r.state[i].tail(n));
+    qd.push_back(r.sample[i].joint_velocity);
+    base.push_back(BasePose{r.state[i].head<3>(), r.state[i].segment<4>(3)});
+  }
+  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
+    return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
+  };
+  const test::ReplayError e = test::replayBase(r.time, q, qd, base, twist);
+  EXPECT_LT(e.attitude, 1e-9);
+  EXPECT_LT(e.position, 1e-7);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Values(11, 12, 13));
+
+// an arbitrary goal with a poor drive family and few iterations: no success claimed, the reason
+// given, the residual reported, and still no base rotation
+TEST(Shooting, AnArbitraryGoalIsReportedHonestly) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig(0);
+  cfg.qf = {0.4, -0.3, 1.2, -0.6, 0.5, 1.0, -0.3, 0.8, -0.2, 0.7, 0.4, -0.6};
+  cfg.max_iterations = 3;
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_GT(r.goal_error, cfg.goalTolerance());
+  EXPECT_TRUE(r.stop_reason == StopReason::MaxIterations || r.stop_reason == StopReason::ShootingSingular)
+      << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.reason, r.stop_reason);
+  EXPECT_LE(r.shooting.iterations, 3);
+  // the reported residual is the timed path's end error, to integration accuracy
+  EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+}
+
+TEST(Shooting, GoalToleranceDefaultsByMethod) {
+  PlanConfig c;
+  EXPECT_EQ(c.goalTolerance(), 1e-6);
+  c.method = PlanMethod::Shooting;
+  EXPECT_EQ(c.goalTolerance(), 1e-8);
+  c.goal_tol = 1e-5;
+  EXPECT_EQ(c.goalTolerance(), 1e-5);
+}
+
+}  // namespace
+}  // namespace rnsim
