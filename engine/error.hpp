@@ -4,6 +4,10 @@
 /// typed exceptions whose what() is one line naming the file, element or field, and the problem;
 /// command-line programs map InputError to exit status 2. Failures of the numerics (an integrator
 /// giving up) are NumericalError and map to exit status 1.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
@@ -73,16 +77,25 @@ inline std::string numberText(double v) {
 /// 3.1415926535897936 for the next double up): for messages that compare a value with a limit,
 /// and for text that is read back.
 inline std::string exactNumberText(double v) {
-  for (int digits = 1; digits < 17; ++digits) {
-    std::ostringstream os;
-    os.precision(digits);
-    os << v;
-    if (std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  // the text of `std::ostream << v` at precision p (printf's %.*g) for the smallest p that reads
+  // back, found from the shortest round-trip digits of std::to_chars (no p below them can), then
+  // checked, since the nearest p-digit decimal can fall outside the rounding interval at a power
+  // of two (a stream per digit count cost about 20 us a number)
+  char buf[40];
+  int digits = 1;
+  if (std::isfinite(v)) {
+    const auto res = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific);
+    digits = 0;
+    for (const char* c = buf; c != res.ptr && *c != 'e'; ++c) digits += (*c >= '0' && *c <= '9') ? 1 : 0;
+    digits = std::max(digits, 1);
+  } else if (std::isnan(v)) {
+    digits = 17;  // never reads back equal
   }
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  for (; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+    if (digits == 17 || std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
 
 }  // namespace rnsim

@@ -8,7 +8,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
 #include <set>
+#include <sstream>
 
 #include "tests/support/fixture.hpp"
 
@@ -267,6 +272,43 @@ TEST(Options, ValidateChecksTheTableRanges) {
   s.kd = 0.0;
   s.integrator.rtol = 0.0;
   EXPECT_EQ(errorOf([&] { s.validate(); }), "rtol: must be in [1e-15, 1)");
+}
+
+
+// exactNumberText against the definition it replaced: a stream at precision 1, 2, ... 16 until
+// the text reads back, else at 17
+std::string exactNumberTextByStreams(double v) {
+  for (int digits = 1; digits < 17; ++digits) {
+    std::ostringstream os;
+    os.precision(digits);
+    os << v;
+    if (std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  }
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+TEST(NumberText, ExactTextIsTheShortestStreamTextThatReadsBack) {
+  std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 0.1, 0.4, 1e-6, 1e-12, 2.9670597283903604, 100.0, 1e21,
+                                123456789012345680.0, 5e-324, std::numeric_limits<double>::min(),
+                                std::numeric_limits<double>::max(), std::numeric_limits<double>::infinity(),
+                                -std::numeric_limits<double>::infinity(), std::nan("")};
+  for (int e = -1074; e <= 1023; e += 7) {  // powers of two and their neighbours (uneven gaps)
+    const double p = std::ldexp(1.0, e);
+    values.insert(values.end(), {p, std::nextafter(p, 0.0), std::nextafter(p, 1e308)});
+  }
+  std::mt19937_64 rng(5);
+  for (int k = 0; k < 20000; ++k) {  // random bit patterns, and random values of a sweep's size
+    std::uint64_t bits = rng();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    values.push_back(v);
+    values.push_back(std::uniform_real_distribution<double>(-3.0, 3.0)(rng));
+    values.push_back(std::round(std::uniform_real_distribution<double>(-1e6, 1e6)(rng)) / 1000.0);
+  }
+  for (const double v : values) ASSERT_EQ(exactNumberText(v), exactNumberTextByStreams(v)) << exactNumberTextByStreams(v);
 }
 
 }  // namespace
