@@ -148,6 +148,7 @@ struct PlanRun {
 int main(int argc, char** argv) {
   int reps = 15;
   int profile_plans = 0;  // --profile-plans=K: run the default plan K times and exit (for perf)
+  bool profile_summary = false;  // --profile-summary: those K plans sampled, PlanOutputs::SummaryOnly
   int pairs = 300, batch = 10;
   bool sweep_only = false;
   for (int i = 1; i < argc; ++i) {
@@ -156,6 +157,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--sweep-only") == 0) sweep_only = true;
     if (std::strncmp(argv[i], "--reps=", 7) == 0) reps = std::max(1, std::atoi(argv[i] + 7));
     if (std::strncmp(argv[i], "--profile-plans=", 16) == 0) profile_plans = std::max(1, std::atoi(argv[i] + 16));
+    if (std::strcmp(argv[i], "--profile-summary") == 0) profile_summary = true;
   }
   const std::string src = RNSIM_SOURCE_DIR;
   const Model model = parseUrdfFile(src + "/models/paper_dual6dof.urdf");
@@ -167,7 +169,9 @@ int main(int argc, char** argv) {
   if (profile_plans > 0) {
     long rhs = 0;
     const auto t0 = Clock::now();
-    for (int k = 0; k < profile_plans; ++k) rhs += runPlan(model, base).rhs_evaluations;
+    if (profile_summary) base.sample_dt = job.plan.sample_dt;
+    const PlanOutputs outputs = profile_summary ? PlanOutputs::SummaryOnly : PlanOutputs::Samples;
+    for (int k = 0; k < profile_plans; ++k) rhs += runPlan(model, base, nullptr, outputs).rhs_evaluations;
     std::printf("%d default plans, %ld RHS evaluations %.3f ms/plan\n", profile_plans, rhs, std::chrono::duration<double, std::milli>(Clock::now() - t0).count()/profile_plans);
     return 0;
   }
