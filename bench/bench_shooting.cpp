@@ -9,7 +9,8 @@
 // per plan (this thread's), the largest goal error of the successes, the largest attitude
 // deviation, and against the goal of a median <= 50 ms, whether it is met. Also the same suite
 // planned by Extended RNS (20 segments) for the success rate it reaches.
-//   bench_shooting [CASES [AMP]]   (default 20 cases, AMP 1.0)
+//   bench_shooting [CASES [AMP [MAX_ITERATIONS]]]   (default 20 cases, AMP 1.0, the option's default)
+// With RNSIM_BENCH_VERBOSE set, one line per unreached shooting goal.
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -37,6 +38,8 @@ struct Row {
   double worst_error = 0.0, worst_attitude = 0.0;
 };
 
+int g_max_iterations = 0;  // 0: PlanConfig's default
+
 Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, PlanMethod method, int modes) {
   Row row;
   for (const auto& g : goals) {
@@ -46,6 +49,7 @@ Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, Plan
     c.tf = 5.0;
     c.method = method;
     c.modes = modes;
+    if (g_max_iterations > 0) c.max_iterations = g_max_iterations;
     const double t0 = bench::threadCpuMs();
     const PlanResult r = runPlan(m, c);
     row.cpu_ms.push_back(bench::threadCpuMs() - t0);
@@ -54,6 +58,9 @@ Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, Plan
       ++row.reached;
       row.worst_error = std::max(row.worst_error, r.goal_error);
     }
+    else if (method == PlanMethod::Shooting && std::getenv("RNSIM_BENCH_VERBOSE"))
+      std::printf("  not reached: case %d, %s, residual %.3g, iterations %d, sigma ratio %.3g\n", row.cases - 1,
+                  toString(r.stop_reason), r.shooting.residual, r.shooting.iterations, r.shooting.jacobian_sigma_ratio);
     row.worst_attitude = std::max(row.worst_attitude, r.max_attitude_deviation);
     row.iterations.push_back(r.shooting.iterations);
     row.integrations.push_back(static_cast<double>(r.shooting.integrations));
@@ -72,6 +79,7 @@ void print(const char* suite, const char* method, int modes, const Row& r) {
 int main(int argc, char** argv) {
   const int cases = argc > 1 ? std::atoi(argv[1]) : 20;
   const double amp = argc > 2 ? std::atof(argv[2]) : 1.0;
+  g_max_iterations = argc > 3 ? std::atoi(argv[3]) : 0;
   const Model m = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/paper_dual6dof.urdf");
   const int n = m.njoints;
   std::mt19937 rng(7);

@@ -19,7 +19,7 @@ const ConfigSchema& planConfigSchema() {
     ConfigSchema s;
     s.keys = {"model", "out", "force", "locked"};
     for (const auto& o : planOptions()) s.keys.push_back(o.name);
-    s.mapping_keys = {"arms", "locked"};  // arms: {name: [joint, ...] or "first..last"}; locked: {joint: value}
+    s.mapping_keys = {"arms", "locked", "ee_goal"};  // arms: {name: [joint, ...] or "first..last"}; locked: {joint: value}
     s.path_keys = {"model", "out"};
     return s;
   }();

@@ -202,6 +202,8 @@ void writeShootingGroup(h5::File& f, const Model& model, const ShootingReport& s
   g.setAttribute("residual", sh.residual);
   g.setAttribute("jacobian_sigma_ratio", sh.jacobian_sigma_ratio);
   g.setAttribute("modes", static_cast<long long>(sh.coefficients.cols() - 1));
+  g.setAttribute("jacobian_rank", static_cast<long long>(sh.jacobian_rank));
+  g.setAttribute("residual_rows", static_cast<long long>(sh.residual_rows));
   const std::string units = maxOverJointsUnits(model.joint_type);
   g.writeDataset("residuals", sh.residuals.data(), {sh.residuals.size()}, units)
       .setAttribute("help", "max-abs |theta(1) - goal| at the start and after each accepted iteration");
@@ -237,6 +239,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("units", "SI: m, rad, s, kg; angles rad, momentum kg m/s and kg m^2/s");
   f.setAttribute("method", std::string(toString(r.method)));
   if (r.method == PlanMethod::Shooting) writeShootingGroup(f, model, r.shooting);
+  if (!c.ee_goals.empty()) f.setAttribute("ee_goal_error", r.ee_goal_error);
 
   writeModelGroup(f, model);
   // ---- config ----

@@ -273,7 +273,8 @@ int runPlanCommand(const PlanArgs& a) {
   if (job.model.empty()) throw InputError("--model: required (or 'model' in the config file)");
   if (job.out.empty()) throw InputError("--out: required (or 'out' in the config file)");
   if (cfg.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
-  if (cfg.qf.empty()) throw InputError("--qf: required (or 'qf' in the config file)");
+  if (cfg.qf.empty() && cfg.ee_goals.empty())
+    throw InputError("--qf: required (or 'qf' in the config file, or --ee-goal with --method shooting)");
   // the files: the model readable, the output none of the inputs and new (or --force)
   const std::string model_where = given.count("model") ? given.at("model").where : "--model";
   cli::checkInputFile(job.model, model_where, "model file");
@@ -322,6 +323,11 @@ int runPlanCommand(const PlanArgs& a) {
                      {"residuals", sh.residuals},
                      {"jacobian_sigma_ratio", sh.jacobian_sigma_ratio},
                      {"modes", sh.coefficients.cols() - 1}};
+    if (!cfg.ee_goals.empty()) {
+      j["ee_goal_error"] = r.ee_goal_error;
+      j["shooting"]["jacobian_rank"] = sh.jacobian_rank;
+      j["shooting"]["residual_rows"] = sh.residual_rows;
+    }
   }
   return printSummary(j, r.goal_reached);
 }

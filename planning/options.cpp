@@ -474,6 +474,18 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                          "shooting: Legendre modes of the drive above the constant one (N (modes + 1) unknowns)"));
   t.push_back(integer<C>("max_iterations", RNSIM_FIELD(max_iterations), atLeast(1.0),
                          "shooting: Levenberg-Marquardt iterations, each one integration with sensitivities"));
+  OptionSpec<C> ee = row<C>(
+      "ee_goal", OptionType::Text,
+      "shooting: a Cartesian goal NAME=x,y,z[,qw,qx,qy,qz] of an end effector (m, unit quaternion w,x,y,z, frame "
+      "to base) in the base frame, instead of qf; once per end effector (YAML: a mapping of names to lists)");
+  ee.cli = "ee-goal";
+  ee.flags |= kCliRepeated;
+  ee.text_check = [](const std::string& v, const std::string& where) { parseEndEffectorGoals(v, where); };
+  ee.set = [](C& c, const OptionValue& v) { c.ee_goals = parseEndEffectorGoals(v.text, "ee_goal"); };
+  ee.get = [](const C& c) { return OptionValue::ofText(formatEndEffectorGoals(c.ee_goals)); };
+  t.push_back(ee);
+  t.push_back(number<C>("ee_tol", RNSIM_FIELD(ee_tol), above(0.0),
+                        "Cartesian goal tolerance: distance, m, and orientation angle, rad, per end effector"));
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));

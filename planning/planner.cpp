@@ -77,6 +77,51 @@ std::string formatArmDefinitions(const std::vector<ArmDefinition>& arms) {
   return s;
 }
 
+bool operator==(const EndEffectorGoal& a, const EndEffectorGoal& b) {
+  return a.name == b.name && a.position == b.position && a.has_orientation == b.has_orientation &&
+         a.quaternion == b.quaternion;
+}
+
+std::vector<EndEffectorGoal> parseEndEffectorGoals(const std::string& text, const std::string& where) {
+  std::vector<EndEffectorGoal> goals;
+  if (trimmed(text).empty()) return goals;
+  for (const std::string& item : split(text, ';')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw InputError(where + ": '" + item + "' is not NAME=x,y,z[,qw,qx,qy,qz]");
+    EndEffectorGoal g;
+    g.name = trimmed(item.substr(0, eq));
+    if (g.name.empty()) throw InputError(where + ": '" + item + "' has no end-effector name before '='");
+    for (const auto& o : goals)
+      if (o.name == g.name) throw InputError(where + ": end effector '" + g.name + "' has two goals");
+    const std::vector<double> v = parseNumberList(item.substr(eq + 1), where + ": end effector '" + g.name + "'");
+    if (v.size() != 3 && v.size() != 7)
+      throw InputError(where + ": end effector '" + g.name + "': expected x,y,z (m) or x,y,z,qw,qx,qy,qz, got " +
+                       std::to_string(v.size()) + " values");
+    g.position = Vec3(v[0], v[1], v[2]);
+    if (v.size() == 7) {
+      g.has_orientation = true;
+      g.quaternion = Vec4(v[3], v[4], v[5], v[6]);
+      if (std::abs(g.quaternion.norm() - 1.0) > 1e-9)
+        throw InputError(where + ": end effector '" + g.name + "': the orientation w,x,y,z is not a unit quaternion (norm " +
+                         numberText(g.quaternion.norm()) + ")");
+    }
+    goals.push_back(g);
+  }
+  return goals;
+}
+
+std::string formatEndEffectorGoals(const std::vector<EndEffectorGoal>& goals) {
+  std::string s;
+  for (std::size_t k = 0; k < goals.size(); ++k) {
+    const EndEffectorGoal& g = goals[k];
+    s += (k ? ";" : "") + g.name + "=";
+    std::vector<double> v = {g.position.x(), g.position.y(), g.position.z()};
+    if (g.has_orientation) v.insert(v.end(), g.quaternion.data(), g.quaternion.data() + 4);
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + formatValue(OptionValue::ofNumber(v[i]));
+  }
+  return s;
+}
+
 namespace {
 
 // the work a run may do, bounded before it starts: the samples it can write (the grid over every
@@ -197,6 +242,8 @@ PlanConfig PlanConfig::resolvedFor(const Model& m) const {
                      ", got " + std::to_string(q.size()));
   };
   resolve(c.q0, "q0");
+  // Cartesian goals: the joints' goal is where the solve ends; until then the start stands in
+  if (c.qf.empty() && !c.ee_goals.empty()) c.qf = c.q0;
   resolve(c.qf, "qf");
   return c;
 }
@@ -207,6 +254,17 @@ void PlanConfig::validate(const Model& m) const {
   const std::vector<double>& qf = c.qf;
   // every value against the option table's range (planning/options.hpp)
   checkOptionRanges(planOptions(), *this);
+  if (!ee_goals.empty()) {
+    if (method != PlanMethod::Shooting)
+      throw InputError("ee_goal: Cartesian goals need method shooting (--method shooting)");
+    for (const EndEffectorGoal& g : ee_goals) {
+      endEffectorFrame(m, g.name);
+      if (!g.position.allFinite() || !g.quaternion.allFinite())
+        throw InputError("ee_goal: end effector '" + g.name + "': values must be finite");
+      if (g.has_orientation && std::abs(g.quaternion.norm() - 1.0) > 1e-9)
+        throw InputError("ee_goal: end effector '" + g.name + "': the orientation is not a unit quaternion");
+    }
+  }
   checkFirstStep(integrator.initial_step, tf, "initial_step", "the segment length tf");
   checkRunSize(*this, tf);
   if (integrator.method == Method::IDA)
@@ -349,15 +407,31 @@ namespace {
 
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
   const auto wall0 = std::chrono::steady_clock::now();
-  ShootingReport shot = solveShooting(model, cfg);
+  VecX theta_end;
+  ShootingReport shot = solveShooting(model, cfg, &theta_end);
   PlanConfig run = cfg;
   run.max_segments = 1;
+  const bool cartesian = !cfg.ee_goals.empty();
+  // Cartesian goals: the joints' goal is where the solved drive ends
+  if (cartesian) run.qf.assign(theta_end.data(), theta_end.data() + theta_end.size());
   PlanResult r = runPlanTimed(model, run, sink, outputs, &shot.coefficients);
   r.method = PlanMethod::Shooting;
-  // the timed path's own end decides, unless the solve stopped short: then its reason
-  if (!r.goal_reached && shot.reason != StopReason::GoalReached &&
-      (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments))
+  if (cartesian) {
+    // the timed path's end poses decide
+    const VecX end = r.segments.empty() ? VecX(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)) : r.segments.back().q_end;
+    r.ee_goal_error = endEffectorGoalError(model, cfg.ee_goals, end);
+    const bool reached = r.ee_goal_error <= cfg.ee_tol;
+    if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
+                    r.stop_reason == StopReason::MaxSegments))
+      r.stop_reason = StopReason::GoalReached;
+    else if (!reached && r.stop_reason != StopReason::JointLimit && r.stop_reason != StopReason::Singular)
+      r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
+    r.goal_reached = r.stop_reason == StopReason::GoalReached;
+  } else if (!r.goal_reached && shot.reason != StopReason::GoalReached &&
+             (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments)) {
+    // the timed path's own end decides, unless the solve stopped short: then its reason
     r.stop_reason = shot.reason;
+  }
   r.shooting = std::move(shot);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

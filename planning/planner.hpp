@@ -39,13 +39,33 @@ const char* toString(PlanMethod method);
 /// Inverse of toString(PlanMethod); InputError listing "rns|shooting".
 PlanMethod parsePlanMethod(const std::string& name);
 
+/// A Cartesian goal of one end effector, in the base frame: where its frame's origin should end
+/// (m) and, optionally, its orientation (unit quaternion w x y z, frame to base).
+struct EndEffectorGoal {
+  std::string name;  ///< an end effector of the model (a leaf link, as `inspect` lists them)
+  Vec3 position = Vec3::Zero();
+  bool has_orientation = false;
+  Vec4 quaternion = Vec4(1.0, 0.0, 0.0, 0.0);
+};
+bool operator==(const EndEffectorGoal& a, const EndEffectorGoal& b);
+
+/// "NAME=x,y,z[,qw,qx,qy,qz];NAME=..." (the option's text form) <-> goals; parseEndEffectorGoals
+/// throws InputError "WHERE: problem" for a malformed item, a non-unit quaternion or a name given
+/// twice.
+std::vector<EndEffectorGoal> parseEndEffectorGoals(const std::string& text, const std::string& where);
+std::string formatEndEffectorGoals(const std::vector<EndEffectorGoal>& goals);
+
 /// The planner's values: no files (the model and the output belong to the front end).
 struct PlanConfig {
   PlanMethod method = PlanMethod::Rns;
   /// shooting: Legendre modes of the drive above the constant one (K; the unknowns are N (K + 1))
   int modes = 3;
   /// shooting: Levenberg-Marquardt iterations (each one integration with sensitivities)
-  int max_iterations = 30;
+  int max_iterations = 50;
+  /// Cartesian goals (method shooting only): the end effectors' end poses in the base frame
+  /// instead of qf (qf may then be left empty: the joints end where the solve puts them)
+  std::vector<EndEffectorGoal> ee_goals;
+  double ee_tol = 1e-6;  ///< m for positions, rad for orientations
   /// start and goal joint positions: one per joint (N), or one per independent joint when the
   /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
   std::vector<double> q0, qf;
@@ -131,6 +151,9 @@ struct ShootingReport {
   /// max-abs residual |theta(1) - goal| of the start and after each accepted iteration, rad
   std::vector<double> residuals;
   double residual = 0.0;             ///< the last accepted one
+  /// Cartesian goals: the residual's rank as the shooting Jacobian sees it (singular values above
+  /// 1e-8 of the largest), against its rows (3 per position, 3 per orientation goal)
+  int jacobian_rank = 0, residual_rows = 0;
   /// sigma_min / sigma_max of the shooting Jacobian at the last accepted iterate: near 0, some
   /// goal direction is almost out of reach of this family of reactionless motions
   double jacobian_sigma_ratio = 0.0;
@@ -149,6 +172,9 @@ struct PlanResult {
   std::vector<SegmentRecord> segments;
   StopReason stop_reason = StopReason::None;
   bool goal_reached = false;
+  /// Cartesian goals: max over them of |p - p*| (m) and of the orientation error angle (rad) at the
+  /// end; goal_reached then means ee_goal_error <= ee_tol
+  double ee_goal_error = 0.0;
   double goal_error = 0.0;               ///< max-abs at the end, rad
   double goal_error_norm = 0.0;          ///< 2-norm at the end, rad
   double null_fraction = 0.0;            ///< |P e| / |e| at the end

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "engine/error.hpp"
+#include "engine/kinematics.hpp"
 #include "integrators/sensitivity_integrator.hpp"
 
 namespace rnsim {
@@ -37,6 +38,15 @@ class ShootingProblem final : public SensitivityProblem {
   void setCoefficients(const MatX& c) {
     ode_.setSegmentModes(0.0, 1.0, c, goal_);
     jacobian_valid_ = false;
+  }
+
+  /// P(theta), column by column (the projection is linear in zeta')
+  void projector(const VecX& theta, MatX& P) {
+    for (int j = 0; j < n_; ++j) {
+      unit_.setZero();
+      unit_[j] = 1.0;
+      ode_.project(theta, unit_, P.col(j));
+    }
   }
 
   int size() const override { return n_; }
@@ -138,16 +148,95 @@ IntegratorOptions shootingIntegrator(const PlanConfig& cfg) {
 
 double maxAbs(const VecX& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
+// What the end point must satisfy: residual rows r(theta(1)), their derivative dr/dtheta, and the
+// error the tolerance applies to
+class EndCondition {
+ public:
+  virtual ~EndCondition() = default;
+  virtual int rows() const = 0;
+  virtual void evaluate(const VecX& theta, VecX& r, MatX* dr) = 0;
+  virtual double error(const VecX& r) const = 0;
+};
+
+// joint goal: r = theta - goal, max-abs
+class JointGoal final : public EndCondition {
+ public:
+  explicit JointGoal(VecX goal) : goal_(std::move(goal)) {}
+  int rows() const override { return static_cast<int>(goal_.size()); }
+  void evaluate(const VecX& theta, VecX& r, MatX* dr) override {
+    r = theta - goal_;
+    if (dr) dr->setIdentity(goal_.size(), goal_.size());
+  }
+  double error(const VecX& r) const override { return maxAbs(r); }
+
+ private:
+  VecX goal_;
+};
+
+// Cartesian goals in the base frame (kinematics with the base at the origin, as the planner ODE
+// evaluates them): per goal 3 position rows p - p*, and 3 orientation rows, the rotation vector
+// of R R*^T (base axes); dr/dtheta from the frame Jacobians (the angular rows exact at the goal)
+class CartesianGoal final : public EndCondition {
+ public:
+  CartesianGoal(const Model& model, const std::vector<EndEffectorGoal>& goals)
+      : model_(model), ws_(model, /*mass_matrix=*/false), goals_(goals), J_(6, model.nv()) {
+    for (const EndEffectorGoal& g : goals_) {
+      frames_.push_back(endEffectorFrame(model, g.name));
+      rows_ += g.has_orientation ? 6 : 3;
+    }
+  }
+  int rows() const override { return rows_; }
+  void evaluate(const VecX& theta, VecX& r, MatX* dr) override {
+    const int n = model_.njoints;
+    forwardKinematics(model_, ws_, BasePose{}, theta);
+    r.resize(rows_);
+    if (dr) dr->resize(rows_, n);
+    int row = 0;
+    for (std::size_t e = 0; e < goals_.size(); ++e) {
+      const EndEffectorGoal& g = goals_[e];
+      const Pose X = framePose(model_, ws_, frames_[e]);
+      r.segment<3>(row) = X.p - g.position;
+      if (dr) frameJacobian(model_, ws_, frames_[e], J_);
+      if (dr) dr->middleRows(row, 3) = J_.block(0, 6, 3, n);
+      row += 3;
+      if (g.has_orientation) {
+        const Eigen::AngleAxisd aa(Mat3(X.R * rotationFromQuaternion(g.quaternion).transpose()));
+        r.segment<3>(row) = aa.angle() * aa.axis();
+        if (dr) dr->middleRows(row, 3) = J_.block(3, 6, 3, n);
+        row += 3;
+      }
+    }
+  }
+  // the largest position distance and orientation angle (m and rad)
+  double error(const VecX& r) const override {
+    double e = 0.0;
+    for (int row = 0; row < rows_; row += 3) e = std::max(e, r.segment<3>(row).norm());
+    return e;
+  }
+
+ private:
+  const Model& model_;
+  Workspace ws_;
+  std::vector<EndEffectorGoal> goals_;
+  std::vector<int> frames_;
+  Mat6X J_;
+  int rows_ = 0;
+};
+
 struct Shooter {
   Shooter(const Model& model, const PlanConfig& cfg)
       : n(model.njoints),
         np(model.njoints * (cfg.modes + 1)),
         q0(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)),
-        goal(Eigen::Map<const VecX>(cfg.qf.data(), model.njoints)),
-        problem(model, cfg.reactionlessOptions(model), cfg.modes, goal),
+        problem(model, cfg.reactionlessOptions(model), cfg.modes, Eigen::Map<const VecX>(cfg.qf.data(), model.njoints)),
         integ(problem, shootingIntegrator(cfg)),
         plain_ode(problem),
-        plain(makeIntegrator(plain_ode, shootingIntegrator(cfg))) {}
+        plain(makeIntegrator(plain_ode, shootingIntegrator(cfg))) {
+    if (cfg.ee_goals.empty())
+      condition = std::make_unique<JointGoal>(Eigen::Map<const VecX>(cfg.qf.data(), model.njoints));
+    else
+      condition = std::make_unique<CartesianGoal>(model, cfg.ee_goals);
+  }
 
   // theta(1; c) alone
   VecX endPointOnly(const MatX& c) {
@@ -171,16 +260,43 @@ struct Shooter {
     return theta;
   }
 
+  // the residual at theta(1; c) and, with G, its Jacobian dr/dc = dr/dtheta S
+  VecX residual(const MatX& c, MatX* G, VecX* theta_end = nullptr) {
+    VecX r;
+    if (G) {
+      const VecX theta = endPoint(c, S_);
+      condition->evaluate(theta, r, &dr_);
+      G->noalias() = dr_ * S_;
+      if (theta_end) *theta_end = theta;
+    } else {
+      const VecX theta = endPointOnly(c);
+      condition->evaluate(theta, r, nullptr);
+      if (theta_end) *theta_end = theta;
+    }
+    return r;
+  }
+
   int n, np;
-  VecX q0, goal;
+  VecX q0;
   ShootingProblem problem;
   SensitivityIntegrator integ;
   EndPointOde plain_ode;
   std::unique_ptr<Integrator> plain;
+  std::unique_ptr<EndCondition> condition;
+  MatX S_, dr_;
   long integrations = 0;
 };
 
 }  // namespace
+
+int endEffectorFrame(const Model& model, const std::string& name) {
+  std::string names;
+  for (const int f : model.end_effectors) {
+    if (model.frames[f].name == name) return f;
+    names += (names.empty() ? "" : ", ") + model.frames[f].name;
+  }
+  throw InputError("ee_goal: '" + name + "' is not an end effector of " + model.source + " (it has: " + names + ")");
+}
 
 VecX shootingEndPoint(const Model& model, const PlanConfig& config, const MatX& coefficients, MatX* S) {
   const PlanConfig cfg = config.resolvedFor(model);
@@ -189,45 +305,67 @@ VecX shootingEndPoint(const Model& model, const PlanConfig& config, const MatX& 
   return sh.endPoint(coefficients, S ? *S : local);
 }
 
-ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
+ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* theta_end) {
   Shooter sh(model, cfg);
   const int n = sh.n, K = cfg.modes;
-  const double tol = cfg.goalTolerance();
+  const bool cartesian = !cfg.ee_goals.empty();
+  const double tol = cartesian ? cfg.ee_tol : cfg.goalTolerance();
   ShootingReport sol;
   sol.coefficients = MatX::Zero(n, K + 1);
-  sol.coefficients.col(0) = sh.goal - sh.q0;  // the first RNS segment
+  if (!cartesian) {
+    sol.coefficients.col(0) = Eigen::Map<const VecX>(cfg.qf.data(), n) - sh.q0;  // the first RNS segment
+  } else {
+    // reactionless resolved rate at the start: c_0 = (J P)^+ (-r), the drive whose projected first
+    // step moves the end effectors straight toward their goals
+    VecX r0;
+    MatX J;
+    sh.condition->evaluate(sh.q0, r0, &J);
+    MatX P(n, n);
+    sh.problem.projector(sh.q0, P);
+    const MatX JP = J * P;
+    sol.coefficients.col(0) = JP.completeOrthogonalDecomposition().solve(-r0);
+    // a far target asks for a huge first drive: at most 1 rad per joint to start with (the trust
+    // region grows from there)
+    const double largest = maxAbs(sol.coefficients.col(0));
+    if (largest > 1.0) sol.coefficients.col(0) /= largest;
+  }
+  const int m = sh.condition->rows();
+  sol.residual_rows = m;
 
-  MatX S, S_trial;
-  VecX r = sh.endPoint(sol.coefficients, S) - sh.goal;
-  sol.residual = maxAbs(r);
+  MatX G, G_trial;
+  VecX theta = sh.q0, theta_trial;
+  VecX r = sh.residual(sol.coefficients, &G, &theta);
+  sol.residual = sh.condition->error(r);
   sol.residuals.push_back(sol.residual);
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
   // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end
   sh.integ.setMaxSteps(std::min(cfg.integrator.max_steps, std::max(2000L, 20 * sh.integ.stats().steps)));
 
-  // trust-region Levenberg-Marquardt with minimum-norm steps. With J J^T = U diag(lam) U^T and
-  // b = U^T r, the step of damping mu is dc = -J^T U diag(1 / (lam + mu)) b, of length
-  // |dc|^2 = sum lam_i b_i^2 / (lam_i + mu)^2, and the model's residual r + J dc has the
+  // trust-region Levenberg-Marquardt with minimum-norm steps. With G G^T = U diag(lam) U^T and
+  // b = U^T r, the step of damping mu is dc = -G^T U diag(1 / (lam + mu)) b, of length
+  // |dc|^2 = sum lam_i b_i^2 / (lam_i + mu)^2, and the model's residual r + G dc has the
   // components mu b_i / (lam_i + mu); mu is 0 when the Gauss-Newton step fits in the radius,
   // else the one whose step has the radius' length
   Eigen::SelfAdjointEigenSolver<MatX> eig;
   auto factor = [&]() {
-    eig.compute(S * S.transpose());
+    eig.compute(G * G.transpose());
     const VecX& lam = eig.eigenvalues();
-    const double lmax = std::max(lam[n - 1], 0.0);
+    const double lmax = std::max(lam[m - 1], 0.0);
     sol.jacobian_sigma_ratio = lmax > 0.0 ? std::sqrt(std::max(lam[0], 0.0) / lmax) : 0.0;
+    sol.jacobian_rank = 0;
+    for (int i = 0; i < m; ++i) sol.jacobian_rank += lam[i] > 1e-16 * lmax && lmax > 0.0 ? 1 : 0;
   };
   factor();
   double radius = std::max(r.norm(), 1e-6);
   while (sol.residual > tol && sol.iterations < cfg.max_iterations) {
     ++sol.iterations;
     const VecX& lam = eig.eigenvalues();
-    const double lmax = std::max(lam[n - 1], 0.0);
-    const double cut = 1e-13 * lmax;  // directions J cannot move: no step along them
+    const double lmax = std::max(lam[m - 1], 0.0);
+    const double cut = 1e-13 * lmax;  // directions G cannot move: no step along them
     const VecX b = eig.eigenvectors().transpose() * r;
     auto stepNorm = [&](double mu) {
       double s2 = 0.0;
-      for (int i = 0; i < n; ++i)
+      for (int i = 0; i < m; ++i)
         if (lam[i] > cut) s2 += lam[i] * b[i] * b[i] / ((lam[i] + mu) * (lam[i] + mu));
       return std::sqrt(s2);
     };
@@ -241,27 +379,27 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
       }
       mu = hi;
     }
-    VecX w(n);
-    double predicted2 = 0.0;  // |r + J dc|^2 of the linear model
-    for (int i = 0; i < n; ++i) {
+    VecX w(m);
+    double predicted2 = 0.0;  // |r + G dc|^2 of the linear model
+    for (int i = 0; i < m; ++i) {
       w[i] = lam[i] > cut ? b[i] / (lam[i] + mu) : 0.0;
       const double left = lam[i] > cut ? mu * w[i] : b[i];
       predicted2 += left * left;
     }
-    VecX dc = -(S.transpose() * (eig.eigenvectors() * w));
+    VecX dc = -(G.transpose() * (eig.eigenvectors() * w));
     const double step = dc.norm();
     // geodesic acceleration (Transtrum and Sethna): the second directional derivative r_vv of
     // the residual along v = dc, from one more end point at c + h v, gives the correction
-    // a = -J^+ r_vv (with the step's damping); the step becomes v + a / 2 when |a| is small
+    // a = -G^+ r_vv (with the step's damping); the step becomes v + a / 2 when |a| is small
     // against |v|. It follows the curved valley that reachability through Lie brackets makes
     if (step > 0.0) {
       const double h = 0.1;
       try {
-        const VecX rv = sh.endPointOnly(sol.coefficients + h * Eigen::Map<const MatX>(dc.data(), n, K + 1)) - sh.goal;
-        const VecX rvv = (2.0 / h) * ((rv - r) / h - S * dc);
+        const VecX rv = sh.residual(sol.coefficients + h * Eigen::Map<const MatX>(dc.data(), n, K + 1), nullptr);
+        const VecX rvv = (2.0 / h) * ((rv - r) / h - G * dc);
         VecX wa = eig.eigenvectors().transpose() * rvv;
-        for (int i = 0; i < n; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
-        const VecX a = -(S.transpose() * (eig.eigenvectors() * wa));
+        for (int i = 0; i < m; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
+        const VecX a = -(G.transpose() * (eig.eigenvectors() * wa));
         if (a.allFinite() && 2.0 * a.norm() <= 0.75 * step) dc += 0.5 * a;
       } catch (const NumericalError&) {
         // no acceleration for this step
@@ -271,7 +409,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
     double rho = -1.0;
     VecX r_trial;
     try {
-      r_trial = sh.endPoint(trial, S_trial) - sh.goal;
+      r_trial = sh.residual(trial, &G_trial, &theta_trial);
       const double r2 = r.squaredNorm(), decrease = r2 - predicted2;
       if (r_trial.allFinite() && decrease > 0.0) rho = (r2 - r_trial.squaredNorm()) / decrease;
     } catch (const NumericalError&) {
@@ -280,8 +418,9 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
     if (rho > 1e-4) {
       sol.coefficients = trial;
       r = r_trial;
-      S.swap(S_trial);
-      sol.residual = maxAbs(r);
+      theta = theta_trial;
+      G.swap(G_trial);
+      sol.residual = sh.condition->error(r);
       sol.residuals.push_back(sol.residual);
       ++sol.accepted;
       factor();
@@ -295,6 +434,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
   }
   if (sol.residual <= tol)
     sol.reason = StopReason::GoalReached;
+  else if (cartesian && sol.jacobian_rank < m)
+    sol.reason = StopReason::OutOfReach;
   else if (sol.jacobian_sigma_ratio < 1e-8)
     sol.reason = StopReason::ShootingSingular;
   else
@@ -302,7 +443,15 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg) {
   sol.integrations = sh.integrations;
   sol.rhs_evaluations = sh.problem.rhsCalls();
   sol.sensitivity_evaluations = sh.integ.sensitivityRhsCalls();
+  if (theta_end) *theta_end = theta;
   return sol;
+}
+
+double endEffectorGoalError(const Model& model, const std::vector<EndEffectorGoal>& goals, const VecX& theta) {
+  CartesianGoal g(model, goals);
+  VecX r;
+  g.evaluate(theta, r, nullptr);
+  return g.error(r);
 }
 
 }  // namespace rnsim

@@ -11,6 +11,7 @@
 /// (integrators/sensitivity_integrator.hpp): df/dc is analytic, g(s) P_k(2s - 1) P(theta) e_j, and
 /// (df/dtheta) S is one N x N difference-quotient Jacobian per sensitivity call applied to every
 /// column. It starts from c_0 = goal - start, c_k = 0 (the first RNS segment).
+#include <string>
 #include <vector>
 
 #include "planning/planner.hpp"
@@ -20,7 +21,18 @@ namespace rnsim {
 /// Solves for the drive of one segment from cfg.q0 to cfg.qf (cfg resolved for the model: every
 /// joint given) to cfg.goalTolerance(), with cfg.modes, cfg.max_iterations and the integrator's
 /// rtol / atol. NumericalError when even the start cannot be integrated.
-ShootingReport solveShooting(const Model& model, const PlanConfig& cfg);
+/// With cfg.ee_goals, the end condition is the end effectors' poses in the base frame (to
+/// cfg.ee_tol) instead of qf, and the start is the reactionless resolved rate c_0 = (J P)^+ dx.
+/// theta_end, when given, receives theta(1) of the last accepted iterate.
+ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* theta_end = nullptr);
+
+/// The frame index of the end effector called name; InputError "ee_goal: 'NAME' is not an end
+/// effector of MODEL (it has: ...)".
+int endEffectorFrame(const Model& model, const std::string& name);
+
+/// max over the goals of |p - p*| (m) and of the orientation error angle (rad) at theta, the end
+/// effectors' poses in the base frame.
+double endEffectorGoalError(const Model& model, const std::vector<EndEffectorGoal>& goals, const VecX& theta);
 
 /// The end point theta(1; C) and, when S is given, its Jacobian d theta(1) / d vec(C) (N x N(K+1),
 /// column k N + j for c_k of joint j), integrated as solveShooting does. For tests and benchmarks.

@@ -15,6 +15,7 @@ const char* toString(StopReason r) {
     case StopReason::Completed: return "completed";
     case StopReason::ShootingSingular: return "shooting_singular";
     case StopReason::MaxIterations: return "max_iterations";
+    case StopReason::OutOfReach: return "out_of_reach";
   }
   return "?";
 }

@@ -17,6 +17,7 @@ enum class StopReason {
   Completed,       ///< "completed": a simulation ran over the plan's whole span
   ShootingSingular,  ///< "shooting_singular": the shooting Jacobian lost rank short of the goal
   MaxIterations,   ///< "max_iterations": the shooting ran its iterations short of the goal
+  OutOfReach,      ///< "out_of_reach": a Cartesian goal reactionless motion does not reach (rank of J P)
 };
 const char* toString(StopReason reason);
 

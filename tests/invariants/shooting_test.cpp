@@ -6,6 +6,8 @@
 
 #include <random>
 
+#include "engine/error.hpp"
+#include "engine/kinematics.hpp"
 #include "planning/shooting.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/problems.hpp"
@@ -166,6 +168,85 @@ TEST(Shooting, AnArbitraryGoalIsReportedHonestly) {
   // the reported residual is the timed path's end error, to integration accuracy
   EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
+}
+
+// base-frame pose of an end effector at theta (forward kinematics with the base at the origin)
+Pose endEffectorPose(const Model& model, const std::string& name, const VecX& theta) {
+  Workspace ws(model);
+  forwardKinematics(model, ws, BasePose{}, theta);
+  return framePose(model, ws, endEffectorFrame(model, name));
+}
+
+// Cartesian goals that a reactionless motion reaches (the end effectors' poses at the end of a
+// random polynomial drive): reached to ee_tol by forward kinematics of the plan's last sample, the
+// base attitude at rounding level
+TEST(Shooting, ReachableCartesianGoalsAreReached) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  std::mt19937 rng(21);
+  PlanConfig cfg = shootingConfig(3);
+  const VecX target = shootingEndPoint(model, cfg, randomCoefficients(model.njoints, 2, 0.8, rng));
+  for (const bool orientation : {false, true}) {
+    cfg.ee_goals.clear();
+    for (const std::string name : {"arm_a_ee", "arm_b_ee"}) {
+      const Pose X = endEffectorPose(model, name, target);
+      EndEffectorGoal g;
+      g.name = name;
+      g.position = X.p;
+      if (orientation && name == "arm_a_ee") {
+        const Eigen::Quaterniond q(X.R);
+        g.has_orientation = true;
+        g.quaternion = Vec4(q.w(), q.x(), q.y(), q.z());
+      }
+      cfg.ee_goals.push_back(g);
+    }
+    cfg.qf.clear();  // no joint goal: the joints end where the solve puts them
+    cfg.max_iterations = orientation ? 80 : 30;
+    const PlanResult r = runPlan(model, cfg);
+    EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason) << " orientation " << orientation;
+    EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
+    const VecX end = r.state.back().tail(model.njoints);
+    for (const EndEffectorGoal& g : cfg.ee_goals) {
+      const Pose X = endEffectorPose(model, g.name, end);
+      EXPECT_LT((X.p - g.position).norm(), 1e-6) << g.name;
+      if (g.has_orientation) {
+        const Eigen::AngleAxisd e(Mat3(X.R * rotationFromQuaternion(g.quaternion).transpose()));
+        EXPECT_LT(std::abs(e.angle()), 1e-6) << g.name;
+      }
+    }
+    EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  }
+}
+
+// a target far outside the arm's reach: no success claimed, the reason and the error reported
+TEST(Shooting, AnUnreachableCartesianGoalIsReportedHonestly) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig(1);
+  cfg.qf.clear();
+  cfg.max_iterations = 8;
+  EndEffectorGoal g;
+  g.name = "arm_a_ee";
+  g.position = Vec3(20.0, 0.0, 0.0);
+  cfg.ee_goals = {g};
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_NE(r.stop_reason, StopReason::GoalReached);
+  EXPECT_GT(r.ee_goal_error, 10.0);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+}
+
+TEST(Shooting, CartesianGoalsAreCheckedBeforeAnythingRuns) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  EXPECT_THROW(parseEndEffectorGoals("arm_a_ee=1,2", "ee_goal"), InputError);
+  EXPECT_THROW(parseEndEffectorGoals("arm_a_ee=1,2,3,1,1,0,0", "ee_goal"), InputError);  // not unit
+  EXPECT_THROW(parseEndEffectorGoals("arm_a_ee=1,2,3;arm_a_ee=1,2,3", "ee_goal"), InputError);
+  const std::vector<EndEffectorGoal> goals = parseEndEffectorGoals("arm_a_ee=1,2,3;arm_b_ee=0,0,1,0,1,0,0", "ee_goal");
+  EXPECT_EQ(parseEndEffectorGoals(formatEndEffectorGoals(goals), "ee_goal"), goals);
+  PlanConfig cfg = shootingConfig(1);
+  cfg.ee_goals = parseEndEffectorGoals("nope=1,2,3", "ee_goal");
+  EXPECT_THROW(cfg.validate(model), InputError);
+  cfg.ee_goals = goals;
+  cfg.method = PlanMethod::Rns;
+  EXPECT_THROW(cfg.validate(model), InputError);  // Cartesian goals need the shooting
 }
 
 TEST(Shooting, GoalToleranceDefaultsByMethod) {

@@ -45,7 +45,11 @@ OptionValue sampleValue(const OptionInfo& o, int variant) {
     case OptionType::Integer: return OptionValue::ofInteger(static_cast<long long>(o.range.min) + (variant ? 1 : 3));
     case OptionType::Bool: return OptionValue::ofBool(variant != 0);
     case OptionType::Choice: return OptionValue::ofChoice(o.choices.back());
-    case OptionType::Text: return OptionValue::ofText(variant ? "left=j1,j2;right=j3..j4" : "a=b");
+    case OptionType::Text:
+      // each Text row's own syntax: Cartesian goals, or RNS blocks
+      if (std::string(o.name) == "ee_goal")
+        return OptionValue::ofText(variant ? "left=0.1,0.2,0.3;right=1,0,0,1,0,0,0" : "a=1,2,3");
+      return OptionValue::ofText(variant ? "left=j1,j2;right=j3..j4" : "a=b");
     case OptionType::NumberList: {
       std::vector<double> v(o.length > 0 ? static_cast<std::size_t>(o.length) : 5u);
       for (std::size_t i = 0; i < v.size(); ++i) v[i] = (variant ? 0.1 : -0.7) * static_cast<double>(i + 1);
