@@ -1,6 +1,6 @@
-// bench_shooting: the shooting method (planning/shooting.hpp) on the paper model, over seeded
-// suites of goals:
-//   reachable: the end points of random reactionless motions from the paper's start (random
+// bench_shooting: the shooting method (planning/shooting.hpp) on the paper model and on
+// models/kuka7_base.urdf, over seeded suites of goals:
+//   reachable: the end points of random reactionless motions from the model's start (random
 //              polynomial drives of 3 terms, constant term +-AMP rad, the others +-AMP/2);
 //   arbitrary: +-1 rad around the start in every joint (clipped to the limits).
 // Each goal is planned with runPlan (method shooting: the solve, then the timed, sampled plan, as
@@ -24,7 +24,7 @@ using namespace rnsim;
 
 namespace {
 
-const std::vector<double> kStart = {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4};
+std::vector<double> g_start;  // the model's start configuration
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -44,7 +44,7 @@ Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, Plan
   Row row;
   for (const auto& g : goals) {
     PlanConfig c;
-    c.q0 = kStart;
+    c.q0 = g_start;
     c.qf = g;
     c.tf = 5.0;
     c.method = method;
@@ -74,30 +74,27 @@ void print(const char* suite, const char* method, int modes, const Row& r) {
               percentile(r.cpu_ms, 0.95), r.worst_error, r.worst_attitude);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const int cases = argc > 1 ? std::atoi(argv[1]) : 20;
-  const double amp = argc > 2 ? std::atof(argv[2]) : 1.0;
-  g_max_iterations = argc > 3 ? std::atoi(argv[3]) : 0;
-  const Model m = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/paper_dual6dof.urdf");
+// one model's suites; the median shooting plan of its reachable suite at K = 3
+double runModel(const char* file, const std::vector<double>& start, int cases, double amp) {
+  const Model m = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/" + file);
+  g_start = start;
   const int n = m.njoints;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<std::vector<double>> reachable, arbitrary;
   PlanConfig probe;
-  probe.q0 = probe.qf = kStart;
+  probe.q0 = probe.qf = start;
   probe.method = PlanMethod::Shooting;
   for (int k = 0; k < cases; ++k) {
     MatX C(n, 3);
     for (int i = 0; i < C.size(); ++i) C.data()[i] = u(rng) * amp * (i < n ? 1.0 : 0.5);
     const VecX goal = shootingEndPoint(m, probe, C);
     reachable.emplace_back(goal.data(), goal.data() + n);
-    std::vector<double> a(kStart);
+    std::vector<double> a(start);
     for (int j = 0; j < n; ++j) a[j] = std::clamp(a[j] + u(rng), m.lower[j], m.upper[j]);
     arbitrary.push_back(a);
   }
-  std::printf("paper model, %d goals per suite, reachable drive amplitude %.2f rad, tf 5 s, rtol 1e-10\n", cases, amp);
+  std::printf("%s: %d goals per suite, reachable drive amplitude %.2f rad, tf 5 s, rtol 1e-10 (shooting: 1e-12)\n", file, cases, amp);
   std::printf("%-10s %-16s %2s  %-9s  %6s %6s  %9s %9s  %10s %10s\n", "suite", "method", "K", "reached", "iters",
               "integ", "median ms", "p95 ms", "max error", "max att.");
   double median_reachable = 0.0;
@@ -110,7 +107,20 @@ int main(int argc, char** argv) {
     }
     print(name, "extended RNS", 0, runSuite(m, goals, PlanMethod::Rns, 0));
   }
-  std::printf("median shooting plan on the reachable suite (K = 3): %.1f ms CPU   goal <= 50 ms: %s\n", median_reachable,
-              median_reachable <= 50.0 ? "met" : "NOT met");
+  return median_reachable;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int cases = argc > 1 ? std::atoi(argv[1]) : 20;
+  const double amp = argc > 2 ? std::atof(argv[2]) : 1.0;
+  g_max_iterations = argc > 3 ? std::atoi(argv[3]) : 0;
+  const double paper = runModel("paper_dual6dof.urdf", {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4},
+                                cases, amp);
+  const double kuka = runModel("kuka7_base.urdf", {0.2, 0.4, -0.2, -0.8, 0.1, 0.5, 0.0}, cases, amp);
+  for (const auto& [name, median] : {std::pair<const char*, double>{"paper_dual6dof", paper}, {"kuka7_base", kuka}})
+    std::printf("median shooting plan on the reachable suite of %s (K = 3): %.1f ms CPU   goal <= 50 ms: %s\n", name,
+                median, median <= 50.0 ? "met" : "NOT met");
   return 0;
 }

@@ -196,7 +196,9 @@ void ReactionlessOde::roots(double t, const double* y, double* g) {
   const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n);
   g[SegmentEnd] = t - (t_start_ + tf_);
-  g[GoalReached] = (theta - goal_).cwiseAbs().maxCoeff() - options_.goal_tol;
+  // a polynomial drive (shooting) runs its whole segment: its end, not a passage near the goal
+  // on the way (the rates are not zero there yet), is judged against the goal
+  g[GoalReached] = modes_ > 0 ? 1.0 : (theta - goal_).cwiseAbs().maxCoeff() - options_.goal_tol;
   if (options_.rns.mode == RnsMode::None || !(options_.singular_stop > 0.0)) {
     g[Singular] = 1.0;  // no projection, or the event switched off (singular_stop = 0)
   } else {

@@ -26,7 +26,7 @@
 ///
 /// Root functions (events), sign changes located by the integrator:
 ///   g0 = t - (t_k + tf)                                  end of segment
-///   g1 = max_j |theta_j - theta_goal_j| - goal_tol        goal reached
+///   g1 = max_j |theta_j - theta_goal_j| - goal_tol        goal reached (1 with setSegmentModes)
 ///   g2 = min_blocks sigma_min/sigma_max - singular_stop   algorithmic singularity
 ///   g3 = min_j min(theta_j - lower_j, upper_j - theta_j)  joint limit crossed
 #include "engine/dynamics.hpp"
@@ -134,9 +134,10 @@ class ReactionlessOde {
   // the rate outputs of a sample from jointRates' results at y (evaluate, evaluateRates); R(q0)
   Mat3 rateOutputs(const double* y, ReactionlessSample& sample) const;
   // forwardKinematics + computeCoupling at theta into ws_, unless ws_ holds them at a theta equal
-  // to this one bit for bit (the same inputs give the same bits: the cache is exact). A sample's
-  // state is the one the root function has just been given at that output time, so the sample
-  // reuses the root function's kinematics.
+  // to this one bit for bit (the same inputs give the same bits: the cache is exact). It pays
+  // where several evaluations meet at one state: the shooting's projector columns after its
+  // right-hand side (planning/shooting.cpp), a sample's outputs after its rates. Grid samples
+  // interpolated inside a step (roots once per step) are new states and miss it.
   void kinematicsAt(const Eigen::Ref<const VecX>& theta);
   // theta'' of a damped block (see jointAcceleration), A and Adot its coupling columns
   void dampedAcceleration(RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& A,

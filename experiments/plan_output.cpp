@@ -191,7 +191,7 @@ namespace {
 
 // /shooting: what the shooting solve did, and the drive it found (simulate's plan-ode reference
 // integrates the same law from it)
-void writeShootingGroup(h5::File& f, const Model& model, const ShootingReport& sh) {
+void writeShootingGroup(h5::File& f, const Model& model, const PlanJob& job, const ShootingReport& sh) {
   h5::Group g = f.createGroup("shooting");
   g.setAttribute("reason", std::string(toString(sh.reason)));
   g.setAttribute("iterations", static_cast<long long>(sh.iterations));
@@ -205,8 +205,11 @@ void writeShootingGroup(h5::File& f, const Model& model, const ShootingReport& s
   g.setAttribute("jacobian_rank", static_cast<long long>(sh.jacobian_rank));
   g.setAttribute("residual_rows", static_cast<long long>(sh.residual_rows));
   const std::string units = maxOverJointsUnits(model.joint_type);
-  g.writeDataset("residuals", sh.residuals.data(), {sh.residuals.size()}, units)
-      .setAttribute("help", "max-abs |theta(1) - goal| at the start and after each accepted iteration");
+  const bool cartesian = sh.residual_rows > 0 && job.plan.ee_goals.size() > 0;
+  g.writeDataset("residuals", sh.residuals.data(), {sh.residuals.size()}, cartesian ? "m or rad" : units)
+      .setAttribute("help", cartesian ? "max over the Cartesian goals of the distance (m) or orientation angle (rad) at "
+                                        "theta(1), at the start and after each accepted iteration"
+                                      : "max-abs |theta(1) - goal| at the start and after each accepted iteration");
   // Eigen's N x (K+1) column-major storage is the (K+1, N) row-major dataset: row k is c_k
   h5::Dataset c = g.writeDataset("coefficients", sh.coefficients.data(),
                                  {static_cast<std::size_t>(sh.coefficients.cols()), static_cast<std::size_t>(model.njoints)});
@@ -238,7 +241,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("shortest_tf_within_limits", r.shortest_tf_within_limits);
   f.setAttribute("units", "SI: m, rad, s, kg; angles rad, momentum kg m/s and kg m^2/s");
   f.setAttribute("method", std::string(toString(r.method)));
-  if (r.method == PlanMethod::Shooting) writeShootingGroup(f, model, r.shooting);
+  if (r.method == PlanMethod::Shooting) writeShootingGroup(f, model, job, r.shooting);
   if (!c.ee_goals.empty()) f.setAttribute("ee_goal_error", r.ee_goal_error);
 
   writeModelGroup(f, model);

@@ -273,6 +273,8 @@ int runPlanCommand(const PlanArgs& a) {
   if (job.model.empty()) throw InputError("--model: required (or 'model' in the config file)");
   if (job.out.empty()) throw InputError("--out: required (or 'out' in the config file)");
   if (cfg.q0.empty()) throw InputError("--q0: required (or 'q0' in the config file)");
+  if (!cfg.qf.empty() && !cfg.ee_goals.empty())
+    throw InputError("--qf: give either --qf or --ee-goal (the joints then end where the solve puts them), not both");
   if (cfg.qf.empty() && cfg.ee_goals.empty())
     throw InputError("--qf: required (or 'qf' in the config file, or --ee-goal with --method shooting)");
   // the files: the model readable, the output none of the inputs and new (or --force)
@@ -295,6 +297,9 @@ int runPlanCommand(const PlanArgs& a) {
               << " RNS block(s) have an empty reaction null space (their coupling has full column "
                  "rank: no motion of their joints is reactionless): their joints stay still\n";
   cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)
+  // Cartesian goals: the joints' goal the file records is where the solve ended
+  if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == model.njoints)
+    cfg.qf.assign(r.shooting.end_joint_position.data(), r.shooting.end_joint_position.data() + model.njoints);
   out.finish(model, job, r);
   if (a.verbose)
     for (std::size_t s = 0; s < r.segments.size(); ++s)

@@ -284,6 +284,8 @@ SweepDefinition readSweepFile(const std::string& path) {
   for (const char* key : {"q0", "qf"}) {
     bool varied = false;
     for (const SweepAxis& a : d.axes) varied = varied || a.key == key;
+    // Cartesian goals (ee_goal, method shooting) stand in for qf
+    if (std::string(key) == "qf" && d.base.count("ee_goal")) continue;
     if (!varied && !d.base.count(key))
       throw InputError(path + ": key 'base': '" + key + "' is required (or vary it)");
   }

@@ -254,6 +254,9 @@ void PlanConfig::validate(const Model& m) const {
   const std::vector<double>& qf = c.qf;
   // every value against the option table's range (planning/options.hpp)
   checkOptionRanges(planOptions(), *this);
+  if (method == PlanMethod::Shooting && integrator.method != Method::Adams && integrator.method != Method::BDF)
+    throw InputError("integrator: method shooting integrates with CVODES: adams or bdf, not " +
+                     toString(integrator.method));
   if (!ee_goals.empty()) {
     if (method != PlanMethod::Shooting)
       throw InputError("ee_goal: Cartesian goals need method shooting (--method shooting)");
@@ -411,6 +414,7 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
   ShootingReport shot = solveShooting(model, cfg, &theta_end);
   PlanConfig run = cfg;
   run.max_segments = 1;
+  run.integrator = shootingIntegratorOptions(cfg.integrator);  // as tight as the solve's
   const bool cartesian = !cfg.ee_goals.empty();
   // Cartesian goals: the joints' goal is where the solved drive ends
   if (cartesian) run.qf.assign(theta_end.data(), theta_end.data() + theta_end.size());
@@ -432,6 +436,7 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
     // the timed path's own end decides, unless the solve stopped short: then its reason
     r.stop_reason = shot.reason;
   }
+  r.rhs_evaluations += shot.rhs_evaluations;  // every right-hand side: the solve's too
   r.shooting = std::move(shot);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

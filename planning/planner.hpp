@@ -151,11 +151,13 @@ struct ShootingReport {
   /// max-abs residual |theta(1) - goal| of the start and after each accepted iteration, rad
   std::vector<double> residuals;
   double residual = 0.0;             ///< the last accepted one
-  /// Cartesian goals: the residual's rank as the shooting Jacobian sees it (singular values above
-  /// 1e-8 of the largest), against its rows (3 per position, 3 per orientation goal)
+  /// the residual's rank as the shooting Jacobian sees it (singular values above 1e-9 of the
+  /// largest), against its rows (joint goals: one per joint that mimics none; Cartesian: 3 per
+  /// position, 3 per orientation goal); below the rows: shooting_singular / out_of_reach
   int jacobian_rank = 0, residual_rows = 0;
-  /// sigma_min / sigma_max of the shooting Jacobian at the last accepted iterate: near 0, some
-  /// goal direction is almost out of reach of this family of reactionless motions
+  VecX end_joint_position;  ///< theta(1) of the last accepted iterate (Cartesian goals: the joints' goal)
+  /// sigma_min / sigma_max of the shooting Jacobian (SVD) at the last accepted iterate: near 0,
+  /// some goal direction is almost out of reach of this family of reactionless motions
   double jacobian_sigma_ratio = 0.0;
 };
 

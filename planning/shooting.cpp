@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
@@ -134,9 +134,9 @@ class EndPointOde final : public OdeProblem {
   ShootingProblem& p_;
 };
 
-// the integrator of the shooting: the plan's CVODE method and tolerances (adams unless bdf)
+// the integrator of the solve: the shooting's tolerances, adams unless bdf
 IntegratorOptions shootingIntegrator(const PlanConfig& cfg) {
-  IntegratorOptions o = cfg.integrator;
+  IntegratorOptions o = shootingIntegratorOptions(cfg.integrator);
   if (o.method != Method::BDF) {
     o.method = Method::Adams;
     o.nonlinear = NonlinearSolverKind::FixedPoint;
@@ -145,6 +145,18 @@ IntegratorOptions shootingIntegrator(const PlanConfig& cfg) {
   o.atol_vector.clear();
   return o;
 }
+
+}  // namespace
+
+IntegratorOptions shootingIntegratorOptions(const IntegratorOptions& plan) {
+  IntegratorOptions o = plan;
+  o.rtol = std::min(o.rtol, 1e-12);
+  o.atol = std::min(o.atol, 1e-14);
+  for (double& a : o.atol_vector) a = std::min(a, 1e-14);
+  return o;
+}
+
+namespace {
 
 double maxAbs(const VecX& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
@@ -158,19 +170,30 @@ class EndCondition {
   virtual double error(const VecX& r) const = 0;
 };
 
-// joint goal: r = theta - goal, max-abs
+// joint goal: r = theta_j - goal_j over the joints that mimic none (a follower's row would be a
+// multiple of its leader's: a rank the motion cannot have), max-abs
 class JointGoal final : public EndCondition {
  public:
-  explicit JointGoal(VecX goal) : goal_(std::move(goal)) {}
-  int rows() const override { return static_cast<int>(goal_.size()); }
+  JointGoal(const Model& model, VecX goal) : goal_(std::move(goal)) {
+    for (int j = 0; j < model.njoints; ++j)
+      if (model.mimic_leader[j] < 0) joints_.push_back(j);
+  }
+  int rows() const override { return static_cast<int>(joints_.size()); }
   void evaluate(const VecX& theta, VecX& r, MatX* dr) override {
-    r = theta - goal_;
-    if (dr) dr->setIdentity(goal_.size(), goal_.size());
+    const int m = rows();
+    r.resize(m);
+    if (dr) dr->setZero(m, theta.size());
+    for (int i = 0; i < m; ++i) {
+      const int j = joints_[static_cast<std::size_t>(i)];
+      r[i] = theta[j] - goal_[j];
+      if (dr) (*dr)(i, j) = 1.0;
+    }
   }
   double error(const VecX& r) const override { return maxAbs(r); }
 
  private:
   VecX goal_;
+  std::vector<int> joints_;
 };
 
 // Cartesian goals in the base frame (kinematics with the base at the origin, as the planner ODE
@@ -229,13 +252,20 @@ struct Shooter {
         np(model.njoints * (cfg.modes + 1)),
         q0(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)),
         problem(model, cfg.reactionlessOptions(model), cfg.modes, Eigen::Map<const VecX>(cfg.qf.data(), model.njoints)),
-        integ(problem, shootingIntegrator(cfg)),
+        options(shootingIntegrator(cfg)),
+        integ(problem, options),
         plain_ode(problem),
-        plain(makeIntegrator(plain_ode, shootingIntegrator(cfg))) {
+        plain(makeIntegrator(plain_ode, options)) {
     if (cfg.ee_goals.empty())
-      condition = std::make_unique<JointGoal>(Eigen::Map<const VecX>(cfg.qf.data(), model.njoints));
+      condition = std::make_unique<JointGoal>(model, Eigen::Map<const VecX>(cfg.qf.data(), model.njoints));
     else
       condition = std::make_unique<CartesianGoal>(model, cfg.ee_goals);
+  }
+
+  // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
+  void capPlainSteps(long max_steps) {
+    options.max_steps = max_steps;
+    plain = makeIntegrator(plain_ode, options);
   }
 
   // theta(1; c) alone
@@ -279,6 +309,7 @@ struct Shooter {
   int n, np;
   VecX q0;
   ShootingProblem problem;
+  IntegratorOptions options;
   SensitivityIntegrator integ;
   EndPointOde plain_ode;
   std::unique_ptr<Integrator> plain;
@@ -339,30 +370,41 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   sol.residuals.push_back(sol.residual);
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
   // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end
-  sh.integ.setMaxSteps(std::min(cfg.integrator.max_steps, std::max(2000L, 20 * sh.integ.stats().steps)));
+  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 20 * sh.integ.stats().steps));
+  sh.integ.setMaxSteps(cap);
+  sh.capPlainSteps(cap);
 
   // trust-region Levenberg-Marquardt with minimum-norm steps. With G G^T = U diag(lam) U^T and
   // b = U^T r, the step of damping mu is dc = -G^T U diag(1 / (lam + mu)) b, of length
   // |dc|^2 = sum lam_i b_i^2 / (lam_i + mu)^2, and the model's residual r + G dc has the
   // components mu b_i / (lam_i + mu); mu is 0 when the Gauss-Newton step fits in the radius,
   // else the one whose step has the radius' length
-  Eigen::SelfAdjointEigenSolver<MatX> eig;
+  // from the SVD of G (not the eigenvalues of G G^T, whose small ones are rounding at sigma
+  // ratios below 1e-8): lam ascending, U's columns alike; the directions with sigma above
+  // kSigmaCut sigma_max are the rank and the only ones stepped along
+  constexpr double kSigmaCut = 1e-9;
+  VecX lam(m);
+  MatX U(m, m);
+  Eigen::JacobiSVD<MatX> svd;
   auto factor = [&]() {
-    eig.compute(G * G.transpose());
-    const VecX& lam = eig.eigenvalues();
-    const double lmax = std::max(lam[m - 1], 0.0);
-    sol.jacobian_sigma_ratio = lmax > 0.0 ? std::sqrt(std::max(lam[0], 0.0) / lmax) : 0.0;
+    svd.compute(G, Eigen::ComputeThinU);
+    const VecX& sv = svd.singularValues();  // descending
+    for (int i = 0; i < m; ++i) {
+      lam[i] = sv[m - 1 - i] * sv[m - 1 - i];
+      U.col(i) = svd.matrixU().col(m - 1 - i);
+    }
+    const double smax = sv[0];
+    sol.jacobian_sigma_ratio = smax > 0.0 ? sv[m - 1] / smax : 0.0;
     sol.jacobian_rank = 0;
-    for (int i = 0; i < m; ++i) sol.jacobian_rank += lam[i] > 1e-16 * lmax && lmax > 0.0 ? 1 : 0;
+    for (int i = 0; i < m; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
   double radius = std::max(r.norm(), 1e-6);
   while (sol.residual > tol && sol.iterations < cfg.max_iterations) {
     ++sol.iterations;
-    const VecX& lam = eig.eigenvalues();
     const double lmax = std::max(lam[m - 1], 0.0);
-    const double cut = 1e-13 * lmax;  // directions G cannot move: no step along them
-    const VecX b = eig.eigenvectors().transpose() * r;
+    const double cut = kSigmaCut * kSigmaCut * lmax;  // directions G cannot move: no step along them
+    const VecX b = U.transpose() * r;
     auto stepNorm = [&](double mu) {
       double s2 = 0.0;
       for (int i = 0; i < m; ++i)
@@ -386,7 +428,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       const double left = lam[i] > cut ? mu * w[i] : b[i];
       predicted2 += left * left;
     }
-    VecX dc = -(G.transpose() * (eig.eigenvectors() * w));
+    VecX dc = -(G.transpose() * (U * w));
     const double step = dc.norm();
     // geodesic acceleration (Transtrum and Sethna): the second directional derivative r_vv of
     // the residual along v = dc, from one more end point at c + h v, gives the correction
@@ -397,9 +439,9 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       try {
         const VecX rv = sh.residual(sol.coefficients + h * Eigen::Map<const MatX>(dc.data(), n, K + 1), nullptr);
         const VecX rvv = (2.0 / h) * ((rv - r) / h - G * dc);
-        VecX wa = eig.eigenvectors().transpose() * rvv;
+        VecX wa = U.transpose() * rvv;
         for (int i = 0; i < m; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
-        const VecX a = -(G.transpose() * (eig.eigenvectors() * wa));
+        const VecX a = -(G.transpose() * (U * wa));
         if (a.allFinite() && 2.0 * a.norm() <= 0.75 * step) dc += 0.5 * a;
       } catch (const NumericalError&) {
         // no acceleration for this step
@@ -436,13 +478,14 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.reason = StopReason::GoalReached;
   else if (cartesian && sol.jacobian_rank < m)
     sol.reason = StopReason::OutOfReach;
-  else if (sol.jacobian_sigma_ratio < 1e-8)
+  else if (sol.jacobian_rank < m)
     sol.reason = StopReason::ShootingSingular;
   else
     sol.reason = StopReason::MaxIterations;
   sol.integrations = sh.integrations;
   sol.rhs_evaluations = sh.problem.rhsCalls();
   sol.sensitivity_evaluations = sh.integ.sensitivityRhsCalls();
+  sol.end_joint_position = theta;
   if (theta_end) *theta_end = theta;
   return sol;
 }

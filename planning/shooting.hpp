@@ -18,6 +18,12 @@
 
 namespace rnsim {
 
+/// The integrator options of the shooting, for the solve and for the timed plan alike: the
+/// plan's, with rtol at most 1e-12 and atol at most 1e-14 (the default goal tolerance of 1e-8
+/// rad is about the global error of rtol 1e-10 over a segment: the timed plan would miss it by
+/// the difference of two integrations).
+IntegratorOptions shootingIntegratorOptions(const IntegratorOptions& plan);
+
 /// Solves for the drive of one segment from cfg.q0 to cfg.qf (cfg resolved for the model: every
 /// joint given) to cfg.goalTolerance(), with cfg.modes, cfg.max_iterations and the integrator's
 /// rtol / atol. NumericalError when even the start cannot be integrated.

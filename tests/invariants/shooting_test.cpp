@@ -131,6 +131,9 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
   EXPECT_EQ(r.shooting.residuals.size(), static_cast<std::size_t>(r.shooting.accepted + 1));
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
   EXPECT_GT(r.max_base_displacement, 1e-5);  // angular coupling: the base translates
+  // the segment runs its whole length and ends at rest (no goal event on the way)
+  EXPECT_NEAR(r.time.back(), cfg.tf, 1e-9);
+  EXPECT_LT(r.sample.back().joint_velocity.norm(), 1e-9);
   // independent replay: momentum summed over bodies, the base integrated along the samples
   Workspace ws(model);
   const int n = model.njoints;
