@@ -111,6 +111,29 @@ TEST(Shooting, JointAccelerationOfThePolynomialDriveMatchesFiniteDifferences) {
   }
 }
 
+// the drive's basis against the closed forms P_0 = 1, P_1 = x, P_2 = (3x^2 - 1)/2,
+// P_3 = (5x^3 - 3x)/2, P_4 = (35x^4 - 30x^2 + 3)/8, and their orthogonality on [-1, 1]
+TEST(Shooting, LegendrePolynomialsAreTheClosedForms) {
+  for (const double x : {-1.0, -0.7, -0.1, 0.0, 0.35, 0.9, 1.0}) {
+    EXPECT_DOUBLE_EQ(ReactionlessOde::legendre(0, x), 1.0);
+    EXPECT_DOUBLE_EQ(ReactionlessOde::legendre(1, x), x);
+    EXPECT_NEAR(ReactionlessOde::legendre(2, x), (3 * x * x - 1) / 2, 1e-15);
+    EXPECT_NEAR(ReactionlessOde::legendre(3, x), (5 * x * x * x - 3 * x) / 2, 1e-15);
+    EXPECT_NEAR(ReactionlessOde::legendre(4, x), (35 * x * x * x * x - 30 * x * x + 3) / 8, 1e-15);
+  }
+  // integral of P_i P_j over [-1, 1] by the midpoint rule: 2 / (2i + 1) on the diagonal, 0 off it
+  const int M = 20000;
+  for (int i = 0; i <= 5; ++i)
+    for (int j = 0; j <= 5; ++j) {
+      double sum = 0.0;
+      for (int k = 0; k < M; ++k) {
+        const double x = -1.0 + (k + 0.5) * 2.0 / M;
+        sum += ReactionlessOde::legendre(i, x) * ReactionlessOde::legendre(j, x) * 2.0 / M;
+      }
+      EXPECT_NEAR(sum, i == j ? 2.0 / (2 * i + 1) : 0.0, 1e-6) << i << " " << j;
+    }
+}
+
 class ReachableGoal : public ::testing::TestWithParam<int> {};
 
 // a goal that reactionless motion reaches (the end point of a random polynomial drive): reached to
