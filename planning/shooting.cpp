@@ -387,16 +387,20 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   MatX U(m, m);
   Eigen::JacobiSVD<MatX> svd;
   auto factor = [&]() {
-    svd.compute(G, Eigen::ComputeThinU);
-    const VecX& sv = svd.singularValues();  // descending
+    // the full U (m x m): with fewer unknowns than rows (few modes, many Cartesian rows) the
+    // singular values are min(m, np) and the other directions have none
+    svd.compute(G, Eigen::ComputeFullU);
+    const VecX& sv = svd.singularValues();  // descending, min(m, np) of them
+    const int k = static_cast<int>(sv.size());
     for (int i = 0; i < m; ++i) {
-      lam[i] = sv[m - 1 - i] * sv[m - 1 - i];
-      U.col(i) = svd.matrixU().col(m - 1 - i);
+      const int d = m - 1 - i;  // descending index
+      lam[i] = d < k ? sv[d] * sv[d] : 0.0;
+      U.col(i) = svd.matrixU().col(d);
     }
-    const double smax = sv[0];
-    sol.jacobian_sigma_ratio = smax > 0.0 ? sv[m - 1] / smax : 0.0;
+    const double smax = k > 0 ? sv[0] : 0.0;
+    sol.jacobian_sigma_ratio = smax > 0.0 && k == m ? sv[m - 1] / smax : 0.0;
     sol.jacobian_rank = 0;
-    for (int i = 0; i < m; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
+    for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
   double radius = std::max(r.norm(), 1e-6);

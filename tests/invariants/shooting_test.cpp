@@ -260,6 +260,39 @@ TEST(Shooting, AnUnreachableCartesianGoalIsReportedHonestly) {
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
 }
 
+// more residual rows than unknowns (three poses, 18 rows, against K = 0 on tri_arm's 17
+// joints): the solve reports it, rank below the rows, and does not crash
+TEST(Shooting, MoreCartesianRowsThanUnknownsIsReported) {
+  const Model model = test::loadModel("tri_arm.urdf");
+  PlanConfig cfg;
+  cfg.q0.assign(static_cast<std::size_t>(model.njoints), 0.1);
+  cfg.method = PlanMethod::Shooting;
+  cfg.modes = 0;  // 17 unknowns
+  cfg.max_iterations = 2;
+  cfg.tf = 3.0;
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  for (const std::string name : {"arm_a_tool", "arm_b_camera", "arm_c_tcp"}) {
+    const Pose X = endEffectorPose(model, name, q0);
+    EndEffectorGoal g;
+    g.name = name;
+    g.position = X.p + Vec3(0.01, 0.0, 0.0);
+    g.has_orientation = true;
+    const Eigen::Quaterniond q(Mat3(Eigen::AngleAxisd(0.1, Vec3::UnitZ()) * X.R));
+    g.quaternion = Vec4(q.w(), q.x(), q.y(), q.z());
+    cfg.ee_goals.push_back(g);
+  }
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.shooting.residual_rows, 18);
+  EXPECT_LT(r.shooting.jacobian_rank, 18);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_EQ(r.shooting.reason, StopReason::OutOfReach) << toString(r.shooting.reason);
+  // the plan's own reason: the solve's, or an event of the timed path that came first
+  EXPECT_TRUE(r.stop_reason == StopReason::OutOfReach || r.stop_reason == StopReason::JointLimit)
+      << toString(r.stop_reason);
+  EXPECT_TRUE(std::isfinite(r.ee_goal_error));
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+}
+
 TEST(Shooting, CartesianGoalsAreCheckedBeforeAnythingRuns) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   EXPECT_THROW(parseEndEffectorGoals("arm_a_ee=1,2", "ee_goal"), InputError);
