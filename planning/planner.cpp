@@ -431,10 +431,10 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
     else if (!reached && r.stop_reason != StopReason::JointLimit && r.stop_reason != StopReason::Singular)
       r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
     r.goal_reached = r.stop_reason == StopReason::GoalReached;
-  } else if (!r.goal_reached && shot.reason != StopReason::GoalReached &&
-             (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments)) {
-    // the timed path's own end decides, unless the solve stopped short: then its reason
-    r.stop_reason = shot.reason;
+  } else if (!r.goal_reached && (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments)) {
+    // the timed path ended short: of the solve's reason, or (the solve reached the goal, the
+    // timed integration of the same path did not, by its accuracy) stalled
+    r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
   }
   r.rhs_evaluations += shot.rhs_evaluations;  // every right-hand side: the solve's too
   r.shooting = std::move(shot);
