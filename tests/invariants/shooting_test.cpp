@@ -11,7 +11,7 @@
 #include "planning/shooting.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/problems.hpp"
-#include "tests/support/replay.hpp"
+#include "tests/support/plan_replay.hpp"
 
 namespace rnsim {
 namespace {
@@ -159,18 +159,10 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
   EXPECT_LT(r.sample.back().joint_velocity.norm(), 1e-9);
   // independent replay: momentum summed over bodies, the base integrated along the samples
   Workspace ws(model);
-  const int n = model.njoints;
-  std::vector<VecX> q, qd;
-  std::vector<BasePose> base;
-  for (std::size_t i = 0; i < r.time.size(); ++i) {
-    q.push_back(r.state[i].tail(n));
-    qd.push_back(r.sample[i].joint_velocity);
-    base.push_back(BasePose{r.state[i].head<3>(), r.state[i].segment<4>(3)});
-  }
   auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
     return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
   };
-  const test::ReplayError e = test::replayBase(r.time, q, qd, base, twist);
+  const test::ReplayError e = test::replayPlan(r, twist);
   EXPECT_LT(e.attitude, 1e-9);
   EXPECT_LT(e.position, 1e-7);
 }

@@ -6,7 +6,7 @@
 #include "planning/planner.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/mujoco_oracle.hpp"
-#include "tests/support/replay.hpp"
+#include "tests/support/plan_replay.hpp"
 
 namespace rnsim {
 namespace {
@@ -29,23 +29,16 @@ TEST_P(MujocoReplay, BaseMotionMatchesThePlan) {
   const PlanResult r = runPlan(model, cfg);
   ASSERT_GT(r.time.size(), 50u);
   const int n = model.njoints;
-  std::vector<VecX> q, qd;
-  std::vector<BasePose> base;
-  for (std::size_t i = 0; i < r.time.size(); ++i) {
-    q.push_back(r.state[i].tail(n));
-    qd.push_back(r.sample[i].joint_velocity);
-    base.push_back(BasePose{r.state[i].head<3>(), r.state[i].segment<4>(3)});
-  }
   auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
     mj.setPosition(b, th);
     const MatX H = mj.massMatrix();  // MuJoCo's M, mapped to [v0; w0; qd]
     return Vec6(H.topLeftCorner<6, 6>().ldlt().solve(-H.topRightCorner(6, n) * thd));
   };
-  const test::ReplayError e = test::replayBase(r.time, q, qd, base, twist);
+  const test::ReplayError e = test::replayPlan(r, twist);
   EXPECT_LT(e.position, 1e-7);
   EXPECT_LT(e.attitude, 1e-9);
   // and the base really moved (angular coupling) or really did not (full)
-  const double moved = (base.back().position - base.front().position).norm();
+  const double moved = (r.state.back().head<3>() - r.state.front().head<3>()).norm();
   if (coupling == CouplingKind::Angular) {
     EXPECT_GT(moved, 1e-5);
   } else {
