@@ -41,7 +41,7 @@ class ShootingProblem final : public SensitivityProblem {
   }
 
   /// P(theta), column by column (the projection is linear in zeta')
-  void projector(const VecX& theta, MatX& P) {
+  void projector(const Eigen::Ref<const VecX>& theta, MatX& P) {
     for (int j = 0; j < n_; ++j) {
       unit_.setZero();
       unit_[j] = 1.0;
@@ -86,12 +86,7 @@ class ShootingProblem final : public SensitivityProblem {
  private:
   // P(theta) and df/dtheta at (s, theta), f(s, theta) = theta_dot
   void jacobianAt(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
-    // P(theta) column by column (the projection is linear in zeta'), at theta's kinematics
-    for (int j = 0; j < n_; ++j) {
-      unit_.setZero();
-      unit_[j] = 1.0;
-      ode_.project(th, unit_, P_.col(j));
-    }
+    projector(th, P_);  // at theta's kinematics, which the right-hand side has just evaluated
     // df/dtheta by forward differences, one column per joint
     f0_ = Eigen::Map<const VecX>(theta_dot, n_);
     VecX& pert = pert_;
