@@ -205,7 +205,7 @@ void writeShootingGroup(h5::File& f, const Model& model, const PlanJob& job, con
   g.setAttribute("jacobian_rank", static_cast<long long>(sh.jacobian_rank));
   g.setAttribute("residual_rows", static_cast<long long>(sh.residual_rows));
   const std::string units = maxOverJointsUnits(model.joint_type);
-  const bool cartesian = sh.residual_rows > 0 && job.plan.ee_goals.size() > 0;
+  const bool cartesian = !job.plan.ee_goals.empty();
   g.writeDataset("residuals", sh.residuals.data(), {sh.residuals.size()}, cartesian ? "m or rad" : units)
       .setAttribute("help", cartesian ? "max over the Cartesian goals of the distance (m) or orientation angle (rad) at "
                                         "theta(1), at the start and after each accepted iteration"
