@@ -9,125 +9,14 @@
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "integrators/sensitivity_integrator.hpp"
+#include "planning/shooting_problem.hpp"
 
 namespace rnsim {
 
+using detail::EndPointOde;
+using detail::ShootingProblem;
+
 namespace {
-
-// dtheta/ds = P(theta) zeta'(s; c) on s in [0, 1] (the segment with tf = 1), with the forward
-// sensitivities to c: S_i' = (df/dtheta) S_i + g(s) P_k(2s - 1) P(theta) e_j, i = k N + j
-class ShootingProblem final : public SensitivityProblem {
- public:
-  ShootingProblem(const Model& model, const ReactionlessOptions& options, int modes, const VecX& goal)
-      : ode_(model, options),
-        n_(model.njoints),
-        modes_(modes),
-        goal_(goal),
-        y_(VecX::Zero(7 + model.njoints)),
-        ydot_(VecX::Zero(7 + model.njoints)),
-        f0_(VecX::Zero(model.njoints)),
-        unit_(VecX::Zero(model.njoints)),
-        column_(VecX::Zero(model.njoints)),
-        pert_(VecX::Zero(model.njoints)),
-        J_(MatX::Zero(model.njoints, model.njoints)),
-        P_(MatX::Zero(model.njoints, model.njoints)),
-        jacobian_theta_(VecX::Zero(model.njoints)) {
-    y_[3] = 1.0;  // the base at rest at the origin: the joint law ignores the base pose
-  }
-
-  void setCoefficients(const MatX& c) {
-    ode_.setSegmentModes(0.0, 1.0, c, goal_);
-    jacobian_valid_ = false;
-  }
-
-  /// P(theta), column by column (the projection is linear in zeta')
-  void projector(const Eigen::Ref<const VecX>& theta, MatX& P) {
-    for (int j = 0; j < n_; ++j) {
-      unit_.setZero();
-      unit_[j] = 1.0;
-      ode_.project(theta, unit_, P.col(j));
-    }
-  }
-
-  int size() const override { return n_; }
-  int numParameters() const override { return n_ * (modes_ + 1); }
-  long rhsCalls() const { return rhs_calls_; }
-
-  int rhs(double s, const double* theta, double* theta_dot) override {
-    evaluate(s, theta, theta_dot);
-    return 0;
-  }
-
-  int sensitivityRhs(double s, const double* theta, const double* theta_dot, const double* const* S,
-                     double* const* Sdot) override {
-    const Eigen::Map<const VecX> th(theta, n_);
-    // the staggered corrector calls again at the same (s, theta) with other S: J and P are the
-    // same bits, kept from the last call
-    if (!(jacobian_valid_ && s == jacobian_s_ && th == jacobian_theta_)) {
-      jacobianAt(s, th, theta_dot);
-      jacobian_valid_ = true;
-      jacobian_s_ = s;
-      jacobian_theta_ = th;
-    }
-    // g(s) P_k(2s - 1) for k = 0..K
-    const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s);
-    for (int k = 0; k <= modes_; ++k) {
-      const double w = g * ReactionlessOde::legendre(k, 2.0 * s - 1.0);
-      for (int j = 0; j < n_; ++j) {
-        const int i = k * n_ + j;
-        Eigen::Map<VecX> out(Sdot[i], n_);
-        out.noalias() = J_ * Eigen::Map<const VecX>(S[i], n_);
-        out += w * P_.col(j);
-      }
-    }
-    return 0;
-  }
-
- private:
-  // P(theta) and df/dtheta at (s, theta), f(s, theta) = theta_dot
-  void jacobianAt(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
-    projector(th, P_);  // at theta's kinematics, which the right-hand side has just evaluated
-    // df/dtheta by forward differences, one column per joint
-    f0_ = Eigen::Map<const VecX>(theta_dot, n_);
-    VecX& pert = pert_;
-    pert = th;
-    for (int j = 0; j < n_; ++j) {
-      const double h = 1.4901161193847656e-8 * std::max(1.0, std::abs(th[j]));  // sqrt(eps) scaled
-      pert[j] = th[j] + h;
-      const double step = pert[j] - th[j];  // the increment as represented
-      evaluate(s, pert.data(), column_.data());
-      J_.col(j) = (column_ - f0_) / step;
-      pert[j] = th[j];
-    }
-  }
-
-  void evaluate(double s, const double* theta, double* theta_dot) {
-    y_.tail(n_) = Eigen::Map<const VecX>(theta, n_);
-    ode_.rates(s, y_.data(), ydot_.data());
-    Eigen::Map<VecX>(theta_dot, n_) = ydot_.tail(n_);
-    ++rhs_calls_;
-  }
-
-  ReactionlessOde ode_;
-  int n_, modes_;
-  VecX goal_, y_, ydot_, f0_, unit_, column_, pert_;
-  MatX J_, P_;
-  VecX jacobian_theta_;  // the (s, theta) of J_ and P_ when jacobian_valid_
-  double jacobian_s_ = 0.0;
-  bool jacobian_valid_ = false;
-  long rhs_calls_ = 0;
-};
-
-// the same ODE without sensitivities (the end point alone, for the geodesic acceleration)
-class EndPointOde final : public OdeProblem {
- public:
-  explicit EndPointOde(ShootingProblem& p) : p_(p) {}
-  int size() const override { return p_.size(); }
-  int rhs(double t, const double* y, double* ydot) override { return p_.rhs(t, y, ydot); }
-
- private:
-  ShootingProblem& p_;
-};
 
 // the integrator of the solve: the shooting's tolerances, adams unless bdf
 IntegratorOptions shootingIntegrator(const PlanConfig& cfg) {
