@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
 # C is enabled because find_package(HDF5) test-compiles a C program.
-project(rnsim VERSION 0.1.0 LANGUAGES C CXX)
+project(rnsim VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -96,3 +96,7 @@ endif()
 if(RNSIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# ---- cmake --install: binary, libraries, headers, the rnsim CMake package, rnsim.pc, share/rnsim
+# (docs/install.md) ----
+include(cmake/install.cmake)

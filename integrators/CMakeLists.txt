@@ -14,7 +14,7 @@ add_library(rnsim_integrators
 add_library(rnsim::integrators ALIAS rnsim_integrators)
 
 # code includes "integrators/integrator.hpp" and "engine/error.hpp"
-target_include_directories(rnsim_integrators PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(rnsim_integrators PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_features(rnsim_integrators PUBLIC cxx_std_17)
 
 target_link_libraries(rnsim_integrators

@@ -129,3 +129,7 @@ endif()
 # tmpfs (where mounting is allowed) ----
 add_test(NAME stress_quick COMMAND ${PROJECT_SOURCE_DIR}/scripts/stress.sh --quick $<TARGET_FILE:rnsim>)
 set_tests_properties(stress_quick PROPERTIES TIMEOUT 300)
+
+# ---- the install: cmake --install into a moved prefix, examples/consumer built against it
+# (find_package(rnsim) and pkg-config), its plan equal to the installed rnsim's (docs/install.md) ----
+add_subdirectory(install)

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# The install, as a user meets it: `cmake --install BUILD --prefix P`, the prefix then moved
+# elsewhere (relocatable), no build or source path in any installed text file nor the build path
+# in a binary, every installed header's rnsim includes installed too, then examples/consumer
+# configured (find_package(rnsim 0.2)) and built from a clean directory against the moved prefix,
+# and also compiled with pkg-config's flags alone. Both consumers' summaries must equal, field
+# by field and bit for bit, the JSON summary of the installed `rnsim plan` run on the installed
+# example config: the library, the binary, models and configs of one install agree.
+# usage: consumer_test.sh BUILD_DIR SOURCE_DIR WORK_DIR [CXX]
+set -euo pipefail
+build=$(cd "$1" && pwd); src=$(cd "$2" && pwd); work=$3; cxx=${4:-c++}
+fail() { echo "consumer_test: $*" >&2; exit 1; }
+
+rm -rf "$work"; mkdir -p "$work"; work=$(cd "$work" && pwd)
+cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+mv "$work/prefix" "$work/moved"; p=$work/moved
+
+# relocatable: nothing installed names the build tree, no text file the source tree
+if grep -rlF "$build" "$p" > "$work/build_paths.txt"; then
+  fail "installed files name the build directory $build: $(tr '\n' ' ' < "$work/build_paths.txt")"
+fi
+if grep -rlIF "$src/" "$p" > "$work/source_paths.txt"; then
+  fail "installed text files name the source directory $src: $(tr '\n' ' ' < "$work/source_paths.txt")"
+fi
+# the public headers are closed under their includes ("dir/x.hpp" is rnsim's own)
+inc=$p/include/rnsim
+[[ -f $inc/planning/planner.hpp ]] || fail "planning/planner.hpp not installed under include/rnsim"
+while IFS= read -r line; do
+  h=${line%%:*}; dep=$(sed -E 's/.*#include "([^"]+)".*/\1/' <<< "${line#*:}")
+  [[ -f $inc/$dep ]] || fail "installed ${h#"$inc"/} includes $dep, which is not installed (cmake/install.cmake lists the public headers)"
+done < <(grep -rH '^#include "' "$inc")
+
+# the CMake consumer, from a clean directory, against the moved prefix only
+cmake -S "$src/examples/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$p" \
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" > "$work/consumer_configure.log" \
+  || { cat "$work/consumer_configure.log"; fail "configuring examples/consumer against $p failed"; }
+cmake --build "$work/consumer" > "$work/consumer_build.log" \
+  || { cat "$work/consumer_build.log"; fail "building examples/consumer failed"; }
+# the pkg-config consumer: the same main, rnsim.pc's flags only
+export PKG_CONFIG_PATH
+PKG_CONFIG_PATH=$(dirname "$(find "$p" -name rnsim.pc)")
+pc_flags=$(pkg-config --cflags --libs rnsim) || fail "pkg-config --cflags --libs rnsim failed"
+pc_libdir=$(pkg-config --variable=libdir rnsim)
+# shellcheck disable=SC2086
+"$cxx" -std=c++17 -O2 "$src/examples/consumer/main.cpp" -o "$work/consumer_pc" \
+       -DRNSIM_CONSUMER_MODEL="\"$p/share/rnsim/models/paper_dual6dof.urdf\"" $pc_flags -Wl,-rpath,"$pc_libdir" \
+  || fail "compiling examples/consumer/main.cpp with pkg-config's flags ($pc_flags) failed"
+
+run() {  # exit 0 (goal reached) or 3 (not reached) are both results; anything else fails
+  local rc=0; "$@" > "$work/out.json" || rc=$?
+  [[ $rc == 0 || $rc == 3 ]] || fail "$* exited $rc"
+  cat "$work/out.json"
+}
+run "$work/consumer/rnsim_consumer" > "$work/consumer.json"
+run "$work/consumer_pc" > "$work/consumer_pc.json"
+run "$p/bin/rnsim" plan --config "$p/share/rnsim/models/examples/paper_plan.yaml" --out "$work/plan.h5" > "$work/cli.json"
+/usr/bin/python3 - "$work" <<'PY'
+import json, sys
+w = sys.argv[1]
+cli = json.load(open(f"{w}/cli.json"))
+for name in ("consumer.json", "consumer_pc.json"):
+    mine = json.load(open(f"{w}/{name}"))
+    diff = {k: (v, cli.get(k)) for k, v in mine.items() if cli.get(k) != v}
+    if diff:
+        sys.exit(f"consumer_test: {name} differs from rnsim plan's summary (consumer, cli): {diff}")
+    print(f"{name}: {len(mine)} fields equal to rnsim plan's summary: {mine}")
+PY
