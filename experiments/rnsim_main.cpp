@@ -390,7 +390,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   const Model model = modelOfPlan(plan, plan_file + ":/model/urdf");  // with the plan's locked joints
   SimulationFileWriter out(out_file, model);
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
-  out.finish(model, plan, cfg, r);
+  out.finish(model, plan, cfg.resolvedFor(plan), r);  // the values used (rtol auto resolved)
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
   nlohmann::json j = runSummary(out_file, r);
   j["max_tracking_error"] = r.max_tracking_error;

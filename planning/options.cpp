@@ -613,6 +613,17 @@ std::vector<OptionSpec<SimulateConfig>> makeSimulateOptions() {
   };
   t.push_back(with(method, kApplyDefault, "auto"));
   addIntegratorRows(t);
+  // rtol auto: from the plan's goal tolerance (SimulateConfig::automaticRtol)
+  for (OptionSpec<C>& o : t) {
+    if (o.name != "rtol") continue;
+    o.help = "relative tolerance (CVODE, IDA); auto: 1e-10, or 1e-4 x the plan's goal_tol when smaller "
+             "(1e-12 for a shooting plan); files record the value used";
+    o.keyword = "auto";
+    o.set = [](C& c, const OptionValue& v) { c.integrator.rtol = v.text == "auto" ? 0.0 : v.number; };
+    o.get = [](const C& c) {
+      return c.integrator.rtol == 0.0 ? OptionValue::ofKeyword("auto") : OptionValue::ofNumber(c.integrator.rtol);
+    };
+  }
   OptionSpec<C> mp = boolean<C>("momentum_projection", RNSIM_FIELD(momentum_projection),
                                 "with projection, also project onto the initial momentum; files record "
                                 "whether it was used");

@@ -36,6 +36,16 @@ ReferenceKind parseReferenceKind(const std::string& text) {
   throw InputError("'" + text + "' is not one of plan-ode, samples");
 }
 
+double SimulateConfig::automaticRtol(double plan_goal_tol) {
+  return std::max(1e-15, std::min(1e-10, 1e-4 * plan_goal_tol));
+}
+
+SimulateConfig SimulateConfig::resolvedFor(const PlannedMotion& plan) const {
+  SimulateConfig c = *this;
+  if (c.integrator.rtol == 0.0) c.integrator.rtol = automaticRtol(plan.goal_tol);
+  return c;
+}
+
 void SimulateConfig::validate() const {
   checkOptionRanges(simulateOptions(), *this);  // planning/options.hpp
 }
@@ -174,11 +184,12 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   return p;
 }
 
-SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg,
+SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& given,
                              SimulationSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
-  cfg.validate();
+  given.validate();
+  const SimulateConfig cfg = given.resolvedFor(plan);
   // the torque-level dynamics need a positive definite mass matrix: refused up front, not as a
   // failed factorisation in the first step
   const std::vector<int> no_inertia = jointsMovingNoInertia(model);

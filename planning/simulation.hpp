@@ -33,7 +33,16 @@ struct SimulateConfig {
   std::vector<double> initial_joint_offset;  ///< start this far off the plan's first angles (N or empty)
   bool momentum_projection = true;  ///< with integrator.projection: also keep [P; L] at its initial value
   ReferenceKind reference = ReferenceKind::PlanOde;
+  /// integrator.rtol 0 is "auto" (the default): resolvedFor picks it from the plan
   IntegratorOptions integrator = defaultIntegrator();
+
+  /// rtol "auto": 1e-10, or 1e-4 x the plan's goal_tol when that is smaller (1e-12 for a shooting
+  /// plan, goal_tol 1e-8: at rtol 1e-10 the torque-level run can end a few 1e-9 off the plan's
+  /// end, too close to the tolerance to judge it). A given rtol is kept.
+  static double automaticRtol(double plan_goal_tol);
+  /// This configuration with "auto" values resolved for plan (what runSimulation runs and a file
+  /// records).
+  SimulateConfig resolvedFor(const struct PlannedMotion& plan) const;
 
   /// CVODE BDF with Newton, dense linear solver and quaternion projection: with tracking gains
   /// of 1e4 and up the closed loop is stiff. The fixed step dt of rk4/euler is 1e-3 s (the
@@ -44,6 +53,7 @@ struct SimulateConfig {
     o.method = Method::BDF;
     o.nonlinear = NonlinearSolverKind::Newton;
     o.projection = true;
+    o.rtol = 0.0;  // auto
     return o;
   }
   /// The integrator `rnsim simulate` picks when none is named ("auto"): CVODE Adams with

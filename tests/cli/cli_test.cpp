@@ -197,6 +197,27 @@ TEST(CliPlan, ShootingReportsItsSolveAndSimulateFollowsItsDrive) {
   EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
 }
 
+// a converged shooting plan (goal_tol 1e-8) simulated with the default options: rtol auto is
+// then 1e-12, tight enough for the torque-level run to end within 1e-8 of the plan's end (exit 0);
+// an RNS plan (goal_tol 1e-6) keeps 1e-10. Files record the rtol used
+TEST(CliSimulate, RtolAutoFollowsThePlansGoalTolerance) {
+  const std::string out = tmpDir() + "/shot_reached.h5", sim = tmpDir() + "/shot_reached_sim.h5";
+  const CmdResult r = run("plan --model " + kModel + " --q0 " + kQ0 +
+                          " --method shooting --ee-goal arm_a_ee=0.70,1.30,-0.0176 --ee-goal arm_b_ee=-0.70,-1.30,-0.0176"
+                          " --tf 20 --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* integrator : {"auto", "ida"}) {
+    const CmdResult s = run("simulate --force --plan " + out + " --out " + sim + " --integrator " + integrator);
+    EXPECT_EQ(s.status, 0) << integrator << ": " << s.out << s.err;
+    EXPECT_LE(nlohmann::json::parse(s.out)["goal_error"].get<double>(), 1e-8) << integrator;
+    EXPECT_EQ(h5::File::openReadOnly(sim).openGroup("config").readAttributeDouble("rtol"), 1e-12) << integrator;
+  }
+  const std::string rns = tmpDir() + "/rns_for_rtol.h5", rns_sim = tmpDir() + "/rns_for_rtol_sim.h5";
+  ASSERT_EQ(run(planArgs(rns, "--max-segments 1")).status, 3);
+  ASSERT_TRUE(run("simulate --plan " + rns + " --out " + rns_sim).status != 2);
+  EXPECT_EQ(h5::File::openReadOnly(rns_sim).openGroup("config").readAttributeDouble("rtol"), 1e-10);
+}
+
 TEST(CliPlan, FileFollowsLayoutVersionOne) {
   const std::string out = tmpDir() + "/layout.h5";
   ASSERT_EQ(run(planArgs(out, "--max-segments 2 --sample-dt 0.1")).status, 3);

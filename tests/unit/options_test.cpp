@@ -181,7 +181,7 @@ TEST(Options, IntegersBeyondTheFieldTypeAreRefused) {
 }
 
 TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
-  for (const char* name : {"rtol", "atol", "dt", "max_steps", "max_order", "initial_step", "max_step",
+  for (const char* name : {"atol", "dt", "max_steps", "max_order", "initial_step", "max_step",
                            "nonlinear_solver", "nonlinear_convergence_coef", "linear_solver", "projection"}) {
     SCOPED_TRACE(name);
     const auto* a = findOption(planOptions(), name);
@@ -191,6 +191,9 @@ TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
     EXPECT_EQ(a->rangeText(), b->rangeText());
     EXPECT_EQ(a->type, b->type);
   }
+  // simulate's rtol is the plan's row with the keyword auto (SimulateConfig::automaticRtol)
+  EXPECT_EQ(findOption(planOptions(), "rtol")->rangeText() + ", or auto", findOption(simulateOptions(), "rtol")->rangeText());
+  EXPECT_EQ(findOption(simulateOptions(), "rtol")->default_text, "auto");
   EXPECT_EQ(findOption(planOptions(), "dt")->default_text, "0.01");
   EXPECT_EQ(findOption(simulateOptions(), "dt")->default_text, "0.001");
   // the front end's paths are not planner options
@@ -274,8 +277,10 @@ TEST(Options, ValidateChecksTheTableRanges) {
   s.kd = -1.0;
   EXPECT_EQ(errorOf([&] { s.validate(); }), "kd: must be a finite number >= 0");
   s.kd = 0.0;
-  s.integrator.rtol = 0.0;
-  EXPECT_EQ(errorOf([&] { s.validate(); }), "rtol: must be in [1e-15, 1)");
+  s.integrator.rtol = 0.0;  // auto
+  EXPECT_EQ(errorOf([&] { s.validate(); }), "");
+  s.integrator.rtol = 1.0;
+  EXPECT_THAT(errorOf([&] { s.validate(); }), ::testing::StartsWith("rtol: must be in [1e-15, 1)"));
 }
 
 
