@@ -408,10 +408,34 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
 
 namespace {
 
+// the singularity watch's root at the start (ReactionlessOde::roots): <= 0, the plan stops there
+bool singularAtStart(const Model& model, const PlanConfig& cfg) {
+  ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+  VecX y(ode.size());
+  y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  double g[ReactionlessOde::kNumRoots];
+  ode.roots(0.0, y.data(), g);
+  return g[ReactionlessOde::Singular] <= 0.0;
+}
+
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
   const auto wall0 = std::chrono::steady_clock::now();
   VecX theta_end;
-  ShootingReport shot = solveShooting(model, cfg, &theta_end);
+  ShootingReport shot;
+  if (singularAtStart(model, cfg)) {
+    // the timed plan stops at its first sample (singular_stop above the start's sigma ratio): no
+    // solve for a path that would not run
+    shot.coefficients = MatX::Zero(model.njoints, cfg.modes + 1);
+    shot.reason = StopReason::Singular;
+    theta_end = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+    shot.end_joint_position = theta_end;
+    shot.residual = cfg.ee_goals.empty()
+                        ? (Eigen::Map<const VecX>(cfg.qf.data(), model.njoints) - theta_end).cwiseAbs().maxCoeff()
+                        : endEffectorGoalError(model, cfg.ee_goals, theta_end);
+    shot.residuals = {shot.residual};
+  } else {
+    shot = solveShooting(model, cfg, &theta_end);
+  }
   PlanConfig run = cfg;
   run.max_segments = 1;
   run.integrator = shootingIntegratorOptions(cfg.integrator);  // as tight as the solve's

@@ -188,6 +188,29 @@ TEST(Shooting, AnArbitraryGoalIsReportedHonestly) {
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
 }
 
+// a start the singularity watch already stops (singular_stop above the start's sigma ratio): the
+// plan ends at its first sample as `singular`, without spending the solve's iterations on a path
+// that would not run (it used to run all of them, about 90 s, before stopping there)
+TEST(Shooting, ASingularStartStopsBeforeTheSolve) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig(3);
+  cfg.qf = {0.4, -0.3, 1.2, -0.6, 0.5, 1.0, -0.3, 0.8, -0.2, 0.7, 0.4, -0.6};
+  cfg.singular_stop = 0.999;  // every pose is closer to a singularity than that
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::Singular) << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.reason, StopReason::Singular);
+  EXPECT_EQ(r.shooting.iterations, 0);
+  EXPECT_EQ(r.shooting.integrations, 0);
+  ASSERT_FALSE(r.sample_event.empty());
+  EXPECT_EQ(r.sample_event.front(), 1 + ReactionlessOde::Singular);
+  EXPECT_FALSE(r.goal_reached);
+  // the reported residual is the start's goal error
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  const VecX qf = Eigen::Map<const VecX>(cfg.qf.data(), model.njoints);
+  EXPECT_EQ(r.shooting.residual, (qf - q0).cwiseAbs().maxCoeff());
+  EXPECT_NEAR(r.goal_error, r.shooting.residual, 1e-15);
+}
+
 // base-frame pose of an end effector at theta (forward kinematics with the base at the origin)
 Pose endEffectorPose(const Model& model, const std::string& name, const VecX& theta) {
   Workspace ws(model);
