@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The install, as a user meets it: `cmake --install BUILD --prefix P`, the prefix then moved
 # elsewhere (relocatable), no build or source path in any installed text file nor the build path
-# in a binary, every installed header's rnsim includes installed too, then examples/consumer
+# in a binary's RUNPATH, every installed header's rnsim includes installed too, then examples/consumer
 # configured (find_package(rnsim 0.2)) and built from a clean directory against the moved prefix,
 # and also compiled with pkg-config's flags alone. Both consumers' summaries must equal, field
 # by field and bit for bit, the JSON summary of the installed `rnsim plan` run on the installed
@@ -15,13 +15,17 @@ rm -rf "$work"; mkdir -p "$work"; work=$(cd "$work" && pwd)
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 mv "$work/prefix" "$work/moved"; p=$work/moved
 
-# relocatable: nothing installed names the build tree, no text file the source tree
-if grep -rlF "$build" "$p" > "$work/build_paths.txt"; then
-  fail "installed files name the build directory $build: $(tr '\n' ' ' < "$work/build_paths.txt")"
+# relocatable: no installed text file names the build or the source tree, no binary's RUNPATH
+# the build tree (debug information may name both: it is not what finds files)
+if grep -rlIF -e "$build" -e "$src/" "$p" > "$work/tree_paths.txt"; then
+  fail "installed files name the build or source directory: $(tr '\n' ' ' < "$work/tree_paths.txt")"
 fi
-if grep -rlIF "$src/" "$p" > "$work/source_paths.txt"; then
-  fail "installed text files name the source directory $src: $(tr '\n' ' ' < "$work/source_paths.txt")"
-fi
+for elf in "$p"/bin/* "$p"/lib/*.so*; do
+  [[ -f $elf ]] || continue
+  if readelf -d "$elf" | grep -E 'R(UN)?PATH' | grep -qF "$build"; then
+    fail "$elf: its RUNPATH names the build directory: $(readelf -d "$elf" | grep -E 'R(UN)?PATH')"
+  fi
+done
 # the public headers are closed under their includes ("dir/x.hpp" is rnsim's own)
 inc=$p/include/rnsim
 [[ -f $inc/planning/planner.hpp ]] || fail "planning/planner.hpp not installed under include/rnsim"
