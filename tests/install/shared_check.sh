@@ -6,12 +6,13 @@
 # (the binary and the libraries find each other by RUNPATH $ORIGIN), build the consumer with
 # find_package and pkg-config, and compare both plans with the installed binary's. Then lists
 # how many dynamic symbols each installed library exports and how many of them are rnsim::detail.
-# usage: tests/install/shared_check.sh BUILD_DIR   (e.g. build-shared; ~JOBS from $JOBS, default 1)
+# usage: [JOBS=N] tests/install/shared_check.sh BUILD_DIR   (e.g. build-shared; N build jobs, default 1)
 set -euo pipefail
 src=$(cd "$(dirname "$0")/../.." && pwd)
 build=$1; jobs=${JOBS:-1}
+mkdir -p "$build"
 cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=ON \
-      -DRNSIM_BUILD_TESTS=OFF -DRNSIM_BUILD_BENCH=OFF -DRNSIM_WITH_MUJOCO_ORACLE=OFF > "$build.configure.log"
+      -DRNSIM_BUILD_TESTS=OFF -DRNSIM_BUILD_BENCH=OFF -DRNSIM_WITH_MUJOCO_ORACLE=OFF > "$build/configure.log"
 cmake --build "$build" -j "$jobs" --target rnsim
 "$src/tests/install/consumer_test.sh" "$build" "$src" "$build/consumer_test"
 p=$build/consumer_test/moved
