@@ -27,6 +27,8 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       limit_centre_(VecX::Zero(model.njoints)),
       limit_inner_(VecX::Zero(model.njoints)),
       limit_band_(VecX::Zero(model.njoints)),
+      jacobian_blocks_(rws_.blocks.size()),
+      unit_(VecX::Zero(model.njoints)),
       zdd_limit_(VecX::Zero(model.njoints)),
       kinematics_theta_(VecX::Zero(model.njoints)) {
   if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
@@ -312,6 +314,98 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
     }
     for (int k = 0; k < b.size; ++k) qdd[b.joints[k]] = out[k];
     for (const auto& f : b.followers) qdd[f.joint] = f.multiplier * out[f.column];
+  }
+}
+
+void ReactionlessOde::ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J) {
+  const int n = model_.njoints;
+  RNSIM_CHECK_SIZE(theta.size(), n, "joint angles");
+  RNSIM_CHECK_SIZE(J.rows(), n, "rates Jacobian (rows)");
+  RNSIM_CHECK_SIZE(J.cols(), n, "rates Jacobian (columns)");
+  jointRates(t, theta);
+  J.setZero();
+  // d zeta'/d theta_j: one entry, -k g at joint j (or k g m_j at its leader) where j is in its band
+  const double s = (t - t_start_) / tf_;
+  const double g1 = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_;
+  auto limitSlope = [&](int j, int& row) {
+    row = model_.mimic_leader[j] < 0 ? j : model_.mimic_leader[j];
+    if (!(options_.limit_gain > 0.0) || limit_band_[j] == 0.0 ||
+        !(std::abs(theta[j] - limit_centre_[j]) - limit_inner_[j] > 0.0))
+      return 0.0;
+    return -g1 * options_.limit_gain * (row == j ? 1.0 : model_.mimic_multiplier[j]);
+  };
+  if (options_.rns.mode == RnsMode::None) {
+    for (int j = 0; j < n; ++j) {
+      int row = 0;
+      const double slope = limitSlope(j, row);
+      J(row, j) = slope;
+    }
+    for (const int j : rws_.still) J.row(j).setZero();
+    for (int f = 0; f < n; ++f)
+      if (model_.mimic_leader[f] >= 0) J.row(f) = model_.mimic_multiplier[f] * J.row(model_.mimic_leader[f]);
+    return;
+  }
+  const bool angular = options_.rns.coupling == CouplingKind::Angular;
+  using ConstRef = Eigen::Ref<const Eigen::MatrixXd>;
+  const ConstRef A_all = angular ? ConstRef(ws_.Ht_bm) : ConstRef(ws_.Hbm);
+  // per exact block: A^+ = Q X with X = (R R^T)^-1 R, and w = A^+T zeta' = X^T Q^T zeta'
+  for (std::size_t i = 0; i < rws_.blocks.size(); ++i) {
+    RnsWorkspace::Block& b = rws_.blocks[i];
+    if (b.rank >= b.size || b.rank == 0 || b.damped) continue;
+    const auto Q = b.Q.leftCols(b.rank);
+    const auto R = b.R.topRows(b.rank);
+    rrt_.noalias() = R * R.transpose();
+    rrt_ldlt_.compute(rrt_);
+    JacobianBlock& jb = jacobian_blocks_[i];
+    jb.X = R;
+    rrt_ldlt_.solveInPlace(jb.X);
+    auto zd = b.work.col(4);
+    for (int k = 0; k < b.size; ++k) zd[k] = zeta_dot_[b.joints[k]];
+    small2_.noalias() = Q.transpose() * zd;
+    jb.w.noalias() = jb.X.transpose() * small2_;
+  }
+  for (int j = 0; j < n; ++j) {
+    // dA/dtheta_j: the coupling's rate along the unit joint rate e_j
+    unit_.setZero();
+    unit_[j] = 1.0;
+    computeCouplingRate(model_, ws_, unit_);
+    const ConstRef dA_all = angular ? ConstRef(ws_.Ht_bm_dot) : ConstRef(ws_.Hbm_dot);
+    int zrow = 0;
+    const double zslope = limitSlope(j, zrow);
+    for (std::size_t i = 0; i < rws_.blocks.size(); ++i) {
+      RnsWorkspace::Block& b = rws_.blocks[i];
+      auto out = b.work.col(2), zdd = b.work.col(3), zd = b.work.col(4), td = b.work.col(5);
+      auto t1 = b.work.col(6), t2 = b.work.col(7);
+      zdd.setZero();
+      if (zslope != 0.0)
+        for (int k = 0; k < b.size; ++k)
+          if (b.joints[k] == zrow) zdd[k] = zslope;
+      if (b.rank >= b.size) {  // frozen block: theta' = 0 wherever it is frozen
+        out.setZero();
+      } else if (b.rank == 0) {  // theta' = zeta'
+        out = zdd;
+      } else if (b.damped) {
+        for (int k = 0; k < b.size; ++k) zd[k] = zeta_dot_[b.joints[k]];
+        const auto dA = blockColumns(dA_all, b, b.Adot);
+        dampedAcceleration(b, blockColumns(A_all, b, b.A), dA, zd, zdd, out);
+      } else {
+        // P dzeta - A^+ dA theta' - P dA^T A^+T zeta'
+        const JacobianBlock& jb = jacobian_blocks_[i];
+        const auto dA = blockColumns(dA_all, b, b.Adot);
+        const auto Q = b.Q.leftCols(b.rank);
+        for (int k = 0; k < b.size; ++k) td[k] = theta_dot_[b.joints[k]];
+        small1_.noalias() = dA * td;
+        small2_.noalias() = jb.X * small1_;
+        t1.noalias() = Q * small2_;
+        t2.noalias() = dA.transpose() * jb.w;
+        out = zdd - t2;
+        small2_.noalias() = Q.transpose() * out;
+        out.noalias() -= Q * small2_;
+        out -= t1;
+      }
+      for (int k = 0; k < b.size; ++k) J(b.joints[k], j) = out[k];
+      for (const auto& f : b.followers) J(f.joint, j) = f.multiplier * out[f.column];
+    }
   }
 }
 

@@ -29,6 +29,8 @@
 ///   g1 = max_j |theta_j - theta_goal_j| - goal_tol        goal reached (1 with setSegmentModes)
 ///   g2 = min_blocks sigma_min/sigma_max - singular_stop   algorithmic singularity
 ///   g3 = min_j min(theta_j - lower_j, upper_j - theta_j)  joint limit crossed
+#include <vector>
+
 #include "engine/dynamics.hpp"
 #include "engine/rns.hpp"
 #include "engine/workspace.hpp"
@@ -114,6 +116,16 @@ class ReactionlessOde {
   /// \param qd when given, also receives theta' at (t, y).
   void jointAcceleration(double t, const double* y, Eigen::Ref<VecX> qdd, Eigen::Ref<VecX>* qd = nullptr);
 
+  /// d theta'/d theta (N x N) of the joint rates at (t, theta), analytic: column j is the
+  /// derivative along the unit direction e_j, jointAcceleration's formulas with Adot = dA/dtheta_j
+  /// (computeCouplingRate along e_j), theta' and zeta' at (t, theta), and zeta'' replaced by
+  /// d zeta'/d theta_j (the limit term's -k g where joint j is in its band, at its leader times
+  /// the multiplier for a follower; 0 without limit_gain): per block exact, damped (with the
+  /// damping's own derivative), rank 0 (d zeta') or frozen (0); still joints 0, followers their
+  /// leader's times the multiplier; RnsMode::None d zeta' alone. The shooting's sensitivity
+  /// right-hand side (planning/shooting_problem.hpp). Allocates nothing.
+  void ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J);
+
   /// The root functions g (kNumRoots) at (t, y).
   void roots(double t, const double* y, double* g);
 
@@ -163,6 +175,14 @@ class ReactionlessOde {
   VecX drive_rate_;
   MatX coefficients_;  // setSegmentModes' C (N x modes_); modes_ = 0: the constant drive delta_
   int modes_ = 0;
+  // ratesJacobian's per-block data of an exact projection: X = (R R^T)^-1 R (A^+ = Q X) and
+  // w = A^+T zeta' (rank x rows and rows), and its unit direction
+  struct JacobianBlock {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> X;
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> w;
+  };
+  std::vector<JacobianBlock> jacobian_blocks_;
+  VecX unit_;
   VecX zdd_limit_;  // scratch of jointAcceleration: the followers' limit-term rates, at their leaders
   VecX kinematics_theta_;         // the theta of ws_'s kinematics and coupling (kinematicsAt)
   bool kinematics_valid_ = false;

@@ -45,6 +45,95 @@ struct VectorArray {
 
 double* data(N_Vector v) { return N_VGetArrayPointer(v); }
 
+// Fused operations on arrays of serial vectors, the np sensitivities': without them CVODES loops
+// over the single kernels, one call per vector (the Nordsieck prediction alone makes q (q + 1) / 2
+// of those loops per step, each of np calls; N_VScaleAddMultiVectorArray also mallocs per call).
+// Each does the arithmetic of the single kernels (integrators/serial_kernels.cpp, the stock
+// ones' results), vector by vector, so the results are the same bits.
+int linearSumVectorArray(int nvec, sunrealtype a, N_Vector* X, sunrealtype b, N_Vector* Y, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  const sunindextype n = NV_LENGTH_S(X[0]);
+  // a == b and a == -b round as a (x +- y); the rest (b or a = 1 included) as a x + b y
+  const int kind = a == b ? 0 : (a == -b ? 1 : 2);
+  for (int k = 0; k < nvec; ++k) {
+    const sunrealtype* x = NV_DATA_S(X[k]);
+    const sunrealtype* y = NV_DATA_S(Y[k]);
+    sunrealtype* z = NV_DATA_S(Z[k]);
+    if (kind == 0)
+      for (sunindextype i = 0; i < n; ++i) z[i] = a * (x[i] + y[i]);
+    else if (kind == 1)
+      for (sunindextype i = 0; i < n; ++i) z[i] = a * (x[i] - y[i]);
+    else
+      for (sunindextype i = 0; i < n; ++i) z[i] = a * x[i] + b * y[i];
+  }
+  return 0;
+}
+
+int scaleVectorArray(int nvec, sunrealtype* c, N_Vector* X, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  const sunindextype n = NV_LENGTH_S(X[0]);
+  for (int k = 0; k < nvec; ++k) {
+    const sunrealtype* x = NV_DATA_S(X[k]);
+    sunrealtype* z = NV_DATA_S(Z[k]);
+    const sunrealtype ck = c[k];
+    for (sunindextype i = 0; i < n; ++i) z[i] = ck * x[i];
+  }
+  return 0;
+}
+
+int constVectorArray(int nvec, sunrealtype c, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  const sunindextype n = NV_LENGTH_S(Z[0]);
+  for (int k = 0; k < nvec; ++k) {
+    sunrealtype* z = NV_DATA_S(Z[k]);
+    for (sunindextype i = 0; i < n; ++i) z[i] = c;
+  }
+  return 0;
+}
+
+// sqrt(sum (x w)^2 / n) per vector, summed in index order
+int wrmsNormVectorArray(int nvec, N_Vector* X, N_Vector* W, sunrealtype* norms) {
+  if (nvec < 1) return -1;
+  const sunindextype n = NV_LENGTH_S(X[0]);
+  for (int k = 0; k < nvec; ++k) {
+    const sunrealtype* x = NV_DATA_S(X[k]);
+    const sunrealtype* w = NV_DATA_S(W[k]);
+    sunrealtype sum = 0.0;
+    for (sunindextype i = 0; i < n; ++i) {
+      const sunrealtype p = x[i] * w[i];
+      sum += p * p;
+    }
+    norms[k] = std::sqrt(sum / static_cast<sunrealtype>(n));
+  }
+  return 0;
+}
+
+// Z[j][k] = a_j X[k] + Y[j][k] (the single kernel's a x + y; for a = +-1 its a (x +- y) special
+// case is the same bits: round to nearest is symmetric)
+int scaleAddMultiVectorArray(int nvec, int nsum, sunrealtype* a, N_Vector* X, N_Vector** Y, N_Vector** Z) {
+  if (nvec < 1 || nsum < 1) return -1;
+  const sunindextype n = NV_LENGTH_S(X[0]);
+  for (int k = 0; k < nvec; ++k) {
+    const sunrealtype* x = NV_DATA_S(X[k]);
+    for (int j = 0; j < nsum; ++j) {
+      const sunrealtype* y = NV_DATA_S(Y[j][k]);
+      sunrealtype* z = NV_DATA_S(Z[j][k]);
+      const sunrealtype aj = a[j];
+      for (sunindextype i = 0; i < n; ++i) z[i] = aj * x[i] + y[i];
+    }
+  }
+  return 0;
+}
+
+void installArrayKernels(N_Vector v) {
+  N_Vector_Ops o = v->ops;
+  o->nvlinearsumvectorarray = linearSumVectorArray;
+  o->nvscalevectorarray = scaleVectorArray;
+  o->nvconstvectorarray = constVectorArray;
+  o->nvwrmsnormvectorarray = wrmsNormVectorArray;
+  o->nvscaleaddmultivectorarray = scaleAddMultiVectorArray;
+}
+
 }  // namespace
 
 struct SensitivityIntegrator::Impl {
@@ -108,7 +197,7 @@ SensitivityIntegrator::Impl::Impl(SensitivityProblem& p, const IntegratorOptions
   check(sundials_compat::createContext(&c), "SUNContext_Create", FlagFamily::Other);
   ctx.reset(c);
   y.reset(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
-  if (opt.fast_vector_kernels) installSerialKernels(y.get());
+  if (opt.fast_vector_kernels && installSerialKernels(y.get())) installArrayKernels(y.get());
   N_VConst(0.0, y.get());
   yS.v = checkPtr(N_VCloneVectorArray(np, y.get()), "N_VCloneVectorArray");
   yS.count = np;

@@ -34,6 +34,14 @@ class ShootingProblem final : public SensitivityProblem {
     y_[3] = 1.0;  // the base at rest at the origin: the joint law ignores the base pose
   }
 
+  /// df/dtheta analytic (ReactionlessOde::ratesJacobian, the default) or by forward differences
+  /// (N more right-hand sides per sensitivity call; the reference the tests compare with)
+  enum class StateJacobian { Analytic, ForwardDifferences };
+  void setStateJacobian(StateJacobian method) {
+    state_jacobian_ = method;
+    jacobian_valid_ = false;
+  }
+
   void setCoefficients(const MatX& c) {
     ode_.setSegmentModes(0.0, 1.0, c, goal_);
     jacobian_valid_ = false;
@@ -86,6 +94,10 @@ class ShootingProblem final : public SensitivityProblem {
   // P(theta) and df/dtheta at (s, theta), f(s, theta) = theta_dot
   void jacobianAt(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
     projector(th, P_);  // at theta's kinematics, which the right-hand side has just evaluated
+    if (state_jacobian_ == StateJacobian::Analytic) {
+      ode_.ratesJacobian(s, th, J_);
+      return;
+    }
     // df/dtheta by forward differences, one column per joint
     f0_ = Eigen::Map<const VecX>(theta_dot, n_);
     VecX& pert = pert_;
@@ -114,6 +126,7 @@ class ShootingProblem final : public SensitivityProblem {
   VecX jacobian_theta_;  // the (s, theta) of J_ and P_ when jacobian_valid_
   double jacobian_s_ = 0.0;
   bool jacobian_valid_ = false;
+  StateJacobian state_jacobian_ = StateJacobian::Analytic;
   long rhs_calls_ = 0;
 };
 

@@ -38,6 +38,9 @@ rnsim_add_test(options_test unit/options_test.cpp LIBS rnsim::planning rnsim::ur
 rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 # the shooting method: CVODES sensitivities, exact reactionless goals, honest reports
 rnsim_add_test(shooting_test invariants/shooting_test.cpp LIBS rnsim_cli)
+# its sensitivity right-hand side: analytic d theta'/d theta per projection branch, fused kernels
+rnsim_add_test(shooting_sensitivity_test invariants/shooting_sensitivity_test.cpp support/alloc_counter.cpp
+               LIBS rnsim_cli)
 # locked and mimic joints, user-defined RNS blocks, tf auto, the limit-avoiding term
 rnsim_add_test(joint_sets_test invariants/joint_sets_test.cpp LIBS rnsim::planning rnsim::urdf)
 rnsim_add_test(streamed_files_test invariants/streamed_files_test.cpp LIBS rnsim_cli)
