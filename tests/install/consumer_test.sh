@@ -5,7 +5,8 @@
 # configured (find_package(rnsim 0.2)) and built from a clean directory against the moved prefix,
 # and also compiled with pkg-config's flags alone. Both consumers' summaries must equal, field
 # by field and bit for bit, the JSON summary of the installed `rnsim plan` run on the installed
-# example config: the library, the binary, models and configs of one install agree.
+# example config, and the installed plot_run.py's maximum attitude deviation read from that
+# run's file must equal the summary's: the library, binary, models, configs and scripts agree.
 # usage: consumer_test.sh BUILD_DIR SOURCE_DIR WORK_DIR [CXX]
 set -euo pipefail
 build=$(cd "$1" && pwd); src=$(cd "$2" && pwd); work=$3; cxx=${4:-c++}
@@ -58,10 +59,19 @@ run() {  # exit 0 (goal reached) or 3 (not reached) are both results; anything e
 run "$work/consumer/rnsim_consumer" > "$work/consumer.json"
 run "$work/consumer_pc" > "$work/consumer_pc.json"
 run "$p/bin/rnsim" plan --config "$p/share/rnsim/models/examples/paper_plan.yaml" --out "$work/plan.h5" > "$work/cli.json"
+# an installed report script, from its installed folder (it imports rnsim_h5script.py beside it)
+/usr/bin/python3 "$p/share/rnsim/scripts/plot_run.py" "$work/plan.h5" --out "$work/figures" > "$work/plot_run.txt" \
+  || { cat "$work/plot_run.txt"; fail "the installed share/rnsim/scripts/plot_run.py failed on the installed rnsim's plan"; }
+[[ -s $work/figures/joint_position.png ]] || fail "plot_run.py wrote no figures/joint_position.png"
 /usr/bin/python3 - "$work" <<'PY'
-import json, sys
+import json, re, sys
 w = sys.argv[1]
 cli = json.load(open(f"{w}/cli.json"))
+# plot_run.py reads the file with h5py: its maximum must be the summary's, to the bit
+m = re.search(r"max base attitude deviation: (\S+) rad", open(f"{w}/plot_run.txt").read())
+if not m or float(m.group(1)) != cli["max_attitude_deviation"]:
+    sys.exit(f"consumer_test: plot_run.py's max attitude deviation {m and m.group(1)} is not the summary's "
+             f"{cli['max_attitude_deviation']!r}")
 for name in ("consumer.json", "consumer_pc.json"):
     mine = json.load(open(f"{w}/{name}"))
     diff = {k: (v, cli.get(k)) for k, v in mine.items() if cli.get(k) != v}
