@@ -72,6 +72,20 @@ std::string valueText(const YAML::Node& n, const std::string& where) {
   throw InputError(where + ": expected a value or a list of values");
 }
 
+// a value of vary.ee_goal given as a mapping {NAME: [x, y, z, ...], ...}: the option's text
+// "NAME=x,y,z;NAME=..."
+std::string endEffectorGoalText(const YAML::Node& n, const std::string& where) {
+  std::string s;
+  for (const auto& kv : n) {
+    const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    const std::string v = valueText(kv.second, where + ": '" + name + "'");
+    if (name.empty() || name.find_first_of("=;") != std::string::npos || v.find(';') != std::string::npos)
+      throw InputError(where + ": expected end-effector names mapped to [x, y, z] or [x, y, z, qw, qx, qy, qz]");
+    s += (s.empty() ? "" : ";") + name + "=" + v;
+  }
+  return s;
+}
+
 double numberOf(const YAML::Node& n, const std::string& where) {
   if (!n.IsScalar()) throw InputError(where + ": expected a number");
   const std::string t = n.Scalar();
@@ -100,7 +114,8 @@ SweepAxis readAxis(const std::string& key, const YAML::Node& n, const std::strin
   a.key = key;
   if (n.IsSequence()) {
     if (n.size() == 0) throw InputError(where + ": the axis has no values");
-    for (std::size_t i = 0; i < n.size(); ++i) a.values.push_back(valueText(n[i], where));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      a.values.push_back(key == "ee_goal" && n[i].IsMap() ? endEffectorGoalText(n[i], where) : valueText(n[i], where));
     return a;
   }
   if (isMountOffset(key)) throw InputError(where + ": expected a list of offsets [x, y, z] (m)");
@@ -285,7 +300,7 @@ SweepDefinition readSweepFile(const std::string& path) {
     bool varied = false;
     for (const SweepAxis& a : d.axes) varied = varied || a.key == key;
     // Cartesian goals (ee_goal, method shooting) stand in for qf
-    if (std::string(key) == "qf" && d.base.count("ee_goal")) continue;
+    if (std::string(key) == "qf" && sweepHasEndEffectorGoals(d)) continue;
     if (!varied && !d.base.count(key))
       throw InputError(path + ": key 'base': '" + key + "' is required (or vary it)");
   }
@@ -303,6 +318,26 @@ SweepDefinition readSweepFile(const std::string& path) {
       throw InputError(path + ": vary." + d.axes[a].key + ".uniform.around: " + r + " is neither in base nor varied before");
   }
   return d;
+}
+
+namespace {
+// base gives key the value, or an axis varies it through that value
+bool givesValue(const SweepDefinition& d, const std::string& key, const std::string& value) {
+  const auto b = d.base.find(key);
+  if (b != d.base.end() && b->second.text == value) return true;
+  for (const SweepAxis& a : d.axes)
+    if (a.key == key && std::find(a.values.begin(), a.values.end(), value) != a.values.end()) return true;
+  return false;
+}
+}  // namespace
+
+bool sweepShoots(const SweepDefinition& d) { return givesValue(d, "method", "shooting"); }
+
+bool sweepHasEndEffectorGoals(const SweepDefinition& d) {
+  if (d.base.count("ee_goal")) return true;
+  for (const SweepAxis& a : d.axes)
+    if (a.key == "ee_goal") return true;
+  return false;
 }
 
 SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(def), model_(model) {
@@ -683,6 +718,10 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
   row.worker = worker;
   row.simulated = cases.definition().simulate;
   if (row.simulated) row.sim_stop_reason = "not_run";
+  row.shooting_columns = sweepShoots(cases.definition());
+  row.ee_goal_column = sweepHasEndEffectorGoals(cases.definition());
+  row.shooting_reason = "not_run";
+  bool shoots = false;
   const auto t0 = std::chrono::steady_clock::now();
   try {
     // the case's own model when it varies one (a copy: the shared model stays read-only)
@@ -691,6 +730,7 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     const Model& model = cases.variesModel() ? varied : shared;
     const PlanJob job = caseJob(cases, model, i, !checked);
     const PlanConfig& cfg = job.plan;
+    shoots = cfg.method == PlanMethod::Shooting;
     SimulateConfig sim;
     if (row.simulated) sim = caseSimulateConfig(cases, i);
     // simulated or kept: the samples are kept in memory (bounded by max_samples, as a plan's)
@@ -712,6 +752,15 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     row.max_angular_momentum = r.max_angular_momentum;
     row.segments = static_cast<long long>(r.segments.size());
     row.rhs_evaluations = r.rhs_evaluations;
+    if (shoots) {
+      const ShootingReport& sh = r.shooting;
+      row.shooting_reason = toString(sh.reason);
+      row.shooting_iterations = sh.iterations;
+      row.shooting_jacobian_rank = sh.jacobian_rank;
+      row.shooting_residual = sh.residual;
+      row.shooting_jacobian_sigma_ratio = sh.jacobian_sigma_ratio;
+    }
+    if (!cfg.ee_goals.empty()) row.ee_goal_error = r.ee_goal_error;
     if (row.simulated) simulateCase(model, cfg, r, sim, row);
   } catch (const NumericalError& e) {
     row.exit_code = 1;
@@ -721,6 +770,11 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     row.exit_code = 2;
     row.stop_reason = "bad_input";
     row.error = e.what();
+  }
+  if (row.exit_code == 1 || row.exit_code == 2) {  // the plan failed: the solve's report is its failure
+    if (shoots) row.shooting_reason = row.stop_reason;
+    row.shooting_iterations = row.shooting_jacobian_rank = 0;
+    row.shooting_residual = row.shooting_jacobian_sigma_ratio = row.ee_goal_error = 0.0;
   }
   row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
@@ -880,6 +934,20 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
 
 namespace {
 
+// the shooting columns of a row, by name (the journal's fields and the table's columns)
+struct ShootingInteger {
+  const char* name;
+  long long SweepRow::*member;
+};
+struct ShootingDouble {
+  const char* name;
+  double SweepRow::*member;
+};
+constexpr ShootingInteger kShootingIntegers[] = {{"shooting_iterations", &SweepRow::shooting_iterations},
+                                                 {"shooting_jacobian_rank", &SweepRow::shooting_jacobian_rank}};
+constexpr ShootingDouble kShootingDoubles[] = {{"shooting_residual", &SweepRow::shooting_residual},
+                                               {"shooting_jacobian_sigma_ratio", &SweepRow::shooting_jacobian_sigma_ratio}};
+
 nlohmann::json rowJson(const SweepRow& r) {
   nlohmann::json j = {{"case", r.index},
           {"exit_code", r.exit_code},
@@ -908,6 +976,12 @@ nlohmann::json rowJson(const SweepRow& r) {
     j["sim_wall_seconds"] = r.sim_wall_seconds;
     j["sim_rhs_evaluations"] = r.sim_rhs_evaluations;
   }
+  if (r.shooting_columns) {
+    j["shooting_reason"] = r.shooting_reason;
+    for (const ShootingInteger& c : kShootingIntegers) j[c.name] = r.*c.member;
+    for (const ShootingDouble& c : kShootingDoubles) j[c.name] = r.*c.member;
+  }
+  if (r.ee_goal_column) j["ee_goal_error"] = r.ee_goal_error;
   return j;
 }
 
@@ -940,6 +1014,16 @@ SweepRow rowOf(const nlohmann::json& j) {
     r.sim_max_angular_momentum = j.at("sim_max_angular_momentum").get<double>();
     r.sim_wall_seconds = j.at("sim_wall_seconds").get<double>();
     r.sim_rhs_evaluations = j.at("sim_rhs_evaluations").get<long long>();
+  }
+  if (j.contains("shooting_reason")) {
+    r.shooting_columns = true;
+    r.shooting_reason = j.at("shooting_reason").get<std::string>();
+    for (const ShootingInteger& c : kShootingIntegers) r.*c.member = j.at(c.name).get<long long>();
+    for (const ShootingDouble& c : kShootingDoubles) r.*c.member = j.at(c.name).get<double>();
+  }
+  if (j.contains("ee_goal_error")) {
+    r.ee_goal_column = true;
+    r.ee_goal_error = j.at("ee_goal_error").get<double>();
   }
   return r;
 }
@@ -1111,6 +1195,16 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     integers("sim_rhs_evaluations", [](const SweepRow& r) { return r.sim_rhs_evaluations; }, "1");
     doubles("sim_wall_seconds", &SweepRow::sim_wall_seconds, "s");
   }
+  const bool cartesian = sweepHasEndEffectorGoals(def);
+  if (sweepShoots(def)) {  // the shooting solve of each case (docs/sweeps.md)
+    texts("shooting_reason", &SweepRow::shooting_reason);
+    integers("shooting_iterations", [](const SweepRow& r) { return r.shooting_iterations; }, "1");
+    doubles("shooting_residual", &SweepRow::shooting_residual,
+            cartesian ? "m|rad, max over the end effectors' distances and angles" : "rad|m, max-abs over joints");
+    doubles("shooting_jacobian_sigma_ratio", &SweepRow::shooting_jacobian_sigma_ratio, "1");
+    integers("shooting_jacobian_rank", [](const SweepRow& r) { return r.shooting_jacobian_rank; }, "1");
+  }
+  if (cartesian) doubles("ee_goal_error", &SweepRow::ee_goal_error, "m|rad, max over the end effectors' distances and angles");
   // the varied parameters, one column each: numbers as float64 (lists as (cases, N)), choices
   // and texts as strings
   for (std::size_t a = 0; a < def.axes.size(); ++a) {

@@ -136,7 +136,24 @@ struct SweepRow {
   double sim_max_effort_limit_ratio = 0.0, sim_max_attitude_deviation = 0.0, sim_max_base_displacement = 0.0;
   double sim_max_angular_momentum = 0.0, sim_wall_seconds = 0.0;
   long long sim_rhs_evaluations = 0;
+  // method shooting (sweepShoots: base or an axis gives it): the solve's report. A case of method
+  // rns has shooting_reason "not_run", one whose plan failed its stop_reason (numerical_failure,
+  // bad_input), both with zeros in the numbers
+  bool shooting_columns = false;  ///< the sweep can shoot (these fields are columns)
+  std::string shooting_reason;    ///< goal_reached, max_iterations, shooting_singular, out_of_reach, ...
+  long long shooting_iterations = 0, shooting_jacobian_rank = 0;
+  double shooting_residual = 0.0, shooting_jacobian_sigma_ratio = 0.0;
+  // Cartesian goals (sweepHasEndEffectorGoals): the end effectors' error at the plan's end, m or
+  // rad (0 when the plan failed)
+  bool ee_goal_column = false;
+  double ee_goal_error = 0.0;
 };
+
+/// The sweep can run method shooting (base.method or a value of vary.method is shooting): its
+/// table has the shooting_* columns.
+bool sweepShoots(const SweepDefinition& d);
+/// The sweep's goals are Cartesian (ee_goal in base or varied): its table has ee_goal_error.
+bool sweepHasEndEffectorGoals(const SweepDefinition& d);
 
 struct SweepOptions {
   std::string out;

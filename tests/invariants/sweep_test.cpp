@@ -22,6 +22,9 @@
 #include "planning/options.hpp"
 #include "planning/simulation.hpp"
 #include "planning/planner.hpp"
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -474,6 +477,163 @@ TEST(SweepPlanSimulate, EqualsSimulatingThePlanFile) {
                         "sim_max_joint_torque", "sim_max_attitude_deviation", "sim_rhs_evaluations", "simulate.kp"})
     EXPECT_TRUE(g.exists(k)) << k;
   EXPECT_EQ(g.readDoubles("simulate.kp"), (std::vector<double>{0, 400}));
+}
+
+// method shooting in a sweep: the shooting_* columns (and ee_goal_error for Cartesian goals) of a
+// case equal what `rnsim plan --method shooting` prints for the same plan (the binary, its JSON
+// summary: numbers that read back bitwise); a case of method rns has shooting_reason not_run and
+// zeros; the columns survive the journal's text
+const std::string kQ0 = "0,0.3,0.5,0.2,-0.3,0.4,0,0.3,0.5,0.2,-0.3,0.4";
+
+nlohmann::json planSummary(const std::string& args) {
+  const test::CliRun c = test::runRnsim("plan --model " + test::sourcePath("models/paper_dual6dof.urdf") +
+                                        " --q0 " + kQ0 + " --tf 2 --method shooting --force --out " +
+                                        tmp().file("plan-shooting.h5") + " " + args);
+  EXPECT_TRUE(c.status == 0 || c.status == 3) << c.err;
+  return nlohmann::json::parse(c.out);
+}
+
+void expectShootingColumnsOf(const h5::Group& g, std::size_t i, const nlohmann::json& j) {
+  const nlohmann::json& sh = j.at("shooting");
+  EXPECT_EQ(g.readStrings("shooting_reason")[i], sh.at("reason").get<std::string>());
+  EXPECT_EQ(g.readInts("shooting_iterations")[i], sh.at("iterations").get<long long>());
+  EXPECT_EQ(g.readDoubles("shooting_residual")[i], sh.at("residual").get<double>());  // bitwise
+  EXPECT_EQ(g.readDoubles("shooting_jacobian_sigma_ratio")[i], sh.at("jacobian_sigma_ratio").get<double>());
+  EXPECT_EQ(g.readStrings("stop_reason")[i], j.at("stop_reason").get<std::string>());
+  EXPECT_EQ(g.readInts("goal_reached")[i], j.at("goal_reached").get<bool>() ? 1 : 0);
+  EXPECT_EQ(g.readDoubles("goal_error")[i], j.at("goal_error").get<double>());
+  EXPECT_EQ(g.readDoubles("max_attitude_deviation")[i], j.at("max_attitude_deviation").get<double>());
+  EXPECT_EQ(g.readInts("rhs_evaluations")[i], j.at("rhs_evaluations").get<long long>());
+}
+
+TEST(SweepShooting, ColumnsEqualThePlanCommandsSummary) {
+  const SweepDefinition d = readSweepFile(write("shoot.yaml", kBase +
+                                                                  "vary:\n"
+                                                                  "  method: [rns, shooting]\n"
+                                                                  "  max_steps: [500000, 1]\n"));
+  EXPECT_TRUE(sweepShoots(d));
+  EXPECT_FALSE(sweepHasEndEffectorGoals(d));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 4);
+  const std::vector<SweepRow> rows = runOnTwoThreads(c);
+  const std::string out = tmp().file("shoot.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File f = h5::File::openReadOnly(out);
+  const h5::Group g = f.openGroup("cases");
+  for (const char* k : {"shooting_reason", "shooting_iterations", "shooting_residual", "shooting_jacobian_sigma_ratio",
+                        "shooting_jacobian_rank"})
+    ASSERT_TRUE(g.exists(k)) << k;
+  EXPECT_FALSE(g.exists("ee_goal_error"));  // joint goals
+  // case 2: method shooting, as the plan command runs it
+  const nlohmann::json j = planSummary("--qf 0,0.3,0.5,0.3,-0.2,0.5,0,0.3,0.5,0.3,-0.2,0.5 --max-segments 1");
+  expectShootingColumnsOf(g, 2, j);
+  EXPECT_GT(g.readInts("shooting_iterations")[2], 0);
+  EXPECT_EQ(g.readInts("shooting_jacobian_rank")[2], rows[2].shooting_jacobian_rank);
+  // method rns (cases 0, 1): not_run and zeros, whatever the plan did; case 3 failed (max_steps 1)
+  for (const std::size_t i : {std::size_t{0}, std::size_t{1}}) {
+    EXPECT_EQ(g.readStrings("shooting_reason")[i], "not_run") << i;
+    EXPECT_EQ(g.readInts("shooting_iterations")[i], 0) << i;
+    EXPECT_EQ(g.readDoubles("shooting_residual")[i], 0.0) << i;
+  }
+  EXPECT_EQ(rows[1].stop_reason, "numerical_failure");
+  EXPECT_EQ(rows[3].stop_reason, "numerical_failure");
+  EXPECT_EQ(g.readStrings("shooting_reason")[3], "numerical_failure");
+  // the journal's text keeps the columns
+  const SweepRow back = sweepRowFromText(sweepRowText(rows[2]));
+  EXPECT_TRUE(back.shooting_columns);
+  EXPECT_FALSE(back.ee_goal_column);
+  EXPECT_EQ(back.shooting_reason, rows[2].shooting_reason);
+  EXPECT_EQ(back.shooting_iterations, rows[2].shooting_iterations);
+  EXPECT_EQ(back.shooting_residual, rows[2].shooting_residual);
+  EXPECT_EQ(back.shooting_jacobian_sigma_ratio, rows[2].shooting_jacobian_sigma_ratio);
+  EXPECT_EQ(back.shooting_jacobian_rank, rows[2].shooting_jacobian_rank);
+  // a sweep without shooting has none of these columns
+  const SweepCases rns(readSweepFile(write("rns.yaml", kBase)), paper());
+  const std::string plain = tmp().file("rns.h5");
+  writeSweepFile(plain, rns, runOnTwoThreads(rns));
+  EXPECT_FALSE(h5::File::openReadOnly(plain).openGroup("cases").exists("shooting_reason"));
+  EXPECT_FALSE(sweepRowFromText(sweepRowText(runSweepCase(rns, paper(), 0, 0))).shooting_columns);
+}
+
+// Cartesian goals varied (a mapping per value, or the option's text): ee_goal_error and the
+// shooting columns equal `rnsim plan --ee-goal ...`; the goals need no qf
+TEST(SweepShooting, CartesianGoalsVaryAndEqualThePlanCommandsSummary) {
+  const std::string a = "arm_a_ee=0.7,1.3,-0.0176", b = "arm_b_ee=-0.7,-1.3,-0.0176";
+  const SweepDefinition d = readSweepFile(write("ee.yaml", "base:\n"
+                                                             "  model: " + test::sourcePath("models/paper_dual6dof.urdf") + "\n"
+                                                             "  q0: [" + kQ0 + "]\n"
+                                                             "  tf: 2\n"
+                                                             "  method: shooting\n"
+                                                             "vary:\n"
+                                                             "  ee_goal:\n"
+                                                             "    - {arm_a_ee: [0.7, 1.3, -0.0176], arm_b_ee: [-0.7, -1.3, -0.0176]}\n"
+                                                             "    - \"" + a + "\"\n"));
+  EXPECT_TRUE(sweepShoots(d));
+  EXPECT_TRUE(sweepHasEndEffectorGoals(d));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 2);
+  EXPECT_EQ(c.values(0).at("ee_goal").text, a + ";" + b);
+  const std::vector<SweepRow> rows = runOnTwoThreads(c);
+  const std::string out = tmp().file("ee.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File f = h5::File::openReadOnly(out);
+  const h5::Group g = f.openGroup("cases");
+  EXPECT_EQ(g.readStrings("ee_goal"), (std::vector<std::string>{a + ";" + b, a}));
+  for (std::size_t i = 0; i < 2; ++i) {
+    SCOPED_TRACE(i);
+    const nlohmann::json j = planSummary("--ee-goal " + a + (i == 0 ? " --ee-goal " + b : std::string()));
+    expectShootingColumnsOf(g, i, j);
+    EXPECT_EQ(g.readDoubles("ee_goal_error")[i], j.at("ee_goal_error").get<double>());
+    EXPECT_EQ(g.readInts("shooting_jacobian_rank")[i], j.at("shooting").at("jacobian_rank").get<long long>());
+    EXPECT_EQ(j.at("goal_reached").get<bool>(), j.at("ee_goal_error").get<double>() <= 1e-6);
+  }
+  EXPECT_EQ(g.readInts("goal_reached")[0], 1);  // docs/shooting.md's example
+  const SweepRow back = sweepRowFromText(sweepRowText(rows[0]));
+  EXPECT_TRUE(back.ee_goal_column);
+  EXPECT_EQ(back.ee_goal_error, rows[0].ee_goal_error);
+  // a mapping value that is not names to lists: one line naming the key
+  try {
+    readSweepFile(write("ee-bad.yaml", "base:\n  model: " + test::sourcePath("models/paper_dual6dof.urdf") +
+                                           "\n  q0: [" + kQ0 + "]\n  method: shooting\nvary:\n  ee_goal:\n"
+                                           "    - {arm_a_ee: {x: 1}}\n"));
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("ee-bad.yaml: vary.ee_goal"));
+  }
+}
+
+// the shipped goal suites (experiments/suites/, docs/results.md): every case is valid, and the
+// first cases of each suite meet the goals (a 3-case version of the suites; the whole
+// suites take minutes: scripts/suite_table.py --run)
+TEST(SweepSuites, TheFirstCasesOfEachShippedSuiteMeetTheGoals) {
+  for (const std::string model : {"paper", "kuka7"}) {
+    for (const std::string suite : {"reachable", "cartesian", "arbitrary"}) {
+      SCOPED_TRACE(model + "_" + suite);
+      const SweepDefinition d = readSweepFile(test::sourcePath("experiments/suites/" + model + "_" + suite + ".yaml"));
+      const Model m = test::loadModel(model == "paper" ? "paper_dual6dof.urdf" : "kuka7_base.urdf");
+      const SweepCases c(d, m);
+      checkSweepCases(c, m);
+      ASSERT_EQ(c.size(), suite == "cartesian" ? 100 : 200);
+      const long long first = suite == "cartesian" ? 0 : 100;  // the shooting cases (method rns first)
+      const int count = suite == "arbitrary" ? (model == "paper" ? 1 : 2) : 3;  // 50 iterations, 1-2 s each
+      for (long long i = first; i < first + count; ++i) {
+        SCOPED_TRACE(i);
+        const SweepRow r = runSweepCase(c, m, i, 0);
+        EXPECT_EQ(c.values(i).at("method").text, "shooting");
+        EXPECT_LT(r.max_attitude_deviation, 1e-11);
+        if (suite == "reachable") {
+          EXPECT_TRUE(r.goal_reached) << r.stop_reason;
+          EXPECT_LE(r.goal_error, 1e-8);
+        } else if (suite == "cartesian") {
+          EXPECT_TRUE(r.goal_reached) << r.stop_reason;
+          EXPECT_LE(r.ee_goal_error, 1e-6);
+        } else {  // honest: reached exactly when within the tolerance, and a reason otherwise
+          EXPECT_EQ(r.goal_reached, r.goal_error <= 1e-8) << r.goal_error;
+          EXPECT_EQ(r.goal_reached, r.stop_reason == "goal_reached") << r.stop_reason;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
