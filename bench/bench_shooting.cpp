@@ -10,7 +10,8 @@
 // deviation, and against the goal of a median <= 50 ms, whether it is met. Also the same suite
 // planned by Extended RNS (20 segments) for the success rate it reaches.
 //   bench_shooting [CASES [AMP [MAX_ITERATIONS]]]   (default 20 cases, AMP 1.0, the option's default)
-// With RNSIM_BENCH_VERBOSE set, one line per unreached shooting goal.
+// With RNSIM_BENCH_VERBOSE set, one line per unreached shooting goal; with RNSIM_BENCH_REACHABLE
+// set, the reachable suites at K = 3 alone (the goal's row, for quick comparisons).
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -39,6 +40,7 @@ struct Row {
 };
 
 int g_max_iterations = 0;  // 0: PlanConfig's default
+bool g_reachable_only = false;  // RNSIM_BENCH_REACHABLE: the reachable suites at K = 3 alone
 
 Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, PlanMethod method, int modes) {
   Row row;
@@ -100,12 +102,14 @@ double runModel(const char* file, const std::vector<double>& start, int cases, d
   double median_reachable = 0.0;
   for (const auto& [name, goals] : {std::pair<const char*, const std::vector<std::vector<double>>&>{"reachable", reachable},
                                     {"arbitrary", arbitrary}}) {
+    if (g_reachable_only && std::string(name) != "reachable") continue;
     for (int K : {2, 3}) {
+      if (g_reachable_only && K != 3) continue;
       const Row r = runSuite(m, goals, PlanMethod::Shooting, K);
       print(name, "shooting", K, r);
       if (std::string(name) == "reachable" && K == 3) median_reachable = bench::median(r.cpu_ms);
     }
-    print(name, "extended RNS", 0, runSuite(m, goals, PlanMethod::Rns, 0));
+    if (!g_reachable_only) print(name, "extended RNS", 0, runSuite(m, goals, PlanMethod::Rns, 0));
   }
   return median_reachable;
 }
@@ -116,6 +120,7 @@ int main(int argc, char** argv) {
   const int cases = argc > 1 ? std::atoi(argv[1]) : 20;
   const double amp = argc > 2 ? std::atof(argv[2]) : 1.0;
   g_max_iterations = argc > 3 ? std::atoi(argv[3]) : 0;
+  g_reachable_only = std::getenv("RNSIM_BENCH_REACHABLE") != nullptr;
   const double paper = runModel("paper_dual6dof.urdf", {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4},
                                 cases, amp);
   const double kuka = runModel("kuka7_base.urdf", {0.2, 0.4, -0.2, -0.8, 0.1, 0.5, 0.0}, cases, amp);

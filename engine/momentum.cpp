@@ -39,23 +39,54 @@ inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
+namespace detail {
+
+void bodyMomentRates(const Model& m, Workspace& ws, int b, const Mat3& Iw) {
+  const double mb = m.mass[b];
+  const Vec3& c = ws.c[b];
+  const Vec3& cd = ws.vc[b];
+  ws.hc_dot[b] = mb * cd;
+  const Mat3 wx = skew(ws.w[b]);
+  Mat3& J = ws.Ic_dot[b];
+  J.noalias() = wx * Iw;
+  J.noalias() -= Iw * wx;
+  J += mb * (2.0 * c.dot(cd) * Mat3::Identity() - cd * c.transpose() - c * cd.transpose());
+}
+
+void couplingRateColumn(const Model& m, Workspace& ws, int j, const Vec3& kd, const Vec3& pd,
+                        const Vec3& hd, const Mat3& Icd, const Vec3& gd) {
+  const int i = j + 1;
+  const Vec3& k = ws.axis[j];
+  Vec3 v, w, vd, wd;
+  if (m.joint_type[j] == JointType::Prismatic) {
+    v = k;
+    w.setZero();
+    vd = kd;
+    wd.setZero();
+  } else {  // v = p x k, p the joint origin
+    v = crossOf(ws.p[i], k);
+    w = k;
+    vd = crossOf(pd, k) + crossOf(ws.p[i], kd);
+    wd = kd;
+  }
+  const Vec3& h = ws.hc[i];
+  const Vec3 Flin = ws.F[j].head<3>();
+  const Vec3 Fdl = ws.mc[i] * vd - crossOf(hd, w) - crossOf(h, wd);
+  const Vec3 Fda = crossOf(hd, v) + crossOf(h, vd) + Icd * w + ws.Ic[i] * wd;
+  ws.Hbm_dot.col(j) << Fdl, Fda;
+  ws.Ht_bm_dot.col(j) = Fda - crossOf(gd, Flin) - crossOf(ws.g, Fdl);
+}
+
+}  // namespace detail
+
 void computeCouplingRate(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& qd) {
   RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   computeBodyVelocities(m, ws, Vec6::Zero(), qd);
   // each body alone: d/dt of its first mass moment and of its inertia about the base origin
   for (int i = 0; i < m.nb; ++i) {
-    const double mi = m.mass[i];
-    const Vec3& c = ws.c[i];
-    const Vec3& cd = ws.vc[i];
-    const Vec3& w = ws.w[i];
-    ws.hc_dot[i] = mi * cd;
     Mat3 Iw;  // R I R^T, world
     Iw.noalias() = ws.R[i] * m.inertia[i] * ws.R[i].transpose();
-    const Mat3 wx = skew(w);
-    Mat3& J = ws.Ic_dot[i];
-    J.noalias() = wx * Iw;
-    J.noalias() -= Iw * wx;
-    J += mi * (2.0 * c.dot(cd) * Mat3::Identity() - cd * c.transpose() - c * cd.transpose());
+    detail::bodyMomentRates(m, ws, i, Iw);
   }
   // composite: children into parents, leaves first
   for (int i = m.nb - 1; i > 0; --i) {
@@ -66,29 +97,10 @@ void computeCouplingRate(const Model& m, Workspace& ws, const Eigen::Ref<const V
   const Vec3 gd = ws.hc_dot[0] / ws.M;
   for (int j = 0; j < m.njoints; ++j) {
     const int i = j + 1;
-    const Vec3& k = ws.axis[j];
-    const Vec3 kd = crossOf(ws.w[m.parent[i]], k);  // the axis turns with the parent body
-    Vec3 v, w, vd, wd;
-    if (m.joint_type[j] == JointType::Prismatic) {
-      v = k;
-      w.setZero();
-      vd = kd;
-      wd.setZero();
-    } else {
-      // v = p x k, p the joint origin; its velocity is body i's origin velocity
-      const Vec3 pd = ws.vc[i] - crossOf(ws.w[i], ws.c[i] - ws.p[i]);
-      v = crossOf(ws.p[i], k);
-      w = k;
-      vd = crossOf(pd, k) + crossOf(ws.p[i], kd);
-      wd = kd;
-    }
-    const Vec3& h = ws.hc[i];
-    const Vec3& hd = ws.hc_dot[i];
-    const Vec3 Flin = ws.F[j].head<3>();
-    const Vec3 Fdl = ws.mc[i] * vd - crossOf(hd, w) - crossOf(h, wd);
-    const Vec3 Fda = crossOf(hd, v) + crossOf(h, vd) + ws.Ic_dot[i] * w + ws.Ic[i] * wd;
-    ws.Hbm_dot.col(j) << Fdl, Fda;
-    ws.Ht_bm_dot.col(j) = Fda - crossOf(gd, Flin) - crossOf(ws.g, Fdl);
+    const Vec3 kd = crossOf(ws.w[m.parent[i]], ws.axis[j]);  // the axis turns with the parent body
+    // the joint origin's velocity is body i's origin velocity
+    const Vec3 pd = ws.vc[i] - crossOf(ws.w[i], ws.c[i] - ws.p[i]);
+    detail::couplingRateColumn(m, ws, j, kd, pd, ws.hc_dot[i], ws.Ic_dot[i], gd);
   }
 }
 

@@ -26,6 +26,22 @@ void computeCoupling(const Model& model, Workspace& ws);
 /// with those of (base at rest, qd). Results in ws.Hbm_dot, ws.Ht_bm_dot. Allocates nothing.
 void computeCouplingRate(const Model& model, Workspace& ws, const Eigen::Ref<const VecX>& qd);
 
+namespace detail {
+
+/// computeCouplingRate's two steps, shared with ReactionlessOde::ratesJacobian (which applies
+/// them along unit joint rates). Body b alone, from its velocities ws.w[b] and ws.vc[b] and its
+/// inertia in world axes Iw = R I R^T: ws.hc_dot[b] = m c' and
+/// ws.Ic_dot[b] = [w]x Iw - Iw [w]x + m (2 c.c' 1 - c' c^T - c c'^T).
+void bodyMomentRates(const Model& model, Workspace& ws, int b, const Mat3& Iw);
+
+/// Column j of ws.Hbm_dot and ws.Ht_bm_dot from the rate kd of joint j's axis, the velocity pd of
+/// its origin, the rates hd, Icd of its subtree's composite moment and inertia and the CoM's
+/// rate gd (the formulas of computeCouplingRate).
+void couplingRateColumn(const Model& model, Workspace& ws, int j, const Vec3& kd, const Vec3& pd,
+                        const Vec3& hd, const Mat3& Icd, const Vec3& gd);
+
+}  // namespace detail
+
 /// Linear momentum P and angular momentum about the system CoM and about the base origin.
 struct Momentum {
   Vec3 P = Vec3::Zero();       ///< kg m/s, world

@@ -23,12 +23,13 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       delta_(VecX::Zero(model.njoints)),
       goal_(VecX::Zero(model.njoints)),
       drive_(VecX::Zero(model.njoints)),
-      drive_rate_(VecX::Zero(model.njoints)),
       limit_centre_(VecX::Zero(model.njoints)),
       limit_inner_(VecX::Zero(model.njoints)),
       limit_band_(VecX::Zero(model.njoints)),
+      drive_rate_(VecX::Zero(model.njoints)),
       jacobian_blocks_(rws_.blocks.size()),
-      unit_(VecX::Zero(model.njoints)),
+      inertia_world_(static_cast<std::size_t>(model.nb), Mat3::Zero()),
+      jacobian_projector_(MatX::Zero(model.njoints + 1, model.njoints)),
       zdd_limit_(VecX::Zero(model.njoints)),
       kinematics_theta_(VecX::Zero(model.njoints)) {
   if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
@@ -317,12 +318,103 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   }
 }
 
-void ReactionlessOde::ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J) {
+namespace {
+
+inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
+  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
+// dA/dtheta_j into ws.Hbm_dot and ws.Ht_bm_dot: computeCouplingRate along the unit rate e_j
+// (engine/momentum.cpp, its formulas), from the bodies e_j moves alone (joint j's subtree
+// [i, subtree_end[i]), i = j + 1, turning about joint j's axis or sliding along it), with the
+// bodies' inertias in world axes Iw = R I R^T given (once per theta, not per direction). The
+// subtree's composite rates are summed inside it; every ancestor of i has the subtree's total, the
+// other bodies none. Overwrites ws.w, ws.vc, ws.hc_dot, ws.Ic_dot of the subtree.
+void couplingRateAlongJoint(const Model& m, Workspace& ws, int j, const std::vector<Mat3>& Iw) {
+  const int i = j + 1, end = m.subtree_end[i];
+  const Vec3 k = ws.axis[j];
+  const bool prismatic = m.joint_type[j] == JointType::Prismatic;
+  const Vec3 wj = prismatic ? Vec3::Zero() : k;  // the angular velocity of every body of the subtree
+  for (int b = i; b < end; ++b) {
+    ws.w[b] = wj;
+    ws.vc[b] = prismatic ? k : crossOf(k, ws.c[b] - ws.p[i]);
+    detail::bodyMomentRates(m, ws, b, Iw[b]);
+  }
+  for (int b = end - 1; b > i; --b) {
+    const int pb = m.parent[b];
+    ws.hc_dot[pb] += ws.hc_dot[b];
+    ws.Ic_dot[pb] += ws.Ic_dot[b];
+  }
+  const Vec3 total_h = ws.hc_dot[i];
+  const Mat3 total_I = ws.Ic_dot[i];
+  const Vec3 gd = total_h / ws.M;
+  for (int l = 0; l < m.njoints; ++l) {
+    const int il = l + 1;
+    const bool inside = il >= i && il < end;                 // moved by e_j
+    const bool above = il < i && m.subtree_end[il] > i;      // an ancestor: carries the subtree
+    const Vec3 Flin = ws.F[l].head<3>();
+    if (!inside && !above) {  // nothing of its subtree moves: only the CoM's rate
+      ws.Hbm_dot.col(l).setZero();
+      ws.Ht_bm_dot.col(l) = -crossOf(gd, Flin);
+      continue;
+    }
+    // the parent's angular velocity turns the axis (il's parent moves only inside, below i)
+    const Vec3 kd = inside && il > i ? crossOf(wj, ws.axis[l]) : Vec3::Zero();
+    const Vec3 pd = inside ? Vec3(ws.vc[il] - crossOf(wj, ws.c[il] - ws.p[il])) : Vec3::Zero();
+    detail::couplingRateColumn(m, ws, l, kd, pd, inside ? ws.hc_dot[il] : total_h,
+                               inside ? ws.Ic_dot[il] : total_I, gd);
+  }
+}
+
+}  // namespace
+
+void ReactionlessOde::projectorMatrix(Eigen::Ref<MatX> P) {
+  P.setZero();
+  if (options_.rns.mode == RnsMode::None) {
+    P.setIdentity();
+    for (const int j : rws_.still) P.row(j).setZero();
+  } else {
+    for (auto& b : rws_.blocks) {
+      auto Pb = jacobian_projector_.topLeftCorner(b.size, b.size);
+      Pb.setIdentity();
+      if (b.rank >= b.size) {  // frozen
+        Pb.setZero();
+      } else if (b.damped) {  // I - sum_k s_k^2 / (s_k^2 + lambda^2) u_k u_k^T, u_k = Q U_k
+        rws_.svd.compute(b.R.topRows(b.rank), Eigen::ComputeFullU);
+        const auto& U = rws_.svd.matrixU();
+        const auto& sv = rws_.svd.singularValues();
+        auto u = b.work.col(7);
+        for (int k = 0; k < b.rank; ++k) {
+          small1_.noalias() = U.col(k);
+          u.noalias() = b.Q.leftCols(b.rank) * small1_;
+          Pb.noalias() -= (sv[k] * sv[k] / (sv[k] * sv[k] + b.lambda2)) * (u * u.transpose());
+        }
+      } else if (b.rank > 0) {  // (I - q_r q_r^T) ... (I - q_1 q_1^T) per sweep, as projected
+        auto row = jacobian_projector_.block(b.size, 0, 1, b.size);
+        for (int sweep = 0; sweep < b.sweeps; ++sweep)
+          for (int k = 0; k < b.rank; ++k) {
+            row.noalias() = b.Q.col(k).transpose() * Pb;
+            Pb.noalias() -= b.Q.col(k) * row;
+          }
+      }
+      for (int r = 0; r < b.size; ++r)
+        for (int c = 0; c < b.size; ++c) P(b.joints[r], b.joints[c]) = Pb(r, c);
+    }
+  }
+  // followers: their leader's row times the multiplier
+  for (const auto& b : rws_.blocks)
+    for (const auto& f : b.followers) P.row(f.joint) = f.multiplier * P.row(b.joints[f.column]);
+}
+
+void ReactionlessOde::ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J,
+                                    MatX* P) {
   const int n = model_.njoints;
   RNSIM_CHECK_SIZE(theta.size(), n, "joint angles");
   RNSIM_CHECK_SIZE(J.rows(), n, "rates Jacobian (rows)");
   RNSIM_CHECK_SIZE(J.cols(), n, "rates Jacobian (columns)");
+  if (P) RNSIM_CHECK_SIZE(P->rows() * P->cols(), n * n, "projector");
   jointRates(t, theta);
+  if (P) projectorMatrix(*P);
   J.setZero();
   // d zeta'/d theta_j: one entry, -k g at joint j (or k g m_j at its leader) where j is in its band
   const double s = (t - t_start_) / tf_;
@@ -364,11 +456,11 @@ void ReactionlessOde::ratesJacobian(double t, const Eigen::Ref<const VecX>& thet
     small2_.noalias() = Q.transpose() * zd;
     jb.w.noalias() = jb.X.transpose() * small2_;
   }
+  // the bodies' inertias in world axes, for every direction
+  for (int b = 0; b < model_.nb; ++b) inertia_world_[b].noalias() = ws_.R[b] * model_.inertia[b] * ws_.R[b].transpose();
   for (int j = 0; j < n; ++j) {
     // dA/dtheta_j: the coupling's rate along the unit joint rate e_j
-    unit_.setZero();
-    unit_[j] = 1.0;
-    computeCouplingRate(model_, ws_, unit_);
+    couplingRateAlongJoint(model_, ws_, j, inertia_world_);
     const ConstRef dA_all = angular ? ConstRef(ws_.Ht_bm_dot) : ConstRef(ws_.Hbm_dot);
     int zrow = 0;
     const double zslope = limitSlope(j, zrow);

@@ -118,13 +118,17 @@ class ReactionlessOde {
 
   /// d theta'/d theta (N x N) of the joint rates at (t, theta), analytic: column j is the
   /// derivative along the unit direction e_j, jointAcceleration's formulas with Adot = dA/dtheta_j
-  /// (computeCouplingRate along e_j), theta' and zeta' at (t, theta), and zeta'' replaced by
+  /// (computeCouplingRate's along e_j, from the bodies of joint j's subtree alone), theta' and
+  /// zeta' at (t, theta), and zeta'' replaced by
   /// d zeta'/d theta_j (the limit term's -k g where joint j is in its band, at its leader times
   /// the multiplier for a follower; 0 without limit_gain): per block exact, damped (with the
   /// damping's own derivative), rank 0 (d zeta') or frozen (0); still joints 0, followers their
   /// leader's times the multiplier; RnsMode::None d zeta' alone. The shooting's sensitivity
-  /// right-hand side (planning/shooting_problem.hpp). Allocates nothing.
-  void ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J);
+  /// right-hand side (planning/shooting_problem.hpp). With P (N x N), also the projection
+  /// theta' = P zeta' itself from the same factorisation (what project() applies: (I - Q Q^T) per
+  /// sweep, damped, identity, 0; followers' rows their leader's times the multiplier, still rows
+  /// and followers' columns 0). Allocates nothing.
+  void ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J, MatX* P = nullptr);
 
   /// The root functions g (kNumRoots) at (t, y).
   void roots(double t, const double* y, double* g);
@@ -176,13 +180,15 @@ class ReactionlessOde {
   MatX coefficients_;  // setSegmentModes' C (N x modes_); modes_ = 0: the constant drive delta_
   int modes_ = 0;
   // ratesJacobian's per-block data of an exact projection: X = (R R^T)^-1 R (A^+ = Q X) and
-  // w = A^+T zeta' (rank x rows and rows), and its unit direction
+  // w = A^+T zeta' (rank x rows and rows), and the bodies' inertias in world axes (R I R^T)
   struct JacobianBlock {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> X;
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> w;
   };
   std::vector<JacobianBlock> jacobian_blocks_;
-  VecX unit_;
+  std::vector<Mat3> inertia_world_;
+  MatX jacobian_projector_;  // scratch of projectorMatrix: a block's P and one row below it ((N + 1) x N)
+  void projectorMatrix(Eigen::Ref<MatX> P);  // P of the projection jointRates has just factored
   VecX zdd_limit_;  // scratch of jointAcceleration: the followers' limit-term rates, at their leaders
   VecX kinematics_theta_;         // the theta of ws_'s kinematics and coupling (kinematicsAt)
   bool kinematics_valid_ = false;

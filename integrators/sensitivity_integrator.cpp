@@ -50,6 +50,14 @@ double* data(N_Vector v) { return N_VGetArrayPointer(v); }
 // of those loops per step, each of np calls; N_VScaleAddMultiVectorArray also mallocs per call).
 // Each does the arithmetic of the single kernels (integrators/serial_kernels.cpp, the stock
 // ones' results), vector by vector, so the results are the same bits.
+// z may be x or y (the prediction adds in place): the same index is read before it is written, so
+// the loops are vectorised without the runtime alias check that would send them to scalar code
+#if defined(__GNUC__) && !defined(__clang__)
+#define RNSIM_ELEMENTWISE _Pragma("GCC ivdep")
+#else
+#define RNSIM_ELEMENTWISE
+#endif
+
 int linearSumVectorArray(int nvec, sunrealtype a, N_Vector* X, sunrealtype b, N_Vector* Y, N_Vector* Z) {
   if (nvec < 1) return -1;
   const sunindextype n = NV_LENGTH_S(X[0]);
@@ -59,12 +67,16 @@ int linearSumVectorArray(int nvec, sunrealtype a, N_Vector* X, sunrealtype b, N_
     const sunrealtype* x = NV_DATA_S(X[k]);
     const sunrealtype* y = NV_DATA_S(Y[k]);
     sunrealtype* z = NV_DATA_S(Z[k]);
-    if (kind == 0)
+    if (kind == 0) {
+      RNSIM_ELEMENTWISE
       for (sunindextype i = 0; i < n; ++i) z[i] = a * (x[i] + y[i]);
-    else if (kind == 1)
+    } else if (kind == 1) {
+      RNSIM_ELEMENTWISE
       for (sunindextype i = 0; i < n; ++i) z[i] = a * (x[i] - y[i]);
-    else
+    } else {
+      RNSIM_ELEMENTWISE
       for (sunindextype i = 0; i < n; ++i) z[i] = a * x[i] + b * y[i];
+    }
   }
   return 0;
 }
@@ -76,6 +88,7 @@ int scaleVectorArray(int nvec, sunrealtype* c, N_Vector* X, N_Vector* Z) {
     const sunrealtype* x = NV_DATA_S(X[k]);
     sunrealtype* z = NV_DATA_S(Z[k]);
     const sunrealtype ck = c[k];
+    RNSIM_ELEMENTWISE
     for (sunindextype i = 0; i < n; ++i) z[i] = ck * x[i];
   }
   return 0;
@@ -119,6 +132,7 @@ int scaleAddMultiVectorArray(int nvec, int nsum, sunrealtype* a, N_Vector* X, N_
       const sunrealtype* y = NV_DATA_S(Y[j][k]);
       sunrealtype* z = NV_DATA_S(Z[j][k]);
       const sunrealtype aj = a[j];
+      RNSIM_ELEMENTWISE
       for (sunindextype i = 0; i < n; ++i) z[i] = aj * x[i] + y[i];
     }
   }

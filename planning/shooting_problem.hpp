@@ -93,11 +93,11 @@ class ShootingProblem final : public SensitivityProblem {
  private:
   // P(theta) and df/dtheta at (s, theta), f(s, theta) = theta_dot
   void jacobianAt(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
-    projector(th, P_);  // at theta's kinematics, which the right-hand side has just evaluated
     if (state_jacobian_ == StateJacobian::Analytic) {
-      ode_.ratesJacobian(s, th, J_);
+      ode_.ratesJacobian(s, th, J_, &P_);  // P from the same factorisation
       return;
     }
+    projector(th, P_);  // at theta's kinematics, which the right-hand side has just evaluated
     // df/dtheta by forward differences, one column per joint
     f0_ = Eigen::Map<const VecX>(theta_dot, n_);
     VecX& pert = pert_;

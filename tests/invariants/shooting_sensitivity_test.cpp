@@ -97,8 +97,11 @@ TEST_P(RatesJacobian, MatchesCentralDifferencesOfTheRates) {
     const RnsReport rep = ode.rates(s, y.data(), yd.data());
     damped = damped || rep.damped;
     frozen = frozen || rep.frozen_blocks > 0;
-    MatX J(n, n);
-    ode.ratesJacobian(s, th, J);
+    MatX J(n, n), P(n, n), Pcols(n, n);
+    ode.ratesJacobian(s, th, J, &P);
+    // the projector from the same factorisation against project() column by column
+    for (int j = 0; j < n; ++j) ode.project(th, VecX::Unit(n, j), Pcols.col(j));
+    EXPECT_LT((P - Pcols).norm(), 1e-14 * std::max(1.0, Pcols.norm())) << c.name;
     MatX fd(n, n);
     const double h = 1e-6;
     for (int j = 0; j < n; ++j) {
@@ -115,8 +118,12 @@ TEST_P(RatesJacobian, MatchesCentralDifferencesOfTheRates) {
   std::printf("[ measured ] %s: |J - central difference| / |J| = %.3g\n", c.name, worst);
   EXPECT_LT(worst, 1e-6);
   // the branch the case is about was taken
-  if (c.damping_threshold > 0.1) EXPECT_TRUE(damped);
-  if (c.model == 1) EXPECT_TRUE(frozen);
+  if (c.damping_threshold > 0.1) {
+    EXPECT_TRUE(damped);
+  }
+  if (c.model == 1) {
+    EXPECT_TRUE(frozen);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -166,8 +173,9 @@ TEST(RatesJacobian, UserBlocksAndStillJoints) {
   EXPECT_LT((J - fd).norm(), 1e-6 * fd.norm());
   EXPECT_EQ(J.row(11).norm(), 0.0);
   // allocates nothing, once warm
+  MatX P(n, n);
   const bench::AllocScope scope;
-  ode.ratesJacobian(0.41, th, J);
+  ode.ratesJacobian(0.41, th, J, &P);
   EXPECT_EQ(scope.sinceStart().malloc + scope.sinceStart().operator_new, 0u);
 }
 
