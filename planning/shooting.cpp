@@ -55,13 +55,22 @@ class EndCondition {
 };
 
 // joint goal: r = theta_j - goal_j over the joints that mimic none (a follower's row would be a
-// multiple of its leader's: a rank the motion cannot have), max-abs
+// multiple of its leader's: a rank the motion cannot have) and that the projection lets move at
+// the start (row j of P(q0) not zero: a frozen block's joints and those in no block stay still, so
+// their rows would be zero rows of the Jacobian), max-abs. The joints left out keep their start:
+// unreachable_error() is how far their goals are from it
 class JointGoal final : public EndCondition {
  public:
-  JointGoal(const Model& model, VecX goal) : goal_(std::move(goal)) {
-    for (int j = 0; j < model.njoints; ++j)
-      if (model.mimic_leader[j] < 0) joints_.push_back(j);
+  JointGoal(const Model& model, VecX goal, const VecX& start, const MatX& P0) : goal_(std::move(goal)) {
+    for (int j = 0; j < model.njoints; ++j) {
+      if (model.mimic_leader[j] >= 0) continue;
+      if (P0.row(j).cwiseAbs().maxCoeff() > 0.0)
+        joints_.push_back(j);
+      else
+        unreachable_ = std::max(unreachable_, std::abs(goal_[j] - start[j]));
+    }
   }
+  double unreachable_error() const { return unreachable_; }
   int rows() const override { return static_cast<int>(joints_.size()); }
   void evaluate(const VecX& theta, VecX& r, MatX* dr) override {
     const int m = rows();
@@ -78,6 +87,7 @@ class JointGoal final : public EndCondition {
  private:
   VecX goal_;
   std::vector<int> joints_;
+  double unreachable_ = 0.0;
 };
 
 // Cartesian goals in the base frame (kinematics with the base at the origin, as the planner ODE
@@ -140,9 +150,13 @@ struct Shooter {
         integ(problem, options),
         plain_ode(problem),
         plain(makeIntegrator(plain_ode, options)) {
-    if (cfg.ee_goals.empty())
-      condition = std::make_unique<JointGoal>(model, Eigen::Map<const VecX>(cfg.qf.data(), model.njoints));
-    else
+    if (cfg.ee_goals.empty()) {
+      MatX P0(n, n);
+      problem.projector(q0, P0);
+      auto joint_goal = std::make_unique<JointGoal>(model, Eigen::Map<const VecX>(cfg.qf.data(), n), q0, P0);
+      unreachable_error = joint_goal->unreachable_error();
+      condition = std::move(joint_goal);
+    } else
       condition = std::make_unique<CartesianGoal>(model, cfg.ee_goals);
   }
 
@@ -200,6 +214,7 @@ struct Shooter {
   std::unique_ptr<EndCondition> condition;
   MatX S_, dr_;
   long integrations = 0;
+  double unreachable_error = 0.0;  ///< joint goals: of the joints that cannot move (JointGoal)
 };
 
 }  // namespace
@@ -362,7 +377,11 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     if (!(radius > 1e-14 * (1.0 + sol.coefficients.norm()))) break;  // no step lowers the residual
     if (step == 0.0) break;
   }
-  if (sol.residual <= tol)
+  if (sh.unreachable_error > tol) {
+    // the joints that cannot move were left out of the solve; their goal error stays
+    sol.residual = std::max(sol.residual, sh.unreachable_error);
+    sol.reason = StopReason::OutOfReach;
+  } else if (sol.residual <= tol)
     sol.reason = StopReason::GoalReached;
   else if (cartesian && sol.jacobian_rank < m)
     sol.reason = StopReason::OutOfReach;

@@ -186,14 +186,7 @@ TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
 // arms plan as without it (it used to end every per-arm plan at t = 0 as "singular")
 TEST(PlanEvents, AFrozenAntennaStaysStillAndDoesNotStopThePlan) {
   const Model plain = test::loadModel("paper_dual6dof.urdf");
-  std::string urdf = plain.urdf_text;
-  urdf.insert(urdf.rfind("</robot>"),
-              "<joint name=\"antenna\" type=\"revolute\"><parent link=\"" + plain.body_names[0] +
-                  "\"/><child link=\"antenna_link\"/><origin xyz=\"0 0 0.8\" rpy=\"0 0 0\"/>"
-                  "<axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>"
-                  "<link name=\"antenna_link\"><inertial><origin xyz=\"0.2 0 0\"/><mass value=\"2\"/>"
-                  "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n");
-  const Model model = parseUrdfString(urdf, "paper_dual6dof + antenna");
+  const Model model = test::paperModelWithAntenna();
   ASSERT_EQ(model.njoints, plain.njoints + 1);
   ASSERT_EQ(model.arms.size(), 3u);
   PlanConfig cfg = firstSegmentPlan(plain, 47);

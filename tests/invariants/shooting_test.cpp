@@ -211,6 +211,43 @@ TEST(Shooting, ASingularStartStopsBeforeTheSolve) {
   EXPECT_NEAR(r.goal_error, r.shooting.residual, 1e-15);
 }
 
+// a frozen block (an antenna whose coupling has full column rank: it cannot move reactionlessly)
+// is left out of the residual, so the Jacobian keeps full rank over the joints that can move: the
+// arms reach their goal exactly; the antenna asked to move is reported out_of_reach with its error
+TEST(Shooting, AFrozenBlockIsLeftOutOfTheSolveAndReportedOutOfReach) {
+  const Model model = test::paperModelWithAntenna();
+  const Model plain = test::loadModel("paper_dual6dof.urdf");
+  const int na = plain.njoints;
+  std::mt19937 rng(21);
+  PlanConfig cfg = shootingConfig(3);
+  cfg.q0.push_back(0.3);
+  cfg.qf.push_back(0.3);
+  // the arms' goal: where a random drive of this model ends (the antenna's drive does nothing)
+  const VecX drive_end = shootingEndPoint(model, cfg, randomCoefficients(model.njoints, 3, 0.6, rng));
+  ASSERT_EQ(drive_end[na], 0.3);
+  const VecX arm_goal = drive_end.head(na);
+  cfg.qf.assign(drive_end.data(), drive_end.data() + model.njoints);  // the antenna stays: reachable
+  const PlanResult still = runPlan(model, cfg);
+  EXPECT_EQ(still.stop_reason, StopReason::GoalReached) << toString(still.stop_reason);
+  EXPECT_EQ(still.shooting.residual_rows, na);
+  EXPECT_EQ(still.shooting.jacobian_rank, na);
+  EXPECT_LE(still.goal_error, 1e-8);
+  EXPECT_EQ(still.frozen_blocks, 1);
+
+  cfg.qf.back() = -0.4;  // the antenna is asked to move 0.7 rad
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::OutOfReach) << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.reason, StopReason::OutOfReach);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_NEAR(r.shooting.residual, 0.7, 1e-15);
+  EXPECT_NEAR(r.goal_error, 0.7, 1e-15);
+  // the arms still end at their goals, the antenna where it started, the base unturned
+  const VecX end = r.state.back().tail(model.njoints);
+  EXPECT_LE((end.head(na) - arm_goal).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_EQ(end[na], 0.3);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+}
+
 // base-frame pose of an end effector at theta (forward kinematics with the base at the origin)
 Pose endEffectorPose(const Model& model, const std::string& name, const VecX& theta) {
   Workspace ws(model);

@@ -24,6 +24,18 @@ Model loadModel(const std::string& name) {
   }
 }
 
+Model paperModelWithAntenna() {
+  const Model plain = loadModel("paper_dual6dof.urdf");
+  std::string urdf = plain.urdf_text;
+  urdf.insert(urdf.rfind("</robot>"),
+              "<joint name=\"antenna\" type=\"revolute\"><parent link=\"" + plain.body_names[0] +
+                  "\"/><child link=\"antenna_link\"/><origin xyz=\"0 0 0.8\" rpy=\"0 0 0\"/>"
+                  "<axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>"
+                  "<link name=\"antenna_link\"><inertial><origin xyz=\"0.2 0 0\"/><mass value=\"2\"/>"
+                  "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n");
+  return parseUrdfString(urdf, "paper_dual6dof + antenna");
+}
+
 std::vector<std::string> shippedModels() {
   return {"paper_dual6dof.urdf", "kuka7_base.urdf", "tri_arm.urdf"};
 }

@@ -19,6 +19,11 @@ std::string sourcePath(const std::string& relative);
 /// Loads models/<name> (or a path containing '/'); a parser error fails the test with its text.
 Model loadModel(const std::string& name);
 
+/// The paper model with an antenna on the base: one revolute joint (the last, index 12), its
+/// child's CoM off the axis, an RNS block of its own whose 3 x 1 angular coupling has full column
+/// rank, so it is frozen (stays still under the projection).
+Model paperModelWithAntenna();
+
 /// Every model shipped in models/.
 std::vector<std::string> shippedModels();
 
