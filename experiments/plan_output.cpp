@@ -236,6 +236,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("segments", static_cast<long long>(r.segments.size()));
   f.setAttribute("min_coupling_singular_value_ratio", r.min_sigma_ratio);
   f.setAttribute("frozen_blocks", static_cast<long long>(r.frozen_blocks));
+  f.setAttribute("damped_rhs_evaluations", static_cast<long long>(r.damped_rhs_evaluations));
   f.setAttribute("max_velocity_limit_ratio", r.max_velocity_ratio);
   f.setAttribute("max_effort_limit_ratio", r.max_effort_ratio);
   f.setAttribute("shortest_tf_within_limits", r.shortest_tf_within_limits);

@@ -296,6 +296,12 @@ int runPlanCommand(const PlanArgs& a) {
     std::cerr << "warning: " << r.frozen_blocks
               << " RNS block(s) have an empty reaction null space (their coupling has full column "
                  "rank: no motion of their joints is reactionless): their joints stay still\n";
+  if (r.damped_rhs_evaluations > 0)
+    std::cerr << "warning: the projection was damped in " << r.damped_rhs_evaluations << " of "
+              << r.rhs_evaluations << " right-hand sides (near a singularity: sigma ratio below "
+              << "damping_threshold " << cfg.damping_threshold
+              << "), where the motion is not reactionless: the base turned up to "
+              << r.max_attitude_deviation << " rad\n";
   cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)
   // Cartesian goals: the joints' goal the file records is where the solve ended
   if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == model.njoints)
@@ -310,6 +316,7 @@ int runPlanCommand(const PlanArgs& a) {
   j["null_space_fraction"] = r.null_fraction;
   j["segments"] = r.segments.size();
   j["frozen_blocks"] = r.frozen_blocks;
+  j["damped_rhs_evaluations"] = r.damped_rhs_evaluations;
   j["max_velocity_limit_ratio"] = r.max_velocity_ratio;
   j["max_effort_limit_ratio"] = r.max_effort_ratio;
   j["shortest_tf_within_limits"] = r.shortest_tf_within_limits;

@@ -329,7 +329,7 @@ void PlanConfig::validate(const Model& m) const {
 
 int ReactionlessProblem::rhs(double t, const double* y, double* ydot) {
   ++rhs_calls_;
-  ode_.rates(t, y, ydot);
+  if (ode_.rates(t, y, ydot).damped) ++damped_calls_;
   for (int i = 0; i < ode_.size(); ++i)
     if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE retries with a smaller step
   return 0;
@@ -653,6 +653,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   if (res.stop_reason == StopReason::None) res.stop_reason = StopReason::MaxSegments;
   if (integ) res.stats = integ->stats();
   res.rhs_evaluations = problem.rhsCalls();
+  res.damped_rhs_evaluations = problem.dampedCalls();
   res.goal_reached = res.stop_reason == StopReason::GoalReached;
   res.goal_error = maxAbsError(y.tail(n), goal);
   res.goal_error_norm = (y.tail(n) - goal).norm();

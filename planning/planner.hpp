@@ -202,6 +202,9 @@ struct PlanResult {
   /// joint has a limit or nothing moves.
   double shortest_tf_within_limits = 0.0;
   long rhs_evaluations = 0;              ///< every RHS call, including those for Jacobians
+  /// of rhs_evaluations, those whose projection was damped (sigma ratio below damping_threshold,
+  /// near a singularity): damped least squares is not exactly reactionless, the base turns there
+  long damped_rhs_evaluations = 0;
   IntegratorStats stats;                 ///< totals
   double wall_seconds = 0.0;
 };
@@ -253,10 +256,11 @@ class ReactionlessProblem : public OdeProblem {
   int project(double t, const double* y, double* corr, double eps_proj, double* err) override;
   bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override;
   long rhsCalls() const { return rhs_calls_; }
+  long dampedCalls() const { return damped_calls_; }  ///< of rhsCalls, those with a damped projection
 
  private:
   ReactionlessOde& ode_;
-  long rhs_calls_ = 0;
+  long rhs_calls_ = 0, damped_calls_ = 0;
 };
 
 }  // namespace rnsim

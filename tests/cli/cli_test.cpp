@@ -23,6 +23,7 @@ namespace rnsim {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using CmdResult = test::CliRun;
 
@@ -173,6 +174,24 @@ TEST(CliPlan, WritesFileAndSummaryAndExitCodeSaysWhetherTheGoalWasReached) {
   const CmdResult r2 = run(planArgs(out2, "--rns none --goal-tol 1e-4"));
   EXPECT_EQ(r2.status, 0) << r2.err;
   EXPECT_TRUE(nlohmann::json::parse(r2.out)["goal_reached"].get<bool>());
+}
+
+// the damped projection (damped least squares, not exactly reactionless) is counted and warned
+// about: with damping everywhere (threshold above every pose's sigma ratio) every right-hand side
+// is damped and the base turns; by default (threshold 1e-6) none is and it does not
+TEST(CliPlan, ADampedProjectionIsCountedAndWarnedAbout) {
+  const std::string out = tmpDir() + "/damped.h5", plain = tmpDir() + "/undamped.h5";
+  const CmdResult r = run(planArgs(out, "--max-segments 2 --damping-threshold 0.999 --singular-stop 0"));
+  ASSERT_TRUE(r.status == 0 || r.status == 3) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["damped_rhs_evaluations"].get<long>(), j["rhs_evaluations"].get<long>());
+  EXPECT_GT(j["max_attitude_deviation"].get<double>(), 1e-9);
+  EXPECT_THAT(r.err, HasSubstr("warning: the projection was damped in "));
+  const CmdResult d = run(planArgs(plain, "--max-segments 2"));
+  const auto k = nlohmann::json::parse(d.out);
+  EXPECT_EQ(k["damped_rhs_evaluations"].get<long>(), 0);
+  EXPECT_LT(k["max_attitude_deviation"].get<double>(), 1e-9);
+  EXPECT_THAT(d.err, Not(HasSubstr("damped")));
 }
 
 // a shooting plan: its report in the summary and the file, and `simulate` follows its drive
