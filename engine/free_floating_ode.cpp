@@ -117,6 +117,7 @@ FreeFloatingSample FreeFloatingOde::makeSample() const {
   s.joint_torque = VecX::Zero(model_.njoints);
   s.tracking_error = VecX::Zero(model_.njoints);
   s.end_effector_position = Mat3X::Zero(3, static_cast<int>(model_.end_effectors.size()));
+  s.end_effector_orientation = Mat4X::Zero(4, static_cast<int>(model_.end_effectors.size()));
   return s;
 }
 
@@ -136,8 +137,11 @@ void FreeFloatingOde::evaluate(double t, const double* y, FreeFloatingSample& s)
   s.linear_momentum = h.P;
   s.angular_momentum = h.L_com;
   s.kinetic_energy = kineticEnergy(model_, ws_, twist, theta_dot);
-  for (int e = 0; e < static_cast<int>(model_.end_effectors.size()); ++e)
-    s.end_effector_position.col(e) = framePose(model_, ws_, model_.end_effectors[e]).p;
+  for (int e = 0; e < static_cast<int>(model_.end_effectors.size()); ++e) {
+    const Pose pe = framePose(model_, ws_, model_.end_effectors[e]);
+    s.end_effector_position.col(e) = pe.p;
+    s.end_effector_orientation.col(e) = quaternionFromRotation(pe.R);
+  }
 }
 
 }  // namespace rnsim

@@ -101,6 +101,7 @@ struct FreeFloatingSample {
   Vec3 angular_momentum = Vec3::Zero();  ///< about the system CoM, kg m^2/s
   double kinetic_energy = 0.0;           ///< J
   Mat3X end_effector_position;           ///< (3 x E)
+  Mat4X end_effector_orientation;        ///< (4 x E), unit quaternion (w, x, y, z), w >= 0
 };
 
 class FreeFloatingOde {

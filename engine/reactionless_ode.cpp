@@ -222,6 +222,7 @@ ReactionlessSample ReactionlessOde::makeSample() const {
   s.joint_acceleration = VecX::Zero(model_.njoints);
   s.joint_torque = VecX::Zero(model_.njoints);
   s.end_effector_position = Mat3X::Zero(3, static_cast<int>(model_.end_effectors.size()));
+  s.end_effector_orientation = Mat4X::Zero(4, static_cast<int>(model_.end_effectors.size()));
   return s;
 }
 
@@ -559,8 +560,11 @@ void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s)
   jointAcceleration(t, y, s.joint_acceleration);  // also evaluates the rates at (t, y)
   const Mat3 R = rateOutputs(y, s);
   const Eigen::Map<const Vec3> r0(y);
-  for (int e = 0; e < static_cast<int>(model_.end_effectors.size()); ++e)
-    s.end_effector_position.col(e) = r0 + R * (framePose(model_, ws_, model_.end_effectors[e]).p);
+  for (int e = 0; e < static_cast<int>(model_.end_effectors.size()); ++e) {
+    const Pose pe = framePose(model_, ws_, model_.end_effectors[e]);  // base axes
+    s.end_effector_position.col(e) = r0 + R * pe.p;
+    s.end_effector_orientation.col(e) = quaternionFromRotation(R * pe.R);
+  }
   // exact singular values for the output (the projection only needed a bound)
   s.sigma_ratio = factorCoupling(model_, ws_, rws_);
   // the torques that drive this motion with the base free (no gravity: they do not depend on the

@@ -55,6 +55,7 @@ struct ReactionlessSample {
   Vec3 linear_momentum;           ///< world, kg m/s
   Vec3 angular_momentum;          ///< about the system CoM, world, kg m^2/s
   Mat3X end_effector_position;    ///< world, m (3 x E)
+  Mat4X end_effector_orientation; ///< world, unit quaternion (w, x, y, z), w >= 0 (4 x E)
   double sigma_ratio = 1.0;       ///< min over blocks of sigma_min / sigma_max
   VecX joint_torque;              ///< (N) the free-floating inverse dynamics of the motion, N m or N
 };

@@ -24,6 +24,7 @@ using VecX = Eigen::VectorXd;
 using MatX = Eigen::MatrixXd;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Mat4X = Eigen::Matrix<double, 4, Eigen::Dynamic>;
 
 /// A rigid placement: x_parent = R x_child + p.
 struct Pose {
@@ -52,6 +53,14 @@ inline Mat3 rotationFromRpy(double roll, double pitch, double yaw) {
 /// (callers keep it unit); R maps base coordinates to world coordinates.
 inline Mat3 rotationFromQuaternion(const Vec4& q) {
   return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+}
+
+/// The unit quaternion (w, x, y, z) of a rotation matrix, with w >= 0 (of q and -q, the one with
+/// the rotation angle in [0, pi]); inverse of rotationFromQuaternion.
+inline Vec4 quaternionFromRotation(const Mat3& R) {
+  const Eigen::Quaterniond q(R);
+  const double sign = q.w() < 0.0 ? -1.0 : 1.0;
+  return sign * Vec4(q.w(), q.x(), q.y(), q.z()).normalized();
 }
 
 /// Rotation angle (rad) of R, robust near 0 and pi.

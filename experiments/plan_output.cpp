@@ -181,6 +181,7 @@ void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s
   row.linear_momentum = s.linear_momentum;
   row.angular_momentum = s.angular_momentum;
   row.end_effector_position = &s.end_effector_position;
+  row.end_effector_orientation = &s.end_effector_orientation;
   rows_.append(row);
   sigma_.append(&s.sigma_ratio);
   const double code = event;

@@ -520,6 +520,7 @@ void SimulationFileWriter::sample(double t, const VecX& y, const VecX& accel, co
   row.linear_momentum = s.linear_momentum;
   row.angular_momentum = s.angular_momentum;
   row.end_effector_position = &s.end_effector_position;
+  row.end_effector_orientation = &s.end_effector_orientation;
   rows_.append(row);
   torque_.append(s.joint_torque.data());
   tracking_.append(s.tracking_error.data());

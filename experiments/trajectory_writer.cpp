@@ -69,7 +69,8 @@ TrajectoryWriter::Series TrajectoryWriter::makeJoint(const std::string& name, Jo
 TrajectoryWriter::TrajectoryWriter(h5::Group& g, const std::vector<JointType>& joint_types, int end_effectors,
                                    long long rows)
     : group_(g), joint_types_(joint_types), end_effectors_(end_effectors), fixed_rows_(rows),
-      ee_row_(3 * end_effectors, 0.0) {
+      ee_row_(3 * end_effectors, 0.0),
+      eeq_row_(4 * end_effectors, 0.0) {
   const std::size_t E = static_cast<std::size_t>(end_effectors);
   time_ = make("time", {}, "s");
   q_ = makeJoint("joint_position", JointQuantity::Position);
@@ -84,6 +85,7 @@ TrajectoryWriter::TrajectoryWriter(h5::Group& g, const std::vector<JointType>& j
   P_ = make("linear_momentum", {3}, "kg m/s");
   L_ = make("angular_momentum", {3}, "kg m^2/s");
   ee_ = make("end_effector_position", {E, 3}, "m");
+  eeq_ = make("end_effector_orientation", {E, 4}, "1");
 }
 
 void TrajectoryWriter::append(const TrajectorySample& s) {
@@ -112,6 +114,10 @@ void TrajectoryWriter::append(const TrajectorySample& s) {
   for (int e = 0; e < end_effectors_; ++e)
     for (int k = 0; k < 3; ++k) ee_row_[3 * e + k] = (*s.end_effector_position)(k, e);
   ee_.append(ee_row_.data());
+  // (E, 4): end effector e's w, x, y, z in a row
+  for (int e = 0; e < end_effectors_; ++e)
+    for (int k = 0; k < 4; ++k) eeq_row_[4 * e + k] = (*s.end_effector_orientation)(k, e);
+  eeq_.append(eeq_row_.data());
 }
 
 TrajectoryWriter::Series& TrajectoryWriter::addSeries(const std::string& name,

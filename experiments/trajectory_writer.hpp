@@ -50,6 +50,7 @@ struct TrajectorySample {
   Vec3 base_linear_velocity = Vec3::Zero(), base_angular_velocity = Vec3::Zero();  ///< world
   Vec3 linear_momentum = Vec3::Zero(), angular_momentum = Vec3::Zero();            ///< world, L about the CoM
   const Mat3X* end_effector_position = nullptr;  ///< 3 x E, world
+  const Mat4X* end_effector_orientation = nullptr;  ///< 4 x E, world, unit quaternion (w, x, y, z)
 };
 
 class TrajectoryWriter {
@@ -72,7 +73,8 @@ class TrajectoryWriter {
   /// end effectors E: time (T), joint_position/velocity/acceleration (T, N; units and joint_units
   /// as setJointUnits), base_position (T, 3), base_orientation (T, 4), attitude_deviation and
   /// base_displacement (T: from the first sample's pose), base_linear/angular_velocity,
-  /// linear/angular_momentum (T, 3), end_effector_position (T, E, 3).
+  /// linear/angular_momentum (T, 3), end_effector_position (T, E, 3),
+  /// end_effector_orientation (T, E, 4).
   /// `rows`: the number of samples when it is known before the first (a run kept in memory):
   /// every series is then stored contiguous with exactly that many rows (h5::createFixedRows),
   /// and exactly that many must be appended; kStreamed (unknown) stores them chunked, growing.
@@ -108,12 +110,12 @@ class TrajectoryWriter {
               const std::string& units, bool integers = false);
   Series makeJoint(const std::string& name, JointQuantity quantity);
   Series time_, q_, qd_, qdd_, base_position_, base_orientation_, attitude_, displacement_, v_, w_, P_,
-      L_, ee_;
+      L_, ee_, eeq_;
   std::vector<std::unique_ptr<Series>> extra_;
   bool have_first_ = false;
   Vec3 r_first_ = Vec3::Zero();
   Vec4 q_first_ = Vec4(1, 0, 0, 0);
-  std::vector<double> ee_row_;  ///< (E * 3) scratch
+  std::vector<double> ee_row_, eeq_row_;  ///< (E * 3), (E * 4) scratch
 };
 
 }  // namespace rnsim

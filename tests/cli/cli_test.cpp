@@ -260,6 +260,7 @@ TEST(CliPlan, FileFollowsLayoutVersionOne) {
       {"joint_position", {T, 12}}, {"joint_velocity", {T, 12}}, {"base_position", {T, 3}},
       {"base_orientation", {T, 4}}, {"base_linear_velocity", {T, 3}}, {"base_angular_velocity", {T, 3}},
       {"linear_momentum", {T, 3}}, {"angular_momentum", {T, 3}}, {"end_effector_position", {T, 2, 3}},
+      {"end_effector_orientation", {T, 2, 4}},
       {"coupling_min_singular_value", {T}}, {"attitude_deviation", {T}}, {"base_displacement", {T}}};
   h5::Group traj = f.openGroup("trajectory");
   for (const auto& [name, shape] : shapes) {

@@ -546,12 +546,14 @@ TEST(ModelInFiles, StreamingWritersAllocateNothingPerRow) {
   pose.setZero();
   pose[3] = 1.0;
   Mat3X ee = Mat3X::Zero(3, static_cast<Eigen::Index>(model.end_effectors.size()));
+  Mat4X eeq = Mat4X::Zero(4, static_cast<Eigen::Index>(model.end_effectors.size()));
   TrajectorySample row;
   row.base_pose = pose.data();
   row.joint_position = pose.data() + 7;
   row.joint_velocity = rates.data();
   row.joint_acceleration = accel.data();
   row.end_effector_position = &ee;
+  row.end_effector_orientation = &eeq;
   w.append(row);
   torque.append(rates.data());
   const bench::AllocScope scope;

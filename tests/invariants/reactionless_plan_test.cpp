@@ -218,6 +218,49 @@ TEST(Plan, UnprojectedProfileTurnsTheBaseAndReachesTheGoalAtTheGoalEvent) {
   EXPECT_NEAR(r.goal_error, cfg.goalTolerance(), 1e-3 * cfg.goalTolerance());
 }
 
+// /trajectory/end_effector_orientation's samples: unit quaternions with w >= 0 whose change between
+// close samples is the end effector's angular velocity from its geometric Jacobian and the base
+// twist (a different code path: frameJacobian against framePose's rotations). Without the
+// projection, so the base turns and its rotation is part of the end effector's.
+TEST(Plan, EndEffectorOrientationsTurnAtTheJacobiansAngularVelocity) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  std::mt19937 rng(5);
+  PlanConfig cfg = baseConfig(model, Case{"paper_dual6dof.urdf", RnsMode::None, CouplingKind::Angular}, rng);
+  cfg.max_segments = 1;
+  cfg.sample_dt = 0.002;
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_GT(r.max_attitude_deviation, 1e-3);
+  const int n = model.njoints, E = static_cast<int>(model.end_effectors.size());
+  ASSERT_EQ(E, 2);
+  Workspace ws(model);
+  Mat6X J(6, 6 + n);
+  auto omega = [&](std::size_t i, int e) {
+    const VecX& y = r.state[i];
+    forwardKinematics(model, ws, BasePose{y.head<3>(), y.segment<4>(3)}, y.tail(n));
+    frameJacobian(model, ws, model.end_effectors[e], J);
+    VecX nu(6 + n);
+    nu << r.sample[i].base_linear_velocity, r.sample[i].base_angular_velocity, r.sample[i].joint_velocity;
+    return Vec3((J * nu).tail<3>());
+  };
+  double worst = 0.0, largest = 0.0;
+  for (std::size_t i = 0; i + 1 < r.time.size(); i += 25) {
+    const double dt = r.time[i + 1] - r.time[i];
+    if (!(dt > 1e-4)) continue;  // an event sample right after a grid one
+    for (int e = 0; e < E; ++e) {
+      const Vec4 qa = r.sample[i].end_effector_orientation.col(e), qb = r.sample[i + 1].end_effector_orientation.col(e);
+      EXPECT_NEAR(qa.norm(), 1.0, 1e-14);
+      EXPECT_GE(qa[0], 0.0);
+      const Eigen::AngleAxisd d(rotationFromQuaternion(qb) * rotationFromQuaternion(qa).transpose());
+      const Vec3 fd = d.angle() * d.axis() / dt;
+      const Vec3 w = 0.5 * (omega(i, e) + omega(i + 1, e));
+      worst = std::max(worst, (fd - w).norm());
+      largest = std::max(largest, w.norm());
+    }
+  }
+  EXPECT_GT(largest, 1e-2);                 // the end effectors turn
+  EXPECT_LT(worst, 1e-5 * largest) << worst;  // O(dt^2) of the central difference
+}
+
 TEST(Plan, ReachesAGoalAlongTheNullSpace) {
   // a small step along the reaction null space at q0: Extended RNS reaches it
   const Model model = test::loadModel("paper_dual6dof.urdf");
@@ -314,6 +357,7 @@ TEST(Plan, SamplesAreThoseOfAFreshOdeAtTheSameState) {
                   same(s.base_linear_velocity, p.base_linear_velocity) &&
                   same(s.base_angular_velocity, p.base_angular_velocity) && same(s.linear_momentum, p.linear_momentum) &&
                   same(s.angular_momentum, p.angular_momentum) && same(s.end_effector_position, p.end_effector_position) &&
+                  same(s.end_effector_orientation, p.end_effector_orientation) &&
                   same(s.joint_torque, p.joint_torque) && sameBits(s.sigma_ratio, p.sigma_ratio))
           << toString(c.rns) << " " << toString(c.coupling) << ", sample " << i << " at t = " << r.time[i];
     }
