@@ -484,6 +484,12 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   ee.set = [](C& c, const OptionValue& v) { c.ee_goals = parseEndEffectorGoals(v.text, "ee_goal"); };
   ee.get = [](const C& c) { return OptionValue::ofText(formatEndEffectorGoals(c.ee_goals)); };
   t.push_back(ee);
+  t.push_back(choice<C>("ee_frame", {"base", "world"}, RNSIM_FIELD(ee_frame),
+                        [](const std::string& s) { return parseEeFrame(s); },
+                        [](EeFrame f) { return std::string(toString(f)); },
+                        "frame of ee_goal: base, or world with the base starting at base_position, "
+                        "base_quaternion (the base keeps its attitude and the system's centre of mass "
+                        "stays put, so a world goal is one relative to the centre of mass)"));
   t.push_back(number<C>("ee_tol", RNSIM_FIELD(ee_tol), above(0.0),
                         "Cartesian goal tolerance: distance, m, and orientation angle, rad, per end effector"));
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),

@@ -268,6 +268,11 @@ void PlanConfig::validate(const Model& m) const {
         throw InputError("ee_goal: end effector '" + g.name + "': the orientation is not a unit quaternion");
     }
   }
+  if (ee_frame == EeFrame::World && ee_goals.empty())
+    throw InputError("ee_frame: world applies to Cartesian goals (ee_goal); none is given");
+  if (ee_frame == EeFrame::World && rns == RnsMode::None)
+    throw InputError("ee_frame: world needs a reactionless plan (rns per_arm or combined): with rns none "
+                     "the base turns");
   checkFirstStep(integrator.initial_step, tf, "initial_step", "the segment length tf");
   checkRunSize(*this, tf);
   if (integrator.method == Method::IDA)
@@ -431,7 +436,7 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
     shot.end_joint_position = theta_end;
     shot.residual = cfg.ee_goals.empty()
                         ? (Eigen::Map<const VecX>(cfg.qf.data(), model.njoints) - theta_end).cwiseAbs().maxCoeff()
-                        : endEffectorGoalError(model, cfg.ee_goals, theta_end);
+                        : endEffectorGoalError(model, cfg, theta_end, cfg.base);
     shot.residuals = {shot.residual};
   } else {
     shot = solveShooting(model, cfg, &theta_end);
@@ -447,7 +452,7 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
   if (cartesian) {
     // the timed path's end poses decide
     const VecX end = r.segments.empty() ? VecX(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)) : r.segments.back().q_end;
-    r.ee_goal_error = endEffectorGoalError(model, cfg.ee_goals, end);
+    r.ee_goal_error = endEffectorGoalError(model, cfg, end, r.final_base);
     const bool reached = r.ee_goal_error <= cfg.ee_tol;
     if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
                     r.stop_reason == StopReason::MaxSegments))
@@ -659,6 +664,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   res.goal_error_norm = (y.tail(n) - goal).norm();
   res.null_fraction = nullFraction();
   res.final_base_displacement = (y.head<3>() - r_start).norm();
+  res.final_base = BasePose{y.head<3>(), y.segment<4>(3)};
   res.shortest_tf_within_limits =
       cfg.tf * std::max(res.max_velocity_ratio, std::sqrt(res.max_effort_ratio));
   if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
@@ -679,6 +685,20 @@ const char* toString(PlanMethod m) {
     case PlanMethod::Shooting: return "shooting";
   }
   return "?";
+}
+
+const char* toString(EeFrame f) {
+  switch (f) {
+    case EeFrame::Base: return "base";
+    case EeFrame::World: return "world";
+  }
+  return "?";
+}
+
+EeFrame parseEeFrame(const std::string& name) {
+  if (name == "base") return EeFrame::Base;
+  if (name == "world") return EeFrame::World;
+  throw InputError("ee_frame: '" + name + "' is not one of base|world");
 }
 
 PlanMethod parsePlanMethod(const std::string& name) {

@@ -39,8 +39,17 @@ const char* toString(PlanMethod method);
 /// Inverse of toString(PlanMethod); InputError listing "rns|shooting".
 PlanMethod parsePlanMethod(const std::string& name);
 
-/// A Cartesian goal of one end effector, in the base frame: where its frame's origin should end
-/// (m) and, optionally, its orientation (unit quaternion w x y z, frame to base).
+/// The frame Cartesian goals are given in.
+enum class EeFrame {
+  Base,   ///< "base": the base frame (the base's pose does not matter)
+  World,  ///< "world": the world frame, the base starting at PlanConfig::base
+};
+const char* toString(EeFrame frame);
+EeFrame parseEeFrame(const std::string& name);
+
+/// A Cartesian goal of one end effector, in the base frame (or the world frame, PlanConfig::ee_frame):
+/// where its frame's origin should end (m) and, optionally, its orientation (unit quaternion
+/// w x y z, frame to base or to world).
 struct EndEffectorGoal {
   std::string name;  ///< an end effector of the model (a leaf link, as `inspect` lists them)
   Vec3 position = Vec3::Zero();
@@ -66,6 +75,7 @@ struct PlanConfig {
   /// instead of qf (qf may then be left empty: the joints end where the solve puts them)
   std::vector<EndEffectorGoal> ee_goals;
   double ee_tol = 1e-6;  ///< m for positions, rad for orientations
+  EeFrame ee_frame = EeFrame::Base;  ///< the frame of ee_goals
   /// start and goal joint positions: one per joint (N), or one per independent joint when the
   /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
   std::vector<double> q0, qf;
@@ -183,6 +193,7 @@ struct PlanResult {
   double max_attitude_deviation = 0.0;   ///< rad, from the state (quaternion)
   double max_base_displacement = 0.0;    ///< m
   double final_base_displacement = 0.0;  ///< m
+  BasePose final_base;                   ///< the base's world pose at the end
   double max_angular_momentum = 0.0;     ///< kg m^2/s
   double max_linear_momentum = 0.0;      ///< kg m/s
   double max_quaternion_norm_error = 0.0;

@@ -6,6 +6,7 @@
 
 #include <Eigen/SVD>
 
+#include "engine/crba.hpp"
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "integrators/sensitivity_integrator.hpp"
@@ -92,11 +93,15 @@ class JointGoal final : public EndCondition {
 
 // Cartesian goals in the base frame (kinematics with the base at the origin, as the planner ODE
 // evaluates them): per goal 3 position rows p - p*, and 3 orientation rows, the rotation vector
-// of R R*^T (base axes); dr/dtheta from the frame Jacobians (the angular rows exact at the goal)
+// of R R*^T (base axes); dr/dtheta from the frame Jacobians (the angular rows exact at the goal).
+// With com_relative, p is taken relative to the system's centre of mass g(theta), p - g - p*, and
+// its rows' Jacobian less g's (F_lin / M: the linear momentum per unit joint rate with the base
+// at rest): world goals (worldGoalsInBaseAxes)
 class CartesianGoal final : public EndCondition {
  public:
-  CartesianGoal(const Model& model, const std::vector<EndEffectorGoal>& goals)
-      : model_(model), ws_(model, /*mass_matrix=*/false), goals_(goals), J_(6, model.nv()) {
+  CartesianGoal(const Model& model, const std::vector<EndEffectorGoal>& goals, bool com_relative = false)
+      : model_(model), ws_(model, /*mass_matrix=*/false), goals_(goals), J_(6, model.nv()),
+        com_relative_(com_relative) {
     for (const EndEffectorGoal& g : goals_) {
       frames_.push_back(endEffectorFrame(model, g.name));
       rows_ += g.has_orientation ? 6 : 3;
@@ -106,6 +111,7 @@ class CartesianGoal final : public EndCondition {
   void evaluate(const VecX& theta, VecX& r, MatX* dr) override {
     const int n = model_.njoints;
     forwardKinematics(model_, ws_, BasePose{}, theta);
+    if (com_relative_ && dr) computeCompositeInertia(model_, ws_);
     r.resize(rows_);
     if (dr) dr->resize(rows_, n);
     int row = 0;
@@ -113,8 +119,11 @@ class CartesianGoal final : public EndCondition {
       const EndEffectorGoal& g = goals_[e];
       const Pose X = framePose(model_, ws_, frames_[e]);
       r.segment<3>(row) = X.p - g.position;
+      if (com_relative_) r.segment<3>(row) -= ws_.g;
       if (dr) frameJacobian(model_, ws_, frames_[e], J_);
       if (dr) dr->middleRows(row, 3) = J_.block(0, 6, 3, n);
+      if (dr && com_relative_)
+        for (int j = 0; j < n; ++j) dr->block(row, j, 3, 1) -= ws_.F[j].head<3>() / ws_.M;
       row += 3;
       if (g.has_orientation) {
         const Eigen::AngleAxisd aa(Mat3(X.R * rotationFromQuaternion(g.quaternion).transpose()));
@@ -137,8 +146,30 @@ class CartesianGoal final : public EndCondition {
   std::vector<EndEffectorGoal> goals_;
   std::vector<int> frames_;
   Mat6X J_;
+  bool com_relative_ = false;
   int rows_ = 0;
 };
+
+// World-frame goals as the solve's: the base keeps its attitude R0 and, with the momentum zero
+// from rest, the system's centre of mass stays at g_w (its world position at the start), so an
+// end effector at base-frame p(theta) is at g_w + R0 (p(theta) - g(theta)) in the world: the goal
+// p_w becomes p - g = R0^T (p_w - g_w) (CartesianGoal's com_relative), the orientation R_w
+// becomes R0^T R_w. Base-frame goals are returned as given.
+std::vector<EndEffectorGoal> solveGoals(const Model& model, const PlanConfig& cfg) {
+  if (cfg.ee_frame == EeFrame::Base) return cfg.ee_goals;
+  const Mat3 R0 = rotationFromQuaternion(cfg.base.quaternion.normalized());
+  Workspace ws(model, /*mass_matrix=*/false);
+  forwardKinematics(model, ws, BasePose{cfg.base.position, cfg.base.quaternion.normalized()},
+                    Eigen::Map<const VecX>(cfg.q0.data(), model.njoints));
+  const Vec3 g_world = cfg.base.position + ws.g;  // ws.g: from the base origin, world axes
+  std::vector<EndEffectorGoal> goals = cfg.ee_goals;
+  for (EndEffectorGoal& g : goals) {
+    g.position = R0.transpose() * (g.position - g_world);
+    if (g.has_orientation)
+      g.quaternion = quaternionFromRotation(R0.transpose() * rotationFromQuaternion(g.quaternion));
+  }
+  return goals;
+}
 
 struct Shooter {
   Shooter(const Model& model, const PlanConfig& cfg)
@@ -157,7 +188,7 @@ struct Shooter {
       unreachable_error = joint_goal->unreachable_error();
       condition = std::move(joint_goal);
     } else
-      condition = std::make_unique<CartesianGoal>(model, cfg.ee_goals);
+      condition = std::make_unique<CartesianGoal>(model, solveGoals(model, cfg), cfg.ee_frame == EeFrame::World);
   }
 
   // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
@@ -402,6 +433,21 @@ double endEffectorGoalError(const Model& model, const std::vector<EndEffectorGoa
   VecX r;
   g.evaluate(theta, r, nullptr);
   return g.error(r);
+}
+
+double endEffectorGoalError(const Model& model, const PlanConfig& cfg, const VecX& theta, const BasePose& base) {
+  if (cfg.ee_frame == EeFrame::Base) return endEffectorGoalError(model, cfg.ee_goals, theta);
+  // world goals against the world poses (the base where it is, not where the solve assumed it)
+  Workspace ws(model, /*mass_matrix=*/false);
+  forwardKinematics(model, ws, BasePose{base.position, base.quaternion.normalized()}, theta);
+  double e = 0.0;
+  for (const EndEffectorGoal& g : cfg.ee_goals) {
+    const Pose X = framePose(model, ws, endEffectorFrame(model, g.name));
+    e = std::max(e, (X.p - g.position).norm());
+    if (g.has_orientation)
+      e = std::max(e, rotationAngle(X.R * rotationFromQuaternion(g.quaternion).transpose()));
+  }
+  return e;
 }
 
 }  // namespace rnsim

@@ -29,6 +29,8 @@ IntegratorOptions shootingIntegratorOptions(const IntegratorOptions& plan);
 /// rtol / atol. NumericalError when even the start cannot be integrated.
 /// With cfg.ee_goals, the end condition is the end effectors' poses in the base frame (to
 /// cfg.ee_tol) instead of qf, and the start is the reactionless resolved rate c_0 = (J P)^+ dx.
+/// World-frame goals (cfg.ee_frame) are solved as goals relative to the system's centre of mass,
+/// which stays put, with the base's attitude fixed at cfg.base.
 /// theta_end, when given, receives theta(1) of the last accepted iterate.
 ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* theta_end = nullptr);
 
@@ -39,6 +41,10 @@ int endEffectorFrame(const Model& model, const std::string& name);
 /// max over the goals of |p - p*| (m) and of the orientation error angle (rad) at theta, the end
 /// effectors' poses in the base frame.
 double endEffectorGoalError(const Model& model, const std::vector<EndEffectorGoal>& goals, const VecX& theta);
+
+/// The same for cfg.ee_goals in cfg.ee_frame: base-frame goals as above; world-frame goals
+/// against the world poses with the base at `base` (where the plan's base ended).
+double endEffectorGoalError(const Model& model, const PlanConfig& cfg, const VecX& theta, const BasePose& base);
 
 /// The end point theta(1; C) and, when S is given, its Jacobian d theta(1) / d vec(C) (N x N(K+1),
 /// column k N + j for c_k of joint j), integrated as solveShooting does. For tests and benchmarks.

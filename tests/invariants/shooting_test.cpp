@@ -295,6 +295,67 @@ TEST(Shooting, ReachableCartesianGoalsAreReached) {
   }
 }
 
+// world-frame Cartesian goals (ee_frame world): the end effectors' world poses where a joint-goal
+// shooting plan ended, from a base off the origin and turned; planned from the same start as
+// world goals, they are reached where the base really ends (forward kinematics of the last
+// sample with its base pose), though the base translated on the way (so a base-frame reading of
+// the same numbers would be far off)
+TEST(Shooting, WorldFrameCartesianGoalsAreReachedWhereTheBaseEnds) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  const int n = model.njoints;
+  std::mt19937 rng(23);
+  PlanConfig joint = shootingConfig(3);
+  joint.base.position = Vec3(0.4, -0.3, 0.2);
+  joint.base.quaternion = test::randomQuaternion(rng);
+  const VecX target = shootingEndPoint(model, joint, randomCoefficients(n, 2, 0.8, rng));
+  joint.qf.assign(target.data(), target.data() + n);
+  const PlanResult rj = runPlan(model, joint);
+  ASSERT_TRUE(rj.goal_reached) << toString(rj.stop_reason);
+  auto worldPose = [&](const BasePose& base, const VecX& theta, const std::string& name) {
+    Workspace ws(model);
+    forwardKinematics(model, ws, base, theta);
+    return framePose(model, ws, endEffectorFrame(model, name));
+  };
+  for (const bool orientation : {false, true}) {
+    PlanConfig cfg = shootingConfig(3);
+    cfg.base = joint.base;
+    cfg.ee_frame = EeFrame::World;
+    cfg.qf.clear();
+    cfg.max_iterations = orientation ? 80 : 30;
+    for (const std::string name : {"arm_a_ee", "arm_b_ee"}) {
+      const Pose X = worldPose(rj.final_base, target, name);
+      EndEffectorGoal g;
+      g.name = name;
+      g.position = X.p;
+      if (orientation && name == "arm_a_ee") {
+        g.has_orientation = true;
+        g.quaternion = quaternionFromRotation(X.R);
+      }
+      cfg.ee_goals.push_back(g);
+    }
+    const PlanResult r = runPlan(model, cfg);
+    EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason) << " orientation " << orientation;
+    EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
+    const VecX& y = r.state.back();
+    const BasePose end_base{y.head<3>(), y.segment<4>(3)};
+    EXPECT_GT((end_base.position - cfg.base.position).norm(), 1e-3);  // the base translated
+    for (const EndEffectorGoal& g : cfg.ee_goals) {
+      const Pose X = worldPose(end_base, y.tail(n), g.name);
+      EXPECT_LT((X.p - g.position).norm(), 1e-6) << g.name;
+      EXPECT_GT((endEffectorPose(model, g.name, y.tail(n)).p - g.position).norm(), 0.1);  // not base-frame
+      if (g.has_orientation) EXPECT_LT(rotationAngle(X.R * rotationFromQuaternion(g.quaternion).transpose()), 1e-6);
+    }
+    EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  }
+  PlanConfig bad = shootingConfig(3);
+  bad.ee_frame = EeFrame::World;
+  EXPECT_THROW(bad.validate(model), InputError);  // no Cartesian goal
+  bad.ee_goals = parseEndEffectorGoals("arm_a_ee=0.5,0.5,0.5", "ee_goal");
+  bad.qf.clear();
+  bad.rns = RnsMode::None;
+  EXPECT_THROW(bad.validate(model), InputError);  // the base turns
+}
+
 // a target far outside the arm's reach: no success claimed, the reason and the error reported
 TEST(Shooting, AnUnreachableCartesianGoalIsReportedHonestly) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
