@@ -51,17 +51,22 @@ if(NOT RNSIM_WITH_MUJOCO_ORACLE)
   return()
 endif()
 
+# the MuJoCo loader (tests/support/mujoco_oracle) for a benchmark that compares with MuJoCo
+function(rnsim_bench_use_mujoco target)
+  if(TARGET rnsim_mujoco_oracle)
+    target_link_libraries(${target} PRIVATE rnsim_mujoco_oracle)
+  else()
+    # tests not configured: build it here
+    target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/mujoco_oracle.cpp)
+    target_link_libraries(${target} PRIVATE mujoco::mujoco tinyxml2::tinyxml2)
+  endif()
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+endfunction()
+
 # bench_coupling: rnsim coupling / mass matrix against MuJoCo's mass matrix, same binary
 add_executable(bench_coupling bench_coupling.cpp
                ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp)
-if(TARGET rnsim_mujoco_oracle)
-  target_link_libraries(bench_coupling PRIVATE rnsim_mujoco_oracle)
-else()
-  # tests not configured: build the MuJoCo loader (tests/support/mujoco_oracle) here
-  target_sources(bench_coupling PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/mujoco_oracle.cpp)
-  target_link_libraries(bench_coupling PRIVATE mujoco::mujoco tinyxml2::tinyxml2)
-endif()
-target_include_directories(bench_coupling PRIVATE ${PROJECT_SOURCE_DIR})
+rnsim_bench_use_mujoco(bench_coupling)
 target_compile_definitions(bench_coupling PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_coupling PRIVATE rnsim::engine benchmark::benchmark rnsim_warnings)
 
@@ -75,3 +80,9 @@ add_executable(bench_shooting bench_shooting.cpp)
 target_include_directories(bench_shooting PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_shooting PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_shooting PRIVATE rnsim_cli rnsim_warnings)
+
+# bench_dynamics_scaling: forward dynamics, CRBA + Cholesky vs articulated-body vs MuJoCo's
+# mj_forward, K = 1..64 seven-joint arms
+add_executable(bench_dynamics_scaling bench_dynamics_scaling.cpp ${PROJECT_SOURCE_DIR}/tests/support/many_arms.cpp)
+rnsim_bench_use_mujoco(bench_dynamics_scaling)
+target_link_libraries(bench_dynamics_scaling PRIVATE rnsim::engine rnsim::urdf rnsim_warnings)

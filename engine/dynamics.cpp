@@ -65,6 +65,17 @@ void bodySpatialInertia(const Model& m, const Workspace& ws, int i, Mat6AngularF
   I6.bottomRightCorner<3, 3>() = mi * Mat3::Identity();
 }
 
+// joint j's motion subspace at X: [0; k] (prismatic); [k; p x k] (revolute: rotation about the
+// axis through p = ws.p[j + 1], rel. base, moves the body point at X with k x (0 - p) = p x k)
+const Vec6AngularFirst& motionSubspace(const Model& m, const Workspace& ws, int j, Vec6AngularFirst& s) {
+  const Vec3& k = ws.axis[j];
+  if (m.joint_type[j] == JointType::Prismatic)
+    s << Vec3::Zero(), k;
+  else
+    s << k, ws.p[j + 1].cross(k);
+  return s;
+}
+
 // recursive Newton-Euler with a prescribed base motion (Featherstone 2008 §5.3, Table 5.1, all in
 // world axes at X):
 //   V_i = V_p + s qd,  A_i = A_p + s qdd + V_i x (s qd),  f_i = I_i A_i + V_i x* I_i V_i,
@@ -81,15 +92,7 @@ void newtonEuler(const Model& m, const Workspace& ws, DynamicsWorkspace& dws, co
   for (int i = 1; i < m.nb; ++i) {
     const int j = i - 1;
     const int pi = m.parent[i];
-    const Vec3& k = ws.axis[j];
-    Vec6AngularFirst& s = dws.s[j];
-    if (m.joint_type[j] == JointType::Prismatic) {
-      s << Vec3::Zero(), k;
-    } else {
-      // rotation about the axis through p_i (rel. base): the body point at X moves with
-      // k x (0 - p_i) = p_i x k
-      s << k, ws.p[i].cross(k);
-    }
+    const Vec6AngularFirst& s = motionSubspace(m, ws, j, dws.s[j]);
     const Vec6AngularFirst vJ = s * qd[j];
     dws.V[i] = dws.V[pi] + vJ;
     dws.A[i] = dws.A[pi] + crossMotion(dws.V[i], vJ);
@@ -125,6 +128,12 @@ DynamicsWorkspace::DynamicsWorkspace(const Model& m)
       f(m.nb, Vec6::Zero()),
       s(m.njoints, Vec6::Zero()),
       Ic(m.nb, Mat6::Zero()),
+      IA(m.nb, Mat6::Zero()),
+      pA(m.nb, Vec6::Zero()),
+      U(m.njoints, Vec6::Zero()),
+      cJ(m.njoints, Vec6::Zero()),
+      D(VecX::Zero(m.njoints)),
+      u(VecX::Zero(m.njoints)),
       bias(VecX::Zero(m.nv())),
       tau(VecX::Zero(m.njoints)),
       nu_dot(VecX::Zero(m.nv())),
@@ -196,6 +205,66 @@ void forwardDynamics(const Model& m, Workspace& ws, DynamicsWorkspace& dws,
     throw NumericalError("forwardDynamics: the mass matrix is not positive definite");
   dws.nu_dot = dws.rhs;
   dws.H_llt.solveInPlace(dws.nu_dot);
+}
+
+void forwardDynamicsAba(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
+                        const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
+                        const Eigen::Ref<const VecX>& tau, const Vec6& base_wrench) {
+  assert(ws.fits(m) && fits(m, dws));
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
+  RNSIM_CHECK_SIZE(tau.size(), m.njoints, "joint torques");
+  [[maybe_unused]] NoMallocScope guard;
+  // outward: velocities, velocity-product accelerations, each body's own inertia and bias force
+  dws.V[0] = baseSpatialVelocity(base_twist);
+  bodySpatialInertia(m, ws, 0, dws.IA[0]);
+  for (int i = 1; i < m.nb; ++i) {
+    const int j = i - 1;
+    const Vec6AngularFirst& s = motionSubspace(m, ws, j, dws.s[j]);
+    const Vec6AngularFirst vJ = s * qd[j];
+    dws.V[i] = dws.V[m.parent[i]] + vJ;
+    dws.cJ[j] = crossMotion(dws.V[i], vJ);
+    bodySpatialInertia(m, ws, i, dws.IA[i]);
+  }
+  for (int i = 0; i < m.nb; ++i) {
+    const Vec6AngularFirst h = dws.IA[i] * dws.V[i];
+    dws.pA[i] = crossForce(dws.V[i], h);
+  }
+  // inward: articulated inertias and bias forces, leaves first
+  for (int i = m.nb - 1; i > 0; --i) {
+    const int j = i - 1, p = m.parent[i];
+    const Vec6AngularFirst& s = dws.s[j];
+    Mat6AngularFirst& IA = dws.IA[i];
+    dws.U[j].noalias() = IA * s;
+    const double D = s.dot(dws.U[j]);
+    if (!(D > 0.0))
+      throw NumericalError("forwardDynamicsAba: joint " + std::to_string(j) +
+                           " moves no mass (its articulated inertia is not positive)");
+    dws.D[j] = D;
+    dws.u[j] = tau[j] - s.dot(dws.pA[i]);
+    IA.noalias() -= (dws.U[j] / D) * dws.U[j].transpose();  // Ia_i
+    dws.pA[i].noalias() += IA * dws.cJ[j];
+    dws.pA[i] += dws.U[j] * (dws.u[j] / D);
+    dws.IA[p] += IA;
+    dws.pA[p] += dws.pA[i];
+  }
+  // the base: IA_0 A_0 = W - pA_0
+  Vec6AngularFirst W;
+  W << base_wrench.tail<3>(), base_wrench.head<3>();
+  const Eigen::LLT<Mat6> IA0_llt(dws.IA[0]);
+  if (IA0_llt.info() != Eigen::Success)
+    throw NumericalError("forwardDynamicsAba: the system's articulated inertia is not positive definite");
+  dws.A[0] = IA0_llt.solve(W - dws.pA[0]);
+  // outward: joint accelerations
+  for (int i = 1; i < m.nb; ++i) {
+    const int j = i - 1;
+    const Vec6AngularFirst a = dws.A[m.parent[i]] + dws.cJ[j];
+    const double qdd = (dws.u[j] - dws.U[j].dot(a)) / dws.D[j];
+    dws.nu_dot[6 + j] = qdd;
+    dws.A[i] = a + dws.s[j] * qdd;
+  }
+  const Vec3 v0 = base_twist.head<3>(), w0 = base_twist.tail<3>();
+  dws.nu_dot.head<3>() = dws.A[0].tail<3>() + w0.cross(v0);
+  dws.nu_dot.segment<3>(3) = dws.A[0].head<3>();
 }
 
 }  // namespace rnsim

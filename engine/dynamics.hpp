@@ -23,6 +23,12 @@ struct DynamicsWorkspace {
                          ///< force needed on the base from outside)                  (nb)
   std::vector<Vec6AngularFirst> s;   ///< joint motion subspace [k; p x k] (revolute), [0; k] (njoints)
   std::vector<Mat6AngularFirst> Ic;  ///< composite spatial inertia of the subtree of body i (nb)
+  // ---- articulated-body algorithm (forwardDynamicsAba) ----
+  std::vector<Mat6AngularFirst> IA;  ///< articulated inertia of the subtree of body i      (nb)
+  std::vector<Vec6AngularFirst> pA;  ///< articulated bias force of the subtree of body i   (nb)
+  std::vector<Vec6AngularFirst> U;   ///< IA_i s_i                                          (njoints)
+  std::vector<Vec6AngularFirst> cJ;  ///< velocity-product acceleration V_i x s_i qd_i      (njoints)
+  VecX D, u;                         ///< s_i^T U_i and tau_i - s_i^T pA_i                  (njoints)
   // ---- results ----
   VecX bias;             ///< c(q, nu)                                                 (nv)
   VecX tau;              ///< joint torques (inverseDynamics)                          (njoints)
@@ -60,8 +66,9 @@ void inverseDynamics(const Model& model, const Workspace& ws, DynamicsWorkspace&
                      const Eigen::Ref<const VecX>& qdd, const Vec6& base_wrench = Vec6::Zero());
 
 /// Free-floating forward dynamics by the composite-rigid-body method and a Cholesky solve:
-/// H nu' = [w_ext; tau] - c. (Chosen over the articulated-body algorithm because H is already
-/// computed and cross-checked against MuJoCo, and for N of tens the O(nv^3) solve is cheap.)
+/// H nu' = [w_ext; tau] - c, O(N^3). The reference route (H is cross-checked against MuJoCo); the
+/// simulation uses forwardDynamicsAba below, the same nu' to 1e-12 and faster at every size
+/// measured (0.67x at 7 joints, 0.03x at 448: bench/bench_dynamics_scaling.cpp).
 /// Needs forwardKinematics; calls computeMassMatrix (ws.H) and computeBias (dws.bias).
 /// \param base_twist [v0; w0] world (6); \param qd joint rates (N); \param tau joint torques (N)
 /// \param base_wrench [force; moment about the base origin], world (6)
@@ -70,5 +77,19 @@ void inverseDynamics(const Model& model, const Workspace& ws, DynamicsWorkspace&
 void forwardDynamics(const Model& model, Workspace& ws, DynamicsWorkspace& dws,
                      const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
                      const Eigen::Ref<const VecX>& tau, const Vec6& base_wrench = Vec6::Zero());
+
+/// The same nu' by the articulated-body algorithm with a floating base (Featherstone 2008,
+/// §7.3 and §9.2), O(N), without forming H: in the world-axis coordinates at X of computeBias,
+///   outward:  V_i = V_p + s_i qd_i,  c_i = V_i x s_i qd_i,  IA_i = I_i,  pA_i = V_i x* I_i V_i;
+///   inward:   U_i = IA_i s_i,  D_i = s_i^T U_i,  u_i = tau_i - s_i^T pA_i,
+///             IA_p += IA_i - U_i U_i^T / D_i,  pA_p += pA_i + Ia_i c_i + U_i u_i / D_i;
+///   base:     IA_0 A_0 = W - pA_0 (W the base wrench as a spatial force at X);
+///   outward:  qdd_i = (u_i - U_i^T (A_p + c_i)) / D_i,  A_i = A_p + c_i + s_i qdd_i;
+/// then v0' = A_0,v + w0 x v0, w0' = A_0,w. Needs forwardKinematics; leaves ws.H untouched.
+/// Result stored in dws.nu_dot (nv). Throws NumericalError if a D_i or IA_0 is not positive.
+/// Allocates nothing.
+void forwardDynamicsAba(const Model& model, const Workspace& ws, DynamicsWorkspace& dws,
+                        const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
+                        const Eigen::Ref<const VecX>& tau, const Vec6& base_wrench = Vec6::Zero());
 
 }  // namespace rnsim

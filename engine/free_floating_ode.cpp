@@ -52,7 +52,9 @@ void FreeFloatingOde::rates(double t, const double* y, double* ydot) {
   Vec6 twist;
   twist << Eigen::Map<const Vec3>(y + 7 + n), Eigen::Map<const Vec3>(y + 10 + n);
   forwardKinematics(model_, ws_, base, theta);
-  forwardDynamics(model_, ws_, dws_, twist, theta_dot, tau_);
+  // articulated-body algorithm: O(N), faster than CRBA + Cholesky from 7 joints up and the same
+  // nu' to 1e-12 (bench/bench_dynamics_scaling.cpp, tests/unit/dynamics_test.cpp)
+  forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, tau_);
   // kinematic part: r0' = v0, q0' = 1/2 (0, w) (x) q0, theta' = theta_dot
   ydot[0] = twist[0];
   ydot[1] = twist[1];

@@ -10,7 +10,7 @@
 /// State y = [r0 (3), q0 (4: w x y z), theta (N), v0 (3), w0 (3), theta' (N), x_ref] (13 + 2N
 /// + reference states):
 ///   r0' = v0,   q0' = 1/2 (0, w0) (x) q0 - gamma (|q0|^2 - 1) q0   (w0 in world axes)
-///   theta'' and [v0'; w0'] from forwardDynamics with tau.
+///   theta'' and [v0'; w0'] from forwardDynamicsAba with tau (the articulated-body algorithm).
 /// The gamma term keeps the quaternion on the unit sphere for integrators without projection
 /// (it vanishes when |q0| = 1); with CVODE BDF the projection is used instead.
 ///

@@ -9,7 +9,7 @@ function(rnsim_add_test name)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-add_library(rnsim_test_support STATIC support/fixture.cpp support/problems.cpp support/replay.cpp)
+add_library(rnsim_test_support STATIC support/fixture.cpp support/many_arms.cpp support/problems.cpp support/replay.cpp)
 target_include_directories(rnsim_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rnsim_test_support PUBLIC RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            RNSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -343,7 +343,9 @@ TEST(Shooting, WorldFrameCartesianGoalsAreReachedWhereTheBaseEnds) {
       const Pose X = worldPose(end_base, y.tail(n), g.name);
       EXPECT_LT((X.p - g.position).norm(), 1e-6) << g.name;
       EXPECT_GT((endEffectorPose(model, g.name, y.tail(n)).p - g.position).norm(), 0.1);  // not base-frame
-      if (g.has_orientation) EXPECT_LT(rotationAngle(X.R * rotationFromQuaternion(g.quaternion).transpose()), 1e-6);
+      if (g.has_orientation) {
+        EXPECT_LT(rotationAngle(X.R * rotationFromQuaternion(g.quaternion).transpose()), 1e-6);
+      }
     }
     EXPECT_LT(r.max_attitude_deviation, 1e-11);
   }

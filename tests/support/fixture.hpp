@@ -10,6 +10,7 @@
 
 #include "engine/model.hpp"
 #include "engine/workspace.hpp"
+#include "tests/support/many_arms.hpp"
 
 namespace rnsim::test {
 

@@ -22,6 +22,7 @@
 #include "engine/reactionless_ode.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
+#include "engine/urdf.hpp"
 #include "integrators/integrator.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/problems.hpp"
@@ -79,6 +80,39 @@ TEST_P(EveryModel, ForwardDynamicsInvertsInverseDynamics) {
       EXPECT_TRUE(isClose(dws.nu_dot, expected, kInverseTol * expected.norm(), kInverseTol))
           << "trial " << trial << ", wrench " << wrench.transpose();
     }
+  }
+}
+
+// the articulated-body algorithm against the composite-rigid-body route (H from crba, verified
+// against MuJoCo, and a Cholesky solve): the same nu' to round-off
+void expectAbaMatchesCrba(const Model& model, std::mt19937& rng, int states) {
+  Workspace ws(model);
+  DynamicsWorkspace dws(model);
+  double worst = 0.0;
+  for (int trial = 0; trial < states; ++trial) {
+    const test::RandomState s = test::randomState(model, rng);
+    const VecX tau = randomVector(model.njoints, rng, 10.0);
+    for (const Vec6& wrench : {Vec6::Zero().eval(), randomWrench(rng)}) {
+      forwardKinematics(model, ws, s.base, s.q);
+      forwardDynamics(model, ws, dws, s.twist, s.qd, tau, wrench);
+      const VecX crba = dws.nu_dot;
+      dws.nu_dot.setConstant(std::nan(""));
+      forwardDynamicsAba(model, ws, dws, s.twist, s.qd, tau, wrench);
+      ASSERT_TRUE(dws.nu_dot.allFinite());
+      worst = std::max(worst, (dws.nu_dot - crba).norm() / crba.norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-12) << model.name;
+}
+
+TEST_P(EveryModel, ArticulatedBodyMatchesCompositeRigidBody) { expectAbaMatchesCrba(model, rng, kStates); }
+
+TEST(ManyArms, ArticulatedBodyMatchesCompositeRigidBody) {
+  std::mt19937 rng(3);
+  for (const int arms : {1, 4, 16}) {
+    const Model model = parseUrdfString(test::manyArmUrdf(arms), "many arms");
+    ASSERT_EQ(model.njoints, 7 * arms);
+    expectAbaMatchesCrba(model, rng, 5);
   }
 }
 
@@ -272,6 +306,7 @@ TEST_P(EveryModel, DynamicsAllocateNothing) {
   const bench::AllocCount before = bench::allocCount();
   for (int k = 0; k < 10; ++k) {
     forwardDynamics(model, ws, dws, s.twist, s.qd, tau, wrench);
+    forwardDynamicsAba(model, ws, dws, s.twist, s.qd, tau, wrench);
     computeBias(model, ws, dws, s.twist, s.qd);
     inverseDynamics(model, ws, dws, s.twist, s.qd, qdd, wrench);
   }
