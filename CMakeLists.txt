@@ -82,12 +82,34 @@ if(RNSIM_INIT_NAN)
   target_compile_definitions(rnsim_options INTERFACE EIGEN_INITIALIZE_MATRICES_BY_NAN)
 endif()
 
+# ---- Python bindings (optional): `import rnsim` (python/, docs/python.md), for Debian's
+# /usr/bin/python3 with pybind11-dev; on when both are found ----
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the bindings are built for")
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(_rnsim_python_default ON)
+else()
+  set(_rnsim_python_default OFF)
+endif()
+option(RNSIM_PYTHON "Build the Python module rnsim (default: on when pybind11 and Python 3 are found)" ${_rnsim_python_default})
+if(RNSIM_PYTHON)
+  if(NOT (Python3_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "RNSIM_PYTHON is ON but pybind11 or Python 3 (Development) was not found: install pybind11-dev python3-pybind11 python3-dev, or configure with -DRNSIM_PYTHON=OFF")
+  endif()
+endif()
+
 # ---- provenance: the git revision is written at build time (experiments/CMakeLists.txt) ----
 
 add_subdirectory(engine)
 add_subdirectory(integrators)
 add_subdirectory(planning)
 add_subdirectory(experiments)
+if(RNSIM_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(RNSIM_BUILD_TESTS)
   enable_testing()

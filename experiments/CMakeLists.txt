@@ -6,6 +6,7 @@ add_library(rnsim_cli STATIC
   plan_config.cpp
   plan_output.cpp
   simulate.cpp
+  summary.cpp
   sweep.cpp
   trajectory_writer.cpp
   version_info.cpp

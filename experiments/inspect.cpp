@@ -94,6 +94,56 @@ void printMatrix(std::ostream& out, const std::string& title, const Eigen::Ref<c
 
 }  // namespace
 
+InspectData inspectModel(const Model& model, const Eigen::Ref<const VecX>& q) {
+  RNSIM_CHECK_SIZE(q.size(), model.njoints, "inspect: q");
+  const int n = model.njoints;
+  Workspace ws(model);
+  forwardKinematics(model, ws, BasePose{}, q);
+  computeMassMatrix(model, ws);
+  computeCoupling(model, ws);
+  InspectData d;
+  d.q = q;
+  d.total_mass = ws.M;
+  d.center_of_mass = ws.g;
+  d.H_b = ws.Hb;
+  d.H_bm = ws.Hbm;
+  d.H_m = ws.H.bottomRightCorner(n, n);
+  d.Ht_b = ws.Ht_b;
+  d.Ht_bm = ws.Ht_bm;
+  const CouplingKind kinds[] = {CouplingKind::Angular, CouplingKind::Full};
+  const std::vector<BlockRank> ranks[] = {blockRanks(model, ws, kinds[0]), blockRanks(model, ws, kinds[1])};
+  for (std::size_t ai = 0; ai < model.arms.size(); ++ai) {
+    const Arm& a = model.arms[ai];
+    InspectArm ia;
+    ia.name = a.name;
+    ia.joints.assign(model.joint_names.begin() + a.first_joint, model.joint_names.begin() + a.first_joint + a.num_joints);
+    for (int e : a.end_effectors) ia.end_effectors.push_back(model.frames[model.end_effectors[e]].name);
+    ia.Ht_bm = ws.Ht_bm.middleCols(a.first_joint, a.num_joints);
+    Eigen::JacobiSVD<MatX> svd(ia.Ht_bm);
+    ia.singular_values = svd.singularValues();
+    for (int k = 0; k < 2; ++k) {
+      const BlockRank& br = ranks[k][ai];
+      ia.block[k] = {br.rank, br.frozen, br.follows};
+    }
+    d.arms.push_back(std::move(ia));
+  }
+  Mat6X J(6, 6 + n), Jstar(6, n);
+  for (int f : model.end_effectors) {
+    InspectEndEffector e;
+    e.name = model.frames[f].name;
+    const Pose pose = framePose(model, ws, f);
+    e.position = pose.p;
+    const Eigen::Quaterniond qe(pose.R);
+    e.quaternion = Vec4(qe.w(), qe.x(), qe.y(), qe.z());
+    frameJacobian(model, ws, f, J);
+    e.jacobian = J;
+    generalizedJacobian(model, ws, f, J, Jstar);
+    e.generalized_jacobian = Jstar;
+    d.end_effectors.push_back(std::move(e));
+  }
+  return d;
+}
+
 void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   const Model model = loadModelFile(o.model);
   for (const std::string& w : model.warnings) err << "warning: " << w << "\n";
@@ -113,13 +163,9 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
             << "]" << unit << " (plan refuses such a pose; inspect evaluates it)\n";
       }
   }
-  Workspace ws(model);
-  forwardKinematics(model, ws, BasePose{}, q);
-  computeMassMatrix(model, ws);
-  computeCoupling(model, ws);
+  const InspectData d = inspectModel(model, q);
   const int n = model.njoints;
   const CouplingKind kinds[] = {CouplingKind::Angular, CouplingKind::Full};
-  const std::vector<BlockRank> ranks[] = {blockRanks(model, ws, kinds[0]), blockRanks(model, ws, kinds[1])};
 
   if (o.json) {
     nlohmann::json j;
@@ -155,22 +201,16 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
     for (const auto& [name, value] : model.locked) locked[name] = value;
     j["locked"] = locked;
     j["arms"] = nlohmann::json::array();
-    for (const Arm& a : model.arms) {
+    for (const InspectArm& a : d.arms) {
       nlohmann::json ja;
       ja["name"] = a.name;
-      ja["joints"] = std::vector<std::string>(model.joint_names.begin() + a.first_joint,
-                                              model.joint_names.begin() + a.first_joint + a.num_joints);
-      std::vector<std::string> ee;
-      for (int e : a.end_effectors) ee.push_back(model.frames[model.end_effectors[e]].name);
-      ja["end_effectors"] = ee;
-      const MatX A = ws.Ht_bm.middleCols(a.first_joint, a.num_joints);
-      ja["Ht_bm"] = rows(A);
-      Eigen::JacobiSVD<MatX> svd(A);
-      const VecX sv = svd.singularValues();
-      ja["Ht_bm_singular_values"] = std::vector<double>(sv.data(), sv.data() + sv.size());
+      ja["joints"] = a.joints;
+      ja["end_effectors"] = a.end_effectors;
+      ja["Ht_bm"] = rows(a.Ht_bm);
+      ja["Ht_bm_singular_values"] = std::vector<double>(a.singular_values.data(), a.singular_values.data() + a.singular_values.size());
       // the arm as a per-arm RNS block: its rank and whether it is frozen, per coupling kind
       for (int k = 0; k < 2; ++k) {
-        const BlockRank& br = ranks[k][static_cast<std::size_t>(&a - model.arms.data())];
+        const InspectArm::Block& br = a.block[k];
         if (!br.follows.empty())  // no block of its own: its joints mimic another arm's
           ja["rns_block"][toString(kinds[k])] = {{"follows", br.follows}};
         else
@@ -178,13 +218,21 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
       }
       j["arms"].push_back(ja);
     }
-    j["total_mass"] = ws.M;
-    j["center_of_mass"] = {ws.g.x(), ws.g.y(), ws.g.z()};
-    j["H_b"] = rows(ws.Hb);
-    j["H_bm"] = rows(ws.Hbm);
-    j["H_m"] = rows(ws.H.bottomRightCorner(n, n));
-    j["Ht_b"] = rows(ws.Ht_b);
-    j["Ht_bm"] = rows(ws.Ht_bm);
+    j["total_mass"] = d.total_mass;
+    j["center_of_mass"] = {d.center_of_mass.x(), d.center_of_mass.y(), d.center_of_mass.z()};
+    j["H_b"] = rows(d.H_b);
+    j["H_bm"] = rows(d.H_bm);
+    j["H_m"] = rows(d.H_m);
+    j["Ht_b"] = rows(d.Ht_b);
+    j["Ht_bm"] = rows(d.Ht_bm);
+    // per end effector (model order): world pose, geometric and generalized Jacobians
+    j["end_effectors"] = nlohmann::json::array();
+    for (const InspectEndEffector& e : d.end_effectors)
+      j["end_effectors"].push_back({{"name", e.name},
+                                    {"position", {e.position.x(), e.position.y(), e.position.z()}},
+                                    {"quaternion", {e.quaternion[0], e.quaternion[1], e.quaternion[2], e.quaternion[3]}},
+                                    {"jacobian", rows(e.jacobian)},
+                                    {"generalized_jacobian", rows(e.generalized_jacobian)}});
     j["warnings"] = model.warnings;
     j["conventions"] = kConventions;
     out << std::setprecision(17) << j.dump(2) << "\n";
@@ -192,8 +240,8 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   }
 
   out << "model        " << model.name << "  (" << o.model << ")\n";
-  out << "total mass   " << std::setprecision(10) << ws.M << " kg\n";
-  out << "centre of mass (base frame) " << ws.g.transpose() << " m\n";
+  out << "total mass   " << std::setprecision(10) << d.total_mass << " kg\n";
+  out << "centre of mass (base frame) " << d.center_of_mass.transpose() << " m\n";
   out << "bodies " << model.nb << ", joints " << n << ", arms " << model.arms.size() << "\n\n";
   // the joint table: columns as wide as their longest entry (no name is cut), names, types, arms
   // and units left-aligned, numbers right-aligned under their headings
@@ -237,12 +285,13 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
     out << "\n";
   }
   out << "\narms:\n";
-  for (const Arm& a : model.arms) {
+  for (std::size_t ai = 0; ai < model.arms.size(); ++ai) {
+    const Arm& a = model.arms[ai];
     out << "  " << a.name << ": joints " << a.first_joint << ".." << a.first_joint + a.num_joints - 1
         << "; end effectors";
-    for (int e : a.end_effectors) out << " " << model.frames[model.end_effectors[e]].name;
+    for (const std::string& e : d.arms[ai].end_effectors) out << " " << e;
     for (int k = 0; k < 2; ++k) {
-      const BlockRank& br = ranks[k][static_cast<std::size_t>(&a - model.arms.data())];
+      const InspectArm::Block& br = d.arms[ai].block[k];
       if (!br.follows.empty()) {  // once: the same for both coupling kinds
         if (k == 0) out << "; no RNS block: its joints mimic arm " << br.follows << "'s and move with it";
         continue;
@@ -252,15 +301,13 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
     out << "\n";
   }
   out << "\nconventions: " << kConventions << "\n\n";
-  printMatrix(out, "H_b", ws.Hb);
-  printMatrix(out, "H_bm", ws.Hbm);
-  printMatrix(out, "H_m", ws.H.bottomRightCorner(n, n));
-  printMatrix(out, "Ht_b (system inertia about its CoM)", ws.Ht_b);
-  for (const Arm& a : model.arms) {
-    const MatX A = ws.Ht_bm.middleCols(a.first_joint, a.num_joints);
-    printMatrix(out, "Ht_bm, arm " + a.name, A);
-    Eigen::JacobiSVD<MatX> svd(A);
-    out << "  singular values: " << svd.singularValues().transpose() << "\n";
+  printMatrix(out, "H_b", d.H_b);
+  printMatrix(out, "H_bm", d.H_bm);
+  printMatrix(out, "H_m", d.H_m);
+  printMatrix(out, "Ht_b (system inertia about its CoM)", d.Ht_b);
+  for (const InspectArm& a : d.arms) {
+    printMatrix(out, "Ht_bm, arm " + a.name, a.Ht_bm);
+    out << "  singular values: " << a.singular_values.transpose() << "\n";
   }
 }
 

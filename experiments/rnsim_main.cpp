@@ -51,6 +51,7 @@
 #include "planning/options.hpp"
 #include "planning/planner.hpp"
 #include "experiments/simulate.hpp"
+#include "experiments/summary.hpp"
 #include "experiments/sweep.hpp"
 #ifdef RNSIM_HAVE_MPI
 #include "experiments/sweep_mpi.hpp"
@@ -75,7 +76,9 @@ const FrontOption kInspectOptions[] = {
     {"json", "flag", "print one JSON object: joints, joint_types, joint_units (rad or m), joint_limits "
                      "[{lower, upper, velocity, effort}, null where none], mimic [{leader (null: independent), multiplier, offset}], locked {name: value}, arms [{name, joints, end_effectors, "
                      "Ht_bm, Ht_bm_singular_values, rns_block {angular, full: {rank, frozen}}}], total_mass, "
-                     "center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm (row-major nested lists), warnings, conventions"},
+                     "center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm (row-major nested lists), end_effectors [{name, position, "
+                     "quaternion (w x y z), jacobian (6 x 6+N: [v; w] per [v0; w0; qd]), generalized_jacobian (6 x N: base "
+                     "free, momentum zero)}], warnings, conventions"},
 };
 const FrontOption kPlanFrontOptions[] = {
     {"model", "path", "URDF file, or a composition file (.yaml, .yml: arm URDFs mounted on a base, "
@@ -235,24 +238,6 @@ void addPlanOptions(CLI::App* plan, PlanArgs& a) {
   plan->add_flag("--verbose", a.verbose, frontHelp(kPlanFrontOptions, "verbose"));
 }
 
-// the fields the JSON summaries of `plan` and `simulate` share (PlanResult, SimulateResult)
-template <class Result>
-nlohmann::json runSummary(const std::string& out, const Result& r) {
-  nlohmann::json j;
-  j["out"] = out;
-  j["goal_reached"] = r.goal_reached;
-  j["stop_reason"] = toString(r.stop_reason);
-  j["goal_error"] = r.goal_error;
-  j["max_attitude_deviation"] = r.max_attitude_deviation;
-  j["max_base_displacement"] = r.max_base_displacement;
-  j["max_angular_momentum"] = r.max_angular_momentum;
-  j["rhs_evaluations"] = r.rhs_evaluations;
-  j["steps"] = r.stats.steps;
-  j["samples"] = r.samples;
-  j["wall_seconds"] = r.wall_seconds;
-  return j;
-}
-
 // one JSON object on stdout; the exit status: 0 goal reached, 3 finished without it
 int printSummary(const nlohmann::json& j, bool goal_reached) {
   std::cout << std::setprecision(17) << j.dump() << "\n";
@@ -306,35 +291,7 @@ int runPlanCommand(const PlanArgs& a) {
       std::cerr << "segment " << s << " [" << r.segments[s].t_start << ", " << r.segments[s].t_end
                 << "] error " << r.segments[s].error_end << " (" << toString(r.segments[s].end_event) << "): "
                 << toString(r.segments[s].stats) << "\n";
-  nlohmann::json j = runSummary(job.out, r);
-  j["null_space_fraction"] = r.null_fraction;
-  j["segments"] = r.segments.size();
-  j["frozen_blocks"] = r.frozen_blocks;
-  j["max_velocity_limit_ratio"] = r.max_velocity_ratio;
-  j["max_effort_limit_ratio"] = r.max_effort_ratio;
-  j["shortest_tf_within_limits"] = r.shortest_tf_within_limits;
-  j["tf"] = r.tf;
-  j["tf_auto"] = cfg.tf_auto;
-  j["method"] = toString(r.method);
-  if (r.method == PlanMethod::Shooting) {
-    const ShootingReport& sh = r.shooting;
-    j["shooting"] = {{"reason", toString(sh.reason)},
-                     {"iterations", sh.iterations},
-                     {"accepted_iterations", sh.accepted},
-                     {"integrations", sh.integrations},
-                     {"rhs_evaluations", sh.rhs_evaluations},
-                     {"sensitivity_evaluations", sh.sensitivity_evaluations},
-                     {"residual", sh.residual},
-                     {"residuals", sh.residuals},
-                     {"jacobian_sigma_ratio", sh.jacobian_sigma_ratio},
-                     {"modes", sh.coefficients.cols() - 1}};
-    if (!cfg.ee_goals.empty()) {
-      j["ee_goal_error"] = r.ee_goal_error;
-      j["shooting"]["jacobian_rank"] = sh.jacobian_rank;
-      j["shooting"]["residual_rows"] = sh.residual_rows;
-    }
-  }
-  return printSummary(j, r.goal_reached);
+  return printSummary(planSummaryJson(job.out, r, cfg), r.goal_reached);
 }
 
 struct SimulateArgs {
@@ -392,11 +349,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
   out.finish(model, plan, cfg.resolvedFor(plan), r);  // the values used (rtol auto resolved)
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
-  nlohmann::json j = runSummary(out_file, r);
-  j["max_tracking_error"] = r.max_tracking_error;
-  j["max_joint_torque"] = r.max_joint_torque;
-  j["max_effort_limit_ratio"] = r.max_effort_limit_ratio;
-  return printSummary(j, r.goal_reached);
+  return printSummary(simulateSummaryJson(out_file, r), r.goal_reached);
 }
 
 // ---- compose ----

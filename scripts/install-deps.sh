@@ -18,6 +18,7 @@ packages=(
   libbenchmark-dev
   libmujoco-dev libqhull-dev libgl-dev libopengl-dev
   python3 python3-h5py python3-numpy python3-matplotlib
+  pybind11-dev python3-pybind11 python3-pytest python3-dev
 )
 
 missing=()

@@ -136,3 +136,8 @@ set_tests_properties(stress_quick PROPERTIES TIMEOUT 300)
 # ---- the install: cmake --install into a moved prefix, examples/consumer built against it
 # (find_package(rnsim) and pkg-config), its plan equal to the installed rnsim's (docs/install.md) ----
 add_subdirectory(install)
+
+# ---- the Python binding (python/, docs/python.md): pytest over `import rnsim` and the examples ----
+if(RNSIM_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -1,0 +1,26 @@
+#pragma once
+/// \file summary.hpp
+/// The JSON summaries `rnsim plan` and `rnsim simulate` print on stdout (one object each), built
+/// here so that the Python binding (python/) returns the same keys and values.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "planning/planner.hpp"
+#include "planning/simulation.hpp"
+
+namespace rnsim {
+
+/// `rnsim plan`'s summary of a run of cfg (the configuration it ran with, resolved) written to
+/// out: out, goal_reached, stop_reason, goal_error, max_attitude_deviation, max_base_displacement,
+/// max_angular_momentum, rhs_evaluations, steps, samples, wall_seconds, null_space_fraction,
+/// segments, frozen_blocks, max_velocity_limit_ratio, max_effort_limit_ratio,
+/// shortest_tf_within_limits, tf, tf_auto, method, and for shooting the object shooting (with
+/// ee_goal_error for Cartesian goals).
+nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, const PlanConfig& cfg);
+
+/// `rnsim simulate`'s summary: the shared fields above up to wall_seconds, then
+/// max_tracking_error, max_joint_torque, max_effort_limit_ratio.
+nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult& r);
+
+}  // namespace rnsim

@@ -1,0 +1,218 @@
+"""rnsim: reactionless motion of free-floating multi-arm robots, from Python (docs/python.md).
+
+    import rnsim
+    model = rnsim.Model.from_urdf("models/paper_dual6dof.urdf")
+    m = model.inspect(q)                                   # H_b, H_bm, H_m, Ht_b, Ht_bm, arms, Jacobians
+    p = rnsim.plan(model, q0, qf, tf=10, max_segments=1)   # the options of `rnsim plan`, '-' as '_'
+    p.summary, p.time, p.state, p.trajectory               # dict, numpy arrays, the file's /trajectory
+    p.save("run.h5")                                       # the HDF5 file `rnsim plan` writes
+    s = rnsim.simulate(p, kp=100, kd=20)                   # the options of `rnsim simulate`
+    rnsim.load("run.h5")                                   # a plan or simulation file back
+
+Bad input raises rnsim.InputError (also a ValueError), an integrator that gives up
+rnsim.NumericalError, both with the command line's one-line message. plan and simulate release
+the GIL: a thread pool of plans runs on every core.
+"""
+import os
+import shutil
+import tempfile
+import warnings as _warnings
+
+from . import _rnsim
+from ._rnsim import Error, InputError, NumericalError, version, git_revision
+
+__all__ = ["Model", "Plan", "Simulation", "plan", "simulate", "load", "Error", "InputError",
+           "NumericalError", "version", "git_revision"]
+__version__ = version
+
+Model = _rnsim.Model
+
+
+def _warn(model):
+    for w in model.warnings:
+        _warnings.warn(f"{model.source}: {w}", stacklevel=3)
+    return model
+
+
+def _from_urdf(path, locked=None):
+    """A model from a URDF file or a composition file (.yaml: arm URDFs on a base, docs/models.md);
+    locked: {joint: value} joints fixed at load (as `rnsim plan --lock`)."""
+    return _warn(Model._from_file(os.fspath(path), dict(locked or {})))
+
+
+def _from_string(text, source="<string>", locked=None):
+    """A model from URDF text; source names it in messages."""
+    return _warn(Model._from_string(text, source, dict(locked or {})))
+
+
+Model.from_urdf = staticmethod(_from_urdf)
+Model.from_string = staticmethod(_from_string)
+Model.__repr__ = lambda m: (f"<rnsim.Model {m.name!r}: {len(m.joint_names)} joints, {len(m.arms)} arms, "
+                            f"{m.total_mass:g} kg>")
+
+
+def _h5():
+    import h5py  # python3-h5py: only to read files back
+    return h5py
+
+
+def _attrs(attrs):
+    """HDF5 attributes as Python values (bytes as str, numpy scalars as int/float/bool)."""
+    out = {}
+    for k, v in attrs.items():
+        if isinstance(v, bytes):
+            v = v.decode()
+        elif hasattr(v, "tolist"):
+            v = v.tolist()
+        out[k] = v
+    return out
+
+
+def _read_trajectory(path):
+    with _h5().File(path, "r") as f:
+        return {k: v[()] for k, v in f["trajectory"].items()}
+
+
+class _Result:
+    """What Plan and Simulation share: summary, time, trajectory, save."""
+
+    def __init__(self, handle=None, path=None):
+        self._h = handle          # run in this process (None: read from a file)
+        self._path = path         # the file it was read from
+        self._trajectory = None
+        self._summary = None
+
+    @property
+    def summary(self):
+        """Run here: the JSON summary the command line prints (same keys; 'out' the saved file or
+        None). Read from a file: the file's root attributes (its summary)."""
+        if self._h is not None:
+            return self._h.summary
+        if self._summary is None:
+            with _h5().File(self._path, "r") as f:
+                self._summary = _attrs(f.attrs)
+        return self._summary
+
+    @property
+    def trajectory(self):
+        """Every /trajectory dataset of the file this result is (or would be) saved as, by name:
+        time, joint_position, base_orientation, attitude_deviation, ... (docs/hdf5-layout.md)."""
+        if self._trajectory is None:
+            if self._h is not None:
+                with tempfile.TemporaryDirectory(prefix="rnsim-") as d:
+                    self._h._write(os.path.join(d, "result.h5"))
+                    self._trajectory = _read_trajectory(os.path.join(d, "result.h5"))
+            else:
+                self._trajectory = _read_trajectory(self._path)
+        return self._trajectory
+
+    @property
+    def time(self):
+        """Sample times, s (run here: a view of the result's own storage)."""
+        return self._h.time if self._h is not None else self.trajectory["time"]
+
+    @property
+    def path(self):
+        """The file it was saved to or read from (None before)."""
+        if self._h is not None:
+            return self._h.path or None
+        return self._path
+
+    def save(self, path, force=False):
+        """Writes the HDF5 file the command line writes (an existing file only with force=True)."""
+        path = os.fspath(path)
+        if self._h is not None:
+            self._h.save(path, force)
+            return
+        if os.path.exists(path) and os.path.samefile(path, self._path):
+            raise InputError(f"save: {path}: is the file this result was read from")
+        if os.path.exists(path) and not force:
+            raise InputError(f"save: {path}: exists (force=True replaces it)")
+        shutil.copyfile(self._path, path)
+
+
+class Plan(_Result):
+    """A reactionless plan: run by rnsim.plan, or read from a plan file by rnsim.load."""
+
+    def __init__(self, handle):
+        super().__init__(handle, handle.path if not handle.in_memory else None)
+        self._loaded = handle if not handle.in_memory else None
+        if not handle.in_memory:
+            self._h = None
+
+    @property
+    def model(self):
+        return (self._h or self._loaded).model
+
+    @property
+    def state(self):
+        """(S, 7 + N): [base position (3), base quaternion w x y z (4), joint positions (N)]."""
+        if self._h is not None:
+            return self._h.state
+        import numpy as np
+        t = self.trajectory
+        return np.hstack([t["base_position"], t["base_orientation"], t["joint_position"]])
+
+    @property
+    def joint_position(self):
+        """(S, N), rad or m."""
+        return self.state[:, 7:] if self._h is not None else self.trajectory["joint_position"]
+
+    def __repr__(self):
+        s = self.summary
+        return f"<rnsim.Plan {s.get('stop_reason')}: {len(self.time)} samples, goal error {s.get('goal_error'):.3g}>"
+
+
+class Simulation(_Result):
+    """A torque-level simulation of a plan: run by rnsim.simulate, or read by rnsim.load."""
+
+    @property
+    def model(self):
+        return self._h.model if self._h is not None else None
+
+    @property
+    def state(self):
+        """(S, 2 (7 + N) - 1 + ...): FreeFloatingOde's state per sample (run here only)."""
+        if self._h is None:
+            raise InputError("state: only a simulation run here keeps it (read trajectory instead)")
+        return self._h.state
+
+    def __repr__(self):
+        s = self.summary
+        return f"<rnsim.Simulation {s.get('stop_reason')}: {len(self.time)} samples>"
+
+
+def plan(model, q0, qf=None, **options):
+    """Plans q0 -> qf on model with the options of `rnsim plan` (docs/cli.md), dashes written as
+    underscores: plan(model, q0, qf, tf=10, max_segments=1, rns="combined"). Values: numbers, bool,
+    str (the command line's text), lists / numpy arrays of numbers, {name: value} for arms and
+    ee_goal. Checked by the same option table as the command line (rnsim.InputError with its
+    message). Releases the GIL while it runs."""
+    return Plan(_rnsim._plan(model, q0, qf, options))
+
+
+def simulate(plan, **options):
+    """Drives plan at torque level, base free, with the options of `rnsim simulate`
+    (kp, kd, integrator, ...). Releases the GIL while it runs."""
+    if not isinstance(plan, Plan):
+        raise InputError("rnsim.simulate: expected an rnsim.Plan (rnsim.plan or rnsim.load of a plan file)")
+    return Simulation(_rnsim._simulate(plan._h or plan._loaded, options))
+
+
+def load(path):
+    """A plan or simulation file (written by rnsim or by save) as a Plan or Simulation. A plan file
+    is checked as `rnsim simulate` checks it (rnsim.InputError naming the file and dataset)."""
+    path = os.fspath(path)
+    try:
+        with _h5().File(path, "r") as f:
+            fmt = f.attrs.get("format")
+            is_simulation = "trajectory" in f and "joint_torque" in f["trajectory"]
+    except OSError as e:
+        raise InputError(f"{path}: cannot open the file: {e}") from None
+    if isinstance(fmt, bytes):
+        fmt = fmt.decode()
+    if fmt != "rnsim.trajectory":
+        raise InputError(f"{path}: not a plan or simulation file of rnsim (format {fmt!r})")
+    if is_simulation:
+        return Simulation(None, path)
+    return Plan(_rnsim._load_plan(path))

@@ -1,0 +1,518 @@
+// rnsim._rnsim: the Python extension over the libraries the CLI is built from (docs/python.md).
+// Nothing here re-implements the CLI: options go through the option tables (planning/options.hpp,
+// applyOptions: the same parsing, ranges and messages), inspect through inspectModel, summaries
+// through experiments/summary.hpp, files through the CLI's writers and readers. The package
+// python/rnsim/__init__.py wraps these handles in the documented API.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/compose.hpp"
+#include "engine/error.hpp"
+#include "engine/urdf.hpp"
+#include "experiments/cli_util.hpp"
+#include "experiments/inspect.hpp"
+#include "experiments/plan_config.hpp"
+#include "experiments/plan_output.hpp"
+#include "experiments/simulate.hpp"
+#include "experiments/summary.hpp"
+#include "planning/options.hpp"
+#include "planning/planner.hpp"
+#include "planning/simulation.hpp"
+
+namespace py = pybind11;
+using namespace rnsim;
+
+namespace {
+
+// ---- values ----
+
+// an (r x c) C-order array holding A's values
+template <class Derived>
+py::array_t<double> toArray(const Eigen::MatrixBase<Derived>& A) {
+  py::array_t<double> out({static_cast<py::ssize_t>(A.rows()), static_cast<py::ssize_t>(A.cols())});
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      out.mutable_data(), A.rows(), A.cols()) = A;
+  return out;
+}
+template <class Derived>
+py::array_t<double> toVector(const Eigen::MatrixBase<Derived>& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  Eigen::Map<VecX>(out.mutable_data(), v.size()) = v;
+  return out;
+}
+py::array_t<double> toVector(const std::vector<double>& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
+}
+// rows of equal length stacked: (S, n)
+py::array_t<double> stack(const std::vector<VecX>& rows, Eigen::Index first = 0, Eigen::Index count = -1) {
+  const Eigen::Index n = count >= 0 ? count : (rows.empty() ? 0 : rows.front().size() - first);
+  py::array_t<double> out({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(n)});
+  double* p = out.mutable_data();
+  for (const VecX& r : rows) {
+    Eigen::Map<VecX>(p, n) = r.segment(first, n);
+    p += n;
+  }
+  return out;
+}
+
+py::object fromJson(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<long long>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<unsigned long long>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& e : j) l.append(fromJson(e));
+      return std::move(l);
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (const auto& [k, v] : j.items()) d[py::str(k)] = fromJson(v);
+      return std::move(d);
+    }
+    default: return py::none();
+  }
+}
+
+// a keyword argument's value as the option table reads text: bool true/false, an integer, a
+// float in the fewest digits that read back to the same double, a string as it is, a sequence
+// (list, tuple, numpy array) comma-joined, a mapping {name: value} as "name=value;..." (the
+// text form of arms, ee_goal)
+std::string optionText(const py::handle& v, const std::string& where) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  if (py::isinstance<py::dict>(v)) {
+    std::string out;
+    for (const auto& [k, item] : v.cast<py::dict>())
+      out += (out.empty() ? "" : ";") + py::str(k).cast<std::string>() + "=" + optionText(item, where);
+    return out;
+  }
+  if (py::isinstance<py::float_>(v)) return exactNumberText(v.cast<double>());
+  if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+  if (py::hasattr(v, "__iter__")) {
+    std::string out;
+    bool first = true;
+    for (const py::handle item : py::iter(v)) {
+      out += (first ? "" : ",") + optionText(item, where);
+      first = false;
+    }
+    return out;
+  }
+  if (py::hasattr(v, "__index__")) return py::str(py::int_(py::reinterpret_borrow<py::object>(v))).cast<std::string>();
+  if (py::hasattr(v, "__float__")) return exactNumberText(py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>());
+  throw InputError(where + ": a " + py::str(py::type::of(v).attr("__name__")).cast<std::string>() +
+                   " is not a value of this option (numbers, bool, str, a list of numbers, a dict)");
+}
+
+// the keyword options of a call, checked against the table: an unknown name is refused with the
+// closest known one ("rnsim.plan: unknown option 'max_segment'; did you mean 'max_segments'?")
+template <class Config>
+GivenValues givenValues(const std::vector<OptionSpec<Config>>& table, const py::dict& options, const char* call) {
+  std::vector<std::string> names;
+  for (const auto& o : table) names.push_back(o.name);
+  GivenValues given;
+  for (const auto& [k, v] : options) {
+    const std::string name = py::str(k).cast<std::string>();
+    if (!findOption(table, name)) {
+      const std::string close = cli::closestName(name, names);
+      throw InputError(std::string(call) + ": unknown option '" + name + "'" +
+                       (close.empty() ? "" : "; did you mean '" + close + "'?"));
+    }
+    if (v.is_none()) continue;  // not given: the table's default
+    const std::string text = optionText(v, name);
+    if (text.empty()) throw InputError(name + ": empty value");
+    given[name] = {text, name};
+  }
+  return given;
+}
+
+// ---- handles ----
+
+struct PyModel {
+  Model model;
+  std::string path;  ///< as given to from_urdf ("" from a string): the plan file's /config/model
+  std::map<std::string, double> locked;
+};
+using ModelPtr = std::shared_ptr<PyModel>;
+
+py::dict inspectDict(const PyModel& m, const py::object& q_in) {
+  const Model& model = m.model;
+  VecX q = VecX::Zero(model.njoints);
+  if (!q_in.is_none()) {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(q_in);
+    if (!a || a.ndim() != 1)
+      throw InputError("q: expected a list of " + std::to_string(model.njoints) + " joint values");
+    if (a.shape(0) != model.njoints)
+      throw InputError("q: expected " + std::to_string(model.njoints) + " joint values for " + model.source +
+                       ", got " + std::to_string(a.shape(0)));
+    q = Eigen::Map<const VecX>(a.data(), model.njoints);
+    for (int j = 0; j < model.njoints; ++j)
+      if (!std::isfinite(q[j]))
+        throw InputError("q: joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " is not a finite number");
+  }
+  const InspectData d = inspectModel(model, q);
+  py::dict out;
+  out["q"] = toVector(d.q);
+  out["total_mass"] = d.total_mass;
+  out["center_of_mass"] = toVector(d.center_of_mass);
+  out["H_b"] = toArray(d.H_b);
+  out["H_bm"] = toArray(d.H_bm);
+  out["H_m"] = toArray(d.H_m);
+  out["Ht_b"] = toArray(d.Ht_b);
+  out["Ht_bm"] = toArray(d.Ht_bm);
+  py::list arms;
+  const char* kinds[] = {toString(CouplingKind::Angular), toString(CouplingKind::Full)};
+  for (const InspectArm& a : d.arms) {
+    py::dict da;
+    da["name"] = a.name;
+    da["joints"] = a.joints;
+    da["end_effectors"] = a.end_effectors;
+    da["Ht_bm"] = toArray(a.Ht_bm);
+    da["Ht_bm_singular_values"] = toVector(a.singular_values);
+    py::dict blocks;
+    for (int k = 0; k < 2; ++k) {
+      py::dict b;
+      if (!a.block[k].follows.empty()) {
+        b["follows"] = a.block[k].follows;
+      } else {
+        b["rank"] = a.block[k].rank;
+        b["frozen"] = a.block[k].frozen;
+      }
+      blocks[kinds[k]] = b;
+    }
+    da["rns_block"] = blocks;
+    arms.append(da);
+  }
+  out["arms"] = arms;
+  py::list ees;
+  for (const InspectEndEffector& e : d.end_effectors) {
+    py::dict de;
+    de["name"] = e.name;
+    de["position"] = toVector(e.position);
+    de["quaternion"] = toVector(e.quaternion);
+    de["jacobian"] = toArray(e.jacobian);
+    de["generalized_jacobian"] = toArray(e.generalized_jacobian);
+    ees.append(de);
+  }
+  out["end_effectors"] = ees;
+  return out;
+}
+
+/// A plan run here (kept in memory) or read from a plan file.
+struct PyPlan {
+  ModelPtr model;
+  // run here
+  std::optional<PlanJob> job;
+  std::optional<PlanResult> result;
+  nlohmann::json summary;
+  // read from a file (load), or once saved: what simulate reads, as the CLI reads it
+  std::optional<PlanFile> file;
+  std::string path;  ///< the file it was read from or saved to ("" before)
+
+  /// The plan as simulate takes it: the file read back when there is one, else the run's motion
+  /// (plannedMotionOf: the values the file would give) with what the writer records of the model.
+  PlanFile motion() const {
+    if (file) return *file;
+    PlanFile f;
+    static_cast<PlannedMotion&>(f) = plannedMotionOf(job->plan, *result, path.empty() ? "plan" : path);
+    f.path = path;
+    f.urdf = model->model.urdf_text;
+    for (const auto& [name, value] : model->model.locked) f.locked[name] = value;
+    f.joint_names = model->model.joint_names;
+    return f;
+  }
+};
+using PlanPtr = std::shared_ptr<PyPlan>;
+
+struct PySimulation {
+  ModelPtr model;
+  PlanFile plan;
+  SimulateConfig config;  ///< resolved for the plan (what the file records)
+  SimulateResult result;
+  nlohmann::json summary;
+};
+using SimulationPtr = std::shared_ptr<PySimulation>;
+
+ModelPtr modelFromFile(const std::string& path, const std::map<std::string, double>& locked) {
+  auto m = std::make_shared<PyModel>();
+  cli::checkInputFile(path, "path", "model file");
+  m->model = loadModelFile(path, UrdfOptions{locked});
+  m->path = path;
+  m->locked = locked;
+  return m;
+}
+
+ModelPtr modelFromString(const std::string& text, const std::string& source,
+                         const std::map<std::string, double>& locked) {
+  auto m = std::make_shared<PyModel>();
+  m->model = parseUrdfString(text, source, UrdfOptions{locked});
+  m->locked = locked;
+  return m;
+}
+
+PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options) {
+  py::dict all;
+  all["q0"] = q0;
+  if (!qf.is_none()) all["qf"] = qf;
+  for (const auto& [k, v] : options) {
+    const std::string name = py::str(k).cast<std::string>();
+    if (name == "q0" || name == "qf")
+      throw InputError("rnsim.plan: " + name + " is given as an argument, not as an option");
+    all[k] = v;
+  }
+  const GivenValues given = givenValues(planOptions(), all, "rnsim.plan");
+  PlanJob job;
+  job.model = model->path;
+  job.locked = model->locked;
+  PlanConfig& cfg = job.plan;
+  applyOptions(planOptions(), cfg, given);
+  if (cfg.q0.empty()) throw InputError("q0: required");
+  if (!cfg.qf.empty() && !cfg.ee_goals.empty())
+    throw InputError("qf: give either qf or ee_goal (the joints then end where the solve puts them), not both");
+  if (cfg.qf.empty() && cfg.ee_goals.empty()) throw InputError("qf: required (or ee_goal with method='shooting')");
+  auto p = std::make_shared<PyPlan>();
+  p->model = model;
+  PlanResult r;
+  {
+    py::gil_scoped_release unlocked;  // runPlan touches no Python object
+    const Model& m = model->model;
+    cfg.validate(m);
+    cfg = cfg.resolvedFor(m);
+    r = runPlan(m, cfg);
+    cfg.tf = r.tf;  // as the CLI records it
+    if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == m.njoints)
+      cfg.qf.assign(r.shooting.end_joint_position.data(), r.shooting.end_joint_position.data() + m.njoints);
+  }
+  p->summary = planSummaryJson("", r, cfg);
+  p->summary["out"] = nullptr;
+  p->job = std::move(job);
+  p->result = std::move(r);
+  return p;
+}
+
+// the plan file `rnsim plan` writes for this run, its /config recording out = path
+void writePlan(const PyPlan& p, const std::string& path) {
+  if (!p.result) throw InputError(path + ": this plan was read from " + p.path + ": copy that file instead");
+  PlanJob job = *p.job;
+  job.out = path;
+  writePlanFile(path, p.model->model, job, *p.result);
+}
+
+void savePlan(PyPlan& p, const std::string& path, bool force) {
+  std::vector<cli::InputFile> inputs;
+  if (!p.model->path.empty()) inputs.push_back({"the model file", p.model->path});
+  cli::checkOutputFile(path, "save", inputs, force);
+  writePlan(p, path);
+  p.job->out = path;
+  p.path = path;
+  p.summary["out"] = path;
+}
+
+PlanPtr loadPlan(const std::string& path) {
+  cli::checkInputFile(path, "path", "plan file");
+  auto p = std::make_shared<PyPlan>();
+  PlanFile f = readPlanFile(path);
+  auto m = std::make_shared<PyModel>();
+  m->model = modelOfPlan(f, path + ":/model/urdf");
+  m->locked = f.locked;
+  p->model = std::move(m);
+  p->file = std::move(f);
+  p->path = path;
+  return p;
+}
+
+SimulationPtr simulate(const PlanPtr& plan, const py::dict& options) {
+  const GivenValues given = givenValues(simulateOptions(), options, "rnsim.simulate");
+  SimulateConfig cfg;
+  applyOptions(simulateOptions(), cfg, given);
+  cfg.validate();
+  auto s = std::make_shared<PySimulation>();
+  s->model = plan->model;
+  s->plan = plan->motion();
+  {
+    py::gil_scoped_release unlocked;
+    s->result = runSimulation(s->model->model, s->plan, cfg);
+    s->config = cfg.resolvedFor(s->plan);
+  }
+  s->summary = simulateSummaryJson("", s->result);
+  s->summary["out"] = nullptr;
+  return s;
+}
+
+void writeSimulation(const PySimulation& s, const std::string& path) {
+  writeSimulationFile(path, s.model->model, s.plan, s.config, s.result);
+}
+
+void saveSimulation(PySimulation& s, const std::string& path, bool force) {
+  std::vector<cli::InputFile> inputs;
+  if (!s.plan.path.empty()) inputs.push_back({"the plan file", s.plan.path});
+  cli::checkOutputFile(path, "save", inputs, force);
+  writeSimulation(s, path);
+  s.summary["out"] = path;
+}
+
+// the time samples without a copy: the array's base keeps the handle alive
+template <class Handle>
+py::array timeView(const std::shared_ptr<Handle>& h, const std::vector<double>& t) {
+  return py::array(py::dtype::of<double>(), {static_cast<py::ssize_t>(t.size())}, {sizeof(double)}, t.data(),
+                   py::cast(h));
+}
+
+// ---- C++ timings for bench/bench_python.py, in the same process as the Python calls they are
+// compared with (the C++ side of each ratio); seconds per call of each of `reps` calls ----
+
+std::vector<double> benchInspect(const ModelPtr& model, const py::array_t<double, py::array::forcecast>& q, int reps) {
+  const VecX qv = Eigen::Map<const VecX>(q.data(), q.size());
+  std::vector<double> t(static_cast<std::size_t>(reps));
+  py::gil_scoped_release unlocked;
+  double sink = 0.0;
+  for (double& ti : t) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const InspectData d = inspectModel(model->model, qv);
+    ti = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sink += d.total_mass;
+  }
+  if (sink < 0) throw std::logic_error("unreachable");
+  return t;
+}
+
+// what a C++ caller does for one plan: the options applied through the table, validated,
+// resolved, runPlan (samples kept)
+std::vector<double> benchPlan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options,
+                              int reps) {
+  py::dict all(options);
+  all["q0"] = q0;
+  all["qf"] = qf;
+  const GivenValues given = givenValues(planOptions(), all, "bench");
+  std::vector<double> t(static_cast<std::size_t>(reps));
+  py::gil_scoped_release unlocked;
+  long sink = 0;
+  for (double& ti : t) {
+    const auto t0 = std::chrono::steady_clock::now();
+    PlanConfig cfg;
+    applyOptions(planOptions(), cfg, given);
+    cfg.validate(model->model);
+    cfg = cfg.resolvedFor(model->model);
+    const PlanResult r = runPlan(model->model, cfg);
+    ti = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sink += r.samples;
+  }
+  if (sink < 0) throw std::logic_error("unreachable");
+  return t;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_rnsim, m) {
+  m.doc() = "rnsim: reactionless motion of free-floating multi-arm robots (docs/python.md)";
+
+  // rnsim.Error <- InputError (also a ValueError), NumericalError; what() is the CLI's one line
+  static PyObject* error = PyErr_NewException("rnsim.Error", PyExc_Exception, nullptr);
+  static PyObject* input_error = PyErr_NewException(
+      "rnsim.InputError", py::make_tuple(py::handle(error), py::handle(PyExc_ValueError)).release().ptr(), nullptr);
+  static PyObject* numerical_error = PyErr_NewException("rnsim.NumericalError", error, nullptr);
+  m.attr("Error") = py::handle(error);
+  m.attr("InputError") = py::handle(input_error);
+  m.attr("NumericalError") = py::handle(numerical_error);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error, e.what());
+    } catch (const NumericalError& e) {
+      PyErr_SetString(numerical_error, e.what());
+    } catch (const rnsim::Error& e) {
+      PyErr_SetString(error, e.what());
+    }
+  });
+
+  m.attr("version") = rnsimVersion();
+  m.attr("git_revision") = rnsimGitRevision();
+
+  py::class_<PyModel, std::shared_ptr<PyModel>>(m, "Model")
+      .def_static("_from_file", [](const std::string& path, const std::map<std::string, double>& locked) {
+        return modelFromFile(path, locked);
+      })
+      .def_static("_from_string", [](const std::string& text, const std::string& source,
+                                     const std::map<std::string, double>& locked) {
+        return modelFromString(text, source, locked);
+      })
+      .def_property_readonly("name", [](const PyModel& p) { return p.model.name; })
+      .def_property_readonly("source", [](const PyModel& p) { return p.model.source; })
+      .def_property_readonly("path", [](const PyModel& p) { return p.path; })
+      .def_property_readonly("urdf", [](const PyModel& p) { return p.model.urdf_text; })
+      .def_property_readonly("joint_names", [](const PyModel& p) { return p.model.joint_names; })
+      .def_property_readonly("joint_types", [](const PyModel& p) {
+        std::vector<std::string> t;
+        for (JointType j : p.model.joint_type) t.push_back(toString(j));
+        return t;
+      })
+      .def_property_readonly("lower_limits", [](const PyModel& p) { return toVector(p.model.lower); })
+      .def_property_readonly("upper_limits", [](const PyModel& p) { return toVector(p.model.upper); })
+      .def_property_readonly("end_effectors", [](const PyModel& p) {
+        std::vector<std::string> e;
+        for (int f : p.model.end_effectors) e.push_back(p.model.frames[f].name);
+        return e;
+      })
+      .def_property_readonly("arms", [](const PyModel& p) {
+        py::list arms;
+        for (const Arm& a : p.model.arms) {
+          py::dict d;
+          d["name"] = a.name;
+          d["joints"] = std::vector<std::string>(p.model.joint_names.begin() + a.first_joint,
+                                                 p.model.joint_names.begin() + a.first_joint + a.num_joints);
+          std::vector<std::string> ee;
+          for (int e : a.end_effectors) ee.push_back(p.model.frames[p.model.end_effectors[e]].name);
+          d["end_effectors"] = ee;
+          arms.append(d);
+        }
+        return arms;
+      })
+      .def_property_readonly("total_mass", [](const PyModel& p) { return p.model.total_mass; })
+      .def_property_readonly("locked", [](const PyModel& p) { return p.locked; })
+      .def_property_readonly("warnings", [](const PyModel& p) { return p.model.warnings; })
+      .def("inspect", &inspectDict, py::arg("q") = py::none());
+
+  py::class_<PyPlan, std::shared_ptr<PyPlan>>(m, "_Plan")
+      .def_property_readonly("model", [](const PyPlan& p) { return p.model; })
+      .def_property_readonly("in_memory", [](const PyPlan& p) { return p.result.has_value(); })
+      .def_property_readonly("path", [](const PyPlan& p) { return p.path; })
+      .def_property_readonly("summary", [](const PyPlan& p) { return fromJson(p.summary); })
+      .def_property_readonly("time", [](const std::shared_ptr<PyPlan>& p) {
+        return timeView(p, p->result ? p->result->time : p->file->time);
+      })
+      .def_property_readonly("state", [](const PyPlan& p) {
+        if (!p.result) throw InputError("state: only a plan run here keeps it (read trajectory instead)");
+        return stack(p.result->state);
+      })
+      .def("save", &savePlan, py::arg("path"), py::arg("force") = false)
+      .def("_write", &writePlan);
+  m.def("_plan", &plan);
+  m.def("_load_plan", &loadPlan);
+
+  py::class_<PySimulation, std::shared_ptr<PySimulation>>(m, "_Simulation")
+      .def_property_readonly("model", [](const PySimulation& s) { return s.model; })
+      .def_property_readonly("summary", [](const PySimulation& s) { return fromJson(s.summary); })
+      .def_property_readonly("time", [](const std::shared_ptr<PySimulation>& s) { return timeView(s, s->result.time); })
+      .def_property_readonly("state", [](const PySimulation& s) { return stack(s.result.state); })
+      .def_property_readonly("acceleration", [](const PySimulation& s) { return stack(s.result.accel); })
+      .def_property_readonly("path", [](const PySimulation& s) { return s.summary["out"].is_string() ? s.summary["out"].get<std::string>() : std::string(); })
+      .def("save", &saveSimulation, py::arg("path"), py::arg("force") = false)
+      .def("_write", &writeSimulation);
+  m.def("_simulate", &simulate);
+  m.def("_bench_inspect", &benchInspect);
+  m.def("_bench_plan", &benchPlan);
+}

@@ -1,0 +1,87 @@
+"""Bad input raises rnsim.InputError carrying the command line's one-line message (the option
+spelt as the keyword: `max_segments: ...` for the CLI's `--max-segments: max_segments: ...`);
+nothing crashes the interpreter."""
+import math
+import re
+
+import numpy as np
+import pytest
+
+import rnsim
+from conftest import PAPER, cli, listing
+from test_plan import Q0, QF
+
+
+def cli_message(*args):
+    """The CLI's one line for bad input (exit 2), the option spelt as Python spells it."""
+    status, _, err = cli("plan", "--model", PAPER, *args, "--out", "/tmp/rnsim-never-written.h5",
+                         check_status=(2,))
+    line = err.strip()
+    assert "\n" not in line
+    line = line.removeprefix("rnsim: error: ")
+    m = re.match(r"--([\w-]+): (.*)", line)
+    if not m:  # the message names the field, not the option ("q0: expected 12 ...")
+        return line
+    name, rest = m.group(1).replace("-", "_"), m.group(2)
+    return rest if rest.startswith(name + ": ") else f"{name}: {rest}"
+
+
+def raises_input_error(call):
+    with pytest.raises(rnsim.InputError) as e:
+        call()
+    message = str(e.value)
+    assert "\n" not in message and message
+    return message
+
+
+def test_unknown_option_names_the_closest(paper):
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, QF, max_segment=2))
+    assert m == "rnsim.plan: unknown option 'max_segment'; did you mean 'max_segments'?"
+    m = raises_input_error(lambda: rnsim.simulate(rnsim.plan(paper, Q0, QF, max_segments=1, tf=2), kpp=1))
+    assert m == "rnsim.simulate: unknown option 'kpp'; did you mean 'kp'?"
+    # the CLI's own options are no plan options here
+    raises_input_error(lambda: rnsim.plan(paper, Q0, QF, out="x.h5"))
+
+
+def test_wrong_length_q0_is_the_cli_message(paper):
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0[:3], QF))
+    assert m == cli_message(f"--q0={listing(Q0[:3])}", f"--qf={listing(QF)}")
+
+
+def test_nan_is_the_cli_message(paper):
+    q0 = Q0.copy()
+    q0[2] = math.nan
+    m = raises_input_error(lambda: rnsim.plan(paper, q0, QF))
+    assert m == cli_message(f"--q0={','.join(repr(float(v)) for v in q0)}", f"--qf={listing(QF)}")
+    raises_input_error(lambda: paper.inspect(np.full(12, math.nan)))
+    raises_input_error(lambda: paper.inspect(np.zeros(3)))
+
+
+@pytest.mark.parametrize("option,value", [("max_segments", 0), ("tf", -1.0), ("rns", "sideways"),
+                                          ("integrator", "rk5"), ("rtol", "abc"), ("feedforward_x", 1)])
+def test_bad_values_are_the_cli_messages(paper, option, value):
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, QF, **{option: value}))
+    if option != "feedforward_x":
+        assert m == cli_message(f"--q0={listing(Q0)}", f"--qf={listing(QF)}",
+                                f"--{option.replace('_', '-')}={value}")
+
+
+def test_files_and_types(paper, tmp_path):
+    raises_input_error(lambda: rnsim.Model.from_urdf(tmp_path / "missing.urdf"))
+    raises_input_error(lambda: rnsim.Model.from_string("<robot"))
+    raises_input_error(lambda: rnsim.plan(paper, Q0, QF, tf=object()))
+    raises_input_error(lambda: rnsim.plan(paper, "a,b", QF))
+    raises_input_error(lambda: rnsim.load(tmp_path / "missing.h5"))
+    (tmp_path / "not.h5").write_text("not hdf5")
+    raises_input_error(lambda: rnsim.load(tmp_path / "not.h5"))
+    # InputError is also a ValueError, both are rnsim.Error
+    assert issubclass(rnsim.InputError, ValueError) and issubclass(rnsim.InputError, rnsim.Error)
+    assert issubclass(rnsim.NumericalError, rnsim.Error)
+
+
+def test_an_integrator_that_gives_up_is_a_numerical_error(paper):
+    status, _, err = cli("plan", "--model", PAPER, f"--q0={listing(Q0)}", f"--qf={listing(QF)}", "--max-steps=3",
+                         "--out", "/tmp/rnsim-never-written-2.h5", check_status=(1,))
+    with pytest.raises(rnsim.NumericalError) as e:
+        rnsim.plan(paper, Q0, QF, max_steps=3)
+    assert str(e.value) == err.strip().removeprefix("rnsim: numerical failure: ")

@@ -1,0 +1,78 @@
+"""model.inspect(q) against `rnsim inspect --json`: every matrix equal to the bit; the end-effector
+Jacobians against central differences of the positions and the generalized Jacobian's identity."""
+import os
+
+import numpy as np
+import pytest
+
+import rnsim
+from conftest import MODELS, cli_json, listing
+
+MODEL_FILES = ["paper_dual6dof.urdf", "kuka7_base.urdf", "tri_arm.urdf"]
+
+
+def configurations(model):
+    rng = np.random.default_rng(7)
+    lo = np.maximum(model.lower_limits, -2.0)
+    hi = np.minimum(model.upper_limits, 2.0)
+    return [np.zeros(len(model.joint_names)), rng.uniform(lo, hi)]
+
+
+def same(a, b):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and np.array_equal(a.view(np.int64), b.view(np.int64))
+
+
+@pytest.mark.parametrize("name", MODEL_FILES)
+def test_inspect_equals_cli_json_to_the_bit(name):
+    path = os.path.join(MODELS, name)
+    model = rnsim.Model.from_urdf(path)
+    for q in configurations(model):
+        j = cli_json("inspect", "--model", path, "--json", f"--q={listing(q)}")
+        d = model.inspect(q)
+        assert model.joint_names == j["joints"] and model.total_mass == j["total_mass"]
+        assert [a["name"] for a in model.arms] == [a["name"] for a in j["arms"]]
+        assert model.end_effectors == [e["name"] for e in j["end_effectors"]]
+        for key in ("q", "center_of_mass", "H_b", "H_bm", "H_m", "Ht_b", "Ht_bm"):
+            assert same(d[key], j[key]), key
+        assert d["total_mass"] == j["total_mass"]
+        for a, ja in zip(d["arms"], j["arms"], strict=True):
+            assert a["name"] == ja["name"] and a["joints"] == ja["joints"]
+            assert a["end_effectors"] == ja["end_effectors"]
+            assert same(a["Ht_bm"], ja["Ht_bm"]) and same(a["Ht_bm_singular_values"], ja["Ht_bm_singular_values"])
+            assert a["rns_block"] == ja["rns_block"]
+        for e, je in zip(d["end_effectors"], j["end_effectors"], strict=True):
+            assert e["name"] == je["name"]
+            for key in ("position", "quaternion", "jacobian", "generalized_jacobian"):
+                assert same(e[key], je[key]), (e["name"], key)
+
+
+def test_jacobian_columns_are_the_positions_central_differences(paper):
+    q = configurations(paper)[1]
+    n, h = len(q), 1e-6
+    d = paper.inspect(q)
+    for e_index, e in enumerate(d["end_effectors"]):
+        for j in range(n):
+            dq = np.zeros(n)
+            dq[j] = h
+            plus = paper.inspect(q + dq)["end_effectors"][e_index]["position"]
+            minus = paper.inspect(q - dq)["end_effectors"][e_index]["position"]
+            fd = (plus - minus) / (2 * h)
+            assert np.max(np.abs(fd - e["jacobian"][:3, 6 + j])) < 1e-8, (e["name"], j)
+
+
+def test_generalized_jacobian_is_jm_minus_jb_hb_inverse_hbm(paper):
+    d = paper.inspect(configurations(paper)[1])
+    for e in d["end_effectors"]:
+        J = e["jacobian"]
+        expected = J[:, 6:] - J[:, :6] @ np.linalg.solve(d["H_b"], d["H_bm"])
+        assert np.max(np.abs(e["generalized_jacobian"] - expected)) < 1e-12 * max(1.0, np.max(np.abs(expected)))
+
+
+def test_model_properties(paper):
+    assert len(paper.joint_names) == 12
+    assert [a["name"] for a in paper.arms] and all(a["end_effectors"] for a in paper.arms)
+    assert paper.total_mass > 0 and paper.source.endswith("paper_dual6dof.urdf")
+    again = rnsim.Model.from_string(paper.urdf, source="again")
+    assert again.joint_names == paper.joint_names and again.total_mass == paper.total_mass
+    assert same(again.inspect()["H_m"], paper.inspect()["H_m"])

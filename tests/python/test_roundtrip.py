@@ -1,0 +1,58 @@
+"""save / load round trips: a plan and a simulation saved, read back by rnsim.load, saved again;
+their trajectories, summaries and files agree; an existing file needs force=True."""
+import filecmp
+
+import numpy as np
+import pytest
+
+import rnsim
+from test_plan import Q0, QF, assert_same_files
+
+
+def test_plan_round_trip(tmp_path, paper):
+    p = rnsim.plan(paper, Q0, QF, tf=4, max_segments=2)
+    before = p.trajectory  # from a temporary file, before save
+    path = tmp_path / "plan.h5"
+    p.save(path)
+    q = rnsim.load(path)
+    assert isinstance(q, rnsim.Plan)
+    assert sorted(q.trajectory) == sorted(before)
+    for k in before:
+        assert np.array_equal(q.trajectory[k], before[k]), k
+    assert np.array_equal(q.time, p.time) and np.array_equal(q.state, p.state)
+    assert np.array_equal(q.joint_position, p.joint_position)
+    # the file's summary attributes are the run's summary values
+    for k in ("goal_reached", "stop_reason", "goal_error", "max_attitude_deviation", "max_base_displacement",
+              "max_angular_momentum", "rhs_evaluations", "segments", "frozen_blocks", "method"):
+        assert q.summary[k] == p.summary[k], k
+    assert q.model.joint_names == paper.joint_names
+    # saved again: the same file
+    q.save(tmp_path / "copy.h5")
+    assert filecmp.cmp(path, tmp_path / "copy.h5", shallow=False)
+    with pytest.raises(rnsim.InputError, match="exists"):
+        p.save(path)
+    with pytest.raises(rnsim.InputError, match="exists"):
+        q.save(tmp_path / "copy.h5")
+    p.save(path, force=True)
+    # a loaded plan simulates as the one run here
+    a, b = rnsim.simulate(p, kp=80, kd=15), rnsim.simulate(q, kp=80, kd=15)
+    for k in a.summary:
+        if k not in ("wall_seconds", "out"):
+            assert a.summary[k] == b.summary[k], k
+
+
+def test_simulation_round_trip(tmp_path, paper):
+    s = rnsim.simulate(rnsim.plan(paper, Q0, QF, tf=3, max_segments=1), kp=100, kd=20)
+    before = s.trajectory
+    s.save(tmp_path / "sim.h5")
+    t = rnsim.load(tmp_path / "sim.h5")
+    assert isinstance(t, rnsim.Simulation)
+    for k in before:
+        assert np.array_equal(t.trajectory[k], before[k]), k
+    for k in ("goal_reached", "stop_reason", "goal_error", "max_attitude_deviation", "rhs_evaluations"):
+        assert t.summary[k] == s.summary[k], k
+    t.save(tmp_path / "sim2.h5")
+    a, b = str(tmp_path / "sim.h5"), str(tmp_path / "sim2.h5")
+    assert_same_files(a, a, b, b)
+    with pytest.raises(rnsim.InputError, match="Plan"):
+        rnsim.simulate(t)
