@@ -34,18 +34,31 @@ namespace {
 
 // ---- values ----
 
+// a new, uninitialised C-order float64 array of nd dimensions, straight through NumPy's C API
+// (py::array's constructor costs about 1 us more: inspect returns about twenty arrays)
+py::array_t<double> newArray(int nd, const Py_intptr_t* dims) {
+  auto& api = py::detail::npy_api::get();
+  static PyObject* const descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
+  Py_INCREF(descr);  // PyArray_NewFromDescr steals it
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, nd, dims, nullptr, nullptr, 0, nullptr);
+  if (!a) throw py::error_already_set();
+  return py::reinterpret_steal<py::array_t<double>>(a);
+}
+double* dataOf(py::array_t<double>& a) { return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data); }
+
 // an (r x c) C-order array holding A's values
 template <class Derived>
 py::array_t<double> toArray(const Eigen::MatrixBase<Derived>& A) {
-  py::array_t<double> out({static_cast<py::ssize_t>(A.rows()), static_cast<py::ssize_t>(A.cols())});
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      out.mutable_data(), A.rows(), A.cols()) = A;
+  const Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(A.rows()), static_cast<Py_intptr_t>(A.cols())};
+  py::array_t<double> out = newArray(2, dims);
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(dataOf(out), A.rows(), A.cols()) = A;
   return out;
 }
 template <class Derived>
 py::array_t<double> toVector(const Eigen::MatrixBase<Derived>& v) {
-  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
-  Eigen::Map<VecX>(out.mutable_data(), v.size()) = v;
+  const Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
+  py::array_t<double> out = newArray(1, dims);
+  Eigen::Map<VecX>(dataOf(out), v.size()) = v;
   return out;
 }
 py::array_t<double> toVector(const std::vector<double>& v) {
@@ -145,10 +158,32 @@ struct PyModel {
   Model model;
   std::string path;  ///< as given to from_urdf ("" from a string): the plan file's /config/model
   std::map<std::string, double> locked;
+  std::vector<py::object> inspect_names;  ///< inspect's name tuples and strings, made at its first call
 };
 using ModelPtr = std::shared_ptr<PyModel>;
 
-py::dict inspectDict(const PyModel& m, const py::object& q_in) {
+// the dictionary keys of inspect, made once
+struct InspectKeys {
+  py::str q{"q"}, total_mass{"total_mass"}, center_of_mass{"center_of_mass"}, H_b{"H_b"}, H_bm{"H_bm"},
+      H_m{"H_m"}, Ht_b{"Ht_b"}, Ht_bm{"Ht_bm"}, arms{"arms"}, end_effectors{"end_effectors"}, name{"name"},
+      joints{"joints"}, Ht_bm_singular_values{"Ht_bm_singular_values"}, rns_block{"rns_block"},
+      follows{"follows"}, rank{"rank"}, frozen{"frozen"}, position{"position"}, quaternion{"quaternion"},
+      jacobian{"jacobian"}, generalized_jacobian{"generalized_jacobian"}, angular{toString(CouplingKind::Angular)},
+      full{toString(CouplingKind::Full)};
+};
+const InspectKeys& inspectKeys() {
+  static const InspectKeys* keys = new InspectKeys();  // never destroyed: it outlives the interpreter
+  return *keys;
+}
+
+// a tuple of strings (immutable: inspect hands the same tuple out every call)
+py::tuple names(const std::vector<std::string>& v) {
+  py::tuple t(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) t[i] = py::str(v[i]);
+  return t;
+}
+
+py::dict inspectDict(PyModel& m, const py::object& q_in) {
   const Model& model = m.model;
   VecX q = VecX::Zero(model.njoints);
   if (!q_in.is_none()) {
@@ -164,50 +199,62 @@ py::dict inspectDict(const PyModel& m, const py::object& q_in) {
         throw InputError("q: joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " is not a finite number");
   }
   const InspectData d = inspectModel(model, q);
-  py::dict out;
-  out["q"] = toVector(d.q);
-  out["total_mass"] = d.total_mass;
-  out["center_of_mass"] = toVector(d.center_of_mass);
-  out["H_b"] = toArray(d.H_b);
-  out["H_bm"] = toArray(d.H_bm);
-  out["H_m"] = toArray(d.H_m);
-  out["Ht_b"] = toArray(d.Ht_b);
-  out["Ht_bm"] = toArray(d.Ht_bm);
-  py::list arms;
-  const char* kinds[] = {toString(CouplingKind::Angular), toString(CouplingKind::Full)};
-  for (const InspectArm& a : d.arms) {
-    py::dict da;
-    da["name"] = a.name;
-    da["joints"] = a.joints;
-    da["end_effectors"] = a.end_effectors;
-    da["Ht_bm"] = toArray(a.Ht_bm);
-    da["Ht_bm_singular_values"] = toVector(a.singular_values);
-    py::dict blocks;
-    for (int k = 0; k < 2; ++k) {
-      py::dict b;
-      if (!a.block[k].follows.empty()) {
-        b["follows"] = a.block[k].follows;
-      } else {
-        b["rank"] = a.block[k].rank;
-        b["frozen"] = a.block[k].frozen;
-      }
-      blocks[kinds[k]] = b;
+  const InspectKeys& k = inspectKeys();
+  if (m.inspect_names.empty()) {  // the model's names, once: (arm joints, arm end effectors)..., ee names
+    for (const InspectArm& a : d.arms) {
+      m.inspect_names.push_back(names(a.joints));
+      m.inspect_names.push_back(names(a.end_effectors));
     }
-    da["rns_block"] = blocks;
-    arms.append(da);
+    for (const InspectEndEffector& e : d.end_effectors) m.inspect_names.push_back(py::str(e.name));
+    for (const InspectArm& a : d.arms) m.inspect_names.push_back(py::str(a.name));
   }
-  out["arms"] = arms;
-  py::list ees;
-  for (const InspectEndEffector& e : d.end_effectors) {
+  std::size_t name_index = 0;
+  const std::size_t arm_names_at = 2 * d.arms.size() + d.end_effectors.size();
+  py::dict out;
+  out[k.q] = toVector(d.q);
+  out[k.total_mass] = d.total_mass;
+  out[k.center_of_mass] = toVector(d.center_of_mass);
+  out[k.H_b] = toArray(d.H_b);
+  out[k.H_bm] = toArray(d.H_bm);
+  out[k.H_m] = toArray(d.H_m);
+  out[k.Ht_b] = toArray(d.Ht_b);
+  out[k.Ht_bm] = toArray(d.Ht_bm);
+  py::list arms(d.arms.size());
+  for (std::size_t ai = 0; ai < d.arms.size(); ++ai) {
+    const InspectArm& a = d.arms[ai];
+    py::dict da;
+    da[k.name] = m.inspect_names[arm_names_at + ai];
+    da[k.joints] = m.inspect_names[name_index++];
+    da[k.end_effectors] = m.inspect_names[name_index++];
+    da[k.Ht_bm] = toArray(a.Ht_bm);
+    da[k.Ht_bm_singular_values] = toVector(a.singular_values);
+    py::dict blocks;
+    for (int b = 0; b < 2; ++b) {
+      py::dict block;
+      if (!a.block[b].follows.empty()) {
+        block[k.follows] = a.block[b].follows;
+      } else {
+        block[k.rank] = a.block[b].rank;
+        block[k.frozen] = a.block[b].frozen;
+      }
+      blocks[b == 0 ? k.angular : k.full] = block;
+    }
+    da[k.rns_block] = blocks;
+    arms[ai] = da;
+  }
+  out[k.arms] = arms;
+  py::list ees(d.end_effectors.size());
+  for (std::size_t ei = 0; ei < d.end_effectors.size(); ++ei) {
+    const InspectEndEffector& e = d.end_effectors[ei];
     py::dict de;
-    de["name"] = e.name;
-    de["position"] = toVector(e.position);
-    de["quaternion"] = toVector(e.quaternion);
-    de["jacobian"] = toArray(e.jacobian);
-    de["generalized_jacobian"] = toArray(e.generalized_jacobian);
-    ees.append(de);
+    de[k.name] = m.inspect_names[name_index++];
+    de[k.position] = toVector(e.position);
+    de[k.quaternion] = toVector(e.quaternion);
+    de[k.jacobian] = toArray(e.jacobian);
+    de[k.generalized_jacobian] = toArray(e.generalized_jacobian);
+    ees[ei] = de;
   }
-  out["end_effectors"] = ees;
+  out[k.end_effectors] = ees;
   return out;
 }
 
@@ -393,7 +440,8 @@ std::vector<double> benchInspect(const ModelPtr& model, const py::array_t<double
 // resolved, runPlan (samples kept)
 std::vector<double> benchPlan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options,
                               int reps) {
-  py::dict all(options);
+  py::dict all;
+  for (const auto& [key, value] : options) all[key] = value;
   all["q0"] = q0;
   all["qf"] = qf;
   const GivenValues given = givenValues(planOptions(), all, "bench");

@@ -37,8 +37,8 @@ def test_inspect_equals_cli_json_to_the_bit(name):
             assert same(d[key], j[key]), key
         assert d["total_mass"] == j["total_mass"]
         for a, ja in zip(d["arms"], j["arms"], strict=True):
-            assert a["name"] == ja["name"] and a["joints"] == ja["joints"]
-            assert a["end_effectors"] == ja["end_effectors"]
+            assert a["name"] == ja["name"] and list(a["joints"]) == ja["joints"]
+            assert list(a["end_effectors"]) == ja["end_effectors"]
             assert same(a["Ht_bm"], ja["Ht_bm"]) and same(a["Ht_bm_singular_values"], ja["Ht_bm_singular_values"])
             assert a["rns_block"] == ja["rns_block"]
         for e, je in zip(d["end_effectors"], j["end_effectors"], strict=True):

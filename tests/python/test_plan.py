@@ -16,7 +16,9 @@ CASES = {
     "extended": dict(tf=5.0, max_segments=3),
     "combined": dict(tf=4, max_segments=1, rns="combined", coupling="full", rtol=1e-9, sample_dt=0.1),
 }
-VOLATILE = {"wall_seconds"}  # attributes that differ between two runs of the same plan
+# attributes that differ between two runs of the same plan: the wall time, and the git revision
+# (provenance: the binary and the module may have been linked at different commits of a tree)
+VOLATILE = {"wall_seconds", "git_revision"}
 
 
 def cli_args(options):

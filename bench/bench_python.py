@@ -1,0 +1,112 @@
+#!/usr/bin/python3
+"""The Python binding's cost against the same work in C++ (docs/python.md, bench/README.md).
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py [--rounds 15]
+
+1. model.inspect(q) per call from Python against inspectModel in a C++ loop (rnsim._rnsim's
+   _bench_inspect, the same process): the binding's overhead per call (goal <= 2 us).
+2. A one-segment plan, rnsim.plan from Python against the C++ caller's steps (option table,
+   validate, resolvedFor, runPlan: _bench_plan): the ratio (goal within 5 %).
+3. A batch of plans in a ThreadPoolExecutor of 2 against the serial loop, on cores 0 and 1
+   (goal >= 1.8x).
+Each round runs the Python and C++ measurements back to back (interleaved); medians over rounds
+are printed. Parts 1 and 2 run on core 1 only (sched_setaffinity), part 3 on cores 0 and 1.
+"""
+import argparse
+import os
+import statistics
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+import rnsim
+from rnsim import _rnsim
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("--rounds", type=int, default=15)
+parser.add_argument("--model", default=os.path.join(HERE, "..", "models", "paper_dual6dof.urdf"))
+args = parser.parse_args()
+
+model = rnsim.Model.from_urdf(args.model)
+n = len(model.joint_names)
+rng = np.random.default_rng(3)
+q = rng.uniform(-0.5, 0.5, n)
+q0 = np.zeros(n)
+qf = rng.uniform(-0.5, 0.5, n)
+PLAN = dict(tf=5, max_segments=1)
+med = statistics.median
+
+cores = sorted(os.sched_getaffinity(0))
+single = {1} if 1 in cores else {cores[0]}
+os.sched_setaffinity(0, single)
+
+# ---- 1. inspect ----
+K = 2000
+py_inspect, cpp_inspect = [], []
+model.inspect(q), _rnsim._bench_inspect(model, q, 100)  # warm up
+for _ in range(args.rounds):
+    t0 = time.perf_counter()
+    for _ in range(K):
+        model.inspect(q)
+    py_inspect.append((time.perf_counter() - t0) / K)
+    cpp_inspect.append(med(_rnsim._bench_inspect(model, q, K)))
+# the Python loop's own cost (a call of a trivial bound method), for reference
+t0 = time.perf_counter()
+for _ in range(K):
+    model.total_mass
+loop = (time.perf_counter() - t0) / K
+p_i, c_i = med(py_inspect), med(cpp_inspect)
+print(f"inspect (paper model, {n} joints): Python {p_i * 1e6:.2f} us, C++ {c_i * 1e6:.2f} us per call; "
+      f"overhead {(p_i - c_i) * 1e6:.2f} us (goal <= 2 us), ratio {p_i / c_i:.3f}; "
+      f"a bare property access {loop * 1e6:.2f} us")
+
+# ---- 2. one-segment plan ----
+R = 3
+py_plan, cpp_plan = [], []
+rnsim.plan(model, q0, qf, **PLAN), _rnsim._bench_plan(model, q0, qf, PLAN, 1)
+for _ in range(args.rounds):
+    t = []
+    for _ in range(R):
+        t0 = time.perf_counter()
+        rnsim.plan(model, q0, qf, **PLAN)
+        t.append(time.perf_counter() - t0)
+    py_plan.append(med(t))
+    cpp_plan.append(med(_rnsim._bench_plan(model, q0, qf, PLAN, R)))
+p_p, c_p = med(py_plan), med(cpp_plan)
+print(f"one-segment plan (tf 5, sample_dt 0.05): Python {p_p * 1e3:.3f} ms, C++ {c_p * 1e3:.3f} ms; "
+      f"ratio {p_p / c_p:.4f} (goal <= 1.05)")
+
+# ---- 3. thread pool on 2 cores, against the machine's own ceiling: the same plans on two C++
+# threads that never touch Python (_bench_plan, GIL released throughout) ----
+two = set(cores[:2])
+os.sched_setaffinity(0, two)
+goals = [rng.uniform(-0.5, 0.5, n) for _ in range(8)]
+run = lambda g: rnsim.plan(model, q0, g, **PLAN)
+cpp = lambda k: _rnsim._bench_plan(model, q0, goals[0], PLAN, k)
+serial_t, pool_t, busy, cpp1_t, cpp2_t = [], [], [], [], []
+with ThreadPoolExecutor(2) as pool:
+    list(pool.map(run, goals[:2]))
+    for _ in range(max(3, args.rounds // 2)):
+        t0 = time.perf_counter()
+        for g in goals:
+            run(g)
+        serial_t.append(time.perf_counter() - t0)
+        t0, c0 = time.perf_counter(), time.process_time()
+        list(pool.map(run, goals))
+        pool_t.append(time.perf_counter() - t0)
+        busy.append((time.process_time() - c0) / pool_t[-1])
+        t0 = time.perf_counter()
+        cpp(8)
+        cpp1_t.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        list(pool.map(cpp, [4, 4]))
+        cpp2_t.append(time.perf_counter() - t0)
+s_t, p_t = med(serial_t), med(pool_t)
+ceiling = med(cpp1_t) / med(cpp2_t)
+print(f"8 one-segment plans on cores {sorted(two)}: serial {s_t * 1e3:.1f} ms, ThreadPoolExecutor(2) "
+      f"{p_t * 1e3:.1f} ms; speed-up {s_t / p_t:.2f}x (goal >= 1.8x), cores busy {med(busy):.2f}; "
+      f"the same 8 plans on 2 C++ threads without Python: speed-up {ceiling:.2f}x (what the machine gives); "
+      f"Python's speed-up / C++'s {s_t / p_t / ceiling:.2f}")
+print(f"load average while measuring: {os.getloadavg()[0]:.2f} (other processes share the cores)")
