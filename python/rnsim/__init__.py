@@ -7,7 +7,7 @@
     p.summary, p.time, p.state, p.trajectory               # dict, numpy arrays, the file's /trajectory
     p.save("run.h5")                                       # the HDF5 file `rnsim plan` writes
     s = rnsim.simulate(p, kp=100, kd=20)                   # the options of `rnsim simulate`
-    rnsim.load("run.h5")                                   # a plan or simulation file back
+    rnsim.load("run.h5")                                   # a plan, simulation or sweep file back
 
 Bad input raises rnsim.InputError (also a ValueError), an integrator that gives up
 rnsim.NumericalError, both with the command line's one-line message. plan and simulate release
@@ -21,7 +21,7 @@ import warnings as _warnings
 from . import _rnsim
 from ._rnsim import Error, InputError, NumericalError, version, git_revision
 
-__all__ = ["Model", "Plan", "Simulation", "plan", "simulate", "load", "Error", "InputError",
+__all__ = ["Model", "Plan", "Simulation", "Sweep", "plan", "simulate", "load", "Error", "InputError",
            "NumericalError", "version", "git_revision"]
 __version__ = version
 
@@ -182,6 +182,33 @@ class Simulation(_Result):
         return f"<rnsim.Simulation {s.get('stop_reason')}: {len(self.time)} samples>"
 
 
+class Sweep:
+    """A sweep results file (`rnsim sweep`, docs/sweeps.md), read by rnsim.load."""
+
+    def __init__(self, path):
+        self.path = path
+        with _h5().File(path, "r") as f:
+            self.summary = _attrs(f.attrs)
+            self.cases = {}
+            for k, v in f["cases"].items():
+                a = v[()]
+                self.cases[k] = a.astype(str) if a.dtype.kind in "OS" else a
+            self.kept = sorted(int(k) for k in f["trajectories"]) if "trajectories" in f else []
+
+    def trajectory(self, case):
+        """Case `case`'s /trajectory datasets, by name (a sweep run with --keep-trajectories)."""
+        with _h5().File(self.path, "r") as f:
+            if "trajectories" not in f or str(case) not in f["trajectories"]:
+                raise InputError(f"{self.path}: case {case}: no trajectory kept (rnsim sweep --keep-trajectories)")
+            return {k: v[()] for k, v in f["trajectories"][str(case)]["trajectory"].items()}
+
+    def save(self, path, force=False):
+        _Result.save(_Result(None, self.path), path, force)
+
+    def __repr__(self):
+        return f"<rnsim.Sweep {self.path!r}: {len(self.cases.get('case', []))} cases>"
+
+
 def plan(model, q0, qf=None, **options):
     """Plans q0 -> qf on model with the options of `rnsim plan` (docs/cli.md), dashes written as
     underscores: plan(model, q0, qf, tf=10, max_segments=1, rns="combined"). Values: numbers, bool,
@@ -200,8 +227,9 @@ def simulate(plan, **options):
 
 
 def load(path):
-    """A plan or simulation file (written by rnsim or by save) as a Plan or Simulation. A plan file
-    is checked as `rnsim simulate` checks it (rnsim.InputError naming the file and dataset)."""
+    """A plan, simulation or sweep file (written by rnsim or by save) as a Plan, Simulation or
+    Sweep. A plan file is checked as `rnsim simulate` checks it (rnsim.InputError naming the file
+    and dataset)."""
     path = os.fspath(path)
     try:
         with _h5().File(path, "r") as f:
@@ -211,8 +239,10 @@ def load(path):
         raise InputError(f"{path}: cannot open the file: {e}") from None
     if isinstance(fmt, bytes):
         fmt = fmt.decode()
+    if fmt == "rnsim.sweep":
+        return Sweep(path)
     if fmt != "rnsim.trajectory":
-        raise InputError(f"{path}: not a plan or simulation file of rnsim (format {fmt!r})")
+        raise InputError(f"{path}: not a plan, simulation or sweep file of rnsim (format {fmt!r})")
     if is_simulation:
         return Simulation(None, path)
     return Plan(_rnsim._load_plan(path))

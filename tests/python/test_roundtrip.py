@@ -56,3 +56,22 @@ def test_simulation_round_trip(tmp_path, paper):
     assert_same_files(a, a, b, b)
     with pytest.raises(rnsim.InputError, match="Plan"):
         rnsim.simulate(t)
+
+
+def test_sweep_file_is_read_with_its_summary(tmp_path):
+    import json
+    from conftest import SOURCE, cli
+    out = tmp_path / "sweep.h5"
+    _, stdout, _ = cli("sweep", f"{SOURCE}/tests/cli/sweep_report_small.yaml", "--out", out, "--keep-trajectories",
+                       "--threads=1", check_status=(0,))
+    summary = json.loads(stdout)
+    w = rnsim.load(out)
+    assert isinstance(w, rnsim.Sweep)
+    assert len(w.cases["case"]) == summary["cases"] == len(w.kept)
+    assert int(np.sum(w.cases["goal_reached"])) == summary["goal_reached"]
+    reasons = {r: int(np.sum(w.cases["stop_reason"] == r)) for r in set(w.cases["stop_reason"])}
+    assert reasons == summary["stop_reasons"]
+    t = w.trajectory(w.kept[0])
+    assert t["time"][0] == 0.0 and t["joint_position"].shape[1] == 12
+    with pytest.raises(rnsim.InputError, match="no trajectory"):
+        w.trajectory(10**6)
