@@ -10,7 +10,9 @@
 3. A batch of plans in a ThreadPoolExecutor of 2 against the serial loop, on cores 0 and 1
    (goal >= 1.8x).
 Each round runs the Python and C++ measurements back to back (interleaved); medians over rounds
-are printed. Parts 1 and 2 run on core 1 only (sched_setaffinity), part 3 on cores 0 and 1.
+are printed. Parts 1 and 2 time the thread's CPU time (time.thread_time, CLOCK_THREAD_CPUTIME_ID
+in C++), so that time spent descheduled while other processes run does not count; part 3 is wall
+time. Parts 1 and 2 run on core 1 only (sched_setaffinity), part 3 on cores 0 and 1.
 """
 import argparse
 import os
@@ -25,7 +27,7 @@ from rnsim import _rnsim
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-parser.add_argument("--rounds", type=int, default=15)
+parser.add_argument("--rounds", type=int, default=15, help="rounds (inspect: 4x as many blocks)")
 parser.add_argument("--model", default=os.path.join(HERE, "..", "models", "paper_dual6dof.urdf"))
 args = parser.parse_args()
 
@@ -42,24 +44,27 @@ cores = sorted(os.sched_getaffinity(0))
 single = {1} if 1 in cores else {cores[0]}
 os.sched_setaffinity(0, single)
 
-# ---- 1. inspect ----
-K = 2000
+# ---- 1. inspect: blocks of K calls, each side timed as a whole block (mean per call), the
+# Python and C++ blocks alternating; the median over many short blocks drops the blocks another
+# process interrupted ----
+K = 200
 py_inspect, cpp_inspect = [], []
 model.inspect(q), _rnsim._bench_inspect(model, q, 100)  # warm up
-for _ in range(args.rounds):
-    t0 = time.perf_counter()
+for _ in range(args.rounds * 4):
+    t0 = time.thread_time()
     for _ in range(K):
         model.inspect(q)
-    py_inspect.append((time.perf_counter() - t0) / K)
-    cpp_inspect.append(med(_rnsim._bench_inspect(model, q, K)))
+    py_inspect.append((time.thread_time() - t0) / K)
+    cpp_inspect.append(_rnsim._bench_inspect(model, q, K))
 # the Python loop's own cost (a call of a trivial bound method), for reference
-t0 = time.perf_counter()
-for _ in range(K):
+t0 = time.thread_time()
+for _ in range(K * 10):
     model.total_mass
-loop = (time.perf_counter() - t0) / K
+loop = (time.thread_time() - t0) / (K * 10)
 p_i, c_i = med(py_inspect), med(cpp_inspect)
-print(f"inspect (paper model, {n} joints): Python {p_i * 1e6:.2f} us, C++ {c_i * 1e6:.2f} us per call; "
+print(f"inspect (paper model, {n} joints), CPU time: Python {p_i * 1e6:.2f} us, C++ {c_i * 1e6:.2f} us per call; "
       f"overhead {(p_i - c_i) * 1e6:.2f} us (goal <= 2 us), ratio {p_i / c_i:.3f}; "
+      f"per-block overheads: quartiles {np.percentile(np.subtract(py_inspect, cpp_inspect), [25, 75]) * 1e6} us; "
       f"a bare property access {loop * 1e6:.2f} us")
 
 # ---- 2. one-segment plan ----
@@ -69,13 +74,13 @@ rnsim.plan(model, q0, qf, **PLAN), _rnsim._bench_plan(model, q0, qf, PLAN, 1)
 for _ in range(args.rounds):
     t = []
     for _ in range(R):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         rnsim.plan(model, q0, qf, **PLAN)
-        t.append(time.perf_counter() - t0)
+        t.append(time.thread_time() - t0)
     py_plan.append(med(t))
     cpp_plan.append(med(_rnsim._bench_plan(model, q0, qf, PLAN, R)))
 p_p, c_p = med(py_plan), med(cpp_plan)
-print(f"one-segment plan (tf 5, sample_dt 0.05): Python {p_p * 1e3:.3f} ms, C++ {c_p * 1e3:.3f} ms; "
+print(f"one-segment plan (tf 5, sample_dt 0.05), CPU time: Python {p_p * 1e3:.3f} ms, C++ {c_p * 1e3:.3f} ms; "
       f"ratio {p_p / c_p:.4f} (goal <= 1.05)")
 
 # ---- 3. thread pool on 2 cores, against the machine's own ceiling: the same plans on two C++

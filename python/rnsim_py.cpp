@@ -7,6 +7,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -421,23 +423,28 @@ py::array timeView(const std::shared_ptr<Handle>& h, const std::vector<double>& 
 // ---- C++ timings for bench/bench_python.py, in the same process as the Python calls they are
 // compared with (the C++ side of each ratio); seconds per call of each of `reps` calls ----
 
-std::vector<double> benchInspect(const ModelPtr& model, const py::array_t<double, py::array::forcecast>& q, int reps) {
+// the calling thread's CPU time, s (time.thread_time() in Python): time the thread spent
+// descheduled, while other processes ran on its core, does not count
+double threadSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// inspect: `reps` calls timed as one block (no clock read between calls); returns the mean
+double benchInspect(const ModelPtr& model, const py::array_t<double, py::array::forcecast>& q, int reps) {
   const VecX qv = Eigen::Map<const VecX>(q.data(), q.size());
-  std::vector<double> t(static_cast<std::size_t>(reps));
   py::gil_scoped_release unlocked;
   double sink = 0.0;
-  for (double& ti : t) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const InspectData d = inspectModel(model->model, qv);
-    ti = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    sink += d.total_mass;
-  }
+  const double t0 = threadSeconds();
+  for (int i = 0; i < reps; ++i) sink += inspectModel(model->model, qv).total_mass;
+  const double t = threadSeconds() - t0;
   if (sink < 0) throw std::logic_error("unreachable");
-  return t;
+  return t / reps;
 }
 
 // what a C++ caller does for one plan: the options applied through the table, validated,
-// resolved, runPlan (samples kept)
+// resolved, runPlan (samples kept); the time of each of `reps` calls
 std::vector<double> benchPlan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options,
                               int reps) {
   py::dict all;
@@ -449,14 +456,16 @@ std::vector<double> benchPlan(const ModelPtr& model, const py::object& q0, const
   py::gil_scoped_release unlocked;
   long sink = 0;
   for (double& ti : t) {
-    const auto t0 = std::chrono::steady_clock::now();
-    PlanConfig cfg;
-    applyOptions(planOptions(), cfg, given);
-    cfg.validate(model->model);
-    cfg = cfg.resolvedFor(model->model);
-    const PlanResult r = runPlan(model->model, cfg);
-    ti = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    sink += r.samples;
+    const double t0 = threadSeconds();
+    {  // the result is destroyed inside the timed region, as the Python call's is
+      PlanConfig cfg;
+      applyOptions(planOptions(), cfg, given);
+      cfg.validate(model->model);
+      cfg = cfg.resolvedFor(model->model);
+      const PlanResult r = runPlan(model->model, cfg);
+      sink += r.samples;
+    }
+    ti = threadSeconds() - t0;
   }
   if (sink < 0) throw std::logic_error("unreachable");
   return t;
