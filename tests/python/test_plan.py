@@ -24,9 +24,10 @@ VOLATILE = {"wall_seconds", "git_revision"}
 def cli_args(options):
     out = []
     for k, v in options.items():
-        name = f"--{k.replace('_', '-')}"
+        name = "--arm" if k == "arms" else f"--{k.replace('_', '-')}"  # the one row with its own CLI name
         if isinstance(v, dict):  # repeated options (--ee-goal, --arm): one per item
-            out += [f"{name}={item}={listing(value)}" for item, value in v.items()]
+            text = lambda vs: ",".join(x if isinstance(x, str) else repr(float(x)) for x in vs)
+            out += [f"{name}={item}={text(value)}" for item, value in v.items()]
         else:
             out.append(f"{name}={v}")
     return out
@@ -67,15 +68,15 @@ def assert_same_files(a, a_out, b, b_out):
             assert va == vb or (isinstance(va, float) and np.isnan(va) and np.isnan(vb)), (k, va, vb)
 
 
-def plan_both(tmp_path, paper, qf, options, extra_cli=()):
+def plan_both(tmp_path, paper, qf, options, extra_cli=(), q0=Q0):
     """The same plan by the CLI and here; checks summary and file; returns the Python plan."""
     import json
     cli_out, py_out = str(tmp_path / "cli.h5"), str(tmp_path / "py.h5")
     qf_args = [f"--qf={listing(qf)}"] if qf is not None else []
-    status, stdout, _ = cli("plan", "--model", PAPER, f"--q0={listing(Q0)}", *qf_args,
+    status, stdout, _ = cli("plan", "--model", PAPER, f"--q0={listing(q0)}", *qf_args,
                             *cli_args(options), *extra_cli, "--out", cli_out)
     summary = json.loads(stdout)
-    p = rnsim.plan(paper, Q0, qf, **options)
+    p = rnsim.plan(paper, q0, qf, **options)
     s = p.summary
     assert sorted(s) == sorted(summary)
     assert s["out"] is None
@@ -102,6 +103,15 @@ def test_shooting_plan_to_cartesian_goals_equals_the_cli(tmp_path, paper):
     goal = {e["name"]: list(e["position"]) for e in paper.inspect(QF)["end_effectors"]}
     p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal))
     assert p.summary["method"] == "shooting" and "ee_goal_error" in p.summary
+
+
+def test_a_model_with_a_locked_joint_and_own_arms_equals_the_cli(tmp_path):
+    model = rnsim.Model.from_urdf(PAPER, locked={"arm_a_joint1": 0.2})
+    assert len(model.joint_names) == 11 and model.locked == {"arm_a_joint1": 0.2}
+    arms = {"a": ["arm_a_joint2..arm_a_joint6"], "b": ["arm_b_joint1..arm_b_joint6"]}
+    p = plan_both(tmp_path, model, np.delete(QF, 0), dict(tf=4, max_segments=2, arms=arms),
+                  extra_cli=["--lock=arm_a_joint1=0.2"], q0=np.delete(Q0, 0))
+    assert p.state.shape[1] == 7 + 11
 
 
 def test_simulate_equals_the_cli(tmp_path, paper):
