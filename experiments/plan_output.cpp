@@ -243,6 +243,17 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("method", std::string(toString(r.method)));
   if (r.method == PlanMethod::Shooting) writeShootingGroup(f, model, job, r.shooting);
   if (!c.ee_goals.empty()) f.setAttribute("ee_goal_error", r.ee_goal_error);
+  if (r.reaction.requested) {
+    // allow_reaction: whether the last segment is the least-reaction finish, and the rotations
+    const ReactionReport& a = r.reaction;
+    f.setAttribute("reaction_finish", a.applied);
+    f.setAttribute("reactionless_stop_reason", std::string(toString(a.reactionless_reason)));
+    f.setAttribute("reactionless_goal_error", a.reactionless_goal_error);
+    f.setAttribute("reaction_rotation", a.reaction_rotation);
+    f.setAttribute("direct_move_rotation", a.direct_move_rotation);
+    f.setAttribute("direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation);
+    f.setAttribute("direct_move_goal_reached", a.direct_move_goal_reached);
+  }
 
   writeModelGroup(f, model);
   // ---- config ----
@@ -260,7 +271,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
     const std::size_t S = r.segments.size();
     std::vector<double> ts(S), te(S), es(S), ee(S), nf(S), qs(S * N), qe(S * N), qg(S * N);
     std::vector<IntegratorStats> stats(S);
-    std::vector<std::string> ev(S);
+    std::vector<std::string> ev(S), modes(S);
     for (std::size_t s = 0; s < S; ++s) {
       const SegmentRecord& sg = r.segments[s];
       ts[s] = sg.t_start;
@@ -275,6 +286,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
       }
       stats[s] = sg.stats;
       ev[s] = toString(sg.end_event);
+      modes[s] = toString(sg.rns);
     }
     g.writeDataset("start_time", ts.data(), {S}, "s");
     g.writeDataset("end_time", te.data(), {S}, "s");
@@ -290,6 +302,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
     g.writeDataset("end_goal_error", ee.data(), {S}, error_units);
     g.writeDataset("end_null_space_fraction", nf.data(), {S}, "1");
     g.writeDataset("end_event", ev).setAttribute("units", "none");
+    g.writeDataset("rns_mode", modes).setAttribute("units", "none");
     writeSegmentStats(g, stats);
   }
   f.commit();

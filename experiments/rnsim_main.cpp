@@ -296,6 +296,10 @@ int runPlanCommand(const PlanArgs& a) {
     std::cerr << "warning: " << r.frozen_blocks
               << " RNS block(s) have an empty reaction null space (their coupling has full column "
                  "rank: no motion of their joints is reactionless): their joints stay still\n";
+  if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation)
+    std::cerr << "warning: the direct joint-space move (--rns none) would turn the base less ("
+              << r.reaction.direct_move_rotation << " rad) than this plan with its finish ("
+              << r.reaction.reaction_rotation << " rad): the reactionless part saved nothing on this goal\n";
   cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)
   // Cartesian goals: the joints' goal the file records is where the solve ended
   if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == model.njoints)
@@ -316,6 +320,19 @@ int runPlanCommand(const PlanArgs& a) {
   j["tf"] = r.tf;
   j["tf_auto"] = cfg.tf_auto;
   j["method"] = toString(r.method);
+  std::vector<std::string> modes;
+  for (const SegmentRecord& s : r.segments) modes.push_back(toString(s.rns));
+  j["segment_rns_modes"] = modes;
+  if (r.reaction.requested) {
+    const ReactionReport& a = r.reaction;
+    j["reaction"] = {{"finish", a.applied},
+                     {"reactionless_stop_reason", toString(a.reactionless_reason)},
+                     {"reactionless_goal_error", a.reactionless_goal_error},
+                     {"reaction_rotation", a.reaction_rotation},
+                     {"direct_move_rotation", a.direct_move_rotation},
+                     {"direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation},
+                     {"direct_move_goal_reached", a.direct_move_goal_reached}};
+  }
   if (r.method == PlanMethod::Shooting) {
     const ShootingReport& sh = r.shooting;
     j["shooting"] = {{"reason", toString(sh.reason)},
@@ -618,8 +635,8 @@ std::string optionsMarkdown() {
         "rnsim --version        (or rnsim version: the versions of rnsim, its git revision, SUNDIALS,\n"
         "                        HDF5, Eigen, tinyxml2 and yaml-cpp)\n"
         "```\n\n"
-        "Exit status: 0 success (plan: goal reached; simulate: the final joint angles within the plan's\n"
-        "goal_tol of its final angles); 3 finished without reaching the goal (file written, the JSON\n"
+        "Exit status: 0 success (plan: goal reached, also `reached_with_reaction` with --allow-reaction\n"
+        "true; simulate: the final joint angles within the plan's goal_tol of its final angles); 3 finished without reaching the goal (file written, the JSON\n"
         "summary on stdout says why); 2 bad input (one line on stderr naming the option or file and the\n"
         "problem, nothing written); 1 internal failure or the integrator giving up (one line on stderr).\n\n"
         "Lists are comma-separated; a value starting with a minus sign works in both spellings,\n"

@@ -401,6 +401,13 @@ PlanFile readPlanFile(const std::string& path) {
         p.coefficients = Eigen::Map<const MatX>(cf.data(), static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(cd[0]));
         if (!p.coefficients.allFinite()) r.bad("/shooting/coefficients", "values must be finite");
       }
+      // a least-reaction finish (allow_reaction): the last segment runs unprojected
+      if (f.hasAttribute("reaction_finish") && r.attributeInteger(f, "reaction_finish", "root attribute reaction_finish") != 0) {
+        if (r.hasDataset("/segments/rns_mode") && r.strings("/segments/rns_mode", S).back() != "none")
+          r.bad("/segments/rns_mode", "the last segment is the least-reaction finish (root attribute reaction_finish), "
+                                      "but its mode is '" + r.strings("/segments/rns_mode", S).back() + "', not 'none'");
+        p.finish_segment = static_cast<int>(S) - 1;
+      }
       for (std::size_t k = 0; k < S; ++k)
         if (p.segment_end[k] - p.segment_start[k] > p.tf * (1.0 + kTimeTol))
           r.bad("/segments/end_time", "segment " + std::to_string(k) + " lasts " +

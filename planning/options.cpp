@@ -486,6 +486,11 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   t.push_back(ee);
   t.push_back(number<C>("ee_tol", RNSIM_FIELD(ee_tol), above(0.0),
                         "Cartesian goal tolerance: distance, m, and orientation angle, rad, per end effector"));
+  t.push_back(boolean<C>("allow_reaction", RNSIM_FIELD(allow_reaction),
+                         "when the reactionless plan ends short of its joint goal (stalled, max_segments, "
+                         "out_of_reach, shooting_singular, max_iterations), finish with one unprojected "
+                         "segment along the straight line to qf (the base turns) and report that rotation "
+                         "beside the direct move's; the plan then ends reached_with_reaction, exit 0"));
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));

@@ -257,6 +257,9 @@ void PlanConfig::validate(const Model& m) const {
   if (method == PlanMethod::Shooting && integrator.method != Method::Adams && integrator.method != Method::BDF)
     throw InputError("integrator: method shooting integrates with CVODES: adams or bdf, not " +
                      toString(integrator.method));
+  if (allow_reaction && !ee_goals.empty())
+    throw InputError("allow_reaction: needs a joint goal (qf); with Cartesian goals (ee_goal) the joints' goal "
+                     "is not known, so there is nothing to complete");
   if (!ee_goals.empty()) {
     if (method != PlanMethod::Shooting)
       throw InputError("ee_goal: Cartesian goals need method shooting (--method shooting)");
@@ -384,9 +387,18 @@ class DiscardSamples : public PlanSampleSink {
 // are then missed by about (pi / 2000)^2 / 2 ~ 1e-6 relative, well inside tf_margin
 constexpr double kAutoReferenceSamples = 2000.0;
 
-// modes: the shooting's drive (one segment, ReactionlessOde::setSegmentModes); nullptr: RNS
+// modes: the shooting's drive (one segment, ReactionlessOde::setSegmentModes); nullptr: RNS.
+// t0: the time the run starts at (grid samples at t0 + k sample_dt); reference: the base pose the
+// attitude and displacement maxima are measured from (nullptr: cfg.base, where the run starts);
+// skip_first: the first sample is not produced (it repeats the last one of the run this continues)
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes);
+                        const MatX* modes, double t0 = 0.0, const BasePose* reference = nullptr,
+                        bool skip_first = false);
+
+// allow_reaction: the direct move's comparison and, when r ended short of its joint goal, the
+// final unprojected segment appended to r (its samples to the sink or into r)
+void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                        PlanResult& r);
 
 // runPlan after validation, cfg resolved: a reference run first with tf auto
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
@@ -402,8 +414,10 @@ PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* 
     throw std::logic_error("runPlan: PlanOutputs::SummaryOnly produces no samples for a sink");
   given.validate(model);
   const PlanConfig cfg = given.resolvedFor(model);
-  if (cfg.method == PlanMethod::Shooting) return runShootingPlan(model, cfg, sink, outputs);
-  return runPlanTimed(model, cfg, sink, outputs, nullptr);
+  PlanResult r = cfg.method == PlanMethod::Shooting ? runShootingPlan(model, cfg, sink, outputs)
+                                                     : runPlanTimed(model, cfg, sink, outputs, nullptr);
+  if (cfg.allow_reaction) finishWithReaction(model, cfg, sink, outputs, r);
+  return r;
 }
 
 namespace {
@@ -503,7 +517,7 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
 }
 
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes) {
+                        const MatX* modes, double t0, const BasePose* reference, bool skip_first) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
   const ReactionlessOptions ro = cfg.reactionlessOptions(model);
@@ -513,13 +527,18 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
   VecX y(ode.size());
   y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), n);
-  const Vec3 r_start = cfg.base.position;
-  const Vec4 q_start = cfg.base.quaternion;
+  const Vec3 r_start = reference ? reference->position : cfg.base.position;
+  const Vec4 q_start = reference ? reference->quaternion : cfg.base.quaternion;
 
   PlanResult res;
   ReactionlessSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
   const bool summary_only = outputs == PlanOutputs::SummaryOnly;
+  bool skip = skip_first;
   auto record = [&](double t, int event) {
+    if (skip) {
+      skip = false;
+      return;
+    }
     ++res.samples;
     if (summary_only) {
       ode.evaluateRates(t, y.data(), s);  // what the summary's base maxima need, nothing kept
@@ -565,12 +584,12 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     else
       ode.setSegment(t_start, cfg.tf, y.tail(n), goal);
   };
-  startSegment(0.0);
+  startSegment(t0);
   {
     double g[ReactionlessOde::kNumRoots];
-    ode.roots(0.0, y.data(), g);
+    ode.roots(t0, y.data(), g);
     VecX yd(ode.size());
-    const RnsReport rep = ode.rates(0.5 * cfg.tf, y.data(), yd.data());
+    const RnsReport rep = ode.rates(t0 + 0.5 * cfg.tf, y.data(), yd.data());
     res.frozen_blocks = rep.frozen_blocks;
     int event = 0;
     if (g[ReactionlessOde::GoalReached] <= 0.0) {
@@ -582,7 +601,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
       res.stop_reason = StopReason::Singular;
       event = 1 + ReactionlessOde::Singular;
     }
-    record(0.0, event);
+    record(t0, event);
   }
 
   // roots are checked once per step, not also at each grid time: the steps, the events and their
@@ -592,8 +611,8 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   stepping.roots_at_outputs = false;
   std::unique_ptr<Integrator> integ;
   if (res.stop_reason == StopReason::None) integ = makeIntegrator(problem, stepping);
-  double t = 0.0;
-  long grid = 1;  // next grid sample index: t = grid * sample_dt
+  double t = t0;
+  long grid = 1;  // next grid sample index: t = t0 + grid * sample_dt
   IntegratorStats before;
   for (int k = 0; k < cfg.max_segments && res.stop_reason == StopReason::None; ++k) {
     SegmentRecord seg;
@@ -605,7 +624,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     integ->setHorizon(t + cfg.tf);  // the first step sized for the segment, not the first sample
     StopReason event = StopReason::None;
     while (event == StopReason::None) {
-      const double tgrid = grid * cfg.sample_dt;
+      const double tgrid = t0 + grid * cfg.sample_dt;
       double tr = t;
       const AdvanceStatus st = integ->advance(tgrid, y.data(), &tr);
       t = tr;
@@ -641,6 +660,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     seg.error_end = maxAbsError(y.tail(n), goal);
     seg.null_fraction = nullFraction();
     seg.end_event = event;
+    seg.rns = cfg.rns;
     res.segments.push_back(seg);
     if (event != StopReason::SegmentEnd) {
       res.stop_reason = event;
@@ -658,6 +678,8 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   res.goal_error_norm = (y.tail(n) - goal).norm();
   res.null_fraction = nullFraction();
   res.final_base_displacement = (y.head<3>() - r_start).norm();
+  res.final_base.position = y.head<3>();
+  res.final_base.quaternion = y.segment<4>(3);
   res.shortest_tf_within_limits =
       cfg.tf * std::max(res.max_velocity_ratio, std::sqrt(res.max_effort_ratio));
   if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
@@ -668,6 +690,99 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
+}
+
+// the reasons a reactionless plan ends short of its goal that the least-reaction finish completes:
+// those that end it at rest (a segment run to its end). Not the events that stop a path mid-motion
+// (singular, joint_limit: the joints still move, and a finish from rest would jump their rates),
+// nor a run that moved nothing (empty_null_space), nor bad input or a failed integration
+// (exceptions: no result)
+bool finishable(StopReason reason) {
+  switch (reason) {
+    case StopReason::Stalled:
+    case StopReason::MaxSegments:
+    case StopReason::OutOfReach:
+    case StopReason::ShootingSingular:
+    case StopReason::MaxIterations: return true;
+    default: return false;
+  }
+}
+
+// one unprojected segment (RnsMode::None: theta' = zeta', the quartic profile along the straight
+// line to qf) from `from` with the base at `base`, its maxima measured from the plan's start
+PlanConfig unprojectedMove(const PlanConfig& cfg, double tf, const VecX& from, const BasePose& base) {
+  PlanConfig c = cfg;
+  c.goal_tol = cfg.goalTolerance();  // the plan's (method rns would default to 1e-6)
+  c.method = PlanMethod::Rns;
+  c.rns = RnsMode::None;
+  c.max_segments = 1;
+  c.tf_auto = false;
+  c.tf = tf;
+  c.limit_gain = 0.0;  // unprojected, the limit term would bend the line off its goal
+  c.allow_reaction = false;
+  // as tight as the plan's own integration (the shooting's: shootingIntegratorOptions)
+  if (cfg.method == PlanMethod::Shooting) c.integrator = shootingIntegratorOptions(cfg.integrator);
+  c.q0.assign(from.data(), from.data() + from.size());
+  c.base = base;
+  return c;
+}
+
+double maxOrNan(double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::max(a, b); }
+
+void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                        PlanResult& r) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const int n = model.njoints;
+  ReactionReport& rep = r.reaction;
+  rep.requested = true;
+  rep.reactionless_reason = r.stop_reason;
+  rep.reactionless_goal_error = r.goal_error;
+  // the direct move from the start, for comparison: summary only, nothing kept
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
+  const PlanResult direct =
+      runPlanFixed(model, unprojectedMove(cfg, r.tf, q0, cfg.base), nullptr, PlanOutputs::SummaryOnly, nullptr);
+  rep.direct_move_rotation = ReactionlessOde::attitudeDeviation(direct.final_base.quaternion, cfg.base.quaternion);
+  rep.direct_move_max_attitude_deviation = direct.max_attitude_deviation;
+  rep.direct_move_goal_reached = direct.goal_reached;
+  rep.direct_move_rhs_evaluations = direct.rhs_evaluations;
+  r.rhs_evaluations += direct.rhs_evaluations;
+  if (!r.goal_reached && cfg.ee_goals.empty() && finishable(r.stop_reason) && !r.segments.empty()) {
+    const SegmentRecord& last = r.segments.back();
+    PlanResult f = runPlanFixed(model, unprojectedMove(cfg, r.tf, last.q_end, r.final_base), sink, outputs, nullptr,
+                                last.t_end, &cfg.base, /*skip_first=*/true);
+    rep.applied = true;
+    r.samples += f.samples;
+    if (sink == nullptr && outputs == PlanOutputs::Samples) {
+      r.time.insert(r.time.end(), f.time.begin(), f.time.end());
+      r.state.insert(r.state.end(), f.state.begin(), f.state.end());
+      r.sample.insert(r.sample.end(), f.sample.begin(), f.sample.end());
+      r.sample_event.insert(r.sample_event.end(), f.sample_event.begin(), f.sample_event.end());
+    }
+    r.segments.insert(r.segments.end(), f.segments.begin(), f.segments.end());
+    r.goal_reached = f.goal_reached;
+    // not reached (a fixed-step integration missing the tolerance): the reactionless reason stays
+    if (f.goal_reached) r.stop_reason = StopReason::ReachedWithReaction;
+    r.goal_error = f.goal_error;
+    r.goal_error_norm = f.goal_error_norm;
+    r.null_fraction = f.null_fraction;
+    r.final_base = f.final_base;
+    r.final_base_displacement = f.final_base_displacement;
+    r.max_attitude_deviation = std::max(r.max_attitude_deviation, f.max_attitude_deviation);
+    r.max_base_displacement = std::max(r.max_base_displacement, f.max_base_displacement);
+    r.max_angular_momentum = std::max(r.max_angular_momentum, f.max_angular_momentum);
+    r.max_linear_momentum = std::max(r.max_linear_momentum, f.max_linear_momentum);
+    r.max_quaternion_norm_error = std::max(r.max_quaternion_norm_error, f.max_quaternion_norm_error);
+    r.min_sigma_ratio = std::isnan(r.min_sigma_ratio) || std::isnan(f.min_sigma_ratio)
+                            ? r.min_sigma_ratio + f.min_sigma_ratio
+                            : std::min(r.min_sigma_ratio, f.min_sigma_ratio);
+    r.max_velocity_ratio = std::max(r.max_velocity_ratio, f.max_velocity_ratio);
+    r.max_effort_ratio = maxOrNan(r.max_effort_ratio, f.max_effort_ratio);
+    r.shortest_tf_within_limits = maxOrNan(r.shortest_tf_within_limits, f.shortest_tf_within_limits);
+    r.rhs_evaluations += f.rhs_evaluations;
+    r.stats += f.stats;
+  }
+  rep.reaction_rotation = ReactionlessOde::attitudeDeviation(r.final_base.quaternion, cfg.base.quaternion);
+  r.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 }
 
 }  // namespace

@@ -66,6 +66,12 @@ struct PlanConfig {
   /// instead of qf (qf may then be left empty: the joints end where the solve puts them)
   std::vector<EndEffectorGoal> ee_goals;
   double ee_tol = 1e-6;  ///< m for positions, rad for orientations
+  /// When the reactionless plan ends short of its joint goal (stalled, max_segments, out_of_reach,
+  /// shooting_singular, max_iterations), append one unprojected segment (RnsMode::None, the
+  /// quartic profile along the straight line from where it stopped to qf) that completes the
+  /// motion, turning the base as little as a path near that point can (docs/shooting.md); and
+  /// compare with the direct move from q0 (ReactionReport). Joint goals only (not ee_goals).
+  bool allow_reaction = false;
   /// start and goal joint positions: one per joint (N), or one per independent joint when the
   /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
   std::vector<double> q0, qf;
@@ -124,6 +130,8 @@ struct SegmentRecord {
   double error_start = 0.0, error_end = 0.0;  ///< max-abs goal error
   double null_fraction = 0.0;                 ///< |P(q_end) e| / |e|: 0 when e is in the row space
   StopReason end_event = StopReason::SegmentEnd;  ///< SegmentEnd, GoalReached, Singular, JointLimit
+  /// the projection the segment ran with: the plan's, RnsMode::None for the least-reaction finish
+  RnsMode rns = RnsMode::PerArm;
   IntegratorStats stats;
 };
 
@@ -161,6 +169,26 @@ struct ShootingReport {
   double jacobian_sigma_ratio = 0.0;
 };
 
+/// What allow_reaction did (PlanConfig::allow_reaction): the rotations of the combined plan
+/// and of the direct joint-space move from q0 to qf, both integrated by the same free-floating
+/// ODE (zero momentum: w0 = -Ht_b^-1 Ht_bm theta'), rad.
+struct ReactionReport {
+  bool requested = false;  ///< allow_reaction was on (the other members are then computed)
+  bool applied = false;    ///< the reactionless plan ended short and the final segment ran
+  /// why the reactionless part ended (its stop reason before the finish)
+  StopReason reactionless_reason = StopReason::None;
+  double reactionless_goal_error = 0.0;  ///< max-abs goal error the reactionless part left, rad
+  /// rotation angle of the plan's end attitude against its start attitude (with the finish: what
+  /// it turned the base by; without: the reactionless plan's, at rounding level)
+  double reaction_rotation = 0.0;
+  /// the direct move (RnsMode::None, one segment, q0 to qf): its end attitude against the start,
+  /// and its largest attitude deviation on the way
+  double direct_move_rotation = 0.0;
+  double direct_move_max_attitude_deviation = 0.0;
+  bool direct_move_goal_reached = false;
+  long direct_move_rhs_evaluations = 0;  ///< also counted in PlanResult::rhs_evaluations
+};
+
 /// The sampled trajectory (unless streamed to a PlanSampleSink) and summary of a run.
 struct PlanResult {
   PlanMethod method = PlanMethod::Rns;
@@ -181,6 +209,8 @@ struct PlanResult {
   double goal_error_norm = 0.0;          ///< 2-norm at the end, rad
   double null_fraction = 0.0;            ///< |P e| / |e| at the end
   double max_attitude_deviation = 0.0;   ///< rad, from the state (quaternion)
+  BasePose final_base;                   ///< the base pose at the last sample (world)
+  ReactionReport reaction;               ///< allow_reaction only
   double max_base_displacement = 0.0;    ///< m
   double final_base_displacement = 0.0;  ///< m
   double max_angular_momentum = 0.0;     ///< kg m^2/s

@@ -136,14 +136,43 @@ class SimulationDae : public DaeProblem {
 }  // namespace
 
 namespace {
-// the plan's law from t_start: the shooting's drive, or RNS's toward the goal from theta
-void startPlannedSegment(PlannerReference& planned, const PlannedMotion& plan, double t_start,
-                         const Eigen::Ref<const VecX>& theta) {
-  if (plan.coefficients.size() > 0)
-    planned.setSegmentModes(t_start, plan.tf, plan.coefficients, plan.goal);
-  else
-    planned.setSegment(t_start, plan.tf, theta, plan.goal);
+
+// the unprojected law of a least-reaction finish: theta' = zeta', no limit term
+ReactionlessOptions finishLaw(ReactionlessOptions law) {
+  law.rns.mode = RnsMode::None;
+  law.limit_gain = 0.0;
+  return law;
 }
+
+// the plan's law segment by segment: the reactionless one (the shooting's drive, or RNS's
+// toward the goal from theta), and the unprojected one for a least-reaction finish
+class SegmentLawReference : public JointReference {
+ public:
+  SegmentLawReference(const Model& model, const ReactionlessOptions& law)
+      : planned_(model, law), finish_(model, finishLaw(law)), active_(&planned_) {}
+  int numStates() const override { return planned_.numStates(); }
+  void evaluate(double t, const double* x, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) override {
+    active_->evaluate(t, x, q, qd, qdd);
+  }
+  /// Starts segment k of plan at t_start from the reference's joint angles theta.
+  void start(const PlannedMotion& plan, std::size_t k, double t_start, const Eigen::Ref<const VecX>& theta) {
+    if (plan.finish_segment >= 0 && k == static_cast<std::size_t>(plan.finish_segment)) {
+      active_ = &finish_;
+      finish_.setSegment(t_start, plan.tf, theta, plan.goal);
+      return;
+    }
+    active_ = &planned_;
+    if (plan.coefficients.size() > 0)
+      planned_.setSegmentModes(t_start, plan.tf, plan.coefficients, plan.goal);
+    else
+      planned_.setSegment(t_start, plan.tf, theta, plan.goal);
+  }
+
+ private:
+  PlannerReference planned_, finish_;
+  PlannerReference* active_;
+};
+
 }  // namespace
 
 PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, const std::string& source) {
@@ -176,6 +205,7 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   p.tf = r.tf;
   p.goal = Eigen::Map<const VecX>(config.qf.data(), static_cast<Eigen::Index>(config.qf.size()));
   if (r.method == PlanMethod::Shooting) p.coefficients = r.shooting.coefficients;
+  if (r.reaction.applied) p.finish_segment = static_cast<int>(r.segments.size()) - 1;
   for (const SegmentRecord& s : r.segments) {
     p.segment_start.push_back(s.t_start);
     p.segment_end.push_back(s.t_end);
@@ -225,7 +255,8 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   const bool ode_reference = cfg.reference == ReferenceKind::PlanOde;
   if (ode_reference && plan.has_planner &&
       (plan.goal.size() != n || plan.segment_start.empty() ||
-       plan.segment_start.size() != plan.segment_end.size() || !(plan.tf > 0.0)))
+       plan.segment_start.size() != plan.segment_end.size() || !(plan.tf > 0.0) ||
+       plan.finish_segment >= static_cast<int>(plan.segment_start.size())))
     throw InputError(plan.source + ": the planner set-up is inconsistent (goal size, segment times, tf)");
   if (ode_reference && !plan.has_planner)
     throw InputError(plan.source + ": no planner set-up (/config rns, coupling, tf, qf and /segments) "
@@ -241,7 +272,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
     arms.arms = plan.arms;
     law.rns.blocks = arms.reactionlessOptions(model).rns.blocks;
   }
-  PlannerReference planned(model, law);
+  SegmentLawReference planned(model, law);
   JointReference& ref = ode_reference ? static_cast<JointReference&>(planned) : sampled;
   TrackingOptions to;
   to.kp = cfg.kp;
@@ -297,7 +328,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   if (ode_reference) {
     seg_start = plan.segment_start;
     seg_end = plan.segment_end;
-    startPlannedSegment(planned, plan, seg_start[0], y.tail(n));
+    planned.start(plan, 0, seg_start[0], y.tail(n));
   }
   ode.setMomentumReference(y.data());
   record(t);
@@ -305,7 +336,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
       use_dae ? makeIntegrator(dae, cfg.integrator) : makeIntegrator(problem, cfg.integrator);
   std::size_t i = 1;
   for (std::size_t k = 0; k < seg_start.size(); ++k) {
-    if (k > 0) startPlannedSegment(planned, plan, seg_start[k], y.tail(n));
+    if (k > 0 && ode_reference) planned.start(plan, k, seg_start[k], y.tail(n));
     integ->reset(t, y.data());
     integ->setStopTime(seg_end[k]);
     for (; i < plan.time.size() && plan.time[i] <= seg_end[k] + 1e-12 * std::max(1.0, seg_end[k]); ++i) {

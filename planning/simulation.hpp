@@ -85,6 +85,10 @@ struct PlannedMotion {
   /// RNS law's constant drive toward goal
   MatX coefficients;
   std::vector<double> segment_start, segment_end;
+  /// the plan's least-reaction finish (PlanConfig::allow_reaction): the index of its segment,
+  /// which runs unprojected (RnsMode::None, no limit term) with the constant drive toward goal;
+  /// -1: none, every segment runs the plan's law
+  int finish_segment = -1;
 };
 
 /// The motion of a plan run in process, as simulate reads it from the run's plan file (the same

@@ -16,6 +16,7 @@ const char* toString(StopReason r) {
     case StopReason::ShootingSingular: return "shooting_singular";
     case StopReason::MaxIterations: return "max_iterations";
     case StopReason::OutOfReach: return "out_of_reach";
+    case StopReason::ReachedWithReaction: return "reached_with_reaction";
   }
   return "?";
 }

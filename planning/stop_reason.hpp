@@ -18,6 +18,9 @@ enum class StopReason {
   ShootingSingular,  ///< "shooting_singular": the shooting Jacobian lost rank short of the goal
   MaxIterations,   ///< "max_iterations": the shooting ran its iterations short of the goal
   OutOfReach,      ///< "out_of_reach": a Cartesian goal reactionless motion does not reach (rank of J P)
+  /// "reached_with_reaction": the reactionless plan ended short of the goal and, with
+  /// allow_reaction, a final unprojected segment completed it (the goal is reached; the base turned)
+  ReachedWithReaction,
 };
 const char* toString(StopReason reason);
 

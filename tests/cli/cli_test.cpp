@@ -197,6 +197,51 @@ TEST(CliPlan, ShootingReportsItsSolveAndSimulateFollowsItsDrive) {
   EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
 }
 
+// --allow-reaction: a shooting plan short of its goal is finished by an unprojected segment (exit
+// 0, reached_with_reaction), its rotation reported beside the direct move's in the summary and the
+// file, per-segment modes in both; simulate follows the finish (the base turns as the plan's)
+TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
+  const std::string out = tmpDir() + "/reaction.h5", sim = tmpDir() + "/reaction_sim.h5";
+  const CmdResult r = run(planArgs(out, "--method shooting --modes 1 --max-iterations 2 --allow-reaction true"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["goal_reached"].get<bool>());
+  EXPECT_EQ(j["stop_reason"], "reached_with_reaction");
+  EXPECT_LE(j["goal_error"].get<double>(), 1e-8);
+  EXPECT_TRUE(j["reaction"]["finish"].get<bool>());
+  EXPECT_EQ(j["reaction"]["reactionless_stop_reason"], j["shooting"]["reason"]);
+  EXPECT_EQ(j["segment_rns_modes"], nlohmann::json::array({"per-arm", "none"}));
+  const double turned = j["reaction"]["reaction_rotation"].get<double>();
+  const double direct = j["reaction"]["direct_move_rotation"].get<double>();
+  EXPECT_GT(turned, 0.0);
+  EXPECT_LT(turned, direct);
+  h5::File f = h5::File::openReadOnly(out);
+  EXPECT_EQ(f.readAttributeString("stop_reason"), "reached_with_reaction");
+  EXPECT_TRUE(f.readAttributeBool("reaction_finish"));
+  EXPECT_EQ(f.readAttributeDouble("reaction_rotation"), turned);
+  EXPECT_EQ(f.readAttributeDouble("direct_move_rotation"), direct);
+  EXPECT_TRUE(f.openGroup("config").readAttributeBool("allow_reaction"));
+  EXPECT_EQ(f.readStrings("segments/rns_mode"), (std::vector<std::string>{"per-arm", "none"}));
+  const double planned_max = f.readAttributeDouble("max_attitude_deviation");
+  const CmdResult s = run("simulate --plan " + out + " --out " + sim);
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
+  EXPECT_NEAR(js["max_attitude_deviation"].get<double>(), planned_max, 1e-6 * planned_max);
+  // without the option the same plan ends short (exit 3) and reports no reaction
+  const std::string plain = tmpDir() + "/reaction_off.h5";
+  const CmdResult p = run(planArgs(plain, "--method shooting --modes 1 --max-iterations 2"));
+  EXPECT_EQ(p.status, 3) << p.err;
+  EXPECT_FALSE(nlohmann::json::parse(p.out).contains("reaction"));
+  EXPECT_FALSE(h5::File::openReadOnly(plain).hasAttribute("reaction_finish"));
+  // Cartesian goals have no joint goal to complete: refused, nothing written
+  const std::string ee = tmpDir() + "/reaction_ee.h5";
+  expectRejected("plan --model " + kModel + " --q0 " + kQ0 +
+                     " --method shooting --ee-goal arm_a_ee=0.70,1.30,-0.0176 --allow-reaction true --out " + ee,
+                 "allow_reaction");
+  EXPECT_FALSE(exists(ee));
+}
+
 // a converged shooting plan (goal_tol 1e-8) simulated with the default options: rtol auto is
 // then 1e-12, tight enough for the torque-level run to end within 1e-8 of the plan's end (exit 0);
 // an RNS plan (goal_tol 1e-6) keeps 1e-10. Files record the rtol used
@@ -688,7 +733,10 @@ TEST(CliPlan, SameInputGivesBitIdenticalDatasets) {
   for (const char* group : {"trajectory", "segments"}) {
     h5::Group ga = fa.openGroup(group), gb = fb.openGroup(group);
     for (const std::string& name : ga.childNames()) {
-      if (name == "end_event") continue;  // strings
+      if (name == "end_event" || name == "rns_mode") {  // strings
+        EXPECT_EQ(ga.readStrings(name), gb.readStrings(name)) << name;
+        continue;
+      }
       const std::vector<double> va = ga.readDoubles(name), vb = gb.readDoubles(name);
       ASSERT_EQ(va.size(), vb.size()) << name;
       EXPECT_EQ(std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)), 0) << name;

@@ -1,0 +1,53 @@
+#!/usr/bin/python3
+"""The least-reaction finish (`--allow-reaction true`) over a goal suite of experiments/suites/:
+per goal, one `rnsim plan` with the option; the ratios of the finished plan's end rotation and
+largest attitude deviation to the direct move's (both from the plan's JSON summary).
+
+    scripts/allow_reaction_suites.py experiments/suites/paper_reachable.yaml [rnsim plan options]
+
+A suite whose goals are drawn (`qf: {uniform: ...}`) gets its own 100 draws, uniform within
+half_width of q0 (numpy seed 13), not the sweep's. Run from the repository root after building.
+"""
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+import numpy as np
+import yaml
+
+
+def main():
+    path = sys.argv[1]
+    suite = yaml.safe_load(open(path))
+    base = suite["base"]
+    model = os.path.join(os.path.dirname(path), base["model"])
+    goals = suite["vary"]["qf"]
+    if isinstance(goals, dict):
+        rng = np.random.default_rng(13)
+        w = goals["uniform"]["half_width"]
+        goals = [list(np.array(base["q0"]) + rng.uniform(-w, w, len(base["q0"]))) for _ in range(100)]
+    text = lambda q: ",".join(repr(float(x)) for x in q)
+    end, peak, reasons = [], [], {}
+    for qf in goals:
+        run = subprocess.run(["build/rnsim", "plan", "--model", model, "--q0=" + text(base["q0"]), "--qf=" + text(qf),
+                              "--tf", str(base["tf"]), "--allow-reaction", "true", "--out", "/tmp/allow_reaction.h5",
+                              "--force"] + sys.argv[2:], capture_output=True, text=True)
+        if run.returncode == 2:
+            continue  # a drawn goal outside the joint limits
+        j = json.loads(run.stdout)
+        reasons[j["stop_reason"]] = reasons.get(j["stop_reason"], 0) + 1
+        r = j["reaction"]
+        if r["finish"]:
+            end.append(r["reaction_rotation"] / r["direct_move_rotation"])
+            peak.append(j["max_attitude_deviation"] / r["direct_move_max_attitude_deviation"])
+    pct = lambda v, p: sorted(v)[min(len(v) - 1, int(p * len(v)))]
+    print(f"{path}: stop reasons {reasons}; finished {len(end)}")
+    for name, v in (("end rotation", end), ("max attitude deviation", peak)):
+        print(f"  {name}, finish / direct move: median {statistics.median(v):.3g}, "
+              f"95th percentile {pct(v, 0.95):.3g}, max {max(v):.3g}")
+
+
+if __name__ == "__main__":
+    main()

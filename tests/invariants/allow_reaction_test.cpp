@@ -1,0 +1,277 @@
+// The least-reaction finish (PlanConfig::allow_reaction): a reactionless plan that ends short of
+// its joint goal gets one unprojected segment to the goal. Checked: the goal is reached; the base
+// rotation the plan reports is the one an independent replay of its joint path integrates
+// (momentum summed over bodies, the base quaternion integrated along the samples); momentum stays
+// zero at every sample (summed over bodies); the reactionless part is the plan without the option
+// bit for bit; the reported direct move is the plan `--rns none` gives; the torque-level
+// simulation follows the finish with its own law.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "engine/error.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/momentum.hpp"
+#include "planning/shooting.hpp"
+#include "planning/simulation.hpp"
+#include "tests/support/fixture.hpp"
+#include "tests/support/plan_replay.hpp"
+#include "tests/support/problems.hpp"
+
+namespace rnsim {
+namespace {
+
+const std::vector<double> kStart = {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4};
+// the arbitrary goal of shooting_test and the README's table: Extended RNS stalls 0.78 rad short
+const std::vector<double> kGoal = {0.4, -0.3, 1.2, -0.6, 0.5, 1.0, -0.3, 0.8, -0.2, 0.7, 0.4, -0.6};
+
+PlanConfig rnsConfig() {
+  PlanConfig c;
+  c.q0 = kStart;
+  c.qf = kGoal;
+  c.tf = 5.0;
+  return c;
+}
+
+PlanConfig shootingConfig() {
+  PlanConfig c = rnsConfig();
+  c.method = PlanMethod::Shooting;
+  c.modes = 0;
+  c.max_iterations = 3;  // short of the goal: max_iterations (or shooting_singular)
+  return c;
+}
+
+double maxAbs(const VecX& v) { return v.cwiseAbs().maxCoeff(); }
+
+// largest |P| and |L| (about the CoM) over the samples, summed over bodies from each sample's
+// base pose, base twist and joint rates
+std::pair<double, double> maxMomentumBySum(const Model& model, const PlanResult& r) {
+  Workspace ws(model);
+  double P_max = 0.0, L_max = 0.0;
+  const int n = model.njoints;
+  for (std::size_t i = 0; i < r.time.size(); ++i) {
+    BasePose base{r.state[i].head<3>(), r.state[i].segment<4>(3).normalized()};
+    forwardKinematics(model, ws, base, r.state[i].tail(n));
+    computeCoupling(model, ws);
+    Vec6 twist;
+    twist << r.sample[i].base_linear_velocity, r.sample[i].base_angular_velocity;
+    computeBodyVelocities(model, ws, twist, r.sample[i].joint_velocity);
+    Vec3 P, L;
+    test::momentumBySum(model, ws, ws.r0 + ws.g, P, L);
+    P_max = std::max(P_max, P.norm());
+    L_max = std::max(L_max, L.norm());
+  }
+  return {P_max, L_max};
+}
+
+// everything a finished plan must satisfy, whatever the method
+void checkFinishedPlan(const Model& model, const PlanConfig& cfg, const PlanResult& r, const PlanResult& plain) {
+  const int n = model.njoints;
+  const VecX qf = Eigen::Map<const VecX>(cfg.qf.data(), n);
+  // the reactionless plan alone ended short, for a reason the finish completes
+  ASSERT_FALSE(plain.goal_reached);
+  EXPECT_TRUE(r.reaction.requested);
+  EXPECT_TRUE(r.reaction.applied);
+  EXPECT_EQ(r.reaction.reactionless_reason, plain.stop_reason) << toString(plain.stop_reason);
+  EXPECT_EQ(r.reaction.reactionless_goal_error, plain.goal_error);
+  EXPECT_GT(plain.goal_error, 10.0 * cfg.goalTolerance());
+  // the goal is reached, by the last sample's joints
+  EXPECT_EQ(r.stop_reason, StopReason::ReachedWithReaction) << toString(r.stop_reason);
+  EXPECT_TRUE(r.goal_reached);
+  EXPECT_LE(maxAbs(r.state.back().tail(n) - qf), cfg.goalTolerance());
+  EXPECT_EQ(r.goal_error, maxAbs(r.state.back().tail(n) - qf));
+  // one segment more than the reactionless plan, unprojected, continuing where it stopped
+  ASSERT_EQ(r.segments.size(), plain.segments.size() + 1);
+  for (std::size_t k = 0; k < plain.segments.size(); ++k) EXPECT_EQ(r.segments[k].rns, cfg.rns);
+  const SegmentRecord& fin = r.segments.back();
+  EXPECT_EQ(fin.rns, RnsMode::None);
+  EXPECT_EQ(fin.q_start, plain.segments.back().q_end);
+  EXPECT_EQ(fin.t_start, plain.segments.back().t_end);
+  // the reactionless part is the plan without the option, bit for bit
+  ASSERT_GT(r.time.size(), plain.time.size());
+  for (std::size_t i = 0; i < plain.time.size(); ++i) {
+    ASSERT_EQ(r.time[i], plain.time[i]) << i;
+    ASSERT_EQ(r.state[i], plain.state[i]) << i;
+    ASSERT_EQ(r.sample_event[i], plain.sample_event[i]) << i;
+  }
+  EXPECT_GT(r.time[plain.time.size()], plain.time.back());  // the finish's samples follow, none twice
+  EXPECT_LT(plain.max_attitude_deviation, 1e-11);
+  // the reported rotation: the end attitude against the start, and the base did turn
+  const double end_rotation = ReactionlessOde::attitudeDeviation(r.state.back().segment<4>(3), cfg.base.quaternion);
+  EXPECT_EQ(r.reaction.reaction_rotation, end_rotation);
+  EXPECT_GT(r.reaction.reaction_rotation, 1e3 * plain.max_attitude_deviation + 1e-12);
+  EXPECT_GE(r.max_attitude_deviation, r.reaction.reaction_rotation);
+  // independent replay of the whole joint path: the attitudes the plan reports are the ones
+  // momentum conservation gives (w0 = -Ht_b^-1 Ht_bm theta', from sums over bodies)
+  Workspace ws(model);
+  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
+    return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
+  };
+  const test::ReplayError e = test::replayPlan(r, twist, 8);
+  std::printf("[ measured ] replay vs plan: attitude %.3g rad, position %.3g m (plan rotation %.4g rad)\n",
+              e.attitude, e.position, r.reaction.reaction_rotation);
+  EXPECT_LT(e.attitude, 1e-6 * r.reaction.reaction_rotation + 1e-9);
+  EXPECT_LT(e.position, 1e-6);
+  // momentum stays zero, linear and angular, at every sample (summed over bodies)
+  const auto [P, L] = maxMomentumBySum(model, r);
+  EXPECT_LT(P, 1e-9);
+  EXPECT_LT(L, 1e-9);
+  // the direct move from the start is the plan `--rns none` gives
+  PlanConfig direct = cfg;
+  direct.method = PlanMethod::Rns;
+  direct.rns = RnsMode::None;
+  direct.max_segments = 1;
+  direct.allow_reaction = false;
+  direct.goal_tol = cfg.goalTolerance();
+  if (cfg.method == PlanMethod::Shooting) direct.integrator = shootingIntegratorOptions(cfg.integrator);
+  const PlanResult d = runPlan(model, direct);
+  EXPECT_TRUE(d.goal_reached);
+  EXPECT_EQ(r.reaction.direct_move_goal_reached, d.goal_reached);
+  EXPECT_NEAR(r.reaction.direct_move_rotation,
+              ReactionlessOde::attitudeDeviation(d.state.back().segment<4>(3), cfg.base.quaternion), 1e-14);
+  EXPECT_NEAR(r.reaction.direct_move_max_attitude_deviation, d.max_attitude_deviation, 1e-14);
+  std::printf("[ measured ] reactionless part left %.4g rad; finish turned the base %.4g rad (max %.4g); "
+              "direct move %.4g rad (max %.4g)\n",
+              plain.goal_error, r.reaction.reaction_rotation, r.max_attitude_deviation, r.reaction.direct_move_rotation,
+              r.reaction.direct_move_max_attitude_deviation);
+}
+
+// the plan of cfg without the option, and with it (cfg.allow_reaction is set)
+std::pair<PlanResult, PlanResult> plainAndFinished(const Model& model, PlanConfig& cfg) {
+  cfg.allow_reaction = false;
+  PlanResult plain = runPlan(model, cfg);
+  cfg.allow_reaction = true;
+  return {std::move(plain), runPlan(model, cfg)};
+}
+
+TEST(AllowReaction, AnExtendedRnsStallIsFinishedWithTheReplayedRotation) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = rnsConfig();
+  const auto [plain, r] = plainAndFinished(model, cfg);
+  EXPECT_TRUE(plain.stop_reason == StopReason::Stalled || plain.stop_reason == StopReason::MaxSegments)
+      << toString(plain.stop_reason);
+  // on this arbitrary goal nothing is saved (printed above; docs/shooting.md says why): no
+  // comparison is asserted
+  checkFinishedPlan(model, cfg, r, plain);
+}
+
+TEST(AllowReaction, AShootingPlanShortOfTheGoalIsFinished) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig();
+  const auto [plain, r] = plainAndFinished(model, cfg);
+  EXPECT_TRUE(plain.stop_reason == StopReason::MaxIterations || plain.stop_reason == StopReason::ShootingSingular)
+      << toString(plain.stop_reason);
+  EXPECT_EQ(r.shooting.reason, plain.shooting.reason);
+  checkFinishedPlan(model, cfg, r, plain);
+}
+
+// a goal reactionless motion reaches (the end of a random drive), with too few iterations to
+// get there: the finish has only the shooting's residual left to move, so it turns the base far
+// less than the direct move, which moves the whole row-space part of goal - start
+TEST(AllowReaction, NearAReachableGoalTheFinishTurnsTheBaseFarLessThanTheDirectMove) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PlanConfig cfg = shootingConfig();
+  cfg.qf = kStart;
+  cfg.modes = 3;
+  MatX c(model.njoints, 3);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < model.njoints; ++j) c(j, k) = (k == 0 ? 1.0 : 0.5) * u(rng);
+  const VecX goal = shootingEndPoint(model, cfg, c);
+  cfg.qf.assign(goal.data(), goal.data() + goal.size());
+  cfg.max_iterations = 2;
+  const auto [plain, r] = plainAndFinished(model, cfg);
+  checkFinishedPlan(model, cfg, r, plain);
+  EXPECT_LT(r.reaction.reaction_rotation, 0.5 * r.reaction.direct_move_rotation);
+  EXPECT_LT(r.max_attitude_deviation, 0.5 * r.reaction.direct_move_max_attitude_deviation);
+}
+
+// a goal reached without reaction: nothing is appended, the stop reason stays goal_reached, and
+// the comparison is still reported (the plan's rotation at rounding level)
+TEST(AllowReaction, AReachedGoalIsLeftAlone) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = rnsConfig();
+  cfg.qf = kStart;
+  cfg.qf[1] += 0.05;
+  cfg.rns = RnsMode::None;  // reaches it: the direct move itself
+  cfg.allow_reaction = true;
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::GoalReached);
+  EXPECT_TRUE(r.reaction.requested);
+  EXPECT_FALSE(r.reaction.applied);
+  EXPECT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.reaction.reaction_rotation, r.reaction.direct_move_rotation);  // the same move
+  EXPECT_GT(r.reaction.direct_move_rotation, 1e-6);
+}
+
+// the sweep's summary-only run gives the same summary as the sampled one
+TEST(AllowReaction, SummaryOnlyGivesTheSameSummary) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = rnsConfig();
+  cfg.max_segments = 3;
+  cfg.allow_reaction = true;
+  const PlanResult a = runPlan(model, cfg);
+  const PlanResult b = runPlan(model, cfg, nullptr, PlanOutputs::SummaryOnly);
+  ASSERT_TRUE(a.reaction.applied);
+  EXPECT_EQ(a.stop_reason, b.stop_reason);
+  EXPECT_EQ(a.goal_error, b.goal_error);
+  EXPECT_EQ(a.samples, b.samples);
+  EXPECT_EQ(a.reaction.reaction_rotation, b.reaction.reaction_rotation);
+  EXPECT_EQ(a.reaction.direct_move_rotation, b.reaction.direct_move_rotation);
+  EXPECT_EQ(a.max_attitude_deviation, b.max_attitude_deviation);
+  EXPECT_EQ(a.max_angular_momentum, b.max_angular_momentum);
+  EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
+  EXPECT_TRUE(std::isnan(b.min_sigma_ratio));
+}
+
+// the torque-level simulation follows the plan through its finish: the plan-ode reference runs
+// the finish segment unprojected (its own law), so the simulated base turns as the plan's does
+TEST(AllowReaction, SimulationFollowsTheFinish) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = rnsConfig();
+  cfg.max_segments = 3;
+  cfg.allow_reaction = true;
+  cfg.integrator.rtol = 1e-12;
+  cfg.integrator.atol = 1e-14;
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_TRUE(r.reaction.applied);
+  const PlannedMotion plan = plannedMotionOf(cfg.resolvedFor(model), r);
+  EXPECT_EQ(plan.finish_segment, static_cast<int>(r.segments.size()) - 1);
+  SimulateConfig sc;
+  sc.integrator.rtol = 1e-12;
+  sc.integrator.atol = 1e-14;
+  const SimulateResult s = runSimulation(model, plan, sc);
+  ASSERT_EQ(s.time.size(), r.time.size());
+  EXPECT_LT(s.max_tracking_error, 1e-7);
+  EXPECT_TRUE(s.goal_reached);
+  double attitude = 0.0;
+  for (std::size_t i = 0; i < s.time.size(); ++i)
+    attitude = std::max(attitude, ReactionlessOde::attitudeDeviation(s.state[i].segment<4>(3), r.state[i].segment<4>(3)));
+  std::printf("[ measured ] simulated vs planned attitude: %.3g rad (plan turns %.4g rad)\n", attitude,
+              r.reaction.reaction_rotation);
+  EXPECT_LT(attitude, 1e-8);
+  EXPECT_LT(s.max_angular_momentum, 1e-8);
+  // the same plan simulated as if its finish were reactionless drifts off it: the law matters
+  PlannedMotion wrong = plan;
+  wrong.finish_segment = -1;
+  const SimulateResult w = runSimulation(model, wrong, sc);
+  EXPECT_GT(w.goal_error, 1e-3);
+}
+
+TEST(AllowReaction, CartesianGoalsAreRefused) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig();
+  cfg.qf.clear();
+  cfg.ee_goals = parseEndEffectorGoals("arm_a_ee=0.7,1.3,-0.0176", "ee_goal");
+  cfg.allow_reaction = true;
+  try {
+    runPlan(model, cfg);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("allow_reaction"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace rnsim
