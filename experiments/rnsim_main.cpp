@@ -189,9 +189,15 @@ void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table
           "sets " + o.name + " to false (" + o.help + ")");
       continue;
     }
-    app->add_option_function<std::string>(
-           o.cliName(), [&values, key = o.name](const std::string& v) { values[key] = v; }, o.helpText())
-        ->type_name(helpTypeName(o));
+    // a bool given alone is true: --allow-reaction as --allow-reaction true ("--x=" is refused
+    // before, as an empty value)
+    const bool boolean = o.type == OptionType::Bool;
+    CLI::Option* opt = app->add_option_function<std::string>(
+        o.cliName(),
+        [&values, key = o.name, boolean](const std::string& v) { values[key] = boolean && v.empty() ? "true" : v; },
+        o.helpText());
+    opt->type_name(boolean ? "[BOOL]" : helpTypeName(o));
+    if (boolean) opt->expected(0, 1);
   }
 }
 
@@ -635,12 +641,14 @@ std::string optionsMarkdown() {
         "rnsim --version        (or rnsim version: the versions of rnsim, its git revision, SUNDIALS,\n"
         "                        HDF5, Eigen, tinyxml2 and yaml-cpp)\n"
         "```\n\n"
-        "Exit status: 0 success (plan: goal reached, also `reached_with_reaction` with --allow-reaction\n"
-        "true; simulate: the final joint angles within the plan's goal_tol of its final angles); 3 finished without reaching the goal (file written, the JSON\n"
-        "summary on stdout says why); 2 bad input (one line on stderr naming the option or file and the\n"
-        "problem, nothing written); 1 internal failure or the integrator giving up (one line on stderr).\n\n"
+        "Exit status: 0 success (plan: goal reached, also `reached_with_reaction` with\n"
+        "--allow-reaction; simulate: the final joint angles within the plan's goal_tol of its final\n"
+        "angles); 3 finished without reaching the goal (file written, the JSON summary on stdout says\n"
+        "why); 2 bad input (one line on stderr naming the option or file and the problem, nothing\n"
+        "written); 1 internal failure or the integrator giving up (one line on stderr).\n\n"
         "Lists are comma-separated; a value starting with a minus sign works in both spellings,\n"
-        "`--q0=-0.5,0.2` and `--q0 -0.5,0.2`. Booleans: true/1/yes/on or false/0/no/off. Numbers must\n"
+        "`--q0=-0.5,0.2` and `--q0 -0.5,0.2`. Booleans: true/1/yes/on or false/0/no/off; a boolean\n"
+        "option given alone is true (`--allow-reaction`). Numbers must\n"
         "be finite; each option's range is checked when it is given, and a bad value is reported as\n"
         "`--option: problem` (or `FILE: key 'name': problem` for the config file), followed by the\n"
         "option's name where the spelling differs (`--max-segments: max_segments: must be >= 1`).\n"

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The least-reaction finish (`--allow-reaction true`) over a goal suite of experiments/suites/:
+"""The least-reaction finish (`--allow-reaction`) over a goal suite of experiments/suites/:
 per goal, one `rnsim plan` with the option; the ratios of the finished plan's end rotation and
 largest attitude deviation to the direct move's (both from the plan's JSON summary).
 

@@ -197,12 +197,12 @@ TEST(CliPlan, ShootingReportsItsSolveAndSimulateFollowsItsDrive) {
   EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
 }
 
-// --allow-reaction: a shooting plan short of its goal is finished by an unprojected segment (exit
+// --allow-reaction (alone: true): a shooting plan short of its goal is finished by an unprojected segment (exit
 // 0, reached_with_reaction), its rotation reported beside the direct move's in the summary and the
 // file, per-segment modes in both; simulate follows the finish (the base turns as the plan's)
 TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   const std::string out = tmpDir() + "/reaction.h5", sim = tmpDir() + "/reaction_sim.h5";
-  const CmdResult r = run(planArgs(out, "--method shooting --modes 1 --max-iterations 2 --allow-reaction true"));
+  const CmdResult r = run(planArgs(out, "--method shooting --modes 1 --max-iterations 2 --allow-reaction"));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["goal_reached"].get<bool>());

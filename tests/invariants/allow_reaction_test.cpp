@@ -187,6 +187,24 @@ TEST(AllowReaction, NearAReachableGoalTheFinishTurnsTheBaseFarLessThanTheDirectM
   EXPECT_LT(r.max_attitude_deviation, 0.5 * r.reaction.direct_move_max_attitude_deviation);
 }
 
+// a frozen block (an antenna that cannot move reactionlessly) asked to move: the shooting ends
+// out_of_reach with the arms at their goal, and the finish moves the antenna (and what is left of
+// the arms) unprojected
+TEST(AllowReaction, AFrozenBlockOutOfReachIsMovedByTheFinish) {
+  const Model model = test::paperModelWithAntenna();
+  PlanConfig cfg = shootingConfig();
+  cfg.modes = 3;
+  cfg.max_iterations = 50;
+  cfg.qf = kStart;  // the arms stay: reachable
+  cfg.q0.push_back(0.3);
+  cfg.qf.push_back(-0.4);  // the antenna is asked to move 0.7 rad
+  const auto [plain, r] = plainAndFinished(model, cfg);
+  EXPECT_EQ(plain.stop_reason, StopReason::OutOfReach) << toString(plain.stop_reason);
+  EXPECT_EQ(plain.state.back()[7 + model.njoints - 1], 0.3);  // the reactionless part left it
+  checkFinishedPlan(model, cfg, r, plain);
+  EXPECT_NEAR(r.state.back()[7 + model.njoints - 1], -0.4, cfg.goalTolerance());
+}
+
 // a goal reached without reaction: nothing is appended, the stop reason stays goal_reached, and
 // the comparison is still reported (the plan's rotation at rounding level)
 TEST(AllowReaction, AReachedGoalIsLeftAlone) {
