@@ -111,5 +111,35 @@ INSTANTIATE_TEST_SUITE_P(Plans, MujocoReplayShooting,
                                            std::make_tuple("paper_dual6dof.urdf", true),
                                            std::make_tuple("kuka7_base.urdf", false)));
 
+// a plan finished with reaction (PlanConfig::allow_reaction): Extended RNS stalls on an
+// arbitrary goal and the unprojected finish turns the base. MuJoCo's mass matrix gives the same
+// rotation along the sampled joint path, so the reaction_rotation the plan reports is the
+// physical one, from a random initial attitude
+TEST(MujocoReplayAllowReaction, TheFinishTurnsTheBaseByTheReportedRotation) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  test::MujocoOracle mj(test::sourcePath("models/paper_dual6dof.urdf"), model);
+  const int n = model.njoints;
+  std::mt19937 rng(43);
+  PlanConfig cfg;
+  cfg.q0 = test::randomJoints(model, rng, 0.3);
+  cfg.qf = test::randomJoints(model, rng, 0.3);
+  cfg.tf = 4.0;
+  cfg.base.quaternion = test::randomQuaternion(rng);
+  cfg.allow_reaction = true;
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::ReachedWithReaction) << toString(r.stop_reason);
+  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
+    mj.setPosition(b, th);
+    const MatX H = mj.massMatrix();
+    return Vec6(H.topLeftCorner<6, 6>().ldlt().solve(-H.topRightCorner(6, n) * thd));
+  };
+  const test::ReplayError e = test::replayPlan(r, twist, 8);
+  std::printf("[ measured ] MuJoCo replay: attitude %.3g rad off the plan's (which turns %.4g rad), position %.3g m\n",
+              e.attitude, r.reaction.reaction_rotation, e.position);
+  EXPECT_GT(r.reaction.reaction_rotation, 1e-3);
+  EXPECT_LT(e.attitude, 1e-6 * r.reaction.reaction_rotation);
+  EXPECT_LT(e.position, 1e-6);
+}
+
 }  // namespace
 }  // namespace rnsim
