@@ -155,6 +155,32 @@ TEST(AllowReaction, AnExtendedRnsStallIsFinishedWithTheReplayedRotation) {
   checkFinishedPlan(model, cfg, r, plain);
 }
 
+// every shipped model, Extended RNS (per arm and combined) from a random start toward a random
+// goal, from a random initial attitude: finished, reached, the rotation the replayed one
+class AllowReactionEveryModel : public ::testing::TestWithParam<std::tuple<std::string, RnsMode>> {};
+
+TEST_P(AllowReactionEveryModel, ExtendedRnsIsFinished) {
+  const auto [name, rns] = GetParam();
+  const Model model = test::loadModel(name);
+  std::mt19937 rng(29);
+  PlanConfig cfg;
+  cfg.q0 = test::randomJoints(model, rng, 0.3);
+  cfg.qf = test::randomJoints(model, rng, 0.3);
+  cfg.tf = 4.0;
+  cfg.rns = rns;
+  cfg.base.quaternion = test::randomQuaternion(rng);
+  const auto [plain, r] = plainAndFinished(model, cfg);
+  ASSERT_TRUE(plain.stop_reason == StopReason::Stalled || plain.stop_reason == StopReason::MaxSegments)
+      << toString(plain.stop_reason);
+  checkFinishedPlan(model, cfg, r, plain);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, AllowReactionEveryModel,
+                         ::testing::Values(std::make_tuple("paper_dual6dof.urdf", RnsMode::Combined),
+                                           std::make_tuple("kuka7_base.urdf", RnsMode::PerArm),
+                                           std::make_tuple("tri_arm.urdf", RnsMode::PerArm),
+                                           std::make_tuple("tri_arm.urdf", RnsMode::Combined)));
+
 TEST(AllowReaction, AShootingPlanShortOfTheGoalIsFinished) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   PlanConfig cfg = shootingConfig();
