@@ -36,6 +36,19 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
   j["tf"] = r.tf;
   j["tf_auto"] = cfg.tf_auto;
   j["method"] = toString(r.method);
+  std::vector<std::string> modes;
+  for (const SegmentRecord& s : r.segments) modes.push_back(toString(s.rns));
+  j["segment_rns_modes"] = modes;
+  if (r.reaction.requested) {
+    const ReactionReport& a = r.reaction;
+    j["reaction"] = {{"finish", a.applied},
+                     {"reactionless_stop_reason", toString(a.reactionless_reason)},
+                     {"reactionless_goal_error", a.reactionless_goal_error},
+                     {"reaction_rotation", a.reaction_rotation},
+                     {"direct_move_rotation", a.direct_move_rotation},
+                     {"direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation},
+                     {"direct_move_goal_reached", a.direct_move_goal_reached}};
+  }
   if (r.method == PlanMethod::Shooting) {
     const ShootingReport& sh = r.shooting;
     j["shooting"] = {{"reason", toString(sh.reason)},
