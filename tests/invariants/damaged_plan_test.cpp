@@ -156,6 +156,17 @@ class Editor {
     remove(dataset);
     writeStrings(dataset, strings, false);
   }
+  // replaces (or adds) an int64 scalar attribute
+  void setIntegerAttribute(const std::string& object, const std::string& name, long long v) {
+    deleteAttributeIfAny(object, name);
+    const hid_t s = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate_by_name(f_, object.c_str(), name.c_str(), H5T_STD_I64LE, s, H5P_DEFAULT, H5P_DEFAULT,
+                                      H5P_DEFAULT);
+    EXPECT_GE(a, 0) << object << " " << name;
+    EXPECT_GE(H5Awrite(a, H5T_NATIVE_LLONG, &v), 0);
+    H5Aclose(a);
+    H5Sclose(s);
+  }
   // replaces (or adds) an attribute: a float64 scalar, a list, or a string
   void setAttribute(const std::string& object, const std::string& name, double v) {
     setNumbersAttribute(object, name, {v}, true);
@@ -302,6 +313,11 @@ TEST(DamagedPlan, EachDamageIsRefusedWithOneLineNamingTheDataset) {
        "/trajectory/base_orientation: row 0 has norm 0, not a unit quaternion"},
       {"long_quaternion", [](Editor& e) { e.set("/trajectory/base_orientation", 8, 2.0); },
        "/trajectory/base_orientation: row 2 has norm"},
+      // a file that says its last segment is the unprojected finish (--allow-reaction) when that
+      // segment's mode says it was reactionless: simulate's reference would integrate the wrong law
+      {"reaction_finish_not_none", [](Editor& e) { e.setIntegerAttribute("/", "reaction_finish", 1); },
+       "/segments/rns_mode: the last segment is the least-reaction finish (root attribute reaction_finish), but its "
+       "mode is 'per-arm', not 'none'"},
       {"goal_tol_inf", [](Editor& e) { e.setAttribute("/config", "goal_tol", kInf); },
        "/config/goal_tol: must be a finite number > 0"},
       {"goal_tol_nan", [](Editor& e) { e.setAttribute("/config", "goal_tol", kNaN); },
