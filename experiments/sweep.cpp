@@ -333,6 +333,8 @@ bool givesValue(const SweepDefinition& d, const std::string& key, const std::str
 
 bool sweepShoots(const SweepDefinition& d) { return givesValue(d, "method", "shooting"); }
 
+bool sweepAllowsReaction(const SweepDefinition& d) { return givesValue(d, "allow_reaction", "true"); }
+
 bool sweepHasEndEffectorGoals(const SweepDefinition& d) {
   if (d.base.count("ee_goal")) return true;
   for (const SweepAxis& a : d.axes)
@@ -721,7 +723,9 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
   row.shooting_columns = sweepShoots(cases.definition());
   row.ee_goal_column = sweepHasEndEffectorGoals(cases.definition());
   row.shooting_reason = "not_run";
-  bool shoots = false;
+  row.reaction_columns = sweepAllowsReaction(cases.definition());
+  row.reactionless_stop_reason = "not_run";
+  bool shoots = false, reacts = false;
   const auto t0 = std::chrono::steady_clock::now();
   try {
     // the case's own model when it varies one (a copy: the shared model stays read-only)
@@ -731,6 +735,7 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     const PlanJob job = caseJob(cases, model, i, !checked);
     const PlanConfig& cfg = job.plan;
     shoots = cfg.method == PlanMethod::Shooting;
+    reacts = cfg.allow_reaction;
     SimulateConfig sim;
     if (row.simulated) sim = caseSimulateConfig(cases, i);
     // simulated or kept: the samples are kept in memory (bounded by max_samples, as a plan's)
@@ -761,6 +766,14 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
       row.shooting_jacobian_sigma_ratio = sh.jacobian_sigma_ratio;
     }
     if (!cfg.ee_goals.empty()) row.ee_goal_error = r.ee_goal_error;
+    if (r.reaction.requested) {
+      const ReactionReport& a = r.reaction;
+      row.reaction_finish = a.applied ? 1 : 0;
+      row.reactionless_stop_reason = toString(a.reactionless_reason);
+      row.reactionless_goal_error = a.reactionless_goal_error;
+      row.reaction_rotation = a.reaction_rotation;
+      row.direct_move_rotation = a.direct_move_rotation;
+    }
     if (row.simulated) simulateCase(model, cfg, r, sim, row);
   } catch (const NumericalError& e) {
     row.exit_code = 1;
@@ -775,6 +788,9 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     if (shoots) row.shooting_reason = row.stop_reason;
     row.shooting_iterations = row.shooting_jacobian_rank = 0;
     row.shooting_residual = row.shooting_jacobian_sigma_ratio = row.ee_goal_error = 0.0;
+    if (reacts) row.reactionless_stop_reason = row.stop_reason;
+    row.reaction_finish = 0;
+    row.reactionless_goal_error = row.reaction_rotation = row.direct_move_rotation = 0.0;
   }
   row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
@@ -947,6 +963,9 @@ constexpr ShootingInteger kShootingIntegers[] = {{"shooting_iterations", &SweepR
                                                  {"shooting_jacobian_rank", &SweepRow::shooting_jacobian_rank}};
 constexpr ShootingDouble kShootingDoubles[] = {{"shooting_residual", &SweepRow::shooting_residual},
                                                {"shooting_jacobian_sigma_ratio", &SweepRow::shooting_jacobian_sigma_ratio}};
+constexpr ShootingDouble kReactionDoubles[] = {{"reactionless_goal_error", &SweepRow::reactionless_goal_error},
+                                               {"reaction_rotation", &SweepRow::reaction_rotation},
+                                               {"direct_move_rotation", &SweepRow::direct_move_rotation}};
 
 nlohmann::json rowJson(const SweepRow& r) {
   nlohmann::json j = {{"case", r.index},
@@ -982,6 +1001,11 @@ nlohmann::json rowJson(const SweepRow& r) {
     for (const ShootingDouble& c : kShootingDoubles) j[c.name] = r.*c.member;
   }
   if (r.ee_goal_column) j["ee_goal_error"] = r.ee_goal_error;
+  if (r.reaction_columns) {
+    j["reaction_finish"] = r.reaction_finish;
+    j["reactionless_stop_reason"] = r.reactionless_stop_reason;
+    for (const ShootingDouble& c : kReactionDoubles) j[c.name] = r.*c.member;
+  }
   return j;
 }
 
@@ -1024,6 +1048,12 @@ SweepRow rowOf(const nlohmann::json& j) {
   if (j.contains("ee_goal_error")) {
     r.ee_goal_column = true;
     r.ee_goal_error = j.at("ee_goal_error").get<double>();
+  }
+  if (j.contains("reaction_finish")) {
+    r.reaction_columns = true;
+    r.reaction_finish = j.at("reaction_finish").get<long long>();
+    r.reactionless_stop_reason = j.at("reactionless_stop_reason").get<std::string>();
+    for (const ShootingDouble& c : kReactionDoubles) r.*c.member = j.at(c.name).get<double>();
   }
   return r;
 }
@@ -1205,6 +1235,13 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     integers("shooting_jacobian_rank", [](const SweepRow& r) { return r.shooting_jacobian_rank; }, "1");
   }
   if (cartesian) doubles("ee_goal_error", &SweepRow::ee_goal_error, "m|rad, max over the end effectors' distances and angles");
+  if (sweepAllowsReaction(def)) {  // the least-reaction finish of each case (docs/shooting.md)
+    integers("reaction_finish", [](const SweepRow& r) { return r.reaction_finish; }, "1");
+    texts("reactionless_stop_reason", &SweepRow::reactionless_stop_reason);
+    doubles("reactionless_goal_error", &SweepRow::reactionless_goal_error, "rad|m, max-abs over joints");
+    doubles("reaction_rotation", &SweepRow::reaction_rotation, "rad");
+    doubles("direct_move_rotation", &SweepRow::direct_move_rotation, "rad");
+  }
   // the varied parameters, one column each: numbers as float64 (lists as (cases, N)), choices
   // and texts as strings
   for (std::size_t a = 0; a < def.axes.size(); ++a) {

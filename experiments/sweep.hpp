@@ -147,6 +147,15 @@ struct SweepRow {
   // rad (0 when the plan failed)
   bool ee_goal_column = false;
   double ee_goal_error = 0.0;
+  // --allow-reaction (sweepAllowsReaction: base or an axis turns it on): PlanResult::reaction. A
+  // case without it, or whose plan failed, has reactionless_stop_reason "not_run" or its
+  // stop_reason, and zeros
+  bool reaction_columns = false;          ///< the sweep can finish with reaction (these fields are columns)
+  long long reaction_finish = 0;          ///< 1: the unprojected finish ran
+  std::string reactionless_stop_reason;   ///< why the reactionless part ended
+  double reactionless_goal_error = 0.0;   ///< what it left, rad|m
+  double reaction_rotation = 0.0;         ///< the plan's end attitude against its start, rad
+  double direct_move_rotation = 0.0;      ///< the direct move's (rns none, q0 to qf), rad
 };
 
 /// The sweep can run method shooting (base.method or a value of vary.method is shooting): its
@@ -154,6 +163,8 @@ struct SweepRow {
 bool sweepShoots(const SweepDefinition& d);
 /// The sweep's goals are Cartesian (ee_goal in base or varied): its table has ee_goal_error.
 bool sweepHasEndEffectorGoals(const SweepDefinition& d);
+/// True when the sweep's base or one of its axes turns allow_reaction on.
+bool sweepAllowsReaction(const SweepDefinition& definition);
 
 struct SweepOptions {
   std::string out;

@@ -557,6 +557,53 @@ TEST(SweepShooting, ColumnsEqualThePlanCommandsSummary) {
 
 // Cartesian goals varied (a mapping per value, or the option's text): ee_goal_error and the
 // shooting columns equal `rnsim plan --ee-goal ...`; the goals need no qf
+// --allow-reaction in a sweep: its report as columns, equal to `rnsim plan --allow-reaction`'s
+// summary bit for bit; cases without it not_run and zeros; the journal keeps them
+TEST(SweepReaction, ColumnsEqualThePlanCommandsSummary) {
+  const SweepDefinition d = readSweepFile(write("react.yaml", kBase + "vary:\n  allow_reaction: [false, true]\n"));
+  EXPECT_TRUE(sweepAllowsReaction(d));
+  const SweepCases c(d, paper());
+  ASSERT_EQ(c.size(), 2);
+  const std::vector<SweepRow> rows = runOnTwoThreads(c);
+  const std::string out = tmp().file("react.h5");
+  writeSweepFile(out, c, rows);
+  const h5::File f = h5::File::openReadOnly(out);
+  const h5::Group g = f.openGroup("cases");
+  const test::CliRun run = test::runRnsim("plan --model " + test::sourcePath("models/paper_dual6dof.urdf") + " --q0 " +
+                                          kQ0 + " --qf 0,0.3,0.5,0.3,-0.2,0.5,0,0.3,0.5,0.3,-0.2,0.5 --tf 2 --max-segments 1"
+                                          " --allow-reaction --force --out " + tmp().file("plan-react.h5"));
+  ASSERT_EQ(run.status, 0) << run.err;  // reached, with the finish
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  const nlohmann::json& a = j.at("reaction");
+  ASSERT_TRUE(a.at("finish").get<bool>());
+  EXPECT_EQ(g.readStrings("stop_reason")[1], j.at("stop_reason").get<std::string>());
+  EXPECT_EQ(g.readStrings("stop_reason")[1], "reached_with_reaction");
+  EXPECT_EQ(g.readInts("goal_reached")[1], 1);
+  EXPECT_EQ(g.readInts("reaction_finish")[1], 1);
+  EXPECT_EQ(g.readStrings("reactionless_stop_reason")[1], a.at("reactionless_stop_reason").get<std::string>());
+  EXPECT_EQ(g.readDoubles("reactionless_goal_error")[1], a.at("reactionless_goal_error").get<double>());  // bitwise
+  EXPECT_EQ(g.readDoubles("reaction_rotation")[1], a.at("reaction_rotation").get<double>());
+  EXPECT_EQ(g.readDoubles("direct_move_rotation")[1], a.at("direct_move_rotation").get<double>());
+  EXPECT_GT(g.readDoubles("reaction_rotation")[1], 1e-9);  // the finish turned the base
+  // without the option: the reactionless plan, not_run and zeros
+  EXPECT_EQ(g.readStrings("reactionless_stop_reason")[0], "not_run");
+  EXPECT_EQ(g.readInts("reaction_finish")[0], 0);
+  EXPECT_EQ(g.readDoubles("reaction_rotation")[0], 0.0);
+  EXPECT_NE(g.readStrings("stop_reason")[0], "reached_with_reaction");
+  const SweepRow back = sweepRowFromText(sweepRowText(rows[1]));
+  EXPECT_TRUE(back.reaction_columns);
+  EXPECT_EQ(back.reaction_finish, 1);
+  EXPECT_EQ(back.reactionless_stop_reason, rows[1].reactionless_stop_reason);
+  EXPECT_EQ(back.reaction_rotation, rows[1].reaction_rotation);
+  EXPECT_EQ(back.direct_move_rotation, rows[1].direct_move_rotation);
+  EXPECT_EQ(back.reactionless_goal_error, rows[1].reactionless_goal_error);
+  // a sweep without the option has none of these columns
+  const SweepCases plain(readSweepFile(write("noreact.yaml", kBase)), paper());
+  const std::string none = tmp().file("noreact.h5");
+  writeSweepFile(none, plain, runOnTwoThreads(plain));
+  EXPECT_FALSE(h5::File::openReadOnly(none).openGroup("cases").exists("reaction_rotation"));
+}
+
 TEST(SweepShooting, CartesianGoalsVaryAndEqualThePlanCommandsSummary) {
   const std::string a = "arm_a_ee=0.7,1.3,-0.0176", b = "arm_b_ee=-0.7,-1.3,-0.0176";
   const SweepDefinition d = readSweepFile(write("ee.yaml", "base:\n"
