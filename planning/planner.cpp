@@ -626,13 +626,26 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     seg.error_start = maxAbsError(y.tail(n), goal);
     startSegment(t);
     integ->reset(t, y.data());
-    integ->setHorizon(t + cfg.tf);  // the first step sized for the segment, not the first sample
+    const double t_end = t + cfg.tf;
+    integ->setHorizon(t_end);  // the first step sized for the segment, not the first sample
+    // no step crosses the segment's end, where the quartic profile joins the next segment's (or
+    // rest) with a jump in its higher derivatives: the end is a step end, not a point
+    // interpolated inside a step across the kink
+    integ->setStopTime(t_end);
     StopReason event = StopReason::None;
     while (event == StopReason::None) {
       const double tgrid = t0 + grid * cfg.sample_dt;
       double tr = t;
       const AdvanceStatus st = integ->advance(tgrid, y.data(), &tr);
       t = tr;
+      // a grid time within rounding of an event is the same sample
+      const bool on_grid = std::abs(tgrid - t) <= 1e-9 * std::max(1.0, t);
+      if (st == AdvanceStatus::ReachedTime && t == t_end) {  // the stop time: the segment's end
+        if (on_grid) ++grid;
+        event = StopReason::SegmentEnd;
+        record(t, 1 + ReactionlessOde::SegmentEnd);
+        break;
+      }
       if (st == AdvanceStatus::ReachedTime) {
         record(t, 0);
         ++grid;
@@ -640,8 +653,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
       }
       int flags[ReactionlessOde::kNumRoots];
       integ->rootInfo(flags);
-      // a grid time within rounding of the event is the same sample
-      if (std::abs(tgrid - t) <= 1e-9 * std::max(1.0, t)) ++grid;
+      if (on_grid) ++grid;
       if (flags[ReactionlessOde::GoalReached] != 0) {
         event = StopReason::GoalReached;
         record(t, 1 + ReactionlessOde::GoalReached);

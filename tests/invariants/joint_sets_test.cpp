@@ -100,18 +100,16 @@ TEST(LockedJoint, EqualsTheHandWrittenModelWithTheJointFixedAtItsValue) {
     const MatX H = massMatrix(hand, q);
     EXPECT_TRUE(test::isClose(massMatrix(locked, q), H, 1e-12 * H.cwiseAbs().maxCoeff(), 0.0));
   }
-  // the same plan to rounding at every sample but the last. The last is the end of a segment,
-  // found as a root inside the step that crosses the quartic profile's kink at s = 1 and
-  // interpolated there: the two models, which differ in the last bits of the merged inertias,
-  // agree there only to the integration's accuracy (rtol 1e-11)
+  // the same plan to rounding at every sample, the segment ends included (each is a step end:
+  // the planner stops its steps there, so no end is interpolated inside a step across the
+  // quartic profile's kink, where it agreed only to 2e-9)
   std::vector<double> q0 = kQ0, qf = kQf;
   q0.erase(q0.begin() + 8);
   qf.erase(qf.begin() + 8);
   const PlanResult a = runPlan(locked, plan(q0, qf)), h = runPlan(hand, plan(q0, qf));
   ASSERT_EQ(a.state.size(), h.state.size());
-  for (std::size_t i = 0; i + 1 < a.state.size(); ++i)
+  for (std::size_t i = 0; i < a.state.size(); ++i)
     ASSERT_TRUE(test::isClose(a.state[i], h.state[i], 1e-12, 0.0)) << "sample " << i;
-  EXPECT_TRUE(test::isClose(a.state.back(), h.state.back(), 2e-9, 0.0));
   EXPECT_EQ(a.stop_reason, h.stop_reason);
 }
 
