@@ -193,6 +193,7 @@ struct SensitivityIntegrator::Impl {
   NonlinSolPtr NLS, NLS_sens;
   std::vector<const double*> s_in;
   std::vector<double*> s_out;
+  std::vector<double> abstol;  // the sensitivities' atol, one per parameter
   IntegratorStats totals;
   long sens_calls = 0;
   bool started = false;
@@ -239,7 +240,7 @@ SensitivityIntegrator::Impl::Impl(SensitivityProblem& p, const IntegratorOptions
   // their tolerances the state's (used by the corrector's convergence test, and by the error test
   // when sens_error_control)
   check(CVodeSensInit(mem.get(), np, CV_STAGGERED, sensAdapter, yS.v), "CVodeSensInit");
-  std::vector<double> abstol(static_cast<std::size_t>(np), opt.atol);
+  abstol.assign(static_cast<std::size_t>(np), opt.atol);
   check(CVodeSensSStolerances(mem.get(), opt.rtol, abstol.data()), "CVodeSensSStolerances");
   check(CVodeSetSensErrCon(mem.get(), sens_error_control ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon");
   if (opt.nonlinear == NonlinearSolverKind::FixedPoint) {
@@ -315,6 +316,16 @@ IntegratorStats SensitivityIntegrator::stats() const {
 void SensitivityIntegrator::setMaxSteps(long max_steps) {
   if (max_steps < 1) throw InputError("SensitivityIntegrator::setMaxSteps: must be >= 1");
   impl_->check(CVodeSetMaxNumSteps(impl_->mem.get(), max_steps), "CVodeSetMaxNumSteps");
+}
+
+void SensitivityIntegrator::setTolerances(double rtol, double atol) {
+  Impl& s = *impl_;
+  if (!(rtol > 0.0) || !(atol >= 0.0)) throw InputError("SensitivityIntegrator::setTolerances: rtol must be > 0 and atol >= 0");
+  s.opt.rtol = rtol;
+  s.opt.atol = atol;
+  std::fill(s.abstol.begin(), s.abstol.end(), atol);
+  s.check(CVodeSStolerances(s.mem.get(), rtol, atol), "CVodeSStolerances");
+  s.check(CVodeSensSStolerances(s.mem.get(), rtol, s.abstol.data()), "CVodeSensSStolerances");
 }
 
 long SensitivityIntegrator::sensitivityRhsCalls() const { return impl_->sens_calls; }

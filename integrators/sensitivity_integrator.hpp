@@ -53,6 +53,10 @@ class SensitivityIntegrator {
   /// throws NumericalError (CV_TOO_MUCH_WORK).
   void setMaxSteps(long max_steps);
 
+  /// The tolerances of the next integrate() calls, the state's and the sensitivities' (rtol > 0,
+  /// atol >= 0; InputError otherwise).
+  void setTolerances(double rtol, double atol);
+
   /// Totals over every integrate() call: steps, rhs_evals (f calls by the solver), error test
   /// failures, nonlinear iterations and failures (the state's and the sensitivities' together).
   IntegratorStats stats() const;

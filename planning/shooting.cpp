@@ -166,6 +166,17 @@ struct Shooter {
     plain = makeIntegrator(plain_ode, options);
   }
 
+  // the tolerances of the next integrations (both kinds): rtol, and atol in the same ratio to it
+  // as the solve's own
+  void setTolerance(double rtol) {
+    if (rtol == current_rtol) return;
+    current_rtol = rtol;
+    options.rtol = rtol;
+    options.atol = rtol * tight_atol / tight_rtol;
+    integ.setTolerances(options.rtol, options.atol);
+    plain = makeIntegrator(plain_ode, options);
+  }
+
   // theta(1; c) alone
   VecX endPointOnly(const MatX& c) {
     problem.setCoefficients(c);
@@ -213,6 +224,8 @@ struct Shooter {
   std::unique_ptr<Integrator> plain;
   std::unique_ptr<EndCondition> condition;
   MatX S_, dr_;
+  double tight_rtol = options.rtol, tight_atol = options.atol;  // the solve's tolerances
+  double current_rtol = options.rtol;
   long integrations = 0;
   double unreachable_error = 0.0;  ///< joint goals: of the joints that cannot move (JointGoal)
 };
@@ -262,14 +275,26 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   const int m = sh.condition->rows();
   sol.residual_rows = m;
 
+  // The integrations' tolerance follows the residual: rtol = kRtolPerResidual x the residual,
+  // between the solve's own (rtol <= 1e-12) and kLooseRtol. Far from the goal the end point and
+  // its Jacobian are wanted only to a small fraction of the residual, and looser integrations take
+  // fewer steps (measured with bench_shooting: bench/README.md). A residual at or below the goal
+  // tolerance from a looser integration is integrated again at the solve's own before it counts
+  const double tight = sh.tight_rtol;
+  constexpr double kLooseRtol = 1e-8, kRtolPerResidual = 1e-4;
+  auto rtolFor = [&](double res) { return std::clamp(kRtolPerResidual * res, tight, std::max(tight, kLooseRtol)); };
+
   MatX G, G_trial;
   VecX theta = sh.q0, theta_trial;
+  sh.setTolerance(rtolFor(std::numeric_limits<double>::infinity()));
   VecX r = sh.residual(sol.coefficients, &G, &theta);
+  double r_rtol = sh.current_rtol;  // the rtol r was integrated with
   sol.residual = sh.condition->error(r);
   sol.residuals.push_back(sol.residual);
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
-  // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end
-  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 20 * sh.integ.stats().steps));
+  // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end. The start
+  // counted at the loosest tolerance: the solve's own takes up to 1e4^(1/order) times its steps
+  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 50 * sh.integ.stats().steps));
   sh.integ.setMaxSteps(cap);
   sh.capPlainSteps(cap);
 
@@ -302,9 +327,29 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
-  double radius = std::max(r.norm(), 1e-6);
-  while (sol.residual > tol && sol.iterations < cfg.max_iterations) {
+  // the first trial is the whole Gauss-Newton step (no radius yet): a radius that starts at the
+  // residual's size and doubles per accepted step took about 5 more iterations on the paper
+  // model's reachable goals, every one of them a full step with rho near 1
+  double radius = std::numeric_limits<double>::infinity();
+  while (true) {
+    // r and G again at the tolerance the residual now asks for, when the one they were integrated
+    // with is more than 10 times looser (a step that lowered the residual by more than 10 times),
+    // or at the solve's own when the goal looks reached: trials compared against an r with
+    // errors near their own size would all be rejected
+    const bool reached = sol.residual <= tol;
+    const double want = reached ? tight : rtolFor(sol.residual);
+    if (want < (reached ? 1.0 : 0.1) * r_rtol) {
+      sh.setTolerance(want);
+      r = sh.residual(sol.coefficients, &G, &theta);
+      r_rtol = want;
+      sol.residual = sh.condition->error(r);
+      sol.residuals.back() = sol.residual;
+      factor();
+      continue;
+    }
+    if (reached || sol.iterations >= cfg.max_iterations) break;
     ++sol.iterations;
+    sh.setTolerance(r_rtol);
     const double lmax = std::max(lam[m - 1], 0.0);
     const double cut = kSigmaCut * kSigmaCut * lmax;  // directions G cannot move: no step along them
     const VecX b = U.transpose() * r;
@@ -364,6 +409,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.coefficients = trial;
       r = r_trial;
       theta = theta_trial;
+      r_rtol = sh.current_rtol;
       G.swap(G_trial);
       sol.residual = sh.condition->error(r);
       sol.residuals.push_back(sol.residual);
