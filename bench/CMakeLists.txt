@@ -75,3 +75,9 @@ add_executable(bench_shooting bench_shooting.cpp)
 target_include_directories(bench_shooting PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_shooting PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_shooting PRIVATE rnsim_cli rnsim_warnings)
+
+# bench_shooting_adjoint: the shooting's end-point Jacobian by forward sensitivities and by adjoints
+add_executable(bench_shooting_adjoint bench_shooting_adjoint.cpp)
+target_include_directories(bench_shooting_adjoint PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_shooting_adjoint PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_shooting_adjoint PRIVATE rnsim_cli rnsim_warnings)

@@ -7,14 +7,17 @@
 // `rnsim plan --method shooting` runs it, without the file), for modes K in {2, 3}. Prints per
 // suite and K: success rate, median iterations and integrations, median and 95th percentile CPU ms
 // per plan (this thread's), the largest goal error of the successes, the largest attitude
-// deviation, and against the goal of a median <= 50 ms, whether it is met. Also the same suite
-// planned by Extended RNS (20 segments) for the success rate it reaches.
+// deviation, and against the goal of a median <= 50 ms, whether it is met. The reachable suite at
+// K = 3 runs twice, goal by goal interleaved: the Jacobian by forward sensitivities (the default)
+// and by adjoints (PlanConfig::shooting_adjoint), with the ratio of their medians. Also the same
+// suite planned by Extended RNS (20 segments) for the success rate it reaches.
 //   bench_shooting [CASES [AMP [MAX_ITERATIONS]]]   (default 20 cases, AMP 1.0, the option's default)
 // With RNSIM_BENCH_VERBOSE set, one line per unreached shooting goal; with RNSIM_BENCH_REACHABLE
 // set, the reachable suites at K = 3 alone (the goal's row, for quick comparisons).
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <utility>
 #include <string>
 
 #include "bench/bench_stats.hpp"
@@ -42,32 +45,45 @@ struct Row {
 int g_max_iterations = 0;  // 0: PlanConfig's default
 bool g_reachable_only = false;  // RNSIM_BENCH_REACHABLE: the reachable suites at K = 3 alone
 
+void planInto(Row& row, const Model& m, const std::vector<double>& goal, PlanMethod method, int modes, bool adjoint) {
+  PlanConfig c;
+  c.q0 = g_start;
+  c.qf = goal;
+  c.tf = 5.0;
+  c.method = method;
+  c.modes = modes;
+  c.shooting_adjoint = adjoint;
+  if (g_max_iterations > 0) c.max_iterations = g_max_iterations;
+  const double t0 = bench::threadCpuMs();
+  const PlanResult r = runPlan(m, c);
+  row.cpu_ms.push_back(bench::threadCpuMs() - t0);
+  ++row.cases;
+  if (r.goal_reached) {
+    ++row.reached;
+    row.worst_error = std::max(row.worst_error, r.goal_error);
+  } else if (method == PlanMethod::Shooting && std::getenv("RNSIM_BENCH_VERBOSE"))
+    std::printf("  not reached%s: case %d, %s, residual %.3g, iterations %d, sigma ratio %.3g\n",
+                adjoint ? " (adjoint)" : "", row.cases - 1, toString(r.stop_reason), r.shooting.residual,
+                r.shooting.iterations, r.shooting.jacobian_sigma_ratio);
+  row.worst_attitude = std::max(row.worst_attitude, r.max_attitude_deviation);
+  row.iterations.push_back(r.shooting.iterations);
+  row.integrations.push_back(static_cast<double>(r.shooting.integrations));
+}
+
 Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, PlanMethod method, int modes) {
   Row row;
-  for (const auto& g : goals) {
-    PlanConfig c;
-    c.q0 = g_start;
-    c.qf = g;
-    c.tf = 5.0;
-    c.method = method;
-    c.modes = modes;
-    if (g_max_iterations > 0) c.max_iterations = g_max_iterations;
-    const double t0 = bench::threadCpuMs();
-    const PlanResult r = runPlan(m, c);
-    row.cpu_ms.push_back(bench::threadCpuMs() - t0);
-    ++row.cases;
-    if (r.goal_reached) {
-      ++row.reached;
-      row.worst_error = std::max(row.worst_error, r.goal_error);
-    }
-    else if (method == PlanMethod::Shooting && std::getenv("RNSIM_BENCH_VERBOSE"))
-      std::printf("  not reached: case %d, %s, residual %.3g, iterations %d, sigma ratio %.3g\n", row.cases - 1,
-                  toString(r.stop_reason), r.shooting.residual, r.shooting.iterations, r.shooting.jacobian_sigma_ratio);
-    row.worst_attitude = std::max(row.worst_attitude, r.max_attitude_deviation);
-    row.iterations.push_back(r.shooting.iterations);
-    row.integrations.push_back(static_cast<double>(r.shooting.integrations));
-  }
+  for (const auto& g : goals) planInto(row, m, g, method, modes, false);
   return row;
+}
+
+// the same goals with the Jacobian by forward sensitivities and by adjoints, interleaved goal by goal
+std::pair<Row, Row> runBoth(const Model& m, const std::vector<std::vector<double>>& goals, int modes) {
+  Row fwd, adj;
+  for (const auto& g : goals) {
+    planInto(fwd, m, g, PlanMethod::Shooting, modes, false);
+    planInto(adj, m, g, PlanMethod::Shooting, modes, true);
+  }
+  return {fwd, adj};
 }
 
 void print(const char* suite, const char* method, int modes, const Row& r) {
@@ -105,9 +121,15 @@ double runModel(const char* file, const std::vector<double>& start, int cases, d
     if (g_reachable_only && std::string(name) != "reachable") continue;
     for (int K : {2, 3}) {
       if (g_reachable_only && K != 3) continue;
-      const Row r = runSuite(m, goals, PlanMethod::Shooting, K);
-      print(name, "shooting", K, r);
-      if (std::string(name) == "reachable" && K == 3) median_reachable = bench::median(r.cpu_ms);
+      if (std::string(name) == "reachable" && K == 3) {
+        const auto [fwd, adj] = runBoth(m, goals, K);
+        print(name, "shooting", K, fwd);
+        print(name, "shooting adjoint", K, adj);
+        median_reachable = bench::median(fwd.cpu_ms);
+        std::printf("%-10s adjoint / forward median CPU per plan: %.2f\n", name,
+                    bench::median(adj.cpu_ms) / median_reachable);
+      } else
+        print(name, "shooting", K, runSuite(m, goals, PlanMethod::Shooting, K));
     }
     if (!g_reachable_only) print(name, "extended RNS", 0, runSuite(m, goals, PlanMethod::Rns, 0));
   }

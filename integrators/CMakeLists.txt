@@ -5,6 +5,7 @@ add_library(rnsim_integrators
   integrator.cpp
   cvode_integrator.cpp
   sensitivity_integrator.cpp
+  adjoint_integrator.cpp
   fd_jacobian.cpp
   fixed_step_integrator.cpp
   ida_integrator.cpp

@@ -13,6 +13,7 @@
 
 #include "engine/error.hpp"
 #include "integrators/callback_guard.hpp"
+#include "integrators/cvodes_setup.hpp"
 #include "integrators/serial_kernels.hpp"
 #include "integrators/sundials_common.hpp"
 #include "integrators/sundials_compat.hpp"
@@ -217,25 +218,7 @@ SensitivityIntegrator::Impl::Impl(SensitivityProblem& p, const IntegratorOptions
   yS.v = checkPtr(N_VCloneVectorArray(np, y.get()), "N_VCloneVectorArray");
   yS.count = np;
   for (int i = 0; i < np; ++i) N_VConst(0.0, yS.v[i]);
-  mem.reset(checkPtr(CVodeCreate(opt.method == Method::BDF ? CV_BDF : CV_ADAMS, ctx.get()), "CVodeCreate"));
-  check(sundials_compat::installErrorHandler(ctx.get(), mem.get(), &log), "sundials_compat::installErrorHandler");
-  check(CVodeInit(mem.get(), rhsAdapter, 0.0, y.get()), "CVodeInit");
-  check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
-  check(CVodeSStolerances(mem.get(), opt.rtol, opt.atol), "CVodeSStolerances");
-  check(CVodeSetMaxNumSteps(mem.get(), opt.max_steps), "CVodeSetMaxNumSteps");
-  if (opt.max_step > 0.0) check(CVodeSetMaxStep(mem.get(), opt.max_step), "CVodeSetMaxStep");
-  if (opt.initial_step > 0.0) check(CVodeSetInitStep(mem.get(), opt.initial_step), "CVodeSetInitStep");
-  if (opt.max_order > 0) check(CVodeSetMaxOrd(mem.get(), opt.max_order), "CVodeSetMaxOrd");
-  check(CVodeSetNonlinConvCoef(mem.get(), effectiveNonlinearConvergenceCoef(opt)), "CVodeSetNonlinConvCoef");
-  // the state's corrector
-  if (opt.nonlinear == NonlinearSolverKind::Newton) {
-    A.reset(checkPtr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
-    LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
-    check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver", FlagFamily::LinearSolver);
-  } else {
-    NLS.reset(checkPtr(SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get()), "SUNNonlinSol_FixedPoint"));
-    check(CVodeSetNonlinearSolver(mem.get(), NLS.get()), "CVodeSetNonlinearSolver");
-  }
+  detail::createCvodes(*this, rhsAdapter, this);
   // sensitivities: staggered corrector (the state's converges first, then all sensitivities),
   // their tolerances the state's (used by the corrector's convergence test, and by the error test
   // when sens_error_control)

@@ -62,6 +62,8 @@ struct PlanConfig {
   int modes = 3;
   /// shooting: Levenberg-Marquardt iterations (each one integration with sensitivities)
   int max_iterations = 50;
+  /// shooting: the Jacobian by CVODES adjoints (integrators/adjoint_integrator.hpp), not forward sensitivities
+  bool shooting_adjoint = false;
   /// Cartesian goals (method shooting only): the end effectors' end poses in the base frame
   /// instead of qf (qf may then be left empty: the joints end where the solve puts them)
   std::vector<EndEffectorGoal> ee_goals;
@@ -147,7 +149,7 @@ struct ShootingReport {
   int accepted = 0;                  ///< trials that lowered the residual
   long integrations = 0;             ///< integrations with sensitivities
   long rhs_evaluations = 0;          ///< right-hand sides, those of the difference quotients included
-  long sensitivity_evaluations = 0;  ///< sensitivity right-hand sides (all columns at once)
+  long sensitivity_evaluations = 0;  ///< sensitivity right-hand sides (all columns at once; adjoint: backward ones)
   /// max-abs residual |theta(1) - goal| of the start and after each accepted iteration, rad
   std::vector<double> residuals;
   double residual = 0.0;             ///< the last accepted one

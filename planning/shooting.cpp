@@ -8,6 +8,7 @@
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
+#include "integrators/adjoint_integrator.hpp"
 #include "integrators/sensitivity_integrator.hpp"
 #include "planning/shooting_problem.hpp"
 
@@ -158,6 +159,7 @@ struct Shooter {
       condition = std::move(joint_goal);
     } else
       condition = std::make_unique<CartesianGoal>(model, cfg.ee_goals);
+    if (cfg.shooting_adjoint) adjoint = std::make_unique<AdjointIntegrator>(problem, n, options);
   }
 
   // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
@@ -174,6 +176,7 @@ struct Shooter {
     options.rtol = rtol;
     options.atol = rtol * tight_atol / tight_rtol;
     integ.setTolerances(options.rtol, options.atol);
+    if (adjoint) adjoint->setTolerances(options.rtol, options.atol);
     plain = makeIntegrator(plain_ode, options);
   }
 
@@ -194,9 +197,19 @@ struct Shooter {
     problem.setCoefficients(c);
     VecX theta = q0;
     S.setZero(n, np);
-    integ.integrate(0.0, 1.0, theta.data(), S.data());
+    if (adjoint) {
+      if (identity.rows() != n) identity = MatX::Identity(n, n);
+      adjoint->integrate(0.0, 1.0, theta.data(), identity.data(), S.data());
+    } else
+      integ.integrate(0.0, 1.0, theta.data(), S.data());
     ++integrations;
     return theta;
+  }
+  long lastSteps() const { return adjoint ? adjoint->forwardSteps() : integ.stats().steps; }
+  void setMaxSteps(long max_steps) {
+    integ.setMaxSteps(max_steps);
+    if (adjoint) adjoint->setMaxSteps(max_steps);
+    capPlainSteps(max_steps);
   }
 
   // the residual at theta(1; c) and, with G, its Jacobian dr/dc = dr/dtheta S
@@ -223,7 +236,8 @@ struct Shooter {
   EndPointOde plain_ode;
   std::unique_ptr<Integrator> plain;
   std::unique_ptr<EndCondition> condition;
-  MatX S_, dr_;
+  std::unique_ptr<AdjointIntegrator> adjoint;  // the Jacobian by adjoints instead of integ
+  MatX S_, dr_, identity;
   double tight_rtol = options.rtol, tight_atol = options.atol;  // the solve's tolerances
   double current_rtol = options.rtol;
   long integrations = 0;
@@ -294,9 +308,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
   // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end. The start
   // counted at the loosest tolerance: the solve's own takes up to 1e4^(1/order) times its steps
-  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 50 * sh.integ.stats().steps));
-  sh.integ.setMaxSteps(cap);
-  sh.capPlainSteps(cap);
+  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 50 * sh.lastSteps()));
+  sh.setMaxSteps(cap);
 
   // trust-region Levenberg-Marquardt with minimum-norm steps. With G G^T = U diag(lam) U^T and
   // b = U^T r, the step of damping mu is dc = -G^T U diag(1 / (lam + mu)) b, of length
@@ -437,7 +450,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.reason = StopReason::MaxIterations;
   sol.integrations = sh.integrations;
   sol.rhs_evaluations = sh.problem.rhsCalls();
-  sol.sensitivity_evaluations = sh.integ.sensitivityRhsCalls();
+  sol.sensitivity_evaluations = sh.adjoint ? sh.adjoint->adjointRhsCalls() : sh.integ.sensitivityRhsCalls();
   sol.end_joint_position = theta;
   if (theta_end) *theta_end = theta;
   return sol;

@@ -1,13 +1,15 @@
 #pragma once
 /// \file shooting_problem.hpp
 /// The shooting's ODE with its forward sensitivities (planning internal: solveShooting's, not a
-/// public API). In s in [0, 1] (one segment with tf = 1):
+/// public API), with its forward sensitivities and the adjoint method's right-hand sides. In s in
+/// [0, 1] (one segment with tf = 1):
 ///   theta' = f(s, theta; c) = P(theta) zeta'(s; c),   zeta'(s; c) = g(s) sum_k c_k P_k(2s - 1),
 ///   S_i' = (df/dtheta) S_i + g(s) P_k(2s - 1) P(theta) e_j,   i = k N + j.
 #include <algorithm>
 #include <cmath>
 
 #include "engine/reactionless_ode.hpp"
+#include "integrators/adjoint_integrator.hpp"
 #include "integrators/ode_problem.hpp"
 #include "integrators/sensitivity_integrator.hpp"
 
@@ -15,7 +17,7 @@ namespace rnsim::detail {
 
 // dtheta/ds = P(theta) zeta'(s; c) on s in [0, 1] (the segment with tf = 1), with the forward
 // sensitivities to c: S_i' = (df/dtheta) S_i + g(s) P_k(2s - 1) P(theta) e_j, i = k N + j
-class ShootingProblem final : public SensitivityProblem {
+class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
  public:
   ShootingProblem(const Model& model, const ReactionlessOptions& options, int modes, const VecX& goal)
       : ode_(model, options),
@@ -67,19 +69,9 @@ class ShootingProblem final : public SensitivityProblem {
 
   int sensitivityRhs(double s, const double* theta, const double* theta_dot, const double* const* S,
                      double* const* Sdot) override {
-    const Eigen::Map<const VecX> th(theta, n_);
-    // the staggered corrector calls again at the same (s, theta) with other S: J and P are the
-    // same bits, kept from the last call
-    if (!(jacobian_valid_ && s == jacobian_s_ && th == jacobian_theta_)) {
-      jacobianAt(s, th, theta_dot);
-      jacobian_valid_ = true;
-      jacobian_s_ = s;
-      jacobian_theta_ = th;
-    }
-    // g(s) P_k(2s - 1) for k = 0..K
-    const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s);
+    jacobianAt(s, theta, theta_dot);
     for (int k = 0; k <= modes_; ++k) {
-      const double w = g * ReactionlessOde::legendre(k, 2.0 * s - 1.0);
+      const double w = modeWeight(k, s);
       for (int j = 0; j < n_; ++j) {
         const int i = k * n_ + j;
         Eigen::Map<VecX> out(Sdot[i], n_);
@@ -90,16 +82,53 @@ class ShootingProblem final : public SensitivityProblem {
     return 0;
   }
 
+  // the adjoint method (integrators/adjoint_integrator.hpp): Lambda' = -(df/dtheta)^T Lambda,
+  // and the quadratures' integrand -lambda_r^T g(s) P_k(2s - 1) P(theta) e_j, i.e. the block k
+  // of -g(s) P_k(2s - 1) Lambda^T P(theta) (m x N), i = k N + j
+  int adjointRhs(double s, const double* theta, int m, const double* Lambda, double* Lambda_dot) override {
+    jacobianAt(s, theta, nullptr);
+    Eigen::Map<MatX>(Lambda_dot, n_, m).noalias() = -J_.transpose() * Eigen::Map<const MatX>(Lambda, n_, m);
+    return 0;
+  }
+  int quadratureRhs(double s, const double* theta, int m, const double* Lambda, double* q_dot) override {
+    jacobianAt(s, theta, nullptr);
+    if (lambda_p_.rows() != m) lambda_p_.resize(m, n_);  // once: m is the same on every call
+    lambda_p_.noalias() = Eigen::Map<const MatX>(Lambda, n_, m).transpose() * P_;
+    for (int k = 0; k <= modes_; ++k)
+      Eigen::Map<MatX>(q_dot + static_cast<std::ptrdiff_t>(k) * m * n_, m, n_) = -modeWeight(k, s) * lambda_p_;
+    return 0;
+  }
+
  private:
-  // P(theta) and df/dtheta at (s, theta), f(s, theta) = theta_dot
-  void jacobianAt(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
+  // g(s) P_k(2s - 1)
+  double modeWeight(int k, double s) const {
+    const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s);
+    return g * ReactionlessOde::legendre(k, 2.0 * s - 1.0);
+  }
+
+  // J_ = df/dtheta and P_ = P(theta) at (s, theta) (theta_dot: f there, or null). The staggered
+  // corrector calls again at the same (s, theta) with other S, and the adjoint's quadratures at
+  // the adjoint's (s, theta): J and P are the same bits, kept from the last call
+  void jacobianAt(double s, const double* theta, const double* theta_dot) {
+    const Eigen::Map<const VecX> th(theta, n_);
+    if (jacobian_valid_ && s == jacobian_s_ && th == jacobian_theta_) return;
+    computeJacobian(s, th, theta_dot);
+    jacobian_valid_ = true;
+    jacobian_s_ = s;
+    jacobian_theta_ = th;
+  }
+
+  void computeJacobian(double s, const Eigen::Map<const VecX>& th, const double* theta_dot) {
     if (state_jacobian_ == StateJacobian::Analytic) {
       ode_.ratesJacobian(s, th, J_, &P_);  // P from the same factorisation
       return;
     }
     projector(th, P_);  // at theta's kinematics, which the right-hand side has just evaluated
     // df/dtheta by forward differences, one column per joint
-    f0_ = Eigen::Map<const VecX>(theta_dot, n_);
+    if (theta_dot)
+      f0_ = Eigen::Map<const VecX>(theta_dot, n_);
+    else
+      evaluate(s, th.data(), f0_.data());
     VecX& pert = pert_;
     pert = th;
     for (int j = 0; j < n_; ++j) {
@@ -122,7 +151,7 @@ class ShootingProblem final : public SensitivityProblem {
   ReactionlessOde ode_;
   int n_, modes_;
   VecX goal_, y_, ydot_, f0_, unit_, column_, pert_;
-  MatX J_, P_;
+  MatX J_, P_, lambda_p_;
   VecX jacobian_theta_;  // the (s, theta) of J_ and P_ when jacobian_valid_
   double jacobian_s_ = 0.0;
   bool jacobian_valid_ = false;

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "engine/reactionless_ode.hpp"
+#include "integrators/adjoint_integrator.hpp"
 #include "engine/urdf.hpp"
 #include "planning/shooting.hpp"
 #include "planning/shooting_problem.hpp"
@@ -246,6 +247,61 @@ TEST(ShootingSensitivity, AnalyticMatchesCentralDifferencesOfWholeIntegrations) 
     EXPECT_LT((a.S - f.S).norm(), 1e-6 * f.S.norm());
     // the same path: the end points agree to the integration's tolerance
     EXPECT_LT((a.theta - f.theta).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+// the adjoint method's end-point Jacobian (CVODES adjoint, integrators/adjoint_integrator.hpp:
+// 12 adjoint vectors backward from the identity, 12 (K + 1) quadratures each) against the
+// forward sensitivities' and against central differences of whole integrations, with the limit
+// term off and on, at the solve's tolerances
+TEST(ShootingSensitivity, AdjointJacobianMatchesTheForwardSensitivities) {
+  const Model m = test::loadModel("paper_dual6dof.urdf");
+  const int n = m.njoints;
+  for (const double gain : {0.0, 0.8}) {
+    const PlanConfig cfg = config(m, 3, gain);
+    std::mt19937 rng(5);
+    MatX c = randomCoefficients(n, cfg.modes, rng);
+    if (gain > 0.0) c.col(0) *= 2.4;
+    const Integration fwd = integrate(m, cfg, c, detail::ShootingProblem::StateJacobian::Analytic);
+
+    IntegratorOptions o = shootingIntegratorOptions(cfg.integrator);
+    o.method = Method::Adams;
+    o.nonlinear = NonlinearSolverKind::FixedPoint;
+    o.projection = false;
+    detail::ShootingProblem p(m, cfg.reactionlessOptions(m), cfg.modes, Eigen::Map<const VecX>(cfg.qf.data(), n));
+    AdjointIntegrator adj(p, n, o);
+    p.setCoefficients(c);
+    VecX theta = Eigen::Map<const VecX>(cfg.q0.data(), n);
+    const MatX I = MatX::Identity(n, n);
+    MatX G(n, n * (cfg.modes + 1));
+    adj.integrate(0.0, 1.0, theta.data(), I.data(), G.data());
+
+    double worst = 0.0, worst_cd = 0.0;
+    const double h = 1e-4;
+    for (int i = 0; i < G.cols(); ++i) {
+      worst = std::max(worst, (G.col(i) - fwd.S.col(i)).norm() / fwd.S.norm());
+      if (i % 7 != 0) continue;  // central differences on every 7th column (2 integrations each)
+      MatX cp = c, cm = c;
+      cp.data()[i] += h;
+      cm.data()[i] -= h;
+      const VecX cd = (shootingEndPoint(m, cfg, cp) - shootingEndPoint(m, cfg, cm)) / (2.0 * h);
+      worst_cd = std::max(worst_cd, (G.col(i) - cd).norm() / fwd.S.norm());
+    }
+    std::printf("[ measured ] limit_gain %.1f: max |G_i - S_i| / |S| %.3g, max |G_i - central difference| / |S| "
+                "%.3g; steps forward %ld, backward %ld\n",
+                gain, worst, worst_cd, adj.forwardSteps(), adj.backwardSteps());
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_LT(worst_cd, 1e-6);
+    EXPECT_GT(G.norm(), 0.1);
+    // the forward pass is the same path as the sensitivities' state
+    EXPECT_LT((theta - fwd.theta).cwiseAbs().maxCoeff(), 1e-9);
+
+    // a second run on the same integrator (CVodeAdjReInit, CVodeReInitB) gives the same bits
+    VecX theta2 = Eigen::Map<const VecX>(cfg.q0.data(), n);
+    MatX G2(G.rows(), G.cols());
+    adj.integrate(0.0, 1.0, theta2.data(), I.data(), G2.data());
+    EXPECT_TRUE((G2.array() == G.array()).all());
+    EXPECT_TRUE((theta2.array() == theta.array()).all());
   }
 }
 

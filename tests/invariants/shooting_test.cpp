@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
@@ -134,17 +135,20 @@ TEST(Shooting, LegendrePolynomialsAreTheClosedForms) {
     }
 }
 
-class ReachableGoal : public ::testing::TestWithParam<int> {};
+// seed, and the Jacobian by adjoints (PlanConfig::shooting_adjoint) instead of forward sensitivities
+class ReachableGoal : public ::testing::TestWithParam<std::tuple<int, bool>> {};
 
 // a goal that reactionless motion reaches (the end point of a random polynomial drive): reached to
 // 1e-8 rad, the base attitude at rounding level in the plan and in an independent replay
 TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
-  std::mt19937 rng(GetParam());
+  std::mt19937 rng(std::get<0>(GetParam()));
   PlanConfig cfg = shootingConfig(3);
   const VecX goal = shootingEndPoint(model, cfg, randomCoefficients(model.njoints, 2, 1.0, rng));
   cfg.qf.assign(goal.data(), goal.data() + goal.size());
+  cfg.shooting_adjoint = std::get<1>(GetParam());
   const PlanResult r = runPlan(model, cfg);
+  EXPECT_GT(r.shooting.sensitivity_evaluations, 0);
   EXPECT_EQ(r.method, PlanMethod::Shooting);
   EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
   EXPECT_TRUE(r.goal_reached);
@@ -167,7 +171,7 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
   EXPECT_LT(e.position, 1e-7);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Values(11, 12, 13));
+INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Combine(::testing::Values(11, 12, 13), ::testing::Bool()));
 
 // an arbitrary goal with a poor drive family and few iterations: no success claimed, the reason
 // given, the residual reported, and still no base rotation
@@ -279,19 +283,23 @@ TEST(Shooting, ReachableCartesianGoalsAreReached) {
     }
     cfg.qf.clear();  // no joint goal: the joints end where the solve puts them
     cfg.max_iterations = orientation ? 80 : 30;
-    const PlanResult r = runPlan(model, cfg);
-    EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason) << " orientation " << orientation;
-    EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
-    const VecX end = r.state.back().tail(model.njoints);
-    for (const EndEffectorGoal& g : cfg.ee_goals) {
-      const Pose X = endEffectorPose(model, g.name, end);
-      EXPECT_LT((X.p - g.position).norm(), 1e-6) << g.name;
-      if (g.has_orientation) {
-        const Eigen::AngleAxisd e(Mat3(X.R * rotationFromQuaternion(g.quaternion).transpose()));
-        EXPECT_LT(std::abs(e.angle()), 1e-6) << g.name;
+    for (const bool adjoint : {false, true}) {
+      cfg.shooting_adjoint = adjoint;
+      const PlanResult r = runPlan(model, cfg);
+      EXPECT_EQ(r.stop_reason, StopReason::GoalReached)
+          << toString(r.stop_reason) << " orientation " << orientation << " adjoint " << adjoint;
+      EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
+      const VecX end = r.state.back().tail(model.njoints);
+      for (const EndEffectorGoal& g : cfg.ee_goals) {
+        const Pose X = endEffectorPose(model, g.name, end);
+        EXPECT_LT((X.p - g.position).norm(), 1e-6) << g.name;
+        if (g.has_orientation) {
+          const Eigen::AngleAxisd e(Mat3(X.R * rotationFromQuaternion(g.quaternion).transpose()));
+          EXPECT_LT(std::abs(e.angle()), 1e-6) << g.name;
+        }
       }
+      EXPECT_LT(r.max_attitude_deviation, 1e-11);
     }
-    EXPECT_LT(r.max_attitude_deviation, 1e-11);
   }
 }
 
