@@ -5,6 +5,8 @@
 // 12 x 48 quadratures). Interleaved, one drive after the other by both methods, CPU time of this
 // thread; prints the medians, their ratio and the largest difference of the two Jacobians.
 //   bench_shooting_adjoint [DRIVES [REPEATS]]   (default 20 random drives, 5 repeats each)
+// RNSIM_BENCH_FORWARD=bdf: the forward sensitivities by BDF with dense Newton correctors instead;
+// =errcon: with the sensitivities in the error test (CVodeSetSensErrCon).
 // Run as: taskset -c 1 ./bench/bench_shooting_adjoint
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +24,11 @@ using namespace rnsim;
 int main(int argc, char** argv) {
   const int drives = argc > 1 ? std::atoi(argv[1]) : 20;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 5;
+  const std::string forward = std::getenv("RNSIM_BENCH_FORWARD") ? std::getenv("RNSIM_BENCH_FORWARD") : "";
+  if (!forward.empty() && forward != "bdf" && forward != "errcon") {
+    std::fprintf(stderr, "RNSIM_BENCH_FORWARD: bdf or errcon, got '%s'\n", forward.c_str());
+    return 2;
+  }
   const Model m = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/paper_dual6dof.urdf");
   const int n = m.njoints, K = 3, np = n * (K + 1);
   PlanConfig cfg;
@@ -33,8 +40,9 @@ int main(int argc, char** argv) {
   const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
   const MatX I = MatX::Identity(n, n);
   std::printf("paper_dual6dof, K = %d: dtheta(1)/dc is %d x %d; %d random drives (c_0 +-1 rad, the others +-0.5), "
-              "%d repeats each, interleaved\n",
-              K, n, np, drives, repeats);
+              "%d repeats each, interleaved; forward: %s\n",
+              K, n, np, drives, repeats,
+              forward == "bdf" ? "bdf, newton" : (forward == "errcon" ? "adams, sensitivities in the error test" : "adams, fixed point"));
   std::printf("%-8s %8s %11s %11s %7s %14s %10s %10s\n", "rtol", "backward", "forward ms", "adjoint ms", "ratio",
               "max |G-S|/|S|", "fwd steps", "adj steps");
   for (const double rtol : {1e-12, 1e-10, 1e-8}) {
@@ -45,8 +53,13 @@ int main(int argc, char** argv) {
       o.projection = false;
       o.rtol = rtol;
       o.atol = rtol * 1e-2;
+      IntegratorOptions of = o;  // the forward sensitivities' (RNSIM_BENCH_FORWARD)
+      if (forward == "bdf") {
+        of.method = Method::BDF;
+        of.nonlinear = NonlinearSolverKind::Newton;
+      }
       detail::ShootingProblem pf(m, cfg.reactionlessOptions(m), K, q0), pa(m, cfg.reactionlessOptions(m), K, q0);
-      SensitivityIntegrator fwd(pf, o);
+      SensitivityIntegrator fwd(pf, of, forward == "errcon");
       AdjointIntegrator adj(pa, n, o, factor);
       std::mt19937 rng(11);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
