@@ -10,7 +10,8 @@
 // deviation, and against the goal of a median <= 50 ms, whether it is met. The reachable suite at
 // K = 3 runs twice, goal by goal interleaved: the Jacobian by forward sensitivities (the default)
 // and by adjoints (PlanConfig::shooting_adjoint), with the ratio of their medians. Also the same
-// suite planned by Extended RNS (20 segments) for the success rate it reaches.
+// suite planned by Extended RNS (20 segments) for the success rate it reaches. The cartesian suite
+// (both ways, interleaved) asks for every end effector's position at the reachable goals.
 //   bench_shooting [CASES [AMP [MAX_ITERATIONS]]]   (default 20 cases, AMP 1.0, the option's default)
 // With RNSIM_BENCH_VERBOSE set, one line per unreached shooting goal; with RNSIM_BENCH_REACHABLE
 // set, the reachable suites at K = 3 alone (the goal's row, for quick comparisons).
@@ -21,6 +22,7 @@
 #include <string>
 
 #include "bench/bench_stats.hpp"
+#include "engine/kinematics.hpp"
 #include "engine/urdf.hpp"
 #include "planning/shooting.hpp"
 
@@ -45,10 +47,19 @@ struct Row {
 int g_max_iterations = 0;  // 0: PlanConfig's default
 bool g_reachable_only = false;  // RNSIM_BENCH_REACHABLE: the reachable suites at K = 3 alone
 
-void planInto(Row& row, const Model& m, const std::vector<double>& goal, PlanMethod method, int modes, bool adjoint) {
+// a goal: joint angles, or (Cartesian) the end effectors' positions at those angles
+struct Goal {
+  std::vector<double> joints;
+  std::vector<EndEffectorGoal> ee;
+};
+
+void planInto(Row& row, const Model& m, const Goal& goal, PlanMethod method, int modes, bool adjoint) {
   PlanConfig c;
   c.q0 = g_start;
-  c.qf = goal;
+  if (goal.ee.empty())
+    c.qf = goal.joints;
+  else
+    c.ee_goals = goal.ee;
   c.tf = 5.0;
   c.method = method;
   c.modes = modes;
@@ -60,7 +71,7 @@ void planInto(Row& row, const Model& m, const std::vector<double>& goal, PlanMet
   ++row.cases;
   if (r.goal_reached) {
     ++row.reached;
-    row.worst_error = std::max(row.worst_error, r.goal_error);
+    row.worst_error = std::max(row.worst_error, goal.ee.empty() ? r.goal_error : r.ee_goal_error);
   } else if (method == PlanMethod::Shooting && std::getenv("RNSIM_BENCH_VERBOSE"))
     std::printf("  not reached%s: case %d, %s, residual %.3g, iterations %d, sigma ratio %.3g\n",
                 adjoint ? " (adjoint)" : "", row.cases - 1, toString(r.stop_reason), r.shooting.residual,
@@ -70,14 +81,14 @@ void planInto(Row& row, const Model& m, const std::vector<double>& goal, PlanMet
   row.integrations.push_back(static_cast<double>(r.shooting.integrations));
 }
 
-Row runSuite(const Model& m, const std::vector<std::vector<double>>& goals, PlanMethod method, int modes) {
+Row runSuite(const Model& m, const std::vector<Goal>& goals, PlanMethod method, int modes) {
   Row row;
   for (const auto& g : goals) planInto(row, m, g, method, modes, false);
   return row;
 }
 
 // the same goals with the Jacobian by forward sensitivities and by adjoints, interleaved goal by goal
-std::pair<Row, Row> runBoth(const Model& m, const std::vector<std::vector<double>>& goals, int modes) {
+std::pair<Row, Row> runBoth(const Model& m, const std::vector<Goal>& goals, int modes) {
   Row fwd, adj;
   for (const auto& g : goals) {
     planInto(fwd, m, g, PlanMethod::Shooting, modes, false);
@@ -99,7 +110,8 @@ double runModel(const char* file, const std::vector<double>& start, int cases, d
   const int n = m.njoints;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<std::vector<double>> reachable, arbitrary;
+  std::vector<Goal> reachable, arbitrary, cartesian;
+  Workspace ws(m, /*mass_matrix=*/false);
   PlanConfig probe;
   probe.q0 = probe.qf = start;
   probe.method = PlanMethod::Shooting;
@@ -107,16 +119,26 @@ double runModel(const char* file, const std::vector<double>& start, int cases, d
     MatX C(n, 3);
     for (int i = 0; i < C.size(); ++i) C.data()[i] = u(rng) * amp * (i < n ? 1.0 : 0.5);
     const VecX goal = shootingEndPoint(m, probe, C);
-    reachable.emplace_back(goal.data(), goal.data() + n);
+    reachable.push_back({std::vector<double>(goal.data(), goal.data() + n), {}});
     std::vector<double> a(start);
     for (int j = 0; j < n; ++j) a[j] = std::clamp(a[j] + u(rng), m.lower[j], m.upper[j]);
-    arbitrary.push_back(a);
+    arbitrary.push_back({a, {}});
+    // every end effector's position where the reachable goal's joints put it (base frame)
+    forwardKinematics(m, ws, BasePose{}, goal);
+    Goal cg;
+    for (const int f : m.end_effectors) {
+      EndEffectorGoal e;
+      e.name = m.frames[f].name;
+      e.position = framePose(m, ws, f).p;
+      cg.ee.push_back(e);
+    }
+    cartesian.push_back(cg);
   }
   std::printf("%s: %d goals per suite, reachable drive amplitude %.2f rad, tf 5 s, rtol 1e-10 (shooting: 1e-12)\n", file, cases, amp);
   std::printf("%-10s %-16s %2s  %-9s  %6s %6s  %9s %9s  %10s %10s\n", "suite", "method", "K", "reached", "iters",
               "integ", "median ms", "p95 ms", "max error", "max att.");
   double median_reachable = 0.0;
-  for (const auto& [name, goals] : {std::pair<const char*, const std::vector<std::vector<double>>&>{"reachable", reachable},
+  for (const auto& [name, goals] : {std::pair<const char*, const std::vector<Goal>&>{"reachable", reachable},
                                     {"arbitrary", arbitrary}}) {
     if (g_reachable_only && std::string(name) != "reachable") continue;
     for (int K : {2, 3}) {
@@ -133,6 +155,12 @@ double runModel(const char* file, const std::vector<double>& start, int cases, d
     }
     if (!g_reachable_only) print(name, "extended RNS", 0, runSuite(m, goals, PlanMethod::Rns, 0));
   }
+  // the end effectors' positions at the reachable goals (K = 3), both Jacobians interleaved
+  const auto [fwd, adj] = runBoth(m, cartesian, 3);
+  print("cartesian", "shooting", 3, fwd);
+  print("cartesian", "shooting adjoint", 3, adj);
+  std::printf("%-10s adjoint / forward median CPU per plan: %.2f\n", "cartesian",
+              bench::median(adj.cpu_ms) / bench::median(fwd.cpu_ms));
   return median_reachable;
 }
 

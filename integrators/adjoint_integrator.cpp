@@ -81,6 +81,8 @@ struct AdjointIntegrator::Impl {
   LinSolPtr LS, LSB;
   NonlinSolPtr NLS, NLSB;
   int which = -1;  // the backward problem, once created
+  double t0 = 0.0, t1 = 0.0;  // the last forward run's
+  bool forward_done = false;  // a forward run that backward() has not used yet
   long adjoint_calls = 0;
   bool started = false;
 };
@@ -157,10 +159,16 @@ AdjointIntegrator::AdjointIntegrator(AdjointProblem& problem, int m, const Integ
 
 AdjointIntegrator::~AdjointIntegrator() = default;
 
-void AdjointIntegrator::integrate(double t0, double t1, double* y0, const double* L1, double* G) {
+void AdjointIntegrator::integrate(double t0, double t1, double* y, const double* L1, double* G) {
+  forward(t0, t1, y);
+  backward(L1, G);
+}
+
+void AdjointIntegrator::forward(double t0, double t1, double* y0) {
   Impl& s = *impl_;
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 != t0))
-    throw InputError("AdjointIntegrator::integrate: t0 and t1 must be finite and differ");
+    throw InputError("AdjointIntegrator::forward: t0 and t1 must be finite and differ");
+  s.forward_done = false;
   std::copy(y0, y0 + s.n, data(s.y.get()));
   s.log.clear();
   s.guard.clear();
@@ -170,17 +178,29 @@ void AdjointIntegrator::integrate(double t0, double t1, double* y0, const double
   s.started = true;
   sunrealtype t = t0;
   int ncheck = 0;
-  int flag = CVodeF(s.mem.get(), t1, s.y.get(), &t, CV_NORMAL, &ncheck);
+  const int flag = CVodeF(s.mem.get(), t1, s.y.get(), &t, CV_NORMAL, &ncheck);
   s.guard.rethrowPending();
   if (flag < 0) s.fail("CVodeF", flag, t);
   std::copy(data(s.y.get()), data(s.y.get()) + s.n, y0);
+  s.t0 = t0;
+  s.t1 = t1;
+  s.forward_done = true;
+}
+
+void AdjointIntegrator::backward(const double* L1, double* G) {
+  Impl& s = *impl_;
+  if (!s.forward_done) throw InputError("AdjointIntegrator::backward: no forward run to go back along");
+  s.forward_done = false;
   // backward from Lambda(t1) = L1, the quadratures from 0
   std::copy(L1, L1 + static_cast<std::ptrdiff_t>(s.n) * s.m, data(s.yB.get()));
   N_VConst(0.0, s.qB.get());
-  s.setupBackward(t1);
-  flag = CVodeB(s.mem.get(), t0, CV_NORMAL);
+  s.guard.clear();
+  s.log.clear();
+  s.setupBackward(s.t1);
+  const int flag = CVodeB(s.mem.get(), s.t0, CV_NORMAL);
   s.guard.rethrowPending();
-  if (flag < 0) s.fail("CVodeB", flag, t0);
+  if (flag < 0) s.fail("CVodeB", flag, s.t0);
+  sunrealtype t = s.t0;
   s.check(CVodeGetQuadB(s.mem.get(), s.which, &t, s.qB.get()), "CVodeGetQuadB");
   std::copy(data(s.qB.get()), data(s.qB.get()) + static_cast<std::ptrdiff_t>(s.m) * s.np, G);
 }

@@ -46,6 +46,10 @@ class AdjointIntegrator {
   /// y (n): the start on entry, y(t1) on return. L1 (n x m): Lambda(t1). G (m x np, column-major):
   /// the quadratures on return. NumericalError when CVODES fails; rethrows the problem's exceptions.
   void integrate(double t0, double t1, double* y, const double* L1, double* G);
+  /// integrate() in its two halves, for an L1 that depends on y(t1): forward() runs y from t0 to
+  /// t1 (y in/out, as above), backward() then runs Lambda from L1 back to t0 into G.
+  void forward(double t0, double t1, double* y);
+  void backward(const double* L1, double* G);
 
   /// The tolerances of the next integrate() calls: rtol, atol forward, backward_factor times
   /// them backward.

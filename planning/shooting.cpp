@@ -159,7 +159,9 @@ struct Shooter {
       condition = std::move(joint_goal);
     } else
       condition = std::make_unique<CartesianGoal>(model, cfg.ee_goals);
-    if (cfg.shooting_adjoint) adjoint = std::make_unique<AdjointIntegrator>(problem, n, options);
+    // one adjoint vector per residual row: Lambda(1) = (dr/dtheta)^T gives dr/dc directly
+    if (cfg.shooting_adjoint && condition->rows() > 0)
+      adjoint = std::make_unique<AdjointIntegrator>(problem, condition->rows(), options);
   }
 
   // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
@@ -197,13 +199,23 @@ struct Shooter {
     problem.setCoefficients(c);
     VecX theta = q0;
     S.setZero(n, np);
-    if (adjoint) {
-      if (identity.rows() != n) identity = MatX::Identity(n, n);
-      adjoint->integrate(0.0, 1.0, theta.data(), identity.data(), S.data());
-    } else
-      integ.integrate(0.0, 1.0, theta.data(), S.data());
+    integ.integrate(0.0, 1.0, theta.data(), S.data());
     ++integrations;
     return theta;
+  }
+
+  // the adjoint method: theta(1; c), r there and dr/dc into G, from Lambda(1) = (dr/dtheta)^T
+  VecX residualByAdjoints(const MatX& c, MatX& G, VecX& theta) {
+    problem.setCoefficients(c);
+    theta = q0;
+    adjoint->forward(0.0, 1.0, theta.data());
+    ++integrations;
+    VecX r;
+    condition->evaluate(theta, r, &dr_);
+    lambda_end_ = dr_.transpose();
+    G.resize(r.size(), np);
+    adjoint->backward(lambda_end_.data(), G.data());
+    return r;
   }
   long lastSteps() const { return adjoint ? adjoint->forwardSteps() : integ.stats().steps; }
   void setMaxSteps(long max_steps) {
@@ -215,7 +227,11 @@ struct Shooter {
   // the residual at theta(1; c) and, with G, its Jacobian dr/dc = dr/dtheta S
   VecX residual(const MatX& c, MatX* G, VecX* theta_end = nullptr) {
     VecX r;
-    if (G) {
+    if (G && adjoint) {
+      VecX theta;
+      r = residualByAdjoints(c, *G, theta);
+      if (theta_end) *theta_end = theta;
+    } else if (G) {
       const VecX theta = endPoint(c, S_);
       condition->evaluate(theta, r, &dr_);
       G->noalias() = dr_ * S_;
@@ -237,7 +253,7 @@ struct Shooter {
   std::unique_ptr<Integrator> plain;
   std::unique_ptr<EndCondition> condition;
   std::unique_ptr<AdjointIntegrator> adjoint;  // the Jacobian by adjoints instead of integ
-  MatX S_, dr_, identity;
+  MatX S_, dr_, lambda_end_;
   double tight_rtol = options.rtol, tight_atol = options.atol;  // the solve's tolerances
   double current_rtol = options.rtol;
   long integrations = 0;
@@ -340,10 +356,11 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
-  // the first trial is the whole Gauss-Newton step (no radius yet): a radius that starts at the
-  // residual's size and doubles per accepted step took about 5 more iterations on the paper
-  // model's reachable goals, every one of them a full step with rho near 1
-  double radius = std::numeric_limits<double>::infinity();
+  // the radius starts at the residual's size. Starting with the whole Gauss-Newton step took 4
+  // iterations instead of 17 on bench_shooting's reachable goals, but lost 3 of the 100 goals of
+  // experiments/suites/paper_reachable.yaml and 22 of paper_cartesian.yaml (far steps to paths
+  // across joint limits); a radius 3 to 30 times larger lost 1 to 2 of paper_reachable's
+  double radius = std::max(r.norm(), 1e-6);
   while (true) {
     // r and G again at the tolerance the residual now asks for, when the one they were integrated
     // with is more than 10 times looser (a step that lowered the residual by more than 10 times),

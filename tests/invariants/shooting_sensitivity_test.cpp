@@ -9,6 +9,7 @@
 #include <iterator>
 #include <random>
 
+#include "engine/error.hpp"
 #include "engine/reactionless_ode.hpp"
 #include "integrators/adjoint_integrator.hpp"
 #include "engine/urdf.hpp"
@@ -295,6 +296,18 @@ TEST(ShootingSensitivity, AdjointJacobianMatchesTheForwardSensitivities) {
     EXPECT_GT(G.norm(), 0.1);
     // the forward pass is the same path as the sensitivities' state
     EXPECT_LT((theta - fwd.theta).cwiseAbs().maxCoeff(), 1e-9);
+
+    // m = 5 outputs r = L1^T theta(1) (forward, then backward from L1, on an integrator of its
+    // own): G5 = L1^T S
+    const MatX L1 = MatX::Random(n, 5);
+    AdjointIntegrator adj5(p, 5, o);
+    VecX theta5 = Eigen::Map<const VecX>(cfg.q0.data(), n);
+    adj5.forward(0.0, 1.0, theta5.data());
+    MatX G5(5, G.cols());
+    adj5.backward(L1.data(), G5.data());
+    const MatX expected = L1.transpose() * fwd.S;
+    EXPECT_LT((G5 - expected).norm(), 1e-6 * expected.norm());
+    EXPECT_THROW(adj5.backward(L1.data(), G5.data()), InputError);  // one backward per forward run
 
     // a second run on the same integrator (CVodeAdjReInit, CVodeReInitB) gives the same bits
     VecX theta2 = Eigen::Map<const VecX>(cfg.q0.data(), n);
