@@ -86,3 +86,9 @@ target_link_libraries(bench_shooting PRIVATE rnsim_cli rnsim_warnings)
 add_executable(bench_dynamics_scaling bench_dynamics_scaling.cpp ${PROJECT_SOURCE_DIR}/tests/support/many_arms.cpp)
 rnsim_bench_use_mujoco(bench_dynamics_scaling)
 target_link_libraries(bench_dynamics_scaling PRIVATE rnsim::engine rnsim::urdf rnsim_warnings)
+
+# bench_shooting_adjoint: the shooting's end-point Jacobian by forward sensitivities and by adjoints
+add_executable(bench_shooting_adjoint bench_shooting_adjoint.cpp)
+target_include_directories(bench_shooting_adjoint PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_shooting_adjoint PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_shooting_adjoint PRIVATE rnsim_cli rnsim_warnings)

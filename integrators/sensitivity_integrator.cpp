@@ -13,6 +13,7 @@
 
 #include "engine/error.hpp"
 #include "integrators/callback_guard.hpp"
+#include "integrators/cvodes_setup.hpp"
 #include "integrators/serial_kernels.hpp"
 #include "integrators/sundials_common.hpp"
 #include "integrators/sundials_compat.hpp"
@@ -193,6 +194,7 @@ struct SensitivityIntegrator::Impl {
   NonlinSolPtr NLS, NLS_sens;
   std::vector<const double*> s_in;
   std::vector<double*> s_out;
+  std::vector<double> abstol;  // the sensitivities' atol, one per parameter
   IntegratorStats totals;
   long sens_calls = 0;
   bool started = false;
@@ -216,30 +218,12 @@ SensitivityIntegrator::Impl::Impl(SensitivityProblem& p, const IntegratorOptions
   yS.v = checkPtr(N_VCloneVectorArray(np, y.get()), "N_VCloneVectorArray");
   yS.count = np;
   for (int i = 0; i < np; ++i) N_VConst(0.0, yS.v[i]);
-  mem.reset(checkPtr(CVodeCreate(opt.method == Method::BDF ? CV_BDF : CV_ADAMS, ctx.get()), "CVodeCreate"));
-  check(sundials_compat::installErrorHandler(ctx.get(), mem.get(), &log), "sundials_compat::installErrorHandler");
-  check(CVodeInit(mem.get(), rhsAdapter, 0.0, y.get()), "CVodeInit");
-  check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
-  check(CVodeSStolerances(mem.get(), opt.rtol, opt.atol), "CVodeSStolerances");
-  check(CVodeSetMaxNumSteps(mem.get(), opt.max_steps), "CVodeSetMaxNumSteps");
-  if (opt.max_step > 0.0) check(CVodeSetMaxStep(mem.get(), opt.max_step), "CVodeSetMaxStep");
-  if (opt.initial_step > 0.0) check(CVodeSetInitStep(mem.get(), opt.initial_step), "CVodeSetInitStep");
-  if (opt.max_order > 0) check(CVodeSetMaxOrd(mem.get(), opt.max_order), "CVodeSetMaxOrd");
-  check(CVodeSetNonlinConvCoef(mem.get(), effectiveNonlinearConvergenceCoef(opt)), "CVodeSetNonlinConvCoef");
-  // the state's corrector
-  if (opt.nonlinear == NonlinearSolverKind::Newton) {
-    A.reset(checkPtr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
-    LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
-    check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver", FlagFamily::LinearSolver);
-  } else {
-    NLS.reset(checkPtr(SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get()), "SUNNonlinSol_FixedPoint"));
-    check(CVodeSetNonlinearSolver(mem.get(), NLS.get()), "CVodeSetNonlinearSolver");
-  }
+  detail::createCvodes(*this, rhsAdapter, this);
   // sensitivities: staggered corrector (the state's converges first, then all sensitivities),
   // their tolerances the state's (used by the corrector's convergence test, and by the error test
   // when sens_error_control)
   check(CVodeSensInit(mem.get(), np, CV_STAGGERED, sensAdapter, yS.v), "CVodeSensInit");
-  std::vector<double> abstol(static_cast<std::size_t>(np), opt.atol);
+  abstol.assign(static_cast<std::size_t>(np), opt.atol);
   check(CVodeSensSStolerances(mem.get(), opt.rtol, abstol.data()), "CVodeSensSStolerances");
   check(CVodeSetSensErrCon(mem.get(), sens_error_control ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon");
   if (opt.nonlinear == NonlinearSolverKind::FixedPoint) {
@@ -315,6 +299,16 @@ IntegratorStats SensitivityIntegrator::stats() const {
 void SensitivityIntegrator::setMaxSteps(long max_steps) {
   if (max_steps < 1) throw InputError("SensitivityIntegrator::setMaxSteps: must be >= 1");
   impl_->check(CVodeSetMaxNumSteps(impl_->mem.get(), max_steps), "CVodeSetMaxNumSteps");
+}
+
+void SensitivityIntegrator::setTolerances(double rtol, double atol) {
+  Impl& s = *impl_;
+  if (!(rtol > 0.0) || !(atol >= 0.0)) throw InputError("SensitivityIntegrator::setTolerances: rtol must be > 0 and atol >= 0");
+  s.opt.rtol = rtol;
+  s.opt.atol = atol;
+  std::fill(s.abstol.begin(), s.abstol.end(), atol);
+  s.check(CVodeSStolerances(s.mem.get(), rtol, atol), "CVodeSStolerances");
+  s.check(CVodeSensSStolerances(s.mem.get(), rtol, s.abstol.data()), "CVodeSensSStolerances");
 }
 
 long SensitivityIntegrator::sensitivityRhsCalls() const { return impl_->sens_calls; }

@@ -9,6 +9,7 @@
 #include "engine/crba.hpp"
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
+#include "integrators/adjoint_integrator.hpp"
 #include "integrators/sensitivity_integrator.hpp"
 #include "planning/shooting_problem.hpp"
 
@@ -189,11 +190,26 @@ struct Shooter {
       condition = std::move(joint_goal);
     } else
       condition = std::make_unique<CartesianGoal>(model, solveGoals(model, cfg), cfg.ee_frame == EeFrame::World);
+    // one adjoint vector per residual row: Lambda(1) = (dr/dtheta)^T gives dr/dc directly
+    if (cfg.shooting_adjoint && condition->rows() > 0)
+      adjoint = std::make_unique<AdjointIntegrator>(problem, condition->rows(), options);
   }
 
   // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
   void capPlainSteps(long max_steps) {
     options.max_steps = max_steps;
+    plain = makeIntegrator(plain_ode, options);
+  }
+
+  // the tolerances of the next integrations (both kinds): rtol, and atol in the same ratio to it
+  // as the solve's own
+  void setTolerance(double rtol) {
+    if (rtol == current_rtol) return;
+    current_rtol = rtol;
+    options.rtol = rtol;
+    options.atol = rtol * tight_atol / tight_rtol;
+    integ.setTolerances(options.rtol, options.atol);
+    if (adjoint) adjoint->setTolerances(options.rtol, options.atol);
     plain = makeIntegrator(plain_ode, options);
   }
 
@@ -219,10 +235,34 @@ struct Shooter {
     return theta;
   }
 
+  // the adjoint method: theta(1; c), r there and dr/dc into G, from Lambda(1) = (dr/dtheta)^T
+  VecX residualByAdjoints(const MatX& c, MatX& G, VecX& theta) {
+    problem.setCoefficients(c);
+    theta = q0;
+    adjoint->forward(0.0, 1.0, theta.data());
+    ++integrations;
+    VecX r;
+    condition->evaluate(theta, r, &dr_);
+    lambda_end_ = dr_.transpose();
+    G.resize(r.size(), np);
+    adjoint->backward(lambda_end_.data(), G.data());
+    return r;
+  }
+  long lastSteps() const { return adjoint ? adjoint->forwardSteps() : integ.stats().steps; }
+  void setMaxSteps(long max_steps) {
+    integ.setMaxSteps(max_steps);
+    if (adjoint) adjoint->setMaxSteps(max_steps);
+    capPlainSteps(max_steps);
+  }
+
   // the residual at theta(1; c) and, with G, its Jacobian dr/dc = dr/dtheta S
   VecX residual(const MatX& c, MatX* G, VecX* theta_end = nullptr) {
     VecX r;
-    if (G) {
+    if (G && adjoint) {
+      VecX theta;
+      r = residualByAdjoints(c, *G, theta);
+      if (theta_end) *theta_end = theta;
+    } else if (G) {
       const VecX theta = endPoint(c, S_);
       condition->evaluate(theta, r, &dr_);
       G->noalias() = dr_ * S_;
@@ -243,7 +283,10 @@ struct Shooter {
   EndPointOde plain_ode;
   std::unique_ptr<Integrator> plain;
   std::unique_ptr<EndCondition> condition;
-  MatX S_, dr_;
+  std::unique_ptr<AdjointIntegrator> adjoint;  // the Jacobian by adjoints instead of integ
+  MatX S_, dr_, lambda_end_;
+  double tight_rtol = options.rtol, tight_atol = options.atol;  // the solve's tolerances
+  double current_rtol = options.rtol;
   long integrations = 0;
   double unreachable_error = 0.0;  ///< joint goals: of the joints that cannot move (JointGoal)
 };
@@ -293,16 +336,27 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   const int m = sh.condition->rows();
   sol.residual_rows = m;
 
+  // The integrations' tolerance follows the residual: rtol = kRtolPerResidual x the residual,
+  // between the solve's own (rtol <= 1e-12) and kLooseRtol. Far from the goal the end point and
+  // its Jacobian are wanted only to a small fraction of the residual, and looser integrations take
+  // fewer steps (measured with bench_shooting: bench/README.md). A residual at or below the goal
+  // tolerance from a looser integration is integrated again at the solve's own before it counts
+  const double tight = sh.tight_rtol;
+  constexpr double kLooseRtol = 1e-8, kRtolPerResidual = 1e-4;
+  auto rtolFor = [&](double res) { return std::clamp(kRtolPerResidual * res, tight, std::max(tight, kLooseRtol)); };
+
   MatX G, G_trial;
   VecX theta = sh.q0, theta_trial;
+  sh.setTolerance(rtolFor(std::numeric_limits<double>::infinity()));
   VecX r = sh.residual(sol.coefficients, &G, &theta);
+  double r_rtol = sh.current_rtol;  // the rtol r was integrated with
   sol.residual = sh.condition->error(r);
   sol.residuals.push_back(sol.residual);
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
-  // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end
-  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 20 * sh.integ.stats().steps));
-  sh.integ.setMaxSteps(cap);
-  sh.capPlainSteps(cap);
+  // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end. The start
+  // counted at the loosest tolerance: the solve's own takes up to 1e4^(1/order) times its steps
+  const long cap = std::min(cfg.integrator.max_steps, std::max(2000L, 50 * sh.lastSteps()));
+  sh.setMaxSteps(cap);
 
   // trust-region Levenberg-Marquardt with minimum-norm steps. With G G^T = U diag(lam) U^T and
   // b = U^T r, the step of damping mu is dc = -G^T U diag(1 / (lam + mu)) b, of length
@@ -333,9 +387,30 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
+  // the radius starts at the residual's size. Starting with the whole Gauss-Newton step took 4
+  // iterations instead of 17 on bench_shooting's reachable goals, but lost 3 of the 100 goals of
+  // experiments/suites/paper_reachable.yaml and 22 of paper_cartesian.yaml (far steps to paths
+  // across joint limits); a radius 3 to 30 times larger lost 1 to 2 of paper_reachable's
   double radius = std::max(r.norm(), 1e-6);
-  while (sol.residual > tol && sol.iterations < cfg.max_iterations) {
+  while (true) {
+    // r and G again at the tolerance the residual now asks for, when the one they were integrated
+    // with is more than 10 times looser (a step that lowered the residual by more than 10 times),
+    // or at the solve's own when the goal looks reached: trials compared against an r with
+    // errors near their own size would all be rejected
+    const bool reached = sol.residual <= tol;
+    const double want = reached ? tight : rtolFor(sol.residual);
+    if (want < (reached ? 1.0 : 0.1) * r_rtol) {
+      sh.setTolerance(want);
+      r = sh.residual(sol.coefficients, &G, &theta);
+      r_rtol = want;
+      sol.residual = sh.condition->error(r);
+      sol.residuals.back() = sol.residual;
+      factor();
+      continue;
+    }
+    if (reached || sol.iterations >= cfg.max_iterations) break;
     ++sol.iterations;
+    sh.setTolerance(r_rtol);
     const double lmax = std::max(lam[m - 1], 0.0);
     const double cut = kSigmaCut * kSigmaCut * lmax;  // directions G cannot move: no step along them
     const VecX b = U.transpose() * r;
@@ -395,6 +470,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.coefficients = trial;
       r = r_trial;
       theta = theta_trial;
+      r_rtol = sh.current_rtol;
       G.swap(G_trial);
       sol.residual = sh.condition->error(r);
       sol.residuals.push_back(sol.residual);
@@ -422,7 +498,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.reason = StopReason::MaxIterations;
   sol.integrations = sh.integrations;
   sol.rhs_evaluations = sh.problem.rhsCalls();
-  sol.sensitivity_evaluations = sh.integ.sensitivityRhsCalls();
+  sol.sensitivity_evaluations = sh.adjoint ? sh.adjoint->adjointRhsCalls() : sh.integ.sensitivityRhsCalls();
   sol.end_joint_position = theta;
   if (theta_end) *theta_end = theta;
   return sol;
