@@ -1,11 +1,13 @@
 #include "experiments/simulate.hpp"
 
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <stdexcept>
@@ -202,6 +204,20 @@ extern "C" void onReadCrash(int sig) {
   ::_exit(2);
 }
 
+// the process's address space now, bytes (0 if unknown)
+unsigned long long addressSpaceBytes() {
+  unsigned long long pages = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%llu", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  return pages * static_cast<unsigned long long>(::sysconf(_SC_PAGESIZE));
+}
+
+// While the plan is read, the address space may grow by at most 16 GiB (RLIMIT_AS, restored
+// after): a damaged length of a variable-length string (HDF5 trusts the one stored beside the
+// heap reference) made HDF5 allocate and clear 1.4e14 bytes, minutes of memset and tens of GB;
+// with the limit the allocation fails at once and the read reports an error (one line, exit 2).
 class ReadCrashGuard {
  public:
   explicit ReadCrashGuard(const std::string& path) {
@@ -211,8 +227,18 @@ class ReadCrashGuard {
     sa.sa_handler = onReadCrash;
     sigemptyset(&sa.sa_mask);
     for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &sa, &old_[k]);
+    const unsigned long long now = addressSpaceBytes();
+    if (now > 0 && ::getrlimit(RLIMIT_AS, &old_limit_) == 0) {
+      struct rlimit lowered = old_limit_;
+      const rlim_t cap = static_cast<rlim_t>(now + (16ULL << 30));
+      if (lowered.rlim_cur == RLIM_INFINITY || lowered.rlim_cur > cap) {
+        lowered.rlim_cur = cap;
+        limited_ = ::setrlimit(RLIMIT_AS, &lowered) == 0;
+      }
+    }
   }
   ~ReadCrashGuard() {
+    if (limited_) ::setrlimit(RLIMIT_AS, &old_limit_);
     for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &old_[k], nullptr);
   }
   ReadCrashGuard(const ReadCrashGuard&) = delete;
@@ -221,6 +247,8 @@ class ReadCrashGuard {
  private:
   static constexpr std::array<int, 4> kSignals = {SIGSEGV, SIGBUS, SIGFPE, SIGILL};
   std::array<struct sigaction, 4> old_{};
+  struct rlimit old_limit_ {};
+  bool limited_ = false;
 };
 
 std::vector<VecX> rowsOf(const std::vector<double>& v, std::size_t T, std::size_t width) {

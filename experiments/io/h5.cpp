@@ -533,6 +533,8 @@ std::vector<std::size_t> spaceDims(hid_t space, const std::string& file,
 // ---- reading datasets and attributes alike ----
 
 /// A dataset or attribute identifier with the matching get/read calls.
+constexpr hssize_t kMaxAttributeElements = 1000000;
+
 struct Source {
   hid_t id;
   bool attribute;
@@ -551,7 +553,17 @@ struct Source {
   /// data is stored with the attribute): without filters the storage holds every byte, with
   /// them (compression) at most deflate's ratio of 1032:1 (plus a margin) is believed.
   void checkStored(hid_t type, hssize_t n) const {
-    if (attribute || n <= 0) return;
+    if (n <= 0) return;
+    if (attribute) {
+      // an attribute's data lives in its object header, where HDF5 derives its size from the
+      // shape: nothing to compare with. rnsim writes none with more than a few thousand elements
+      // (joints, names); a damaged shape declaring millions made the read loop for minutes
+      if (n > kMaxAttributeElements)
+        fail(file, "read", object,
+             "its shape declares " + std::to_string(n) + " elements, more than any attribute rnsim writes (" +
+                 std::to_string(kMaxAttributeElements) + "): a damaged file");
+      return;
+    }
     const std::size_t size = H5Tget_size(type);
     if (size == 0) fail(file, "read", object, "element type of size 0");
     const hsize_t storage = H5Dget_storage_size(id);
