@@ -251,6 +251,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
     f.setAttribute("reaction_finish", a.applied);
     f.setAttribute("reactionless_stop_reason", std::string(toString(a.reactionless_reason)));
     f.setAttribute("reactionless_goal_error", a.reactionless_goal_error);
+    f.setAttribute("reactionless_max_attitude_deviation", a.reactionless_max_attitude_deviation);
     f.setAttribute("reaction_rotation", a.reaction_rotation);
     f.setAttribute("direct_move_rotation", a.direct_move_rotation);
     f.setAttribute("direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation);

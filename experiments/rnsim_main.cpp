@@ -286,13 +286,18 @@ int runPlanCommand(const PlanArgs& a) {
   if (r.frozen_blocks > 0)
     std::cerr << "warning: " << r.frozen_blocks
               << " RNS block(s) have an empty reaction null space (their coupling has full column "
-                 "rank: no motion of their joints is reactionless): their joints stay still\n";
+                 "rank: no motion of their joints is reactionless): their joints stay still"
+              << (r.reaction.applied ? " in the reactionless part (the unprojected finish moves them)" : "") << "\n";
+  // the damping happened in the reactionless part: its own counts, not the finish's
+  const bool finished = r.reaction.applied;
   if (r.damped_rhs_evaluations > 0)
     std::cerr << "warning: the projection was damped in " << r.damped_rhs_evaluations << " of "
-              << r.rhs_evaluations << " right-hand sides (near a singularity: sigma ratio below "
+              << (finished ? r.reaction.reactionless_rhs_evaluations : r.rhs_evaluations)
+              << " right-hand sides (near a singularity: sigma ratio below "
               << "damping_threshold " << cfg.damping_threshold
               << "), where the motion is not reactionless: the base turned up to "
-              << r.max_attitude_deviation << " rad\n";
+              << (finished ? r.reaction.reactionless_max_attitude_deviation : r.max_attitude_deviation) << " rad"
+              << (finished ? " before the finish" : "") << "\n";
   if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation)
     std::cerr << "warning: the direct joint-space move (--rns none) would turn the base less ("
               << r.reaction.direct_move_rotation << " rad) than this plan with its finish ("

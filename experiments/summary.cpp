@@ -44,6 +44,7 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
     j["reaction"] = {{"finish", a.applied},
                      {"reactionless_stop_reason", toString(a.reactionless_reason)},
                      {"reactionless_goal_error", a.reactionless_goal_error},
+                     {"reactionless_max_attitude_deviation", a.reactionless_max_attitude_deviation},
                      {"reaction_rotation", a.reaction_rotation},
                      {"direct_move_rotation", a.direct_move_rotation},
                      {"direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation},

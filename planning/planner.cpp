@@ -754,6 +754,8 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
   rep.requested = true;
   rep.reactionless_reason = r.stop_reason;
   rep.reactionless_goal_error = r.goal_error;
+  rep.reactionless_rhs_evaluations = r.rhs_evaluations;
+  rep.reactionless_max_attitude_deviation = r.max_attitude_deviation;
   // the direct move from the start, for comparison: summary only, nothing kept
   const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
   const PlanResult direct =

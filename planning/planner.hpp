@@ -190,6 +190,10 @@ struct ReactionReport {
   /// why the reactionless part ended (its stop reason before the finish)
   StopReason reactionless_reason = StopReason::None;
   double reactionless_goal_error = 0.0;  ///< max-abs goal error the reactionless part left, rad
+  /// the reactionless part's own right-hand sides and largest attitude deviation (PlanResult's
+  /// then include the finish and the direct move)
+  long reactionless_rhs_evaluations = 0;
+  double reactionless_max_attitude_deviation = 0.0;
   /// rotation angle of the plan's end attitude against its start attitude (with the finish: what
   /// it turned the base by; without: the reactionless plan's, at rounding level)
   double reaction_rotation = 0.0;

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "experiments/io/h5.hpp"
@@ -192,6 +193,23 @@ TEST(CliPlan, ADampedProjectionIsCountedAndWarnedAbout) {
   EXPECT_EQ(k["damped_rhs_evaluations"].get<long>(), 0);
   EXPECT_LT(k["max_attitude_deviation"].get<double>(), 1e-9);
   EXPECT_THAT(d.err, Not(HasSubstr("damped")));
+  // with the unprojected finish the warning quotes the reactionless part's counts, not the
+  // finish's turn or the direct move's right-hand sides
+  const std::string fin = tmpDir() + "/damped_finish.h5";
+  const CmdResult f = run(planArgs(fin, "--max-segments 2 --damping-threshold 0.999 --singular-stop 0 --allow-reaction"));
+  ASSERT_EQ(f.status, 0) << f.err;
+  const auto a = nlohmann::json::parse(f.out);
+  ASSERT_TRUE(a["reaction"]["finish"].get<bool>());
+  const long damped = a["damped_rhs_evaluations"].get<long>();
+  EXPECT_EQ(damped, j["damped_rhs_evaluations"].get<long>());  // the same reactionless part
+  EXPECT_LT(damped, a["rhs_evaluations"].get<long>());         // the totals include the finish
+  EXPECT_EQ(a["reaction"]["reactionless_max_attitude_deviation"].get<double>(),
+            j["max_attitude_deviation"].get<double>());
+  std::ostringstream said;
+  said.precision(6);
+  said << "damped in " << damped << " of " << damped << " right-hand sides";
+  EXPECT_THAT(f.err, HasSubstr(said.str())) << f.err;
+  EXPECT_THAT(f.err, HasSubstr("before the finish"));
 }
 
 // a shooting plan: its report in the summary and the file, and `simulate` follows its drive
