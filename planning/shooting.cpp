@@ -59,20 +59,25 @@ class EndCondition {
 // joint goal: r = theta_j - goal_j over the joints that mimic none (a follower's row would be a
 // multiple of its leader's: a rank the motion cannot have) and that the projection lets move at
 // the start (row j of P(q0) not zero: a frozen block's joints and those in no block stay still, so
-// their rows would be zero rows of the Jacobian), max-abs. The joints left out keep their start:
-// unreachable_error() is how far their goals are from it
+// their rows would be zero rows of the Jacobian), max-abs. The joints left out keep their start
+// (with angular coupling a frozen block's rank could drop at an isolated pose on the way, and its
+// joints move a little there): unreachableError(theta) is how far their goals are from theta
 class JointGoal final : public EndCondition {
  public:
-  JointGoal(const Model& model, VecX goal, const VecX& start, const MatX& P0) : goal_(std::move(goal)) {
+  JointGoal(const Model& model, VecX goal, const MatX& P0) : goal_(std::move(goal)) {
     for (int j = 0; j < model.njoints; ++j) {
       if (model.mimic_leader[j] >= 0) continue;
       if (P0.row(j).cwiseAbs().maxCoeff() > 0.0)
         joints_.push_back(j);
       else
-        unreachable_ = std::max(unreachable_, std::abs(goal_[j] - start[j]));
+        left_out_.push_back(j);
     }
   }
-  double unreachable_error() const { return unreachable_; }
+  double unreachableError(const VecX& theta) const {
+    double e = 0.0;
+    for (const int j : left_out_) e = std::max(e, std::abs(goal_[j] - theta[j]));
+    return e;
+  }
   int rows() const override { return static_cast<int>(joints_.size()); }
   void evaluate(const VecX& theta, VecX& r, MatX* dr) override {
     const int m = rows();
@@ -88,8 +93,7 @@ class JointGoal final : public EndCondition {
 
  private:
   VecX goal_;
-  std::vector<int> joints_;
-  double unreachable_ = 0.0;
+  std::vector<int> joints_, left_out_;
 };
 
 // Cartesian goals in the base frame (kinematics with the base at the origin, as the planner ODE
@@ -185,9 +189,9 @@ struct Shooter {
     if (cfg.ee_goals.empty()) {
       MatX P0(n, n);
       problem.projector(q0, P0);
-      auto joint_goal = std::make_unique<JointGoal>(model, Eigen::Map<const VecX>(cfg.qf.data(), n), q0, P0);
-      unreachable_error = joint_goal->unreachable_error();
-      condition = std::move(joint_goal);
+      auto goal = std::make_unique<JointGoal>(model, Eigen::Map<const VecX>(cfg.qf.data(), n), P0);
+      joint_goal = goal.get();
+      condition = std::move(goal);
     } else
       condition = std::make_unique<CartesianGoal>(model, solveGoals(model, cfg), cfg.ee_frame == EeFrame::World);
     // one adjoint vector per residual row: Lambda(1) = (dr/dtheta)^T gives dr/dc directly
@@ -288,7 +292,7 @@ struct Shooter {
   double tight_rtol = options.rtol, tight_atol = options.atol;  // the solve's tolerances
   double current_rtol = options.rtol;
   long integrations = 0;
-  double unreachable_error = 0.0;  ///< joint goals: of the joints that cannot move (JointGoal)
+  const JointGoal* joint_goal = nullptr;  ///< joint goals: condition, with the joints left out
 };
 
 }  // namespace
@@ -484,9 +488,10 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     if (!(radius > 1e-14 * (1.0 + sol.coefficients.norm()))) break;  // no step lowers the residual
     if (step == 0.0) break;
   }
-  if (sh.unreachable_error > tol) {
+  const double unreachable = sh.joint_goal ? sh.joint_goal->unreachableError(theta) : 0.0;
+  if (unreachable > tol) {
     // the joints that cannot move were left out of the solve; their goal error stays
-    sol.residual = std::max(sol.residual, sh.unreachable_error);
+    sol.residual = std::max(sol.residual, unreachable);
     sol.reason = StopReason::OutOfReach;
   } else if (sol.residual <= tol)
     sol.reason = StopReason::GoalReached;

@@ -34,6 +34,22 @@ Model paperModelWithMimic() {
   return parseUrdfString(text, "paper+mimic");
 }
 
+// the paper model with arm_a_joint3 prismatic (sliding along its axis, limits +-0.5 m): a
+// prismatic joint in the middle of a chain, with revolute joints below it (tri_arm's prismatic
+// joint is a leaf)
+Model paperModelWithPrismatic() {
+  std::ifstream in(test::sourcePath("models/paper_dual6dof.urdf"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t at = text.find("<joint name=\"arm_a_joint3\" type=\"revolute\">");
+  EXPECT_NE(at, std::string::npos);
+  text.replace(at, std::string("<joint name=\"arm_a_joint3\" type=\"revolute\">").size(),
+               "<joint name=\"arm_a_joint3\" type=\"prismatic\">");
+  const std::size_t lim = text.find("<limit", at);
+  const std::size_t lim_end = text.find("/>", lim);
+  text.replace(lim, lim_end + 2 - lim, "<limit lower=\"-0.5\" upper=\"0.5\" effort=\"1000\" velocity=\"1\"/>");
+  return parseUrdfString(text, "paper+prismatic");
+}
+
 MatX randomCoefficients(int n, int modes, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   MatX c(n, modes + 1);
@@ -48,7 +64,8 @@ struct Case {
   CouplingKind coupling;
   double damping_threshold;
   double limit_gain;
-  int model;  // 0 paper, 1 paper with antenna (a frozen block), 2 paper with a mimic joint, 3 tri_arm
+  int model;  // 0 paper, 1 paper with antenna (a frozen block), 2 paper with a mimic joint, 3 tri_arm,
+              // 4 paper with a prismatic joint mid-chain
 };
 
 Model caseModel(int which) {
@@ -56,6 +73,7 @@ Model caseModel(int which) {
     case 1: return test::paperModelWithAntenna();
     case 2: return paperModelWithMimic();
     case 3: return test::loadModel("tri_arm.urdf");
+    case 4: return paperModelWithPrismatic();
     default: return test::loadModel("paper_dual6dof.urdf");
   }
 }
@@ -141,7 +159,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"limit term", RnsMode::PerArm, CouplingKind::Angular, 1e-6, 0.7, 0},
                       Case{"limit term damped", RnsMode::Combined, CouplingKind::Angular, 0.9, 0.7, 0},
                       Case{"no projection, limit term", RnsMode::None, CouplingKind::Angular, 1e-6, 0.7, 2},
-                      Case{"tri_arm per-arm", RnsMode::PerArm, CouplingKind::Angular, 1e-6, 0.0, 3}),
+                      Case{"tri_arm per-arm", RnsMode::PerArm, CouplingKind::Angular, 1e-6, 0.0, 3},
+                      Case{"prismatic mid-chain per-arm", RnsMode::PerArm, CouplingKind::Angular, 1e-6, 0.0, 4},
+                      Case{"prismatic mid-chain combined full", RnsMode::Combined, CouplingKind::Full, 1e-6, 0.0, 4}),
     [](const ::testing::TestParamInfo<Case>& info) {
       std::string s = info.param.name;
       for (char& ch : s)
@@ -174,8 +194,13 @@ TEST(RatesJacobian, UserBlocksAndStillJoints) {
   }
   EXPECT_LT((J - fd).norm(), 1e-6 * fd.norm());
   EXPECT_EQ(J.row(11).norm(), 0.0);
+  // the projector from the same factorisation, its still row included, against project()
+  MatX P(n, n), Pcols(n, n);
+  ode.ratesJacobian(0.4, th, J, &P);
+  for (int j = 0; j < n; ++j) ode.project(th, VecX::Unit(n, j), Pcols.col(j));
+  EXPECT_LT((P - Pcols).norm(), 1e-14 * std::max(1.0, Pcols.norm()));
+  EXPECT_EQ(P.row(11).norm(), 0.0);
   // allocates nothing, once warm
-  MatX P(n, n);
   const bench::AllocScope scope;
   ode.ratesJacobian(0.41, th, J, &P);
   EXPECT_EQ(scope.sinceStart().malloc + scope.sinceStart().operator_new, 0u);
