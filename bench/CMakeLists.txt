@@ -27,6 +27,11 @@ target_include_directories(bench_stiff PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_stiff PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_stiff PRIVATE rnsim_cli rnsim_warnings)
 
+# bench_stiff_scaling: the stiff simulation (kp 1e4, kd 200, 10 s) on K = 4..32 seven-joint arms
+add_executable(bench_stiff_scaling bench_stiff_scaling.cpp ${PROJECT_SOURCE_DIR}/tests/support/many_arms.cpp)
+target_include_directories(bench_stiff_scaling PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_stiff_scaling PRIVATE rnsim_cli rnsim_warnings)
+
 # bench_model_loading: URDF loading against the chain length (linear?), tinyxml2 alone as baseline
 add_executable(bench_model_loading bench_model_loading.cpp)
 target_include_directories(bench_model_loading PRIVATE ${PROJECT_SOURCE_DIR})

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/stiff_plan.hpp"
 #include "engine/error.hpp"
 #include "engine/urdf.hpp"
 #include "experiments/plan_config.hpp"
@@ -28,16 +29,7 @@ using namespace rnsim;
 namespace {
 
 PlanFile makePlan(const Model& model, const std::string& model_path, const std::string& file) {
-  PlanConfig cfg;
-  for (int j = 0; j < model.njoints; ++j) {
-    const double lo = std::max(model.lower[j], -0.8), hi = std::min(model.upper[j], 0.8);
-    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
-    cfg.q0.push_back(mid + 0.3 * half * std::sin(1.0 + j));
-    cfg.qf.push_back(mid + 0.3 * half * std::cos(2.0 + j));
-  }
-  cfg.tf = 5.0;
-  cfg.max_segments = 1;
-  cfg.sample_dt = 0.05;
+  PlanConfig cfg = bench::stiffPlanConfig(model, 5.0);
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
   writePlanFile(file, model, PlanJob{model_path, file, "", cfg, {}}, runPlan(model, cfg));

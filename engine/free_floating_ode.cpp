@@ -1,5 +1,8 @@
 #include "engine/free_floating_ode.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "engine/crba.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
@@ -19,7 +22,22 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       qdr_(VecX::Zero(model.njoints)),
       qddr_(VecX::Zero(model.njoints)),
       tau_(VecX::Zero(model.njoints)),
-      err_(VecX::Zero(model.njoints)) {}
+      err_(VecX::Zero(model.njoints)),
+      jy_(VecX::Zero(size())),
+      jtau0_(VecX::Zero(model.njoints)),
+      jtau_(VecX::Zero(model.njoints)),
+      jqdr0_(VecX::Zero(model.njoints)),
+      jnu0_(VecX::Zero(6 + model.njoints)),
+      jnuy_(VecX::Zero(6 + model.njoints)),
+      jerr_(VecX::Zero(model.njoints)),
+      newton_Tth_(VecX::Zero(model.njoints)),
+      newton_S_(MatX::Zero(6 + model.njoints, 6 + model.njoints)),
+      newton_X_(MatX::Zero(reference.numStates(), reference.numStates())),
+      newton_S_lu_(6 + model.njoints),
+      newton_X_lu_(reference.numStates()),
+      newton_zX_(VecX::Zero(reference.numStates())),
+      newton_rD_(VecX::Zero(6 + model.njoints)),
+      newton_cK_(VecX::Zero(7 + model.njoints)) {}
 
 void FreeFloatingOde::torques(double t, const double* y, Eigen::Ref<VecX> tau,
                               Eigen::Ref<VecX> error) {
@@ -71,6 +89,159 @@ void FreeFloatingOde::rates(double t, const double* y, double* ydot) {
   Eigen::Map<VecX>(ydot + 7 + n, 6 + n) = dws_.nu_dot;
   // the reference's own joint angles, when it carries them
   if (ref_.numStates() > 0) Eigen::Map<VecX>(ydot + 13 + 2 * n, n) = qdr_;
+}
+
+namespace {
+
+// the increment of a forward difference in y_j
+double fdStep(double yj) { return 1.4901161193847656e-8 * std::max(std::abs(yj), 1.0); }
+// the half-increment of a central difference: eps^(1/3) max(|y_j|, 1) balances rounding
+// (eps |f| / h) and truncation (h^2 |f_yyy|)
+double centralStep(double yj) { return 6.0554544523933395e-6 * std::max(std::abs(yj), 1.0); }
+
+}  // namespace
+
+void FreeFloatingOde::jacobian(double t, const double* y, double* J) {
+  const int n = model_.njoints, sz = size(), nr = ref_.numStates();
+  const int th = 7, v0 = 7 + n, w0 = 10 + n, thd = 13 + n, xs = 13 + 2 * n;
+  auto at = [&](int i, int j) -> double& { return J[static_cast<std::size_t>(j) * sz + i]; };
+  std::fill(J, J + static_cast<std::size_t>(sz) * sz, 0.0);
+  const Eigen::Map<const Vec4> q(y + 3);
+  Eigen::Map<const VecX> theta(y + th, n), theta_dot(y + thd, n);
+  Vec6 twist;
+  twist << Eigen::Map<const Vec3>(y + v0), Eigen::Map<const Vec3>(y + w0);
+  // ---- exact kinematic rows ----
+  for (int i = 0; i < 3; ++i) at(i, v0 + i) = 1.0;
+  const Vec3 w = twist.tail<3>();
+  const double qn2 = q.squaredNorm(), g = options_.quaternion_gain;
+  // q' = 1/2 Omega(w) q - g (|q|^2 - 1) q: d/dq = 1/2 Omega(w) - g ((|q|^2 - 1) I + 2 q q^T)
+  Eigen::Matrix4d Om;
+  Om << 0, -w[0], -w[1], -w[2],  //
+      w[0], 0, -w[2], w[1],      //
+      w[1], w[2], 0, -w[0],      //
+      w[2], -w[1], w[0], 0;
+  const Eigen::Matrix4d dq = 0.5 * Om - g * ((qn2 - 1.0) * Eigen::Matrix4d::Identity() + 2.0 * q * q.transpose());
+  // d/dw = 1/2 G(q)
+  Eigen::Matrix<double, 4, 3> G;
+  G << -q[1], -q[2], -q[3],  //
+      q[0], q[3], -q[2],     //
+      -q[3], q[0], q[1],     //
+      q[2], -q[1], q[0];
+  for (int i = 0; i < 4; ++i) {
+    for (int k = 0; k < 4; ++k) at(3 + i, 3 + k) = dq(i, k);
+    for (int k = 0; k < 3; ++k) at(3 + i, w0 + k) = 0.5 * G(i, k);
+  }
+  for (int i = 0; i < n; ++i) at(th + i, thd + i) = 1.0;
+  // ---- nu' rows by forward differences of the dynamics, torques shifted exactly ----
+  torques(t, y, jtau0_, jerr_);
+  jqdr0_ = qdr_;
+  BasePose base;
+  base.position = Eigen::Map<const Vec3>(y);
+  base.quaternion = q / std::sqrt(qn2);
+  forwardKinematics(model_, ws_, base, theta);
+  forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau0_);
+  jnuy_ = dws_.nu_dot;
+  ++jac_aba_calls_;
+  // central differences (forward ones lose up to 1e-6 of the block's scale to rounding: the PD
+  // torques make nu' large); the torques shift exactly with theta and theta_dot
+  auto column = [&](int j, double dy) {
+    jac_aba_calls_ += 2;
+    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (jnu0_[i] - dws_.nu_dot[i]) / dy;
+  };
+  // base pose (the torques do not depend on it; r0's columns are zero) and joint angles
+  jy_ = Eigen::Map<const VecX>(y, sz);
+  auto configuration = [&](int j, double yj) {
+    jy_[j] = yj;
+    BasePose b = base;
+    b.quaternion = jy_.segment<4>(3).normalized();
+    forwardKinematics(model_, ws_, b, jy_.segment(th, n));
+    jtau_ = jtau0_;
+    if (j >= th) jtau_[j - th] -= options_.kp * (yj - y[j]);
+    forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau_);
+  };
+  for (int j = 3; j < v0; ++j) {
+    const double h = centralStep(y[j]), yp = y[j] + h, ym = y[j] - h;
+    configuration(j, yp);
+    jnu0_ = dws_.nu_dot;  // f(y + h e_j), then f(y - h e_j)
+    configuration(j, ym);
+    column(j, yp - ym);
+    jy_[j] = y[j];
+  }
+  // velocities at y's configuration, by forward differences of the velocity-dependent part alone:
+  // nu' = M^-1 ([0; tau] - c(nu)) with tau's velocity dependence -kd theta_dot exact, so the
+  // difference of ABA(nu + h e_j, -kd h e_j) and ABA(nu, 0) is free of the large PD torques'
+  // rounding (and needs one ABA per column)
+  forwardKinematics(model_, ws_, base, theta);
+  jtau_.setZero();
+  forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau_);
+  jnu0_ = dws_.nu_dot;
+  ++jac_aba_calls_;
+  for (int j = v0; j < xs; ++j) {
+    const double yp = y[j] + fdStep(y[j]), dh = yp - y[j];
+    jy_[j] = yp;
+    Vec6 tw;
+    tw << jy_.segment<3>(v0), jy_.segment<3>(w0);
+    if (j >= thd) jtau_[j - thd] = -options_.kd * dh;
+    forwardDynamicsAba(model_, ws_, dws_, tw, jy_.segment(thd, n), jtau_);
+    if (j >= thd) jtau_[j - thd] = 0.0;
+    ++jac_aba_calls_;
+    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (dws_.nu_dot[i] - jnu0_[i]) / dh;
+    jy_[j] = y[j];
+  }
+  // the reference's states: through the torques (forward differences: the reference's law is
+  // the planner's, evaluated once per column), and the reference's own rows (x' = theta_r')
+  for (int j = xs; j < xs + nr; ++j) {
+    const double h = fdStep(y[j]);
+    jy_[j] = y[j] + h;
+    const double dh = jy_[j] - y[j];
+    torques(t, jy_.data(), jtau_, jerr_);
+    forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau_);
+    ++jac_aba_calls_;
+    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (dws_.nu_dot[i] - jnuy_[i]) / dh;
+    for (int i = 0; i < nr; ++i) at(xs + i, j) = (qdr_[i] - jqdr0_[i]) / dh;
+    jy_[j] = y[j];
+  }
+}
+
+void FreeFloatingOde::factorNewtonMatrix(const double* M) {
+  const int n = model_.njoints, sz = size(), nr = ref_.numStates();
+  const int nd = 6 + n, v0 = 7 + n, xs = 13 + 2 * n;
+  const Eigen::Map<const MatX> m(M, sz, sz);
+  newton_M_ = M;
+  newton_Aq_inv_ = m.block<4, 4>(3, 3).inverse();
+  newton_Tr_ = m.block<3, 3>(0, v0);
+  newton_Tq_.noalias() = newton_Aq_inv_ * m.block<4, 3>(3, v0 + 3);
+  for (int i = 0; i < n; ++i) newton_Tth_[i] = m(7 + i, v0 + 6 + i);
+  // Schur complement S = M_DD - M_DK T, T = M_KK^-1 M_KD nonzero in the columns v0, w0, theta_dot
+  newton_S_ = m.block(v0, v0, nd, nd);
+  newton_S_.leftCols<3>().noalias() -= m.block(v0, 0, nd, 3) * newton_Tr_;
+  newton_S_.middleCols<3>(3).noalias() -= m.block(v0, 3, nd, 4) * newton_Tq_;
+  for (int i = 0; i < n; ++i) newton_S_.col(6 + i) -= newton_Tth_[i] * m.col(7 + i).segment(v0, nd);
+  newton_S_lu_.compute(newton_S_);
+  if (nr > 0) {
+    newton_X_ = m.block(xs, xs, nr, nr);
+    newton_X_lu_.compute(newton_X_);
+  }
+}
+
+void FreeFloatingOde::solveNewtonMatrix(double* b) {
+  const int n = model_.njoints, sz = size(), nr = ref_.numStates();
+  const int nd = 6 + n, nk = 7 + n, v0 = 7 + n, xs = 13 + 2 * n;
+  const Eigen::Map<const MatX> m(newton_M_, sz, sz);
+  Eigen::Map<VecX> z(b, sz);
+  if (nr > 0) newton_zX_ = newton_X_lu_.solve(z.segment(xs, nr));
+  // c_K = M_KK^-1 b_K
+  newton_cK_ = z.head(nk);
+  newton_cK_.segment<4>(3) = newton_Aq_inv_ * z.segment<4>(3);
+  newton_rD_ = z.segment(v0, nd);
+  newton_rD_.noalias() -= m.block(v0, 0, nd, nk) * newton_cK_;
+  if (nr > 0) newton_rD_.noalias() -= m.block(v0, xs, nd, nr) * newton_zX_;
+  z.segment(v0, nd) = newton_S_lu_.solve(newton_rD_);
+  // z_K = c_K - T z_D
+  z.head<3>() = newton_cK_.head<3>() - newton_Tr_ * z.segment<3>(v0);
+  z.segment<4>(3) = newton_cK_.segment<4>(3) - newton_Tq_ * z.segment<3>(v0 + 3);
+  for (int i = 0; i < n; ++i) z[7 + i] = newton_cK_[7 + i] - newton_Tth_[i] * z[v0 + 6 + i];
+  if (nr > 0) z.segment(xs, nr) = newton_zX_;
 }
 
 Vec6 FreeFloatingOde::momentumOf(const double* y) {

@@ -116,6 +116,32 @@ class FreeFloatingOde {
   /// y' = f(t, y). Allocates nothing.
   void rates(double t, const double* y, double* ydot);
 
+  /// The Jacobian J = df/dy of rates() at (t, y), column-major size() x size() (J(i, j) at
+  /// J[j * size() + i]), written in full. Exact blocks: the kinematic rows (r0' = v0, q0' from w0
+  /// and q0, theta' = theta_dot) and the zero columns of r0 (the dynamics are translation
+  /// invariant). The rows of nu' = [v0'; w0'; theta''] by differences of the dynamics alone: the
+  /// torques are evaluated once and shifted exactly by -+kp h in the theta columns, whose base
+  /// pose and joint columns run forward kinematics + ABA twice (central differences); the base
+  /// twist and joint rate columns run ABA once on the velocity-dependent part (forward
+  /// differences of ABA(nu + h e_j, torque -kd h e_j) - ABA(nu, 0), the configuration kept).
+  /// Only the reference-state columns evaluate the reference and the feedforward again (forward
+  /// differences, with one ABA), which also gives the reference's own rows. Increments
+  /// eps^(1/3) max(|y_j|, 1) (central), sqrt(eps) max(|y_j|, 1) (forward). Allocates nothing.
+  void jacobian(double t, const double* y, double* J);
+  /// Factors the Newton matrix M = I - gamma J of an implicit integrator (dense, column-major
+  /// size() x size()), J as jacobian() writes it: its kinematic rows K = [r0, q0, theta] are
+  /// identity but for q0's 4 x 4 block and couple only to v0, w0 and theta_dot; the reference's
+  /// rows X couple to X alone. So z_X comes from the LU of M_XX (R x R, R the reference's states),
+  /// z_K = M_KK^-1 (b_K - M_KD z_D), and z_D from the LU of the (6 + N) Schur complement
+  /// M_DD - M_DK M_KK^-1 M_KD, formed in O(N^2): two LUs of about N instead of one of 13 + 3N
+  /// (27x fewer flops at 224 joints). Allocates nothing.
+  void factorNewtonMatrix(const double* M);
+  /// Solves M z = b in place with the last factorNewtonMatrix(M) (M must be unchanged since).
+  void solveNewtonMatrix(double* b);
+
+  /// Dynamics evaluations (forwardDynamicsAba) made by jacobian() so far.
+  long jacobianDynamicsCalls() const { return jac_aba_calls_; }
+
   /// The joint torques at (t, y) and the tracking error (N each). Allocates nothing.
   void torques(double t, const double* y, Eigen::Ref<VecX> tau, Eigen::Ref<VecX> error);
 
@@ -140,6 +166,19 @@ class FreeFloatingOde {
   Workspace ws_, ws_ref_;
   DynamicsWorkspace dws_, dws_ref_;
   VecX qr_, qdr_, qddr_, tau_, err_;
+  // jacobian(): the state perturbed, the torques, reference rates and nu' at y, and scratch
+  VecX jy_, jtau0_, jtau_, jqdr0_, jnu0_, jnuy_, jerr_;
+  long jac_aba_calls_ = 0;
+  // factorNewtonMatrix(): M, q0's block inverse, M_KK^-1 M_KD's blocks (r0 x v0, q0 x w0, the
+  // diagonal of theta x theta_dot), the LUs of the Schur complement and of M_XX, scratch
+  const double* newton_M_ = nullptr;
+  Eigen::Matrix4d newton_Aq_inv_ = Eigen::Matrix4d::Identity();
+  Eigen::Matrix3d newton_Tr_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 4, 3> newton_Tq_ = Eigen::Matrix<double, 4, 3>::Zero();
+  VecX newton_Tth_;
+  MatX newton_S_, newton_X_;
+  Eigen::PartialPivLU<MatX> newton_S_lu_, newton_X_lu_;
+  VecX newton_zX_, newton_rD_, newton_cK_;
   Vec6 h0_ = Vec6::Zero();
   Eigen::LDLT<Mat6> Hb_ldlt_;
   // momentum [P; L_o] of state y (world), with ws_ left at y's configuration

@@ -96,6 +96,9 @@ struct CvodeIntegrator::Impl {
   IntegratorStats runStats() const;
   // sets up the Newton linear solver (dense or KLU)
   void setUpLinearSolver();
+  // a SUNDIALS direct solver whose setup and solve are the problem's (factorNewton, solveNewton)
+  SUNLinearSolver newProblemLinearSolver();
+  double last_t = 0.0;  // the time of the last Jacobian (messages of the problem's linear solver)
 
   OdeProblem& problem;
   const IntegratorOptions opt;
@@ -201,7 +204,12 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
   if (opt.linear_solver == LinearSolverKind::Dense) {
     // dense: CVODE's difference quotient unless the problem has a Jacobian
     A.reset(checkPtr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
-    LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
+    if (problem.hasJacobian() && problem.hasNewtonSolver()) {
+      // the problem factors M = I - gamma J itself (it knows the block structure of its J)
+      LS.reset(checkPtr(newProblemLinearSolver(), "SUNLinSolNewEmpty"));
+    } else {
+      LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
+    }
     check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver",
           FlagFamily::LinearSolver);
     if (problem.hasJacobian()) {
@@ -236,6 +244,33 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
   check(CVodeSetJacFn(mem.get(), sparseJacAdapter), "CVodeSetJacFn", FlagFamily::LinearSolver);
 }
 
+// the problem's own factorisation of the dense Newton matrix (OdeProblem::factorNewton) as a
+// SUNDIALS direct linear solver: CVODE forms M = I - gamma J in the dense matrix A and calls setup
+// with it, then solve for each Newton iteration (scaling for a changed gamma stays CVODE's)
+SUNLinearSolver CvodeIntegrator::Impl::newProblemLinearSolver() {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx.get());
+  if (!S) return nullptr;
+  S->content = this;
+  S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  S->ops->setup = [](SUNLinearSolver LS, SUNMatrix M) -> int {
+    auto& s = *static_cast<Impl*>(LS->content);
+    return s.guard.run("linear solver setup", s.last_t,
+                       [&] { return s.problem.factorNewton(SUNDenseMatrix_Data(M)); });
+  };
+  S->ops->solve = [](SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) -> int {
+    auto& s = *static_cast<Impl*>(LS->content);
+    N_VScale(1.0, b, x);
+    return s.guard.run("linear solve", s.last_t, [&] { return s.problem.solveNewton(data(x)); });
+  };
+  S->ops->free = [](SUNLinearSolver LS) -> int {
+    LS->content = nullptr;  // the Impl is not the solver's to free
+    SUNLinSolFreeEmpty(LS);
+    return 0;
+  };
+  return S;
+}
+
 // ---- callbacks (through the guard: exceptions kept, a fatal status makes the rest fail) ----
 
 int CvodeIntegrator::Impl::rhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* ud) noexcept {
@@ -262,6 +297,7 @@ int CvodeIntegrator::Impl::denseJacAdapter(sunrealtype t, N_Vector y, N_Vector f
   auto& s = *static_cast<Impl*>(ud);
   return s.guard.run("jacobian", t, [&] {
     // SUNDenseMatrix storage is column-major and contiguous
+    s.last_t = t;
     double* Jd = SUNDenseMatrix_Data(J);
     std::fill(Jd, Jd + static_cast<size_t>(s.n) * s.n, 0.0);
     return s.problem.jacobian(t, data(y), data(fy), Jd);

@@ -61,6 +61,19 @@ class OdeProblem {
     return -1;
   }
 
+  /// True when the problem factors the Newton matrix of the dense linear solver itself
+  /// (factorNewton, solveNewton): it knows the block structure of its jacobian(). CVODE still forms
+  /// M = I - gamma J from jacobian(); only the factorisation and the solves are the problem's.
+  virtual bool hasNewtonSolver() const { return false; }
+
+  /// Factors M = I - gamma J (column-major n x n; CVODE keeps it unchanged until the next call).
+  /// \return 0 ok, > 0 recoverable (singular: CVODE retries with a smaller step), < 0 fatal
+  virtual int factorNewton(const double* /*M_colmajor*/) { return -1; }
+
+  /// Solves M z = b in place with the last factorNewton().
+  /// \return 0 ok, > 0 recoverable, < 0 fatal
+  virtual int solveNewton(double* /*b*/) { return -1; }
+
   /// Sparsity pattern of df/dy in compressed sparse column form, declared once (used by the KLU
   /// linear solver). Rows need not be sorted and the diagonal need not be listed: the integrator
   /// sorts the rows and adds the diagonal, which I - gamma J needs.

@@ -74,10 +74,35 @@ class SimulationProblem : public OdeProblem {
     if (momentum_) ode_.projectMomentum(y, corr, err);
     return 0;
   }
+  // the structured Jacobian (FreeFloatingOde::jacobian): exact kinematic rows, forward
+  // differences of the dynamics alone, far cheaper than CVODE's column-by-column RHS quotients
+  bool hasJacobian() const override { return true; }
+  int jacobian(double t, const double* y, const double*, double* J) override {
+    ++jacobians;
+    ode_.jacobian(t, y, J);
+    for (long k = 0, nn = static_cast<long>(size()) * size(); k < nn; ++k)
+      if (!std::isfinite(J[k])) return 1;
+    return 0;
+  }
+  // the dense Newton matrix by block elimination (FreeFloatingOde::factorNewtonMatrix)
+  bool hasNewtonSolver() const override { return true; }
+  int factorNewton(const double* M) override {
+    ode_.factorNewtonMatrix(M);
+    return 0;
+  }
+  int solveNewton(double* b) override {
+    ode_.solveNewtonMatrix(b);
+    for (int i = 0; i < size(); ++i)
+      if (!std::isfinite(b[i])) return 1;
+    return 0;
+  }
   bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override {
-    // y = [r0 (3), q (4), theta (N), v0 (3), w0 (3), theta' (N)]; the accelerations (rows
-    // 7+N..) depend on everything but r0; r0' on v0; q' on q and w0; theta' on theta'
-    const int n = ode_.model().njoints, sz = size(), acc = 7 + n;
+    // y = [r0 (3), q (4), theta (N), v0 (3), w0 (3), theta' (N), x (reference, R)]: the
+    // accelerations (rows 7+N .. 12+2N) depend on everything but r0 (the inverse mass matrix
+    // couples every joint through the base: no sparsity there); r0' on v0; q' on q and w0;
+    // theta' on theta'; the reference's rates x' on x alone (so KLU's block triangular form
+    // splits x off)
+    const int n = ode_.model().njoints, sz = size(), acc = 7 + n, xs = 13 + 2 * n;
     colptr.assign(1, 0);
     rowind.clear();
     for (int c = 0; c < sz; ++c) {
@@ -87,14 +112,17 @@ class SimulationProblem : public OdeProblem {
         for (int r = 0; r < 3; ++r) rowind.push_back(r);
       if (c >= acc + 3 && c < acc + 6)
         for (int r = 3; r < 7; ++r) rowind.push_back(r);
-      if (c >= acc + 6)
+      if (c >= acc + 6 && c < xs)
         rowind.push_back(7 + (c - acc - 6));
       if (c >= 3)
-        for (int r = acc; r < sz; ++r) rowind.push_back(r);
+        for (int r = acc; r < xs; ++r) rowind.push_back(r);
+      if (c >= xs)
+        for (int r = xs; r < sz; ++r) rowind.push_back(r);
       colptr.push_back(static_cast<int>(rowind.size()));
     }
     return true;
   }
+  long jacobians = 0;
   long calls = 0;
 
  private:

@@ -29,6 +29,9 @@ rnsim_add_test(reactionless_ode_test unit/reactionless_ode_test.cpp LIBS rnsim::
 # (support/alloc_counter.cpp, linked into the executable: no other replacement in the binary)
 rnsim_add_test(dynamics_test unit/dynamics_test.cpp support/alloc_counter.cpp
                LIBS rnsim::engine rnsim::integrators)
+# the structured Jacobian of the torque-level simulation against central differences
+rnsim_add_test(free_floating_jacobian_test fd/free_floating_jacobian_test.cpp support/alloc_counter.cpp
+               LIBS rnsim::engine)
 
 # ---- planner: invariants along integrated runs ----
 rnsim_add_test(reactionless_plan_test invariants/reactionless_plan_test.cpp LIBS rnsim_cli)
