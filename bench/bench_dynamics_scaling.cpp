@@ -3,7 +3,10 @@
 //   (a) CRBA + dense Cholesky (forwardDynamics: H, the bias by Newton-Euler, H nu' = rhs),
 //   (b) the articulated-body algorithm (forwardDynamicsAba, O(N)),
 //   (c) MuJoCo 2.2 mj_forward on the same model (its URDF through tests/support/mujoco_oracle,
-//       free base, rigid-body dynamics only, fusestatic), the baseline of the issue.
+//       free base, rigid-body dynamics only, fusestatic), the baseline of the issue;
+// and the dense mass matrix (forwardKinematics + computeMassMatrix, what inspect uses) against
+// MuJoCo's (mj_kinematics + mj_comPos + mj_crb, as bench_coupling), and the planner's right-hand
+// side (ReactionlessOde::rates, RNS law with the default options) against MuJoCo's mass matrix.
 // Models: tests/support/many_arms (K identical 7-joint arms on a cube base, full inertias),
 // K = 1, 2, 4, ..., 64 (7 to 448 joints), generated in memory (MuJoCo reads a temporary file).
 // Each call takes the next of 16 random states (forwardKinematics included in (a) and (b)).
@@ -23,7 +26,9 @@
 #include <vector>
 
 #include "bench/bench_stats.hpp"
+#include "engine/crba.hpp"
 #include "engine/dynamics.hpp"
+#include "engine/reactionless_ode.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/urdf.hpp"
 #include "tests/support/many_arms.hpp"
@@ -58,6 +63,20 @@ RNSIM_NOINLINE void mujocoForward(const mjModel* m, mjData* d, const double* qpo
   mj_forward(m, d);
 }
 
+RNSIM_NOINLINE void massMatrix(const Model& m, Workspace& ws, const State& s) {
+  forwardKinematics(m, ws, s.base, s.q);
+  computeMassMatrix(m, ws);
+}
+
+RNSIM_NOINLINE void mujocoMassMatrix(const mjModel* m, mjData* d, const double* qpos) {
+  mju_copy(d->qpos, qpos, m->nq);
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_crb(m, d);
+}
+
+RNSIM_NOINLINE void plannerRates(ReactionlessOde& ode, const double* y, double* ydot) { ode.rates(2.0, y, ydot); }
+
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
   double mx = 0, my = 0;
   for (std::size_t i = 0; i < x.size(); ++i) mx += std::log(x[i]) / x.size(), my += std::log(y[i]) / y.size();
@@ -79,9 +98,9 @@ int main(int argc, char** argv) {
   constexpr int kStates = 16;
   std::printf("free-floating forward dynamics, K arms x 7 joints on a cube base; us per call (median of %d "
               "interleaved batches, thread CPU time)\n", reps);
-  std::printf("%5s %7s %12s %12s %12s %9s %9s\n", "K", "joints", "CRBA+Chol", "ABA", "mj_forward", "ABA/CRBA",
-              "ABA/mj");
-  std::vector<double> joints, t_crba, t_aba, t_mj;
+  std::printf("%5s %7s %12s %12s %12s %9s %9s %10s %10s %10s %8s %9s\n", "K", "joints", "CRBA+Chol", "ABA", "mj_forward",
+              "ABA/CRBA", "ABA/mj", "H", "mj_crb", "planner", "H/mjH", "plan/mjH");
+  std::vector<double> joints, t_crba, t_aba, t_mj, t_h, t_mjh, t_plan;
   for (int K = 1; K <= max_arms; K *= 2) {
     const std::string urdf = test::manyArmUrdf(K);
     const Model model = parseUrdfString(urdf, "many arms");
@@ -119,8 +138,13 @@ int main(int argc, char** argv) {
       mj.forwardAcceleration();
       agree = std::max(agree, (mj.accelerationRnsim() - nu_aba).norm() / nu_aba.norm());
     }
+    ReactionlessOde planner(model, ReactionlessOptions{});
+    planner.setSegment(0.0, 5.0, states[0].q, states[1].q);
+    std::vector<VecX> ys(kStates, VecX(planner.size()));
+    for (int k = 0; k < kStates; ++k) ys[k] << states[k].base.position, states[k].base.quaternion, states[k].q;
+    VecX ydot(planner.size());
     const int batch = std::max(4, 6000 / n);
-    std::vector<double> a, b, c;
+    std::vector<double> a, b, c, d, e, f;
     int next = 0;
     for (int r = 0; r < reps; ++r) {
       double t0 = bench::threadCpuMs();
@@ -135,20 +159,36 @@ int main(int argc, char** argv) {
         mujocoForward(mm, md, qpos[k].data(), qvel[k].data(), qfrc[k].data());
       }
       c.push_back(1e3 * (bench::threadCpuMs() - t0) / batch);
+      t0 = bench::threadCpuMs();
+      for (int i = 0; i < batch; ++i) massMatrix(model, ws, states[(next + i) % kStates]);
+      d.push_back(1e3 * (bench::threadCpuMs() - t0) / batch);
+      t0 = bench::threadCpuMs();
+      for (int i = 0; i < batch; ++i) mujocoMassMatrix(mm, md, qpos[(next + i) % kStates].data());
+      e.push_back(1e3 * (bench::threadCpuMs() - t0) / batch);
+      t0 = bench::threadCpuMs();
+      for (int i = 0; i < batch; ++i) plannerRates(planner, ys[(next + i) % kStates].data(), ydot.data());
+      f.push_back(1e3 * (bench::threadCpuMs() - t0) / batch);
       next += batch;
     }
     const double ma = bench::median(a), mb = bench::median(b), mc = bench::median(c);
-    std::printf("%5d %7d %12.2f %12.2f %12.2f %9.2f %9.2f   (ABA vs MuJoCo nu': %.1e)\n", K, n, ma, mb, mc, mb / ma,
-                mb / mc, agree);
+    const double mdh = bench::median(d), me = bench::median(e), mf = bench::median(f);
+    std::printf("%5d %7d %12.2f %12.2f %12.2f %9.2f %9.2f %10.2f %10.2f %10.2f %8.2f %9.2f   (ABA vs MuJoCo nu': %.1e)\n",
+                K, n, ma, mb, mc, mb / ma, mb / mc, mdh, me, mf, mdh / me, mf / me, agree);
     if (K >= 4) {
       joints.push_back(n);
       t_crba.push_back(ma);
       t_aba.push_back(mb);
       t_mj.push_back(mc);
+      t_h.push_back(mdh);
+      t_mjh.push_back(me);
+      t_plan.push_back(mf);
     }
   }
   if (joints.size() >= 2)
     std::printf("slope of log cost vs log joints, K = 4..%d: CRBA+Chol %.2f, ABA %.2f (goal <= 1.1), mj_forward %.2f\n",
                 max_arms, rnsim::slope(joints, t_crba), rnsim::slope(joints, t_aba), rnsim::slope(joints, t_mj));
+  if (joints.size() >= 2)
+    std::printf("slope, K = 4..%d: mass matrix H %.2f, mj_crb %.2f, planner RHS %.2f\n", max_arms,
+                rnsim::slope(joints, t_h), rnsim::slope(joints, t_mjh), rnsim::slope(joints, t_plan));
   return 0;
 }

@@ -73,6 +73,7 @@ int main() {
         cfg.initial_joint_offset.assign(model.njoints, 0.01);
         cfg.integrator.method = v.m;
         cfg.integrator.nonlinear = v.nl;
+        cfg.linear_solver_auto = false;
         cfg.integrator.linear_solver = v.ls;
         cfg.integrator.projection = v.m == Method::BDF;
         cfg.integrator.rtol = 1e-8;

@@ -6,7 +6,7 @@
 // auto (1e-10), atol 1e-12: what `rnsim simulate --kp 1e4 --kd 200` runs. Per K and linear solver:
 // thread CPU seconds of runSimulation (one run: these are seconds long), steps, RHS evaluations
 // (all, Jacobians' included), Jacobian evaluations, linear solver setups, final tracking error.
-//   bench_stiff_scaling [ARMS...] [--solvers dense,klu]   (default arms 4 8 16 32, both solvers)
+//   bench_stiff_scaling [ARMS...] [--solvers dense,klu,auto]   (default arms 4 8 16 32, all three)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +26,7 @@ using namespace rnsim;
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // lines appear as they are measured
   std::vector<int> arms;
-  std::string solvers = "dense,klu";
+  std::string solvers = "dense,klu,auto";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--solvers" && i + 1 < argc) {
@@ -44,14 +44,15 @@ int main(int argc, char** argv) {
     const PlanConfig pc = bench::stiffPlanConfig(model, 10.0);
     const PlanConfig resolved = pc.resolvedFor(model);
     const PlannedMotion plan = plannedMotionOf(resolved, runPlan(model, resolved));
-    for (const std::string solver : {"dense", "klu"}) {
+    for (const std::string solver : {"dense", "klu", "auto"}) {
       if (solvers.find(solver) == std::string::npos) continue;
       SimulateConfig cfg;
       cfg.kp = 1e4;
       cfg.kd = 200.0;
       cfg.initial_joint_offset.assign(n, 0.01);
       cfg.integrator = cfg.automaticIntegrator();
-      cfg.integrator.linear_solver = solver == "klu" ? LinearSolverKind::KLU : LinearSolverKind::Dense;
+      cfg.linear_solver_auto = solver == "auto";
+      if (!cfg.linear_solver_auto) cfg.integrator.linear_solver = solver == "klu" ? LinearSolverKind::KLU : LinearSolverKind::Dense;
       const double c0 = bench::threadCpuMs();
       SimulateResult r;
       try {

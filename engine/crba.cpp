@@ -85,8 +85,10 @@ void computeMassMatrix(const Model& m, Workspace& ws) {
   H.topLeftCorner<6, 6>() = ws.Hb;
   H.topRightCorner(6, m.njoints) = ws.Hbm;
   H.bottomLeftCorner(m.njoints, 6) = ws.Hbm.transpose();
-  // joint block: Hm(a, j) = S_a^T F_j for every ancestor joint a of joint j (and a = j)
-  H.bottomRightCorner(m.njoints, m.njoints).setZero();
+  // joint block: Hm(a, j) = S_a^T F_j for every ancestor joint a of joint j (and a = j). Only
+  // those entries are written: the others (joints on different branches) are zero since the
+  // workspace made H and are never written, so no N^2 clearing (it was 30% of the time at 448
+  // joints, bench/bench_dynamics_scaling.cpp)
   for (int j = 0; j < m.njoints; ++j) {
     for (int i = j + 1; i > 0; i = m.parent[i]) {
       const int a = i - 1;

@@ -43,6 +43,48 @@ using detail::FlagFamily;
 
 double* data(N_Vector v) { return N_VGetArrayPointer(v); }
 
+// The dense-matrix operations CVODE's linear solver interface runs at every Newton setup (zero
+// before a Jacobian, copy to and from the saved Jacobian, M = I + c J), compiled here: Debian 12's
+// SUNDIALS is built without optimisation (as for serial_kernels.hpp), and at a few hundred states
+// these O(n^2) passes cost more than a structured factorisation. The same arithmetic, element by
+// element, so the results are identical. Set on the dense Newton matrix and on its clones.
+void optimiseDenseOps(SUNMatrix A);
+
+int denseZero(SUNMatrix A) {
+  std::fill_n(SUNDenseMatrix_Data(A), SUNDenseMatrix_LData(A), 0.0);
+  return SUNMAT_SUCCESS;
+}
+
+int denseCopy(SUNMatrix A, SUNMatrix B) {
+  if (SUNDenseMatrix_LData(A) != SUNDenseMatrix_LData(B)) return SUNMAT_ILL_INPUT;
+  std::copy_n(SUNDenseMatrix_Data(A), SUNDenseMatrix_LData(A), SUNDenseMatrix_Data(B));
+  return SUNMAT_SUCCESS;
+}
+
+int denseScaleAddI(sunrealtype c, SUNMatrix A) {
+  const sunindextype rows = SUNDenseMatrix_Rows(A), cols = SUNDenseMatrix_Columns(A);
+  double* a = SUNDenseMatrix_Data(A);
+  for (sunindextype j = 0; j < cols; ++j) {
+    double* col = a + j * rows;
+    for (sunindextype i = 0; i < rows; ++i) col[i] *= c;
+    if (j < rows) col[j] += 1.0;
+  }
+  return SUNMAT_SUCCESS;
+}
+
+SUNMatrix denseClone(SUNMatrix A) {
+  SUNMatrix B = SUNDenseMatrix(SUNDenseMatrix_Rows(A), SUNDenseMatrix_Columns(A), A->sunctx);
+  if (B) optimiseDenseOps(B);
+  return B;
+}
+
+void optimiseDenseOps(SUNMatrix A) {
+  A->ops->zero = denseZero;
+  A->ops->copy = denseCopy;
+  A->ops->scaleaddi = denseScaleAddI;
+  A->ops->clone = denseClone;
+}
+
 }  // namespace
 
 namespace detail {
@@ -204,6 +246,7 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
   if (opt.linear_solver == LinearSolverKind::Dense) {
     // dense: CVODE's difference quotient unless the problem has a Jacobian
     A.reset(checkPtr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
+    optimiseDenseOps(A.get());
     if (problem.hasJacobian() && problem.hasNewtonSolver()) {
       // the problem factors M = I - gamma J itself (it knows the block structure of its J)
       LS.reset(checkPtr(newProblemLinearSolver(), "SUNLinSolNewEmpty"));

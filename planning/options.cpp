@@ -635,6 +635,22 @@ std::vector<OptionSpec<SimulateConfig>> makeSimulateOptions() {
       return c.integrator.rtol == 0.0 ? OptionValue::ofKeyword("auto") : OptionValue::ofNumber(c.integrator.rtol);
     };
   }
+  // linear_solver auto: by the model's size (SimulateConfig::automaticLinearSolver); files record
+  // the solver used (the configuration is resolved before it is written)
+  for (OptionSpec<C>& o : t) {
+    if (o.name != "linear_solver") continue;
+    o.choices = {"auto", "dense", "klu"};
+    o.help = "linear solver of the Newton iteration; auto: dense, as fast as klu or faster at every "
+             "size measured (28 to 448 joints, bench_stiff_scaling) (ida: dense only); files record "
+             "the solver used";
+    o.set = [](C& c, const OptionValue& v) {
+      c.linear_solver_auto = v.text == "auto";
+      if (!c.linear_solver_auto) c.integrator.linear_solver = parseLinearSolver(v.text);
+    };
+    o.get = [](const C& c) {
+      return OptionValue::ofChoice(c.linear_solver_auto ? "auto" : toString(c.integrator.linear_solver));
+    };
+  }
   OptionSpec<C> mp = boolean<C>("momentum_projection", RNSIM_FIELD(momentum_projection),
                                 "with projection, also project onto the initial momentum; files record "
                                 "whether it was used");

@@ -40,9 +40,17 @@ double SimulateConfig::automaticRtol(double plan_goal_tol) {
   return std::max(1e-15, std::min(1e-10, 1e-4 * plan_goal_tol));
 }
 
+LinearSolverKind SimulateConfig::automaticLinearSolver(int /*joints*/) const {
+  return LinearSolverKind::Dense;  // no crossover measured (see the declaration)
+}
+
 SimulateConfig SimulateConfig::resolvedFor(const PlannedMotion& plan) const {
   SimulateConfig c = *this;
   if (c.integrator.rtol == 0.0) c.integrator.rtol = automaticRtol(plan.goal_tol);
+  if (c.linear_solver_auto) {
+    c.integrator.linear_solver = automaticLinearSolver(plan.q.empty() ? 0 : static_cast<int>(plan.q.front().size()));
+    c.linear_solver_auto = false;
+  }
   return c;
 }
 

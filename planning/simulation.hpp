@@ -35,13 +35,24 @@ struct SimulateConfig {
   ReferenceKind reference = ReferenceKind::PlanOde;
   /// integrator.rtol 0 is "auto" (the default): resolvedFor picks it from the plan
   IntegratorOptions integrator = defaultIntegrator();
+  /// linear_solver "auto" (the default): resolvedFor sets integrator.linear_solver by the model's
+  /// size (automaticLinearSolver); false keeps integrator.linear_solver as given (clear it when
+  /// setting that field directly)
+  bool linear_solver_auto = true;
+
+  /// The solver linear_solver auto picks for a model of `joints` joints: dense. The crossover to
+  /// KLU was to be set from bench/bench_stiff_scaling.cpp, which measured none from 28 to 448
+  /// joints: the dense Newton matrix, factored by block elimination
+  /// (FreeFloatingOde::factorNewtonMatrix), was as fast as KLU up to 56 joints and faster above
+  /// (0.63x at 112, 0.58x at 224, 0.52x at 448, the gap growing), so auto is dense at every size.
+  LinearSolverKind automaticLinearSolver(int joints) const;
 
   /// rtol "auto": 1e-10, or 1e-4 x the plan's goal_tol when that is smaller (1e-12 for a shooting
   /// plan, goal_tol 1e-8: at rtol 1e-10 the torque-level run can end a few 1e-9 off the plan's
   /// end, too close to the tolerance to judge it). A given rtol is kept.
   static double automaticRtol(double plan_goal_tol);
   /// This configuration with "auto" values resolved for plan (what runSimulation runs and a file
-  /// records).
+  /// records): rtol, and linear_solver (then linear_solver_auto false: files record the solver used).
   SimulateConfig resolvedFor(const struct PlannedMotion& plan) const;
 
   /// CVODE BDF with Newton, dense linear solver and quaternion projection: with tracking gains

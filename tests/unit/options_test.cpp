@@ -182,7 +182,7 @@ TEST(Options, IntegersBeyondTheFieldTypeAreRefused) {
 
 TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
   for (const char* name : {"atol", "dt", "max_steps", "max_order", "initial_step", "max_step",
-                           "nonlinear_solver", "nonlinear_convergence_coef", "linear_solver", "projection"}) {
+                           "nonlinear_solver", "nonlinear_convergence_coef", "projection"}) {
     SCOPED_TRACE(name);
     const auto* a = findOption(planOptions(), name);
     const auto* b = findOption(simulateOptions(), name);
@@ -194,6 +194,12 @@ TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
   // simulate's rtol is the plan's row with the keyword auto (SimulateConfig::automaticRtol)
   EXPECT_EQ(findOption(planOptions(), "rtol")->rangeText() + ", or auto", findOption(simulateOptions(), "rtol")->rangeText());
   EXPECT_EQ(findOption(simulateOptions(), "rtol")->default_text, "auto");
+  // simulate's linear_solver is the plan's choices with auto first, its default
+  // (SimulateConfig::automaticLinearSolver)
+  EXPECT_EQ("auto, " + findOption(planOptions(), "linear_solver")->rangeText(),
+            findOption(simulateOptions(), "linear_solver")->rangeText());
+  EXPECT_EQ(findOption(simulateOptions(), "linear_solver")->default_text, "auto");
+  EXPECT_EQ(findOption(planOptions(), "linear_solver")->default_text, "dense");
   EXPECT_EQ(findOption(planOptions(), "dt")->default_text, "0.01");
   EXPECT_EQ(findOption(simulateOptions(), "dt")->default_text, "0.001");
   // the front end's paths are not planner options
