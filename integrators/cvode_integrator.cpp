@@ -43,6 +43,48 @@ using detail::FlagFamily;
 
 double* data(N_Vector v) { return N_VGetArrayPointer(v); }
 
+// The dense-matrix operations CVODE's linear solver interface runs at every Newton setup (zero
+// before a Jacobian, copy to and from the saved Jacobian, M = I + c J), compiled here: Debian 12's
+// SUNDIALS is built without optimisation (as for serial_kernels.hpp), and at a few hundred states
+// these O(n^2) passes cost more than a structured factorisation. The same arithmetic, element by
+// element, so the results are identical. Set on the dense Newton matrix and on its clones.
+void optimiseDenseOps(SUNMatrix A);
+
+int denseZero(SUNMatrix A) {
+  std::fill_n(SUNDenseMatrix_Data(A), SUNDenseMatrix_LData(A), 0.0);
+  return SUNMAT_SUCCESS;
+}
+
+int denseCopy(SUNMatrix A, SUNMatrix B) {
+  if (SUNDenseMatrix_LData(A) != SUNDenseMatrix_LData(B)) return SUNMAT_ILL_INPUT;
+  std::copy_n(SUNDenseMatrix_Data(A), SUNDenseMatrix_LData(A), SUNDenseMatrix_Data(B));
+  return SUNMAT_SUCCESS;
+}
+
+int denseScaleAddI(sunrealtype c, SUNMatrix A) {
+  const sunindextype rows = SUNDenseMatrix_Rows(A), cols = SUNDenseMatrix_Columns(A);
+  double* a = SUNDenseMatrix_Data(A);
+  for (sunindextype j = 0; j < cols; ++j) {
+    double* col = a + j * rows;
+    for (sunindextype i = 0; i < rows; ++i) col[i] *= c;
+    if (j < rows) col[j] += 1.0;
+  }
+  return SUNMAT_SUCCESS;
+}
+
+SUNMatrix denseClone(SUNMatrix A) {
+  SUNMatrix B = SUNDenseMatrix(SUNDenseMatrix_Rows(A), SUNDenseMatrix_Columns(A), A->sunctx);
+  if (B) optimiseDenseOps(B);
+  return B;
+}
+
+void optimiseDenseOps(SUNMatrix A) {
+  A->ops->zero = denseZero;
+  A->ops->copy = denseCopy;
+  A->ops->scaleaddi = denseScaleAddI;
+  A->ops->clone = denseClone;
+}
+
 }  // namespace
 
 namespace detail {
@@ -96,6 +138,9 @@ struct CvodeIntegrator::Impl {
   IntegratorStats runStats() const;
   // sets up the Newton linear solver (dense or KLU)
   void setUpLinearSolver();
+  // a SUNDIALS direct solver whose setup and solve are the problem's (factorNewton, solveNewton)
+  SUNLinearSolver newProblemLinearSolver();
+  double last_t = 0.0;  // the time of the last Jacobian (messages of the problem's linear solver)
 
   OdeProblem& problem;
   const IntegratorOptions opt;
@@ -201,7 +246,13 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
   if (opt.linear_solver == LinearSolverKind::Dense) {
     // dense: CVODE's difference quotient unless the problem has a Jacobian
     A.reset(checkPtr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
-    LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
+    optimiseDenseOps(A.get());
+    if (problem.hasJacobian() && problem.hasNewtonSolver()) {
+      // the problem factors M = I - gamma J itself (it knows the block structure of its J)
+      LS.reset(checkPtr(newProblemLinearSolver(), "SUNLinSolNewEmpty"));
+    } else {
+      LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
+    }
     check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver",
           FlagFamily::LinearSolver);
     if (problem.hasJacobian()) {
@@ -236,6 +287,33 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
   check(CVodeSetJacFn(mem.get(), sparseJacAdapter), "CVodeSetJacFn", FlagFamily::LinearSolver);
 }
 
+// the problem's own factorisation of the dense Newton matrix (OdeProblem::factorNewton) as a
+// SUNDIALS direct linear solver: CVODE forms M = I - gamma J in the dense matrix A and calls setup
+// with it, then solve for each Newton iteration (scaling for a changed gamma stays CVODE's)
+SUNLinearSolver CvodeIntegrator::Impl::newProblemLinearSolver() {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx.get());
+  if (!S) return nullptr;
+  S->content = this;
+  S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  S->ops->setup = [](SUNLinearSolver LS, SUNMatrix M) -> int {
+    auto& s = *static_cast<Impl*>(LS->content);
+    return s.guard.run("linear solver setup", s.last_t,
+                       [&] { return s.problem.factorNewton(SUNDenseMatrix_Data(M)); });
+  };
+  S->ops->solve = [](SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) -> int {
+    auto& s = *static_cast<Impl*>(LS->content);
+    N_VScale(1.0, b, x);
+    return s.guard.run("linear solve", s.last_t, [&] { return s.problem.solveNewton(data(x)); });
+  };
+  S->ops->free = [](SUNLinearSolver LS) -> int {
+    LS->content = nullptr;  // the Impl is not the solver's to free
+    SUNLinSolFreeEmpty(LS);
+    return 0;
+  };
+  return S;
+}
+
 // ---- callbacks (through the guard: exceptions kept, a fatal status makes the rest fail) ----
 
 int CvodeIntegrator::Impl::rhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* ud) noexcept {
@@ -262,6 +340,7 @@ int CvodeIntegrator::Impl::denseJacAdapter(sunrealtype t, N_Vector y, N_Vector f
   auto& s = *static_cast<Impl*>(ud);
   return s.guard.run("jacobian", t, [&] {
     // SUNDenseMatrix storage is column-major and contiguous
+    s.last_t = t;
     double* Jd = SUNDenseMatrix_Data(J);
     std::fill(Jd, Jd + static_cast<size_t>(s.n) * s.n, 0.0);
     return s.problem.jacobian(t, data(y), data(fy), Jd);
