@@ -101,7 +101,7 @@ class JointGoal final : public EndCondition {
 // of R R*^T (base axes); dr/dtheta from the frame Jacobians (the angular rows exact at the goal).
 // With com_relative, p is taken relative to the system's centre of mass g(theta), p - g - p*, and
 // its rows' Jacobian less g's (F_lin / M: the linear momentum per unit joint rate with the base
-// at rest): world goals (worldGoalsInBaseAxes)
+// at rest): world goals (solveGoals)
 class CartesianGoal final : public EndCondition {
  public:
   CartesianGoal(const Model& model, const std::vector<EndEffectorGoal>& goals, bool com_relative = false)
