@@ -132,7 +132,7 @@ void FreeFloatingOde::jacobian(double t, const double* y, double* J) {
     for (int k = 0; k < 3; ++k) at(3 + i, w0 + k) = 0.5 * G(i, k);
   }
   for (int i = 0; i < n; ++i) at(th + i, thd + i) = 1.0;
-  // ---- nu' rows by forward differences of the dynamics, torques shifted exactly ----
+  // ---- nu' rows by differences of the dynamics (FK + ABA), torques shifted exactly ----
   torques(t, y, jtau0_, jerr_);
   jqdr0_ = qdr_;
   BasePose base;

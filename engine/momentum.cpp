@@ -31,14 +31,6 @@ void computeCoupling(const Model& m, Workspace& ws) {
     throw NumericalError("the inertia of the whole system about its centre of mass is not positive definite");
 }
 
-namespace {
-
-inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
-  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-}
-
-}  // namespace
-
 namespace detail {
 
 void bodyMomentRates(const Model& m, Workspace& ws, int b, const Mat3& Iw) {

@@ -321,10 +321,6 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
 
 namespace {
 
-inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
-  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-}
-
 // dA/dtheta_j into ws.Hbm_dot and ws.Ht_bm_dot: computeCouplingRate along the unit rate e_j
 // (engine/momentum.cpp, its formulas), from the bodies e_j moves alone (joint j's subtree
 // [i, subtree_end[i]), i = j + 1, turning about joint j's axis or sliding along it), with the

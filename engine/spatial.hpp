@@ -35,6 +35,12 @@ struct Pose {
   Vec3 act(const Vec3& x) const { return R * x + p; }
 };
 
+/// a x b written out (the momentum rates' loops: Eigen's cross product there went through the
+/// stack and stalled on store forwarding). Same arithmetic as a.cross(b).
+inline Vec3 crossOf(const Vec3& a, const Vec3& b) {
+  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
 /// Cross-product matrix: skew(a) b = a x b.
 inline Mat3 skew(const Vec3& a) {
   Mat3 S;

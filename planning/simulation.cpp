@@ -82,8 +82,8 @@ class SimulationProblem : public OdeProblem {
     if (momentum_) ode_.projectMomentum(y, corr, err);
     return 0;
   }
-  // the structured Jacobian (FreeFloatingOde::jacobian): exact kinematic rows, forward
-  // differences of the dynamics alone, far cheaper than CVODE's column-by-column RHS quotients
+  // the structured Jacobian (FreeFloatingOde::jacobian): exact kinematic rows, differences of
+  // the dynamics alone, far cheaper than CVODE's column-by-column RHS quotients
   bool hasJacobian() const override { return true; }
   int jacobian(double t, const double* y, const double*, double* J) override {
     ++jacobians;
