@@ -634,7 +634,10 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     integ->setStopTime(t_end);
     StopReason event = StopReason::None;
     while (event == StopReason::None) {
-      const double tgrid = t0 + grid * cfg.sample_dt;
+      double tgrid = t0 + grid * cfg.sample_dt;
+      // a grid time within rounding before the segment's end is the end itself (one sample, not
+      // two 1e-16 s apart)
+      if (tgrid < t_end && t_end - tgrid <= 1e-9 * std::max(1.0, t_end)) tgrid = t_end;
       double tr = t;
       const AdvanceStatus st = integ->advance(tgrid, y.data(), &tr);
       t = tr;
@@ -744,7 +747,9 @@ PlanConfig unprojectedMove(const PlanConfig& cfg, double tf, const VecX& from, c
   return c;
 }
 
+// the larger / smaller of a and b, NaN when either is (a maximum not computed: PlanOutputs::SummaryOnly)
 double maxOrNan(double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::max(a, b); }
+double minOrNan(double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::min(a, b); }
 
 void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         PlanResult& r) {
@@ -791,9 +796,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
     r.max_angular_momentum = std::max(r.max_angular_momentum, f.max_angular_momentum);
     r.max_linear_momentum = std::max(r.max_linear_momentum, f.max_linear_momentum);
     r.max_quaternion_norm_error = std::max(r.max_quaternion_norm_error, f.max_quaternion_norm_error);
-    r.min_sigma_ratio = std::isnan(r.min_sigma_ratio) || std::isnan(f.min_sigma_ratio)
-                            ? r.min_sigma_ratio + f.min_sigma_ratio
-                            : std::min(r.min_sigma_ratio, f.min_sigma_ratio);
+    r.min_sigma_ratio = minOrNan(r.min_sigma_ratio, f.min_sigma_ratio);
     r.max_velocity_ratio = std::max(r.max_velocity_ratio, f.max_velocity_ratio);
     r.max_effort_ratio = maxOrNan(r.max_effort_ratio, f.max_effort_ratio);
     r.shortest_tf_within_limits = maxOrNan(r.shortest_tf_within_limits, f.shortest_tf_within_limits);

@@ -398,3 +398,33 @@ TEST(PlanEvents, TheRatioOfAPlanarArmOffTheBaseAxesMatchesAnSvdAtEveryPose) {
 
 }  // namespace
 }  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// a grid time a rounding error before a segment's end (tf 0.9, sample_dt 0.3: 3 x 0.3 is
+// 0.8999999999999999) is that end, one sample: 7 samples for two segments, none closer than
+// 1e-9 s, both ends segment_end events; with every integrator (rk4 steps too)
+TEST(PlanEvents, AGridTimeAtRoundingBeforeASegmentEndIsThatEnd) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  for (const Method method : {Method::Adams, Method::RK4}) {
+    PlanConfig cfg;
+    cfg.q0 = {0, 0.3, 0.5, 0.2, -0.3, 0.4, 0, 0.3, 0.5, 0.2, -0.3, 0.4};
+    cfg.qf = {0, 0.3, 0.5, 0.3, -0.2, 0.5, 0, 0.3, 0.5, 0.3, -0.2, 0.5};
+    cfg.tf = 0.9;
+    cfg.sample_dt = 0.3;
+    cfg.max_segments = 2;
+    cfg.integrator.method = method;
+    cfg.integrator.dt = 0.01;
+    const PlanResult r = runPlan(model, cfg);
+    ASSERT_EQ(r.segments.size(), 2u) << toString(r.stop_reason);
+    ASSERT_EQ(r.time.size(), 7u) << toString(method);
+    for (std::size_t i = 1; i < r.time.size(); ++i) EXPECT_GT(r.time[i] - r.time[i - 1], 1e-9) << i;
+    EXPECT_EQ(r.sample_event[3], 1 + ReactionlessOde::SegmentEnd);
+    EXPECT_EQ(r.sample_event[6], 1 + ReactionlessOde::SegmentEnd);
+    EXPECT_NEAR(r.time[3], 0.9, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace rnsim
