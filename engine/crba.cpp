@@ -82,12 +82,16 @@ void computeMassMatrix(const Model& m, Workspace& ws) {
   ws.Hb << ws.M * Mat3::Identity(), -hx, hx, ws.Ic[0];
   for (int j = 0; j < m.njoints; ++j) ws.Hbm.col(j) = ws.F[j];
   auto& H = ws.H;
+  if (ws.H_parent != m.parent) {  // another tree: its zeros are elsewhere (same size: no allocation)
+    H.setZero();
+    ws.H_parent = m.parent;
+  }
   H.topLeftCorner<6, 6>() = ws.Hb;
   H.topRightCorner(6, m.njoints) = ws.Hbm;
   H.bottomLeftCorner(m.njoints, 6) = ws.Hbm.transpose();
   // joint block: Hm(a, j) = S_a^T F_j for every ancestor joint a of joint j (and a = j). Only
-  // those entries are written: the others (joints on different branches) are zero since the
-  // workspace made H and are never written, so no N^2 clearing (it was 30% of the time at 448
+  // those entries are written: the others (joints on different branches) are zero since H was
+  // made or cleared for this tree (H_parent above) and are never written, so no N^2 clearing (it was 30% of the time at 448
   // joints, bench/bench_dynamics_scaling.cpp)
   for (int j = 0; j < m.njoints; ++j) {
     for (int i = j + 1; i > 0; i = m.parent[i]) {

@@ -19,6 +19,7 @@ Workspace::Workspace(const Model& m, bool mass_matrix)
       hc_dot(m.nb, Vec3::Zero()),
       Ic_dot(m.nb, Mat3::Zero()),
       H(mass_matrix ? MatX::Zero(m.nv(), m.nv()) : MatX()),
+      H_parent(m.parent),
       w(m.nb, Vec3::Zero()),
       vc(m.nb, Vec3::Zero()),
       tmp6x(Mat6X::Zero(6, m.njoints)) {}

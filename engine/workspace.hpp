@@ -58,6 +58,10 @@ struct Workspace {
 
   // ---- mass matrix (computeMassMatrix) ----
   MatX H;                        ///< generalized inertia [[Hb, Hbm]; [Hbm^T, Hm]]   (nv x nv, or empty)
+  /// the parent array whose zero pattern H holds: entries of joints on different branches are
+  /// never written, so a workspace reused for a model of the same sizes but another tree has
+  /// computeMassMatrix clear H once                                                       (nb)
+  std::vector<int> H_parent;
 
   // ---- velocity-dependent (computeBodyVelocities) ----
   std::vector<Vec3> w;           ///< body angular velocity, world                           (nb)

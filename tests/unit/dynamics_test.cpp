@@ -116,6 +116,51 @@ TEST(ManyArms, ArticulatedBodyMatchesCompositeRigidBody) {
   }
 }
 
+// A URDF of revolute joints where link k + 1 hangs from link parent[k] (0: the base)
+std::string treeUrdf(const std::vector<int>& parent) {
+  std::string u = "<robot name=\"tree\"><link name=\"l0\"><inertial><mass value=\"50\"/>"
+                  "<inertia ixx=\"5\" ixy=\"0\" ixz=\"0\" iyy=\"6\" iyz=\"0\" izz=\"7\"/></inertial></link>";
+  for (size_t k = 0; k < parent.size(); ++k) {
+    const std::string c = std::to_string(k + 1);
+    u += "<joint name=\"j" + c + "\" type=\"revolute\"><parent link=\"l" + std::to_string(parent[k]) +
+         "\"/><child link=\"l" + c + "\"/><origin xyz=\"0.3 0.1 0.2\" rpy=\"0.2 0 0.4\"/><axis xyz=\"0 " +
+         (k % 2 ? "1 0" : "0 1") + "\"/><limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>"
+         "<link name=\"l" + c + "\"><inertial><origin xyz=\"0.1 0 0.05\"/><mass value=\"2\"/><inertia ixx=\"0.1\" "
+         "ixy=\"0.01\" ixz=\"0\" iyy=\"0.2\" iyz=\"0\" izz=\"0.15\"/></inertial></link>";
+  }
+  return u + "</robot>";
+}
+
+// computeMassMatrix writes only the entries of joints on one branch; a workspace used first for
+// a chain, then for a tree with the same numbers of bodies and joints (branches where the chain
+// had coupling), must give the tree's H, whose cross-branch entries are zero, not the chain's
+TEST(MassMatrix, AWorkspaceReusedForAnotherTreeHoldsNoStaleEntries) {
+  const Model chain = parseUrdfString(treeUrdf({0, 1, 2, 3}), "chain");
+  const Model tree = parseUrdfString(treeUrdf({0, 0, 2, 0}), "tree");
+  ASSERT_EQ(chain.nb, tree.nb);
+  ASSERT_EQ(chain.njoints, tree.njoints);
+  VecX q(4);
+  q << 0.3, -0.7, 1.1, 0.4;
+  Workspace reused(chain), fresh(tree);
+  forwardKinematics(chain, reused, BasePose(), q);
+  computeMassMatrix(chain, reused);
+  ASSERT_GT(std::abs(reused.H(6 + 0, 6 + 1)), 1e-3);  // the chain couples joints 1 and 2
+  ASSERT_TRUE(reused.fits(tree));
+  forwardKinematics(tree, reused, BasePose(), q);
+  computeMassMatrix(tree, reused);
+  forwardKinematics(tree, fresh, BasePose(), q);
+  computeMassMatrix(tree, fresh);
+  EXPECT_EQ(fresh.H(6 + 0, 6 + 1), 0.0);  // joints 1 and 2 are on different branches of the tree
+  EXPECT_EQ((reused.H - fresh.H).cwiseAbs().maxCoeff(), 0.0);
+  // and back to the chain: its own H again, bit for bit
+  Workspace chain_fresh(chain);
+  forwardKinematics(chain, chain_fresh, BasePose(), q);
+  computeMassMatrix(chain, chain_fresh);
+  forwardKinematics(chain, reused, BasePose(), q);
+  computeMassMatrix(chain, reused);
+  EXPECT_EQ((reused.H - chain_fresh.H).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST_P(EveryModel, InverseDynamicsInvertsForwardDynamics) {
   Workspace ws(model);
   DynamicsWorkspace dws(model);
