@@ -492,7 +492,8 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                         "base_quaternion (the base keeps its attitude and the system's centre of mass "
                         "stays put, so a world goal is one relative to the centre of mass)"));
   t.push_back(number<C>("ee_tol", RNSIM_FIELD(ee_tol), above(0.0),
-                        "Cartesian goal tolerance: distance, m, and orientation angle, rad, per end effector"));
+                        "Cartesian goal tolerance: distance, m, and orientation angle, rad, per end effector; at "
+                        "least 1e-10"));
   t.push_back(boolean<C>("allow_reaction", RNSIM_FIELD(allow_reaction),
                          "when the reactionless plan ends short of its joint goal (stalled, max_segments, "
                          "out_of_reach, shooting_singular, max_iterations), finish with one unprojected "
@@ -520,7 +521,7 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                          "maximum number of segments; 1: the paper's single RNS segment"));
   OptionSpec<C> goal_tol = row<C>("goal_tol", OptionType::Number,
                                   "goal tolerance, max-abs over joints, rad; auto: 1e-6 for method rns, "
-                                  "1e-8 for shooting (files record the value used)");
+                                  "1e-8 for shooting, which takes no less than 1e-10 (files record the value used)");
   goal_tol.range = above(0.0);
   goal_tol.keyword = "auto";
   goal_tol.set = [](C& c, const OptionValue& v) {

@@ -257,6 +257,12 @@ void PlanConfig::validate(const Model& m) const {
   if (method == PlanMethod::Shooting && integrator.method != Method::Adams && integrator.method != Method::BDF)
     throw InputError("integrator: method shooting integrates with CVODES: adams or bdf, not " +
                      toString(integrator.method));
+  if (method == PlanMethod::Shooting && goal_tol && *goal_tol < kShootingToleranceFloor)
+    throw InputError("goal_tol: " + numberText(*goal_tol) + " rad is below " + numberText(kShootingToleranceFloor) +
+                     ", what the shooting's integrations (rtol 1e-12) can confirm");
+  if (method == PlanMethod::Shooting && !ee_goals.empty() && ee_tol < kShootingToleranceFloor)
+    throw InputError("ee_tol: " + numberText(ee_tol) + " is below " + numberText(kShootingToleranceFloor) +
+                     ", what the shooting's integrations (rtol 1e-12) can confirm");
   if (allow_reaction && !ee_goals.empty())
     throw InputError("allow_reaction: needs a joint goal (qf); with Cartesian goals (ee_goal) the joints' goal "
                      "is not known, so there is nothing to complete");

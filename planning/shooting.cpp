@@ -396,6 +396,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   // experiments/suites/paper_reachable.yaml and 22 of paper_cartesian.yaml (far steps to paths
   // across joint limits); a radius 3 to 30 times larger lost 1 to 2 of paper_reachable's
   double radius = std::max(r.norm(), 1e-6);
+  bool stuck = false;  // the trust region shrank to nothing, or G allows no step
   while (true) {
     // r and G again at the tolerance the residual now asks for, when the one they were integrated
     // with is more than 10 times looser (a step that lowered the residual by more than 10 times),
@@ -403,7 +404,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     // errors near their own size would all be rejected
     const bool reached = sol.residual <= tol;
     const double want = reached ? tight : rtolFor(sol.residual);
-    if (want < (reached ? 1.0 : 0.1) * r_rtol) {
+    if (want < (reached ? 1.0 : 0.1) * r_rtol && (reached || !stuck)) {
       sh.setTolerance(want);
       r = sh.residual(sol.coefficients, &G, &theta);
       r_rtol = want;
@@ -412,7 +413,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       factor();
       continue;
     }
-    if (reached || sol.iterations >= cfg.max_iterations) break;
+    if (reached || stuck || sol.iterations >= cfg.max_iterations) break;
     ++sol.iterations;
     sh.setTolerance(r_rtol);
     const double lmax = std::max(lam[m - 1], 0.0);
@@ -485,8 +486,9 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       radius = 0.25 * step;
     else if (rho > 0.75 && step > 0.99 * radius)
       radius *= 2.0;
-    if (!(radius > 1e-14 * (1.0 + sol.coefficients.norm()))) break;  // no step lowers the residual
-    if (step == 0.0) break;
+    // no step lowers the residual: stop, after the check above (an r from a looser rtol that
+    // looks reached is confirmed at the solve's own first)
+    stuck = !(radius > 1e-14 * (1.0 + sol.coefficients.norm())) || step == 0.0;
   }
   const double unreachable = sh.joint_goal ? sh.joint_goal->unreachableError(theta) : 0.0;
   if (unreachable > tol) {

@@ -24,6 +24,11 @@ namespace rnsim {
 /// the difference of two integrations).
 IntegratorOptions shootingIntegratorOptions(const IntegratorOptions& plan);
 
+/// The smallest goal_tol (rad) and ee_tol (m, rad) a shooting plan accepts: 100 times the solve's
+/// rtol of 1e-12. Below it the end point's integration error is near the tolerance itself, so a
+/// goal "reached" in the solve may be missed by the timed plan.
+constexpr double kShootingToleranceFloor = 1e-10;
+
 /// Solves for the drive of one segment from cfg.q0 to cfg.qf (cfg resolved for the model: every
 /// joint given) to cfg.goalTolerance(), with cfg.modes, cfg.max_iterations and the integrator's
 /// rtol / atol. NumericalError when even the start cannot be integrated.

@@ -173,6 +173,29 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Combine(::testing::Values(11, 12, 13), ::testing::Bool()));
 
+// at the smallest goal tolerance shooting accepts (kShootingToleranceFloor), a goal the solve
+// claims is one the timed plan reaches: its error is measured on the timed plan's last sample,
+// an integration separate from the solve's
+TEST(Shooting, AtTheToleranceFloorTheTimedPlanConfirmsTheGoal) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  for (const int seed : {21, 22, 23}) {
+    std::mt19937 rng(seed);
+    PlanConfig cfg = shootingConfig(3);
+    const VecX goal = shootingEndPoint(model, cfg, randomCoefficients(model.njoints, 2, 1.0, rng));
+    cfg.qf.assign(goal.data(), goal.data() + goal.size());
+    cfg.goal_tol = kShootingToleranceFloor;
+    const PlanResult r = runPlan(model, cfg);
+    EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << "seed " << seed << ": " << toString(r.stop_reason);
+    EXPECT_LE(r.shooting.residual, kShootingToleranceFloor) << "seed " << seed;
+    const VecX end = r.state.back().tail(model.njoints);  // [r0, q0, theta]
+    EXPECT_LE((end - goal).cwiseAbs().maxCoeff(), kShootingToleranceFloor) << "seed " << seed;
+  }
+  PlanConfig below = shootingConfig(3);
+  below.goal_tol = 0.5 * kShootingToleranceFloor;
+  below.qf = below.q0;
+  EXPECT_THROW(below.validate(model), InputError);
+}
+
 // an arbitrary goal with a poor drive family and few iterations: no success claimed, the reason
 // given, the residual reported, and still no base rotation
 TEST(Shooting, AnArbitraryGoalIsReportedHonestly) {
