@@ -474,7 +474,8 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                          "shooting: Legendre modes of the drive above the constant one (N (modes + 1) unknowns)"));
   t.push_back(integer<C>("max_iterations", RNSIM_FIELD(max_iterations), atLeast(1.0),
                          "shooting: Levenberg-Marquardt iterations, each one integration with sensitivities"));
-  t.push_back(boolean<C>("shooting_adjoint", RNSIM_FIELD(shooting_adjoint), "shooting: the Jacobian by CVODES adjoints, not forward sensitivities"));
+  t.push_back(boolean<C>("shooting_adjoint", RNSIM_FIELD(shooting_adjoint), "shooting: the Jacobian by CVODES adjoints (0.5-0.7 x the cost of forward sensitivities "
+                         "per plan); false: by forward sensitivities"));
   OptionSpec<C> ee = row<C>(
       "ee_goal", OptionType::Text,
       "shooting: a Cartesian goal NAME=x,y,z[,qw,qx,qy,qz] of an end effector (m, unit quaternion w,x,y,z, frame "

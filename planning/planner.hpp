@@ -71,8 +71,10 @@ struct PlanConfig {
   int modes = 3;
   /// shooting: Levenberg-Marquardt iterations (each one integration with sensitivities)
   int max_iterations = 50;
-  /// shooting: the Jacobian by CVODES adjoints (integrators/adjoint_integrator.hpp), not forward sensitivities
-  bool shooting_adjoint = false;
+  /// shooting: the Jacobian by CVODES adjoints (integrators/adjoint_integrator.hpp, the default:
+  /// 0.5-0.7 x the cost of a plan by forward sensitivities, bench/bench_shooting.cpp); false:
+  /// forward sensitivities
+  bool shooting_adjoint = true;
   /// Cartesian goals (method shooting only): the end effectors' end poses in the base frame
   /// instead of qf (qf may then be left empty: the joints end where the solve puts them)
   std::vector<EndEffectorGoal> ee_goals;
