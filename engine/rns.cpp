@@ -328,10 +328,8 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& A, RnsWorkspace::Block
   b.sigma_min = b.rank < g ? 0.0 : sv[g - 1];
 }
 
-}  // namespace
-
-double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bool exact) {
-  checkFits(m, ws, rws);
+// factorCoupling after its callers' checkFits (the projection checks once, not twice)
+double factorBlocks(const Workspace& ws, RnsWorkspace& rws, bool exact) {
   const RnsOptions& o = rws.options();
   // exact singular values always, or only where the cheap bound is below the damping threshold
   const double exact_below = exact ? std::numeric_limits<double>::infinity() : o.damping_threshold;
@@ -352,6 +350,13 @@ double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bo
     ratio = std::min(ratio, b.sigmaRatio());
   }
   return ratio;
+}
+
+}  // namespace
+
+double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bool exact) {
+  checkFits(m, ws, rws);
+  return factorBlocks(ws, rws, exact);
 }
 
 double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws) {
@@ -418,7 +423,7 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * zeta_dot[b.joints[f.column]];
     return rep;
   }
-  rep.min_sigma_ratio = factorCoupling(m, ws, rws, /*exact=*/false);
+  rep.min_sigma_ratio = factorBlocks(ws, rws, /*exact=*/false);
   for (const int j : rws.still) theta_dot[j] = 0.0;
   for (auto& b : rws.blocks) {
     // z: the block's desired rates; t: its projected rates, in place when the block is contiguous

@@ -6,16 +6,23 @@
 #include <cmath>
 
 #include "engine/reactionless_ode.hpp"
+#include "engine/spatial.hpp"
 
 namespace rnsim::detail {
 
+/// The rotation of the initial attitude q_start, as ReactionlessOde::attitudeDeviation takes it
+/// (computed once per run instead of at every sample).
+inline Mat3 startRotation(const Vec4& q_start) { return rotationFromQuaternion(q_start / q_start.norm()); }
+
 /// Folds one sample into result's maxima: state y starts with the base pose [r0, q0]; r_start and
-/// q_start are the initial pose; P and L the sample's linear and angular momentum.
+/// R_start (startRotation) are the initial pose; P and L the sample's linear and angular momentum.
+/// The attitude is ReactionlessOde::attitudeDeviation's, the same bits.
 template <class Result>
-void addBaseSample(Result& result, const VecX& y, const Vec3& r_start, const Vec4& q_start,
+void addBaseSample(Result& result, const VecX& y, const Vec3& r_start, const Mat3& R_start,
                    const Vec3& P, const Vec3& L) {
-  result.max_attitude_deviation =
-      std::max(result.max_attitude_deviation, ReactionlessOde::attitudeDeviation(y.segment<4>(3), q_start));
+  const Vec4 q = y.segment<4>(3);
+  const Mat3 R = rotationFromQuaternion(q / q.norm());
+  result.max_attitude_deviation = std::max(result.max_attitude_deviation, rotationAngle(R * R_start.transpose()));
   result.max_base_displacement = std::max(result.max_base_displacement, (y.head<3>() - r_start).norm());
   result.max_angular_momentum = std::max(result.max_angular_momentum, L.norm());
   result.max_linear_momentum = std::max(result.max_linear_momentum, P.norm());

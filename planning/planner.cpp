@@ -146,6 +146,42 @@ void checkRunSize(const PlanConfig& c, double tf) {
   }
 }
 
+// the planner problem's Jacobian pattern (ReactionlessProblem::jacobianPattern), n = 7 + N
+bool reactionlessJacobianPattern(int n, std::vector<int>& colptr, std::vector<int>& rowind) {
+  // y = [r0 (3), q (4), theta (N)]: r0' and q' depend on q and theta; theta' on theta only
+  colptr.assign(1, 0);
+  rowind.clear();
+  for (int c = 0; c < n; ++c) {
+    if (c < 3) {
+      rowind.push_back(c);  // nothing depends on r0; the diagonal keeps I - gamma J regular
+    } else if (c < 7) {
+      for (int r = 0; r < 7; ++r) rowind.push_back(r);
+    } else {
+      for (int r = 0; r < n; ++r) rowind.push_back(r);
+    }
+    colptr.push_back(static_cast<int>(rowind.size()));
+  }
+  return true;
+}
+
+// the planner problem's shape, for checking integrator options without building its ODE
+class ReactionlessShape : public OdeProblem {
+ public:
+  explicit ReactionlessShape(int n) : n_(n) {}
+  int size() const override { return n_; }
+  int rhs(double, const double*, double*) override {
+    throw std::logic_error("ReactionlessShape: a shape has no right-hand side");
+  }
+  int numRoots() const override { return ReactionlessOde::kNumRoots; }
+  bool hasProjection() const override { return true; }
+  bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override {
+    return reactionlessJacobianPattern(n_, colptr, rowind);
+  }
+
+ private:
+  int n_;
+};
+
 }  // namespace
 
 ReactionlessOptions PlanConfig::reactionlessOptions() const {
@@ -310,13 +346,16 @@ void PlanConfig::validate(const Model& m) const {
     }
   }
   // the arms resolve against the model; joints in none stay still, so their goal is their start
+  // (the blocks built only for that check: building them finds the generic ranks, three
+  // kinematics and exact factorisations)
   const ReactionlessOptions ro = reactionlessOptions(m);
-  const RnsWorkspace blocks(m, ro.rns);
-  if (!arms.empty())
+  if (!arms.empty()) {
+    const RnsWorkspace blocks(m, ro.rns);
     for (const int j : blocks.still)
       if (qf[j] != q0[j])
         throw InputError("qf: joint '" + m.joint_names[j] + "' is in no arm of 'arms' (it is held still): its goal " +
                          numberText(qf[j]) + " must equal its start " + numberText(q0[j]));
+  }
   if (tf_auto) {
     // the table checks the keyword, not the reference run's tf
     if (!(tf >= 1e-6 && tf <= 1e9)) throw InputError("tf: the reference run's " + numberText(tf) + " s is outside [1e-6, 1e9] s");
@@ -329,10 +368,9 @@ void PlanConfig::validate(const Model& m) const {
   }
   // the integrator's own checks (tolerances, step limits, order, solvers) too, so that every
   // option is refused before anything runs, also when the run would stop at its start (at the
-  // goal already, an empty null space, a singular start)
-  ReactionlessOde ode(m, ro);
-  ReactionlessProblem problem(ode);
-  checkOptions(problem, integrator);
+  // goal already, an empty null space, a singular start); against the planner problem's shape,
+  // without building its ODE (its workspaces and their generic ranks: a run builds its own)
+  checkOptions(ReactionlessShape(7 + m.njoints), integrator);
 }
 
 int ReactionlessProblem::rhs(double t, const double* y, double* ydot) {
@@ -355,22 +393,9 @@ int ReactionlessProblem::project(double, const double* y, double* corr, double, 
 }
 
 bool ReactionlessProblem::jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const {
-  // y = [r0 (3), q (4), theta (N)]: r0' and q' depend on q and theta; theta' on theta only
-  const int n = size();
-  colptr.assign(1, 0);
-  rowind.clear();
-  for (int c = 0; c < n; ++c) {
-    if (c < 3) {
-      rowind.push_back(c);  // nothing depends on r0; the diagonal keeps I - gamma J regular
-    } else if (c < 7) {
-      for (int r = 0; r < 7; ++r) rowind.push_back(r);
-    } else {
-      for (int r = 0; r < n; ++r) rowind.push_back(r);
-    }
-    colptr.push_back(static_cast<int>(rowind.size()));
-  }
-  return true;
+  return reactionlessJacobianPattern(size(), colptr, rowind);
 }
+
 
 namespace {
 
@@ -533,7 +558,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   VecX y(ode.size());
   y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), n);
   const Vec3 r_start = reference ? reference->position : cfg.base.position;
-  const Vec4 q_start = reference ? reference->quaternion : cfg.base.quaternion;
+  const Mat3 R_start = detail::startRotation(reference ? reference->quaternion : cfg.base.quaternion);
 
   PlanResult res;
   ReactionlessSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
@@ -559,7 +584,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
       }
       res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
     }
-    detail::addBaseSample(res, y, r_start, q_start, s.linear_momentum, s.angular_momentum);
+    detail::addBaseSample(res, y, r_start, R_start, s.linear_momentum, s.angular_momentum);
     for (int j = 0; j < n; ++j) {
       const double v = model.velocity_limit[j], e = model.effort_limit[j];
       if (v > 0.0 && std::isfinite(v))
@@ -568,17 +593,16 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
         res.max_effort_ratio = std::max(res.max_effort_ratio, std::abs(s.joint_torque[j]) / e);
     }
   };
-  // |P e| / |e| at the current joint angles (0 when the error lies in the row space)
+  // |P e| / |e| at the current joint angles (0 when the error lies in the row space), by the
+  // ODE's own projection (its workspaces are those of the same model and options, and a
+  // projection depends on its inputs alone: the same bits as fresh workspaces, without building
+  // them, and their generic ranks, at every segment end)
+  VecX error(n), projected(n);
   auto nullFraction = [&]() {
-    const VecX e = goal - y.tail(n);
-    if (e.norm() == 0.0 || cfg.rns == RnsMode::None) return 0.0;
-    Workspace ws(model, /*mass_matrix=*/false);
-    RnsWorkspace rws(model, ro.rns);
-    forwardKinematics(model, ws, BasePose{}, y.tail(n));
-    computeCoupling(model, ws);
-    VecX pe(n);
-    projectReactionNullSpace(model, ws, rws, e, pe);
-    return pe.norm() / e.norm();
+    error = goal - y.tail(n);
+    if (error.norm() == 0.0 || cfg.rns == RnsMode::None) return 0.0;
+    ode.project(y.tail(n), error, projected);
+    return projected.norm() / error.norm();
   };
 
   // initial checks: at the goal already, an empty null space, a singular start

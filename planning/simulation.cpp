@@ -331,6 +331,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   }
   SimulateResult res;
   const Vec3 r_start = plan.base0.position;
+  const Mat3 R_start = detail::startRotation(plan.base0.quaternion);
   FreeFloatingSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
   VecX accel(6 + n);
   auto record = [&](double t) {
@@ -347,7 +348,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
       res.accel.push_back(accel);
       res.sample.push_back(s);
     }
-    detail::addBaseSample(res, y, r_start, plan.base0.quaternion, s.linear_momentum, s.angular_momentum);
+    detail::addBaseSample(res, y, r_start, R_start, s.linear_momentum, s.angular_momentum);
     res.max_tracking_error = std::max(res.max_tracking_error, s.tracking_error.cwiseAbs().maxCoeff());
     res.max_joint_torque = std::max(res.max_joint_torque, s.joint_torque.cwiseAbs().maxCoeff());
     for (int j = 0; j < std::min(n, static_cast<int>(model.effort_limit.size())); ++j) {
