@@ -580,8 +580,9 @@ Model SweepCases::modelOf(long long i) const {
 namespace {
 
 // the plan configuration of case i, checked as `rnsim plan` checks its options
-// (validate false: checked before, by checkSweepCases; the check builds the planner ODE once
-// more, a quarter of a millisecond on the paper model, bench_sweep)
+// (validate false: checked before, by checkSweepCases; runPlan checks again, cheap since validate
+// builds no ODE: a whole trivial plan, its check included, takes 24 us on the paper model,
+// bench_sweep's trivial sweep run directly)
 PlanJob caseJob(const SweepCases& cases, const Model& model, long long i, bool validate = true) {
   PlanJob job;
   applyPlanValues(job, cases.values(i));
