@@ -144,6 +144,19 @@ InspectData inspectModel(const Model& model, const Eigen::Ref<const VecX>& q) {
   return d;
 }
 
+std::vector<std::string> jointLimitWarnings(const Model& model, const Eigen::Ref<const VecX>& q,
+                                            const std::string& where) {
+  std::vector<std::string> out;
+  for (int j = 0; j < model.njoints; ++j)
+    if (q[j] < model.lower[j] || q[j] > model.upper[j]) {
+      const char* unit = model.joint_type[j] == JointType::Prismatic ? " m" : " rad";
+      out.push_back(where + ": joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + unit +
+                    " is outside its limits [" + numberText(model.lower[j]) + ", " + numberText(model.upper[j]) +
+                    "]" + unit + " (plan refuses such a pose; inspect evaluates it)");
+    }
+  return out;
+}
+
 void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   const Model model = loadModelFile(o.model);
   for (const std::string& w : model.warnings) err << "warning: " << w << "\n";
@@ -155,13 +168,7 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
                        o.model + ", got " + std::to_string(v.size()));
     q = Eigen::Map<const VecX>(v.data(), model.njoints);
     // inspect only evaluates: a pose outside the limits is shown, with a warning (plan refuses it)
-    for (int j = 0; j < model.njoints; ++j)
-      if (q[j] < model.lower[j] || q[j] > model.upper[j]) {
-        const char* unit = model.joint_type[j] == JointType::Prismatic ? " m" : " rad";
-        err << "warning: --q: joint '" << model.joint_names[j] << "' = " << numberText(q[j]) << unit
-            << " is outside its limits [" << numberText(model.lower[j]) << ", " << numberText(model.upper[j])
-            << "]" << unit << " (plan refuses such a pose; inspect evaluates it)\n";
-      }
+    for (const std::string& w : jointLimitWarnings(model, q, "--q")) err << "warning: " << w << "\n";
   }
   const InspectData d = inspectModel(model, q);
   const int n = model.njoints;

@@ -49,6 +49,11 @@ struct InspectData {
 /// wrong length. Used by runInspect and by the Python binding (python/).
 InspectData inspectModel(const Model& model, const Eigen::Ref<const VecX>& q);
 
+/// One line per joint of q outside its limits ("WHERE: joint 'j' = v rad is outside its limits
+/// [lo, hi] rad (...)"): the warnings runInspect prints (WHERE "--q") and the binding issues.
+std::vector<std::string> jointLimitWarnings(const Model& model, const Eigen::Ref<const VecX>& q,
+                                            const std::string& where);
+
 struct InspectOptions {
   std::string model;       ///< URDF path
   std::string q;           ///< comma-separated joint positions (empty: zeros)

@@ -241,6 +241,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
   f.setAttribute("max_velocity_limit_ratio", r.max_velocity_ratio);
   f.setAttribute("max_effort_limit_ratio", r.max_effort_ratio);
   f.setAttribute("shortest_tf_within_limits", r.shortest_tf_within_limits);
+  f.setAttribute("tf_auto", c.tf_auto);  // the tf used is /config/tf
   f.setAttribute("units", "SI: m, rad, s, kg; angles rad, momentum kg m/s and kg m^2/s");
   f.setAttribute("method", std::string(toString(r.method)));
   if (r.method == PlanMethod::Shooting) writeShootingGroup(f, model, job, r.shooting);

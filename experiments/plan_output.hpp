@@ -64,7 +64,7 @@ void writeFormatAttributes(h5::Group& root, const char* format = "rnsim.trajecto
 /// The summary attributes plan and simulation files share (a PlanResult or SimulateResult):
 /// goal_reached, stop_reason, goal_error, max_attitude_deviation, max_base_displacement,
 /// final_base_displacement, max_angular_momentum, max_linear_momentum,
-/// max_quaternion_norm_error, rhs_evaluations, wall_seconds.
+/// max_quaternion_norm_error, rhs_evaluations, steps, wall_seconds.
 template <class Result>
 void writeSummaryAttributes(h5::Group& root, const Result& r) {
   root.setAttribute("goal_reached", r.goal_reached);
@@ -77,6 +77,7 @@ void writeSummaryAttributes(h5::Group& root, const Result& r) {
   root.setAttribute("max_linear_momentum", r.max_linear_momentum);
   root.setAttribute("max_quaternion_norm_error", r.max_quaternion_norm_error);
   root.setAttribute("rhs_evaluations", static_cast<long long>(r.rhs_evaluations));
+  root.setAttribute("steps", static_cast<long long>(r.stats.steps));
   root.setAttribute("wall_seconds", r.wall_seconds);
 }
 

@@ -283,25 +283,7 @@ int runPlanCommand(const PlanArgs& a) {
   // the samples go to the file as they are produced; it appears under its name at finish()
   PlanFileWriter out(job.out, model);
   const PlanResult r = runPlan(model, cfg, &out);
-  if (r.frozen_blocks > 0)
-    std::cerr << "warning: " << r.frozen_blocks
-              << " RNS block(s) have an empty reaction null space (their coupling has full column "
-                 "rank: no motion of their joints is reactionless): their joints stay still"
-              << (r.reaction.applied ? " in the reactionless part (the unprojected finish moves them)" : "") << "\n";
-  // the damping happened in the reactionless part: its own counts, not the finish's
-  const bool finished = r.reaction.applied;
-  if (r.damped_rhs_evaluations > 0)
-    std::cerr << "warning: the projection was damped in " << r.damped_rhs_evaluations << " of "
-              << (finished ? r.reaction.reactionless_rhs_evaluations : r.rhs_evaluations)
-              << " right-hand sides (near a singularity: sigma ratio below "
-              << "damping_threshold " << cfg.damping_threshold
-              << "), where the motion is not reactionless: the base turned up to "
-              << (finished ? r.reaction.reactionless_max_attitude_deviation : r.max_attitude_deviation) << " rad"
-              << (finished ? " before the finish" : "") << "\n";
-  if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation)
-    std::cerr << "warning: the direct joint-space move (--rns none) would turn the base less ("
-              << r.reaction.direct_move_rotation << " rad) than this plan with its finish ("
-              << r.reaction.reaction_rotation << " rad): the reactionless part saved nothing on this goal\n";
+  for (const std::string& w : planWarnings(r, cfg)) std::cerr << "warning: " << w << "\n";
   cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)
   // Cartesian goals: the joints' goal the file records is where the solve ended
   if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == model.njoints)

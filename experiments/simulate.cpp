@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -18,6 +19,7 @@
 #include "engine/urdf.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
+#include "experiments/summary.hpp"
 #include "planning/options.hpp"
 
 namespace rnsim {
@@ -259,6 +261,128 @@ std::vector<VecX> rowsOf(const std::vector<double>& v, std::size_t T, std::size_
 }
 
 }  // namespace
+
+// ---- summaryJsonOfFile (experiments/summary.hpp): a result file's summary, read by PlanReader ----
+
+namespace {
+
+// the root attributes of a summary, each required unless `absent` gives its value in files
+// written before it existed
+struct SummaryValues {
+  const PlanReader& r;
+  const h5::Object& need(const h5::Object& o, const std::string& name, const std::string& where) const {
+    if (!o.hasAttribute(name)) r.bad(where, "missing (a file written by rnsim has it)");
+    return o;
+  }
+  double number(const std::string& name) const { return r.attributeNumber(need(r.file(), name, "/" + name), name, "/" + name); }
+  long long integer(const std::string& name, std::optional<long long> absent = std::nullopt) const {
+    if (absent && !r.file().hasAttribute(name)) return *absent;
+    return r.attributeInteger(need(r.file(), name, "/" + name), name, "/" + name);
+  }
+  std::string text(const h5::Object& o, const std::string& name, const std::string& where) const {
+    return r.attributeText(need(o, name, where), name, where);
+  }
+  std::string text(const std::string& name) const { return text(r.file(), name, "/" + name); }
+  StopReason reason(const h5::Object& o, const std::string& name, const std::string& where) const {
+    const std::string value = text(o, name, where);
+    for (int k = 0; k <= static_cast<int>(StopReason::ReachedWithReaction); ++k)
+      if (value == toString(static_cast<StopReason>(k))) return static_cast<StopReason>(k);
+    r.bad(where, "'" + value + "' is not a stop reason of rnsim");
+  }
+  StopReason reason(const std::string& name) const { return reason(r.file(), name, "/" + name); }
+  long long groupInteger(const h5::Group& g, const std::string& group, const std::string& name) const {
+    const std::string where = "/" + group + "/" + name;
+    return r.attributeInteger(need(g, name, where), name, where);
+  }
+  double groupNumber(const h5::Group& g, const std::string& group, const std::string& name) const {
+    const std::string where = "/" + group + "/" + name;
+    return r.attributeNumber(need(g, name, where), name, where);
+  }
+};
+
+// what the two results share (writeSummaryAttributes), and the samples of /trajectory/time
+template <class Result>
+void readRunSummary(const SummaryValues& v, Result& r) {
+  r.goal_reached = v.integer("goal_reached") != 0;
+  r.stop_reason = v.reason("stop_reason");
+  r.goal_error = v.number("goal_error");
+  r.max_attitude_deviation = v.number("max_attitude_deviation");
+  r.max_base_displacement = v.number("max_base_displacement");
+  r.max_angular_momentum = v.number("max_angular_momentum");
+  r.rhs_evaluations = v.integer("rhs_evaluations");
+  r.stats.steps = v.integer("steps", 0);
+  const std::vector<std::size_t> dims = v.r.dataset("/trajectory/time").dims();
+  if (dims.size() != 1) v.r.bad("/trajectory/time", "has shape " + shapeText(dims) + ", expected (samples)");
+  r.samples = static_cast<long>(dims[0]);
+  r.wall_seconds = v.number("wall_seconds");
+}
+
+nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v) {
+  PlanResult r;
+  PlanConfig cfg;
+  const h5::File& f = v.r.file();
+  readRunSummary(v, r);
+  r.null_fraction = v.number("null_space_fraction");
+  r.frozen_blocks = static_cast<int>(v.integer("frozen_blocks"));
+  r.damped_rhs_evaluations = v.integer("damped_rhs_evaluations", 0);
+  r.max_velocity_ratio = v.number("max_velocity_limit_ratio");
+  r.max_effort_ratio = v.number("max_effort_limit_ratio");
+  r.shortest_tf_within_limits = v.number("shortest_tf_within_limits");
+  r.method = f.hasAttribute("method") ? parsePlanMethod(v.text("method")) : PlanMethod::Rns;
+  cfg.tf_auto = v.integer("tf_auto", 0) != 0;
+  r.tf = v.groupNumber(f.openGroup("config"), "config", "tf");  // the tf used
+  const long long segments = v.integer("segments");
+  for (const std::string& m : v.r.strings("/segments/rns_mode", static_cast<std::size_t>(segments)))
+    r.segments.emplace_back().rns = parseRnsMode(m);
+  if (f.hasAttribute("reaction_finish")) {
+    ReactionReport& a = r.reaction;
+    a.requested = true;
+    a.applied = v.integer("reaction_finish") != 0;
+    a.reactionless_reason = v.reason("reactionless_stop_reason");
+    a.reactionless_goal_error = v.number("reactionless_goal_error");
+    a.reactionless_max_attitude_deviation = v.number("reactionless_max_attitude_deviation");
+    a.reaction_rotation = v.number("reaction_rotation");
+    a.direct_move_rotation = v.number("direct_move_rotation");
+    a.direct_move_max_attitude_deviation = v.number("direct_move_max_attitude_deviation");
+    a.direct_move_goal_reached = v.integer("direct_move_goal_reached") != 0;
+  }
+  if (r.method == PlanMethod::Shooting) {
+    const h5::Group g = f.openGroup("shooting");
+    ShootingReport& sh = r.shooting;
+    sh.reason = v.reason(g, "reason", "/shooting/reason");
+    sh.iterations = static_cast<int>(v.groupInteger(g, "shooting", "iterations"));
+    sh.accepted = static_cast<int>(v.groupInteger(g, "shooting", "accepted_iterations"));
+    sh.integrations = v.groupInteger(g, "shooting", "integrations");
+    sh.rhs_evaluations = v.groupInteger(g, "shooting", "rhs_evaluations");
+    sh.sensitivity_evaluations = v.groupInteger(g, "shooting", "sensitivity_evaluations");
+    sh.residual = v.groupNumber(g, "shooting", "residual");
+    sh.residuals = f.readDoubles("/shooting/residuals");
+    sh.jacobian_sigma_ratio = v.groupNumber(g, "shooting", "jacobian_sigma_ratio");
+    sh.coefficients.resize(0, v.groupInteger(g, "shooting", "modes") + 1);
+    sh.jacobian_rank = static_cast<int>(v.groupInteger(g, "shooting", "jacobian_rank"));
+    sh.residual_rows = static_cast<int>(v.groupInteger(g, "shooting", "residual_rows"));
+  }
+  if (f.hasAttribute("ee_goal_error")) {  // Cartesian goals: planSummaryJson asks only whether there were any
+    r.ee_goal_error = v.number("ee_goal_error");
+    cfg.ee_goals.emplace_back();
+  }
+  return planSummaryJson(path, r, cfg);
+}
+
+}  // namespace
+
+nlohmann::json summaryJsonOfFile(const std::string& path) {
+  const PlanReader reader(path);
+  const SummaryValues v{reader};
+  if (v.text("format") != "rnsim.trajectory") reader.bad("/format", "not a plan or simulation file of rnsim");
+  if (!reader.hasDataset("/trajectory/joint_torque")) return planSummaryOfFile(path, v);
+  SimulateResult r;
+  readRunSummary(v, r);
+  r.max_tracking_error = v.number("max_tracking_error");
+  r.max_joint_torque = v.number("max_joint_torque");
+  r.max_effort_limit_ratio = v.number("max_effort_limit_ratio");
+  return simulateSummaryJson(path, r);
+}
 
 PlanFile readPlanFile(const std::string& path) {
   const ReadCrashGuard guard(path);

@@ -1,5 +1,7 @@
 #include "experiments/summary.hpp"
 
+#include <sstream>
+
 namespace rnsim {
 
 namespace {
@@ -77,6 +79,39 @@ nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult&
   j["max_joint_torque"] = r.max_joint_torque;
   j["max_effort_limit_ratio"] = r.max_effort_limit_ratio;
   return j;
+}
+
+std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg) {
+  std::vector<std::string> out;
+  if (r.frozen_blocks > 0) {
+    std::ostringstream w;
+    w << r.frozen_blocks
+      << " RNS block(s) have an empty reaction null space (their coupling has full column "
+         "rank: no motion of their joints is reactionless): their joints stay still"
+      << (r.reaction.applied ? " in the reactionless part (the unprojected finish moves them)" : "");
+    out.push_back(w.str());
+  }
+  // the damping happened in the reactionless part: its own counts, not the finish's
+  const bool finished = r.reaction.applied;
+  if (r.damped_rhs_evaluations > 0) {
+    std::ostringstream w;
+    w << "the projection was damped in " << r.damped_rhs_evaluations << " of "
+      << (finished ? r.reaction.reactionless_rhs_evaluations : r.rhs_evaluations)
+      << " right-hand sides (near a singularity: sigma ratio below "
+      << "damping_threshold " << cfg.damping_threshold
+      << "), where the motion is not reactionless: the base turned up to "
+      << (finished ? r.reaction.reactionless_max_attitude_deviation : r.max_attitude_deviation) << " rad"
+      << (finished ? " before the finish" : "");
+    out.push_back(w.str());
+  }
+  if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation) {
+    std::ostringstream w;
+    w << "the direct joint-space move (--rns none) would turn the base less (" << r.reaction.direct_move_rotation
+      << " rad) than this plan with its finish (" << r.reaction.reaction_rotation
+      << " rad): the reactionless part saved nothing on this goal";
+    out.push_back(w.str());
+  }
+  return out;
 }
 
 }  // namespace rnsim

@@ -3,6 +3,7 @@
 /// The JSON summaries `rnsim plan` and `rnsim simulate` print on stdout (one object each), built
 /// here so that the Python binding (python/) returns the same keys and values.
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -22,5 +23,19 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
 /// `rnsim simulate`'s summary: the shared fields above up to wall_seconds, then
 /// max_tracking_error, max_joint_torque, max_effort_limit_ratio.
 nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult& r);
+
+/// The warnings `rnsim plan` prints on stderr after a run of cfg (each after "warning: "), which
+/// the Python binding issues as rnsim.RnsimWarning: RNS blocks frozen, the projection damped
+/// near a singularity, a least-reaction finish that turned the base more than the direct move.
+std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg);
+
+/// The summary `rnsim plan` or `rnsim simulate` printed for the run a plan or simulation file
+/// holds (out: path), rebuilt from the file (root attributes, /config/tf, /segments/rns_mode,
+/// /shooting, the samples of /trajectory/time) and passed through the functions above: the same
+/// keys, and the same values (wall_seconds is the run's, as the file records it). Files written
+/// before the root attributes steps and tf_auto existed give 0 and false for them. Throws
+/// InputError "FILE: /where: problem" for a missing or mistyped attribute or dataset. (Defined in
+/// simulate.cpp, beside the plan file's reader it uses.)
+nlohmann::json summaryJsonOfFile(const std::string& path);
 
 }  // namespace rnsim

@@ -154,6 +154,19 @@ GivenValues givenValues(const std::vector<OptionSpec<Config>>& table, const py::
   return given;
 }
 
+// ---- warnings: what the CLI prints on stderr as "warning: ...", issued as rnsim.RnsimWarning ----
+
+PyObject* rnsimWarning() {
+  static PyObject* const category = PyErr_NewException("rnsim.RnsimWarning", PyExc_UserWarning, nullptr);
+  return category;
+}
+// stacklevel 1: the caller of the binding's function (model.inspect); 2: of the package's
+// wrapper around it (rnsim.plan). An error raised by a filter ("error") propagates.
+void warn(const std::vector<std::string>& lines, int stacklevel) {
+  for (const std::string& w : lines)
+    if (PyErr_WarnEx(rnsimWarning(), w.c_str(), stacklevel) < 0) throw py::error_already_set();
+}
+
 // ---- handles ----
 
 struct PyModel {
@@ -199,6 +212,8 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
     for (int j = 0; j < model.njoints; ++j)
       if (!std::isfinite(q[j]))
         throw InputError("q: joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " is not a finite number");
+    // evaluated, as `rnsim inspect --q` does, with its warning
+    warn(jointLimitWarnings(model, q, "q"), 1);
   }
   const InspectData d = inspectModel(model, q);
   const InspectKeys& k = inspectKeys();
@@ -347,8 +362,10 @@ PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, 
   }
   p->summary = planSummaryJson("", r, cfg);
   p->summary["out"] = nullptr;
+  const std::vector<std::string> warnings = planWarnings(r, cfg);
   p->job = std::move(job);
   p->result = std::move(r);
+  warn(warnings, 2);
   return p;
 }
 
@@ -484,6 +501,7 @@ PYBIND11_MODULE(_rnsim, m) {
   m.attr("Error") = py::handle(error);
   m.attr("InputError") = py::handle(input_error);
   m.attr("NumericalError") = py::handle(numerical_error);
+  m.attr("RnsimWarning") = py::handle(rnsimWarning());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -559,6 +577,7 @@ PYBIND11_MODULE(_rnsim, m) {
       .def("_write", &writePlan);
   m.def("_plan", &plan);
   m.def("_load_plan", &loadPlan);
+  m.def("_summary_of_file", [](const std::string& path) { return fromJson(summaryJsonOfFile(path)); });
 
   py::class_<PySimulation, std::shared_ptr<PySimulation>>(m, "_Simulation")
       .def_property_readonly("model", [](const PySimulation& s) { return s.model; })

@@ -10,7 +10,8 @@
     rnsim.load("run.h5")                                   # a plan, simulation or sweep file back
 
 Bad input raises rnsim.InputError (also a ValueError), an integrator that gives up
-rnsim.NumericalError, both with the command line's one-line message. plan and simulate release
+rnsim.NumericalError, both with the command line's one-line message. What the command line
+warns about on stderr is a warnings.warn of category rnsim.RnsimWarning. plan and simulate release
 the GIL: a thread pool of plans runs on every core.
 """
 import os
@@ -19,10 +20,10 @@ import tempfile
 import warnings as _warnings
 
 from . import _rnsim
-from ._rnsim import Error, InputError, NumericalError, version, git_revision
+from ._rnsim import Error, InputError, NumericalError, RnsimWarning, version, git_revision
 
 __all__ = ["Model", "Plan", "Simulation", "Sweep", "plan", "simulate", "load", "Error", "InputError",
-           "NumericalError", "version", "git_revision"]
+           "NumericalError", "RnsimWarning", "version", "git_revision"]
 __version__ = version
 
 Model = _rnsim.Model
@@ -30,7 +31,7 @@ Model = _rnsim.Model
 
 def _warn(model):
     for w in model.warnings:
-        _warnings.warn(f"{model.source}: {w}", stacklevel=3)
+        _warnings.warn(f"{model.source}: {w}", RnsimWarning, stacklevel=3)
     return model
 
 
@@ -84,14 +85,24 @@ class _Result:
 
     @property
     def summary(self):
-        """Run here: the JSON summary the command line prints (same keys; 'out' the saved file or
-        None). Read from a file: the file's root attributes (its summary)."""
+        """The JSON summary the command line prints, same keys: run here ('out' the saved file or
+        None), or rebuilt from the file read (the run's values as the file records them; 'out'
+        the file)."""
         if self._h is not None:
             return self._h.summary
         if self._summary is None:
-            with _h5().File(self._path, "r") as f:
-                self._summary = _attrs(f.attrs)
+            self._summary = _rnsim._summary_of_file(self._path)
         return self._summary
+
+    @property
+    def attributes(self):
+        """The file's root attributes (format, provenance, the summary and more, e.g.
+        goal_error_norm): of the file read or saved (None for a result never saved)."""
+        path = self.path
+        if path is None:
+            return None
+        with _h5().File(path, "r") as f:
+            return _attrs(f.attrs)
 
     @property
     def trajectory(self):

@@ -3,7 +3,7 @@
 # rnsim binary.
 set(_rnsim_py_env PYTHONPATH=${PROJECT_BINARY_DIR}/python RNSIM_BINARY=$<TARGET_FILE:rnsim>
                   RNSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR} PYTHONDONTWRITEBYTECODE=1)
-foreach(_t inspect plan errors threads roundtrip)
+foreach(_t inspect plan errors threads roundtrip warnings)
   add_test(NAME python_${_t}
            COMMAND ${CMAKE_COMMAND} -E env ${_rnsim_py_env}
                    /usr/bin/python3 -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${_t}.py)

@@ -15,6 +15,8 @@ QF = Q0 + np.array([0.3, 0.2, -0.2, 0.1, -0.1, 0.2, -0.3, -0.2, 0.2, 0.1, 0.1, -
 CASES = {
     "extended": dict(tf=5.0, max_segments=3),
     "combined": dict(tf=4, max_segments=1, rns="combined", coupling="full", rtol=1e-9, sample_dt=0.1),
+    # the summary's reaction object, and tf_auto true (the files record the tf chosen)
+    "reaction_tf_auto": dict(tf="auto", max_segments=1, allow_reaction=True),
 }
 # attributes that differ between two runs of the same plan: the wall time, and the git revision
 # (provenance: the binary and the module may have been linked at different commits of a tree)
@@ -28,6 +30,8 @@ def cli_args(options):
         if isinstance(v, dict):  # repeated options (--ee-goal, --arm): one per item
             text = lambda vs: ",".join(x if isinstance(x, str) else repr(float(x)) for x in vs)
             out += [f"{name}={item}={text(value)}" for item, value in v.items()]
+        elif isinstance(v, bool):
+            out.append(f"{name}={str(v).lower()}")
         else:
             out.append(f"{name}={v}")
     return out
@@ -68,8 +72,10 @@ def assert_same_files(a, a_out, b, b_out):
             assert va == vb or (isinstance(va, float) and np.isnan(va) and np.isnan(vb)), (k, va, vb)
 
 
-def plan_both(tmp_path, paper, qf, options, extra_cli=(), q0=Q0):
-    """The same plan by the CLI and here; checks summary and file; returns the Python plan."""
+def plan_both(tmp_path, paper, qf, options, extra_cli=(), q0=Q0, loadable=True):
+    """The same plan by the CLI and here; checks summary and file; returns the Python plan.
+    loadable=False: rnsim.load refuses the files (as `rnsim simulate` would), their summary is read
+    by the function rnsim.load's summary calls."""
     import json
     cli_out, py_out = str(tmp_path / "cli.h5"), str(tmp_path / "py.h5")
     qf_args = [f"--qf={listing(qf)}"] if qf is not None else []
@@ -86,6 +92,15 @@ def plan_both(tmp_path, paper, qf, options, extra_cli=(), q0=Q0):
     p.save(py_out)
     assert p.summary["out"] == py_out and p.path == py_out
     assert_same_files(cli_out, cli_out, py_out, py_out)
+    # each file read back gives the summary of its run: the CLI's keys, the printed values (its
+    # wall time too: the file records the run's), out the file
+    for path, printed in ((cli_out, summary), (py_out, p.summary)):
+        loaded = rnsim.load(path).summary if loadable else rnsim._rnsim._summary_of_file(path)
+        assert sorted(loaded) == sorted(summary), path
+        assert loaded["out"] == path
+        for k in summary:
+            if k != "out":
+                assert loaded[k] == printed[k], (path, k)
     assert status == (0 if s["goal_reached"] else 3)
     return p
 
@@ -101,7 +116,8 @@ def test_plan_file_equals_the_cli_dataset_by_dataset(tmp_path, paper, case):
 
 def test_shooting_plan_to_cartesian_goals_equals_the_cli(tmp_path, paper):
     goal = {e["name"]: list(e["position"]) for e in paper.inspect(QF)["end_effectors"]}
-    p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal))
+    # the joints end outside their limits (arm_a_joint6 at -9.5 rad): simulate refuses such a plan
+    p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal), loadable=False)
     assert p.summary["method"] == "shooting" and "ee_goal_error" in p.summary
 
 
@@ -128,6 +144,13 @@ def test_simulate_equals_the_cli(tmp_path, paper):
             assert sim.summary[k] == summary[k], k
     sim.save(py_sim)
     assert_same_files(cli_sim, cli_sim, py_sim, py_sim)
+    # the files read back: the printed summaries
+    for path, printed in ((cli_sim, summary), (py_sim, sim.summary)):
+        loaded = rnsim.load(path).summary
+        assert sorted(loaded) == sorted(summary) and loaded["out"] == path
+        for k in summary:
+            if k != "out":
+                assert loaded[k] == printed[k], (path, k)
     # the plan run here, simulated from memory: the same trajectory and summary as from its file
     p = rnsim.plan(paper, Q0, QF, tf=4, max_segments=1)
     mem = rnsim.simulate(p, kp=100, kd=20)
