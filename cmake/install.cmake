@@ -55,6 +55,12 @@ if(RNSIM_LIBRARY_TYPE STREQUAL "SHARED_LIBRARY")
   set_target_properties(rnsim PROPERTIES INSTALL_RPATH "$ORIGIN/${_bin_to_lib}")
   # the HDF5 layer is a library the binary needs at run time; it is no public API (no headers)
   install(TARGETS rnsim_io LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+  # only rnsim's own names are exported (cmake/rnsim_exports.map): not the std:: and Eigen::
+  # template code each library instantiates; what a user should not call is in rnsim::detail
+  foreach(_lib IN LISTS RNSIM_EXPORTED_LIBRARIES ITEMS rnsim_io)
+    target_link_options(${_lib} PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/rnsim_exports.map")
+    set_property(TARGET ${_lib} APPEND PROPERTY LINK_DEPENDS "${PROJECT_SOURCE_DIR}/cmake/rnsim_exports.map")
+  endforeach()
 else()
   set(RNSIM_SHARED OFF)
 endif()

@@ -110,9 +110,9 @@ AdjointIntegrator::Impl::Impl(AdjointProblem& p, int m_, const IntegratorOptions
   yB.reset(checkPtr(N_VNew_Serial(static_cast<sunindextype>(n) * m, ctx.get()), "N_VNew_Serial"));
   qB.reset(checkPtr(N_VNew_Serial(static_cast<sunindextype>(m) * np, ctx.get()), "N_VNew_Serial"));
   if (opt.fast_vector_kernels) {
-    installSerialKernels(y.get());
-    installSerialKernels(yB.get());
-    installSerialKernels(qB.get());
+    detail::installSerialKernels(y.get());
+    detail::installSerialKernels(yB.get());
+    detail::installSerialKernels(qB.get());
   }
   N_VConst(0.0, y.get());
   N_VConst(0.0, yB.get());

@@ -196,7 +196,7 @@ CvodeIntegrator::Impl::Impl(OdeProblem& p, const IntegratorOptions& o)
   ctx.reset(c);
   y.reset(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
   // optimised vector kernels (serial_kernels.hpp); CVODE's work vectors are clones of y
-  if (opt.fast_vector_kernels) installSerialKernels(y.get());
+  if (opt.fast_vector_kernels) detail::installSerialKernels(y.get());
   N_VConst(0.0, y.get());
   mem.reset(checkPtr(CVodeCreate(opt.method == Method::BDF ? CV_BDF : CV_ADAMS, ctx.get()),
                      "CVodeCreate"));

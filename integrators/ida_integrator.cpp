@@ -87,7 +87,7 @@ IdaIntegrator::Impl::Impl(DaeProblem& p, const IntegratorOptions& o)
   check(sundials_compat::createContext(&c), "SUNContext_Create", FlagFamily::Other);
   ctx.reset(c);
   y.reset(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
-  if (opt.fast_vector_kernels) installSerialKernels(y.get());
+  if (opt.fast_vector_kernels) detail::installSerialKernels(y.get());
   yp.reset(checkPtr(N_VClone(y.get()), "N_VClone"));
   id.reset(checkPtr(N_VClone(y.get()), "N_VClone"));
   N_VConst(0.0, y.get());

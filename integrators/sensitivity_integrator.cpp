@@ -213,7 +213,7 @@ SensitivityIntegrator::Impl::Impl(SensitivityProblem& p, const IntegratorOptions
   check(sundials_compat::createContext(&c), "SUNContext_Create", FlagFamily::Other);
   ctx.reset(c);
   y.reset(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
-  if (opt.fast_vector_kernels && installSerialKernels(y.get())) installArrayKernels(y.get());
+  if (opt.fast_vector_kernels && detail::installSerialKernels(y.get())) installArrayKernels(y.get());
   N_VConst(0.0, y.get());
   yS.v = checkPtr(N_VCloneVectorArray(np, y.get()), "N_VCloneVectorArray");
   yS.count = np;

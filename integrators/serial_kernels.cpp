@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace rnsim {
+namespace rnsim::detail {
 
 namespace {
 
@@ -218,4 +218,4 @@ bool installSerialKernels(N_Vector v) {
   return true;
 }
 
-}  // namespace rnsim
+}  // namespace rnsim::detail

@@ -15,11 +15,11 @@
 /// checks that against the stock kernels. Only the serial N_Vector is supported.
 #include <nvector/nvector_serial.h>
 
-namespace rnsim {
+namespace rnsim::detail {
 
 /// Replaces the hot operations of a serial N_Vector (linear sum, scale, const, products,
 /// weighted RMS norm, max norm, linear combination, scale-add-multi, ...) by the optimised
 /// kernels. Returns false (and changes nothing) if v is not a serial vector.
 bool installSerialKernels(N_Vector v);
 
-}  // namespace rnsim
+}  // namespace rnsim::detail

@@ -24,7 +24,7 @@
 #error "rnsim needs SUNDIALS >= 6 (SUNContext)"
 #endif
 
-namespace rnsim::sundials_compat {
+namespace rnsim::detail::sundials_compat {
 
 /// Last error and warning CVODE reported, kept in fixed buffers so the handler never allocates.
 struct MessageLog {
@@ -120,4 +120,8 @@ inline int clearIdaStopTime(void* ida_mem, double direction) {
 #endif
 }
 
-}  // namespace rnsim::sundials_compat
+}  // namespace rnsim::detail::sundials_compat
+
+namespace rnsim {
+namespace sundials_compat = detail::sundials_compat;  // (an alias is no symbol: what is exported is detail)
+}  // namespace rnsim

@@ -11,7 +11,7 @@
 #include <sundials/sundials_matrix.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
-namespace rnsim::sundials_raii {
+namespace rnsim::detail::sundials_raii {
 
 struct ContextFree {
   void operator()(SUNContext c) const noexcept { SUNContext_Free(&c); }
@@ -35,4 +35,8 @@ using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree>;
 using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolFree>;
 using NonlinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinSolFree>;
 
-}  // namespace rnsim::sundials_raii
+}  // namespace rnsim::detail::sundials_raii
+
+namespace rnsim {
+namespace sundials_raii = detail::sundials_raii;  // (an alias is no symbol: what is exported is detail)
+}  // namespace rnsim

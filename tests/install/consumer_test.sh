@@ -81,7 +81,8 @@ for name in ("consumer.json", "consumer_pc.json"):
 PY
 
 # the Python module, when the build has it (RNSIM_PYTHON): imported from the moved prefix's
-# site-packages only, it reads the installed rnsim's plan file back with that run's summary
+# site-packages only, it reads the installed rnsim's plan file back with that run's summary (every
+# key the CLI printed, the same value; out is the file)
 pydir=$p/lib/python3/dist-packages
 if [[ -d $pydir/rnsim ]]; then
   PYTHONPATH=$pydir /usr/bin/python3 - "$work" "$p" <<'PY' || fail "import rnsim from $pydir failed"
@@ -92,8 +93,10 @@ if not os.path.realpath(rnsim.__file__).startswith(os.path.realpath(p)):
     sys.exit(f"consumer_test: rnsim imported from {rnsim.__file__}, not from the installed prefix {p}")
 cli = json.load(open(f"{w}/cli.json"))
 plan = rnsim.load(f"{w}/plan.h5")
-for k in ("goal_reached", "stop_reason", "goal_error", "max_attitude_deviation", "rhs_evaluations", "segments"):
-    if plan.summary[k] != cli[k]:
+if sorted(plan.summary) != sorted(cli):
+    sys.exit(f"consumer_test: the installed rnsim module's summary keys {sorted(plan.summary)} are not the CLI's {sorted(cli)}")
+for k in cli:
+    if k != "out" and plan.summary[k] != cli[k]:
         sys.exit(f"consumer_test: the installed rnsim module reads {k} = {plan.summary[k]!r}, the summary says {cli[k]!r}")
 model = rnsim.Model.from_urdf(f"{p}/share/rnsim/models/paper_dual6dof.urdf")
 print(f"import rnsim from the prefix: {rnsim.__file__}; {model!r}; plan file read back: {plan!r}")

@@ -29,7 +29,7 @@ struct Pair {
     for (int k = 0; k < count; ++k) {
       N_Vector s = N_VNew_Serial(kN, ctx);
       N_Vector f = N_VNew_Serial(kN, ctx);
-      EXPECT_TRUE(installSerialKernels(f));
+      EXPECT_TRUE(detail::installSerialKernels(f));
       for (int i = 0; i < kN; ++i) NV_Ith_S(s, i) = NV_Ith_S(f, i) = u(rng) * std::pow(10.0, u(rng));
       stock.push_back(s);
       fast.push_back(f);
@@ -54,7 +54,7 @@ TEST(SerialKernels, InstallingReplacesTheOperationsAndRefusesOtherVectors) {
   Ctx c;
   N_Vector v = N_VNew_Serial(kN, c.ctx);
   N_Vector stock = N_VNew_Serial(kN, c.ctx);
-  ASSERT_TRUE(installSerialKernels(v));
+  ASSERT_TRUE(detail::installSerialKernels(v));
   EXPECT_NE(v->ops->nvlinearsum, stock->ops->nvlinearsum);
   EXPECT_NE(v->ops->nvwrmsnorm, stock->ops->nvwrmsnorm);
   EXPECT_NE(v->ops->nvlinearcombination, nullptr);
@@ -62,7 +62,7 @@ TEST(SerialKernels, InstallingReplacesTheOperationsAndRefusesOtherVectors) {
   N_Vector w = N_VClone(v);
   EXPECT_EQ(w->ops->nvlinearsum, v->ops->nvlinearsum);
   EXPECT_EQ(w->ops->nvscaleaddmulti, v->ops->nvscaleaddmulti);
-  EXPECT_FALSE(installSerialKernels(nullptr));
+  EXPECT_FALSE(detail::installSerialKernels(nullptr));
   N_VDestroy(w);
   N_VDestroy(stock);
   N_VDestroy(v);
