@@ -38,31 +38,20 @@ namespace {
 
 // a new, uninitialised C-order float64 array of nd dimensions, straight through NumPy's C API
 // (py::array's constructor costs about 1 us more: inspect returns about twenty arrays)
+// float64's descriptor, a new reference (PyArray_NewFromDescr steals one)
+PyObject* doubleDescr() {
+  static PyObject* const descr = py::detail::npy_api::get().PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
+  Py_INCREF(descr);
+  return descr;
+}
 py::array_t<double> newArray(int nd, const Py_intptr_t* dims) {
   auto& api = py::detail::npy_api::get();
-  static PyObject* const descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
-  Py_INCREF(descr);  // PyArray_NewFromDescr steals it
-  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, nd, dims, nullptr, nullptr, 0, nullptr);
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, doubleDescr(), nd, dims, nullptr, nullptr, 0, nullptr);
   if (!a) throw py::error_already_set();
   return py::reinterpret_steal<py::array_t<double>>(a);
 }
 double* dataOf(py::array_t<double>& a) { return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data); }
 
-// an (r x c) C-order array holding A's values
-template <class Derived>
-py::array_t<double> toArray(const Eigen::MatrixBase<Derived>& A) {
-  const Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(A.rows()), static_cast<Py_intptr_t>(A.cols())};
-  py::array_t<double> out = newArray(2, dims);
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(dataOf(out), A.rows(), A.cols()) = A;
-  return out;
-}
-template <class Derived>
-py::array_t<double> toVector(const Eigen::MatrixBase<Derived>& v) {
-  const Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
-  py::array_t<double> out = newArray(1, dims);
-  Eigen::Map<VecX>(dataOf(out), v.size()) = v;
-  return out;
-}
 py::array_t<double> toVector(const std::vector<double>& v) {
   py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
   std::copy(v.begin(), v.end(), out.mutable_data());
@@ -198,6 +187,52 @@ py::tuple names(const std::vector<std::string>& v) {
   return t;
 }
 
+// C-order float64 arrays that are disjoint views of one buffer (inspect's twenty arrays: one
+// data allocation instead of twenty; each array keeps the buffer alive). With put() below, it
+// took inspect's overhead from 2.3 to 1.9 us (docs/python.md, Cost)
+class ArrayPool {
+ public:
+  explicit ArrayPool(Py_intptr_t total) : buffer_(newArray(1, &total)), next_(dataOf(buffer_)), end_(next_ + total) {}
+  template <class Derived>
+  py::array_t<double> matrix(const Eigen::MatrixBase<Derived>& A) {
+    const Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(A.rows()), static_cast<Py_intptr_t>(A.cols())};
+    double* p = next_;
+    py::array_t<double> out = take(2, dims, A.size());
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(p, A.rows(), A.cols()) = A;
+    return out;
+  }
+  template <class Derived>
+  py::array_t<double> vector(const Eigen::MatrixBase<Derived>& v) {
+    const Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
+    double* p = next_;
+    py::array_t<double> out = take(1, dims, v.size());
+    Eigen::Map<VecX>(p, v.size()) = v;
+    return out;
+  }
+
+ private:
+  py::array_t<double> take(int nd, const Py_intptr_t* dims, Eigen::Index size) {
+    if (next_ + size > end_) throw std::logic_error("ArrayPool: more values than the buffer was made for");
+    auto& api = py::detail::npy_api::get();
+    constexpr int flags = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_ALIGNED_ |
+                          py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, doubleDescr(), nd, dims, nullptr, next_, flags, nullptr);
+    if (!a) throw py::error_already_set();
+    auto out = py::reinterpret_steal<py::array_t<double>>(a);
+    if (api.PyArray_SetBaseObject_(a, buffer_.inc_ref().ptr()) < 0) throw py::error_already_set();  // steals it
+    next_ += size;
+    return out;
+  }
+  py::array_t<double> buffer_;
+  double* next_;
+  double* end_;
+};
+
+// d[key] = value by PyDict_SetItem (pybind11's item accessor takes the generic PyObject_SetItem)
+void put(const py::dict& d, const py::handle& key, const py::handle& value) {
+  if (PyDict_SetItem(d.ptr(), key.ptr(), value.ptr()) < 0) throw py::error_already_set();
+}
+
 py::dict inspectDict(PyModel& m, const py::object& q_in) {
   const Model& model = m.model;
   VecX q = VecX::Zero(model.njoints);
@@ -227,53 +262,58 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
   }
   std::size_t name_index = 0;
   const std::size_t arm_names_at = 2 * d.arms.size() + d.end_effectors.size();
+  Eigen::Index total = d.q.size() + 3 + d.H_b.size() + d.H_bm.size() + d.H_m.size() + d.Ht_b.size() + d.Ht_bm.size();
+  for (const InspectArm& a : d.arms) total += a.Ht_bm.size() + a.singular_values.size();
+  for (const InspectEndEffector& e : d.end_effectors) total += 3 + 4 + e.jacobian.size() + e.generalized_jacobian.size();
+  ArrayPool pool(total);
   py::dict out;
-  out[k.q] = toVector(d.q);
-  out[k.total_mass] = d.total_mass;
-  out[k.center_of_mass] = toVector(d.center_of_mass);
-  out[k.H_b] = toArray(d.H_b);
-  out[k.H_bm] = toArray(d.H_bm);
-  out[k.H_m] = toArray(d.H_m);
-  out[k.Ht_b] = toArray(d.Ht_b);
-  out[k.Ht_bm] = toArray(d.Ht_bm);
+  put(out, k.q, pool.vector(d.q));
+  put(out, k.total_mass, py::float_(d.total_mass));
+  put(out, k.center_of_mass, pool.vector(d.center_of_mass));
+  put(out, k.H_b, pool.matrix(d.H_b));
+  put(out, k.H_bm, pool.matrix(d.H_bm));
+  put(out, k.H_m, pool.matrix(d.H_m));
+  put(out, k.Ht_b, pool.matrix(d.Ht_b));
+  put(out, k.Ht_bm, pool.matrix(d.Ht_bm));
   py::list arms(d.arms.size());
   for (std::size_t ai = 0; ai < d.arms.size(); ++ai) {
     const InspectArm& a = d.arms[ai];
     py::dict da;
-    da[k.name] = m.inspect_names[arm_names_at + ai];
-    da[k.joints] = m.inspect_names[name_index++];
-    da[k.end_effectors] = m.inspect_names[name_index++];
-    da[k.Ht_bm] = toArray(a.Ht_bm);
-    da[k.Ht_bm_singular_values] = toVector(a.singular_values);
+    put(da, k.name, m.inspect_names[arm_names_at + ai]);
+    put(da, k.joints, m.inspect_names[name_index++]);
+    put(da, k.end_effectors, m.inspect_names[name_index++]);
+    put(da, k.Ht_bm, pool.matrix(a.Ht_bm));
+    put(da, k.Ht_bm_singular_values, pool.vector(a.singular_values));
     py::dict blocks;
     for (int b = 0; b < 2; ++b) {
       py::dict block;
       if (!a.block[b].follows.empty()) {
-        block[k.follows] = a.block[b].follows;
+        put(block, k.follows, py::str(a.block[b].follows));
       } else {
-        block[k.rank] = a.block[b].rank;
-        block[k.frozen] = a.block[b].frozen;
+        put(block, k.rank, py::int_(a.block[b].rank));
+        put(block, k.frozen, py::bool_(a.block[b].frozen));
       }
-      blocks[b == 0 ? k.angular : k.full] = block;
+      put(blocks, b == 0 ? k.angular : k.full, block);
     }
-    da[k.rns_block] = blocks;
+    put(da, k.rns_block, blocks);
     arms[ai] = da;
   }
-  out[k.arms] = arms;
+  put(out, k.arms, arms);
   py::list ees(d.end_effectors.size());
   for (std::size_t ei = 0; ei < d.end_effectors.size(); ++ei) {
     const InspectEndEffector& e = d.end_effectors[ei];
     py::dict de;
-    de[k.name] = m.inspect_names[name_index++];
-    de[k.position] = toVector(e.position);
-    de[k.quaternion] = toVector(e.quaternion);
-    de[k.jacobian] = toArray(e.jacobian);
-    de[k.generalized_jacobian] = toArray(e.generalized_jacobian);
+    put(de, k.name, m.inspect_names[name_index++]);
+    put(de, k.position, pool.vector(e.position));
+    put(de, k.quaternion, pool.vector(e.quaternion));
+    put(de, k.jacobian, pool.matrix(e.jacobian));
+    put(de, k.generalized_jacobian, pool.matrix(e.generalized_jacobian));
     ees[ei] = de;
   }
-  out[k.end_effectors] = ees;
+  put(out, k.end_effectors, ees);
   return out;
 }
+
 
 /// A plan run here (kept in memory) or read from a plan file.
 struct PyPlan {

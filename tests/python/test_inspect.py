@@ -76,3 +76,25 @@ def test_model_properties(paper):
     again = rnsim.Model.from_string(paper.urdf, source="again")
     assert again.joint_names == paper.joint_names and again.total_mass == paper.total_mass
     assert same(again.inspect()["H_m"], paper.inspect()["H_m"])
+
+
+def test_the_arrays_are_independent_and_outlive_the_result(paper):
+    """inspect's arrays share one buffer: writing one changes no other, and each stays valid
+    after the dict is gone."""
+    q = np.linspace(-0.3, 0.3, len(paper.joint_names))
+    m, ref = paper.inspect(q), paper.inspect(q)
+    arrays = [m[k] for k in ("q", "center_of_mass", "H_b", "H_bm", "H_m", "Ht_b", "Ht_bm")]
+    arrays += [a[k] for a in m["arms"] for k in ("Ht_bm", "Ht_bm_singular_values")]
+    arrays += [e[k] for e in m["end_effectors"] for k in ("position", "quaternion", "jacobian", "generalized_jacobian")]
+    for i, a in enumerate(arrays):
+        assert a.flags["C_CONTIGUOUS"] and a.flags["WRITEABLE"] and a.dtype == np.float64
+        a[...] = np.nan
+        for b in arrays[i + 1:]:
+            assert not np.isnan(b).any()
+    h_m = ref["H_m"]
+    expected = h_m.copy()
+    del ref, m, arrays
+    import gc
+    gc.collect()
+    paper.inspect(-q)  # new arrays where the old buffer was, if it had been freed
+    assert np.array_equal(h_m, expected)
