@@ -134,6 +134,14 @@ DynamicsWorkspace::DynamicsWorkspace(const Model& m)
       cJ(m.njoints, Vec6::Zero()),
       D(VecX::Zero(m.njoints)),
       u(VecX::Zero(m.njoints)),
+      sub_V(m.nb, Vec6::Zero()),
+      sub_pA(m.nb, Vec6::Zero()),
+      sub_U(m.njoints, Vec6::Zero()),
+      sub_cJ(m.njoints, Vec6::Zero()),
+      sub_s(m.njoints, Vec6::Zero()),
+      sub_IA(m.nb, Mat6::Zero()),
+      sub_D(VecX::Zero(m.njoints)),
+      sub_u(VecX::Zero(m.njoints)),
       bias(VecX::Zero(m.nv())),
       tau(VecX::Zero(m.njoints)),
       nu_dot(VecX::Zero(m.nv())),
@@ -207,6 +215,47 @@ void forwardDynamics(const Model& m, Workspace& ws, DynamicsWorkspace& dws,
   dws.H_llt.solveInPlace(dws.nu_dot);
 }
 
+namespace {
+
+// the ABA's outward step of body i (joint j = i - 1): velocity V = V_p + s qd_j, velocity-product
+// acceleration cJ = V x s qd_j, the body's own inertia IA
+inline void abaOutwardBody(const Model& m, const Workspace& ws, int i, const Vec6AngularFirst& Vp, double qdj,
+                           Vec6AngularFirst& s, Vec6AngularFirst& V, Vec6AngularFirst& cJ, Mat6AngularFirst& IA) {
+  motionSubspace(m, ws, i - 1, s);
+  const Vec6AngularFirst vJ = s * qdj;
+  V = Vp + vJ;
+  cJ = crossMotion(V, vJ);
+  bodySpatialInertia(m, ws, i, IA);
+}
+
+// the ABA's inward step of joint j: U = IA s, D = s^T U, u = tau_j - s^T pA, then IA becomes
+// Ia = IA - U U^T / D and pA += Ia cJ + U u / D (what the parent adds)
+inline void abaInwardBody(int j, const Vec6AngularFirst& s, const Vec6AngularFirst& cJ, double tau_j,
+                          Mat6AngularFirst& IA, Vec6AngularFirst& pA, Vec6AngularFirst& U, double& D_out,
+                          double& u) {
+  U.noalias() = IA * s;
+  const double D = s.dot(U);
+  if (!(D > 0.0))
+    throw NumericalError("forwardDynamicsAba: joint " + std::to_string(j) +
+                         " moves no mass (its articulated inertia is not positive)");
+  D_out = D;
+  u = tau_j - s.dot(pA);
+  IA.noalias() -= (U / D) * U.transpose();  // Ia_i
+  pA.noalias() += IA * cJ;
+  pA += U * (u / D);
+}
+
+// the ABA's second outward step: qdd_j = (u - U^T (A_p + cJ)) / D, A = A_p + cJ + s qdd_j
+inline double abaAcceleration(const Vec6AngularFirst& Ap, const Vec6AngularFirst& cJ, const Vec6AngularFirst& s,
+                              const Vec6AngularFirst& U, double D, double u, Vec6AngularFirst& A) {
+  const Vec6AngularFirst a = Ap + cJ;
+  const double qdd = (u - U.dot(a)) / D;
+  A = a + s * qdd;
+  return qdd;
+}
+
+}  // namespace
+
 void forwardDynamicsAba(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
                         const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
                         const Eigen::Ref<const VecX>& tau, const Vec6& base_wrench) {
@@ -219,11 +268,7 @@ void forwardDynamicsAba(const Model& m, const Workspace& ws, DynamicsWorkspace& 
   bodySpatialInertia(m, ws, 0, dws.IA[0]);
   for (int i = 1; i < m.nb; ++i) {
     const int j = i - 1;
-    const Vec6AngularFirst& s = motionSubspace(m, ws, j, dws.s[j]);
-    const Vec6AngularFirst vJ = s * qd[j];
-    dws.V[i] = dws.V[m.parent[i]] + vJ;
-    dws.cJ[j] = crossMotion(dws.V[i], vJ);
-    bodySpatialInertia(m, ws, i, dws.IA[i]);
+    abaOutwardBody(m, ws, i, dws.V[m.parent[i]], qd[j], dws.s[j], dws.V[i], dws.cJ[j], dws.IA[i]);
   }
   for (int i = 0; i < m.nb; ++i) {
     const Vec6AngularFirst h = dws.IA[i] * dws.V[i];
@@ -232,19 +277,8 @@ void forwardDynamicsAba(const Model& m, const Workspace& ws, DynamicsWorkspace& 
   // inward: articulated inertias and bias forces, leaves first
   for (int i = m.nb - 1; i > 0; --i) {
     const int j = i - 1, p = m.parent[i];
-    const Vec6AngularFirst& s = dws.s[j];
-    Mat6AngularFirst& IA = dws.IA[i];
-    dws.U[j].noalias() = IA * s;
-    const double D = s.dot(dws.U[j]);
-    if (!(D > 0.0))
-      throw NumericalError("forwardDynamicsAba: joint " + std::to_string(j) +
-                           " moves no mass (its articulated inertia is not positive)");
-    dws.D[j] = D;
-    dws.u[j] = tau[j] - s.dot(dws.pA[i]);
-    IA.noalias() -= (dws.U[j] / D) * dws.U[j].transpose();  // Ia_i
-    dws.pA[i].noalias() += IA * dws.cJ[j];
-    dws.pA[i] += dws.U[j] * (dws.u[j] / D);
-    dws.IA[p] += IA;
+    abaInwardBody(j, dws.s[j], dws.cJ[j], tau[j], dws.IA[i], dws.pA[i], dws.U[j], dws.D[j], dws.u[j]);
+    dws.IA[p] += dws.IA[i];
     dws.pA[p] += dws.pA[i];
   }
   // the base: IA_0 A_0 = W - pA_0
@@ -257,14 +291,98 @@ void forwardDynamicsAba(const Model& m, const Workspace& ws, DynamicsWorkspace& 
   // outward: joint accelerations
   for (int i = 1; i < m.nb; ++i) {
     const int j = i - 1;
-    const Vec6AngularFirst a = dws.A[m.parent[i]] + dws.cJ[j];
-    const double qdd = (dws.u[j] - dws.U[j].dot(a)) / dws.D[j];
-    dws.nu_dot[6 + j] = qdd;
-    dws.A[i] = a + dws.s[j] * qdd;
+    dws.nu_dot[6 + j] = abaAcceleration(dws.A[m.parent[i]], dws.cJ[j], dws.s[j], dws.U[j], dws.D[j], dws.u[j], dws.A[i]);
   }
   const Vec3 v0 = base_twist.head<3>(), w0 = base_twist.tail<3>();
   dws.nu_dot.head<3>() = dws.A[0].tail<3>() + w0.cross(v0);
   dws.nu_dot.segment<3>(3) = dws.A[0].head<3>();
+}
+
+void forwardDynamicsAbaSubtree(const Model& m, const Workspace& ws, DynamicsWorkspace& dws,
+                               const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
+                               const Eigen::Ref<const VecX>& tau, int first, int last,
+                               const Vec6& base_wrench) {
+  assert(ws.fits(m) && fits(m, dws));
+  RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
+  RNSIM_CHECK_SIZE(tau.size(), m.njoints, "joint torques");
+  if (first < 1 || last > m.nb || first >= last || m.parent[first] != 0)
+    throw InputError("forwardDynamicsAbaSubtree: bodies [" + std::to_string(first) + ", " +
+                     std::to_string(last) + ") are not a subtree of the base");
+  [[maybe_unused]] NoMallocScope guard;
+  // the subtree's bodies exactly as forwardDynamicsAba treats them, into dws.sub_*
+  for (int i = first; i < last; ++i) {
+    const int j = i - 1, p = m.parent[i];
+    abaOutwardBody(m, ws, i, p < first ? dws.V[p] : dws.sub_V[p], qd[j], dws.sub_s[j], dws.sub_V[i],
+                   dws.sub_cJ[j], dws.sub_IA[i]);
+  }
+  for (int i = first; i < last; ++i) {
+    const Vec6AngularFirst h = dws.sub_IA[i] * dws.sub_V[i];
+    dws.sub_pA[i] = crossForce(dws.sub_V[i], h);
+  }
+  for (int i = last - 1; i >= first; --i) {
+    const int j = i - 1, p = m.parent[i];
+    abaInwardBody(j, dws.sub_s[j], dws.sub_cJ[j], tau[j], dws.sub_IA[i], dws.sub_pA[i], dws.sub_U[j],
+                  dws.sub_D[j], dws.sub_u[j]);
+    if (p >= first) {  // the subtree's root adds to the base below
+      dws.sub_IA[p] += dws.sub_IA[i];
+      dws.sub_pA[p] += dws.sub_pA[i];
+    }
+  }
+  // the base: its own inertia and bias, plus every child subtree's, in forwardDynamicsAba's order
+  const Vec6AngularFirst V0 = baseSpatialVelocity(base_twist);
+  Mat6AngularFirst IA0;
+  bodySpatialInertia(m, ws, 0, IA0);
+  Vec6AngularFirst pA0 = crossForce(V0, IA0 * V0);
+  for (int i = m.nb - 1; i > 0; --i) {
+    if (m.parent[i] != 0) continue;
+    const bool in = i == first;
+    IA0 += in ? dws.sub_IA[i] : dws.IA[i];
+    pA0 += in ? dws.sub_pA[i] : dws.pA[i];
+  }
+  Vec6AngularFirst W;
+  W << base_wrench.tail<3>(), base_wrench.head<3>();
+  const Eigen::LLT<Mat6> IA0_llt(IA0);
+  if (IA0_llt.info() != Eigen::Success)
+    throw NumericalError("forwardDynamicsAba: the system's articulated inertia is not positive definite");
+  dws.A[0] = IA0_llt.solve(W - pA0);
+  for (int i = 1; i < m.nb; ++i) {
+    const int j = i - 1;
+    const Vec6AngularFirst& Ap = dws.A[m.parent[i]];
+    dws.nu_dot[6 + j] = i >= first && i < last
+        ? abaAcceleration(Ap, dws.sub_cJ[j], dws.sub_s[j], dws.sub_U[j], dws.sub_D[j], dws.sub_u[j], dws.A[i])
+        : abaAcceleration(Ap, dws.cJ[j], dws.s[j], dws.U[j], dws.D[j], dws.u[j], dws.A[i]);
+  }
+  const Vec3 v0 = base_twist.head<3>(), w0 = base_twist.tail<3>();
+  dws.nu_dot.head<3>() = dws.A[0].tail<3>() + w0.cross(v0);
+  dws.nu_dot.segment<3>(3) = dws.A[0].head<3>();
+}
+
+void solveAbaInertia(const Model& m, DynamicsWorkspace& dws, const Eigen::Ref<const VecX>& tau,
+                     const Vec6& base_wrench, Eigen::Ref<VecX> out) {
+  RNSIM_CHECK_SIZE(tau.size(), m.njoints, "joint torques");
+  RNSIM_CHECK_SIZE(out.size(), m.nv(), "accelerations");
+  [[maybe_unused]] NoMallocScope guard;
+  // forwardDynamicsAba with zero velocity (no bias forces, cJ = 0) on the stored factors: inward
+  // pA_p += pA_i + U_i u_i / D_i, u_i = tau_i - s_i^T pA_i; IA_0 A_0 = W - pA_0; outward
+  for (int i = 0; i < m.nb; ++i) dws.pA[i].setZero();
+  for (int i = m.nb - 1; i > 0; --i) {
+    const int j = i - 1;
+    dws.u[j] = tau[j] - dws.s[j].dot(dws.pA[i]);
+    dws.pA[i] += dws.U[j] * (dws.u[j] / dws.D[j]);
+    dws.pA[m.parent[i]] += dws.pA[i];
+  }
+  Vec6AngularFirst W;
+  W << base_wrench.tail<3>(), base_wrench.head<3>();
+  dws.A[0] = Eigen::LLT<Mat6>(dws.IA[0]).solve(W - dws.pA[0]);
+  for (int i = 1; i < m.nb; ++i) {
+    const int j = i - 1;
+    const Vec6AngularFirst& a = dws.A[m.parent[i]];
+    const double qdd = (dws.u[j] - dws.U[j].dot(a)) / dws.D[j];
+    out[6 + j] = qdd;
+    dws.A[i] = a + dws.s[j] * qdd;
+  }
+  out.head<3>() = dws.A[0].tail<3>();
+  out.segment<3>(3) = dws.A[0].head<3>();
 }
 
 }  // namespace rnsim

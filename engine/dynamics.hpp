@@ -29,6 +29,10 @@ struct DynamicsWorkspace {
   std::vector<Vec6AngularFirst> U;   ///< IA_i s_i                                          (njoints)
   std::vector<Vec6AngularFirst> cJ;  ///< velocity-product acceleration V_i x s_i qd_i      (njoints)
   VecX D, u;                         ///< s_i^T U_i and tau_i - s_i^T pA_i                  (njoints)
+  // ---- forwardDynamicsAbaSubtree: the subtree's own V, cJ, IA, pA, U, D, u (indexed as above) ----
+  std::vector<Vec6AngularFirst> sub_V, sub_pA, sub_U, sub_cJ, sub_s;
+  std::vector<Mat6AngularFirst> sub_IA;
+  VecX sub_D, sub_u;
   // ---- results ----
   VecX bias;             ///< c(q, nu)                                                 (nv)
   VecX tau;              ///< joint torques (inverseDynamics)                          (njoints)
@@ -91,5 +95,29 @@ void forwardDynamics(const Model& model, Workspace& ws, DynamicsWorkspace& dws,
 void forwardDynamicsAba(const Model& model, const Workspace& ws, DynamicsWorkspace& dws,
                         const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
                         const Eigen::Ref<const VecX>& tau, const Vec6& base_wrench = Vec6::Zero());
+
+/// forwardDynamicsAba after a change in one subtree of the base alone: the bodies [first, last)
+/// are the whole subtree of body first, a child of the base, and only their configuration (their
+/// forwardKinematics: forwardKinematicsSubtree), their joint rates qd and torques tau differ from
+/// the last forwardDynamicsAba in dws (same base twist and wrench; the other entries of qd and tau
+/// are not read). Redoes that subtree's articulated inertias and bias forces, re-sums the base's
+/// from the other subtrees' stored ones and runs the outward pass over every joint, in the same
+/// arithmetic as forwardDynamicsAba (the same nu' to rounding). The stored factors stay the last
+/// forwardDynamicsAba's (the subtree's are kept in dws.sub_*); writes dws.A and dws.nu_dot.
+/// O(subtree) in 6 x 6 algebra plus O(N) in 6-vectors. Allocates nothing.
+void forwardDynamicsAbaSubtree(const Model& model, const Workspace& ws, DynamicsWorkspace& dws,
+                               const Vec6& base_twist, const Eigen::Ref<const VecX>& qd,
+                               const Eigen::Ref<const VecX>& tau, int first, int last,
+                               const Vec6& base_wrench = Vec6::Zero());
+
+/// M^-1 [base_wrench; tau] by the factors the last forwardDynamicsAba left in dws (U, D, the base's
+/// articulated inertia: they depend on the configuration alone), for that call's configuration:
+/// the change of its nu' when the generalized force changes by [base_wrench; tau] (nu' is affine
+/// in it). Two O(N) passes of 6-vectors, no 6 x 6 products: several times cheaper than
+/// forwardDynamicsAba. Overwrites dws.pA, dws.A, dws.u (dws.nu_dot is kept). Allocates nothing.
+/// \param tau (N); \param base_wrench [force; moment about the base origin], world (6)
+/// \param out [v0'; w0'; qdd] (nv)
+void solveAbaInertia(const Model& model, DynamicsWorkspace& dws, const Eigen::Ref<const VecX>& tau,
+                     const Vec6& base_wrench, Eigen::Ref<VecX> out);
 
 }  // namespace rnsim

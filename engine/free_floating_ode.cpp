@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/crba.hpp"
+#include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 
@@ -28,7 +29,6 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       jtau_(VecX::Zero(model.njoints)),
       jqdr0_(VecX::Zero(model.njoints)),
       jnu0_(VecX::Zero(6 + model.njoints)),
-      jnuy_(VecX::Zero(6 + model.njoints)),
       jerr_(VecX::Zero(model.njoints)),
       newton_Tth_(VecX::Zero(model.njoints)),
       newton_S_(MatX::Zero(6 + model.njoints, 6 + model.njoints)),
@@ -37,7 +37,25 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       newton_X_lu_(reference.numStates()),
       newton_zX_(VecX::Zero(reference.numStates())),
       newton_rD_(VecX::Zero(6 + model.njoints)),
-      newton_cK_(VecX::Zero(7 + model.njoints)) {}
+      newton_cK_(VecX::Zero(7 + model.njoints)),
+      arm_first_(model.njoints, 0),
+      arm_last_(model.njoints, 0) {
+  // bodies are in depth-first order (parent before child): a child of the base and its subtree
+  // are a contiguous range [first, last)
+  for (int i = 1; i < model.nb; ++i) {
+    const int p = model.parent[i];
+    arm_first_[i - 1] = p == 0 ? i : arm_first_[p - 1];
+  }
+  for (int i = model.nb - 1; i >= 1; --i) {
+    const int r = arm_first_[i - 1];
+    if (arm_last_[r - 1] == 0) arm_last_[r - 1] = i + 1;
+    arm_last_[i - 1] = arm_last_[r - 1];
+  }
+  for (int i = 1; i < model.nb; ++i)
+    for (int k = arm_first_[i - 1]; k < arm_last_[i - 1]; ++k)
+      if (arm_first_[k - 1] != arm_first_[i - 1])
+        throw InputError("FreeFloatingOde: the bodies of model " + model.name + " are not in depth-first order");
+}
 
 void FreeFloatingOde::torques(double t, const double* y, Eigen::Ref<VecX> tau,
                               Eigen::Ref<VecX> error) {
@@ -138,55 +156,79 @@ void FreeFloatingOde::jacobian(double t, const double* y, double* J) {
   BasePose base;
   base.position = Eigen::Map<const Vec3>(y);
   base.quaternion = q / std::sqrt(qn2);
-  forwardKinematics(model_, ws_, base, theta);
-  forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau0_);
-  jnuy_ = dws_.nu_dot;
-  ++jac_aba_calls_;
   // central differences (forward ones lose up to 1e-6 of the block's scale to rounding: the PD
   // torques make nu' large); the torques shift exactly with theta and theta_dot
   auto column = [&](int j, double dy) {
     jac_aba_calls_ += 2;
     for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (jnu0_[i] - dws_.nu_dot[i]) / dy;
   };
-  // base pose (the torques do not depend on it; r0's columns are zero) and joint angles
+  // base orientation (the torques do not depend on the base pose; r0's columns are zero): every
+  // body moves, forward kinematics + ABA in full
   jy_ = Eigen::Map<const VecX>(y, sz);
-  auto configuration = [&](int j, double yj) {
-    jy_[j] = yj;
-    BasePose b = base;
-    b.quaternion = jy_.segment<4>(3).normalized();
-    forwardKinematics(model_, ws_, b, jy_.segment(th, n));
-    jtau_ = jtau0_;
-    if (j >= th) jtau_[j - th] -= options_.kp * (yj - y[j]);
-    forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau_);
-  };
-  for (int j = 3; j < v0; ++j) {
+  for (int j = 3; j < th; ++j) {
     const double h = centralStep(y[j]), yp = y[j] + h, ym = y[j] - h;
-    configuration(j, yp);
-    jnu0_ = dws_.nu_dot;  // f(y + h e_j), then f(y - h e_j)
-    configuration(j, ym);
+    for (const double yj : {yp, ym}) {
+      jy_[j] = yj;
+      BasePose b = base;
+      b.quaternion = jy_.segment<4>(3).normalized();
+      forwardKinematics(model_, ws_, b, theta);
+      forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau0_);
+      if (yj == yp) jnu0_ = dws_.nu_dot;  // f(y + h e_j), then f(y - h e_j)
+    }
     column(j, yp - ym);
     jy_[j] = y[j];
+  }
+  // joint angles: only the joint's arm (the base's child subtree that holds it) changes, so its
+  // subtree's kinematics and the arm's share of the ABA are redone on the factors at y
+  // (forwardDynamicsAbaSubtree: the same nu' as in full); the torque shifts by -kp h
+  forwardKinematics(model_, ws_, base, theta);
+  forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau0_);
+  jtau_ = jtau0_;
+  for (int k = 0; k < n; ++k) {
+    const int j = th + k, first = arm_first_[k], last = arm_last_[k];
+    const double h = centralStep(y[j]), yp = y[j] + h, ym = y[j] - h;
+    for (const double yj : {yp, ym}) {
+      jy_[j] = yj;
+      forwardKinematicsSubtree(model_, ws_, jy_.segment(th, n), k + 1, last);
+      jtau_[k] = jtau0_[k] - options_.kp * (yj - y[j]);
+      forwardDynamicsAbaSubtree(model_, ws_, dws_, twist, theta_dot, jtau_, first, last);
+      if (yj == yp) jnu0_ = dws_.nu_dot;
+    }
+    column(j, yp - ym);
+    jy_[j] = y[j];
+    jtau_[k] = jtau0_[k];
+    forwardKinematicsSubtree(model_, ws_, theta, k + 1, last);  // back to y's
   }
   // velocities at y's configuration, by forward differences of the velocity-dependent part alone:
   // nu' = M^-1 ([0; tau] - c(nu)) with tau's velocity dependence -kd theta_dot exact, so the
   // difference of ABA(nu + h e_j, -kd h e_j) and ABA(nu, 0) is free of the large PD torques'
-  // rounding (and needs one ABA per column)
-  forwardKinematics(model_, ws_, base, theta);
+  // rounding (one ABA per column: a joint rate's on its arm alone, as above)
   jtau_.setZero();
   forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau_);
   jnu0_ = dws_.nu_dot;
   ++jac_aba_calls_;
-  for (int j = v0; j < xs; ++j) {
+  auto velocity = [&](int j, double dh) {
+    ++jac_aba_calls_;
+    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (dws_.nu_dot[i] - jnu0_[i]) / dh;
+    jy_[j] = y[j];
+  };
+  for (int k = 0; k < n; ++k) {
+    const int j = thd + k;
+    const double yp = y[j] + fdStep(y[j]), dh = yp - y[j];
+    jy_[j] = yp;
+    jtau_[k] = -options_.kd * dh;
+    forwardDynamicsAbaSubtree(model_, ws_, dws_, twist, jy_.segment(thd, n), jtau_, arm_first_[k], arm_last_[k]);
+    jtau_[k] = 0.0;
+    velocity(j, dh);
+  }
+  // the base twist's columns last (a full ABA each: the factors stay those of y's configuration)
+  for (int j = v0; j < thd; ++j) {
     const double yp = y[j] + fdStep(y[j]), dh = yp - y[j];
     jy_[j] = yp;
     Vec6 tw;
     tw << jy_.segment<3>(v0), jy_.segment<3>(w0);
-    if (j >= thd) jtau_[j - thd] = -options_.kd * dh;
-    forwardDynamicsAba(model_, ws_, dws_, tw, jy_.segment(thd, n), jtau_);
-    if (j >= thd) jtau_[j - thd] = 0.0;
-    ++jac_aba_calls_;
-    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (dws_.nu_dot[i] - jnu0_[i]) / dh;
-    jy_[j] = y[j];
+    forwardDynamicsAba(model_, ws_, dws_, tw, theta_dot, jtau_);
+    velocity(j, dh);
   }
   // the reference's states: through the torques (forward differences: the reference's law is
   // the planner's, evaluated once per column), and the reference's own rows (x' = theta_r')
@@ -195,9 +237,11 @@ void FreeFloatingOde::jacobian(double t, const double* y, double* J) {
     jy_[j] = y[j] + h;
     const double dh = jy_[j] - y[j];
     torques(t, jy_.data(), jtau_, jerr_);
-    forwardDynamicsAba(model_, ws_, dws_, twist, theta_dot, jtau_);
-    ++jac_aba_calls_;
-    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = (dws_.nu_dot[i] - jnuy_[i]) / dh;
+    // nu' is affine in the torques: its change is M^-1 [0; d tau], on the factors of the last
+    // ABA (at y's configuration: the velocity columns')
+    jtau_ -= jtau0_;
+    solveAbaInertia(model_, dws_, jtau_, Vec6::Zero(), jnu0_);
+    for (int i = 0; i < 6 + n; ++i) at(v0 + i, j) = jnu0_[i] / dh;
     for (int i = 0; i < nr; ++i) at(xs + i, j) = (qdr_[i] - jqdr0_[i]) / dh;
     jy_[j] = y[j];
   }

@@ -124,8 +124,12 @@ class FreeFloatingOde {
   /// pose and joint columns run forward kinematics + ABA twice (central differences); the base
   /// twist and joint rate columns run ABA once on the velocity-dependent part (forward
   /// differences of ABA(nu + h e_j, torque -kd h e_j) - ABA(nu, 0), the configuration kept).
+  /// A joint's columns redo only its arm (the base's child subtree that holds it:
+  /// forwardKinematicsSubtree, forwardDynamicsAbaSubtree) on the factors at y, the same nu' as in
+  /// full: O(arm) 6 x 6 algebra per column instead of O(N).
   /// Only the reference-state columns evaluate the reference and the feedforward again (forward
-  /// differences, with one ABA), which also gives the reference's own rows. Increments
+  /// differences of the torques, mapped by M^-1 on the ABA's factors: solveAbaInertia), which
+  /// also gives the reference's own rows. Increments
   /// eps^(1/3) max(|y_j|, 1) (central), sqrt(eps) max(|y_j|, 1) (forward). Allocates nothing.
   void jacobian(double t, const double* y, double* J);
   /// Factors the Newton matrix M = I - gamma J of an implicit integrator (dense, column-major
@@ -167,7 +171,7 @@ class FreeFloatingOde {
   DynamicsWorkspace dws_, dws_ref_;
   VecX qr_, qdr_, qddr_, tau_, err_;
   // jacobian(): the state perturbed, the torques, reference rates and nu' at y, and scratch
-  VecX jy_, jtau0_, jtau_, jqdr0_, jnu0_, jnuy_, jerr_;
+  VecX jy_, jtau0_, jtau_, jqdr0_, jnu0_, jerr_;
   long jac_aba_calls_ = 0;
   // factorNewtonMatrix(): M, q0's block inverse, M_KK^-1 M_KD's blocks (r0 x v0, q0 x w0, the
   // diagonal of theta x theta_dot), the LUs of the Schur complement and of M_XX, scratch
@@ -179,6 +183,8 @@ class FreeFloatingOde {
   MatX newton_S_, newton_X_;
   Eigen::PartialPivLU<MatX> newton_S_lu_, newton_X_lu_;
   VecX newton_zX_, newton_rD_, newton_cK_;
+  // per joint: the bodies [first, last) of its arm (the child subtree of the base that holds it)
+  std::vector<int> arm_first_, arm_last_;
   Vec6 h0_ = Vec6::Zero();
   Eigen::LDLT<Mat6> Hb_ldlt_;
   // momentum [P; L_o] of state y (world), with ws_ left at y's configuration

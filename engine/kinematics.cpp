@@ -20,6 +20,48 @@ inline void setRevoluteMotion(const Vec3& p, const Vec3& k, Vec6& S) {
   S[5] = k[2];
 }
 
+// body i's pose, joint axis, motion subspace and CoM from its parent's pose and q[i - 1]
+inline void bodyKinematics(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& q, int i) {
+  const int j = i - 1;
+  const int pi = m.parent[i];
+  const Pose& X = m.joint_placement[j];
+  // joint frame at q = 0, world: R_parent X.R (column selection for quarter turns)
+  Mat3 Rjoint;
+  if (m.placement_perm[j][0] >= 0) {
+    for (int c = 0; c < 3; ++c)
+      Rjoint.col(c) = m.placement_sign[j][c] * ws.R[pi].col(m.placement_perm[j][c]);
+  } else {
+    Rjoint.noalias() = ws.R[pi] * X.R;
+  }
+  ws.p[i].noalias() = ws.p[pi] + ws.R[pi] * X.p;
+  if (m.joint_axis_index[j] >= 0)
+    ws.axis[j] = m.joint_axis_sign[j] * Rjoint.col(m.joint_axis_index[j]);
+  else
+    ws.axis[j].noalias() = Rjoint * m.joint_axis[j];
+  const Vec3& k = ws.axis[j];
+  if (m.joint_type[j] == JointType::Prismatic) {
+    ws.R[i] = Rjoint;
+    ws.p[i] += k * q[j];
+    // moving the joint translates the subtree: [v; w] = [k; 0]
+    ws.S[j] << k, Vec3::Zero();
+  } else if (m.joint_axis_index[j] >= 0) {
+    // rotation about a coordinate axis a of the joint frame: mix the two other columns
+    const int a = m.joint_axis_index[j];
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    const double sn = m.joint_axis_sign[j] * std::sin(q[j]), cs = std::cos(q[j]);
+    ws.R[i].col(a) = Rjoint.col(a);
+    ws.R[i].col(b) = cs * Rjoint.col(b) + sn * Rjoint.col(c);
+    ws.R[i].col(c) = cs * Rjoint.col(c) - sn * Rjoint.col(b);
+    setRevoluteMotion(ws.p[i], k, ws.S[j]);
+  } else {
+    ws.R[i].noalias() = Eigen::AngleAxisd(q[j], k).toRotationMatrix() * Rjoint;
+    // rotating about the axis through p_i: velocity of the point at the base origin is
+    // k x (0 - p_i) = p_i x k
+    setRevoluteMotion(ws.p[i], k, ws.S[j]);
+  }
+  ws.c[i].noalias() = ws.p[i] + ws.R[i] * m.com[i];
+}
+
 }  // namespace
 
 Pose jointMotion(const Model& m, int j, double qj) {
@@ -47,48 +89,18 @@ void forwardKinematics(const Model& m, Workspace& ws, const BasePose& base,
   ws.g = m.mass[0] * ws.c[0];
   // bodies in depth-first order: parent before child
   for (int i = 1; i < m.nb; ++i) {
-    const int j = i - 1;
-    const int pi = m.parent[i];
-    const Pose& X = m.joint_placement[j];
-    // joint frame at q = 0, world: R_parent X.R (column selection for quarter turns)
-    Mat3 Rjoint;
-    if (m.placement_perm[j][0] >= 0) {
-      for (int c = 0; c < 3; ++c)
-        Rjoint.col(c) = m.placement_sign[j][c] * ws.R[pi].col(m.placement_perm[j][c]);
-    } else {
-      Rjoint.noalias() = ws.R[pi] * X.R;
-    }
-    ws.p[i].noalias() = ws.p[pi] + ws.R[pi] * X.p;
-    if (m.joint_axis_index[j] >= 0)
-      ws.axis[j] = m.joint_axis_sign[j] * Rjoint.col(m.joint_axis_index[j]);
-    else
-      ws.axis[j].noalias() = Rjoint * m.joint_axis[j];
-    const Vec3& k = ws.axis[j];
-    if (m.joint_type[j] == JointType::Prismatic) {
-      ws.R[i] = Rjoint;
-      ws.p[i] += k * q[j];
-      // moving the joint translates the subtree: [v; w] = [k; 0]
-      ws.S[j] << k, Vec3::Zero();
-    } else if (m.joint_axis_index[j] >= 0) {
-      // rotation about a coordinate axis a of the joint frame: mix the two other columns
-      const int a = m.joint_axis_index[j];
-      const int b = (a + 1) % 3, c = (a + 2) % 3;
-      const double sn = m.joint_axis_sign[j] * std::sin(q[j]), cs = std::cos(q[j]);
-      ws.R[i].col(a) = Rjoint.col(a);
-      ws.R[i].col(b) = cs * Rjoint.col(b) + sn * Rjoint.col(c);
-      ws.R[i].col(c) = cs * Rjoint.col(c) - sn * Rjoint.col(b);
-      setRevoluteMotion(ws.p[i], k, ws.S[j]);
-    } else {
-      ws.R[i].noalias() = Eigen::AngleAxisd(q[j], k).toRotationMatrix() * Rjoint;
-      // rotating about the axis through p_i: velocity of the point at the base origin is
-      // k x (0 - p_i) = p_i x k
-      setRevoluteMotion(ws.p[i], k, ws.S[j]);
-    }
-    ws.c[i].noalias() = ws.p[i] + ws.R[i] * m.com[i];
+    bodyKinematics(m, ws, q, i);
     ws.M += m.mass[i];
     ws.g += m.mass[i] * ws.c[i];
   }
   ws.g /= ws.M;
+}
+
+void forwardKinematicsSubtree(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& q,
+                              int first, int last) {
+  assert(ws.fits(m) && first >= 1 && last <= m.nb);
+  RNSIM_CHECK_SIZE(q.size(), m.njoints, "joint positions");
+  for (int i = first; i < last; ++i) bodyKinematics(m, ws, q, i);
 }
 
 Pose framePose(const Model& m, const Workspace& ws, int f) {

@@ -84,11 +84,11 @@ TEST_P(EveryModel, ForwardDynamicsInvertsInverseDynamics) {
 }
 
 // the articulated-body algorithm against the composite-rigid-body route (H from crba, verified
-// against MuJoCo, and a Cholesky solve): the same nu' to round-off
+// against MuJoCo, and a Cholesky solve): the same nu' to round-off, and M^-1 by its factors
 void expectAbaMatchesCrba(const Model& model, std::mt19937& rng, int states) {
   Workspace ws(model);
   DynamicsWorkspace dws(model);
-  double worst = 0.0;
+  double worst = 0.0, worst_solve = 0.0;
   for (int trial = 0; trial < states; ++trial) {
     const test::RandomState s = test::randomState(model, rng);
     const VecX tau = randomVector(model.njoints, rng, 10.0);
@@ -100,9 +100,21 @@ void expectAbaMatchesCrba(const Model& model, std::mt19937& rng, int states) {
       forwardDynamicsAba(model, ws, dws, s.twist, s.qd, tau, wrench);
       ASSERT_TRUE(dws.nu_dot.allFinite());
       worst = std::max(worst, (dws.nu_dot - crba).norm() / crba.norm());
+      // M^-1 [w; tau] on the ABA's factors (solveAbaInertia) against the Cholesky factor of H
+      const VecX nu_dot = dws.nu_dot, tau2 = randomVector(model.njoints, rng, 10.0);
+      const Vec6 wrench2 = randomWrench(rng);
+      VecX rhs(model.nv()), out = VecX::Constant(model.nv(), std::nan(""));
+      rhs << wrench2, tau2;
+      const VecX expected = dws.H_llt.solve(rhs);
+      solveAbaInertia(model, dws, tau2, wrench2, out);
+      ASSERT_TRUE(out.allFinite());
+      worst_solve = std::max(worst_solve, (out - expected).norm() / expected.norm());
+      EXPECT_EQ(dws.nu_dot, nu_dot);  // kept
     }
   }
   EXPECT_LT(worst, 1e-12) << model.name;
+  // two factorisations of H (the shipped models' random poses measured up to 1.5e-12)
+  EXPECT_LT(worst_solve, 1e-11) << model.name;
 }
 
 TEST_P(EveryModel, ArticulatedBodyMatchesCompositeRigidBody) { expectAbaMatchesCrba(model, rng, kStates); }
@@ -114,6 +126,74 @@ TEST(ManyArms, ArticulatedBodyMatchesCompositeRigidBody) {
     ASSERT_EQ(model.njoints, 7 * arms);
     expectAbaMatchesCrba(model, rng, 5);
   }
+}
+
+// one arm's share of the ABA redone (forwardDynamicsAbaSubtree) after a change of one joint's
+// angle, rate and torque against forward kinematics + ABA in full at the changed state; the
+// factors stay those of the first state (solveAbaInertia on them is still H^-1 there)
+void expectAbaSubtreeMatchesFull(const Model& model, std::mt19937& rng, int states) {
+  Workspace ws(model), ws_full(model);
+  DynamicsWorkspace dws(model), dws_full(model);
+  std::uniform_real_distribution<double> d(-0.3, 0.3);
+  double worst = 0.0;
+  for (int trial = 0; trial < states; ++trial) {
+    const test::RandomState s = test::randomState(model, rng);
+    const VecX tau = randomVector(model.njoints, rng, 10.0);
+    const Vec6 wrench = randomWrench(rng);
+    forwardKinematics(model, ws, s.base, s.q);
+    computeMassMatrix(model, ws);
+    forwardDynamicsAba(model, ws, dws, s.twist, s.qd, tau, wrench);
+    for (int k = 0; k < model.njoints; ++k) {
+      int first = k + 1;
+      while (model.parent[first] != 0) first = model.parent[first];
+      int last = first + 1;
+      while (last < model.nb) {
+        int r = last;
+        while (model.parent[r] != 0) r = model.parent[r];
+        if (r != first) break;
+        ++last;
+      }
+      VecX q = s.q, qd = s.qd, t = tau;
+      q[k] += d(rng);
+      qd[k] += d(rng);
+      t[k] += 10.0 * d(rng);
+      forwardKinematicsSubtree(model, ws, q, k + 1, last);
+      forwardDynamicsAbaSubtree(model, ws, dws, s.twist, qd, t, first, last, wrench);
+      forwardKinematics(model, ws_full, s.base, q);
+      forwardDynamicsAba(model, ws_full, dws_full, s.twist, qd, t, wrench);
+      worst = std::max(worst, (dws.nu_dot - dws_full.nu_dot).norm() / dws_full.nu_dot.norm());
+      forwardKinematicsSubtree(model, ws, s.q, k + 1, last);  // back
+    }
+    VecX rhs(model.nv());
+    rhs << wrench, tau;
+    VecX out(model.nv());
+    solveAbaInertia(model, dws, tau, wrench, out);
+    const VecX expected = ws.H.llt().solve(rhs);
+    EXPECT_LT((out - expected).norm(), 1e-12 * expected.norm()) << model.name;
+  }
+  EXPECT_LT(worst, 1e-14) << model.name;
+}
+
+TEST_P(EveryModel, ArticulatedBodySubtreeMatchesTheFullAlgorithm) {
+  expectAbaSubtreeMatchesFull(model, rng, kStates);
+}
+
+TEST(ManyArms, ArticulatedBodySubtreeMatchesTheFullAlgorithm) {
+  std::mt19937 rng(7);
+  for (const int arms : {1, 3}) {
+    const Model model = parseUrdfString(test::manyArmUrdf(arms), "many arms");
+    expectAbaSubtreeMatchesFull(model, rng, 3);
+  }
+}
+
+TEST(ManyArms, ArticulatedBodySubtreeRefusesARangeThatIsNotASubtreeOfTheBase) {
+  const Model model = parseUrdfString(test::manyArmUrdf(2), "many arms");
+  Workspace ws(model);
+  DynamicsWorkspace dws(model);
+  const VecX z = VecX::Zero(model.njoints);
+  forwardKinematics(model, ws, BasePose{}, z);
+  forwardDynamicsAba(model, ws, dws, Vec6::Zero(), z, z);
+  EXPECT_THROW(forwardDynamicsAbaSubtree(model, ws, dws, Vec6::Zero(), z, z, 2, 8), InputError);
 }
 
 TEST_P(EveryModel, InverseDynamicsInvertsForwardDynamics) {
