@@ -544,6 +544,7 @@ PlanFile readPlanFile(const std::string& path) {
         r.bad("/config/qf", "expected " + std::to_string(N) + " values (one per joint of /model/joint_names), got " +
                                 std::to_string(qf.size()));
       p.goal = Eigen::Map<const VecX>(qf.data(), static_cast<Eigen::Index>(qf.size()));
+      p.cartesian_goal = c.hasAttribute("ee_goal") && !r.option(c, "ee_goal").text.empty();
       // a shooting plan's law is its drive (/shooting/coefficients, (K+1, N))
       if (c.hasAttribute("method") && r.option(c, "method").text == "shooting") {
         std::vector<std::size_t> cd;
@@ -652,7 +653,7 @@ Model modelOfPlan(const PlanFile& plan, const std::string& source) {
     }
   };
   if (!plan.q.empty()) within(plan.q.front(), "/trajectory/joint_position (the first sample)");
-  if (plan.has_planner) within(plan.goal, "/config/qf");
+  if (plan.has_planner && !plan.cartesian_goal) within(plan.goal, "/config/qf");
   checkSamplesAgainstModel(plan, model);
   return model;
 }

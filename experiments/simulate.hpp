@@ -27,6 +27,10 @@ struct PlanFile : PlannedMotion {
   /// angular_momentum, world axes), which modelOfPlan checks against the model
   std::vector<Vec3> base_position, base_linear_velocity, base_angular_velocity, linear_momentum, angular_momentum;
   std::vector<Vec4> base_orientation;
+  /// the plan had Cartesian goals (/config/ee_goal): its /config/qf is where the shooting solve
+  /// put the joints, not a goal the user gave, and may lie outside the limits (the timed plan
+  /// then stops at the limit, joint_limit)
+  bool cartesian_goal = false;
 };
 
 /// Reads a plan file and checks everything simulate takes from it: every dataset and attribute
@@ -40,8 +44,8 @@ PlanFile readPlanFile(const std::string& path);
 /// The plan's model rebuilt from its URDF text with its locked joints (parseUrdfString with
 /// UrdfOptions{plan.locked}); source names it in messages. Throws ModelError from the parser, and
 /// InputError naming the plan file when the rebuilt model's joints are not the file's
-/// /model/joint_names, when the plan's first sample or goal (/config/qf) lies outside the joint
-/// limits, when a sample lies more than 1e-6 beyond them, or when a sample's state (base
+/// /model/joint_names, when the plan's first sample or goal (/config/qf; not for Cartesian goals,
+/// PlanFile::cartesian_goal) lies outside the joint limits, when a sample lies more than 1e-6 beyond them, or when a sample's state (base
 /// orientation and twist, joint positions and rates) does not carry the momentum the file
 /// records for it (the plan recomputed it from that same state: an edited rate or momentum).
 Model modelOfPlan(const PlanFile& plan, const std::string& source);

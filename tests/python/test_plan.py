@@ -116,9 +116,11 @@ def test_plan_file_equals_the_cli_dataset_by_dataset(tmp_path, paper, case):
 
 def test_shooting_plan_to_cartesian_goals_equals_the_cli(tmp_path, paper):
     goal = {e["name"]: list(e["position"]) for e in paper.inspect(QF)["end_effectors"]}
-    # the joints end outside their limits (arm_a_joint6 at -9.5 rad): simulate refuses such a plan
-    p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal), loadable=False)
+    # the solve puts arm_a_joint6 at -9.5 rad, beyond its limit: the timed plan stops there
+    # (joint_limit), and the file still loads (its /config/qf is the solve's, not the user's)
+    p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal))
     assert p.summary["method"] == "shooting" and "ee_goal_error" in p.summary
+    assert p.summary["stop_reason"] == "joint_limit"
 
 
 def test_a_model_with_a_locked_joint_and_own_arms_equals_the_cli(tmp_path):
