@@ -211,12 +211,23 @@ void writeShootingGroup(h5::File& f, const Model& model, const PlanJob& job, con
       .setAttribute("help", cartesian ? "max over the Cartesian goals of the distance (m) or orientation angle (rad) at "
                                         "theta(1), at the start and after each accepted iteration"
                                       : "max-abs |theta(1) - goal| at the start and after each accepted iteration");
-  // Eigen's N x (K+1) column-major storage is the (K+1, N) row-major dataset: row k is c_k
-  h5::Dataset c = g.writeDataset("coefficients", sh.coefficients.data(),
-                                 {static_cast<std::size_t>(sh.coefficients.cols()), static_cast<std::size_t>(model.njoints)});
+  g.setAttribute("start", std::string(toString(sh.start)));
+  g.setAttribute("rns_segments", static_cast<long long>(sh.rns_segments));
+  g.setAttribute("shooting_segments", static_cast<long long>(sh.segment_coefficients.size()));
+  // every shooting segment's drive, one after the other (none shot: the last, unused, one); Eigen's
+  // N x (K+1) column-major storage is the (K+1, N) row-major dataset: row k is c_k
+  MatX all = sh.coefficients;
+  if (!sh.segment_coefficients.empty()) {
+    all.resize(model.njoints, static_cast<Eigen::Index>(sh.segment_coefficients.size()) * sh.coefficients.cols());
+    for (std::size_t k = 0; k < sh.segment_coefficients.size(); ++k)
+      all.middleCols(static_cast<Eigen::Index>(k) * sh.coefficients.cols(), sh.coefficients.cols()) = sh.segment_coefficients[k];
+  }
+  h5::Dataset c = g.writeDataset("coefficients", all.data(),
+                                 {static_cast<std::size_t>(all.cols()), static_cast<std::size_t>(model.njoints)});
   setJointUnits(c, model.joint_type, JointQuantity::Position);
   c.setAttribute("help", "row k: c_k of the drive zeta'(s) = 30 s^2 (1-s)^2 / tf sum_k c_k P_k(2s - 1), "
-                         "P_k Legendre, s = (t - t_start) / tf");
+                         "P_k Legendre, s = (t - t_start) / tf; K+1 rows per shooting segment (attribute "
+                         "shooting_segments), after the rns_segments Extended RNS segments");
 }
 
 }  // namespace

@@ -426,8 +426,28 @@ PlanFile readPlanFile(const std::string& path) {
         const std::vector<double> cf =
             r.numbers("/shooting/coefficients", {PlanReader::kAny, N}, "(K+1, N) with N = " + std::to_string(N), &cd);
         if (cd[0] < 1) r.bad("/shooting/coefficients", "no mode: a shooting plan's drive has at least one");
-        p.coefficients = Eigen::Map<const MatX>(cf.data(), static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(cd[0]));
-        if (!p.coefficients.allFinite()) r.bad("/shooting/coefficients", "values must be finite");
+        // shooting_start rns: the first rns_segments segments are Extended RNS's; then one drive
+        // of K+1 rows per shooting segment (files before them: one segment, no RNS part)
+        long long rns_segments = 0, shooting_segments = 1;
+        if (f.kindOf("shooting") == h5::ObjectKind::Group) {
+          const h5::Group sg = f.openGroup("shooting");
+          if (sg.hasAttribute("rns_segments"))
+            rns_segments = r.attributeInteger(sg, "rns_segments", "/shooting attribute rns_segments");
+          if (sg.hasAttribute("shooting_segments"))
+            shooting_segments = r.attributeInteger(sg, "shooting_segments", "/shooting attribute shooting_segments");
+        }
+        // (a plan stopped mid-motion, joint_limit or singular, ran fewer segments than it solved)
+        if (rns_segments < 0 || shooting_segments < 0 || static_cast<std::size_t>(rns_segments) > S)
+          r.bad("/shooting", "rns_segments " + std::to_string(rns_segments) + " and shooting_segments " +
+                                 std::to_string(shooting_segments) + " do not fit the " + std::to_string(S) + " segments");
+        if (shooting_segments > 0 && cd[0] % static_cast<std::size_t>(shooting_segments) != 0)
+          r.bad("/shooting/coefficients", std::to_string(cd[0]) + " rows are not K+1 per each of the " +
+                                              std::to_string(shooting_segments) + " shooting segments");
+        const MatX all = Eigen::Map<const MatX>(cf.data(), static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(cd[0]));
+        if (!all.allFinite()) r.bad("/shooting/coefficients", "values must be finite");
+        p.segment_coefficients.assign(static_cast<std::size_t>(rns_segments), MatX());
+        const Eigen::Index rows = shooting_segments > 0 ? static_cast<Eigen::Index>(cd[0]) / shooting_segments : 0;
+        for (long long k = 0; k < shooting_segments; ++k) p.segment_coefficients.push_back(all.middleCols(k * rows, rows));
       }
       // a least-reaction finish (allow_reaction): the last segment runs unprojected
       if (f.hasAttribute("reaction_finish") && r.attributeInteger(f, "reaction_finish", "root attribute reaction_finish") != 0) {

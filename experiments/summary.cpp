@@ -61,7 +61,10 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
                      {"residual", sh.residual},
                      {"residuals", sh.residuals},
                      {"jacobian_sigma_ratio", sh.jacobian_sigma_ratio},
-                     {"modes", sh.coefficients.cols() - 1}};
+                     {"modes", sh.coefficients.cols() - 1},
+                     {"start", toString(sh.start)},
+                     {"rns_segments", sh.rns_segments},
+                     {"segments", sh.segment_coefficients.size()}};
     if (!cfg.ee_goals.empty()) {
       j["ee_goal_error"] = r.ee_goal_error;
       j["shooting"]["jacobian_rank"] = sh.jacobian_rank;

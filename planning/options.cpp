@@ -475,6 +475,18 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   t.push_back(integer<C>("max_iterations", RNSIM_FIELD(max_iterations), atLeast(1.0),
                          "shooting: Levenberg-Marquardt iterations, each one integration with sensitivities"));
   t.push_back(boolean<C>("shooting_adjoint", RNSIM_FIELD(shooting_adjoint), "shooting: the Jacobian by CVODES adjoints, not forward sensitivities"));
+  t.push_back(choice<C>("shooting_start", {"direct", "rns"}, RNSIM_FIELD(shooting_start),
+                        [](const std::string& s) { return parseShootingStart(s); },
+                        [](ShootingStart m) { return std::string(toString(m)); },
+                        "shooting: direct starts the drive from q0 with c_0 = qf - q0; rns runs Extended RNS "
+                        "first (up to max_segments) and shoots from where it stopped (joint goals only; "
+                        "measured worse, docs/shooting.md)"));
+  OptionSpec<C> segs = integer<C>("shooting_segments", RNSIM_FIELD(shooting_segments), interval(1.0, 20.0, false),
+                                  "shooting: reactionless segments in a row, each tf long with its own drive and "
+                                  "ending at rest, solved together (S N (modes + 1) unknowns; joint goals, forward "
+                                  "sensitivities only)");
+  segs.cli = "segments";
+  t.push_back(segs);
   OptionSpec<C> ee = row<C>(
       "ee_goal", OptionType::Text,
       "shooting: a Cartesian goal NAME=x,y,z[,qw,qx,qy,qz] of an end effector (m, unit quaternion w,x,y,z, frame "

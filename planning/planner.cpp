@@ -129,11 +129,13 @@ namespace {
 constexpr double kMaxFixedSteps = 1e9;
 
 void checkRunSize(const PlanConfig& c, double tf) {
-  const double span = static_cast<double>(c.max_segments) * tf;
-  const double samples = std::floor(span / c.sample_dt) + 2.0 * c.max_segments + 1.0;
+  // a shooting plan: its shooting segments after (shooting_start rns) up to max_segments of RNS
+  const int segments = c.max_segments + (c.method == PlanMethod::Shooting ? c.shooting_segments : 0);
+  const double span = static_cast<double>(segments) * tf;
+  const double samples = std::floor(span / c.sample_dt) + 2.0 * segments + 1.0;
   if (samples > static_cast<double>(c.max_samples))
-    throw InputError("sample_dt: the run could write " + numberText(samples) + " samples (max_segments " +
-                     std::to_string(c.max_segments) + " x tf " + numberText(tf) + " s / sample_dt " +
+    throw InputError("sample_dt: the run could write " + numberText(samples) + " samples (segments " +
+                     std::to_string(segments) + " x tf " + numberText(tf) + " s / sample_dt " +
                      numberText(c.sample_dt) + " s, plus events), above max_samples " +
                      std::to_string(c.max_samples) + ": raise sample_dt or max_samples");
   if (c.integrator.method == Method::RK4 || c.integrator.method == Method::Euler) {
@@ -257,6 +259,18 @@ void PlanConfig::validate(const Model& m) const {
   if (method == PlanMethod::Shooting && integrator.method != Method::Adams && integrator.method != Method::BDF)
     throw InputError("integrator: method shooting integrates with CVODES: adams or bdf, not " +
                      toString(integrator.method));
+  if (method != PlanMethod::Shooting && shooting_start != ShootingStart::Direct)
+    throw InputError("shooting_start: rns applies to method shooting (--method shooting)");
+  if (method != PlanMethod::Shooting && shooting_segments != 1)
+    throw InputError("shooting_segments: " + std::to_string(shooting_segments) + " shooting segments need method shooting (--method shooting)");
+  if (!ee_goals.empty() && shooting_start != ShootingStart::Direct)
+    throw InputError("shooting_start: rns needs a joint goal (qf): Extended RNS has none with Cartesian goals (ee_goal)");
+  if (shooting_adjoint && shooting_segments != 1)
+    throw InputError("shooting_segments: " + std::to_string(shooting_segments) + " segments are solved with forward "
+                     "sensitivities only, not shooting_adjoint");
+  if (!ee_goals.empty() && shooting_segments != 1)
+    throw InputError("shooting_segments: " + std::to_string(shooting_segments) + " segments need a joint goal (qf): their waypoints "
+                     "lie on the joint-space line, which Cartesian goals (ee_goal) do not give");
   if (allow_reaction && !ee_goals.empty())
     throw InputError("allow_reaction: needs a joint goal (qf); with Cartesian goals (ee_goal) the joints' goal "
                      "is not known, so there is nothing to complete");
@@ -409,8 +423,15 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         const MatX* modes);
 
-// the shooting's plan: the drive solved first, then timed and sampled as one segment
+// the shooting's plan: the drives solved first (after the Extended RNS part, shooting_start rns),
+// then timed and sampled, one segment each
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs);
+
+// the stop reasons at which a plan ends at rest, short of its goal (finishWithReaction's)
+bool finishable(StopReason reason);
+
+// f, a run that continued r from its last sample, appended to r
+void appendRun(PlanResult& r, const PlanResult& f, PlanSampleSink* sink, PlanOutputs outputs);
 
 }  // namespace
 
@@ -437,35 +458,94 @@ bool singularAtStart(const Model& model, const PlanConfig& cfg) {
   return g[ReactionlessOde::Singular] <= 0.0;
 }
 
+// the plan ended at rest: a next segment can start from its end
+bool endedAtRest(StopReason reason) {
+  return reason == StopReason::GoalReached || reason == StopReason::Stalled || reason == StopReason::MaxSegments;
+}
+
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
   const auto wall0 = std::chrono::steady_clock::now();
-  VecX theta_end;
-  ShootingReport shot;
-  if (singularAtStart(model, cfg)) {
-    // the timed plan stops at its first sample (singular_stop above the start's sigma ratio): no
-    // solve for a path that would not run
-    shot.coefficients = MatX::Zero(model.njoints, cfg.modes + 1);
-    shot.reason = StopReason::Singular;
-    theta_end = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
-    shot.end_joint_position = theta_end;
-    shot.residual = cfg.ee_goals.empty()
-                        ? (Eigen::Map<const VecX>(cfg.qf.data(), model.njoints) - theta_end).cwiseAbs().maxCoeff()
-                        : endEffectorGoalError(model, cfg, theta_end, cfg.base);
-    shot.residuals = {shot.residual};
-  } else {
-    shot = solveShooting(model, cfg, &theta_end);
-  }
+  const int n = model.njoints;
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
   PlanConfig run = cfg;
   run.max_segments = 1;
   run.integrator = shootingIntegratorOptions(cfg.integrator);  // as tight as the solve's
+  // shooting_start rns: Extended RNS first, as the plan's first segments (at the shooting's
+  // tolerances); the shooting starts where it stopped at rest short of the goal
+  PlanResult r;
+  bool after_rns = false;  // the plan starts with Extended RNS segments
+  VecX a = q0;             // where the shooting starts
+  if (cfg.shooting_start == ShootingStart::Rns) {
+    PlanConfig rns = cfg;
+    rns.method = PlanMethod::Rns;
+    rns.goal_tol = cfg.goalTolerance();
+    rns.integrator = run.integrator;
+    rns.allow_reaction = false;
+    r = runPlanTimed(model, rns, sink, outputs, nullptr);
+    after_rns = true;
+    if (r.goal_reached || !finishable(r.stop_reason) || r.segments.empty()) {
+      // reached, or stopped mid-motion or at its start: nothing to shoot from
+      r.method = PlanMethod::Shooting;
+      r.shooting.start = ShootingStart::Rns;
+      r.shooting.rns_segments = static_cast<int>(r.segments.size());
+      r.shooting.coefficients = MatX::Zero(n, cfg.modes + 1);
+      r.shooting.reason = r.stop_reason;
+      r.shooting.residual = r.goal_error;
+      r.shooting.residuals = {r.goal_error};
+      r.shooting.end_joint_position = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
+      r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      return r;
+    }
+    a = r.segments.back().q_end;
+  }
+  VecX theta_end;
+  ShootingReport shot;
+  if (!after_rns && singularAtStart(model, cfg)) {
+    // the timed plan stops at its first sample (singular_stop above the start's sigma ratio): no
+    // solve for a path that would not run
+    shot.coefficients = MatX::Zero(n, cfg.modes + 1);
+    shot.segment_coefficients = {shot.coefficients};
+    shot.reason = StopReason::Singular;
+    theta_end = q0;
+    shot.end_joint_position = theta_end;
+    shot.residual = cfg.ee_goals.empty()
+                        ? (Eigen::Map<const VecX>(cfg.qf.data(), n) - theta_end).cwiseAbs().maxCoeff()
+                        : endEffectorGoalError(model, cfg, theta_end, cfg.base);
+    shot.residuals = {shot.residual};
+  } else {
+    PlanConfig from = cfg;
+    from.q0.assign(a.data(), a.data() + n);
+    shot = solveShooting(model, from, &theta_end);
+  }
+  shot.start = cfg.shooting_start;
+  shot.rns_segments = after_rns ? static_cast<int>(r.segments.size()) : 0;
   const bool cartesian = !cfg.ee_goals.empty();
   // Cartesian goals: the joints' goal is where the solved drive ends
   if (cartesian) run.qf.assign(theta_end.data(), theta_end.data() + theta_end.size());
-  PlanResult r = runPlanTimed(model, run, sink, outputs, &shot.coefficients);
+  // the timed segments, each toward qf: the first one a plan of its own (tf auto chooses the tf
+  // from it) unless it continues the RNS part; each next one from where the last ended, at that tf
+  const int S = static_cast<int>(shot.segment_coefficients.size());
+  for (int s = 0; s < S; ++s) {
+    PlanConfig piece = run;
+    if (s == 0 && !after_rns) {
+      r = runPlanTimed(model, piece, sink, outputs, &shot.segment_coefficients[0]);
+      continue;
+    }
+    if (!endedAtRest(r.stop_reason) || r.segments.empty()) break;  // stopped mid-motion: no next segment
+    const SegmentRecord& last = r.segments.back();
+    piece.q0.assign(last.q_end.data(), last.q_end.data() + n);
+    piece.base = r.final_base;
+    piece.tf = r.tf;
+    piece.tf_auto = false;
+    const PlanResult f = runPlanFixed(model, piece, sink, outputs, &shot.segment_coefficients[static_cast<std::size_t>(s)],
+                                      last.t_end, &cfg.base, /*skip_first=*/true);
+    appendRun(r, f, sink, outputs);
+    r.stop_reason = f.stop_reason;
+  }
   r.method = PlanMethod::Shooting;
   if (cartesian) {
     // the timed path's end poses decide
-    const VecX end = r.segments.empty() ? VecX(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)) : r.segments.back().q_end;
+    const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
     r.ee_goal_error = endEffectorGoalError(model, cfg, end, r.final_base);
     const bool reached = r.ee_goal_error <= cfg.ee_tol;
     if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
@@ -751,6 +831,36 @@ PlanConfig unprojectedMove(const PlanConfig& cfg, double tf, const VecX& from, c
 double maxOrNan(double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::max(a, b); }
 double minOrNan(double a, double b) { return std::isnan(a) || std::isnan(b) ? a + b : std::min(a, b); }
 
+// appends f, a run that continued r from its last sample (runPlanFixed's skip_first), to r: its
+// samples (to the sink or into r), segments, end state and goal error, and the maxima over both
+void appendRun(PlanResult& r, const PlanResult& f, PlanSampleSink* sink, PlanOutputs outputs) {
+  r.samples += f.samples;
+  if (sink == nullptr && outputs == PlanOutputs::Samples) {
+    r.time.insert(r.time.end(), f.time.begin(), f.time.end());
+    r.state.insert(r.state.end(), f.state.begin(), f.state.end());
+    r.sample.insert(r.sample.end(), f.sample.begin(), f.sample.end());
+    r.sample_event.insert(r.sample_event.end(), f.sample_event.begin(), f.sample_event.end());
+  }
+  r.segments.insert(r.segments.end(), f.segments.begin(), f.segments.end());
+  r.goal_reached = f.goal_reached;
+  r.goal_error = f.goal_error;
+  r.goal_error_norm = f.goal_error_norm;
+  r.null_fraction = f.null_fraction;
+  r.final_base = f.final_base;
+  r.final_base_displacement = f.final_base_displacement;
+  r.max_attitude_deviation = std::max(r.max_attitude_deviation, f.max_attitude_deviation);
+  r.max_base_displacement = std::max(r.max_base_displacement, f.max_base_displacement);
+  r.max_angular_momentum = std::max(r.max_angular_momentum, f.max_angular_momentum);
+  r.max_linear_momentum = std::max(r.max_linear_momentum, f.max_linear_momentum);
+  r.max_quaternion_norm_error = std::max(r.max_quaternion_norm_error, f.max_quaternion_norm_error);
+  r.min_sigma_ratio = minOrNan(r.min_sigma_ratio, f.min_sigma_ratio);
+  r.max_velocity_ratio = std::max(r.max_velocity_ratio, f.max_velocity_ratio);
+  r.max_effort_ratio = maxOrNan(r.max_effort_ratio, f.max_effort_ratio);
+  r.shortest_tf_within_limits = maxOrNan(r.shortest_tf_within_limits, f.shortest_tf_within_limits);
+  r.rhs_evaluations += f.rhs_evaluations;
+  r.stats += f.stats;
+}
+
 void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         PlanResult& r) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -775,33 +885,9 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
     PlanResult f = runPlanFixed(model, unprojectedMove(cfg, r.tf, last.q_end, r.final_base), sink, outputs, nullptr,
                                 last.t_end, &cfg.base, /*skip_first=*/true);
     rep.applied = true;
-    r.samples += f.samples;
-    if (sink == nullptr && outputs == PlanOutputs::Samples) {
-      r.time.insert(r.time.end(), f.time.begin(), f.time.end());
-      r.state.insert(r.state.end(), f.state.begin(), f.state.end());
-      r.sample.insert(r.sample.end(), f.sample.begin(), f.sample.end());
-      r.sample_event.insert(r.sample_event.end(), f.sample_event.begin(), f.sample_event.end());
-    }
-    r.segments.insert(r.segments.end(), f.segments.begin(), f.segments.end());
-    r.goal_reached = f.goal_reached;
+    appendRun(r, f, sink, outputs);
     // not reached (a fixed-step integration missing the tolerance): the reactionless reason stays
     if (f.goal_reached) r.stop_reason = StopReason::ReachedWithReaction;
-    r.goal_error = f.goal_error;
-    r.goal_error_norm = f.goal_error_norm;
-    r.null_fraction = f.null_fraction;
-    r.final_base = f.final_base;
-    r.final_base_displacement = f.final_base_displacement;
-    r.max_attitude_deviation = std::max(r.max_attitude_deviation, f.max_attitude_deviation);
-    r.max_base_displacement = std::max(r.max_base_displacement, f.max_base_displacement);
-    r.max_angular_momentum = std::max(r.max_angular_momentum, f.max_angular_momentum);
-    r.max_linear_momentum = std::max(r.max_linear_momentum, f.max_linear_momentum);
-    r.max_quaternion_norm_error = std::max(r.max_quaternion_norm_error, f.max_quaternion_norm_error);
-    r.min_sigma_ratio = minOrNan(r.min_sigma_ratio, f.min_sigma_ratio);
-    r.max_velocity_ratio = std::max(r.max_velocity_ratio, f.max_velocity_ratio);
-    r.max_effort_ratio = maxOrNan(r.max_effort_ratio, f.max_effort_ratio);
-    r.shortest_tf_within_limits = maxOrNan(r.shortest_tf_within_limits, f.shortest_tf_within_limits);
-    r.rhs_evaluations += f.rhs_evaluations;
-    r.stats += f.stats;
   }
   rep.reaction_rotation = ReactionlessOde::attitudeDeviation(r.final_base.quaternion, cfg.base.quaternion);
   r.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -829,6 +915,20 @@ EeFrame parseEeFrame(const std::string& name) {
   if (name == "base") return EeFrame::Base;
   if (name == "world") return EeFrame::World;
   throw InputError("ee_frame: '" + name + "' is not one of base|world");
+}
+
+const char* toString(ShootingStart s) {
+  switch (s) {
+    case ShootingStart::Direct: return "direct";
+    case ShootingStart::Rns: return "rns";
+  }
+  return "?";
+}
+
+ShootingStart parseShootingStart(const std::string& name) {
+  if (name == "direct") return ShootingStart::Direct;
+  if (name == "rns") return ShootingStart::Rns;
+  throw InputError("shooting_start: '" + name + "' is not one of direct|rns");
 }
 
 PlanMethod parsePlanMethod(const std::string& name) {

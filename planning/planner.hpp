@@ -47,6 +47,15 @@ enum class EeFrame {
 const char* toString(EeFrame frame);
 EeFrame parseEeFrame(const std::string& name);
 
+/// Where the shooting's segments start (PlanConfig::shooting_start).
+enum class ShootingStart {
+  Direct,  ///< "direct": from q0, c_0 = goal - start (the first RNS segment)
+  Rns,     ///< "rns": Extended RNS first (up to max_segments), the shooting from where it stopped
+};
+const char* toString(ShootingStart start);
+/// Inverse of toString(ShootingStart); InputError listing "direct|rns".
+ShootingStart parseShootingStart(const std::string& name);
+
 /// A Cartesian goal of one end effector, in the base frame (or the world frame, PlanConfig::ee_frame):
 /// where its frame's origin should end (m) and, optionally, its orientation (unit quaternion
 /// w x y z, frame to base or to world).
@@ -73,6 +82,11 @@ struct PlanConfig {
   int max_iterations = 50;
   /// shooting: the Jacobian by CVODES adjoints (integrators/adjoint_integrator.hpp), not forward sensitivities
   bool shooting_adjoint = false;
+  /// shooting: from q0 (direct), or from the end point of Extended RNS (rns); joint goals only
+  ShootingStart shooting_start = ShootingStart::Direct;
+  /// shooting: reactionless segments in a row, each with its own drive and ending at rest, solved
+  /// together (S N (K + 1) unknowns); joint goals and forward sensitivities only
+  int shooting_segments = 1;
   /// Cartesian goals (method shooting only): the end effectors' end poses in the base frame
   /// instead of qf (qf may then be left empty: the joints end where the solve puts them)
   std::vector<EndEffectorGoal> ee_goals;
@@ -176,6 +190,11 @@ struct ShootingReport {
   /// position, 3 per orientation goal); below the rows: shooting_singular / out_of_reach
   int jacobian_rank = 0, residual_rows = 0;
   VecX end_joint_position;  ///< theta(1) of the last accepted iterate (Cartesian goals: the joints' goal)
+  /// every shooting segment's drive in order (coefficients: the last one's); with shooting_start
+  /// rns the plan's first rns_segments segments are Extended RNS's, these follow them
+  std::vector<MatX> segment_coefficients;
+  int rns_segments = 0;
+  ShootingStart start = ShootingStart::Direct;
   /// sigma_min / sigma_max of the shooting Jacobian (SVD) at the last accepted iterate: near 0,
   /// some goal direction is almost out of reach of this family of reactionless motions
   double jacobian_sigma_ratio = 0.0;

@@ -179,9 +179,11 @@ std::vector<EndEffectorGoal> solveGoals(const Model& model, const PlanConfig& cf
 struct Shooter {
   Shooter(const Model& model, const PlanConfig& cfg)
       : n(model.njoints),
-        np(model.njoints * (cfg.modes + 1)),
+        np(model.njoints * (cfg.modes + 1) * cfg.shooting_segments),
+        segments(cfg.shooting_segments),
         q0(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints)),
-        problem(model, cfg.reactionlessOptions(model), cfg.modes, Eigen::Map<const VecX>(cfg.qf.data(), model.njoints)),
+        problem(model, cfg.reactionlessOptions(model), cfg.modes, Eigen::Map<const VecX>(cfg.qf.data(), model.njoints),
+                cfg.shooting_segments),
         options(shootingIntegrator(cfg)),
         integ(problem, options),
         plain_ode(problem),
@@ -217,24 +219,36 @@ struct Shooter {
     plain = makeIntegrator(plain_ode, options);
   }
 
-  // theta(1; c) alone
+  // segment k's drive of c: its share of the columns (several segments: one block each, in order;
+  // one segment: all of them, shootingEndPoint's callers may give other modes than cfg's)
+  void driveSegment(const MatX& c, int k) {
+    problem.setActiveSegment(k);
+    const Eigen::Index cols = c.cols() / segments;
+    problem.setCoefficients(c.middleCols(k * cols, cols));
+  }
+
+  // theta(1; c) alone (several segments: at the end of the last, each starting where the last ended)
   VecX endPointOnly(const MatX& c) {
-    problem.setCoefficients(c);
     VecX theta = q0;
-    plain->reset(0.0, theta.data());
-    plain->setStopTime(1.0);
-    double t = 0.0;
-    plain->advance(1.0, theta.data(), &t);
+    for (int k = 0; k < segments; ++k) {
+      driveSegment(c, k);
+      plain->reset(0.0, theta.data());
+      plain->setStopTime(1.0);
+      double t = 0.0;
+      plain->advance(1.0, theta.data(), &t);
+    }
     ++integrations;
     return theta;
   }
 
-  // theta(1; c) and its Jacobian into S (N x np)
+  // theta(1; c) and its Jacobian into S (N x np); several segments: S carried from each to the next
   VecX endPoint(const MatX& c, MatX& S) {
-    problem.setCoefficients(c);
     VecX theta = q0;
     S.setZero(n, np);
-    integ.integrate(0.0, 1.0, theta.data(), S.data());
+    for (int k = 0; k < segments; ++k) {
+      driveSegment(c, k);
+      integ.integrate(0.0, 1.0, theta.data(), S.data());
+    }
     ++integrations;
     return theta;
   }
@@ -279,7 +293,7 @@ struct Shooter {
     return r;
   }
 
-  int n, np;
+  int n, np, segments;
   VecX q0;
   ShootingProblem problem;
   IntegratorOptions options;
@@ -315,13 +329,16 @@ VecX shootingEndPoint(const Model& model, const PlanConfig& config, const MatX& 
 
 ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* theta_end) {
   Shooter sh(model, cfg);
-  const int n = sh.n, K = cfg.modes;
+  // K + 1: the columns of the unknowns, every segment's K + 1 (cfg.modes + 1) one after the other
+  const int n = sh.n, S = cfg.shooting_segments, K = S * (cfg.modes + 1) - 1;
   const bool cartesian = !cfg.ee_goals.empty();
   const double tol = cartesian ? cfg.ee_tol : cfg.goalTolerance();
   ShootingReport sol;
   sol.coefficients = MatX::Zero(n, K + 1);
   if (!cartesian) {
-    sol.coefficients.col(0) = Eigen::Map<const VecX>(cfg.qf.data(), n) - sh.q0;  // the first RNS segment
+    // the first RNS segment; several segments: each the constant drive of 1 / S of the way
+    for (int k = 0; k < S; ++k)
+      sol.coefficients.col(k * (cfg.modes + 1)) = (Eigen::Map<const VecX>(cfg.qf.data(), n) - sh.q0) / S;
   } else {
     // reactionless resolved rate at the start: c_0 = (J P)^+ (-r), the drive whose projected first
     // step moves the end effectors straight toward their goals
@@ -501,6 +518,10 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.reason = StopReason::ShootingSingular;
   else
     sol.reason = StopReason::MaxIterations;
+  // each segment's drive, and the last one's as the coefficients
+  for (int k = 0; k < S; ++k)
+    sol.segment_coefficients.push_back(sol.coefficients.middleCols(k * (cfg.modes + 1), cfg.modes + 1));
+  sol.coefficients = sol.segment_coefficients.back();
   sol.integrations = sh.integrations;
   sol.rhs_evaluations = sh.problem.rhsCalls();
   sol.sensitivity_evaluations = sh.adjoint ? sh.adjoint->adjointRhsCalls() : sh.integ.sensitivityRhsCalls();

@@ -27,6 +27,10 @@ IntegratorOptions shootingIntegratorOptions(const IntegratorOptions& plan);
 /// Solves for the drive of one segment from cfg.q0 to cfg.qf (cfg resolved for the model: every
 /// joint given) to cfg.goalTolerance(), with cfg.modes, cfg.max_iterations and the integrator's
 /// rtol / atol. NumericalError when even the start cannot be integrated.
+/// With cfg.shooting_segments S > 1, S segments in a row, each starting where the last ended, are
+/// solved together: the unknowns are every segment's coefficients (N x S(K+1), segment after
+/// segment), the sensitivities carried across the segments' ends, and each segment starts from
+/// c_0 = (qf - q0) / S. The report's segment_coefficients holds each drive, coefficients the last.
 /// With cfg.ee_goals, the end condition is the end effectors' poses in the base frame (to
 /// cfg.ee_tol) instead of qf, and the start is the reactionless resolved rate c_0 = (J P)^+ dx.
 /// World-frame goals (cfg.ee_frame) are solved as goals relative to the system's centre of mass,
@@ -48,6 +52,7 @@ double endEffectorGoalError(const Model& model, const PlanConfig& cfg, const Vec
 
 /// The end point theta(1; C) and, when S is given, its Jacobian d theta(1) / d vec(C) (N x N(K+1),
 /// column k N + j for c_k of joint j), integrated as solveShooting does. For tests and benchmarks.
+/// With cfg.shooting_segments S > 1, C is N x S(K+1) and theta(1) the last segment's end.
 VecX shootingEndPoint(const Model& model, const PlanConfig& cfg, const MatX& coefficients, MatX* S = nullptr);
 
 }  // namespace rnsim

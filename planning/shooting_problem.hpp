@@ -19,10 +19,11 @@ namespace rnsim::detail {
 // sensitivities to c: S_i' = (df/dtheta) S_i + g(s) P_k(2s - 1) P(theta) e_j, i = k N + j
 class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
  public:
-  ShootingProblem(const Model& model, const ReactionlessOptions& options, int modes, const VecX& goal)
+  ShootingProblem(const Model& model, const ReactionlessOptions& options, int modes, const VecX& goal, int segments = 1)
       : ode_(model, options),
         n_(model.njoints),
         modes_(modes),
+        segments_(segments),
         goal_(goal),
         y_(VecX::Zero(7 + model.njoints)),
         ydot_(VecX::Zero(7 + model.njoints)),
@@ -49,6 +50,12 @@ class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
     jacobian_valid_ = false;
   }
 
+  /// Several segments solved together (the constructor's segments, PlanConfig::shooting_segments):
+  /// the parameters are every segment's coefficients, segment after segment, and the one
+  /// integrated now (active, with setCoefficients' c its own) drives only its block; the other
+  /// columns of S follow (df/dtheta) S alone, carried from one segment's integration to the next
+  void setActiveSegment(int segment) { active_ = segment; }
+
   /// P(theta), column by column (the projection is linear in zeta')
   void projector(const Eigen::Ref<const VecX>& theta, MatX& P) {
     for (int j = 0; j < n_; ++j) {
@@ -59,7 +66,7 @@ class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
   }
 
   int size() const override { return n_; }
-  int numParameters() const override { return n_ * (modes_ + 1); }
+  int numParameters() const override { return segments_ * n_ * (modes_ + 1); }
   long rhsCalls() const { return rhs_calls_; }
 
   int rhs(double s, const double* theta, double* theta_dot) override {
@@ -70,10 +77,15 @@ class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
   int sensitivityRhs(double s, const double* theta, const double* theta_dot, const double* const* S,
                      double* const* Sdot) override {
     jacobianAt(s, theta, theta_dot);
+    const int block = n_ * (modes_ + 1);
+    for (int i = 0; i < segments_ * block; ++i) {
+      if (i / block == active_) continue;
+      Eigen::Map<VecX>(Sdot[i], n_).noalias() = J_ * Eigen::Map<const VecX>(S[i], n_);
+    }
     for (int k = 0; k <= modes_; ++k) {
       const double w = modeWeight(k, s);
       for (int j = 0; j < n_; ++j) {
-        const int i = k * n_ + j;
+        const int i = active_ * block + k * n_ + j;
         Eigen::Map<VecX> out(Sdot[i], n_);
         out.noalias() = J_ * Eigen::Map<const VecX>(S[i], n_);
         out += w * P_.col(j);
@@ -150,6 +162,7 @@ class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
 
   ReactionlessOde ode_;
   int n_, modes_;
+  int segments_ = 1, active_ = 0;  // the constructor's segments, setActiveSegment
   VecX goal_, y_, ydot_, f0_, unit_, column_, pert_;
   MatX J_, P_, lambda_p_;
   VecX jacobian_theta_;  // the (s, theta) of J_ and P_ when jacobian_valid_

@@ -198,8 +198,8 @@ class SegmentLawReference : public JointReference {
       return;
     }
     active_ = &planned_;
-    if (plan.coefficients.size() > 0)
-      planned_.setSegmentModes(t_start, plan.tf, plan.coefficients, plan.goal);
+    if (k < plan.segment_coefficients.size() && plan.segment_coefficients[k].size() > 0)
+      planned_.setSegmentModes(t_start, plan.tf, plan.segment_coefficients[k], plan.goal);
     else
       planned_.setSegment(t_start, plan.tf, theta, plan.goal);
   }
@@ -240,7 +240,11 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   p.arms = config.arms;
   p.tf = r.tf;
   p.goal = Eigen::Map<const VecX>(config.qf.data(), static_cast<Eigen::Index>(config.qf.size()));
-  if (r.method == PlanMethod::Shooting) p.coefficients = r.shooting.coefficients;
+  if (r.method == PlanMethod::Shooting) {
+    p.segment_coefficients.assign(static_cast<std::size_t>(r.shooting.rns_segments), MatX());
+    p.segment_coefficients.insert(p.segment_coefficients.end(), r.shooting.segment_coefficients.begin(),
+                                  r.shooting.segment_coefficients.end());
+  }
   if (r.reaction.applied) p.finish_segment = static_cast<int>(r.segments.size()) - 1;
   for (const SegmentRecord& s : r.segments) {
     p.segment_start.push_back(s.t_start);

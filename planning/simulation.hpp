@@ -92,9 +92,10 @@ struct PlannedMotion {
   std::vector<ArmDefinition> arms;  ///< the plan's user-defined RNS blocks (resolved against the model)
   double tf = 0.0;
   VecX goal;
-  /// the drive of a shooting plan (N x (K+1), ReactionlessOde::setSegmentModes); empty: the
-  /// RNS law's constant drive toward goal
-  MatX coefficients;
+  /// the drive of segment k of a shooting plan (N x (K+1), ReactionlessOde::setSegmentModes);
+  /// empty, or k past the end: the RNS law's constant drive toward goal (Extended RNS segments
+  /// of shooting_start rns, every segment of an rns plan)
+  std::vector<MatX> segment_coefficients;
   std::vector<double> segment_start, segment_end;
   /// the plan's least-reaction finish (PlanConfig::allow_reaction): the index of its segment,
   /// which runs unprojected (RnsMode::None, no limit term) with the constant drive toward goal;

@@ -10,6 +10,7 @@
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "planning/shooting.hpp"
+#include "planning/simulation.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/problems.hpp"
 #include "tests/support/plan_replay.hpp"
@@ -38,17 +39,27 @@ MatX randomCoefficients(int n, int modes, double amplitude, std::mt19937& rng) {
   return c;
 }
 
-TEST(Shooting, SensitivitiesMatchCentralDifferencesOfWholeIntegrations) {
+// segments: shooting_segments, the sensitivities carried across the segments' ends (the columns of
+// segment 1 then change only through (df/dtheta) S in segment 2)
+class ShootingSensitivities : public ::testing::TestWithParam<int> {};
+
+TEST_P(ShootingSensitivities, MatchCentralDifferencesOfWholeIntegrations) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   PlanConfig cfg = shootingConfig(2);
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
+  cfg.shooting_segments = GetParam();
   std::mt19937 rng(3);
-  const MatX c = randomCoefficients(model.njoints, cfg.modes, 0.6, rng);
+  MatX c(model.njoints, 0);
+  for (int k = 0; k < cfg.shooting_segments; ++k) {
+    const MatX one = randomCoefficients(model.njoints, cfg.modes, 0.6, rng);
+    c.conservativeResize(Eigen::NoChange, c.cols() + one.cols());
+    c.rightCols(one.cols()) = one;
+  }
   MatX S;
   shootingEndPoint(model, cfg, c, &S);
   ASSERT_EQ(S.rows(), model.njoints);
-  ASSERT_EQ(S.cols(), model.njoints * (cfg.modes + 1));
+  ASSERT_EQ(S.cols(), model.njoints * (cfg.modes + 1) * cfg.shooting_segments);
   const double h = 1e-4;
   double worst = 0.0;
   for (int i = 0; i < S.cols(); ++i) {
@@ -62,6 +73,8 @@ TEST(Shooting, SensitivitiesMatchCentralDifferencesOfWholeIntegrations) {
   EXPECT_LT(worst, 1e-6);
   EXPECT_GT(S.norm(), 0.1);
 }
+
+INSTANTIATE_TEST_SUITE_P(Segments, ShootingSensitivities, ::testing::Values(1, 2));
 
 // K = 0 with c_0 = goal - start is the RNS segment: the shooting's first residual is the single
 // RNS segment's end error (the one integrated in s, the other in t)
@@ -135,6 +148,18 @@ TEST(Shooting, LegendrePolynomialsAreTheClosedForms) {
     }
 }
 
+// independent replay: momentum summed over bodies, the base integrated along the samples, within
+// 1e-9 rad and 1e-7 m of the plan's base
+void expectReplayedReactionless(const Model& model, const PlanResult& r) {
+  Workspace ws(model);
+  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
+    return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
+  };
+  const test::ReplayError e = test::replayPlan(r, twist);
+  EXPECT_LT(e.attitude, 1e-9);
+  EXPECT_LT(e.position, 1e-7);
+}
+
 // seed, and the Jacobian by adjoints (PlanConfig::shooting_adjoint) instead of forward sensitivities
 class ReachableGoal : public ::testing::TestWithParam<std::tuple<int, bool>> {};
 
@@ -161,17 +186,116 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
   // the segment runs its whole length and ends at rest (no goal event on the way)
   EXPECT_NEAR(r.time.back(), cfg.tf, 1e-9);
   EXPECT_LT(r.sample.back().joint_velocity.norm(), 1e-9);
-  // independent replay: momentum summed over bodies, the base integrated along the samples
-  Workspace ws(model);
-  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
-    return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
-  };
-  const test::ReplayError e = test::replayPlan(r, twist);
-  EXPECT_LT(e.attitude, 1e-9);
-  EXPECT_LT(e.position, 1e-7);
+  expectReplayedReactionless(model, r);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Combine(::testing::Values(11, 12, 13), ::testing::Bool()));
+
+// shootingConfig(3) toward a reachable goal: the end point of a random drive (seed)
+PlanConfig reachableGoalConfig(const Model& model, int seed, VecX& goal) {
+  std::mt19937 rng(seed);
+  PlanConfig cfg = shootingConfig(3);
+  goal = shootingEndPoint(model, cfg, randomCoefficients(model.njoints, 2, 1.0, rng));
+  cfg.qf.assign(goal.data(), goal.data() + goal.size());
+  return cfg;
+}
+
+// the samples of r at time t (within 1e-9 s): every one there (a segment's end and the next one's start
+// are one sample)
+std::vector<std::size_t> samplesAt(const PlanResult& r, double t) {
+  std::vector<std::size_t> at;
+  for (std::size_t i = 0; i < r.time.size(); ++i)
+    if (std::abs(r.time[i] - t) <= 1e-9) at.push_back(i);
+  return at;
+}
+
+// the plan replayed independently (momentum summed over bodies, the base integrated along the
+// samples) and simulated at torque level with the plan-ode reference (each segment's own law)
+void expectReactionlessAndSimulated(const Model& model, const PlanConfig& cfg, const PlanResult& r) {
+  expectReplayedReactionless(model, r);
+  SimulateConfig sc;
+  sc.integrator.rtol = 1e-12;
+  sc.integrator.atol = 1e-14;
+  const SimulateResult sim = runSimulation(model, plannedMotionOf(cfg.resolvedFor(model), r), sc);
+  EXPECT_LT(sim.max_tracking_error, 1e-7);
+  EXPECT_TRUE(sim.goal_reached);  // within goal_tol of the plan's end
+}
+
+// two shooting segments (shooting_segments 2): the goal reached to 1e-8 rad by the last sample,
+// the base attitude at rounding level by independent replay, both segments with their own drive,
+// the joints at rest where they meet
+TEST(Shooting, TwoSegmentsReachAReachableGoalAtRestBetween) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  VecX goal;
+  PlanConfig cfg = reachableGoalConfig(model, 11, goal);
+  cfg.shooting_segments = 2;
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  EXPECT_TRUE(r.goal_reached);
+  const VecX end = r.state.back().tail(model.njoints);
+  EXPECT_LE((end - goal).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_NEAR(r.goal_error, (end - goal).cwiseAbs().maxCoeff(), 1e-15);
+  ASSERT_EQ(r.segments.size(), 2u);
+  ASSERT_EQ(r.shooting.segment_coefficients.size(), 2u);
+  EXPECT_EQ(r.shooting.rns_segments, 0);
+  EXPECT_GT((r.shooting.segment_coefficients[0] - r.shooting.segment_coefficients[1]).norm(), 1e-6);
+  EXPECT_NEAR(r.segments[0].t_end, cfg.tf, 1e-9);
+  EXPECT_NEAR(r.segments[1].t_end, 2.0 * cfg.tf, 1e-9);
+  EXPECT_EQ(r.segments[0].q_end, r.segments[1].q_start);
+  // at rest where the segments meet (one sample there) and at the end
+  const std::vector<std::size_t> mid = samplesAt(r, cfg.tf);
+  ASSERT_EQ(mid.size(), 1u);
+  EXPECT_LT(r.sample[mid[0]].joint_velocity.norm(), 1e-9);
+  EXPECT_LT(r.sample.back().joint_velocity.norm(), 1e-9);
+  // and moving in between, in both segments
+  EXPECT_GT(r.sample[samplesAt(r, 0.5 * cfg.tf).at(0)].joint_velocity.norm(), 1e-3);
+  EXPECT_GT(r.sample[samplesAt(r, 1.5 * cfg.tf).at(0)].joint_velocity.norm(), 1e-3);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  expectReactionlessAndSimulated(model, cfg, r);
+  // simulated with the first drive in both segments, the plan-ode reference leaves the plan
+  PlannedMotion wrong = plannedMotionOf(cfg.resolvedFor(model), r);
+  ASSERT_EQ(wrong.segment_coefficients.size(), 2u);
+  wrong.segment_coefficients[1] = wrong.segment_coefficients[0];
+  EXPECT_GT(runSimulation(model, wrong, SimulateConfig{}).goal_error, 1e-3);
+}
+
+// shooting_start rns: the plan's first segments are Extended RNS's (the rns plan's own, at the
+// shooting's tolerances), then one shooting segment from where it stalled. The error RNS leaves
+// lies in the coupling's row space, which the projection cancels: the shooting's first drive,
+// c_0 = qf - a, hardly moves, and the goal is not reached (docs/shooting.md: 0 of 10 suite goals).
+// Reported honestly, and still without turning the base
+TEST(Shooting, StartingFromExtendedRnsShootsFromWhereItStopped) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  VecX goal;
+  PlanConfig cfg = reachableGoalConfig(model, 12, goal);
+  cfg.shooting_start = ShootingStart::Rns;
+  const PlanResult r = runPlan(model, cfg);
+  PlanConfig rns = cfg;
+  rns.method = PlanMethod::Rns;
+  rns.shooting_start = ShootingStart::Direct;
+  rns.goal_tol = cfg.goalTolerance();
+  rns.integrator = shootingIntegratorOptions(cfg.integrator);
+  const PlanResult alone = runPlan(model, rns);
+  ASSERT_FALSE(alone.goal_reached);
+  ASSERT_EQ(r.shooting.rns_segments, static_cast<int>(alone.segments.size()));
+  ASSERT_EQ(r.segments.size(), alone.segments.size() + 1);
+  for (std::size_t k = 0; k < alone.segments.size(); ++k) EXPECT_EQ(r.segments[k].q_end, alone.segments[k].q_end) << k;
+  EXPECT_EQ(r.segments.back().q_start, alone.segments.back().q_end);
+  EXPECT_EQ(r.shooting.start, ShootingStart::Rns);
+  ASSERT_EQ(r.shooting.segment_coefficients.size(), 1u);
+  // not reached, and not claimed
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_TRUE(r.stop_reason == StopReason::ShootingSingular || r.stop_reason == StopReason::MaxIterations)
+      << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.reason, r.stop_reason);
+  const VecX end = r.state.back().tail(model.njoints);
+  EXPECT_NEAR(r.goal_error, (end - goal).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_GT(r.goal_error, cfg.goalTolerance());
+  EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
+  EXPECT_LT(r.sample.back().joint_velocity.norm(), 1e-9);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  expectReactionlessAndSimulated(model, cfg, r);
+}
 
 // an arbitrary goal with a poor drive family and few iterations: no success claimed, the reason
 // given, the residual reported, and still no base rotation
