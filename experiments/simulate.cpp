@@ -361,6 +361,12 @@ nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v
     sh.coefficients.resize(0, v.groupInteger(g, "shooting", "modes") + 1);
     sh.jacobian_rank = static_cast<int>(v.groupInteger(g, "shooting", "jacobian_rank"));
     sh.residual_rows = static_cast<int>(v.groupInteger(g, "shooting", "residual_rows"));
+    // the start and the segments (files before them: direct, one segment)
+    if (g.hasAttribute("start")) sh.start = parseShootingStart(v.r.attributeText(g, "start", "/shooting attribute start"));
+    if (g.hasAttribute("rns_segments")) sh.rns_segments = static_cast<int>(v.groupInteger(g, "shooting", "rns_segments"));
+    const long long S = g.hasAttribute("shooting_segments") ? v.groupInteger(g, "shooting", "shooting_segments") : 1;
+    if (S < 0 || S > 20) v.r.bad("/shooting", "shooting_segments " + std::to_string(S) + " is outside [0, 20]");
+    sh.segment_coefficients.assign(static_cast<std::size_t>(S), MatX());
   }
   if (f.hasAttribute("ee_goal_error")) {  // Cartesian goals: planSummaryJson asks only whether there were any
     r.ee_goal_error = v.number("ee_goal_error");

@@ -17,6 +17,8 @@ CASES = {
     "combined": dict(tf=4, max_segments=1, rns="combined", coupling="full", rtol=1e-9, sample_dt=0.1),
     # the summary's reaction object, and tf_auto true (the files record the tf chosen)
     "reaction_tf_auto": dict(tf="auto", max_segments=1, allow_reaction=True),
+    # two shooting segments: the summary's shooting object counts them (read back from /shooting)
+    "shooting_two_segments": dict(method="shooting", tf=2, shooting_segments=2, max_iterations=4),
 }
 # attributes that differ between two runs of the same plan: the wall time, and the git revision
 # (provenance: the binary and the module may have been linked at different commits of a tree)
@@ -26,7 +28,8 @@ VOLATILE = {"wall_seconds", "git_revision"}
 def cli_args(options):
     out = []
     for k, v in options.items():
-        name = "--arm" if k == "arms" else f"--{k.replace('_', '-')}"  # the one row with its own CLI name
+        # the rows with their own CLI names
+        name = {"arms": "--arm", "shooting_segments": "--segments"}.get(k, f"--{k.replace('_', '-')}")
         if isinstance(v, dict):  # repeated options (--ee-goal, --arm): one per item
             text = lambda vs: ",".join(x if isinstance(x, str) else repr(float(x)) for x in vs)
             out += [f"{name}={item}={text(value)}" for item, value in v.items()]
