@@ -142,6 +142,9 @@ DynamicsWorkspace::DynamicsWorkspace(const Model& m)
       sub_IA(m.nb, Mat6::Zero()),
       sub_D(VecX::Zero(m.njoints)),
       sub_u(VecX::Zero(m.njoints)),
+      inv_pA(m.nb, Vec6::Zero()),
+      inv_A(m.nb, Vec6::Zero()),
+      inv_u(VecX::Zero(m.njoints)),
       bias(VecX::Zero(m.nv())),
       tau(VecX::Zero(m.njoints)),
       nu_dot(VecX::Zero(m.nv())),
@@ -305,9 +308,9 @@ void forwardDynamicsAbaSubtree(const Model& m, const Workspace& ws, DynamicsWork
   assert(ws.fits(m) && fits(m, dws));
   RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
   RNSIM_CHECK_SIZE(tau.size(), m.njoints, "joint torques");
-  if (first < 1 || last > m.nb || first >= last || m.parent[first] != 0)
+  if (first < 1 || first >= m.nb || m.parent[first] != 0 || last != m.subtree_end[first])
     throw InputError("forwardDynamicsAbaSubtree: bodies [" + std::to_string(first) + ", " +
-                     std::to_string(last) + ") are not a subtree of the base");
+                     std::to_string(last) + ") are not the whole subtree of a child of the base");
   [[maybe_unused]] NoMallocScope guard;
   // the subtree's bodies exactly as forwardDynamicsAba treats them, into dws.sub_*
   for (int i = first; i < last; ++i) {
@@ -364,25 +367,25 @@ void solveAbaInertia(const Model& m, DynamicsWorkspace& dws, const Eigen::Ref<co
   [[maybe_unused]] NoMallocScope guard;
   // forwardDynamicsAba with zero velocity (no bias forces, cJ = 0) on the stored factors: inward
   // pA_p += pA_i + U_i u_i / D_i, u_i = tau_i - s_i^T pA_i; IA_0 A_0 = W - pA_0; outward
-  for (int i = 0; i < m.nb; ++i) dws.pA[i].setZero();
+  for (int i = 0; i < m.nb; ++i) dws.inv_pA[i].setZero();
   for (int i = m.nb - 1; i > 0; --i) {
     const int j = i - 1;
-    dws.u[j] = tau[j] - dws.s[j].dot(dws.pA[i]);
-    dws.pA[i] += dws.U[j] * (dws.u[j] / dws.D[j]);
-    dws.pA[m.parent[i]] += dws.pA[i];
+    dws.inv_u[j] = tau[j] - dws.s[j].dot(dws.inv_pA[i]);
+    dws.inv_pA[i] += dws.U[j] * (dws.inv_u[j] / dws.D[j]);
+    dws.inv_pA[m.parent[i]] += dws.inv_pA[i];
   }
   Vec6AngularFirst W;
   W << base_wrench.tail<3>(), base_wrench.head<3>();
-  dws.A[0] = Eigen::LLT<Mat6>(dws.IA[0]).solve(W - dws.pA[0]);
+  dws.inv_A[0] = Eigen::LLT<Mat6>(dws.IA[0]).solve(W - dws.inv_pA[0]);
   for (int i = 1; i < m.nb; ++i) {
     const int j = i - 1;
-    const Vec6AngularFirst& a = dws.A[m.parent[i]];
-    const double qdd = (dws.u[j] - dws.U[j].dot(a)) / dws.D[j];
+    const Vec6AngularFirst& a = dws.inv_A[m.parent[i]];
+    const double qdd = (dws.inv_u[j] - dws.U[j].dot(a)) / dws.D[j];
     out[6 + j] = qdd;
-    dws.A[i] = a + dws.s[j] * qdd;
+    dws.inv_A[i] = a + dws.s[j] * qdd;
   }
-  out.head<3>() = dws.A[0].tail<3>();
-  out.segment<3>(3) = dws.A[0].head<3>();
+  out.head<3>() = dws.inv_A[0].tail<3>();
+  out.segment<3>(3) = dws.inv_A[0].head<3>();
 }
 
 }  // namespace rnsim

@@ -33,6 +33,9 @@ struct DynamicsWorkspace {
   std::vector<Vec6AngularFirst> sub_V, sub_pA, sub_U, sub_cJ, sub_s;
   std::vector<Mat6AngularFirst> sub_IA;
   VecX sub_D, sub_u;
+  // ---- solveAbaInertia: its own passes' pA, A, u, so the ABA's state above stays intact ----
+  std::vector<Vec6AngularFirst> inv_pA, inv_A;
+  VecX inv_u;
   // ---- results ----
   VecX bias;             ///< c(q, nu)                                                 (nv)
   VecX tau;              ///< joint torques (inverseDynamics)                          (njoints)
@@ -114,7 +117,8 @@ void forwardDynamicsAbaSubtree(const Model& model, const Workspace& ws, Dynamics
 /// articulated inertia: they depend on the configuration alone), for that call's configuration:
 /// the change of its nu' when the generalized force changes by [base_wrench; tau] (nu' is affine
 /// in it). Two O(N) passes of 6-vectors, no 6 x 6 products: several times cheaper than
-/// forwardDynamicsAba. Overwrites dws.pA, dws.A, dws.u (dws.nu_dot is kept). Allocates nothing.
+/// forwardDynamicsAba. Writes only dws.inv_* (the ABA's own state, and so a later
+/// forwardDynamicsAbaSubtree, are unaffected). Allocates nothing.
 /// \param tau (N); \param base_wrench [force; moment about the base origin], world (6)
 /// \param out [v0'; w0'; qdd] (nv)
 void solveAbaInertia(const Model& model, DynamicsWorkspace& dws, const Eigen::Ref<const VecX>& tau,

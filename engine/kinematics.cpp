@@ -98,8 +98,11 @@ void forwardKinematics(const Model& m, Workspace& ws, const BasePose& base,
 
 void forwardKinematicsSubtree(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& q,
                               int first, int last) {
-  assert(ws.fits(m) && first >= 1 && last <= m.nb);
+  assert(ws.fits(m));
   RNSIM_CHECK_SIZE(q.size(), m.njoints, "joint positions");
+  if (first < 1 || first >= m.nb || last > m.nb || last < m.subtree_end[first])
+    throw InputError("forwardKinematicsSubtree: bodies [" + std::to_string(first) + ", " + std::to_string(last) +
+                     ") do not hold the whole subtree of body " + std::to_string(first));
   for (int i = first; i < last; ++i) bodyKinematics(m, ws, q, i);
 }
 

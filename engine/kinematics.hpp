@@ -16,8 +16,8 @@ Pose jointMotion(const Model& model, int j, double qj);
 void forwardKinematics(const Model& model, Workspace& ws, const BasePose& base,
                        const Eigen::Ref<const VecX>& q);
 
-/// forwardKinematics for bodies [first, last) alone (a subtree: their parents outside the range
-/// are as forwardKinematics left them), with the same arithmetic: ws.R, ws.p, ws.c of those
+/// forwardKinematics for bodies [first, last) alone (at least body first's whole subtree; their
+/// parents outside the range are as forwardKinematics left them; InputError otherwise), with the same arithmetic: ws.R, ws.p, ws.c of those
 /// bodies and ws.axis, ws.S of their joints. The totals ws.M, ws.g are not updated. For
 /// difference quotients in one joint (FreeFloatingOde::jacobian). Allocates nothing.
 void forwardKinematicsSubtree(const Model& model, Workspace& ws, const Eigen::Ref<const VecX>& q,

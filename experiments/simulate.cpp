@@ -550,7 +550,7 @@ PlanFile readPlanFile(const std::string& path) {
         r.bad("/config/qf", "expected " + std::to_string(N) + " values (one per joint of /model/joint_names), got " +
                                 std::to_string(qf.size()));
       p.goal = Eigen::Map<const VecX>(qf.data(), static_cast<Eigen::Index>(qf.size()));
-      p.cartesian_goal = c.hasAttribute("ee_goal") && !r.option(c, "ee_goal").text.empty();
+      const bool ee_goal = c.hasAttribute("ee_goal") && !r.option(c, "ee_goal").text.empty();
       // a shooting plan's law is its drive (/shooting/coefficients, (K+1, N))
       if (c.hasAttribute("method") && r.option(c, "method").text == "shooting") {
         std::vector<std::size_t> cd;
@@ -587,6 +587,12 @@ PlanFile readPlanFile(const std::string& path) {
                                       "but its mode is '" + r.strings("/segments/rns_mode", S).back() + "', not 'none'");
         p.finish_segment = static_cast<int>(S) - 1;
       }
+      // /config/qf is the solve's, not a goal to check, only where no segment drives toward it:
+      // Cartesian goals, every segment with its own drive, no RNS segments, no finish (an edited
+      // file with ee_goal on any other plan keeps the check)
+      p.cartesian_goal = ee_goal && p.finish_segment < 0 && p.segment_coefficients.size() >= S &&
+                         std::all_of(p.segment_coefficients.begin(), p.segment_coefficients.begin() + static_cast<std::ptrdiff_t>(S),
+                                     [](const MatX& drive) { return drive.size() > 0; });
       for (std::size_t k = 0; k < S; ++k)
         if (p.segment_end[k] - p.segment_start[k] > p.tf * (1.0 + kTimeTol))
           r.bad("/segments/end_time", "segment " + std::to_string(k) + " lasts " +

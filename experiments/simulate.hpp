@@ -27,9 +27,10 @@ struct PlanFile : PlannedMotion {
   /// angular_momentum, world axes), which modelOfPlan checks against the model
   std::vector<Vec3> base_position, base_linear_velocity, base_angular_velocity, linear_momentum, angular_momentum;
   std::vector<Vec4> base_orientation;
-  /// the plan had Cartesian goals (/config/ee_goal): its /config/qf is where the shooting solve
-  /// put the joints, not a goal the user gave, and may lie outside the limits (the timed plan
-  /// then stops at the limit, joint_limit)
+  /// the plan had Cartesian goals (/config/ee_goal) and every segment its own drive (no RNS
+  /// segment, no finish): its /config/qf is where the shooting solve put the joints, not a goal
+  /// the user gave or one a segment drives toward, and may lie outside the limits (the timed
+  /// plan then stops at the limit, joint_limit)
   bool cartesian_goal = false;
 };
 

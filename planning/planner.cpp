@@ -283,6 +283,9 @@ PlanConfig PlanConfig::resolvedFor(const Model& m) const {
   // Cartesian goals: the joints' goal is where the solve ends; until then the start stands in
   if (c.qf.empty() && !c.ee_goals.empty()) c.qf = c.q0;
   resolve(c.qf, "qf");
+  // several shooting segments are solved with forward sensitivities (the adjoint solve handles
+  // one): the files record what ran
+  if (c.method == PlanMethod::Shooting && c.shooting_segments > 1) c.shooting_adjoint = false;
   return c;
 }
 

@@ -519,6 +519,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.reason = StopReason::OutOfReach;
   else if (sol.jacobian_rank < m)
     sol.reason = StopReason::ShootingSingular;
+  else if (stuck)
+    sol.reason = StopReason::Stalled;  // no step lowers the residual, with iterations left
   else
     sol.reason = StopReason::MaxIterations;
   // each segment's drive, and the last one's as the coefficients

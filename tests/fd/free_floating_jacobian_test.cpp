@@ -10,6 +10,7 @@
 
 #include "engine/free_floating_ode.hpp"
 #include "engine/urdf.hpp"
+#include "tests/support/branching_urdf.hpp"
 #include "tests/support/alloc_counter.hpp"
 #include "tests/support/fixture.hpp"
 
@@ -93,6 +94,17 @@ TEST(FreeFloatingJacobian, MatchesCentralDifferencesOnGeneratedArms) {
     SCOPED_TRACE(arms);
     checkModel(model, rng, 0.0);
   }
+}
+
+// an arm branching off a non-base link (a prismatic, a mimic, a general-axis joint), a
+// joint below a fixed link, and the same model with two joints locked
+TEST(FreeFloatingJacobian, MatchesCentralDifferencesOnABranchingArm) {
+  std::mt19937 rng(5);
+  checkModel(parseUrdfString(probe::branchingUrdf(), "branching"), rng, 1.0);
+  UrdfOptions lo;
+  lo.locked["B2"] = 0.4;
+  lo.locked["A2"] = -0.3;  // A3b mimics A2: locked with it
+  checkModel(parseUrdfString(probe::branchingUrdf(), "branching_locked", lo), rng, 0.0);
 }
 
 TEST(FreeFloatingJacobian, JacobianAndNewtonSolveAllocateNothing) {

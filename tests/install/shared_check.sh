@@ -24,9 +24,10 @@ cmake --build "$build" -j "$jobs" --target "${targets[@]}" > "$build/build.log" 
 "$src/tests/install/consumer_test.sh" "$build" "$src" "$build/consumer_test" "$cxx"
 p=$build/consumer_test/moved
 
-# exported: rnsim's names only ('T rnsim::...', 'V typeinfo for rnsim::...'); the glue of the
+# exported: rnsim's names only ('T rnsim::...', 'V typeinfo for rnsim::...'), and Eigen's allocation-check
+# flag (cmake/rnsim_exports.map: one copy for all libraries); the glue of the
 # private SUNDIALS headers only as rnsim::detail
-own='^(rnsim::|typeinfo for rnsim::|typeinfo name for rnsim::|vtable for rnsim::|VTT for rnsim::|guard variable for rnsim::)'
+own='^(rnsim::|typeinfo for rnsim::|typeinfo name for rnsim::|vtable for rnsim::|VTT for rnsim::|guard variable for rnsim::|(guard variable for )?Eigen::internal::is_malloc_allowed_impl)'
 for lib in "$p"/lib/librnsim_*.so; do
   name=$(basename "$lib")
   runpath=$(readelf -d "$lib" | sed -n 's/.*(RUNPATH).*\[\(.*\)\]/\1/p')

@@ -335,6 +335,13 @@ TEST(DamagedPlan, EachDamageIsRefusedWithOneLineNamingTheDataset) {
        "/config/qf: values must be finite"},
       {"qf_outside_limits", [](Editor& e) { e.setAttribute("/config", "qf", std::vector<double>(12, 4.0)); },
        "/config/qf: joint 'arm_a_joint1' = 4 is outside its limits"},
+      // an ee_goal written into an RNS plan (whose segments drive toward qf) keeps the check
+      {"qf_outside_limits_with_ee_goal",
+       [](Editor& e) {
+         e.setAttribute("/config", "qf", std::vector<double>(12, 4.0));
+         e.setAttribute("/config", "ee_goal", std::string("arm_a_ee=1,0,0.5"));
+       },
+       "/config/qf: joint 'arm_a_joint1' = 4 is outside its limits"},
       {"start_outside_limits", [](Editor& e) { e.set("/trajectory/joint_position", 0, -4.0); },
        "/trajectory/joint_position (the first sample): joint 'arm_a_joint1' = -4 is outside its limits"},
       {"segment_backwards", [](Editor& e) { e.set("/segments/end_time", 0, -1.0); }, "/segments/end_time: segment 0 ends"},

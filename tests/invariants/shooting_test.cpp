@@ -191,6 +191,24 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Combine(::testing::Values(11, 12, 13), ::testing::Bool()));
 
+// a solve whose trust region shrinks to nothing before its iterations run out says so: stalled,
+// not max_iterations (an arbitrary goal of experiments/suites/paper_arbitrary.yaml, case 150,
+// where no step lowers the residual after 48 of the 50 iterations)
+TEST(Shooting, ASolveWithNoStepLeftStopsStalledBeforeItsIterationsRunOut) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = shootingConfig(3);
+  cfg.q0 = {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4};
+  cfg.qf = {0.8007544474110164, -0.27394104821385734, 0.3762577060407828, 0.9946725401456085,
+            0.559186910011336,  1.3722652038497776,   -0.4393592826381634, 1.132311981872235,
+            1.2978132130412554, -0.39586085656016023, -0.924307755801671, -0.39733238809537574};
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_LT(r.shooting.iterations, cfg.max_iterations);
+  EXPECT_EQ(r.shooting.jacobian_rank, model.njoints);
+  EXPECT_EQ(r.shooting.reason, StopReason::Stalled) << toString(r.shooting.reason);
+  EXPECT_GT(r.shooting.residual, cfg.goalTolerance());
+}
+
 // at the smallest goal tolerance shooting accepts (kShootingToleranceFloor), a goal the solve
 // claims is one the timed plan reaches: its error is measured on the timed plan's last sample,
 // an integration separate from the solve's
@@ -252,6 +270,8 @@ TEST(Shooting, TwoSegmentsReachAReachableGoalAtRestBetween) {
   VecX goal;
   PlanConfig cfg = reachableGoalConfig(model, 11, goal);
   cfg.shooting_segments = 2;
+  EXPECT_TRUE(cfg.shooting_adjoint);  // the default, but two segments run forward sensitivities:
+  EXPECT_FALSE(cfg.resolvedFor(model).shooting_adjoint);  // what the files record
   const PlanResult r = runPlan(model, cfg);
   EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
   EXPECT_TRUE(r.goal_reached);
@@ -308,7 +328,8 @@ TEST(Shooting, StartingFromExtendedRnsShootsFromWhereItStopped) {
   ASSERT_EQ(r.shooting.segment_coefficients.size(), 1u);
   // not reached, and not claimed
   EXPECT_FALSE(r.goal_reached);
-  EXPECT_TRUE(r.stop_reason == StopReason::ShootingSingular || r.stop_reason == StopReason::MaxIterations)
+  EXPECT_TRUE(r.stop_reason == StopReason::ShootingSingular || r.stop_reason == StopReason::MaxIterations ||
+              r.stop_reason == StopReason::Stalled)
       << toString(r.stop_reason);
   EXPECT_EQ(r.shooting.reason, r.stop_reason);
   const VecX end = r.state.back().tail(model.njoints);

@@ -239,6 +239,33 @@ TEST(ManyArms, ArticulatedBodySubtreeRefusesARangeThatIsNotASubtreeOfTheBase) {
   forwardKinematics(model, ws, BasePose{}, z);
   forwardDynamicsAba(model, ws, dws, Vec6::Zero(), z, z);
   EXPECT_THROW(forwardDynamicsAbaSubtree(model, ws, dws, Vec6::Zero(), z, z, 2, 8), InputError);
+  // part of the first arm's subtree [1, 8) only: refused (its other bodies' forces would be stale)
+  EXPECT_THROW(forwardDynamicsAbaSubtree(model, ws, dws, Vec6::Zero(), z, z, 1, 5), InputError);
+  EXPECT_NO_THROW(forwardDynamicsAbaSubtree(model, ws, dws, Vec6::Zero(), z, z, 1, 8));
+  EXPECT_THROW(forwardKinematicsSubtree(model, ws, z, 3, 5), InputError);  // body 3's subtree ends at 8
+  EXPECT_NO_THROW(forwardKinematicsSubtree(model, ws, z, 3, 8));
+}
+
+// solveAbaInertia between a forwardDynamicsAba and a forwardDynamicsAbaSubtree changes nothing
+// the subtree call reads: its nu' equals the one without the solve in between, bit for bit
+TEST(ManyArms, SolveAbaInertiaLeavesTheArticulatedBodyStateAlone) {
+  const Model model = parseUrdfString(test::manyArmUrdf(3), "many arms");
+  std::mt19937 rng(9);
+  const test::RandomState s = test::randomState(model, rng);
+  const VecX tau = randomVector(model.njoints, rng, 10.0);
+  VecX qd = s.qd, t = tau;
+  qd[2] += 0.2;
+  t[2] += 3.0;
+  Workspace ws(model);
+  DynamicsWorkspace plain(model), solved(model);
+  forwardKinematics(model, ws, s.base, s.q);
+  forwardDynamicsAba(model, ws, plain, s.twist, s.qd, tau);
+  forwardDynamicsAbaSubtree(model, ws, plain, s.twist, qd, t, 1, model.subtree_end[1]);
+  forwardDynamicsAba(model, ws, solved, s.twist, s.qd, tau);
+  VecX out(model.nv());
+  solveAbaInertia(model, solved, randomVector(model.njoints, rng, 10.0), randomWrench(rng), out);
+  forwardDynamicsAbaSubtree(model, ws, solved, s.twist, qd, t, 1, model.subtree_end[1]);
+  EXPECT_EQ((solved.nu_dot - plain.nu_dot).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST_P(EveryModel, InverseDynamicsInvertsForwardDynamics) {
