@@ -6,7 +6,13 @@
 // auto (1e-10), atol 1e-12: what `rnsim simulate --kp 1e4 --kd 200` runs. Per K and linear solver:
 // thread CPU seconds of runSimulation (one run: these are seconds long), steps, RHS evaluations
 // (all, Jacobians' included), Jacobian evaluations, linear solver setups, final tracking error.
-//   bench_stiff_scaling [ARMS...] [--solvers dense,klu,auto]   (default arms 4 8 16 32, all three)
+// Solvers ida and ida-dq run the DAE form instead (IDA, dense, no projection): with the structured
+// Jacobian and block Newton solve (FreeFloatingOde::daeJacobian), and with IDA's own difference
+// quotients and dense LU. --repeat R runs each case R times, the solvers interleaved, and prints
+// each solver's median CPU seconds and the ratio of each median to the first solver's.
+//   bench_stiff_scaling [ARMS...] [--solvers dense,klu,auto,ida,ida-dq] [--repeat R]
+//   (default arms 4 8 16 32, solvers dense,klu,auto, R 1)
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,10 +33,13 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // lines appear as they are measured
   std::vector<int> arms;
   std::string solvers = "dense,klu,auto";
+  int repeat = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--solvers" && i + 1 < argc) {
       solvers = argv[++i];
+    } else if (a == "--repeat" && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
     } else {
       arms.push_back(std::atoi(argv[i]));
     }
@@ -44,27 +53,51 @@ int main(int argc, char** argv) {
     const PlanConfig pc = bench::stiffPlanConfig(model, 10.0);
     const PlanConfig resolved = pc.resolvedFor(model);
     const PlannedMotion plan = plannedMotionOf(resolved, runPlan(model, resolved));
-    for (const std::string solver : {"dense", "klu", "auto"}) {
-      if (solvers.find(solver) == std::string::npos) continue;
-      SimulateConfig cfg;
-      cfg.kp = 1e4;
-      cfg.kd = 200.0;
-      cfg.initial_joint_offset.assign(n, 0.01);
-      cfg.integrator = cfg.automaticIntegrator();
-      cfg.linear_solver_auto = solver == "auto";
-      if (!cfg.linear_solver_auto) cfg.integrator.linear_solver = solver == "klu" ? LinearSolverKind::KLU : LinearSolverKind::Dense;
-      const double c0 = bench::threadCpuMs();
-      SimulateResult r;
-      try {
-        r = runSimulation(model, plan, cfg);
-      } catch (const NumericalError& e) {
-        std::printf("| %d | %d | %d | %s | failed: %s |\n", K, n, 13 + 3 * n, solver.c_str(), e.what());
-        continue;
+    std::vector<std::string> names;
+    for (std::size_t b = 0; b <= solvers.size();) {
+      const std::size_t e = std::min(solvers.find(',', b), solvers.size());
+      if (e > b) names.push_back(solvers.substr(b, e - b));
+      b = e + 1;
+    }
+    std::vector<std::vector<double>> cpus(names.size());
+    for (int rep = 0; rep < repeat; ++rep) {
+      for (std::size_t si = 0; si < names.size(); ++si) {
+        const std::string& solver = names[si];
+        SimulateConfig cfg;
+        cfg.kp = 1e4;
+        cfg.kd = 200.0;
+        cfg.initial_joint_offset.assign(n, 0.01);
+        cfg.integrator = cfg.automaticIntegrator();
+        const bool ida = solver == "ida" || solver == "ida-dq";
+        cfg.linear_solver_auto = solver == "auto";
+        if (!cfg.linear_solver_auto) cfg.integrator.linear_solver = solver == "klu" ? LinearSolverKind::KLU : LinearSolverKind::Dense;
+        if (ida) {
+          cfg.integrator.method = Method::IDA;
+          cfg.integrator.projection = false;
+          cfg.dae_jacobian = solver == "ida";
+        }
+        const double c0 = bench::threadCpuMs();
+        SimulateResult r;
+        try {
+          r = runSimulation(model, plan, cfg);
+        } catch (const NumericalError& e) {
+          std::printf("| %d | %d | %d | %s | failed: %s |\n", K, n, 13 + 3 * n, solver.c_str(), e.what());
+          continue;
+        }
+        const double cpu = (bench::threadCpuMs() - c0) * 1e-3;
+        cpus[si].push_back(cpu);
+        std::printf("| %d | %d | %d | %s | %.2f | %ld | %ld | %ld | %ld | %ld | %.2e | %.1e |\n", K, n, 13 + 3 * n,
+                    solver.c_str(), cpu, r.stats.steps, r.rhs_evaluations, r.stats.rhs_evals_jac, r.stats.jac_evals,
+                    r.stats.lin_setups, r.sample.back().tracking_error.cwiseAbs().maxCoeff(), r.max_attitude_deviation);
       }
-      const double cpu = (bench::threadCpuMs() - c0) * 1e-3;
-      std::printf("| %d | %d | %d | %s | %.2f | %ld | %ld | %ld | %ld | %ld | %.2e | %.1e |\n", K, n, 13 + 3 * n,
-                  solver.c_str(), cpu, r.stats.steps, r.rhs_evaluations, r.stats.rhs_evals_jac, r.stats.jac_evals,
-                  r.stats.lin_setups, r.sample.back().tracking_error.cwiseAbs().maxCoeff(), r.max_attitude_deviation);
+    }
+    if (repeat < 2 || cpus.empty() || cpus[0].empty()) continue;
+    const double first = bench::median(cpus[0]);
+    for (std::size_t si = 0; si < names.size(); ++si) {
+      if (cpus[si].empty()) continue;
+      const double m = bench::median(cpus[si]);
+      std::printf("K %d, %d joints: %s median %.3f CPU s of %zu runs, %.2fx %s's\n", K, n, names[si].c_str(), m,
+                  cpus[si].size(), m / first, names[0].c_str());
     }
   }
   return 0;

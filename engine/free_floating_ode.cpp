@@ -30,6 +30,7 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       jqdr0_(VecX::Zero(model.njoints)),
       jnu0_(VecX::Zero(6 + model.njoints)),
       jerr_(VecX::Zero(model.njoints)),
+      dae_f_(VecX::Zero(size())),
       newton_Tth_(VecX::Zero(model.njoints)),
       newton_S_(MatX::Zero(6 + model.njoints, 6 + model.njoints)),
       newton_X_(MatX::Zero(reference.numStates(), reference.numStates())),
@@ -245,6 +246,42 @@ void FreeFloatingOde::jacobian(double t, const double* y, double* J) {
     for (int i = 0; i < nr; ++i) at(xs + i, j) = (qdr_[i] - jqdr0_[i]) / dh;
     jy_[j] = y[j];
   }
+}
+
+void FreeFloatingOde::daeResidual(double t, const double* y, const double* yp, double* r) {
+  const int sz = size();
+  rates(t, y, dae_f_.data());
+  for (int i = 0; i < sz; ++i) r[i] = yp[i] - dae_f_[i];
+  momentumResidual(y, r + 7 + model_.njoints);
+}
+
+void FreeFloatingOde::daeJacobian(double t, const double* y, double cj, double* J) {
+  const int n = model_.njoints, sz = size(), mr = 7 + n;
+  jacobian(t, y, J);
+  Eigen::Map<MatX> m(J, sz, sz);
+  m *= -1.0;
+  m.diagonal().array() += cj;
+  // the momentum rows: h = T(r0) (Hb nu_b + Hbm theta_dot), T = [[I, 0], [[r0]x, I]]
+  m.middleRows(mr, 6).setZero();
+  jy_ = Eigen::Map<const VecX>(y, sz);
+  for (int j = 0; j < 7 + n; ++j) {
+    const double h = centralStep(y[j]), yp = y[j] + h, ym = y[j] - h;
+    jy_[j] = yp;
+    const Vec6 hp = momentumOf(jy_.data());
+    jy_[j] = ym;
+    const Vec6 hm = momentumOf(jy_.data());
+    jy_[j] = y[j];
+    for (int i = 0; i < 6; ++i) m(mr + i, j) = (hp[i] - hm[i]) / (yp - ym);
+  }
+  momentumOf(y);  // ws_ at y's configuration: Hb, Hbm, r0
+  auto exact = [&](int j, const Vec6& c) {
+    const Vec3 top = c.head<3>();
+    for (int i = 0; i < 3; ++i) m(mr + i, j) = top[i];
+    const Vec3 bottom = c.tail<3>() + ws_.r0.cross(top);
+    for (int i = 0; i < 3; ++i) m(mr + 3 + i, j) = bottom[i];
+  };
+  for (int k = 0; k < 6; ++k) exact(mr + k, ws_.Hb.col(k));
+  for (int k = 0; k < n; ++k) exact(13 + n + k, ws_.Hbm.col(k));
 }
 
 void FreeFloatingOde::factorNewtonMatrix(const double* M) {

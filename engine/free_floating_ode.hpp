@@ -143,6 +143,16 @@ class FreeFloatingOde {
   /// Solves M z = b in place with the last factorNewtonMatrix(M) (M must be unchanged since).
   void solveNewtonMatrix(double* b);
 
+  /// The residual of the DAE form (IDA): r = y' - f(t, y) but for the base-twist rows
+  /// (7+N .. 12+N), which are momentumResidual(y). Allocates nothing.
+  void daeResidual(double t, const double* y, const double* yp, double* r);
+  /// IDA's Newton matrix dF/dy + cj dF/dy' of daeResidual at (t, y), column-major size() x size(),
+  /// written in full: cj I - jacobian() in the differential rows; the momentum rows d h / dy,
+  /// exact in the base twist and joint rate columns (T Hb, T Hbm: h is linear in the velocities)
+  /// and by central differences of the momentum (forward kinematics + coupling) in the r0, q0 and
+  /// theta columns. Allocates nothing.
+  void daeJacobian(double t, const double* y, double cj, double* J);
+
   /// Dynamics evaluations (forwardDynamicsAba) made by jacobian() so far.
   long jacobianDynamicsCalls() const { return jac_aba_calls_; }
 
@@ -172,6 +182,7 @@ class FreeFloatingOde {
   VecX qr_, qdr_, qddr_, tau_, err_;
   // jacobian(): the state perturbed, the torques, reference rates and nu' at y, and scratch
   VecX jy_, jtau0_, jtau_, jqdr0_, jnu0_, jerr_;
+  VecX dae_f_;  // daeResidual(): f(t, y)
   long jac_aba_calls_ = 0;
   // factorNewtonMatrix(): M, q0's block inverse, M_KK^-1 M_KD's blocks (r0 x v0, q0 x w0, the
   // diagonal of theta x theta_dot), the LUs of the Schur complement and of M_XX, scratch

@@ -138,8 +138,18 @@ struct CvodeIntegrator::Impl {
   IntegratorStats runStats() const;
   // sets up the Newton linear solver (dense or KLU)
   void setUpLinearSolver();
-  // a SUNDIALS direct solver whose setup and solve are the problem's (factorNewton, solveNewton)
-  SUNLinearSolver newProblemLinearSolver();
+  // the problem's factorNewton and solveNewton as a SUNDIALS direct solver
+  // (newProblemDirectSolver): CVODE forms M = I - gamma J in A, then calls setup and solve
+  const detail::ProblemSolverHooks newton_hooks{
+      this,
+      [](void* o, double* M) {
+        auto& s = *static_cast<Impl*>(o);
+        return s.guard.run("linear solver setup", s.last_t, [&] { return s.problem.factorNewton(M); });
+      },
+      [](void* o, double* x) {
+        auto& s = *static_cast<Impl*>(o);
+        return s.guard.run("linear solve", s.last_t, [&] { return s.problem.solveNewton(x); });
+      }};
   double last_t = 0.0;  // the time of the last Jacobian (messages of the problem's linear solver)
 
   OdeProblem& problem;
@@ -249,7 +259,7 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
     optimiseDenseOps(A.get());
     if (problem.hasJacobian() && problem.hasNewtonSolver()) {
       // the problem factors M = I - gamma J itself (it knows the block structure of its J)
-      LS.reset(checkPtr(newProblemLinearSolver(), "SUNLinSolNewEmpty"));
+      LS.reset(checkPtr(detail::newProblemDirectSolver(ctx.get(), &newton_hooks), "SUNLinSolNewEmpty"));
     } else {
       LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
     }
@@ -285,33 +295,6 @@ void CvodeIntegrator::Impl::setUpLinearSolver() {
   check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver",
         FlagFamily::LinearSolver);
   check(CVodeSetJacFn(mem.get(), sparseJacAdapter), "CVodeSetJacFn", FlagFamily::LinearSolver);
-}
-
-// the problem's own factorisation of the dense Newton matrix (OdeProblem::factorNewton) as a
-// SUNDIALS direct linear solver: CVODE forms M = I - gamma J in the dense matrix A and calls setup
-// with it, then solve for each Newton iteration (scaling for a changed gamma stays CVODE's)
-SUNLinearSolver CvodeIntegrator::Impl::newProblemLinearSolver() {
-  SUNLinearSolver S = SUNLinSolNewEmpty(ctx.get());
-  if (!S) return nullptr;
-  S->content = this;
-  S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
-  S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
-  S->ops->setup = [](SUNLinearSolver LS, SUNMatrix M) -> int {
-    auto& s = *static_cast<Impl*>(LS->content);
-    return s.guard.run("linear solver setup", s.last_t,
-                       [&] { return s.problem.factorNewton(SUNDenseMatrix_Data(M)); });
-  };
-  S->ops->solve = [](SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) -> int {
-    auto& s = *static_cast<Impl*>(LS->content);
-    N_VScale(1.0, b, x);
-    return s.guard.run("linear solve", s.last_t, [&] { return s.problem.solveNewton(data(x)); });
-  };
-  S->ops->free = [](SUNLinearSolver LS) -> int {
-    LS->content = nullptr;  // the Impl is not the solver's to free
-    SUNLinSolFreeEmpty(LS);
-    return 0;
-  };
-  return S;
 }
 
 // ---- callbacks (through the guard: exceptions kept, a fatal status makes the rest fail) ----

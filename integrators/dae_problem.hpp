@@ -25,6 +25,30 @@ class DaeProblem {
   /// satisfy the constraints): the integrator starts from it, so the problem's own knowledge
   /// replaces IDACalcIC.
   virtual int consistentDerivative(double t, const double* y, double* yp) = 0;
+
+  /// True when jacobian() is implemented (IDASetJacFn; else IDA's difference quotients).
+  virtual bool hasJacobian() const { return false; }
+
+  /// IDA's Newton matrix J = dF/dy + cj dF/dy' at (t, y, y'), r = F(t, y, y'), written in full.
+  /// \param J_colmajor result, column-major n x n: J(i, j) at J_colmajor[j * n + i]
+  /// \return 0 ok, > 0 recoverable, < 0 fatal
+  virtual int jacobian(double /*t*/, double /*cj*/, const double* /*y*/, const double* /*yp*/,
+                       const double* /*r*/, double* /*J_colmajor*/) {
+    return -1;
+  }
+
+  /// True when the problem factors jacobian()'s matrix itself (factorNewton, solveNewton), as
+  /// OdeProblem::hasNewtonSolver.
+  virtual bool hasNewtonSolver() const { return false; }
+
+  /// Factors J (column-major n x n, as the last jacobian() wrote it for cj; IDA keeps it
+  /// unchanged until the next call).
+  /// \return 0 ok, > 0 recoverable (singular), < 0 fatal
+  virtual int factorNewton(const double* /*J_colmajor*/, double /*cj*/) { return -1; }
+
+  /// Solves J z = b in place with the last factorNewton().
+  /// \return 0 ok, > 0 recoverable, < 0 fatal
+  virtual int solveNewton(double* /*b*/) { return -1; }
 };
 
 }  // namespace rnsim

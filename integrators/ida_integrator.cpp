@@ -55,6 +55,23 @@ struct IdaIntegrator::Impl {
   Impl(DaeProblem& p, const IntegratorOptions& o);
 
   static int resAdapter(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* ud) noexcept;
+  static int jacAdapter(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector r,
+                        SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) noexcept;
+  double last_t = 0.0, last_cj = 0.0;  // of the last Jacobian (for the problem's linear solver)
+  // the problem's factorNewton and solveNewton as a SUNDIALS direct solver
+  // (newProblemDirectSolver): IDA writes J = dF/dy + cj dF/dy' with jacAdapter, then calls setup
+  // and solve
+  const detail::ProblemSolverHooks newton_hooks{
+      this,
+      [](void* o, double* J) {
+        auto& s = *static_cast<Impl*>(o);
+        return s.guard.run("linear solver setup", s.last_t,
+                           [&] { return s.problem.factorNewton(J, s.last_cj); });
+      },
+      [](void* o, double* x) {
+        auto& s = *static_cast<Impl*>(o);
+        return s.guard.run("linear solve", s.last_t, [&] { return s.problem.solveNewton(x); });
+      }};
   void check(int flag, const char* function, FlagFamily family = FlagFamily::Solver) const {
     run.check(flag, function, family);
   }
@@ -115,9 +132,26 @@ IdaIntegrator::Impl::Impl(DaeProblem& p, const IntegratorOptions& o)
   check(IDASetNonlinConvCoef(mem.get(), effectiveNonlinearConvergenceCoef(opt)),
         "IDASetNonlinConvCoef");
   A.reset(checkPtr(SUNDenseMatrix(n, n, ctx.get()), "SUNDenseMatrix"));
-  LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
+  if (problem.hasJacobian() && problem.hasNewtonSolver()) {
+    LS.reset(checkPtr(detail::newProblemDirectSolver(ctx.get(), &newton_hooks), "SUNLinSolNewEmpty"));
+  } else {
+    LS.reset(checkPtr(SUNLinSol_Dense(y.get(), A.get(), ctx.get()), "SUNLinSol_Dense"));
+  }
   check(IDASetLinearSolver(mem.get(), LS.get(), A.get()), "IDASetLinearSolver",
         FlagFamily::LinearSolver);
+  if (problem.hasJacobian())
+    check(IDASetJacFn(mem.get(), jacAdapter), "IDASetJacFn", FlagFamily::LinearSolver);
+}
+
+int IdaIntegrator::Impl::jacAdapter(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp,
+                                    N_Vector r, SUNMatrix J, void* ud, N_Vector, N_Vector,
+                                    N_Vector) noexcept {
+  auto& s = *static_cast<Impl*>(ud);
+  s.last_t = t;
+  s.last_cj = cj;
+  return s.guard.run("Jacobian", t, [&] {
+    return s.problem.jacobian(t, cj, data(y), data(yp), data(r), SUNDenseMatrix_Data(J));
+  });
 }
 
 int IdaIntegrator::Impl::resAdapter(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r,

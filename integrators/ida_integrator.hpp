@@ -2,12 +2,13 @@
 /// \file ida_integrator.hpp
 /// Integrator over SUNDIALS IDA (Hindmarsh et al., ACM TOMS 31(3), 2005): variable-order (1..5),
 /// variable-step BDF for implicit differential-algebraic problems F(t, y, y') = 0 (DaeProblem),
-/// Newton iteration on a dense matrix with IDA's difference-quotient Jacobian dF/dy + c_j dF/dy'.
+/// Newton iteration on a dense matrix J = dF/dy + c_j dF/dy': the problem's (DaeProblem::jacobian,
+/// factored by the problem when it hasNewtonSolver) or IDA's difference quotients and dense LU.
 /// The initial y' comes from DaeProblem::consistentDerivative (no IDACalcIC); stop times as for
 /// CVODE; no root finding. Every SUNDIALS object is owned by RAII and every call checked: a failure
 /// is a NumericalError naming the function, IDA's return flag and its message (never printed).
 /// Statistics: rhs_evals counts residual evaluations by the integrator proper, rhs_evals_jac those
-/// of the difference-quotient Jacobian.
+/// of the difference-quotient Jacobian (none with the problem's Jacobian).
 #include <memory>
 
 #include "integrators/dae_problem.hpp"

@@ -5,9 +5,37 @@
 #include <sstream>
 #include <string>
 
+#include <nvector/nvector_serial.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
 #include "engine/error.hpp"
 
 namespace rnsim::detail {
+
+// ---- the problem's own Newton solver ----
+
+SUNLinearSolver newProblemDirectSolver(SUNContext ctx, const ProblemSolverHooks* hooks) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->content = const_cast<ProblemSolverHooks*>(hooks);
+  S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  S->ops->setup = [](SUNLinearSolver LS, SUNMatrix M) -> int {
+    const auto& h = *static_cast<const ProblemSolverHooks*>(LS->content);
+    return h.setup(h.owner, SUNDenseMatrix_Data(M));
+  };
+  S->ops->solve = [](SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) -> int {
+    const auto& h = *static_cast<const ProblemSolverHooks*>(LS->content);
+    N_VScale(1.0, b, x);
+    return h.solve(h.owner, N_VGetArrayPointer(x));
+  };
+  S->ops->free = [](SUNLinearSolver LS) -> int {
+    LS->content = nullptr;  // the hooks are not the solver's to free
+    SUNLinSolFreeEmpty(LS);
+    return 0;
+  };
+  return S;
+}
 
 // ---- flags and checks ----
 

@@ -8,9 +8,12 @@
 ///     call, the flag and the solver's message;
 ///   - SolverRun: the reset / setStopTime / advance bookkeeping (started, time of the held state,
 ///     one-shot stop time, counters that predate the last reset, totals of earlier runs), so a fix
-///     there reaches both wrappers.
+///     there reaches both wrappers;
+///   - newProblemDirectSolver: a SUNDIALS direct linear solver whose setup and solve are the
+///     problem's (OdeProblem / DaeProblem::factorNewton, solveNewton).
 #include <string>
 
+#include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_types.h>
 
 #include "integrators/callback_guard.hpp"
@@ -18,6 +21,20 @@
 #include "integrators/sundials_compat.hpp"
 
 namespace rnsim::detail {
+
+/// The problem's factorisation of the dense Newton matrix, for newProblemDirectSolver: setup gets
+/// the matrix's data (column-major), solve x (= b on entry) to overwrite with the solution.
+struct ProblemSolverHooks {
+  void* owner;                          ///< passed to both (the wrapper's Impl)
+  int (*setup)(void* owner, double* M);
+  int (*solve)(void* owner, double* x);
+};
+
+/// A SUNDIALS direct linear solver (SUNLINEARSOLVER_CUSTOM) running hooks (which must outlive
+/// it): the integrator forms the dense Newton matrix and calls setup with it, then solve for each
+/// Newton iteration; the rescaling for a changed gamma / cj stays the integrator's. Null when
+/// SUNDIALS cannot allocate it.
+SUNLinearSolver newProblemDirectSolver(SUNContext ctx, const ProblemSolverHooks* hooks);
 
 /// Which family of return codes a SUNDIALS function uses.
 enum class FlagFamily {

@@ -142,14 +142,12 @@ class SimulationProblem : public OdeProblem {
 // which are the momentum constraint (the base twist is algebraic)
 class SimulationDae : public DaeProblem {
  public:
-  explicit SimulationDae(FreeFloatingOde& ode) : ode_(ode), f_(VecX::Zero(ode.size())) {}
+  SimulationDae(FreeFloatingOde& ode, bool structured)
+      : ode_(ode), structured_(structured), newton_(MatX::Zero(ode.size(), ode.size())) {}
   int size() const override { return ode_.size(); }
   int residual(double t, const double* y, const double* yp, double* r) override {
     ++calls;
-    ode_.rates(t, y, f_.data());
-    const int n = ode_.model().njoints;
-    for (int i = 0; i < size(); ++i) r[i] = yp[i] - f_[i];
-    ode_.momentumResidual(y, r + 7 + n);
+    ode_.daeResidual(t, y, yp, r);
     for (int i = 0; i < size(); ++i)
       if (!std::isfinite(r[i])) return 1;
     return 0;
@@ -162,11 +160,40 @@ class SimulationDae : public DaeProblem {
     ode_.rates(t, y, yp);
     return 0;
   }
+  // the structured Jacobian (FreeFloatingOde::daeJacobian) instead of IDA's difference quotients
+  bool hasJacobian() const override { return structured_; }
+  int jacobian(double t, double cj, const double* y, const double*, const double*, double* J) override {
+    ++jacobians;
+    ode_.daeJacobian(t, y, cj, J);
+    for (long k = 0, nn = static_cast<long>(size()) * size(); k < nn; ++k)
+      if (!std::isfinite(J[k])) return 1;
+    return 0;
+  }
+  // J / cj has the block structure of the ODE's I - gamma J (gamma = 1 / cj; the momentum rows
+  // sit in the dynamic block D, which the Schur complement takes whole): the same elimination
+  bool hasNewtonSolver() const override { return structured_; }
+  int factorNewton(const double* J, double cj) override {
+    cj_ = cj;
+    newton_ = Eigen::Map<const MatX>(J, size(), size()) / cj;
+    ode_.factorNewtonMatrix(newton_.data());
+    return 0;
+  }
+  int solveNewton(double* b) override {
+    Eigen::Map<VecX> z(b, size());
+    z /= cj_;
+    ode_.solveNewtonMatrix(b);
+    for (int i = 0; i < size(); ++i)
+      if (!std::isfinite(b[i])) return 1;
+    return 0;
+  }
+  long jacobians = 0;
   long calls = 0;
 
  private:
   FreeFloatingOde& ode_;
-  VecX f_;
+  bool structured_;
+  MatX newton_;  // J / cj, factored
+  double cj_ = 1.0;
 };
 
 }  // namespace
@@ -321,7 +348,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   to.quaternion_gain = cfg.integrator.projection ? 0.0 : 1.0;
   FreeFloatingOde ode(model, ref, to);
   SimulationProblem problem(ode, cfg.momentum_projection && cfg.integrator.projection);
-  SimulationDae dae(ode);
+  SimulationDae dae(ode, cfg.dae_jacobian);
   const bool use_dae = cfg.integrator.method == Method::IDA;
   VecX y(ode.size()), ydot(ode.size());
   y.head(13 + 2 * n) << plan.base0.position, plan.base0.quaternion, plan.q.front(), plan.twist0,

@@ -39,6 +39,9 @@ struct SimulateConfig {
   /// size (automaticLinearSolver); false keeps integrator.linear_solver as given (clear it when
   /// setting that field directly)
   bool linear_solver_auto = true;
+  /// ida: the structured Jacobian and block Newton solve (FreeFloatingOde::daeJacobian); false
+  /// gives IDA's own difference quotients and dense LU (benchmarks compare the two)
+  bool dae_jacobian = true;
 
   /// The solver linear_solver auto picks for a model of `joints` joints: dense. The crossover to
   /// KLU was to be set from bench/bench_stiff_scaling.cpp, which measured none from 28 to 448

@@ -2,7 +2,7 @@
 // against central differences of rates() on every shipped model and 1 and 3 generated arms, stiff
 // PD gains, the planner's own law as reference (its joint-angle states included); and it allocates
 // nothing; the block elimination of the Newton matrix I - gamma J (factorNewtonMatrix) against a
-// full LU.
+// full LU; and the same for the DAE form's (IDA) Newton matrix (checkDae).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -22,6 +22,51 @@ namespace {
 double blockError(const MatX& J, const MatX& Jfd, int first, int count) {
   const double scale = std::max(Jfd.middleRows(first, count).cwiseAbs().maxCoeff(), 1.0);
   return (J - Jfd).middleRows(first, count).cwiseAbs().maxCoeff() / scale;
+}
+
+// FreeFloatingOde::daeJacobian (IDA's Newton matrix dF/dy + cj dF/dy' of the DAE form) against
+// central differences of daeResidual in y and in y', per row block: the kinematic rows, the
+// momentum constraint, the joint accelerations, the reference's rates; and the block elimination
+// of the ODE's Newton matrix (factorNewtonMatrix) applied to J / cj against a full LU
+void checkDae(FreeFloatingOde& ode, double t, const VecX& y) {
+  const int n = ode.model().njoints, sz = ode.size();
+  VecX yd(sz);
+  ode.rates(t, y.data(), yd.data());
+  yd += 0.01 * VecX::Ones(sz);  // off the consistent y': the residual is not zero
+  ode.setMomentumReference(VecX(y + 0.02 * VecX::Ones(sz)).data());
+  for (double cj : {1e3, 2.0}) {
+    MatX J(sz, sz), Jfd(sz, sz);
+    ode.daeJacobian(t, y.data(), cj, J.data());
+    VecX xp = y, xm = y, vp = yd, vm = yd, rp(sz), rm(sz);
+    for (int j = 0; j < sz; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(y[j]));
+      xp[j] = y[j] + h;
+      xm[j] = y[j] - h;
+      ode.daeResidual(t, xp.data(), yd.data(), rp.data());
+      ode.daeResidual(t, xm.data(), yd.data(), rm.data());
+      Jfd.col(j) = (rp - rm) / (2.0 * h);
+      xp[j] = xm[j] = y[j];
+      const double hv = 1e-6 * std::max(1.0, std::abs(yd[j]));
+      vp[j] = yd[j] + hv;
+      vm[j] = yd[j] - hv;
+      ode.daeResidual(t, y.data(), vp.data(), rp.data());
+      ode.daeResidual(t, y.data(), vm.data(), rm.data());
+      Jfd.col(j) += cj * (rp - rm) / (2.0 * hv);
+      vp[j] = vm[j] = yd[j];
+    }
+    EXPECT_LE(blockError(J, Jfd, 0, 7 + n), 1e-6 * test::tolScale()) << "cj " << cj;
+    EXPECT_LE(blockError(J, Jfd, 7 + n, 6), 1e-6 * test::tolScale()) << "cj " << cj;
+    EXPECT_LE(blockError(J, Jfd, 13 + n, n), 1e-6 * test::tolScale()) << "cj " << cj;
+    if (sz > 13 + 2 * n)
+      EXPECT_LE(blockError(J, Jfd, 13 + 2 * n, sz - 13 - 2 * n), 1e-6 * test::tolScale()) << "cj " << cj;
+    const MatX M = J / cj;
+    const VecX b = VecX::Random(sz);
+    VecX z = b;
+    ode.factorNewtonMatrix(M.data());
+    ode.solveNewtonMatrix(z.data());
+    const VecX z_ref = J.fullPivLu().solve(b);
+    EXPECT_LE((z / cj - z_ref).cwiseAbs().maxCoeff(), 1e-9 * z_ref.cwiseAbs().maxCoeff()) << "cj " << cj;
+  }
 }
 
 void checkModel(const Model& model, std::mt19937& rng, double quaternion_gain) {
@@ -75,6 +120,7 @@ void checkModel(const Model& model, std::mt19937& rng, double quaternion_gain) {
   // the reference's rows do not depend on the mechanical state (the sparsity pattern says so)
   EXPECT_EQ(J.bottomRows(n).leftCols(13 + 2 * n).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_LE((Jfd.bottomRows(n).leftCols(13 + 2 * n)).cwiseAbs().maxCoeff(), 1e-6);
+  checkDae(ode, t, y);
 }
 
 TEST(FreeFloatingJacobian, MatchesCentralDifferencesOnShippedModels) {
@@ -107,7 +153,7 @@ TEST(FreeFloatingJacobian, MatchesCentralDifferencesOnABranchingArm) {
   checkModel(parseUrdfString(probe::branchingUrdf(), "branching_locked", lo), rng, 0.0);
 }
 
-TEST(FreeFloatingJacobian, JacobianAndNewtonSolveAllocateNothing) {
+TEST(FreeFloatingJacobian, JacobianNewtonSolveAndDaeJacobianAllocateNothing) {
   ASSERT_TRUE(bench::countsMalloc());
   std::mt19937 rng(3);
   const Model model = parseUrdfString(test::manyArmUrdf(2), "many_arms_2");
@@ -126,10 +172,15 @@ TEST(FreeFloatingJacobian, JacobianAndNewtonSolveAllocateNothing) {
   VecX b = VecX::Ones(ode.size());
   ode.factorNewtonMatrix(M.data());
   ode.solveNewtonMatrix(b.data());
+  VecX r(ode.size());
+  ode.daeJacobian(0.5, y.data(), 10.0, J.data());
+  ode.daeResidual(0.5, y.data(), b.data(), r.data());
   const bench::AllocCount before = bench::allocCount();
   ode.jacobian(0.7, y.data(), J.data());
   ode.factorNewtonMatrix(M.data());
   ode.solveNewtonMatrix(b.data());
+  ode.daeJacobian(0.7, y.data(), 10.0, J.data());
+  ode.daeResidual(0.7, y.data(), b.data(), r.data());
   const bench::AllocCount after = bench::allocCount();
   EXPECT_EQ(after.operator_new - before.operator_new, 0u);
   EXPECT_EQ(after.malloc - before.malloc, 0u);

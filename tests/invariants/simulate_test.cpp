@@ -208,6 +208,20 @@ TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
   // implicit like BDF: steps of the same order, not the stiff explicit-type step count
   EXPECT_LT(ida.stats.steps, 3 * bdf.stats.steps);
   std::printf("steps: BDF %ld, IDA %ld\n", bdf.stats.steps, ida.stats.steps);
+  // the structured Jacobian (FreeFloatingOde::daeJacobian, block Newton solve) against IDA's own
+  // difference quotients and dense LU: the same motion, no residuals spent on Jacobians
+  cfg.dae_jacobian = false;
+  const SimulateResult dq = runSimulation(model, plan, cfg);
+  EXPECT_EQ(ida.stats.rhs_evals_jac, 0);
+  EXPECT_GT(ida.stats.jac_evals, 0);
+  EXPECT_GT(dq.stats.rhs_evals_jac, 0);
+  EXPECT_LT((ida.state.back().head(13 + 2 * model.njoints) - dq.state.back().head(13 + 2 * model.njoints))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6);
+  EXPECT_LT(dq.max_angular_momentum, 1e-7);
+  std::printf("IDA residuals: structured Jacobian %ld, difference quotients %ld (%ld for Jacobians)\n",
+              ida.rhs_evaluations, dq.rhs_evaluations, dq.stats.rhs_evals_jac);
 }
 
 // a plan handed to the library directly is checked as a file's would be: too few samples,

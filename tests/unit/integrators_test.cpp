@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include "engine/error.hpp"
@@ -1169,6 +1170,55 @@ TEST(Ida, OscillatorMatchesCosSinAndKeepsTheConstraint) {
   EXPECT_EQ(p.calls, s.rhs_evals + s.rhs_evals_jac);
   EXPECT_GT(s.nonlin_iters, 0);
   EXPECT_NEAR(s.current_time, t, std::abs(s.last_step) + 1e-12);
+}
+
+// the problem's Jacobian dF/dy + cj dF/dy' and its own factorisation (DaeProblem::jacobian,
+// factorNewton, solveNewton): IDA uses them instead of its difference quotients
+struct DaeOscillatorWithJacobian : DaeOscillator {
+  bool hasJacobian() const override { return true; }
+  int jacobian(double, double cj, const double*, const double*, const double*, double* J) override {
+    ++jacobians;
+    Eigen::Map<Eigen::Matrix3d> m(J);
+    m << cj, -1.0, 0.0,  //
+        0.0, cj, -1.0,   //
+        1.0, 0.0, 1.0;
+    return 0;
+  }
+  bool hasNewtonSolver() const override { return true; }
+  int factorNewton(const double* J, double cj) override {
+    ++factors;
+    EXPECT_EQ(J[0], cj);  // the matrix the last jacobian() wrote, for its cj
+    lu.compute(Eigen::Map<const Eigen::Matrix3d>(J));
+    return 0;
+  }
+  int solveNewton(double* b) override {
+    ++solves;
+    Eigen::Map<Eigen::Vector3d> z(b);
+    z = lu.solve(Eigen::Vector3d(z));
+    return 0;
+  }
+  Eigen::PartialPivLU<Eigen::Matrix3d> lu;
+  long jacobians = 0, factors = 0, solves = 0;
+};
+
+TEST(Ida, UsesTheProblemsJacobianAndNewtonSolver) {
+  DaeOscillatorWithJacobian p;
+  auto integ = makeIntegrator(p, idaOptions());
+  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
+  integ->reset(0.0, y);
+  for (double tout = 0.5; tout <= 2.0 * kPi + 1e-12; tout += 0.5) {
+    ASSERT_EQ(integ->advance(tout, y, &t), AdvanceStatus::ReachedTime);
+    EXPECT_NEAR(y[0], std::cos(t), 1e-7) << t;
+    EXPECT_NEAR(y[1], -std::sin(t), 1e-7) << t;
+    EXPECT_LT(std::abs(y[2] + y[0]), 1e-9) << t;
+  }
+  const IntegratorStats s = integ->stats();
+  EXPECT_EQ(s.rhs_evals_jac, 0);  // no difference quotients
+  EXPECT_EQ(p.calls, s.rhs_evals);
+  EXPECT_EQ(s.jac_evals, p.jacobians);
+  EXPECT_GT(p.jacobians, 0);
+  EXPECT_EQ(p.factors, p.jacobians);
+  EXPECT_GE(p.solves, s.nonlin_iters);
 }
 
 TEST(Ida, TighterToleranceIsMoreAccurate) {
