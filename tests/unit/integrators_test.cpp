@@ -1150,18 +1150,25 @@ TEST(WallBudget, OutsideItsRangeIsAnInputErrorNamingTheOption) {
 }
 
 
-TEST(Ida, OscillatorMatchesCosSinAndKeepsTheConstraint) {
-  DaeOscillator p;
-  auto integ = makeIntegrator(p, idaOptions());
+// one period of DaeOscillator from (1, 0, -1): cos, -sin and the algebraic equation at each
+// half second; returns the time reached
+double runOscillatorPeriod(Integrator& integ) {
   double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
-  integ->reset(0.0, y);
+  integ.reset(0.0, y);
   for (double tout = 0.5; tout <= 2.0 * kPi + 1e-12; tout += 0.5) {
-    ASSERT_EQ(integ->advance(tout, y, &t), AdvanceStatus::ReachedTime);
+    EXPECT_EQ(integ.advance(tout, y, &t), AdvanceStatus::ReachedTime);
     EXPECT_EQ(t, tout);
     EXPECT_NEAR(y[0], std::cos(t), 1e-7) << t;
     EXPECT_NEAR(y[1], -std::sin(t), 1e-7) << t;
     EXPECT_LT(std::abs(y[2] + y[0]), 1e-9) << t;  // the algebraic equation
   }
+  return t;
+}
+
+TEST(Ida, OscillatorMatchesCosSinAndKeepsTheConstraint) {
+  DaeOscillator p;
+  auto integ = makeIntegrator(p, idaOptions());
+  const double t = runOscillatorPeriod(*integ);
   const IntegratorStats s = integ->stats();
   EXPECT_GT(s.steps, 10);
   EXPECT_GT(s.rhs_evals, s.steps);      // residual evaluations
@@ -1204,14 +1211,7 @@ struct DaeOscillatorWithJacobian : DaeOscillator {
 TEST(Ida, UsesTheProblemsJacobianAndNewtonSolver) {
   DaeOscillatorWithJacobian p;
   auto integ = makeIntegrator(p, idaOptions());
-  double y[3] = {1.0, 0.0, -1.0}, t = 0.0;
-  integ->reset(0.0, y);
-  for (double tout = 0.5; tout <= 2.0 * kPi + 1e-12; tout += 0.5) {
-    ASSERT_EQ(integ->advance(tout, y, &t), AdvanceStatus::ReachedTime);
-    EXPECT_NEAR(y[0], std::cos(t), 1e-7) << t;
-    EXPECT_NEAR(y[1], -std::sin(t), 1e-7) << t;
-    EXPECT_LT(std::abs(y[2] + y[0]), 1e-9) << t;
-  }
+  runOscillatorPeriod(*integ);
   const IntegratorStats s = integ->stats();
   EXPECT_EQ(s.rhs_evals_jac, 0);  // no difference quotients
   EXPECT_EQ(p.calls, s.rhs_evals);
