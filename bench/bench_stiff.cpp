@@ -7,7 +7,8 @@
 // the paper's dual arm (N = 12, state and dense Jacobian 49 x 49: 13 + 2N plus the reference's
 // own N angles) and tri_arm (N = 17, 64 x 64) with dense
 // and KLU linear solvers, and IDA on the DAE form (momentum conservation as the algebraic equation
-// of the base twist, no projection; IDA's difference-quotient Jacobian is dense).
+// of the base twist, no projection; with the structured Jacobian FreeFloatingOde::daeJacobian and
+// with IDA's own difference quotients, "ida dq").
 // Medians of repeated runs in one process: on a shared machine read the ratios.
 #include <algorithm>
 #include <chrono>
@@ -61,11 +62,13 @@ int main() {
         Method m;
         NonlinearSolverKind nl;
         LinearSolverKind ls;
+        bool dae_jacobian = true;
       };
       std::vector<Variant> vs = {{"adams", Method::Adams, NonlinearSolverKind::FixedPoint, LinearSolverKind::Dense},
                                  {"bdf dense", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::Dense}};
       if (c.klu_too) vs.push_back({"bdf klu", Method::BDF, NonlinearSolverKind::Newton, LinearSolverKind::KLU});
       vs.push_back({"ida dense (DAE)", Method::IDA, NonlinearSolverKind::Newton, LinearSolverKind::Dense});
+      vs.push_back({"ida dq (DAE)", Method::IDA, NonlinearSolverKind::Newton, LinearSolverKind::Dense, false});
       for (const Variant& v : vs) {
         SimulateConfig cfg;
         cfg.kp = kp;
@@ -76,6 +79,7 @@ int main() {
         cfg.linear_solver_auto = false;
         cfg.integrator.linear_solver = v.ls;
         cfg.integrator.projection = v.m == Method::BDF;
+        cfg.dae_jacobian = v.dae_jacobian;
         cfg.integrator.rtol = 1e-8;
         cfg.integrator.atol = 1e-10;
         // a cap on the steps per output interval (0.05 s): stiff runs of explicit-type methods
