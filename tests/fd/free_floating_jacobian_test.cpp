@@ -57,8 +57,9 @@ void checkDae(FreeFloatingOde& ode, double t, const VecX& y) {
     EXPECT_LE(blockError(J, Jfd, 0, 7 + n), 1e-6 * test::tolScale()) << "cj " << cj;
     EXPECT_LE(blockError(J, Jfd, 7 + n, 6), 1e-6 * test::tolScale()) << "cj " << cj;
     EXPECT_LE(blockError(J, Jfd, 13 + n, n), 1e-6 * test::tolScale()) << "cj " << cj;
-    if (sz > 13 + 2 * n)
+    if (sz > 13 + 2 * n) {
       EXPECT_LE(blockError(J, Jfd, 13 + 2 * n, sz - 13 - 2 * n), 1e-6 * test::tolScale()) << "cj " << cj;
+    }
     const MatX M = J / cj;
     const VecX b = VecX::Random(sz);
     VecX z = b;
