@@ -21,7 +21,7 @@ inline void setRevoluteMotion(const Vec3& p, const Vec3& k, Vec6& S) {
 }
 
 // body i's pose, joint axis, motion subspace and CoM from its parent's pose and q[i - 1]
-inline void bodyKinematics(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& q, int i) {
+__attribute__((always_inline)) inline void bodyKinematics(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& q, int i) {
   const int j = i - 1;
   const int pi = m.parent[i];
   const Pose& X = m.joint_placement[j];

@@ -163,11 +163,19 @@ bool RnsWorkspace::fits(const Model& m) const {
   for (const int j : still)
     if (m.mimic_leader[j] >= 0 && std::find(still.begin(), still.end(), m.mimic_leader[j]) == still.end()) return false;
   // the model's arms (user blocks are checked against the model when built)
+  // (the arms, one per subtree of the base, are disjoint and the blocks follow them in order: each
+  // block's arm is looked for from the previous block's, so K arms cost O(K), not O(K) per block)
   if (options_.blocks.empty() && options_.mode != RnsMode::Combined) {
     if (blocks.size() > m.arms.size()) return false;
+    std::size_t hint = 0;
     for (const Block& b : blocks) {
-      const int a = m.armOfJoint(b.first);
+      auto holds = [&](std::size_t a) {
+        return b.first >= m.arms[a].first_joint && b.first < m.arms[a].first_joint + m.arms[a].num_joints;
+      };
+      while (hint < m.arms.size() && !holds(hint)) ++hint;
+      const int a = hint < m.arms.size() ? static_cast<int>(hint) : m.armOfJoint(b.first);
       if (a < 0 || b.joints.back() >= m.arms[a].first_joint + m.arms[a].num_joints) return false;
+      hint = static_cast<std::size_t>(a);
     }
   }
   return true;
@@ -203,10 +211,12 @@ constexpr double kCholeskyMinRatio = 1e-4;
 // (R upper triangular), Q = A^T R^{-1}. Q is orthonormal to about eps kappa^2, which is why the
 // projection then sweeps twice. Returns false (and leaves the block to Gram-Schmidt) when the
 // Gram matrix is not safely positive definite or the block is not well conditioned.
-template <int Rows>
-bool factorBlockCholesky(const double* a, Eigen::Index lda, RnsWorkspace::Block& b,
-                         double exact_below) {
-  const int n = b.size;
+template <int Rows, int N = Eigen::Dynamic>
+bool factorBlockCholeskySized(const double* a, Eigen::Index lda, RnsWorkspace::Block& b,
+                              double exact_below) {
+  // N: the block's size when known at compile time (the loops over its joints unroll; the same
+  // operations in the same order as for a run-time size, so the same bits)
+  const int n = N == Eigen::Dynamic ? b.size : N;
   if (n < Rows) return false;
   double G[Rows][Rows] = {};
   for (int c = 0; c < n; ++c) {
@@ -253,6 +263,61 @@ bool factorBlockCholesky(const double* a, Eigen::Index lda, RnsWorkspace::Block&
   b.sigma_min = det * fro;
   b.sigma_exact = false;
   return true;
+}
+
+// Cholesky QR of a block, its size known at compile time where it is an arm's usual 6 or 7 joints
+template <int Rows>
+bool factorBlockCholesky(const double* a, Eigen::Index lda, RnsWorkspace::Block& b, double exact_below) {
+  if (b.size == 7) return factorBlockCholeskySized<Rows, 7>(a, lda, b, exact_below);
+  if (b.size == 6) return factorBlockCholeskySized<Rows, 6>(a, lda, b, exact_below);
+  return factorBlockCholeskySized<Rows>(a, lda, b, exact_below);
+}
+
+// th -= Q (Q^T th), sweeps times, in place on the block's n rates t (N: n when known at compile
+// time: the rates stay in registers; the same operations in the same order, so the same bits)
+template <int N = Eigen::Dynamic>
+void projectSweeps(const RnsWorkspace::Block& b, double* t) {
+  const int n = N == Eigen::Dynamic ? b.size : N;
+  constexpr int kLocal = N == Eigen::Dynamic ? 1 : N;
+  double local[kLocal];
+  double* x = t;
+  if (N != Eigen::Dynamic) {
+    for (int c = 0; c < n; ++c) local[c] = t[c];
+    x = local;
+  }
+  for (int sweep = 0; sweep < b.sweeps; ++sweep)
+    for (int k = 0; k < b.rank; ++k) {
+      const double* qk = b.Q.col(k).data();
+      double d = 0.0;
+      for (int c = 0; c < n; ++c) d += qk[c] * x[c];
+      for (int c = 0; c < n; ++c) x[c] -= d * qk[c];
+    }
+  if (N != Eigen::Dynamic)
+    for (int c = 0; c < n; ++c) t[c] = local[c];
+}
+
+// projectSweeps on two blocks of size N, rank and sweeps at once: two independent chains of
+// dependent sums interleaved (one block's sweeps are latency bound), each with the operations of
+// projectSweeps in its order, so the same bits
+template <int N>
+void projectSweepsPair(const RnsWorkspace::Block& a, double* ta, const RnsWorkspace::Block& b, double* tb) {
+  double x[N], y[N];
+  for (int c = 0; c < N; ++c) x[c] = ta[c], y[c] = tb[c];
+  for (int sweep = 0; sweep < a.sweeps; ++sweep)
+    for (int k = 0; k < a.rank; ++k) {
+      const double* qa = a.Q.col(k).data();
+      const double* qb = b.Q.col(k).data();
+      double da = 0.0, db = 0.0;
+      for (int c = 0; c < N; ++c) {
+        da += qa[c] * x[c];
+        db += qb[c] * y[c];
+      }
+      for (int c = 0; c < N; ++c) {
+        x[c] -= da * qa[c];
+        y[c] -= db * qb[c];
+      }
+    }
+  for (int c = 0; c < N; ++c) ta[c] = x[c], tb[c] = y[c];
 }
 
 // one block: Gram-Schmidt twice on the rows of A (= columns of A^T), dropping dependent rows
@@ -425,6 +490,24 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
   }
   rep.min_sigma_ratio = factorBlocks(ws, rws, /*exact=*/false);
   for (const int j : rws.still) theta_dot[j] = 0.0;
+  // a block's rates out of t: gathered back when not contiguous, and its followers'
+  auto finish = [&](const RnsWorkspace::Block& b, const double* t) {
+    if (!b.contiguous)
+      for (int k = 0; k < b.size; ++k) theta_dot[b.joints[k]] = t[k];
+    for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * t[f.column];
+  };
+  // exact projections of an arm's 6 or 7 joints wait for a second like them, then both run at once
+  // (projectSweepsPair); the blocks write disjoint joints, so the order does not matter
+  RnsWorkspace::Block* pending = nullptr;
+  double* pending_t = nullptr;
+  auto sweepAlone = [](const RnsWorkspace::Block& b, double* t) {
+    if (b.size == 7)
+      projectSweeps<7>(b, t);
+    else if (b.size == 6)
+      projectSweeps<6>(b, t);
+    else
+      projectSweeps(b, t);
+  };
   for (auto& b : rws.blocks) {
     // z: the block's desired rates; t: its projected rates, in place when the block is contiguous
     auto z = b.work.col(0);
@@ -460,21 +543,35 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
         const double f = s[k] * s[k] / (s[k] * s[k] + lambda2);
         for (int i = 0; i < b.rank; ++i) th -= (f * c * U(i, k)) * b.Q.col(i);
       }
-    } else {
+    } else if (b.size == 6 || b.size == 7) {
       // exact projection: th -= Q (Q^T th). With Q from Gram-Schmidt (orthonormal to rounding)
       // one (modified Gram-Schmidt) sweep leaves |A th| at rounding level; with Q from Cholesky
       // QR (orthonormal to eps kappa^2) the second sweep squares the residual away
-      for (int sweep = 0; sweep < b.sweeps; ++sweep)
-        for (int k = 0; k < b.rank; ++k) {
-          const double* qk = b.Q.col(k).data();
-          double d = 0.0;
-          for (int c = 0; c < b.size; ++c) d += qk[c] * t[c];
-          for (int c = 0; c < b.size; ++c) t[c] -= d * qk[c];
-        }
+      if (pending && pending->size == b.size && pending->rank == b.rank && pending->sweeps == b.sweeps) {
+        if (b.size == 7)
+          projectSweepsPair<7>(*pending, pending_t, b, t);
+        else
+          projectSweepsPair<6>(*pending, pending_t, b, t);
+        finish(*pending, pending_t);
+        finish(b, t);
+        pending = nullptr;
+        continue;
+      }
+      if (pending) {
+        sweepAlone(*pending, pending_t);
+        finish(*pending, pending_t);
+      }
+      pending = &b;
+      pending_t = t;
+      continue;
+    } else {
+      sweepAlone(b, t);  // exact projection, as above
     }
-    if (!b.contiguous)
-      for (int k = 0; k < b.size; ++k) theta_dot[b.joints[k]] = t[k];
-    for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * t[f.column];
+    finish(b, t);
+  }
+  if (pending) {
+    sweepAlone(*pending, pending_t);
+    finish(*pending, pending_t);
   }
   rep.empty_null_space = !rws.blocks.empty() && rep.frozen_blocks == static_cast<int>(rws.blocks.size());
   return rep;
