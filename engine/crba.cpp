@@ -6,10 +6,61 @@
 
 namespace rnsim {
 
+namespace {
+
+// two doubles, one per body: the vector operations are those of each lane alone (IEEE), so the
+// same bits as the scalar code of computeCompositeInertia with the operations in its order
+typedef double Lanes __attribute__((vector_size(16)));
+
+// the inertias about the base origin of bodies i and i + 1, both with a full inertia tensor, at
+// once: R I R^T + m (|c|^2 I - c c^T) in the order Eigen computes it for one body (the 3 x 3
+// product R I: rows 0 and 1 (p0 + p1) + p2, row 2 p0 + (p1 + p2); the dot products q0 + (q1 + q2),
+// |c|^2 (q0 + q1) + q2)
+void fullInertiaPair(const Model& m, Workspace& ws, int i) {
+  const int i2 = i + 1;
+  const Mat3 &A = ws.R[i], &A2 = ws.R[i2], &J = m.inertia[i], &J2 = m.inertia[i2];
+  Lanes R[3][3], I[3][3], RI[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      R[r][c] = Lanes{A(r, c), A2(r, c)};
+      I[r][c] = Lanes{J(r, c), J2(r, c)};
+    }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const Lanes p0 = R[r][0] * I[0][c], p1 = R[r][1] * I[1][c], p2 = R[r][2] * I[2][c];
+      RI[r][c] = r < 2 ? (p0 + p1) + p2 : p0 + (p1 + p2);
+    }
+  const Lanes mi = {m.mass[i], m.mass[i2]};
+  const Lanes cv[3] = {Lanes{ws.c[i][0], ws.c[i2][0]}, Lanes{ws.c[i][1], ws.c[i2][1]}, Lanes{ws.c[i][2], ws.c[i2][2]}};
+  const Lanes c2 = (cv[0] * cv[0] + cv[1] * cv[1]) + cv[2] * cv[2];
+  const Lanes zero = {0.0, 0.0};
+  Mat3 &Ic = ws.Ic[i], &Ic2 = ws.Ic[i2];
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r <= c; ++r) {
+      const Lanes d = RI[r][0] * R[c][0] + (RI[r][1] * R[c][1] + RI[r][2] * R[c][2]);
+      const Lanes v = d + mi * ((r == c ? c2 : zero) - cv[r] * cv[c]);
+      Ic(r, c) = v[0];
+      Ic(c, r) = v[0];
+      Ic2(r, c) = v[1];
+      Ic2(c, r) = v[1];
+    }
+  for (const int b : {i, i2}) {
+    ws.mc[b] = m.mass[b];
+    ws.hc[b] = m.mass[b] * ws.c[b];
+  }
+}
+
+}  // namespace
+
 void computeCompositeInertia(const Model& m, Workspace& ws) {
   assert(ws.fits(m));
   // each body alone: mass, first moment m c and inertia about the base origin, world axes
   for (int i = 0; i < m.nb; ++i) {
+    if (i + 1 < m.nb && !m.inertia_is_diagonal[i] && !m.inertia_is_diagonal[i + 1]) {
+      fullInertiaPair(m, ws, i);  // two at once
+      ++i;
+      continue;
+    }
     const double mi = m.mass[i];
     const Vec3& ci = ws.c[i];
     ws.mc[i] = mi;
