@@ -50,6 +50,17 @@ void fullInertiaPair(const Model& m, Workspace& ws, int i) {
   }
 }
 
+// F = Ic S for the motion S = [v; w], T a double or Lanes
+template <class T>
+inline void momentumPerUnitRate(const T v[3], const T w[3], const T h[3], T mi, const T I[3][3], T f[6]) {
+  f[0] = mi * v[0] - (h[1] * w[2] - h[2] * w[1]);
+  f[1] = mi * v[1] - (h[2] * w[0] - h[0] * w[2]);
+  f[2] = mi * v[2] - (h[0] * w[1] - h[1] * w[0]);
+  f[3] = (h[1] * v[2] - h[2] * v[1]) + I[0][0] * w[0] + I[0][1] * w[1] + I[0][2] * w[2];
+  f[4] = (h[2] * v[0] - h[0] * v[2]) + I[1][0] * w[0] + I[1][1] * w[1] + I[1][2] * w[2];
+  f[5] = (h[0] * v[1] - h[1] * v[0]) + I[2][0] * w[0] + I[2][1] * w[1] + I[2][2] * w[2];
+}
+
 }  // namespace
 
 void computeCompositeInertia(const Model& m, Workspace& ws) {
@@ -102,20 +113,32 @@ void computeCompositeInertia(const Model& m, Workspace& ws) {
   // composite momentum per unit joint rate: F = Ic S, Ic S = [m v - h x w; h x v + I w]
   // (written out: Eigen's cross products here went through the stack and stalled on store
   // forwarding)
-  for (int j = 0; j < m.njoints; ++j) {
+  // (two joints at a time in two-double vectors, the same operations per lane)
+  int j = 0;
+  for (; j + 1 < m.njoints; j += 2) {
+    Lanes v[3], w[3], h[3], I[3][3], f[6];
+    for (int k = 0; k < 3; ++k) {
+      v[k] = Lanes{ws.S[j][k], ws.S[j + 1][k]};
+      w[k] = Lanes{ws.S[j][3 + k], ws.S[j + 1][3 + k]};
+      h[k] = Lanes{ws.hc[j + 1][k], ws.hc[j + 2][k]};
+      for (int c = 0; c < 3; ++c) I[k][c] = Lanes{ws.Ic[j + 1](k, c), ws.Ic[j + 2](k, c)};
+    }
+    momentumPerUnitRate(v, w, h, Lanes{ws.mc[j + 1], ws.mc[j + 2]}, I, f);
+    for (int k = 0; k < 6; ++k) {
+      ws.F[j][k] = f[k][0];
+      ws.F[j + 1][k] = f[k][1];
+    }
+  }
+  for (; j < m.njoints; ++j) {
     const int i = j + 1;
-    const double* v = ws.S[j].data();
-    const double* w = v + 3;
-    const double* h = ws.hc[i].data();
-    const double mi = ws.mc[i];
-    const Mat3& I = ws.Ic[i];
-    double* f = ws.F[j].data();
-    f[0] = mi * v[0] - (h[1] * w[2] - h[2] * w[1]);
-    f[1] = mi * v[1] - (h[2] * w[0] - h[0] * w[2]);
-    f[2] = mi * v[2] - (h[0] * w[1] - h[1] * w[0]);
-    f[3] = (h[1] * v[2] - h[2] * v[1]) + I(0, 0) * w[0] + I(0, 1) * w[1] + I(0, 2) * w[2];
-    f[4] = (h[2] * v[0] - h[0] * v[2]) + I(1, 0) * w[0] + I(1, 1) * w[1] + I(1, 2) * w[2];
-    f[5] = (h[0] * v[1] - h[1] * v[0]) + I(2, 0) * w[0] + I(2, 1) * w[1] + I(2, 2) * w[2];
+    double v[3], w[3], h[3], I[3][3];
+    for (int k = 0; k < 3; ++k) {
+      v[k] = ws.S[j][k];
+      w[k] = ws.S[j][3 + k];
+      h[k] = ws.hc[i][k];
+      for (int c = 0; c < 3; ++c) I[k][c] = ws.Ic[i](k, c);
+    }
+    momentumPerUnitRate(v, w, h, ws.mc[i], I, ws.F[j].data());
   }
 }
 
