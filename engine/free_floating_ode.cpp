@@ -42,15 +42,11 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       arm_first_(model.njoints, 0),
       arm_last_(model.njoints, 0) {
   // bodies are in depth-first order (parent before child): a child of the base and its subtree
-  // are a contiguous range [first, last)
+  // are a contiguous range [first, last), last = the model's subtree_end of first
   for (int i = 1; i < model.nb; ++i) {
     const int p = model.parent[i];
     arm_first_[i - 1] = p == 0 ? i : arm_first_[p - 1];
-  }
-  for (int i = model.nb - 1; i >= 1; --i) {
-    const int r = arm_first_[i - 1];
-    if (arm_last_[r - 1] == 0) arm_last_[r - 1] = i + 1;
-    arm_last_[i - 1] = arm_last_[r - 1];
+    arm_last_[i - 1] = model.subtree_end[arm_first_[i - 1]];
   }
   for (int i = 1; i < model.nb; ++i)
     for (int k = arm_first_[i - 1]; k < arm_last_[i - 1]; ++k)

@@ -416,7 +416,6 @@ bool ReactionlessProblem::jacobianPattern(std::vector<int>& colptr, std::vector<
   return reactionlessJacobianPattern(size(), colptr, rowind);
 }
 
-
 namespace {
 
 double maxAbsError(const Eigen::Ref<const VecX>& theta, const Eigen::Ref<const VecX>& goal) {

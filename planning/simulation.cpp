@@ -63,6 +63,10 @@ namespace {
 // the most steps a fixed-step simulation may take (the planner's bound too)
 constexpr double kMaxSimulationFixedSteps = 1e9;
 
+// a SUNDIALS callback's status for its n outputs v: 0, or 1 (recoverable: the integrator retries
+// with a smaller step) when any is not finite
+int finiteStatus(const double* v, long n) { return Eigen::Map<const VecX>(v, n).allFinite() ? 0 : 1; }
+
 // the integrator-facing problem: the free-floating ODE with quaternion projection
 class SimulationProblem : public OdeProblem {
  public:
@@ -71,9 +75,7 @@ class SimulationProblem : public OdeProblem {
   int rhs(double t, const double* y, double* ydot) override {
     ++calls;
     ode_.rates(t, y, ydot);
-    for (int i = 0; i < size(); ++i)
-      if (!std::isfinite(ydot[i])) return 1;
-    return 0;
+    return finiteStatus(ydot, size());
   }
   bool hasProjection() const override { return true; }
   int project(double, const double* y, double* corr, double, double* err) override {
@@ -88,9 +90,7 @@ class SimulationProblem : public OdeProblem {
   int jacobian(double t, const double* y, const double*, double* J) override {
     ++jacobians;
     ode_.jacobian(t, y, J);
-    for (long k = 0, nn = static_cast<long>(size()) * size(); k < nn; ++k)
-      if (!std::isfinite(J[k])) return 1;
-    return 0;
+    return finiteStatus(J, static_cast<long>(size()) * size());
   }
   // the dense Newton matrix by block elimination (FreeFloatingOde::factorNewtonMatrix)
   bool hasNewtonSolver() const override { return true; }
@@ -100,9 +100,7 @@ class SimulationProblem : public OdeProblem {
   }
   int solveNewton(double* b) override {
     ode_.solveNewtonMatrix(b);
-    for (int i = 0; i < size(); ++i)
-      if (!std::isfinite(b[i])) return 1;
-    return 0;
+    return finiteStatus(b, size());
   }
   bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override {
     // y = [r0 (3), q (4), theta (N), v0 (3), w0 (3), theta' (N), x (reference, R)]: the
@@ -148,9 +146,7 @@ class SimulationDae : public DaeProblem {
   int residual(double t, const double* y, const double* yp, double* r) override {
     ++calls;
     ode_.daeResidual(t, y, yp, r);
-    for (int i = 0; i < size(); ++i)
-      if (!std::isfinite(r[i])) return 1;
-    return 0;
+    return finiteStatus(r, size());
   }
   void componentKinds(double* id) const override {
     const int n = ode_.model().njoints;
@@ -165,9 +161,7 @@ class SimulationDae : public DaeProblem {
   int jacobian(double t, double cj, const double* y, const double*, const double*, double* J) override {
     ++jacobians;
     ode_.daeJacobian(t, y, cj, J);
-    for (long k = 0, nn = static_cast<long>(size()) * size(); k < nn; ++k)
-      if (!std::isfinite(J[k])) return 1;
-    return 0;
+    return finiteStatus(J, static_cast<long>(size()) * size());
   }
   // J / cj has the block structure of the ODE's I - gamma J (gamma = 1 / cj; the momentum rows
   // sit in the dynamic block D, which the Schur complement takes whole): the same elimination
@@ -182,9 +176,7 @@ class SimulationDae : public DaeProblem {
     Eigen::Map<VecX> z(b, size());
     z /= cj_;
     ode_.solveNewtonMatrix(b);
-    for (int i = 0; i < size(); ++i)
-      if (!std::isfinite(b[i])) return 1;
-    return 0;
+    return finiteStatus(b, size());
   }
   long jacobians = 0;
   long calls = 0;
