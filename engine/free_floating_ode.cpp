@@ -40,7 +40,9 @@ FreeFloatingOde::FreeFloatingOde(const Model& model, JointReference& reference,
       newton_rD_(VecX::Zero(6 + model.njoints)),
       newton_cK_(VecX::Zero(7 + model.njoints)),
       arm_first_(model.njoints, 0),
-      arm_last_(model.njoints, 0) {
+      arm_last_(model.njoints, 0),
+      mom_V_(model.nb, Vec6::Zero()),
+      mom_G_(model.nb, Vec6::Zero()) {
   // bodies are in depth-first order (parent before child): a child of the base and its subtree
   // are a contiguous range [first, last), last = the model's subtree_end of first
   for (int i = 1; i < model.nb; ++i) {
@@ -113,6 +115,15 @@ double fdStep(double yj) { return 1.4901161193847656e-8 * std::max(std::abs(yj),
 // the half-increment of a central difference: eps^(1/3) max(|y_j|, 1) balances rounding
 // (eps |f| / h) and truncation (h^2 |f_yyy|)
 double centralStep(double yj) { return 6.0554544523933395e-6 * std::max(std::abs(yj), 1.0); }
+// G(q) of q' = 1/2 (0, w) (x) q = 1/2 G(q) w (w in world axes, q = (w, x, y, z)); G^T G = |q|^2 I
+Eigen::Matrix<double, 4, 3> quaternionRateMatrix(const Vec4& q) {
+  Eigen::Matrix<double, 4, 3> G;
+  G << -q[1], -q[2], -q[3],  //
+      q[0], q[3], -q[2],     //
+      -q[3], q[0], q[1],     //
+      q[2], -q[1], q[0];
+  return G;
+}
 
 }  // namespace
 
@@ -137,11 +148,7 @@ void FreeFloatingOde::jacobian(double t, const double* y, double* J) {
       w[2], -w[1], w[0], 0;
   const Eigen::Matrix4d dq = 0.5 * Om - g * ((qn2 - 1.0) * Eigen::Matrix4d::Identity() + 2.0 * q * q.transpose());
   // d/dw = 1/2 G(q)
-  Eigen::Matrix<double, 4, 3> G;
-  G << -q[1], -q[2], -q[3],  //
-      q[0], q[3], -q[2],     //
-      -q[3], q[0], q[1],     //
-      q[2], -q[1], q[0];
+  const Eigen::Matrix<double, 4, 3> G = quaternionRateMatrix(q);
   for (int i = 0; i < 4; ++i) {
     for (int k = 0; k < 4; ++k) at(3 + i, 3 + k) = dq(i, k);
     for (int k = 0; k < 3; ++k) at(3 + i, w0 + k) = 0.5 * G(i, k);
@@ -251,33 +258,90 @@ void FreeFloatingOde::daeResidual(double t, const double* y, const double* yp, d
   momentumResidual(y, r + 7 + model_.njoints);
 }
 
+namespace {
+
+// spatial algebra in rnsim's order (linear part first), all vectors about the base origin, world
+// axes: the motion cross product a x b, the force cross product a x* f, and a composite inertia
+// (mass m, first moment hm = m c, rotational inertia Ic about the origin) applied to a motion
+Vec6 motionCross(const Vec6& a, const Vec6& b) {
+  Vec6 r;
+  const Vec3 av = a.head<3>(), aw = a.tail<3>(), bv = b.head<3>(), bw = b.tail<3>();
+  r << crossOf(aw, bv) + crossOf(av, bw), crossOf(aw, bw);
+  return r;
+}
+Vec6 forceCross(const Vec6& a, const Vec6& f) {
+  Vec6 r;
+  const Vec3 av = a.head<3>(), aw = a.tail<3>(), fp = f.head<3>(), fl = f.tail<3>();
+  r << crossOf(aw, fp), crossOf(aw, fl) + crossOf(av, fp);
+  return r;
+}
+Vec6 inertiaTimes(double m, const Vec3& hm, const Mat3& Ic, const Vec6& a) {
+  Vec6 r;
+  const Vec3 av = a.head<3>(), aw = a.tail<3>();
+  r << m * av - crossOf(hm, aw), crossOf(hm, av) + Ic * aw;
+  return r;
+}
+
+}  // namespace
+
 void FreeFloatingOde::daeJacobian(double t, const double* y, double cj, double* J) {
-  const int n = model_.njoints, sz = size(), mr = 7 + n;
+  const int n = model_.njoints, sz = size(), mr = 7 + n, nb = model_.nb;
   jacobian(t, y, J);
   Eigen::Map<MatX> m(J, sz, sz);
   m *= -1.0;
   m.diagonal().array() += cj;
-  // the momentum rows: h = T(r0) (Hb nu_b + Hbm theta_dot), T = [[I, 0], [[r0]x, I]]
+  // the momentum rows: h = T(r0) h_o, h_o = Hb nu_b + Hbm theta_dot about the base origin,
+  // T = [[I, 0], [[r0]x, I]]; exact in every column (h is linear in the velocities; its
+  // configuration derivative in closed form below)
   m.middleRows(mr, 6).setZero();
-  jy_ = Eigen::Map<const VecX>(y, sz);
-  for (int j = 0; j < 7 + n; ++j) {
-    const double h = centralStep(y[j]), yp = y[j] + h, ym = y[j] - h;
-    jy_[j] = yp;
-    const Vec6 hp = momentumOf(jy_.data());
-    jy_[j] = ym;
-    const Vec6 hm = momentumOf(jy_.data());
-    jy_[j] = y[j];
-    for (int i = 0; i < 6; ++i) m(mr + i, j) = (hp[i] - hm[i]) / (yp - ym);
-  }
-  momentumOf(y);  // ws_ at y's configuration: Hb, Hbm, r0
-  auto exact = [&](int j, const Vec6& c) {
+  const Vec6 h = momentumOf(y);  // ws_ at y's configuration: S, F, Hb, Hbm, composite inertias, r0
+  const Vec3 P = h.head<3>();
+  auto put = [&](int j, const Vec6& c) {  // column j of the rows: T c
     const Vec3 top = c.head<3>();
     for (int i = 0; i < 3; ++i) m(mr + i, j) = top[i];
     const Vec3 bottom = c.tail<3>() + ws_.r0.cross(top);
     for (int i = 0; i < 3; ++i) m(mr + 3 + i, j) = bottom[i];
   };
-  for (int k = 0; k < 6; ++k) exact(mr + k, ws_.Hb.col(k));
-  for (int k = 0; k < n; ++k) exact(13 + n + k, ws_.Hbm.col(k));
+  // r0 (the velocities held, h_o does not depend on it): d(r0 x P) = e_a x P
+  for (int a = 0; a < 3; ++a) {
+    const Vec3 d = Vec3::Unit(a).cross(P);
+    for (int i = 0; i < 3; ++i) m(mr + 3 + i, a) = d[i];
+  }
+  // a displacement s of a body's subtree (its joint's motion S_j, or the base's rotation) with the
+  // velocities held moves every inertia (dI = s x* I - I s x) and every motion column below it
+  // (dS_k = s x S_k), so a body's spatial velocity V_b changes by s x (V_b - V_p), V_p that of
+  // the subtree's parent, and the subtree's momentum by s x* h_sub - I_sub (s x V_p), with
+  // h_sub = I_sub V_p + sum over the subtree's joints of F_k theta_dot_k (F_k = I_k S_k)
+  Eigen::Map<const VecX> theta_dot(y + 13 + n, n);
+  mom_V_[0] << Eigen::Map<const Vec3>(y + 7 + n), Eigen::Map<const Vec3>(y + 10 + n);
+  for (int i = 1; i < nb; ++i) {
+    mom_V_[i] = mom_V_[model_.parent[i]] + ws_.S[i - 1] * theta_dot[i - 1];
+    mom_G_[i] = ws_.F[i - 1] * theta_dot[i - 1];
+  }
+  for (int i = nb - 1; i > 1; --i)
+    if (model_.parent[i] > 0) mom_G_[model_.parent[i]] += mom_G_[i];
+  for (int i = 1; i < nb; ++i) {
+    const Vec6& s = ws_.S[i - 1];
+    const Vec6& Vp = mom_V_[model_.parent[i]];
+    const Vec6 hsub = inertiaTimes(ws_.mc[i], ws_.hc[i], ws_.Ic[i], Vp) + mom_G_[i];
+    put(7 + (i - 1), forceCross(s, hsub) - inertiaTimes(ws_.mc[i], ws_.hc[i], ws_.Ic[i], motionCross(s, Vp)));
+  }
+  // the base orientation: the whole system turns about the base origin, s = [0; e_a] (world
+  // axes), V_p the base twist itself (held); a quaternion change dq turns it by
+  // 2 G(q)^T dq / |q|^2 (q is normalised: the radial part does nothing)
+  const Vec6 ho = h - (Vec6() << Vec3::Zero(), ws_.r0.cross(P)).finished();
+  Eigen::Matrix<double, 6, 3> dphi;
+  for (int a = 0; a < 3; ++a) {
+    Vec6 s = Vec6::Zero();
+    s[3 + a] = 1.0;
+    dphi.col(a) = forceCross(s, ho) - ws_.Hb * motionCross(s, mom_V_[0]);
+  }
+  const Eigen::Map<const Vec4> q(y + 3);
+  const Eigen::Matrix<double, 6, 4> dq = dphi * quaternionRateMatrix(q).transpose() * (2.0 / q.squaredNorm());
+  for (int k = 0; k < 4; ++k) put(3 + k, dq.col(k));
+  // the velocities: T Hb, T Hbm
+  for (int k = 0; k < 6; ++k) put(mr + k, ws_.Hb.col(k));
+  for (int k = 0; k < n; ++k) put(13 + n + k, ws_.Hbm.col(k));
 }
 
 void FreeFloatingOde::factorNewtonMatrix(const double* M) {

@@ -147,10 +147,12 @@ class FreeFloatingOde {
   /// (7+N .. 12+N), which are momentumResidual(y). Allocates nothing.
   void daeResidual(double t, const double* y, const double* yp, double* r);
   /// IDA's Newton matrix dF/dy + cj dF/dy' of daeResidual at (t, y), column-major size() x size(),
-  /// written in full: cj I - jacobian() in the differential rows; the momentum rows d h / dy,
-  /// exact in the base twist and joint rate columns (T Hb, T Hbm: h is linear in the velocities)
-  /// and by central differences of the momentum (forward kinematics + coupling) in the r0, q0 and
-  /// theta columns. Allocates nothing.
+  /// written in full: cj I - jacobian() in the differential rows; the momentum rows d h / dy
+  /// exact in every column: T Hb, T Hbm in the base twist and joint rate columns (h is linear in
+  /// the velocities), and in closed form in the r0, q0 and theta columns (moving joint j turns its
+  /// subtree: S_j x* h_sub - I_sub (S_j x V_parent), h_sub and I_sub the subtree's momentum and
+  /// composite inertia; the base orientation likewise for the whole system), O(N) in all.
+  /// Allocates nothing.
   void daeJacobian(double t, const double* y, double cj, double* J);
 
   /// Dynamics evaluations (forwardDynamicsAba) made by jacobian() so far.
@@ -196,6 +198,8 @@ class FreeFloatingOde {
   VecX newton_zX_, newton_rD_, newton_cK_;
   // per joint: the bodies [first, last) of its arm (the child subtree of the base that holds it)
   std::vector<int> arm_first_, arm_last_;
+  // daeJacobian(): per body, its spatial velocity and its subtree's sum of F_k theta_dot_k
+  std::vector<Vec6> mom_V_, mom_G_;
   Vec6 h0_ = Vec6::Zero();
   Eigen::LDLT<Mat6> Hb_ldlt_;
   // momentum [P; L_o] of state y (world), with ws_ left at y's configuration

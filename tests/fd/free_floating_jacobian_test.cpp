@@ -26,7 +26,8 @@ double blockError(const MatX& J, const MatX& Jfd, int first, int count) {
 
 // FreeFloatingOde::daeJacobian (IDA's Newton matrix dF/dy + cj dF/dy' of the DAE form) against
 // central differences of daeResidual in y and in y', per row block: the kinematic rows, the
-// momentum constraint, the joint accelerations, the reference's rates; and the block elimination
+// momentum constraint (closed form in every column: 1e-8), the joint accelerations, the
+// reference's rates; and the block elimination
 // of the ODE's Newton matrix (factorNewtonMatrix) applied to J / cj against a full LU
 void checkDae(FreeFloatingOde& ode, double t, const VecX& y) {
   const int n = ode.model().njoints, sz = ode.size();
@@ -55,7 +56,9 @@ void checkDae(FreeFloatingOde& ode, double t, const VecX& y) {
       vp[j] = vm[j] = yd[j];
     }
     EXPECT_LE(blockError(J, Jfd, 0, 7 + n), 1e-6 * test::tolScale()) << "cj " << cj;
-    EXPECT_LE(blockError(J, Jfd, 7 + n, 6), 1e-6 * test::tolScale()) << "cj " << cj;
+    // the momentum rows are in closed form (no differences): they meet the differences' own
+    // accuracy (about 1e-10 of the rows' scale at these increments), 1e-8
+    EXPECT_LE(blockError(J, Jfd, 7 + n, 6), 1e-8 * test::tolScale()) << "cj " << cj;
     EXPECT_LE(blockError(J, Jfd, 13 + n, n), 1e-6 * test::tolScale()) << "cj " << cj;
     if (sz > 13 + 2 * n) {
       EXPECT_LE(blockError(J, Jfd, 13 + 2 * n, sz - 13 - 2 * n), 1e-6 * test::tolScale()) << "cj " << cj;
