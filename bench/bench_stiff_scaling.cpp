@@ -6,11 +6,14 @@
 // auto (1e-10), atol 1e-12: what `rnsim simulate --kp 1e4 --kd 200` runs. Per K and linear solver:
 // thread CPU seconds of runSimulation (one run: these are seconds long), steps, RHS evaluations
 // (all, Jacobians' included), Jacobian evaluations, linear solver setups, final tracking error.
-// Solvers ida and ida-dq run the DAE form instead (IDA, dense, no projection): with the structured
-// Jacobian and block Newton solve (FreeFloatingOde::daeJacobian), and with IDA's own difference
-// quotients and dense LU. --repeat R runs each case R times, the solvers interleaved, and prints
-// each solver's median CPU seconds and the ratio of each median to the first solver's.
-//   bench_stiff_scaling [ARMS...] [--solvers dense,klu,auto,ida,ida-dq] [--repeat R]
+// Solvers ida, ida-fresh and ida-dq run the DAE form instead (IDA, dense, no projection): ida with
+// the structured Jacobian and block Newton solve (FreeFloatingOde::daeJacobian), reused across
+// IDA's setups as CVODE would (DaeProblem::newtonJacobian); ida-fresh the same with a fresh one at
+// every setup; ida-dq with IDA's own difference quotients and dense LU. For them the Jacobians
+// column counts IDA's requests (one per setup), reused ones included. --repeat R runs each case
+// R times, the solvers interleaved, and prints each solver's median CPU seconds and the ratio of
+// each median to the first solver's.
+//   bench_stiff_scaling [ARMS...] [--solvers dense,klu,auto,ida,ida-fresh,ida-dq] [--repeat R]
 //   (default arms 4 8 16 32, solvers dense,klu,auto, R 1)
 #include <algorithm>
 #include <cmath>
@@ -68,13 +71,14 @@ int main(int argc, char** argv) {
         cfg.kd = 200.0;
         cfg.initial_joint_offset.assign(n, 0.01);
         cfg.integrator = cfg.automaticIntegrator();
-        const bool ida = solver == "ida" || solver == "ida-dq";
+        const bool ida = solver == "ida" || solver == "ida-dq" || solver == "ida-fresh";
         cfg.linear_solver_auto = solver == "auto";
         if (!cfg.linear_solver_auto) cfg.integrator.linear_solver = solver == "klu" ? LinearSolverKind::KLU : LinearSolverKind::Dense;
         if (ida) {
           cfg.integrator.method = Method::IDA;
           cfg.integrator.projection = false;
-          cfg.dae_jacobian = solver == "ida";
+          cfg.dae_jacobian = solver != "ida-dq";
+          cfg.dae_jacobian_reuse = solver != "ida-fresh";
         }
         const double c0 = bench::threadCpuMs();
         SimulateResult r;

@@ -58,6 +58,10 @@ struct IdaIntegrator::Impl {
   static int jacAdapter(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector r,
                         SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) noexcept;
   double last_t = 0.0, last_cj = 0.0;  // of the last Jacobian (for the problem's linear solver)
+  // DaeProblem::newtonJacobian's hint: a last matrix since the reset, the step count at the last
+  // fresh one and the convergence failures at the last call
+  bool have_jacobian = false;
+  long fresh_steps = 0, jacobian_conv_fails = 0;
   // the problem's factorNewton and solveNewton as a SUNDIALS direct solver
   // (newProblemDirectSolver): IDA writes J = dF/dy + cj dF/dy' with jacAdapter, then calls setup
   // and solve
@@ -147,10 +151,21 @@ int IdaIntegrator::Impl::jacAdapter(sunrealtype t, sunrealtype cj, N_Vector y, N
                                     N_Vector r, SUNMatrix J, void* ud, N_Vector, N_Vector,
                                     N_Vector) noexcept {
   auto& s = *static_cast<Impl*>(ud);
+  // CVODE's policy for its saved Jacobian (DaeProblem::newtonJacobian): fresh at the first step,
+  // every 51 steps, after a convergence failure and when asked again at the same (t, cj)
+  long steps = 0, conv_fails = 0;
+  IDAGetNumSteps(s.mem.get(), &steps);
+  IDAGetNumNonlinSolvConvFails(s.mem.get(), &conv_fails);
+  const bool again = s.have_jacobian && t == s.last_t && cj == s.last_cj;
+  const bool may_reuse = s.have_jacobian && steps > 0 && steps < s.fresh_steps + 51 &&
+                         conv_fails == s.jacobian_conv_fails && !again;
+  if (!may_reuse) s.fresh_steps = steps;
+  s.have_jacobian = true;
+  s.jacobian_conv_fails = conv_fails;
   s.last_t = t;
   s.last_cj = cj;
   return s.guard.run("Jacobian", t, [&] {
-    return s.problem.jacobian(t, cj, data(y), data(yp), data(r), SUNDenseMatrix_Data(J));
+    return s.problem.newtonJacobian(t, cj, data(y), data(yp), data(r), SUNDenseMatrix_Data(J), may_reuse);
   });
 }
 
@@ -196,6 +211,7 @@ void IdaIntegrator::reset(double t0, const double* y0) {
                          std::to_string(status) + " at t0");
   }
   std::copy(y0, y0 + s.n, data(s.y.get()));
+  s.have_jacobian = false;
   s.run.foldRun(s.runStats());
   s.check(IDAReInit(s.mem.get(), t0, s.y.get(), s.yp.get()), "IDAReInit");
   s.run.restarted(t0);

@@ -140,8 +140,12 @@ class SimulationProblem : public OdeProblem {
 // which are the momentum constraint (the base twist is algebraic)
 class SimulationDae : public DaeProblem {
  public:
-  SimulationDae(FreeFloatingOde& ode, bool structured)
-      : ode_(ode), structured_(structured), newton_(MatX::Zero(ode.size(), ode.size())) {}
+  SimulationDae(FreeFloatingOde& ode, bool structured, bool reuse)
+      : ode_(ode),
+        structured_(structured),
+        reuse_(reuse),
+        newton_(MatX::Zero(ode.size(), ode.size())),
+        saved_J_(structured ? MatX::Zero(ode.size(), ode.size()) : MatX()) {}
   int size() const override { return ode_.size(); }
   int residual(double t, const double* y, const double* yp, double* r) override {
     ++calls;
@@ -158,10 +162,29 @@ class SimulationDae : public DaeProblem {
   }
   // the structured Jacobian (FreeFloatingOde::daeJacobian) instead of IDA's difference quotients
   bool hasJacobian() const override { return structured_; }
-  int jacobian(double t, double cj, const double* y, const double*, const double*, double* J) override {
+  int jacobian(double t, double cj, const double* y, const double* yp, const double* r, double* J) override {
+    return newtonJacobian(t, cj, y, yp, r, J, false);
+  }
+  // CVODE's reuse for IDA (DaeProblem::newtonJacobian): when the last matrix may serve, only its
+  // cj I in the differential rows moves (the momentum rows have no cj); 224 joints: a copy of
+  // 4 MB instead of an 18 ms Jacobian
+  int newtonJacobian(double t, double cj, const double* y, const double*, const double*, double* J,
+                     bool may_reuse) override {
+    const int sz = size(), mr = 7 + ode_.model().njoints;
+    Eigen::Map<MatX> m(J, sz, sz);
+    if (may_reuse && reuse_ && saved_) {
+      m = saved_J_;
+      for (int i = 0; i < sz; ++i)
+        if (i < mr || i >= mr + 6) m(i, i) += cj - saved_cj_;
+      return 0;
+    }
     ++jacobians;
     ode_.daeJacobian(t, y, cj, J);
-    return finiteStatus(J, static_cast<long>(size()) * size());
+    const int status = finiteStatus(J, static_cast<long>(sz) * sz);
+    saved_J_ = m;
+    saved_cj_ = cj;
+    saved_ = status == 0;
+    return status;
   }
   // J / cj has the block structure of the ODE's I - gamma J (gamma = 1 / cj; the momentum rows
   // sit in the dynamic block D, which the Schur complement takes whole): the same elimination
@@ -183,9 +206,12 @@ class SimulationDae : public DaeProblem {
 
  private:
   FreeFloatingOde& ode_;
-  bool structured_;
+  bool structured_, reuse_;
   MatX newton_;  // J / cj, factored
   double cj_ = 1.0;
+  MatX saved_J_;  // the last fresh daeJacobian, for its cj
+  double saved_cj_ = 0.0;
+  bool saved_ = false;
 };
 
 }  // namespace
@@ -340,8 +366,8 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   to.quaternion_gain = cfg.integrator.projection ? 0.0 : 1.0;
   FreeFloatingOde ode(model, ref, to);
   SimulationProblem problem(ode, cfg.momentum_projection && cfg.integrator.projection);
-  SimulationDae dae(ode, cfg.dae_jacobian);
   const bool use_dae = cfg.integrator.method == Method::IDA;
+  SimulationDae dae(ode, use_dae && cfg.dae_jacobian, cfg.dae_jacobian_reuse);  // (a saved Jacobian only for IDA)
   VecX y(ode.size()), ydot(ode.size());
   y.head(13 + 2 * n) << plan.base0.position, plan.base0.quaternion, plan.q.front(), plan.twist0,
       plan.qd.front();

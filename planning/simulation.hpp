@@ -42,6 +42,10 @@ struct SimulateConfig {
   /// ida: the structured Jacobian and block Newton solve (FreeFloatingOde::daeJacobian); false
   /// gives IDA's own difference quotients and dense LU (benchmarks compare the two)
   bool dae_jacobian = true;
+  /// ida with dae_jacobian: reuse the last Jacobian, cj updated, when IdaIntegrator says CVODE
+  /// would (DaeProblem::newtonJacobian); false evaluates one at every IDA linear-solver setup
+  /// (benchmarks compare the two)
+  bool dae_jacobian_reuse = true;
 
   /// The solver linear_solver auto picks for a model of `joints` joints: dense. The crossover to
   /// KLU was to be set from bench/bench_stiff_scaling.cpp, which measured none from 28 to 448

@@ -222,6 +222,17 @@ TEST(Simulate, IdaHandlesTheStiffPdLoopLikeBdf) {
   EXPECT_LT(dq.max_angular_momentum, 1e-7);
   std::printf("IDA residuals: structured Jacobian %ld, difference quotients %ld (%ld for Jacobians)\n",
               ida.rhs_evaluations, dq.rhs_evaluations, dq.stats.rhs_evals_jac);
+  // the structured Jacobian evaluated at every IDA setup instead of reused as CVODE would
+  // (DaeProblem::newtonJacobian): the same motion
+  cfg.dae_jacobian = true;
+  cfg.dae_jacobian_reuse = false;
+  const SimulateResult fresh = runSimulation(model, plan, cfg);
+  EXPECT_LT((ida.state.back().head(13 + 2 * model.njoints) - fresh.state.back().head(13 + 2 * model.njoints))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6);
+  EXPECT_LT(fresh.max_angular_momentum, 1e-7);
+  std::printf("IDA steps: Jacobian reused %ld, fresh at every setup %ld\n", ida.stats.steps, fresh.stats.steps);
 }
 
 // a plan handed to the library directly is checked as a file's would be: too few samples,

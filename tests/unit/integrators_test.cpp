@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <initializer_list>
@@ -1219,6 +1220,50 @@ TEST(Ida, UsesTheProblemsJacobianAndNewtonSolver) {
   EXPECT_GT(p.jacobians, 0);
   EXPECT_EQ(p.factors, p.jacobians);
   EXPECT_GE(p.solves, s.nonlin_iters);
+}
+
+// DaeProblem::newtonJacobian's hint (CVODE's policy for a saved Jacobian): a problem that,
+// whenever it may reuse, hands back a matrix with one column ten times too large (Newton then
+// converges badly or not at all) still integrates accurately, because a fresh
+// matrix follows the first step after a reset, every 51 steps, a convergence failure, and a
+// request again at the same (t, cj)
+struct DaeOscillatorReusingBadly : DaeOscillatorWithJacobian {
+  int newtonJacobian(double t, double cj, const double* y, const double* yp, const double* r, double* J,
+                     bool may_reuse) override {
+    calls_.push_back({t, cj, may_reuse});
+    jacobian(t, cj, y, yp, r, J);
+    if (may_reuse)
+      for (int i = 3; i < 6; ++i) J[i] *= 10.0;  // column 1 (J(0, 0) = cj stays, factorNewton checks it)
+    return 0;
+  }
+  struct Call {
+    double t, cj;
+    bool may_reuse;
+  };
+  std::vector<Call> calls_;
+};
+
+TEST(Ida, OffersTheJacobianForReuseOnlyWhenCvodeWould) {
+  DaeOscillatorReusingBadly p;
+  auto integ = makeIntegrator(p, idaOptions());
+  for (int run = 0; run < 2; ++run) {  // a reset asks for a fresh matrix again
+    const std::size_t first = p.calls_.size();
+    runOscillatorPeriod(*integ);
+    ASSERT_GT(p.calls_.size(), first + 2);
+    EXPECT_FALSE(p.calls_[first].may_reuse) << run;
+  }
+  long offered = 0, repeats = 0;
+  for (std::size_t k = 0; k < p.calls_.size(); ++k) {
+    offered += p.calls_[k].may_reuse;
+    if (k > 0 && p.calls_[k].t == p.calls_[k - 1].t && p.calls_[k].cj == p.calls_[k - 1].cj) {
+      ++repeats;
+      EXPECT_FALSE(p.calls_[k].may_reuse) << k;  // the matrix just given failed
+    }
+  }
+  EXPECT_GT(offered, 0);
+  const IntegratorStats s = integ->stats();
+  std::printf("%zu matrices, %ld offered for reuse, %ld asked again, %ld convergence failures, %ld steps\n",
+              p.calls_.size(), offered, repeats, s.nonlin_conv_fails, s.steps);
 }
 
 TEST(Ida, TighterToleranceIsMoreAccurate) {
