@@ -164,7 +164,7 @@ void AdjointIntegrator::integrate(double t0, double t1, double* y, const double*
   backward(L1, G);
 }
 
-void AdjointIntegrator::forward(double t0, double t1, double* y0) {
+void AdjointIntegrator::forward(double t0, double t1, double* y0, int ns, const double* ts, double* ys) {
   Impl& s = *impl_;
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 != t0))
     throw InputError("AdjointIntegrator::forward: t0 and t1 must be finite and differ");
@@ -178,9 +178,13 @@ void AdjointIntegrator::forward(double t0, double t1, double* y0) {
   s.started = true;
   sunrealtype t = t0;
   int ncheck = 0;
-  const int flag = CVodeF(s.mem.get(), t1, s.y.get(), &t, CV_NORMAL, &ncheck);
-  s.guard.rethrowPending();
-  if (flag < 0) s.fail("CVodeF", flag, t);
+  for (int k = 0; k <= ns; ++k) {
+    const double tout = k < ns ? ts[k] : t1;
+    const int flag = CVodeF(s.mem.get(), tout, s.y.get(), &t, CV_NORMAL, &ncheck);
+    s.guard.rethrowPending();
+    if (flag < 0) s.fail("CVodeF", flag, t);
+    if (k < ns) std::copy(data(s.y.get()), data(s.y.get()) + s.n, ys + static_cast<std::ptrdiff_t>(k) * s.n);
+  }
   std::copy(data(s.y.get()), data(s.y.get()) + s.n, y0);
   s.t0 = t0;
   s.t1 = t1;

@@ -48,7 +48,9 @@ class AdjointIntegrator {
   void integrate(double t0, double t1, double* y, const double* L1, double* G);
   /// integrate() in its two halves, for an L1 that depends on y(t1): forward() runs y from t0 to
   /// t1 (y in/out, as above), backward() then runs Lambda from L1 back to t0 into G.
-  void forward(double t0, double t1, double* y);
+  /// forward() with ns samples of y at the times ts (ascending, strictly between t0 and t1) into
+  /// ys (n x ns), interpolated on the way.
+  void forward(double t0, double t1, double* y, int ns = 0, const double* ts = nullptr, double* ys = nullptr);
   void backward(const double* L1, double* G);
 
   /// The tolerances of the next integrate() calls: rtol, atol forward, backward_factor times

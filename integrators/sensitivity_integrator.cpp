@@ -263,7 +263,8 @@ SensitivityIntegrator::SensitivityIntegrator(SensitivityProblem& problem, const 
 
 SensitivityIntegrator::~SensitivityIntegrator() = default;
 
-void SensitivityIntegrator::integrate(double t0, double t1, double* y0, double* S) {
+void SensitivityIntegrator::integrate(double t0, double t1, double* y0, double* S, int ns, const double* ts,
+                                      double* ys, double* Ss) {
   Impl& s = *impl_;
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 != t0))
     throw InputError("SensitivityIntegrator::integrate: t0 and t1 must be finite and differ");
@@ -279,12 +280,20 @@ void SensitivityIntegrator::integrate(double t0, double t1, double* y0, double* 
   s.check(CVodeSetStopTime(s.mem.get(), t1), "CVodeSetStopTime");
   s.started = true;
   sunrealtype t = t0;
-  const int flag = CVode(s.mem.get(), t1, s.y.get(), &t, CV_NORMAL);
-  s.guard.rethrowPending();
-  if (flag < 0)
-    detail::throwSolveFailure("CVode (sensitivities)", detail::flagName(detail::kCvodeApi, flag, FlagFamily::Solver),
-                              t, s.log.error, s.guard, flag == CV_ILL_INPUT);
-  s.check(CVodeGetSens(s.mem.get(), &t, s.yS.v), "CVodeGetSens");
+  const std::ptrdiff_t n = s.n;
+  for (int k = 0; k <= ns; ++k) {
+    const double tout = k < ns ? ts[k] : t1;
+    const int flag = CVode(s.mem.get(), tout, s.y.get(), &t, CV_NORMAL);
+    s.guard.rethrowPending();
+    if (flag < 0)
+      detail::throwSolveFailure("CVode (sensitivities)", detail::flagName(detail::kCvodeApi, flag, FlagFamily::Solver),
+                                t, s.log.error, s.guard, flag == CV_ILL_INPUT);
+    s.check(CVodeGetSens(s.mem.get(), &t, s.yS.v), "CVodeGetSens");
+    if (k == ns) break;
+    std::copy(data(s.y.get()), data(s.y.get()) + n, ys + k * n);
+    for (int i = 0; i < s.np; ++i)
+      std::copy(data(s.yS.v[i]), data(s.yS.v[i]) + n, Ss + (static_cast<std::ptrdiff_t>(k) * s.np + i) * n);
+  }
   std::copy(data(s.y.get()), data(s.y.get()) + s.n, y0);
   for (int i = 0; i < s.np; ++i)
     std::copy(data(s.yS.v[i]), data(s.yS.v[i]) + s.n, S + static_cast<std::ptrdiff_t>(i) * s.n);

@@ -46,8 +46,11 @@ class SensitivityIntegrator {
 
   /// Integrates from t0 to t1 (stops exactly at t1): y (n) and S (n x np, column-major) hold the
   /// start values on entry and the values at t1 on return. NumericalError when CVODES fails;
-  /// rethrows the problem's exceptions.
-  void integrate(double t0, double t1, double* y, double* S);
+  /// rethrows the problem's exceptions. With ns samples at the times ts (ascending, strictly
+  /// between t0 and t1), y and S there go to ys (n x ns) and Ss (n x np per sample), interpolated
+  /// by CVODES (CVodeGetSens) on the way, without restarting.
+  void integrate(double t0, double t1, double* y, double* S, int ns = 0, const double* ts = nullptr,
+                 double* ys = nullptr, double* Ss = nullptr);
 
   /// The most internal steps one integrate() call may take (CVodeSetMaxNumSteps): past them it
   /// throws NumericalError (CV_TOO_MUCH_WORK).
