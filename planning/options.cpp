@@ -476,6 +476,12 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                          "shooting: Levenberg-Marquardt iterations, each one integration with sensitivities"));
   t.push_back(boolean<C>("shooting_adjoint", RNSIM_FIELD(shooting_adjoint), "shooting: the Jacobian by CVODES adjoints (0.5-0.7 x the cost of forward sensitivities "
                          "per plan); false: by forward sensitivities"));
+  t.push_back(boolean<C>("shooting_limits", RNSIM_FIELD(shooting_limits),
+                         "shooting: keep the solved path inside the joint position limits (residual rows for "
+                         "samples beyond the limits less 0.05 rad); false: the goal rows only"));
+  t.push_back(boolean<C>("shooting_scaling", RNSIM_FIELD(shooting_scaling),
+                         "shooting: the trust region in unknowns scaled per Legendre mode (fewer iterations on "
+                         "kuka7_base, goals lost on the paper model's Cartesian suite)"));
   t.push_back(choice<C>("shooting_start", {"direct", "rns"}, RNSIM_FIELD(shooting_start),
                         [](const std::string& s) { return parseShootingStart(s); },
                         [](ShootingStart m) { return std::string(toString(m)); },

@@ -84,6 +84,14 @@ struct PlanConfig {
   /// 0.5-0.7 x the cost of a plan by forward sensitivities, bench/bench_shooting.cpp); false:
   /// forward sensitivities
   bool shooting_adjoint = true;
+  /// shooting: keep the path inside the joint position limits, by residual rows for the joint
+  /// angles beyond the limits less 0.05 rad at 15 samples inside each segment and at its end
+  /// (planning/shooting.cpp, docs/shooting.md); false: the goal rows only
+  bool shooting_limits = true;
+  /// shooting: the trust region in unknowns scaled per Legendre mode (Moré scaling; planning/shooting.cpp):
+  /// fewer iterations on kuka7_base, goals lost on the paper model's Cartesian suite
+  /// (docs/shooting.md), so off by default
+  bool shooting_scaling = false;
   /// shooting: from q0 (direct), or from the end point of Extended RNS (rns); joint goals only
   ShootingStart shooting_start = ShootingStart::Direct;
   /// shooting: reactionless segments in a row, each with its own drive and ending at rest, solved

@@ -200,6 +200,70 @@ struct Shooter {
     // segment only (several segments carry forward sensitivities across their ends)
     if (cfg.shooting_adjoint && cfg.shooting_segments == 1 && condition->rows() > 0)
       adjoint = std::make_unique<AdjointIntegrator>(problem, condition->rows(), options);
+    // the joint limits along the path: the box shrunk by kLimitMargin, never past the start or a
+    // joint goal (a goal near its limit keeps its row at zero there)
+    lo_box = VecX::Constant(n, -std::numeric_limits<double>::infinity());
+    hi_box = -lo_box;
+    if (cfg.shooting_limits)
+      for (int j = 0; j < n; ++j) {
+        if (!std::isfinite(model.lower[j]) && !std::isfinite(model.upper[j])) continue;
+        const double a = cfg.ee_goals.empty() ? std::min(q0[j], cfg.qf[j]) : q0[j];
+        const double b = cfg.ee_goals.empty() ? std::max(q0[j], cfg.qf[j]) : q0[j];
+        lo_box[j] = std::min(model.lower[j] + kLimitMargin, a);
+        hi_box[j] = std::max(model.upper[j] - kLimitMargin, b);
+        lower.push_back(model.lower[j]);
+        upper.push_back(model.upper[j]);
+        limited.push_back(j);
+      }
+    limits = !limited.empty();
+    if (limits) {
+      for (int i = 1; i <= kLimitSamples; ++i) ts.push_back(static_cast<double>(i) / (kLimitSamples + 1));
+      Ys.resize(n, segments * (kLimitSamples + 1));
+      Ss.resize(n, static_cast<Eigen::Index>(np) * segments * (kLimitSamples + 1));
+      active.reserve(static_cast<std::size_t>(Ys.cols()) * limited.size());  // scanLimits allocates nothing
+    }
+  }
+
+  // the samples' joint angles beyond the shrunk box: active rows (sample, joint, excess), and how
+  // far the samples are beyond the limits themselves
+  void scanLimits() {
+    active.clear();
+    excess = 0.0;
+    if (!limits) return;
+    for (Eigen::Index k = 0; k < Ys.cols(); ++k)
+      for (std::size_t l = 0; l < limited.size(); ++l) {
+        const int j = limited[l];
+        const double v = Ys(j, k);
+        const double e = v > hi_box[j] ? v - hi_box[j] : (v < lo_box[j] ? v - lo_box[j] : 0.0);
+        if (e != 0.0 || !std::isfinite(v)) active.push_back({static_cast<int>(k), j, std::isfinite(v) ? e : 1e300});
+        excess = std::max({excess, v - upper[l], lower[l] - v});
+      }
+  }
+  int ns() const { return limits ? kLimitSamples : 0; }
+  double* sampleY(int k) { return limits ? Ys.col(k * (kLimitSamples + 1)).data() : nullptr; }
+  double* sampleS(int k) {
+    return limits ? Ss.data() + static_cast<std::ptrdiff_t>(k) * (kLimitSamples + 1) * np * n : nullptr;
+  }
+  // the end of segment k as its last sample
+  void endSample(int k, const VecX& theta, const MatX* S) {
+    if (!limits) return;
+    const int col = k * (kLimitSamples + 1) + kLimitSamples;
+    Ys.col(col) = theta;
+    if (S) std::copy(S->data(), S->data() + static_cast<std::ptrdiff_t>(n) * np, Ss.data() + static_cast<std::ptrdiff_t>(col) * np * n);
+  }
+  // r and G extended by the active limit rows (their Jacobian rows from the samples' sensitivities)
+  void appendLimitRows(VecX& r, MatX* G) {
+    if (active.empty()) return;
+    const Eigen::Index m0 = r.size();
+    r.conservativeResize(m0 + static_cast<Eigen::Index>(active.size()));
+    if (G) G->conservativeResize(r.size(), np);
+    for (std::size_t a = 0; a < active.size(); ++a) {
+      r[m0 + static_cast<Eigen::Index>(a)] = active[a].e;
+      if (G)
+        for (int i = 0; i < np; ++i)
+          (*G)(m0 + static_cast<Eigen::Index>(a), i) =
+              Ss(active[a].joint, (static_cast<Eigen::Index>(active[a].sample) * np + i));
+    }
   }
 
   // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
@@ -236,7 +300,12 @@ struct Shooter {
       plain->reset(0.0, theta.data());
       plain->setStopTime(1.0);
       double t = 0.0;
+      for (int i = 0; i < ns(); ++i) {
+        plain->advance(ts[static_cast<std::size_t>(i)], theta.data(), &t);
+        Ys.col(k * (kLimitSamples + 1) + i) = theta;
+      }
       plain->advance(1.0, theta.data(), &t);
+      endSample(k, theta, nullptr);
     }
     ++integrations;
     return theta;
@@ -248,7 +317,8 @@ struct Shooter {
     S.setZero(n, np);
     for (int k = 0; k < segments; ++k) {
       driveSegment(c, k);
-      integ.integrate(0.0, 1.0, theta.data(), S.data());
+      integ.integrate(0.0, 1.0, theta.data(), S.data(), ns(), ts.data(), sampleY(k), sampleS(k));
+      endSample(k, theta, &S);
     }
     ++integrations;
     return theta;
@@ -258,9 +328,19 @@ struct Shooter {
   VecX residualByAdjoints(const MatX& c, MatX& G, VecX& theta) {
     problem.setCoefficients(c);
     theta = q0;
-    adjoint->forward(0.0, 1.0, theta.data());
+    adjoint->forward(0.0, 1.0, theta.data(), ns(), ts.data(), sampleY(0));
     ++integrations;
+    endSample(0, theta, nullptr);
     VecX r;
+    scanLimits();
+    if (!active.empty()) {
+      // a limit row: its Jacobian from forward sensitivities at the samples, and so the end's
+      theta = endPoint(c, S_);
+      condition->evaluate(theta, r, &dr_);
+      G.noalias() = dr_ * S_;
+      scanLimits();
+      return r;
+    }
     condition->evaluate(theta, r, &dr_);
     lambda_end_ = dr_.transpose();
     G.resize(r.size(), np);
@@ -275,6 +355,8 @@ struct Shooter {
   }
 
   // the residual at theta(1; c) and, with G, its Jacobian dr/dc = dr/dtheta S
+  // (rows(): the end condition's), then the active limit rows: the samples' excess over the
+  // shrunk box (scanLimits)
   VecX residual(const MatX& c, MatX* G, VecX* theta_end = nullptr) {
     VecX r;
     if (G && adjoint) {
@@ -286,11 +368,14 @@ struct Shooter {
       condition->evaluate(theta, r, &dr_);
       G->noalias() = dr_ * S_;
       if (theta_end) *theta_end = theta;
+      scanLimits();
     } else {
       const VecX theta = endPointOnly(c);
       condition->evaluate(theta, r, nullptr);
       if (theta_end) *theta_end = theta;
+      scanLimits();
     }
+    appendLimitRows(r, G);
     return r;
   }
 
@@ -308,6 +393,21 @@ struct Shooter {
   double current_rtol = options.rtol;
   long integrations = 0;
   const JointGoal* joint_goal = nullptr;  ///< joint goals: condition, with the joints left out
+  // joint limits along the path (PlanConfig::shooting_limits): kLimitSamples samples inside each
+  // segment and its end; the joints with limits, their limits and the shrunk box
+  static constexpr int kLimitSamples = 15;
+  static constexpr double kLimitMargin = 0.05;
+  struct LimitRow {
+    int sample, joint;
+    double e;
+  };
+  bool limits = false;
+  std::vector<double> ts, lower, upper;
+  std::vector<int> limited;
+  VecX lo_box, hi_box;
+  MatX Ys, Ss;  // the samples' theta (n x samples) and sensitivities (n x np per sample)
+  std::vector<LimitRow> active;
+  double excess = 0.0;  // the samples' largest distance beyond a limit (0 inside)
 };
 
 }  // namespace
@@ -372,7 +472,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   sh.setTolerance(rtolFor(std::numeric_limits<double>::infinity()));
   VecX r = sh.residual(sol.coefficients, &G, &theta);
   double r_rtol = sh.current_rtol;  // the rtol r was integrated with
-  sol.residual = sh.condition->error(r);
+  double excess = sh.excess;        // how far r's path goes beyond a joint limit
+  sol.residual = sh.condition->error(r.head(m));
   sol.residuals.push_back(sol.residual);
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
   // it fails as CV_TOO_MUCH_WORK and is rejected instead of being followed to the end. The start
@@ -389,24 +490,54 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   // ratios below 1e-8): lam ascending, U's columns alike; the directions with sigma above
   // kSigmaCut sigma_max are the rank and the only ones stepped along
   constexpr double kSigmaCut = 1e-9;
-  VecX lam(m);
-  MatX U(m, m);
-  Eigen::JacobiSVD<MatX> svd;
+  // With cfg.shooting_scaling the trust region is in scaled unknowns z = D c (Moré): D is one
+  // value per mode k (its block of N columns of G, the goal rows: their RMS column norm), kept
+  // nondecreasing, and at least kScaleFloor times the largest. The higher modes move the end point
+  // only through the path's curvature (their first-order effect on a straight path cancels), so
+  // their columns are short, and the unscaled radius lets them move only as far as the constant
+  // mode: a crawl along the weakest direction (docs/shooting.md)
+  constexpr double kScaleFloor = 0.1;
+  const bool scaled = cfg.shooting_scaling;
+  bool scale_init = false;
+  VecX dscale = VecX::Ones(G.cols());
+  MatX Gs;
+  VecX lam;
+  MatX U;
+  Eigen::JacobiSVD<MatX> svd, svd_report;
+  int mr = m;  // rows of r and G: the goal's m, then the active limit rows
   auto factor = [&]() {
-    // the full U (m x m): with fewer unknowns than rows (few modes, many Cartesian rows) the
-    // singular values are min(m, np) and the other directions have none
-    svd.compute(G, Eigen::ComputeFullU);
-    const VecX& sv = svd.singularValues();  // descending, min(m, np) of them
-    const int k = static_cast<int>(sv.size());
-    for (int i = 0; i < m; ++i) {
-      const int d = m - 1 - i;  // descending index
-      lam[i] = d < k ? sv[d] * sv[d] : 0.0;
+    mr = static_cast<int>(G.rows());
+    if (scaled) {
+      for (Eigen::Index k = 0; k * n < G.cols(); ++k) {
+        const double d = G.topRows(m).middleCols(k * n, n).norm() / std::sqrt(static_cast<double>(n));
+        for (int j = 0; j < n; ++j) dscale[k * n + j] = std::max(scale_init ? dscale[k * n + j] : 0.0, d);
+      }
+      scale_init = true;
+      const double floor = kScaleFloor * std::max(dscale.maxCoeff(), 1e-300);
+      for (Eigen::Index j = 0; j < G.cols(); ++j) dscale[j] = std::max(dscale[j], floor);
+      Gs = G * dscale.cwiseInverse().asDiagonal();
+    } else
+      Gs = G;
+    // the full U (mr x mr): with fewer unknowns than rows (few modes, many Cartesian rows) the
+    // singular values are min(mr, np) and the other directions have none
+    svd.compute(Gs, Eigen::ComputeFullU);
+    lam.resize(mr);
+    U.resize(mr, mr);
+    const VecX& sv = svd.singularValues();  // descending, min(mr, np) of them
+    for (int i = 0; i < mr; ++i) {
+      const int d = mr - 1 - i;  // descending index
+      lam[i] = d < sv.size() ? sv[d] * sv[d] : 0.0;
       U.col(i) = svd.matrixU().col(d);
     }
-    const double smax = k > 0 ? sv[0] : 0.0;
-    sol.jacobian_sigma_ratio = smax > 0.0 && k == m ? sv[m - 1] / smax : 0.0;
+    // the report (rank, sigma ratio): the goal rows' own Jacobian, unscaled
+    const bool same = !scaled && mr == m;
+    if (!same) svd_report.compute(G.topRows(m));
+    const VecX& rv = same ? sv : svd_report.singularValues();
+    const int k = static_cast<int>(rv.size());
+    const double smax = k > 0 ? rv[0] : 0.0;
+    sol.jacobian_sigma_ratio = smax > 0.0 && k == m ? rv[m - 1] / smax : 0.0;
     sol.jacobian_rank = 0;
-    for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && sv[i] > kSigmaCut * smax ? 1 : 0;
+    for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && rv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
   // the radius starts at the residual's size. Starting with the whole Gauss-Newton step took 4
@@ -419,14 +550,16 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     // r and G again at the tolerance the residual now asks for, when the one they were integrated
     // with is more than 10 times looser (a step that lowered the residual by more than 10 times),
     // or at the solve's own when the goal looks reached: trials compared against an r with
-    // errors near their own size would all be rejected
-    const bool reached = sol.residual <= tol;
+    // errors near their own size would all be rejected. The goal counts as reached only with
+    // every sample of the path inside the joint limits (limit rows inside the margin may be left)
+    const bool reached = sol.residual <= tol && !(excess > 0.0);
     const double want = reached ? tight : rtolFor(sol.residual);
     if (want < (reached ? 1.0 : 0.1) * r_rtol && (reached || !stuck)) {
       sh.setTolerance(want);
       r = sh.residual(sol.coefficients, &G, &theta);
+      excess = sh.excess;
       r_rtol = want;
-      sol.residual = sh.condition->error(r);
+      sol.residual = sh.condition->error(r.head(m));
       sol.residuals.back() = sol.residual;
       factor();
       continue;
@@ -434,12 +567,12 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     if (reached || stuck || sol.iterations >= cfg.max_iterations) break;
     ++sol.iterations;
     sh.setTolerance(r_rtol);
-    const double lmax = std::max(lam[m - 1], 0.0);
+    const double lmax = std::max(lam[mr - 1], 0.0);
     const double cut = kSigmaCut * kSigmaCut * lmax;  // directions G cannot move: no step along them
     const VecX b = U.transpose() * r;
     auto stepNorm = [&](double mu) {
       double s2 = 0.0;
-      for (int i = 0; i < m; ++i)
+      for (int i = 0; i < mr; ++i)
         if (lam[i] > cut) s2 += lam[i] * b[i] * b[i] / ((lam[i] + mu) * (lam[i] + mu));
       return std::sqrt(s2);
     };
@@ -453,37 +586,41 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       }
       mu = hi;
     }
-    VecX w(m);
+    VecX w(mr);
     double predicted2 = 0.0;  // |r + G dc|^2 of the linear model
-    for (int i = 0; i < m; ++i) {
+    for (int i = 0; i < mr; ++i) {
       w[i] = lam[i] > cut ? b[i] / (lam[i] + mu) : 0.0;
       const double left = lam[i] > cut ? mu * w[i] : b[i];
       predicted2 += left * left;
     }
-    VecX dc = -(G.transpose() * (U * w));
-    const double step = dc.norm();
+    const VecX dz = -(Gs.transpose() * (U * w));
+    const double step = dz.norm();  // the radius' norm: of the scaled unknowns
+    VecX dc = dz.cwiseQuotient(dscale);
     // geodesic acceleration (Transtrum and Sethna): the second directional derivative r_vv of
     // the residual along v = dc, from one more end point at c + h v, gives the correction
     // a = -G^+ r_vv (with the step's damping); the step becomes v + a / 2 when |a| is small
-    // against |v|. It follows the curved valley that reachability through Lie brackets makes
+    // against |v|. It follows the curved valley that reachability through Lie brackets makes.
+    // The goal rows only: the limit rows' kinks have no second derivative
     if (step > 0.0) {
       const double h = 0.1;
       try {
         const VecX rv = sh.residual(sol.coefficients + h * Eigen::Map<const MatX>(dc.data(), n, K + 1), nullptr);
-        const VecX rvv = (2.0 / h) * ((rv - r) / h - G * dc);
+        VecX rvv = VecX::Zero(mr);
+        rvv.head(m) = (2.0 / h) * ((rv.head(m) - r.head(m)) / h - G.topRows(m) * dc);
         VecX wa = U.transpose() * rvv;
-        for (int i = 0; i < m; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
-        const VecX a = -(G.transpose() * (U * wa));
-        if (a.allFinite() && 2.0 * a.norm() <= 0.75 * step) dc += 0.5 * a;
+        for (int i = 0; i < mr; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
+        const VecX az = -(Gs.transpose() * (U * wa));
+        if (az.allFinite() && 2.0 * az.norm() <= 0.75 * step) dc += 0.5 * az.cwiseQuotient(dscale);
       } catch (const NumericalError&) {
         // no acceleration for this step
       }
     }
     const MatX trial = sol.coefficients + Eigen::Map<const MatX>(dc.data(), n, K + 1);
-    double rho = -1.0;
+    double rho = -1.0, excess_trial = 0.0;
     VecX r_trial;
     try {
       r_trial = sh.residual(trial, &G_trial, &theta_trial);
+      excess_trial = sh.excess;
       const double r2 = r.squaredNorm(), decrease = r2 - predicted2;
       if (r_trial.allFinite() && decrease > 0.0) rho = (r2 - r_trial.squaredNorm()) / decrease;
     } catch (const NumericalError&) {
@@ -493,15 +630,20 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.coefficients = trial;
       r = r_trial;
       theta = theta_trial;
+      excess = excess_trial;
       r_rtol = sh.current_rtol;
       G.swap(G_trial);
-      sol.residual = sh.condition->error(r);
+      sol.residual = sh.condition->error(r.head(m));
       sol.residuals.push_back(sol.residual);
       ++sol.accepted;
       factor();
     }
+    // a poor step halves the radius. In a curved valley the doubled step after a good one is
+    // rejected (rho far below 0): a quarter of it, the old rule, put the next step at half the
+    // good one's length, and steps alternated accepted / rejected below it (paper_reachable's
+    // case 158: 50 iterations short of the goal; with halving, 18: docs/shooting.md)
     if (rho < 0.25)
-      radius = 0.25 * step;
+      radius = 0.5 * step;
     else if (rho > 0.75 && step > 0.99 * radius)
       radius *= 2.0;
     // no step lowers the residual: stop, after the check above (an r from a looser rtol that
@@ -513,7 +655,9 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     // the joints that cannot move were left out of the solve; their goal error stays
     sol.residual = std::max(sol.residual, unreachable);
     sol.reason = StopReason::OutOfReach;
-  } else if (sol.residual <= tol)
+  } else if (sol.residual <= tol && excess > 0.0)
+    sol.reason = StopReason::JointLimit;  // at the goal, by a path across a joint limit
+  else if (sol.residual <= tol)
     sol.reason = StopReason::GoalReached;
   else if (cartesian && sol.jacobian_rank < m)
     sol.reason = StopReason::OutOfReach;

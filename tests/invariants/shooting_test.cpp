@@ -151,11 +151,7 @@ TEST(Shooting, LegendrePolynomialsAreTheClosedForms) {
 // independent replay: momentum summed over bodies, the base integrated along the samples, within
 // 1e-9 rad and 1e-7 m of the plan's base
 void expectReplayedReactionless(const Model& model, const PlanResult& r) {
-  Workspace ws(model);
-  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
-    return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
-  };
-  const test::ReplayError e = test::replayPlan(r, twist);
+  const test::ReplayError e = test::replayPlanBySum(model, r);
   EXPECT_LT(e.attitude, 1e-9);
   EXPECT_LT(e.position, 1e-7);
 }
@@ -192,8 +188,9 @@ TEST_P(ReachableGoal, IsReachedExactlyWithoutTurningTheBase) {
 INSTANTIATE_TEST_SUITE_P(Seeds, ReachableGoal, ::testing::Combine(::testing::Values(11, 12, 13), ::testing::Bool()));
 
 // a solve whose trust region shrinks to nothing before its iterations run out says so: stalled,
-// not max_iterations (an arbitrary goal of experiments/suites/paper_arbitrary.yaml, case 150,
-// where no step lowers the residual after 48 of the 50 iterations)
+// not max_iterations (an arbitrary goal of experiments/suites/paper_arbitrary.yaml, case 150.
+// With a rejected step's radius a quarter of it no step lowered the residual after 48 of 50
+// iterations; with half of it, the rule now, after 290, so 400 are allowed here)
 TEST(Shooting, ASolveWithNoStepLeftStopsStalledBeforeItsIterationsRunOut) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   PlanConfig cfg = shootingConfig(3);
@@ -201,6 +198,7 @@ TEST(Shooting, ASolveWithNoStepLeftStopsStalledBeforeItsIterationsRunOut) {
   cfg.qf = {0.8007544474110164, -0.27394104821385734, 0.3762577060407828, 0.9946725401456085,
             0.559186910011336,  1.3722652038497776,   -0.4393592826381634, 1.132311981872235,
             1.2978132130412554, -0.39586085656016023, -0.924307755801671, -0.39733238809537574};
+  cfg.max_iterations = 400;
   const PlanResult r = runPlan(model, cfg);
   EXPECT_FALSE(r.goal_reached);
   EXPECT_LT(r.shooting.iterations, cfg.max_iterations);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "planning/planner.hpp"
+#include "tests/support/problems.hpp"
 #include "tests/support/replay.hpp"
 
 namespace rnsim::test {
@@ -19,6 +20,15 @@ inline ReplayError replayPlan(const PlanResult& r, const BaseTwistFn& twist, int
     base.push_back(BasePose{r.state[i].head<3>(), r.state[i].segment<4>(3)});
   }
   return replayBase(r.time, q, qd, base, twist, substeps);
+}
+
+/// replayPlan with the zero-momentum base twist from momentum summed over bodies
+/// (zeroMomentumTwistBySum, problems.hpp)
+inline ReplayError replayPlanBySum(const Model& model, const PlanResult& r) {
+  Workspace ws(model);
+  return replayPlan(r, [&](const BasePose& b, const VecX& th, const VecX& thd) {
+    return zeroMomentumTwistBySum(model, ws, b, th, thd);
+  });
 }
 
 }  // namespace rnsim::test
