@@ -200,8 +200,9 @@ struct Shooter {
     // segment only (several segments carry forward sensitivities across their ends)
     if (cfg.shooting_adjoint && cfg.shooting_segments == 1 && condition->rows() > 0)
       adjoint = std::make_unique<AdjointIntegrator>(problem, condition->rows(), options);
-    // the joint limits along the path: the box shrunk by kLimitMargin, never past the start or a
-    // joint goal (a goal near its limit keeps its row at zero there)
+    // the joint limits along the path: the box shrunk by kLimitMargin (at most a tenth of a
+    // short range, a slider's), never past the start or a joint goal (a goal near its limit keeps
+    // its row at zero there)
     lo_box = VecX::Constant(n, -std::numeric_limits<double>::infinity());
     hi_box = -lo_box;
     if (cfg.shooting_limits)
@@ -209,8 +210,9 @@ struct Shooter {
         if (!std::isfinite(model.lower[j]) && !std::isfinite(model.upper[j])) continue;
         const double a = cfg.ee_goals.empty() ? std::min(q0[j], cfg.qf[j]) : q0[j];
         const double b = cfg.ee_goals.empty() ? std::max(q0[j], cfg.qf[j]) : q0[j];
-        lo_box[j] = std::min(model.lower[j] + kLimitMargin, a);
-        hi_box[j] = std::max(model.upper[j] - kLimitMargin, b);
+        const double margin = std::min(kLimitMargin, 0.1 * (model.upper[j] - model.lower[j]));
+        lo_box[j] = std::min(model.lower[j] + margin, a);
+        hi_box[j] = std::max(model.upper[j] - margin, b);
         lower.push_back(model.lower[j]);
         upper.push_back(model.upper[j]);
         limited.push_back(j);
