@@ -195,18 +195,21 @@ RnsReport ReactionlessOde::rates(double t, const double* y, double* ydot) {
   return report_;
 }
 
-void ReactionlessOde::roots(double t, const double* y, double* g) {
+bool ReactionlessOde::roots(double t, const double* y, double* g, bool bounded) {
   const int n = model_.njoints;
   Eigen::Map<const VecX> theta(y + 7, n);
   g[SegmentEnd] = t - (t_start_ + tf_);
   // a polynomial drive (shooting) runs its whole segment: its end, not a passage near the goal
   // on the way (the rates are not zero there yet), is judged against the goal
   g[GoalReached] = modes_ > 0 ? 1.0 : (theta - goal_).cwiseAbs().maxCoeff() - options_.goal_tol;
+  bool exact = true;
   if (options_.rns.mode == RnsMode::None || !(options_.singular_stop > 0.0)) {
     g[Singular] = 1.0;  // no projection, or the event switched off (singular_stop = 0)
   } else {
     kinematicsAt(theta);
-    g[Singular] = couplingSigmaRatio(model_, ws_, rws_) - options_.singular_stop;
+    const double bound = bounded ? couplingSigmaRatioBound(model_, ws_, rws_) : 0.0;
+    exact = !(bound > 2.0 * options_.singular_stop);
+    g[Singular] = (exact ? couplingSigmaRatio(model_, ws_, rws_) : bound) - options_.singular_stop;
   }
   double margin = 1.0;
   if (any_limit_) {
@@ -214,6 +217,7 @@ void ReactionlessOde::roots(double t, const double* y, double* g) {
     for (int j = 0; j < n; ++j) margin = std::min({margin, theta[j] - model_.lower[j], model_.upper[j] - theta[j]});
   }
   g[JointLimit] = margin;
+  return exact;
 }
 
 ReactionlessSample ReactionlessOde::makeSample() const {

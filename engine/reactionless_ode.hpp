@@ -131,8 +131,14 @@ class ReactionlessOde {
   /// and followers' columns 0). Allocates nothing.
   void ratesJacobian(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<MatX> J, MatX* P = nullptr);
 
-  /// The root functions g (kNumRoots) at (t, y).
-  void roots(double t, const double* y, double* g);
+  /// The root functions g (kNumRoots) at (t, y). With bounded, g[Singular] is instead
+  /// couplingSigmaRatioBound - singular_stop where that bound exceeds 2 singular_stop (no
+  /// eigenvalues): positive, as the exact value is there, but not equal to it. Returns whether g
+  /// is exact. (An integrator's root search uses a value only where it is compared with one of the
+  /// other sign, so a run whose singular root stays positive is the same with either: runPlan
+  /// takes the bounded roots, and runs again with exact ones where a bound was used and the
+  /// singular root was <= 0 somewhere.)
+  bool roots(double t, const double* y, double* g, bool bounded = false);
 
   /// World-frame outputs at (t, y) (allocates nothing once sample is sized by makeSample()).
   void evaluate(double t, const double* y, ReactionlessSample& sample);

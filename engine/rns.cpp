@@ -211,12 +211,15 @@ constexpr double kCholeskyMinRatio = 1e-4;
 // (R upper triangular), Q = A^T R^{-1}. Q is orthonormal to about eps kappa^2, which is why the
 // projection then sweeps twice. Returns false (and leaves the block to Gram-Schmidt) when the
 // Gram matrix is not safely positive definite or the block is not well conditioned.
+// the Cholesky factor R (upper triangular) of the Gram matrix A A^T of a block's n columns a (Rows
+// rows, N = n when known at compile time: the loops unroll, the same operations in the same order,
+// so the same bits), |A|_F and det = prod R_kk / |A|_F^Rows: a lower bound on sigma_min / sigma_max
+// (sigma_min >= |det A| / sigma_max^(Rows-1), sigma_max <= |A|_F). False when the Gram matrix is
+// not safely positive definite.
 template <int Rows, int N = Eigen::Dynamic>
-bool factorBlockCholeskySized(const double* a, Eigen::Index lda, RnsWorkspace::Block& b,
-                              double exact_below) {
-  // N: the block's size when known at compile time (the loops over its joints unroll; the same
-  // operations in the same order as for a run-time size, so the same bits)
-  const int n = N == Eigen::Dynamic ? b.size : N;
+bool choleskyOfGram(const double* a, Eigen::Index lda, int n, double (&R)[Rows][Rows], double& fro,
+                    double& det) {
+  if (N != Eigen::Dynamic) n = N;
   if (n < Rows) return false;
   double G[Rows][Rows] = {};
   for (int c = 0; c < n; ++c) {
@@ -227,9 +230,8 @@ bool factorBlockCholeskySized(const double* a, Eigen::Index lda, RnsWorkspace::B
   double trace = 0.0;
   for (int k = 0; k < Rows; ++k) trace += G[k][k];
   if (!(trace > 0.0)) return false;
-  double R[Rows][Rows] = {};
-  double det = 1.0;  // prod R_kk / |R|_F: the cheap lower bound on sigma_min / sigma_max
-  const double fro = std::sqrt(trace);
+  det = 1.0;
+  fro = std::sqrt(trace);
   for (int k = 0; k < Rows; ++k) {
     double d = G[k][k];
     for (int i = 0; i < k; ++i) d -= R[i][k] * R[i][k];
@@ -243,6 +245,17 @@ bool factorBlockCholeskySized(const double* a, Eigen::Index lda, RnsWorkspace::B
       R[k][l] = v * inv;
     }
   }
+  return true;
+}
+
+template <int Rows, int N = Eigen::Dynamic>
+bool factorBlockCholeskySized(const double* a, Eigen::Index lda, RnsWorkspace::Block& b,
+                              double exact_below) {
+  // N: the block's size when known at compile time (choleskyOfGram)
+  const int n = N == Eigen::Dynamic ? b.size : N;
+  double R[Rows][Rows] = {};
+  double fro = 0.0, det = 0.0;  // det: the cheap lower bound on sigma_min / sigma_max
+  if (!choleskyOfGram<Rows, N>(a, lda, n, R, fro, det)) return false;
   if (!(det >= kCholeskyMinRatio) || !(det >= exact_below)) return false;
   // Q row c solves q R = a_c^T (forward substitution with R^T)
   double* Q = b.Q.data();
@@ -470,6 +483,41 @@ double couplingSigmaRatio(const Model& m, const Workspace& ws, RnsWorkspace& rws
     ratio = std::min(ratio, r);
   }
   return ratio;
+}
+
+namespace {
+
+// the smallest bound couplingSigmaRatioBound gives (below it, rounding could take the eigenvalues'
+// ratio under the bound: see rns.hpp)
+constexpr double kRatioBoundMin = 1e-5;
+
+// a block's ratio bound from choleskyOfGram (0: none)
+template <int Rows>
+double blockRatioBound(const Eigen::Ref<const Eigen::MatrixXd>& A, int n) {
+  double R[Rows][Rows] = {};
+  double fro = 0.0, det = 0.0;
+  const bool ok = n == 7   ? choleskyOfGram<Rows, 7>(A.data(), A.outerStride(), n, R, fro, det)
+                  : n == 6 ? choleskyOfGram<Rows, 6>(A.data(), A.outerStride(), n, R, fro, det)
+                           : choleskyOfGram<Rows>(A.data(), A.outerStride(), n, R, fro, det);
+  return ok ? det : 0.0;
+}
+
+}  // namespace
+
+double couplingSigmaRatioBound(const Model& m, const Workspace& ws, RnsWorkspace& rws) {
+  checkFits(m, ws, rws);
+  const bool angular = rws.options().coupling == CouplingKind::Angular;
+  double bound = 1.0;
+  for (auto& b : rws.blocks) {
+    // only blocks of full generic rank with joints to spare: couplingSigmaRatio watches them
+    // wherever their rank is full (never frozen: rank rows < size), with ratio sqrt(lmin / lmax)
+    if (b.generic_rank != b.rows || b.size <= b.rows) return 0.0;
+    const double d = angular ? blockRatioBound<3>(blockColumns(ws.Ht_bm, b, b.A), b.size)
+                             : blockRatioBound<6>(blockColumns(ws.Hbm, b, b.A), b.size);
+    if (!(d >= kRatioBoundMin)) return 0.0;
+    bound = std::min(bound, d);
+  }
+  return bound;
 }
 
 RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorkspace& rws,

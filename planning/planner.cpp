@@ -402,7 +402,8 @@ int ReactionlessProblem::rhs(double t, const double* y, double* ydot) {
 }
 
 int ReactionlessProblem::roots(double t, const double* y, double* g) {
-  ode_.roots(t, y, g);
+  if (!ode_.roots(t, y, g, bounded_roots_)) bound_used_ = true;
+  if (!(g[ReactionlessOde::Singular] > 0.0)) singular_reached_ = true;
   return 0;
 }
 
@@ -631,13 +632,59 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   return r;
 }
 
+// how runPlanFixedRoots evaluates the singular root (ReactionlessProblem): bounded, or exact after
+// a bounded run that may differ from an exact one, whose first `delivered` samples the sink has
+struct RootMode {
+  bool bounded = true;
+  long delivered = 0;       ///< bounded: samples given to the sink; exact: samples not to give again
+  bool may_differ = false;  ///< bounded: the run may differ from an exact one (however it ended)
+};
+
+// thrown by a bounded run that may differ from an exact one, before it gives the sink a sample
+struct ExactRootsNeeded {};
+
+PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                             const MatX* modes, double t0, const BasePose* reference, bool skip_first,
+                             RootMode& mode);
+
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         const MatX* modes, double t0, const BasePose* reference, bool skip_first) {
+  // the singular root bounded where it is safely positive (no eigenvalues there), which gives the
+  // run of exact roots as long as the singular root is positive (a root search compares values
+  // only across a sign change). Where it is not (a singular event, or a root that turned back),
+  // the run stops before its next sample and runs again with exact roots: its samples up to there
+  // were those of the exact run, so the sink does not get them again
+  const auto wall0 = std::chrono::steady_clock::now();
+  RootMode mode;
+  try {
+    return runPlanFixedRoots(model, cfg, sink, outputs, modes, t0, reference, skip_first, mode);
+  } catch (const ExactRootsNeeded&) {
+  } catch (...) {
+    if (!mode.may_differ) throw;  // the exact run would fail the same way
+  }
+  mode.bounded = false;
+  PlanResult r = runPlanFixedRoots(model, cfg, sink, outputs, modes, t0, reference, skip_first, mode);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
+                             const MatX* modes, double t0, const BasePose* reference, bool skip_first,
+                             RootMode& mode) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
   const ReactionlessOptions ro = cfg.reactionlessOptions(model);
   ReactionlessOde ode(model, ro);
-  ReactionlessProblem problem(ode);
+  ReactionlessProblem problem(ode, mode.bounded);
+  // mode.may_differ however the run ends, by an exception too
+  struct MayDiffer {
+    const ReactionlessProblem& problem;
+    RootMode& mode;
+    ~MayDiffer() {
+      if (mode.bounded) mode.may_differ = problem.boundedRootsMayDiffer();
+    }
+  } report{problem, mode};
+  long given = 0;  // samples for the sink so far (an exact run's first mode.delivered: the sink has them)
 
   const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
   VecX y(ode.size());
@@ -650,6 +697,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   const bool summary_only = outputs == PlanOutputs::SummaryOnly;
   bool skip = skip_first;
   auto record = [&](double t, int event) {
+    if (mode.bounded && problem.boundedRootsMayDiffer()) throw ExactRootsNeeded{};
     if (skip) {
       skip = false;
       return;
@@ -660,7 +708,9 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     } else {
       ode.evaluate(t, y.data(), s);
       if (sink) {
-        sink->sample(t, y, s, event);
+        if (mode.bounded || given >= mode.delivered) sink->sample(t, y, s, event);
+        ++given;
+        if (mode.bounded) mode.delivered = given;
       } else {
         res.time.push_back(t);
         res.state.push_back(y);
@@ -816,6 +866,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     res.min_sigma_ratio = res.max_effort_ratio = res.shortest_tf_within_limits = nan;
   }
   res.tf = cfg.tf;
+  if (mode.bounded && problem.boundedRootsMayDiffer()) throw ExactRootsNeeded{};
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

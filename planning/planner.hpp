@@ -313,9 +313,14 @@ PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink*
                    PlanOutputs outputs = PlanOutputs::Samples);
 
 /// The integrator-facing problem: the reactionless ODE with its events and quaternion projection.
+/// With bounded_roots its root function is ReactionlessOde::roots' bounded one (no eigenvalues
+/// where a cheap bound puts the singular root safely above 0); boundedRootsMayDiffer() then says
+/// whether the run may differ from one with exact roots: only when a bound was used and the
+/// singular root was <= 0 somewhere (a root search compares values only across a sign change).
 class ReactionlessProblem : public OdeProblem {
  public:
-  explicit ReactionlessProblem(ReactionlessOde& ode) : ode_(ode) {}
+  explicit ReactionlessProblem(ReactionlessOde& ode, bool bounded_roots = false)
+      : ode_(ode), bounded_roots_(bounded_roots) {}
   int size() const override { return ode_.size(); }
   int rhs(double t, const double* y, double* ydot) override;
   int numRoots() const override { return ReactionlessOde::kNumRoots; }
@@ -325,10 +330,14 @@ class ReactionlessProblem : public OdeProblem {
   bool jacobianPattern(std::vector<int>& colptr, std::vector<int>& rowind) const override;
   long rhsCalls() const { return rhs_calls_; }
   long dampedCalls() const { return damped_calls_; }  ///< of rhsCalls, those with a damped projection
+  bool boundedRootsMayDiffer() const { return bound_used_ && singular_reached_; }
 
  private:
   ReactionlessOde& ode_;
   long rhs_calls_ = 0, damped_calls_ = 0;
+  bool bounded_roots_ = false;
+  bool bound_used_ = false;        // a root evaluation returned the bound
+  bool singular_reached_ = false;  // an (exact) singular root <= 0
 };
 
 }  // namespace rnsim

@@ -146,6 +146,73 @@ TEST(PlanEvents, StopsAtTheSingularityWhereTheSigmaRatioReachesTheThreshold) {
   expectFileSays(model, cfg, r, "singular", 1 + ReactionlessOde::Singular);
 }
 
+// collects what a run streams
+class Collect : public PlanSampleSink {
+ public:
+  void sample(double t, const VecX& state, const ReactionlessSample& s, int event) override {
+    time.push_back(t);
+    states.push_back(state);
+    samples.push_back(s);
+    events.push_back(event);
+  }
+  std::vector<double> time;
+  std::vector<VecX> states;
+  std::vector<ReactionlessSample> samples;
+  std::vector<int> events;
+};
+
+// The planner bounds the singular root where it is safely positive and runs again with exact roots
+// where the root reached 0 (ReactionlessProblem): a sink that already has the samples before the
+// event gets each sample once, the same ones, bit for bit, as a run that keeps them. A case of a
+// random sweep (combined blocks, singular_stop 0.02) whose singular root is bounded at the start
+// and stops singular in its second segment.
+TEST(PlanEvents, ASingularPlanGivesItsSinkEverySampleOnce) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg;
+  cfg.q0 = {-1.4874400055448649, 0.7197545882277909, 1.1951093536300328,  -1.391956652923417,
+            0.5670843562386008,  -1.4570714523107338, -0.5957391887060716, -0.009208169292475255,
+            -0.12482707736165732, -1.1423810587645025, 0.8775966535456519, -0.4863301435586709};
+  cfg.qf = {-1.459163741445698, -0.899838322344362,  -0.9474300803610799, -0.46464258503043143,
+            -0.4830762595084188, -1.143068068648088, 0.9680103738433345,  1.3232490550864435,
+            -0.05230595794479043, -0.9399993573319183, -1.02199087551916, -0.70479253418922};
+  cfg.rns = RnsMode::Combined;
+  cfg.singular_stop = 0.02;
+  cfg.tf = 10.0;
+  cfg.max_segments = 20;
+  {  // the root is bounded at the start: the bounded run is not the exact one there, it runs again
+    ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+    VecX y(ode.size());
+    y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+    ode.setSegment(0.0, cfg.tf, y.tail(model.njoints), Eigen::Map<const VecX>(cfg.qf.data(), model.njoints));
+    double g[ReactionlessOde::kNumRoots], exact[ReactionlessOde::kNumRoots];
+    ASSERT_FALSE(ode.roots(0.0, y.data(), g, /*bounded=*/true));
+    EXPECT_TRUE(ode.roots(0.0, y.data(), exact));
+    EXPECT_GT(g[ReactionlessOde::Singular], 0.0);
+    EXPECT_LE(g[ReactionlessOde::Singular], exact[ReactionlessOde::Singular]);
+    for (const int k : {ReactionlessOde::SegmentEnd, ReactionlessOde::GoalReached, ReactionlessOde::JointLimit})
+      EXPECT_EQ(g[k], exact[k]);
+  }
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::Singular);
+  ASSERT_GE(r.segments.size(), 2u);
+  Collect sink;
+  const PlanResult streamed = runPlan(model, cfg, &sink);
+  EXPECT_EQ(streamed.stop_reason, StopReason::Singular);
+  EXPECT_EQ(streamed.samples, r.samples);
+  EXPECT_EQ(streamed.rhs_evaluations, r.rhs_evaluations);
+  ASSERT_EQ(sink.time.size(), r.time.size());
+  for (std::size_t i = 0; i < r.time.size(); ++i) {
+    EXPECT_EQ(sink.time[i], r.time[i]) << i;
+    EXPECT_EQ(sink.states[i], r.state[i]) << i;
+    EXPECT_EQ(sink.samples[i].joint_velocity, r.sample[i].joint_velocity) << i;
+    EXPECT_EQ(sink.samples[i].joint_torque, r.sample[i].joint_torque) << i;
+    EXPECT_EQ(sink.events[i], r.sample_event[i]) << i;
+  }
+  // at the event the exact ratio is the threshold (the root's Gram eigenvalues: 1e-6 relative)
+  EXPECT_EQ(r.sample_event.back(), 1 + ReactionlessOde::Singular);
+  EXPECT_NEAR(r.sample.back().sigma_ratio, cfg.singular_stop, 1e-6 * cfg.singular_stop);
+}
+
 TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
   Model model = test::loadModel("paper_dual6dof.urdf");
   PlanConfig cfg = firstSegmentPlan(model, 43);

@@ -29,6 +29,13 @@ const Variant kVariants[] = {{RnsMode::PerArm, CouplingKind::Angular},
                              {RnsMode::PerArm, CouplingKind::Full},
                              {RnsMode::Combined, CouplingKind::Full}};
 
+RnsOptions optionsOf(const Variant& v) {
+  RnsOptions o;
+  o.mode = v.mode;
+  o.coupling = v.coupling;
+  return o;
+}
+
 // the coupling rows that must vanish, for the joints of [first, first + size)
 MatX couplingBlock(const Workspace& ws, CouplingKind k, int first, int size) {
   if (k == CouplingKind::Angular) return ws.Ht_bm.middleCols(first, size);
@@ -38,11 +45,8 @@ MatX couplingBlock(const Workspace& ws, CouplingKind k, int first, int size) {
 TEST_P(RnsEveryModel, ProjectedRatesAreReactionlessToRounding) {
   const Model model = test::loadModel(std::get<0>(GetParam()));
   const Variant v = kVariants[std::get<1>(GetParam())];
-  RnsOptions o;
-  o.mode = v.mode;
-  o.coupling = v.coupling;
   Workspace ws(model);
-  RnsWorkspace rws(model, o);
+  RnsWorkspace rws(model, optionsOf(v));
   std::mt19937 rng(3);
   VecX th(model.njoints), th2(model.njoints);
   int nonzero = 0;
@@ -95,6 +99,67 @@ TEST_P(RnsEveryModel, ProjectedRatesAreReactionlessToRounding) {
 
 INSTANTIATE_TEST_SUITE_P(Models, RnsEveryModel,
                          ::testing::Combine(::testing::ValuesIn(test::shippedModels()),
+                                            ::testing::Range(0, 4)));
+
+// couplingSigmaRatioBound against the eigenvalue ratio it stands in for (couplingSigmaRatio) and
+// against an SVD of each block: where it gives a bound (not 0) the bound is at most either ratio
+// (to the stated 1e-3), and at least 1e-5; at random poses of the paper model it gives one mostly.
+// Poses on a line into a singular pose of arm A of the paper model take the ratio through 1e-5.
+class RatioBoundEveryModel : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(RatioBoundEveryModel, IsALowerBoundOfTheEigenvalueRatioAndOfAnSvd) {
+  const std::string name = std::get<0>(GetParam());
+  const Model model = test::loadModel(name.find('/') == std::string::npos ? name : test::sourcePath(name));
+  const Variant v = kVariants[std::get<1>(GetParam())];
+  Workspace ws(model);
+  RnsWorkspace rws(model, optionsOf(v));
+  std::mt19937 rng(11);
+  int bounded = 0, trials = 0;
+  auto check = [&](const VecX& q) {
+    forwardKinematics(model, ws, BasePose{}, q);
+    computeCoupling(model, ws);
+    const double bound = couplingSigmaRatioBound(model, ws, rws);
+    const double ratio = couplingSigmaRatio(model, ws, rws);
+    ++trials;
+    if (bound == 0.0) return;
+    ++bounded;
+    EXPECT_GE(bound, 1e-5);
+    EXPECT_GE(ratio, (1.0 - 1e-3) * bound);
+    double svd_ratio = 1.0;
+    for (const auto& b : rws.blocks) {
+      const MatX A = couplingBlock(ws, v.coupling, 0, model.njoints)(Eigen::all, b.joints);
+      Eigen::JacobiSVD<MatX> svd(A);
+      const auto sv = svd.singularValues();
+      svd_ratio = std::min(svd_ratio, sv[b.rows - 1] / sv[0]);
+    }
+    EXPECT_GE(svd_ratio, (1.0 - 1e-3) * bound);
+  };
+  for (int trial = 0; trial < 200; ++trial) check(test::randomState(model, rng).q);
+  if (name == "paper_dual6dof.urdf" && v.mode == RnsMode::PerArm &&
+      v.coupling == CouplingKind::Angular) {
+    EXPECT_GT(bounded, trials / 2) << "the bound stands in for the eigenvalues at most poses";
+    // a line into a singular pose of arm A (reactionless_ode_test's DampedAtTheDefaultThresholds)
+    VecX regular(12), singular(12);
+    regular << 1.4915544246907966, 1.2976720841044962, -1.1156266566830819, 1.497121546395821,
+        -0.7917330711054924, -0.31025782151217207, -0.33626777921831685, 0.50923812134114144,
+        1.3066172181140407, 1.038932755034522, -0.56017946073376024, 0.073644488597209179;
+    singular = regular;
+    singular.head(6) << 0.35975838589309328, -0.28570427911199553, -1.1193606038729718,
+        -2.8556163332147157e-13, -1.8245515497567459, 1.3048605533321336;
+    const int before = bounded;
+    for (int k = 0; k <= 1000; ++k) check(regular + (1.0 - std::pow(10.0, -k / 100.0)) * (singular - regular));
+    EXPECT_GT(bounded, before) << "some poses on the line are bounded";
+    EXPECT_LT(bounded - before, 1001) << "and some, near the singular pose, are not";
+  }
+  if (name.find("planar") != std::string::npos && v.coupling == CouplingKind::Angular) {
+    EXPECT_EQ(bounded, 0) << "blocks below full generic rank get no bound";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, RatioBoundEveryModel,
+                         ::testing::Combine(::testing::Values("paper_dual6dof.urdf", "kuka7_base.urdf", "tri_arm.urdf",
+                                                              "tests/models/planar_arms.urdf",
+                                                              "tests/models/planar_arms_tilted.urdf"),
                                             ::testing::Range(0, 4)));
 
 TEST(Rns, EmptyNullSpaceIsReported) {
