@@ -491,9 +491,33 @@ namespace {
 // ratio under the bound: see rns.hpp)
 constexpr double kRatioBoundMin = 1e-5;
 
-// a block's ratio bound from choleskyOfGram (0: none)
+// a block's ratio bound sqrt(det G) / tr(G)^(Rows/2) (0: none), G = A A^T: for 6 rows from
+// choleskyOfGram (prod R_kk = sqrt(det G)); for 3 rows with the determinant in closed form (one
+// square root and one division, not a factorisation's chain of them), lowered by what rounding can
+// add to det G / tr^3: the cofactor sum errs by at most about 5 eps times the sum of its products'
+// magnitudes (<= 6 tr^3 for a positive semidefinite G), and the Gram matrix's own rounding (at most
+// 6 eps sqrt(g_ii g_jj) per entry) moves det G by at most |adj G|_F |E|_F <= 11 eps tr^3: 128 eps
+// covers both
 template <int Rows>
 double blockRatioBound(const Eigen::Ref<const Eigen::MatrixXd>& A, int n) {
+  if (Rows == 3) {
+    if (n < 3) return 0.0;
+    double g00 = 0.0, g01 = 0.0, g02 = 0.0, g11 = 0.0, g12 = 0.0, g22 = 0.0;
+    for (int c = 0; c < n; ++c) {
+      const double* a = A.data() + c * A.outerStride();
+      g00 += a[0] * a[0];
+      g01 += a[0] * a[1];
+      g02 += a[0] * a[2];
+      g11 += a[1] * a[1];
+      g12 += a[1] * a[2];
+      g22 += a[2] * a[2];
+    }
+    const double tr = g00 + g11 + g22;
+    if (!(tr > 0.0)) return 0.0;
+    const double det = g00 * (g11 * g22 - g12 * g12) - g01 * (g01 * g22 - g12 * g02) + g02 * (g01 * g12 - g11 * g02);
+    const double b2 = det / (tr * tr * tr) - 128.0 * std::numeric_limits<double>::epsilon();
+    return b2 > 0.0 ? std::sqrt(b2) : 0.0;
+  }
   double R[Rows][Rows] = {};
   double fro = 0.0, det = 0.0;
   const bool ok = n == 7   ? choleskyOfGram<Rows, 7>(A.data(), A.outerStride(), n, R, fro, det)

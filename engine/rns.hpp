@@ -156,8 +156,8 @@ double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws
 double couplingSigmaRatio(const Model& model, const Workspace& ws, RnsWorkspace& rws);
 
 /// A lower bound on what couplingSigmaRatio returns, without its eigenvalues: the smallest over the
-/// blocks of prod R_kk / |A|_F^rows, R the Cholesky factor of the Gram matrix A A^T (the bound the
-/// projection uses, sigma_min >= |det A| / sigma_max^(rows-1), sigma_max <= |A|_F), or 0 when it
+/// blocks of sqrt(det A A^T) / |A|_F^rows (the bound the projection uses, sigma_min >= prod sigma /
+/// sigma_max^(rows-1), sigma_max <= |A|_F; less what rounding could add to it), or 0 when it
 /// gives none: a block below full generic rank or without joints to spare, or a bound under 1e-5.
 /// At or above 1e-5 the rounding of both computations (about 50 eps / ratio^2 relative on the
 /// squared ratio, 1e-4 there) stays far inside the margin, so couplingSigmaRatio returns at least
