@@ -56,6 +56,7 @@ struct FileState {
   Handle chunked_cpl;  // as dataset_cpl, chunked (its chunk dimensions set per dataset), made on first use
   Handle transfer;     // type-conversion buffers of kTransferBytes (transferList)
   Handle utf8;         // the variable-length UTF-8 string type (vlenUtf8)
+  Handle scalar;       // the dataspace of every single-value attribute
 
   FileState() = default;
   FileState(const FileState&) = delete;
@@ -971,16 +972,20 @@ void Object::writeAttribute(const std::string& name, hid_t file_type, hid_t mem_
                             const std::vector<std::size_t>* dims, const void* buf) {
   const std::string what = "attribute " + name + " of " + path_;
   const FileState& fs = writable("write", what);
-  const Handle space = makeSpace(dims, fs.path, what);
+  // single values share the file's scalar dataspace (making and closing one per attribute was
+  // about a tenth of an attribute's cost)
+  const bool single = dims == nullptr || dims->empty();
+  const Handle own_space = single ? Handle() : makeSpace(dims, fs.path, what);
+  const hid_t space = single ? fs.scalar.get() : own_space.get();
   // replace an attribute of the same name (asked only when creating fails: most attributes are
   // new, and the question costs a walk of the object's header)
-  Handle attr(H5Acreate2(id_.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT));
+  Handle attr(H5Acreate2(id_.get(), name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT));
   if (attr.get() < 0) {
     const std::string create_error = hdf5Message();
     if (check(H5Aexists(id_.get(), name.c_str()), fs.path, "query", what) <= 0)
       fail(fs.path, "create", what, create_error);
     check(H5Adelete(id_.get(), name.c_str()), fs.path, "replace", what);
-    attr.reset(check(H5Acreate2(id_.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+    attr.reset(check(H5Acreate2(id_.get(), name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT),
                      fs.path, "create", what));
   }
   // HDF5 wants a non-null buffer even for zero elements
@@ -1547,6 +1552,7 @@ File File::create(const std::string& final_path) {
   check(H5Pset_layout(state->compact_cpl.get(), H5D_COMPACT), final_path, "create", what);
   state->transfer = transferList(kTransferBytes, final_path, what);
   state->utf8 = vlenUtf8(final_path, what);
+  state->scalar.reset(check(H5Screate(H5S_SCALAR), final_path, "create dataspace for", what));
   // recorded before it exists, so that SIGTERM or SIGINT from here on removes it
   io::registerTemporaryFile(state->temp_path);
   const hid_t id = H5Fcreate(state->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
