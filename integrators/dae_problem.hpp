@@ -41,10 +41,11 @@ class DaeProblem {
   /// a matrix at every linear-solver setup (whenever cj moves by more than 25 %), whereas CVODE
   /// keeps its Jacobian and refreshes it only when stale; IdaIntegrator applies CVODE's policy:
   /// may_reuse is false at the first step after a reset, 51 steps after the last fresh matrix,
-  /// after a nonlinear convergence failure, and when IDA asks again at the same (t, cj) (its
-  /// Newton iteration just failed with the matrix it was given). Then the problem must evaluate
-  /// the matrix afresh; otherwise it may return its last dF/dy with the cj dF/dy' term updated.
-  /// Default: jacobian(), always fresh.
+  /// after a nonlinear convergence failure, and when IDA asks again at the same (t, cj). Then the
+  /// problem must evaluate the matrix afresh; otherwise it may return its last dF/dy with the
+  /// cj dF/dy' term updated. Unlike CVODE, IDA (6.4) does not retry a failed Newton iteration with
+  /// a fresh matrix inside the same step: a stale matrix that fails costs a convergence failure
+  /// (h cut by 4), and the fresh matrix comes at the retry. Default: jacobian(), always fresh.
   virtual int newtonJacobian(double t, double cj, const double* y, const double* yp, const double* r,
                              double* J_colmajor, bool /*may_reuse*/) {
     return jacobian(t, cj, y, yp, r, J_colmajor);
