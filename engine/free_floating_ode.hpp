@@ -74,6 +74,12 @@ class PlannerReference : public JointReference {
                        const Eigen::Ref<const VecX>& goal) {
     ode_.setSegmentModes(t_start, tf, coefficients, goal);
   }
+  /// Starts a plan's straight-line Cartesian segment (ReactionlessOde::setSegmentLine) toward
+  /// targets, whose start is the segment's.
+  void setSegmentLine(double t_start, double tf, const std::vector<LineTarget>& targets, const LineOptions& options) {
+    ode_.setLineTargets(targets);
+    ode_.setSegmentLine(t_start, tf, options);
+  }
   void evaluate(double t, const double* x, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
                 Eigen::Ref<VecX> qdd) override {
     y_.tail(numStates()) = Eigen::Map<const VecX>(x, numStates());

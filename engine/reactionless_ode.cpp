@@ -1,8 +1,11 @@
 #include "engine/reactionless_ode.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
@@ -109,6 +112,7 @@ void ReactionlessOde::setSegment(double t_start, double tf, const Eigen::Ref<con
   delta_ = goal - start;
   goal_ = goal;
   modes_ = 0;
+  line_active_ = false;
 }
 
 void ReactionlessOde::setSegmentModes(double t_start, double tf, const Eigen::Ref<const MatX>& coefficients,
@@ -123,6 +127,170 @@ void ReactionlessOde::setSegmentModes(double t_start, double tf, const Eigen::Re
   goal_ = goal;
   coefficients_ = coefficients;
   modes_ = static_cast<int>(coefficients.cols());
+  line_active_ = false;
+}
+
+void ReactionlessOde::setLineTargets(const std::vector<LineTarget>& targets) {
+  int rows = 0;
+  for (const LineTarget& t : targets) {
+    if (t.frame < 0 || t.frame >= static_cast<int>(model_.frames.size()))
+      throw InputError("line target: frame index " + std::to_string(t.frame) + " is not a frame of " + model_.source);
+    rows += t.has_orientation ? 6 : 3;
+  }
+  if (rows > kMaxLineRows)
+    throw InputError("ee_goal: " + std::to_string(rows) + " Cartesian rows (3 per position, 3 per orientation); the "
+                     "straight-line law takes at most " + std::to_string(kMaxLineRows) +
+                     " (cartesian_path free has no such bound)");
+  const int n = model_.njoints;
+  line_ = targets;
+  line_rows_ = rows;
+  line_active_ = false;
+  line_J_.setZero(rows, n);
+  line_JP_.setZero(rows, n);
+  line_P_.setZero(n, n);
+  line_frame_J_.setZero(6, model_.nv());
+  line_gram_.setZero(rows, rows);
+  line_v_.setZero(rows);
+  line_y_.setZero(rows);
+  line_tmp_.setZero(n);
+  line_plus_.setZero(n);
+  line_minus_.setZero(n);
+  line_theta_.setZero(n);
+  line_rate_.setZero(n);
+}
+
+void ReactionlessOde::setSegmentLine(double t_start, double tf, const LineOptions& options) {
+  if (line_rows_ == 0) throw InputError("setSegmentLine: no line targets (setLineTargets)");
+  if (!(tf > 0.0)) throw InputError("tf: must be > 0");
+  if (!(options.gain >= 0.0) || !std::isfinite(options.gain) || !(options.damping >= 0.0) ||
+      !std::isfinite(options.damping) || !(options.ee_tol > 0.0))
+    throw InputError("line segment: gain and damping must be finite and >= 0, ee_tol > 0");
+  t_start_ = t_start;
+  tf_ = tf;
+  line_options_ = options;
+  line_active_ = true;
+  modes_ = 0;
+}
+
+double ReactionlessOde::lineError(const Eigen::Ref<const VecX>& theta) {
+  RNSIM_CHECK_SIZE(theta.size(), model_.njoints, "joint angles");
+  kinematicsAt(theta);
+  double e = 0.0;
+  for (const LineTarget& t : line_) {
+    const Pose X = framePose(model_, ws_, t.frame);
+    const Vec3 x = t.com_relative ? Vec3(X.p - ws_.g) : X.p;
+    e = std::max(e, (x - t.goal).norm());
+    if (t.has_orientation) e = std::max(e, rotationAngle(X.R * t.R_goal.transpose()));
+  }
+  return e;
+}
+
+void ReactionlessOde::lineVelocity(double g, double G, const Eigen::Ref<const VecX>& theta) {
+  (void)theta;  // ws_ holds its kinematics
+  const int n = model_.njoints;
+  const double k = line_options_.gain;
+  int row = 0;
+  for (const LineTarget& t : line_) {
+    const Pose X = framePose(model_, ws_, t.frame);
+    frameJacobian(model_, ws_, t.frame, line_frame_J_);
+    line_J_.middleRows(row, 3) = line_frame_J_.block(0, 6, 3, n);
+    Vec3 x = X.p;
+    if (t.com_relative) {
+      x -= ws_.g;
+      line_J_.middleRows(row, 3) -= ws_.Hbm.topRows<3>() / ws_.M;  // dg/dtheta: the linear momentum per rate / M
+    }
+    const Vec3 d = t.goal - t.start;
+    // the pull toward the line scaled by the profile too: the rates vanish at both ends (the
+    // segment ends at rest wherever it ends), and the error off the line decays as exp(-k G)
+    line_v_.segment<3>(row) = (g / tf_) * (d + k * (t.start + G * d - x));
+    row += 3;
+    if (!t.has_orientation) continue;
+    line_J_.middleRows(row, 3) = line_frame_J_.block(3, 6, 3, n);
+    const double a = t.rotation.norm();
+    const Mat3 R_line = a > 0.0 ? Mat3(Eigen::AngleAxisd(G * a, t.rotation / a).toRotationMatrix() * t.R_start) : t.R_start;
+    const Eigen::AngleAxisd e(Mat3(R_line * X.R.transpose()));
+    line_v_.segment<3>(row) = (g / tf_) * (t.rotation + k * e.angle() * e.axis());
+    row += 3;
+  }
+}
+
+void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out, bool smooth) {
+  kinematicsAt(theta);
+  // the profile g(s) = 30 s^2 (1 - s)^2 and its integral G(s) = 10 s^3 - 15 s^4 + 6 s^5 (0 and 1
+  // outside the segment, unless smooth: the polynomials, for the difference quotient in s)
+  double g = 30.0 * s * s * (1.0 - s) * (1.0 - s), G = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+  if (!smooth && s <= 0.0) g = G = 0.0;
+  if (!smooth && s >= 1.0) {
+    g = 0.0;
+    G = 1.0;
+  }
+  // the projection at theta (factored by projecting nothing), as a matrix
+  zeta_dot_.setZero();
+  report_ = projectReactionNullSpace(model_, ws_, rws_, zeta_dot_, line_tmp_);
+  projectorMatrix(line_P_);
+  lineVelocity(g, G, theta);
+  line_JP_.noalias() = line_J_ * line_P_;
+  line_gram_.noalias() = line_JP_ * line_JP_.transpose();
+  line_eig_.compute(line_gram_);
+  const auto& ev = line_eig_.eigenvalues();  // ascending: sigma_k^2
+  const auto& V = line_eig_.eigenvectors();
+  line_sigma_min_ = std::sqrt(std::max(ev[0], 0.0));
+  line_sigma_max_ = std::sqrt(std::max(ev[line_rows_ - 1], 0.0));
+  const double d = line_options_.damping;
+  const double lambda2 = line_sigma_min_ < d ? d * d - line_sigma_min_ * line_sigma_min_ : 0.0;
+  line_damped_ = lambda2 > 0.0;
+  // (J P)^+ v = (J P)^T (J P (J P)^T + lambda^2 I)^-1 v, in the eigenbasis of the Gram matrix
+  line_y_.noalias() = V.transpose() * line_v_;
+  for (int i = 0; i < line_rows_; ++i) {
+    const double den = ev[i] + lambda2;
+    line_y_[i] = den > 0.0 ? line_y_[i] / den : 0.0;
+  }
+  line_v_.noalias() = V * line_y_;
+  line_tmp_.noalias() = line_JP_.transpose() * line_v_;
+  out.noalias() = line_P_ * line_tmp_;
+}
+
+void ReactionlessOde::lineSingularValues(const Eigen::Ref<const VecX>& theta, double& sigma_min, double& sigma_max) {
+  if (line_rows_ == 0) throw InputError("lineSingularValues: no line targets (setLineTargets)");
+  RNSIM_CHECK_SIZE(theta.size(), model_.njoints, "joint angles");
+  const bool active = line_active_;
+  line_active_ = false;  // the factorisation alone, whatever the segment
+  lineRates(0.0, theta, line_plus_);
+  line_active_ = active;
+  sigma_min = line_sigma_min_;
+  sigma_max = line_sigma_max_;
+}
+
+double ReactionlessOde::lineSigmaMinAt(const Eigen::Ref<const VecX>& theta) {
+  if (line_active_) return line_sigma_min_;  // jointRates has just evaluated it at theta
+  lineRates(0.0, theta, line_plus_);
+  return line_sigma_min_;
+}
+
+void ReactionlessOde::lineAcceleration(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> qdd) {
+  // theta' = M(theta) v(s, theta), M = P (J P)^+ (damped: lambda depends on theta alone). Its
+  // derivative along the solution is D_theta[M v](theta') + M dv/ds / tf: the first by
+  // differences along theta' at fixed s, the second by differences in s at fixed theta (f is
+  // linear in v; the profile's polynomials, smooth across the segment's ends). Fourth-order
+  // central differences, step h = 1e-3 in s: truncation h^4 and rounding eps / h, about 1e-10
+  // relative (second-order ones at 1e-4 left 1e-7, which a torque-level run integrates into drift)
+  const double s = (t - t_start_) / tf_;
+  constexpr double h = 1e-3;
+  line_rate_ = theta_dot_ * tf_;  // d theta / ds
+  auto stencil = [&](auto point) {  // (-f(2h) + 8 f(h) - 8 f(-h) + f(-2h)) / 12 h, into qdd (+=)
+    const double w[4] = {-1.0, 8.0, -8.0, 1.0}, at[4] = {2.0, 1.0, -1.0, -2.0};
+    for (int k = 0; k < 4; ++k) {
+      point(at[k] * h, line_plus_);
+      qdd += (w[k] / (12.0 * h * tf_)) * line_plus_;
+    }
+  };
+  qdd.setZero();
+  stencil([&](double d, VecX& out) {
+    line_theta_ = theta + d * line_rate_;
+    lineRates(s, line_theta_, out);
+  });
+  if (s > 0.0 && s < 1.0) stencil([&](double d, VecX& out) { lineRates(s + d, theta, out, true); });
+  jointRates(t, theta);  // ws_, theta_dot_, twist_b_ back at (t, theta)
 }
 
 void ReactionlessOde::driveRate(double s, Eigen::Ref<VecX> out) const {
@@ -137,6 +305,7 @@ void ReactionlessOde::desiredRates(double t, const Eigen::Ref<const VecX>& theta
                                    Eigen::Ref<VecX> zeta_dot) const {
   // quartic velocity profile, zero rate and acceleration at both ends; integrates to delta
   // (without the limit term)
+  if (line_active_) throw std::logic_error("ReactionlessOde::desiredRates: a straight-line segment has none");
   const double s = (t - t_start_) / tf_;
   const double g = (s <= 0.0 || s >= 1.0) ? 0.0 : 30.0 * s * s * (1.0 - s) * (1.0 - s) / tf_;
   drive(s, theta, zeta_dot);
@@ -157,6 +326,11 @@ void ReactionlessOde::kinematicsAt(const Eigen::Ref<const VecX>& theta) {
 }
 
 void ReactionlessOde::jointRates(double t, const Eigen::Ref<const VecX>& theta) {
+  if (line_active_) {
+    lineRates((t - t_start_) / tf_, theta, theta_dot_);
+    twist_b_ = zeroMomentumBaseTwist(model_, ws_, theta_dot_);
+    return;
+  }
   // kinematics in base axes with the base at the origin: the joint law ignores the base pose
   kinematicsAt(theta);
   const double s = (t - t_start_) / tf_;
@@ -201,7 +375,10 @@ void ReactionlessOde::roots(double t, const double* y, double* g) {
   g[SegmentEnd] = t - (t_start_ + tf_);
   // a polynomial drive (shooting) runs its whole segment: its end, not a passage near the goal
   // on the way (the rates are not zero there yet), is judged against the goal
-  g[GoalReached] = modes_ > 0 ? 1.0 : (theta - goal_).cwiseAbs().maxCoeff() - options_.goal_tol;
+  // a straight-line segment: every end effector within ee_tol
+  g[GoalReached] = line_active_ ? lineError(theta) - line_options_.ee_tol
+                   : modes_ > 0 ? 1.0
+                                : (theta - goal_).cwiseAbs().maxCoeff() - options_.goal_tol;
   if (options_.rns.mode == RnsMode::None || !(options_.singular_stop > 0.0)) {
     g[Singular] = 1.0;  // no projection, or the event switched off (singular_stop = 0)
   } else {
@@ -232,6 +409,10 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   Eigen::Map<const VecX> theta(y + 7, n);
   jointRates(t, theta);
   if (qd) *qd = theta_dot_;
+  if (line_active_) {
+    lineAcceleration(t, theta, qdd);
+    return;
+  }
   // zeta'' of the quartic profile: d/dt 30 s^2 (1-s)^2 / tf = 60 s (1-s)(1-2s) / tf^2
   const double s = (t - t_start_) / tf_;
   const double g2 = (s <= 0.0 || s >= 1.0) ? 0.0 : 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (tf_ * tf_);
@@ -410,6 +591,7 @@ void ReactionlessOde::ratesJacobian(double t, const Eigen::Ref<const VecX>& thet
   RNSIM_CHECK_SIZE(J.rows(), n, "rates Jacobian (rows)");
   RNSIM_CHECK_SIZE(J.cols(), n, "rates Jacobian (columns)");
   if (P) RNSIM_CHECK_SIZE(P->rows() * P->cols(), n * n, "projector");
+  if (line_active_) throw std::logic_error("ReactionlessOde::ratesJacobian: not for a straight-line segment");
   jointRates(t, theta);
   if (P) projectorMatrix(*P);
   J.setZero();
@@ -567,6 +749,7 @@ void ReactionlessOde::evaluate(double t, const double* y, ReactionlessSample& s)
   // base pose, so the base-axes kinematics of jointRates serve)
   inverseDynamics(model_, ws_, dws_, twist_b_, theta_dot_, s.joint_acceleration);
   s.joint_torque = dws_.tau;
+  s.line_sigma_min = line_rows_ > 0 ? lineSigmaMinAt(Eigen::Map<const VecX>(y + 7, model_.njoints)) : 0.0;
 }
 
 Mat3 ReactionlessOde::rateOutputs(const double* y, ReactionlessSample& s) const {

@@ -31,6 +31,8 @@
 ///   g3 = min_j min(theta_j - lower_j, upper_j - theta_j)  joint limit crossed
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "engine/dynamics.hpp"
 #include "engine/rns.hpp"
 #include "engine/workspace.hpp"
@@ -57,7 +59,33 @@ struct ReactionlessSample {
   Mat3X end_effector_position;    ///< world, m (3 x E)
   Mat4X end_effector_orientation; ///< world, unit quaternion (w, x, y, z), w >= 0 (4 x E)
   double sigma_ratio = 1.0;       ///< min over blocks of sigma_min / sigma_max
+  /// the smallest singular value of J P (ReactionlessOde::setLineTargets' end effectors; 0 without
+  /// line targets): near 0, the straight line asks for a motion the null space cannot give
+  double line_sigma_min = 0.0;
   VecX joint_torque;              ///< (N) the free-floating inverse dynamics of the motion, N m or N
+};
+
+/// One end effector of a straight-line Cartesian segment (ReactionlessOde::setSegmentLine), in
+/// base axes with the base at the origin (the frame of the joint law). x is the frame's origin p,
+/// or p - g (g the system's centre of mass) with com_relative (world goals: the centre of mass
+/// stays put, so p - g is fixed to the world up to the base's constant attitude).
+struct LineTarget {
+  int frame = -1;                  ///< Model::frames index
+  bool com_relative = false;
+  Vec3 start = Vec3::Zero();       ///< x at the segment's start
+  Vec3 goal = Vec3::Zero();        ///< x at its end
+  bool has_orientation = false;
+  Mat3 R_start = Mat3::Identity();  ///< the frame's rotation at the start (frame to base)
+  Mat3 R_goal = Mat3::Identity();
+  /// phi, the shortest rotation from R_start to R_goal (R_goal = exp([phi]) R_start, |phi| <= pi)
+  Vec3 rotation = Vec3::Zero();
+};
+
+/// The straight-line law's constants (ReactionlessOde::setSegmentLine).
+struct LineOptions {
+  double gain = 10.0;     ///< k of the pull toward the line, per unit of the line's progress G(s)
+  double damping = 1e-2;  ///< sigma_min(J P) below which the solve is damped (lambda^2 = d^2 - sigma_min^2)
+  double ee_tol = 1e-6;   ///< the goal event: every end effector within it (m, rad)
 };
 
 class ReactionlessOde {
@@ -83,6 +111,26 @@ class ReactionlessOde {
   /// the constant drive.
   void setSegmentModes(double t_start, double tf, const Eigen::Ref<const MatX>& coefficients,
                        const Eigen::Ref<const VecX>& goal);
+  /// The end effectors of Cartesian goals, for line_sigma_min of every sample (the targets' start
+  /// and goal are used only by setSegmentLine's segments); empty: none. At most kMaxLineRows rows
+  /// (3 per position, 3 per orientation), else InputError.
+  void setLineTargets(const std::vector<LineTarget>& targets);
+  static constexpr int kMaxLineRows = 24;
+  /// Starts a straight-line Cartesian segment over [t_start, t_start + tf] toward the targets of
+  /// setLineTargets (docs/shooting.md "Cartesian goals"): reactionless resolved rates
+  ///   theta' = P (J P)^+ v,   v = g(s) / tf [(x* - x_0) + k (x_line(s) - x(theta))],
+  ///   x_line(s) = x_0 + G(s) (x* - x_0),  g = 30 s^2 (1 - s)^2,  G = 10 s^3 - 15 s^4 + 6 s^5,
+  /// per orientation the shortest rotation, omega = g(s) / tf [phi + k rotvec(R_line R^T)],
+  /// R_line = exp(G(s) [phi]) R_start; J the end effectors' Jacobian (base at rest; less the centre
+  /// of mass's for com_relative), P the projection, (J P)^+ by damped least squares where
+  /// sigma_min(J P) < damping (lambda^2 = damping^2 - sigma_min^2). The pull toward the line is
+  /// scaled by the profile: the rates vanish at both ends, and the error off the line decays as
+  /// exp(-k G(s)). The goal root is the largest end-effector error less ee_tol. setSegment and
+  /// setSegmentModes end it. The path does not depend on tf.
+  void setSegmentLine(double t_start, double tf, const LineOptions& options);
+  bool lineSegment() const { return line_active_; }
+  /// max over the line targets of |x - x*| (m) and the angle of R R*^T (rad) at theta.
+  double lineError(const Eigen::Ref<const VecX>& theta);
   double segmentEnd() const { return t_start_ + tf_; }
   double segmentLength() const { return tf_; }
   /// The Legendre polynomial P_k(x) (the three-term recurrence the drive uses).
@@ -143,11 +191,40 @@ class ReactionlessOde {
   void evaluateRates(double t, const double* y, ReactionlessSample& sample);
   ReactionlessSample makeSample() const;
 
+  /// The smallest and largest singular values of J P at theta (setLineTargets' end effectors).
+  void lineSingularValues(const Eigen::Ref<const VecX>& theta, double& sigma_min, double& sigma_max);
+  /// sigma_min(J P) and whether it was damped at the last line-segment rates (jointRates).
+  double lastLineSigmaMin() const { return line_sigma_min_; }
+  bool lastLineDamped() const { return line_damped_; }
+
   /// Base attitude (rotation angle from the attitude of q_ref, rad).
   static double attitudeDeviation(const Vec4& q, const Vec4& q_ref);
 
  private:
   void jointRates(double t, const Eigen::Ref<const VecX>& theta);  // fills ws_, theta_dot_, twist_b_
+  // the line law's rates at (s, theta) into out (v at s: the profile's unclamped polynomials when
+  // `smooth`, for the difference quotient in s), with sigma_min(J P); fills ws_ and rws_ at theta
+  void lineRates(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out, bool smooth = false);
+  // J (rows x N) and x - x_line (as v's rows: positions, rotation vectors) at theta into line_J_,
+  // line_v_ for profile values g, G (kinematicsAt theta done)
+  void lineVelocity(double g, double G, const Eigen::Ref<const VecX>& theta);
+  // sigma_min(J P) at theta for the samples (kinematics and projection factored)
+  double lineSigmaMinAt(const Eigen::Ref<const VecX>& theta);
+  // theta'' of a line segment at (t, theta): d/dt of M(theta) v(s, theta), M = P (J P)^+
+  void lineAcceleration(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> qdd);
+  using LineMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxLineRows, kMaxLineRows>;
+  using LineVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxLineRows, 1>;
+  std::vector<LineTarget> line_;
+  LineOptions line_options_;
+  bool line_active_ = false, line_damped_ = false;
+  int line_rows_ = 0;
+  double line_sigma_min_ = 0.0, line_sigma_max_ = 0.0;
+  MatX line_J_, line_JP_, line_P_;  // rows x N, rows x N, N x N (sized by setLineTargets)
+  Mat6X line_frame_J_;
+  LineMat line_gram_;
+  LineVec line_v_, line_y_;
+  Eigen::SelfAdjointEigenSolver<LineMat> line_eig_;
+  VecX line_tmp_, line_plus_, line_minus_, line_theta_, line_rate_;
   // the rate outputs of a sample from jointRates' results at y (evaluate, evaluateRates); R(q0)
   Mat3 rateOutputs(const double* y, ReactionlessSample& sample) const;
   // forwardKinematics + computeCoupling at theta into ws_, unless ws_ holds them at a theta equal

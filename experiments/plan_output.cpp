@@ -157,7 +157,7 @@ std::string configToYaml(const PlanJob& job) {
   return os.str();
 }
 
-PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model, long long samples)
+PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model, long long samples, bool line)
     : joints_(model.njoints),
       file_(h5::File::create(path)), trajectory_group_(file_.createGroup("trajectory")),
       rows_(trajectory_group_, model.joint_type, static_cast<int>(model.end_effectors.size()), samples),
@@ -167,6 +167,13 @@ PlanFileWriter::PlanFileWriter(const std::string& path, const Model& model, long
                                  "0 grid sample, 1 segment end, 2 goal reached, 3 singular, 4 joint limit");
   trajectory_group_.setAttribute("coupling_min_singular_value_definition",
                                  "min over RNS blocks of sigma_min / sigma_max of the coupling matrix");
+  if (line) {
+    line_sigma_ = &rows_.addSeries("line_min_singular_value", {}, "m/rad or 1");
+    trajectory_group_.setAttribute("line_min_singular_value_definition",
+                                   "smallest singular value of J P: the Cartesian goals' end-effector Jacobian "
+                                   "(base at rest) times the reaction null-space projection; the straight-line "
+                                   "law is damped where it is below /config/line_damping");
+  }
 }
 
 void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s, int event) {
@@ -186,6 +193,7 @@ void PlanFileWriter::sample(double t, const VecX& y, const ReactionlessSample& s
   sigma_.append(&s.sigma_ratio);
   const double code = event;
   event_.append(&code);
+  if (line_sigma_) line_sigma_->append(&s.line_sigma_min);
 }
 
 namespace {
@@ -213,6 +221,14 @@ void writeShootingGroup(h5::File& f, const Model& model, const PlanJob& job, con
                                       : "max-abs |theta(1) - goal| at the start and after each accepted iteration");
   g.setAttribute("start", std::string(toString(sh.start)));
   g.setAttribute("rns_segments", static_cast<long long>(sh.rns_segments));
+  // cartesian_path line: the first segment is the straight line, the shooting's drives follow it
+  g.setAttribute("line_segments", static_cast<long long>(sh.line_segments));
+  if (sh.line_reason != StopReason::None) {
+    g.setAttribute("line_reason", std::string(toString(sh.line_reason)));
+    g.setAttribute("line_error", sh.line_error);
+    g.setAttribute("line_min_singular_value", sh.line_min_sigma);
+    g.setAttribute("line_gain", kLineGain);
+  }
   g.setAttribute("shooting_segments", static_cast<long long>(sh.segment_coefficients.size()));
   // every shooting segment's drive, one after the other (none shot: the last, unused, one); Eigen's
   // N x (K+1) column-major storage is the (K+1, N) row-major dataset: row k is c_k
@@ -327,7 +343,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanJob& j
                    const PlanResult& r) {
   if (r.time.size() != static_cast<std::size_t>(r.samples))
     throw std::logic_error("writePlanFile: the result's samples were streamed, not kept (use PlanFileWriter)");
-  PlanFileWriter w(path, model, static_cast<long long>(r.time.size()));
+  PlanFileWriter w(path, model, static_cast<long long>(r.time.size()), job.plan.straightLine());
   for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
   w.finish(model, job, r);
 }

@@ -25,7 +25,10 @@ class PlanFileWriter : public PlanSampleSink {
   /// `samples`: how many samples will come, when known before the first (writePlanFile: the
   /// /trajectory datasets are then contiguous, of exactly that size); by default unknown
   /// (streamed: chunked datasets that grow).
-  PlanFileWriter(const std::string& path, const Model& model, long long samples = TrajectoryWriter::kStreamed);
+  /// `line`: the plan has a straight-line Cartesian segment (PlanConfig::straightLine): the
+  /// samples' sigma_min(J P) go to /trajectory/line_min_singular_value.
+  PlanFileWriter(const std::string& path, const Model& model, long long samples = TrajectoryWriter::kStreamed,
+                 bool line = false);
   PlanFileWriter(const PlanFileWriter&) = delete;  // its series refer to its own members
   PlanFileWriter& operator=(const PlanFileWriter&) = delete;
   void sample(double t, const VecX& state, const ReactionlessSample& sample, int event) override;
@@ -39,6 +42,7 @@ class PlanFileWriter : public PlanSampleSink {
   TrajectoryWriter rows_;
   TrajectoryWriter::Series& sigma_;
   TrajectoryWriter::Series& event_;
+  TrajectoryWriter::Series* line_sigma_ = nullptr;
 };
 
 /// Writes a plan whose samples were kept in memory (runPlan without a sink), through

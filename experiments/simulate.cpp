@@ -367,6 +367,12 @@ nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v
     const long long S = g.hasAttribute("shooting_segments") ? v.groupInteger(g, "shooting", "shooting_segments") : 1;
     if (S < 0 || S > 20) v.r.bad("/shooting", "shooting_segments " + std::to_string(S) + " is outside [0, 20]");
     sh.segment_coefficients.assign(static_cast<std::size_t>(S), MatX());
+    if (g.hasAttribute("line_segments")) sh.line_segments = static_cast<int>(v.groupInteger(g, "shooting", "line_segments"));
+    if (g.hasAttribute("line_reason")) {
+      sh.line_reason = v.reason(g, "line_reason", "/shooting/line_reason");
+      sh.line_error = v.groupNumber(g, "shooting", "line_error");
+      sh.line_min_sigma = v.groupNumber(g, "shooting", "line_min_singular_value");
+    }
   }
   if (f.hasAttribute("ee_goal_error")) {  // Cartesian goals: planSummaryJson asks only whether there were any
     r.ee_goal_error = v.number("ee_goal_error");
@@ -577,6 +583,29 @@ PlanFile readPlanFile(const std::string& path) {
         const MatX all = Eigen::Map<const MatX>(cf.data(), static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(cd[0]));
         if (!all.allFinite()) r.bad("/shooting/coefficients", "values must be finite");
         p.segment_coefficients.assign(static_cast<std::size_t>(rns_segments), MatX());
+        // cartesian_path line: the first segment is the straight line toward /config/ee_goal
+        long long line_segments = 0;
+        if (f.kindOf("shooting") == h5::ObjectKind::Group) {
+          const h5::Group sg = f.openGroup("shooting");
+          if (sg.hasAttribute("line_segments"))
+            line_segments = r.attributeInteger(sg, "line_segments", "/shooting attribute line_segments");
+          if (line_segments < 0 || line_segments > 1 || (line_segments == 1 && (!ee_goal || rns_segments != 0)))
+            r.bad("/shooting", "line_segments " + std::to_string(line_segments) +
+                                   ": a straight-line segment is the first of a plan with Cartesian goals (/config/ee_goal)");
+          if (line_segments == 1) {
+            p.line_segment = 0;
+            p.segment_coefficients.emplace_back();
+            p.ee_goals = parseEndEffectorGoals(r.option(c, "ee_goal").text, path + ": /config/ee_goal");
+            if (c.hasAttribute("ee_frame")) p.ee_frame = parseEeFrame(r.option(c, "ee_frame").text);
+            if (c.hasAttribute("ee_tol")) p.line.ee_tol = r.option(c, "ee_tol").number;
+            if (c.hasAttribute("line_damping")) p.line.damping = r.option(c, "line_damping").number;
+            p.line.gain = sg.hasAttribute("line_gain") ? r.attributeNumber(sg, "line_gain", "/shooting attribute line_gain")
+                                                       : kLineGain;
+            if (!(p.line.gain >= 0.0 && std::isfinite(p.line.gain)) || !(p.line.damping >= 0.0 && std::isfinite(p.line.damping)) ||
+                !(p.line.ee_tol > 0.0))
+              r.bad("/shooting", "the straight line's gain, damping (>= 0) and ee_tol (> 0) must be finite");
+          }
+        }
         const Eigen::Index rows = shooting_segments > 0 ? static_cast<Eigen::Index>(cd[0]) / shooting_segments : 0;
         for (long long k = 0; k < shooting_segments; ++k) p.segment_coefficients.push_back(all.middleCols(k * rows, rows));
       }
@@ -590,8 +619,10 @@ PlanFile readPlanFile(const std::string& path) {
       // /config/qf is the solve's, not a goal to check, only where no segment drives toward it:
       // Cartesian goals, every segment with its own drive, no RNS segments, no finish (an edited
       // file with ee_goal on any other plan keeps the check)
+      // (the straight-line segment has no drive: it moves toward the Cartesian goals)
       p.cartesian_goal = ee_goal && p.finish_segment < 0 && p.segment_coefficients.size() >= S &&
-                         std::all_of(p.segment_coefficients.begin(), p.segment_coefficients.begin() + static_cast<std::ptrdiff_t>(S),
+                         std::all_of(p.segment_coefficients.begin() + (p.line_segment == 0 ? 1 : 0),
+                                     p.segment_coefficients.begin() + static_cast<std::ptrdiff_t>(S),
                                      [](const MatX& drive) { return drive.size() > 0; });
       for (std::size_t k = 0; k < S; ++k)
         if (p.segment_end[k] - p.segment_start[k] > p.tf * (1.0 + kTimeTol))

@@ -71,6 +71,11 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
       j["ee_goal_error"] = r.ee_goal_error;
       j["shooting"]["jacobian_rank"] = sh.jacobian_rank;
       j["shooting"]["residual_rows"] = sh.residual_rows;
+      j["shooting"]["line_segments"] = sh.line_segments;
+      if (sh.line_reason != StopReason::None)
+        j["shooting"]["line"] = {{"reason", toString(sh.line_reason)},
+                                 {"error", sh.line_error},
+                                 {"min_singular_value", sh.line_min_sigma}};
     }
   }
   return j;

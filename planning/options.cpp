@@ -504,6 +504,15 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                         "frame of ee_goal: base, or world with the base starting at base_position, "
                         "base_quaternion (the base keeps its attitude and the system's centre of mass "
                         "stays put, so a world goal is one relative to the centre of mass)"));
+  t.push_back(choice<C>("cartesian_path", {"line", "free"}, RNSIM_FIELD(cartesian_path),
+                        [](const std::string& s) { return parseCartesianPath(s); },
+                        [](CartesianPath p) { return std::string(toString(p)); },
+                        "ee_goal: line moves the end effectors along straight lines (reactionless resolved "
+                        "rates, theta' = P (J P)^+ v) and shoots only on what is left if the line stops short; "
+                        "free solves the shooting alone (the path is not a line)"));
+  t.push_back(number<C>("line_damping", RNSIM_FIELD(line_damping), atLeast(0.0),
+                        "cartesian_path line: damped least squares where the smallest singular value of J P "
+                        "is below this (m per rad; 0: never damped)"));
   t.push_back(number<C>("ee_tol", RNSIM_FIELD(ee_tol), above(0.0),
                         "Cartesian goal tolerance: distance, m, and orientation angle, rad, per end effector; at "
                         "least 1e-10"));

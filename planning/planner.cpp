@@ -440,9 +440,12 @@ constexpr double kAutoReferenceSamples = 2000.0;
 // t0: the time the run starts at (grid samples at t0 + k sample_dt); reference: the base pose the
 // attitude and displacement maxima are measured from (nullptr: cfg.base, where the run starts);
 // skip_first: the first sample is not produced (it repeats the last one of the run this continues)
+// line: the straight-line Cartesian segment of cfg.ee_goals (ReactionlessOde::setSegmentLine)
+// instead of the RNS law (modes null). With cfg.ee_goals and cartesian_path line, every sample
+// records sigma_min(J P) of the goals' end effectors (ReactionlessSample::line_sigma_min)
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         const MatX* modes, double t0 = 0.0, const BasePose* reference = nullptr,
-                        bool skip_first = false);
+                        bool skip_first = false, bool line = false);
 
 // allow_reaction: the direct move's comparison and, when r ended short of its joint goal, the
 // final unprojected segment appended to r (its samples to the sink or into r)
@@ -451,7 +454,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
 
 // runPlan after validation, cfg resolved: a reference run first with tf auto
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes);
+                        const MatX* modes, bool line = false);
 
 // the shooting's plan: the drives solved first (after the Extended RNS part, shooting_start rns),
 // then timed and sampled, one segment each
@@ -493,6 +496,96 @@ bool endedAtRest(StopReason reason) {
   return reason == StopReason::GoalReached || reason == StopReason::Stalled || reason == StopReason::MaxSegments;
 }
 
+// Cartesian goals: the timed path's end poses decide the stop reason (the solve's reason when it
+// ended short at rest)
+void judgeCartesian(const Model& model, const PlanConfig& cfg, const ShootingReport& shot, PlanResult& r) {
+  const VecX end = r.segments.empty() ? VecX(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints))
+                                      : VecX(r.segments.back().q_end);
+  r.ee_goal_error = endEffectorGoalError(model, cfg, end, r.final_base);
+  const bool reached = r.ee_goal_error <= cfg.ee_tol;
+  if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
+                  r.stop_reason == StopReason::MaxSegments))
+    r.stop_reason = StopReason::GoalReached;
+  else if (!reached && r.stop_reason != StopReason::JointLimit && r.stop_reason != StopReason::Singular)
+    r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
+  r.goal_reached = r.stop_reason == StopReason::GoalReached;
+}
+
+// sigma_min / sigma_max of J P at the start below which the line is not tried (rank deficient)
+constexpr double kLineRankCut = 1e-9;
+
+// cartesian_path line: the straight-line segment from q0 (ReactionlessOde::setSegmentLine), ending
+// at its goal event; when it ends at rest short of the goals (the line's end at s = 1, off the
+// goals: damped near a singularity of J P, or directions J P cannot move), the shooting solves the
+// rest from there, as one more segment. A line stopped mid-motion (joint_limit, singular) ends the plan
+PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConfig& run, PlanSampleSink* sink,
+                       PlanOutputs outputs, std::chrono::steady_clock::time_point wall0) {
+  const int n = model.njoints;
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
+  {
+    // J P without full row rank at the start (more Cartesian rows than the null space has
+    // directions, or a singular start): no straight line can be followed. The shooting alone
+    // solves it (cartesian_path free), and the report says why the line did not run
+    ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+    ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
+    double smin = 0.0, smax = 0.0;
+    ode.lineSingularValues(q0, smin, smax);
+    if (!(smin > kLineRankCut * smax)) {
+      PlanConfig free = cfg;
+      free.cartesian_path = CartesianPath::Free;
+      PlanResult r = runShootingPlan(model, free, sink, outputs);
+      r.shooting.line_reason = StopReason::OutOfReach;
+      r.shooting.line_min_sigma = smin;
+      r.shooting.line_error = endEffectorGoalError(model, cfg, q0, cfg.base);
+      r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      return r;
+    }
+  }
+  PlanResult r = runPlanTimed(model, run, sink, outputs, nullptr, /*line=*/true);
+  ShootingReport shot;
+  shot.line_segments = 1;
+  shot.line_min_sigma = r.min_line_sigma;
+  shot.line_reason = r.stop_reason;
+  const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
+  shot.line_error = endEffectorGoalError(model, cfg, end, r.final_base);
+  shot.coefficients = MatX::Zero(n, cfg.modes + 1);
+  shot.end_joint_position = end;
+  shot.residual = shot.line_error;
+  shot.residuals = {shot.line_error};
+  shot.reason = shot.line_error <= cfg.ee_tol ? StopReason::GoalReached : r.stop_reason;
+  if (shot.line_error > cfg.ee_tol && endedAtRest(r.stop_reason) && !r.segments.empty()) {
+    // the shooting on the Cartesian residual, from where the line ended (the base there too: world
+    // goals keep their centre of mass)
+    PlanConfig from = cfg;
+    from.q0.assign(end.data(), end.data() + n);
+    from.base = r.final_base;
+    VecX theta_end;
+    ShootingReport solved = solveShooting(model, from, &theta_end);
+    solved.line_segments = 1;
+    solved.line_min_sigma = shot.line_min_sigma;
+    solved.line_reason = shot.line_reason;
+    solved.line_error = shot.line_error;
+    shot = std::move(solved);
+    PlanConfig piece = run;
+    piece.q0.assign(end.data(), end.data() + n);
+    piece.qf.assign(theta_end.data(), theta_end.data() + n);
+    piece.base = r.final_base;
+    piece.tf = r.tf;
+    piece.tf_auto = false;
+    const SegmentRecord& last = r.segments.back();
+    const PlanResult f = runPlanFixed(model, piece, sink, outputs, &shot.segment_coefficients.front(), last.t_end,
+                                      &cfg.base, /*skip_first=*/true);
+    appendRun(r, f, sink, outputs);
+    r.stop_reason = f.stop_reason;
+    r.rhs_evaluations += shot.rhs_evaluations;
+  }
+  r.method = PlanMethod::Shooting;
+  judgeCartesian(model, cfg, shot, r);
+  r.shooting = std::move(shot);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
@@ -528,6 +621,8 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
     }
     a = r.segments.back().q_end;
   }
+  const bool cartesian = !cfg.ee_goals.empty();
+  if (cartesian && cfg.cartesian_path == CartesianPath::Line) return runLinePlan(model, cfg, run, sink, outputs, wall0);
   VecX theta_end;
   ShootingReport shot;
   if (!after_rns && singularAtStart(model, cfg)) {
@@ -549,7 +644,6 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
   }
   shot.start = cfg.shooting_start;
   shot.rns_segments = after_rns ? static_cast<int>(r.segments.size()) : 0;
-  const bool cartesian = !cfg.ee_goals.empty();
   // Cartesian goals: the joints' goal is where the solved drive ends
   if (cartesian) run.qf.assign(theta_end.data(), theta_end.data() + theta_end.size());
   // the timed segments, each toward qf: the first one a plan of its own (tf auto chooses the tf
@@ -574,16 +668,7 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
   }
   r.method = PlanMethod::Shooting;
   if (cartesian) {
-    // the timed path's end poses decide
-    const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
-    r.ee_goal_error = endEffectorGoalError(model, cfg, end, r.final_base);
-    const bool reached = r.ee_goal_error <= cfg.ee_tol;
-    if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
-                    r.stop_reason == StopReason::MaxSegments))
-      r.stop_reason = StopReason::GoalReached;
-    else if (!reached && r.stop_reason != StopReason::JointLimit && r.stop_reason != StopReason::Singular)
-      r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
-    r.goal_reached = r.stop_reason == StopReason::GoalReached;
+    judgeCartesian(model, cfg, shot, r);
   } else if (!r.goal_reached && (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments)) {
     // the timed path ended short: of the solve's reason, or (the solve reached the goal, the
     // timed integration of the same path did not, by its accuracy) stalled
@@ -596,15 +681,15 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
 }
 
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes) {
-  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs, modes);
+                        const MatX* modes, bool line) {
+  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs, modes, 0.0, nullptr, false, line);
   // the path does not depend on tf: one finely sampled reference run gives the ratios at any tf
   const auto wall0 = std::chrono::steady_clock::now();
   PlanConfig ref = cfg;
   ref.tf_auto = false;
   ref.sample_dt = cfg.tf / kAutoReferenceSamples;
   DiscardSamples discard;
-  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, modes);
+  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, modes, 0.0, nullptr, false, line);
   PlanConfig run = cfg;
   run.tf_auto = false;
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
@@ -613,7 +698,7 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   if (!(run.tf >= 1e-6 && run.tf <= 1e9))
     throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
   checkRunSize(run, run.tf);
-  PlanResult r = runPlanFixed(model, run, sink, outputs, modes);
+  PlanResult r = runPlanFixed(model, run, sink, outputs, modes, 0.0, nullptr, false, line);
   // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
   // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
   if (r0.shortest_tf_within_limits > 0.0) {
@@ -632,12 +717,19 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
 }
 
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes, double t0, const BasePose* reference, bool skip_first) {
+                        const MatX* modes, double t0, const BasePose* reference, bool skip_first, bool line) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
   const ReactionlessOptions ro = cfg.reactionlessOptions(model);
   ReactionlessOde ode(model, ro);
   ReactionlessProblem problem(ode);
+  if (!cfg.ee_goals.empty() && cfg.cartesian_path == CartesianPath::Line)
+    ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base,
+                                   Eigen::Map<const VecX>(cfg.q0.data(), n)));
+  LineOptions line_options;
+  line_options.gain = kLineGain;
+  line_options.damping = cfg.line_damping;
+  line_options.ee_tol = cfg.ee_tol;
 
   const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
   VecX y(ode.size());
@@ -668,6 +760,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
         res.sample_event.push_back(event);
       }
       res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
+      res.min_line_sigma = std::min(res.min_line_sigma, s.line_sigma_min);
     }
     detail::addBaseSample(res, y, r_start, R_start, s.linear_momentum, s.angular_momentum);
     for (int j = 0; j < n; ++j) {
@@ -695,6 +788,8 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   auto startSegment = [&](double t_start) {
     if (modes)
       ode.setSegmentModes(t_start, cfg.tf, *modes, goal);
+    else if (line)
+      ode.setSegmentLine(t_start, cfg.tf, line_options);
     else
       ode.setSegment(t_start, cfg.tf, y.tail(n), goal);
   };
@@ -793,9 +888,9 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     res.segments.push_back(seg);
     if (event != StopReason::SegmentEnd) {
       res.stop_reason = event;
-    } else if (seg.error_end <= cfg.goalTolerance()) {
+    } else if (line ? ode.lineError(y.tail(n)) <= cfg.ee_tol : seg.error_end <= cfg.goalTolerance()) {
       res.stop_reason = StopReason::GoalReached;
-    } else if (std::abs(seg.error_start - seg.error_end) < cfg.stall_tol * seg.error_start) {
+    } else if (!line && std::abs(seg.error_start - seg.error_end) < cfg.stall_tol * seg.error_start) {
       res.stop_reason = StopReason::Stalled;
     }
   }
@@ -814,6 +909,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
     const double nan = std::numeric_limits<double>::quiet_NaN();
     res.min_sigma_ratio = res.max_effort_ratio = res.shortest_tf_within_limits = nan;
+    res.min_line_sigma = nan;
   }
   res.tf = cfg.tf;
   res.wall_seconds =
@@ -883,6 +979,7 @@ void appendRun(PlanResult& r, const PlanResult& f, PlanSampleSink* sink, PlanOut
   r.max_linear_momentum = std::max(r.max_linear_momentum, f.max_linear_momentum);
   r.max_quaternion_norm_error = std::max(r.max_quaternion_norm_error, f.max_quaternion_norm_error);
   r.min_sigma_ratio = minOrNan(r.min_sigma_ratio, f.min_sigma_ratio);
+  r.min_line_sigma = minOrNan(r.min_line_sigma, f.min_line_sigma);
   r.max_velocity_ratio = std::max(r.max_velocity_ratio, f.max_velocity_ratio);
   r.max_effort_ratio = maxOrNan(r.max_effort_ratio, f.max_effort_ratio);
   r.shortest_tf_within_limits = maxOrNan(r.shortest_tf_within_limits, f.shortest_tf_within_limits);
@@ -944,6 +1041,20 @@ EeFrame parseEeFrame(const std::string& name) {
   if (name == "base") return EeFrame::Base;
   if (name == "world") return EeFrame::World;
   throw InputError("ee_frame: '" + name + "' is not one of base|world");
+}
+
+const char* toString(CartesianPath p) {
+  switch (p) {
+    case CartesianPath::Line: return "line";
+    case CartesianPath::Free: return "free";
+  }
+  return "?";
+}
+
+CartesianPath parseCartesianPath(const std::string& name) {
+  if (name == "line") return CartesianPath::Line;
+  if (name == "free") return CartesianPath::Free;
+  throw InputError("cartesian_path: '" + name + "' is not one of line|free");
 }
 
 const char* toString(ShootingStart s) {

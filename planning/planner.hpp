@@ -6,6 +6,7 @@
 /// toward the same goal. The run stops at the goal (goal event), at a stall (relative decrease of
 /// the max-abs goal error over a segment below stall_tol), at an algorithmic singularity or a joint
 /// limit (events), with an empty null space, or after max_segments.
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +47,19 @@ enum class EeFrame {
 };
 const char* toString(EeFrame frame);
 EeFrame parseEeFrame(const std::string& name);
+
+/// How Cartesian goals are reached (PlanConfig::cartesian_path).
+enum class CartesianPath {
+  Line,  ///< "line": reactionless resolved rates along the straight line first, shooting on what is left
+  Free,  ///< "free": the shooting alone, from c_0 = (J P)^+ dx (the path is not a line)
+};
+const char* toString(CartesianPath path);
+/// Inverse of toString(CartesianPath); InputError listing "line|free".
+CartesianPath parseCartesianPath(const std::string& name);
+
+/// k of the straight-line law's pull toward the line (LineOptions::gain): the error off the line
+/// decays as exp(-k G(s)), G the line's progress from 0 to 1 (docs/shooting.md).
+constexpr double kLineGain = 10.0;
 
 /// Where the shooting's segments start (PlanConfig::shooting_start).
 enum class ShootingStart {
@@ -95,6 +109,15 @@ struct PlanConfig {
   std::vector<EndEffectorGoal> ee_goals;
   double ee_tol = 1e-6;  ///< m for positions, rad for orientations
   EeFrame ee_frame = EeFrame::Base;  ///< the frame of ee_goals
+  /// line: a straight-line resolved-rate segment first (ReactionlessOde::setSegmentLine), then
+  /// shooting from where it stopped when it stopped short; free: the shooting alone
+  CartesianPath cartesian_path = CartesianPath::Line;
+  /// sigma_min(J P) below which the line's resolved rates are damped (LineOptions::damping)
+  double line_damping = 1e-2;
+  /// a shooting plan with Cartesian goals along the straight line (cartesian_path line)
+  bool straightLine() const {
+    return method == PlanMethod::Shooting && !ee_goals.empty() && cartesian_path == CartesianPath::Line;
+  }
   /// When the reactionless plan ends short of its joint goal (stalled, max_segments, out_of_reach,
   /// shooting_singular, max_iterations), append one unprojected segment (RnsMode::None, the
   /// quartic profile along the straight line from where it stopped to qf) that completes the
@@ -198,6 +221,17 @@ struct ShootingReport {
   std::vector<MatX> segment_coefficients;
   int rns_segments = 0;
   ShootingStart start = ShootingStart::Direct;
+  /// cartesian_path line: 1, the plan's first segment is the straight line (then the shooting's
+  /// segment_coefficients, none when the line reached the goal); 0 otherwise
+  int line_segments = 0;
+  /// how the line segment ended: goal_reached (its event), max_segments (its end, short of the
+  /// goals), joint_limit or singular (mid-motion); out_of_reach: J P had no full row rank at the
+  /// start (sigma_min <= 1e-9 sigma_max), no line ran (line_segments 0) and the shooting alone
+  /// solved the goals; none: no line asked for
+  StopReason line_reason = StopReason::None;
+  double line_error = 0.0;      ///< the end effectors' error where the line segment ended (m, rad)
+  /// min over the line segment's samples of sigma_min(J P) (NaN without samples: SummaryOnly)
+  double line_min_sigma = 0.0;
   /// sigma_min / sigma_max of the shooting Jacobian (SVD) at the last accepted iterate: near 0,
   /// some goal direction is almost out of reach of this family of reactionless motions
   double jacobian_sigma_ratio = 0.0;
@@ -255,6 +289,7 @@ struct PlanResult {
   double max_linear_momentum = 0.0;      ///< kg m/s
   double max_quaternion_norm_error = 0.0;
   double min_sigma_ratio = 1.0;
+  double min_line_sigma = std::numeric_limits<double>::infinity();  ///< min of the samples' line_sigma_min (line targets)
   int frozen_blocks = 0;                 ///< RNS blocks (arms) with an empty null space at q0: they stay still
   // the robot's own limits (joints whose URDF gives a positive, finite limit), over the written
   // samples only: the peak between two samples is missed, so both ratios are lower bounds of the

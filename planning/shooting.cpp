@@ -160,20 +160,24 @@ class CartesianGoal final : public EndCondition {
 // end effector at base-frame p(theta) is at g_w + R0 (p(theta) - g(theta)) in the world: the goal
 // p_w becomes p - g = R0^T (p_w - g_w) (CartesianGoal's com_relative), the orientation R_w
 // becomes R0^T R_w. Base-frame goals are returned as given.
-std::vector<EndEffectorGoal> solveGoals(const Model& model, const PlanConfig& cfg) {
-  if (cfg.ee_frame == EeFrame::Base) return cfg.ee_goals;
-  const Mat3 R0 = rotationFromQuaternion(cfg.base.quaternion.normalized());
+std::vector<EndEffectorGoal> solveGoals(const Model& model, const std::vector<EndEffectorGoal>& given, EeFrame frame,
+                                        const BasePose& base, const Eigen::Ref<const VecX>& q0) {
+  if (frame == EeFrame::Base) return given;
+  const Mat3 R0 = rotationFromQuaternion(base.quaternion.normalized());
   Workspace ws(model, /*mass_matrix=*/false);
-  forwardKinematics(model, ws, BasePose{cfg.base.position, cfg.base.quaternion.normalized()},
-                    Eigen::Map<const VecX>(cfg.q0.data(), model.njoints));
-  const Vec3 g_world = cfg.base.position + ws.g;  // ws.g: from the base origin, world axes
-  std::vector<EndEffectorGoal> goals = cfg.ee_goals;
+  forwardKinematics(model, ws, BasePose{base.position, base.quaternion.normalized()}, q0);
+  const Vec3 g_world = base.position + ws.g;  // ws.g: from the base origin, world axes
+  std::vector<EndEffectorGoal> goals = given;
   for (EndEffectorGoal& g : goals) {
     g.position = R0.transpose() * (g.position - g_world);
     if (g.has_orientation)
       g.quaternion = quaternionFromRotation(R0.transpose() * rotationFromQuaternion(g.quaternion));
   }
   return goals;
+}
+
+std::vector<EndEffectorGoal> solveGoals(const Model& model, const PlanConfig& cfg) {
+  return solveGoals(model, cfg.ee_goals, cfg.ee_frame, cfg.base, Eigen::Map<const VecX>(cfg.q0.data(), model.njoints));
 }
 
 struct Shooter {
@@ -311,6 +315,31 @@ struct Shooter {
 };
 
 }  // namespace
+
+std::vector<LineTarget> lineTargets(const Model& model, const std::vector<EndEffectorGoal>& goals, EeFrame frame,
+                                    const BasePose& base, const Eigen::Ref<const VecX>& q0) {
+  const std::vector<EndEffectorGoal> solve = solveGoals(model, goals, frame, base, q0);
+  Workspace ws(model, /*mass_matrix=*/false);
+  forwardKinematics(model, ws, BasePose{}, q0);  // base axes, base at the origin: the joint law's frame
+  std::vector<LineTarget> out;
+  for (const EndEffectorGoal& g : solve) {
+    LineTarget t;
+    t.frame = endEffectorFrame(model, g.name);
+    t.com_relative = frame == EeFrame::World;
+    const Pose X = framePose(model, ws, t.frame);
+    t.start = t.com_relative ? Vec3(X.p - ws.g) : X.p;
+    t.goal = g.position;
+    t.has_orientation = g.has_orientation;
+    t.R_start = X.R;
+    if (g.has_orientation) {
+      t.R_goal = rotationFromQuaternion(g.quaternion.normalized());
+      const Eigen::AngleAxisd aa(Mat3(t.R_goal * X.R.transpose()));  // the shortest rotation, angle in [0, pi]
+      t.rotation = aa.angle() * aa.axis();
+    }
+    out.push_back(t);
+  }
+  return out;
+}
 
 int endEffectorFrame(const Model& model, const std::string& name) {
   std::string names;

@@ -43,6 +43,13 @@ constexpr double kShootingToleranceFloor = 1e-10;
 /// theta_end, when given, receives theta(1) of the last accepted iterate.
 ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* theta_end = nullptr);
 
+/// The straight-line segment's targets (ReactionlessOde::setSegmentLine) of Cartesian goals in
+/// frame, from joint angles q0 with the base at base: base-frame goals as given; world goals as
+/// goals relative to the centre of mass (as solveShooting takes them). Their start is where the
+/// end effectors are at q0.
+std::vector<LineTarget> lineTargets(const Model& model, const std::vector<EndEffectorGoal>& goals, EeFrame frame,
+                                    const BasePose& base, const Eigen::Ref<const VecX>& q0);
+
 /// The frame index of the end effector called name; InputError "ee_goal: 'NAME' is not an end
 /// effector of MODEL (it has: ...)".
 int endEffectorFrame(const Model& model, const std::string& name);

@@ -8,6 +8,7 @@
 #include "planning/base_summary.hpp"
 #include "planning/options.hpp"
 #include "planning/planner.hpp"
+#include "planning/shooting.hpp"
 
 namespace rnsim {
 
@@ -211,6 +212,11 @@ class SegmentLawReference : public JointReference {
   }
   /// Starts segment k of plan at t_start from the reference's joint angles theta.
   void start(const PlannedMotion& plan, std::size_t k, double t_start, const Eigen::Ref<const VecX>& theta) {
+    if (plan.line_segment >= 0 && k == static_cast<std::size_t>(plan.line_segment)) {
+      active_ = &planned_;
+      planned_.setSegmentLine(t_start, plan.tf, line_targets_, plan.line);
+      return;
+    }
     if (plan.finish_segment >= 0 && k == static_cast<std::size_t>(plan.finish_segment)) {
       active_ = &finish_;
       finish_.setSegment(t_start, plan.tf, theta, plan.goal);
@@ -226,6 +232,9 @@ class SegmentLawReference : public JointReference {
  private:
   PlannerReference planned_, finish_;
   PlannerReference* active_;
+
+ public:
+  std::vector<LineTarget> line_targets_;  ///< the line segment's (plan.line_segment)
 };
 
 }  // namespace
@@ -265,6 +274,16 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
                                   r.shooting.segment_coefficients.end());
   }
   if (r.reaction.applied) p.finish_segment = static_cast<int>(r.segments.size()) - 1;
+  if (r.method == PlanMethod::Shooting && r.shooting.line_segments > 0) {
+    // the line first, then the shooting's drives (none when the line reached the goal)
+    p.line_segment = 0;
+    p.segment_coefficients.insert(p.segment_coefficients.begin(), MatX());
+    p.ee_goals = config.ee_goals;
+    p.ee_frame = config.ee_frame;
+    p.line.gain = kLineGain;
+    p.line.damping = config.line_damping;
+    p.line.ee_tol = config.ee_tol;
+  }
   for (const SegmentRecord& s : r.segments) {
     p.segment_start.push_back(s.t_start);
     p.segment_end.push_back(s.t_end);
@@ -332,6 +351,11 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
     law.rns.blocks = arms.reactionlessOptions(model).rns.blocks;
   }
   SegmentLawReference planned(model, law);
+  if (ode_reference && plan.line_segment >= 0) {
+    if (plan.line_segment != 0 || plan.ee_goals.empty() || !plan.has_planner)
+      throw InputError(plan.source + ": the straight-line segment must be the first, with its Cartesian goals");
+    planned.line_targets_ = lineTargets(model, plan.ee_goals, plan.ee_frame, plan.base0, plan.q.front());
+  }
   JointReference& ref = ode_reference ? static_cast<JointReference&>(planned) : sampled;
   TrackingOptions to;
   to.kp = cfg.kp;

@@ -104,6 +104,13 @@ struct PlannedMotion {
   /// which runs unprojected (RnsMode::None, no limit term) with the constant drive toward goal;
   /// -1: none, every segment runs the plan's law
   int finish_segment = -1;
+  /// a Cartesian plan's straight-line segment (cartesian_path line): its index, the first; -1:
+  /// none. It runs ReactionlessOde::setSegmentLine toward ee_goals (in ee_frame) from the
+  /// reference's joint angles at its start, base0 there, with `line`'s gain, damping and ee_tol
+  int line_segment = -1;
+  std::vector<EndEffectorGoal> ee_goals;
+  EeFrame ee_frame = EeFrame::Base;
+  LineOptions line;
 };
 
 /// The motion of a plan run in process, as simulate reads it from the run's plan file (the same

@@ -1,0 +1,318 @@
+// Cartesian goals along the straight line (cartesian_path line, ReactionlessOde::setSegmentLine):
+// the end effectors' path by independent forward kinematics of the samples, the goal event, the
+// damped least squares near a singular J P with its smallest singular value against an independent
+// SVD, the shooting finishing what the line left, the base by independent replay, the joint
+// accelerations against differences of the sampled rates, and `simulate` following the plan.
+#include <gtest/gtest.h>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include "engine/error.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/momentum.hpp"
+#include "engine/rns.hpp"
+#include "planning/shooting.hpp"
+#include "planning/simulation.hpp"
+#include "tests/support/fixture.hpp"
+#include "tests/support/plan_replay.hpp"
+#include "tests/support/problems.hpp"
+
+namespace rnsim {
+namespace {
+
+const std::vector<double> kKukaStart = {0.2, 0.4, -0.2, -0.8, 0.1, 0.5, 0.0};
+const std::vector<double> kPaperStart = {0.0, 0.3, 0.5, 0.2, -0.3, 0.4, 0.0, 0.3, 0.5, 0.2, -0.3, 0.4};
+
+PlanConfig lineConfig(const std::vector<double>& q0) {
+  PlanConfig c;
+  c.q0 = q0;
+  c.method = PlanMethod::Shooting;
+  c.tf = 5.0;
+  c.sample_dt = 0.01;
+  return c;
+}
+
+EndEffectorGoal positionGoal(const std::string& name, const Vec3& p) {
+  EndEffectorGoal g;
+  g.name = name;
+  g.position = p;
+  return g;
+}
+
+// the frame's pose by forward kinematics of theta, base at `base` (the test's own evaluation of the
+// samples, not the plan's end-effector outputs)
+Pose poseAt(const Model& model, const BasePose& base, const VecX& theta, const std::string& name) {
+  Workspace ws(model, /*mass_matrix=*/false);
+  forwardKinematics(model, ws, base, theta);
+  return framePose(model, ws, endEffectorFrame(model, name));
+}
+
+BasePose basePoseOf(const VecX& y) { return BasePose{y.head<3>(), y.segment<4>(3).normalized()}; }
+
+// largest distance of the points from the segment a -> b, and whether their progress along it
+// never goes back (beyond 1e-12 m)
+struct LineFit {
+  double off = 0.0;
+  bool monotone = true;
+  double first = 0.0, last = 0.0;  // progress of the first and last point, in units of |b - a|
+};
+LineFit fitLine(const std::vector<Vec3>& points, const Vec3& a, const Vec3& b) {
+  const Vec3 u = (b - a).normalized();
+  const double len = (b - a).norm();
+  LineFit f;
+  double prev = -1.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 d = points[i] - a;
+    const double along = d.dot(u);
+    f.off = std::max(f.off, (d - along * u).norm());
+    if (i > 0 && along < prev - 1e-12) f.monotone = false;
+    prev = along;
+    if (i == 0) f.first = along / len;
+    f.last = along / len;
+  }
+  return f;
+}
+
+// sigma_min(J P) at theta, independently: J from the frame Jacobians, P = I - A_b^+ A_b per arm
+// block (A_b the angular coupling's columns of the block, pseudo-inverse by complete orthogonal
+// decomposition), joints in no block held (zero rows and columns)
+double independentLineSigma(const Model& model, const std::vector<std::string>& names, const VecX& theta) {
+  const int n = model.njoints;
+  Workspace ws(model);
+  forwardKinematics(model, ws, BasePose{}, theta);
+  computeCoupling(model, ws);
+  MatX J(3 * static_cast<int>(names.size()), n);
+  Mat6X F(6, model.nv());
+  for (std::size_t e = 0; e < names.size(); ++e) {
+    frameJacobian(model, ws, endEffectorFrame(model, names[e]), F);
+    J.middleRows(3 * static_cast<int>(e), 3) = F.block(0, 6, 3, n);
+  }
+  const RnsWorkspace blocks(model, PlanConfig{}.reactionlessOptions(model).rns);
+  MatX P = MatX::Zero(n, n);
+  for (const auto& b : blocks.blocks) {
+    MatX A(3, b.size);
+    for (int k = 0; k < b.size; ++k) A.col(k) = ws.Ht_bm.col(b.joints[static_cast<std::size_t>(k)]);
+    const MatX Pb = MatX::Identity(b.size, b.size) - A.completeOrthogonalDecomposition().pseudoInverse() * A;
+    for (int r = 0; r < b.size; ++r)
+      for (int c = 0; c < b.size; ++c) P(b.joints[static_cast<std::size_t>(r)], b.joints[static_cast<std::size_t>(c)]) = Pb(r, c);
+  }
+  const Eigen::JacobiSVD<MatX> svd(J * P);
+  return svd.singularValues()[svd.singularValues().size() - 1];
+}
+
+// independent replay of the base (momentum summed over bodies, integrated along the samples): the
+// replayed attitude, the plan's plus the replay's difference from it, below 1e-11 rad
+void expectReplayedAttitudeBelow(const Model& model, const PlanResult& r, double bound) {
+  Workspace ws(model);
+  auto twist = [&](const BasePose& b, const VecX& th, const VecX& thd) {
+    return test::zeroMomentumTwistBySum(model, ws, b, th, thd);
+  };
+  const test::ReplayError e = test::replayPlan(r, twist);
+  EXPECT_LT(r.max_attitude_deviation + e.attitude, bound);
+  EXPECT_LT(e.position, 1e-7);
+}
+
+// theta'' of the samples against fourth-order central differences of the sampled rates (equal
+// sample spacing, inside one segment), relative to the largest theta''
+void expectAccelerationsMatchTheRates(const PlanResult& r, double rel) {
+  double worst = 0.0, scale = 0.0;
+  int checked = 0;
+  for (std::size_t i = 2; i + 2 < r.time.size(); ++i) {
+    const double h = r.time[i + 1] - r.time[i];
+    bool even = true;
+    for (int k = -2; k < 2; ++k) even = even && std::abs(r.time[i + k + 1] - r.time[i + k] - h) < 1e-9;
+    if (!even || r.sample_event[i - 2] || r.sample_event[i - 1] || r.sample_event[i] || r.sample_event[i + 1] ||
+        r.sample_event[i + 2])
+      continue;
+    const VecX fd = (-r.sample[i + 2].joint_velocity + 8.0 * r.sample[i + 1].joint_velocity -
+                     8.0 * r.sample[i - 1].joint_velocity + r.sample[i - 2].joint_velocity) /
+                    (12.0 * h);
+    worst = std::max(worst, (fd - r.sample[i].joint_acceleration).cwiseAbs().maxCoeff());
+    scale = std::max(scale, r.sample[i].joint_acceleration.cwiseAbs().maxCoeff());
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_LT(worst, rel * scale) << "worst " << worst << " of " << scale;
+}
+
+// the plan driven at torque level with its own law as the reference (plan-ode): it follows
+void expectSimulationFollows(const Model& model, const PlanConfig& cfg, const PlanResult& r) {
+  PlanConfig recorded = cfg.resolvedFor(model);
+  recorded.qf.assign(r.shooting.end_joint_position.data(),
+                     r.shooting.end_joint_position.data() + r.shooting.end_joint_position.size());
+  const PlannedMotion plan = plannedMotionOf(recorded, r);
+  ASSERT_EQ(plan.line_segment, 0);
+  SimulateConfig sc;
+  const SimulateResult s = runSimulation(model, plan, sc);
+  EXPECT_LT(s.goal_error, 1e-8);
+  EXPECT_LT(s.max_tracking_error, 1e-8);
+  EXPECT_LT(s.max_attitude_deviation, 1e-9);
+}
+
+// a position goal of kuka7_base (goal 0 of experiments/suites/kuka7_cartesian.yaml, 3.6 cm away):
+// the line reaches it, ended by the goal event, no shooting; every sample on the straight line
+TEST(Line, APositionGoalIsReachedAlongTheStraightLineByTheGoalEvent) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  PlanConfig cfg = lineConfig(kKukaStart);
+  cfg.ee_goals = {positionGoal("tool0", Vec3(0.7771467135033356, 0.5319129503793321, 1.174383995672233))};
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.line_segments, 1);
+  EXPECT_EQ(r.shooting.line_reason, StopReason::GoalReached);
+  EXPECT_EQ(r.shooting.iterations, 0);  // no shooting
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].end_event, StopReason::GoalReached);
+  EXPECT_LT(r.segments[0].t_end, cfg.tf);  // the event, before the line's end
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  const Vec3 a = poseAt(model, BasePose{}, q0, "tool0").p, b = cfg.ee_goals[0].position;
+  std::vector<Vec3> path, world;
+  double sigma_error = 0.0;
+  for (std::size_t i = 0; i < r.time.size(); ++i) {
+    const VecX theta = r.state[i].tail(model.njoints);
+    path.push_back(poseAt(model, BasePose{}, theta, "tool0").p);
+    // the plan's world output is the same point carried by the base
+    const Pose W = poseAt(model, basePoseOf(r.state[i]), theta, "tool0");
+    EXPECT_LT((r.sample[i].end_effector_position.col(0) - W.p).norm(), 1e-12) << i;
+    if (i % 50 == 0)
+      sigma_error = std::max(sigma_error, std::abs(r.sample[i].line_sigma_min - independentLineSigma(model, {"tool0"}, theta)) /
+                                              r.sample[i].line_sigma_min);
+  }
+  const LineFit fit = fitLine(path, a, b);
+  EXPECT_LT(fit.off, 1e-9);  // measured 2.6e-13 m
+  EXPECT_TRUE(fit.monotone);
+  EXPECT_NEAR(fit.first, 0.0, 1e-12);
+  EXPECT_NEAR(fit.last, 1.0, cfg.ee_tol / (b - a).norm() * 1.001);
+  EXPECT_LE((path.back() - b).norm(), cfg.ee_tol);
+  EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
+  EXPECT_LT(sigma_error, 1e-6);
+  EXPECT_GT(r.shooting.line_min_sigma, cfg.line_damping);  // never damped on this goal
+  // stopped by the event a little before the line's end: still moving, slowly
+  double peak = 0.0;
+  for (const ReactionlessSample& s : r.sample) peak = std::max(peak, s.joint_velocity.norm());
+  EXPECT_GT(r.sample.back().joint_velocity.norm(), 0.0);
+  EXPECT_LT(r.sample.back().joint_velocity.norm(), 0.01 * peak);
+  EXPECT_GT(r.max_base_displacement, 1e-5);  // the base translates: the line is the base frame's
+  expectReplayedAttitudeBelow(model, r, 1e-11);
+  expectAccelerationsMatchTheRates(r, 1e-6);
+  expectSimulationFollows(model, cfg, r);
+}
+
+// world-frame goals from a base off the origin and turned: the world positions the plan writes
+// (the dataset end_effector_position) lie on the straight world line, though the base translates
+TEST(Line, WorldGoalsMoveAlongTheStraightLineInTheWorld) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  std::mt19937 rng(5);
+  PlanConfig cfg = lineConfig(kKukaStart);
+  cfg.base.position = Vec3(0.4, -0.3, 0.2);
+  cfg.base.quaternion = test::randomQuaternion(rng);
+  cfg.ee_frame = EeFrame::World;
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  // the displacement of the base-frame test's goal, in world axes
+  const Vec3 shift = Vec3(0.7771467135033356, 0.5319129503793321, 1.174383995672233) - poseAt(model, BasePose{}, q0, "tool0").p;
+  const Vec3 a = poseAt(model, cfg.base, q0, "tool0").p,
+             b = a + rotationFromQuaternion(cfg.base.quaternion) * shift;
+  cfg.ee_goals = {positionGoal("tool0", b)};
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::GoalReached)
+      << toString(r.stop_reason) << " line " << toString(r.shooting.line_reason) << " " << r.shooting.line_error << " "
+      << r.shooting.line_min_sigma;
+  EXPECT_EQ(r.shooting.line_reason, StopReason::GoalReached);
+  std::vector<Vec3> world;
+  for (std::size_t i = 0; i < r.time.size(); ++i) {
+    world.push_back(r.sample[i].end_effector_position.col(0));
+    const Pose W = poseAt(model, basePoseOf(r.state[i]), r.state[i].tail(model.njoints), "tool0");
+    EXPECT_LT((world.back() - W.p).norm(), 1e-12) << i;
+  }
+  const LineFit fit = fitLine(world, a, b);
+  EXPECT_LT(fit.off, 1e-9);
+  EXPECT_TRUE(fit.monotone);
+  EXPECT_LE((world.back() - b).norm(), cfg.ee_tol);
+  EXPECT_GT(r.max_base_displacement, 1e-5);
+  expectReplayedAttitudeBelow(model, r, 1e-11);
+}
+
+// the paper model at the tests' start, whose J P is nearly singular there (sigma_min 9.5e-5, below
+// line_damping 1e-2): the line runs damped, ends at rest short of the goals (the README's Cartesian
+// example, 7 cm), and the shooting finishes from there
+TEST(Line, DampedNearASingularityTheLineStopsShortAndTheShootingFinishes) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = lineConfig(kPaperStart);
+  cfg.tf = 10.0;
+  cfg.sample_dt = 0.02;
+  cfg.ee_goals = {positionGoal("arm_a_ee", Vec3(0.70, 1.30, -0.0176)), positionGoal("arm_b_ee", Vec3(-0.70, -1.30, -0.0176))};
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.line_segments, 1);
+  EXPECT_EQ(r.shooting.line_reason, StopReason::MaxSegments);  // the line's end, short of the goals
+  EXPECT_GT(r.shooting.line_error, 10.0 * cfg.ee_tol);
+  EXPECT_LT(r.shooting.line_min_sigma, cfg.line_damping);  // damped
+  EXPECT_GT(r.shooting.iterations, 0);                      // the shooting ran
+  ASSERT_EQ(r.segments.size(), 2u);
+  EXPECT_EQ(r.segments[0].end_event, StopReason::SegmentEnd);
+  // the recorded sigma_min(J P) against an independent SVD, at the start and at the line's end
+  const std::vector<std::string> names = {"arm_a_ee", "arm_b_ee"};
+  std::size_t line_end = 0;
+  while (r.time[line_end] < r.segments[0].t_end - 1e-12) ++line_end;
+  for (const std::size_t i : {std::size_t{0}, line_end}) {
+    const double indep = independentLineSigma(model, names, r.state[i].tail(model.njoints));
+    EXPECT_NEAR(r.sample[i].line_sigma_min, indep, 1e-6 * indep) << i;
+  }
+  EXPECT_NEAR(r.shooting.line_min_sigma, r.sample[0].line_sigma_min, 1e-15);
+  // the line ends at rest: the shooting starts from rest without a jump
+  EXPECT_LT(r.sample[line_end].joint_velocity.norm(), 1e-12);
+  // the damped path stays near the line (within the line's own error), the goal by forward kinematics
+  for (std::size_t e = 0; e < names.size(); ++e) {
+    const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+    std::vector<Vec3> path;
+    for (std::size_t i = 0; i <= line_end; ++i) path.push_back(poseAt(model, BasePose{}, r.state[i].tail(model.njoints), names[e]).p);
+    const LineFit fit = fitLine(path, poseAt(model, BasePose{}, q0, names[e]).p, cfg.ee_goals[e].position);
+    EXPECT_LT(fit.off, 2.0 * r.shooting.line_error) << names[e];
+    const Vec3 end = poseAt(model, BasePose{}, r.state.back().tail(model.njoints), names[e]).p;
+    EXPECT_LE((end - cfg.ee_goals[e].position).norm(), cfg.ee_tol) << names[e];
+  }
+  expectReplayedAttitudeBelow(model, r, 1e-11);
+  expectAccelerationsMatchTheRates(r, 1e-5);
+  expectSimulationFollows(model, cfg, r);
+  // without damping the undamped pseudo-inverse follows the line exactly, and runs into a joint
+  // limit on the way (the rates it asks for near the singularity): reported, not reached
+  PlanConfig undamped = cfg;
+  undamped.line_damping = 0.0;
+  const PlanResult u = runPlan(model, undamped);
+  EXPECT_EQ(u.stop_reason, StopReason::JointLimit) << toString(u.stop_reason);
+  EXPECT_FALSE(u.goal_reached);
+  EXPECT_EQ(u.shooting.iterations, 0);  // no shooting from mid-motion
+}
+
+// cartesian_path free: the shooting alone, as before the line (no line segment, one segment)
+TEST(Line, FreePathIsTheShootingAlone) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  PlanConfig cfg = lineConfig(kKukaStart);
+  cfg.ee_goals = {positionGoal("tool0", Vec3(0.7771467135033356, 0.5319129503793321, 1.174383995672233))};
+  cfg.cartesian_path = CartesianPath::Free;
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.line_segments, 0);
+  EXPECT_GT(r.shooting.iterations, 0);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_NEAR(r.time.back(), cfg.tf, 1e-9);
+  // its path is not the line
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  std::vector<Vec3> path;
+  for (const VecX& y : r.state) path.push_back(poseAt(model, BasePose{}, y.tail(model.njoints), "tool0").p);
+  EXPECT_GT(fitLine(path, poseAt(model, BasePose{}, q0, "tool0").p, cfg.ee_goals[0].position).off, 1e-4);
+}
+
+TEST(Line, TheOptionsAreChecked) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  EXPECT_EQ(parseCartesianPath("line"), CartesianPath::Line);
+  EXPECT_EQ(parseCartesianPath("free"), CartesianPath::Free);
+  EXPECT_THROW(parseCartesianPath("curved"), InputError);
+  PlanConfig cfg = lineConfig(kKukaStart);
+  cfg.ee_goals = {positionGoal("tool0", Vec3(0.7, 0.5, 1.1))};
+  cfg.line_damping = -1.0;
+  EXPECT_THROW(cfg.validate(model), InputError);
+}
+
+}  // namespace
+}  // namespace rnsim
