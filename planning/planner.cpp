@@ -522,50 +522,75 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
                        PlanOutputs outputs, std::chrono::steady_clock::time_point wall0) {
   const int n = model.njoints;
   const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
+  // the shooting alone from q0 (cartesian_path free), the report saying why the line was not used
+  // (line_segments 0): reason, where it ended, its smallest sigma_min(J P); extra_rhs the right-hand
+  // sides spent on the line and on a shooting from its end that did not reach the goals
+  auto shootingAlone = [&](StopReason line_reason, double line_error, double line_sigma, long extra_rhs) {
+    PlanConfig free = cfg;
+    free.cartesian_path = CartesianPath::Free;
+    PlanResult r = runShootingPlan(model, free, sink, outputs);
+    r.shooting.line_reason = line_reason;
+    r.shooting.line_error = line_error;
+    r.shooting.line_min_sigma = line_sigma;
+    r.rhs_evaluations += extra_rhs;
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return r;
+  };
   {
     // J P without full row rank at the start (more Cartesian rows than the null space has
-    // directions, or a singular start): no straight line can be followed. The shooting alone
-    // solves it (cartesian_path free), and the report says why the line did not run
+    // directions, or a singular start): no straight line can be followed
     ReactionlessOde ode(model, cfg.reactionlessOptions(model));
     ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
     double smin = 0.0, smax = 0.0;
     ode.lineSingularValues(q0, smin, smax);
-    if (!(smin > kLineRankCut * smax)) {
-      PlanConfig free = cfg;
-      free.cartesian_path = CartesianPath::Free;
-      PlanResult r = runShootingPlan(model, free, sink, outputs);
-      r.shooting.line_reason = StopReason::OutOfReach;
-      r.shooting.line_min_sigma = smin;
-      r.shooting.line_error = endEffectorGoalError(model, cfg, q0, cfg.base);
-      r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      return r;
-    }
+    if (!(smin > kLineRankCut * smax))
+      return shootingAlone(StopReason::OutOfReach, endEffectorGoalError(model, cfg, q0, cfg.base), smin, 0);
   }
-  PlanResult r = runPlanTimed(model, run, sink, outputs, nullptr, /*line=*/true);
+  // the line's path first, unsampled (it does not depend on tf or sample_dt), and the shooting from
+  // its end when it ends short at rest: the plan is the line (and that shooting) only when it
+  // reaches the goals. Otherwise (the line stopped mid-motion at a joint limit or singularity, or
+  // the shooting from its end did not converge: a badly conditioned end near a singular J P) the
+  // shooting alone from q0
+  PlanConfig probe_cfg = run;
+  probe_cfg.tf_auto = false;
+  const PlanResult probe =
+      runPlanFixed(model, probe_cfg, nullptr, PlanOutputs::SummaryOnly, nullptr, 0.0, nullptr, false, /*line=*/true);
+  const VecX probe_end = probe.segments.empty() ? q0 : VecX(probe.segments.back().q_end);
+  const double probe_error = endEffectorGoalError(model, cfg, probe_end, probe.final_base);
   ShootingReport shot;
-  shot.line_segments = 1;
-  shot.line_min_sigma = r.min_line_sigma;
-  shot.line_reason = r.stop_reason;
-  const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
-  shot.line_error = endEffectorGoalError(model, cfg, end, r.final_base);
-  shot.coefficients = MatX::Zero(n, cfg.modes + 1);
-  shot.end_joint_position = end;
-  shot.residual = shot.line_error;
-  shot.residuals = {shot.line_error};
-  shot.reason = shot.line_error <= cfg.ee_tol ? StopReason::GoalReached : r.stop_reason;
-  if (shot.line_error > cfg.ee_tol && endedAtRest(r.stop_reason) && !r.segments.empty()) {
+  VecX theta_end;
+  const bool shoot = probe_error > cfg.ee_tol;
+  if (shoot) {
+    if (!endedAtRest(probe.stop_reason) || probe.segments.empty())
+      return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma, probe.rhs_evaluations);
     // the shooting on the Cartesian residual, from where the line ended (the base there too: world
     // goals keep their centre of mass)
     PlanConfig from = cfg;
-    from.q0.assign(end.data(), end.data() + n);
-    from.base = r.final_base;
-    VecX theta_end;
-    ShootingReport solved = solveShooting(model, from, &theta_end);
-    solved.line_segments = 1;
-    solved.line_min_sigma = shot.line_min_sigma;
-    solved.line_reason = shot.line_reason;
-    solved.line_error = shot.line_error;
-    shot = std::move(solved);
+    from.q0.assign(probe_end.data(), probe_end.data() + n);
+    from.base = probe.final_base;
+    shot = solveShooting(model, from, &theta_end);
+    if (shot.reason != StopReason::GoalReached)
+      return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma,
+                           probe.rhs_evaluations + shot.rhs_evaluations);
+  }
+  // the timed plan: the line, sampled, and the solved shooting from its end
+  PlanResult r = runPlanTimed(model, run, sink, outputs, nullptr, /*line=*/true);
+  const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
+  if (!shoot) {
+    shot.coefficients = MatX::Zero(n, cfg.modes + 1);
+    shot.end_joint_position = end;
+    shot.reason = StopReason::GoalReached;
+  }
+  shot.line_segments = 1;
+  shot.line_reason = r.stop_reason;
+  shot.line_error = endEffectorGoalError(model, cfg, end, r.final_base);
+  shot.line_min_sigma = r.min_line_sigma;
+  if (!shoot) {
+    shot.residual = shot.line_error;
+    shot.residuals = {shot.line_error};
+  }
+  r.rhs_evaluations += probe.rhs_evaluations;
+  if (shoot && endedAtRest(r.stop_reason) && !r.segments.empty()) {
     PlanConfig piece = run;
     piece.q0.assign(end.data(), end.data() + n);
     piece.qf.assign(theta_end.data(), theta_end.data() + n);
@@ -749,6 +774,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
     ++res.samples;
     if (summary_only) {
       ode.evaluateRates(t, y.data(), s);  // what the summary's base maxima need, nothing kept
+      if (line) res.min_line_sigma = std::min(res.min_line_sigma, ode.lastLineSigmaMin());  // from the line's rates
     } else {
       ode.evaluate(t, y.data(), s);
       if (sink) {
@@ -909,7 +935,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
     const double nan = std::numeric_limits<double>::quiet_NaN();
     res.min_sigma_ratio = res.max_effort_ratio = res.shortest_tf_within_limits = nan;
-    res.min_line_sigma = nan;
+    if (!line) res.min_line_sigma = nan;
   }
   res.tf = cfg.tf;
   res.wall_seconds =

@@ -224,10 +224,11 @@ struct ShootingReport {
   /// cartesian_path line: 1, the plan's first segment is the straight line (then the shooting's
   /// segment_coefficients, none when the line reached the goal); 0 otherwise
   int line_segments = 0;
-  /// how the line segment ended: goal_reached (its event), max_segments (its end, short of the
-  /// goals), joint_limit or singular (mid-motion); out_of_reach: J P had no full row rank at the
-  /// start (sigma_min <= 1e-9 sigma_max), no line ran (line_segments 0) and the shooting alone
-  /// solved the goals; none: no line asked for
+  /// how the line ended: goal_reached (its event), max_segments (its end, short of the goals),
+  /// joint_limit or singular (mid-motion); out_of_reach: J P had no full row rank at the start
+  /// (sigma_min <= 1e-9 sigma_max); none: no line asked for. With line_segments 0 the line was
+  /// not used (out_of_reach, stopped mid-motion, or the shooting from its end did not reach the
+  /// goals): the plan is the shooting alone from q0
   StopReason line_reason = StopReason::None;
   double line_error = 0.0;      ///< the end effectors' error where the line segment ended (m, rad)
   /// min over the line segment's samples of sigma_min(J P) (NaN without samples: SummaryOnly)

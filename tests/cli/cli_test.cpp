@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -279,6 +280,33 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   EXPECT_FALSE(exists(ee));
 }
 
+// a Cartesian goal along the straight line (cartesian_path line, the default): reached by the
+// line's goal event without shooting, its report in the summary and the file (the line's
+// sigma_min(J P) per sample), and simulate (plan-ode: the line re-integrated from /config) ends
+// within 1e-8 of the plan
+TEST(CliPlan, CartesianLineReportsItsSegmentAndSimulateFollowsIt) {
+  const std::string out = tmpDir() + "/line.h5", sim = tmpDir() + "/line_sim.h5";
+  const CmdResult r = run("plan --model " + test::sourcePath("models/kuka7_base.urdf") +
+                          " --q0=0.2,0.4,-0.2,-0.8,0.1,0.5,0.0 --tf 5 --method shooting"
+                          " --ee-goal tool0=0.7771467135033356,0.5319129503793321,1.174383995672233 --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["shooting"]["line_segments"], 1);
+  EXPECT_EQ(j["shooting"]["line"]["reason"], "goal_reached");
+  EXPECT_EQ(j["shooting"]["iterations"], 0);
+  EXPECT_LE(j["ee_goal_error"].get<double>(), 1e-6);
+  h5::File f = h5::File::openReadOnly(out);
+  EXPECT_EQ(f.openGroup("config").readAttributeString("cartesian_path"), "line");
+  EXPECT_EQ(f.openGroup("shooting").readAttributeString("line_reason"), "goal_reached");
+  const std::vector<double> sigma = f.readDoubles("trajectory/line_min_singular_value");
+  EXPECT_EQ(sigma.size(), f.readDoubles("trajectory/time").size());
+  EXPECT_NEAR(*std::min_element(sigma.begin(), sigma.end()),
+              j["shooting"]["line"]["min_singular_value"].get<double>(), 1e-15);
+  const CmdResult s = run("simulate --plan " + out + " --out " + sim);
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_LE(nlohmann::json::parse(s.out)["goal_error"].get<double>(), 1e-8);
+}
+
 // a converged shooting plan (goal_tol 1e-8) simulated with the default options: rtol auto is
 // then 1e-12, tight enough for the torque-level run to end within 1e-8 of the plan's end (exit 0);
 // an RNS plan (goal_tol 1e-6) keeps 1e-10. Files record the rtol used
@@ -386,6 +414,9 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,nan,3", "ee-goal"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3,1,1,0,0", "not a unit quaternion"},
       {base + " --q0 " + kQ0 + " --ee-goal arm_a_ee=1,2,3", "Cartesian goals need method shooting"},
+      {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3 --cartesian-path curved",
+       "'curved' is not one of line, free"},
+      {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3 --line-damping -1", "--line-damping"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator rk45", "rk45"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --integrator ida", "integrator: ida integrates the DAE form of `rnsim simulate` only"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --rtol -1", "rtol"},

@@ -274,14 +274,45 @@ TEST(Line, DampedNearASingularityTheLineStopsShortAndTheShootingFinishes) {
   expectReplayedAttitudeBelow(model, r, 1e-11);
   expectAccelerationsMatchTheRates(r, 1e-5);
   expectSimulationFollows(model, cfg, r);
-  // without damping the undamped pseudo-inverse follows the line exactly, and runs into a joint
-  // limit on the way (the rates it asks for near the singularity): reported, not reached
+  // without damping the pseudo-inverse follows the line exactly and runs into a joint limit on
+  // the way (the rates it asks for near the singularity): the line is not used, the plan is the
+  // shooting alone from q0, as cartesian_path free plans it
   PlanConfig undamped = cfg;
   undamped.line_damping = 0.0;
   const PlanResult u = runPlan(model, undamped);
-  EXPECT_EQ(u.stop_reason, StopReason::JointLimit) << toString(u.stop_reason);
-  EXPECT_FALSE(u.goal_reached);
-  EXPECT_EQ(u.shooting.iterations, 0);  // no shooting from mid-motion
+  EXPECT_EQ(u.shooting.line_segments, 0);
+  EXPECT_EQ(u.shooting.line_reason, StopReason::JointLimit) << toString(u.shooting.line_reason);
+  PlanConfig free = cfg;
+  free.cartesian_path = CartesianPath::Free;
+  const PlanResult fr = runPlan(model, free);
+  EXPECT_EQ(u.stop_reason, fr.stop_reason);
+  EXPECT_EQ(u.ee_goal_error, fr.ee_goal_error);
+  EXPECT_EQ(u.samples, fr.samples);
+}
+
+// a goal whose line runs damped into a badly conditioned end (goal 35 of
+// experiments/suites/kuka7_cartesian.yaml: sigma_min(J P) 2.5e-4 at the line's end), from which
+// the shooting does not converge in 50 iterations: the line is not used, the plan is the shooting
+// alone from q0 (which reaches it), and the report says where the line ended
+TEST(Line, WhenTheShootingFromTheLinesEndFailsThePlanIsTheShootingAlone) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  PlanConfig cfg = lineConfig(kKukaStart);
+  cfg.ee_goals = {positionGoal("tool0", Vec3(0.7727411946167947, 0.4560051285126687, 1.002303213132711))};
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.shooting.line_segments, 0);
+  EXPECT_EQ(r.shooting.line_reason, StopReason::MaxSegments) << toString(r.shooting.line_reason);
+  EXPECT_GT(r.shooting.line_error, cfg.ee_tol);
+  EXPECT_LT(r.shooting.line_min_sigma, cfg.line_damping);
+  PlanConfig free = cfg;
+  free.cartesian_path = CartesianPath::Free;
+  const PlanResult fr = runPlan(model, free);
+  EXPECT_EQ(r.stop_reason, fr.stop_reason);
+  EXPECT_EQ(r.ee_goal_error, fr.ee_goal_error);
+  EXPECT_EQ(r.shooting.iterations, fr.shooting.iterations);
+  EXPECT_GT(r.rhs_evaluations, fr.rhs_evaluations);  // the line and the failed shooting counted too
+  EXPECT_TRUE(r.goal_reached) << toString(r.stop_reason);
+  EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
 }
 
 // cartesian_path free: the shooting alone, as before the line (no line segment, one segment)
