@@ -343,7 +343,7 @@ void writePlanFile(const std::string& path, const Model& model, const PlanJob& j
                    const PlanResult& r) {
   if (r.time.size() != static_cast<std::size_t>(r.samples))
     throw std::logic_error("writePlanFile: the result's samples were streamed, not kept (use PlanFileWriter)");
-  PlanFileWriter w(path, model, static_cast<long long>(r.time.size()), job.plan.straightLine());
+  PlanFileWriter w(path, model, static_cast<long long>(r.time.size()), job.plan.recordsLineSigma());
   for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
   w.finish(model, job, r);
 }

@@ -25,8 +25,8 @@ class PlanFileWriter : public PlanSampleSink {
   /// `samples`: how many samples will come, when known before the first (writePlanFile: the
   /// /trajectory datasets are then contiguous, of exactly that size); by default unknown
   /// (streamed: chunked datasets that grow).
-  /// `line`: the plan has a straight-line Cartesian segment (PlanConfig::straightLine): the
-  /// samples' sigma_min(J P) go to /trajectory/line_min_singular_value.
+  /// `line`: the plan's samples record sigma_min(J P) (PlanConfig::recordsLineSigma: Cartesian
+  /// goals): they go to /trajectory/line_min_singular_value.
   PlanFileWriter(const std::string& path, const Model& model, long long samples = TrajectoryWriter::kStreamed,
                  bool line = false);
   PlanFileWriter(const PlanFileWriter&) = delete;  // its series refer to its own members

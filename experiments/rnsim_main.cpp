@@ -281,7 +281,7 @@ int runPlanCommand(const PlanArgs& a) {
   cfg.validate(model);
   cfg = cfg.resolvedFor(model);  // q0, qf for every joint (mimic followers filled in)
   // the samples go to the file as they are produced; it appears under its name at finish()
-  PlanFileWriter out(job.out, model, TrajectoryWriter::kStreamed, cfg.straightLine());
+  PlanFileWriter out(job.out, model, TrajectoryWriter::kStreamed, cfg.recordsLineSigma());
   const PlanResult r = runPlan(model, cfg, &out);
   for (const std::string& w : planWarnings(r, cfg)) std::cerr << "warning: " << w << "\n";
   cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)

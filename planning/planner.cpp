@@ -327,6 +327,10 @@ void PlanConfig::validate(const Model& m) const {
         throw InputError("ee_goal: end effector '" + g.name + "': the orientation is not a unit quaternion");
     }
   }
+  if (straightLine() && cartesianRows() > ReactionlessOde::kMaxLineRows)
+    throw InputError("cartesian_path: line takes at most " + std::to_string(ReactionlessOde::kMaxLineRows) +
+                     " Cartesian rows (3 per position, 3 more per orientation), ee_goal has " +
+                     std::to_string(cartesianRows()) + ": use cartesian_path free");
   if (ee_frame == EeFrame::World && ee_goals.empty())
     throw InputError("ee_frame: world applies to Cartesian goals (ee_goal); none is given");
   if (ee_frame == EeFrame::World && rns == RnsMode::None)
@@ -605,6 +609,26 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
     r.rhs_evaluations += shot.rhs_evaluations;
   }
   r.method = PlanMethod::Shooting;
+  // the line ran toward Cartesian goals, its joint "goal" a stand-in (q0): its errors, null
+  // fraction and the plan's goal error against the joints' end instead (/config/qf, as the
+  // shooting segments' are)
+  const VecX joints_end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
+  if (!r.segments.empty()) {
+    SegmentRecord& line_seg = r.segments.front();
+    line_seg.error_start = (line_seg.q_start - joints_end).cwiseAbs().maxCoeff();
+    line_seg.error_end = (line_seg.q_end - joints_end).cwiseAbs().maxCoeff();
+    const VecX e = joints_end - line_seg.q_end;
+    line_seg.null_fraction = 0.0;
+    if (e.norm() > 0.0 && cfg.rns != RnsMode::None) {
+      ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+      VecX projected(n);
+      ode.project(line_seg.q_end, e, projected);
+      line_seg.null_fraction = projected.norm() / e.norm();
+    }
+    if (r.segments.size() == 1) {
+      r.goal_error = r.goal_error_norm = r.null_fraction = 0.0;
+    }
+  }
   judgeCartesian(model, cfg, shot, r);
   r.shooting = std::move(shot);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -748,7 +772,7 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   const ReactionlessOptions ro = cfg.reactionlessOptions(model);
   ReactionlessOde ode(model, ro);
   ReactionlessProblem problem(ode);
-  if (!cfg.ee_goals.empty() && cfg.cartesian_path == CartesianPath::Line)
+  if (cfg.recordsLineSigma())
     ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base,
                                    Eigen::Map<const VecX>(cfg.q0.data(), n)));
   LineOptions line_options;

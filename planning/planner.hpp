@@ -118,6 +118,17 @@ struct PlanConfig {
   bool straightLine() const {
     return method == PlanMethod::Shooting && !ee_goals.empty() && cartesian_path == CartesianPath::Line;
   }
+  /// the Cartesian goals' residual rows: 3 per position, 3 more per orientation
+  int cartesianRows() const {
+    int rows = 0;
+    for (const EndEffectorGoal& g : ee_goals) rows += g.has_orientation ? 6 : 3;
+    return rows;
+  }
+  /// a shooting plan with Cartesian goals of at most ReactionlessOde::kMaxLineRows rows, line or
+  /// free: its samples record sigma_min(J P) (ReactionlessSample::line_sigma_min)
+  bool recordsLineSigma() const {
+    return method == PlanMethod::Shooting && !ee_goals.empty() && cartesianRows() <= ReactionlessOde::kMaxLineRows;
+  }
   /// When the reactionless plan ends short of its joint goal (stalled, max_segments, out_of_reach,
   /// shooting_singular, max_iterations), append one unprojected segment (RnsMode::None, the
   /// quartic profile along the straight line from where it stopped to qf) that completes the

@@ -41,7 +41,7 @@ rnsim_add_test(options_test unit/options_test.cpp LIBS rnsim::planning rnsim::ur
 rnsim_add_test(plan_events_test invariants/plan_events_test.cpp LIBS rnsim_cli)
 # the shooting method: CVODES sensitivities, exact reactionless goals, honest reports
 rnsim_add_test(shooting_test invariants/shooting_test.cpp LIBS rnsim_cli)
-rnsim_add_test(line_test invariants/line_test.cpp LIBS rnsim_cli)
+rnsim_add_test(line_test invariants/line_test.cpp support/alloc_counter.cpp LIBS rnsim_cli)
 # the least-reaction finish (allow_reaction): goal reached, rotation by independent replay, simulate follows
 rnsim_add_test(allow_reaction_test invariants/allow_reaction_test.cpp LIBS rnsim_cli)
 # its sensitivity right-hand side: analytic d theta'/d theta per projection branch, fused kernels

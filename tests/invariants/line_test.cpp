@@ -14,6 +14,7 @@
 #include "engine/rns.hpp"
 #include "planning/shooting.hpp"
 #include "planning/simulation.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/plan_replay.hpp"
 #include "tests/support/problems.hpp"
@@ -164,6 +165,10 @@ TEST(Line, APositionGoalIsReachedAlongTheStraightLineByTheGoalEvent) {
   ASSERT_EQ(r.segments.size(), 1u);
   EXPECT_EQ(r.segments[0].end_event, StopReason::GoalReached);
   EXPECT_LT(r.segments[0].t_end, cfg.tf);  // the event, before the line's end
+  // the joints' goal is where they end (/config/qf): the segment's and the plan's errors against it
+  EXPECT_EQ(r.goal_error, 0.0);
+  EXPECT_EQ(r.segments[0].error_end, 0.0);
+  EXPECT_GT(r.segments[0].error_start, 0.1);
   const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
   const Vec3 a = poseAt(model, BasePose{}, q0, "tool0").p, b = cfg.ee_goals[0].position;
   std::vector<Vec3> path, world;
@@ -315,6 +320,45 @@ TEST(Line, WhenTheShootingFromTheLinesEndFailsThePlanIsTheShootingAlone) {
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
 }
 
+// an orientation goal with the position: the rotation follows the shortest rotation (a slerp) in
+// step with the position along its line. Reactionless motion of kuka7_base has 4 null-space
+// directions for these 6 rows (no line: shooting alone, out_of_reach), so the law is checked
+// unprojected (rns none, base-frame goals: the base turns); every sample by forward kinematics:
+// the position on the line, the rotation from the start about phi's axis by the same fraction
+TEST(Line, AnOrientationTurnsAlongTheShortestRotationInStepWithThePosition) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  PlanConfig cfg = lineConfig(kKukaStart);
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  const Pose X0 = poseAt(model, BasePose{}, q0, "tool0");
+  const Vec3 phi = 0.2 * Vec3(1.0, -2.0, 0.5).normalized();
+  EndEffectorGoal g = positionGoal("tool0", X0.p + Vec3(0.02, 0.01, -0.01));
+  g.has_orientation = true;
+  g.quaternion = quaternionFromRotation(Mat3(Eigen::AngleAxisd(phi.norm(), phi.normalized()).toRotationMatrix() * X0.R));
+  cfg.ee_goals = {g};
+  const PlanResult reactionless = runPlan(model, cfg);
+  EXPECT_EQ(reactionless.shooting.line_reason, StopReason::OutOfReach);
+  EXPECT_EQ(reactionless.shooting.line_segments, 0);
+  cfg.rns = RnsMode::None;
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  EXPECT_EQ(r.shooting.line_reason, StopReason::GoalReached);
+  double off = 0.0, axis = 0.0, step = 0.0;
+  const Vec3 d = g.position - X0.p;
+  for (const VecX& y : r.state) {
+    const Pose X = poseAt(model, BasePose{}, y.tail(model.njoints), "tool0");
+    const double progress = (X.p - X0.p).dot(d) / d.squaredNorm();
+    off = std::max(off, (X.p - X0.p - progress * d).norm());
+    const Eigen::AngleAxisd turned(Mat3(X.R * X0.R.transpose()));
+    const Vec3 rv = turned.angle() * turned.axis();
+    axis = std::max(axis, rv.cross(phi.normalized()).norm());
+    step = std::max(step, std::abs(rv.dot(phi.normalized()) / phi.norm() - progress));
+  }
+  EXPECT_LT(off, 1e-9);
+  EXPECT_LT(axis, 1e-9);
+  EXPECT_LT(step, 1e-7);
+  EXPECT_LE(r.ee_goal_error, cfg.ee_tol);
+}
+
 // cartesian_path free: the shooting alone, as before the line (no line segment, one segment)
 TEST(Line, FreePathIsTheShootingAlone) {
   const Model model = test::loadModel("kuka7_base.urdf");
@@ -332,6 +376,30 @@ TEST(Line, FreePathIsTheShootingAlone) {
   std::vector<Vec3> path;
   for (const VecX& y : r.state) path.push_back(poseAt(model, BasePose{}, y.tail(model.njoints), "tool0").p);
   EXPECT_GT(fitLine(path, poseAt(model, BasePose{}, q0, "tool0").p, cfg.ee_goals[0].position).off, 1e-4);
+}
+
+// the line's right-hand side, joint accelerations and sample outputs allocate nothing once warm
+// (the paper model, damped at its start: the damped branch too)
+TEST(Line, TheLineLawAllocatesNothing) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = lineConfig(kPaperStart);
+  cfg.ee_goals = {positionGoal("arm_a_ee", Vec3(0.70, 1.30, -0.0176)), positionGoal("arm_b_ee", Vec3(-0.70, -1.30, -0.0176))};
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+  ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
+  ode.setSegmentLine(0.0, cfg.tf, LineOptions{});
+  VecX y(ode.size()), ydot(ode.size()), qdd(model.njoints);
+  y << cfg.base.position, cfg.base.quaternion, q0;
+  ReactionlessSample sample = ode.makeSample();
+  ode.rates(1.0, y.data(), ydot.data());
+  ode.evaluate(1.0, y.data(), sample);
+  EXPECT_TRUE(ode.lastLineDamped());
+  y.tail(model.njoints) += 0.01 * ydot.tail(model.njoints);
+  const bench::AllocScope scope;
+  ode.rates(1.3, y.data(), ydot.data());
+  ode.jointAcceleration(1.3, y.data(), qdd);
+  ode.evaluate(1.3, y.data(), sample);
+  EXPECT_EQ(scope.sinceStart().malloc + scope.sinceStart().operator_new, 0u);
 }
 
 TEST(Line, TheOptionsAreChecked) {
