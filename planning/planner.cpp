@@ -327,6 +327,10 @@ void PlanConfig::validate(const Model& m) const {
         throw InputError("ee_goal: end effector '" + g.name + "': the orientation is not a unit quaternion");
     }
   }
+  if (straightLine() && cartesianRows() > ReactionlessOde::kMaxLineRows)
+    throw InputError("cartesian_path: line takes at most " + std::to_string(ReactionlessOde::kMaxLineRows) +
+                     " Cartesian rows (3 per position, 3 more per orientation), ee_goal has " +
+                     std::to_string(cartesianRows()) + ": use cartesian_path free");
   if (ee_frame == EeFrame::World && ee_goals.empty())
     throw InputError("ee_frame: world applies to Cartesian goals (ee_goal); none is given");
   if (ee_frame == EeFrame::World && rns == RnsMode::None)
@@ -441,9 +445,12 @@ constexpr double kAutoReferenceSamples = 2000.0;
 // t0: the time the run starts at (grid samples at t0 + k sample_dt); reference: the base pose the
 // attitude and displacement maxima are measured from (nullptr: cfg.base, where the run starts);
 // skip_first: the first sample is not produced (it repeats the last one of the run this continues)
+// line: the straight-line Cartesian segment of cfg.ee_goals (ReactionlessOde::setSegmentLine)
+// instead of the RNS law (modes null). With cfg.ee_goals and cartesian_path line, every sample
+// records sigma_min(J P) of the goals' end effectors (ReactionlessSample::line_sigma_min)
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         const MatX* modes, double t0 = 0.0, const BasePose* reference = nullptr,
-                        bool skip_first = false);
+                        bool skip_first = false, bool line = false);
 
 // allow_reaction: the direct move's comparison and, when r ended short of its joint goal, the
 // final unprojected segment appended to r (its samples to the sink or into r)
@@ -452,7 +459,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
 
 // runPlan after validation, cfg resolved: a reference run first with tf auto
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes);
+                        const MatX* modes, bool line = false);
 
 // the shooting's plan: the drives solved first (after the Extended RNS part, shooting_start rns),
 // then timed and sampled, one segment each
@@ -494,6 +501,141 @@ bool endedAtRest(StopReason reason) {
   return reason == StopReason::GoalReached || reason == StopReason::Stalled || reason == StopReason::MaxSegments;
 }
 
+// Cartesian goals: the timed path's end poses decide the stop reason (the solve's reason when it
+// ended short at rest)
+void judgeCartesian(const Model& model, const PlanConfig& cfg, const ShootingReport& shot, PlanResult& r) {
+  const VecX end = r.segments.empty() ? VecX(Eigen::Map<const VecX>(cfg.q0.data(), model.njoints))
+                                      : VecX(r.segments.back().q_end);
+  r.ee_goal_error = endEffectorGoalError(model, cfg, end, r.final_base);
+  const bool reached = r.ee_goal_error <= cfg.ee_tol;
+  if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
+                  r.stop_reason == StopReason::MaxSegments))
+    r.stop_reason = StopReason::GoalReached;
+  else if (!reached && r.stop_reason != StopReason::JointLimit && r.stop_reason != StopReason::Singular)
+    r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
+  r.goal_reached = r.stop_reason == StopReason::GoalReached;
+}
+
+// sigma_min / sigma_max of J P at the start below which the line is not tried (rank deficient)
+constexpr double kLineRankCut = 1e-9;
+
+// cartesian_path line: the straight-line segment from q0 (ReactionlessOde::setSegmentLine), ending
+// at its goal event; when it ends at rest short of the goals (the line's end at s = 1, off the
+// goals: damped near a singularity of J P, or directions J P cannot move), the shooting solves the
+// rest from there, as one more segment. A line stopped mid-motion (joint_limit, singular) ends the plan
+PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConfig& run, PlanSampleSink* sink,
+                       PlanOutputs outputs, std::chrono::steady_clock::time_point wall0) {
+  const int n = model.njoints;
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
+  // the shooting alone from q0 (cartesian_path free), the report saying why the line was not used
+  // (line_segments 0): reason, where it ended, its smallest sigma_min(J P); extra_rhs the right-hand
+  // sides spent on the line and on a shooting from its end that did not reach the goals
+  auto shootingAlone = [&](StopReason line_reason, double line_error, double line_sigma, long extra_rhs) {
+    PlanConfig free = cfg;
+    free.cartesian_path = CartesianPath::Free;
+    PlanResult r = runShootingPlan(model, free, sink, outputs);
+    r.shooting.line_reason = line_reason;
+    r.shooting.line_error = line_error;
+    r.shooting.line_min_sigma = line_sigma;
+    r.rhs_evaluations += extra_rhs;
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return r;
+  };
+  {
+    // J P without full row rank at the start (more Cartesian rows than the null space has
+    // directions, or a singular start): no straight line can be followed
+    ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+    ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
+    double smin = 0.0, smax = 0.0;
+    ode.lineSingularValues(q0, smin, smax);
+    if (!(smin > kLineRankCut * smax))
+      return shootingAlone(StopReason::OutOfReach, endEffectorGoalError(model, cfg, q0, cfg.base), smin, 0);
+  }
+  // the line's path first, unsampled (it does not depend on tf or sample_dt), and the shooting from
+  // its end when it ends short at rest: the plan is the line (and that shooting) only when it
+  // reaches the goals. Otherwise (the line stopped mid-motion at a joint limit or singularity, or
+  // the shooting from its end did not converge: a badly conditioned end near a singular J P) the
+  // shooting alone from q0
+  PlanConfig probe_cfg = run;
+  probe_cfg.tf_auto = false;
+  const PlanResult probe =
+      runPlanFixed(model, probe_cfg, nullptr, PlanOutputs::SummaryOnly, nullptr, 0.0, nullptr, false, /*line=*/true);
+  const VecX probe_end = probe.segments.empty() ? q0 : VecX(probe.segments.back().q_end);
+  const double probe_error = endEffectorGoalError(model, cfg, probe_end, probe.final_base);
+  ShootingReport shot;
+  VecX theta_end;
+  const bool shoot = probe_error > cfg.ee_tol;
+  if (shoot) {
+    if (!endedAtRest(probe.stop_reason) || probe.segments.empty())
+      return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma, probe.rhs_evaluations);
+    // the shooting on the Cartesian residual, from where the line ended (the base there too: world
+    // goals keep their centre of mass)
+    PlanConfig from = cfg;
+    from.q0.assign(probe_end.data(), probe_end.data() + n);
+    from.base = probe.final_base;
+    shot = solveShooting(model, from, &theta_end);
+    if (shot.reason != StopReason::GoalReached)
+      return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma,
+                           probe.rhs_evaluations + shot.rhs_evaluations);
+  }
+  // the timed plan: the line, sampled, and the solved shooting from its end
+  PlanResult r = runPlanTimed(model, run, sink, outputs, nullptr, /*line=*/true);
+  const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
+  if (!shoot) {
+    shot.coefficients = MatX::Zero(n, cfg.modes + 1);
+    shot.end_joint_position = end;
+    shot.reason = StopReason::GoalReached;
+  }
+  shot.line_segments = 1;
+  shot.line_reason = r.stop_reason;
+  shot.line_error = endEffectorGoalError(model, cfg, end, r.final_base);
+  shot.line_min_sigma = r.min_line_sigma;
+  if (!shoot) {
+    shot.residual = shot.line_error;
+    shot.residuals = {shot.line_error};
+  }
+  r.rhs_evaluations += probe.rhs_evaluations;
+  if (shoot && endedAtRest(r.stop_reason) && !r.segments.empty()) {
+    PlanConfig piece = run;
+    piece.q0.assign(end.data(), end.data() + n);
+    piece.qf.assign(theta_end.data(), theta_end.data() + n);
+    piece.base = r.final_base;
+    piece.tf = r.tf;
+    piece.tf_auto = false;
+    const SegmentRecord& last = r.segments.back();
+    const PlanResult f = runPlanFixed(model, piece, sink, outputs, &shot.segment_coefficients.front(), last.t_end,
+                                      &cfg.base, /*skip_first=*/true);
+    appendRun(r, f, sink, outputs);
+    r.stop_reason = f.stop_reason;
+    r.rhs_evaluations += shot.rhs_evaluations;
+  }
+  r.method = PlanMethod::Shooting;
+  // the line ran toward Cartesian goals, its joint "goal" a stand-in (q0): its errors, null
+  // fraction and the plan's goal error against the joints' end instead (/config/qf, as the
+  // shooting segments' are)
+  const VecX joints_end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
+  if (!r.segments.empty()) {
+    SegmentRecord& line_seg = r.segments.front();
+    line_seg.error_start = (line_seg.q_start - joints_end).cwiseAbs().maxCoeff();
+    line_seg.error_end = (line_seg.q_end - joints_end).cwiseAbs().maxCoeff();
+    const VecX e = joints_end - line_seg.q_end;
+    line_seg.null_fraction = 0.0;
+    if (e.norm() > 0.0 && cfg.rns != RnsMode::None) {
+      ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+      VecX projected(n);
+      ode.project(line_seg.q_end, e, projected);
+      line_seg.null_fraction = projected.norm() / e.norm();
+    }
+    if (r.segments.size() == 1) {
+      r.goal_error = r.goal_error_norm = r.null_fraction = 0.0;
+    }
+  }
+  judgeCartesian(model, cfg, shot, r);
+  r.shooting = std::move(shot);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
@@ -529,6 +671,8 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
     }
     a = r.segments.back().q_end;
   }
+  const bool cartesian = !cfg.ee_goals.empty();
+  if (cartesian && cfg.cartesian_path == CartesianPath::Line) return runLinePlan(model, cfg, run, sink, outputs, wall0);
   VecX theta_end;
   ShootingReport shot;
   if (!after_rns && singularAtStart(model, cfg)) {
@@ -550,7 +694,6 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
   }
   shot.start = cfg.shooting_start;
   shot.rns_segments = after_rns ? static_cast<int>(r.segments.size()) : 0;
-  const bool cartesian = !cfg.ee_goals.empty();
   // Cartesian goals: the joints' goal is where the solved drive ends
   if (cartesian) run.qf.assign(theta_end.data(), theta_end.data() + theta_end.size());
   // the timed segments, each toward qf: the first one a plan of its own (tf auto chooses the tf
@@ -575,16 +718,7 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
   }
   r.method = PlanMethod::Shooting;
   if (cartesian) {
-    // the timed path's end poses decide
-    const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
-    r.ee_goal_error = endEffectorGoalError(model, cfg, end, r.final_base);
-    const bool reached = r.ee_goal_error <= cfg.ee_tol;
-    if (reached && (r.stop_reason == StopReason::GoalReached || r.stop_reason == StopReason::Stalled ||
-                    r.stop_reason == StopReason::MaxSegments))
-      r.stop_reason = StopReason::GoalReached;
-    else if (!reached && r.stop_reason != StopReason::JointLimit && r.stop_reason != StopReason::Singular)
-      r.stop_reason = shot.reason == StopReason::GoalReached ? StopReason::Stalled : shot.reason;
-    r.goal_reached = r.stop_reason == StopReason::GoalReached;
+    judgeCartesian(model, cfg, shot, r);
   } else if (!r.goal_reached && (r.stop_reason == StopReason::Stalled || r.stop_reason == StopReason::MaxSegments)) {
     // the timed path ended short: of the solve's reason, or (the solve reached the goal, the
     // timed integration of the same path did not, by its accuracy) stalled
@@ -597,15 +731,15 @@ PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSample
 }
 
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes) {
-  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs, modes);
+                        const MatX* modes, bool line) {
+  if (!cfg.tf_auto) return runPlanFixed(model, cfg, sink, outputs, modes, 0.0, nullptr, false, line);
   // the path does not depend on tf: one finely sampled reference run gives the ratios at any tf
   const auto wall0 = std::chrono::steady_clock::now();
   PlanConfig ref = cfg;
   ref.tf_auto = false;
   ref.sample_dt = cfg.tf / kAutoReferenceSamples;
   DiscardSamples discard;
-  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, modes);
+  const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, modes, 0.0, nullptr, false, line);
   PlanConfig run = cfg;
   run.tf_auto = false;
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
@@ -614,7 +748,7 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   if (!(run.tf >= 1e-6 && run.tf <= 1e9))
     throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
   checkRunSize(run, run.tf);
-  PlanResult r = runPlanFixed(model, run, sink, outputs, modes);
+  PlanResult r = runPlanFixed(model, run, sink, outputs, modes, 0.0, nullptr, false, line);
   // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
   // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
   if (r0.shortest_tf_within_limits > 0.0) {
@@ -644,11 +778,11 @@ struct RootMode {
 struct ExactRootsNeeded {};
 
 PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                             const MatX* modes, double t0, const BasePose* reference, bool skip_first,
+                             const MatX* modes, double t0, const BasePose* reference, bool skip_first, bool line,
                              RootMode& mode);
 
 PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                        const MatX* modes, double t0, const BasePose* reference, bool skip_first) {
+                        const MatX* modes, double t0, const BasePose* reference, bool skip_first, bool line) {
   // the singular root bounded where it is safely positive (no eigenvalues there), which gives the
   // run of exact roots as long as the singular root is positive (a root search compares values
   // only across a sign change). Where it is not (a singular event, or a root that turned back),
@@ -657,19 +791,19 @@ PlanResult runPlanFixed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   const auto wall0 = std::chrono::steady_clock::now();
   RootMode mode;
   try {
-    return runPlanFixedRoots(model, cfg, sink, outputs, modes, t0, reference, skip_first, mode);
+    return runPlanFixedRoots(model, cfg, sink, outputs, modes, t0, reference, skip_first, line, mode);
   } catch (const ExactRootsNeeded&) {
   } catch (...) {
     if (!mode.may_differ) throw;  // the exact run would fail the same way
   }
   mode.bounded = false;
-  PlanResult r = runPlanFixedRoots(model, cfg, sink, outputs, modes, t0, reference, skip_first, mode);
+  PlanResult r = runPlanFixedRoots(model, cfg, sink, outputs, modes, t0, reference, skip_first, line, mode);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }
 
 PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
-                             const MatX* modes, double t0, const BasePose* reference, bool skip_first,
+                             const MatX* modes, double t0, const BasePose* reference, bool skip_first, bool line,
                              RootMode& mode) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int n = model.njoints;
@@ -685,6 +819,13 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
     }
   } report{problem, mode};
   long given = 0;  // samples for the sink so far (an exact run's first mode.delivered: the sink has them)
+  if (cfg.recordsLineSigma())
+    ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base,
+                                   Eigen::Map<const VecX>(cfg.q0.data(), n)));
+  LineOptions line_options;
+  line_options.gain = kLineGain;
+  line_options.damping = cfg.line_damping;
+  line_options.ee_tol = cfg.ee_tol;
 
   const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
   VecX y(ode.size());
@@ -705,6 +846,7 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
     ++res.samples;
     if (summary_only) {
       ode.evaluateRates(t, y.data(), s);  // what the summary's base maxima need, nothing kept
+      if (line) res.min_line_sigma = std::min(res.min_line_sigma, ode.lastLineSigmaMin());  // from the line's rates
     } else {
       ode.evaluate(t, y.data(), s);
       if (sink) {
@@ -718,6 +860,7 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
         res.sample_event.push_back(event);
       }
       res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
+      res.min_line_sigma = std::min(res.min_line_sigma, s.line_sigma_min);
     }
     detail::addBaseSample(res, y, r_start, R_start, s.linear_momentum, s.angular_momentum);
     for (int j = 0; j < n; ++j) {
@@ -745,6 +888,8 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
   auto startSegment = [&](double t_start) {
     if (modes)
       ode.setSegmentModes(t_start, cfg.tf, *modes, goal);
+    else if (line)
+      ode.setSegmentLine(t_start, cfg.tf, line_options);
     else
       ode.setSegment(t_start, cfg.tf, y.tail(n), goal);
   };
@@ -843,9 +988,9 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
     res.segments.push_back(seg);
     if (event != StopReason::SegmentEnd) {
       res.stop_reason = event;
-    } else if (seg.error_end <= cfg.goalTolerance()) {
+    } else if (line ? ode.lineError(y.tail(n)) <= cfg.ee_tol : seg.error_end <= cfg.goalTolerance()) {
       res.stop_reason = StopReason::GoalReached;
-    } else if (std::abs(seg.error_start - seg.error_end) < cfg.stall_tol * seg.error_start) {
+    } else if (!line && std::abs(seg.error_start - seg.error_end) < cfg.stall_tol * seg.error_start) {
       res.stop_reason = StopReason::Stalled;
     }
   }
@@ -864,6 +1009,7 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
   if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
     const double nan = std::numeric_limits<double>::quiet_NaN();
     res.min_sigma_ratio = res.max_effort_ratio = res.shortest_tf_within_limits = nan;
+    if (!line) res.min_line_sigma = nan;
   }
   res.tf = cfg.tf;
   if (mode.bounded && problem.boundedRootsMayDiffer()) throw ExactRootsNeeded{};
@@ -934,6 +1080,7 @@ void appendRun(PlanResult& r, const PlanResult& f, PlanSampleSink* sink, PlanOut
   r.max_linear_momentum = std::max(r.max_linear_momentum, f.max_linear_momentum);
   r.max_quaternion_norm_error = std::max(r.max_quaternion_norm_error, f.max_quaternion_norm_error);
   r.min_sigma_ratio = minOrNan(r.min_sigma_ratio, f.min_sigma_ratio);
+  r.min_line_sigma = minOrNan(r.min_line_sigma, f.min_line_sigma);
   r.max_velocity_ratio = std::max(r.max_velocity_ratio, f.max_velocity_ratio);
   r.max_effort_ratio = maxOrNan(r.max_effort_ratio, f.max_effort_ratio);
   r.shortest_tf_within_limits = maxOrNan(r.shortest_tf_within_limits, f.shortest_tf_within_limits);
@@ -995,6 +1142,20 @@ EeFrame parseEeFrame(const std::string& name) {
   if (name == "base") return EeFrame::Base;
   if (name == "world") return EeFrame::World;
   throw InputError("ee_frame: '" + name + "' is not one of base|world");
+}
+
+const char* toString(CartesianPath p) {
+  switch (p) {
+    case CartesianPath::Line: return "line";
+    case CartesianPath::Free: return "free";
+  }
+  return "?";
+}
+
+CartesianPath parseCartesianPath(const std::string& name) {
+  if (name == "line") return CartesianPath::Line;
+  if (name == "free") return CartesianPath::Free;
+  throw InputError("cartesian_path: '" + name + "' is not one of line|free");
 }
 
 const char* toString(ShootingStart s) {

@@ -174,6 +174,7 @@ TEST(ShootingSteps, AGoalBeyondTheLimitsIsReportedHonestly) {
   PlanConfig cfg = shooting(kPaperStart);
   cfg.qf.clear();
   cfg.ee_goals = parseEndEffectorGoals("arm_a_ee=0.75,1.3,-0.0176;arm_b_ee=-0.75,-1.3,-0.0176", "ee_goal");
+  cfg.cartesian_path = CartesianPath::Free;  // the shooting alone from q0 (the straight line reaches it: below)
   cfg.shooting_limits = false;
   const PlanResult crossing = runPlan(model, cfg);
   EXPECT_EQ(crossing.stop_reason, StopReason::JointLimit) << toString(crossing.stop_reason);
@@ -186,6 +187,13 @@ TEST(ShootingSteps, AGoalBeyondTheLimitsIsReportedHonestly) {
   EXPECT_LE(beyondLimits(model, r), 0.0);
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
   std::printf("[ measured ] with the limit rows: %s, %.2g m left\n", toString(r.stop_reason), r.ee_goal_error);
+  // the straight line first (the default), then the shooting from its end: a path inside the limits
+  cfg.cartesian_path = CartesianPath::Line;
+  const PlanResult line = runPlan(model, cfg);
+  EXPECT_TRUE(line.goal_reached) << toString(line.stop_reason) << ", " << line.ee_goal_error << " m left";
+  EXPECT_LE(endEffectorGoalError(model, cfg.ee_goals, line.state.back().tail(model.njoints)), cfg.ee_tol);  // last sample
+  EXPECT_LE(beyondLimits(model, line), 0.0);
+  EXPECT_LT(line.max_attitude_deviation, 1e-11);
 }
 
 }  // namespace
