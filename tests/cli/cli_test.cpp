@@ -309,12 +309,14 @@ TEST(CliPlan, CartesianLineReportsItsSegmentAndSimulateFollowsIt) {
 
 // a converged shooting plan (goal_tol 1e-8) simulated with the default options: rtol auto is
 // then 1e-12, tight enough for the torque-level run to end within 1e-8 of the plan's end (exit 0);
-// an RNS plan (goal_tol 1e-6) keeps 1e-10. Files record the rtol used
+// an RNS plan (goal_tol 1e-6) keeps 1e-10. Files record the rtol used. The shooting alone
+// (cartesian_path free): a straight-line segment's reference takes theta'' by differences, and
+// IDA ends that plan 1.07e-8 from its end at rtol 1e-12 (BDF 1.8e-9; docs/shooting.md)
 TEST(CliSimulate, RtolAutoFollowsThePlansGoalTolerance) {
   const std::string out = tmpDir() + "/shot_reached.h5", sim = tmpDir() + "/shot_reached_sim.h5";
   const CmdResult r = run("plan --model " + kModel + " --q0 " + kQ0 +
                           " --method shooting --ee-goal arm_a_ee=0.70,1.30,-0.0176 --ee-goal arm_b_ee=-0.70,-1.30,-0.0176"
-                          " --tf 20 --out " + out);
+                          " --cartesian-path free --tf 20 --out " + out);
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* integrator : {"auto", "ida"}) {
     const CmdResult s = run("simulate --force --plan " + out + " --out " + sim + " --integrator " + integrator);

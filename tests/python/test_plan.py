@@ -121,7 +121,9 @@ def test_shooting_plan_to_cartesian_goals_equals_the_cli(tmp_path, paper):
     goal = {e["name"]: list(e["position"]) for e in paper.inspect(QF)["end_effectors"]}
     # the solve puts arm_a_joint6 at -9.5 rad, beyond its limit: the timed plan stops there
     # (joint_limit), and the file still loads (its /config/qf is the solve's, not the user's)
-    p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal))
+    # (the shooting alone, without the limit rows: with them the solve stays inside the limits)
+    p = plan_both(tmp_path, paper, None, dict(method="shooting", tf=5, ee_goal=goal, cartesian_path="free",
+                                              shooting_limits=False))
     assert p.summary["method"] == "shooting" and "ee_goal_error" in p.summary
     assert p.summary["stop_reason"] == "joint_limit"
 
