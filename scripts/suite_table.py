@@ -84,7 +84,7 @@ def read(path):
     return model, suite or name, groups
 
 
-LABEL = {"rns": "Extended RNS", "shooting": "shooting", "cartesian": "Cartesian (shooting)"}
+LABEL = {"rns": "Extended RNS", "shooting": "shooting", "cartesian": "Cartesian (line, shooting)"}
 
 
 def row(model, suite, method, g, problems):
