@@ -491,6 +491,13 @@ namespace {
 // ratio under the bound: see rns.hpp)
 constexpr double kRatioBoundMin = 1e-5;
 
+// the smallest Gram trace (|A|_F^2) of a block whose bound is given (0 below it: the exact ratio).
+// The rounding margins are relative (to tr^3 for 3 rows, to the Gram entries for the Cholesky
+// route), which fails near subnormal numbers, where rounding is absolute: the paper model with every
+// mass and inertia times 1e-56 gave bounds up to 17 times the true ratio. With tr >= 1e-80, tr^3 and
+// the Gram entries that matter stay normal
+constexpr double kRatioBoundMinTrace = 1e-80;
+
 // a block's ratio bound sqrt(det G) / tr(G)^(Rows/2) (0: none), G = A A^T: for 6 rows from
 // choleskyOfGram (prod R_kk = sqrt(det G)); for 3 rows with the determinant in closed form (one
 // square root and one division, not a factorisation's chain of them), lowered by what rounding can
@@ -513,7 +520,7 @@ double blockRatioBound(const Eigen::Ref<const Eigen::MatrixXd>& A, int n) {
       g22 += a[2] * a[2];
     }
     const double tr = g00 + g11 + g22;
-    if (!(tr > 0.0)) return 0.0;
+    if (!(tr >= kRatioBoundMinTrace)) return 0.0;
     const double det = g00 * (g11 * g22 - g12 * g12) - g01 * (g01 * g22 - g12 * g02) + g02 * (g01 * g12 - g11 * g02);
     const double b2 = det / (tr * tr * tr) - 128.0 * std::numeric_limits<double>::epsilon();
     return b2 > 0.0 ? std::sqrt(b2) : 0.0;
@@ -523,7 +530,7 @@ double blockRatioBound(const Eigen::Ref<const Eigen::MatrixXd>& A, int n) {
   const bool ok = n == 7   ? choleskyOfGram<Rows, 7>(A.data(), A.outerStride(), n, R, fro, det)
                   : n == 6 ? choleskyOfGram<Rows, 6>(A.data(), A.outerStride(), n, R, fro, det)
                            : choleskyOfGram<Rows>(A.data(), A.outerStride(), n, R, fro, det);
-  return ok ? det : 0.0;
+  return ok && fro * fro >= kRatioBoundMinTrace ? det : 0.0;
 }
 
 }  // namespace

@@ -578,8 +578,46 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
       return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma,
                            probe.rhs_evaluations + shot.rhs_evaluations);
   }
+  // tf auto with a shooting segment after the line: one tf for both (simulate times every segment
+  // with the plan's tf), the shortest within the limits of either, from finely sampled reference runs
+  // of each (their paths do not depend on tf). The line alone would choose it from itself, and the
+  // shooting's segment could then break the limits
+  PlanConfig timed = run;
+  long r_extra_rhs = 0;
+  struct {
+    double scale = 0.0, velocity = 0.0, effort = 0.0, shortest = 0.0;
+  } common;
+  if (shoot && run.tf_auto) {
+    PlanConfig ref = run;
+    ref.tf_auto = false;
+    ref.sample_dt = run.tf / kAutoReferenceSamples;
+    DiscardSamples discard;
+    const PlanResult line_ref = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, nullptr, 0.0, nullptr, false,
+                                             /*line=*/true);
+    PlanConfig piece_ref = ref;
+    piece_ref.q0.assign(probe_end.data(), probe_end.data() + n);
+    piece_ref.qf.assign(theta_end.data(), theta_end.data() + n);
+    piece_ref.base = probe.final_base;
+    const PlanResult shot_ref =
+        runPlanFixed(model, piece_ref, &discard, PlanOutputs::Samples, &shot.segment_coefficients.front(), 0.0, &cfg.base);
+    common.shortest = std::max(line_ref.shortest_tf_within_limits, shot_ref.shortest_tf_within_limits);
+    timed.tf_auto = false;
+    if (common.shortest > 0.0) {
+      timed.tf = common.shortest * (1.0 + cfg.tf_margin);
+      common.scale = ref.tf / timed.tf;
+      common.velocity = std::max(line_ref.max_velocity_ratio, shot_ref.max_velocity_ratio);
+      common.effort = std::max(line_ref.max_effort_ratio, shot_ref.max_effort_ratio);
+    }
+    checkFirstStep(timed.integrator.initial_step, timed.tf, "initial_step",
+                   "the segment length tf (auto: " + numberText(timed.tf) + " s)");
+    if (!(timed.tf >= 1e-6 && timed.tf <= 1e9))
+      throw InputError("tf: auto chose " + numberText(timed.tf) + " s, outside [1e-6, 1e9] s");
+    checkRunSize(timed, timed.tf);
+    r_extra_rhs = line_ref.rhs_evaluations + shot_ref.rhs_evaluations;
+  }
   // the timed plan: the line, sampled, and the solved shooting from its end
-  PlanResult r = runPlanTimed(model, run, sink, outputs, nullptr, /*line=*/true);
+  PlanResult r = runPlanTimed(model, timed, sink, outputs, nullptr, /*line=*/true);
+  r.rhs_evaluations += r_extra_rhs;
   const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
   if (!shoot) {
     shot.coefficients = MatX::Zero(n, cfg.modes + 1);
@@ -608,6 +646,11 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
     appendRun(r, f, sink, outputs);
     r.stop_reason = f.stop_reason;
     r.rhs_evaluations += shot.rhs_evaluations;
+  }
+  if (common.scale > 0.0) {  // the references' ratios at the tf used (rates as 1/tf, torques as 1/tf^2)
+    r.max_velocity_ratio = common.velocity * common.scale;
+    r.max_effort_ratio = common.effort * common.scale * common.scale;
+    r.shortest_tf_within_limits = common.shortest;
   }
   r.method = PlanMethod::Shooting;
   // the line ran toward Cartesian goals, its joint "goal" a stand-in (q0): its errors, null

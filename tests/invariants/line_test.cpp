@@ -295,6 +295,30 @@ TEST(Line, DampedNearASingularityTheLineStopsShortAndTheShootingFinishes) {
   EXPECT_EQ(u.samples, fr.samples);
 }
 
+// tf auto with the shooting's segment after the line: one tf for both, within the limits of
+// both (chosen from the line alone, the paper example's shooting segment ran at 2.65 times its
+// velocity limits). Checked on the samples against the model's limits
+TEST(Line, TfAutoKeepsTheLineAndTheShootingSegmentWithinTheLimits) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = lineConfig(kPaperStart);
+  cfg.tf_auto = true;
+  cfg.sample_dt = 0.002;
+  cfg.ee_goals = {positionGoal("arm_a_ee", Vec3(0.70, 1.30, -0.0176)), positionGoal("arm_b_ee", Vec3(-0.70, -1.30, -0.0176))};
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+  ASSERT_EQ(r.segments.size(), 2u);  // the line and the shooting's segment
+  for (const SegmentRecord& g : r.segments) EXPECT_NEAR(g.t_end - g.t_start, r.tf, 1e-12 * r.tf);
+  double sampled = 0.0;
+  for (const ReactionlessSample& x : r.sample)
+    for (int j = 0; j < model.njoints; ++j) sampled = std::max(sampled, std::abs(x.joint_velocity[j]) / model.velocity_limit[j]);
+  EXPECT_LE(sampled, 1.0);
+  EXPECT_GT(sampled, 0.9);  // tf is the shortest within the limits (with tf_margin), not longer
+  EXPECT_LE(r.max_velocity_ratio, 1.0);
+  EXPECT_LE(r.max_effort_ratio, 1.0);
+  EXPECT_GE(r.max_velocity_ratio, sampled * (1.0 - 1e-3));  // from the finer reference runs
+  expectReplayedAttitudeBelow(model, r, 1e-11);
+}
+
 // a goal whose line runs damped into a badly conditioned end (goal 35 of
 // experiments/suites/kuka7_cartesian.yaml: sigma_min(J P) 2.5e-4 at the line's end), from which
 // the shooting does not converge in 50 iterations: the line is not used, the plan is the shooting

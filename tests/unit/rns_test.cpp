@@ -162,6 +162,32 @@ INSTANTIATE_TEST_SUITE_P(Models, RatioBoundEveryModel,
                                                               "tests/models/planar_arms_tilted.urdf"),
                                             ::testing::Range(0, 4)));
 
+// a model whose inertias are tiny (the paper model's, times 1e-55 and 1e-56: the Gram entries of
+// the coupling near subnormal numbers, where rounding is absolute): the bound is no bound there,
+// so none is given and the root is exact (before the guard: bounds up to 17 times the ratio)
+TEST(Rns, RatioBoundOfATinyModelIsNeverAboveTheRatio) {
+  for (const double factor : {1e-55, 1e-56}) {
+    Model model = test::loadModel("paper_dual6dof.urdf");
+    for (int b = 0; b < model.nb; ++b) scaleBodyInertia(model, b, factor);
+    for (const RnsMode mode : {RnsMode::PerArm, RnsMode::Combined}) {
+      RnsOptions o;
+      o.mode = mode;
+      Workspace ws(model);
+      RnsWorkspace rws(model, o);
+      std::mt19937 rng(3);
+      std::uniform_real_distribution<double> u(-1.5, 1.5);
+      for (int t = 0; t < 3000; ++t) {
+        VecX q(model.njoints);
+        for (int j = 0; j < model.njoints; ++j) q[j] = u(rng);
+        forwardKinematics(model, ws, BasePose{}, q);
+        computeCoupling(model, ws);
+        const double bound = couplingSigmaRatioBound(model, ws, rws);
+        ASSERT_LE(bound, couplingSigmaRatio(model, ws, rws)) << "factor " << factor << ", pose " << t;
+      }
+    }
+  }
+}
+
 TEST(Rns, EmptyNullSpaceIsReported) {
   // paper model, per arm, full coupling: 6 x 6 blocks, nothing can move
   const Model model = test::loadModel("paper_dual6dof.urdf");
