@@ -496,6 +496,16 @@ bool singularAtStart(const Model& model, const PlanConfig& cfg) {
   return g[ReactionlessOde::Singular] <= 0.0;
 }
 
+// the tf that tf auto chose for run (run.tf): the first step within it, inside [1e-6, 1e9] s, and
+// the run's samples within their limit
+void checkAutoTf(const PlanConfig& run) {
+  checkFirstStep(run.integrator.initial_step, run.tf, "initial_step", "the segment length tf (auto: " +
+                                                                         numberText(run.tf) + " s)");
+  if (!(run.tf >= 1e-6 && run.tf <= 1e9))
+    throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
+  checkRunSize(run, run.tf);
+}
+
 // the plan ended at rest: a next segment can start from its end
 bool endedAtRest(StopReason reason) {
   return reason == StopReason::GoalReached || reason == StopReason::Stalled || reason == StopReason::MaxSegments;
@@ -608,11 +618,7 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
       common.velocity = std::max(line_ref.max_velocity_ratio, shot_ref.max_velocity_ratio);
       common.effort = std::max(line_ref.max_effort_ratio, shot_ref.max_effort_ratio);
     }
-    checkFirstStep(timed.integrator.initial_step, timed.tf, "initial_step",
-                   "the segment length tf (auto: " + numberText(timed.tf) + " s)");
-    if (!(timed.tf >= 1e-6 && timed.tf <= 1e9))
-      throw InputError("tf: auto chose " + numberText(timed.tf) + " s, outside [1e-6, 1e9] s");
-    checkRunSize(timed, timed.tf);
+    checkAutoTf(timed);
     r_extra_rhs = line_ref.rhs_evaluations + shot_ref.rhs_evaluations;
   }
   // the timed plan: the line, sampled, and the solved shooting from its end
@@ -786,11 +792,7 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   PlanConfig run = cfg;
   run.tf_auto = false;
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
-  checkFirstStep(run.integrator.initial_step, run.tf, "initial_step", "the segment length tf (auto: " +
-                                                                         numberText(run.tf) + " s)");
-  if (!(run.tf >= 1e-6 && run.tf <= 1e9))
-    throw InputError("tf: auto chose " + numberText(run.tf) + " s, outside [1e-6, 1e9] s");
-  checkRunSize(run, run.tf);
+  checkAutoTf(run);
   PlanResult r = runPlanFixed(model, run, sink, outputs, modes, 0.0, nullptr, false, line);
   // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
   // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
