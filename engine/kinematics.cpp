@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/error.hpp"
+#include "engine/sincos.hpp"
 
 namespace rnsim {
 
@@ -48,7 +49,9 @@ __attribute__((always_inline)) inline void bodyKinematics(const Model& m, Worksp
     // rotation about a coordinate axis a of the joint frame: mix the two other columns
     const int a = m.joint_axis_index[j];
     const int b = (a + 1) % 3, c = (a + 2) % 3;
-    const double sn = m.joint_axis_sign[j] * std::sin(q[j]), cs = std::cos(q[j]);
+    double sn = 0.0, cs = 0.0;
+    sinCos(q[j], sn, cs);
+    sn *= m.joint_axis_sign[j];
     ws.R[i].col(a) = Rjoint.col(a);
     ws.R[i].col(b) = cs * Rjoint.col(b) + sn * Rjoint.col(c);
     ws.R[i].col(c) = cs * Rjoint.col(c) - sn * Rjoint.col(b);

@@ -121,12 +121,22 @@ double kineticEnergy(const Model& m, const Workspace& ws, const Vec6& base_twist
 Vec6 zeroMomentumBaseTwist(const Model& m, const Workspace& ws,
                            const Eigen::Ref<const VecX>& qd) {
   RNSIM_CHECK_SIZE(qd.size(), m.njoints, "joint rates");
-  Vec3 w0;
-  w0.noalias() = ws.Ht_bm * qd;
-  w0 = -w0;
+  // -Ht_bm qd and the linear momentum of the joint rates Hbm_P qd in one pass: six independent sums
+  double a0 = 0.0, a1 = 0.0, a2 = 0.0, p0 = 0.0, p1 = 0.0, p2 = 0.0;
+  const double* ht = ws.Ht_bm.data();
+  const double* hb = ws.Hbm.data();
+  for (int j = 0; j < m.njoints; ++j) {
+    const double r = qd[j];
+    a0 += ht[3 * j] * r;
+    a1 += ht[3 * j + 1] * r;
+    a2 += ht[3 * j + 2] * r;
+    p0 += hb[6 * j] * r;
+    p1 += hb[6 * j + 1] * r;
+    p2 += hb[6 * j + 2] * r;
+  }
+  Vec3 w0(-a0, -a1, -a2);
   ws.Ht_b_llt.solveInPlace(w0);
-  Vec3 hv;
-  hv.noalias() = ws.Hbm.topRows<3>() * qd;
+  const Vec3 hv(p0, p1, p2);
   Vec6 twist;
   twist << ws.g.cross(w0) - hv / ws.M, w0;
   return twist;

@@ -32,7 +32,7 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       drive_rate_(VecX::Zero(model.njoints)),
       jacobian_blocks_(rws_.blocks.size()),
       inertia_world_(static_cast<std::size_t>(model.nb), Mat3::Zero()),
-      jacobian_projector_(MatX::Zero(model.njoints + 1, model.njoints)),
+      jacobian_projector_(MatX::Zero(model.njoints + 6, model.njoints)),
       zdd_limit_(VecX::Zero(model.njoints)),
       kinematics_theta_(VecX::Zero(model.njoints)) {
   if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
@@ -571,13 +571,13 @@ void ReactionlessOde::projectorMatrix(Eigen::Ref<MatX> P) {
           u.noalias() = b.Q.leftCols(b.rank) * small1_;
           Pb.noalias() -= (sv[k] * sv[k] / (sv[k] * sv[k] + b.lambda2)) * (u * u.transpose());
         }
-      } else if (b.rank > 0) {  // (I - q_r q_r^T) ... (I - q_1 q_1^T) per sweep, as projected
-        auto row = jacobian_projector_.block(b.size, 0, 1, b.size);
-        for (int sweep = 0; sweep < b.sweeps; ++sweep)
-          for (int k = 0; k < b.rank; ++k) {
-            row.noalias() = b.Q.col(k).transpose() * Pb;
-            Pb.noalias() -= b.Q.col(k) * row;
-          }
+      } else if (b.rank > 0) {  // (I - Q Q^T) per sweep, as projected (rns.cpp, projectSweeps)
+        auto row = jacobian_projector_.block(b.size, 0, b.rank, b.size);
+        const auto Q = b.Q.leftCols(b.rank);
+        for (int sweep = 0; sweep < b.sweeps; ++sweep) {
+          row.noalias() = Q.transpose() * Pb;
+          Pb.noalias() -= Q * row;
+        }
       }
       for (int r = 0; r < b.size; ++r)
         for (int c = 0; c < b.size; ++c) P(b.joints[r], b.joints[c]) = Pb(r, c);

@@ -271,7 +271,7 @@ class ReactionlessOde {
   };
   std::vector<JacobianBlock> jacobian_blocks_;
   std::vector<Mat3> inertia_world_;
-  MatX jacobian_projector_;  // scratch of projectorMatrix: a block's P and one row below it ((N + 1) x N)
+  MatX jacobian_projector_;  // scratch of projectorMatrix: a block's P and up to six rows below it ((N + 6) x N)
   void projectorMatrix(Eigen::Ref<MatX> P);  // P of the projection jointRates has just factored
   VecX zdd_limit_;  // scratch of jointAcceleration: the followers' limit-term rates, at their leaders
   VecX kinematics_theta_;         // the theta of ws_'s kinematics and coupling (kinematicsAt)

@@ -287,7 +287,10 @@ bool factorBlockCholesky(const double* a, Eigen::Index lda, RnsWorkspace::Block&
 }
 
 // th -= Q (Q^T th), sweeps times, in place on the block's n rates t (N: n when known at compile
-// time: the rates stay in registers; the same operations in the same order, so the same bits)
+// time: the rates stay in registers). Q^T th is rank independent sums, not the one chain of
+// dependent sums of modified Gram-Schmidt's sweeps (I - q_r q_r^T) ... (I - q_1 q_1^T), which was
+// latency bound; with Q orthonormal (to rounding, or to eps kappa^2 and then two sweeps) the two
+// are the same projection
 template <int N = Eigen::Dynamic>
 void projectSweeps(const RnsWorkspace::Block& b, double* t) {
   const int n = N == Eigen::Dynamic ? b.size : N;
@@ -298,39 +301,23 @@ void projectSweeps(const RnsWorkspace::Block& b, double* t) {
     for (int c = 0; c < n; ++c) local[c] = t[c];
     x = local;
   }
-  for (int sweep = 0; sweep < b.sweeps; ++sweep)
+  const double* q = b.Q.data();
+  const Eigen::Index ldq = b.Q.outerStride();
+  for (int sweep = 0; sweep < b.sweeps; ++sweep) {
+    double d[6];
     for (int k = 0; k < b.rank; ++k) {
-      const double* qk = b.Q.col(k).data();
-      double d = 0.0;
-      for (int c = 0; c < n; ++c) d += qk[c] * x[c];
-      for (int c = 0; c < n; ++c) x[c] -= d * qk[c];
+      const double* qk = q + k * ldq;
+      double s = 0.0;
+      for (int c = 0; c < n; ++c) s += qk[c] * x[c];
+      d[k] = s;
     }
+    for (int k = 0; k < b.rank; ++k) {
+      const double* qk = q + k * ldq;
+      for (int c = 0; c < n; ++c) x[c] -= d[k] * qk[c];
+    }
+  }
   if (N != Eigen::Dynamic)
     for (int c = 0; c < n; ++c) t[c] = local[c];
-}
-
-// projectSweeps on two blocks of size N, rank and sweeps at once: two independent chains of
-// dependent sums interleaved (one block's sweeps are latency bound), each with the operations of
-// projectSweeps in its order, so the same bits
-template <int N>
-void projectSweepsPair(const RnsWorkspace::Block& a, double* ta, const RnsWorkspace::Block& b, double* tb) {
-  double x[N], y[N];
-  for (int c = 0; c < N; ++c) x[c] = ta[c], y[c] = tb[c];
-  for (int sweep = 0; sweep < a.sweeps; ++sweep)
-    for (int k = 0; k < a.rank; ++k) {
-      const double* qa = a.Q.col(k).data();
-      const double* qb = b.Q.col(k).data();
-      double da = 0.0, db = 0.0;
-      for (int c = 0; c < N; ++c) {
-        da += qa[c] * x[c];
-        db += qb[c] * y[c];
-      }
-      for (int c = 0; c < N; ++c) {
-        x[c] -= da * qa[c];
-        y[c] -= db * qb[c];
-      }
-    }
-  for (int c = 0; c < N; ++c) ta[c] = x[c], tb[c] = y[c];
 }
 
 // one block: Gram-Schmidt twice on the rows of A (= columns of A^T), dropping dependent rows
@@ -575,11 +562,7 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       for (int k = 0; k < b.size; ++k) theta_dot[b.joints[k]] = t[k];
     for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * t[f.column];
   };
-  // exact projections of an arm's 6 or 7 joints wait for a second like them, then both run at once
-  // (projectSweepsPair); the blocks write disjoint joints, so the order does not matter
-  RnsWorkspace::Block* pending = nullptr;
-  double* pending_t = nullptr;
-  auto sweepAlone = [](const RnsWorkspace::Block& b, double* t) {
+  auto sweep = [](const RnsWorkspace::Block& b, double* t) {
     if (b.size == 7)
       projectSweeps<7>(b, t);
     else if (b.size == 6)
@@ -622,35 +605,13 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
         const double f = s[k] * s[k] / (s[k] * s[k] + lambda2);
         for (int i = 0; i < b.rank; ++i) th -= (f * c * U(i, k)) * b.Q.col(i);
       }
-    } else if (b.size == 6 || b.size == 7) {
-      // exact projection: th -= Q (Q^T th). With Q from Gram-Schmidt (orthonormal to rounding)
-      // one (modified Gram-Schmidt) sweep leaves |A th| at rounding level; with Q from Cholesky
-      // QR (orthonormal to eps kappa^2) the second sweep squares the residual away
-      if (pending && pending->size == b.size && pending->rank == b.rank && pending->sweeps == b.sweeps) {
-        if (b.size == 7)
-          projectSweepsPair<7>(*pending, pending_t, b, t);
-        else
-          projectSweepsPair<6>(*pending, pending_t, b, t);
-        finish(*pending, pending_t);
-        finish(b, t);
-        pending = nullptr;
-        continue;
-      }
-      if (pending) {
-        sweepAlone(*pending, pending_t);
-        finish(*pending, pending_t);
-      }
-      pending = &b;
-      pending_t = t;
-      continue;
     } else {
-      sweepAlone(b, t);  // exact projection, as above
+      // exact projection: th -= Q (Q^T th). With Q from Gram-Schmidt (orthonormal to rounding)
+      // one sweep leaves |A th| at rounding level; with Q from Cholesky QR (orthonormal to
+      // eps kappa^2) the second sweep squares the residual away
+      sweep(b, t);
     }
     finish(b, t);
-  }
-  if (pending) {
-    sweepAlone(*pending, pending_t);
-    finish(*pending, pending_t);
   }
   rep.empty_null_space = !rws.blocks.empty() && rep.frozen_blocks == static_cast<int>(rws.blocks.size());
   return rep;

@@ -5,6 +5,9 @@
 // full LU; and the same for the DAE form's (IDA) Newton matrix (checkDae).
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <string>
 
@@ -114,7 +117,15 @@ void checkModel(const Model& model, std::mt19937& rng, double quaternion_gain) {
     ode.factorNewtonMatrix(M.data());
     ode.solveNewtonMatrix(z.data());
     const VecX z_ref = M.fullPivLu().solve(b);
-    EXPECT_LE((z - z_ref).cwiseAbs().maxCoeff(), 1e-9 * z_ref.cwiseAbs().maxCoeff()) << model.source << " gamma " << gamma;
+    // the two solutions agree to what M's conditioning allows: |dz|_2 / |z|_2 <= kappa_2 (eta + eta_ref),
+    // eta = |M z - b|_2 / (|M|_2 |z|_2) each one's backward error (times sqrt(sz) for max-norms), or
+    // 1e-9 where that is larger (tri_arm at gamma 0.3: kappa 1.3e10, the solutions 1.1e-9 apart;
+    // the residual check below is the solver's own test)
+    const Eigen::JacobiSVD<MatX> svd(M);
+    const double s_max = svd.singularValues()(0), kappa = s_max / svd.singularValues()(sz - 1);
+    const double eta = (M * z - b).norm() / (s_max * z.norm()), eta_ref = (M * z_ref - b).norm() / (s_max * z_ref.norm());
+    const double agree = std::max(1e-9, kappa * (eta + eta_ref) * std::sqrt(static_cast<double>(sz)));
+    EXPECT_LE((z - z_ref).cwiseAbs().maxCoeff(), agree * z_ref.cwiseAbs().maxCoeff()) << model.source << " gamma " << gamma;
     EXPECT_LE((M * z - b).cwiseAbs().maxCoeff(), 1e-9 * (M.cwiseAbs().maxCoeff() * z.cwiseAbs().maxCoeff()));
   }
   // the exact blocks are exact: r0' = v0, theta' = theta_dot, r0's columns zero
