@@ -1,5 +1,6 @@
 #include "engine/kinematics.hpp"
 
+#include <array>
 #include <cassert>
 #include <cmath>
 
@@ -21,48 +22,77 @@ inline void setRevoluteMotion(const Vec3& p, const Vec3& k, Vec6& S) {
   S[5] = k[2];
 }
 
+// the model's and workspace's arrays bodyKinematics reads and writes, as raw pointers held in
+// locals: Eigen's vector stores may alias anything (__m128d is may_alias), so std::vector's data
+// pointers read through m and ws were loaded again after every store
+struct KinematicsArrays {
+  KinematicsArrays(const Model& m, Workspace& ws)
+      : parent(m.parent.data()), placement(m.joint_placement.data()), perm(m.placement_perm.data()),
+        sign(m.placement_sign.data()), axis_index(m.joint_axis_index.data()), axis_sign(m.joint_axis_sign.data()),
+        type(m.joint_type.data()), joint_axis(m.joint_axis.data()), com(m.com.data()), R(ws.R.data()),
+        p(ws.p.data()), c(ws.c.data()), axis(ws.axis.data()), S(ws.S.data()) {}
+  const int* parent;
+  const Pose* placement;
+  const std::array<int, 3>* perm;
+  const std::array<double, 3>* sign;
+  const int* axis_index;
+  const double* axis_sign;
+  const JointType* type;
+  const Vec3* joint_axis;
+  const Vec3* com;
+  Mat3* R;
+  Vec3* p;
+  Vec3* c;
+  Vec3* axis;
+  Vec6* S;
+};
+
 // body i's pose, joint axis, motion subspace and CoM from its parent's pose and q[i - 1]
-__attribute__((always_inline)) inline void bodyKinematics(const Model& m, Workspace& ws, const Eigen::Ref<const VecX>& q, int i) {
+__attribute__((always_inline)) inline void bodyKinematics(const KinematicsArrays& k, const double* q, int i) {
   const int j = i - 1;
-  const int pi = m.parent[i];
-  const Pose& X = m.joint_placement[j];
+  const int pi = k.parent[i];
+  const Pose& X = k.placement[j];
+  const Mat3& Rp = k.R[pi];
+  Mat3& Ri = k.R[i];
+  Vec3& pos = k.p[i];
+  Vec3& ax = k.axis[j];
   // joint frame at q = 0, world: R_parent X.R (column selection for quarter turns)
   Mat3 Rjoint;
-  if (m.placement_perm[j][0] >= 0) {
-    for (int c = 0; c < 3; ++c)
-      Rjoint.col(c) = m.placement_sign[j][c] * ws.R[pi].col(m.placement_perm[j][c]);
+  const std::array<int, 3> perm = k.perm[j];
+  if (perm[0] >= 0) {
+    const std::array<double, 3> sign = k.sign[j];
+    for (int c = 0; c < 3; ++c) Rjoint.col(c) = sign[c] * Rp.col(perm[c]);
   } else {
-    Rjoint.noalias() = ws.R[pi] * X.R;
+    Rjoint.noalias() = Rp * X.R;
   }
-  ws.p[i].noalias() = ws.p[pi] + ws.R[pi] * X.p;
-  if (m.joint_axis_index[j] >= 0)
-    ws.axis[j] = m.joint_axis_sign[j] * Rjoint.col(m.joint_axis_index[j]);
+  pos.noalias() = k.p[pi] + Rp * X.p;
+  const int a = k.axis_index[j];
+  if (a >= 0)
+    ax = k.axis_sign[j] * Rjoint.col(a);
   else
-    ws.axis[j].noalias() = Rjoint * m.joint_axis[j];
-  const Vec3& k = ws.axis[j];
-  if (m.joint_type[j] == JointType::Prismatic) {
-    ws.R[i] = Rjoint;
-    ws.p[i] += k * q[j];
+    ax.noalias() = Rjoint * k.joint_axis[j];
+  if (k.type[j] == JointType::Prismatic) {
+    Ri = Rjoint;
+    pos += ax * q[j];
     // moving the joint translates the subtree: [v; w] = [k; 0]
-    ws.S[j] << k, Vec3::Zero();
-  } else if (m.joint_axis_index[j] >= 0) {
+    k.S[j] << ax, Vec3::Zero();
+  } else if (a >= 0) {
     // rotation about a coordinate axis a of the joint frame: mix the two other columns
-    const int a = m.joint_axis_index[j];
     const int b = (a + 1) % 3, c = (a + 2) % 3;
     double sn = 0.0, cs = 0.0;
     sinCos(q[j], sn, cs);
-    sn *= m.joint_axis_sign[j];
-    ws.R[i].col(a) = Rjoint.col(a);
-    ws.R[i].col(b) = cs * Rjoint.col(b) + sn * Rjoint.col(c);
-    ws.R[i].col(c) = cs * Rjoint.col(c) - sn * Rjoint.col(b);
-    setRevoluteMotion(ws.p[i], k, ws.S[j]);
+    sn *= k.axis_sign[j];
+    Ri.col(a) = Rjoint.col(a);
+    Ri.col(b) = cs * Rjoint.col(b) + sn * Rjoint.col(c);
+    Ri.col(c) = cs * Rjoint.col(c) - sn * Rjoint.col(b);
+    setRevoluteMotion(pos, ax, k.S[j]);
   } else {
-    ws.R[i].noalias() = Eigen::AngleAxisd(q[j], k).toRotationMatrix() * Rjoint;
+    Ri.noalias() = Eigen::AngleAxisd(q[j], ax).toRotationMatrix() * Rjoint;
     // rotating about the axis through p_i: velocity of the point at the base origin is
     // k x (0 - p_i) = p_i x k
-    setRevoluteMotion(ws.p[i], k, ws.S[j]);
+    setRevoluteMotion(pos, ax, k.S[j]);
   }
-  ws.c[i].noalias() = ws.p[i] + ws.R[i] * m.com[i];
+  k.c[i].noalias() = pos + Ri * k.com[i];
 }
 
 }  // namespace
@@ -91,8 +121,10 @@ void forwardKinematics(const Model& m, Workspace& ws, const BasePose& base,
   ws.M = m.mass[0];
   ws.g = m.mass[0] * ws.c[0];
   // bodies in depth-first order: parent before child
+  const KinematicsArrays k(m, ws);
+  const double* qd = q.data();
+  for (int i = 1; i < m.nb; ++i) bodyKinematics(k, qd, i);
   for (int i = 1; i < m.nb; ++i) {
-    bodyKinematics(m, ws, q, i);
     ws.M += m.mass[i];
     ws.g += m.mass[i] * ws.c[i];
   }
@@ -106,7 +138,8 @@ void forwardKinematicsSubtree(const Model& m, Workspace& ws, const Eigen::Ref<co
   if (first < 1 || first >= m.nb || last > m.nb || last < m.subtree_end[first])
     throw InputError("forwardKinematicsSubtree: bodies [" + std::to_string(first) + ", " + std::to_string(last) +
                      ") do not hold the whole subtree of body " + std::to_string(first));
-  for (int i = first; i < last; ++i) bodyKinematics(m, ws, q, i);
+  const KinematicsArrays k(m, ws);
+  for (int i = first; i < last; ++i) bodyKinematics(k, q.data(), i);
 }
 
 Pose framePose(const Model& m, const Workspace& ws, int f) {
