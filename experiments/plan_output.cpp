@@ -246,6 +246,28 @@ void writeShootingGroup(h5::File& f, const Model& model, const PlanJob& job, con
                          "shooting_segments), after the rns_segments Extended RNS segments");
 }
 
+// /reaction: the least-reaction finish's path (allow_reaction, applied), and its drive for
+// simulate's plan-ode reference (finish optimal)
+void writeFinishGroup(h5::File& f, const Model& model, const ReactionReport& a) {
+  h5::Group g = f.createGroup("reaction");
+  g.setAttribute("finish", std::string(toString(a.finish)));
+  g.setAttribute("modes", static_cast<long long>(a.finish_modes));
+  g.setAttribute("cost_line", a.finish_cost_line);
+  g.setAttribute("cost", a.finish_cost);
+  g.setAttribute("rotation_line", a.finish_rotation_line);
+  g.setAttribute("rotation", a.finish_rotation);
+  g.setAttribute("iterations", static_cast<long long>(a.finish_iterations));
+  g.setAttribute("help", "cost: int |w0|^2 ds over the finish by Gauss-Legendre quadrature (s = (t - t_start) / tf; "
+                         "int |w0|^2 dt = cost / tf), rotation: int |w0| ds, rad; *_line: of the straight line");
+  if (a.finish_coefficients.size() == 0) return;
+  const MatX& C = a.finish_coefficients;
+  h5::Dataset c = g.writeDataset("coefficients", C.data(),
+                                 {static_cast<std::size_t>(C.cols()), static_cast<std::size_t>(model.njoints)});
+  setJointUnits(c, model.joint_type, JointQuantity::Position);
+  c.setAttribute("help", "row k: c_k of the finish's drive zeta'(s) = 30 s^2 (1-s)^2 / tf sum_k c_k P_k(2s - 1), "
+                         "P_k Legendre, s = (t - t_start) / tf, unprojected (the last segment)");
+}
+
 }  // namespace
 
 void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanResult& r) {
@@ -284,6 +306,7 @@ void PlanFileWriter::finish(const Model& model, const PlanJob& job, const PlanRe
     f.setAttribute("direct_move_rotation", a.direct_move_rotation);
     f.setAttribute("direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation);
     f.setAttribute("direct_move_goal_reached", a.direct_move_goal_reached);
+    if (a.applied) writeFinishGroup(f, model, a);
   }
 
   writeModelGroup(f, model);

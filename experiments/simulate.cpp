@@ -345,6 +345,16 @@ nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v
     a.direct_move_rotation = v.number("direct_move_rotation");
     a.direct_move_max_attitude_deviation = v.number("direct_move_max_attitude_deviation");
     a.direct_move_goal_reached = v.integer("direct_move_goal_reached") != 0;
+    if (f.kindOf("reaction") == h5::ObjectKind::Group) {  // the finish's path (files before it: none)
+      const h5::Group g = f.openGroup("reaction");
+      a.finish = parseFinishKind(v.r.attributeText(g, "finish", "/reaction attribute finish"));
+      a.finish_modes = static_cast<int>(v.groupInteger(g, "reaction", "modes"));
+      a.finish_cost_line = v.groupNumber(g, "reaction", "cost_line");
+      a.finish_cost = v.groupNumber(g, "reaction", "cost");
+      a.finish_rotation_line = v.groupNumber(g, "reaction", "rotation_line");
+      a.finish_rotation = v.groupNumber(g, "reaction", "rotation");
+      a.finish_iterations = static_cast<int>(v.groupInteger(g, "reaction", "iterations"));
+    }
   }
   if (r.method == PlanMethod::Shooting) {
     const h5::Group g = f.openGroup("shooting");
@@ -615,6 +625,15 @@ PlanFile readPlanFile(const std::string& path) {
           r.bad("/segments/rns_mode", "the last segment is the least-reaction finish (root attribute reaction_finish), "
                                       "but its mode is '" + r.strings("/segments/rns_mode", S).back() + "', not 'none'");
         p.finish_segment = static_cast<int>(S) - 1;
+        // finish optimal: its drive (/reaction/coefficients, (K+2, N)); none: the straight line
+        if (r.hasDataset("/reaction/coefficients")) {
+          std::vector<std::size_t> cd;
+          const std::vector<double> cf =
+              r.numbers("/reaction/coefficients", {PlanReader::kAny, N}, "(K+2, N) with N = " + std::to_string(N), &cd);
+          if (cd[0] < 1) r.bad("/reaction/coefficients", "no mode: the finish's drive has at least one");
+          p.finish_coefficients = Eigen::Map<const MatX>(cf.data(), static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(cd[0]));
+          if (!p.finish_coefficients.allFinite()) r.bad("/reaction/coefficients", "values must be finite");
+        }
       }
       // /config/qf is the solve's, not a goal to check, only where no segment drives toward it:
       // Cartesian goals, every segment with its own drive, no RNS segments, no finish (an edited

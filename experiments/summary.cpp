@@ -51,6 +51,15 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
                      {"direct_move_rotation", a.direct_move_rotation},
                      {"direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation},
                      {"direct_move_goal_reached", a.direct_move_goal_reached}};
+    if (a.applied) {  // the finish's path: int |w0|^2 ds and int |w0| ds of it and of the straight line
+      j["reaction"]["finish_path"] = toString(a.finish);
+      j["reaction"]["finish_modes"] = a.finish_modes;
+      j["reaction"]["finish_cost_line"] = a.finish_cost_line;
+      j["reaction"]["finish_cost"] = a.finish_cost;
+      j["reaction"]["finish_rotation_line"] = a.finish_rotation_line;
+      j["reaction"]["finish_rotation"] = a.finish_rotation;
+      j["reaction"]["finish_iterations"] = a.finish_iterations;
+    }
   }
   if (r.method == PlanMethod::Shooting) {
     const ShootingReport& sh = r.shooting;

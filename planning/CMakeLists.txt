@@ -2,6 +2,7 @@
 # YAML or JSON): the Extended RNS planner (runPlan) and the torque-level simulation
 # (runSimulation), and the one table of their options (options.hpp). Every front end (the rnsim CLI, benchmarks, sweeps, bindings) calls it.
 add_library(rnsim_planning
+  finish.cpp
   options.cpp
   planner.cpp
   shooting.cpp

@@ -525,8 +525,16 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   t.push_back(boolean<C>("allow_reaction", RNSIM_FIELD(allow_reaction),
                          "when the reactionless plan ends short of its joint goal (stalled, max_segments, "
                          "out_of_reach, shooting_singular, max_iterations), finish with one unprojected "
-                         "segment along the straight line to qf (the base turns) and report that rotation "
+                         "segment to qf (the base turns; its path: finish) and report that rotation "
                          "beside the direct move's; the plan then ends reached_with_reaction, exit 0"));
+  t.push_back(choice<C>("finish", {"line", "optimal"}, RNSIM_FIELD(finish),
+                        [](const std::string& s) { return parseFinishKind(s); },
+                        [](FinishKind k) { return std::string(toString(k)); },
+                        "allow_reaction: the finish's path; line: the straight joint-space line to qf; optimal: "
+                        "that line bent by finish_modes polynomials per joint to the least int |w0|^2 "
+                        "(Levenberg-Marquardt from the line, never above it)"));
+  t.push_back(integer<C>("finish_modes", RNSIM_FIELD(finish_modes), interval(0.0, 10.0, false),
+                         "finish optimal: polynomial bends per joint (N finish_modes unknowns; 0: the line)"));
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));

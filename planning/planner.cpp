@@ -12,6 +12,7 @@
 #include "engine/momentum.hpp"
 #include "planning/base_summary.hpp"
 #include "planning/options.hpp"
+#include "planning/finish.hpp"
 #include "planning/shooting.hpp"
 
 namespace rnsim {
@@ -1152,9 +1153,36 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
   rep.direct_move_goal_reached = direct.goal_reached;
   rep.direct_move_rhs_evaluations = direct.rhs_evaluations;
   r.rhs_evaluations += direct.rhs_evaluations;
+  rep.finish = cfg.finish;
   if (!r.goal_reached && cfg.ee_goals.empty() && finishable(r.stop_reason) && !r.segments.empty()) {
     const SegmentRecord& last = r.segments.back();
-    PlanResult f = runPlanFixed(model, unprojectedMove(cfg, r.tf, last.q_end, r.final_base), sink, outputs, nullptr,
+    const PlanConfig move = unprojectedMove(cfg, r.tf, last.q_end, r.final_base);
+    const VecX qf = Eigen::Map<const VecX>(cfg.qf.data(), n);
+    // the path: the line (the constant drive, its goal event), or the least-rotation one
+    // (planning/finish.hpp), a drive of finish_modes + 2 Legendre modes run to the segment's end
+    {
+      ReactionlessOde law(model, move.reactionlessOptions(model));
+      MatX S(n, n);
+      VecX unit = VecX::Zero(n), col(n);
+      for (int j = 0; j < n; ++j) {  // the unprojected law's map: still joints, followers
+        unit[j] = 1.0;
+        law.project(last.q_end, unit, col);
+        S.col(j) = col;
+        unit[j] = 0.0;
+      }
+      FinishOptions fo;
+      fo.modes = cfg.finish == FinishKind::Optimal ? cfg.finish_modes : 0;
+      FinishProblem problem(model, S, last.q_end, qf, fo);
+      const FinishPath path = problem.solve();
+      rep.finish_modes = fo.modes;
+      rep.finish_cost_line = path.cost_line;
+      rep.finish_cost = path.cost;
+      rep.finish_rotation_line = path.rotation_line;
+      rep.finish_rotation = path.rotation;
+      rep.finish_iterations = path.iterations;
+      if (cfg.finish == FinishKind::Optimal) rep.finish_coefficients = path.coefficients;
+    }
+    PlanResult f = runPlanFixed(model, move, sink, outputs, rep.finish_coefficients.size() > 0 ? &rep.finish_coefficients : nullptr,
                                 last.t_end, &cfg.base, /*skip_first=*/true);
     rep.applied = true;
     appendRun(r, f, sink, outputs);
@@ -1215,6 +1243,20 @@ ShootingStart parseShootingStart(const std::string& name) {
   if (name == "direct") return ShootingStart::Direct;
   if (name == "rns") return ShootingStart::Rns;
   throw InputError("shooting_start: '" + name + "' is not one of direct|rns");
+}
+
+const char* toString(FinishKind k) {
+  switch (k) {
+    case FinishKind::Line: return "line";
+    case FinishKind::Optimal: return "optimal";
+  }
+  return "?";
+}
+
+FinishKind parseFinishKind(const std::string& name) {
+  if (name == "line") return FinishKind::Line;
+  if (name == "optimal") return FinishKind::Optimal;
+  throw InputError("finish: '" + name + "' is not one of line|optimal");
 }
 
 PlanMethod parsePlanMethod(const std::string& name) {

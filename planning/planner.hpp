@@ -70,6 +70,15 @@ const char* toString(ShootingStart start);
 /// Inverse of toString(ShootingStart); InputError listing "direct|rns".
 ShootingStart parseShootingStart(const std::string& name);
 
+/// The path of allow_reaction's finish (PlanConfig::finish).
+enum class FinishKind {
+  Line,     ///< "line": the straight joint-space line from where the plan stopped to qf
+  Optimal,  ///< "optimal": that line bent by finish_modes polynomial modes to the least int |w0|^2 (planning/finish.hpp)
+};
+const char* toString(FinishKind kind);
+/// Inverse of toString(FinishKind); InputError listing "line|optimal".
+FinishKind parseFinishKind(const std::string& name);
+
 /// A Cartesian goal of one end effector, in the base frame (or the world frame, PlanConfig::ee_frame):
 /// where its frame's origin should end (m) and, optionally, its orientation (unit quaternion
 /// w x y z, frame to base or to world).
@@ -143,6 +152,10 @@ struct PlanConfig {
   /// motion, turning the base as little as a path near that point can (docs/shooting.md); and
   /// compare with the direct move from q0 (ReactionReport). Joint goals only (not ee_goals).
   bool allow_reaction = false;
+  /// allow_reaction: the finish's path, the straight line or the least-rotation one (planning/finish.hpp)
+  FinishKind finish = FinishKind::Optimal;
+  /// finish optimal: the polynomial bends per joint (K; 0 is the line)
+  int finish_modes = 3;
   /// start and goal joint positions: one per joint (N), or one per independent joint when the
   /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
   std::vector<double> q0, qf;
@@ -279,6 +292,17 @@ struct ReactionReport {
   double direct_move_max_attitude_deviation = 0.0;
   bool direct_move_goal_reached = false;
   long direct_move_rhs_evaluations = 0;  ///< also counted in PlanResult::rhs_evaluations
+  /// the finish's path (PlanConfig::finish) and, with applied, its quadrature objective int |w0|^2 ds
+  /// (s the profile variable; int |w0|^2 dt = that / tf) and int |w0| ds (rad) of the straight
+  /// line and of the path run (the same for line), the Levenberg-Marquardt iterations (0 for line)
+  FinishKind finish = FinishKind::Line;
+  int finish_modes = 0;
+  double finish_cost_line = 0.0, finish_cost = 0.0;
+  double finish_rotation_line = 0.0, finish_rotation = 0.0;
+  int finish_iterations = 0;
+  /// finish optimal, applied: its drive (N x (finish_modes + 2), ReactionlessOde::setSegmentModes);
+  /// empty for line (the constant drive toward qf)
+  MatX finish_coefficients;
 };
 
 /// The sampled trajectory (unless streamed to a PlanSampleSink) and summary of a run.

@@ -245,7 +245,10 @@ class SegmentLawReference : public JointReference {
     }
     if (plan.finish_segment >= 0 && k == static_cast<std::size_t>(plan.finish_segment)) {
       active_ = &finish_;
-      finish_.setSegment(t_start, plan.tf, theta, plan.goal);
+      if (plan.finish_coefficients.size() > 0)
+        finish_.setSegmentModes(t_start, plan.tf, plan.finish_coefficients, plan.goal);
+      else
+        finish_.setSegment(t_start, plan.tf, theta, plan.goal);
       return;
     }
     active_ = &planned_;
@@ -299,7 +302,10 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
     p.segment_coefficients.insert(p.segment_coefficients.end(), r.shooting.segment_coefficients.begin(),
                                   r.shooting.segment_coefficients.end());
   }
-  if (r.reaction.applied) p.finish_segment = static_cast<int>(r.segments.size()) - 1;
+  if (r.reaction.applied) {
+    p.finish_segment = static_cast<int>(r.segments.size()) - 1;
+    p.finish_coefficients = r.reaction.finish_coefficients;
+  }
   if (r.method == PlanMethod::Shooting && r.shooting.line_segments > 0) {
     // the line first, then the shooting's drives (none when the line reached the goal)
     p.line_segment = 0;
@@ -360,7 +366,8 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   if (ode_reference && plan.has_planner &&
       (plan.goal.size() != n || plan.segment_start.empty() ||
        plan.segment_start.size() != plan.segment_end.size() || !(plan.tf > 0.0) ||
-       plan.finish_segment >= static_cast<int>(plan.segment_start.size())))
+       plan.finish_segment >= static_cast<int>(plan.segment_start.size()) ||
+       (plan.finish_coefficients.size() > 0 && plan.finish_coefficients.rows() != n)))
     throw InputError(plan.source + ": the planner set-up is inconsistent (goal size, segment times, tf)");
   if (ode_reference && !plan.has_planner)
     throw InputError(plan.source + ": no planner set-up (/config rns, coupling, tf, qf and /segments) "

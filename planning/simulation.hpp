@@ -105,9 +105,12 @@ struct PlannedMotion {
   std::vector<MatX> segment_coefficients;
   std::vector<double> segment_start, segment_end;
   /// the plan's least-reaction finish (PlanConfig::allow_reaction): the index of its segment,
-  /// which runs unprojected (RnsMode::None, no limit term) with the constant drive toward goal;
+  /// which runs unprojected (RnsMode::None, no limit term) with finish_coefficients' drive;
   /// -1: none, every segment runs the plan's law
   int finish_segment = -1;
+  /// the finish's drive (N x (K + 2), ReactionlessOde::setSegmentModes; finish optimal); empty:
+  /// the constant drive toward goal (finish line)
+  MatX finish_coefficients;
   /// a Cartesian plan's straight-line segment (cartesian_path line): its index, the first; -1:
   /// none. It runs ReactionlessOde::setSegmentLine toward ee_goals (in ee_frame) from the
   /// reference's joint angles at its start, base0 there, with `line`'s gain, damping and ee_tol

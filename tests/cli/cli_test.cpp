@@ -260,12 +260,30 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   EXPECT_EQ(f.readAttributeDouble("direct_move_rotation"), direct);
   EXPECT_TRUE(f.openGroup("config").readAttributeBool("allow_reaction"));
   EXPECT_EQ(f.readStrings("segments/rns_mode"), (std::vector<std::string>{"per-arm", "none"}));
+  // the finish's path (finish optimal, the default): its report in both, its drive in the file
+  EXPECT_EQ(j["reaction"]["finish_path"], "optimal");
+  EXPECT_EQ(j["reaction"]["finish_modes"].get<int>(), 3);
+  EXPECT_LT(j["reaction"]["finish_cost"].get<double>(), j["reaction"]["finish_cost_line"].get<double>());
+  const h5::Group g = f.openGroup("reaction");
+  EXPECT_EQ(g.readAttributeString("finish"), "optimal");
+  EXPECT_EQ(g.readAttributeDouble("cost"), j["reaction"]["finish_cost"].get<double>());
+  EXPECT_EQ(g.readAttributeInt("iterations"), j["reaction"]["finish_iterations"].get<int>());
+  std::vector<std::size_t> cdims;
+  f.readDoubles("reaction/coefficients", &cdims);
+  EXPECT_EQ(cdims, (std::vector<std::size_t>{5, 12}));
   const double planned_max = f.readAttributeDouble("max_attitude_deviation");
-  const CmdResult s = run("simulate --plan " + out + " --out " + sim);
+  // (PD gains: the finish's wrist motion makes the feedforward-only loop drift, allow_reaction_test)
+  const CmdResult s = run("simulate --plan " + out + " --out " + sim + " --kp 100 --kd 20");
   ASSERT_EQ(s.status, 0) << s.err;
   const auto js = nlohmann::json::parse(s.out);
   EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
   EXPECT_NEAR(js["max_attitude_deviation"].get<double>(), planned_max, 1e-6 * planned_max);
+  // bad finish options: one line, exit 2, nothing written
+  for (const char* bad : {"--finish curve", "--finish-modes 11", "--finish-modes -1"}) {
+    const std::string none = tmpDir() + "/reaction_bad.h5";
+    expectRejected(planArgs(none, std::string("--allow-reaction ") + bad), "finish");
+    EXPECT_FALSE(exists(none));
+  }
   // without the option the same plan ends short (exit 3) and reports no reaction
   const std::string plain = tmpDir() + "/reaction_off.h5";
   const CmdResult p = run(planArgs(plain, "--method shooting --modes 1 --max-iterations 2"));

@@ -270,21 +270,31 @@ TEST(AllowReaction, SummaryOnlyGivesTheSameSummary) {
 }
 
 // the torque-level simulation follows the plan through its finish: the plan-ode reference runs
-// the finish segment unprojected (its own law), so the simulated base turns as the plan's does
-TEST(AllowReaction, SimulationFollowsTheFinish) {
+// the finish segment unprojected (its own law: the straight line, or the optimal finish's drive),
+// so the simulated base turns as the plan's does. The optimal finish's faster wrist motion makes
+// the feedforward-only loop drift (measured: 5e-5 rad at its end, 2e-12 with these gains): PD gains
+class AllowReactionSimulation : public ::testing::TestWithParam<FinishKind> {};
+
+TEST_P(AllowReactionSimulation, SimulationFollowsTheFinish) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
   PlanConfig cfg = rnsConfig();
   cfg.max_segments = 3;
   cfg.allow_reaction = true;
+  cfg.finish = GetParam();
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
   const PlanResult r = runPlan(model, cfg);
   ASSERT_TRUE(r.reaction.applied);
   const PlannedMotion plan = plannedMotionOf(cfg.resolvedFor(model), r);
   EXPECT_EQ(plan.finish_segment, static_cast<int>(r.segments.size()) - 1);
+  EXPECT_EQ(plan.finish_coefficients.size() > 0, GetParam() == FinishKind::Optimal);
   SimulateConfig sc;
   sc.integrator.rtol = 1e-12;
   sc.integrator.atol = 1e-14;
+  if (GetParam() == FinishKind::Optimal) {
+    sc.kp = 100.0;
+    sc.kd = 20.0;
+  }
   const SimulateResult s = runSimulation(model, plan, sc);
   ASSERT_EQ(s.time.size(), r.time.size());
   EXPECT_LT(s.max_tracking_error, 1e-7);
@@ -301,7 +311,16 @@ TEST(AllowReaction, SimulationFollowsTheFinish) {
   wrong.finish_segment = -1;
   const SimulateResult w = runSimulation(model, wrong, sc);
   EXPECT_GT(w.goal_error, 1e-3);
+  if (GetParam() == FinishKind::Optimal) {  // and the optimal finish run as the straight line: the goal, another turn
+    PlannedMotion line = plan;
+    line.finish_coefficients.resize(0, 0);
+    const SimulateResult l = runSimulation(model, line, sc);
+    EXPECT_GT(ReactionlessOde::attitudeDeviation(l.state.back().segment<4>(3), r.state.back().segment<4>(3)), 1e-3);
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(Finish, AllowReactionSimulation, ::testing::Values(FinishKind::Line, FinishKind::Optimal),
+                         [](const ::testing::TestParamInfo<FinishKind>& i) { return std::string(toString(i.param)); });
 
 TEST(AllowReaction, CartesianGoalsAreRefused) {
   const Model model = test::loadModel("paper_dual6dof.urdf");
