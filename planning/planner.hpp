@@ -147,10 +147,10 @@ struct PlanConfig {
     return method == PlanMethod::Shooting && !ee_goals.empty() && cartesianRows() <= ReactionlessOde::kMaxLineRows;
   }
   /// When the reactionless plan ends short of its joint goal (stalled, max_segments, out_of_reach,
-  /// shooting_singular, max_iterations), append one unprojected segment (RnsMode::None, the
-  /// quartic profile along the straight line from where it stopped to qf) that completes the
-  /// motion, turning the base as little as a path near that point can (docs/shooting.md); and
-  /// compare with the direct move from q0 (ReactionReport). Joint goals only (not ee_goals).
+  /// shooting_singular, max_iterations), append one unprojected segment (RnsMode::None, from
+  /// where it stopped to qf along the path `finish` chooses) that completes the motion
+  /// (docs/shooting.md); and compare with the direct move from q0 (ReactionReport). Joint goals
+  /// only (not ee_goals).
   bool allow_reaction = false;
   /// allow_reaction: the finish's path, the straight line or the least-rotation one (planning/finish.hpp)
   FinishKind finish = FinishKind::Optimal;

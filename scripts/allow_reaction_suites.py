@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The least-reaction finish (`--allow-reaction`) over a goal suite of experiments/suites/:
 per goal, one `rnsim plan` with the option; the ratios of the finished plan's end rotation and
-largest attitude deviation to the direct move's (both from the plan's JSON summary).
+largest attitude deviation to the direct move's (both from the plan's JSON summary), and of the
+finish's int |w0|^2 to the straight line's from the same point (the finish's quadrature, finish optimal).
 
     scripts/allow_reaction_suites.py experiments/suites/paper_reachable.yaml [rnsim plan options]
 
@@ -13,6 +14,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 import yaml
@@ -29,10 +31,11 @@ def main():
         w = goals["uniform"]["half_width"]
         goals = [list(np.array(base["q0"]) + rng.uniform(-w, w, len(base["q0"]))) for _ in range(100)]
     text = lambda q: ",".join(repr(float(x)) for x in q)
-    end, peak, reasons = [], [], {}
+    end, peak, cost, wall, reasons = [], [], [], [], {}
+    out = os.path.join(tempfile.mkdtemp(prefix="allow_reaction_"), "plan.h5")
     for qf in goals:
         run = subprocess.run(["build/rnsim", "plan", "--model", model, "--q0=" + text(base["q0"]), "--qf=" + text(qf),
-                              "--tf", str(base["tf"]), "--allow-reaction", "true", "--out", "/tmp/allow_reaction.h5",
+                              "--tf", str(base["tf"]), "--allow-reaction", "true", "--out", out,
                               "--force"] + sys.argv[2:], capture_output=True, text=True)
         if run.returncode == 2:
             continue  # a drawn goal outside the joint limits
@@ -42,11 +45,15 @@ def main():
         if r["finish"]:
             end.append(r["reaction_rotation"] / r["direct_move_rotation"])
             peak.append(j["max_attitude_deviation"] / r["direct_move_max_attitude_deviation"])
+            cost.append(r["finish_cost"] / r["finish_cost_line"])
+            wall.append(j["wall_seconds"])
     pct = lambda v, p: sorted(v)[min(len(v) - 1, int(p * len(v)))]
     print(f"{path}: stop reasons {reasons}; finished {len(end)}")
-    for name, v in (("end rotation", end), ("max attitude deviation", peak)):
-        print(f"  {name}, finish / direct move: median {statistics.median(v):.3g}, "
+    for name, v in (("end rotation, finish / direct move", end), ("max attitude deviation, finish / direct move", peak),
+                    ("finish int |w0|^2, path / line", cost), ("wall seconds per plan", wall)):
+        print(f"  {name}: median {statistics.median(v):.3g}, "
               f"95th percentile {pct(v, 0.95):.3g}, max {max(v):.3g}")
+    print(f"  finish / direct move end rotation above 1: {sum(x > 1 for x in end)} of {len(end)}")
 
 
 if __name__ == "__main__":
