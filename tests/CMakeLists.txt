@@ -48,7 +48,7 @@ rnsim_add_test(line_test invariants/line_test.cpp support/alloc_counter.cpp LIBS
 # the least-reaction finish (allow_reaction): goal reached, rotation by independent replay, simulate follows
 rnsim_add_test(allow_reaction_test invariants/allow_reaction_test.cpp LIBS rnsim_cli)
 # its least-rotation path (finish optimal): gradient, drive, cost against the integrated segment
-rnsim_add_test(finish_test invariants/finish_test.cpp LIBS rnsim_cli)
+rnsim_add_test(finish_test invariants/finish_test.cpp support/alloc_counter.cpp LIBS rnsim_cli)
 # its sensitivity right-hand side: analytic d theta'/d theta per projection branch, fused kernels
 rnsim_add_test(shooting_sensitivity_test invariants/shooting_sensitivity_test.cpp support/alloc_counter.cpp
                LIBS rnsim_cli)

@@ -10,6 +10,7 @@
 #include "engine/reactionless_ode.hpp"
 #include "planning/finish.hpp"
 #include "planning/planner.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "tests/support/fixture.hpp"
 
 namespace rnsim {
@@ -91,6 +92,21 @@ TEST(Finish, TheGradientIsTheObjectivesDerivative) {
   EXPECT_GT(p.objective(b), p.cost(b));
   const VecX zero = VecX::Zero(p.unknowns());
   EXPECT_EQ(p.objective(zero), p.cost(zero));
+}
+
+// the residuals and their Jacobian (the solve's inner loop) allocate nothing once their outputs are sized
+TEST(Finish, TheResidualsAllocateNothing) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  FinishProblem p = docsProblem(model, 3);
+  const VecX b = randomBends(p.unknowns(), 0.3, 5);
+  VecX r;
+  MatX J;
+  p.residuals(b, r, &J);
+  ASSERT_EQ(r.size(), p.rows());
+  const bench::AllocScope scope;
+  p.residuals(b, r, &J);
+  p.residuals(b, r);
+  EXPECT_EQ(scope.sinceStart().malloc + scope.sinceStart().operator_new, 0u);
 }
 
 // the plan with the optimal finish on the arbitrary goal: its cost below the line's, the goal
