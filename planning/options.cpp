@@ -535,6 +535,10 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                         "(Levenberg-Marquardt from the line, never above it)"));
   t.push_back(integer<C>("finish_modes", RNSIM_FIELD(finish_modes), interval(0.0, 10.0, false),
                          "finish optimal: polynomial bends per joint (N finish_modes unknowns; 0: the line)"));
+  t.push_back(number<C>("finish_bend_weight", RNSIM_FIELD(finish_bend_weight), atLeast(0.0),
+                        "finish optimal: the price of the bends' own joint rates, as a fraction of the line's "
+                        "int |w0|^2 for a bend as fast as the line; smaller turns the base less along longer "
+                        "detours off the line (0: no price)"));
   t.push_back(with(list<C>("q0", RNSIM_FIELD(q0), "start joint positions, rad (m for prismatic), in the order `inspect` prints"),
                    kRequired));
   t.push_back(with(list<C>("qf", RNSIM_FIELD(qf), "goal joint positions, same form"), kRequired));

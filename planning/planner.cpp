@@ -1172,6 +1172,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
       }
       FinishOptions fo;
       fo.modes = cfg.finish == FinishKind::Optimal ? cfg.finish_modes : 0;
+      fo.bend_weight = cfg.finish_bend_weight;
       FinishProblem problem(model, S, last.q_end, qf, fo);
       const FinishPath path = problem.solve();
       rep.finish_modes = fo.modes;

@@ -156,6 +156,9 @@ struct PlanConfig {
   FinishKind finish = FinishKind::Optimal;
   /// finish optimal: the polynomial bends per joint (K; 0 is the line)
   int finish_modes = 3;
+  /// finish optimal: the price of the bends' joint rates (FinishOptions::bend_weight): smaller
+  /// turns the base less along longer detours off the line
+  double finish_bend_weight = 1e-2;
   /// start and goal joint positions: one per joint (N), or one per independent joint when the
   /// model has <mimic> joints (the followers' values then follow; resolvedFor fills them in)
   std::vector<double> q0, qf;

@@ -2,7 +2,8 @@
 """The least-reaction finish (`--allow-reaction`) over a goal suite of experiments/suites/:
 per goal, one `rnsim plan` with the option; the ratios of the finished plan's end rotation and
 largest attitude deviation to the direct move's (both from the plan's JSON summary), and of the
-finish's int |w0|^2 to the straight line's from the same point (the finish's quadrature, finish optimal).
+finish's int |w0|^2 to the straight line's from the same point (the finish's quadrature, finish optimal),
+and the finish's largest joint detour off that line (rad, from the plan file).
 
     scripts/allow_reaction_suites.py experiments/suites/paper_reachable.yaml [rnsim plan options]
 
@@ -16,8 +17,21 @@ import subprocess
 import sys
 import tempfile
 
+import h5py
 import numpy as np
 import yaml
+
+
+def detour(path):
+    """The finish's largest joint distance off the straight line (same profile) from where it started, rad."""
+    with h5py.File(path, "r") as f:
+        t, q = f["trajectory/time"][()], f["trajectory/joint_position"][()]
+        t0, tf = f["segments/start_time"][()][-1], f["config"].attrs["tf"]
+    m = t >= t0
+    s = (t[m] - t0) / tf
+    p = s ** 3 * (10 - 15 * s + 6 * s ** 2)
+    line = q[m][0] + np.outer(p, q[m][-1] - q[m][0])
+    return float(np.abs(q[m] - line).max())
 
 
 def main():
@@ -31,7 +45,7 @@ def main():
         w = goals["uniform"]["half_width"]
         goals = [list(np.array(base["q0"]) + rng.uniform(-w, w, len(base["q0"]))) for _ in range(100)]
     text = lambda q: ",".join(repr(float(x)) for x in q)
-    end, peak, cost, wall, reasons = [], [], [], [], {}
+    end, peak, cost, wall, off, reasons = [], [], [], [], [], {}
     out = os.path.join(tempfile.mkdtemp(prefix="allow_reaction_"), "plan.h5")
     for qf in goals:
         run = subprocess.run(["build/rnsim", "plan", "--model", model, "--q0=" + text(base["q0"]), "--qf=" + text(qf),
@@ -47,10 +61,12 @@ def main():
             peak.append(j["max_attitude_deviation"] / r["direct_move_max_attitude_deviation"])
             cost.append(r["finish_cost"] / r["finish_cost_line"])
             wall.append(j["wall_seconds"])
+            off.append(detour(out))
     pct = lambda v, p: sorted(v)[min(len(v) - 1, int(p * len(v)))]
     print(f"{path}: stop reasons {reasons}; finished {len(end)}")
     for name, v in (("end rotation, finish / direct move", end), ("max attitude deviation, finish / direct move", peak),
-                    ("finish int |w0|^2, path / line", cost), ("wall seconds per plan", wall)):
+                    ("finish int |w0|^2, path / line", cost), ("wall seconds per plan", wall),
+                    ("finish's largest joint detour off the line, rad", off)):
         print(f"  {name}: median {statistics.median(v):.3g}, "
               f"95th percentile {pct(v, 0.95):.3g}, max {max(v):.3g}")
     print(f"  finish / direct move end rotation above 1: {sum(x > 1 for x in end)} of {len(end)}")

@@ -279,7 +279,7 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
   EXPECT_NEAR(js["max_attitude_deviation"].get<double>(), planned_max, 1e-6 * planned_max);
   // bad finish options: one line, exit 2, nothing written
-  for (const char* bad : {"--finish curve", "--finish-modes 11", "--finish-modes -1"}) {
+  for (const char* bad : {"--finish curve", "--finish-modes 11", "--finish-modes -1", "--finish-bend-weight -1"}) {
     const std::string none = tmpDir() + "/reaction_bad.h5";
     expectRejected(planArgs(none, std::string("--allow-reaction ") + bad), "finish");
     EXPECT_FALSE(exists(none));
