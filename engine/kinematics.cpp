@@ -136,6 +136,29 @@ void frameJacobian(const Model& m, const Workspace& ws, int f, Eigen::Ref<Mat6X>
   }
 }
 
+void frameJacobianRate(const Model& m, const Workspace& ws, int f, Eigen::Ref<Mat6X> Jd) {
+  RNSIM_CHECK_SIZE(Jd.cols(), m.nv(), "frame Jacobian rate columns");
+  const Frame& fr = m.frames[f];
+  const int fb = fr.body;
+  const Vec3 x = ws.p[fb] + ws.R[fb] * fr.placement.p;  // frame origin, rel. base
+  // body origin velocities from the CoM velocities, and the frame origin's
+  auto originVelocity = [&](int i) { return Vec3(ws.vc[i] - ws.w[i].cross(ws.c[i] - ws.p[i])); };
+  const Vec3 xd = originVelocity(fb) + ws.w[fb].cross(x - ws.p[fb]);
+  Jd.setZero();
+  Jd.block<3, 3>(0, 3) = -skew(xd);
+  for (int i = fb; i > 0; i = m.parent[i]) {
+    const int j = i - 1;
+    const Vec3& k = ws.axis[j];
+    const Vec3 kd = ws.w[m.parent[i]].cross(k);  // the axis turns with the parent body
+    if (m.joint_type[j] == JointType::Prismatic) {
+      Jd.block<3, 1>(0, 6 + j) = kd;
+    } else {
+      Jd.block<3, 1>(0, 6 + j) = kd.cross(x - ws.p[i]) + k.cross(xd - originVelocity(i));
+      Jd.block<3, 1>(3, 6 + j) = kd;
+    }
+  }
+}
+
 void computeBodyVelocities(const Model& m, Workspace& ws, const Vec6& base_twist,
                            const Eigen::Ref<const VecX>& qd) {
   assert(ws.fits(m));

@@ -32,6 +32,15 @@ Pose framePose(const Model& model, const Workspace& ws, int f);
 /// \param J output (6 x nv); columns of joints not supporting f are zero.
 void frameJacobian(const Model& model, const Workspace& ws, int f, Eigen::Ref<Mat6X> J);
 
+/// d/dt of frameJacobian(f) along the joint rates qd with the base at rest: needs
+/// forwardKinematics and computeBodyVelocities(model, ws, 0, qd) (ws.w, ws.vc; computeCouplingRate
+/// leaves them so). Joint column j of a revolute joint, k x (x - p_j) over k, has the rate
+/// k' x (x - p_j) + k x (x' - p_j') over k', with k' = w_parent x k; a prismatic one k' over 0; the
+/// base columns' rate is -[x']x in the linear rows' angular block. Columns of joints not
+/// supporting f are zero. Allocates nothing.
+/// \param Jd output (6 x nv)
+void frameJacobianRate(const Model& model, const Workspace& ws, int f, Eigen::Ref<Mat6X> Jd);
+
 /// Angular velocity and CoM velocity of every body (world) by forward velocity propagation.
 /// \param base_twist [v0; w0] (6), world; \param qd joint rates (njoints).
 /// Needs forwardKinematics. Results stored in ws.w, ws.vc.

@@ -154,9 +154,10 @@ void ReactionlessOde::setLineTargets(const std::vector<LineTarget>& targets) {
   line_y_.setZero(rows);
   line_tmp_.setZero(n);
   line_plus_.setZero(n);
-  line_minus_.setZero(n);
-  line_theta_.setZero(n);
-  line_rate_.setZero(n);
+  line_Jdot_.setZero(rows, n);
+  line_Pdot_.setZero(n, n);
+  for (LineVec* v : {&line_pull_, &line_vdot_, &line_xd_, &line_yv_, &line_rhs_, &line_u_}) v->setZero(rows);
+  for (VecX* v : {&line_w_, &line_a_, &line_b_, &line_b2_, &line_c_}) v->setZero(n);
 }
 
 void ReactionlessOde::setSegmentLine(double t_start, double tf, const LineOptions& options) {
@@ -202,28 +203,37 @@ void ReactionlessOde::lineVelocity(double g, double G, const Eigen::Ref<const Ve
     const Vec3 d = t.goal - t.start;
     // the pull toward the line scaled by the profile too: the rates vanish at both ends (the
     // segment ends at rest wherever it ends), and the error off the line decays as exp(-k G)
-    line_v_.segment<3>(row) = (g / tf_) * (d + k * (t.start + G * d - x));
+    line_pull_.segment<3>(row) = t.start + G * d - x;
+    line_v_.segment<3>(row) = (g / tf_) * (d + k * line_pull_.segment<3>(row));
     row += 3;
     if (!t.has_orientation) continue;
     line_J_.middleRows(row, 3) = line_frame_J_.block(3, 6, 3, n);
     const double a = t.rotation.norm();
     const Mat3 R_line = a > 0.0 ? Mat3(Eigen::AngleAxisd(G * a, t.rotation / a).toRotationMatrix() * t.R_start) : t.R_start;
     const Eigen::AngleAxisd e(Mat3(R_line * X.R.transpose()));
-    line_v_.segment<3>(row) = (g / tf_) * (t.rotation + k * e.angle() * e.axis());
+    line_pull_.segment<3>(row) = e.angle() * e.axis();
+    line_v_.segment<3>(row) = (g / tf_) * (t.rotation + k * line_pull_.segment<3>(row));
     row += 3;
   }
 }
 
-void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out, bool smooth) {
-  kinematicsAt(theta);
-  // the profile g(s) = 30 s^2 (1 - s)^2 and its integral G(s) = 10 s^3 - 15 s^4 + 6 s^5 (0 and 1
-  // outside the segment, unless smooth: the polynomials, for the difference quotient in s)
-  double g = 30.0 * s * s * (1.0 - s) * (1.0 - s), G = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-  if (!smooth && s <= 0.0) g = G = 0.0;
-  if (!smooth && s >= 1.0) {
-    g = 0.0;
+void ReactionlessOde::lineProfile(double s, double& g, double& gs, double& G) {
+  // the profile g(s) = 30 s^2 (1 - s)^2, its slope dg/ds and its integral G(s) = 10 s^3 - 15 s^4
+  // + 6 s^5 (0, 0 and 0 or 1 outside the segment)
+  g = 30.0 * s * s * (1.0 - s) * (1.0 - s);
+  gs = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s);
+  G = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+  if (s <= 0.0) g = gs = G = 0.0;
+  if (s >= 1.0) {
+    g = gs = 0.0;
     G = 1.0;
   }
+}
+
+void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) {
+  kinematicsAt(theta);
+  double g = 0.0, gs = 0.0, G = 0.0;
+  lineProfile(s, g, gs, G);
   // the projection at theta (factored by projecting nothing), as a matrix
   zeta_dot_.setZero();
   report_ = projectReactionNullSpace(model_, ws_, rws_, zeta_dot_, line_tmp_);
@@ -238,6 +248,7 @@ void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, E
   line_sigma_max_ = std::sqrt(std::max(ev[line_rows_ - 1], 0.0));
   const double d = line_options_.damping;
   const double lambda2 = line_sigma_min_ < d ? d * d - line_sigma_min_ * line_sigma_min_ : 0.0;
+  line_lambda2_ = lambda2;
   line_damped_ = lambda2 > 0.0;
   // (J P)^+ v = (J P)^T (J P (J P)^T + lambda^2 I)^-1 v, in the eigenbasis of the Gram matrix
   line_y_.noalias() = V.transpose() * line_v_;
@@ -267,30 +278,105 @@ double ReactionlessOde::lineSigmaMinAt(const Eigen::Ref<const VecX>& theta) {
   return line_sigma_min_;
 }
 
+namespace {
+// the inverse of the left Jacobian of SO(3) at the rotation vector e: e' = Jl(e)^-1 w for the
+// rotation exp([e]) turning at the angular velocity w (world axes), Jl^-1 = I - [e]/2 + c [e]^2,
+// c = (1 - (a/2) cot(a/2)) / a^2 (a = |e| <= pi; its series 1/12 + a^2/720 below 1e-2)
+Mat3 leftJacobianInverse(const Vec3& e) {
+  const double a = e.norm();
+  const double c = a < 1e-2 ? 1.0 / 12.0 + a * a / 720.0 : (1.0 - 0.5 * a * std::cos(0.5 * a) / std::sin(0.5 * a)) / (a * a);
+  const Mat3 E = skew(e);
+  return Mat3(Mat3::Identity() - 0.5 * E + c * E * E);
+}
+}  // namespace
+
+void ReactionlessOde::lineVelocityRate(double g, double gs, const Eigen::Ref<const VecX>& qd) {
+  // v = g/tf (c + k pull) with c = x* - x_0 (or phi), so v' = gs/tf^2 (c + k pull) + g/tf k pull'
+  // with pull' = g/tf c - x' for a position (x' = J theta') and, for an orientation's
+  // e = rotvec(R_line R^T), e' = Jl(e)^-1 (g/tf phi - E w), E = exp([e]) and w = J theta' (the
+  // angular velocity of E = R_line R^T is that of R_line less E w)
+  const double k = line_options_.gain;
+  line_xd_.noalias() = line_J_ * qd;
+  int row = 0;
+  for (const LineTarget& t : line_) {
+    const Vec3 d = t.goal - t.start;
+    const Vec3 pd = (g / tf_) * d - line_xd_.segment<3>(row);
+    line_vdot_.segment<3>(row) = (gs / (tf_ * tf_)) * (d + k * line_pull_.segment<3>(row)) + (g / tf_) * k * pd;
+    row += 3;
+    if (!t.has_orientation) continue;
+    const Vec3 e = line_pull_.segment<3>(row);
+    const double a = e.norm();
+    const Mat3 E = a > 0.0 ? Mat3(Eigen::AngleAxisd(a, e / a).toRotationMatrix()) : Mat3::Identity();
+    const Vec3 wE = (g / tf_) * t.rotation - E * line_xd_.segment<3>(row);
+    const Vec3 ed = leftJacobianInverse(e) * wE;
+    line_vdot_.segment<3>(row) = (gs / (tf_ * tf_)) * (t.rotation + k * e) + (g / tf_) * k * ed;
+    row += 3;
+  }
+}
+
 void ReactionlessOde::lineAcceleration(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> qdd) {
-  // theta' = M(theta) v(s, theta), M = P (J P)^+ (damped: lambda depends on theta alone). Its
-  // derivative along the solution is D_theta[M v](theta') + M dv/ds / tf: the first by
-  // differences along theta' at fixed s, the second by differences in s at fixed theta (f is
-  // linear in v; the profile's polynomials, smooth across the segment's ends). Fourth-order
-  // central differences, step h = 1e-3 in s: truncation h^4 and rounding eps / h, about 1e-10
-  // relative (second-order ones at 1e-4 left 1e-7, which a torque-level run integrates into drift)
-  const double s = (t - t_start_) / tf_;
-  constexpr double h = 1e-3;
-  line_rate_ = theta_dot_ * tf_;  // d theta / ds
-  auto stencil = [&](auto point) {  // (-f(2h) + 8 f(h) - 8 f(-h) + f(-2h)) / 12 h, into qdd (+=)
-    const double w[4] = {-1.0, 8.0, -8.0, 1.0}, at[4] = {2.0, 1.0, -1.0, -2.0};
-    for (int k = 0; k < 4; ++k) {
-      point(at[k] * h, line_plus_);
-      qdd += (w[k] / (12.0 * h * tf_)) * line_plus_;
-    }
+  // theta' = P w, w = B^T y, y = (B B^T + lambda^2 I)^-1 v, B = J P (jointRates has just
+  // evaluated them at (t, theta): line_v_ holds y, line_tmp_ w). Its time derivative along the
+  // solution, exact:
+  //   theta'' = P' w + P w',  w' = B'^T y + B^T y',  B' = J' P + J P',
+  //   y' = (B B^T + lambda^2 I)^-1 (v' - B' w - B B'^T y - (lambda^2)' y),
+  // with J' and P' the rates of the end-effector Jacobian and of the projection along theta'
+  // (frameJacobianRate, projectorRate: jointAcceleration's formulas, damped projections too),
+  // v' that of the line's velocity with its pull (lineVelocityRate) and, damped,
+  // (lambda^2)' = -(sigma_min^2)' = -2 (B'^T u)^T (B^T u), u the Gram matrix's eigenvector of
+  // sigma_min^2. theta'' steps where the damping switches on (lambda^2 has a kink there)
+  (void)theta;  // ws_ and the line's factorisation hold theta
+  const int n = model_.njoints;
+  double g = 0.0, gs = 0.0, G = 0.0;
+  lineProfile((t - t_start_) / tf_, g, gs, G);
+  line_yv_ = line_v_;    // y
+  line_w_ = line_tmp_;   // w
+  // the rates of the coupling (for P') and the bodies' velocities (for J'), base at rest
+  computeCouplingRate(model_, ws_, theta_dot_);
+  projectorRate(line_Pdot_);
+  int row = 0;
+  for (const LineTarget& tg : line_) {
+    frameJacobianRate(model_, ws_, tg.frame, line_frame_J_);
+    line_Jdot_.middleRows(row, 3) = line_frame_J_.block(0, 6, 3, n);
+    if (tg.com_relative) line_Jdot_.middleRows(row, 3) -= ws_.Hbm_dot.topRows<3>() / ws_.M;
+    row += 3;
+    if (!tg.has_orientation) continue;
+    line_Jdot_.middleRows(row, 3) = line_frame_J_.block(3, 6, 3, n);
+    row += 3;
+  }
+  lineVelocityRate(g, gs, theta_dot_);
+  // B'^T z = P'^T J^T z + P^T J'^T z into out (N), for z of the rows
+  auto bdotT = [&](const LineVec& z, VecX& out) {
+    line_b_.noalias() = line_J_.transpose() * z;
+    out.noalias() = line_Pdot_.transpose() * line_b_;
+    line_b_.noalias() = line_Jdot_.transpose() * z;
+    out.noalias() += line_P_.transpose() * line_b_;
   };
-  qdd.setZero();
-  stencil([&](double d, VecX& out) {
-    line_theta_ = theta + d * line_rate_;
-    lineRates(s, line_theta_, out);
-  });
-  if (s > 0.0 && s < 1.0) stencil([&](double d, VecX& out) { lineRates(s + d, theta, out, true); });
-  jointRates(t, theta);  // ws_, theta_dot_, twist_b_ back at (t, theta)
+  line_a_.noalias() = line_Pdot_ * line_w_;  // P' w
+  bdotT(line_yv_, line_c_);                  // B'^T y
+  // v' - B' w - B B'^T y, with B' w = J' theta' + J P' w
+  line_rhs_ = line_vdot_;
+  line_rhs_.noalias() -= line_Jdot_ * theta_dot_;
+  line_rhs_.noalias() -= line_J_ * line_a_;
+  line_rhs_.noalias() -= line_JP_ * line_c_;
+  const auto& ev = line_eig_.eigenvalues();
+  const auto& V = line_eig_.eigenvectors();
+  if (line_damped_) {
+    line_u_ = V.col(0);
+    bdotT(line_u_, line_b2_);
+    line_b_.noalias() = line_JP_.transpose() * line_u_;
+    line_rhs_ += 2.0 * line_b2_.dot(line_b_) * line_yv_;  // - (lambda^2)' y
+  }
+  // y' in the Gram matrix's eigenbasis, as lineRates solves for y
+  line_y_.noalias() = V.transpose() * line_rhs_;
+  for (int i = 0; i < line_rows_; ++i) {
+    const double den = ev[i] + line_lambda2_;
+    line_y_[i] = den > 0.0 ? line_y_[i] / den : 0.0;
+  }
+  line_rhs_.noalias() = V * line_y_;  // y'
+  line_c_.noalias() += line_JP_.transpose() * line_rhs_;  // w'
+  qdd = line_a_;
+  qdd.noalias() += line_P_ * line_c_;
 }
 
 void ReactionlessOde::driveRate(double s, Eigen::Ref<VecX> out) const {
@@ -460,10 +546,9 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
   const ConstRef A_all = angular ? ConstRef(ws_.Ht_bm) : ConstRef(ws_.Hbm);
   for (const int j : rws_.still) qdd[j] = 0.0;
   for (auto& b : rws_.blocks) {
-    // the block's vectors, gathered (scratch columns 0 and 1 are the projection's; column 7 is
-    // t2 here and dampedAcceleration's own scratch there)
+    // the block's vectors, gathered (scratch columns 0 and 1 are the projection's; 6 and 7
+    // exactAcceleration's, and 7 dampedAcceleration's)
     auto out = b.work.col(2), zdd = b.work.col(3), zd = b.work.col(4), td = b.work.col(5);
-    auto t1 = b.work.col(6), t2 = b.work.col(7);
     for (int k = 0; k < b.size; ++k) {
       const int j = b.joints[k];
       zdd[k] = zetaAcc(j) + zdd_limit_[j];
@@ -478,30 +563,67 @@ void ReactionlessOde::jointAcceleration(double t, const double* y, Eigen::Ref<Ve
       const auto Ad = blockColumns(Adot, b, b.Adot);
       dampedAcceleration(b, blockColumns(A_all, b, b.A), Ad, zd, zdd, out);
     } else {
-      const auto Ad = blockColumns(Adot, b, b.Adot);
-      const auto Q = b.Q.leftCols(b.rank);             // size x rank, orthonormal
-      const auto R = b.R.topRows(b.rank);              // rank x rows, A^T = Q R
-      rrt_.noalias() = R * R.transpose();
-      rrt_ldlt_.compute(rrt_);
-      // A^+ (Adot theta'), with A^+ x = Q (R R^T)^{-1} R x
-      small1_.noalias() = Ad * td;
-      small2_.noalias() = R * small1_;
-      rrt_ldlt_.solveInPlace(small2_);
-      t1.noalias() = Q * small2_;
-      // P Adot^T A^+T zeta', with A^+T z = R^T (R R^T)^{-1} Q^T z
-      small2_.noalias() = Q.transpose() * zd;
-      rrt_ldlt_.solveInPlace(small2_);
-      small1_.noalias() = R.transpose() * small2_;
-      t2.noalias() = Ad.transpose() * small1_;
-      // P zeta'' - both terms, the projector applied to the zeta'' and second terms
-      out = zdd - t2;
-      small2_.noalias() = Q.transpose() * out;
-      out.noalias() -= Q * small2_;
-      out -= t1;
+      exactAcceleration(b, blockColumns(Adot, b, b.Adot), zd, zdd, td, out);
     }
     for (int k = 0; k < b.size; ++k) qdd[b.joints[k]] = out[k];
     for (const auto& f : b.followers) qdd[f.joint] = f.multiplier * out[f.column];
   }
+}
+
+void ReactionlessOde::exactAcceleration(RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                        const Eigen::Ref<const VecX>& zd, const Eigen::Ref<const VecX>& zdd,
+                                        const Eigen::Ref<const VecX>& td, Eigen::Ref<VecX> out) {
+  auto t1 = b.work.col(6), t2 = b.work.col(7);
+  const auto Q = b.Q.leftCols(b.rank);  // size x rank, orthonormal
+  const auto R = b.R.topRows(b.rank);   // rank x rows, A^T = Q R
+  rrt_.noalias() = R * R.transpose();
+  rrt_ldlt_.compute(rrt_);
+  // A^+ (Adot theta'), with A^+ x = Q (R R^T)^{-1} R x
+  small1_.noalias() = Ad * td;
+  small2_.noalias() = R * small1_;
+  rrt_ldlt_.solveInPlace(small2_);
+  t1.noalias() = Q * small2_;
+  // P Adot^T A^+T zeta', with A^+T z = R^T (R R^T)^{-1} Q^T z
+  small2_.noalias() = Q.transpose() * zd;
+  rrt_ldlt_.solveInPlace(small2_);
+  small1_.noalias() = R.transpose() * small2_;
+  t2.noalias() = Ad.transpose() * small1_;
+  // P zeta'' - both terms, the projector applied to the zeta'' and second terms
+  out = zdd - t2;
+  small2_.noalias() = Q.transpose() * out;
+  out.noalias() -= Q * small2_;
+  out -= t1;
+}
+
+void ReactionlessOde::projectorRate(Eigen::Ref<MatX> Pdot) {
+  Pdot.setZero();
+  if (options_.rns.mode == RnsMode::None) return;  // P is constant
+  const bool angular = options_.rns.coupling == CouplingKind::Angular;
+  using ConstRef = Eigen::Ref<const Eigen::MatrixXd>;
+  const ConstRef Adot = angular ? ConstRef(ws_.Ht_bm_dot) : ConstRef(ws_.Hbm_dot);
+  const ConstRef A_all = angular ? ConstRef(ws_.Ht_bm) : ConstRef(ws_.Hbm);
+  for (auto& b : rws_.blocks) {
+    if (b.rank >= b.size || b.rank == 0) continue;  // frozen (P = 0) or nothing removed (P = I)
+    // column c of the block's Pdot is d/dt (P zeta') at zeta' = e_c, zeta'' = 0: the rates' own
+    // derivative formulas (jointAcceleration), theta' = P e_c for the exact projection
+    auto out = b.work.col(2), zdd = b.work.col(3), zd = b.work.col(4), td = b.work.col(5);
+    zdd.setZero();
+    const auto Ad = blockColumns(Adot, b, b.Adot);
+    for (int c = 0; c < b.size; ++c) {
+      zd.setZero();
+      zd[c] = 1.0;
+      if (b.damped) {
+        dampedAcceleration(b, blockColumns(A_all, b, b.A), Ad, zd, zdd, out);
+      } else {
+        for (int r = 0; r < b.size; ++r) td[r] = line_P_(b.joints[r], b.joints[c]);
+        exactAcceleration(b, Ad, zd, zdd, td, out);
+      }
+      for (int r = 0; r < b.size; ++r) Pdot(b.joints[r], b.joints[c]) = out[r];
+    }
+  }
+  // followers: their leader's row times the multiplier (as projectorMatrix)
+  for (const auto& b : rws_.blocks)
+    for (const auto& f : b.followers) Pdot.row(f.joint) = f.multiplier * Pdot.row(b.joints[f.column]);
 }
 
 namespace {

@@ -208,16 +208,26 @@ class ReactionlessOde {
 
  private:
   void jointRates(double t, const Eigen::Ref<const VecX>& theta);  // fills ws_, theta_dot_, twist_b_
-  // the line law's rates at (s, theta) into out (v at s: the profile's unclamped polynomials when
-  // `smooth`, for the difference quotient in s), with sigma_min(J P); fills ws_ and rws_ at theta
-  void lineRates(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out, bool smooth = false);
-  // J (rows x N) and x - x_line (as v's rows: positions, rotation vectors) at theta into line_J_,
-  // line_v_ for profile values g, G (kinematicsAt theta done)
+  // the line law's rates at (s, theta) into out, with sigma_min(J P); fills ws_ and rws_ at theta,
+  // and leaves y = (B B^T + lambda^2 I)^-1 v in line_v_ and w = B^T y in line_tmp_ (B = J P)
+  void lineRates(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out);
+  // the profile g(s) = 30 s^2 (1 - s)^2, dg/ds and G(s) = 10 s^3 - 15 s^4 + 6 s^5 (0, 0 and 0 or 1
+  // outside [0, 1])
+  static void lineProfile(double s, double& g, double& gs, double& G);
+  // J (rows x N), x_line - x (as v's rows: positions, rotation vectors) into line_pull_ and v into
+  // line_v_ at theta for profile values g, G (kinematicsAt theta done)
   void lineVelocity(double g, double G, const Eigen::Ref<const VecX>& theta);
+  // v' = d/dt v along theta' = qd into line_vdot_ (lineVelocity's J and pull at theta)
+  void lineVelocityRate(double g, double gs, const Eigen::Ref<const VecX>& qd);
   // sigma_min(J P) at theta for the samples (kinematics and projection factored)
   double lineSigmaMinAt(const Eigen::Ref<const VecX>& theta);
-  // theta'' of a line segment at (t, theta): d/dt of M(theta) v(s, theta), M = P (J P)^+
+  // theta'' of a line segment at (t, theta), analytic: d/dt of P (J P)^+ v along the solution
+  // (jointRates at (t, theta) done)
   void lineAcceleration(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> qdd);
+  // P' (N x N), the rate of the projection projectorMatrix gives, along theta' (computeCouplingRate
+  // along theta' done; line_P_ = P): per block column c the derivative of P zeta' at zeta' = e_c,
+  // zeta'' = 0 (exactAcceleration, dampedAcceleration); frozen and rank-0 blocks and RnsMode::None 0
+  void projectorRate(Eigen::Ref<MatX> Pdot);
   using LineMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxLineRows, kMaxLineRows>;
   using LineVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxLineRows, 1>;
   std::vector<LineTarget> line_;
@@ -230,7 +240,12 @@ class ReactionlessOde {
   LineMat line_gram_;
   LineVec line_v_, line_y_;
   Eigen::SelfAdjointEigenSolver<LineMat> line_eig_;
-  VecX line_tmp_, line_plus_, line_minus_, line_theta_, line_rate_;
+  VecX line_tmp_, line_plus_;
+  // lineAcceleration's: J', P', and its vectors of the rows and of the joints
+  double line_lambda2_ = 0.0;
+  MatX line_Jdot_, line_Pdot_;
+  LineVec line_pull_, line_vdot_, line_xd_, line_yv_, line_rhs_, line_u_;
+  VecX line_w_, line_a_, line_b_, line_b2_, line_c_;
   // the rate outputs of a sample from jointRates' results at y (evaluate, evaluateRates); R(q0)
   Mat3 rateOutputs(const double* y, ReactionlessSample& sample) const;
   // forwardKinematics + computeCoupling at theta into ws_, unless ws_ holds them at a theta equal
@@ -239,6 +254,11 @@ class ReactionlessOde {
   // right-hand side (planning/shooting.cpp), a sample's outputs after its rates. Grid samples
   // interpolated inside a step (roots once per step) are new states and miss it.
   void kinematicsAt(const Eigen::Ref<const VecX>& theta);
+  // theta'' of an exact block (see jointAcceleration), Adot its coupling rate's columns, zeta',
+  // zeta'' and theta' gathered (zd, zdd, td); scratch: work columns 6 and 7
+  void exactAcceleration(RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                         const Eigen::Ref<const VecX>& zd, const Eigen::Ref<const VecX>& zdd,
+                         const Eigen::Ref<const VecX>& td, Eigen::Ref<VecX> out);
   // theta'' of a damped block (see jointAcceleration), A and Adot its coupling columns
   void dampedAcceleration(RnsWorkspace::Block& b, const Eigen::Ref<const Eigen::MatrixXd>& A,
                           const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const VecX>& zd,

@@ -12,9 +12,11 @@
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 #include "engine/rns.hpp"
+#include "engine/urdf.hpp"
 #include "planning/shooting.hpp"
 #include "planning/simulation.hpp"
 #include "tests/support/alloc_counter.hpp"
+#include "tests/support/branching_urdf.hpp"
 #include "tests/support/fixture.hpp"
 #include "tests/support/plan_replay.hpp"
 #include "tests/support/problems.hpp"
@@ -424,6 +426,191 @@ TEST(Line, TheLineLawAllocatesNothing) {
   ode.jointAcceleration(1.3, y.data(), qdd);
   ode.evaluate(1.3, y.data(), sample);
   EXPECT_EQ(scope.sinceStart().malloc + scope.sinceStart().operator_new, 0u);
+}
+
+// frameJacobianRate against central differences of frameJacobian along the joint rates, base at
+// rest, on a model with a prismatic joint, a mimic joint, a general axis and a fixed link
+TEST(Line, TheFrameJacobianRateMatchesDifferencesOfTheJacobian) {
+  const Model model = parseUrdfString(probe::branchingUrdf(), "branching");
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  VecX theta(model.njoints), qd(model.njoints);
+  for (int j = 0; j < model.njoints; ++j) theta[j] = 0.8 * u(rng), qd[j] = u(rng);
+  for (int f = 0; f < model.njoints; ++f)
+    if (model.mimic_leader[f] >= 0) qd[f] = model.mimic_multiplier[f] * qd[model.mimic_leader[f]];
+  Workspace ws(model);
+  Mat6X Jd(6, model.nv()), Jp(6, model.nv()), Jm(6, model.nv());
+  const double h = 1e-5;
+  int checked = 0;
+  for (int f = 0; f < static_cast<int>(model.frames.size()); ++f) {
+    forwardKinematics(model, ws, BasePose{}, theta + h * qd);
+    frameJacobian(model, ws, f, Jp);
+    forwardKinematics(model, ws, BasePose{}, theta - h * qd);
+    frameJacobian(model, ws, f, Jm);
+    forwardKinematics(model, ws, BasePose{}, theta);
+    computeBodyVelocities(model, ws, Vec6::Zero(), qd);
+    frameJacobianRate(model, ws, f, Jd);
+    const Mat6X fd = (Jp - Jm) / (2.0 * h);
+    if (fd.cwiseAbs().maxCoeff() == 0.0) {  // a frame on the base: nothing turns it
+      EXPECT_EQ(Jd.cwiseAbs().maxCoeff(), 0.0) << model.frames[f].name;
+      continue;
+    }
+    EXPECT_LT((fd - Jd).cwiseAbs().maxCoeff(), 1e-8 * fd.cwiseAbs().maxCoeff()) << model.frames[f].name;
+    ++checked;
+  }
+  EXPECT_GT(checked, 3);
+}
+
+// one state of a line segment: the analytic theta'' against fourth-order central differences of
+// the rates along the path integrated from it (RK4, 20 steps per difference step), relative to the
+// largest theta''; every stencil point on the same branch (line damped or not, projection damped
+// or not) as the state. Returns the relative error
+struct LineBranch {
+  bool line_damped = false, rns_damped = false;
+};
+double lineAccelerationError(ReactionlessOde& ode, double t, const VecX& y0, double h, LineBranch& branch) {
+  const int n = ode.model().njoints;
+  VecX ydot(ode.size());
+  auto f = [&](double tt, const VecX& y) {
+    ode.rates(tt, y.data(), ydot.data());
+    return VecX(ydot);
+  };
+  auto integrate = [&](double dt) {  // from (t, y0) over dt
+    VecX y = y0;
+    const int steps = 20;
+    const double k = dt / steps;
+    for (int i = 0; i < steps; ++i) {
+      const double ti = t + i * k;
+      const VecX k1 = f(ti, y), k2 = f(ti + 0.5 * k, y + 0.5 * k * k1), k3 = f(ti + 0.5 * k, y + 0.5 * k * k2),
+                 k4 = f(ti + k, y + k * k3);
+      y += k / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    return y;
+  };
+  const RnsReport r0 = ode.rates(t, y0.data(), ydot.data());
+  branch.line_damped = ode.lastLineDamped();
+  branch.rns_damped = r0.damped;
+  VecX fd = VecX::Zero(n);
+  const double w[4] = {-1.0, 8.0, -8.0, 1.0}, at[4] = {2.0, 1.0, -1.0, -2.0};
+  for (int k = 0; k < 4; ++k) {
+    const VecX y = integrate(at[k] * h);
+    const RnsReport r = ode.rates(t + at[k] * h, y.data(), ydot.data());
+    EXPECT_EQ(ode.lastLineDamped(), branch.line_damped) << "stencil point " << k << " on another branch";
+    EXPECT_EQ(r.damped, branch.rns_damped) << "stencil point " << k << " on another branch";
+    fd += w[k] / (12.0 * h) * ydot.tail(n);
+  }
+  VecX qdd(n);
+  ode.jointAcceleration(t, y0.data(), qdd);
+  EXPECT_GT(qdd.cwiseAbs().maxCoeff(), 0.0);
+  return (qdd - fd).cwiseAbs().maxCoeff() / qdd.cwiseAbs().maxCoeff();
+}
+
+// the line's analytic theta'' on every branch: undamped (line_damping 0) and damped (line_damping
+// 1: always); positions in the base frame and relative to the centre of mass (world goals), with
+// an orientation; the per-arm, combined and no projection, the projection itself damped; a model
+// with a prismatic and a mimic joint. Each state starts at the segment's start angles at s = 0.3,
+// off the line (the pull active), and again along the path
+TEST(Line, TheAnalyticAccelerationMatchesDifferencesOfTheIntegratedRates) {
+  struct Case {
+    std::string what;
+    Model model;
+    bool undamped = true;  // also undamped (J P of full row rank)
+    std::vector<double> q0;
+    std::vector<EndEffectorGoal> goals;
+    EeFrame frame = EeFrame::Base;
+    RnsMode rns = RnsMode::PerArm;
+    double rns_damping = 1e-6;
+  };
+  auto withOrientation = [](const Model& m, const std::vector<double>& q0, const std::string& name, const Vec3& dp,
+                            const Vec3& phi) {
+    const Pose X0 = poseAt(m, BasePose{}, Eigen::Map<const VecX>(q0.data(), m.njoints), name);
+    EndEffectorGoal g = positionGoal(name, X0.p + dp);
+    g.has_orientation = true;
+    g.quaternion = quaternionFromRotation(Mat3(Eigen::AngleAxisd(phi.norm(), phi.normalized()).toRotationMatrix() * X0.R));
+    return g;
+  };
+  const Model kuka = test::loadModel("kuka7_base.urdf"), paper = test::loadModel("paper_dual6dof.urdf");
+  const Model branching = parseUrdfString(probe::branchingUrdf(), "branching");
+  const Vec3 kuka_goal(0.7771467135033356, 0.5319129503793321, 1.174383995672233);
+  const EndEffectorGoal paper_a = positionGoal("arm_a_ee", Vec3(0.70, 1.30, -0.0176)),
+                        paper_b = positionGoal("arm_b_ee", Vec3(-0.70, -1.30, -0.0176));
+  std::vector<double> branching_q0(static_cast<std::size_t>(branching.njoints), 0.3);
+  std::vector<Case> cases;
+  cases.push_back({"kuka7 position", kuka, true, kKukaStart, {positionGoal("tool0", kuka_goal)}});
+  cases.push_back({"kuka7 world position", kuka, true, kKukaStart, {positionGoal("tool0", kuka_goal)}, EeFrame::World});
+  cases.push_back({"kuka7 position and orientation, rns none", kuka, true, kKukaStart,
+                   {withOrientation(kuka, kKukaStart, "tool0", Vec3(0.02, 0.01, -0.01), 0.4 * Vec3(1.0, -2.0, 0.5).normalized())},
+                   EeFrame::Base, RnsMode::None});
+  cases.push_back({"paper arm_a position and orientation, combined", paper, true, kPaperStart,
+                   {withOrientation(paper, kPaperStart, "arm_a_ee", Vec3(0.03, -0.02, 0.01), 0.3 * Vec3(0.2, 1.0, -0.4).normalized())},
+                   EeFrame::Base, RnsMode::Combined});
+  cases.push_back({"paper both arms, per-arm", paper, true, kPaperStart, {paper_a, paper_b}});
+  cases.push_back({"paper both arms, world, projection damped", paper, true, kPaperStart, {paper_a, paper_b}, EeFrame::World,
+                   RnsMode::PerArm, 0.99});
+  // a4a: below the prismatic joint, J P of full row rank; a4b: below the mimic joint, J P of rank 2
+  // for its 3 rows (damped only: undamped its rates are those of a singular Gram matrix)
+  for (const char* name : {"a4a", "a4b"}) {
+    const Pose X0 = poseAt(branching, BasePose{}, Eigen::Map<const VecX>(branching_q0.data(), branching.njoints), name);
+    Case c{std::string("branching ") + name + ", combined", branching, name == std::string("a4a"), branching_q0,
+           {positionGoal(name, X0.p + Vec3(0.03, -0.02, 0.02))}};
+    c.rns = RnsMode::Combined;
+    cases.push_back(c);
+  }
+  int line_damped = 0, line_undamped = 0, rns_damped = 0;
+  double worst = 0.0;
+  for (const Case& c : cases) {
+    for (const double damping : {0.0, 1.0}) {
+      if (damping == 0.0 && !c.undamped) continue;
+      SCOPED_TRACE(c.what + (damping > 0.0 ? ", line damped" : ", line undamped"));
+      PlanConfig cfg = lineConfig(c.q0);
+      cfg.rns = c.rns;
+      cfg.damping_threshold = c.rns_damping;
+      cfg.ee_frame = c.frame;
+      cfg.ee_goals = c.goals;
+      const VecX q0 = Eigen::Map<const VecX>(c.q0.data(), c.model.njoints);
+      ReactionlessOde ode(c.model, cfg.reactionlessOptions(c.model));
+      ode.setLineTargets(lineTargets(c.model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
+      LineOptions lo;
+      lo.damping = damping;
+      ode.setSegmentLine(0.0, cfg.tf, lo);
+      VecX y(ode.size());
+      y << cfg.base.position, cfg.base.quaternion, q0;
+      // at s = 0.3 from the start angles (off the line), then at s = 0.6 from where that went.
+      // The differences' truncation falls as h^4 (1e-2 tf: up to 4e-3, 5e-4 tf: up to 3e-8)
+      const double h = 5e-4 * cfg.tf;
+      for (const double s : {0.3, 0.6}) {
+        LineBranch branch;
+        const double e = lineAccelerationError(ode, s * cfg.tf, y, h, branch);
+        EXPECT_LT(e, 1e-6) << "s " << s;
+        worst = std::max(worst, e);
+        EXPECT_EQ(branch.line_damped, damping > 0.0);
+        (branch.line_damped ? line_damped : line_undamped) += 1;
+        rns_damped += branch.rns_damped;
+        EXPECT_EQ(branch.rns_damped, c.rns_damping > 0.5 && c.rns != RnsMode::None);
+        // on along the path to the next state (RK4, 200 steps of 0.3 tf / 200)
+        VecX ydot(ode.size());
+        const double dt = 0.3 * cfg.tf / 200;
+        for (int i = 0; i < 200; ++i) {
+          const double ti = s * cfg.tf + i * dt;
+          ode.rates(ti, y.data(), ydot.data());
+          const VecX k1 = ydot;
+          VecX yy = y + 0.5 * dt * k1;
+          ode.rates(ti + 0.5 * dt, yy.data(), ydot.data());
+          const VecX k2 = ydot;
+          yy = y + 0.5 * dt * k2;
+          ode.rates(ti + 0.5 * dt, yy.data(), ydot.data());
+          const VecX k3 = ydot;
+          yy = y + dt * k3;
+          ode.rates(ti + dt, yy.data(), ydot.data());
+          y += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + ydot);
+        }
+      }
+    }
+  }
+  EXPECT_GT(line_damped, 0);
+  EXPECT_GT(line_undamped, 0);
+  EXPECT_GT(rns_damped, 0);
+  std::printf("worst relative theta'' error %.2e over %d states\n", worst, line_damped + line_undamped);
 }
 
 TEST(Line, TheOptionsAreChecked) {
