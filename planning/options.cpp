@@ -665,6 +665,19 @@ std::vector<OptionSpec<SimulateConfig>> makeSimulateOptions() {
       return c.integrator.rtol == 0.0 ? OptionValue::ofKeyword("auto") : OptionValue::ofNumber(c.integrator.rtol);
     };
   }
+  // atol auto (an atol of -infinity): from the rtol used (SimulateConfig::automaticAtol)
+  for (OptionSpec<C>& o : t) {
+    if (o.name != "atol") continue;
+    o.help = "absolute tolerance (CVODE, IDA); auto: 1e-12, or 1e-2 x rtol when smaller (1e-14 for a shooting "
+             "plan); files record the value used";
+    o.keyword = "auto";
+    o.set = [](C& c, const OptionValue& v) {
+      c.integrator.atol = v.text == "auto" ? -std::numeric_limits<double>::infinity() : v.number;
+    };
+    o.get = [](const C& c) {
+      return SimulateConfig::atolIsAuto(c.integrator.atol) ? OptionValue::ofKeyword("auto") : OptionValue::ofNumber(c.integrator.atol);
+    };
+  }
   // linear_solver auto: by the model's size (SimulateConfig::automaticLinearSolver); files record
   // the solver used (the configuration is resolved before it is written)
   for (OptionSpec<C>& o : t) {

@@ -41,6 +41,8 @@ double SimulateConfig::automaticRtol(double plan_goal_tol) {
   return std::max(1e-15, std::min(1e-10, 1e-4 * plan_goal_tol));
 }
 
+double SimulateConfig::automaticAtol(double rtol) { return std::min(1e-12, 1e-2 * rtol); }
+
 LinearSolverKind SimulateConfig::automaticLinearSolver(int /*joints*/) const {
   return LinearSolverKind::Dense;  // no crossover measured (see the declaration)
 }
@@ -48,6 +50,7 @@ LinearSolverKind SimulateConfig::automaticLinearSolver(int /*joints*/) const {
 SimulateConfig SimulateConfig::resolvedFor(const PlannedMotion& plan) const {
   SimulateConfig c = *this;
   if (c.integrator.rtol == 0.0) c.integrator.rtol = automaticRtol(plan.goal_tol);
+  if (atolIsAuto(c.integrator.atol)) c.integrator.atol = automaticAtol(c.integrator.rtol);
   if (c.linear_solver_auto) {
     c.integrator.linear_solver = automaticLinearSolver(plan.q.empty() ? 0 : static_cast<int>(plan.q.front().size()));
     c.linear_solver_auto = false;

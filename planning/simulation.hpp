@@ -6,6 +6,8 @@
 /// momentum conservation as the algebraic equation of the base twist). Values in, values out: the
 /// front end reads the plan (experiments/simulate.hpp reads it from a plan file) and writes the
 /// result.
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,8 +60,15 @@ struct SimulateConfig {
   /// plan, goal_tol 1e-8: at rtol 1e-10 the torque-level run can end a few 1e-9 off the plan's
   /// end, too close to the tolerance to judge it). A given rtol is kept.
   static double automaticRtol(double plan_goal_tol);
+  /// atol "auto" (integrator.atol -infinity, the default; resolvedFor replaces it): 1e-12, or
+  /// 1e-2 rtol when smaller (1e-14 at a shooting plan's rtol 1e-12). At rtol 1e-12 an atol of
+  /// 1e-12 set the error: the joint rates of the paper example's line at tf 20 s stay below
+  /// 0.03 rad/s, so atol, not rtol |theta'|, bounded their local error, and IDA ended 8.6e-9 rad
+  /// from the plan's end, 1.1e-10 with atol 1e-14 (docs/shooting.md). A given atol is kept.
+  static double automaticAtol(double rtol);
+  static bool atolIsAuto(double atol) { return std::isinf(atol) && atol < 0.0; }
   /// This configuration with "auto" values resolved for plan (what runSimulation runs and a file
-  /// records): rtol, and linear_solver (then linear_solver_auto false: files record the solver used).
+  /// records): rtol, atol, and linear_solver (then linear_solver_auto false: files record the solver used).
   SimulateConfig resolvedFor(const struct PlannedMotion& plan) const;
 
   /// CVODE BDF with Newton, dense linear solver and quaternion projection: with tracking gains
@@ -71,7 +80,8 @@ struct SimulateConfig {
     o.method = Method::BDF;
     o.nonlinear = NonlinearSolverKind::Newton;
     o.projection = true;
-    o.rtol = 0.0;  // auto
+    o.rtol = 0.0;   // auto
+    o.atol = -std::numeric_limits<double>::infinity();  // auto
     return o;
   }
   /// The integrator `rnsim simulate` picks when none is named ("auto"): CVODE Adams with

@@ -307,27 +307,35 @@ TEST(CliPlan, CartesianLineReportsItsSegmentAndSimulateFollowsIt) {
   EXPECT_LE(nlohmann::json::parse(s.out)["goal_error"].get<double>(), 1e-8);
 }
 
-// a converged shooting plan (goal_tol 1e-8) simulated with the default options: rtol auto is
-// then 1e-12, tight enough for the torque-level run to end within 1e-8 of the plan's end (exit 0);
-// an RNS plan (goal_tol 1e-6) keeps 1e-10. Files record the rtol used. The shooting alone
-// (cartesian_path free): a straight-line segment's reference takes theta'' by differences, and
-// IDA ends that plan 1.07e-8 from its end at rtol 1e-12 (BDF 1.8e-9; docs/shooting.md)
+// a converged shooting plan (goal_tol 1e-8; the README's Cartesian example at tf 20 s, the
+// straight line then the shooting) simulated with the default options: rtol auto is then 1e-12
+// and atol auto 1e-14, tight enough for the torque-level run to end within 1e-8 of the plan's end
+// (exit 0; measured 6.9e-11 Adams, 9.4e-11 BDF, 1.1e-10 IDA; with atol 1e-12 IDA ended 8.6e-9
+// off, docs/shooting.md); an RNS plan (goal_tol 1e-6) keeps 1e-10 and 1e-12, and a given atol is
+// kept. Files record the tolerances used
 TEST(CliSimulate, RtolAutoFollowsThePlansGoalTolerance) {
   const std::string out = tmpDir() + "/shot_reached.h5", sim = tmpDir() + "/shot_reached_sim.h5";
   const CmdResult r = run("plan --model " + kModel + " --q0 " + kQ0 +
                           " --method shooting --ee-goal arm_a_ee=0.70,1.30,-0.0176 --ee-goal arm_b_ee=-0.70,-1.30,-0.0176"
-                          " --cartesian-path free --tf 20 --out " + out);
+                          " --tf 20 --out " + out);
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* integrator : {"auto", "ida"}) {
+  ASSERT_EQ(nlohmann::json::parse(r.out)["shooting"]["line_segments"].get<int>(), 1) << r.out;
+  for (const char* integrator : {"auto", "bdf", "ida"}) {
     const CmdResult s = run("simulate --force --plan " + out + " --out " + sim + " --integrator " + integrator);
     EXPECT_EQ(s.status, 0) << integrator << ": " << s.out << s.err;
-    EXPECT_LE(nlohmann::json::parse(s.out)["goal_error"].get<double>(), 1e-8) << integrator;
-    EXPECT_EQ(h5::File::openReadOnly(sim).openGroup("config").readAttributeDouble("rtol"), 1e-12) << integrator;
+    EXPECT_LE(nlohmann::json::parse(s.out)["goal_error"].get<double>(), 1e-9) << integrator;
+    const h5::File f = h5::File::openReadOnly(sim);
+    const h5::Group c = f.openGroup("config");
+    EXPECT_EQ(c.readAttributeDouble("rtol"), 1e-12) << integrator;
+    EXPECT_EQ(c.readAttributeDouble("atol"), 1e-14) << integrator;
   }
   const std::string rns = tmpDir() + "/rns_for_rtol.h5", rns_sim = tmpDir() + "/rns_for_rtol_sim.h5";
   ASSERT_EQ(run(planArgs(rns, "--max-segments 1")).status, 3);
   ASSERT_TRUE(run("simulate --plan " + rns + " --out " + rns_sim).status != 2);
   EXPECT_EQ(h5::File::openReadOnly(rns_sim).openGroup("config").readAttributeDouble("rtol"), 1e-10);
+  EXPECT_EQ(h5::File::openReadOnly(rns_sim).openGroup("config").readAttributeDouble("atol"), 1e-12);
+  ASSERT_TRUE(run("simulate --force --plan " + out + " --out " + sim + " --atol 1e-13").status != 2);
+  EXPECT_EQ(h5::File::openReadOnly(sim).openGroup("config").readAttributeDouble("atol"), 1e-13);
 }
 
 TEST(CliPlan, FileFollowsLayoutVersionOne) {

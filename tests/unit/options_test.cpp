@@ -181,7 +181,7 @@ TEST(Options, IntegersBeyondTheFieldTypeAreRefused) {
 }
 
 TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
-  for (const char* name : {"atol", "dt", "max_steps", "max_order", "initial_step", "max_step",
+  for (const char* name : {"dt", "max_steps", "max_order", "initial_step", "max_step",
                            "nonlinear_solver", "nonlinear_convergence_coef", "projection"}) {
     SCOPED_TRACE(name);
     const auto* a = findOption(planOptions(), name);
@@ -194,6 +194,10 @@ TEST(Options, IntegratorRowsAreOneDefinitionInBothTables) {
   // simulate's rtol is the plan's row with the keyword auto (SimulateConfig::automaticRtol)
   EXPECT_EQ(findOption(planOptions(), "rtol")->rangeText() + ", or auto", findOption(simulateOptions(), "rtol")->rangeText());
   EXPECT_EQ(findOption(simulateOptions(), "rtol")->default_text, "auto");
+  // and its atol the plan's row with the keyword auto (SimulateConfig::automaticAtol)
+  EXPECT_EQ(findOption(planOptions(), "atol")->rangeText() + ", or auto", findOption(simulateOptions(), "atol")->rangeText());
+  EXPECT_EQ(findOption(simulateOptions(), "atol")->default_text, "auto");
+  EXPECT_EQ(findOption(planOptions(), "atol")->default_text, "1e-12");
   // simulate's linear_solver is the plan's choices with auto first, its default
   // (SimulateConfig::automaticLinearSolver)
   EXPECT_EQ("auto, " + findOption(planOptions(), "linear_solver")->rangeText(),
