@@ -876,10 +876,15 @@ hid_t Handle::release() noexcept {
 herr_t Handle::close() noexcept {
   // forgotten first: a failed close is never retried (HDF5 may have freed the object anyway)
   const hid_t id = release();
-  if (id < 0 || H5Iis_valid(id) <= 0) return 0;
+  if (id < 0) return 0;
+  // one query for both "still open?" and "which close?": H5Iget_type answers H5I_BADID, without
+  // an error, for an identifier HDF5 already freed (an object closed with its file,
+  // H5F_CLOSE_STRONG). (Asking H5Iis_valid first was one more API call per close.)
+  const H5I_type_t kind = H5Iget_type(id);
+  if (kind == H5I_BADID) return 0;
   const ClosingScope closing;  // a close always completes (see "the file driver")
   // the matching close for each kind of identifier
-  switch (H5Iget_type(id)) {
+  switch (kind) {
     case H5I_FILE:
       return H5Fclose(id);
     case H5I_GROUP:
@@ -991,6 +996,9 @@ void Object::writeAttribute(const std::string& name, hid_t file_type, hid_t mem_
   // HDF5 wants a non-null buffer even for zero elements
   static const double none = 0;
   check(H5Awrite(attr.get(), mem_type, buf != nullptr ? buf : &none), fs.path, "write", what);
+  // written, so the file is open and the identifier valid: closed without Handle::close's query
+  const ClosingScope closing;
+  H5Aclose(attr.release());
 }
 
 void Object::setAttribute(const std::string& name, double v) {
