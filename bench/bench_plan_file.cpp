@@ -16,7 +16,8 @@
 // time and of this thread's CPU time (which other work on a shared core does not inflate), the
 // ratio file / plan (median of the per-batch ratios) and whether the goal, <= 2 ms per file
 // (wall), is met.
-// --profile-files=K writes K plan files and exits (for perf record).
+// --profile-files=K writes K plan files and exits (for perf record); with --profile-stream they are
+// streamed through PlanFileWriter (as rnsim plan writes them) instead of writePlanFile.
 // Run it pinned: taskset -c 1 ./bench/bench_plan_file (bench/README.md).
 #include <unistd.h>
 
@@ -88,12 +89,14 @@ std::string defaultDir() {
 
 int main(int argc, char** argv) {
   int batches = 15, files = 5, profile_files = 0;
+  bool profile_stream = false;
   std::string dir = defaultDir();
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--batches=", 10) == 0) batches = std::max(1, std::atoi(argv[i] + 10));
     if (std::strncmp(argv[i], "--files=", 8) == 0) files = std::max(1, std::atoi(argv[i] + 8));
     if (std::strncmp(argv[i], "--profile-files=", 16) == 0) profile_files = std::max(1, std::atoi(argv[i] + 16));
     if (std::strncmp(argv[i], "--dir=", 6) == 0) dir = argv[i] + 6;
+    if (std::strcmp(argv[i], "--profile-stream") == 0) profile_stream = true;
   }
   const std::string src = RNSIM_SOURCE_DIR;
   PlanJob job;
@@ -110,10 +113,21 @@ int main(int argc, char** argv) {
   cfg.tf = r.tf;
   writePlanFile(job.out, model, job, r);  // warm-up (and the size printed below)
   const auto bytes = std::filesystem::file_size(job.out);
+  auto writeStreamed = [&] {
+    PlanFileWriter w(job.out, model);
+    for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
+    w.finish(model, job, r);
+  };
   if (profile_files > 0) {
     const auto t0 = Clock::now();
-    for (int k = 0; k < profile_files; ++k) writePlanFile(job.out, model, job, r);
-    std::printf("%d plan files, %.3f ms/file\n", profile_files, msSince(t0) / profile_files);
+    for (int k = 0; k < profile_files; ++k) {
+      if (profile_stream)
+        writeStreamed();
+      else
+        writePlanFile(job.out, model, job, r);
+    }
+    std::printf("%d plan files (%s), %.3f ms/file\n", profile_files,
+                profile_stream ? "streamed" : "writePlanFile", msSince(t0) / profile_files);
     std::filesystem::remove_all(work);
     return 0;
   }
@@ -129,11 +143,6 @@ int main(int argc, char** argv) {
     writeFormatAttributes(f);
     writeModelGroup(f, model);
     f.commit();
-  };
-  auto writeStreamed = [&] {
-    PlanFileWriter w(job.out, model);
-    for (std::size_t i = 0; i < r.time.size(); ++i) w.sample(r.time[i], r.state[i], r.sample[i], r.sample_event[i]);
-    w.finish(model, job, r);
   };
   Column plan, empty, model_only, file, streamed;
   std::vector<double> ratio, cpu_ratio;
