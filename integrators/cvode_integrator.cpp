@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include <cvodes/cvodes.h>
@@ -194,6 +195,7 @@ struct CvodeIntegrator::Impl {
   bool rest_unchecked = false;  // a root was returned: CVODE has not yet searched the rest of its step
   double direction = 1.0;       // of the integration since the last reset
   double horizon = 0.0;         // setHorizon's time (NaN: none), CVODE's tout in one-step mode
+  StepObserver* observer = nullptr;  // setStepObserver's: sees each returned step end
 };
 
 CvodeIntegrator::Impl::Impl(OdeProblem& p, const IntegratorOptions& o)
@@ -434,6 +436,13 @@ void CvodeIntegrator::reset(double t0, const double* y0) {
 
 void CvodeIntegrator::setHorizon(double t) { impl_->horizon = t; }
 
+void CvodeIntegrator::setStepObserver(StepObserver* observer) {
+  if (observer != nullptr && impl_->opt.roots_at_outputs)
+    throw std::logic_error("CvodeIntegrator::setStepObserver: the steps are reported with roots_at_outputs false "
+                           "(CV_ONE_STEP) only");
+  impl_->observer = observer;
+}
+
 void CvodeIntegrator::setStopTime(double tstop) { impl_->run.setStopTime(tstop); }
 
 AdvanceStatus CvodeIntegrator::advance(double tout, double* y, double* t_reached) {
@@ -518,6 +527,10 @@ AdvanceStatus CvodeIntegrator::Impl::advanceStepwise(double tout, double* yout) 
       N_VScale(1.0, y.get(), y_held.get());
       if (held_root) check(CVodeGetRootInfo(mem.get(), held_flags.data()), "CVodeGetRootInfo");
     }
+    // a step's end with no root before it (CV_SUCCESS returns tn and y_n: after a new step, or
+    // after a root once the rest of its step was searched) or the stop time; a step whose end
+    // lies past a root is reported only by that later call
+    if (observer != nullptr && flag != CV_ROOT_RETURN) observer->stepEnd(run.lastTime(), data(y.get()));
   }
 }
 

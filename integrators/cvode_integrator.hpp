@@ -33,6 +33,10 @@ class CvodeIntegrator final : public Integrator {
   void reset(double t0, const double* y0) override;
   void setStopTime(double tstop) override;
   void setHorizon(double t) override;
+  /// Only with options.roots_at_outputs false (std::logic_error otherwise): each CV_ONE_STEP call
+  /// that returns a step's end tn (CV_SUCCESS, y = y_n, at the step's end or, after a root inside
+  /// the step, once the rest of it was searched) or the stop time (CV_TSTOP_RETURN) reports it.
+  void setStepObserver(StepObserver* observer) override;
   AdvanceStatus advance(double tout, double* y, double* t_reached) override;
   void rootInfo(int* flags) const override;
   IntegratorStats stats() const override;

@@ -247,6 +247,7 @@ void FixedStepIntegrator::step() {
     ++k_steps_;
   }
   if (nroots_ > 0) detectRoots();
+  if (observer_ != nullptr && !root_pending_) observer_->stepEnd(tb_, yb_.data());
 }
 
 void FixedStepIntegrator::interpolate(double t, double* out) const {

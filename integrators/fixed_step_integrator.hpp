@@ -50,6 +50,9 @@ class FixedStepIntegrator final : public Integrator {
   void setStopTime(double tstop) override;
   AdvanceStatus advance(double tout, double* y, double* t_reached) override;
   void rootInfo(int* flags) const override;
+  /// Every step with no root inside it reports its end (the stop time's too); a step in which a
+  /// root is found is not reported (the integration restarts from the root).
+  void setStepObserver(StepObserver* observer) override { observer_ = observer; }
   IntegratorStats stats() const override { return stats_; }
   const IntegratorOptions& options() const override { return opt_; }
 
@@ -92,6 +95,7 @@ class FixedStepIntegrator final : public Integrator {
   double t_root_ = 0.0;
 
   bool started_ = false;
+  StepObserver* observer_ = nullptr;
   IntegratorStats stats_;
 };
 

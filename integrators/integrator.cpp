@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/error.hpp"
 #include "integrators/cvode_integrator.hpp"
@@ -25,6 +26,11 @@ bool isAdaptive(Method m) { return m == Method::Adams || m == Method::BDF; }
 }  // namespace
 
 Integrator::~Integrator() = default;
+
+void Integrator::setStepObserver(StepObserver* observer) {
+  if (observer != nullptr)
+    throw std::logic_error("Integrator::setStepObserver: " + toString(options().method) + " reports no step ends");
+}
 
 // ---- names ----
 

@@ -183,6 +183,21 @@ enum class AdvanceStatus {
   RootFound     ///< a root function changed sign; y is the state at the root time *t_reached
 };
 
+/// Sees the end of each internal step an Integrator accepts (Integrator::setStepObserver), e.g. to
+/// take maxima at states the integration has evaluated anyway.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  /// (t, y) is the end of an accepted internal step (y dim n) that lies on the solution path
+  /// advance() reports: no root lies between the last output and t. A step whose end lies past a
+  /// returned root is reported only once advance() goes on past the root and finds no other
+  /// before the step's end (never when the caller resets at the root; not when the step ends at
+  /// the root itself, whose output is that state); a step that ends at the stop time is reported
+  /// with the state there. Called from inside advance(), in time order;
+  /// may throw (the exception leaves advance()). Must not allocate (a hot loop).
+  virtual void stepEnd(double t, const double* y) = 0;
+};
+
 /// An initial value problem solver bound to one OdeProblem (which must outlive it).
 class Integrator {
  public:
@@ -214,6 +229,12 @@ class Integrator {
   /// After RootFound: flags[i] (dim numRoots()) is 0 when root function i did not fire, +1 when it
   /// fired rising and -1 when it fired falling (CVodeGetRootInfo).
   virtual void rootInfo(int* flags) const = 0;
+
+  /// Reports the end of every accepted internal step to observer (StepObserver), from the next
+  /// advance() on, across reset(); nullptr: none. The observer must outlive the integrator or be
+  /// removed. CVODE with options.roots_at_outputs false (its steps are visible in CV_ONE_STEP
+  /// mode), RK4 and Euler; the others throw std::logic_error for a non-null observer.
+  virtual void setStepObserver(StepObserver* observer);
 
   /// Counters cumulative since construction.
   virtual IntegratorStats stats() const = 0;

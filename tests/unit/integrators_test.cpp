@@ -572,6 +572,114 @@ TEST(CvodeStepwise, RootsAndStepsDoNotDependOnTheOutputTimes) {
   for (int r = 0; r < 4; ++r) EXPECT_NEAR(normal.t[r], times[r], 1e-9) << r;
 }
 
+// what a StepObserver is given
+struct StepLog : StepObserver {
+  std::vector<double> t, x, v;
+  void stepEnd(double time, const double* y) override {
+    t.push_back(time);
+    x.push_back(y[0]);
+    v.push_back(y[1]);
+  }
+};
+
+// the oscillator (x, v) = (cos t, -sin t) with `roots` root functions, CVODE Adams stepwise
+// (roots once per step), a StepLog watching, started at t = 0
+struct LoggedOscillator {
+  explicit LoggedOscillator(int roots) : p(roots) {
+    options = adaptive(Method::Adams, NonlinearSolverKind::FixedPoint);
+    options.roots_at_outputs = false;
+    integ = makeIntegrator(p, options);
+    integ->setStepObserver(&log);
+    integ->reset(0.0, y);
+  }
+  Oscillator p;
+  IntegratorOptions options;
+  StepLog log;
+  std::unique_ptr<Integrator> integ;
+  double y[2] = {1.0, 0.0};
+  double t = 0.0;
+};
+
+// two root functions, 0 to 7, outputs every `every` (0: none); the step ends checked against
+// CVODE's own current time after every advance
+StepLog stepEndsWithOutputs(double every) {
+  LoggedOscillator run(2);
+  auto& integ = run.integ;
+  StepLog& log = run.log;
+  double* y = run.y;
+  double& t = run.t;
+  integ->setHorizon(7.0);
+  int k = 1, roots = 0;
+  while (t < 7.0) {
+    const double tout = every > 0.0 ? std::min(7.0, k * every) : 7.0;
+    const AdvanceStatus st = integ->advance(tout, y, &t);
+    const double tn = integ->stats().current_time;  // CVODE's step end (CVodeGetCurrentTime)
+    // a root (x or v zero: a multiple of pi/2) inside the step, past the output
+    const bool root_ahead = std::floor(tn / (kPi / 2)) > std::floor(t / (kPi / 2));
+    if (!log.t.empty() && st == AdvanceStatus::ReachedTime && !root_ahead) {
+      // an output inside the last step: its end has been reported
+      EXPECT_EQ(log.t.back(), tn) << t;
+    } else if (st == AdvanceStatus::ReachedTime) {
+      // that step holds a root after the output: not reported yet
+      if (!log.t.empty()) EXPECT_LT(log.t.back(), t);
+    } else if (st == AdvanceStatus::RootFound) {
+      // a root: the end of its step lies past it and is not reported yet
+      ++roots;
+      EXPECT_GT(integ->stats().current_time, t);
+      if (!log.t.empty()) EXPECT_LT(log.t.back(), t);
+    }
+    if (st == AdvanceStatus::ReachedTime) ++k;
+  }
+  EXPECT_EQ(roots, 4);
+  // every step once, in time order, on the solution (rtol 1e-10)
+  EXPECT_EQ(static_cast<long>(log.t.size()), integ->stats().steps);
+  for (std::size_t i = 0; i < log.t.size(); ++i) {
+    if (i > 0) EXPECT_GT(log.t[i], log.t[i - 1]) << i;
+    EXPECT_NEAR(log.x[i], std::cos(log.t[i]), 1e-8) << i;
+    EXPECT_NEAR(log.v[i], -std::sin(log.t[i]), 1e-8) << i;
+  }
+  return log;
+}
+
+TEST(CvodeStepwise, TheStepObserverSeesEveryStepEndOnThePathOnce) {
+  const StepLog none = stepEndsWithOutputs(0.0), dense = stepEndsWithOutputs(0.01);
+  // the same step ends to the bit with no outputs or 700 of them
+  EXPECT_EQ(none.t, dense.t);
+  EXPECT_EQ(none.x, dense.x);
+  EXPECT_EQ(none.v, dense.v);
+}
+
+TEST(CvodeStepwise, AStepEndPastARootWhereTheCallerStopsIsNeverReported) {
+  LoggedOscillator run(1);
+  auto& integ = run.integ;
+  StepLog& log = run.log;
+  double* y = run.y;
+  double& t = run.t;
+  ASSERT_EQ(integ->advance(3.0, y, &t), AdvanceStatus::RootFound);
+  EXPECT_NEAR(t, kPi / 2, 1e-9);
+  ASSERT_FALSE(log.t.empty());
+  EXPECT_LT(log.t.back(), t);
+  const long before = integ->stats().steps;
+  EXPECT_EQ(static_cast<long>(log.t.size()), before - 1);  // the root's step is not reported
+  // the caller restarts at the root (as the planner at an event), with a stop time
+  integ->reset(t, y);
+  integ->setStopTime(2.5);
+  ASSERT_EQ(integ->advance(3.0, y, &t), AdvanceStatus::ReachedTime);
+  EXPECT_EQ(t, 2.5);
+  // the steps after the restart, each once; the last one is the stop time's, with its state
+  EXPECT_EQ(static_cast<long>(log.t.size()), integ->stats().steps - 1);
+  EXPECT_EQ(log.t.back(), 2.5);
+  EXPECT_EQ(log.x.back(), y[0]);
+  EXPECT_EQ(log.v.back(), y[1]);
+  for (std::size_t i = 1; i < log.t.size(); ++i) EXPECT_GT(log.t[i], log.t[i - 1]) << i;
+  // CV_NORMAL mode does not show its steps; no observer is always accepted
+  IntegratorOptions normal = run.options;
+  normal.roots_at_outputs = true;
+  auto n = makeIntegrator(run.p, normal);
+  EXPECT_THROW(n->setStepObserver(&log), std::logic_error);
+  EXPECT_NO_THROW(n->setStepObserver(nullptr));
+}
+
 TEST(CvodeStepwise, TheHorizonSizesTheFirstStepNotTheFirstOutput) {
   // CVODE bounds its first step by a tenth of the distance to the tout of its first call: the
   // first output (0.01 s) without a horizon, the horizon (10 s) with one. At rtol 1e-3 the
@@ -783,6 +891,29 @@ TEST(FixedStep, RootAfterToutInTheSameStepIsReportedNextCall) {
   EXPECT_NEAR(y[0], std::cos(1.55), 1e-5);  // RK4 at dt = 0.1
   ASSERT_EQ(integ->advance(3.0, y, &t), AdvanceStatus::RootFound);
   EXPECT_NEAR(t, kPi / 2, 1e-5);
+}
+
+TEST(FixedStep, TheStepObserverSeesTheStepsWithoutARoot) {
+  // dt = 0.1: the step [1.5, 1.6] holds the root pi/2; the integration restarts there
+  Oscillator p(1);
+  auto integ = makeIntegrator(p, fixedStep(Method::RK4, 0.1));
+  StepLog log;
+  integ->setStepObserver(&log);
+  double y[2] = {1.0, 0.0}, t = 0.0;
+  integ->reset(0.0, y);
+  ASSERT_EQ(integ->advance(3.0, y, &t), AdvanceStatus::RootFound);
+  const double t_root = t;
+  ASSERT_EQ(log.t.size(), 15u);  // 0.1 .. 1.5
+  for (std::size_t i = 0; i < log.t.size(); ++i) {
+    EXPECT_NEAR(log.t[i], 0.1 * static_cast<double>(i + 1), 1e-14) << i;
+    EXPECT_NEAR(log.x[i], std::cos(log.t[i]), 1e-5) << i;  // RK4 at dt = 0.1
+  }
+  ASSERT_EQ(integ->advance(3.0, y, &t), AdvanceStatus::ReachedTime);
+  // every step but the root's, the grid from the root on (its last step end past 3.0)
+  EXPECT_EQ(static_cast<long>(log.t.size()), integ->stats().steps - 1);
+  EXPECT_NEAR(log.t[15], t_root + 0.1, 1e-14);
+  EXPECT_GE(log.t.back(), 3.0);
+  EXPECT_EQ(log.t.back(), integ->stats().current_time);
 }
 
 TEST(FixedStep, ResetRestartsAndStatsAccumulate) {
