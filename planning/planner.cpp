@@ -148,6 +148,16 @@ void checkRunSize(const PlanConfig& c, double tf) {
   }
 }
 
+// folds the rate maxima of a point where the rates were evaluated into r: the momentum and the
+// velocity ratio
+void addRateMaxima(PlanResult& r, const Model& model, const ReactionlessSample& x) {
+  detail::addMomentumSample(r, x.linear_momentum, x.angular_momentum);
+  for (int j = 0; j < model.njoints; ++j) {
+    const double v = model.velocity_limit[j];
+    if (v > 0.0 && std::isfinite(v)) r.max_velocity_ratio = std::max(r.max_velocity_ratio, std::abs(x.joint_velocity[j]) / v);
+  }
+}
+
 // the planner problem's Jacobian pattern (ReactionlessProblem::jacobianPattern), n = 7 + N
 bool reactionlessJacobianPattern(int n, std::vector<int>& colptr, std::vector<int>& rowind) {
   // y = [r0 (3), q (4), theta (N)]: r0' and q' depend on q and theta; theta' on theta only
@@ -595,7 +605,7 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
   PlanConfig timed = run;
   long r_extra_rhs = 0;
   struct {
-    double scale = 0.0, velocity = 0.0, effort = 0.0, shortest = 0.0;
+    double scale = 0.0, effort = 0.0, shortest = 0.0;
   } common;
   if (shoot && run.tf_auto) {
     PlanConfig ref = run;
@@ -615,7 +625,6 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
     if (common.shortest > 0.0) {
       timed.tf = common.shortest * (1.0 + cfg.tf_margin);
       common.scale = ref.tf / timed.tf;
-      common.velocity = std::max(line_ref.max_velocity_ratio, shot_ref.max_velocity_ratio);
       common.effort = std::max(line_ref.max_effort_ratio, shot_ref.max_effort_ratio);
     }
     checkAutoTf(timed);
@@ -653,8 +662,7 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
     r.stop_reason = f.stop_reason;
     r.rhs_evaluations += shot.rhs_evaluations;
   }
-  if (common.scale > 0.0) {  // the references' ratios at the tf used (rates as 1/tf, torques as 1/tf^2)
-    r.max_velocity_ratio = common.velocity * common.scale;
+  if (common.scale > 0.0) {  // the references' effort ratio at the tf used (torques as 1/tf^2)
     r.max_effort_ratio = common.effort * common.scale * common.scale;
     r.shortest_tf_within_limits = common.shortest;
   }
@@ -794,11 +802,11 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
   checkAutoTf(run);
   PlanResult r = runPlanFixed(model, run, sink, outputs, modes, 0.0, nullptr, false, line);
-  // the ratios of the finely sampled reference, scaled to the tf used (rates as 1/tf, torques as
-  // 1/tf^2), rather than those of this run's samples, which can be few at a short tf
+  // the effort ratio of the finely sampled reference, scaled to the tf used (torques as 1/tf^2),
+  // rather than that of this run's samples, which can be few at a short tf (and none summary
+  // only); the velocity ratio is this run's own, from its step ends as without tf auto
   if (r0.shortest_tf_within_limits > 0.0) {
     const double scale = ref.tf / run.tf;
-    r.max_velocity_ratio = r0.max_velocity_ratio * scale;
     r.max_effort_ratio = r0.max_effort_ratio * scale * scale;
     r.shortest_tf_within_limits = r0.shortest_tf_within_limits;
   } else if (outputs == PlanOutputs::SummaryOnly) {
@@ -881,16 +889,38 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
   PlanResult res;
   ReactionlessSample s = ode.makeSample();  // reused: sampling allocates nothing per sample
   const bool summary_only = outputs == PlanOutputs::SummaryOnly;
-  bool skip = skip_first;
+  // The rate maxima are taken at the integrator's step ends (below), the start, the events and
+  // the segment ends, in every output mode: at a step end the root function has just computed
+  // the kinematics and coupling of that very state (ReactionlessOde's cache), so its rates cost
+  // the projection and the momentum, while a grid sample interpolated inside a step is a new
+  // state (about one right-hand side). So a summary-only run evaluates nothing at a grid sample
+  // and gives the same maxima as a full one. The full outputs' velocities at every sample also
+  // go into shortest_tf_within_limits (with the torques), which tf auto's reference runs need.
+  double sampled_velocity_ratio = 0.0;
+  struct StepEnds final : StepObserver {
+    StepEnds(const Model& m, ReactionlessOde& o, PlanResult& r) : model(m), ode(o), res(r), x(o.makeSample()) {}
+    void stepEnd(double t, const double* state) override {
+      ode.evaluateRates(t, state, x);
+      addRateMaxima(res, model, x);
+    }
+    const Model& model;
+    ReactionlessOde& ode;
+    PlanResult& res;
+    ReactionlessSample x;
+  } step_ends(model, ode, res);
+  bool first = true, skip = skip_first;
   auto record = [&](double t, int event) {
     if (mode.bounded && problem.boundedRootsMayDiffer()) throw ExactRootsNeeded{};
+    const bool rates_point = first || event != 0;  // the start, an event or a segment end
+    first = false;
     if (skip) {
       skip = false;
       return;
     }
     ++res.samples;
     if (summary_only) {
-      ode.evaluateRates(t, y.data(), s);  // what the summary's base maxima need, nothing kept
+      // the rates where the summary takes them, and a line's sigma_min(J P) at every sample
+      if (rates_point || line) ode.evaluateRates(t, y.data(), s);
       if (line) res.min_line_sigma = std::min(res.min_line_sigma, ode.lastLineSigmaMin());  // from the line's rates
     } else {
       ode.evaluate(t, y.data(), s);
@@ -906,15 +936,16 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
       }
       res.min_sigma_ratio = std::min(res.min_sigma_ratio, s.sigma_ratio);
       res.min_line_sigma = std::min(res.min_line_sigma, s.line_sigma_min);
+      for (int j = 0; j < n; ++j) {
+        const double v = model.velocity_limit[j], e = model.effort_limit[j];
+        if (v > 0.0 && std::isfinite(v))
+          sampled_velocity_ratio = std::max(sampled_velocity_ratio, std::abs(s.joint_velocity[j]) / v);
+        if (e > 0.0 && std::isfinite(e))
+          res.max_effort_ratio = std::max(res.max_effort_ratio, std::abs(s.joint_torque[j]) / e);
+      }
     }
-    detail::addBaseSample(res, y, r_start, R_start, s.linear_momentum, s.angular_momentum);
-    for (int j = 0; j < n; ++j) {
-      const double v = model.velocity_limit[j], e = model.effort_limit[j];
-      if (v > 0.0 && std::isfinite(v))
-        res.max_velocity_ratio = std::max(res.max_velocity_ratio, std::abs(s.joint_velocity[j]) / v);
-      if (!summary_only && e > 0.0 && std::isfinite(e))
-        res.max_effort_ratio = std::max(res.max_effort_ratio, std::abs(s.joint_torque[j]) / e);
-    }
+    detail::addStateSample(res, y, r_start, R_start);
+    if (rates_point) addRateMaxima(res, model, s);
   };
   // |P e| / |e| at the current joint angles (0 when the error lies in the row space), by the
   // ODE's own projection (its workspaces are those of the same model and options, and a
@@ -964,7 +995,10 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
   IntegratorOptions stepping = cfg.integrator;
   stepping.roots_at_outputs = false;
   std::unique_ptr<Integrator> integ;
-  if (res.stop_reason == StopReason::None) integ = makeIntegrator(problem, stepping);
+  if (res.stop_reason == StopReason::None) {
+    integ = makeIntegrator(problem, stepping);
+    integ->setStepObserver(&step_ends);  // the rate maxima at every step end
+  }
   double t = t0;
   long grid = 1;  // next grid sample index: t = t0 + grid * sample_dt
   IntegratorStats before;
@@ -1049,8 +1083,10 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
   res.null_fraction = nullFraction();
   res.final_base_displacement = (y.head<3>() - r_start).norm();
   res.final_base = BasePose{y.head<3>(), y.segment<4>(3)};
+  // from the torques of the samples and the velocities of every point that has them: the samples
+  // and the rate points (the full outputs; NaN below without them)
   res.shortest_tf_within_limits =
-      cfg.tf * std::max(res.max_velocity_ratio, std::sqrt(res.max_effort_ratio));
+      cfg.tf * std::max({sampled_velocity_ratio, res.max_velocity_ratio, std::sqrt(res.max_effort_ratio)});
   if (summary_only) {  // not computed (PlanOutputs::SummaryOnly)
     const double nan = std::numeric_limits<double>::quiet_NaN();
     res.min_sigma_ratio = res.max_effort_ratio = res.shortest_tf_within_limits = nan;

@@ -208,8 +208,8 @@ struct SegmentRecord {
 
 /// Receives a run's samples as they are produced, in time order (to stream them to a file, say).
 /// With a sink, PlanResult's per-sample vectors stay empty, so memory does not grow with the
-/// number of samples; the summary is computed either way, from every sample's outputs (a sink
-/// that discards them saves memory, not the evaluation: PlanOutputs::SummaryOnly does).
+/// number of samples; the summary is the same either way (a sink that discards the samples saves
+/// memory, not their evaluation: PlanOutputs::SummaryOnly does).
 class PlanSampleSink {
  public:
   virtual ~PlanSampleSink() = default;
@@ -303,26 +303,34 @@ struct PlanResult {
   double max_attitude_deviation = 0.0;   ///< rad, from the state (quaternion)
   BasePose final_base;                   ///< the base pose at the last sample (world)
   ReactionReport reaction;               ///< allow_reaction only
-  double max_base_displacement = 0.0;    ///< m
+  double max_base_displacement = 0.0;    ///< m, over the samples (as the attitude and |q| - 1)
   double final_base_displacement = 0.0;  ///< m
-  double max_angular_momentum = 0.0;     ///< kg m^2/s
-  double max_linear_momentum = 0.0;      ///< kg m/s
+  /// kg m^2/s: max |L| about the centre of mass, over the rate points: the start, every step end
+  /// of the integrator (StepObserver), every event and segment end; not the grid samples between
+  /// (the same in every PlanOutputs mode: there the root function has just computed the
+  /// kinematics of that state, while a grid sample is a new state)
+  double max_angular_momentum = 0.0;
+  double max_linear_momentum = 0.0;      ///< kg m/s, max |P| over the rate points (as max_angular_momentum)
   double max_quaternion_norm_error = 0.0;
   double min_sigma_ratio = 1.0;
   double min_line_sigma = std::numeric_limits<double>::infinity();  ///< min of the samples' line_sigma_min (line targets)
   int frozen_blocks = 0;                 ///< RNS blocks (arms) with an empty null space at q0: they stay still
-  // the robot's own limits (joints whose URDF gives a positive, finite limit), over the written
-  // samples only: the peak between two samples is missed, so both ratios are lower bounds of the
-  // true peaks (and the shortest tf below too short) by as much as the sampling misses; a finer
-  // sample_dt tightens them (default 0.05 s at tf 5: up to 2e-3 relative, measured)
-  // With tf_auto, the three come from the reference run (2000 samples per segment), the ratios
-  // scaled to the tf used.
-  double max_velocity_ratio = 0.0;       ///< max |theta'_j| / velocity_limit_j
-  double max_effort_ratio = 0.0;         ///< max |tau_j| / effort_limit_j (free-floating inverse dynamics)
+  // the robot's own limits (joints whose URDF gives a positive, finite limit). The peak between
+  // two points is missed, so the ratios are lower bounds of the true peaks (and the shortest tf
+  // below too short) by as much as the points miss.
+  /// max |theta'_j| / velocity_limit_j over the rate points (as max_angular_momentum: the step
+  /// ends, the start, events and segment ends), in every mode and with tf_auto too (this run's)
+  double max_velocity_ratio = 0.0;
+  /// max |tau_j| / effort_limit_j (free-floating inverse dynamics) over the samples; a finer
+  /// sample_dt tightens it (default 0.05 s at tf 5: up to 2e-3 relative, measured). With tf_auto
+  /// the reference run's (2000 samples per segment), scaled to the tf used
+  double max_effort_ratio = 0.0;
   /// The shortest segment length at which the same path keeps both ratios <= 1: rates scale as
   /// 1/tf and torques as 1/tf^2 (no gravity; the path does not depend on tf), so
-  /// tf max(velocity ratio, sqrt(effort ratio)), from the sampled ratios (see above). 0 when no
-  /// joint has a limit or nothing moves.
+  /// tf max(velocity ratio, sqrt(effort ratio)), the velocity ratio over the samples and the
+  /// rate points (unlike max_velocity_ratio, the samples too), the effort ratio over the samples;
+  /// with tf_auto the reference run's (2000 samples per segment). 0 when no joint has a limit or
+  /// nothing moves.
   double shortest_tf_within_limits = 0.0;
   long rhs_evaluations = 0;              ///< every RHS call, including those for Jacobians
   /// of rhs_evaluations, those whose projection was damped (sigma ratio below damping_threshold,
@@ -338,32 +346,35 @@ struct PlanResult {
 void checkFirstStep(double initial_step, double segment_length, const std::string& field,
                     const std::string& segment_name);
 
-/// What runPlan computes at each sample (every grid time t = k sample_dt and every event).
+/// What runPlan computes at each sample (every grid time t = k sample_dt and every event). In
+/// both modes the rates and momentum are also evaluated at every step end of the integrator, for
+/// the momentum and velocity maxima (PlanResult::max_angular_momentum).
 enum class PlanOutputs {
   /// Every output of ReactionlessSample (ReactionlessOde::evaluate: rates, joint accelerations,
   /// base twist, momentum, end effectors, exact singular values, inverse-dynamics torques), given
   /// to the sink or kept in PlanResult, and the whole summary. A sink that discards the samples
-  /// (the sweep's) saves only the copies: the samples are still evaluated, since the summary's
-  /// maxima are taken over them.
+  /// saves only the copies.
   Samples,
-  /// Only what the summary's base maxima need: per sample the rates and momentum
-  /// (ReactionlessOde::evaluateRates) and the state. No sample is kept or streamed (the sink must
-  /// be null). Bit for bit as with Samples: the path, events, segments, stop reason, goal errors,
-  /// null fractions, RHS evaluations, integrator statistics, max_attitude_deviation,
-  /// max/final_base_displacement, max_angular_momentum, max_linear_momentum,
-  /// max_quaternion_norm_error, max_velocity_ratio. Not computed (NaN): min_sigma_ratio,
-  /// max_effort_ratio and shortest_tf_within_limits, which need the exact singular values and
-  /// the torques of every sample; with tf_auto the ratios and the shortest tf come from the
-  /// reference run as always (it computes every output), and only min_sigma_ratio is NaN.
-  /// `samples` still counts the samples. About a third of the sampling cost (bench/README.md).
+  /// Only what the summary needs: the state at every sample (the base maxima), the rates and
+  /// momentum at the start, events and segment ends (ReactionlessOde::evaluateRates; line
+  /// segments: at every sample, for min_line_sigma) and, as in Samples, at the step ends; nothing
+  /// at a grid sample. No sample is kept or streamed (the sink must be null). Bit for bit as with
+  /// Samples: the path, events, segments, stop reason, goal errors, null fractions, RHS
+  /// evaluations, integrator statistics, max_attitude_deviation, max/final_base_displacement,
+  /// max_angular_momentum, max_linear_momentum, max_quaternion_norm_error, max_velocity_ratio.
+  /// Not computed (NaN): min_sigma_ratio, max_effort_ratio and shortest_tf_within_limits, which
+  /// need the exact singular values, velocities and torques of every sample; with tf_auto the
+  /// effort ratio and the shortest tf come from the reference run as always (it computes every
+  /// output), and only min_sigma_ratio is NaN. `samples` still counts the samples. What a sweep
+  /// case runs (bench/README.md, "Sampled against unsampled plans").
   SummaryOnly,
 };
 
 /// Runs the plan (no output files). Throws InputError for a bad configuration, NumericalError when
 /// the integrator fails. Every sample (grid and events) is evaluated by `outputs`; with Samples
 /// it goes to the sink, or into PlanResult without one. A sweep case (experiments/sweep.cpp)
-/// needs only the summary (goal, stop reason, base maxima, RHS evaluations): it can run with
-/// PlanOutputs::SummaryOnly and no sink. std::logic_error for SummaryOnly with a sink.
+/// needs only the summary (goal, stop reason, base and momentum maxima, RHS evaluations): it
+/// runs with PlanOutputs::SummaryOnly and no sink. std::logic_error for SummaryOnly with a sink.
 PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr,
                    PlanOutputs outputs = PlanOutputs::Samples);
 

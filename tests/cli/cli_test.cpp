@@ -707,7 +707,8 @@ TEST(CliSweep, DryRunRunAndBadFile) {
 }
 
 // --keep-trajectories: /trajectories/CASE is the plan `rnsim plan` writes for the case's options
-// (its samples bitwise), the folder of the cases' plans is gone at the end
+// (its samples bitwise), the folder of the cases' plans is gone at the end; a row's maxima are
+// the plan's summary bit for bit, with or without --keep-trajectories (full outputs or summary only)
 TEST(CliSweep, KeepTrajectoriesHoldsEachCasesPlanAsPlanWritesIt) {
   const std::string dir = tmpDir() + "/sweep_keep";
   ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
@@ -734,7 +735,14 @@ TEST(CliSweep, KeepTrajectoriesHoldsEachCasesPlanAsPlanWritesIt) {
                           "trajectory/base_position", "segments/end_time"})
       EXPECT_EQ(g.readDoubles(d), pf.readDoubles(d)) << d;
     EXPECT_EQ(g.readString("model/urdf"), pf.readString("model/urdf"));
+    for (const char* m : {"max_angular_momentum", "max_attitude_deviation", "max_base_displacement"})
+      EXPECT_EQ(f.readDoubles(std::string("cases/") + m)[static_cast<std::size_t>(i)], pf.readAttributeDouble(m)) << m;
   }
+  const std::string bare = dir + "/bare.h5";
+  ASSERT_EQ(run("sweep " + dir + "/keep.yaml --out " + bare + " --threads 2").status, 0);
+  const h5::File b = h5::File::openReadOnly(bare);
+  for (const char* m : {"max_angular_momentum", "max_attitude_deviation", "max_base_displacement", "goal_error"})
+    EXPECT_EQ(b.readDoubles(std::string("cases/") + m), f.readDoubles(std::string("cases/") + m)) << m;
 }
 
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {

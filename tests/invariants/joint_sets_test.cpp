@@ -414,6 +414,11 @@ TEST(TfAuto, TheChosenTfPutsTheLargestRatioAtOneOverOnePlusTheMargin) {
   const PlanResult x = runPlan(model, fixed);
   const double worst = std::max(x.max_velocity_ratio, std::sqrt(x.max_effort_ratio));
   EXPECT_NEAR(worst, 1.0 / 1.1, 1e-5);
+  // the same from the rerun's samples themselves (max_velocity_ratio is its step ends')
+  double sampled = 0.0;
+  for (const ReactionlessSample& s : x.sample)
+    for (int j = 0; j < model.njoints; ++j) sampled = std::max(sampled, std::abs(s.joint_velocity[j]) / model.velocity_limit[j]);
+  EXPECT_NEAR(std::max(sampled, std::sqrt(x.max_effort_ratio)), 1.0 / 1.1, 1e-5);
   EXPECT_NEAR(r.max_velocity_ratio, x.max_velocity_ratio, 1e-5 * x.max_velocity_ratio);
   EXPECT_NEAR(r.max_effort_ratio, x.max_effort_ratio, 1e-5 * x.max_effort_ratio);
   // the same path (to the integrator's tolerance: the output grids differ)

@@ -315,7 +315,7 @@ TEST(Line, TfAutoKeepsTheLineAndTheShootingSegmentWithinTheLimits) {
   EXPECT_GT(sampled, 0.9);  // tf is the shortest within the limits (with tf_margin), not longer
   EXPECT_LE(r.max_velocity_ratio, 1.0);
   EXPECT_LE(r.max_effort_ratio, 1.0);
-  EXPECT_GE(r.max_velocity_ratio, sampled * (1.0 - 1e-3));  // from the finer reference runs
+  EXPECT_GE(r.max_velocity_ratio, sampled * (1.0 - 1e-3));  // at its own step ends: the same peak
   expectReplayedAttitudeBelow(model, r, 1e-11);
 }
 

@@ -6,6 +6,7 @@
 // integration (classical RK4 written here, not the integrators under test), and the file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -292,7 +293,9 @@ TEST(PlanEvents, ARunEndingAtItsStartFlagsItsSample) {
 
 // the robot's velocity and effort limits: the summary's largest ratios scale as 1/tf and 1/tf^2
 // (the path does not depend on tf), and the shortest tf within the limits it reports is where a
-// brute-force scan over tf (sampled at the same fractions of the segment) first keeps both <= 1
+// brute-force scan over tf (sampled at the same fractions of the segment) first keeps both <= 1.
+// The velocity ratio is taken at the step ends (and start, events, segment ends), the shortest
+// tf's at those and at the samples: both ratios checked against the samples' own outputs too
 TEST(PlanLimits, ShortestTfWithinLimitsAgreesWithABruteForceScan) {
   const Model model = test::loadModel("kuka7_base.urdf");
   auto plan = [&](double tf) {
@@ -306,18 +309,34 @@ TEST(PlanLimits, ShortestTfWithinLimitsAgreesWithABruteForceScan) {
     cfg.integrator.atol = 1e-14;
     return runPlan(model, cfg);
   };
+  // the samples' own largest ratios, from their outputs and the model's limits
+  auto sampled = [&](const PlanResult& r, double& velocity, double& effort) {
+    velocity = effort = 0.0;
+    for (const ReactionlessSample& x : r.sample)
+      for (int j = 0; j < model.njoints; ++j) {
+        velocity = std::max(velocity, std::abs(x.joint_velocity[j]) / model.velocity_limit[j]);
+        effort = std::max(effort, std::abs(x.joint_torque[j]) / model.effort_limit[j]);
+      }
+  };
   const PlanResult nominal = plan(2.0);
   ASSERT_GT(nominal.max_velocity_ratio, 0.0);
   ASSERT_GT(nominal.max_effort_ratio, 0.0);
+  double velocity = 0.0, effort = 0.0;
+  sampled(nominal, velocity, effort);
+  EXPECT_EQ(nominal.max_effort_ratio, effort);
+  EXPECT_NEAR(nominal.max_velocity_ratio, velocity, 1e-5 * velocity);  // the same peak at other points
   const double shortest = nominal.shortest_tf_within_limits;
-  EXPECT_NEAR(shortest, 2.0 * std::max(nominal.max_velocity_ratio, std::sqrt(nominal.max_effort_ratio)), 1e-12);
+  EXPECT_NEAR(shortest, 2.0 * std::max({velocity, nominal.max_velocity_ratio, std::sqrt(effort)}), 1e-12);
   double first_within = 0.0;
   for (int k = 0; k <= 60; ++k) {
     const double tf = shortest * (0.7 + 0.01 * k);
     const PlanResult r = plan(tf);
     EXPECT_NEAR(r.max_velocity_ratio * tf, nominal.max_velocity_ratio * 2.0, 1e-6 * nominal.max_velocity_ratio * 2.0);
     EXPECT_NEAR(r.max_effort_ratio * tf * tf, nominal.max_effort_ratio * 4.0, 1e-6 * nominal.max_effort_ratio * 4.0);
-    if (first_within == 0.0 && r.max_velocity_ratio <= 1.0 && r.max_effort_ratio <= 1.0) first_within = tf;
+    double v = 0.0, e = 0.0;
+    sampled(r, v, e);
+    EXPECT_NEAR(v * tf, velocity * 2.0, 1e-6 * velocity * 2.0);
+    if (first_within == 0.0 && std::max(v, r.max_velocity_ratio) <= 1.0 && r.max_effort_ratio <= 1.0) first_within = tf;
   }
   // the scan's first tf within the limits is the first scan point at or past the shortest tf
   EXPECT_GE(first_within, shortest * (1.0 - 1e-6));

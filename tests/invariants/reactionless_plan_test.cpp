@@ -4,6 +4,7 @@
 // switches and goal events are located exactly, and runs are reproducible.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -362,6 +363,92 @@ TEST(Plan, SamplesAreThoseOfAFreshOdeAtTheSameState) {
           << toString(c.rns) << " " << toString(c.coupling) << ", sample " << i << " at t = " << r.time[i];
     }
   }
+}
+
+// the states an integrator reports as its step ends (StepObserver)
+struct StepStates : StepObserver {
+  std::vector<double> t;
+  std::vector<VecX> y;
+  int n = 0;
+  void stepEnd(double time, const double* state) override {
+    t.push_back(time);
+    y.push_back(Eigen::Map<const VecX>(state, n));
+  }
+};
+
+// The summary's momentum and velocity maxima are those of the start, the integrator's step ends
+// and the segment ends, not of the grid samples, in either output mode: checked against the
+// plan's segments integrated here (the planner's ODE with exact roots, roots once per step),
+// each of those points evaluated by a second ODE's full outputs (ReactionlessOde::evaluate)
+TEST(Plan, RateMaximaAreThoseOfTheStepEndsTheStartAndTheSegmentEnds) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  const int n = model.njoints;
+  for (const Method method : {Method::Adams, Method::RK4})
+    for (const Case& c : {Case{"", RnsMode::PerArm, CouplingKind::Angular}, Case{"", RnsMode::Combined, CouplingKind::Full}}) {
+      std::mt19937 rng(5);
+      PlanConfig cfg = baseConfig(model, c, rng);
+      cfg.max_segments = 3;
+      cfg.integrator.method = method;
+      cfg.integrator.dt = 0.02;
+      SCOPED_TRACE(toString(method) + " " + toString(c.rns) + " " + toString(c.coupling));
+      const PlanResult full = runPlan(model, cfg), summary = runPlan(model, cfg, nullptr, PlanOutputs::SummaryOnly);
+      ASSERT_FALSE(full.segments.empty());
+      ReactionlessOde ode(model, cfg.reactionlessOptions(model)), outputs(model, cfg.reactionlessOptions(model));
+      ReactionlessProblem problem(ode);
+      IntegratorOptions o = cfg.integrator;
+      o.roots_at_outputs = false;
+      auto integ = makeIntegrator(problem, o);
+      StepStates steps;
+      steps.n = ode.size();
+      integ->setStepObserver(&steps);
+      double L = 0.0, P = 0.0, V = 0.0;
+      ReactionlessSample x = outputs.makeSample();
+      auto fold = [&](double time, const VecX& state) {
+        outputs.evaluate(time, state.data(), x);
+        L = std::max(L, x.angular_momentum.norm());
+        P = std::max(P, x.linear_momentum.norm());
+        for (int j = 0; j < n; ++j) V = std::max(V, std::abs(x.joint_velocity[j]) / model.velocity_limit[j]);
+      };
+      const VecX goal = Eigen::Map<const VecX>(cfg.qf.data(), n);
+      VecX y(ode.size());
+      y << cfg.base.position, cfg.base.quaternion, Eigen::Map<const VecX>(cfg.q0.data(), n);
+      double t = 0.0;
+      outputs.setSegment(t, cfg.tf, y.tail(n), goal);
+      fold(t, y);  // the start
+      for (const SegmentRecord& seg : full.segments) {
+        ASSERT_EQ(seg.end_event, StopReason::SegmentEnd);  // no event inside: each runs to its end
+        ode.setSegment(t, cfg.tf, y.tail(n), goal);
+        outputs.setSegment(t, cfg.tf, y.tail(n), goal);
+        const std::size_t first = steps.t.size();
+        integ->reset(t, y.data());
+        integ->setHorizon(t + cfg.tf);
+        integ->setStopTime(t + cfg.tf);
+        while (integ->advance(t + cfg.tf, y.data(), &t) == AdvanceStatus::RootFound) {
+        }  // a root that turned back: on to the end
+        ASSERT_EQ(t, seg.t_end);
+        ASSERT_TRUE((y.tail(n).array() == seg.q_end.array()).all());  // the plan's path, bit for bit
+        ASSERT_GT(steps.t.size(), first + 10);
+        for (std::size_t i = first; i < steps.t.size(); ++i) fold(steps.t[i], steps.y[i]);
+        fold(t, y);  // the segment's end
+      }
+      for (const PlanResult* r : {&full, &summary}) {
+        EXPECT_TRUE(sameBits(r->max_angular_momentum, L)) << r->max_angular_momentum << " " << L;
+        EXPECT_TRUE(sameBits(r->max_linear_momentum, P)) << r->max_linear_momentum << " " << P;
+        EXPECT_TRUE(sameBits(r->max_velocity_ratio, V)) << r->max_velocity_ratio << " " << V;
+      }
+      // the grid samples are not among those points: their velocities are the full run's own, and
+      // the shortest tf comes from them (and the torques)
+      double sampled = 0.0, effort = 0.0;
+      for (const ReactionlessSample& g : full.sample)
+        for (int j = 0; j < n; ++j) {
+          sampled = std::max(sampled, std::abs(g.joint_velocity[j]) / model.velocity_limit[j]);
+          effort = std::max(effort, std::abs(g.joint_torque[j]) / model.effort_limit[j]);
+        }
+      if (method == Method::Adams) EXPECT_FALSE(sameBits(sampled, V));  // (RK4: some grid times are step ends)
+      EXPECT_NEAR(sampled, V, 1e-2 * V);  // the same peak, seen at other points
+      EXPECT_TRUE(sameBits(full.max_effort_ratio, effort));
+      EXPECT_TRUE(sameBits(full.shortest_tf_within_limits, cfg.tf * std::max({sampled, V, std::sqrt(effort)})));
+    }
 }
 
 TEST(Plan, SummaryOnlyGivesTheSameSummaryBitForBit) {

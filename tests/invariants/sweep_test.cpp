@@ -231,6 +231,8 @@ TEST(SweepRun, RowsEqualThePlansRunAloneWhateverTheThreadCount) {
     EXPECT_EQ(a[i].segments, static_cast<long long>(r.segments.size()));
     EXPECT_EQ(a[i].max_attitude_deviation, r.max_attitude_deviation);
     EXPECT_EQ(a[i].stop_reason, toString(r.stop_reason));
+    // the row (summary only) has the full run's momentum maximum, bitwise: both at the same points
+    EXPECT_EQ(a[i].max_angular_momentum, r.max_angular_momentum);
     EXPECT_LT(a[i].max_angular_momentum, 1e-10);  // reactionless
   }
   EXPECT_LE(workers.size(), 2u);  // (on a loaded machine one worker may take every case)
