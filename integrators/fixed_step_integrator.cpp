@@ -196,6 +196,9 @@ AdvanceStatus FixedStepIntegrator::advanceImpl(double tout, double* y, double* t
     }
     if (budget_.exhausted()) throw budget_.error(tb_);
     step();
+    // a step without a root: its end is on the path (outside step()'s no-allocation scope, which
+    // is the integrator's own promise)
+    if (observer_ != nullptr && !root_pending_) observer_->stepEnd(tb_, yb_.data());
   }
 }
 
@@ -247,7 +250,6 @@ void FixedStepIntegrator::step() {
     ++k_steps_;
   }
   if (nroots_ > 0) detectRoots();
-  if (observer_ != nullptr && !root_pending_) observer_->stepEnd(tb_, yb_.data());
 }
 
 void FixedStepIntegrator::interpolate(double t, double* out) const {

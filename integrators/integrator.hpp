@@ -194,7 +194,8 @@ class StepObserver {
   /// before the step's end (never when the caller resets at the root; not when the step ends at
   /// the root itself, whose output is that state); a step that ends at the stop time is reported
   /// with the state there. Called from inside advance(), in time order;
-  /// may throw (the exception leaves advance()). Must not allocate (a hot loop).
+  /// may throw (the exception leaves advance()). It runs in the integration's loop: keep it cheap
+  /// and allocation-free (the planner's is).
   virtual void stepEnd(double t, const double* y) = 0;
 };
 

@@ -365,15 +365,15 @@ TEST(Plan, SamplesAreThoseOfAFreshOdeAtTheSameState) {
   }
 }
 
-// the states an integrator reports as its step ends (StepObserver)
+// the states an integrator reports as its step ends (StepObserver), row after row in y
 struct StepStates : StepObserver {
-  std::vector<double> t;
-  std::vector<VecX> y;
+  std::vector<double> t, y;
   int n = 0;
   void stepEnd(double time, const double* state) override {
     t.push_back(time);
-    y.push_back(Eigen::Map<const VecX>(state, n));
+    y.insert(y.end(), state, state + n);
   }
+  VecX state(std::size_t i) const { return Eigen::Map<const VecX>(y.data() + i * static_cast<std::size_t>(n), n); }
 };
 
 // The summary's momentum and velocity maxima are those of the start, the integrator's step ends
@@ -428,7 +428,7 @@ TEST(Plan, RateMaximaAreThoseOfTheStepEndsTheStartAndTheSegmentEnds) {
         ASSERT_EQ(t, seg.t_end);
         ASSERT_TRUE((y.tail(n).array() == seg.q_end.array()).all());  // the plan's path, bit for bit
         ASSERT_GT(steps.t.size(), first + 10);
-        for (std::size_t i = first; i < steps.t.size(); ++i) fold(steps.t[i], steps.y[i]);
+        for (std::size_t i = first; i < steps.t.size(); ++i) fold(steps.t[i], steps.state(i));
         fold(t, y);  // the segment's end
       }
       for (const PlanResult* r : {&full, &summary}) {
