@@ -444,7 +444,7 @@ TEST(Plan, RateMaximaAreThoseOfTheStepEndsTheStartAndTheSegmentEnds) {
           sampled = std::max(sampled, std::abs(g.joint_velocity[j]) / model.velocity_limit[j]);
           effort = std::max(effort, std::abs(g.joint_torque[j]) / model.effort_limit[j]);
         }
-      if (method == Method::Adams) EXPECT_FALSE(sameBits(sampled, V));  // (RK4: some grid times are step ends)
+      if (method == Method::Adams) { EXPECT_FALSE(sameBits(sampled, V)); }  // (RK4: some grid times are step ends)
       EXPECT_NEAR(sampled, V, 1e-2 * V);  // the same peak, seen at other points
       EXPECT_TRUE(sameBits(full.max_effort_ratio, effort));
       EXPECT_TRUE(sameBits(full.shortest_tf_within_limits, cfg.tf * std::max({sampled, V, std::sqrt(effort)})));

@@ -621,12 +621,12 @@ StepLog stepEndsWithOutputs(double every) {
       EXPECT_EQ(log.t.back(), tn) << t;
     } else if (st == AdvanceStatus::ReachedTime) {
       // that step holds a root after the output: not reported yet
-      if (!log.t.empty()) EXPECT_LT(log.t.back(), t);
+      if (!log.t.empty()) { EXPECT_LT(log.t.back(), t); }
     } else if (st == AdvanceStatus::RootFound) {
       // a root: the end of its step lies past it and is not reported yet
       ++roots;
       EXPECT_GT(integ->stats().current_time, t);
-      if (!log.t.empty()) EXPECT_LT(log.t.back(), t);
+      if (!log.t.empty()) { EXPECT_LT(log.t.back(), t); }
     }
     if (st == AdvanceStatus::ReachedTime) ++k;
   }
@@ -634,7 +634,7 @@ StepLog stepEndsWithOutputs(double every) {
   // every step once, in time order, on the solution (rtol 1e-10)
   EXPECT_EQ(static_cast<long>(log.t.size()), integ->stats().steps);
   for (std::size_t i = 0; i < log.t.size(); ++i) {
-    if (i > 0) EXPECT_GT(log.t[i], log.t[i - 1]) << i;
+    if (i > 0) { EXPECT_GT(log.t[i], log.t[i - 1]) << i; }
     EXPECT_NEAR(log.x[i], std::cos(log.t[i]), 1e-8) << i;
     EXPECT_NEAR(log.v[i], -std::sin(log.t[i]), 1e-8) << i;
   }
