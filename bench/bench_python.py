@@ -7,8 +7,9 @@
    _bench_inspect, the same process): the binding's overhead per call (goal <= 2 us).
 2. A one-segment plan, rnsim.plan from Python against the C++ caller's steps (option table,
    validate, resolvedFor, runPlan: _bench_plan): the ratio (goal within 5 %).
-3. A batch of plans in a ThreadPoolExecutor of 2 against the serial loop, on cores 0 and 1
-   (goal >= 1.8x).
+3. A batch of plans (--batch, 48) in a ThreadPoolExecutor of 2 against the serial loop, on
+   cores 0 and 1 (goal >= 1.8x), and the same plans on 1 and 2 C++ threads (_bench_plans),
+   with each plan's CPU time in the pair over alone and the cores kept busy.
 Each round runs the Python and C++ measurements back to back (interleaved); medians over rounds
 are printed. Parts 1 and 2 time the thread's CPU time (time.thread_time, CLOCK_THREAD_CPUTIME_ID
 in C++), so that time spent descheduled while other processes run does not count; part 3 is wall
@@ -27,7 +28,8 @@ from rnsim import _rnsim
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-parser.add_argument("--rounds", type=int, default=15, help="rounds (inspect: 4x as many blocks)")
+parser.add_argument("--rounds", type=int, default=15, help="rounds (inspect: 4x as many blocks; threads: half)")
+parser.add_argument("--batch", type=int, default=48, help="plans in the thread-pool batch (part 3)")
 parser.add_argument("--model", default=os.path.join(HERE, "..", "models", "paper_dual6dof.urdf"))
 args = parser.parse_args()
 
@@ -84,34 +86,50 @@ print(f"one-segment plan (tf 5, sample_dt 0.05), CPU time: Python {p_p * 1e3:.3f
       f"ratio {p_p / c_p:.4f} (goal <= 1.05)")
 
 # ---- 3. thread pool on 2 cores, against the machine's own ceiling: the same plans on two C++
-# threads that never touch Python (_bench_plan, GIL released throughout) ----
+# threads that never touch Python (_bench_plans: the calling thread and one started thread, each
+# taking the next plan, GIL released throughout). A batch of --batch plans (48: about 90 ms on
+# one idle core), so that the threads' start and the batch's last plan (one thread idle while
+# the other finishes it) are a few per cent of it, not a third as with 8 plans. Besides the wall
+# times: each plan's CPU time in the pair over its CPU time alone (above 1: the two threads slow
+# each other, in the library or in the machine), and the cores kept busy (below 2: the threads
+# did not get two cores, e.g. other processes ran) ----
 two = set(cores[:2])
 os.sched_setaffinity(0, two)
-goals = [rng.uniform(-0.5, 0.5, n) for _ in range(8)]
-run = lambda g: rnsim.plan(model, q0, g, **PLAN)
-cpp = lambda k: _rnsim._bench_plan(model, q0, goals[0], PLAN, k)
-serial_t, pool_t, busy, cpp1_t, cpp2_t = [], [], [], [], []
+goals = [rng.uniform(-0.5, 0.5, n) for _ in range(args.batch)]
+
+
+def run(g):
+    t0 = time.thread_time()
+    rnsim.plan(model, q0, g, **PLAN)
+    return time.thread_time() - t0
+
+
+serial_t, pool_t, busy, cpu_ratio = [], [], [], []
+cpp1_t, cpp2_t, cpp_busy, cpp_ratio = [], [], [], []
 with ThreadPoolExecutor(2) as pool:
-    list(pool.map(run, goals[:2]))
+    list(pool.map(run, goals[:4]))
     for _ in range(max(3, args.rounds // 2)):
         t0 = time.perf_counter()
-        for g in goals:
-            run(g)
+        alone = [run(g) for g in goals]
         serial_t.append(time.perf_counter() - t0)
         t0, c0 = time.perf_counter(), time.process_time()
-        list(pool.map(run, goals))
+        pair = list(pool.map(run, goals))
         pool_t.append(time.perf_counter() - t0)
         busy.append((time.process_time() - c0) / pool_t[-1])
-        t0 = time.perf_counter()
-        cpp(8)
-        cpp1_t.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        list(pool.map(cpp, [4, 4]))
-        cpp2_t.append(time.perf_counter() - t0)
+        cpu_ratio.append(sum(pair) / sum(alone))
+        w1, c1 = _rnsim._bench_plans(model, q0, goals, PLAN, 1)
+        w2, c2 = _rnsim._bench_plans(model, q0, goals, PLAN, 2)
+        cpp1_t.append(w1)
+        cpp2_t.append(w2)
+        cpp_busy.append(sum(c2) / w2)
+        cpp_ratio.append(sum(c2) / sum(c1))
 s_t, p_t = med(serial_t), med(pool_t)
 ceiling = med(cpp1_t) / med(cpp2_t)
-print(f"8 one-segment plans on cores {sorted(two)}: serial {s_t * 1e3:.1f} ms, ThreadPoolExecutor(2) "
-      f"{p_t * 1e3:.1f} ms; speed-up {s_t / p_t:.2f}x (goal >= 1.8x), cores busy {med(busy):.2f}; "
-      f"the same 8 plans on 2 C++ threads without Python: speed-up {ceiling:.2f}x (what the machine gives); "
+print(f"{len(goals)} one-segment plans on cores {sorted(two)}: serial {s_t * 1e3:.1f} ms, ThreadPoolExecutor(2) "
+      f"{p_t * 1e3:.1f} ms; speed-up {s_t / p_t:.2f}x (goal >= 1.8x), cores busy {med(busy):.2f}, "
+      f"CPU per plan in the pool / alone {med(cpu_ratio):.3f}")
+print(f"the same plans on 2 C++ threads without Python: 1 thread {med(cpp1_t) * 1e3:.1f} ms, 2 threads "
+      f"{med(cpp2_t) * 1e3:.1f} ms; speed-up {ceiling:.2f}x (what the machine gives), cores busy "
+      f"{med(cpp_busy):.2f}, CPU per plan in the pair / alone {med(cpp_ratio):.3f}; "
       f"Python's speed-up / C++'s {s_t / p_t / ceiling:.2f}")
 print(f"load average while measuring: {os.getloadavg()[0]:.2f} (other processes share the cores)")

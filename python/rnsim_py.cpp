@@ -9,11 +9,16 @@
 
 #include <time.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/compose.hpp"
@@ -36,21 +41,14 @@ namespace {
 
 // ---- values ----
 
-// a new, uninitialised C-order float64 array of nd dimensions, straight through NumPy's C API
-// (py::array's constructor costs about 1 us more: inspect returns about twenty arrays)
-// float64's descriptor, a new reference (PyArray_NewFromDescr steals one)
+// float64's descriptor, made once; a new reference (PyArray_NewFromDescr and PyArray_FromAny
+// steal one). Inspect's arrays are made straight through NumPy's C API: py::array's constructor
+// costs about 1 us more, and inspect returns about twenty arrays
 PyObject* doubleDescr() {
   static PyObject* const descr = py::detail::npy_api::get().PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
   Py_INCREF(descr);
   return descr;
 }
-py::array_t<double> newArray(int nd, const Py_intptr_t* dims) {
-  auto& api = py::detail::npy_api::get();
-  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, doubleDescr(), nd, dims, nullptr, nullptr, 0, nullptr);
-  if (!a) throw py::error_already_set();
-  return py::reinterpret_steal<py::array_t<double>>(a);
-}
-double* dataOf(py::array_t<double>& a) { return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data); }
 
 py::array_t<double> toVector(const std::vector<double>& v) {
   py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
@@ -158,11 +156,13 @@ void warn(const std::vector<std::string>& lines, int stacklevel) {
 
 // ---- handles ----
 
+struct InspectTemplates;
+
 struct PyModel {
   Model model;
   std::string path;  ///< as given to from_urdf ("" from a string): the plan file's /config/model
   std::map<std::string, double> locked;
-  std::vector<py::object> inspect_names;  ///< inspect's name tuples and strings, made at its first call
+  std::unique_ptr<InspectTemplates> inspect_templates;  ///< inspect's dicts, made at its first call
 };
 using ModelPtr = std::shared_ptr<PyModel>;
 
@@ -187,63 +187,125 @@ py::tuple names(const std::vector<std::string>& v) {
   return t;
 }
 
-// C-order float64 arrays that are disjoint views of one buffer (inspect's twenty arrays: one
-// data allocation instead of twenty; each array keeps the buffer alive). With put() below, it
-// took inspect's overhead from 2.3 to 1.9 us (docs/python.md, Cost)
+// C-order float64 arrays that are disjoint views of one malloc'd buffer, owned by one capsule
+// that every view holds as its base (inspect's twenty arrays: one data allocation instead of
+// twenty, and a capsule is cheaper to make than an ndarray base)
 class ArrayPool {
  public:
-  explicit ArrayPool(Py_intptr_t total) : buffer_(newArray(1, &total)), next_(dataOf(buffer_)), end_(next_ + total) {}
+  explicit ArrayPool(Eigen::Index total)
+      : next_(static_cast<double*>(std::malloc(sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(total, 1))))),
+        end_(next_ + total) {
+    if (!next_) throw std::bad_alloc();
+    base_ = py::reinterpret_steal<py::object>(
+        PyCapsule_New(next_, nullptr, [](PyObject* c) { std::free(PyCapsule_GetPointer(c, nullptr)); }));
+    if (!base_) {
+      std::free(next_);
+      throw py::error_already_set();
+    }
+  }
   template <class Derived>
-  py::array_t<double> matrix(const Eigen::MatrixBase<Derived>& A) {
+  py::object matrix(const Eigen::MatrixBase<Derived>& A) {
     const Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(A.rows()), static_cast<Py_intptr_t>(A.cols())};
     double* p = next_;
-    py::array_t<double> out = take(2, dims, A.size());
+    py::object out = take(2, dims, A.size());
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(p, A.rows(), A.cols()) = A;
     return out;
   }
   template <class Derived>
-  py::array_t<double> vector(const Eigen::MatrixBase<Derived>& v) {
+  py::object vector(const Eigen::MatrixBase<Derived>& v) {
     const Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
     double* p = next_;
-    py::array_t<double> out = take(1, dims, v.size());
+    py::object out = take(1, dims, v.size());
     Eigen::Map<VecX>(p, v.size()) = v;
     return out;
   }
 
  private:
-  py::array_t<double> take(int nd, const Py_intptr_t* dims, Eigen::Index size) {
+  py::object take(int nd, const Py_intptr_t* dims, Eigen::Index size) {
     if (next_ + size > end_) throw std::logic_error("ArrayPool: more values than the buffer was made for");
     auto& api = py::detail::npy_api::get();
     constexpr int flags = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_ALIGNED_ |
                           py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
     PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, doubleDescr(), nd, dims, nullptr, next_, flags, nullptr);
     if (!a) throw py::error_already_set();
-    auto out = py::reinterpret_steal<py::array_t<double>>(a);
-    if (api.PyArray_SetBaseObject_(a, buffer_.inc_ref().ptr()) < 0) throw py::error_already_set();  // steals it
+    auto out = py::reinterpret_steal<py::object>(a);
+    if (api.PyArray_SetBaseObject_(a, base_.inc_ref().ptr()) < 0) throw py::error_already_set();  // steals it
     next_ += size;
     return out;
   }
-  py::array_t<double> buffer_;
   double* next_;
   double* end_;
+  py::object base_;  ///< the capsule that frees the buffer when the last view is gone
 };
 
 // d[key] = value by PyDict_SetItem (pybind11's item accessor takes the generic PyObject_SetItem)
-void put(const py::dict& d, const py::handle& key, const py::handle& value) {
+void put(const py::handle& d, const py::handle& key, const py::handle& value) {
   if (PyDict_SetItem(d.ptr(), key.ptr(), value.ptr()) < 0) throw py::error_already_set();
+}
+// a new dict with the keys and values of a template (PyDict_Copy of a dict of string keys is
+// one allocation and a memcpy of its table; setting its keys after replaces values in place, in
+// the template's key order, without the growth steps of inserting into an empty dict)
+py::object copyOf(const py::dict& t) {
+  PyObject* d = PyDict_Copy(t.ptr());
+  if (!d) throw py::error_already_set();
+  return py::reinterpret_steal<py::object>(d);
+}
+
+// q as a C-order float64 array (numbers converted as numpy converts them), or a null object for
+// something that is no array of numbers; the float64 descriptor made once
+py::object doubleArrayOf(const py::handle& q) {
+  auto& api = py::detail::npy_api::get();
+  constexpr int flags = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_ALIGNED_ |
+                        py::detail::npy_api::NPY_ARRAY_FORCECAST_ | py::detail::npy_api::NPY_ARRAY_ENSUREARRAY_;
+  PyObject* a = api.PyArray_FromAny_(q.ptr(), doubleDescr(), 0, 0, flags, nullptr);
+  if (!a) PyErr_Clear();
+  return py::reinterpret_steal<py::object>(a);
+}
+
+// the dicts of inspect's result with every key in place (the key order of `rnsim inspect
+// --json`'s objects) and what does not change with q already set: the arms' and end effectors'
+// names; made at a model's first inspect and copied by every call
+struct InspectTemplates {
+  py::dict top;
+  std::vector<py::dict> arms, end_effectors;
+};
+
+InspectTemplates inspectTemplates(const InspectData& d) {
+  const InspectKeys& k = inspectKeys();
+  InspectTemplates t;
+  const py::none none;
+  for (const py::str* key : {&k.q, &k.total_mass, &k.center_of_mass, &k.H_b, &k.H_bm, &k.H_m, &k.Ht_b, &k.Ht_bm,
+                             &k.arms, &k.end_effectors})
+    put(t.top, *key, none);
+  for (const InspectArm& a : d.arms) {
+    py::dict da;
+    put(da, k.name, py::str(a.name));
+    put(da, k.joints, names(a.joints));
+    put(da, k.end_effectors, names(a.end_effectors));
+    for (const py::str* key : {&k.Ht_bm, &k.Ht_bm_singular_values, &k.rns_block}) put(da, *key, none);
+    t.arms.push_back(std::move(da));
+  }
+  for (const InspectEndEffector& e : d.end_effectors) {
+    py::dict de;
+    put(de, k.name, py::str(e.name));
+    for (const py::str* key : {&k.position, &k.quaternion, &k.jacobian, &k.generalized_jacobian}) put(de, *key, none);
+    t.end_effectors.push_back(std::move(de));
+  }
+  return t;
 }
 
 py::dict inspectDict(PyModel& m, const py::object& q_in) {
   const Model& model = m.model;
   VecX q = VecX::Zero(model.njoints);
   if (!q_in.is_none()) {
-    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(q_in);
-    if (!a || a.ndim() != 1)
+    const py::object a = doubleArrayOf(q_in);
+    if (!a || py::detail::array_proxy(a.ptr())->nd != 1)
       throw InputError("q: expected a list of " + std::to_string(model.njoints) + " joint values");
-    if (a.shape(0) != model.njoints)
+    const Py_intptr_t size = py::detail::array_proxy(a.ptr())->dimensions[0];
+    if (size != model.njoints)
       throw InputError("q: expected " + std::to_string(model.njoints) + " joint values for " + model.source +
-                       ", got " + std::to_string(a.shape(0)));
-    q = Eigen::Map<const VecX>(a.data(), model.njoints);
+                       ", got " + std::to_string(size));
+    q = Eigen::Map<const VecX>(reinterpret_cast<const double*>(py::detail::array_proxy(a.ptr())->data), model.njoints);
     for (int j = 0; j < model.njoints; ++j)
       if (!std::isfinite(q[j]))
         throw InputError("q: joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " is not a finite number");
@@ -252,21 +314,13 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
   }
   const InspectData d = inspectModel(model, q);
   const InspectKeys& k = inspectKeys();
-  if (m.inspect_names.empty()) {  // the model's names, once: (arm joints, arm end effectors)..., ee names
-    for (const InspectArm& a : d.arms) {
-      m.inspect_names.push_back(names(a.joints));
-      m.inspect_names.push_back(names(a.end_effectors));
-    }
-    for (const InspectEndEffector& e : d.end_effectors) m.inspect_names.push_back(py::str(e.name));
-    for (const InspectArm& a : d.arms) m.inspect_names.push_back(py::str(a.name));
-  }
-  std::size_t name_index = 0;
-  const std::size_t arm_names_at = 2 * d.arms.size() + d.end_effectors.size();
+  if (!m.inspect_templates) m.inspect_templates = std::make_unique<InspectTemplates>(inspectTemplates(d));
+  const InspectTemplates& t = *m.inspect_templates;
   Eigen::Index total = d.q.size() + 3 + d.H_b.size() + d.H_bm.size() + d.H_m.size() + d.Ht_b.size() + d.Ht_bm.size();
   for (const InspectArm& a : d.arms) total += a.Ht_bm.size() + a.singular_values.size();
   for (const InspectEndEffector& e : d.end_effectors) total += 3 + 4 + e.jacobian.size() + e.generalized_jacobian.size();
   ArrayPool pool(total);
-  py::dict out;
+  py::object out = copyOf(t.top);
   put(out, k.q, pool.vector(d.q));
   put(out, k.total_mass, py::float_(d.total_mass));
   put(out, k.center_of_mass, pool.vector(d.center_of_mass));
@@ -278,10 +332,7 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
   py::list arms(d.arms.size());
   for (std::size_t ai = 0; ai < d.arms.size(); ++ai) {
     const InspectArm& a = d.arms[ai];
-    py::dict da;
-    put(da, k.name, m.inspect_names[arm_names_at + ai]);
-    put(da, k.joints, m.inspect_names[name_index++]);
-    put(da, k.end_effectors, m.inspect_names[name_index++]);
+    py::object da = copyOf(t.arms[ai]);
     put(da, k.Ht_bm, pool.matrix(a.Ht_bm));
     put(da, k.Ht_bm_singular_values, pool.vector(a.singular_values));
     py::dict blocks;
@@ -296,22 +347,21 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
       put(blocks, b == 0 ? k.angular : k.full, block);
     }
     put(da, k.rns_block, blocks);
-    arms[ai] = da;
+    PyList_SET_ITEM(arms.ptr(), static_cast<Py_ssize_t>(ai), da.release().ptr());  // steals it
   }
   put(out, k.arms, arms);
   py::list ees(d.end_effectors.size());
   for (std::size_t ei = 0; ei < d.end_effectors.size(); ++ei) {
     const InspectEndEffector& e = d.end_effectors[ei];
-    py::dict de;
-    put(de, k.name, m.inspect_names[name_index++]);
+    py::object de = copyOf(t.end_effectors[ei]);
     put(de, k.position, pool.vector(e.position));
     put(de, k.quaternion, pool.vector(e.quaternion));
     put(de, k.jacobian, pool.matrix(e.jacobian));
     put(de, k.generalized_jacobian, pool.matrix(e.generalized_jacobian));
-    ees[ei] = de;
+    PyList_SET_ITEM(ees.ptr(), static_cast<Py_ssize_t>(ei), de.release().ptr());
   }
   put(out, k.end_effectors, ees);
-  return out;
+  return py::reinterpret_steal<py::dict>(out.release());
 }
 
 
@@ -501,31 +551,75 @@ double benchInspect(const ModelPtr& model, const py::array_t<double, py::array::
 }
 
 // what a C++ caller does for one plan: the options applied through the table, validated,
-// resolved, runPlan (samples kept); the time of each of `reps` calls
-std::vector<double> benchPlan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options,
-                              int reps) {
+// resolved, runPlan (samples kept), the result destroyed; the calling thread's CPU seconds
+double timedPlan(const Model& model, const GivenValues& given) {
+  const double t0 = threadSeconds();
+  long samples = 0;
+  {
+    PlanConfig cfg;
+    applyOptions(planOptions(), cfg, given);
+    cfg.validate(model);
+    cfg = cfg.resolvedFor(model);
+    const PlanResult r = runPlan(model, cfg);
+    samples = r.samples;
+  }
+  const double t = threadSeconds() - t0;
+  if (samples < 0) throw std::logic_error("unreachable");
+  return t;
+}
+
+GivenValues benchGiven(const py::object& q0, const py::object& qf, const py::dict& options) {
   py::dict all;
   for (const auto& [key, value] : options) all[key] = value;
   all["q0"] = q0;
   all["qf"] = qf;
-  const GivenValues given = givenValues(planOptions(), all, "bench");
+  return givenValues(planOptions(), all, "bench");
+}
+
+// one plan `reps` times on the calling thread; the CPU time of each
+std::vector<double> benchPlan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options,
+                              int reps) {
+  const GivenValues given = benchGiven(q0, qf, options);
   std::vector<double> t(static_cast<std::size_t>(reps));
   py::gil_scoped_release unlocked;
-  long sink = 0;
-  for (double& ti : t) {
-    const double t0 = threadSeconds();
-    {  // the result is destroyed inside the timed region, as the Python call's is
-      PlanConfig cfg;
-      applyOptions(planOptions(), cfg, given);
-      cfg.validate(model->model);
-      cfg = cfg.resolvedFor(model->model);
-      const PlanResult r = runPlan(model->model, cfg);
-      sink += r.samples;
-    }
-    ti = threadSeconds() - t0;
-  }
-  if (sink < 0) throw std::logic_error("unreachable");
+  for (double& ti : t) ti = timedPlan(model->model, given);
   return t;
+}
+
+// the plans q0 -> each goal on `threads` threads that never touch Python (the calling thread
+// and threads - 1 started here), each taking the next plan when it has finished one, as the
+// sweep's workers do; returns (wall seconds of the batch, the CPU seconds of each plan)
+py::tuple benchPlans(const ModelPtr& model, const py::object& q0, const std::vector<py::object>& goals,
+                     const py::dict& options, int threads) {
+  if (threads < 1) throw InputError("threads: must be >= 1");
+  std::vector<GivenValues> given;
+  for (const py::object& g : goals) given.push_back(benchGiven(q0, g, options));
+  std::vector<double> cpu(given.size());
+  double wall = 0.0;
+  std::exception_ptr failure;
+  {
+    py::gil_scoped_release unlocked;
+    std::atomic<std::size_t> next{0};
+    std::mutex failure_lock;
+    const auto work = [&] {
+      for (std::size_t i; (i = next++) < given.size();) {
+        try {
+          cpu[i] = timedPlan(model->model, given[i]);
+        } catch (...) {
+          const std::lock_guard<std::mutex> g(failure_lock);
+          if (!failure) failure = std::current_exception();
+        }
+      }
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> others;
+    for (int t = 1; t < threads; ++t) others.emplace_back(work);
+    work();
+    for (std::thread& t : others) t.join();
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  if (failure) std::rethrow_exception(failure);
+  return py::make_tuple(wall, cpu);
 }
 
 }  // namespace
@@ -631,4 +725,5 @@ PYBIND11_MODULE(_rnsim, m) {
   m.def("_simulate", &simulate);
   m.def("_bench_inspect", &benchInspect);
   m.def("_bench_plan", &benchPlan);
+  m.def("_bench_plans", &benchPlans);
 }
