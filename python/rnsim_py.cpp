@@ -294,6 +294,8 @@ InspectTemplates inspectTemplates(const InspectData& d) {
   return t;
 }
 
+py::dict inspectResult(PyModel& m, const InspectData& d);
+
 py::dict inspectDict(PyModel& m, const py::object& q_in) {
   const Model& model = m.model;
   VecX q = VecX::Zero(model.njoints);
@@ -312,7 +314,11 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
     // evaluated, as `rnsim inspect --q` does, with its warning
     warn(jointLimitWarnings(model, q, "q"), 1);
   }
-  const InspectData d = inspectModel(model, q);
+  return inspectResult(m, inspectModel(model, q));
+}
+
+// the dict of inspect for d (computed for m)
+py::dict inspectResult(PyModel& m, const InspectData& d) {
   const InspectKeys& k = inspectKeys();
   if (!m.inspect_templates) m.inspect_templates = std::make_unique<InspectTemplates>(inspectTemplates(d));
   const InspectTemplates& t = *m.inspect_templates;
@@ -550,6 +556,16 @@ double benchInspect(const ModelPtr& model, const py::array_t<double, py::array::
   return t / reps;
 }
 
+// inspect's result built from the same InspectData `reps` times and dropped, timed as one block:
+// the binding's own part of a model.inspect call (mean seconds per result; the GIL held)
+double benchInspectResult(const ModelPtr& model, const py::array_t<double, py::array::forcecast>& q, int reps) {
+  const InspectData d = inspectModel(model->model, Eigen::Map<const VecX>(q.data(), q.size()));
+  inspectResult(*model, d);
+  const double t0 = threadSeconds();
+  for (int i = 0; i < reps; ++i) inspectResult(*model, d);
+  return (threadSeconds() - t0) / reps;
+}
+
 // what a C++ caller does for one plan: the options applied through the table, validated,
 // resolved, runPlan (samples kept), the result destroyed; the calling thread's CPU seconds
 double timedPlan(const Model& model, const GivenValues& given) {
@@ -724,6 +740,7 @@ PYBIND11_MODULE(_rnsim, m) {
       .def("_write", &writeSimulation);
   m.def("_simulate", &simulate);
   m.def("_bench_inspect", &benchInspect);
+  m.def("_bench_inspect_result", &benchInspectResult);
   m.def("_bench_plan", &benchPlan);
   m.def("_bench_plans", &benchPlans);
 }
