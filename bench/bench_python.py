@@ -63,13 +63,28 @@ t0 = time.thread_time()
 for _ in range(K * 10):
     model.total_mass
 loop = (time.thread_time() - t0) / (K * 10)
-# the binding's own part: the result dict built from one InspectData and dropped, in C++ (CPU time)
-build = med([_rnsim._bench_inspect_result(model, q, K) for _ in range(args.rounds * 4)])
+# where the overhead goes: (a) the binding's own part, the result dict built from one
+# InspectData and dropped, in C++; (b) inspectModel called once per Python call instead of in a
+# C++ loop: _bench_inspect(q, 1) per call minus _bench_inspect(q, 0) per call (the call, its
+# GIL release and clock reads without the work), against the C++ block's per-call time
+build, once, empty = [], [], []
+for _ in range(args.rounds * 2):
+    build.append(_rnsim._bench_inspect_result(model, q, K))
+    t0 = time.thread_time()
+    for _ in range(K):
+        _rnsim._bench_inspect(model, q, 1)
+    once.append((time.thread_time() - t0) / K)
+    t0 = time.thread_time()
+    for _ in range(K):
+        _rnsim._bench_inspect(model, q, 0)
+    empty.append((time.thread_time() - t0) / K)
 p_i, c_i = med(py_inspect), med(cpp_inspect)
 print(f"inspect (paper model, {n} joints), CPU time: Python {p_i * 1e6:.2f} us, C++ {c_i * 1e6:.2f} us per call; "
       f"overhead {(p_i - c_i) * 1e6:.2f} us (goal <= 2 us), ratio {p_i / c_i:.3f}; "
       f"per-block overheads: quartiles {np.percentile(np.subtract(py_inspect, cpp_inspect), [25, 75]) * 1e6} us; "
-      f"a bare property access {loop * 1e6:.2f} us; building and dropping the result alone {build * 1e6:.2f} us")
+      f"a bare property access {loop * 1e6:.2f} us")
+print(f"  of it: building and dropping the result {med(build) * 1e6:.2f} us; inspectModel once per Python "
+      f"call {(med(once) - med(empty)) * 1e6:.2f} us against {c_i * 1e6:.2f} us in the C++ loop")
 
 # ---- 2. one-segment plan ----
 R = 3
