@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """The Python binding's cost against the same work in C++ (docs/python.md, bench/README.md).
 
-    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py [--rounds 15]
+    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py [--rounds 15] [--batch 48]
 
 1. model.inspect(q) per call from Python against inspectModel in a C++ loop (rnsim._rnsim's
-   _bench_inspect, the same process): the binding's overhead per call (goal <= 2 us).
+   _bench_inspect, the same process): the binding's overhead per call (goal <= 2 us); then of
+   it, the result built and dropped alone (_bench_inspect_result) and inspectModel called once
+   per Python call.
 2. A one-segment plan, rnsim.plan from Python against the C++ caller's steps (option table,
    validate, resolvedFor, runPlan: _bench_plan): the ratio (goal within 5 %).
 3. A batch of plans (--batch, 48) in a ThreadPoolExecutor of 2 against the serial loop, on
@@ -13,7 +15,7 @@
 Each round runs the Python and C++ measurements back to back (interleaved); medians over rounds
 are printed. Parts 1 and 2 time the thread's CPU time (time.thread_time, CLOCK_THREAD_CPUTIME_ID
 in C++), so that time spent descheduled while other processes run does not count; part 3 is wall
-time. Parts 1 and 2 run on core 1 only (sched_setaffinity), part 3 on cores 0 and 1.
+time (its two ratios are CPU times). Parts 1 and 2 run on core 1 only (sched_setaffinity), part 3 on cores 0 and 1.
 """
 import argparse
 import os
