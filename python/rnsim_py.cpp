@@ -189,13 +189,13 @@ py::tuple names(const std::vector<std::string>& v) {
 
 // C-order float64 arrays that are disjoint views of one malloc'd buffer, owned by one capsule
 // that every view holds as its base (inspect's twenty arrays: one data allocation instead of
-// twenty, and a capsule is cheaper to make than an ndarray base)
+// twenty, and no array object for the buffer itself)
 class ArrayPool {
  public:
   explicit ArrayPool(Eigen::Index total)
-      : next_(static_cast<double*>(std::malloc(sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(total, 1))))),
-        end_(next_ + total) {
+      : next_(static_cast<double*>(std::malloc(sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(total, 1))))) {
     if (!next_) throw std::bad_alloc();
+    end_ = next_ + total;
     base_ = py::reinterpret_steal<py::object>(
         PyCapsule_New(next_, nullptr, [](PyObject* c) { std::free(PyCapsule_GetPointer(c, nullptr)); }));
     if (!base_) {
@@ -234,7 +234,7 @@ class ArrayPool {
     return out;
   }
   double* next_;
-  double* end_;
+  double* end_ = nullptr;
   py::object base_;  ///< the capsule that frees the buffer when the last view is gone
 };
 
@@ -242,9 +242,9 @@ class ArrayPool {
 void put(const py::handle& d, const py::handle& key, const py::handle& value) {
   if (PyDict_SetItem(d.ptr(), key.ptr(), value.ptr()) < 0) throw py::error_already_set();
 }
-// a new dict with the keys and values of a template (PyDict_Copy of a dict of string keys is
-// one allocation and a memcpy of its table; setting its keys after replaces values in place, in
-// the template's key order, without the growth steps of inserting into an empty dict)
+// a new dict with the keys and values of a template: setting its keys after replaces values in
+// place, in the template's key order (measured as fast as a presized or an empty dict filled
+// key by key: bench/README.md, "Inspect: where the overhead goes")
 py::object copyOf(const py::dict& t) {
   PyObject* d = PyDict_Copy(t.ptr());
   if (!d) throw py::error_already_set();
