@@ -40,6 +40,13 @@ inline double kernelCos(double x, double y) {
 
 /// s = sin(x), c = cos(x) (see the file comment).
 inline void sinCos(double x, double& s, double& c) {
+#if defined(__FAST_MATH__)
+  // -ffast-math folds (x invpio2 + shifter) - shifter below, so the reduction would fall back to
+  // std::sin and std::cos for almost every angle anyway: call them directly
+  s = std::sin(x);
+  c = std::cos(x);
+  return;
+#endif
   const double ax = std::abs(x);
   if (ax <= 0.78539816339744827900) {  // pi/4 (rounded down): no reduction
     if (ax < 0x1p-27) {                // sin x = x, cos x = 1 to rounding

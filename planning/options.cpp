@@ -407,7 +407,7 @@ template <class C>
 void addIntegratorRows(std::vector<OptionSpec<C>>& t) {
   t.push_back(number<C>("rtol", RNSIM_FIELD(integrator.rtol), interval(1e-15, 1.0, true),
                         "relative tolerance (CVODE, IDA)"));
-  t.push_back(number<C>("atol", RNSIM_FIELD(integrator.atol), atLeast(0.0),
+  t.push_back(number<C>("atol", RNSIM_FIELD(integrator.atol), above(0.0),
                         "absolute tolerance (CVODE, IDA)"));
   t.push_back(number<C>("dt", RNSIM_FIELD(integrator.dt), above(0.0), "step of rk4 and euler, s"));
   t.push_back(integer<C>("max_steps", RNSIM_FIELD(integrator.max_steps), atLeast(1.0),

@@ -1189,7 +1189,8 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
   rep.direct_move_goal_reached = direct.goal_reached;
   rep.direct_move_rhs_evaluations = direct.rhs_evaluations;
   r.rhs_evaluations += direct.rhs_evaluations;
-  rep.finish = cfg.finish;
+  // finish optimal with no modes is the line (its goal event, no coefficients): reported as such
+  rep.finish = cfg.finish == FinishKind::Optimal && cfg.finish_modes > 0 ? FinishKind::Optimal : FinishKind::Line;
   if (!r.goal_reached && cfg.ee_goals.empty() && finishable(r.stop_reason) && !r.segments.empty()) {
     const SegmentRecord& last = r.segments.back();
     const PlanConfig move = unprojectedMove(cfg, r.tf, last.q_end, r.final_base);
@@ -1217,7 +1218,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
       rep.finish_rotation_line = path.rotation_line;
       rep.finish_rotation = path.rotation;
       rep.finish_iterations = path.iterations;
-      if (cfg.finish == FinishKind::Optimal) rep.finish_coefficients = path.coefficients;
+      if (rep.finish == FinishKind::Optimal) rep.finish_coefficients = path.coefficients;
     }
     PlanResult f = runPlanFixed(model, move, sink, outputs, rep.finish_coefficients.size() > 0 ? &rep.finish_coefficients : nullptr,
                                 last.t_end, &cfg.base, /*skip_first=*/true);

@@ -153,7 +153,7 @@ struct PlanConfig {
   /// only (not ee_goals).
   bool allow_reaction = false;
   /// allow_reaction: the finish's path, the straight line or the least-rotation one (planning/finish.hpp)
-  FinishKind finish = FinishKind::Optimal;
+  FinishKind finish = FinishKind::Line;
   /// finish optimal: the polynomial bends per joint (K; 0 is the line)
   int finish_modes = 3;
   /// finish optimal: the price of the bends' joint rates (FinishOptions::bend_weight): smaller

@@ -240,7 +240,8 @@ TEST(CliPlan, ShootingReportsItsSolveAndSimulateFollowsItsDrive) {
 // file, per-segment modes in both; simulate follows the finish (the base turns as the plan's)
 TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   const std::string out = tmpDir() + "/reaction.h5", sim = tmpDir() + "/reaction_sim.h5";
-  const CmdResult r = run(planArgs(out, "--method shooting --modes 1 --max-iterations 2 --allow-reaction"));
+  const CmdResult r =
+      run(planArgs(out, "--method shooting --modes 1 --max-iterations 2 --allow-reaction --finish optimal"));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["goal_reached"].get<bool>());
@@ -260,7 +261,7 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   EXPECT_EQ(f.readAttributeDouble("direct_move_rotation"), direct);
   EXPECT_TRUE(f.openGroup("config").readAttributeBool("allow_reaction"));
   EXPECT_EQ(f.readStrings("segments/rns_mode"), (std::vector<std::string>{"per-arm", "none"}));
-  // the finish's path (finish optimal, the default): its report in both, its drive in the file
+  // the finish's path (finish optimal): its report in both, its drive in the file
   EXPECT_EQ(j["reaction"]["finish_path"], "optimal");
   EXPECT_EQ(j["reaction"]["finish_modes"].get<int>(), 3);
   EXPECT_LT(j["reaction"]["finish_cost"].get<double>(), j["reaction"]["finish_cost_line"].get<double>());
@@ -275,6 +276,12 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   // (PD gains: the finish's wrist motion makes the feedforward-only loop drift, allow_reaction_test)
   const CmdResult s = run("simulate --plan " + out + " --out " + sim + " --kp 100 --kd 20");
   ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_THAT(s.err, Not(HasSubstr("optimised finish")));  // gains given: no warning
+  {  // feedforward only: warned, in one line naming the plan
+    const std::string ff = tmpDir() + "/reaction_sim_ff.h5";
+    const CmdResult w = run("simulate --plan " + out + " --out " + ff);
+    EXPECT_THAT(w.err, HasSubstr("warning: " + out + ": the plan ends with an optimised finish"));
+  }
   const auto js = nlohmann::json::parse(s.out);
   EXPECT_LT(js["max_tracking_error"].get<double>(), 1e-6);
   EXPECT_NEAR(js["max_attitude_deviation"].get<double>(), planned_max, 1e-6 * planned_max);
@@ -283,6 +290,15 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
     const std::string none = tmpDir() + "/reaction_bad.h5";
     expectRejected(planArgs(none, std::string("--allow-reaction ") + bad), "finish");
     EXPECT_FALSE(exists(none));
+  }
+  {  // the default finish is the straight line (replayed feedforward without a warning)
+    const std::string dl = tmpDir() + "/reaction_default.h5", dls = tmpDir() + "/reaction_default_sim.h5";
+    const CmdResult d = run(planArgs(dl, "--method shooting --modes 1 --max-iterations 2 --allow-reaction"));
+    ASSERT_EQ(d.status, 0) << d.err;
+    EXPECT_EQ(nlohmann::json::parse(d.out)["reaction"]["finish_path"], "line");
+    const CmdResult ds = run("simulate --plan " + dl + " --out " + dls);
+    EXPECT_EQ(ds.status, 0) << ds.err;
+    EXPECT_THAT(ds.err, Not(HasSubstr("optimised finish")));
   }
   // without the option the same plan ends short (exit 3) and reports no reaction
   const std::string plain = tmpDir() + "/reaction_off.h5";

@@ -120,6 +120,7 @@ TEST(Finish, TheOptimalFinishTurnsTheBaseLessThanTheLineAsPredicted) {
   cfg.qf = kGoal;
   cfg.tf = 5.0;
   cfg.allow_reaction = true;
+  cfg.finish = FinishKind::Optimal;
   cfg.sample_dt = cfg.tf / 4000;
   cfg.integrator.rtol = 1e-11;
   cfg.integrator.atol = 1e-13;

@@ -166,7 +166,11 @@ TEST(Options, MessagesNameTheOptionAsGivenAndByName) {
   // the tolerances the tests and benchmarks use stay valid
   EXPECT_NO_THROW(findOption(p, "rtol")->parse("1e-13", "--rtol"));
   EXPECT_NO_THROW(findOption(p, "atol")->parse("1e-15", "--atol"));
-  EXPECT_NO_THROW(findOption(p, "atol")->parse("0", "--atol"));
+  // atol 0 is refused before any work: CVODE and IDA need every error weight positive (an atol of
+  // 0 failed at the first step with CV_ILL_INPUT wherever a state component is 0)
+  EXPECT_EQ(errorOf([&] { findOption(p, "atol")->parse("0", "--atol"); }), "--atol: must be a finite number > 0");
+  EXPECT_EQ(errorOf([&] { findOption(simulateOptions(), "atol")->parse("0", "--atol"); }),
+            "--atol: must be a finite number > 0");
 }
 
 // an integer beyond the field's type is refused, not wrapped (5e9 into max_segments, an int,
