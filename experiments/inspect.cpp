@@ -133,8 +133,7 @@ InspectData inspectModel(const Model& model, const Eigen::Ref<const VecX>& q) {
     e.name = model.frames[f].name;
     const Pose pose = framePose(model, ws, f);
     e.position = pose.p;
-    const Eigen::Quaterniond qe(pose.R);
-    e.quaternion = Vec4(qe.w(), qe.x(), qe.y(), qe.z());
+    e.quaternion = quaternionFromRotation(pose.R);  // w >= 0, as in the files
     frameJacobian(model, ws, f, J);
     e.jacobian = J;
     generalizedJacobian(model, ws, f, J, Jstar);

@@ -140,6 +140,32 @@ TEST(CliInspect, JsonHasTheDocumentedKeys) {
   EXPECT_THAT(j["conventions"].get<std::string>(), HasSubstr("base twist [v0; w0]"));
 }
 
+// inspect's end-effector quaternions follow the files' convention (docs/hdf5-layout.md: w >= 0):
+// at a configuration where Eigen's quaternion of the arm_a_ee frame has w < 0, inspect gives the
+// plan file's first row of /trajectory/end_effector_orientation (base at rest at identity there)
+TEST(CliInspect, QuaternionsHaveWNonNegativeAndEqualThePlanFiles) {
+  const std::string q0 = "-0.5,0.2,0.3,0.1,-0.2,0.3,0.1,0.2,0.4,0.1,-0.3,0.2";
+  const std::string qf = "-0.3,0.1,0.5,0.2,-0.1,0.4,0.2,0.1,0.6,0.0,-0.2,0.3";
+  const CmdResult r = run("inspect --model " + kModel + " --json --q=" + q0);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::string out = tmpDir() + "/quaternion_sign.h5";
+  const CmdResult p = run("plan --model " + kModel + " --q0=" + q0 + " --qf=" + qf +
+                          " --tf 2 --max-segments 1 --out " + out);
+  ASSERT_TRUE(p.status == 0 || p.status == 3) << p.err;
+  h5::File f = h5::File::openReadOnly(out);
+  std::vector<std::size_t> dims;
+  const std::vector<double> eeq = f.openGroup("trajectory").readDoubles("end_effector_orientation", &dims);
+  ASSERT_EQ(dims.size(), 3u);
+  ASSERT_EQ(dims[1], j["end_effectors"].size());
+  ASSERT_EQ(dims[2], 4u);
+  for (std::size_t e = 0; e < dims[1]; ++e) {
+    const auto& q = j["end_effectors"][e]["quaternion"];
+    EXPECT_GE(q[0].get<double>(), 0.0) << e;
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(q[k].get<double>(), eeq[4 * e + k], 1e-12) << e << " " << k;
+  }
+}
+
 TEST(CliInspect, NegativeListsInBothSpellingsAgree) {
   const std::string q = "-0.5,0.2,0.1,0,0,0,0.3,-0.2,0,0,0,0";
   const CmdResult a = run("inspect --model " + kModel + " --json --q=" + q);
