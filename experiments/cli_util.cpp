@@ -65,7 +65,7 @@ std::string basePart(const std::string& path) {
 }  // namespace
 
 void checkOutputFile(const std::string& out, const std::string& where, const std::vector<InputFile>& inputs,
-                     bool force) {
+                     bool force, const std::string& force_spelling) {
   const std::string dir = directoryPart(out);
   if (access(dir.c_str(), W_OK) != 0)
     throw IoError(where + ": " + out + ": directory '" + dir + "' does not exist or is not writable");
@@ -90,7 +90,7 @@ void checkOutputFile(const std::string& out, const std::string& where, const std
   }
   struct stat link_st;
   if (!force && lstat(out.c_str(), &link_st) == 0)
-    throw IoError(where + ": " + out + " exists: pass --force to replace it");
+    throw IoError(where + ": " + out + " exists: pass " + force_spelling + " to replace it");
 }
 
 void checkInputFile(const std::string& path, const std::string& where, const std::string& what) {

@@ -31,10 +31,11 @@ void checkInputFile(const std::string& path, const std::string& where, const std
 /// - its directory exists and is writable, and out is not a directory;
 /// - it is none of the inputs: the same file, also through a symbolic or hard link (st_dev and
 ///   st_ino of out, its directory resolved with realpath, against each existing input's);
-/// - it does not exist, unless force.
+/// - it does not exist, unless force (the message names force_spelling: "--force", or Python's
+///   "force=True").
 /// Throws IoError "WHERE: OUT: problem".
 void checkOutputFile(const std::string& out, const std::string& where, const std::vector<InputFile>& inputs,
-                     bool force);
+                     bool force, const std::string& force_spelling = "--force");
 
 /// The files a composition file reads besides itself (base.urdf, arms[i].urdf, resolved against
 /// its directory); none when it cannot be read (the composer reports that).

@@ -433,6 +433,17 @@ PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, 
       throw InputError("rnsim.plan: " + name + " is given as an argument, not as an option");
     all[k] = v;
   }
+  // q0, qf: one list each; the option text would flatten a 2-D array's rows into one list
+  for (const char* name : {"q0", "qf"}) {
+    if (!all.contains(name) || py::isinstance<py::str>(all[name])) continue;
+    const py::object a = doubleArrayOf(all[name]);
+    if (!a || py::detail::array_proxy(a.ptr())->nd < 2) continue;
+    const auto* arr = py::detail::array_proxy(a.ptr());
+    std::string shape;
+    for (int d = 0; d < arr->nd; ++d) shape += (d ? ", " : "") + std::to_string(arr->dimensions[d]);
+    throw InputError(std::string(name) + ": expected a 1-D list of " + std::to_string(model->model.njoints) +
+                     " joint values, got an array of shape (" + shape + ")");
+  }
   const GivenValues given = givenValues(planOptions(), all, "rnsim.plan");
   PlanJob job;
   job.model = model->path;
@@ -449,7 +460,15 @@ PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, 
   {
     py::gil_scoped_release unlocked;  // runPlan touches no Python object
     const Model& m = model->model;
-    cfg.validate(m);
+    try {
+      cfg.validate(m);
+    } catch (const InputError& e) {
+      // the option as a keyword is spelt method='shooting' here, not --method shooting
+      std::string message = e.what();
+      const std::string cli = "(--method shooting)";
+      if (const auto at = message.find(cli); at != std::string::npos) message.replace(at, cli.size(), "(method='shooting')");
+      throw InputError(message);
+    }
     cfg = cfg.resolvedFor(m);
     r = runPlan(m, cfg);
     cfg.tf = r.tf;  // as the CLI records it
@@ -476,7 +495,7 @@ void writePlan(const PyPlan& p, const std::string& path) {
 void savePlan(PyPlan& p, const std::string& path, bool force) {
   std::vector<cli::InputFile> inputs;
   if (!p.model->path.empty()) inputs.push_back({"the model file", p.model->path});
-  cli::checkOutputFile(path, "save", inputs, force);
+  cli::checkOutputFile(path, "save", inputs, force, "force=True");
   writePlan(p, path);
   p.job->out = path;
   p.path = path;
@@ -521,7 +540,7 @@ void writeSimulation(const PySimulation& s, const std::string& path) {
 void saveSimulation(PySimulation& s, const std::string& path, bool force) {
   std::vector<cli::InputFile> inputs;
   if (!s.plan.path.empty()) inputs.push_back({"the plan file", s.plan.path});
-  cli::checkOutputFile(path, "save", inputs, force);
+  cli::checkOutputFile(path, "save", inputs, force, "force=True");
   writeSimulation(s, path);
   s.summary["out"] = path;
 }

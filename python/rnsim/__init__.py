@@ -226,6 +226,9 @@ def plan(model, q0, qf=None, **options):
     str (the command line's text), lists / numpy arrays of numbers, {name: value} for arms and
     ee_goal. Checked by the same option table as the command line (rnsim.InputError with its
     message). Releases the GIL while it runs."""
+    if not isinstance(model, Model):
+        raise InputError(f"rnsim.plan: model: expected an rnsim.Model (rnsim.Model.from_urdf(path)), "
+                         f"got a {type(model).__name__}")
     return Plan(_rnsim._plan(model, q0, qf, options))
 
 

@@ -79,6 +79,29 @@ def test_files_and_types(paper, tmp_path):
     assert issubclass(rnsim.NumericalError, rnsim.Error)
 
 
+def test_a_path_for_the_model_is_an_input_error_naming_model(paper):
+    m = raises_input_error(lambda: rnsim.plan(PAPER, Q0, QF))
+    assert m.startswith("rnsim.plan: model: expected an rnsim.Model") and "rnsim.Model.from_urdf(path)" in m
+
+
+def test_a_2d_joint_array_is_refused_not_flattened(paper):
+    m = raises_input_error(lambda: rnsim.plan(paper, np.vstack([Q0, Q0]), QF))
+    assert m == "q0: expected a 1-D list of 12 joint values, got an array of shape (2, 12)"
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, [list(QF)]))
+    assert m == "qf: expected a 1-D list of 12 joint values, got an array of shape (1, 12)"
+    # a 1-D array, list or tuple still plans
+    assert rnsim.plan(paper, tuple(Q0), list(QF), tf=2, max_segments=1).summary["segments"] == 1
+
+
+def test_messages_spell_options_as_keywords(paper, tmp_path):
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, ee_goal={"arm_a_ee": [1.0, 0.0, 0.0]}))
+    assert m == "ee_goal: Cartesian goals need method shooting (method='shooting')"
+    p = rnsim.plan(paper, Q0, QF, tf=2, max_segments=1)
+    p.save(tmp_path / "p.h5")
+    m = raises_input_error(lambda: p.save(tmp_path / "p.h5"))
+    assert m.endswith("p.h5 exists: pass force=True to replace it")
+
+
 def test_an_integrator_that_gives_up_is_a_numerical_error(paper):
     status, _, err = cli("plan", "--model", PAPER, f"--q0={listing(Q0)}", f"--qf={listing(QF)}", "--max-steps=3",
                          "--out", "/tmp/rnsim-never-written-2.h5", check_status=(1,))

@@ -29,7 +29,7 @@ def test_plan_round_trip(tmp_path, paper):
     # saved again: the same file
     q.save(tmp_path / "copy.h5")
     assert filecmp.cmp(path, tmp_path / "copy.h5", shallow=False)
-    with pytest.raises(rnsim.InputError, match="exists"):
+    with pytest.raises(rnsim.InputError, match="exists: pass force=True to replace it$"):
         p.save(path)
     with pytest.raises(rnsim.InputError, match="exists"):
         q.save(tmp_path / "copy.h5")
