@@ -34,6 +34,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -643,8 +644,9 @@ std::string optionsMarkdown() {
   return os.str();
 }
 
-// one line for a CLI11 parse error; an unknown command or option is named with the closest known
-// one ("rnsim plan: unknown option '--max-segment'; did you mean '--max-segments'?")
+// one line for a CLI11 parse error, in the form of every other bad input ("rnsim: error: --option:
+// problem"); an unknown command or option is named with the closest known one ("rnsim: error:
+// --max-segment: unknown option of rnsim plan; did you mean '--max-segments'?")
 std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& args, const CLI::ParseError& e) {
   auto longNames = [](const CLI::App* a) {
     std::vector<std::string> names;
@@ -666,7 +668,7 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
       sub = app.get_subcommand(a);
     } catch (const CLI::OptionNotFound&) {
       const std::string close = cli::closestName(a, commands);
-      std::string line = "rnsim: unknown command '" + a + "'";
+      std::string line = "rnsim: error: " + a + ": unknown command";
       if (!close.empty()) line += "; did you mean '" + close + "'?";
       else {
         line += "; the commands are";
@@ -688,9 +690,44 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
     const std::string name = a.substr(0, a.find('='));
     if (std::find(known.begin(), known.end(), name) != known.end()) continue;
     const std::string close = cli::closestName(name, known);
-    return prefix + ": unknown option '" + name + "'" + (close.empty() ? "" : "; did you mean '" + close + "'?");
+    return "rnsim: error: " + name + ": unknown option of " + prefix + (close.empty() ? "" : "; did you mean '" + close + "'?");
   }
-  return "rnsim: " + std::string(e.what());
+  const std::string what = e.what();
+  // CLI11: "Could not convert: --threads = abc"
+  const std::string convert = "Could not convert: ";
+  if (dynamic_cast<const CLI::ConversionError*>(&e) && what.rfind(convert, 0) == 0 && what.find(" = ") != std::string::npos) {
+    const std::size_t eq = what.find(" = ");
+    const std::string name = what.substr(convert.size(), eq - convert.size()), value = what.substr(eq + 3);
+    std::string kind = "a valid value";
+    for (const CLI::Option* o : scope->get_options())
+      if (o->check_name(name)) {
+        const std::string type = o->get_type_name();
+        if (type.rfind("INT", 0) == 0) kind = "an integer";
+        else if (type.rfind("NUMBER", 0) == 0) kind = "a number";
+      }
+    return "rnsim: error: " + name + ": '" + value + "' is not " + kind;
+  }
+  // CLI11: "The following argument was not expected: X" / "...arguments were not expected: X Y"
+  // (in reverse order): listed in the order given
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) && what.find("expected: ") != std::string::npos) {
+    std::istringstream words(what.substr(what.find("expected: ") + 10));
+    std::vector<std::string> extras{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+    std::string listed;
+    for (std::size_t k = 1; k < args.size(); ++k) {
+      const auto at = std::find(extras.begin(), extras.end(), args[k]);
+      if (at == extras.end()) continue;
+      listed += (listed.empty() ? "" : " ") + args[k];
+      extras.erase(at);
+    }
+    return "rnsim: error: unexpected argument" + std::string(listed.find(' ') != std::string::npos ? "s" : "") +
+           " '" + listed + "' to " + prefix + " (a list is one argument, comma-separated without spaces: --q0=-0.5,0.2,...)";
+  }
+  // CLI11: "--model is required"
+  const std::string required = " is required";
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && what.rfind("--", 0) == 0 && what.size() > required.size() &&
+      what.compare(what.size() - required.size(), required.size(), required) == 0)
+    return "rnsim: error: " + what.substr(0, what.size() - required.size()) + ": required";
+  return "rnsim: error: " + what;
 }
 
 // a failed command: its one line on stderr and its exit status; under mpirun, before the ranks
@@ -787,6 +824,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> args = cli::joinNegativeValues(argc, argv);
   std::vector<const char*> cargs;
   for (const auto& s : args) cargs.push_back(s.c_str());
+  if (args.size() == 1) {  // no command: the usage, as --help prints it, and the status of bad input
+    app.name(args[0]);  // as parse names it for --help
+    std::cerr << app.help();
+    return 2;
+  }
   try {
     cli::rejectEmptyValues(args);  // "--q0=": CLI11 would take the next argument as its value
     app.parse(static_cast<int>(cargs.size()), cargs.data());

@@ -426,18 +426,18 @@ TEST(CliSafety, UnknownCommandsAndOptionsGetTheClosestName) {
     std::string args, message;
   };
   const Case cases[] = {
-      {plan + " --max-segment 3", "rnsim plan: unknown option '--max-segment'; did you mean '--max-segments'?"},
-      {plan + " --smaple-dt=0.1", "rnsim plan: unknown option '--smaple-dt'; did you mean '--sample-dt'?"},
-      {plan + " --qo 1", "rnsim plan: unknown option '--qo'; did you mean '--q0'?"},
-      {"simulate --plan p.h5 --out s.h5 --kpp 3", "rnsim simulate: unknown option '--kpp'; did you mean '--kp'?"},
-      {"inspect --model " + kModel + " --jsn", "rnsim inspect: unknown option '--jsn'; did you mean '--json'?"},
-      {"compose x.yaml --out y.urdf --froce", "rnsim compose: unknown option '--froce'; did you mean '--force'?"},
-      {"plna --model " + kModel, "rnsim: unknown command 'plna'; did you mean 'plan'?"},
-      {"simulat --plan p.h5", "rnsim: unknown command 'simulat'; did you mean 'simulate'?"},
-      {"--verison", "rnsim: unknown option '--verison'; did you mean '--version'?"},
+      {plan + " --max-segment 3", "rnsim: error: --max-segment: unknown option of rnsim plan; did you mean '--max-segments'?"},
+      {plan + " --smaple-dt=0.1", "rnsim: error: --smaple-dt: unknown option of rnsim plan; did you mean '--sample-dt'?"},
+      {plan + " --qo 1", "rnsim: error: --qo: unknown option of rnsim plan; did you mean '--q0'?"},
+      {"simulate --plan p.h5 --out s.h5 --kpp 3", "rnsim: error: --kpp: unknown option of rnsim simulate; did you mean '--kp'?"},
+      {"inspect --model " + kModel + " --jsn", "rnsim: error: --jsn: unknown option of rnsim inspect; did you mean '--json'?"},
+      {"compose x.yaml --out y.urdf --froce", "rnsim: error: --froce: unknown option of rnsim compose; did you mean '--force'?"},
+      {"plna --model " + kModel, "rnsim: error: plna: unknown command; did you mean 'plan'?"},
+      {"simulat --plan p.h5", "rnsim: error: simulat: unknown command; did you mean 'simulate'?"},
+      {"--verison", "rnsim: error: --verison: unknown option of rnsim; did you mean '--version'?"},
       // nothing close: named, no guess
-      {plan + " --frobnicate 3", "rnsim plan: unknown option '--frobnicate'"},
-      {"launch", "rnsim: unknown command 'launch'; the commands are inspect, plan, simulate, compose, sweep, version"},
+      {plan + " --frobnicate 3", "rnsim: error: --frobnicate: unknown option of rnsim plan"},
+      {"launch", "rnsim: error: launch: unknown command; the commands are inspect, plan, simulate, compose, sweep, version"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);

@@ -565,6 +565,30 @@ void expectBaseDeviationSeries(const std::string& path) {
   EXPECT_NEAR(max_disp, f.readAttributeDouble("max_base_displacement"), 1e-12);
 }
 
+// what CLI11 itself refuses comes out as every other bad input does: "rnsim: error: --option:
+// problem", one line, exit 2 (README, docs/cli.md)
+TEST(Cli, ParseErrorsFollowTheErrorLineFormat) {
+  const std::string sweep = "sweep " + tmpDir() + "/never.yaml --out " + tmpDir() + "/never.h5";
+  expectRejected(sweep + " --threads abc", "rnsim: error: --threads: 'abc' is not an integer");
+  expectRejected(sweep + " --snapshot-seconds x1", "rnsim: error: --snapshot-seconds: 'x1' is not a number");
+  // a space-separated list: the stray values in the order given
+  const CmdResult r = expectRejected("plan --model " + kModel + " --q0 -0.5 0.2 0.3,0.1 --qf " + kQf + " --out " +
+                                         tmpDir() + "/never.h5",
+                                     "rnsim: error: unexpected arguments '0.2 0.3,0.1' to rnsim plan (a list is one argument");
+  EXPECT_EQ(r.err.rfind("rnsim: error: ", 0), 0u) << r.err;
+  expectRejected("inspect", "rnsim: error: --model: required");
+  EXPECT_FALSE(exists(tmpDir() + "/never.h5"));
+}
+
+// no command at all: the usage, as --help prints it, with the status of bad input
+TEST(Cli, NoArgumentsPrintsTheUsage) {
+  const CmdResult none = run(""), help = run("--help");
+  EXPECT_EQ(none.status, 2);
+  ASSERT_EQ(help.status, 0);
+  EXPECT_THAT(help.out, HasSubstr("plan"));
+  EXPECT_EQ(none.err, help.out);
+}
+
 TEST(CliPlan, AttitudeDeviationAndDisplacementSeriesFollowTheBasePose) {
   // without projection the base turns and moves: the series have something to show
   const std::string out = tmpDir() + "/deviation.h5";
