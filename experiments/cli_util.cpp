@@ -156,4 +156,14 @@ std::string closestName(const std::string& word, const std::vector<std::string>&
   return best_d <= limit ? best : "";
 }
 
+std::string keySuggestion(const std::string& key, const std::vector<std::string>& keys) {
+  std::string underscored = key;
+  std::replace(underscored.begin(), underscored.end(), '-', '_');
+  if (underscored != key && std::find(keys.begin(), keys.end(), underscored) != keys.end())
+    return " (YAML keys use underscores: '" + underscored + "')";
+  const std::string close = closestName(underscored, keys);
+  if (close.empty() || editDistance(underscored, close) > 2) return "";
+  return " (did you mean '" + close + "'?)";
+}
+
 }  // namespace rnsim::cli

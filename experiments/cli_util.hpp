@@ -53,6 +53,10 @@ std::size_t editDistance(const std::string& a, const std::string& b);
 /// most max(1, length / 3), leading dashes not counted; the first of equally close ones); ""
 /// when none is.
 std::string closestName(const std::string& word, const std::vector<std::string>& candidates);
+/// The hint after "unknown key 'KEY'" of a config file: " (YAML keys use underscores:
+/// 'max_segments')" for a key of keys spelt with dashes, " (did you mean 'max_segments'?)" for
+/// one closestName finds within 2 edits, "" otherwise.
+std::string keySuggestion(const std::string& key, const std::vector<std::string>& keys);
 
 /// "rnsim VERSION (git REVISION)" and one line per library the binary was built with, from their
 /// version macros: SUNDIALS, HDF5, Eigen, tinyxml2, yaml-cpp (the last from its CMake package:

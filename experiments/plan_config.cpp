@@ -146,7 +146,7 @@ GivenValues readYamlMapping(const YAML::Node& root, const std::string& path, con
       throw InputError(path + ": key '" + key + "': expected a value or a list");
     }
     if (std::find(keys.begin(), keys.end(), key_name) == keys.end())
-      throw InputError(path + ": unknown key '" + key + "'");
+      throw InputError(path + ": unknown key '" + key + "'" + cli::keySuggestion(key_name, keys));
     // a relative path in the file is relative to the file's directory (docs/cli.md), so that the
     // file works from any working directory
     if (schema.path_keys.count(key_name)) text = cli::relativeToFileOf(path, text);

@@ -290,7 +290,7 @@ SweepDefinition readSweepFile(const std::string& path) {
       } else {
         const auto& keys = planConfigSchema().keys;
         if (std::find(keys.begin(), keys.end(), key) == keys.end())
-          throw InputError(path + ": vary." + key + ": no such option of plan");
+          throw InputError(path + ": vary." + key + ": no such option of plan" + cli::keySuggestion(key, keys));
         if (!mayVary(key)) throw InputError(path + ": vary." + key + ": is the same for the whole sweep (set it in base)");
       }
       d.axes.push_back(readAxis(key, kv.second, path));

@@ -442,6 +442,9 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   const std::string out = tmpDir() + "/never.h5";
   const std::string yaml_bad_key = tmpDir() + "/bad_key.yaml";
   std::ofstream(yaml_bad_key) << "tf: 3\nmax_segmnets: 4\n";
+  const std::string yaml_dash_key = tmpDir() + "/dash_key.yaml", yaml_far_key = tmpDir() + "/far_key.yaml";
+  std::ofstream(yaml_dash_key) << "tf: 3\nmax-segments: 4\n";
+  std::ofstream(yaml_far_key) << "tf: 3\nmaximum_segs: 4\n";
   const std::string yaml_bad_value = tmpDir() + "/bad_value.yaml";
   std::ofstream(yaml_bad_value) << "tf: fast\n";
   const std::string q11 = "0,0,0,0,0,0,0,0,0,0,0";
@@ -504,7 +507,11 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {"plan --model " + kModel + " --out /nonexistent/dir/x.h5 --q0 " + kQ0 + " --qf " + kQf, "does not exist"},
       {base + " --qf " + kQf, "--q0: required"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --frobnicate 3", "frobnicate"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_key, "bad_key.yaml: unknown key 'max_segmnets'"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_key,
+       "bad_key.yaml: unknown key 'max_segmnets' (did you mean 'max_segments'?)"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_dash_key,
+       "dash_key.yaml: unknown key 'max-segments' (YAML keys use underscores: 'max_segments')"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_far_key, "far_key.yaml: unknown key 'maximum_segs'\n"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
       // which joints move and how fast
