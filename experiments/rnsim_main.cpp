@@ -67,6 +67,7 @@ struct FrontOption {
   const char* name;
   const char* type;
   const char* help;
+  const char* default_text = "";  ///< docs/cli.md's default column
 };
 const FrontOption kInspectOptions[] = {
     {"model", "path", "URDF file, or a composition file (.yaml, .yml: arm URDFs mounted on a base, "
@@ -106,7 +107,7 @@ const FrontOption kSweepOptions[] = {
     {"out", "path", "HDF5 results file, one row per case (required unless --dry-run); written under a "
                     "temporary name, renamed when complete"},
     {"threads", "integer", "worker threads (default 0: every core); under mpirun with more than one rank, "
-                           "per rank (default 0: one)"},
+                           "per rank (default 0: one)", "0"},
     {"force", "flag", "replace the results file if it exists; without it an existing one is refused"},
     {"keep-trajectories", "flag", "also keep each case's plan: /trajectories/CASE in the plan file layout (written "
                                   "to OUT.trajectories/ while the sweep runs, copied into the results file at the end)"},
@@ -114,7 +115,7 @@ const FrontOption kSweepOptions[] = {
                         "after checking every case; run nothing"},
     {"snapshot-seconds", "number", "rewrite the results file with the cases finished so far this often, s "
                                    "(default 10; > 0); finished cases are also in OUT.journal, from which the "
-                                   "same command resumes after a kill"},
+                                   "same command resumes after a kill", "10"},
 };
 const FrontOption kSimulateFrontOptions[] = {
     {"plan", "path", "plan file written by `rnsim plan` (required, here or in the config file)"},
@@ -127,6 +128,12 @@ const FrontOption kSimulateFrontOptions[] = {
                        "command-line options win"},
     {"verbose", "flag", "print integrator statistics on stderr"},
 };
+
+// the help of a --no-NAME flag (a bool option whose default is true): what it switches off
+template <class Spec>
+std::string negatedFlagHelp(const Spec& o) {
+  return "sets " + o.name + " to false; " + o.name + " (default true): " + o.help;
+}
 
 template <std::size_t N>
 std::string frontHelp(const FrontOption (&options)[N], const std::string& name) {
@@ -190,7 +197,7 @@ void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table
     if (o.has(kCliNegatedFlag)) {
       app->add_flag_function(
           "--no-" + dashed(o.name), [&values, key = o.name](std::int64_t) { values[key] = "false"; },
-          "sets " + o.name + " to false (" + o.help + ")");
+          negatedFlagHelp(o));
       continue;
     }
     // a bool given alone is true: --allow-reaction as --allow-reaction true ("--x=" is refused
@@ -545,7 +552,8 @@ std::string cell(std::string text) {
 template <std::size_t N>
 void frontRows(std::ostringstream& os, const FrontOption (&options)[N]) {
   for (const FrontOption& o : options)
-    os << "| `--" << o.name << "` | " << o.type << " | | | " << cell(o.help) << " |\n";
+    os << "| `--" << o.name << "` | " << o.type << " | " << (*o.default_text ? std::string(o.default_text) + " " : "")
+       << "| | " << cell(o.help) << " |\n";
 }
 
 template <class Config>
@@ -554,7 +562,7 @@ void tableRows(std::ostringstream& os, const std::vector<OptionSpec<Config>>& ta
     const std::string name = o.has(kCliNegatedFlag) ? "--no-" + dashed(o.name) : o.cliName();
     const std::string type = o.typeText() + (o.unit.empty() ? "" : " (" + o.unit + ")");
     if (o.has(kCliNegatedFlag)) {  // e.g. --no-feedforward: the option's default is true
-      os << "| `" << name << "` | flag | | | sets " << o.name << " to false (" << cell(o.help) << ") |\n";
+      os << "| `" << name << "` | flag | | | " << cell(negatedFlagHelp(o)) << " |\n";
       continue;
     }
     const std::string def = o.has(kRequired) ? "required" : o.default_text.empty() ? "none" : o.default_text;
@@ -578,6 +586,7 @@ std::string optionsMarkdown() {
         "rnsim plan     --model FILE.urdf --q0 LIST --qf LIST --out FILE.h5 [options] [--config FILE.yaml]\n"
         "rnsim simulate --plan PLAN.h5 --out SIM.h5 [options] [--config FILE.yaml]\n"
         "rnsim compose  FILE.yaml --out FILE.urdf\n"
+        "rnsim sweep    FILE.yaml --out RESULTS.h5 [--threads N] [--dry-run] [options]\n"
         "rnsim --version        (or rnsim version: the versions of rnsim, its git revision, SUNDIALS,\n"
         "                        HDF5, Eigen, tinyxml2 and yaml-cpp)\n"
         "```\n\n"
