@@ -728,14 +728,20 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
       listed += (listed.empty() ? "" : " ") + args[k];
       extras.erase(at);
     }
+    // stray numbers: most likely a list written with spaces
+    const bool number = !listed.empty() && std::strchr("0123456789+-.", listed[0]) != nullptr;
     return "rnsim: error: unexpected argument" + std::string(listed.find(' ') != std::string::npos ? "s" : "") +
-           " '" + listed + "' to " + prefix + " (a list is one argument, comma-separated without spaces: --q0=-0.5,0.2,...)";
+           " '" + listed + "' to " + prefix +
+           (number ? " (a list is one argument, comma-separated without spaces: --q0=-0.5,0.2,...)" : "");
   }
-  // CLI11: "--model is required"
+  // CLI11: "--model is required", "file is required" (the positional FILE)
   const std::string required = " is required";
-  if (dynamic_cast<const CLI::RequiredError*>(&e) && what.rfind("--", 0) == 0 && what.size() > required.size() &&
-      what.compare(what.size() - required.size(), required.size(), required) == 0)
-    return "rnsim: error: " + what.substr(0, what.size() - required.size()) + ": required";
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && what.size() > required.size() &&
+      what.compare(what.size() - required.size(), required.size(), required) == 0) {
+    const std::string name = what.substr(0, what.size() - required.size());
+    if (name.rfind("--", 0) == 0) return "rnsim: error: " + name + ": required";
+    if (name == "file") return "rnsim: error: FILE: required: the YAML file of " + prefix;
+  }
   return "rnsim: error: " + what;
 }
 

@@ -584,6 +584,9 @@ TEST(Cli, ParseErrorsFollowTheErrorLineFormat) {
                                      "rnsim: error: unexpected arguments '0.2 0.3,0.1' to rnsim plan (a list is one argument");
   EXPECT_EQ(r.err.rfind("rnsim: error: ", 0), 0u) << r.err;
   expectRejected("inspect", "rnsim: error: --model: required");
+  expectRejected("sweep", "rnsim: error: FILE: required: the YAML file of rnsim sweep");
+  const CmdResult c = expectRejected("compose a.yaml b.yaml", "rnsim: error: unexpected argument 'b.yaml' to rnsim compose");
+  EXPECT_THAT(c.err, Not(HasSubstr("a list is one argument")));
   EXPECT_FALSE(exists(tmpDir() + "/never.h5"));
 }
 
