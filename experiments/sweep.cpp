@@ -286,7 +286,11 @@ SweepDefinition readSweepFile(const std::string& path) {
       } else if (key.rfind("simulate.", 0) == 0) {
         const std::string name = key.substr(9);
         if (!d.simulate) throw InputError(path + ": vary." + key + ": simulate options vary only with run: plan+simulate");
-        if (!findOption(simulateOptions(), name)) throw InputError(path + ": vary." + key + ": no such option of simulate");
+        if (!findOption(simulateOptions(), name)) {
+          std::vector<std::string> names;
+          for (const auto& o : simulateOptions()) names.push_back(o.name);
+          throw InputError(path + ": vary." + key + ": no such option of simulate" + cli::keySuggestion(name, names));
+        }
       } else {
         const auto& keys = planConfigSchema().keys;
         if (std::find(keys.begin(), keys.end(), key) == keys.end())

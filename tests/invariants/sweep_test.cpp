@@ -418,6 +418,7 @@ TEST(SweepModelVariations, BadVariationsAreRefusedNamingTheKey) {
            {kBase + "run: plan+simulate\nsimulate: {kpp: 1}\n", "key 'simulate.kpp'"},
            {kBase + "run: simulate\n", "key 'run': must be plan or plan+simulate"},
            {kBase + "run: plan+simulate\nvary: {simulate.nosuch: [1]}\n", "vary.simulate.nosuch: no such option of simulate"},
+           {kBase + "run: plan+simulate\nvary: {simulate.kpp: [1]}\n", "vary.simulate.kpp: no such option of simulate (did you mean 'kp'?)"},
            {kBase + "run: plan+simulate\nsimulate: {kp: -1}\n", "key 'simulate.kp': must be a finite number >= 0"},
            {kBase + "run: plan+simulate\nvary: {simulate.kp: [1, -1]}\n", "case 1: vary.simulate.kp"}})
     expectRefused(text, message);
