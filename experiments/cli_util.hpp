@@ -31,10 +31,11 @@ void checkInputFile(const std::string& path, const std::string& where, const std
 /// - its directory exists and is writable, and out is not a directory;
 /// - it is none of the inputs: the same file, also through a symbolic or hard link (st_dev and
 ///   st_ino of out, its directory resolved with realpath, against each existing input's);
-/// - it does not exist, unless force.
+/// - it does not exist, unless force (the message names force_spelling: "--force", or Python's
+///   "force=True").
 /// Throws IoError "WHERE: OUT: problem".
 void checkOutputFile(const std::string& out, const std::string& where, const std::vector<InputFile>& inputs,
-                     bool force);
+                     bool force, const std::string& force_spelling = "--force");
 
 /// The files a composition file reads besides itself (base.urdf, arms[i].urdf, resolved against
 /// its directory); none when it cannot be read (the composer reports that).
@@ -52,6 +53,10 @@ std::size_t editDistance(const std::string& a, const std::string& b);
 /// most max(1, length / 3), leading dashes not counted; the first of equally close ones); ""
 /// when none is.
 std::string closestName(const std::string& word, const std::vector<std::string>& candidates);
+/// The hint after "unknown key 'KEY'" of a config file: " (YAML keys use underscores:
+/// 'max_segments')" for a key of keys spelt with dashes, " (did you mean 'max_segments'?)" for
+/// one closestName finds within 2 edits, "" otherwise.
+std::string keySuggestion(const std::string& key, const std::vector<std::string>& keys);
 
 /// "rnsim VERSION (git REVISION)" and one line per library the binary was built with, from their
 /// version macros: SUNDIALS, HDF5, Eigen, tinyxml2, yaml-cpp (the last from its CMake package:

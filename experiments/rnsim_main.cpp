@@ -34,6 +34,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -66,6 +67,7 @@ struct FrontOption {
   const char* name;
   const char* type;
   const char* help;
+  const char* default_text = "";  ///< docs/cli.md's default column
 };
 const FrontOption kInspectOptions[] = {
     {"model", "path", "URDF file, or a composition file (.yaml, .yml: arm URDFs mounted on a base, "
@@ -105,7 +107,7 @@ const FrontOption kSweepOptions[] = {
     {"out", "path", "HDF5 results file, one row per case (required unless --dry-run); written under a "
                     "temporary name, renamed when complete"},
     {"threads", "integer", "worker threads (default 0: every core); under mpirun with more than one rank, "
-                           "per rank (default 0: one)"},
+                           "per rank (default 0: one)", "0"},
     {"force", "flag", "replace the results file if it exists; without it an existing one is refused"},
     {"keep-trajectories", "flag", "also keep each case's plan: /trajectories/CASE in the plan file layout (written "
                                   "to OUT.trajectories/ while the sweep runs, copied into the results file at the end)"},
@@ -113,7 +115,7 @@ const FrontOption kSweepOptions[] = {
                         "after checking every case; run nothing"},
     {"snapshot-seconds", "number", "rewrite the results file with the cases finished so far this often, s "
                                    "(default 10; > 0); finished cases are also in OUT.journal, from which the "
-                                   "same command resumes after a kill"},
+                                   "same command resumes after a kill", "10"},
 };
 const FrontOption kSimulateFrontOptions[] = {
     {"plan", "path", "plan file written by `rnsim plan` (required, here or in the config file)"},
@@ -126,6 +128,12 @@ const FrontOption kSimulateFrontOptions[] = {
                        "command-line options win"},
     {"verbose", "flag", "print integrator statistics on stderr"},
 };
+
+// the help of a --no-NAME flag (a bool option whose default is true): what it switches off
+template <class Spec>
+std::string negatedFlagHelp(const Spec& o) {
+  return "sets " + o.name + " to false; " + o.name + " (default true): " + o.help;
+}
 
 template <std::size_t N>
 std::string frontHelp(const FrontOption (&options)[N], const std::string& name) {
@@ -189,7 +197,7 @@ void addTableOptions(CLI::App* app, const std::vector<OptionSpec<Config>>& table
     if (o.has(kCliNegatedFlag)) {
       app->add_flag_function(
           "--no-" + dashed(o.name), [&values, key = o.name](std::int64_t) { values[key] = "false"; },
-          "sets " + o.name + " to false (" + o.help + ")");
+          negatedFlagHelp(o));
       continue;
     }
     // a bool given alone is true: --allow-reaction as --allow-reaction true ("--x=" is refused
@@ -544,7 +552,8 @@ std::string cell(std::string text) {
 template <std::size_t N>
 void frontRows(std::ostringstream& os, const FrontOption (&options)[N]) {
   for (const FrontOption& o : options)
-    os << "| `--" << o.name << "` | " << o.type << " | | | " << cell(o.help) << " |\n";
+    os << "| `--" << o.name << "` | " << o.type << " | " << (*o.default_text ? std::string(o.default_text) + " " : "")
+       << "| | " << cell(o.help) << " |\n";
 }
 
 template <class Config>
@@ -553,7 +562,7 @@ void tableRows(std::ostringstream& os, const std::vector<OptionSpec<Config>>& ta
     const std::string name = o.has(kCliNegatedFlag) ? "--no-" + dashed(o.name) : o.cliName();
     const std::string type = o.typeText() + (o.unit.empty() ? "" : " (" + o.unit + ")");
     if (o.has(kCliNegatedFlag)) {  // e.g. --no-feedforward: the option's default is true
-      os << "| `" << name << "` | flag | | | sets " << o.name << " to false (" << cell(o.help) << ") |\n";
+      os << "| `" << name << "` | flag | | | " << cell(negatedFlagHelp(o)) << " |\n";
       continue;
     }
     const std::string def = o.has(kRequired) ? "required" : o.default_text.empty() ? "none" : o.default_text;
@@ -577,6 +586,7 @@ std::string optionsMarkdown() {
         "rnsim plan     --model FILE.urdf --q0 LIST --qf LIST --out FILE.h5 [options] [--config FILE.yaml]\n"
         "rnsim simulate --plan PLAN.h5 --out SIM.h5 [options] [--config FILE.yaml]\n"
         "rnsim compose  FILE.yaml --out FILE.urdf\n"
+        "rnsim sweep    FILE.yaml --out RESULTS.h5 [--threads N] [--dry-run] [options]\n"
         "rnsim --version        (or rnsim version: the versions of rnsim, its git revision, SUNDIALS,\n"
         "                        HDF5, Eigen, tinyxml2 and yaml-cpp)\n"
         "```\n\n"
@@ -643,8 +653,9 @@ std::string optionsMarkdown() {
   return os.str();
 }
 
-// one line for a CLI11 parse error; an unknown command or option is named with the closest known
-// one ("rnsim plan: unknown option '--max-segment'; did you mean '--max-segments'?")
+// one line for a CLI11 parse error, in the form of every other bad input ("rnsim: error: --option:
+// problem"); an unknown command or option is named with the closest known one ("rnsim: error:
+// --max-segment: unknown option of rnsim plan; did you mean '--max-segments'?")
 std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& args, const CLI::ParseError& e) {
   auto longNames = [](const CLI::App* a) {
     std::vector<std::string> names;
@@ -666,7 +677,7 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
       sub = app.get_subcommand(a);
     } catch (const CLI::OptionNotFound&) {
       const std::string close = cli::closestName(a, commands);
-      std::string line = "rnsim: unknown command '" + a + "'";
+      std::string line = "rnsim: error: " + a + ": unknown command";
       if (!close.empty()) line += "; did you mean '" + close + "'?";
       else {
         line += "; the commands are";
@@ -688,9 +699,50 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
     const std::string name = a.substr(0, a.find('='));
     if (std::find(known.begin(), known.end(), name) != known.end()) continue;
     const std::string close = cli::closestName(name, known);
-    return prefix + ": unknown option '" + name + "'" + (close.empty() ? "" : "; did you mean '" + close + "'?");
+    return "rnsim: error: " + name + ": unknown option of " + prefix + (close.empty() ? "" : "; did you mean '" + close + "'?");
   }
-  return "rnsim: " + std::string(e.what());
+  const std::string what = e.what();
+  // CLI11: "Could not convert: --threads = abc"
+  const std::string convert = "Could not convert: ";
+  if (dynamic_cast<const CLI::ConversionError*>(&e) && what.rfind(convert, 0) == 0 && what.find(" = ") != std::string::npos) {
+    const std::size_t eq = what.find(" = ");
+    const std::string name = what.substr(convert.size(), eq - convert.size()), value = what.substr(eq + 3);
+    std::string kind = "a valid value";
+    for (const CLI::Option* o : scope->get_options())
+      if (o->check_name(name)) {
+        const std::string type = o->get_type_name();
+        if (type.rfind("INT", 0) == 0) kind = "an integer";
+        else if (type.rfind("NUMBER", 0) == 0) kind = "a number";
+      }
+    return "rnsim: error: " + name + ": '" + value + "' is not " + kind;
+  }
+  // CLI11: "The following argument was not expected: X" / "...arguments were not expected: X Y"
+  // (in reverse order): listed in the order given
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) && what.find("expected: ") != std::string::npos) {
+    std::istringstream words(what.substr(what.find("expected: ") + 10));
+    std::vector<std::string> extras{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+    std::string listed;
+    for (std::size_t k = 1; k < args.size(); ++k) {
+      const auto at = std::find(extras.begin(), extras.end(), args[k]);
+      if (at == extras.end()) continue;
+      listed += (listed.empty() ? "" : " ") + args[k];
+      extras.erase(at);
+    }
+    // stray numbers: most likely a list written with spaces
+    const bool number = !listed.empty() && std::strchr("0123456789+-.", listed[0]) != nullptr;
+    return "rnsim: error: unexpected argument" + std::string(listed.find(' ') != std::string::npos ? "s" : "") +
+           " '" + listed + "' to " + prefix +
+           (number ? " (a list is one argument, comma-separated without spaces: --q0=-0.5,0.2,...)" : "");
+  }
+  // CLI11: "--model is required", "file is required" (the positional FILE)
+  const std::string required = " is required";
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && what.size() > required.size() &&
+      what.compare(what.size() - required.size(), required.size(), required) == 0) {
+    const std::string name = what.substr(0, what.size() - required.size());
+    if (name.rfind("--", 0) == 0) return "rnsim: error: " + name + ": required";
+    if (name == "file") return "rnsim: error: FILE: required: the YAML file of " + prefix;
+  }
+  return "rnsim: error: " + what;
 }
 
 // a failed command: its one line on stderr and its exit status; under mpirun, before the ranks
@@ -787,6 +839,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> args = cli::joinNegativeValues(argc, argv);
   std::vector<const char*> cargs;
   for (const auto& s : args) cargs.push_back(s.c_str());
+  if (args.size() == 1) {  // no command: the usage, as --help prints it, and the status of bad input
+    app.name(args[0]);  // as parse names it for --help
+    std::cerr << app.help();
+    return 2;
+  }
   try {
     cli::rejectEmptyValues(args);  // "--q0=": CLI11 would take the next argument as its value
     app.parse(static_cast<int>(cargs.size()), cargs.data());

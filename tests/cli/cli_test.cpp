@@ -140,6 +140,32 @@ TEST(CliInspect, JsonHasTheDocumentedKeys) {
   EXPECT_THAT(j["conventions"].get<std::string>(), HasSubstr("base twist [v0; w0]"));
 }
 
+// inspect's end-effector quaternions follow the files' convention (docs/hdf5-layout.md: w >= 0):
+// at a configuration where Eigen's quaternion of the arm_a_ee frame has w < 0, inspect gives the
+// plan file's first row of /trajectory/end_effector_orientation (base at rest at identity there)
+TEST(CliInspect, QuaternionsHaveWNonNegativeAndEqualThePlanFiles) {
+  const std::string q0 = "-0.5,0.2,0.3,0.1,-0.2,0.3,0.1,0.2,0.4,0.1,-0.3,0.2";
+  const std::string qf = "-0.3,0.1,0.5,0.2,-0.1,0.4,0.2,0.1,0.6,0.0,-0.2,0.3";
+  const CmdResult r = run("inspect --model " + kModel + " --json --q=" + q0);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::string out = tmpDir() + "/quaternion_sign.h5";
+  const CmdResult p = run("plan --model " + kModel + " --q0=" + q0 + " --qf=" + qf +
+                          " --tf 2 --max-segments 1 --out " + out);
+  ASSERT_TRUE(p.status == 0 || p.status == 3) << p.err;
+  h5::File f = h5::File::openReadOnly(out);
+  std::vector<std::size_t> dims;
+  const std::vector<double> eeq = f.openGroup("trajectory").readDoubles("end_effector_orientation", &dims);
+  ASSERT_EQ(dims.size(), 3u);
+  ASSERT_EQ(dims[1], j["end_effectors"].size());
+  ASSERT_EQ(dims[2], 4u);
+  for (std::size_t e = 0; e < dims[1]; ++e) {
+    const auto& q = j["end_effectors"][e]["quaternion"];
+    EXPECT_GE(q[0].get<double>(), 0.0) << e;
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(q[k].get<double>(), eeq[4 * e + k], 1e-12) << e << " " << k;
+  }
+}
+
 TEST(CliInspect, NegativeListsInBothSpellingsAgree) {
   const std::string q = "-0.5,0.2,0.1,0,0,0,0.3,-0.2,0,0,0,0";
   const CmdResult a = run("inspect --model " + kModel + " --json --q=" + q);
@@ -416,6 +442,9 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   const std::string out = tmpDir() + "/never.h5";
   const std::string yaml_bad_key = tmpDir() + "/bad_key.yaml";
   std::ofstream(yaml_bad_key) << "tf: 3\nmax_segmnets: 4\n";
+  const std::string yaml_dash_key = tmpDir() + "/dash_key.yaml", yaml_far_key = tmpDir() + "/far_key.yaml";
+  std::ofstream(yaml_dash_key) << "tf: 3\nmax-segments: 4\n";
+  std::ofstream(yaml_far_key) << "tf: 3\nmaximum_segs: 4\n";
   const std::string yaml_bad_value = tmpDir() + "/bad_value.yaml";
   std::ofstream(yaml_bad_value) << "tf: fast\n";
   const std::string q11 = "0,0,0,0,0,0,0,0,0,0,0";
@@ -478,7 +507,11 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {"plan --model " + kModel + " --out /nonexistent/dir/x.h5 --q0 " + kQ0 + " --qf " + kQf, "does not exist"},
       {base + " --qf " + kQf, "--q0: required"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --frobnicate 3", "frobnicate"},
-      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_key, "bad_key.yaml: unknown key 'max_segmnets'"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_key,
+       "bad_key.yaml: unknown key 'max_segmnets' (did you mean 'max_segments'?)"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_dash_key,
+       "dash_key.yaml: unknown key 'max-segments' (YAML keys use underscores: 'max_segments')"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_far_key, "far_key.yaml: unknown key 'maximum_segs'\n"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
       // which joints move and how fast
@@ -537,6 +570,33 @@ void expectBaseDeviationSeries(const std::string& path) {
   }
   EXPECT_NEAR(max_att, f.readAttributeDouble("max_attitude_deviation"), 1e-12);
   EXPECT_NEAR(max_disp, f.readAttributeDouble("max_base_displacement"), 1e-12);
+}
+
+// what CLI11 itself refuses comes out as every other bad input does: "rnsim: error: --option:
+// problem", one line, exit 2 (README, docs/cli.md)
+TEST(Cli, ParseErrorsFollowTheErrorLineFormat) {
+  const std::string sweep = "sweep " + tmpDir() + "/never.yaml --out " + tmpDir() + "/never.h5";
+  expectRejected(sweep + " --threads abc", "rnsim: error: --threads: 'abc' is not an integer");
+  expectRejected(sweep + " --snapshot-seconds x1", "rnsim: error: --snapshot-seconds: 'x1' is not a number");
+  // a space-separated list: the stray values in the order given
+  const CmdResult r = expectRejected("plan --model " + kModel + " --q0 -0.5 0.2 0.3,0.1 --qf " + kQf + " --out " +
+                                         tmpDir() + "/never.h5",
+                                     "rnsim: error: unexpected arguments '0.2 0.3,0.1' to rnsim plan (a list is one argument");
+  EXPECT_EQ(r.err.rfind("rnsim: error: ", 0), 0u) << r.err;
+  expectRejected("inspect", "rnsim: error: --model: required");
+  expectRejected("sweep", "rnsim: error: FILE: required: the YAML file of rnsim sweep");
+  const CmdResult c = expectRejected("compose a.yaml b.yaml", "rnsim: error: unexpected argument 'b.yaml' to rnsim compose");
+  EXPECT_THAT(c.err, Not(HasSubstr("a list is one argument")));
+  EXPECT_FALSE(exists(tmpDir() + "/never.h5"));
+}
+
+// no command at all: the usage, as --help prints it, with the status of bad input
+TEST(Cli, NoArgumentsPrintsTheUsage) {
+  const CmdResult none = run(""), help = run("--help");
+  EXPECT_EQ(none.status, 2);
+  ASSERT_EQ(help.status, 0);
+  EXPECT_THAT(help.out, HasSubstr("plan"));
+  EXPECT_EQ(none.err, help.out);
 }
 
 TEST(CliPlan, AttitudeDeviationAndDisplacementSeriesFollowTheBasePose) {

@@ -165,7 +165,9 @@ TEST(SweepValidation, EveryKindOfMistakeNamesTheFileAndTheKey) {
       {kBase + "vary: {tf: {linspace: [1, 2, 0]}}\n", "vary.tf.linspace count: must be a whole number in [1, 1e9]"},
       {kBase + "vary: {tf: {gauss: [1, 2]}}\n", "vary.tf: unknown axis kind 'gauss'"},
       {kBase + "vary: {model: [a.urdf]}\n", "vary.model: is the same for the whole sweep"},
-      {"base:\n  tff: 2\n", "key 'base.tff'"},
+      {"base:\n  tff: 2\n", "unknown key 'base.tff' (did you mean 'tf'?)"},
+      {kBase + "  max-segments: 2\n", "unknown key 'base.max-segments' (YAML keys use underscores: 'max_segments')"},
+      {kBase + "vary: {tff: [1, 2]}\n", "vary.tff: no such option of plan (did you mean 'tf'?)"},
       {kBase + "vary: {qf: {uniform: {around: qf, half_width: 1}}}\ncount: 2\n", "cannot be around itself"},
       {kBase + "vary:\n  tf: [1, 2]\n  tf: [3, 4]\n", "vary.tf: is given twice"},
       {kBase + "seed: 1\nseed: 2\n", "key 'seed' is given twice"},
@@ -416,6 +418,7 @@ TEST(SweepModelVariations, BadVariationsAreRefusedNamingTheKey) {
            {kBase + "run: plan+simulate\nsimulate: {kpp: 1}\n", "key 'simulate.kpp'"},
            {kBase + "run: simulate\n", "key 'run': must be plan or plan+simulate"},
            {kBase + "run: plan+simulate\nvary: {simulate.nosuch: [1]}\n", "vary.simulate.nosuch: no such option of simulate"},
+           {kBase + "run: plan+simulate\nvary: {simulate.kpp: [1]}\n", "vary.simulate.kpp: no such option of simulate (did you mean 'kp'?)"},
            {kBase + "run: plan+simulate\nsimulate: {kp: -1}\n", "key 'simulate.kp': must be a finite number >= 0"},
            {kBase + "run: plan+simulate\nvary: {simulate.kp: [1, -1]}\n", "case 1: vary.simulate.kp"}})
     expectRefused(text, message);
