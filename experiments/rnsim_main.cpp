@@ -356,12 +356,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   io::installSignalCleanup();  // from here on SIGTERM and SIGINT remove the temporary file
   const PlanFile plan = readPlanFile(plan_file);
   const Model model = modelOfPlan(plan, plan_file + ":/model/urdf");  // with the plan's locked joints
-  // an optimised finish is no longer a near-straight motion: its open loop amplifies the
-  // integration's errors (docs/shooting.md), so a feedforward-only check of it can miss the goal
-  if (plan.finish_coefficients.size() > 0 && cfg.kp == 0.0 && cfg.kd == 0.0)
-    std::cerr << "warning: " << plan_file
-              << ": the plan ends with an optimised finish (finish optimal), which feedforward torques alone "
-                 "track poorly (the open loop amplifies small errors); pass --kp and --kd to track it\n";
+  for (const std::string& w : simulateWarnings(plan, cfg, plan_file)) std::cerr << "warning: " << w << "\n";
   SimulationFileWriter out(out_file, model);
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
   out.finish(model, plan, cfg.resolvedFor(plan), r);  // the values used (rtol auto resolved)

@@ -98,6 +98,15 @@ nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult&
   return j;
 }
 
+std::vector<std::string> simulateWarnings(const PlannedMotion& plan, const SimulateConfig& cfg, const std::string& where) {
+  // an optimised finish is no longer a near-straight motion: its open loop amplifies the
+  // integration's errors (docs/shooting.md), so a feedforward-only check of it can miss the goal
+  if (plan.finish_coefficients.size() > 0 && cfg.kp == 0.0 && cfg.kd == 0.0)
+    return {where + ": the plan ends with an optimised finish (finish optimal), which feedforward torques alone "
+                    "track poorly (the open loop amplifies small errors); set the tracking gains kp and kd to track it"};
+  return {};
+}
+
 std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg) {
   std::vector<std::string> out;
   if (r.frozen_blocks > 0) {

@@ -67,3 +67,20 @@ def test_model_warnings_have_the_category(tmp_path):
     with pytest.warns(rnsim.RnsimWarning) as record:
         m = rnsim.Model.from_urdf(path)
     assert [str(w.message) for w in record] == [f"{m.source}: {w}" for w in expected]
+
+
+def test_an_optimised_finish_simulated_without_gains_warns_as_the_cli(tmp_path, paper):
+    options = ["--method=shooting", "--modes=1", "--max-iterations=2", "--allow-reaction", "--finish=optimal"]
+    plan_file = tmp_path / "optimal.h5"
+    cli("plan", "--model", PAPER, f"--q0={listing(Q0)}", f"--qf={listing(QF)}", *options, "--out", plan_file,
+        check_status=(0,))
+    _, _, stderr = cli("simulate", "--plan", plan_file, "--out", tmp_path / "sim.h5", check_status=(0, 3))
+    expected = cli_warnings(stderr)
+    assert len(expected) == 1 and "optimised finish" in expected[0]
+    plan = rnsim.load(str(plan_file))
+    with pytest.warns(rnsim.RnsimWarning) as record:
+        rnsim.simulate(plan)
+    assert [str(w.message) for w in record] == expected  # the same line, naming the same file
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", rnsim.RnsimWarning)
+        rnsim.simulate(plan, kp=100, kd=20)  # with tracking gains: none
