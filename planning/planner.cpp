@@ -1208,7 +1208,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
         unit[j] = 0.0;
       }
       FinishOptions fo;
-      fo.modes = cfg.finish == FinishKind::Optimal ? cfg.finish_modes : 0;
+      fo.modes = rep.finish == FinishKind::Optimal ? cfg.finish_modes : 0;
       fo.bend_weight = cfg.finish_bend_weight;
       FinishProblem problem(model, S, last.q_end, qf, fo);
       const FinishPath path = problem.solve();
