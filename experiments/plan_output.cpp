@@ -210,6 +210,7 @@ void writeShootingGroup(h5::File& f, const Model& model, const PlanJob& job, con
   g.setAttribute("sensitivity_evaluations", static_cast<long long>(sh.sensitivity_evaluations));
   g.setAttribute("residual", sh.residual);
   g.setAttribute("jacobian_sigma_ratio", sh.jacobian_sigma_ratio);
+  g.setAttribute("best_inside_limits", sh.best_inside_limits);
   g.setAttribute("modes", static_cast<long long>(sh.coefficients.cols() - 1));
   g.setAttribute("jacobian_rank", static_cast<long long>(sh.jacobian_rank));
   g.setAttribute("residual_rows", static_cast<long long>(sh.residual_rows));

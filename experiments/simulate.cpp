@@ -368,6 +368,8 @@ nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v
     sh.residual = v.groupNumber(g, "shooting", "residual");
     sh.residuals = f.readDoubles("/shooting/residuals");
     sh.jacobian_sigma_ratio = v.groupNumber(g, "shooting", "jacobian_sigma_ratio");
+    if (g.hasAttribute("best_inside_limits"))
+      sh.best_inside_limits = v.groupInteger(g, "shooting", "best_inside_limits") != 0;
     sh.coefficients.resize(0, v.groupInteger(g, "shooting", "modes") + 1);
     sh.jacobian_rank = static_cast<int>(v.groupInteger(g, "shooting", "jacobian_rank"));
     sh.residual_rows = static_cast<int>(v.groupInteger(g, "shooting", "residual_rows"));

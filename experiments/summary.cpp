@@ -71,6 +71,7 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
                      {"sensitivity_evaluations", sh.sensitivity_evaluations},
                      {"residual", sh.residual},
                      {"residuals", sh.residuals},
+                     {"best_inside_limits", sh.best_inside_limits},
                      {"jacobian_sigma_ratio", sh.jacobian_sigma_ratio},
                      {"modes", sh.coefficients.cols() - 1},
                      {"start", toString(sh.start)},
@@ -130,6 +131,15 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
       << (finished ? " before the finish" : "");
     out.push_back(w.str());
   }
+  // asked for a finish that cannot run: the plan stopped mid-motion (a finish from rest would jump
+  // the joint rates) or nothing moved (docs/shooting.md "When it runs")
+  if (cfg.allow_reaction && !r.reaction.applied && !r.goal_reached &&
+      (r.stop_reason == StopReason::JointLimit || r.stop_reason == StopReason::Singular ||
+       r.stop_reason == StopReason::EmptyNullSpace))
+    out.push_back("--allow-reaction: no finish after " + std::string(toString(r.stop_reason)) +
+                  (r.stop_reason == StopReason::EmptyNullSpace
+                       ? " (every RNS block is frozen: nothing reactionless moved; the whole move with reaction is --rns none)"
+                       : " (the plan stopped mid-motion, and a finish from rest would jump the joint rates)"));
   if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation) {
     std::ostringstream w;
     w << "the direct joint-space move (--rns none) would turn the base less (" << r.reaction.direct_move_rotation

@@ -245,7 +245,10 @@ struct ShootingReport {
   long sensitivity_evaluations = 0;  ///< sensitivity right-hand sides (all columns at once; adjoint: backward ones)
   /// max-abs residual |theta(1) - goal| of the start and after each accepted iteration, rad
   std::vector<double> residuals;
-  double residual = 0.0;             ///< the last accepted one
+  double residual = 0.0;             ///< the returned iterate's (the last accepted one, or see best_inside_limits)
+  /// the last accepted iterate's path crossed a joint limit (a sample beyond it): the returned
+  /// drive, residual and rank are those of the best accepted iterate whose path stays inside
+  bool best_inside_limits = false;
   /// the residual's rank as the shooting Jacobian sees it (singular values above 1e-9 of the
   /// largest), against its rows (joint goals: one per joint that mimics none; Cartesian: 3 per
   /// position, 3 per orientation goal); below the rows: shooting_singular / out_of_reach
@@ -402,6 +405,11 @@ enum class PlanOutputs {
 /// it goes to the sink, or into PlanResult without one. A sweep case (experiments/sweep.cpp)
 /// needs only the summary (goal, stop reason, base and momentum maxima, RHS evaluations): it
 /// runs with PlanOutputs::SummaryOnly and no sink. std::logic_error for SummaryOnly with a sink.
+/// q given for every joint, or for the joints that mimic none (the <mimic> followers then filled
+/// in from their leaders): q for every joint. Throws InputError "FIELD: expected N joint values
+/// for MODEL (or M, one per joint that mimics none), got K" for any other count.
+std::vector<double> jointValuesFor(const Model& model, const std::vector<double>& q, const std::string& field);
+
 PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr,
                    PlanOutputs outputs = PlanOutputs::Samples);
 

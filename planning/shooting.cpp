@@ -571,6 +571,27 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && rv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
+  // The best iterate whose path stays inside the joint limits (no sample beyond them). The limit
+  // rows are a penalty, not a constraint: a solve that trades goal residual against them can end
+  // on a path across a limit, which the timed run would stop at (joint_limit, mid-motion, often
+  // farther from the goal than the start). Such a solve returns this iterate instead
+  struct Inside {
+    bool have = false;
+    MatX coefficients;
+    VecX theta;
+    double residual = std::numeric_limits<double>::infinity(), sigma_ratio = 0.0;
+    int rank = 0;
+  } inside;
+  auto keepIfInside = [&]() {
+    if (excess > 0.0 || !(sol.residual < inside.residual)) return;
+    inside.have = true;
+    inside.coefficients = sol.coefficients;
+    inside.theta = theta;
+    inside.residual = sol.residual;
+    inside.sigma_ratio = sol.jacobian_sigma_ratio;
+    inside.rank = sol.jacobian_rank;
+  };
+  keepIfInside();
   // the radius starts at the residual's size. Starting with the whole Gauss-Newton step took 4
   // iterations instead of 17 on bench_shooting's reachable goals, but lost 3 of the 100 goals of
   // experiments/suites/paper_reachable.yaml and 22 of paper_cartesian.yaml (far steps to paths
@@ -593,6 +614,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.residual = sh.condition->error(r.head(m));
       sol.residuals.back() = sol.residual;
       factor();
+      keepIfInside();
       continue;
     }
     if (reached || stuck || sol.iterations >= cfg.max_iterations) break;
@@ -668,6 +690,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.residuals.push_back(sol.residual);
       ++sol.accepted;
       factor();
+      keepIfInside();
     }
     // a poor step halves the radius. In a curved valley the doubled step after a good one is
     // rejected (rho far below 0): a quarter of it, the old rule, put the next step at half the
@@ -681,12 +704,24 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     // looks reached is confirmed at the solve's own first)
     stuck = !(radius > 1e-14 * (1.0 + sol.coefficients.norm())) || step == 0.0;
   }
+  // the last iterate's path crosses a joint limit: the best one inside them is the plan (the goal
+  // reached only across a limit is still reported as joint_limit)
+  const bool reached_across = sol.residual <= tol && excess > 0.0;
+  if (excess > 0.0 && inside.have) {
+    sol.coefficients = inside.coefficients;
+    theta = inside.theta;
+    sol.residual = inside.residual;
+    sol.jacobian_sigma_ratio = inside.sigma_ratio;
+    sol.jacobian_rank = inside.rank;
+    sol.best_inside_limits = true;
+    excess = 0.0;
+  }
   const double unreachable = sh.joint_goal ? sh.joint_goal->unreachableError(theta) : 0.0;
   if (unreachable > tol) {
     // the joints that cannot move were left out of the solve; their goal error stays
     sol.residual = std::max(sol.residual, unreachable);
     sol.reason = StopReason::OutOfReach;
-  } else if (sol.residual <= tol && excess > 0.0)
+  } else if (reached_across || (sol.residual <= tol && excess > 0.0))
     sol.reason = StopReason::JointLimit;  // at the goal, by a path across a joint limit
   else if (sol.residual <= tol)
     sol.reason = StopReason::GoalReached;

@@ -4,6 +4,7 @@
 // report when the goal is out of reach.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <tuple>
 
@@ -355,6 +356,44 @@ TEST(Shooting, AnArbitraryGoalIsReportedHonestly) {
   EXPECT_LE(r.shooting.iterations, 3);
   // the reported residual is the timed path's end error, to integration accuracy
   EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
+  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+}
+
+// A solve whose last iterate's path crosses a joint limit (here a slider that starts at its
+// lower limit) returns the best iterate inside the limits: the timed plan runs to its end instead
+// of stopping at the limit mid-motion, farther from the goal than it started
+TEST(Shooting, ASolveEndingAcrossALimitReturnsTheBestPathInsideTheLimits) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  PlanConfig cfg;
+  cfg.method = PlanMethod::Shooting;
+  cfg.rns = RnsMode::Combined;
+  cfg.q0 = {0, 0, 0, 0, 0, 0};  // the joints that mimic none
+  cfg.qf = {0.1, 0.2, 0.15, -0.1, 0.1, 0.1};
+  cfg.tf = 10.0;
+  const PlanConfig full = cfg.resolvedFor(model);
+  const PlanResult r = runPlan(model, cfg);
+  double start_error = 0.0;
+  for (int j = 0; j < model.njoints; ++j) start_error = std::max(start_error, std::abs(full.qf[j] - full.q0[j]));
+  ASSERT_TRUE(r.shooting.best_inside_limits) << toString(r.stop_reason);
+  EXPECT_NE(r.stop_reason, StopReason::JointLimit);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_LE(r.goal_error, start_error);
+  // the reported residual is the written plan's end error, to integration accuracy
+  EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
+  // it is one of the accepted iterates
+  EXPECT_NE(std::find(r.shooting.residuals.begin(), r.shooting.residuals.end(), r.shooting.residual),
+            r.shooting.residuals.end());
+  // every sample inside the limits, by the samples themselves, but for the slider that starts on
+  // its limit: its path leaves the start as s^3 and dips a few micrometres below it between the
+  // solve's 16 limit samples, where the timed run's limit event, zero at the start, does not fire
+  // (docs/shooting.md)
+  const int off = static_cast<int>(r.state.front().size()) - model.njoints;
+  for (const VecX& x : r.state)
+    for (int j = 0; j < model.njoints; ++j) {
+      const double slack = full.q0[j] == model.lower[j] || full.q0[j] == model.upper[j] ? 1e-5 : 1e-9;
+      EXPECT_GE(x[off + j], model.lower[j] - slack) << model.joint_names[j];
+      EXPECT_LE(x[off + j], model.upper[j] + slack) << model.joint_names[j];
+    }
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
 }
 
