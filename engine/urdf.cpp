@@ -174,6 +174,9 @@ UrdfLink Parser::readLink(const tinyxml2::XMLElement* e) {
                                  " < " + numberText(lam[2]) + "): kept as given");
     if (L.mass == 0.0 && scale > 0.0 && lam.maxCoeff() > 0.0)
       warn(ie->GetLineNum(), ctx + ": zero mass but nonzero inertia: kept (rotational inertia only)");
+  } else if (L.mass > 0.0) {
+    // urdfdom refuses an <inertial> without <inertia>; a point mass is what the values say
+    warn(in->GetLineNum(), ctx + ": <inertial> has a <mass> but no <inertia>: taken as a point mass at its origin");
   }
   L.com = X.p;
   L.inertia = X.R * I * X.R.transpose();

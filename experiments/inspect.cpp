@@ -15,6 +15,7 @@
 #include "engine/urdf.hpp"
 #include "experiments/cli_util.hpp"
 #include "planning/options.hpp"
+#include "planning/planner.hpp"
 
 namespace rnsim {
 
@@ -153,6 +154,15 @@ std::vector<std::string> jointLimitWarnings(const Model& model, const Eigen::Ref
                     " is outside its limits [" + numberText(model.lower[j]) + ", " + numberText(model.upper[j]) +
                     "]" + unit + " (plan refuses such a pose; inspect evaluates it)");
     }
+  for (int j = 0; j < model.njoints; ++j) {
+    const int l = model.mimic_leader[j];
+    if (l < 0) continue;
+    const double want = model.mimic_multiplier[j] * q[l] + model.mimic_offset[j];
+    if (std::abs(q[j] - want) > 1e-9 * std::max(1.0, std::abs(want)))
+      out.push_back(where + ": joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " but it mimics '" +
+                    model.joint_names[l] + "', which puts it at " + numberText(want) +
+                    " (plan refuses such a pose; inspect evaluates it)");
+  }
   return out;
 }
 
@@ -161,12 +171,11 @@ void runInspect(const InspectOptions& o, std::ostream& out, std::ostream& err) {
   for (const std::string& w : model.warnings) err << "warning: " << w << "\n";
   VecX q = VecX::Zero(model.njoints);
   if (!o.q.empty()) {
-    const std::vector<double> v = parseNumberList(o.q, "--q");
-    if (static_cast<int>(v.size()) != model.njoints)
-      throw InputError("--q: expected " + std::to_string(model.njoints) + " joint values for " +
-                       o.model + ", got " + std::to_string(v.size()));
+    // every joint, or the joints that mimic none (their followers filled in), as plan takes them
+    const std::vector<double> v = jointValuesFor(model, parseNumberList(o.q, "--q"), "--q");
     q = Eigen::Map<const VecX>(v.data(), model.njoints);
-    // inspect only evaluates: a pose outside the limits is shown, with a warning (plan refuses it)
+    // inspect only evaluates: a pose outside the limits, or a follower off its leader, is shown,
+    // with a warning (plan refuses it)
     for (const std::string& w : jointLimitWarnings(model, q, "--q")) err << "warning: " << w << "\n";
   }
   const InspectData d = inspectModel(model, q);

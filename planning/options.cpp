@@ -3,6 +3,7 @@
 #include <limits>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -223,12 +224,21 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
     tok = b == std::string::npos ? std::string() : tok.substr(b, e - b + 1);
     char* end = nullptr;
     const double v = std::strtod(tok.c_str(), &end);
+    // YAML's spellings of NaN and infinity (.nan, .inf, -.inf) as strtod's
+    std::string lower;
+    for (char ch : tok) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (lower == ".nan" || lower == ".inf" || lower == "+.inf" || lower == "-.inf")
+      throw InputError(where + ": '" + tok + "' is not a finite number");
     if (tok.empty() || *end != '\0')
       throw InputError(where + ": '" + tok + "' is not a number (expected a comma-separated list)");
     if (!std::isfinite(v)) throw InputError(where + ": '" + tok + "' is not a finite number");
     out.push_back(v);
   }
   if (out.empty()) throw InputError(where + ": empty list");
+  // getline drops the empty token after a last comma: "0.1,0.2," would read as two values
+  const auto last = text.find_last_not_of(" \t");
+  if (last != std::string::npos && text[last] == ',')
+    throw InputError(where + ": the list ends with a comma (a value missing after it?)");
   return out;
 }
 

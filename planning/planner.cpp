@@ -269,31 +269,30 @@ ReactionlessOptions PlanConfig::reactionlessOptions(const Model& m) const {
   return ro;
 }
 
-PlanConfig PlanConfig::resolvedFor(const Model& m) const {
-  PlanConfig c = *this;
+std::vector<double> jointValuesFor(const Model& m, const std::vector<double>& q, const std::string& field) {
+  if (static_cast<int>(q.size()) == m.njoints) return q;
   int independent = 0;
   for (int j = 0; j < m.njoints; ++j) independent += m.mimic_leader[j] < 0 ? 1 : 0;
-  auto resolve = [&](std::vector<double>& q, const char* field) {
-    if (static_cast<int>(q.size()) == m.njoints) return;
-    if (independent < m.njoints && static_cast<int>(q.size()) == independent) {
-      std::vector<double> full(m.njoints);
-      for (int j = 0, k = 0; j < m.njoints; ++j)
-        if (m.mimic_leader[j] < 0) full[j] = q[k++];
-      for (int j = 0; j < m.njoints; ++j)
-        if (m.mimic_leader[j] >= 0) full[j] = m.mimic_multiplier[j] * full[m.mimic_leader[j]] + m.mimic_offset[j];
-      q = full;
-      return;
-    }
-    throw InputError(std::string(field) + ": expected " + std::to_string(m.njoints) + " joint values for " +
-                     m.source + (independent < m.njoints
-                                     ? " (or " + std::to_string(independent) + ", one per joint that mimics none)"
-                                     : std::string()) +
-                     ", got " + std::to_string(q.size()));
-  };
-  resolve(c.q0, "q0");
+  if (independent < m.njoints && static_cast<int>(q.size()) == independent) {
+    std::vector<double> full(m.njoints);
+    for (int j = 0, k = 0; j < m.njoints; ++j)
+      if (m.mimic_leader[j] < 0) full[j] = q[k++];
+    for (int j = 0; j < m.njoints; ++j)
+      if (m.mimic_leader[j] >= 0) full[j] = m.mimic_multiplier[j] * full[m.mimic_leader[j]] + m.mimic_offset[j];
+    return full;
+  }
+  throw InputError(field + ": expected " + std::to_string(m.njoints) + " joint values for " + m.source +
+                   (independent < m.njoints ? " (or " + std::to_string(independent) + ", one per joint that mimics none)"
+                                            : std::string()) +
+                   ", got " + std::to_string(q.size()));
+}
+
+PlanConfig PlanConfig::resolvedFor(const Model& m) const {
+  PlanConfig c = *this;
+  c.q0 = jointValuesFor(m, c.q0, "q0");
   // Cartesian goals: the joints' goal is where the solve ends; until then the start stands in
   if (c.qf.empty() && !c.ee_goals.empty()) c.qf = c.q0;
-  resolve(c.qf, "qf");
+  c.qf = jointValuesFor(m, c.qf, "qf");
   // several shooting segments are solved with forward sensitivities (the adjoint solve handles
   // one): the files record what ran
   if (c.method == PlanMethod::Shooting && c.shooting_segments > 1) c.shooting_adjoint = false;

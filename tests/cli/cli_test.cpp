@@ -176,6 +176,38 @@ TEST(CliInspect, NegativeListsInBothSpellingsAgree) {
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(a.out)["q"][0].get<double>(), -0.5);
 }
 
+// a model with a mimic joint: inspect takes q as plan does, for every joint or for the joints that
+// mimic none, and evaluates a follower off its leader with a warning (plan refuses it)
+TEST(CliInspect, MimicJointsTakeTheIndependentJointsAndWarnOffTheirLeader) {
+  const std::string model = test::sourcePath("tests/models/odd_two_arms.urdf");  // r_j4 = -0.5 r_j3 + 0.1
+  const CmdResult six = run("inspect --model " + model + " --json --q 0,0,0.1,0,0,0.4");
+  const CmdResult seven = run("inspect --model " + model + " --json --q 0,0,0.1,0,0,0.4,0");
+  ASSERT_EQ(six.status, 0) << six.err;
+  ASSERT_EQ(seven.status, 0) << seven.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(six.out)["q"][6].get<double>(), -0.5 * 0.4 + 0.1);
+  EXPECT_THAT(six.err, Not(HasSubstr("mimics")));
+  EXPECT_THAT(seven.err, HasSubstr("--q: joint 'r_j4' = 0 but it mimics 'r_j3', which puts it at -0.1"));
+  EXPECT_THAT(run("inspect --model " + model + " --q 0,0,0").err, HasSubstr("(or 6, one per joint that mimics none)"));
+}
+
+// --allow-reaction that cannot run says so on stderr (the plan's exit code and file as without it)
+TEST(CliPlan, AFinishThatCannotRunIsWarnedAbout) {
+  const std::string out = tmpDir() + "/frozen_finish.h5";
+  // the default per-arm blocks of this model are both frozen (their couplings have full column rank)
+  const CmdResult r = run("plan --model " + test::sourcePath("tests/models/odd_two_arms.urdf") +
+                          " --q0 0,0,0,0,0,0 --qf 0.1,0.2,0.15,-0.1,0.1,0.1 --allow-reaction --out " + out);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["stop_reason"], "empty_null_space");
+  EXPECT_THAT(r.err, HasSubstr("warning: --allow-reaction: no finish after empty_null_space"));
+}
+
+TEST(CliPlan, AListEndingWithACommaIsRefused) {
+  const std::string out = tmpDir() + "/comma.h5";
+  expectRejected("plan --model " + kModel + " --q0 " + kQ0 + " --qf " + kQf + ", --out " + out,
+                 "--qf: the list ends with a comma");
+  EXPECT_FALSE(exists(out));
+}
+
 TEST(CliInspect, BadInputExitsTwoWithOneLine) {
   for (const std::string& args : std::vector<std::string>{
            "inspect --model /nonexistent.urdf", "inspect --model " + kModel + " --q 1,2",

@@ -114,6 +114,23 @@ TEST(UrdfMessy, ValidRobotLoadsWithoutWarnings) {
   EXPECT_TRUE(m.warnings.empty());
 }
 
+TEST(UrdfMessy, AMassWithoutInertiaIsAPointMassWithAWarning) {
+  // urdfdom refuses <inertial> without <inertia>; rnsim loads it as the point mass it describes
+  const std::string t = R"(<robot name="pm">
+    <link name="base"><inertial><mass value="100"/><inertia ixx="10" ixy="0" ixz="0" iyy="10" iyz="0" izz="10"/></inertial></link>
+    <link name="l1"><inertial><origin xyz="0.5 0 0"/><mass value="2"/></inertial></link>
+    <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  </robot>)";
+  const Model m = parseUrdfString(t, "pm.urdf");
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_THAT(m.warnings[0], HasSubstr("pm.urdf:3: link 'l1': <inertial> has a <mass> but no <inertia>"));
+  EXPECT_DOUBLE_EQ(m.total_mass, 102.0);
+  // the point mass: no rotational inertia about its CoM, which sits at the <inertial> origin
+  EXPECT_EQ(m.inertia[1].norm(), 0.0);
+  EXPECT_DOUBLE_EQ(m.com[1].x(), 0.5);
+}
+
 TEST(UrdfMessy, UsableOdditiesLoadWithWarnings) {
   const std::string t = R"(<robot name="messy">
     <link name="base"><inertial><mass value="100"/><inertia ixx="10" ixy="0" ixz="0" iyy="10" iyz="0" izz="10"/></inertial>
