@@ -257,15 +257,18 @@ void writeFinishGroup(h5::File& f, const Model& model, const ReactionReport& a) 
   g.setAttribute("rotation_line", a.finish_rotation_line);
   g.setAttribute("rotation", a.finish_rotation);
   g.setAttribute("iterations", static_cast<long long>(a.finish_iterations));
+  g.setAttribute("tf", a.finish_tf);
   g.setAttribute("help", "cost: int |w0|^2 ds over the finish by Gauss-Legendre quadrature (s = (t - t_start) / tf; "
-                         "int |w0|^2 dt = cost / tf), rotation: int |w0| ds, rad; *_line: of the straight line");
+                         "int |w0|^2 dt = cost / tf), rotation: int |w0| ds, rad; *_line: of the straight line; "
+                         "tf: the finish's length, s (tf auto: chosen from its own path)");
   if (a.finish_coefficients.size() == 0) return;
   const MatX& C = a.finish_coefficients;
   h5::Dataset c = g.writeDataset("coefficients", C.data(),
                                  {static_cast<std::size_t>(C.cols()), static_cast<std::size_t>(model.njoints)});
   setJointUnits(c, model.joint_type, JointQuantity::Position);
   c.setAttribute("help", "row k: c_k of the finish's drive zeta'(s) = 30 s^2 (1-s)^2 / tf sum_k c_k P_k(2s - 1), "
-                         "P_k Legendre, s = (t - t_start) / tf, unprojected (the last segment)");
+                         "P_k Legendre, s = (t - t_start) / tf with tf the finish's (attribute tf of /reaction), unprojected "
+                         "(the last segment)");
 }
 
 }  // namespace

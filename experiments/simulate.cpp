@@ -354,6 +354,8 @@ nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v
       a.finish_rotation_line = v.groupNumber(g, "reaction", "rotation_line");
       a.finish_rotation = v.groupNumber(g, "reaction", "rotation");
       a.finish_iterations = static_cast<int>(v.groupInteger(g, "reaction", "iterations"));
+      // the finish's length (files before it: the plan's tf, which it ran at)
+      a.finish_tf = g.hasAttribute("tf") ? v.groupNumber(g, "reaction", "tf") : r.tf;
     }
   }
   if (r.method == PlanMethod::Shooting) {
@@ -625,6 +627,14 @@ PlanFile readPlanFile(const std::string& path) {
           r.bad("/segments/rns_mode", "the last segment is the least-reaction finish (root attribute reaction_finish), "
                                       "but its mode is '" + r.strings("/segments/rns_mode", S).back() + "', not 'none'");
         p.finish_segment = static_cast<int>(S) - 1;
+        // its length (/reaction attribute tf; files before it: /config/tf, which it ran at)
+        p.finish_tf = p.tf;
+        if (f.kindOf("reaction") == h5::ObjectKind::Group) {
+          const h5::Group g = f.openGroup("reaction");
+          if (g.hasAttribute("tf")) p.finish_tf = r.attributeNumber(g, "tf", "/reaction attribute tf");
+          if (!(p.finish_tf > 0.0 && std::isfinite(p.finish_tf)))
+            r.bad("/reaction", "attribute tf " + numberText(p.finish_tf) + " s: the finish's length must be positive and finite");
+        }
         // finish optimal: its drive (/reaction/coefficients, (K+2, N)); none: the straight line
         if (r.hasDataset("/reaction/coefficients")) {
           std::vector<std::size_t> cd;
@@ -643,11 +653,15 @@ PlanFile readPlanFile(const std::string& path) {
                          std::all_of(p.segment_coefficients.begin() + (p.line_segment == 0 ? 1 : 0),
                                      p.segment_coefficients.begin() + static_cast<std::ptrdiff_t>(S),
                                      [](const MatX& drive) { return drive.size() > 0; });
-      for (std::size_t k = 0; k < S; ++k)
-        if (p.segment_end[k] - p.segment_start[k] > p.tf * (1.0 + kTimeTol))
+      for (std::size_t k = 0; k < S; ++k) {
+        const bool finish = static_cast<int>(k) == p.finish_segment;
+        const double length = finish ? p.finish_tf : p.tf;
+        if (p.segment_end[k] - p.segment_start[k] > length * (1.0 + kTimeTol))
           r.bad("/segments/end_time", "segment " + std::to_string(k) + " lasts " +
-                                          numberText(p.segment_end[k] - p.segment_start[k]) + " s, longer than /config/tf (" +
-                                          numberText(p.tf) + " s)");
+                                          numberText(p.segment_end[k] - p.segment_start[k]) + " s, longer than " +
+                                          (finish ? "the finish's /reaction tf (" : "/config/tf (") + numberText(length) +
+                                          " s)");
+      }
       p.has_planner = true;
     }
   }

@@ -50,7 +50,8 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
                      {"reaction_rotation", a.reaction_rotation},
                      {"direct_move_rotation", a.direct_move_rotation},
                      {"direct_move_max_attitude_deviation", a.direct_move_max_attitude_deviation},
-                     {"direct_move_goal_reached", a.direct_move_goal_reached}};
+                     {"direct_move_goal_reached", a.direct_move_goal_reached},
+                     {"direct_move_turns_less", a.directMoveTurnsLess()}};
     if (a.applied) {  // the finish's path: int |w0|^2 ds and int |w0| ds of it and of the straight line
       j["reaction"]["finish_path"] = toString(a.finish);
       j["reaction"]["finish_modes"] = a.finish_modes;
@@ -59,6 +60,7 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
       j["reaction"]["finish_rotation_line"] = a.finish_rotation_line;
       j["reaction"]["finish_rotation"] = a.finish_rotation;
       j["reaction"]["finish_iterations"] = a.finish_iterations;
+      j["reaction"]["finish_tf"] = a.finish_tf;
     }
   }
   if (r.method == PlanMethod::Shooting) {
@@ -130,7 +132,7 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
       << (finished ? " before the finish" : "");
     out.push_back(w.str());
   }
-  if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation) {
+  if (r.reaction.directMoveTurnsLess()) {
     std::ostringstream w;
     w << "the direct joint-space move (--rns none) would turn the base less (" << r.reaction.direct_move_rotation
       << " rad) than this plan with its finish (" << r.reaction.reaction_rotation

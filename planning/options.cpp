@@ -546,7 +546,8 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   tf_range.note = "s";
   OptionSpec<C> tf = number<C>("tf", RNSIM_FIELD(tf), tf_range,
                                "segment length, s; auto: the shortest that keeps every joint within its "
-                               "velocity and effort limits, times 1 + tf_margin (files record the tf used)");
+                               "velocity and effort limits, times 1 + tf_margin (files record the tf used; an "
+                               "allow_reaction finish gets its own, by the same rule: finish_tf)");
   tf.keyword = "auto";
   tf.set = [](C& c, const OptionValue& v) {
     c.tf_auto = v.text == "auto";

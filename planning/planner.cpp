@@ -1193,7 +1193,7 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
   rep.finish = cfg.finish == FinishKind::Optimal && cfg.finish_modes > 0 ? FinishKind::Optimal : FinishKind::Line;
   if (!r.goal_reached && cfg.ee_goals.empty() && finishable(r.stop_reason) && !r.segments.empty()) {
     const SegmentRecord& last = r.segments.back();
-    const PlanConfig move = unprojectedMove(cfg, r.tf, last.q_end, r.final_base);
+    PlanConfig move = unprojectedMove(cfg, r.tf, last.q_end, r.final_base);
     const VecX qf = Eigen::Map<const VecX>(cfg.qf.data(), n);
     // the path: the line (the constant drive, its goal event), or the least-rotation one
     // (planning/finish.hpp), a drive of finish_modes + 2 Legendre modes run to the segment's end
@@ -1220,10 +1220,36 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
       rep.finish_iterations = path.iterations;
       if (rep.finish == FinishKind::Optimal) rep.finish_coefficients = path.coefficients;
     }
-    PlanResult f = runPlanFixed(model, move, sink, outputs, rep.finish_coefficients.size() > 0 ? &rep.finish_coefficients : nullptr,
-                                last.t_end, &cfg.base, /*skip_first=*/true);
+    const MatX* drive = rep.finish_coefficients.size() > 0 ? &rep.finish_coefficients : nullptr;
+    // tf auto: the finish timed on its own path by tf auto's rule (runPlanTimed), from a finely
+    // sampled reference run at the reference tf; the reactionless part's tf would run a longer
+    // (bent) finish beyond the limits. An explicit tf: the plan's
+    PlanResult f0;
+    if (cfg.tf_auto) {
+      PlanConfig ref = unprojectedMove(cfg, cfg.tf, last.q_end, r.final_base);
+      ref.sample_dt = ref.tf / kAutoReferenceSamples;
+      DiscardSamples discard;
+      f0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, drive, 0.0, &cfg.base);
+      if (f0.shortest_tf_within_limits > 0.0) move.tf = f0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);
+      checkAutoTf(move);
+      r.rhs_evaluations += f0.rhs_evaluations;
+    }
+    PlanResult f = runPlanFixed(model, move, sink, outputs, drive, last.t_end, &cfg.base, /*skip_first=*/true);
+    if (cfg.tf_auto && f0.shortest_tf_within_limits > 0.0) {
+      // as runPlanTimed: the reference's effort ratio scaled to the tf used (torques as 1/tf^2)
+      const double scale = cfg.tf / move.tf;
+      f.max_effort_ratio = f0.max_effort_ratio * scale * scale;
+      f.shortest_tf_within_limits = f0.shortest_tf_within_limits;
+    } else if (cfg.tf_auto && outputs == PlanOutputs::SummaryOnly) {
+      f.max_effort_ratio = f0.max_effort_ratio;  // nothing limited moved (see runPlanTimed)
+      f.shortest_tf_within_limits = f0.shortest_tf_within_limits;
+    }
     rep.applied = true;
+    rep.finish_tf = move.tf;
+    // tf auto: the plan's shortest tf stays the reactionless part's (its tf is chosen from it)
+    const double reactionless_shortest = r.shortest_tf_within_limits;
     appendRun(r, f, sink, outputs);
+    if (cfg.tf_auto) r.shortest_tf_within_limits = reactionless_shortest;
     // not reached (a fixed-step integration missing the tolerance): the reactionless reason stays
     if (f.goal_reached) r.stop_reason = StopReason::ReachedWithReaction;
   }

@@ -303,9 +303,17 @@ struct ReactionReport {
   double finish_cost_line = 0.0, finish_cost = 0.0;
   double finish_rotation_line = 0.0, finish_rotation = 0.0;
   int finish_iterations = 0;
+  /// applied: the finish segment's length, s. With tf auto chosen from the finish's own path by
+  /// tf auto's rule (the shortest within the velocity and effort limits, from a finely sampled
+  /// reference run, times 1 + tf_margin); with an explicit tf, the plan's tf
+  double finish_tf = 0.0;
   /// finish optimal, applied: its drive (N x (finish_modes + 2), ReactionlessOde::setSegmentModes);
   /// empty for line (the constant drive toward qf)
   MatX finish_coefficients;
+  /// applied, and the direct move turns the base less at the end than the plan with its finish
+  /// (direct_move_rotation < reaction_rotation): the reactionless part saved nothing (`rnsim plan`
+  /// warns; the summary's direct_move_turns_less)
+  bool directMoveTurnsLess() const { return applied && direct_move_rotation < reaction_rotation; }
 };
 
 /// The sampled trajectory (unless streamed to a PlanSampleSink) and summary of a run.

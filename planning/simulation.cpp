@@ -1,5 +1,6 @@
 #include "planning/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -249,9 +250,9 @@ class SegmentLawReference : public JointReference {
     if (plan.finish_segment >= 0 && k == static_cast<std::size_t>(plan.finish_segment)) {
       active_ = &finish_;
       if (plan.finish_coefficients.size() > 0)
-        finish_.setSegmentModes(t_start, plan.tf, plan.finish_coefficients, plan.goal);
+        finish_.setSegmentModes(t_start, plan.finishLength(), plan.finish_coefficients, plan.goal);
       else
-        finish_.setSegment(t_start, plan.tf, theta, plan.goal);
+        finish_.setSegment(t_start, plan.finishLength(), theta, plan.goal);
       return;
     }
     active_ = &planned_;
@@ -308,6 +309,7 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   if (r.reaction.applied) {
     p.finish_segment = static_cast<int>(r.segments.size()) - 1;
     p.finish_coefficients = r.reaction.finish_coefficients;
+    p.finish_tf = r.reaction.finish_tf;
   }
   if (r.method == PlanMethod::Shooting && r.shooting.line_segments > 0) {
     // the line first, then the shooting's drives (none when the line reached the goal)
@@ -369,7 +371,7 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
   if (ode_reference && plan.has_planner &&
       (plan.goal.size() != n || plan.segment_start.empty() ||
        plan.segment_start.size() != plan.segment_end.size() || !(plan.tf > 0.0) ||
-       plan.finish_segment >= static_cast<int>(plan.segment_start.size()) ||
+       plan.finish_segment >= static_cast<int>(plan.segment_start.size()) || !(plan.finish_tf >= 0.0) ||
        (plan.finish_coefficients.size() > 0 && plan.finish_coefficients.rows() != n)))
     throw InputError(plan.source + ": the planner set-up is inconsistent (goal size, segment times, tf)");
   if (ode_reference && !plan.has_planner)
@@ -377,7 +379,9 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
                      "for --reference plan-ode; use --reference samples");
   // as for the planner: a first step over a whole segment would skip the motion
   checkFirstStep(cfg.integrator.initial_step,
-                 ode_reference ? plan.tf : plan.time.back() - plan.time.front(), "initial_step",
+                 ode_reference ? (plan.finish_segment >= 0 ? std::min(plan.tf, plan.finishLength()) : plan.tf)
+                               : plan.time.back() - plan.time.front(),
+                 "initial_step",
                  "the plan's segment length");
   SampledReference sampled(JointTrajectory(plan.time, plan.q, plan.qd, plan.qdd));
   ReactionlessOptions law = plan.planner;

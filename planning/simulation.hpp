@@ -118,6 +118,10 @@ struct PlannedMotion {
   /// which runs unprojected (RnsMode::None, no limit term) with finish_coefficients' drive;
   /// -1: none, every segment runs the plan's law
   int finish_segment = -1;
+  /// the finish segment's length, s (ReactionReport::finish_tf: tf auto chooses it from the
+  /// finish's own path); 0: tf
+  double finish_tf = 0.0;
+  double finishLength() const { return finish_tf > 0.0 ? finish_tf : tf; }
   /// the finish's drive (N x (K + 2), ReactionlessOde::setSegmentModes; finish optimal); empty:
   /// the constant drive toward goal (finish line)
   MatX finish_coefficients;

@@ -280,6 +280,8 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   const double direct = j["reaction"]["direct_move_rotation"].get<double>();
   EXPECT_GT(turned, 0.0);
   EXPECT_LT(turned, direct);
+  EXPECT_FALSE(j["reaction"]["direct_move_turns_less"].get<bool>());
+  EXPECT_EQ(j["reaction"]["finish_tf"].get<double>(), j["tf"].get<double>());  // an explicit tf: the plan's
   h5::File f = h5::File::openReadOnly(out);
   EXPECT_EQ(f.readAttributeString("stop_reason"), "reached_with_reaction");
   EXPECT_TRUE(f.readAttributeBool("reaction_finish"));
@@ -295,6 +297,7 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
   EXPECT_EQ(g.readAttributeString("finish"), "optimal");
   EXPECT_EQ(g.readAttributeDouble("cost"), j["reaction"]["finish_cost"].get<double>());
   EXPECT_EQ(g.readAttributeInt("iterations"), j["reaction"]["finish_iterations"].get<int>());
+  EXPECT_EQ(g.readAttributeDouble("tf"), j["reaction"]["finish_tf"].get<double>());
   std::vector<std::size_t> cdims;
   f.readDoubles("reaction/coefficients", &cdims);
   EXPECT_EQ(cdims, (std::vector<std::size_t>{5, 12}));
@@ -316,6 +319,24 @@ TEST(CliPlan, AllowReactionFinishesReportsAndSimulateFollows) {
     const std::string none = tmpDir() + "/reaction_bad.h5";
     expectRejected(planArgs(none, std::string("--allow-reaction ") + bad), "finish");
     EXPECT_FALSE(exists(none));
+  }
+  {  // tf auto: the finish timed on its own path (here the shooting's small residual: shorter than
+     // the reactionless part's tf), in the summary and the file; simulate reads its length and
+     // follows it (at the plan's tf its reference would end short of the goal at the plan's end: exit 3)
+    const std::string ta = tmpDir() + "/reaction_auto.h5", tas = tmpDir() + "/reaction_auto_sim.h5";
+    const CmdResult a = run("plan --model " + kModel + " --q0 " + kQ0 + " --qf " + kQf + " --tf auto --out " + ta +
+                            " --method shooting --modes 1 --max-iterations 2 --allow-reaction --finish optimal");
+    ASSERT_EQ(a.status, 0) << a.err;
+    const auto ja = nlohmann::json::parse(a.out);
+    const double finish_tf = ja["reaction"]["finish_tf"].get<double>();
+    EXPECT_LT(finish_tf, 0.5 * ja["tf"].get<double>());
+    EXPECT_LE(ja["max_velocity_limit_ratio"].get<double>(), 1.0);
+    EXPECT_LE(ja["max_effort_limit_ratio"].get<double>(), 1.0);
+    h5::File fa = h5::File::openReadOnly(ta);
+    EXPECT_EQ(fa.openGroup("reaction").readAttributeDouble("tf"), finish_tf);
+    const CmdResult sa = run("simulate --plan " + ta + " --out " + tas + " --kp 100 --kd 20");
+    ASSERT_EQ(sa.status, 0) << sa.err;
+    EXPECT_LT(nlohmann::json::parse(sa.out)["max_tracking_error"].get<double>(), 1e-6);
   }
   {  // the default finish is the straight line (replayed feedforward without a warning)
     const std::string dl = tmpDir() + "/reaction_default.h5", dls = tmpDir() + "/reaction_default_sim.h5";

@@ -87,6 +87,9 @@ void checkFinishedPlan(const Model& model, const PlanConfig& cfg, const PlanResu
   EXPECT_EQ(fin.rns, RnsMode::None);
   EXPECT_EQ(fin.q_start, plain.segments.back().q_end);
   EXPECT_EQ(fin.t_start, plain.segments.back().t_end);
+  // an explicit tf: the finish runs at the plan's (tf auto times it on its own: AllowReactionTfAuto)
+  if (!cfg.tf_auto) EXPECT_EQ(r.reaction.finish_tf, r.tf);
+  EXPECT_LE(fin.t_end - fin.t_start, r.reaction.finish_tf * (1.0 + 1e-12));
   // the reactionless part is the plan without the option, bit for bit
   ASSERT_GT(r.time.size(), plain.time.size());
   for (std::size_t i = 0; i < plain.time.size(); ++i) {
@@ -275,26 +278,38 @@ TEST(AllowReaction, SummaryOnlyGivesTheSameSummary) {
 // the feedforward-only loop drift (measured: 5e-5 rad at its end, 2e-12 with these gains): PD gains
 class AllowReactionSimulation : public ::testing::TestWithParam<FinishKind> {};
 
-TEST_P(AllowReactionSimulation, SimulationFollowsTheFinish) {
-  const Model model = test::loadModel("paper_dual6dof.urdf");
+// the arbitrary goal, 3 Extended RNS segments then the finish of this kind, tight tolerances
+PlanConfig finishConfig(FinishKind kind) {
   PlanConfig cfg = rnsConfig();
   cfg.max_segments = 3;
   cfg.allow_reaction = true;
-  cfg.finish = GetParam();
+  cfg.finish = kind;
   cfg.integrator.rtol = 1e-12;
   cfg.integrator.atol = 1e-14;
+  return cfg;
+}
+
+// the simulation at tight tolerances, feedforward only or with PD gains
+SimulateConfig tightSimulation(bool gains) {
+  SimulateConfig sc;
+  sc.integrator.rtol = 1e-12;
+  sc.integrator.atol = 1e-14;
+  if (gains) {
+    sc.kp = 100.0;
+    sc.kd = 20.0;
+  }
+  return sc;
+}
+
+TEST_P(AllowReactionSimulation, SimulationFollowsTheFinish) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  const PlanConfig cfg = finishConfig(GetParam());
   const PlanResult r = runPlan(model, cfg);
   ASSERT_TRUE(r.reaction.applied);
   const PlannedMotion plan = plannedMotionOf(cfg.resolvedFor(model), r);
   EXPECT_EQ(plan.finish_segment, static_cast<int>(r.segments.size()) - 1);
   EXPECT_EQ(plan.finish_coefficients.size() > 0, GetParam() == FinishKind::Optimal);
-  SimulateConfig sc;
-  sc.integrator.rtol = 1e-12;
-  sc.integrator.atol = 1e-14;
-  if (GetParam() == FinishKind::Optimal) {
-    sc.kp = 100.0;
-    sc.kd = 20.0;
-  }
+  const SimulateConfig sc = tightSimulation(GetParam() == FinishKind::Optimal);
   const SimulateResult s = runSimulation(model, plan, sc);
   ASSERT_EQ(s.time.size(), r.time.size());
   EXPECT_LT(s.max_tracking_error, 1e-7);
@@ -320,6 +335,74 @@ TEST_P(AllowReactionSimulation, SimulationFollowsTheFinish) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Finish, AllowReactionSimulation, ::testing::Values(FinishKind::Line, FinishKind::Optimal),
+                         [](const ::testing::TestParamInfo<FinishKind>& i) { return std::string(toString(i.param)); });
+
+// tf auto times the finish on its own path, by tf auto's rule: the reactionless part's tf would run
+// the optimal finish's longer, bent path beyond the velocity and effort limits (ratios 1.40 and
+// 6.1 on this goal, docs/shooting.md). Checked from the samples: over the finish every joint rate
+// and torque is within the model's limits, and the largest of them is at 1 / (1 + tf_margin) of
+// its limit (the shortest such tf, not a slower one); the summary's ratios are within 1 too; and
+// the simulation runs the finish at its own length (at the plan's tf it drifts off)
+class AllowReactionTfAuto : public ::testing::TestWithParam<FinishKind> {};
+
+TEST_P(AllowReactionTfAuto, TheFinishIsTimedWithinTheLimits) {
+  const Model model = test::loadModel("paper_dual6dof.urdf");
+  PlanConfig cfg = finishConfig(GetParam());
+  cfg.tf_auto = true;
+  cfg.sample_dt = 0.002;  // some 500 samples over the finish: the peaks within 1e-5 or so
+  const PlanResult r = runPlan(model, cfg);
+  ASSERT_TRUE(r.reaction.applied);
+  ASSERT_EQ(r.stop_reason, StopReason::ReachedWithReaction) << toString(r.stop_reason);
+  const SegmentRecord& fin = r.segments.back();
+  const int n = model.njoints;
+  double velocity = 0.0, effort = 0.0;  // the finish's largest ratios, over its samples
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < r.time.size(); ++i) {
+    if (r.time[i] <= fin.t_start) continue;
+    ++count;
+    for (int j = 0; j < n; ++j) {
+      velocity = std::max(velocity, std::abs(r.sample[i].joint_velocity[j]) / model.velocity_limit[j]);
+      effort = std::max(effort, std::abs(r.sample[i].joint_torque[j]) / model.effort_limit[j]);
+    }
+  }
+  ASSERT_GT(count, 200u);
+  const double peak = std::max(velocity, std::sqrt(effort));  // rates as 1/tf, torques as 1/tf^2
+  std::printf("[ measured ] %s finish: tf %.4g s (reactionless part %.4g s), velocity ratio %.4g, effort "
+              "ratio %.4g over its samples; summary %.4g, %.4g\n",
+              toString(GetParam()), r.reaction.finish_tf, r.tf, velocity, effort, r.max_velocity_ratio,
+              r.max_effort_ratio);
+  EXPECT_LE(velocity, 1.0);
+  EXPECT_LE(effort, 1.0);
+  EXPECT_NEAR(peak, 1.0 / (1.0 + cfg.tf_margin), 1e-3);
+  EXPECT_LE(r.max_velocity_ratio, 1.0);
+  EXPECT_LE(r.max_effort_ratio, 1.0);
+  EXPECT_LE(fin.t_end - fin.t_start, r.reaction.finish_tf * (1.0 + 1e-12));
+  if (GetParam() == FinishKind::Optimal) {
+    EXPECT_EQ(fin.t_end - fin.t_start, r.reaction.finish_tf);  // run to its end
+    EXPECT_GT(r.reaction.finish_tf, 2.0 * r.tf);               // the bent path needs the longer time
+  }
+  // the simulation runs the finish at its own length (PD gains: see AllowReactionSimulation)
+  const PlannedMotion plan = plannedMotionOf(cfg.resolvedFor(model), r);
+  EXPECT_EQ(plan.finish_tf, r.reaction.finish_tf);
+  const SimulateConfig sc = tightSimulation(true);
+  // off the plan's samples (the reference drives the loop: tracking it is not following the plan)
+  auto offPlan = [&](const SimulateResult& sim) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < r.time.size(); ++i) d = std::max(d, maxAbs(sim.state[i].tail(n) - r.state[i].tail(n)));
+    return d;
+  };
+  const SimulateResult s = runSimulation(model, plan, sc);
+  ASSERT_EQ(s.time.size(), r.time.size());
+  EXPECT_LT(offPlan(s), 1e-7);
+  EXPECT_TRUE(s.goal_reached);
+  PlannedMotion wrong = plan;
+  wrong.finish_tf = 0.0;  // at the plan's tf
+  const SimulateResult w = runSimulation(model, wrong, sc);
+  ASSERT_EQ(w.time.size(), r.time.size());
+  EXPECT_GT(offPlan(w), 1e-2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Finish, AllowReactionTfAuto, ::testing::Values(FinishKind::Line, FinishKind::Optimal),
                          [](const ::testing::TestParamInfo<FinishKind>& i) { return std::string(toString(i.param)); });
 
 TEST(AllowReaction, CartesianGoalsAreRefused) {
