@@ -377,6 +377,13 @@ TEST_P(AllowReactionTfAuto, TheFinishIsTimedWithinTheLimits) {
   EXPECT_LE(r.max_velocity_ratio, 1.0);
   EXPECT_LE(r.max_effort_ratio, 1.0);
   EXPECT_LE(fin.t_end - fin.t_start, r.reaction.finish_tf * (1.0 + 1e-12));
+  // the sweep's summary-only run times it the same
+  const PlanResult b = runPlan(model, cfg, nullptr, PlanOutputs::SummaryOnly);
+  EXPECT_EQ(b.reaction.finish_tf, r.reaction.finish_tf);
+  EXPECT_EQ(b.max_effort_ratio, r.max_effort_ratio);
+  EXPECT_EQ(b.max_velocity_ratio, r.max_velocity_ratio);
+  EXPECT_EQ(b.shortest_tf_within_limits, r.shortest_tf_within_limits);
+  EXPECT_EQ(b.reaction.reaction_rotation, r.reaction.reaction_rotation);
   if (GetParam() == FinishKind::Optimal) {
     EXPECT_EQ(fin.t_end - fin.t_start, r.reaction.finish_tf);  // run to its end
     EXPECT_GT(r.reaction.finish_tf, 2.0 * r.tf);               // the bent path needs the longer time
