@@ -16,15 +16,16 @@ namespace rnsim {
 std::string configToYaml(const PlanJob& job);
 
 /// Writes a plan file while the plan runs: each sample is appended to /trajectory as runPlan
-/// produces it (a PlanSampleSink: memory does not grow with the number of samples), the rest
-/// (summary, model, config, segments) by finish(). The file is written under a temporary name and
+/// produces it (a PlanSampleSink: held in memory up to TrajectoryWriter::kHeldBytes, then
+/// spilled to the file, so memory does not grow with the number of samples), the rest (summary,
+/// model, config, segments) by finish(). The file is written under a temporary name and
 /// appears under path only when finish() completes; destroyed before that (an error, a failed run)
 /// the temporary file is removed and nothing is left under path. Throws IoError naming the path.
 class PlanFileWriter : public PlanSampleSink {
  public:
-  /// `samples`: how many samples will come, when known before the first (writePlanFile: the
-  /// /trajectory datasets are then contiguous, of exactly that size); by default unknown
-  /// (streamed: chunked datasets that grow).
+  /// `samples`: how many samples will come, when known before the first (writePlanFile: a run
+  /// too long to hold is then written contiguous, of exactly that size); by default unknown (a
+  /// run too long to hold spills into chunked datasets that grow).
   /// `line`: the plan's samples record sigma_min(J P) (PlanConfig::recordsLineSigma: Cartesian
   /// goals): they go to /trajectory/line_min_singular_value.
   PlanFileWriter(const std::string& path, const Model& model, long long samples = TrajectoryWriter::kStreamed,

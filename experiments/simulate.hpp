@@ -52,7 +52,8 @@ PlanFile readPlanFile(const std::string& path);
 Model modelOfPlan(const PlanFile& plan, const std::string& source);
 
 /// Writes a simulation file while the simulation runs (a SimulationSampleSink: each sample is
-/// appended to /trajectory as it is produced), the rest by finish(), as PlanFileWriter: temporary
+/// appended to /trajectory as it is produced, held or spilled as PlanFileWriter's), the rest by
+/// finish(), as PlanFileWriter: temporary
 /// name until finish() completes, removed when destroyed before.
 class SimulationFileWriter : public SimulationSampleSink {
  public:

@@ -41,16 +41,15 @@ TrajectoryWriter::Series TrajectoryWriter::make(const std::string& name,
   s.name = name;
   s.units = units;
   s.row_dims = row_dims;
-  for (std::size_t d : row_dims) s.empty = s.empty || d == 0;
-  if (!s.empty) {
-    // chunks of about 32 KiB: few enough that HDF5's chunk index stays small over 10^6 samples,
-    // small enough that a short plan's file does not grow
-    std::size_t width = 1;
-    for (std::size_t d : row_dims) width *= d;
-    const std::size_t chunk_rows = std::clamp<std::size_t>(32768 / (8 * width), 64, 4096);
-    s.rows = fixed_rows_ >= 0
-                 ? group_.createFixedRows(name, row_dims, static_cast<std::size_t>(fixed_rows_), units, integers)
-                 : group_.createAppendable(name, row_dims, units, chunk_rows, integers);
+  s.integers = integers;
+  s.owner = this;
+  s.width = 1;
+  for (std::size_t d : row_dims) s.width *= d;
+  s.empty = s.width == 0;
+  // a series made after the first row finds the held block shared out: every series spills
+  if (!s.empty && prepared_) {
+    spillAll();
+    spill(s);
   }
   return s;
 }
@@ -59,11 +58,107 @@ TrajectoryWriter::Series TrajectoryWriter::makeJoint(const std::string& name, Jo
   Series s = make(name, {joint_types_.size()}, jointQuantityUnits(joint_types_, quantity));
   s.per_joint = true;
   s.quantity = quantity;
-  if (!s.empty) {
+  if (s.spilled) {
     h5::Dataset d = group_.openDataset(name);
-    setJointUnits(d, joint_types_, quantity);
+    d.setAttribute("joint_units", jointUnits(joint_types_));
   }
   return s;
+}
+
+std::vector<TrajectoryWriter::Series*> TrajectoryWriter::all() {
+  std::vector<Series*> out = {&time_, &q_, &qd_, &qdd_, &base_position_, &base_orientation_, &attitude_,
+                              &displacement_, &v_, &w_, &P_, &L_, &ee_, &eeq_};
+  for (const auto& s : extra_) out.push_back(s.get());
+  return out;
+}
+
+namespace {
+// The held rows' memory of this thread's writers (TrajectoryWriter::kHeldBytes), made by the first
+// and kept for the next: a block made and freed for every file had the C library return its pages
+// to the kernel and fault them in again for the next (about 200 page faults per paper plan file).
+struct HeldBlock {
+  std::unique_ptr<double[]> data;  // left uninitialised: only the rows appended are written
+  bool in_use = false;
+};
+thread_local HeldBlock t_held;
+constexpr std::size_t kHeldDoubles = TrajectoryWriter::kHeldBytes / sizeof(double);
+}  // namespace
+
+TrajectoryWriter::~TrajectoryWriter() {
+  if (block_ != nullptr && block_ == t_held.data.get()) t_held.in_use = false;
+}
+
+void TrajectoryWriter::prepare() {
+  prepared_ = true;
+  std::size_t width = 0;
+  for (const Series* s : all()) width += s->width;
+  const std::size_t fit = kHeldDoubles / std::max<std::size_t>(width, 1);
+  // a known number of rows is held whole or not at all; an unknown one up to what fits
+  const std::size_t capacity = fixed_rows_ >= 0 ? (static_cast<std::size_t>(fixed_rows_) <= fit
+                                                       ? static_cast<std::size_t>(fixed_rows_) : 0)
+                                                : fit;
+  if (capacity == 0) {
+    spillAll();
+    return;
+  }
+  if (!t_held.in_use) {
+    if (!t_held.data) t_held.data.reset(new double[kHeldDoubles]);
+    t_held.in_use = true;
+    block_ = t_held.data.get();
+  } else {  // another writer of this thread holds it (two files written at once)
+    own_block_.reset(new double[capacity * width]);
+    block_ = own_block_.get();
+  }
+  double* next = block_;
+  for (Series* s : all()) {
+    if (s->empty) continue;
+    s->held_capacity = capacity;
+    s->held = next;
+    next += capacity * s->width;
+  }
+}
+
+void TrajectoryWriter::spillAll() {
+  spilled_ = true;
+  for (Series* s : all())
+    if (!s->empty) spill(*s);
+}
+
+void TrajectoryWriter::spill(Series& s) {
+  if (s.spilled) return;
+  // the units set by setJointUnits, as the held route writes them
+  const std::string units = s.per_joint ? std::string() : s.units;
+  if (fixed_rows_ >= 0) {
+    s.rows = group_.createFixedRows(s.name, s.row_dims, static_cast<std::size_t>(fixed_rows_), units, s.integers);
+  } else {
+    // chunks of about 32 KiB: few enough that HDF5's chunk index stays small over 10^6 samples,
+    // small enough that the file does not grow much past the held rows
+    const std::size_t chunk_rows = std::clamp<std::size_t>(32768 / (8 * s.width), 64, 4096);
+    s.rows = group_.createAppendable(s.name, s.row_dims, units, chunk_rows, s.integers);
+  }
+  if (s.per_joint) {
+    h5::Dataset d = group_.openDataset(s.name);
+    setJointUnits(d, joint_types_, s.quantity);
+  }
+  s.spilled = true;
+  if (s.held_rows > 0) s.rows.appendRows(s.held, s.held_rows);
+  s.held = nullptr;
+  s.held_rows = s.held_capacity = 0;
+}
+
+void TrajectoryWriter::appendBeyondHeld(Series& s, const double* row) {
+  if (s.written)
+    throw IoError(group_.objectPath() + "/" + s.name + ": cannot append a row after the trajectory writer's finish()");
+  if (!prepared_) prepare();
+  if (!s.spilled && s.held_rows < s.held_capacity) return s.append(row);
+  if (!s.spilled) {
+    if (fixed_rows_ >= 0)
+      throw IoError(group_.objectPath() + "/" + s.name + ": more rows than the " + std::to_string(fixed_rows_) +
+                        " the trajectory writer was created with");
+    // the held rows are full: every series goes to the file, this row and all later ones after it
+    spillAll();
+  }
+  s.rows.append(row);
 }
 
 TrajectoryWriter::TrajectoryWriter(h5::Group& g, const std::vector<JointType>& joint_types, int end_effectors,
@@ -134,15 +229,29 @@ TrajectoryWriter::Series& TrajectoryWriter::addJointSeries(const std::string& na
 
 void TrajectoryWriter::finish() {
   const std::size_t T = rows();
-  auto write_empty = [&](const Series& s) {
-    if (!s.empty) return;
-    std::vector<std::size_t> dims = {T};
-    dims.insert(dims.end(), s.row_dims.begin(), s.row_dims.end());
-    h5::Dataset d = group_.writeDataset(s.name, static_cast<const double*>(nullptr), dims, s.units);
-    if (s.per_joint) setJointUnits(d, joint_types_, s.quantity);
-  };
-  for (const Series* s : {&q_, &qd_, &qdd_, &ee_}) write_empty(*s);
-  for (const auto& s : extra_) write_empty(*s);
+  std::vector<long long> whole;
+  for (Series* s : all()) {
+    if (s->spilled || s->written) continue;  // in the file already (committing flushes a spilled one's last rows)
+    if (fixed_rows_ >= 0 && s->held_rows != static_cast<std::size_t>(fixed_rows_))
+      throw IoError(group_.objectPath() + "/" + s->name + ": only " + std::to_string(s->held_rows) + " of its " +
+                        std::to_string(fixed_rows_) + " rows were appended");
+    std::vector<std::size_t> dims = {s->empty ? T : s->held_rows};
+    dims.insert(dims.end(), s->row_dims.begin(), s->row_dims.end());
+    const std::string units = s->per_joint ? std::string() : s->units;
+    const std::size_t n = s->empty ? 0 : s->held_rows * s->width;
+    h5::Dataset d;
+    if (s->integers) {
+      // whole numbers, stored as int64 as a spilled series stores them
+      whole.assign(s->held, s->held + n);
+      d = group_.writeDataset(s->name, whole.data(), dims, units);
+    } else {
+      d = group_.writeDataset(s->name, static_cast<const double*>(s->held), dims, units);
+    }
+    if (s->per_joint) setJointUnits(d, joint_types_, s->quantity);
+    s->held = nullptr;
+    s->held_capacity = 0;
+    s->written = true;  // a second finish() writes nothing
+  }
 }
 
 }  // namespace rnsim

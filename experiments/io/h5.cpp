@@ -1350,7 +1350,8 @@ Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_typ
   if (n > 0 && buf == nullptr) fail(fs.path, "write", what, "null data pointer");
   const Handle space = makeSpace(dims, fs.path, what);
   // a variable-length string is 16 bytes in the file (H5Tget_size gives its size in memory)
-  const bool compact = n > 0 && n <= kCompactBytes / std::max<std::size_t>(H5Tget_size(file_type), 16);
+  const std::size_t element = H5Tis_variable_str(file_type) > 0 ? 16 : H5Tget_size(file_type);
+  const bool compact = n > 0 && n <= kCompactBytes / std::max<std::size_t>(element, 1);
   Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), fs.link_cpl.get(),
                             compact ? fs.compact_cpl.get() : fs.dataset_cpl.get(), H5P_DEFAULT),
                  fs.path, "create", what));

@@ -533,7 +533,9 @@ TEST(ModelInFiles, InspectJsonHasMimicAndLocked) {
 }
 
 // TrajectoryWriter::append, PlanFileWriter::sample and SimulationFileWriter::sample allocate
-// nothing of their own (operator new: HDF5's chunk writes use malloc, h5_test counts those)
+// nothing of their own (operator new: HDF5's chunk writes use malloc, h5_test counts those): not
+// while the rows are held in memory, nor once they have spilled to the file; only the first row
+// (the held rows' memory) and the one that spills (the datasets) allocate
 TEST(ModelInFiles, StreamingWritersAllocateNothingPerRow) {
   const Model model = parseUrdfString(robotUrdf(), "limits_bot.urdf");
   const test::TempDir dir("rnsim-model-");
@@ -554,19 +556,33 @@ TEST(ModelInFiles, StreamingWritersAllocateNothingPerRow) {
   row.joint_acceleration = accel.data();
   row.end_effector_position = &ee;
   row.end_effector_orientation = &eeq;
-  w.append(row);
-  torque.append(rates.data());
-  const bench::AllocScope scope;
-  for (int i = 1; i < 20000; ++i) {
-    row.time = 0.001 * i;
+  auto append = [&](std::size_t i) {
+    row.time = 0.001 * static_cast<double>(i);
     w.append(row);
     torque.append(rates.data());
+  };
+  append(0);
+  const std::size_t held = w.heldCapacity();
+  ASSERT_GT(held, 100u);
+  const std::size_t total = 2 * held + 100;  // spills after `held` rows
+  {
+    const bench::AllocScope scope;
+    for (std::size_t i = 1; i < held; ++i) append(i);
+    EXPECT_EQ(scope.sinceStart().operator_new, 0u) << "held rows";
   }
-  EXPECT_EQ(scope.sinceStart().operator_new, 0u);
+  EXPECT_FALSE(w.spilled());
+  append(held);
+  EXPECT_TRUE(w.spilled());
+  {
+    const bench::AllocScope scope;
+    for (std::size_t i = held + 1; i < total; ++i) append(i);
+    EXPECT_EQ(scope.sinceStart().operator_new, 0u) << "rows after the spill";
+  }
   w.finish();
   f.commit();
   const h5::File r = h5::File::openReadOnly(dir.file("rows.h5"));
-  EXPECT_EQ(r.openDataset("trajectory/joint_torque").dims(), (std::vector<std::size_t>{20000, 5}));
+  EXPECT_EQ(r.openDataset("trajectory/joint_torque").dims(), (std::vector<std::size_t>{total, 5}));
+  EXPECT_EQ(r.readDoubles("trajectory/time").back(), 0.001 * static_cast<double>(total - 1));
   EXPECT_EQ(r.openDataset("trajectory/joint_torque").readAttributeStrings("joint_units"),
             column(kJoints, &JointRow::unit));
 }
