@@ -790,6 +790,12 @@ std::string directoryOf(const std::string& path) {
 /// no conversion buffers for them and the default list serves.
 hid_t transferOf(const AppendState& a) { return a.transfer.get() >= 0 ? a.transfer.get() : H5P_DEFAULT; }
 
+/// The link creation list for `name`: missing intermediate groups are created only for a path
+/// with a '/'; a plain name needs none, and the default list spares HDF5 reading properties of ours.
+hid_t linkListFor(const FileState& fs, const std::string& name) {
+  return name.find('/') == std::string::npos ? H5P_DEFAULT : fs.link_cpl.get();
+}
+
 /// Writes the buffered rows of `a`: grow the dataset and the cached file space, select the new
 /// rows, write them. Allocates nothing on success; a failure is remembered in a.failure.
 void flushRows(const FileState& fs, AppendState& a) {
@@ -1261,7 +1267,7 @@ Group Group::createGroup(const std::string& name) {
   const std::string what = "group " + path;
   const FileState& fs = writable("create", what);
   if (exists(name)) fail(fs.path, "create", what, "already exists");
-  Handle g(check(H5Gcreate2(id_.get(), name.c_str(), fs.link_cpl.get(), fs.group_cpl.get(), H5P_DEFAULT),
+  Handle g(check(H5Gcreate2(id_.get(), name.c_str(), linkListFor(fs, name), fs.group_cpl.get(), H5P_DEFAULT),
                  fs.path, "create", what));
   return Group(std::move(g), file_, path);
 }
@@ -1350,13 +1356,19 @@ Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_typ
   if (n > 0 && buf == nullptr) fail(fs.path, "write", what, "null data pointer");
   const Handle space = makeSpace(dims, fs.path, what);
   // a variable-length string is 16 bytes in the file (H5Tget_size gives its size in memory)
-  const std::size_t element = H5Tis_variable_str(file_type) > 0 ? 16 : H5Tget_size(file_type);
+  const bool vlen = H5Tis_variable_str(file_type) > 0;
+  const std::size_t element = vlen ? 16 : H5Tget_size(file_type);
   const bool compact = n > 0 && n <= kCompactBytes / std::max<std::size_t>(element, 1);
-  Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), fs.link_cpl.get(),
+  Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), linkListFor(fs, name),
                             compact ? fs.compact_cpl.get() : fs.dataset_cpl.get(), H5P_DEFAULT),
                  fs.path, "create", what));
-  if (n > 0)
-    check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, fs.transfer.get(), buf), fs.path, "write", what);
+  // a conversion (a variable-length string, a narrower integer) gets the small conversion buffers
+  // of fs.transfer; the same bytes in memory and file (doubles, 64-bit integers) need none, and
+  // the default list spares HDF5 reading properties of ours
+  // (a variable-length string is converted even to its own type: memory pointers to heap objects)
+  const bool same = !vlen && H5Tequal(mem_type, file_type) > 0;
+  const hid_t dxpl = same ? H5P_DEFAULT : fs.transfer.get();
+  if (n > 0) check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, dxpl, buf), fs.path, "write", what);
   Dataset ds(std::move(d), file_, path);
   if (!units.empty()) ds.setAttribute("units", units);
   return ds;
@@ -1487,7 +1499,7 @@ AppendableDataset Group::createRows(const std::string& name, const std::vector<s
     check(H5Pset_chunk(fs.chunked_cpl.get(), static_cast<int>(rank), chunk.data()), fs.path, "set chunking of", what);
     dcpl = fs.chunked_cpl.get();
   }
-  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), file_type, a->file_space.get(), fs.link_cpl.get(),
+  a->dset.reset(check(H5Dcreate2(id_.get(), name.c_str(), file_type, a->file_space.get(), linkListFor(fs, name),
                                  dcpl, H5P_DEFAULT),
                       fs.path, "create", what));
   if (!units.empty()) {
