@@ -10,7 +10,8 @@
 //          /segments), what a sweep's --keep-trajectories writes: the number of samples is
 //          known, so /trajectory is contiguous,
 //   stream the same file with the samples streamed (PlanFileWriter fed sample by sample, as
-//          `rnsim plan` writes it while the plan runs: /trajectory chunked and growing),
+//          `rnsim plan` writes it while the plan runs: the number of samples not known; held
+//          in memory and written contiguous, as file's, up to TrajectoryWriter::kHeldBytes),
 // each file written --files times per batch (the batch's median is kept) to a tmpfs
 // (/dev/shm, else /tmp; --dir=DIR for another). Prints the medians over the batches of the wall
 // time and of this thread's CPU time (which other work on a shared core does not inflate), the
