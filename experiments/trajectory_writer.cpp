@@ -1,6 +1,7 @@
 #include "experiments/trajectory_writer.hpp"
 
 #include <algorithm>
+#include <mutex>
 
 #include "engine/reactionless_ode.hpp"
 
@@ -73,19 +74,31 @@ std::vector<TrajectoryWriter::Series*> TrajectoryWriter::all() {
 }
 
 namespace {
-// The held rows' memory of this thread's writers (TrajectoryWriter::kHeldBytes), made by the first
-// and kept for the next: a block made and freed for every file had the C library return its pages
-// to the kernel and fault them in again for the next (about 200 page faults per paper plan file).
-struct HeldBlock {
-  std::unique_ptr<double[]> data;  // left uninitialised: only the rows appended are written
-  bool in_use = false;
+// The held rows' blocks (TrajectoryWriter::kHeldBytes each) of writers that have finished, kept
+// for the next ones: a block made and freed for every file had the C library return its pages to
+// the kernel and fault them in again for the next (about 200 page faults per paper plan file).
+// As many blocks as writers ever alive at once (a sweep: one per worker thread); a writer may be
+// made, used and destroyed on different threads. Never destroyed (a writer may outlive static
+// destruction).
+struct HeldPool {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<double[]>> free;
 };
-thread_local HeldBlock t_held;
+HeldPool& heldPool() {
+  static HeldPool* pool = new HeldPool;
+  return *pool;
+}
 constexpr std::size_t kHeldDoubles = TrajectoryWriter::kHeldBytes / sizeof(double);
 }  // namespace
 
 TrajectoryWriter::~TrajectoryWriter() {
-  if (block_ != nullptr && block_ == t_held.data.get()) t_held.in_use = false;
+  if (!block_) return;
+  HeldPool& pool = heldPool();
+  try {
+    const std::lock_guard<std::mutex> lock(pool.mutex);
+    pool.free.push_back(std::move(block_));
+  } catch (...) {  // no room to keep it: freed with this writer
+  }
 }
 
 void TrajectoryWriter::prepare() {
@@ -101,15 +114,16 @@ void TrajectoryWriter::prepare() {
     spillAll();
     return;
   }
-  if (!t_held.in_use) {
-    if (!t_held.data) t_held.data.reset(new double[kHeldDoubles]);
-    t_held.in_use = true;
-    block_ = t_held.data.get();
-  } else {  // another writer of this thread holds it (two files written at once)
-    own_block_.reset(new double[capacity * width]);
-    block_ = own_block_.get();
+  {
+    HeldPool& pool = heldPool();
+    const std::lock_guard<std::mutex> lock(pool.mutex);
+    if (!pool.free.empty()) {
+      block_ = std::move(pool.free.back());
+      pool.free.pop_back();
+    }
   }
-  double* next = block_;
+  if (!block_) block_.reset(new double[kHeldDoubles]);  // left uninitialised: only the rows appended are written
+  double* next = block_.get();
   for (Series* s : all()) {
     if (s->empty) continue;
     s->held_capacity = capacity;

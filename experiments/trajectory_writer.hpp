@@ -91,8 +91,8 @@ class TrajectoryWriter {
 
   /// The memory for held rows, all series together (4 MiB: the paper plan's 801 samples take
   /// 0.5 MiB; at its 74 doubles per sample about 7000 samples are held before the series spill).
-  /// One block per thread, made by its first writer and reused by the next ones (a sweep's worker
-  /// writes a file per case); only the part a run fills is touched.
+  /// A finished writer's block is kept for the next writer (a sweep's worker writes a file per
+  /// case): as many blocks as writers alive at once; only the part a run fills is touched.
   static constexpr std::size_t kHeldBytes = std::size_t{4} << 20;
 
   /// Creates the shared datasets of /trajectory in group for the joints of these types (N) and
@@ -112,7 +112,7 @@ class TrajectoryWriter {
   // it refers to its group and hands out references to its series: not copied, not moved
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
-  /// Gives the held rows' block back to its thread.
+  /// Keeps the held rows' block for the next writer.
   ~TrajectoryWriter();
 
   /// Appends one row to every shared dataset. Allocates nothing but once: the held rows' memory
@@ -157,8 +157,7 @@ class TrajectoryWriter {
   /// Every series still held goes to the file (spill), this one's later rows after them.
   void spillAll();
   bool prepared_ = false, spilled_ = false;
-  double* block_ = nullptr;              ///< the held rows' memory: the thread's block or own_block_
-  std::unique_ptr<double[]> own_block_;  ///< when another writer of this thread holds the thread's block
+  std::unique_ptr<double[]> block_;  ///< the held rows' memory (kHeldBytes), from the pool of finished writers
   Series time_, q_, qd_, qdd_, base_position_, base_orientation_, attitude_, displacement_, v_, w_, P_,
       L_, ee_, eeq_;
   std::vector<std::unique_ptr<Series>> extra_;
