@@ -97,3 +97,9 @@ add_executable(bench_shooting_adjoint bench_shooting_adjoint.cpp)
 target_include_directories(bench_shooting_adjoint PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_shooting_adjoint PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_shooting_adjoint PRIVATE rnsim_cli rnsim_warnings)
+
+# bench_line: one right-hand side of the straight-line Cartesian law against the RNS law's
+add_executable(bench_line bench_line.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp)
+target_include_directories(bench_line PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_line PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_line PRIVATE rnsim_cli rnsim_warnings)

@@ -35,6 +35,7 @@ ReactionlessOde::ReactionlessOde(const Model& model, const ReactionlessOptions& 
       jacobian_projector_(MatX::Zero(model.njoints + 6, model.njoints)),
       zdd_limit_(VecX::Zero(model.njoints)),
       kinematics_theta_(VecX::Zero(model.njoints)) {
+  line_block_D_.resize(rws_.blocks.size());
   if (!(options.limit_gain >= 0.0) || !std::isfinite(options.limit_gain))
     throw InputError("limit_gain: must be a finite number >= 0");
   if (!(options.limit_band > 0.0 && options.limit_band <= 1.0))
@@ -147,9 +148,12 @@ void ReactionlessOde::setLineTargets(const std::vector<LineTarget>& targets) {
   line_active_ = false;
   line_J_.setZero(rows, n);
   line_JP_.setZero(rows, n);
+  line_Jb_.setZero(n, rows);
   line_P_.setZero(n, n);
   line_frame_J_.setZero(6, model_.nv());
   line_gram_.setZero(rows, rows);
+  line_V_.setZero(rows, rows);
+  line_ev_.setZero(rows);
   line_v_.setZero(rows);
   line_y_.setZero(rows);
   line_tmp_.setZero(n);
@@ -234,16 +238,27 @@ void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, E
   kinematicsAt(theta);
   double g = 0.0, gs = 0.0, G = 0.0;
   lineProfile(s, g, gs, G);
-  // the projection at theta (factored by projecting nothing), as a matrix
+  // the projection at theta (factored by projecting nothing), applied from its factors: to J's
+  // rows for B = J P, and to w for theta' = P w (no N x N projector)
   zeta_dot_.setZero();
   report_ = projectReactionNullSpace(model_, ws_, rws_, zeta_dot_, line_tmp_);
-  projectorMatrix(line_P_);
+  lineProjectionFactors();
   lineVelocity(g, G, theta);
-  line_JP_.noalias() = line_J_ * line_P_;
+  lineProjectRows();
   line_gram_.noalias() = line_JP_ * line_JP_.transpose();
-  line_eig_.compute(line_gram_);
-  const auto& ev = line_eig_.eigenvalues();  // ascending: sigma_k^2
-  const auto& V = line_eig_.eigenvectors();
+  // ascending: sigma_k^2. Three rows (one position goal): the closed form, a fraction of the
+  // iterative solver's cost, accurate to about eps / (sigma_min / sigma_max)^2 relative in sigma_min^2
+  if (line_rows_ == 3) {
+    line_eig3_.computeDirect(Mat3(line_gram_));
+    line_ev_ = line_eig3_.eigenvalues();
+    line_V_ = line_eig3_.eigenvectors();
+  } else {
+    line_eig_.compute(line_gram_);
+    line_ev_ = line_eig_.eigenvalues();
+    line_V_ = line_eig_.eigenvectors();
+  }
+  const auto& ev = line_ev_;
+  const auto& V = line_V_;
   line_sigma_min_ = std::sqrt(std::max(ev[0], 0.0));
   line_sigma_max_ = std::sqrt(std::max(ev[line_rows_ - 1], 0.0));
   const double d = line_options_.damping;
@@ -258,7 +273,122 @@ void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, E
   }
   line_v_.noalias() = V * line_y_;
   line_tmp_.noalias() = line_JP_.transpose() * line_v_;
-  out.noalias() = line_P_ * line_tmp_;
+  lineProject(line_tmp_, out);
+}
+
+void ReactionlessOde::lineProjectionFactors() {
+  // a damped block's P = I - sum_k f_k u_k u_k^T, u_k = Q U_k, f_k = s_k^2 / (s_k^2 + lambda^2)
+  // (R = U S V^T): I - Q D Q^T with D = U F U^T (rank x rank), as projectorMatrix forms it
+  if (options_.rns.mode == RnsMode::None) return;
+  for (std::size_t i = 0; i < rws_.blocks.size(); ++i) {
+    const RnsWorkspace::Block& b = rws_.blocks[i];
+    if (!b.damped || b.rank >= b.size) continue;
+    rws_.svd.compute(b.R.topRows(b.rank), Eigen::ComputeFullU);
+    const auto& U = rws_.svd.matrixU();
+    const auto& sv = rws_.svd.singularValues();
+    auto& D = line_block_D_[i];
+    D.setZero(b.rank, b.rank);
+    for (int k = 0; k < b.rank; ++k) D.noalias() += (sv[k] * sv[k] / (sv[k] * sv[k] + b.lambda2)) * (U.col(k) * U.col(k).transpose());
+  }
+}
+
+namespace {
+// v (size) := P_b v for one block from its factors: sweeps of v -= Q (Q^T v), or damped
+// v -= Q D (Q^T v) once; Q size x rank (column-major, leading dimension ldq), D rank x rank
+// (leading dimension ldd). Plain loops, the size fixed at compile time where it is an arm's usual
+// 6 or 7 joints (as rns.cpp's projectSweeps): Eigen's products of these small dynamic blocks cost
+// several times more
+template <int N = Eigen::Dynamic>
+void blockProjectionSized(double* t, int size, const double* Q, Eigen::Index ldq, int rank, int sweeps,
+                          const double* D, Eigen::Index ldd) {
+  const int n = N == Eigen::Dynamic ? size : N;
+  constexpr int kLocal = N == Eigen::Dynamic ? 1 : N;
+  double local[kLocal];
+  double* x = t;
+  if (N != Eigen::Dynamic) {
+    for (int r = 0; r < n; ++r) local[r] = t[r];
+    x = local;
+  }
+  double c[6], cd[6];
+  for (int sweep = 0; sweep < (D ? 1 : sweeps); ++sweep) {
+    for (int k = 0; k < rank; ++k) {
+      const double* q = Q + k * ldq;
+      double acc = 0.0;
+      for (int r = 0; r < n; ++r) acc += q[r] * x[r];
+      c[k] = acc;
+    }
+    const double* coef = c;
+    if (D) {
+      for (int k = 0; k < rank; ++k) {
+        double acc = 0.0;
+        for (int l = 0; l < rank; ++l) acc += D[k + l * ldd] * c[l];
+        cd[k] = acc;
+      }
+      coef = cd;
+    }
+    for (int k = 0; k < rank; ++k) {
+      const double* q = Q + k * ldq;
+      for (int r = 0; r < n; ++r) x[r] -= coef[k] * q[r];
+    }
+  }
+  if (N != Eigen::Dynamic)
+    for (int r = 0; r < n; ++r) t[r] = local[r];
+}
+
+void applyBlockProjection(const RnsWorkspace::Block& b, const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>* D,
+                          double* t) {
+  const double* d = D ? D->data() : nullptr;
+  const Eigen::Index ldd = D ? D->outerStride() : 0, ldq = b.Q.outerStride();
+  if (b.size == 6)
+    blockProjectionSized<6>(t, 6, b.Q.data(), ldq, b.rank, b.sweeps, d, ldd);
+  else if (b.size == 7)
+    blockProjectionSized<7>(t, 7, b.Q.data(), ldq, b.rank, b.sweeps, d, ldd);
+  else
+    blockProjectionSized(t, b.size, b.Q.data(), ldq, b.rank, b.sweeps, d, ldd);
+}
+}  // namespace
+
+void ReactionlessOde::lineProjectRows() {
+  // B = J P column block by column block: P's columns are those of the blocks' joints (a
+  // follower's column and a still joint's are 0), and its block P_b is symmetric, so B's block is
+  // (J T)_b P_b, J T the columns with each follower's added to its leader's (times the multiplier);
+  // P_b applied to each row as the projection applies it to a vector (sweeps of I - Q Q^T, damped
+  // I - Q D Q^T; identity with RnsMode::None or rank 0; 0 frozen)
+  const bool none = options_.rns.mode == RnsMode::None;
+  const int rows = line_rows_;
+  line_JP_.setZero();
+  for (std::size_t i = 0; i < rws_.blocks.size(); ++i) {
+    const RnsWorkspace::Block& b = rws_.blocks[i];
+    if (!none && b.rank >= b.size) continue;  // frozen
+    // the block's rows of J T, one contiguous column of line_Jb_ (size x rows) per row of J
+    auto JbT = line_Jb_.topLeftCorner(b.size, rows);
+    for (int k = 0; k < b.size; ++k) JbT.row(k) = line_J_.col(b.joints[k]).transpose();
+    for (const auto& f : b.followers) JbT.row(f.column) += f.multiplier * line_J_.col(f.joint).transpose();
+    if (!none && b.rank > 0)
+      for (int r = 0; r < rows; ++r) applyBlockProjection(b, b.damped ? &line_block_D_[i] : nullptr, JbT.col(r).data());
+    for (int k = 0; k < b.size; ++k) line_JP_.col(b.joints[k]) = JbT.row(k).transpose();
+  }
+  for (const int j : rws_.still) line_JP_.col(j).setZero();
+}
+
+void ReactionlessOde::lineProject(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX> out) {
+  // P w from the factors (lineProjectRows' P_b per block, followers their leader's rate times the
+  // multiplier, still joints 0)
+  const bool none = options_.rns.mode == RnsMode::None;
+  out.setZero();
+  for (std::size_t i = 0; i < rws_.blocks.size(); ++i) {
+    RnsWorkspace::Block& b = rws_.blocks[i];
+    auto z = b.work.col(0);
+    if (!none && b.rank >= b.size) {
+      z.setZero();
+    } else {
+      for (int k = 0; k < b.size; ++k) z[k] = w[b.joints[k]];
+      if (!none && b.rank > 0) applyBlockProjection(b, b.damped ? &line_block_D_[i] : nullptr, z.data());
+    }
+    for (int k = 0; k < b.size; ++k) out[b.joints[k]] = z[k];
+    for (const auto& f : b.followers) out[f.joint] = f.multiplier * z[f.column];
+  }
+  for (const int j : rws_.still) out[j] = 0.0;
 }
 
 void ReactionlessOde::lineSingularValues(const Eigen::Ref<const VecX>& theta, double& sigma_min, double& sigma_max) {
@@ -329,6 +459,7 @@ void ReactionlessOde::lineAcceleration(double t, const Eigen::Ref<const VecX>& t
   const int n = model_.njoints;
   double g = 0.0, gs = 0.0, G = 0.0;
   lineProfile((t - t_start_) / tf_, g, gs, G);
+  projectorMatrix(line_P_);  // P itself here (the rates apply it from its factors)
   line_yv_ = line_v_;    // y
   line_w_ = line_tmp_;   // w
   // the rates of the coupling (for P') and the bodies' velocities (for J'), base at rest
@@ -359,8 +490,8 @@ void ReactionlessOde::lineAcceleration(double t, const Eigen::Ref<const VecX>& t
   line_rhs_.noalias() -= line_Jdot_ * theta_dot_;
   line_rhs_.noalias() -= line_J_ * line_a_;
   line_rhs_.noalias() -= line_JP_ * line_c_;
-  const auto& ev = line_eig_.eigenvalues();
-  const auto& V = line_eig_.eigenvectors();
+  const auto& ev = line_ev_;
+  const auto& V = line_V_;
   if (line_damped_) {
     line_u_ = V.col(0);
     bdotT(line_u_, line_b2_);

@@ -224,6 +224,12 @@ class ReactionlessOde {
   // theta'' of a line segment at (t, theta), analytic: d/dt of P (J P)^+ v along the solution
   // (jointRates at (t, theta) done)
   void lineAcceleration(double t, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> qdd);
+  // the damped blocks' D of P_b = I - Q D Q^T at the last projection (lineProjectRows, lineProject)
+  void lineProjectionFactors();
+  // B = J P into line_JP_ from line_J_ and the projection's factors, without forming P
+  void lineProjectRows();
+  // P w into out from the projection's factors (w: N)
+  void lineProject(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX> out);
   // P' (N x N), the rate of the projection projectorMatrix gives, along theta' (computeCouplingRate
   // along theta' done; line_P_ = P): per block column c the derivative of P zeta' at zeta' = e_c,
   // zeta'' = 0 (exactAcceleration, dampedAcceleration); frozen and rank-0 blocks and RnsMode::None 0
@@ -235,11 +241,16 @@ class ReactionlessOde {
   bool line_active_ = false, line_damped_ = false;
   int line_rows_ = 0;
   double line_sigma_min_ = 0.0, line_sigma_max_ = 0.0;
-  MatX line_J_, line_JP_, line_P_;  // rows x N, rows x N, N x N (sized by setLineTargets)
+  MatX line_J_, line_JP_, line_P_;  // rows x N, rows x N, N x N (sized by setLineTargets; P: lineAcceleration's)
+  MatX line_Jb_;                    // N x rows: a block's rows of J, transposed, then of J P (lineProjectRows)
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> line_block_D_;  // per block
   Mat6X line_frame_J_;
   LineMat line_gram_;
   LineVec line_v_, line_y_;
   Eigen::SelfAdjointEigenSolver<LineMat> line_eig_;
+  Eigen::SelfAdjointEigenSolver<Mat3> line_eig3_;  // three rows: the closed form
+  LineMat line_V_;                                 // the Gram matrix's eigenvectors and eigenvalues
+  LineVec line_ev_;
   VecX line_tmp_, line_plus_;
   // lineAcceleration's: J', P', and its vectors of the rows and of the joints
   double line_lambda2_ = 0.0;
