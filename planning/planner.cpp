@@ -472,6 +472,10 @@ void finishWithReaction(const Model& model, const PlanConfig& cfg, PlanSampleSin
 PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs,
                         const MatX* modes, bool line = false);
 
+// tf auto's timed run of cfg from its reference run r0 (of ref: cfg at its given tf, finely sampled)
+PlanResult timedFromReference(const Model& model, const PlanConfig& cfg, const PlanConfig& ref, const PlanResult& r0,
+                              PlanSampleSink* sink, PlanOutputs outputs, const MatX* modes, bool line);
+
 // the shooting's plan: the drives solved first (after the Extended RNS part, shooting_start rns),
 // then timed and sampled, one segment each
 PlanResult runShootingPlan(const Model& model, const PlanConfig& cfg, PlanSampleSink* sink, PlanOutputs outputs);
@@ -577,27 +581,50 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
   // reaches the goals. Otherwise (the line stopped mid-motion at a joint limit or singularity, or
   // the shooting from its end did not converge: a badly conditioned end near a singular J P) the
   // shooting alone from q0
+  // With tf auto that first run is tf auto's finely sampled reference run of the line: the steps,
+  // events and end of a run do not depend on its samples or outputs (runPlanFixedRoots: roots once
+  // per step), so its end is the summary-only run's bit for bit and the line is integrated twice,
+  // not three times. Only the smallest sigma_min(J P), taken at the samples, is that of other
+  // samples: where the line is not used (the report's line_min_sigma) the summary-only run gives it
   PlanConfig probe_cfg = run;
   probe_cfg.tf_auto = false;
+  DiscardSamples discard;
+  PlanConfig ref = probe_cfg;  // tf auto's reference run (its tf, fine samples)
+  ref.sample_dt = run.tf / kAutoReferenceSamples;
   const PlanResult probe =
-      runPlanFixed(model, probe_cfg, nullptr, PlanOutputs::SummaryOnly, nullptr, 0.0, nullptr, false, /*line=*/true);
+      run.tf_auto ? runPlanFixed(model, ref, &discard, PlanOutputs::Samples, nullptr, 0.0, nullptr, false, /*line=*/true)
+                  : runPlanFixed(model, probe_cfg, nullptr, PlanOutputs::SummaryOnly, nullptr, 0.0, nullptr, false,
+                                 /*line=*/true);
+  // the line's smallest sigma_min(J P) at the plan's own samples (summary-only), for the report of
+  // a plan that does not use the line; with tf auto its right-hand sides come on top of the reference's
+  long probe_rhs = probe.rhs_evaluations;
+  auto probeSigma = [&]() {
+    if (!run.tf_auto) return probe.min_line_sigma;
+    const PlanResult p =
+        runPlanFixed(model, probe_cfg, nullptr, PlanOutputs::SummaryOnly, nullptr, 0.0, nullptr, false, /*line=*/true);
+    probe_rhs += p.rhs_evaluations;
+    return p.min_line_sigma;
+  };
   const VecX probe_end = probe.segments.empty() ? q0 : VecX(probe.segments.back().q_end);
   const double probe_error = endEffectorGoalError(model, cfg, probe_end, probe.final_base);
   ShootingReport shot;
   VecX theta_end;
   const bool shoot = probe_error > cfg.ee_tol;
   if (shoot) {
-    if (!endedAtRest(probe.stop_reason) || probe.segments.empty())
-      return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma, probe.rhs_evaluations);
+    if (!endedAtRest(probe.stop_reason) || probe.segments.empty()) {
+      const double sigma = probeSigma();
+      return shootingAlone(probe.stop_reason, probe_error, sigma, probe_rhs);
+    }
     // the shooting on the Cartesian residual, from where the line ended (the base there too: world
     // goals keep their centre of mass)
     PlanConfig from = cfg;
     from.q0.assign(probe_end.data(), probe_end.data() + n);
     from.base = probe.final_base;
     shot = solveShooting(model, from, &theta_end);
-    if (shot.reason != StopReason::GoalReached)
-      return shootingAlone(probe.stop_reason, probe_error, probe.min_line_sigma,
-                           probe.rhs_evaluations + shot.rhs_evaluations);
+    if (shot.reason != StopReason::GoalReached) {
+      const double sigma = probeSigma();
+      return shootingAlone(probe.stop_reason, probe_error, sigma, probe_rhs + shot.rhs_evaluations);
+    }
   }
   // tf auto with a shooting segment after the line: one tf for both (simulate times every segment
   // with the plan's tf), the shortest within the limits of either, from finely sampled reference runs
@@ -609,12 +636,7 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
     double scale = 0.0, effort = 0.0, shortest = 0.0;
   } common;
   if (shoot && run.tf_auto) {
-    PlanConfig ref = run;
-    ref.tf_auto = false;
-    ref.sample_dt = run.tf / kAutoReferenceSamples;
-    DiscardSamples discard;
-    const PlanResult line_ref = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, nullptr, 0.0, nullptr, false,
-                                             /*line=*/true);
+    const PlanResult& line_ref = probe;  // the line's reference run (above)
     PlanConfig piece_ref = ref;
     piece_ref.q0.assign(probe_end.data(), probe_end.data() + n);
     piece_ref.qf.assign(theta_end.data(), theta_end.data() + n);
@@ -629,10 +651,12 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
       common.effort = std::max(line_ref.max_effort_ratio, shot_ref.max_effort_ratio);
     }
     checkAutoTf(timed);
-    r_extra_rhs = line_ref.rhs_evaluations + shot_ref.rhs_evaluations;
+    r_extra_rhs = shot_ref.rhs_evaluations;
   }
-  // the timed plan: the line, sampled, and the solved shooting from its end
-  PlanResult r = runPlanTimed(model, timed, sink, outputs, nullptr, /*line=*/true);
+  // the timed plan: the line, sampled, and the solved shooting from its end (the line alone with tf
+  // auto: timed from its reference run, the probe)
+  PlanResult r = !shoot && run.tf_auto ? timedFromReference(model, timed, ref, probe, sink, outputs, nullptr, true)
+                                       : runPlanTimed(model, timed, sink, outputs, nullptr, /*line=*/true);
   r.rhs_evaluations += r_extra_rhs;
   const VecX end = r.segments.empty() ? q0 : VecX(r.segments.back().q_end);
   if (!shoot) {
@@ -648,7 +672,7 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
     shot.residual = shot.line_error;
     shot.residuals = {shot.line_error};
   }
-  r.rhs_evaluations += probe.rhs_evaluations;
+  r.rhs_evaluations += probe_rhs;
   if (shoot && endedAtRest(r.stop_reason) && !r.segments.empty()) {
     PlanConfig piece = run;
     piece.q0.assign(end.data(), end.data() + n);
@@ -798,6 +822,14 @@ PlanResult runPlanTimed(const Model& model, const PlanConfig& cfg, PlanSampleSin
   ref.sample_dt = cfg.tf / kAutoReferenceSamples;
   DiscardSamples discard;
   const PlanResult r0 = runPlanFixed(model, ref, &discard, PlanOutputs::Samples, modes, 0.0, nullptr, false, line);
+  PlanResult r = timedFromReference(model, cfg, ref, r0, sink, outputs, modes, line);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+PlanResult timedFromReference(const Model& model, const PlanConfig& cfg, const PlanConfig& ref, const PlanResult& r0,
+                              PlanSampleSink* sink, PlanOutputs outputs, const MatX* modes, bool line) {
+  const auto wall0 = std::chrono::steady_clock::now();
   PlanConfig run = cfg;
   run.tf_auto = false;
   if (r0.shortest_tf_within_limits > 0.0) run.tf = r0.shortest_tf_within_limits * (1.0 + cfg.tf_margin);

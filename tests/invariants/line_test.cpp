@@ -321,6 +321,50 @@ TEST(Line, TfAutoKeepsTheLineAndTheShootingSegmentWithinTheLimits) {
   expectReplayedAttitudeBelow(model, r, 1e-11);
 }
 
+// tf auto takes the line's decisions (where it ends, short or not, at rest or not) from its finely
+// sampled reference run instead of a summary-only run of its own: that holds because a line plan's
+// steps, events and end do not depend on its samples or outputs. Checked on the whole plans, fixed
+// tf: summary-only at 0.01 s against sampled at tf / 2000, for a line reaching its goal (kuka7), a
+// damped line then the shooting (paper) and a line stopped at a joint limit (paper undamped: the
+// shooting alone). Only the smallest sigma_min(J P), taken at the samples, may differ
+TEST(Line, TheLinesPlanDoesNotDependOnItsSamples) {
+  const Model kuka = test::loadModel("kuka7_base.urdf"), paper = test::loadModel("paper_dual6dof.urdf");
+  struct Case {
+    const Model* model;
+    PlanConfig cfg;
+    StopReason line;
+  };
+  std::vector<Case> cases;
+  cases.push_back({&kuka, lineConfig(kKukaStart), StopReason::GoalReached});
+  cases.back().cfg.ee_goals = {positionGoal("tool0", Vec3(0.7771467135033356, 0.5319129503793321, 1.174383995672233))};
+  for (const double damping : {1e-2, 0.0}) {
+    cases.push_back({&paper, lineConfig(kPaperStart), damping > 0.0 ? StopReason::MaxSegments : StopReason::JointLimit});
+    cases.back().cfg.ee_goals = {positionGoal("arm_a_ee", Vec3(0.70, 1.30, -0.0176)),
+                                 positionGoal("arm_b_ee", Vec3(-0.70, -1.30, -0.0176))};
+    cases.back().cfg.line_damping = damping;
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.model->source + " line " + toString(c.line));
+    PlanConfig fine = c.cfg;
+    fine.sample_dt = c.cfg.tf / 2000.0;
+    const PlanResult a = runPlan(*c.model, c.cfg, nullptr, PlanOutputs::SummaryOnly), b = runPlan(*c.model, fine);
+    EXPECT_EQ(a.shooting.line_reason, c.line) << toString(a.shooting.line_reason);
+    EXPECT_EQ(a.shooting.line_reason, b.shooting.line_reason);
+    EXPECT_EQ(a.stop_reason, StopReason::GoalReached) << toString(a.stop_reason);
+    EXPECT_EQ(a.stop_reason, b.stop_reason);
+    EXPECT_EQ(a.shooting.line_error, b.shooting.line_error);
+    EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
+    EXPECT_EQ(a.ee_goal_error, b.ee_goal_error);
+    ASSERT_EQ(a.segments.size(), b.segments.size());
+    for (std::size_t k = 0; k < a.segments.size(); ++k) {
+      EXPECT_EQ(a.segments[k].t_end, b.segments[k].t_end) << k;
+      EXPECT_TRUE((a.segments[k].q_end.array() == b.segments[k].q_end.array()).all()) << k;
+    }
+    EXPECT_TRUE((a.final_base.position.array() == b.final_base.position.array()).all());
+    EXPECT_TRUE((a.final_base.quaternion.array() == b.final_base.quaternion.array()).all());
+  }
+}
+
 // a goal whose line runs damped into a badly conditioned end (goal 35 of
 // experiments/suites/kuka7_cartesian.yaml: sigma_min(J P) 2.5e-4 at the line's end), from which
 // the shooting does not converge in 50 iterations: the line is not used, the plan is the shooting
