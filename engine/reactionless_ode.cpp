@@ -261,8 +261,11 @@ void ReactionlessOde::lineRates(double s, const Eigen::Ref<const VecX>& theta, E
   const auto& V = line_V_;
   line_sigma_min_ = std::sqrt(std::max(ev[0], 0.0));
   line_sigma_max_ = std::sqrt(std::max(ev[line_rows_ - 1], 0.0));
+  // the damping, C^1 in sigma_min^2 where it switches on (lambda^2 and its slope 0 at sigma_min =
+  // d): lambda^2 = (d^2 - sigma_min^2)^2 / d^2, d^2 at sigma_min = 0, and sigma^2 + lambda^2 >= 3/4 d^2
   const double d = line_options_.damping;
-  const double lambda2 = line_sigma_min_ < d ? d * d - line_sigma_min_ * line_sigma_min_ : 0.0;
+  const double gap = d * d - line_sigma_min_ * line_sigma_min_;
+  const double lambda2 = line_sigma_min_ < d ? gap * gap / (d * d) : 0.0;
   line_lambda2_ = lambda2;
   line_damped_ = lambda2 > 0.0;
   // (J P)^+ v = (J P)^T (J P (J P)^T + lambda^2 I)^-1 v, in the eigenbasis of the Gram matrix
@@ -453,8 +456,9 @@ void ReactionlessOde::lineAcceleration(double t, const Eigen::Ref<const VecX>& t
   // with J' and P' the rates of the end-effector Jacobian and of the projection along theta'
   // (frameJacobianRate, projectorRate: jointAcceleration's formulas, damped projections too),
   // v' that of the line's velocity with its pull (lineVelocityRate) and, damped,
-  // (lambda^2)' = -(sigma_min^2)' = -2 (B'^T u)^T (B^T u), u the Gram matrix's eigenvector of
-  // sigma_min^2. theta'' steps where the damping switches on (lambda^2 has a kink there)
+  // (lambda^2)' = -2 (d^2 - sigma_min^2) / d^2 (sigma_min^2)', (sigma_min^2)' = 2 (B'^T u)^T (B^T u),
+  // u the Gram matrix's eigenvector of sigma_min^2. lambda^2 is C^1 where the damping switches on,
+  // so theta'' is continuous there
   (void)theta;  // ws_ and the line's factorisation hold theta
   const int n = model_.njoints;
   double g = 0.0, gs = 0.0, G = 0.0;
@@ -493,10 +497,13 @@ void ReactionlessOde::lineAcceleration(double t, const Eigen::Ref<const VecX>& t
   const auto& ev = line_ev_;
   const auto& V = line_V_;
   if (line_damped_) {
+    // (lambda^2)' = -2 (d^2 - sigma_min^2) / d^2 (sigma_min^2)', (sigma_min^2)' = 2 (B'^T u)^T (B^T u)
+    const double d2 = line_options_.damping * line_options_.damping;
+    const double slope = 2.0 * (d2 - line_sigma_min_ * line_sigma_min_) / d2;
     line_u_ = V.col(0);
     bdotT(line_u_, line_b2_);
     line_b_.noalias() = line_JP_.transpose() * line_u_;
-    line_rhs_ += 2.0 * line_b2_.dot(line_b_) * line_yv_;  // - (lambda^2)' y
+    line_rhs_ += slope * 2.0 * line_b2_.dot(line_b_) * line_yv_;  // - (lambda^2)' y
   }
   // y' in the Gram matrix's eigenbasis, as lineRates solves for y
   line_y_.noalias() = V.transpose() * line_rhs_;

@@ -84,7 +84,7 @@ struct LineTarget {
 /// The straight-line law's constants (ReactionlessOde::setSegmentLine).
 struct LineOptions {
   double gain = 10.0;     ///< k of the pull toward the line, per unit of the line's progress G(s)
-  double damping = 1e-2;  ///< sigma_min(J P) below which the solve is damped (lambda^2 = d^2 - sigma_min^2)
+  double damping = 1e-2;  ///< d: sigma_min(J P) below which the solve is damped, lambda^2 = (d^2 - sigma_min^2)^2 / d^2
   double ee_tol = 1e-6;   ///< the goal event: every end effector within it (m, rad)
 };
 
@@ -123,7 +123,8 @@ class ReactionlessOde {
   /// per orientation the shortest rotation, omega = g(s) / tf [phi + k rotvec(R_line R^T)],
   /// R_line = exp(G(s) [phi]) R_start; J the end effectors' Jacobian (base at rest; less the centre
   /// of mass's for com_relative), P the projection, (J P)^+ by damped least squares where
-  /// sigma_min(J P) < damping (lambda^2 = damping^2 - sigma_min^2). The pull toward the line is
+  /// sigma_min(J P) < damping d (lambda^2 = (d^2 - sigma_min^2)^2 / d^2: C^1 where it switches on,
+  /// so theta'' is continuous there). The pull toward the line is
   /// scaled by the profile: the rates vanish at both ends, and the error off the line decays as
   /// exp(-k G(s)). The goal root is the largest end-effector error less ee_tol. setSegment and
   /// setSegmentModes end it. The path does not depend on tf.

@@ -512,7 +512,8 @@ TEST(Line, TheFrameJacobianRateMatchesDifferencesOfTheJacobian) {
 struct LineBranch {
   bool line_damped = false, rns_damped = false;
 };
-double lineAccelerationError(ReactionlessOde& ode, double t, const VecX& y0, double h, LineBranch& branch) {
+double lineAccelerationError(ReactionlessOde& ode, double t, const VecX& y0, double h, LineBranch& branch,
+                             bool same_branch = true) {
   const int n = ode.model().njoints;
   VecX ydot(ode.size());
   auto f = [&](double tt, const VecX& y) {
@@ -539,7 +540,7 @@ double lineAccelerationError(ReactionlessOde& ode, double t, const VecX& y0, dou
   for (int k = 0; k < 4; ++k) {
     const VecX y = integrate(at[k] * h);
     const RnsReport r = ode.rates(t + at[k] * h, y.data(), ydot.data());
-    EXPECT_EQ(ode.lastLineDamped(), branch.line_damped) << "stencil point " << k << " on another branch";
+    if (same_branch) EXPECT_EQ(ode.lastLineDamped(), branch.line_damped) << "stencil point " << k << " on another branch";
     EXPECT_EQ(r.damped, branch.rns_damped) << "stencil point " << k << " on another branch";
     fd += w[k] / (12.0 * h) * ydot.tail(n);
   }
@@ -655,6 +656,58 @@ TEST(Line, TheAnalyticAccelerationMatchesDifferencesOfTheIntegratedRates) {
   EXPECT_GT(line_undamped, 0);
   EXPECT_GT(rns_damped, 0);
   std::printf("worst relative theta'' error %.2e over %d states\n", worst, line_damped + line_undamped);
+}
+
+// where sigma_min(J P) crosses the damping threshold d the damping switches on C^1
+// (lambda^2 = (d^2 - sigma^2)^2 / d^2), so theta'' is continuous there: the analytic theta'' with d
+// just above and just below sigma_min agree, and it matches differences of the integrated rates
+// whose stencil straddles the crossing (with lambda^2 = d^2 - sigma^2 theta'' stepped there, by
+// 6.06 against 8.14 on this state: docs/shooting.md)
+TEST(Line, TheAccelerationIsContinuousWhereTheDampingSwitchesOn) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  PlanConfig cfg = lineConfig(kKukaStart);
+  cfg.ee_goals = {positionGoal("tool0", Vec3(0.7771467135033356, 0.5319129503793321, 1.174383995672233))};
+  const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+  ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+  ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
+  double smin = 0.0, smax = 0.0;
+  ode.lineSingularValues(q0, smin, smax);
+  VecX y(ode.size());
+  y << cfg.base.position, cfg.base.quaternion, q0;
+  const double t = 0.3 * cfg.tf;
+  VecX qdd_above(model.njoints), qdd_below(model.njoints);
+  for (const double f : {1.0 + 1e-6, 1.0 - 1e-6}) {
+    LineOptions lo;
+    lo.damping = f * smin;
+    ode.setSegmentLine(0.0, cfg.tf, lo);
+    ode.jointAcceleration(t, y.data(), f > 1.0 ? qdd_above : qdd_below);
+    EXPECT_EQ(ode.lastLineDamped(), f > 1.0);
+  }
+  EXPECT_LT((qdd_above - qdd_below).norm(), 1e-5 * qdd_above.norm()) << qdd_above.norm() << " " << qdd_below.norm();
+  // the crossing inside the stencil: sigma_min moves along the path, d is its value at t
+  LineOptions lo;
+  lo.damping = smin;
+  ode.setSegmentLine(0.0, cfg.tf, lo);
+  int damped = 0;
+  VecX ydot(ode.size()), yd0(ode.size());
+  ode.rates(t, y.data(), yd0.data());
+  for (const double dt : {-1e-3, 1e-3}) {  // the rates' side of the crossing, a little before and after
+    const VecX yy = y + dt * cfg.tf * yd0;
+    ode.rates(t + dt * cfg.tf, yy.data(), ydot.data());
+    damped += ode.lastLineDamped();
+  }
+  EXPECT_EQ(damped, 1);  // one side damped, the other not
+  // lambda^2 is C^1, not C^2: the third derivative of theta steps at the crossing, so the
+  // stencil's error there is first order in h (a h / 6 for a step a of it) and falls with h; a
+  // step in theta'' would leave half of that step (some 15 % here) at any h
+  LineBranch branch;
+  const double e1 = lineAccelerationError(ode, t, y, 5e-4 * cfg.tf, branch, /*same_branch=*/false);
+  const double e2 = lineAccelerationError(ode, t, y, 5e-5 * cfg.tf, branch, /*same_branch=*/false);
+  std::printf("theta'' across the damping switch: |above - below| / |above| %.2e; against the differences %.2e "
+              "(h 5e-4 tf), %.2e (h 5e-5 tf)\n",
+              (qdd_above - qdd_below).norm() / qdd_above.norm(), e1, e2);
+  EXPECT_LT(e2, 0.2 * e1);
+  EXPECT_LT(e2, 1e-3);
 }
 
 TEST(Line, TheOptionsAreChecked) {
