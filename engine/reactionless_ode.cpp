@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/error.hpp"
+#include "engine/goal_error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 
@@ -181,12 +182,8 @@ double ReactionlessOde::lineError(const Eigen::Ref<const VecX>& theta) {
   RNSIM_CHECK_SIZE(theta.size(), model_.njoints, "joint angles");
   kinematicsAt(theta);
   double e = 0.0;
-  for (const LineTarget& t : line_) {
-    const Pose X = framePose(model_, ws_, t.frame);
-    const Vec3 x = t.com_relative ? Vec3(X.p - ws_.g) : X.p;
-    e = std::max(e, (x - t.goal).norm());
-    if (t.has_orientation) e = std::max(e, rotationAngle(X.R * t.R_goal.transpose()));
-  }
+  for (const LineTarget& t : line_)
+    e = std::max(e, frameGoalError(model_, ws_, t.frame, t.goal, t.has_orientation ? &t.R_goal : nullptr, t.com_relative));
   return e;
 }
 

@@ -8,6 +8,7 @@
 
 #include "engine/crba.hpp"
 #include "engine/error.hpp"
+#include "engine/goal_error.hpp"
 #include "engine/kinematics.hpp"
 #include "integrators/adjoint_integrator.hpp"
 #include "integrators/sensitivity_integrator.hpp"
@@ -710,26 +711,28 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   return sol;
 }
 
+namespace {
+// max over the goals of frameGoalError (engine/goal_error.hpp) with the base at base
+double goalErrorAt(const Model& model, const std::vector<EndEffectorGoal>& goals, const VecX& theta, const BasePose& base) {
+  Workspace ws(model, /*mass_matrix=*/false);
+  forwardKinematics(model, ws, base, theta);
+  double e = 0.0;
+  for (const EndEffectorGoal& g : goals) {
+    const Mat3 R = g.has_orientation ? rotationFromQuaternion(g.quaternion) : Mat3::Identity();
+    e = std::max(e, frameGoalError(model, ws, endEffectorFrame(model, g.name), g.position, g.has_orientation ? &R : nullptr));
+  }
+  return e;
+}
+}  // namespace
+
 double endEffectorGoalError(const Model& model, const std::vector<EndEffectorGoal>& goals, const VecX& theta) {
-  CartesianGoal g(model, goals);
-  VecX r;
-  g.evaluate(theta, r, nullptr);
-  return g.error(r);
+  return goalErrorAt(model, goals, theta, BasePose{});
 }
 
 double endEffectorGoalError(const Model& model, const PlanConfig& cfg, const VecX& theta, const BasePose& base) {
   if (cfg.ee_frame == EeFrame::Base) return endEffectorGoalError(model, cfg.ee_goals, theta);
   // world goals against the world poses (the base where it is, not where the solve assumed it)
-  Workspace ws(model, /*mass_matrix=*/false);
-  forwardKinematics(model, ws, BasePose{base.position, base.quaternion.normalized()}, theta);
-  double e = 0.0;
-  for (const EndEffectorGoal& g : cfg.ee_goals) {
-    const Pose X = framePose(model, ws, endEffectorFrame(model, g.name));
-    e = std::max(e, (X.p - g.position).norm());
-    if (g.has_orientation)
-      e = std::max(e, rotationAngle(X.R * rotationFromQuaternion(g.quaternion).transpose()));
-  }
-  return e;
+  return goalErrorAt(model, cfg.ee_goals, theta, BasePose{base.position, base.quaternion.normalized()});
 }
 
 }  // namespace rnsim
