@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <stdexcept>
 
 #include "engine/crba.hpp"
@@ -444,7 +445,21 @@ TEST(Plan, RateMaximaAreThoseOfTheStepEndsTheStartAndTheSegmentEnds) {
           sampled = std::max(sampled, std::abs(g.joint_velocity[j]) / model.velocity_limit[j]);
           effort = std::max(effort, std::abs(g.joint_torque[j]) / model.effort_limit[j]);
         }
-      if (method == Method::Adams) { EXPECT_FALSE(sameBits(sampled, V)); }  // (RK4: some grid times are step ends)
+      // the grid samples are points inside the steps, not step ends (Adams' steps are adaptive;
+      // RK4's fixed 0.02 s steps end on some grid times): the maxima above did not see them
+      const std::set<double> ends(steps.t.begin(), steps.t.end());
+      int grid = 0, inside = 0;
+      for (std::size_t i = 0; i < full.time.size(); ++i)
+        if (full.sample_event[i] == 0) {
+          ++grid;
+          inside += ends.count(full.time[i]) == 0;
+        }
+      EXPECT_GT(grid, 10);
+      if (method == Method::Adams) {
+        EXPECT_EQ(inside, grid);
+      } else {
+        EXPECT_LT(inside, grid);
+      }
       EXPECT_NEAR(sampled, V, 1e-2 * V);  // the same peak, seen at other points
       EXPECT_TRUE(sameBits(full.max_effort_ratio, effort));
       EXPECT_TRUE(sameBits(full.shortest_tf_within_limits, cfg.tf * std::max({sampled, V, std::sqrt(effort)})));
