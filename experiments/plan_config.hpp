@@ -63,8 +63,8 @@ std::map<std::string, double> parseLockedJoints(const std::string& text, const s
 std::string formatLockedJoints(const std::map<std::string, double>& locked);
 
 /// Sets model, out, force and locked, and the planner's values through planOptions() (in the table's order, so
-/// that integrator bdf brings nonlinear_solver newton and projection true unless they are given).
-/// Throws InputError "WHERE: problem" for a bad value.
+/// that integrator bdf brings nonlinear_solver newton and projection true unless they are given);
+/// ee_goal without method implies method shooting. Throws InputError "WHERE: problem" for a bad value.
 void applyPlanValues(PlanJob& job, const GivenValues& given);
 
 /// readYamlConfig + applyPlanValues; sets job.config_file. Returns the keys the file set.

@@ -275,7 +275,7 @@ int runPlanCommand(const PlanArgs& a) {
   if (!cfg.qf.empty() && !cfg.ee_goals.empty())
     throw InputError("--qf: give either --qf or --ee-goal (the joints then end where the solve puts them), not both");
   if (cfg.qf.empty() && cfg.ee_goals.empty())
-    throw InputError("--qf: required (or 'qf' in the config file, or --ee-goal with --method shooting)");
+    throw InputError("--qf: required (or 'qf' in the config file, or --ee-goal)");
   // the files: the model readable, the output none of the inputs and new (or --force)
   const std::string model_where = given.count("model") ? given.at("model").where : "--model";
   cli::checkInputFile(job.model, model_where, "model file");
@@ -497,10 +497,11 @@ int runSweepCommand(const SweepArgs& a) {
       throw IoError(run.trajectories_dir + ": cannot create the folder of the trajectories: " + std::strerror(errno));
   }
   std::vector<SweepRow> rows;
+  long long ran = 0;  // by this command: the others came from the journal
   try {
     rows = runSweep(cases, model, run, &journal, [&](const std::vector<SweepRow>& done) {
       writeSweepFile(a.o.out, cases, done, /*complete=*/false, run.trajectories_dir);
-    }, remote.get());
+    }, remote.get(), &ran);
   } catch (const SweepInterrupted& e) {
     std::cerr << "sweep: stopped by signal " << e.signal << ": " << e.finished_cases << " of " << cases.size()
               << " cases finished, in " << a.o.out << " (complete = false) and " << journal_path
@@ -510,10 +511,13 @@ int runSweepCommand(const SweepArgs& a) {
     std::raise(e.signal);
     return 128 + e.signal;
   }
-  writeSweepFile(a.o.out, cases, rows, /*complete=*/true, run.trajectories_dir);
+  SweepTiming timing;
+  timing.cases_run = ran;
+  timing.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeSweepFile(a.o.out, cases, rows, /*complete=*/true, run.trajectories_dir, &timing);
   journal.remove();  // the file holds every case now
   if (!run.trajectories_dir.empty()) removeTree(run.trajectories_dir);  // and every trajectory
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = timing.wall_seconds;
   nlohmann::json j;
   j["out"] = a.o.out;
   j["cases"] = rows.size();
@@ -524,11 +528,12 @@ int runSweepCommand(const SweepArgs& a) {
     reached += r.goal_reached ? 1 : 0;
   }
   j["goal_reached"] = reached;
-  j["cases_from_journal"] = journal.recovered().size();  // resumed: finished by an earlier run
+  j["cases_from_journal"] = static_cast<long long>(rows.size()) - ran;  // resumed: finished by an earlier run
+  j["cases_run"] = ran;  // by this command
   j["ranks"] = ranks;  // MPI ranks (1: a threaded run)
   j["stop_reasons"] = reasons;
   j["wall_seconds"] = wall;
-  j["cases_per_second"] = wall > 0.0 ? static_cast<double>(rows.size()) / wall : 0.0;
+  j["cases_per_second"] = timing.casesPerSecond();  // of the cases run now, not those from the journal
   std::cout << std::setprecision(17) << j.dump() << "\n";
   return 0;
 }
@@ -639,10 +644,10 @@ std::string optionsMarkdown() {
   frontRows(os, kComposeOptions);
   os << "\n## rnsim sweep\n\n"
         "Runs the cases of a sweep file (`base:` the options of plan as its config file takes them,\n"
-        "`vary:` the axes, `combine`, `count`, `seed`; docs/sweeps.md) in process and writes one row\n"
+        "`vary:` the axes, `combine`, `count`, `seed`, `run`, `outputs`; docs/sweeps.md) in process and writes one row\n"
         "per case to one HDF5 file; `mpirun -np R rnsim sweep ...` splits the cases over R MPI ranks\n"
         "(rank 0 writes). Prints a JSON summary (out, cases, goal_reached, stop_reasons, cases_from_journal,\n"
-        "ranks, wall_seconds, cases_per_second).\n\n"
+        "cases_run, ranks, wall_seconds, cases_per_second: of the cases_run, those run by this command).\n\n"
      << kTableHead << "| `FILE` | path | | | sweep file (YAML; required, positional) |\n";
   frontRows(os, kSweepOptions);
   return os.str();

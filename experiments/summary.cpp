@@ -6,6 +6,9 @@ namespace rnsim {
 
 namespace {
 
+// planWarnings: tf auto chose a segment shorter than this many sample_dt
+constexpr double kFewSamplesPerSegment = 10.0;
+
 // the fields the JSON summaries of `plan` and `simulate` share (PlanResult, SimulateResult)
 template <class Result>
 nlohmann::json runSummary(const std::string& out, const Result& r) {
@@ -75,11 +78,11 @@ nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, cons
                      {"modes", sh.coefficients.cols() - 1},
                      {"start", toString(sh.start)},
                      {"rns_segments", sh.rns_segments},
-                     {"segments", sh.segment_coefficients.size()}};
+                     {"segments", sh.segment_coefficients.size()},
+                     {"jacobian_rank", sh.jacobian_rank},
+                     {"residual_rows", sh.residual_rows}};
     if (!cfg.ee_goals.empty()) {
       j["ee_goal_error"] = r.ee_goal_error;
-      j["shooting"]["jacobian_rank"] = sh.jacobian_rank;
-      j["shooting"]["residual_rows"] = sh.residual_rows;
       j["shooting"]["line_segments"] = sh.line_segments;
       if (sh.line_reason != StopReason::None)
         j["shooting"]["line"] = {{"reason", toString(sh.line_reason)},
@@ -128,6 +131,16 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
       << "), where the motion is not reactionless: the base turned up to "
       << (finished ? r.reaction.reactionless_max_attitude_deviation : r.max_attitude_deviation) << " rad"
       << (finished ? " before the finish" : "");
+    out.push_back(w.str());
+  }
+  // tf auto can choose a segment much shorter than sample_dt (a light, fast robot: tf 0.03 s
+  // against the default 0.05 s): the trajectory is then the segment ends and events alone
+  if (cfg.tf_auto && r.tf < kFewSamplesPerSegment * cfg.sample_dt) {
+    std::ostringstream w;
+    w << "tf auto chose tf " << r.tf << " s, shorter than " << kFewSamplesPerSegment << " sample_dt ("
+      << cfg.sample_dt << " s): the plan has " << r.samples << " samples over " << r.segments.size()
+      << " segment(s), mostly segment ends and events; for 100 samples per segment set sample_dt to "
+      << r.tf / 100.0 << " s (tf auto then chooses the same tf)";
     out.push_back(w.str());
   }
   if (r.reaction.applied && r.reaction.direct_move_rotation < r.reaction.reaction_rotation) {

@@ -17,7 +17,7 @@ namespace rnsim {
 /// max_angular_momentum, rhs_evaluations, steps, samples, wall_seconds, null_space_fraction,
 /// segments, frozen_blocks, max_velocity_limit_ratio, max_effort_limit_ratio,
 /// shortest_tf_within_limits, tf, tf_auto, method, and for shooting the object shooting (with
-/// ee_goal_error for Cartesian goals).
+/// ee_goal_error and the line's report for Cartesian goals).
 nlohmann::json planSummaryJson(const std::string& out, const PlanResult& r, const PlanConfig& cfg);
 
 /// `rnsim simulate`'s summary: the shared fields above up to wall_seconds, then
@@ -26,7 +26,8 @@ nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult&
 
 /// The warnings `rnsim plan` prints on stderr after a run of cfg (each after "warning: "), which
 /// the Python binding issues as rnsim.RnsimWarning: RNS blocks frozen, the projection damped
-/// near a singularity, a least-reaction finish that turned the base more than the direct move.
+/// near a singularity, a least-reaction finish that turned the base more than the direct move,
+/// tf auto choosing a segment shorter than 10 sample_dt (few samples).
 std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg);
 
 /// The warnings of a simulation before it runs, the same for `rnsim simulate` (stderr) and the

@@ -29,6 +29,7 @@
 #include "experiments/cli_util.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
+#include "experiments/summary.hpp"
 #include "planning/planner.hpp"
 #include "planning/simulation.hpp"
 
@@ -36,7 +37,7 @@ namespace rnsim {
 
 namespace {
 
-const char* const kSweepKeys[] = {"base", "vary", "combine", "count", "seed", "run", "simulate"};
+const char* const kSweepKeys[] = {"base", "vary", "combine", "count", "seed", "run", "outputs", "simulate"};
 
 // the model variations a sweep can vary (model.KEY; mount_offset.ARM)
 bool isModelVariation(const std::string& key) {
@@ -240,7 +241,7 @@ SweepDefinition readSweepFile(const std::string& path) {
   for (const auto& kv : root) {
     const std::string k = yamlKeyText(kv.first, path);
     if (std::find(std::begin(kSweepKeys), std::end(kSweepKeys), k) == std::end(kSweepKeys))
-      throw InputError(path + ": unknown key '" + k + "' (base, vary, combine, count, seed, run, simulate)");
+      throw InputError(path + ": unknown key '" + k + "' (base, vary, combine, count, seed, run, outputs, simulate)");
     if (!top.insert(k).second) throw InputError(path + ": key '" + k + "' is given twice");
   }
   if (!root["base"] || !root["base"].IsMap()) throw InputError(path + ": key 'base': expected the options of plan");
@@ -257,6 +258,11 @@ SweepDefinition readSweepFile(const std::string& path) {
     const std::string r = root["run"].IsScalar() ? root["run"].Scalar() : "";
     if (r != "plan" && r != "plan+simulate") throw InputError(path + ": key 'run': must be plan or plan+simulate");
     d.simulate = r == "plan+simulate";
+  }
+  if (root["outputs"]) {
+    const std::string o = root["outputs"].IsScalar() ? root["outputs"].Scalar() : "";
+    if (o != "summary" && o != "samples") throw InputError(path + ": key 'outputs': must be summary or samples");
+    d.samples = o == "samples";
   }
   if (root["simulate"]) {
     if (!d.simulate) throw InputError(path + ": key 'simulate': only with run: plan+simulate");
@@ -335,7 +341,10 @@ bool givesValue(const SweepDefinition& d, const std::string& key, const std::str
 }
 }  // namespace
 
-bool sweepShoots(const SweepDefinition& d) { return givesValue(d, "method", "shooting"); }
+// Cartesian goals imply method shooting (applyPlanValues), the only one that takes them
+bool sweepShoots(const SweepDefinition& d) { return givesValue(d, "method", "shooting") || sweepHasEndEffectorGoals(d); }
+
+bool sweepEvaluatesSamples(const SweepDefinition& d) { return d.samples || d.simulate; }
 
 bool sweepAllowsReaction(const SweepDefinition& d) { return givesValue(d, "allow_reaction", "true"); }
 
@@ -583,6 +592,164 @@ Model SweepCases::modelOf(long long i) const {
 
 namespace {
 
+// the columns taken from the plan's JSON summary as it is (filled by fillFromSummary, journalled
+// and written by the same table); the older columns before them are filled from the PlanResult
+// (their values on failure follow the rules of docs/sweeps.md), and listed in sweepSummaryColumns
+enum class ColumnGroup { Always, Samples, Shooting, Cartesian, Reaction };
+struct SummaryColumn {
+  const char* column;
+  const char* key;  // JSON pointer into planSummaryJson
+  ColumnGroup group;
+  const char* units;
+  double SweepRow::*real;
+  long long SweepRow::*integer;
+  std::string SweepRow::*text;
+};
+constexpr double SweepRow::*kNoReal = nullptr;
+constexpr long long SweepRow::*kNoInteger = nullptr;
+constexpr std::string SweepRow::*kNoText = nullptr;
+SummaryColumn realColumn(const char* c, const char* k, ColumnGroup g, const char* u, double SweepRow::*m) {
+  return {c, k, g, u, m, kNoInteger, kNoText};
+}
+SummaryColumn integerColumn(const char* c, const char* k, ColumnGroup g, long long SweepRow::*m) {
+  return {c, k, g, "1", kNoReal, m, kNoText};
+}
+SummaryColumn textColumn(const char* c, const char* k, ColumnGroup g, std::string SweepRow::*m) {
+  return {c, k, g, "none", kNoReal, kNoInteger, m};
+}
+const std::vector<SummaryColumn>& summaryColumns() {
+  using G = ColumnGroup;
+  using R = SweepRow;
+  static const std::vector<SummaryColumn> t = {
+      realColumn("max_velocity_limit_ratio", "/max_velocity_limit_ratio", G::Always, "1", &R::max_velocity_limit_ratio),
+      realColumn("tf_used", "/tf", G::Always, "s", &R::tf_used),
+      integerColumn("steps", "/steps", G::Always, &R::steps),
+      integerColumn("samples", "/samples", G::Always, &R::samples),
+      realColumn("null_space_fraction", "/null_space_fraction", G::Always, "1", &R::null_space_fraction),
+      integerColumn("frozen_blocks", "/frozen_blocks", G::Always, &R::frozen_blocks),
+      integerColumn("damped_rhs_evaluations", "/damped_rhs_evaluations", G::Always, &R::damped_rhs_evaluations),
+      realColumn("max_effort_limit_ratio", "/max_effort_limit_ratio", G::Samples, "1", &R::max_effort_limit_ratio),
+      realColumn("shortest_tf_within_limits", "/shortest_tf_within_limits", G::Samples, "s", &R::shortest_tf_within_limits),
+      integerColumn("shooting_accepted_iterations", "/shooting/accepted_iterations", G::Shooting, &R::shooting_accepted_iterations),
+      integerColumn("shooting_integrations", "/shooting/integrations", G::Shooting, &R::shooting_integrations),
+      integerColumn("shooting_rhs_evaluations", "/shooting/rhs_evaluations", G::Shooting, &R::shooting_rhs_evaluations),
+      integerColumn("shooting_sensitivity_evaluations", "/shooting/sensitivity_evaluations", G::Shooting,
+              &R::shooting_sensitivity_evaluations),
+      integerColumn("shooting_modes", "/shooting/modes", G::Shooting, &R::shooting_modes),
+      integerColumn("shooting_rns_segments", "/shooting/rns_segments", G::Shooting, &R::shooting_rns_segments),
+      integerColumn("shooting_segments_used", "/shooting/segments", G::Shooting, &R::shooting_segments),
+      integerColumn("shooting_residual_rows", "/shooting/residual_rows", G::Shooting, &R::shooting_residual_rows),
+      integerColumn("shooting_line_segments", "/shooting/line_segments", G::Cartesian, &R::shooting_line_segments),
+      textColumn("shooting_line_reason", "/shooting/line/reason", G::Cartesian, &R::shooting_line_reason),
+      realColumn("shooting_line_error", "/shooting/line/error", G::Cartesian, "m|rad, max over the end effectors' distances and angles",
+           &R::shooting_line_error),
+      realColumn("shooting_line_min_singular_value", "/shooting/line/min_singular_value", G::Cartesian, "m/rad or 1",
+           &R::shooting_line_min_singular_value),
+      realColumn("reactionless_max_attitude_deviation", "/reaction/reactionless_max_attitude_deviation", G::Reaction, "rad",
+           &R::reactionless_max_attitude_deviation),
+      realColumn("direct_move_max_attitude_deviation", "/reaction/direct_move_max_attitude_deviation", G::Reaction, "rad",
+           &R::direct_move_max_attitude_deviation),
+      integerColumn("direct_move_goal_reached", "/reaction/direct_move_goal_reached", G::Reaction, &R::direct_move_goal_reached),
+      textColumn("finish_path", "/reaction/finish_path", G::Reaction, &R::finish_path),
+      integerColumn("finish_modes_used", "/reaction/finish_modes", G::Reaction, &R::finish_modes),
+      realColumn("finish_cost_line", "/reaction/finish_cost_line", G::Reaction, "rad^2", &R::finish_cost_line),
+      realColumn("finish_cost", "/reaction/finish_cost", G::Reaction, "rad^2", &R::finish_cost),
+      realColumn("finish_rotation_line", "/reaction/finish_rotation_line", G::Reaction, "rad", &R::finish_rotation_line),
+      realColumn("finish_rotation", "/reaction/finish_rotation", G::Reaction, "rad", &R::finish_rotation),
+      integerColumn("finish_iterations", "/reaction/finish_iterations", G::Reaction, &R::finish_iterations),
+  };
+  return t;
+}
+
+const char* whenText(ColumnGroup g) {
+  switch (g) {
+    case ColumnGroup::Always: return "always";
+    case ColumnGroup::Samples: return "outputs: samples";
+    case ColumnGroup::Shooting: return "method shooting";
+    case ColumnGroup::Cartesian: return "ee_goal";
+    case ColumnGroup::Reaction: return "allow_reaction";
+  }
+  return "";
+}
+
+// the row has the group's columns
+bool rowHas(const SweepRow& r, ColumnGroup g) {
+  switch (g) {
+    case ColumnGroup::Always: return true;
+    case ColumnGroup::Samples: return r.sampled_columns;
+    case ColumnGroup::Shooting: return r.shooting_columns;
+    case ColumnGroup::Cartesian: return r.ee_goal_column;
+    case ColumnGroup::Reaction: return r.reaction_columns;
+  }
+  return false;
+}
+
+// the table has the group's columns
+bool sweepHas(const SweepDefinition& d, ColumnGroup g) {
+  switch (g) {
+    case ColumnGroup::Always: return true;
+    case ColumnGroup::Samples: return sweepEvaluatesSamples(d);
+    case ColumnGroup::Shooting: return sweepShoots(d);
+    case ColumnGroup::Cartesian: return sweepHasEndEffectorGoals(d);
+    case ColumnGroup::Reaction: return sweepAllowsReaction(d);
+  }
+  return false;
+}
+
+// the row's table columns from the plan's summary: the value as `rnsim plan` prints it, 0 or
+// not_run where the summary has none (a case without the finish, a failed plan: an empty summary)
+void fillFromSummary(SweepRow& row, const nlohmann::json& s) {
+  for (const SummaryColumn& c : summaryColumns()) {
+    if (!rowHas(row, c.group)) continue;
+    const nlohmann::json::json_pointer p(c.key);
+    const nlohmann::json* v = s.contains(p) && !s.at(p).is_null() ? &s.at(p) : nullptr;
+    if (c.text)
+      row.*c.text = v ? v->get<std::string>() : "not_run";
+    else if (c.integer)
+      row.*c.integer = !v ? 0 : v->is_boolean() ? (v->get<bool>() ? 1 : 0) : v->get<long long>();
+    else
+      row.*c.real = v ? v->get<double>() : 0.0;
+  }
+}
+
+// a sink that keeps nothing: outputs samples evaluates every sample for the summary alone
+struct DiscardSamples final : PlanSampleSink {
+  void sample(double, const VecX&, const ReactionlessSample&, int) override {}
+};
+
+}  // namespace
+
+const std::vector<SweepSummaryColumn>& sweepSummaryColumns() {
+  static const std::vector<SweepSummaryColumn> t = [] {
+    // the columns runCase fills from the PlanResult, then those of the table
+    std::vector<SweepSummaryColumn> v = {
+        {"goal_reached", "/goal_reached", "always"},
+        {"stop_reason", "/stop_reason", "always"},
+        {"goal_error", "/goal_error", "always"},
+        {"segments", "/segments", "always"},
+        {"max_attitude_deviation", "/max_attitude_deviation", "always"},
+        {"max_base_displacement", "/max_base_displacement", "always"},
+        {"max_angular_momentum", "/max_angular_momentum", "always"},
+        {"rhs_evaluations", "/rhs_evaluations", "always"},
+        {"shooting_reason", "/shooting/reason", "method shooting"},
+        {"shooting_iterations", "/shooting/iterations", "method shooting"},
+        {"shooting_residual", "/shooting/residual", "method shooting"},
+        {"shooting_jacobian_sigma_ratio", "/shooting/jacobian_sigma_ratio", "method shooting"},
+        {"shooting_jacobian_rank", "/shooting/jacobian_rank", "method shooting"},
+        {"ee_goal_error", "/ee_goal_error", "ee_goal"},
+        {"reaction_finish", "/reaction/finish", "allow_reaction"},
+        {"reactionless_stop_reason", "/reaction/reactionless_stop_reason", "allow_reaction"},
+        {"reactionless_goal_error", "/reaction/reactionless_goal_error", "allow_reaction"},
+        {"reaction_rotation", "/reaction/reaction_rotation", "allow_reaction"},
+        {"direct_move_rotation", "/reaction/direct_move_rotation", "allow_reaction"}};
+    for (const SummaryColumn& c : summaryColumns()) v.push_back({c.column, c.key, whenText(c.group)});
+    return v;
+  }();
+  return t;
+}
+
+namespace {
+
 // the plan configuration of case i, checked as `rnsim plan` checks its options
 // (validate false: checked before, by checkSweepCases; runPlan checks again, cheap since validate
 // builds no ODE: a whole trivial plan, its check included, takes 24 us on the paper model,
@@ -730,6 +897,7 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
   row.shooting_reason = "not_run";
   row.reaction_columns = sweepAllowsReaction(cases.definition());
   row.reactionless_stop_reason = "not_run";
+  row.sampled_columns = sweepEvaluatesSamples(cases.definition());
   bool shoots = false, reacts = false;
   const auto t0 = std::chrono::steady_clock::now();
   try {
@@ -745,10 +913,13 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     if (row.simulated) sim = caseSimulateConfig(cases, i);
     // simulated or kept: the samples are kept in memory (bounded by max_samples, as a plan's)
     const bool keep = !trajectory_path.empty();
-    // otherwise the summary only: the row's values bit for bit as a sampled run's, without
-    // evaluating every output at every sample (planning/planner.hpp, PlanOutputs)
-    const PlanResult r = runPlan(model, cfg, nullptr,
-                                 row.simulated || keep ? PlanOutputs::Samples : PlanOutputs::SummaryOnly);
+    // outputs samples: every sample evaluated (the effort ratio), none kept; otherwise the
+    // summary only: the row's other values bit for bit as a sampled run's, without evaluating
+    // every output at every sample (planning/planner.hpp, PlanOutputs)
+    DiscardSamples discard;
+    const bool kept = row.simulated || keep;
+    const PlanResult r = runPlan(model, cfg, kept || !row.sampled_columns ? nullptr : &discard,
+                                 kept || row.sampled_columns ? PlanOutputs::Samples : PlanOutputs::SummaryOnly);
     if (keep) {
       const std::lock_guard<std::mutex> g(fileLock());
       writePlanFile(trajectory_path, model, job, r);
@@ -779,6 +950,7 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
       row.reaction_rotation = a.reaction_rotation;
       row.direct_move_rotation = a.direct_move_rotation;
     }
+    fillFromSummary(row, planSummaryJson("", r, cfg));
     if (row.simulated) simulateCase(model, cfg, r, sim, row);
   } catch (const NumericalError& e) {
     row.exit_code = 1;
@@ -796,6 +968,7 @@ SweepRow runCase(const SweepCases& cases, const Model& shared, long long i, int 
     if (reacts) row.reactionless_stop_reason = row.stop_reason;
     row.reaction_finish = 0;
     row.reactionless_goal_error = row.reaction_rotation = row.direct_move_rotation = 0.0;
+    fillFromSummary(row, nlohmann::json::object());  // 0 and not_run
   }
   row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
@@ -829,7 +1002,7 @@ void checkSweepCases(const SweepCases& cases, const Model& model) {
 std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
                                SweepJournal* journal,
                                const std::function<void(const std::vector<SweepRow>&)>& snapshot,
-                               SweepRemote* remote) {
+                               SweepRemote* remote, long long* cases_run) {
   const long long N = cases.size();
   if (!o.cases_checked) checkSweepCases(cases, model);
   std::vector<SweepRow> rows(static_cast<std::size_t>(N));
@@ -948,6 +1121,7 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
   if (remote) remote->stop();
   if (failure) std::rethrow_exception(failure);
   progress.update(done.load(), true);
+  if (cases_run) *cases_run = done.load();
   return rows;
 }
 
@@ -1011,6 +1185,12 @@ nlohmann::json rowJson(const SweepRow& r) {
     j["reactionless_stop_reason"] = r.reactionless_stop_reason;
     for (const ShootingDouble& c : kReactionDoubles) j[c.name] = r.*c.member;
   }
+  for (const SummaryColumn& c : summaryColumns()) {
+    if (!rowHas(r, c.group)) continue;
+    if (c.text) j[c.column] = r.*c.text;
+    else if (c.integer) j[c.column] = r.*c.integer;
+    else j[c.column] = r.*c.real;
+  }
   return j;
 }
 
@@ -1060,10 +1240,19 @@ SweepRow rowOf(const nlohmann::json& j) {
     r.reactionless_stop_reason = j.at("reactionless_stop_reason").get<std::string>();
     for (const ShootingDouble& c : kReactionDoubles) r.*c.member = j.at(c.name).get<double>();
   }
+  r.sampled_columns = j.contains("max_effort_limit_ratio");
+  for (const SummaryColumn& c : summaryColumns()) {
+    if (!rowHas(r, c.group)) continue;
+    if (c.text) r.*c.text = j.at(c.column).get<std::string>();
+    else if (c.integer) r.*c.integer = j.at(c.column).get<long long>();
+    else r.*c.real = j.at(c.column).get<double>();
+  }
   return r;
 }
 
-const char kJournalMagic[] = "rnsim.sweep.journal 1 ";
+// version 2: the rows hold the columns of summaryColumns (version 1's rows lack them)
+const char kJournalMagic[] = "rnsim.sweep.journal 2 ";
+const char kJournalMagicBefore[] = "rnsim.sweep.journal 1 ";
 
 // all of text to fd (false with errno set when a write fails)
 bool writeAll(int fd, const std::string& text) {
@@ -1114,6 +1303,10 @@ SweepJournal::SweepJournal(const std::string& path, const std::string& id)
       text.append(buf, static_cast<std::size_t>(n));
     }
   }
+  if (!text.empty() && text.rfind(kJournalMagicBefore, 0) == 0)
+    fail(InputError(path + ": the journal of an older rnsim (journal format 1, whose rows lack columns this rnsim "
+                           "writes): finish that sweep with the rnsim that started it, or remove the journal "
+                           "(or pass --force) to start again"));
   if (!text.empty() && text.rfind(kJournalMagic, 0) != 0)
     fail(InputError(path + ": not an rnsim sweep journal: remove it or give another --out"));
   if (!text.empty() && text.compare(0, header.size(), header) != 0)
@@ -1166,7 +1359,7 @@ void SweepJournal::remove() {
 }
 
 void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows,
-                    bool complete, const std::string& trajectories_dir) {
+                    bool complete, const std::string& trajectories_dir, const SweepTiming* timing) {
   const SweepDefinition& def = cases.definition();
   const std::lock_guard<std::mutex> lock(fileLock());
   h5::File f = h5::File::create(path);
@@ -1175,6 +1368,11 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
   f.setAttribute("cases", static_cast<long long>(cases.size()));
   f.setAttribute("cases_done", static_cast<long long>(rows.size()));
   f.setAttribute("complete", complete);
+  if (timing) {  // the command that completed it: its cases and time
+    f.setAttribute("wall_seconds", timing->wall_seconds);
+    f.setAttribute("cases_run", timing->cases_run);
+    f.setAttribute("cases_per_second", timing->casesPerSecond());
+  }
   f.writeString("sweep", def.text).setAttribute("units", "none");
   if (!trajectories_dir.empty()) {
     if (complete) {
@@ -1216,6 +1414,18 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
   integers("rhs_evaluations", [](const SweepRow& r) { return r.rhs_evaluations; }, "1");
   doubles("wall_seconds", &SweepRow::wall_seconds, "s");
   integers("worker", [](const SweepRow& r) { return static_cast<long long>(r.worker); }, "1");
+  // the further values of the plan's summary, by group (summaryColumns)
+  auto summaryGroup = [&](ColumnGroup group) {
+    if (!sweepHas(def, group)) return;
+    for (const SummaryColumn& c : summaryColumns()) {
+      if (c.group != group) continue;
+      if (c.text) texts(c.column, c.text);
+      else if (c.integer) integers(c.column, [&c](const SweepRow& r) { return r.*c.integer; }, c.units);
+      else doubles(c.column, c.real, c.units);
+    }
+  };
+  summaryGroup(ColumnGroup::Always);
+  summaryGroup(ColumnGroup::Samples);
   if (def.simulate) {  // the torque-level simulation of each plan
     integers("sim_exit_code", [](const SweepRow& r) { return static_cast<long long>(r.sim_exit_code); }, "1");
     texts("sim_stop_reason", &SweepRow::sim_stop_reason);
@@ -1239,7 +1449,9 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     doubles("shooting_jacobian_sigma_ratio", &SweepRow::shooting_jacobian_sigma_ratio, "1");
     integers("shooting_jacobian_rank", [](const SweepRow& r) { return r.shooting_jacobian_rank; }, "1");
   }
+  summaryGroup(ColumnGroup::Shooting);
   if (cartesian) doubles("ee_goal_error", &SweepRow::ee_goal_error, "m|rad, max over the end effectors' distances and angles");
+  summaryGroup(ColumnGroup::Cartesian);
   if (sweepAllowsReaction(def)) {  // the least-reaction finish of each case (docs/shooting.md)
     integers("reaction_finish", [](const SweepRow& r) { return r.reaction_finish; }, "1");
     texts("reactionless_stop_reason", &SweepRow::reactionless_stop_reason);
@@ -1247,6 +1459,7 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     doubles("reaction_rotation", &SweepRow::reaction_rotation, "rad");
     doubles("direct_move_rotation", &SweepRow::direct_move_rotation, "rad");
   }
+  summaryGroup(ColumnGroup::Reaction);
   // the varied parameters, one column each: numbers as float64 (lists as (cases, N)), choices
   // and texts as strings
   for (std::size_t a = 0; a < def.axes.size(); ++a) {

@@ -22,6 +22,9 @@
 ///            other axes
 ///   run:     plan (default) or plan+simulate: each plan is then simulated at torque level with
 ///            the options of the block
+///   outputs: summary (default) or samples: each case evaluates every sample as `rnsim plan` does
+///            (joint torques too), for the columns max_effort_limit_ratio and
+///            shortest_tf_within_limits
 ///   simulate: the options of `simulate` exactly as `simulate --config` takes them (not plan, out,
 ///            force); its keys vary as simulate.KEY
 /// Besides the keys of base, vary takes model variations, applied to the loaded Model (not to the
@@ -74,6 +77,9 @@ struct SweepDefinition {
   long long count = 0;   ///< random samples
   std::uint64_t seed = 1;
   bool simulate = false;   ///< run: plan+simulate
+  /// outputs: samples: every case evaluates each sample as `rnsim plan` does (torques too), for
+  /// the effort ratio; summary (default): only what the other columns need
+  bool samples = false;
   GivenValues simulate_base;  ///< the simulate: block
 };
 
@@ -156,7 +162,35 @@ struct SweepRow {
   double reactionless_goal_error = 0.0;   ///< what it left, rad|m
   double reaction_rotation = 0.0;         ///< the plan's end attitude against its start, rad
   double direct_move_rotation = 0.0;      ///< the direct move's (rns none, q0 to qf), rad
+  // the further values of the plan's JSON summary (sweepSummaryColumns: filled from
+  // planSummaryJson, so equal to `rnsim plan`'s; 0 or "not_run" where the summary has no value)
+  double max_velocity_limit_ratio = 0.0, tf_used = 0.0, null_space_fraction = 0.0;
+  long long steps = 0, samples = 0, frozen_blocks = 0, damped_rhs_evaluations = 0;
+  bool sampled_columns = false;  ///< the sweep evaluates every sample (sweepEvaluatesSamples): these are columns
+  double max_effort_limit_ratio = 0.0, shortest_tf_within_limits = 0.0;
+  long long shooting_accepted_iterations = 0, shooting_integrations = 0, shooting_rhs_evaluations = 0;
+  long long shooting_sensitivity_evaluations = 0, shooting_modes = 0, shooting_rns_segments = 0, shooting_segments = 0;
+  long long shooting_residual_rows = 0;
+  long long shooting_line_segments = 0;  // Cartesian goals
+  std::string shooting_line_reason = "not_run";
+  double shooting_line_error = 0.0, shooting_line_min_singular_value = 0.0;
+  double reactionless_max_attitude_deviation = 0.0, direct_move_max_attitude_deviation = 0.0;  // allow_reaction
+  long long direct_move_goal_reached = 0, finish_modes = 0, finish_iterations = 0;
+  std::string finish_path = "not_run";
+  double finish_cost_line = 0.0, finish_cost = 0.0, finish_rotation_line = 0.0, finish_rotation = 0.0;
 };
+
+/// A column of the sweep table that is a value of the plan's JSON summary (planSummaryJson):
+/// its name, the summary key (a JSON pointer, "/reaction/finish_cost"), and when the table has
+/// it ("always", "outputs: samples", "method shooting", "ee_goal", "allow_reaction").
+/// docs/hdf5-layout.md maps every summary key to its column (checked by sweep_test).
+struct SweepSummaryColumn {
+  const char* column;
+  const char* key;
+  const char* when;
+};
+/// Every column of the table taken from the plan's summary, in the table's order.
+const std::vector<SweepSummaryColumn>& sweepSummaryColumns();
 
 /// The sweep can run method shooting (base.method or a value of vary.method is shooting): its
 /// table has the shooting_* columns.
@@ -165,6 +199,9 @@ bool sweepShoots(const SweepDefinition& d);
 bool sweepHasEndEffectorGoals(const SweepDefinition& d);
 /// True when the sweep's base or one of its axes turns allow_reaction on.
 bool sweepAllowsReaction(const SweepDefinition& definition);
+/// The sweep's cases evaluate every sample as `rnsim plan` does (outputs: samples, or run:
+/// plan+simulate): its table has max_effort_limit_ratio and shortest_tf_within_limits.
+bool sweepEvaluatesSamples(const SweepDefinition& d);
 
 struct SweepOptions {
   std::string out;
@@ -261,11 +298,21 @@ std::string sweepIdentity(const SweepCases& cases, const std::string& model_path
 /// model is loaded once and shared read-only: runPlan builds its own workspaces and integrator),
 /// appending each finished row to the journal (if any) and calling snapshot(rows so far) every
 /// o.snapshot_seconds from the main thread. Progress on stderr. Returns the rows in case order.
-/// With remote, cases are also handed to it (o.threads local workers besides).
+/// With remote, cases are also handed to it (o.threads local workers besides). cases_run (if
+/// given) receives the number of cases this call ran (the others came from the journal).
 std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, const SweepOptions& o,
                                SweepJournal* journal = nullptr,
                                const std::function<void(const std::vector<SweepRow>&)>& snapshot = {},
-                               SweepRemote* remote = nullptr);
+                               SweepRemote* remote = nullptr, long long* cases_run = nullptr);
+
+/// How long the command that completed a sweep ran, for the complete results file's root
+/// attributes wall_seconds, cases_run and cases_per_second (cases_run / wall_seconds: the cases
+/// that command ran, not those a resumed sweep took from its journal).
+struct SweepTiming {
+  double wall_seconds = 0.0;
+  long long cases_run = 0;
+  double casesPerSecond() const { return wall_seconds > 0.0 ? static_cast<double>(cases_run) / wall_seconds : 0.0; }
+};
 
 /// Writes the results file (format rnsim.sweep, version 1): root attributes, the sweep text, and
 /// /cases: one dataset per column (docs/sweeps.md), the rows given (in case order; a snapshot
@@ -274,7 +321,8 @@ std::vector<SweepRow> runSweep(const SweepCases& cases, const Model& model, cons
 /// With trajectories_dir (and complete), /trajectories/I holds a copy of each case's plan file
 /// (sweepTrajectoryPath), in the plan layout (docs/hdf5-layout.md); a snapshot holds none (root
 /// attribute trajectories says where they are until the end).
+/// With timing, the root attributes wall_seconds, cases_run and cases_per_second.
 void writeSweepFile(const std::string& path, const SweepCases& cases, const std::vector<SweepRow>& rows,
-                    bool complete = true, const std::string& trajectories_dir = "");
+                    bool complete = true, const std::string& trajectories_dir = "", const SweepTiming* timing = nullptr);
 
 }  // namespace rnsim

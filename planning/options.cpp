@@ -497,7 +497,8 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   OptionSpec<C> ee = row<C>(
       "ee_goal", OptionType::Text,
       "shooting: a Cartesian goal NAME=x,y,z[,qw,qx,qy,qz] of an end effector (m, unit quaternion w,x,y,z, frame "
-      "to base) in the base frame, instead of qf; once per end effector (YAML: a mapping of names to lists)");
+      "to base) in the base frame, instead of qf; once per end effector (YAML: a mapping of names to lists); "
+      "without method, implies method shooting");
   ee.cli = "ee-goal";
   ee.flags |= kCliRepeated;
   ee.text_check = [](const std::string& v, const std::string& where) { parseEndEffectorGoals(v, where); };
@@ -546,7 +547,8 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   tf_range.note = "s";
   OptionSpec<C> tf = number<C>("tf", RNSIM_FIELD(tf), tf_range,
                                "segment length, s; auto: the shortest that keeps every joint within its "
-                               "velocity and effort limits, times 1 + tf_margin (files record the tf used)");
+                               "velocity and effort limits, times 1 + tf_margin (files record the tf used; sample_dt stays as given, "
+                               "and plan warns when the tf chosen is under 10 sample_dt)");
   tf.keyword = "auto";
   tf.set = [](C& c, const OptionValue& v) {
     c.tf_auto = v.text == "auto";
@@ -621,7 +623,7 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   };
   t.push_back(method);
   addIntegratorRows(t);
-  t.push_back(number<C>("sample_dt", RNSIM_FIELD(sample_dt), above(0.0), "output interval, s; every event is sampled too"));
+  t.push_back(number<C>("sample_dt", RNSIM_FIELD(sample_dt), above(0.0), "output interval, s; every event is sampled too; as given with tf auto too"));
   t.push_back(integer<C>("max_samples", RNSIM_FIELD(max_samples), atLeast(1.0),
                          "refuse a run that could write more samples than this (max_segments tf / sample_dt, "
                          "plus the events), before it starts"));

@@ -41,6 +41,22 @@ extern char** environ;
 namespace rnsim {
 namespace {
 
+// a resumed sweep's rate counts the cases it ran, not those it took from the journal: the JSON
+// summary's cases_run and cases_per_second = cases_run / wall_seconds, and the complete file's
+// root attributes the same
+void expectRateOfTheCasesRun(const std::string& summary, const std::string& file, long from_journal, long cases) {
+  const nlohmann::json j = nlohmann::json::parse(summary);
+  EXPECT_EQ(j.at("cases_from_journal").get<long>(), from_journal);
+  EXPECT_EQ(j.at("cases_run").get<long>(), cases - from_journal);
+  const double wall = j.at("wall_seconds").get<double>();
+  ASSERT_GT(wall, 0.0);
+  EXPECT_DOUBLE_EQ(j.at("cases_per_second").get<double>(), static_cast<double>(cases - from_journal) / wall);
+  const rnsim::h5::File f = rnsim::h5::File::openReadOnly(file);
+  EXPECT_EQ(f.readAttributeInt("cases_run"), cases - from_journal);
+  EXPECT_EQ(f.readAttributeDouble("cases_per_second"), j.at("cases_per_second").get<double>());
+  EXPECT_EQ(f.readAttributeDouble("wall_seconds"), wall);
+}
+
 using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
@@ -686,6 +702,7 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
     const CmdResult last = run(args);
     EXPECT_EQ(last.status, 0) << last.err;
     EXPECT_THAT(last.out, HasSubstr("\"cases_from_journal\":" + std::to_string(lines - 1) + ","));  // header aside
+    expectRateOfTheCasesRun(last.out, out, lines - 1, 500);
   }
   EXPECT_EQ(expectRowsOfReference(out), 500u);
   EXPECT_TRUE(h5::File::openReadOnly(out).readAttributeBool("complete"));
@@ -695,7 +712,7 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
   // refused, not mixed in; so is a file that is no journal; --force starts again
   const std::string other = dir + "/other.h5";
   writeSweep(251);
-  std::ofstream(other + ".journal") << "rnsim.sweep.journal 1 0123456789abcdef cases 500\n";  // another sweep's
+  std::ofstream(other + ".journal") << "rnsim.sweep.journal 2 0123456789abcdef cases 500\n";  // another sweep's
   auto refusal = [&](const std::string& message) {
     const CmdResult r = run("sweep " + sweep + " --out " + other);
     EXPECT_EQ(r.status, 2);
@@ -706,6 +723,9 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
   refusal("other.h5.journal: the journal of another sweep (its file, model or number of cases differ)");
   std::ofstream(other + ".journal") << "hello\n";
   refusal("other.h5.journal: not an rnsim sweep journal");
+  // a journal of the format before the summary columns (its rows lack them): refused, not rerun in silence
+  std::ofstream(other + ".journal") << "rnsim.sweep.journal 1 0123456789abcdef cases 500\n";
+  refusal("other.h5.journal: the journal of an older rnsim (journal format 1");
   std::vector<std::string> forced = sweepArgs(other);
   forced.push_back("--force");
   EXPECT_EQ(runToEnd(forced), 0);
@@ -763,6 +783,7 @@ TEST(CliSafety, CtrlCStopsASweepWithEveryFinishedCaseInTheFile) {
     const CmdResult again = run("sweep " + sweep + " --out " + out + " --threads 2 --keep-trajectories");
     ASSERT_EQ(again.status, 0) << again.err;
     EXPECT_THAT(again.out, HasSubstr("\"cases_from_journal\":" + std::to_string(journalled) + ","));
+    expectRateOfTheCasesRun(again.out, out, journalled, 800);
     const h5::File f = h5::File::openReadOnly(out);
     EXPECT_TRUE(f.readAttributeBool("complete"));
     EXPECT_EQ(f.openGroup("cases").readDoubles("goal_error"), want);

@@ -486,7 +486,7 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal hand=1,2,3", "ee_goal: 'hand' is not an end effector"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,nan,3", "ee-goal"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3,1,1,0,0", "not a unit quaternion"},
-      {base + " --q0 " + kQ0 + " --ee-goal arm_a_ee=1,2,3", "Cartesian goals need method shooting"},
+      {base + " --q0 " + kQ0 + " --method rns --ee-goal arm_a_ee=1,2,3", "Cartesian goals need method shooting"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3 --cartesian-path curved",
        "'curved' is not one of line, free"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3 --line-damping -1", "--line-damping"},
@@ -1115,6 +1115,69 @@ TEST(CliPlan, ArmsLocksAndTfAutoRoundTripThroughTheFile) {
   // a locked plan simulates
   const CmdResult s = run("simulate --plan " + out + " --out " + tmpDir() + "/arms_locks_sim.h5");
   EXPECT_TRUE(s.status == 0 || s.status == 3) << s.err;
+}
+
+// --ee-goal without --method plans by shooting, the one method that takes Cartesian goals: the
+// summary and the file are those of --method shooting (wall time aside), on the command line and
+// in a config file; --method rns with it is refused with one line naming what to pass
+TEST(CliPlan, EeGoalWithoutMethodPlansByShooting) {
+  const std::string goal = " --ee-goal arm_a_ee=0.70,1.30,-0.0176 --tf 2";
+  const std::string a = tmpDir() + "/ee_implied.h5", b = tmpDir() + "/ee_explicit.h5", c = tmpDir() + "/ee_yaml.h5";
+  const CmdResult implied = run("plan --model " + kModel + " --q0 " + kQ0 + goal + " --out " + a);
+  const CmdResult explicit_ = run("plan --model " + kModel + " --q0 " + kQ0 + goal + " --method shooting --out " + b);
+  ASSERT_EQ(implied.status, 0) << implied.err;
+  ASSERT_EQ(explicit_.status, 0) << explicit_.err;
+  nlohmann::json ja = nlohmann::json::parse(implied.out), jb = nlohmann::json::parse(explicit_.out);
+  EXPECT_EQ(ja["method"], "shooting");
+  EXPECT_EQ(h5::File::openReadOnly(a).readAttributeString("method"), "shooting");
+  EXPECT_EQ(h5::File::openReadOnly(a).openGroup("config").readAttributeString("method"), "shooting");
+  for (nlohmann::json* j : {&ja, &jb}) {
+    j->erase("out");
+    j->erase("wall_seconds");
+  }
+  EXPECT_EQ(ja, jb);  // every value bit for bit (numbers that read back bitwise)
+  const std::string yaml = tmpDir() + "/ee_implied.yaml";
+  std::ofstream(yaml) << "model: " << kModel << "\nq0: [" << kQ0 << "]\ntf: 2\nee_goal: {arm_a_ee: [0.70, 1.30, -0.0176]}\n";
+  const CmdResult y = run("plan --config " + yaml + " --out " + c);
+  ASSERT_EQ(y.status, 0) << y.err;
+  nlohmann::json jy = nlohmann::json::parse(y.out);
+  jy.erase("out");
+  jy.erase("wall_seconds");
+  EXPECT_EQ(jy, jb);
+  const CmdResult rns = run("plan --model " + kModel + " --q0 " + kQ0 + goal + " --method rns --out " + tmpDir() + "/ee_rns.h5");
+  EXPECT_EQ(rns.status, 2);
+  EXPECT_EQ(rns.err, "rnsim: error: ee_goal: Cartesian goals need method shooting (--method shooting)\n");
+  EXPECT_FALSE(exists(tmpDir() + "/ee_rns.h5"));
+}
+
+// tf auto keeps sample_dt as given; when the tf it chooses is under 10 sample_dt (the paper
+// model's light arms: about 0.03 s against 0.05 s) plan warns with the samples the plan has and
+// the sample_dt that gives 100 per segment, and that sample_dt gives them at the same tf
+TEST(CliPlan, TfAutoWarnsWhenItsTfLeavesFewSamples) {
+  const std::string out = tmpDir() + "/tf_auto_few.h5", fine = tmpDir() + "/tf_auto_fine.h5";
+  const auto autoArgs = [](const std::string& o, const std::string& extra) {
+    return "plan --model " + kModel + " --q0 " + kQ0 + " --qf " + kQf + " --tf auto --out " + o + " " + extra;
+  };
+  const CmdResult r = run(autoArgs(out, ""));
+  ASSERT_TRUE(r.status == 0 || r.status == 3) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const double tf = j["tf"];
+  const long samples = j["samples"], segments = j["segments"];
+  ASSERT_LT(tf, 10 * 0.05);
+  EXPECT_THAT(r.err, HasSubstr("warning: tf auto chose tf "));
+  EXPECT_THAT(r.err, HasSubstr("the plan has " + std::to_string(samples) + " samples over " + std::to_string(segments) +
+                               " segment(s)"));
+  EXPECT_EQ(h5::File::openReadOnly(out).readDoubles("trajectory/time").size(), static_cast<std::size_t>(samples));
+  std::ostringstream dt;
+  dt << std::setprecision(17) << tf / 100.0;
+  const CmdResult f = run(autoArgs(fine, "--sample-dt " + dt.str()));
+  ASSERT_EQ(f.status, r.status) << f.err;
+  const nlohmann::json jf = nlohmann::json::parse(f.out);
+  EXPECT_EQ(jf["tf"].get<double>(), tf);  // the same tf
+  EXPECT_GE(jf["samples"].get<long>(), 100 * segments);
+  EXPECT_THAT(f.err, Not(HasSubstr("tf auto chose")));
+  // without tf auto no warning: the user chose both tf and sample_dt
+  EXPECT_THAT(run(planArgs(tmpDir() + "/tf_given.h5", "--sample-dt 0.5")).err, Not(HasSubstr("tf auto chose")));
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <map>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -685,6 +688,305 @@ TEST(SweepSuites, TheFirstCasesOfEachShippedSuiteMeetTheGoals) {
         }
       }
     }
+  }
+}
+
+
+// ---- the plan's summary in the sweep table and in the plan file ----
+
+// one plan of the paper model (q0 kQ0, tf 2): run by `rnsim plan` and as the one case of a sweep
+struct OnePlan {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> options;  // plan keys and values (true: a flag)
+  std::string sweep_keys;                                    // top-level keys of the sweep file
+};
+
+const std::string kGoal = "0,0.3,0.5,0.3,-0.2,0.5,0,0.3,0.5,0.3,-0.2,0.5";
+
+const std::vector<OnePlan>& onePlans() {
+  static const std::vector<OnePlan> p = {
+      {"rns", {{"qf", kGoal}, {"max_segments", "1"}}, "outputs: samples\n"},
+      {"shooting", {{"qf", kGoal}, {"method", "shooting"}}, ""},
+      {"cartesian", {{"ee_goal", "arm_a_ee=0.7,1.3,-0.0176"}}, ""},  // method shooting implied
+      {"reaction-line", {{"qf", kGoal}, {"max_segments", "1"}, {"allow_reaction", "true"}}, ""},
+      {"reaction-optimal", {{"qf", kGoal}, {"max_segments", "1"}, {"allow_reaction", "true"}, {"finish", "optimal"}}, ""},
+  };
+  return p;
+}
+
+struct PlanAndRow {
+  nlohmann::json summary;  ///< rnsim plan's
+  std::string plan_file;   ///< what it wrote
+  std::string sweep_file;  ///< the sweep of the same plan: one row
+};
+
+const PlanAndRow& planAndRow(const OnePlan& p) {
+  static std::map<std::string, PlanAndRow> done;
+  if (const auto it = done.find(p.name); it != done.end()) return it->second;
+  PlanAndRow r;
+  r.plan_file = tmp().file("one-" + p.name + ".h5");
+  std::string args = "plan --model " + test::sourcePath("models/paper_dual6dof.urdf") + " --q0 " + kQ0 +
+                     " --tf 2 --force --out " + r.plan_file;
+  std::string yaml = "base:\n  model: " + test::sourcePath("models/paper_dual6dof.urdf") + "\n  q0: [" + kQ0 +
+                     "]\n  tf: 2\n";
+  for (const auto& [key, value] : p.options) {
+    std::string dashed = key;
+    std::replace(dashed.begin(), dashed.end(), '_', '-');
+    args += " --" + dashed + (value == "true" ? "" : " " + value);
+    yaml += "  " + key + ": " +
+            (key == "qf" ? "[" + value + "]" : key == "ee_goal" ? "{arm_a_ee: [0.7, 1.3, -0.0176]}" : value) + "\n";
+  }
+  const test::CliRun c = test::runRnsim(args);
+  EXPECT_TRUE(c.status == 0 || c.status == 3) << args << "\n" << c.err;
+  r.summary = nlohmann::json::parse(c.out);
+  const SweepCases cases(readSweepFile(write("one-" + p.name + ".yaml", yaml + p.sweep_keys)), paper());
+  EXPECT_EQ(cases.size(), 1);
+  r.sweep_file = tmp().file("one-" + p.name + "-sweep.h5");
+  writeSweepFile(r.sweep_file, cases, runOnTwoThreads(cases));
+  return done.emplace(p.name, r).first->second;
+}
+
+// the summary's value at key as the sweep table holds it: bools as 1 / 0, and 0 or not_run where
+// the summary has none
+void expectColumnIsSummary(const h5::Group& g, const std::string& column, const nlohmann::json& s,
+                           const std::string& key) {
+  SCOPED_TRACE(column + " <- " + key);
+  const nlohmann::json::json_pointer p(key);
+  const nlohmann::json* v = s.contains(p) ? &s.at(p) : nullptr;
+  switch (g.openDataset(column).typeClass()) {
+    case h5::TypeClass::String:
+      EXPECT_EQ(g.readStrings(column).at(0), v ? v->get<std::string>() : "not_run");
+      break;
+    case h5::TypeClass::Integer:
+      EXPECT_EQ(g.readInts(column).at(0), !v ? 0 : v->is_boolean() ? (v->get<bool>() ? 1 : 0) : v->get<long long>());
+      break;
+    default:
+      ASSERT_TRUE(!v || v->is_number()) << *v;
+      EXPECT_EQ(g.readDoubles(column).at(0), v ? v->get<double>() : 0.0);  // bitwise
+  }
+}
+
+// every column taken from the summary equals what `rnsim plan` prints for the same plan, bit for
+// bit (numbers that read back bitwise); each is in the table of some sweep, and in every one when
+// "always"; none is named as a plan option (a varied key's column has the option's name)
+TEST(SweepSummary, EveryColumnEqualsThePlanCommandsSummary) {
+  std::set<std::string> seen;
+  for (const OnePlan& p : onePlans()) {
+    SCOPED_TRACE(p.name);
+    const PlanAndRow& r = planAndRow(p);
+    const h5::File f = h5::File::openReadOnly(r.sweep_file);
+    const h5::Group g = f.openGroup("cases");
+    for (const SweepSummaryColumn& c : sweepSummaryColumns()) {
+      if (std::string(c.when) == "always") EXPECT_TRUE(g.exists(c.column)) << c.column;
+      if (!g.exists(c.column)) continue;
+      seen.insert(c.column);
+      expectColumnIsSummary(g, c.column, r.summary, c.key);
+    }
+  }
+  for (const SweepSummaryColumn& c : sweepSummaryColumns()) {
+    EXPECT_TRUE(seen.count(c.column)) << c.column << ": in none of the sweeps";
+    EXPECT_EQ(findOption(planOptions(), c.column), nullptr) << c.column << " is a plan option's name";
+  }
+  // the values are the plan's, not zeros: the ratios, the finish's path and costs
+  const auto cases = [](int k) {  // the file stays open while its group is
+    struct Open {
+      h5::File f;
+      h5::Group g;
+    };
+    h5::File f = h5::File::openReadOnly(planAndRow(onePlans()[static_cast<std::size_t>(k)]).sweep_file);
+    h5::Group g = f.openGroup("cases");
+    return Open{std::move(f), std::move(g)};
+  };
+  const auto rns_file = cases(0);
+  const h5::Group& rns = rns_file.g;
+  EXPECT_GT(rns.readDoubles("max_velocity_limit_ratio")[0], 0.0);
+  EXPECT_GT(rns.readDoubles("max_effort_limit_ratio")[0], 0.0);  // outputs: samples
+  EXPECT_EQ(rns.readDoubles("tf_used")[0], 2.0);
+  const auto opt_file = cases(4);
+  const h5::Group& opt = opt_file.g;
+  EXPECT_EQ(opt.readStrings("finish_path")[0], "optimal");
+  EXPECT_GT(opt.readDoubles("finish_cost")[0], 0.0);
+  EXPECT_LE(opt.readDoubles("finish_cost")[0], opt.readDoubles("finish_cost_line")[0]);  // never above the line's
+  EXPECT_EQ(cases(3).g.readStrings("finish_path")[0], "line");
+  const auto ee_file = cases(2);
+  const h5::Group& ee = ee_file.g;
+  EXPECT_EQ(ee.readStrings("shooting_reason")[0], "goal_reached");  // ee_goal alone: method shooting
+  // without outputs: samples the effort ratio is no column (a summary-only case does not compute it)
+  EXPECT_FALSE(cases(1).g.exists("max_effort_limit_ratio"));
+}
+
+// the journal's text keeps every summary column, and a journal of the format before them is
+// refused with one line
+TEST(SweepSummary, TheJournalKeepsTheColumnsAndRefusesTheFormatBeforeThem) {
+  for (const OnePlan& p : {onePlans()[0], onePlans()[2], onePlans()[4]}) {
+    SCOPED_TRACE(p.name);
+    const SweepCases c(readSweepFile(tmp().file("one-" + p.name + ".yaml")), paper());
+    const SweepRow row = runSweepCase(c, paper(), 0, 0);
+    const std::string text = sweepRowText(row);
+    EXPECT_EQ(sweepRowText(sweepRowFromText(text)), text);
+    const h5::File f = h5::File::openReadOnly(planAndRow(p).sweep_file);
+    const h5::Group g = f.openGroup("cases");
+    for (const SweepSummaryColumn& col : sweepSummaryColumns())
+      if (g.exists(col.column))
+        EXPECT_TRUE(nlohmann::json::parse(text).contains(col.column)) << col.column;
+  }
+  const std::string old = tmp().file("old.journal");
+  std::ofstream(old) << "rnsim.sweep.journal 1 0123456789abcdef cases 1\n";
+  try {
+    SweepJournal j(old, "0123456789abcdef cases 1");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("old.journal: the journal of an older rnsim (journal format 1"));
+  }
+}
+
+// where each key of the plan's JSON summary is in the plan file and in the sweep table
+// (docs/hdf5-layout.md, "The summary, the file and the sweep table", generated from this table
+// and sweepSummaryColumns: RNSIM_WRITE_DOCS=1 build/tests/sweep_test --gtest_filter='SummaryKeys.*'
+// rewrites it)
+struct KeyPlace {
+  const char* key;        ///< JSON pointer into the summary
+  const char* object;     ///< the plan file's group ("/", "/config", ...) or dataset
+  const char* attribute;  ///< its attribute; "" : object is a dataset
+  const char* sweep;      ///< where no column holds it: what the sweep table has instead
+};
+const KeyPlace kKeyPlaces[] = {
+    {"/out", "", "", "the results file (`--out`)"},
+    {"/goal_reached", "/", "goal_reached", ""},
+    {"/stop_reason", "/", "stop_reason", ""},
+    {"/goal_error", "/", "goal_error", ""},
+    {"/max_attitude_deviation", "/", "max_attitude_deviation", ""},
+    {"/max_base_displacement", "/", "max_base_displacement", ""},
+    {"/max_angular_momentum", "/", "max_angular_momentum", ""},
+    {"/rhs_evaluations", "/", "rhs_evaluations", ""},
+    {"/steps", "/", "steps", ""},
+    {"/samples", "/trajectory/time", "", ""},
+    {"/wall_seconds", "/", "wall_seconds", "`wall_seconds`: the case's own, its simulation included"},
+    {"/null_space_fraction", "/", "null_space_fraction", ""},
+    {"/segments", "/", "segments", ""},
+    {"/frozen_blocks", "/", "frozen_blocks", ""},
+    {"/damped_rhs_evaluations", "/", "damped_rhs_evaluations", ""},
+    {"/max_velocity_limit_ratio", "/", "max_velocity_limit_ratio", ""},
+    {"/max_effort_limit_ratio", "/", "max_effort_limit_ratio", ""},
+    {"/shortest_tf_within_limits", "/", "shortest_tf_within_limits", ""},
+    {"/tf", "/config", "tf", ""},
+    {"/tf_auto", "/", "tf_auto", "the `tf` column reads `auto` when tf is varied"},
+    {"/method", "/", "method", "the `method` column when method is varied"},
+    {"/segment_rns_modes", "/segments/rns_mode", "", "none (a list per case; `reaction_finish` says whether the last is the finish)"},
+    {"/ee_goal_error", "/", "ee_goal_error", ""},
+    {"/reaction/finish", "/", "reaction_finish", ""},
+    {"/reaction/reactionless_stop_reason", "/", "reactionless_stop_reason", ""},
+    {"/reaction/reactionless_goal_error", "/", "reactionless_goal_error", ""},
+    {"/reaction/reactionless_max_attitude_deviation", "/", "reactionless_max_attitude_deviation", ""},
+    {"/reaction/reaction_rotation", "/", "reaction_rotation", ""},
+    {"/reaction/direct_move_rotation", "/", "direct_move_rotation", ""},
+    {"/reaction/direct_move_max_attitude_deviation", "/", "direct_move_max_attitude_deviation", ""},
+    {"/reaction/direct_move_goal_reached", "/", "direct_move_goal_reached", ""},
+    {"/reaction/finish_path", "/reaction", "finish", ""},
+    {"/reaction/finish_modes", "/reaction", "modes", ""},
+    {"/reaction/finish_cost_line", "/reaction", "cost_line", ""},
+    {"/reaction/finish_cost", "/reaction", "cost", ""},
+    {"/reaction/finish_rotation_line", "/reaction", "rotation_line", ""},
+    {"/reaction/finish_rotation", "/reaction", "rotation", ""},
+    {"/reaction/finish_iterations", "/reaction", "iterations", ""},
+    {"/shooting/reason", "/shooting", "reason", ""},
+    {"/shooting/iterations", "/shooting", "iterations", ""},
+    {"/shooting/accepted_iterations", "/shooting", "accepted_iterations", ""},
+    {"/shooting/integrations", "/shooting", "integrations", ""},
+    {"/shooting/rhs_evaluations", "/shooting", "rhs_evaluations", ""},
+    {"/shooting/sensitivity_evaluations", "/shooting", "sensitivity_evaluations", ""},
+    {"/shooting/residual", "/shooting", "residual", ""},
+    {"/shooting/residuals", "/shooting/residuals", "", "none (a list per case)"},
+    {"/shooting/jacobian_sigma_ratio", "/shooting", "jacobian_sigma_ratio", ""},
+    {"/shooting/modes", "/shooting", "modes", ""},
+    {"/shooting/start", "/shooting", "start", "the `shooting_start` column when it is varied"},
+    {"/shooting/rns_segments", "/shooting", "rns_segments", ""},
+    {"/shooting/segments", "/shooting", "shooting_segments", ""},
+    {"/shooting/jacobian_rank", "/shooting", "jacobian_rank", ""},
+    {"/shooting/residual_rows", "/shooting", "residual_rows", ""},
+    {"/shooting/line_segments", "/shooting", "line_segments", ""},
+    {"/shooting/line/reason", "/shooting", "line_reason", ""},
+    {"/shooting/line/error", "/shooting", "line_error", ""},
+    {"/shooting/line/min_singular_value", "/shooting", "line_min_singular_value", ""},
+};
+
+// the leaves of a JSON object as JSON pointers (a list is a leaf)
+void leaves(const nlohmann::json& j, const std::string& at, std::set<std::string>& out) {
+  if (!j.is_object()) {
+    out.insert(at);
+    return;
+  }
+  for (const auto& [k, v] : j.items()) leaves(v, at + "/" + k, out);
+}
+
+std::string keyText(const std::string& pointer) {  // "/reaction/finish_cost" -> reaction.finish_cost
+  std::string s = pointer.substr(1);
+  std::replace(s.begin(), s.end(), '/', '.');
+  return s;
+}
+
+std::string summaryKeysMarkdown() {
+  std::string md = "| summary key | plan file | sweep column (when the table has it) |\n|---|---|---|\n";
+  for (const KeyPlace& k : kKeyPlaces) {
+    const std::string object = k.object, attribute = k.attribute;
+    std::string file = object.empty() ? "none"
+                       : attribute.empty() ? "`" + object + "`" + (object == "/trajectory/time" ? " (its length)" : "")
+                       : (object == "/" ? "root" : "`" + object + "`") + " attribute `" + attribute + "`";
+    std::string column = k.sweep;
+    for (const SweepSummaryColumn& c : sweepSummaryColumns())
+      if (c.key == std::string(k.key))
+        column = "`" + std::string(c.column) + "`" + (std::string(c.when) == "always" ? "" : " (" + std::string(c.when) + ")");
+    md += "| `" + keyText(k.key) + "` | " + file + " | " + column + " |\n";
+  }
+  return md;
+}
+
+// every key of the summaries of the five plans is in kKeyPlaces and every one there in some
+// summary; its place in the plan file exists; a column of the sweep table names a key there;
+// docs/hdf5-layout.md holds the table generated from both
+TEST(SummaryKeys, EveryKeyHasItsPlaceInThePlanFileAndTheSweepTableAsDocumented) {
+  std::set<std::string> all, listed;
+  for (const KeyPlace& k : kKeyPlaces) EXPECT_TRUE(listed.insert(k.key).second) << k.key << " twice";
+  for (const OnePlan& p : onePlans()) {
+    SCOPED_TRACE(p.name);
+    const PlanAndRow& r = planAndRow(p);
+    std::set<std::string> keys;
+    leaves(r.summary, "", keys);
+    const h5::File f = h5::File::openReadOnly(r.plan_file);
+    for (const std::string& key : keys) {
+      all.insert(key);
+      const KeyPlace* place = nullptr;
+      for (const KeyPlace& k : kKeyPlaces)
+        if (k.key == key) place = &k;
+      ASSERT_NE(place, nullptr) << key << ": a summary key missing from kKeyPlaces";
+      const std::string object = place->object, attribute = place->attribute;
+      if (object.empty()) continue;
+      if (attribute.empty()) {  // a dataset
+        const std::size_t slash = object.rfind('/');
+        EXPECT_EQ(f.openGroup(object.substr(1, slash - 1)).kindOf(object.substr(slash + 1)), h5::ObjectKind::Dataset) << object;
+      } else {
+        EXPECT_TRUE(object == "/" ? f.hasAttribute(attribute) : f.openGroup(object.substr(1)).hasAttribute(attribute))
+            << object << " " << attribute;
+      }
+    }
+  }
+  for (const std::string& k : listed) EXPECT_TRUE(all.count(k)) << k << ": in none of the summaries";
+  for (const SweepSummaryColumn& c : sweepSummaryColumns()) EXPECT_TRUE(listed.count(c.key)) << c.column << " <- " << c.key;
+  // the documentation's table
+  const std::string doc = test::sourcePath("docs/hdf5-layout.md");
+  std::ifstream in(doc);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string begin = "<!-- generated by sweep_test (SummaryKeys) begin -->\n", end = "<!-- generated by sweep_test (SummaryKeys) end -->";
+  const std::size_t b = text.find(begin), e = text.find(end);
+  ASSERT_NE(b, std::string::npos) << doc << ": no " << begin;
+  ASSERT_NE(e, std::string::npos) << doc << ": no " << end;
+  const std::string expected = summaryKeysMarkdown();
+  if (std::getenv("RNSIM_WRITE_DOCS")) {
+    text.replace(b + begin.size(), e - b - begin.size(), expected);
+    std::ofstream(doc) << text;
+  } else {
+    EXPECT_EQ(text.substr(b + begin.size(), e - b - begin.size()), expected)
+        << "regenerate: RNSIM_WRITE_DOCS=1 build/tests/sweep_test --gtest_filter='SummaryKeys.*'";
   }
 }
 

@@ -27,7 +27,11 @@ import h5py
 import numpy as np
 
 DISTRIBUTIONS = ["goal_error.png", "max_attitude_deviation.png", "max_base_displacement.png",
-                 "max_angular_momentum.png", "wall_seconds.png", "rhs_evaluations.png"]
+                 "max_angular_momentum.png", "wall_seconds.png", "rhs_evaluations.png",
+                 # every sweep's further columns of the plan summary (docs/sweeps.md), each a
+                 # numeric column the report draws
+                 "max_velocity_limit_ratio.png", "tf_used.png", "steps.png", "samples.png",
+                 "null_space_fraction.png", "frozen_blocks.png", "damped_rhs_evaluations.png"]
 ALWAYS = ["segments.png"] + DISTRIBUTIONS + ["summary.md"]
 VARIED = ["success_rate_vs_max_segments.png", "success_rate_vs_rns.png",
           "success_rate_vs_q0.png", "success_rate_vs_qf.png",
