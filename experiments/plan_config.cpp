@@ -88,11 +88,14 @@ void applyPlanValues(PlanJob& job, const GivenValues& given) {
     job.force = parseBoolText(it->second.text, it->second.where);
     plan.erase(it);
   }
-  // Cartesian goals are planned by shooting, the one method that takes them: ee_goal without a
-  // method implies it (a method given is kept, and rns with ee_goal refused by validate)
-  if (const auto it = plan.find("ee_goal"); it != plan.end() && !plan.count("method"))
-    plan["method"] = {"shooting", it->second.where};
+  implyPlanMethod(plan);
   applyOptions(planOptions(), job.plan, plan);
+}
+
+void implyPlanMethod(GivenValues& given) {
+  // a method given is kept (rns with ee_goal is refused by PlanConfig::validate)
+  if (const auto it = given.find("ee_goal"); it != given.end() && !given.count("method"))
+    given["method"] = {"shooting", it->second.where};
 }
 
 GivenValues readYamlConfig(const std::string& path) { return readYamlConfig(path, planConfigSchema()); }

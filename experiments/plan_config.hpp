@@ -67,6 +67,11 @@ std::string formatLockedJoints(const std::map<std::string, double>& locked);
 /// ee_goal without method implies method shooting. Throws InputError "WHERE: problem" for a bad value.
 void applyPlanValues(PlanJob& job, const GivenValues& given);
 
+/// Cartesian goals are planned by shooting, the one method that takes them: ee_goal given without
+/// method gets method shooting (applyPlanValues calls it; a front end applying planOptions() itself
+/// calls it first).
+void implyPlanMethod(GivenValues& given);
+
 /// readYamlConfig + applyPlanValues; sets job.config_file. Returns the keys the file set.
 std::set<std::string> applyYamlConfig(const std::string& path, PlanJob& job);
 
