@@ -44,8 +44,11 @@ namespace {
 // a resumed sweep's rate counts the cases it ran, not those it took from the journal: the JSON
 // summary's cases_run and cases_per_second = cases_run / wall_seconds, and the complete file's
 // root attributes the same
-void expectRateOfTheCasesRun(const std::string& summary, const std::string& file, long from_journal, long cases) {
-  const nlohmann::json j = nlohmann::json::parse(summary);
+void expectRateOfTheCasesRun(const test::CliRun& run, const std::string& file, long from_journal, long cases) {
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  // the progress line (stderr is no terminal: a plain line, the last one final) counts them too
+  const std::string ran = std::to_string(cases - from_journal);
+  EXPECT_THAT(run.err, ::testing::HasSubstr("sweep: " + ran + "/" + ran + " cases, "));
   EXPECT_EQ(j.at("cases_from_journal").get<long>(), from_journal);
   EXPECT_EQ(j.at("cases_run").get<long>(), cases - from_journal);
   const double wall = j.at("wall_seconds").get<double>();
@@ -702,7 +705,7 @@ TEST(CliSafety, ASweepKilledTwentyTimesResumesToTheUninterruptedTable) {
     const CmdResult last = run(args);
     EXPECT_EQ(last.status, 0) << last.err;
     EXPECT_THAT(last.out, HasSubstr("\"cases_from_journal\":" + std::to_string(lines - 1) + ","));  // header aside
-    expectRateOfTheCasesRun(last.out, out, lines - 1, 500);
+    expectRateOfTheCasesRun(last, out, lines - 1, 500);
   }
   EXPECT_EQ(expectRowsOfReference(out), 500u);
   EXPECT_TRUE(h5::File::openReadOnly(out).readAttributeBool("complete"));
@@ -783,7 +786,7 @@ TEST(CliSafety, CtrlCStopsASweepWithEveryFinishedCaseInTheFile) {
     const CmdResult again = run("sweep " + sweep + " --out " + out + " --threads 2 --keep-trajectories");
     ASSERT_EQ(again.status, 0) << again.err;
     EXPECT_THAT(again.out, HasSubstr("\"cases_from_journal\":" + std::to_string(journalled) + ","));
-    expectRateOfTheCasesRun(again.out, out, journalled, 800);
+    expectRateOfTheCasesRun(again, out, journalled, 800);
     const h5::File f = h5::File::openReadOnly(out);
     EXPECT_TRUE(f.readAttributeBool("complete"));
     EXPECT_EQ(f.openGroup("cases").readDoubles("goal_error"), want);
