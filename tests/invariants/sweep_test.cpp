@@ -820,11 +820,12 @@ TEST(SweepSummary, EveryColumnEqualsThePlanCommandsSummary) {
 TEST(SweepSummary, TheJournalKeepsTheColumnsAndRefusesTheFormatBeforeThem) {
   for (const OnePlan& p : {onePlans()[0], onePlans()[2], onePlans()[4]}) {
     SCOPED_TRACE(p.name);
+    const PlanAndRow& r = planAndRow(p);  // writes the sweep file too (run alone, this test needs it)
     const SweepCases c(readSweepFile(tmp().file("one-" + p.name + ".yaml")), paper());
     const SweepRow row = runSweepCase(c, paper(), 0, 0);
     const std::string text = sweepRowText(row);
     EXPECT_EQ(sweepRowText(sweepRowFromText(text)), text);
-    const h5::File f = h5::File::openReadOnly(planAndRow(p).sweep_file);
+    const h5::File f = h5::File::openReadOnly(r.sweep_file);
     const h5::Group g = f.openGroup("cases");
     for (const SweepSummaryColumn& col : sweepSummaryColumns())
       if (g.exists(col.column))
