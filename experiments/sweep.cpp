@@ -639,6 +639,8 @@ const std::vector<SummaryColumn>& summaryColumns() {
       integerColumn("shooting_rns_segments", "/shooting/rns_segments", G::Shooting, &R::shooting_rns_segments),
       integerColumn("shooting_segments_used", "/shooting/segments", G::Shooting, &R::shooting_segments),
       integerColumn("shooting_residual_rows", "/shooting/residual_rows", G::Shooting, &R::shooting_residual_rows),
+      integerColumn("shooting_best_inside_limits", "/shooting/best_inside_limits", G::Shooting,
+                    &R::shooting_best_inside_limits),
       integerColumn("shooting_line_segments", "/shooting/line_segments", G::Cartesian, &R::shooting_line_segments),
       textColumn("shooting_line_reason", "/shooting/line/reason", G::Cartesian, &R::shooting_line_reason),
       realColumn("shooting_line_error", "/shooting/line/error", G::Cartesian, "m|rad, max over the end effectors' distances and angles",
@@ -650,6 +652,7 @@ const std::vector<SummaryColumn>& summaryColumns() {
       realColumn("direct_move_max_attitude_deviation", "/reaction/direct_move_max_attitude_deviation", G::Reaction, "rad",
            &R::direct_move_max_attitude_deviation),
       integerColumn("direct_move_goal_reached", "/reaction/direct_move_goal_reached", G::Reaction, &R::direct_move_goal_reached),
+      integerColumn("direct_move_turns_less", "/reaction/direct_move_turns_less", G::Reaction, &R::direct_move_turns_less),
       textColumn("finish_path", "/reaction/finish_path", G::Reaction, &R::finish_path),
       integerColumn("finish_modes_used", "/reaction/finish_modes", G::Reaction, &R::finish_modes),
       realColumn("finish_cost_line", "/reaction/finish_cost_line", G::Reaction, "rad^2", &R::finish_cost_line),
@@ -657,6 +660,7 @@ const std::vector<SummaryColumn>& summaryColumns() {
       realColumn("finish_rotation_line", "/reaction/finish_rotation_line", G::Reaction, "rad", &R::finish_rotation_line),
       realColumn("finish_rotation", "/reaction/finish_rotation", G::Reaction, "rad", &R::finish_rotation),
       integerColumn("finish_iterations", "/reaction/finish_iterations", G::Reaction, &R::finish_iterations),
+      realColumn("finish_tf", "/reaction/finish_tf", G::Reaction, "s", &R::finish_tf),
   };
   return t;
 }

@@ -170,14 +170,14 @@ struct SweepRow {
   double max_effort_limit_ratio = 0.0, shortest_tf_within_limits = 0.0;
   long long shooting_accepted_iterations = 0, shooting_integrations = 0, shooting_rhs_evaluations = 0;
   long long shooting_sensitivity_evaluations = 0, shooting_modes = 0, shooting_rns_segments = 0, shooting_segments = 0;
-  long long shooting_residual_rows = 0;
+  long long shooting_residual_rows = 0, shooting_best_inside_limits = 0;
   long long shooting_line_segments = 0;  // Cartesian goals
   std::string shooting_line_reason = "not_run";
   double shooting_line_error = 0.0, shooting_line_min_singular_value = 0.0;
   double reactionless_max_attitude_deviation = 0.0, direct_move_max_attitude_deviation = 0.0;  // allow_reaction
-  long long direct_move_goal_reached = 0, finish_modes = 0, finish_iterations = 0;
+  long long direct_move_goal_reached = 0, direct_move_turns_less = 0, finish_modes = 0, finish_iterations = 0;
   std::string finish_path = "not_run";
-  double finish_cost_line = 0.0, finish_cost = 0.0, finish_rotation_line = 0.0, finish_rotation = 0.0;
+  double finish_cost_line = 0.0, finish_cost = 0.0, finish_rotation_line = 0.0, finish_rotation = 0.0, finish_tf = 0.0;
 };
 
 /// A column of the sweep table that is a value of the plan's JSON summary (planSummaryJson):

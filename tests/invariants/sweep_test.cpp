@@ -890,6 +890,8 @@ const KeyPlace kKeyPlaces[] = {
     {"/reaction/finish_rotation_line", "/reaction", "rotation_line", ""},
     {"/reaction/finish_rotation", "/reaction", "rotation", ""},
     {"/reaction/finish_iterations", "/reaction", "iterations", ""},
+    {"/reaction/finish_tf", "/reaction", "tf", ""},
+    {"/reaction/direct_move_turns_less", "", "", ""},  // in the file: direct_move_rotation < reaction_rotation
     {"/shooting/reason", "/shooting", "reason", ""},
     {"/shooting/iterations", "/shooting", "iterations", ""},
     {"/shooting/accepted_iterations", "/shooting", "accepted_iterations", ""},
@@ -897,6 +899,7 @@ const KeyPlace kKeyPlaces[] = {
     {"/shooting/rhs_evaluations", "/shooting", "rhs_evaluations", ""},
     {"/shooting/sensitivity_evaluations", "/shooting", "sensitivity_evaluations", ""},
     {"/shooting/residual", "/shooting", "residual", ""},
+    {"/shooting/best_inside_limits", "/shooting", "best_inside_limits", ""},
     {"/shooting/residuals", "/shooting/residuals", "", "none (a list per case)"},
     {"/shooting/jacobian_sigma_ratio", "/shooting", "jacobian_sigma_ratio", ""},
     {"/shooting/modes", "/shooting", "modes", ""},
