@@ -52,7 +52,34 @@ os.sched_setaffinity(0, single)
 # Python and C++ blocks alternating; the median over many short blocks drops the blocks another
 # process interrupted ----
 K = 200
-py_inspect, cpp_inspect = [], []
+TOP = ("q", "total_mass", "center_of_mass", "H_b", "H_bm", "H_m", "Ht_b", "Ht_bm")
+ARM = ("name", "joints", "end_effectors", "Ht_bm", "Ht_bm_singular_values", "rns_block")
+EE = ("name", "position", "quaternion", "jacobian", "generalized_jacobian")
+
+
+def read_items(m):
+    """Every quantity of the result by key, as from the dict of `rnsim inspect --json`."""
+    for k in TOP:
+        m[k]
+    for a in m["arms"]:
+        for k in ARM:
+            a[k]
+    for e in m["end_effectors"]:
+        for k in EE:
+            e[k]
+
+
+def read_attributes(m):
+    """Every quantity of the result as an attribute (m.H_b)."""
+    m.q, m.total_mass, m.center_of_mass, m.H_b, m.H_bm, m.H_m, m.Ht_b, m.Ht_bm
+    for a in m.arms:
+        a.name, a.joints, a.end_effectors, a.Ht_bm, a.Ht_bm_singular_values, a.rns_block
+    for e in m.end_effectors:
+        e.name, e.position, e.quaternion, e.jacobian, e.generalized_jacobian
+
+
+has_attributes = hasattr(model.inspect(q), "H_b")
+py_inspect, cpp_inspect, py_items, py_attrs = [], [], [], []
 model.inspect(q), _rnsim._bench_inspect(model, q, 100)  # warm up
 for _ in range(args.rounds * 4):
     t0 = time.thread_time()
@@ -60,6 +87,15 @@ for _ in range(args.rounds * 4):
         model.inspect(q)
     py_inspect.append((time.thread_time() - t0) / K)
     cpp_inspect.append(_rnsim._bench_inspect(model, q, K))
+    t0 = time.thread_time()
+    for _ in range(K):
+        read_items(model.inspect(q))
+    py_items.append((time.thread_time() - t0) / K)
+    if has_attributes:
+        t0 = time.thread_time()
+        for _ in range(K):
+            read_attributes(model.inspect(q))
+        py_attrs.append((time.thread_time() - t0) / K)
 # the Python loop's own cost (a call of a trivial bound method), for reference
 t0 = time.thread_time()
 for _ in range(K * 10):
@@ -87,6 +123,10 @@ print(f"inspect (paper model, {n} joints), CPU time: Python {p_i * 1e6:.2f} us, 
       f"a bare property access {loop * 1e6:.2f} us")
 print(f"  of it: building and dropping the result {med(build) * 1e6:.2f} us; inspectModel once per Python "
       f"call {(med(once) - med(empty)) * 1e6:.2f} us against {c_i * 1e6:.2f} us in the C++ loop")
+print(f"  then reading every quantity of the result: by key (m['H_b'], the arms' and end effectors' too) "
+      f"{(med(py_items) - p_i) * 1e6:.2f} us" +
+      (f", as attributes (m.H_b) {(med(py_attrs) - p_i) * 1e6:.2f} us" if has_attributes else "") +
+      f"; inspect and every quantity by key: overhead {(med(py_items) - c_i) * 1e6:.2f} us over the C++ call")
 
 # ---- 2. one-segment plan ----
 R = 3

@@ -13,7 +13,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -156,29 +158,15 @@ void warn(const std::vector<std::string>& lines, int stacklevel) {
 
 // ---- handles ----
 
-struct InspectTemplates;
+struct InspectNames;
 
 struct PyModel {
   Model model;
   std::string path;  ///< as given to from_urdf ("" from a string): the plan file's /config/model
   std::map<std::string, double> locked;
-  std::unique_ptr<InspectTemplates> inspect_templates;  ///< inspect's dicts, made at its first call
+  std::unique_ptr<InspectNames> inspect_names;  ///< what inspect's results share, made at its first call
 };
 using ModelPtr = std::shared_ptr<PyModel>;
-
-// the dictionary keys of inspect, made once
-struct InspectKeys {
-  py::str q{"q"}, total_mass{"total_mass"}, center_of_mass{"center_of_mass"}, H_b{"H_b"}, H_bm{"H_bm"},
-      H_m{"H_m"}, Ht_b{"Ht_b"}, Ht_bm{"Ht_bm"}, arms{"arms"}, end_effectors{"end_effectors"}, name{"name"},
-      joints{"joints"}, Ht_bm_singular_values{"Ht_bm_singular_values"}, rns_block{"rns_block"},
-      follows{"follows"}, rank{"rank"}, frozen{"frozen"}, position{"position"}, quaternion{"quaternion"},
-      jacobian{"jacobian"}, generalized_jacobian{"generalized_jacobian"}, angular{toString(CouplingKind::Angular)},
-      full{toString(CouplingKind::Full)};
-};
-const InspectKeys& inspectKeys() {
-  static const InspectKeys* keys = new InspectKeys();  // never destroyed: it outlives the interpreter
-  return *keys;
-}
 
 // a tuple of strings (immutable: inspect hands the same tuple out every call)
 py::tuple names(const std::vector<std::string>& v) {
@@ -187,68 +175,307 @@ py::tuple names(const std::vector<std::string>& v) {
   return t;
 }
 
-// C-order float64 arrays that are disjoint views of one malloc'd buffer, owned by one capsule
-// that every view holds as its base (inspect's twenty arrays: one data allocation instead of
-// twenty, and no array object for the buffer itself)
-class ArrayPool {
- public:
-  explicit ArrayPool(Eigen::Index total)
-      : next_(static_cast<double*>(std::malloc(sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(total, 1))))) {
-    if (!next_) throw std::bad_alloc();
-    end_ = next_ + total;
-    base_ = py::reinterpret_steal<py::object>(
-        PyCapsule_New(next_, nullptr, [](PyObject* c) { std::free(PyCapsule_GetPointer(c, nullptr)); }));
-    if (!base_) {
-      std::free(next_);
-      throw py::error_already_set();
+// What every inspect result of a model shares, made at its first inspect: the names (the same
+// str and tuple objects every call) and where each array goes in a result's buffer.
+// The arrays, by slot: q, center_of_mass, H_b, H_bm, H_m, Ht_b, Ht_bm (kTop of them), then per
+// arm Ht_bm and its singular values, then per end effector position, quaternion, jacobian and
+// generalized_jacobian.
+constexpr int kTop = 7, kPerArm = 2, kPerEndEffector = 4;
+struct InspectNames {
+  struct Arm {
+    py::str name;
+    py::tuple joints, end_effectors;
+  };
+  std::vector<Arm> arms;
+  std::vector<py::str> end_effectors;
+  std::vector<Eigen::Index> offset;  ///< per slot, in doubles; offset.back(): the buffer's size
+};
+
+InspectNames inspectNames(const InspectData& d) {
+  InspectNames n;
+  for (const InspectArm& a : d.arms) n.arms.push_back({py::str(a.name), names(a.joints), names(a.end_effectors)});
+  for (const InspectEndEffector& e : d.end_effectors) n.end_effectors.push_back(py::str(e.name));
+  Eigen::Index at = 0;
+  const auto add = [&](Eigen::Index size) {
+    n.offset.push_back(at);
+    at += size;
+  };
+  for (const Eigen::Index s : {d.q.size(), d.center_of_mass.size(), d.H_b.size(), d.H_bm.size(), d.H_m.size(),
+                               d.Ht_b.size(), d.Ht_bm.size()})
+    add(s);
+  for (const InspectArm& a : d.arms) {
+    add(a.Ht_bm.size());
+    add(a.singular_values.size());
+  }
+  for (const InspectEndEffector& e : d.end_effectors) {
+    add(3);
+    add(4);
+    add(e.jacobian.size());
+    add(e.generalized_jacobian.size());
+  }
+  n.offset.push_back(at);
+  return n;
+}
+
+// One model.inspect(q): the InspectData as computed, and its arrays made when first read. An
+// array is a C-order float64 view of the result's one malloc'd buffer (its values copied there
+// in row-major order at that first read), owned by a capsule that every view holds as its base:
+// a view outlives the result, and nothing refers back to the result (no cycle). A read array is
+// cached, so m.H_b is m.H_b.
+struct PyInspection {
+  ModelPtr model;
+  InspectData data;
+  double* buffer = nullptr;
+  py::object base;                  ///< the capsule that frees the buffer when the last view is gone
+  std::vector<py::object> arrays;   ///< per slot (empty until the first array is read)
+
+  const InspectNames& names() const { return *model->inspect_names; }
+
+  // slot's values: column-major (Eigen's order), rows x cols; cols 0: a vector
+  struct Source {
+    const double* data;
+    Eigen::Index rows, cols;
+  };
+  Source source(int slot) const {
+    const auto mat = [](const MatX& m) { return Source{m.data(), m.rows(), m.cols()}; };
+    switch (slot) {
+      case 0: return {data.q.data(), data.q.size(), 0};
+      case 1: return {data.center_of_mass.data(), 3, 0};
+      case 2: return mat(data.H_b);
+      case 3: return mat(data.H_bm);
+      case 4: return mat(data.H_m);
+      case 5: return mat(data.Ht_b);
+      case 6: return mat(data.Ht_bm);
+      default: break;
+    }
+    int s = slot - kTop;
+    const int arm_slots = kPerArm * static_cast<int>(data.arms.size());
+    if (s < arm_slots) {
+      const InspectArm& a = data.arms[static_cast<std::size_t>(s / kPerArm)];
+      return s % kPerArm == 0 ? mat(a.Ht_bm) : Source{a.singular_values.data(), a.singular_values.size(), 0};
+    }
+    s -= arm_slots;
+    const InspectEndEffector& e = data.end_effectors[static_cast<std::size_t>(s / kPerEndEffector)];
+    switch (s % kPerEndEffector) {
+      case 0: return {e.position.data(), 3, 0};
+      case 1: return {e.quaternion.data(), 4, 0};
+      case 2: return mat(e.jacobian);
+      default: return mat(e.generalized_jacobian);
     }
   }
-  template <class Derived>
-  py::object matrix(const Eigen::MatrixBase<Derived>& A) {
-    const Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(A.rows()), static_cast<Py_intptr_t>(A.cols())};
-    double* p = next_;
-    py::object out = take(2, dims, A.size());
-    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(p, A.rows(), A.cols()) = A;
-    return out;
-  }
-  template <class Derived>
-  py::object vector(const Eigen::MatrixBase<Derived>& v) {
-    const Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
-    double* p = next_;
-    py::object out = take(1, dims, v.size());
-    Eigen::Map<VecX>(p, v.size()) = v;
-    return out;
-  }
 
- private:
-  py::object take(int nd, const Py_intptr_t* dims, Eigen::Index size) {
-    if (next_ + size > end_) throw std::logic_error("ArrayPool: more values than the buffer was made for");
+  py::object array(int slot) {
+    const std::vector<Eigen::Index>& offset = names().offset;
+    if (arrays.empty()) {
+      const std::size_t total = static_cast<std::size_t>(std::max<Eigen::Index>(offset.back(), 1));
+      buffer = static_cast<double*>(std::malloc(sizeof(double) * total));
+      if (!buffer) throw std::bad_alloc();
+      base = py::reinterpret_steal<py::object>(
+          PyCapsule_New(buffer, nullptr, [](PyObject* c) { std::free(PyCapsule_GetPointer(c, nullptr)); }));
+      if (!base) {
+        std::free(buffer);
+        throw py::error_already_set();
+      }
+      arrays.resize(offset.size() - 1);
+    }
+    py::object& out = arrays[static_cast<std::size_t>(slot)];
+    if (out) return out;
+    const Source s = source(slot);
+    double* p = buffer + offset[static_cast<std::size_t>(slot)];
+    const int nd = s.cols == 0 ? 1 : 2;
+    const Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(s.rows), static_cast<Py_intptr_t>(s.cols)};
+    if (nd == 1)
+      std::copy(s.data, s.data + s.rows, p);
+    else
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(p, s.rows, s.cols) =
+          Eigen::Map<const MatX>(s.data, s.rows, s.cols);
     auto& api = py::detail::npy_api::get();
     constexpr int flags = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_ALIGNED_ |
                           py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-    PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, doubleDescr(), nd, dims, nullptr, next_, flags, nullptr);
+    PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, doubleDescr(), nd, dims, nullptr, p, flags, nullptr);
     if (!a) throw py::error_already_set();
-    auto out = py::reinterpret_steal<py::object>(a);
-    if (api.PyArray_SetBaseObject_(a, base_.inc_ref().ptr()) < 0) throw py::error_already_set();  // steals it
-    next_ += size;
+    auto view = py::reinterpret_steal<py::object>(a);
+    if (api.PyArray_SetBaseObject_(a, base.inc_ref().ptr()) < 0) throw py::error_already_set();  // steals it
+    out = std::move(view);
     return out;
   }
-  double* next_;
-  double* end_ = nullptr;
-  py::object base_;  ///< the capsule that frees the buffer when the last view is gone
 };
+// The result's Python types, made with the C API (PyType_FromSpec): an attribute or item read
+// through pybind11's dispatch costs about 0.3 us, through a getset or mp_subscript slot a tenth
+// of that, and a result has about thirty quantities (bench/README.md, "Inspect").
+// rnsim.Inspection holds the PyInspection in place; rnsim.InspectionArm and
+// rnsim.InspectionEndEffector hold a reference to their Inspection and an index.
+struct InspectionObject {
+  PyObject_HEAD
+  PyInspection r;
+};
+struct PartObject {
+  PyObject_HEAD
+  PyObject* of;  ///< the Inspection (a strong reference)
+  int index;
+};
+PyInspection& inspectionOf(PyObject* o) { return reinterpret_cast<InspectionObject*>(o)->r; }
 
-// d[key] = value by PyDict_SetItem (pybind11's item accessor takes the generic PyObject_SetItem)
-void put(const py::handle& d, const py::handle& key, const py::handle& value) {
-  if (PyDict_SetItem(d.ptr(), key.ptr(), value.ptr()) < 0) throw py::error_already_set();
+// the keys of `rnsim inspect --json`'s objects, in its order (the results' keys())
+const std::vector<std::string> kInspectKeys = {"q", "total_mass", "center_of_mass", "H_b", "H_bm", "H_m", "Ht_b",
+                                               "Ht_bm", "arms", "end_effectors"};
+const std::vector<std::string> kArmKeys = {"name", "joints", "end_effectors", "Ht_bm", "Ht_bm_singular_values",
+                                           "rns_block"};
+const std::vector<std::string> kEndEffectorKeys = {"name", "position", "quaternion", "jacobian",
+                                                   "generalized_jacobian"};
+
+PyTypeObject* inspectionType = nullptr;
+PyTypeObject* armType = nullptr;
+PyTypeObject* endEffectorType = nullptr;
+
+// a C++ exception inside a slot as the Python error it stands for
+template <class F>
+PyObject* guarded(F&& f) {
+  try {
+    return f().release().ptr();
+  } catch (py::error_already_set& e) {
+    e.restore();
+  } catch (const std::bad_alloc&) {
+    PyErr_NoMemory();
+  } catch (const std::exception& e) {
+    PyErr_SetString(PyExc_RuntimeError, e.what());
+  }
+  return nullptr;
 }
-// a new dict with the keys and values of a template: setting its keys after replaces values in
-// place, in the template's key order (measured as fast as a presized or an empty dict filled
-// key by key: bench/README.md, "Inspect: where the overhead goes")
-py::object copyOf(const py::dict& t) {
-  PyObject* d = PyDict_Copy(t.ptr());
-  if (!d) throw py::error_already_set();
-  return py::reinterpret_steal<py::object>(d);
+
+py::object newPart(PyTypeObject* type, PyObject* of, int index) {
+  PyObject* o = type->tp_alloc(type, 0);
+  if (!o) throw py::error_already_set();
+  auto* p = reinterpret_cast<PartObject*>(o);
+  Py_INCREF(of);
+  p->of = of;
+  p->index = index;
+  return py::reinterpret_steal<py::object>(o);
+}
+
+// {"angular": {"rank": r, "frozen": f} or {"follows": arm}, "full": ...}: `rnsim inspect --json`'s rns_block
+py::dict rnsBlock(const InspectArm& a) {
+  struct Keys {
+    py::str angular{toString(CouplingKind::Angular)}, full{toString(CouplingKind::Full)}, rank{"rank"},
+        frozen{"frozen"}, follows{"follows"};
+  };
+  static const Keys* const keys = new Keys();  // never destroyed: it outlives the interpreter
+  const auto put = [](const py::handle& d, const py::handle& key, const py::handle& value) {
+    if (PyDict_SetItem(d.ptr(), key.ptr(), value.ptr()) < 0) throw py::error_already_set();
+  };
+  py::dict blocks;
+  for (int b = 0; b < 2; ++b) {
+    const InspectArm::Block& k = a.block[b];
+    py::dict block;
+    if (!k.follows.empty()) {
+      put(block, keys->follows, py::str(k.follows));
+    } else {
+      put(block, keys->rank, py::int_(k.rank));
+      put(block, keys->frozen, py::bool_(k.frozen));
+    }
+    put(blocks, b == 0 ? keys->angular : keys->full, block);
+  }
+  return blocks;
+}
+
+// item k (in the order of kInspectKeys, kArmKeys, kEndEffectorKeys) of each type
+py::object inspectionItem(PyObject* self, int k) {
+  PyInspection& r = inspectionOf(self);
+  switch (k) {
+    case 1: return py::float_(r.data.total_mass);
+    case 8:
+    case 9: {
+      const std::size_t count = k == 8 ? r.data.arms.size() : r.data.end_effectors.size();
+      py::tuple t(count);
+      for (std::size_t i = 0; i < count; ++i) {
+        py::object part = newPart(k == 8 ? armType : endEffectorType, self, static_cast<int>(i));
+        PyTuple_SET_ITEM(t.ptr(), static_cast<Py_ssize_t>(i), part.release().ptr());  // steals it
+      }
+      return std::move(t);
+    }
+    default: return r.array(k == 0 ? 0 : k - 1);  // q, then the arrays in slot order after total_mass
+  }
+}
+py::object armItem(PyObject* self, int k) {
+  const auto* p = reinterpret_cast<PartObject*>(self);
+  PyInspection& r = inspectionOf(p->of);
+  const InspectNames::Arm& n = r.names().arms[static_cast<std::size_t>(p->index)];
+  switch (k) {
+    case 0: return n.name;
+    case 1: return n.joints;
+    case 2: return n.end_effectors;
+    case 3: return r.array(kTop + kPerArm * p->index);
+    case 4: return r.array(kTop + kPerArm * p->index + 1);
+    default: return rnsBlock(r.data.arms[static_cast<std::size_t>(p->index)]);
+  }
+}
+py::object endEffectorItem(PyObject* self, int k) {
+  const auto* p = reinterpret_cast<PartObject*>(self);
+  PyInspection& r = inspectionOf(p->of);
+  if (k == 0) return r.names().end_effectors[static_cast<std::size_t>(p->index)];
+  return r.array(kTop + kPerArm * static_cast<int>(r.data.arms.size()) + kPerEndEffector * p->index + k - 1);
+}
+
+template <py::object (*Item)(PyObject*, int)>
+PyObject* getItemSlot(PyObject* self, void* k) {
+  return guarded([&] { return Item(self, static_cast<int>(reinterpret_cast<std::intptr_t>(k))); });
+}
+template <py::object (*Item)(PyObject*, int), const std::vector<std::string>* Keys>
+PyObject* subscriptSlot(PyObject* self, PyObject* key) {
+  if (PyUnicode_Check(key)) {
+    Py_ssize_t size = 0;
+    const char* s = PyUnicode_AsUTF8AndSize(key, &size);
+    if (!s) return nullptr;
+    for (std::size_t i = 0; i < Keys->size(); ++i)
+      if ((*Keys)[i].size() == static_cast<std::size_t>(size) && std::memcmp((*Keys)[i].data(), s, size) == 0)
+        return guarded([&] { return Item(self, static_cast<int>(i)); });
+  }
+  PyErr_SetObject(PyExc_KeyError, key);
+  return nullptr;
+}
+
+void inspectionDealloc(PyObject* self) {
+  PyTypeObject* type = Py_TYPE(self);
+  inspectionOf(self).~PyInspection();
+  type->tp_free(self);
+  Py_DECREF(type);
+}
+void partDealloc(PyObject* self) {
+  PyTypeObject* type = Py_TYPE(self);
+  Py_DECREF(reinterpret_cast<PartObject*>(self)->of);
+  type->tp_free(self);
+  Py_DECREF(type);
+}
+
+// a type of the module: its getsets (never freed: the type refers to them), mp_subscript,
+// keys as the class attribute _keys (python/rnsim/__init__.py makes it a Mapping)
+template <py::object (*Item)(PyObject*, int), const std::vector<std::string>* Keys>
+PyTypeObject* makeType(const char* name, int basicsize, destructor dealloc, const char* doc) {
+  auto* getset = new PyGetSetDef[Keys->size() + 1]();
+  for (std::size_t i = 0; i < Keys->size(); ++i)
+    getset[i] = {(*Keys)[i].c_str(), &getItemSlot<Item>, nullptr, nullptr,
+                 reinterpret_cast<void*>(static_cast<std::intptr_t>(i))};
+  PyType_Slot slots[] = {{Py_tp_dealloc, reinterpret_cast<void*>(dealloc)},
+                         {Py_tp_getset, getset},
+                         {Py_mp_subscript, reinterpret_cast<void*>(&subscriptSlot<Item, Keys>)},
+                         {Py_tp_doc, const_cast<char*>(doc)},
+                         {0, nullptr}};
+  PyType_Spec spec = {name, basicsize, 0, Py_TPFLAGS_DEFAULT | Py_TPFLAGS_DISALLOW_INSTANTIATION, slots};
+  auto* type = reinterpret_cast<PyTypeObject*>(PyType_FromSpec(&spec));
+  if (!type) throw py::error_already_set();
+  py::handle(reinterpret_cast<PyObject*>(type)).attr("_keys") = names(*Keys);
+  return type;
+}
+
+py::object inspectResult(const ModelPtr& m, InspectData&& d) {
+  if (!m->inspect_names) m->inspect_names = std::make_unique<InspectNames>(inspectNames(d));
+  PyObject* o = inspectionType->tp_alloc(inspectionType, 0);
+  if (!o) throw py::error_already_set();
+  new (&inspectionOf(o)) PyInspection();
+  PyInspection& r = inspectionOf(o);
+  r.model = m;
+  r.data = std::move(d);
+  return py::reinterpret_steal<py::object>(o);
 }
 
 // q as a C-order float64 array (numbers converted as numpy converts them), or a null object for
@@ -262,42 +489,8 @@ py::object doubleArrayOf(const py::handle& q) {
   return py::reinterpret_steal<py::object>(a);
 }
 
-// the dicts of inspect's result with every key in place (the key order of `rnsim inspect
-// --json`'s objects) and what does not change with q already set: the arms' and end effectors'
-// names; made at a model's first inspect and copied by every call
-struct InspectTemplates {
-  py::dict top;
-  std::vector<py::dict> arms, end_effectors;
-};
-
-InspectTemplates inspectTemplates(const InspectData& d) {
-  const InspectKeys& k = inspectKeys();
-  InspectTemplates t;
-  const py::none none;
-  for (const py::str* key : {&k.q, &k.total_mass, &k.center_of_mass, &k.H_b, &k.H_bm, &k.H_m, &k.Ht_b, &k.Ht_bm,
-                             &k.arms, &k.end_effectors})
-    put(t.top, *key, none);
-  for (const InspectArm& a : d.arms) {
-    py::dict da;
-    put(da, k.name, py::str(a.name));
-    put(da, k.joints, names(a.joints));
-    put(da, k.end_effectors, names(a.end_effectors));
-    for (const py::str* key : {&k.Ht_bm, &k.Ht_bm_singular_values, &k.rns_block}) put(da, *key, none);
-    t.arms.push_back(std::move(da));
-  }
-  for (const InspectEndEffector& e : d.end_effectors) {
-    py::dict de;
-    put(de, k.name, py::str(e.name));
-    for (const py::str* key : {&k.position, &k.quaternion, &k.jacobian, &k.generalized_jacobian}) put(de, *key, none);
-    t.end_effectors.push_back(std::move(de));
-  }
-  return t;
-}
-
-py::dict inspectResult(PyModel& m, const InspectData& d);
-
-py::dict inspectDict(PyModel& m, const py::object& q_in) {
-  const Model& model = m.model;
+py::object inspect(const ModelPtr& mp, const py::object& q_in) {
+  const Model& model = mp->model;
   VecX q = VecX::Zero(model.njoints);
   if (!q_in.is_none()) {
     const py::object a = doubleArrayOf(q_in);
@@ -314,60 +507,7 @@ py::dict inspectDict(PyModel& m, const py::object& q_in) {
     // evaluated, as `rnsim inspect --q` does, with its warning
     warn(jointLimitWarnings(model, q, "q"), 1);
   }
-  return inspectResult(m, inspectModel(model, q));
-}
-
-// the dict of inspect for d (computed for m)
-py::dict inspectResult(PyModel& m, const InspectData& d) {
-  const InspectKeys& k = inspectKeys();
-  if (!m.inspect_templates) m.inspect_templates = std::make_unique<InspectTemplates>(inspectTemplates(d));
-  const InspectTemplates& t = *m.inspect_templates;
-  Eigen::Index total = d.q.size() + 3 + d.H_b.size() + d.H_bm.size() + d.H_m.size() + d.Ht_b.size() + d.Ht_bm.size();
-  for (const InspectArm& a : d.arms) total += a.Ht_bm.size() + a.singular_values.size();
-  for (const InspectEndEffector& e : d.end_effectors) total += 3 + 4 + e.jacobian.size() + e.generalized_jacobian.size();
-  ArrayPool pool(total);
-  py::object out = copyOf(t.top);
-  put(out, k.q, pool.vector(d.q));
-  put(out, k.total_mass, py::float_(d.total_mass));
-  put(out, k.center_of_mass, pool.vector(d.center_of_mass));
-  put(out, k.H_b, pool.matrix(d.H_b));
-  put(out, k.H_bm, pool.matrix(d.H_bm));
-  put(out, k.H_m, pool.matrix(d.H_m));
-  put(out, k.Ht_b, pool.matrix(d.Ht_b));
-  put(out, k.Ht_bm, pool.matrix(d.Ht_bm));
-  py::list arms(d.arms.size());
-  for (std::size_t ai = 0; ai < d.arms.size(); ++ai) {
-    const InspectArm& a = d.arms[ai];
-    py::object da = copyOf(t.arms[ai]);
-    put(da, k.Ht_bm, pool.matrix(a.Ht_bm));
-    put(da, k.Ht_bm_singular_values, pool.vector(a.singular_values));
-    py::dict blocks;
-    for (int b = 0; b < 2; ++b) {
-      py::dict block;
-      if (!a.block[b].follows.empty()) {
-        put(block, k.follows, py::str(a.block[b].follows));
-      } else {
-        put(block, k.rank, py::int_(a.block[b].rank));
-        put(block, k.frozen, py::bool_(a.block[b].frozen));
-      }
-      put(blocks, b == 0 ? k.angular : k.full, block);
-    }
-    put(da, k.rns_block, blocks);
-    PyList_SET_ITEM(arms.ptr(), static_cast<Py_ssize_t>(ai), da.release().ptr());  // steals it
-  }
-  put(out, k.arms, arms);
-  py::list ees(d.end_effectors.size());
-  for (std::size_t ei = 0; ei < d.end_effectors.size(); ++ei) {
-    const InspectEndEffector& e = d.end_effectors[ei];
-    py::object de = copyOf(t.end_effectors[ei]);
-    put(de, k.position, pool.vector(e.position));
-    put(de, k.quaternion, pool.vector(e.quaternion));
-    put(de, k.jacobian, pool.matrix(e.jacobian));
-    put(de, k.generalized_jacobian, pool.matrix(e.generalized_jacobian));
-    PyList_SET_ITEM(ees.ptr(), static_cast<Py_ssize_t>(ei), de.release().ptr());
-  }
-  put(out, k.end_effectors, ees);
-  return py::reinterpret_steal<py::dict>(out.release());
+  return inspectResult(mp, inspectModel(model, q));
 }
 
 
@@ -576,14 +716,21 @@ double benchInspect(const ModelPtr& model, const py::array_t<double, py::array::
   return t / reps;
 }
 
-// inspect's result built from the same InspectData `reps` times and dropped, timed as one block:
-// the binding's own part of a model.inspect call (mean seconds per result; the GIL held)
+// the binding's own part of a model.inspect call, mean seconds per result (the GIL held): the
+// result object made from an InspectData and dropped, `reps` times, timed as one block, minus the
+// same loop that only copies and drops the InspectData (each result takes a copy of it)
 double benchInspectResult(const ModelPtr& model, const py::array_t<double, py::array::forcecast>& q, int reps) {
   const InspectData d = inspectModel(model->model, Eigen::Map<const VecX>(q.data(), q.size()));
-  inspectResult(*model, d);
-  const double t0 = threadSeconds();
-  for (int i = 0; i < reps; ++i) inspectResult(*model, d);
-  return (threadSeconds() - t0) / reps;
+  inspectResult(model, InspectData(d));
+  double t0 = threadSeconds();
+  for (int i = 0; i < reps; ++i) inspectResult(model, InspectData(d));
+  const double with = threadSeconds() - t0;
+  double sink = 0.0;
+  t0 = threadSeconds();
+  for (int i = 0; i < reps; ++i) sink += InspectData(d).total_mass;
+  const double without = threadSeconds() - t0;
+  if (sink < 0) throw std::logic_error("unreachable");
+  return (with - without) / reps;
 }
 
 // what a C++ caller does for one plan: the options applied through the table, validated,
@@ -729,7 +876,21 @@ PYBIND11_MODULE(_rnsim, m) {
       .def_property_readonly("total_mass", [](const PyModel& p) { return p.model.total_mass; })
       .def_property_readonly("locked", [](const PyModel& p) { return p.locked; })
       .def_property_readonly("warnings", [](const PyModel& p) { return p.model.warnings; })
-      .def("inspect", &inspectDict, py::arg("q") = py::none());
+      .def("inspect", &inspect, py::arg("q") = py::none());
+
+  // inspect's result: attributes and, as the dict it was, items by the keys of `rnsim inspect
+  // --json` (python/rnsim/__init__.py adds keys(), items(), to_dict() and the rest of a Mapping)
+  inspectionType = makeType<inspectionItem, &kInspectKeys>(
+      "rnsim.Inspection", sizeof(InspectionObject), inspectionDealloc,
+      "model.inspect(q): what `rnsim inspect --json` prints, as attributes (m.H_b) and items (m['H_b'])");
+  armType = makeType<armItem, &kArmKeys>("rnsim.InspectionArm", sizeof(PartObject), partDealloc,
+                                         "An arm of model.inspect(q)'s result (m.arms[i])");
+  endEffectorType = makeType<endEffectorItem, &kEndEffectorKeys>(
+      "rnsim.InspectionEndEffector", sizeof(PartObject), partDealloc,
+      "An end effector of model.inspect(q)'s result (m.end_effectors[i])");
+  m.attr("Inspection") = py::handle(reinterpret_cast<PyObject*>(inspectionType));
+  m.attr("InspectionArm") = py::handle(reinterpret_cast<PyObject*>(armType));
+  m.attr("InspectionEndEffector") = py::handle(reinterpret_cast<PyObject*>(endEffectorType));
 
   py::class_<PyPlan, std::shared_ptr<PyPlan>>(m, "_Plan")
       .def_property_readonly("model", [](const PyPlan& p) { return p.model; })

@@ -14,6 +14,7 @@ rnsim.NumericalError, both with the command line's one-line message. What the co
 warns about on stderr is a warnings.warn of category rnsim.RnsimWarning. plan and simulate release
 the GIL: a thread pool of plans runs on every core.
 """
+import collections.abc as _abc
 import os
 import shutil
 import tempfile
@@ -22,7 +23,7 @@ import warnings as _warnings
 from . import _rnsim
 from ._rnsim import Error, InputError, NumericalError, RnsimWarning, version, git_revision
 
-__all__ = ["Model", "Plan", "Simulation", "Sweep", "plan", "simulate", "load", "Error", "InputError",
+__all__ = ["Model", "Inspection", "Plan", "Simulation", "Sweep", "plan", "simulate", "load", "Error", "InputError",
            "NumericalError", "RnsimWarning", "version", "git_revision"]
 __version__ = version
 
@@ -50,6 +51,35 @@ Model.from_urdf = staticmethod(_from_urdf)
 Model.from_string = staticmethod(_from_string)
 Model.__repr__ = lambda m: (f"<rnsim.Model {m.name!r}: {len(m.joint_names)} joints, {len(m.arms)} arms, "
                             f"{m.total_mass:g} kg>")
+
+
+def _plain(value):
+    """A tuple of arms or end effectors as a list of dicts; any other value as it is."""
+    if isinstance(value, tuple) and value and hasattr(value[0], "to_dict"):
+        return [v.to_dict() for v in value]
+    return value
+
+
+def _as_mapping(cls):
+    """model.inspect's result, its arms and end effectors read like the dicts of `rnsim inspect
+    --json` (m["H_b"], keys(), items(), ...), besides their attributes (m.H_b). Arrays are made at
+    their first read and kept."""
+    keys = cls._keys
+    cls.keys = lambda self: list(keys)
+    cls.__iter__ = lambda self: iter(keys)
+    cls.__len__ = lambda self: len(keys)
+    cls.__contains__ = lambda self, key: key in keys
+    cls.get = lambda self, key, default=None: self[key] if key in keys else default
+    cls.items = lambda self: [(k, self[k]) for k in keys]
+    cls.values = lambda self: [self[k] for k in keys]
+    cls.to_dict = lambda self: {k: _plain(self[k]) for k in keys}
+    cls.__repr__ = lambda self: f"<rnsim.{cls.__name__}: {', '.join(keys)}>"
+    _abc.Mapping.register(cls)
+
+
+for _cls in (_rnsim.Inspection, _rnsim.InspectionArm, _rnsim.InspectionEndEffector):
+    _as_mapping(_cls)
+Inspection = _rnsim.Inspection
 
 
 def _h5():

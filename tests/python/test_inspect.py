@@ -45,6 +45,15 @@ def test_inspect_equals_cli_json_to_the_bit(name):
             assert e["name"] == je["name"]
             for key in ("position", "quaternion", "jacobian", "generalized_jacobian"):
                 assert same(e[key], je[key]), (e["name"], key)
+        # keys of the CLI's objects (its top object also lists the model's joints, types, file...),
+        # and each quantity as an attribute is the item itself
+        for ours, cli in [(d, j)] + list(zip(d["arms"], j["arms"])) + list(zip(d["end_effectors"], j["end_effectors"])):
+            assert list(ours) == list(ours.keys()) and set(ours) <= set(cli)
+            for key in ours:
+                if ours is d and key in ("arms", "end_effectors"):  # new tuples of new objects at each read
+                    assert [x.name for x in getattr(ours, key)] == [x["name"] for x in ours[key]]
+                else:
+                    assert getattr(ours, key) is ours[key] or getattr(ours, key) == ours[key], key
 
 
 def test_jacobian_columns_are_the_positions_central_differences(paper):
@@ -80,7 +89,7 @@ def test_model_properties(paper):
 
 def test_the_arrays_are_independent_and_outlive_the_result(paper):
     """inspect's arrays share one buffer: writing one changes no other, and each stays valid
-    after the dict is gone."""
+    after the result is gone."""
     q = np.linspace(-0.3, 0.3, len(paper.joint_names))
     m, ref = paper.inspect(q), paper.inspect(q)
     arrays = [m[k] for k in ("q", "center_of_mass", "H_b", "H_bm", "H_m", "Ht_b", "Ht_bm")]
@@ -98,3 +107,30 @@ def test_the_arrays_are_independent_and_outlive_the_result(paper):
     gc.collect()
     paper.inspect(-q)  # new arrays where the old buffer was, if it had been freed
     assert np.array_equal(h_m, expected)
+
+
+def test_the_result_reads_as_the_dict_it_was(paper):
+    """to_dict() gives the nested dicts and lists of `rnsim inspect --json`'s shape; the result,
+    its arms and end effectors are Mappings; an unknown key is a KeyError; an arm outlives the
+    result it came from."""
+    import collections.abc
+    import gc
+    m = paper.inspect(configurations(paper)[1])
+    plain = m.to_dict()
+    assert type(plain) is dict and list(plain) == list(m)
+    assert all(type(a) is dict for a in plain["arms"] + plain["end_effectors"])
+    assert same(plain["end_effectors"][1]["jacobian"], m.end_effectors[1].jacobian)
+    assert plain["arms"][0]["rns_block"] == m.arms[0].rns_block
+    for x in (m, m.arms[0], m.end_effectors[0]):
+        assert isinstance(x, collections.abc.Mapping) and len(x) == len(list(x))
+        assert [k for k, _ in x.items()] == list(x) and len(x.values()) == len(x)
+        assert x.get("nothing") is None and "nothing" not in x and x.get("q" if x is m else "name") is x[next(iter(x))]
+        with pytest.raises(KeyError):
+            x["nothing"]
+    with pytest.raises(TypeError):
+        rnsim.Inspection()
+    arm, expected = m.arms[1], m.arms[1].Ht_bm.copy()
+    del m, plain
+    gc.collect()
+    paper.inspect(-configurations(paper)[1])
+    assert np.array_equal(arm["Ht_bm"], expected) and arm.name == paper.arms[1]["name"]
