@@ -15,6 +15,13 @@ target_include_directories(bench_plan_file PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_plan_file PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_plan_file PRIVATE rnsim_cli rnsim_warnings)
 
+# bench_threads: CPU per unit of work on two threads at once against alone (compute, memory, the
+# planner's RHS, whole plans sampled and summary-only): is a second busy core free on this machine?
+add_executable(bench_threads bench_threads.cpp)
+target_include_directories(bench_threads PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_threads PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_threads PRIVATE rnsim_cli rnsim_warnings Threads::Threads)
+
 # bench_sweep: the sweep machinery (checks, scheduling, journal, table) against the plans themselves
 add_executable(bench_sweep bench_sweep.cpp)
 target_include_directories(bench_sweep PRIVATE ${PROJECT_SOURCE_DIR})
