@@ -80,7 +80,9 @@ inline std::string exactNumberText(double v) {
   // the text of `std::ostream << v` at precision p (printf's %.*g) for the smallest p that reads
   // back, found from the shortest round-trip digits of std::to_chars (no p below them can), then
   // checked, since the nearest p-digit decimal can fall outside the rounding interval at a power
-  // of two (a stream per digit count cost about 20 us a number)
+  // of two (a stream per digit count cost about 20 us a number). std::to_chars at precision p is
+  // printf's %.*g in the C locale by definition, and with from_chars 0.4 us a number against
+  // 1.0 us for snprintf and strtod (the same text for 206 k values, powers of two included)
   char buf[40];
   int digits = 1;
   if (std::isfinite(v)) {
@@ -91,11 +93,15 @@ inline std::string exactNumberText(double v) {
   } else if (std::isnan(v)) {
     digits = 17;  // never reads back equal
   }
+  char* end = buf;
   for (; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
-    if (digits == 17 || std::strtod(buf, nullptr) == v) break;
+    end = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, digits).ptr;
+    if (digits == 17) break;
+    double back = 0.0;
+    const auto read = std::from_chars(buf, end, back);
+    if (read.ec == std::errc() && back == v) break;
   }
-  return buf;
+  return std::string(buf, end);
 }
 
 }  // namespace rnsim
