@@ -95,7 +95,38 @@ py::object fromJson(const nlohmann::json& j) {
 // float in the fewest digits that read back to the same double, a string as it is, a sequence
 // (list, tuple, numpy array) comma-joined, a mapping {name: value} as "name=value;..." (the
 // text form of arms, ee_goal)
+std::string optionText(const py::handle& v, const std::string& where);
+
+// the text of a 1-D float64 array or of a list or tuple of floats, the numbers' texts
+// comma-joined as optionText joins them item by item (each item there is a float, np.float64
+// included), read straight from the doubles: no Python object per number (q0 and qf of a plan:
+// bench/README.md, "Python binding"); false for anything else
+bool floatListText(const py::handle& v, std::string& out) {
+  const auto add = [&out](std::size_t i, double x) {
+    if (i > 0) out += ',';
+    out += exactNumberText(x);
+  };
+  if (PyList_CheckExact(v.ptr()) || PyTuple_CheckExact(v.ptr())) {
+    const Py_ssize_t size = PySequence_Fast_GET_SIZE(v.ptr());
+    PyObject** items = PySequence_Fast_ITEMS(v.ptr());
+    for (Py_ssize_t i = 0; i < size; ++i)
+      if (!PyFloat_CheckExact(items[i])) return false;
+    for (Py_ssize_t i = 0; i < size; ++i) add(static_cast<std::size_t>(i), PyFloat_AS_DOUBLE(items[i]));
+    return true;
+  }
+  if (!py::isinstance<py::array_t<double, 0>>(v)) return false;  // float64 in this machine's byte order
+  const auto* a = py::detail::array_proxy(v.ptr());
+  if (a->nd != 1) return false;
+  for (Py_intptr_t i = 0; i < a->dimensions[0]; ++i) {
+    double x;
+    std::memcpy(&x, a->data + i * a->strides[0], sizeof x);
+    add(static_cast<std::size_t>(i), x);
+  }
+  return true;
+}
+
 std::string optionText(const py::handle& v, const std::string& where) {
+  if (std::string list; floatListText(v, list)) return list;
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
   if (py::isinstance<py::str>(v)) return v.cast<std::string>();
   if (py::isinstance<py::dict>(v)) {
@@ -125,12 +156,12 @@ std::string optionText(const py::handle& v, const std::string& where) {
 // closest known one ("rnsim.plan: unknown option 'max_segment'; did you mean 'max_segments'?")
 template <class Config>
 GivenValues givenValues(const std::vector<OptionSpec<Config>>& table, const py::dict& options, const char* call) {
-  std::vector<std::string> names;
-  for (const auto& o : table) names.push_back(o.name);
   GivenValues given;
   for (const auto& [k, v] : options) {
     const std::string name = py::str(k).cast<std::string>();
     if (!findOption(table, name)) {
+      std::vector<std::string> names;
+      for (const auto& o : table) names.push_back(o.name);
       const std::string close = cli::closestName(name, names);
       throw InputError(std::string(call) + ": unknown option '" + name + "'" +
                        (close.empty() ? "" : "; did you mean '" + close + "'?"));
@@ -517,10 +548,18 @@ struct PyPlan {
   // run here
   std::optional<PlanJob> job;
   std::optional<PlanResult> result;
-  nlohmann::json summary;
+  nlohmann::json summary_;  ///< summary()'s
   // read from a file (load), or once saved: what simulate reads, as the CLI reads it
   std::optional<PlanFile> file;
   std::string path;  ///< the file it was read from or saved to ("" before)
+
+  /// The summary `rnsim plan` prints for the run ('out': the file saved to, or null), made at
+  /// the first read (null for a plan read from a file: the package reads it from the file)
+  const nlohmann::json& summary() {
+    if (summary_.is_null() && result) summary_ = planSummaryJson("", *result, job->plan);
+    if (result) summary_["out"] = path.empty() ? nlohmann::json(nullptr) : nlohmann::json(path);
+    return summary_;
+  }
 
   /// The plan as simulate takes it: the file read back when there is one, else the run's motion
   /// (plannedMotionOf: the values the file would give) with what the writer records of the model.
@@ -564,27 +603,28 @@ ModelPtr modelFromString(const std::string& text, const std::string& source,
 }
 
 PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, const py::dict& options) {
-  py::dict all;
-  all["q0"] = q0;
-  if (!qf.is_none()) all["qf"] = qf;
-  for (const auto& [k, v] : options) {
-    const std::string name = py::str(k).cast<std::string>();
-    if (name == "q0" || name == "qf")
-      throw InputError("rnsim.plan: " + name + " is given as an argument, not as an option");
-    all[k] = v;
-  }
+  for (const auto& [k, v] : options)
+    for (const char* name : {"q0", "qf"})
+      if (PyUnicode_Check(k.ptr()) && PyUnicode_CompareWithASCIIString(k.ptr(), name) == 0)
+        throw InputError(std::string("rnsim.plan: ") + name + " is given as an argument, not as an option");
+  GivenValues given = givenValues(planOptions(), options, "rnsim.plan");
   // q0, qf: one list each; the option text would flatten a 2-D array's rows into one list
-  for (const char* name : {"q0", "qf"}) {
-    if (!all.contains(name) || py::isinstance<py::str>(all[name])) continue;
-    const py::object a = doubleArrayOf(all[name]);
-    if (!a || py::detail::array_proxy(a.ptr())->nd < 2) continue;
-    const auto* arr = py::detail::array_proxy(a.ptr());
-    std::string shape;
-    for (int d = 0; d < arr->nd; ++d) shape += (d ? ", " : "") + std::to_string(arr->dimensions[d]);
-    throw InputError(std::string(name) + ": expected a 1-D list of " + std::to_string(model->model.njoints) +
-                     " joint values, got an array of shape (" + shape + ")");
+  for (const auto& [name, value] : {std::pair<const char*, const py::object&>{"q0", q0}, {"qf", qf}}) {
+    if (value.is_none()) continue;  // not given
+    if (!py::isinstance<py::str>(value)) {
+      const py::object a = doubleArrayOf(value);
+      if (a && py::detail::array_proxy(a.ptr())->nd >= 2) {
+        const auto* arr = py::detail::array_proxy(a.ptr());
+        std::string shape;
+        for (int d = 0; d < arr->nd; ++d) shape += (d ? ", " : "") + std::to_string(arr->dimensions[d]);
+        throw InputError(std::string(name) + ": expected a 1-D list of " + std::to_string(model->model.njoints) +
+                         " joint values, got an array of shape (" + shape + ")");
+      }
+    }
+    std::string text = optionText(value, name);
+    if (text.empty()) throw InputError(std::string(name) + ": empty value");
+    given[name] = {std::move(text), name};
   }
-  const GivenValues given = givenValues(planOptions(), all, "rnsim.plan");
   PlanJob job;
   job.model = model->path;
   job.locked = model->locked;
@@ -615,8 +655,6 @@ PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, 
     if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == m.njoints)
       cfg.qf.assign(r.shooting.end_joint_position.data(), r.shooting.end_joint_position.data() + m.njoints);
   }
-  p->summary = planSummaryJson("", r, cfg);
-  p->summary["out"] = nullptr;
   const std::vector<std::string> warnings = planWarnings(r, cfg);
   p->job = std::move(job);
   p->result = std::move(r);
@@ -639,7 +677,6 @@ void savePlan(PyPlan& p, const std::string& path, bool force) {
   writePlan(p, path);
   p.job->out = path;
   p.path = path;
-  p.summary["out"] = path;
 }
 
 PlanPtr loadPlan(const std::string& path) {
@@ -896,7 +933,7 @@ PYBIND11_MODULE(_rnsim, m) {
       .def_property_readonly("model", [](const PyPlan& p) { return p.model; })
       .def_property_readonly("in_memory", [](const PyPlan& p) { return p.result.has_value(); })
       .def_property_readonly("path", [](const PyPlan& p) { return p.path; })
-      .def_property_readonly("summary", [](const PyPlan& p) { return fromJson(p.summary); })
+      .def_property_readonly("summary", [](PyPlan& p) { return fromJson(p.summary()); })
       .def_property_readonly("time", [](const std::shared_ptr<PyPlan>& p) {
         return timeView(p, p->result ? p->result->time : p->file->time);
       })
