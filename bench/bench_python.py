@@ -9,7 +9,8 @@
    per Python call.
 2. A one-segment plan, rnsim.plan from Python against the C++ caller's steps (option table,
    validate, resolvedFor, runPlan: _bench_plan): the ratio (goal within 5 %), of the medians and
-   the median of the rounds' ratios.
+   the median of the rounds' ratios; then the C++ steps called once per Python call, which
+   splits the difference into the binding's own steps and what Python between plans costs them.
 3. A batch of plans (--batch, 48) in a ThreadPoolExecutor of 2 against the serial loop, on
    cores 0 and 1 (goal >= 1.8x), and the same plans on 1 and 2 C++ threads (_bench_plans),
    with each plan's CPU time in the pair over alone and the cores kept busy.
@@ -132,7 +133,7 @@ if 1 in parts:
 if 2 in parts:
     # ---- 2. one-segment plan ----
     R = 3
-    py_plan, cpp_plan = [], []
+    py_plan, cpp_plan, cpp_once = [], [], []
     rnsim.plan(model, q0, qf, **PLAN), _rnsim._bench_plan(model, q0, qf, PLAN, 1)
     for _ in range(args.rounds * 6):
         t = []
@@ -142,11 +143,15 @@ if 2 in parts:
             t.append(time.thread_time() - t0)
         py_plan.append(med(t))
         cpp_plan.append(med(_rnsim._bench_plan(model, q0, qf, PLAN, R)))
+        cpp_once.append(med([_rnsim._bench_plan(model, q0, qf, PLAN, 1)[0] for _ in range(R)]))
     p_p, c_p = med(py_plan), med(cpp_plan)
     per_round = np.divide(py_plan, cpp_plan)
     print(f"one-segment plan (tf 5, sample_dt 0.05), CPU time: Python {p_p * 1e3:.3f} ms, C++ {c_p * 1e3:.3f} ms; "
           f"ratio {p_p / c_p:.4f} (goal <= 1.05); per round ({len(per_round)} rounds of {R} + {R} calls): median "
           f"{med(per_round):.4f}, quartiles {np.percentile(per_round, 25):.4f} {np.percentile(per_round, 75):.4f}")
+    print(f"  of it: the C++ steps called once per Python call (_bench_plan(..., 1): Python runs between the plans, "
+          f"as between rnsim.plan calls) {med(cpp_once) * 1e3:.3f} ms, ratio {med(cpp_once) / c_p:.4f} to the C++ loop; "
+          f"the binding's own steps {(p_p - med(cpp_once)) * 1e6:.1f} us a call")
 
 if 3 in parts:
     # ---- 3. thread pool on 2 cores, against the machine's own ceiling: the same plans on two C++
