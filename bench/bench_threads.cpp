@@ -8,7 +8,8 @@
 //   matmul   dense 48 x 48 Eigen products into preallocated storage (no allocation, no memory
 //            traffic beyond L1/L2): pure arithmetic, the machine's own ratio;
 //   stream   summing a 64 MB array (beyond L2, through the shared L3 and memory);
-//   rhs      the planner's right-hand side (ReactionlessOde::rates on 64 states, no allocation);
+//   rhs      the planner's right-hand side (ReactionlessOde::rates on 64 states, no allocation),
+//            on the shared Model and on a Model copied per thread;
 //   plan     the one-segment plan of bench_python.py (paper model, tf 5, max_segments 1,
 //            sample_dt 0.05), samples kept in the PlanResult (what rnsim.plan does);
 //   summary  the same plan, PlanOutputs::SummaryOnly (what a sweep case does).
@@ -146,6 +147,24 @@ int main(int argc, char** argv) {
          ode->setSegment(0.0, 10.0, (*states)[0].tail(n), (*states)[1].tail(n));
          auto yd = std::make_shared<VecX>(ode->size());
          return std::function<double(int)>([ode, states, yd](int k) {
+           for (int i = 0; i < k; ++i) ode->rates(5.0, (*states)[i % 64].data(), yd->data());
+           return (*yd)[0];
+         });
+       }},
+      {"RHS, own Model copy", "evaluation",
+       [&model, n] {
+         auto own = std::make_shared<Model>(model);  // this thread's copy: nothing shared with the other
+         auto ode = std::make_shared<ReactionlessOde>(*own, ReactionlessOptions{});
+         auto states = std::make_shared<std::vector<VecX>>(64, VecX::Zero(ode->size()));
+         std::mt19937 r(1);
+         std::uniform_real_distribution<double> w(-1.5, 1.5);
+         for (VecX& y : *states) {
+           y[3] = 1.0;
+           for (int j = 0; j < n; ++j) y[7 + j] = w(r);
+         }
+         ode->setSegment(0.0, 10.0, (*states)[0].tail(n), (*states)[1].tail(n));
+         auto yd = std::make_shared<VecX>(ode->size());
+         return std::function<double(int)>([own, ode, states, yd](int k) {
            for (int i = 0; i < k; ++i) ode->rates(5.0, (*states)[i % 64].data(), yd->data());
            return (*yd)[0];
          });
