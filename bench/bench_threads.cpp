@@ -86,6 +86,28 @@ Run timed(const std::function<double(int)>& work, int units, Clock::time_point o
   return {c / units, w0, std::chrono::duration<double>(Clock::now() - origin).count()};
 }
 
+// the planner's RHS on 64 states, no allocation: on `model` itself (shared by the threads) or on
+// this thread's copy of it
+std::function<double(int)> rhsKernel(const Model& model, bool own_copy) {
+  auto own = std::make_shared<Model>(own_copy ? model : Model{});
+  const Model& m = own_copy ? *own : model;
+  const int n = m.njoints;
+  auto ode = std::make_shared<ReactionlessOde>(m, ReactionlessOptions{});
+  auto states = std::make_shared<std::vector<VecX>>(64, VecX::Zero(ode->size()));
+  std::mt19937 r(1);
+  std::uniform_real_distribution<double> w(-1.5, 1.5);
+  for (VecX& y : *states) {
+    y[3] = 1.0;
+    for (int j = 0; j < n; ++j) y[7 + j] = w(r);
+  }
+  ode->setSegment(0.0, 10.0, (*states)[0].tail(n), (*states)[1].tail(n));
+  auto yd = std::make_shared<VecX>(ode->size());
+  return [own, ode, states, yd](int k) {
+    for (int i = 0; i < k; ++i) ode->rates(5.0, (*states)[i % 64].data(), yd->data());
+    return (*yd)[0];
+  };
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -134,41 +156,8 @@ int main(int argc, char** argv) {
            return s;
          });
        }},
-      {"planner RHS", "evaluation",
-       [&model, n] {
-         auto ode = std::make_shared<ReactionlessOde>(model, ReactionlessOptions{});
-         auto states = std::make_shared<std::vector<VecX>>(64, VecX::Zero(ode->size()));
-         std::mt19937 r(1);
-         std::uniform_real_distribution<double> w(-1.5, 1.5);
-         for (VecX& y : *states) {
-           y[3] = 1.0;
-           for (int j = 0; j < n; ++j) y[7 + j] = w(r);
-         }
-         ode->setSegment(0.0, 10.0, (*states)[0].tail(n), (*states)[1].tail(n));
-         auto yd = std::make_shared<VecX>(ode->size());
-         return std::function<double(int)>([ode, states, yd](int k) {
-           for (int i = 0; i < k; ++i) ode->rates(5.0, (*states)[i % 64].data(), yd->data());
-           return (*yd)[0];
-         });
-       }},
-      {"RHS, own Model copy", "evaluation",
-       [&model, n] {
-         auto own = std::make_shared<Model>(model);  // this thread's copy: nothing shared with the other
-         auto ode = std::make_shared<ReactionlessOde>(*own, ReactionlessOptions{});
-         auto states = std::make_shared<std::vector<VecX>>(64, VecX::Zero(ode->size()));
-         std::mt19937 r(1);
-         std::uniform_real_distribution<double> w(-1.5, 1.5);
-         for (VecX& y : *states) {
-           y[3] = 1.0;
-           for (int j = 0; j < n; ++j) y[7 + j] = w(r);
-         }
-         ode->setSegment(0.0, 10.0, (*states)[0].tail(n), (*states)[1].tail(n));
-         auto yd = std::make_shared<VecX>(ode->size());
-         return std::function<double(int)>([own, ode, states, yd](int k) {
-           for (int i = 0; i < k; ++i) ode->rates(5.0, (*states)[i % 64].data(), yd->data());
-           return (*yd)[0];
-         });
-       }},
+      {"planner RHS", "evaluation", [&model] { return rhsKernel(model, false); }},
+      {"RHS, own Model copy", "evaluation", [&model] { return rhsKernel(model, true); }},
       {"plan, samples kept", "plan",
        [&model, &plan] {
          return std::function<double(int)>([&model, &plan](int k) {
