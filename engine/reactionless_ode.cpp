@@ -611,8 +611,13 @@ bool ReactionlessOde::roots(double t, const double* y, double* g, bool bounded) 
   }
   double margin = 1.0;
   if (any_limit_) {
+    // the limits widened by kLimitEventSlack: a joint that starts exactly on its limit makes the
+    // root function positive at the start instead of zero, where the integrator leaves it inactive
+    // and so would miss that joint (and every other) leaving its limits
     margin = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < n; ++j) margin = std::min({margin, theta[j] - model_.lower[j], model_.upper[j] - theta[j]});
+    for (int j = 0; j < n; ++j)
+      margin = std::min({margin, theta[j] - model_.lower[j] + kLimitEventSlack * std::max(1.0, std::abs(model_.lower[j])),
+                         model_.upper[j] - theta[j] + kLimitEventSlack * std::max(1.0, std::abs(model_.upper[j]))});
   }
   g[JointLimit] = margin;
   return exact;

@@ -88,6 +88,10 @@ struct LineOptions {
   double ee_tol = 1e-6;   ///< the goal event: every end effector within it (m, rad)
 };
 
+/// how far beyond a position limit (relative, at least 1 rad or m times this) the joint-limit event
+/// fires: a joint that starts on its limit then still arms it (engine/reactionless_ode.cpp roots)
+constexpr double kLimitEventSlack = 1e-12;
+
 class ReactionlessOde {
  public:
   static constexpr int kNumRoots = 4;

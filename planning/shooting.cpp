@@ -583,8 +583,29 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     double residual = std::numeric_limits<double>::infinity(), sigma_ratio = 0.0;
     int rank = 0;
   } inside;
+  // A joint that starts on one of its limits leaves it at once when the first segment's drive
+  // points outward, before the first limit sample: the direction there is P(q0) sum_k c_k L_k(-1),
+  // L_k(-1) = (-1)^k
+  MatX P0;
+  std::vector<int> on_limit;  // joints starting on a limit
+  if (sh.limits)
+    for (int j : sh.limited)
+      if (sh.q0[j] == model.lower[j] || sh.q0[j] == model.upper[j]) on_limit.push_back(j);
+  if (!on_limit.empty()) {
+    P0.resize(n, n);
+    sh.problem.projector(sh.q0, P0);
+  }
+  auto leavesALimitAtOnce = [&]() {
+    if (on_limit.empty()) return false;
+    VecX c = VecX::Zero(n);
+    for (int k = 0; k <= cfg.modes; ++k) c += (k % 2 == 0 ? 1.0 : -1.0) * sol.coefficients.col(k);
+    const VecX d = P0 * c;
+    for (int j : on_limit)
+      if ((sh.q0[j] == model.lower[j] && d[j] < 0.0) || (sh.q0[j] == model.upper[j] && d[j] > 0.0)) return true;
+    return false;
+  };
   auto keepIfInside = [&]() {
-    if (excess > 0.0 || !(sol.residual < inside.residual)) return;
+    if (excess > 0.0 || !(sol.residual < inside.residual) || leavesALimitAtOnce()) return;
     inside.have = true;
     inside.coefficients = sol.coefficients;
     inside.theta = theta;

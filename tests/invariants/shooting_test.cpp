@@ -383,16 +383,14 @@ TEST(Shooting, ASolveEndingAcrossALimitReturnsTheBestPathInsideTheLimits) {
   // it is one of the accepted iterates
   EXPECT_NE(std::find(r.shooting.residuals.begin(), r.shooting.residuals.end(), r.shooting.residual),
             r.shooting.residuals.end());
-  // every sample inside the limits, by the samples themselves, but for the slider that starts on
-  // its limit: its path leaves the start as s^3 and dips a few micrometres below it between the
-  // solve's 16 limit samples, where the timed run's limit event, zero at the start, does not fire
-  // (docs/shooting.md)
+  // every sample inside the limits, by the samples themselves, the slider that starts on its
+  // limit included (an iterate whose drive leaves it at once, before the first limit sample, does
+  // not count as inside)
   const int off = static_cast<int>(r.state.front().size()) - model.njoints;
   for (const VecX& x : r.state)
     for (int j = 0; j < model.njoints; ++j) {
-      const double slack = full.q0[j] == model.lower[j] || full.q0[j] == model.upper[j] ? 1e-5 : 1e-9;
-      EXPECT_GE(x[off + j], model.lower[j] - slack) << model.joint_names[j];
-      EXPECT_LE(x[off + j], model.upper[j] + slack) << model.joint_names[j];
+      EXPECT_GE(x[off + j], model.lower[j] - 1e-9) << model.joint_names[j];
+      EXPECT_LE(x[off + j], model.upper[j] + 1e-9) << model.joint_names[j];
     }
   EXPECT_LT(r.max_attitude_deviation, 1e-11);
 }
