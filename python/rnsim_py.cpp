@@ -528,10 +528,11 @@ py::object inspect(const ModelPtr& mp, const py::object& q_in) {
     if (!a || py::detail::array_proxy(a.ptr())->nd != 1)
       throw InputError("q: expected a list of " + std::to_string(model.njoints) + " joint values");
     const Py_intptr_t size = py::detail::array_proxy(a.ptr())->dimensions[0];
-    if (size != model.njoints)
-      throw InputError("q: expected " + std::to_string(model.njoints) + " joint values for " + model.source +
-                       ", got " + std::to_string(size));
-    q = Eigen::Map<const VecX>(reinterpret_cast<const double*>(py::detail::array_proxy(a.ptr())->data), model.njoints);
+    const double* data = reinterpret_cast<const double*>(py::detail::array_proxy(a.ptr())->data);
+    if (size == model.njoints)
+      q = Eigen::Map<const VecX>(data, model.njoints);
+    else  // the joints that mimic none (their followers filled in), as plan and `rnsim inspect --q` take them
+      q = Eigen::Map<const VecX>(jointValuesFor(model, std::vector<double>(data, data + size), "q").data(), model.njoints);
     for (int j = 0; j < model.njoints; ++j)
       if (!std::isfinite(q[j]))
         throw InputError("q: joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " is not a finite number");
@@ -629,6 +630,7 @@ PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, 
   job.model = model->path;
   job.locked = model->locked;
   PlanConfig& cfg = job.plan;
+  implyPlanMethod(given);  // ee_goal without method: shooting, as on the command line
   applyOptions(planOptions(), cfg, given);
   if (cfg.q0.empty()) throw InputError("q0: required");
   if (!cfg.qf.empty() && !cfg.ee_goals.empty())

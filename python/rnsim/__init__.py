@@ -215,7 +215,8 @@ class Simulation(_Result):
     def state(self):
         """(S, 2 (7 + N) - 1 + ...): FreeFloatingOde's state per sample (run here only)."""
         if self._h is None:
-            raise InputError("state: only a simulation run here keeps it (read trajectory instead)")
+            # AttributeError, so that hasattr() and getattr(sim, "state", None) work on a loaded file
+            raise AttributeError("state: only a simulation run here keeps it (read trajectory instead)")
         return self._h.state
 
     def __repr__(self):

@@ -94,7 +94,7 @@ def test_a_2d_joint_array_is_refused_not_flattened(paper):
 
 
 def test_messages_spell_options_as_keywords(paper, tmp_path):
-    m = raises_input_error(lambda: rnsim.plan(paper, Q0, ee_goal={"arm_a_ee": [1.0, 0.0, 0.0]}))
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, ee_goal={"arm_a_ee": [1.0, 0.0, 0.0]}, method="rns"))
     assert m == "ee_goal: Cartesian goals need method shooting (method='shooting')"
     p = rnsim.plan(paper, Q0, QF, tf=2, max_segments=1)
     p.save(tmp_path / "p.h5")

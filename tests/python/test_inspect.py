@@ -134,3 +134,19 @@ def test_the_result_reads_as_the_dict_it_was(paper):
     gc.collect()
     paper.inspect(-configurations(paper)[1])
     assert np.array_equal(arm["Ht_bm"], expected) and arm.name == paper.arms[1]["name"]
+
+
+def test_a_mimic_model_takes_the_independent_joints_as_plan_does():
+    """q for every joint, or for the joints that mimic none (the followers filled in), as `rnsim
+    inspect --q` and plan take it; a follower off its leader is evaluated with a warning."""
+    path = os.path.join(os.path.dirname(MODELS), "tests", "models", "odd_two_arms.urdf")
+    m = rnsim.Model.from_urdf(path)  # r_j4 = -0.5 r_j3 + 0.1
+    six = m.inspect([0, 0, 0.1, 0, 0, 0.4])
+    full = np.array([0, 0, 0.1, 0, 0, 0.4, -0.5 * 0.4 + 0.1])
+    assert same(six["q"], full)
+    assert same(six["H_b"], m.inspect(full)["H_b"])
+    assert same(six["H_b"], cli_json("inspect", "--model", path, "--json", "--q", listing(full[:6]))["H_b"])
+    with pytest.warns(UserWarning, match="mimics 'r_j3'"):
+        m.inspect([0, 0, 0.1, 0, 0, 0.4, 0])
+    with pytest.raises(rnsim.InputError, match="or 6, one per joint that mimics none"):
+        m.inspect([0, 0, 0])

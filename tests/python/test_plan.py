@@ -168,3 +168,14 @@ def test_simulate_equals_the_cli(tmp_path, paper):
     assert sorted(mem_t) == sorted(cli_t)
     for k in cli_t:
         assert np.array_equal(mem_t[k], cli_t[k]), k
+
+
+def test_an_ee_goal_without_method_plans_by_shooting_as_on_the_command_line(paper):
+    goal = {e["name"]: list(e["position"]) for e in paper.inspect(QF)["end_effectors"]}
+    a = rnsim.plan(paper, Q0, ee_goal=goal, tf=5)
+    b = rnsim.plan(paper, Q0, ee_goal=goal, tf=5, method="shooting")
+    assert a.summary["method"] == "shooting"
+    for k in ("goal_reached", "stop_reason", "ee_goal_error", "rhs_evaluations"):
+        assert a.summary[k] == b.summary[k], k
+    with pytest.raises(rnsim.InputError):
+        rnsim.plan(paper, Q0, ee_goal=goal, tf=5, method="rns")

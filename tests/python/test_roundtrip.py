@@ -56,6 +56,9 @@ def test_simulation_round_trip(tmp_path, paper):
     assert_same_files(a, a, b, b)
     with pytest.raises(rnsim.InputError, match="Plan"):
         rnsim.simulate(t)
+    # a loaded simulation has no integrator state: an attribute it lacks, for hasattr and getattr
+    assert not hasattr(t, "state") and getattr(t, "state", None) is None
+    assert s.state.shape[0] == len(s.time)
 
 
 def test_sweep_file_is_read_with_its_summary(tmp_path):
