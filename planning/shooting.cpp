@@ -604,8 +604,15 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       if ((sh.q0[j] == model.lower[j] && d[j] < 0.0) || (sh.q0[j] == model.upper[j] && d[j] > 0.0)) return true;
     return false;
   };
-  auto keepIfInside = [&]() {
-    if (excess > 0.0 || !(sol.residual < inside.residual) || leavesALimitAtOnce()) return;
+  // (reintegrated: the kept iterate integrated again at a tighter rtol replaces its own record,
+  // whatever its residual, so that the one returned is the tightest integration's)
+  auto keepIfInside = [&](bool reintegrated = false) {
+    const bool same = reintegrated && inside.have && inside.coefficients == sol.coefficients;
+    if (excess > 0.0 || leavesALimitAtOnce()) {
+      if (same) inside = Inside{};  // inside only at the looser rtol
+      return;
+    }
+    if (!same && !(sol.residual < inside.residual)) return;
     inside.have = true;
     inside.coefficients = sol.coefficients;
     inside.theta = theta;
@@ -636,7 +643,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.residual = sh.condition->error(r.head(m));
       sol.residuals.back() = sol.residual;
       factor();
-      keepIfInside();
+      keepIfInside(/*reintegrated=*/true);
       continue;
     }
     if (reached || stuck || sol.iterations >= cfg.max_iterations) break;
