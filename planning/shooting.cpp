@@ -735,6 +735,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   }
   // the last iterate's path crosses a joint limit: the best one inside them is the plan (the goal
   // reached only across a limit is still reported as joint_limit)
+  // (leaving a start limit at once counts: the timed run's limit event stops the path there)
+  if (leavesALimitAtOnce()) excess = std::max(excess, std::numeric_limits<double>::min());
   const bool reached_across = sol.residual <= tol && excess > 0.0;
   if (excess > 0.0 && inside.have) {
     sol.coefficients = inside.coefficients;
