@@ -175,6 +175,17 @@ TEST(Options, MessagesNameTheOptionAsGivenAndByName) {
 
 // an integer beyond the field's type is refused, not wrapped (5e9 into max_segments, an int,
 // became 705032704)
+// lists: a last comma is a value missing, not an empty tail; YAML's .nan and .inf are not finite
+TEST(Options, ListsEndingWithACommaAndYamlNonFiniteSpellingsAreRefused) {
+  EXPECT_EQ(parseNumberList(" 0.1, -0.2 ", "--qf"), (std::vector<double>{0.1, -0.2}));
+  EXPECT_THAT(errorOf([] { parseNumberList("0.1,0.2,", "--qf"); }), HasSubstr("--qf: the list ends with a comma"));
+  EXPECT_THAT(errorOf([] { parseNumberList("0.1,0.2, ", "--qf"); }), HasSubstr("--qf: '' is not a number"));
+  EXPECT_THAT(errorOf([] { parseNumberList(",0.1", "--qf"); }), HasSubstr("is not a number"));
+  for (const char* bad : {".nan", ".NaN", ".inf", "-.inf", "+.Inf", "nan", "inf"})
+    EXPECT_THAT(errorOf([&] { parseNumberList(std::string("0.1,") + bad, "q0"); }), HasSubstr("is not a finite number"))
+        << bad;
+}
+
 TEST(Options, IntegersBeyondTheFieldTypeAreRefused) {
   PlanConfig c;
   EXPECT_THAT(errorOf([&] { applyOptions(planOptions(), c, {{"max_segments", {"5000000000", "--max-segments"}}}); }),
