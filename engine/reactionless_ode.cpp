@@ -293,58 +293,9 @@ void ReactionlessOde::lineProjectionFactors() {
 }
 
 namespace {
-// v (size) := P_b v for one block from its factors: sweeps of v -= Q (Q^T v), or damped
-// v -= Q D (Q^T v) once; Q size x rank (column-major, leading dimension ldq), D rank x rank
-// (leading dimension ldd). Plain loops, the size fixed at compile time where it is an arm's usual
-// 6 or 7 joints (as rns.cpp's projectSweeps): Eigen's products of these small dynamic blocks cost
-// several times more
-template <int N = Eigen::Dynamic>
-void blockProjectionSized(double* t, int size, const double* Q, Eigen::Index ldq, int rank, int sweeps,
-                          const double* D, Eigen::Index ldd) {
-  const int n = N == Eigen::Dynamic ? size : N;
-  constexpr int kLocal = N == Eigen::Dynamic ? 1 : N;
-  double local[kLocal];
-  double* x = t;
-  if (N != Eigen::Dynamic) {
-    for (int r = 0; r < n; ++r) local[r] = t[r];
-    x = local;
-  }
-  double c[6], cd[6];
-  for (int sweep = 0; sweep < (D ? 1 : sweeps); ++sweep) {
-    for (int k = 0; k < rank; ++k) {
-      const double* q = Q + k * ldq;
-      double acc = 0.0;
-      for (int r = 0; r < n; ++r) acc += q[r] * x[r];
-      c[k] = acc;
-    }
-    const double* coef = c;
-    if (D) {
-      for (int k = 0; k < rank; ++k) {
-        double acc = 0.0;
-        for (int l = 0; l < rank; ++l) acc += D[k + l * ldd] * c[l];
-        cd[k] = acc;
-      }
-      coef = cd;
-    }
-    for (int k = 0; k < rank; ++k) {
-      const double* q = Q + k * ldq;
-      for (int r = 0; r < n; ++r) x[r] -= coef[k] * q[r];
-    }
-  }
-  if (N != Eigen::Dynamic)
-    for (int r = 0; r < n; ++r) t[r] = local[r];
-}
-
 void applyBlockProjection(const RnsWorkspace::Block& b, const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>* D,
                           double* t) {
-  const double* d = D ? D->data() : nullptr;
-  const Eigen::Index ldd = D ? D->outerStride() : 0, ldq = b.Q.outerStride();
-  if (b.size == 6)
-    blockProjectionSized<6>(t, 6, b.Q.data(), ldq, b.rank, b.sweeps, d, ldd);
-  else if (b.size == 7)
-    blockProjectionSized<7>(t, 7, b.Q.data(), ldq, b.rank, b.sweeps, d, ldd);
-  else
-    blockProjectionSized(t, b.size, b.Q.data(), ldq, b.rank, b.sweeps, d, ldd);
+  projectBlock(b, D ? D->data() : nullptr, D ? D->outerStride() : 0, t);  // engine/rns.hpp
 }
 }  // namespace
 

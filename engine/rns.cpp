@@ -290,9 +290,10 @@ bool factorBlockCholesky(const double* a, Eigen::Index lda, RnsWorkspace::Block&
 // time: the rates stay in registers). Q^T th is rank independent sums, not the one chain of
 // dependent sums of modified Gram-Schmidt's sweeps (I - q_r q_r^T) ... (I - q_1 q_1^T), which was
 // latency bound; with Q orthonormal (to rounding, or to eps kappa^2 and then two sweeps) the two
-// are the same projection
+// are the same projection. With D (rank x rank, leading dimension ldd): the damped projection
+// th -= Q D (Q^T th), once
 template <int N = Eigen::Dynamic>
-void projectSweeps(const RnsWorkspace::Block& b, double* t) {
+void projectSweeps(const RnsWorkspace::Block& b, double* t, const double* D = nullptr, Eigen::Index ldd = 0) {
   const int n = N == Eigen::Dynamic ? b.size : N;
   constexpr int kLocal = N == Eigen::Dynamic ? 1 : N;
   double local[kLocal];
@@ -303,17 +304,26 @@ void projectSweeps(const RnsWorkspace::Block& b, double* t) {
   }
   const double* q = b.Q.data();
   const Eigen::Index ldq = b.Q.outerStride();
-  for (int sweep = 0; sweep < b.sweeps; ++sweep) {
-    double d[6];
+  for (int sweep = 0; sweep < (D ? 1 : b.sweeps); ++sweep) {
+    double d[6], dd[6];
     for (int k = 0; k < b.rank; ++k) {
       const double* qk = q + k * ldq;
       double s = 0.0;
       for (int c = 0; c < n; ++c) s += qk[c] * x[c];
       d[k] = s;
     }
+    const double* coef = d;
+    if (D) {
+      for (int k = 0; k < b.rank; ++k) {
+        double s = 0.0;
+        for (int l = 0; l < b.rank; ++l) s += D[k + l * ldd] * d[l];
+        dd[k] = s;
+      }
+      coef = dd;
+    }
     for (int k = 0; k < b.rank; ++k) {
       const double* qk = q + k * ldq;
-      for (int c = 0; c < n; ++c) x[c] -= d[k] * qk[c];
+      for (int c = 0; c < n; ++c) x[c] -= coef[k] * qk[c];
     }
   }
   if (N != Eigen::Dynamic)
@@ -418,6 +428,15 @@ double factorBlocks(const Workspace& ws, RnsWorkspace& rws, bool exact) {
 }
 
 }  // namespace
+
+void projectBlock(const RnsWorkspace::Block& b, const double* D, Eigen::Index ldd, double* t) {
+  if (b.size == 7)
+    projectSweeps<7>(b, t, D, ldd);
+  else if (b.size == 6)
+    projectSweeps<6>(b, t, D, ldd);
+  else
+    projectSweeps(b, t, D, ldd);
+}
 
 double factorCoupling(const Model& m, const Workspace& ws, RnsWorkspace& rws, bool exact) {
   checkFits(m, ws, rws);
@@ -562,14 +581,7 @@ RnsReport projectReactionNullSpace(const Model& m, const Workspace& ws, RnsWorks
       for (int k = 0; k < b.size; ++k) theta_dot[b.joints[k]] = t[k];
     for (const auto& f : b.followers) theta_dot[f.joint] = f.multiplier * t[f.column];
   };
-  auto sweep = [](const RnsWorkspace::Block& b, double* t) {
-    if (b.size == 7)
-      projectSweeps<7>(b, t);
-    else if (b.size == 6)
-      projectSweeps<6>(b, t);
-    else
-      projectSweeps(b, t);
-  };
+  auto sweep = [](const RnsWorkspace::Block& b, double* t) { projectBlock(b, nullptr, 0, t); };
   for (auto& b : rws.blocks) {
     // z: the block's desired rates; t: its projected rates, in place when the block is contiguous
     auto z = b.work.col(0);

@@ -147,6 +147,11 @@ RnsReport projectReactionNullSpace(const Model& model, const Workspace& ws, RnsW
 /// the bounds), which is all the projection needs.
 double factorCoupling(const Model& model, const Workspace& ws, RnsWorkspace& rws, bool exact = true);
 
+/// t (the block's b.size rates) := P_b t from the block's factors: b.sweeps sweeps of
+/// t -= Q (Q^T t), or with D (b.rank x b.rank, leading dimension ldd) the damped t -= Q D (Q^T t)
+/// once. Plain loops, the size fixed at compile time for 6 and 7 joints; allocates nothing.
+void projectBlock(const RnsWorkspace::Block& b, const double* D, Eigen::Index ldd, double* t);
+
 /// min over the watched blocks of Block::sigmaRatio() (sigma_min the generic_rank-th singular
 /// value; sigma_max / sigma_scale for generic rank 1), from the eigenvalues of the Gram
 /// matrices A A^T (iterative, Eigen's SelfAdjointEigenSolver): cheaper than factorCoupling,
