@@ -217,6 +217,10 @@ std::string OptionInfo::label(const std::string& where) const {
 std::vector<double> parseNumberList(const std::string& text, const std::string& where) {
   std::vector<double> out;
   std::string tok;
+  // getline drops the empty token after a last comma: "0.1,0.2," would read as two values
+  const auto last = text.find_last_not_of(" \t");
+  if (last != std::string::npos && text[last] == ',')
+    throw InputError(where + ": the list ends with a comma (a value missing after it?)");
   std::istringstream is(text);
   while (std::getline(is, tok, ',')) {
     const auto b = tok.find_first_not_of(" \t");
@@ -229,16 +233,16 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
     for (char ch : tok) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
     if (lower == ".nan" || lower == ".inf" || lower == "+.inf" || lower == "-.inf")
       throw InputError(where + ": '" + tok + "' is not a finite number");
+    if (tok.empty())
+      throw InputError(where + (text.find(',') == std::string::npos
+                                    ? std::string(": empty list")
+                                    : ": value " + std::to_string(out.size() + 1) + " of the list is empty (two commas?)"));
     if (tok.empty() || *end != '\0')
       throw InputError(where + ": '" + tok + "' is not a number (expected a comma-separated list)");
     if (!std::isfinite(v)) throw InputError(where + ": '" + tok + "' is not a finite number");
     out.push_back(v);
   }
   if (out.empty()) throw InputError(where + ": empty list");
-  // getline drops the empty token after a last comma: "0.1,0.2," would read as two values
-  const auto last = text.find_last_not_of(" \t");
-  if (last != std::string::npos && text[last] == ',')
-    throw InputError(where + ": the list ends with a comma (a value missing after it?)");
   return out;
 }
 
@@ -654,7 +658,8 @@ std::vector<OptionSpec<SimulateConfig>> makeSimulateOptions() {
                               "apply the inverse-dynamics feedforward torques of the plan"),
                    kCliNegatedFlag));
   t.push_back(with(list<C>("q0_offset", RNSIM_FIELD(initial_joint_offset),
-                           "start the joints this far off the plan's first angles, rad (one per joint)"),
+                           "start the joints this far off the plan's first angles, rad or m (one per joint, or one per joint "
+                           "that mimics none: a follower then moves by its multiplier times its leader's)"),
                    kNoAttribute));
   t.push_back(choice<C>("reference", {"plan-ode", "samples"}, RNSIM_FIELD(reference),
                         [](const std::string& s) { return parseReferenceKind(s); },

@@ -269,7 +269,8 @@ ReactionlessOptions PlanConfig::reactionlessOptions(const Model& m) const {
   return ro;
 }
 
-std::vector<double> jointValuesFor(const Model& m, const std::vector<double>& q, const std::string& field) {
+std::vector<double> jointValuesFor(const Model& m, const std::vector<double>& q, const std::string& field,
+                                   bool change) {
   if (static_cast<int>(q.size()) == m.njoints) return q;
   int independent = 0;
   for (int j = 0; j < m.njoints; ++j) independent += m.mimic_leader[j] < 0 ? 1 : 0;
@@ -278,7 +279,8 @@ std::vector<double> jointValuesFor(const Model& m, const std::vector<double>& q,
     for (int j = 0, k = 0; j < m.njoints; ++j)
       if (m.mimic_leader[j] < 0) full[j] = q[k++];
     for (int j = 0; j < m.njoints; ++j)
-      if (m.mimic_leader[j] >= 0) full[j] = m.mimic_multiplier[j] * full[m.mimic_leader[j]] + m.mimic_offset[j];
+      if (m.mimic_leader[j] >= 0)
+        full[j] = m.mimic_multiplier[j] * full[m.mimic_leader[j]] + (change ? 0.0 : m.mimic_offset[j]);
     return full;
   }
   throw InputError(field + ": expected " + std::to_string(m.njoints) + " joint values for " + m.source +

@@ -415,8 +415,11 @@ enum class PlanOutputs {
 /// runs with PlanOutputs::SummaryOnly and no sink. std::logic_error for SummaryOnly with a sink.
 /// q given for every joint, or for the joints that mimic none (the <mimic> followers then filled
 /// in from their leaders): q for every joint. Throws InputError "FIELD: expected N joint values
-/// for MODEL (or M, one per joint that mimics none), got K" for any other count.
-std::vector<double> jointValuesFor(const Model& model, const std::vector<double>& q, const std::string& field);
+/// for MODEL (or M, one per joint that mimics none), got K" for any other count. With `change`
+/// q is a change of the joints (simulate's q0_offset): a follower moves by multiplier times its
+/// leader's change, without the mimic offset.
+std::vector<double> jointValuesFor(const Model& model, const std::vector<double>& q, const std::string& field,
+                                   bool change = false);
 
 PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr,
                    PlanOutputs outputs = PlanOutputs::Samples);

@@ -411,10 +411,8 @@ SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, cons
       plan.qd.front();
   if (ode_reference) y.tail(n) = plan.q.front();  // the reference's own joint angles
   if (!cfg.initial_joint_offset.empty()) {
-    if (static_cast<int>(cfg.initial_joint_offset.size()) != n)
-      throw InputError("q0_offset: expected " + std::to_string(n) + " joint values, got " +
-                       std::to_string(cfg.initial_joint_offset.size()));
-    y.segment(7, n) += Eigen::Map<const VecX>(cfg.initial_joint_offset.data(), n);
+    const std::vector<double> offset = jointValuesFor(model, cfg.initial_joint_offset, "q0_offset", true);
+    y.segment(7, n) += Eigen::Map<const VecX>(offset.data(), n);
   }
   SimulateResult res;
   const Vec3 r_start = plan.base0.position;

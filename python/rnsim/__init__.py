@@ -32,7 +32,7 @@ Model = _rnsim.Model
 
 def _warn(model):
     for w in model.warnings:
-        _warnings.warn(f"{model.source}: {w}", RnsimWarning, stacklevel=3)
+        _warnings.warn(w, RnsimWarning, stacklevel=3)  # w names the file and line already
     return model
 
 

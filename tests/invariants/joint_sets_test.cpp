@@ -17,6 +17,7 @@
 #include "engine/reactionless_ode.hpp"
 #include "engine/urdf.hpp"
 #include "planning/planner.hpp"
+#include "planning/simulation.hpp"
 #include "tests/support/fixture.hpp"
 
 namespace rnsim {
@@ -211,6 +212,47 @@ TEST(MimicJoint, APlanKeepsTheFollowerOnItsLeaderAndTheBaseStill) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("q0: joint 'arm_b_joint6' mimics 'arm_b_joint5'"), std::string::npos) << e.what();
+  }
+}
+
+// simulate's q0_offset on a mimic model: given for the independent joints, the follower starts
+// off by its multiplier times its leader's offset (no mimic offset: it is a change), the same
+// run as the offset written out for every joint; a wrong count names both counts
+TEST(MimicJoint, AStartOffsetForTheIndependentJointsMovesTheFollowerWithItsLeader) {
+  const Model m = parseUrdfString(mimicText(), "mimic");
+  std::vector<double> q0 = kQ0, qf = kQf;
+  q0.pop_back();
+  qf.pop_back();
+  PlanConfig pc = plan(q0, qf);
+  pc.max_segments = 1;
+  const PlanResult r = runPlan(m, pc);
+  const PlannedMotion motion = plannedMotionOf(pc.resolvedFor(m), r);
+  SimulateConfig sc;
+  sc.kp = 100.0;
+  sc.kd = 20.0;
+  std::vector<double> some(11, 0.0);
+  some[10] = 0.02;  // the leader arm_b_joint5
+  sc.initial_joint_offset = some;
+  const SimulateResult a = runSimulation(m, motion, sc);
+  std::vector<double> all = some;
+  all.push_back(-0.5 * 0.02);
+  sc.initial_joint_offset = all;
+  const SimulateResult b = runSimulation(m, motion, sc);
+  ASSERT_GT(a.state.size(), 2u);
+  ASSERT_EQ(a.state.size(), b.state.size());
+  const VecX q_start = a.state.front().segment(7, 12);
+  EXPECT_DOUBLE_EQ(q_start[10] - r.state.front().tail(12)[10], 0.02);
+  EXPECT_DOUBLE_EQ(q_start[11] - r.state.front().tail(12)[11], -0.01);
+  for (std::size_t k = 0; k < a.state.size(); ++k) EXPECT_EQ(a.state[k], b.state[k]) << k;
+  sc.initial_joint_offset = {0.1, 0.2};
+  try {
+    runSimulation(m, motion, sc);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("q0_offset: expected 12 joint values for mimic (or 11, one per joint that "
+                                         "mimics none), got 2"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -65,8 +65,9 @@ def test_model_warnings_have_the_category(tmp_path):
     expected = cli_warnings(stderr)
     assert len(expected) == 1 and "without <limit>" in expected[0]
     with pytest.warns(rnsim.RnsimWarning) as record:
-        m = rnsim.Model.from_urdf(path)
-    assert [str(w.message) for w in record] == [f"{m.source}: {w}" for w in expected]
+        rnsim.Model.from_urdf(path)
+    assert [str(w.message) for w in record] == expected  # the CLI's line, naming the file once
+    assert all(str(w.message).count(str(path)) == 1 for w in record)
 
 
 def test_an_optimised_finish_simulated_without_gains_warns_as_the_cli(tmp_path, paper):

@@ -179,8 +179,10 @@ TEST(Options, MessagesNameTheOptionAsGivenAndByName) {
 TEST(Options, ListsEndingWithACommaAndYamlNonFiniteSpellingsAreRefused) {
   EXPECT_EQ(parseNumberList(" 0.1, -0.2 ", "--qf"), (std::vector<double>{0.1, -0.2}));
   EXPECT_THAT(errorOf([] { parseNumberList("0.1,0.2,", "--qf"); }), HasSubstr("--qf: the list ends with a comma"));
-  EXPECT_THAT(errorOf([] { parseNumberList("0.1,0.2, ", "--qf"); }), HasSubstr("--qf: '' is not a number"));
-  EXPECT_THAT(errorOf([] { parseNumberList(",0.1", "--qf"); }), HasSubstr("is not a number"));
+  EXPECT_THAT(errorOf([] { parseNumberList("0.1,0.2, ", "--qf"); }), HasSubstr("--qf: the list ends with a comma"));
+  EXPECT_EQ(errorOf([] { parseNumberList(",0.1", "--qf"); }), "--qf: value 1 of the list is empty (two commas?)");
+  EXPECT_EQ(errorOf([] { parseNumberList("0.1,,0.2", "--qf"); }), "--qf: value 2 of the list is empty (two commas?)");
+  EXPECT_EQ(errorOf([] { parseNumberList(" ", "--qf"); }), "--qf: empty list");
   for (const char* bad : {".nan", ".NaN", ".inf", "-.inf", "+.Inf", "nan", "inf"})
     EXPECT_THAT(errorOf([&] { parseNumberList(std::string("0.1,") + bad, "q0"); }), HasSubstr("is not a finite number"))
         << bad;
