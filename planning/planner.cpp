@@ -1082,6 +1082,9 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
         record(t, 1 + ReactionlessOde::Singular);
       } else if (flags[ReactionlessOde::JointLimit] < 0) {
         event = StopReason::JointLimit;
+        // the event fires kLimitEventSlack beyond the limit: the end is put on it, so that it is
+        // a valid start for the next plan (q0 outside the limits is refused)
+        for (int j = 0; j < n; ++j) y[7 + j] = std::clamp(y[7 + j], model.lower[j], model.upper[j]);
         record(t, 1 + ReactionlessOde::JointLimit);
       } else if (flags[ReactionlessOde::SegmentEnd] != 0) {
         event = StopReason::SegmentEnd;

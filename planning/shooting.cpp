@@ -224,6 +224,7 @@ struct Shooter {
       }
     limits = !limited.empty();
     if (limits) {
+      limit_ode = std::make_unique<EndPointOde>(problem, limited, lower, upper);
       for (int i = 1; i <= kLimitSamples; ++i) ts.push_back(static_cast<double>(i) / (kLimitSamples + 1));
       Ys.resize(n, segments * (kLimitSamples + 1));
       Ss.resize(n, static_cast<Eigen::Index>(np) * segments * (kLimitSamples + 1));
@@ -271,6 +272,32 @@ struct Shooter {
           (*G)(m0 + static_cast<Eigen::Index>(a), i) =
               Ss(active[a].joint, (static_cast<Eigen::Index>(active[a].sample) * np + i));
     }
+  }
+
+  // whether the path of drive c leaves the joint limits anywhere, checked as the timed plan's
+  // joint-limit event checks it (a root of each joint's distance to its limits, widened by
+  // kLimitEventSlack), at the solve's own tolerance; the samples alone miss a path that crosses
+  // and returns between two of them
+  bool crossesALimit(const MatX& c) {
+    if (!limits) return false;
+    IntegratorOptions o = options;
+    o.rtol = tight_rtol;
+    o.atol = tight_atol;
+    std::unique_ptr<Integrator> check = makeIntegrator(*limit_ode, o);
+    VecX theta = q0;
+    for (int k = 0; k < segments; ++k) {
+      driveSegment(c, k);
+      check->reset(0.0, theta.data());
+      check->setStopTime(1.0);
+      double t = 0.0;
+      ++integrations;
+      try {
+        if (check->advance(1.0, theta.data(), &t) == AdvanceStatus::RootFound) return true;
+      } catch (const NumericalError&) {
+        return true;  // a path the check cannot integrate (its step cap) is not claimed inside
+      }
+    }
+    return false;
   }
 
   // the end-point-only integrations (the geodesic acceleration's) take at most max_steps too
@@ -393,6 +420,7 @@ struct Shooter {
   SensitivityIntegrator integ;
   EndPointOde plain_ode;
   std::unique_ptr<Integrator> plain;
+  std::unique_ptr<EndPointOde> limit_ode;  // with the limits' root functions (crossesALimit)
   std::unique_ptr<EndCondition> condition;
   std::unique_ptr<AdjointIntegrator> adjoint;  // the Jacobian by adjoints instead of integ
   MatX S_, dr_, lambda_end_;
@@ -572,53 +600,36 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     for (int i = 0; i < k; ++i) sol.jacobian_rank += smax > 0.0 && rv[i] > kSigmaCut * smax ? 1 : 0;
   };
   factor();
-  // The best iterate whose path stays inside the joint limits (no sample beyond them). The limit
+  // The iterates whose paths stay inside the joint limits (no sample beyond them). The limit
   // rows are a penalty, not a constraint: a solve that trades goal residual against them can end
   // on a path across a limit, which the timed run would stop at (joint_limit, mid-motion, often
-  // farther from the goal than the start). Such a solve returns this iterate instead
+  // farther from the goal than the start). Such a solve returns the best of these whose path,
+  // checked between the samples too (Shooter::crossesALimit), stays inside
   struct Inside {
-    bool have = false;
     MatX coefficients;
     VecX theta;
     double residual = std::numeric_limits<double>::infinity(), sigma_ratio = 0.0;
     int rank = 0;
-  } inside;
-  // A joint that starts on one of its limits leaves it at once when the first segment's drive
-  // points outward, before the first limit sample: the direction there is P(q0) sum_k c_k L_k(-1),
-  // L_k(-1) = (-1)^k
-  MatX P0;
-  std::vector<int> on_limit;  // joints starting on a limit
-  if (sh.limits)
-    for (int j : sh.limited)
-      if (sh.q0[j] == model.lower[j] || sh.q0[j] == model.upper[j]) on_limit.push_back(j);
-  if (!on_limit.empty()) {
-    P0.resize(n, n);
-    sh.problem.projector(sh.q0, P0);
-  }
-  auto leavesALimitAtOnce = [&]() {
-    if (on_limit.empty()) return false;
-    VecX c = VecX::Zero(n);
-    for (int k = 0; k <= cfg.modes; ++k) c += (k % 2 == 0 ? 1.0 : -1.0) * sol.coefficients.col(k);
-    const VecX d = P0 * c;
-    for (int j : on_limit)
-      if ((sh.q0[j] == model.lower[j] && d[j] < 0.0) || (sh.q0[j] == model.upper[j] && d[j] > 0.0)) return true;
-    return false;
   };
-  // (reintegrated: the kept iterate integrated again at a tighter rtol replaces its own record,
-  // whatever its residual, so that the one returned is the tightest integration's)
+  std::vector<Inside> insides;
+  // (reintegrated: the iterate integrated again at a tighter rtol replaces its own record, whatever
+  // its residual, so that the one returned is the tightest integration's; it is dropped when the
+  // tighter run puts a sample across a limit)
   auto keepIfInside = [&](bool reintegrated = false) {
-    const bool same = reintegrated && inside.have && inside.coefficients == sol.coefficients;
-    if (excess > 0.0 || leavesALimitAtOnce()) {
-      if (same) inside = Inside{};  // inside only at the looser rtol
+    auto own = insides.end();
+    if (reintegrated)
+      own = std::find_if(insides.begin(), insides.end(),
+                         [&](const Inside& i) { return i.coefficients == sol.coefficients; });
+    if (excess > 0.0) {
+      if (own != insides.end()) insides.erase(own);
       return;
     }
-    if (!same && !(sol.residual < inside.residual)) return;
-    inside.have = true;
-    inside.coefficients = sol.coefficients;
-    inside.theta = theta;
-    inside.residual = sol.residual;
-    inside.sigma_ratio = sol.jacobian_sigma_ratio;
-    inside.rank = sol.jacobian_rank;
+    if (own == insides.end()) own = insides.insert(insides.end(), Inside{});
+    own->coefficients = sol.coefficients;
+    own->theta = theta;
+    own->residual = sol.residual;
+    own->sigma_ratio = sol.jacobian_sigma_ratio;
+    own->rank = sol.jacobian_rank;
   };
   keepIfInside();
   // the radius starts at the residual's size. Starting with the whole Gauss-Newton step took 4
@@ -733,19 +744,25 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     // looks reached is confirmed at the solve's own first)
     stuck = !(radius > 1e-14 * (1.0 + sol.coefficients.norm())) || step == 0.0;
   }
-  // the last iterate's path crosses a joint limit: the best one inside them is the plan (the goal
-  // reached only across a limit is still reported as joint_limit)
-  // (leaving a start limit at once counts: the timed run's limit event stops the path there)
-  if (leavesALimitAtOnce()) excess = std::max(excess, std::numeric_limits<double>::min());
+  // the last iterate's path crosses a joint limit (at a sample, or between them: a joint starting
+  // on or near its limit can leave it before the first sample): the best one inside them is the
+  // plan (the goal reached only across a limit is still reported as joint_limit)
+  if (!(excess > 0.0) && sh.crossesALimit(sol.coefficients)) excess = std::numeric_limits<double>::min();
   const bool reached_across = sol.residual <= tol && excess > 0.0;
-  if (excess > 0.0 && inside.have) {
-    sol.coefficients = inside.coefficients;
-    theta = inside.theta;
-    sol.residual = inside.residual;
-    sol.jacobian_sigma_ratio = inside.sigma_ratio;
-    sol.jacobian_rank = inside.rank;
-    sol.best_inside_limits = true;
-    excess = 0.0;
+  if (excess > 0.0) {
+    std::stable_sort(insides.begin(), insides.end(),
+                     [](const Inside& a, const Inside& b) { return a.residual < b.residual; });
+    for (const Inside& in : insides) {
+      if (in.coefficients == sol.coefficients || sh.crossesALimit(in.coefficients)) continue;
+      sol.coefficients = in.coefficients;
+      theta = in.theta;
+      sol.residual = in.residual;
+      sol.jacobian_sigma_ratio = in.sigma_ratio;
+      sol.jacobian_rank = in.rank;
+      sol.best_inside_limits = true;
+      excess = 0.0;
+      break;
+    }
   }
   const double unreachable = sh.joint_goal ? sh.joint_goal->unreachableError(theta) : 0.0;
   if (unreachable > tol) {

@@ -7,6 +7,8 @@
 ///   S_i' = (df/dtheta) S_i + g(s) P_k(2s - 1) P(theta) e_j,   i = k N + j.
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "engine/reactionless_ode.hpp"
 #include "integrators/adjoint_integrator.hpp"
@@ -172,15 +174,31 @@ class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
   long rhs_calls_ = 0;
 };
 
-// the same ODE without sensitivities (the end point alone, for the geodesic acceleration)
+// the same ODE without sensitivities (the end point alone, for the geodesic acceleration); with
+// limits, one root function per limited joint: its distance to the nearer limit widened by
+// kLimitEventSlack, as the timed plan's joint-limit event (engine/reactionless_ode.cpp), so that
+// a path between the solve's limit samples is checked as the timed run will check it
 class EndPointOde final : public OdeProblem {
  public:
   explicit EndPointOde(ShootingProblem& p) : p_(p) {}
+  EndPointOde(ShootingProblem& p, std::vector<int> joints, std::vector<double> lower, std::vector<double> upper)
+      : p_(p), joints_(std::move(joints)), lower_(std::move(lower)), upper_(std::move(upper)) {}
   int size() const override { return p_.size(); }
   int rhs(double t, const double* y, double* ydot) override { return p_.rhs(t, y, ydot); }
+  int numRoots() const override { return static_cast<int>(joints_.size()); }
+  int roots(double /*t*/, const double* y, double* g) override {
+    for (std::size_t l = 0; l < joints_.size(); ++l) {
+      const double v = y[joints_[l]];
+      g[l] = std::min(v - lower_[l] + kLimitEventSlack * std::max(1.0, std::abs(lower_[l])),
+                      upper_[l] - v + kLimitEventSlack * std::max(1.0, std::abs(upper_[l])));
+    }
+    return 0;
+  }
 
  private:
   ShootingProblem& p_;
+  std::vector<int> joints_;
+  std::vector<double> lower_, upper_;
 };
 
 }  // namespace rnsim::detail

@@ -243,6 +243,12 @@ TEST(PlanEvents, StopsAtAJointLimitInsideThePathsOvershoot) {
   EXPECT_NEAR(r.state.back()[7 + joint], upper, 1e-9);
   for (const auto& y : r.state)
     for (int j = 0; j < model.njoints; ++j) EXPECT_LE(y[7 + j], model.upper[j] + 1e-9);
+  // the end on the limit, not the event's slack beyond it: a valid start for the next plan
+  EXPECT_LE(r.state.back()[7 + joint], upper);
+  EXPECT_EQ(r.segments[0].q_end[joint], r.state.back()[7 + joint]);
+  PlanConfig next = cfg;
+  for (int j = 0; j < model.njoints; ++j) next.q0[static_cast<std::size_t>(j)] = r.state.back()[7 + j];
+  EXPECT_NO_THROW(runPlan(model, next));
   Rk4Path path(model, cfg, 4000);
   const double t_bisect = firstRoot(path, ReactionlessOde::JointLimit, cfg.tf);
   EXPECT_NEAR(r.time.back(), t_bisect, 1e-6);

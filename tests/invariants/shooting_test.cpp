@@ -360,39 +360,42 @@ TEST(Shooting, AnArbitraryGoalIsReportedHonestly) {
 }
 
 // A solve whose last iterate's path crosses a joint limit (here a slider that starts at its
-// lower limit) returns the best iterate inside the limits: the timed plan runs to its end instead
-// of stopping at the limit mid-motion, farther from the goal than it started
+// lower limit, or just above it) returns the best iterate inside the limits: the timed plan runs
+// to its end instead of stopping at the limit mid-motion, farther from the goal than it started.
+// Just above the limit, the iterates' paths dip below it and come back between the solve's limit
+// samples (by 3.5e-6 m within the first of 16): such an iterate does not count as inside either
 TEST(Shooting, ASolveEndingAcrossALimitReturnsTheBestPathInsideTheLimits) {
   const Model model = test::loadModel(test::sourcePath("tests/models/odd_two_arms.urdf"));
-  PlanConfig cfg;
-  cfg.method = PlanMethod::Shooting;
-  cfg.rns = RnsMode::Combined;
-  cfg.q0 = {0, 0, 0, 0, 0, 0};  // the joints that mimic none
-  cfg.qf = {0.1, 0.2, 0.15, -0.1, 0.1, 0.1};
-  cfg.tf = 10.0;
-  const PlanConfig full = cfg.resolvedFor(model);
-  const PlanResult r = runPlan(model, cfg);
-  double start_error = 0.0;
-  for (int j = 0; j < model.njoints; ++j) start_error = std::max(start_error, std::abs(full.qf[j] - full.q0[j]));
-  ASSERT_TRUE(r.shooting.best_inside_limits) << toString(r.stop_reason);
-  EXPECT_NE(r.stop_reason, StopReason::JointLimit);
-  EXPECT_FALSE(r.goal_reached);
-  EXPECT_LE(r.goal_error, start_error);
-  // the reported residual is the written plan's end error, to integration accuracy
-  EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
-  // it is one of the accepted iterates
-  EXPECT_NE(std::find(r.shooting.residuals.begin(), r.shooting.residuals.end(), r.shooting.residual),
-            r.shooting.residuals.end());
-  // every sample inside the limits, by the samples themselves, the slider that starts on its
-  // limit included (an iterate whose drive leaves it at once, before the first limit sample, does
-  // not count as inside)
-  const int off = static_cast<int>(r.state.front().size()) - model.njoints;
-  for (const VecX& x : r.state)
-    for (int j = 0; j < model.njoints; ++j) {
-      EXPECT_GE(x[off + j], model.lower[j] - 1e-9) << model.joint_names[j];
-      EXPECT_LE(x[off + j], model.upper[j] + 1e-9) << model.joint_names[j];
-    }
-  EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  for (const double slider : {0.0, 1e-13, 1e-8, 3e-6}) {
+    SCOPED_TRACE("slider starting at " + std::to_string(slider));
+    PlanConfig cfg;
+    cfg.method = PlanMethod::Shooting;
+    cfg.rns = RnsMode::Combined;
+    cfg.q0 = {0, 0, slider, 0, 0, 0};  // the joints that mimic none; the slider l_j3 at or near its lower limit 0
+    cfg.qf = {0.1, 0.2, 0.15, -0.1, 0.1, 0.1};
+    cfg.tf = 10.0;
+    const PlanConfig full = cfg.resolvedFor(model);
+    const PlanResult r = runPlan(model, cfg);
+    double start_error = 0.0;
+    for (int j = 0; j < model.njoints; ++j) start_error = std::max(start_error, std::abs(full.qf[j] - full.q0[j]));
+    ASSERT_TRUE(r.shooting.best_inside_limits) << toString(r.stop_reason);
+    EXPECT_NE(r.stop_reason, StopReason::JointLimit);
+    EXPECT_FALSE(r.goal_reached);
+    EXPECT_LE(r.goal_error, start_error);
+    // the reported residual is the written plan's end error, to integration accuracy
+    EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
+    // it is one of the accepted iterates
+    EXPECT_NE(std::find(r.shooting.residuals.begin(), r.shooting.residuals.end(), r.shooting.residual),
+              r.shooting.residuals.end());
+    // every sample inside the limits, by the samples themselves, the slider included
+    const int off = static_cast<int>(r.state.front().size()) - model.njoints;
+    for (const VecX& x : r.state)
+      for (int j = 0; j < model.njoints; ++j) {
+        EXPECT_GE(x[off + j], model.lower[j] - 1e-9) << model.joint_names[j];
+        EXPECT_LE(x[off + j], model.upper[j] + 1e-9) << model.joint_names[j];
+      }
+    EXPECT_LT(r.max_attitude_deviation, 1e-11);
+  }
 }
 
 // a start the singularity watch already stops (singular_stop above the start's sigma ratio): the
