@@ -3,6 +3,8 @@
 /// Where a text stops being valid UTF-8, for the readers that must refuse it (URDF text, whose
 /// names end up in HDF5 files) and the HDF5 layer that writes UTF-8 strings.
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace rnsim {
@@ -20,6 +22,13 @@ inline Utf8Problem utf8Problem(const std::string& text) {
   const auto* p = reinterpret_cast<const unsigned char*>(text.data());
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n;) {
+    // eight ASCII bytes without NUL at a time (URDF and YAML text is nearly all ASCII)
+    for (std::uint64_t w; i + 8 <= n; i += 8) {
+      std::memcpy(&w, p + i, 8);
+      constexpr std::uint64_t ones = 0x0101010101010101u, highs = 0x8080808080808080u;
+      if ((w & highs) != 0 || ((w - ones) & ~w & highs) != 0) break;  // a byte >= 0x80, or a zero byte
+    }
+    if (i >= n) break;
     const unsigned c = p[i];
     if (c == 0) return {i, true};
     if (c < 0x80) {

@@ -496,6 +496,9 @@ Handle intermediateLcpl(const std::string& file, const std::string& object) {
 /// type rnsim writes (a variable-length string: a pointer in memory, 16 bytes in the file).
 constexpr std::size_t kTransferBytes = 4096;
 
+/// Whether native numbers are little-endian, as the file's (H5T_IEEE_F64LE, H5T_STD_I64LE).
+constexpr bool kLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
 /// Datasets written whole (Group::writeDataset, writeString) of at most this many bytes are
 /// stored compact, in their object header: no separate block of raw data to allocate, cache and
 /// write at close (a tenth of a plan file's writing time went to its ~40 small datasets).
@@ -1346,8 +1349,8 @@ Dataset Group::openDataset(const std::string& name) const {
   return Dataset(std::move(d), file_, path);
 }
 
-Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_type,
-                         const std::vector<std::size_t>* dims, const void* buf,
+Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_type, std::size_t element,
+                         bool converts, const std::vector<std::size_t>* dims, const void* buf,
                          const std::string& units) {
   const std::string path = childPath(name);
   const std::string what = "dataset " + path;
@@ -1355,9 +1358,6 @@ Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_typ
   const hsize_t n = dims != nullptr ? elementCount(*dims, fs.path, what) : 1;
   if (n > 0 && buf == nullptr) fail(fs.path, "write", what, "null data pointer");
   const Handle space = makeSpace(dims, fs.path, what);
-  // a variable-length string is 16 bytes in the file (H5Tget_size gives its size in memory)
-  const bool vlen = H5Tis_variable_str(file_type) > 0;
-  const std::size_t element = vlen ? 16 : H5Tget_size(file_type);
   const bool compact = n > 0 && n <= kCompactBytes / std::max<std::size_t>(element, 1);
   Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), linkListFor(fs, name),
                             compact ? fs.compact_cpl.get() : fs.dataset_cpl.get(), H5P_DEFAULT),
@@ -1366,8 +1366,7 @@ Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_typ
   // of fs.transfer; the same bytes in memory and file (doubles, 64-bit integers) need none, and
   // the default list spares HDF5 reading properties of ours
   // (a variable-length string is converted even to its own type: memory pointers to heap objects)
-  const bool same = !vlen && H5Tequal(mem_type, file_type) > 0;
-  const hid_t dxpl = same ? H5P_DEFAULT : fs.transfer.get();
+  const hid_t dxpl = converts ? fs.transfer.get() : H5P_DEFAULT;
   if (n > 0) check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, dxpl, buf), fs.path, "write", what);
   Dataset ds(std::move(d), file_, path);
   if (!units.empty()) ds.setAttribute("units", units);
@@ -1376,7 +1375,9 @@ Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_typ
 
 Dataset Group::writeDataset(const std::string& name, const double* data,
                             const std::vector<std::size_t>& dims, const std::string& units) {
-  return writeData(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &dims, data, units);
+  static_assert(sizeof(double) == 8 && std::numeric_limits<double>::is_iec559, "doubles are IEEE binary64");
+  // on a little-endian machine the bytes in memory are the bytes in the file: no conversion
+  return writeData(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 8, !kLittleEndian, &dims, data, units);
 }
 
 Dataset Group::writeIntegers(const std::string& name, const void* data, std::size_t size,
@@ -1401,7 +1402,9 @@ Dataset Group::writeIntegers(const std::string& name, const void* data, std::siz
       fail(file_ ? file_->path : std::string("h5"), "write", "dataset " + childPath(name),
            "unsupported integer size " + std::to_string(size));
   }
-  return writeData(name, is_signed ? H5T_STD_I64LE : H5T_STD_U64LE, mem, &dims, data, units);
+  // converted unless already 64-bit (of the same signedness) on a little-endian machine
+  return writeData(name, is_signed ? H5T_STD_I64LE : H5T_STD_U64LE, mem, 8, size != 8 || !kLittleEndian, &dims,
+                   data, units);
 }
 
 Dataset Group::writeDataset(const std::string& name, const std::vector<std::string>& strings) {
@@ -1415,7 +1418,8 @@ Dataset Group::writeDataset(const std::string& name, const std::vector<std::stri
   }
   const hid_t type = fs.utf8.get();
   const std::vector<std::size_t> dims{strings.size()};
-  return writeData(name, type, type, &dims, ptrs.data(), "");
+  // a variable-length string: 16 bytes in the file, converted even to its own type
+  return writeData(name, type, type, 16, true, &dims, ptrs.data(), "");
 }
 
 Dataset Group::writeString(const std::string& name, const std::string& text) {
@@ -1424,7 +1428,7 @@ Dataset Group::writeString(const std::string& name, const std::string& text) {
   if (const std::string bad = textProblem(text); !bad.empty()) fail(fs.path, "write", what, bad);
   const hid_t type = fs.utf8.get();
   const char* p = text.c_str();
-  return writeData(name, type, type, nullptr, &p, "");
+  return writeData(name, type, type, 16, true, nullptr, &p, "");
 }
 
 AppendableDataset Group::createAppendable(const std::string& name,
@@ -1563,6 +1567,12 @@ File File::create(const std::string& final_path) {
   // no sieve buffer: each dataset write goes to the file at once, rather than being copied into
   // a 64 KiB buffer first and written when the dataset closes (the same bytes; fewer copies)
   check(H5Pset_sieve_buf_size(fapl.get(), 0), final_path, "create", what);
+  // metadata and small raw data (compact datasets aside: the held rows' contiguous series, the
+  // global heap of strings) taken from 64 KiB blocks instead of HDF5's 2 KiB: fewer aggregator
+  // extensions for the ~200 objects of a plan file (about 1 % of its instructions; the same
+  // objects, the file about 1 KB larger)
+  check(H5Pset_meta_block_size(fapl.get(), 65536), final_path, "create", what);
+  check(H5Pset_small_data_block_size(fapl.get(), 65536), final_path, "create", what);
   const Handle fcpl = untimedCpl(H5P_FILE_CREATE, final_path, what);
   state->link_cpl = intermediateLcpl(final_path, what);
   state->group_cpl = untimedCpl(H5P_GROUP_CREATE, final_path, what);

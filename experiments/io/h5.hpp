@@ -325,8 +325,11 @@ class Group : public Object {
  private:
   Dataset writeIntegers(const std::string& name, const void* data, std::size_t size, bool is_signed,
                         const std::vector<std::size_t>& dims, const std::string& units);
-  Dataset writeData(const std::string& name, hid_t file_type, hid_t mem_type,
-                    const std::vector<std::size_t>* dims, const void* buf,
+  /// `element`: the size of one element in the file (a variable-length string: 16 bytes);
+  /// `converts`: whether HDF5 converts between mem_type and file_type (told by the caller, which
+  /// knows the types, rather than asked of HDF5 for each dataset)
+  Dataset writeData(const std::string& name, hid_t file_type, hid_t mem_type, std::size_t element,
+                    bool converts, const std::vector<std::size_t>* dims, const void* buf,
                     const std::string& units);
   /// createAppendable (fixed_rows < 0) and createFixedRows (fixed_rows >= 0).
   AppendableDataset createRows(const std::string& name, const std::vector<std::size_t>& row_dims,

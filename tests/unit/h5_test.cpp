@@ -4,6 +4,7 @@
 /// errors name the file and the object, and appending rows allocates nothing but HDF5's chunk
 /// cache and chunk index (counted with malloc).
 #include "experiments/io/h5.hpp"
+#include "engine/utf8.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -33,6 +34,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using rnsim::IoError;
+using rnsim::Utf8Problem;
+using rnsim::utf8Problem;
 using rnsim::h5::AppendableDataset;
 using rnsim::h5::Dataset;
 using rnsim::h5::File;
@@ -854,6 +857,35 @@ TEST_F(H5Test, WriteErrorsNameTheObject) {
   f.commit();
   EXPECT_EQ(File::openReadOnly(path).readDoubles("trajectory/time"),
             (std::vector<double>{0, 1, 2}));
+}
+
+// utf8Problem (engine/utf8.hpp) skips ASCII eight bytes at a time: an offender is found at every
+// offset, before, inside and after a word, and valid multibyte characters pass there too
+TEST(Utf8, FindsTheFirstOffenderAtEveryOffset) {
+  for (std::size_t len = 1; len <= 40; ++len) {
+    for (std::size_t k = 0; k < len; ++k) {
+      std::string s(len, 'a');
+      s[k] = '\0';
+      Utf8Problem bad = utf8Problem(s);
+      EXPECT_EQ(bad.at, k) << len;
+      EXPECT_TRUE(bad.nul);
+      s[k] = '\xFF';  // never valid in UTF-8
+      bad = utf8Problem(s);
+      EXPECT_EQ(bad.at, k) << len;
+      EXPECT_FALSE(bad.nul);
+      s[k] = '\x80';  // a continuation byte without its lead
+      EXPECT_EQ(utf8Problem(s).at, k) << len;
+      s[k] = '\x7F';  // the largest ASCII byte
+      EXPECT_FALSE(utf8Problem(s)) << len;
+      // "é" (U+00E9) in place of byte k, then a NUL after it
+      std::string t = s.substr(0, k) + "\xC3\xA9" + s.substr(k + 1);
+      EXPECT_FALSE(utf8Problem(t)) << len << " " << k;
+      t += std::string(k, 'b') + '\0';
+      EXPECT_EQ(utf8Problem(t).at, t.size() - 1) << len << " " << k;
+      // a lead byte cut off by the end of the text
+      EXPECT_EQ(utf8Problem(s.substr(0, k) + "\xC3").at, k) << len;
+    }
+  }
 }
 
 TEST_F(H5Test, EmptyObjectsThrowInsteadOfCrashing) {
