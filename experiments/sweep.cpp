@@ -355,11 +355,30 @@ bool sweepHasEndEffectorGoals(const SweepDefinition& d) {
   return false;
 }
 
+double SweepCases::perJoint(const std::vector<double>& v, int j) const {
+  return static_cast<int>(v.size()) == model_.njoints ? v[static_cast<std::size_t>(j)]
+                                                       : v[static_cast<std::size_t>(independent_[static_cast<std::size_t>(j)])];
+}
+
+void SweepCases::followersInside(int j, double& lo, double& hi) const {
+  for (int f = 0; f < model_.njoints; ++f) {
+    if (model_.mimic_leader[f] != j || model_.mimic_multiplier[f] == 0.0) continue;
+    const double m = model_.mimic_multiplier[f], off = model_.mimic_offset[f];
+    double a = (model_.lower[f] - off) / m, b = (model_.upper[f] - off) / m;  // +-inf without limits
+    if (m < 0.0) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+  }
+}
+
 SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(def), model_(model) {
   const std::size_t A = def.axes.size();
   length_.assign(A, 1);
   stride_.assign(A, 0);
   const int n = model.njoints;
+  independent_.assign(static_cast<std::size_t>(n), -1);
+  for (int j = 0; j < n; ++j)
+    if (model.mimic_leader[j] < 0) independent_[static_cast<std::size_t>(j)] = independent_count_++;
   for (std::size_t a = 0; a < A; ++a) {
     const SweepAxis& x = def.axes[a];
     const std::string where = def.file + ": vary." + x.key;
@@ -377,36 +396,50 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
       if (!found) throw InputError(where + ": the model has no arm '" + arm + "' (its arms: " + names + ")");
     }
     if (!x.random() || !x.vector()) continue;
-    // the boxes of q0 / qf samples, checked against the joint limits
+    // the boxes of q0 / qf samples, checked against the joint limits; on a mimic model the joints
+    // that mimic none are drawn and their followers follow, so a leader's box is cut to where its
+    // followers stay inside their limits
     auto box = [&](int j, double lo, double hi) {
       const bool inside = lo >= model.lower[j] && hi <= model.upper[j];
       if (!inside)
         throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "': [" + numberText(lo) + ", " +
                          numberText(hi) + "] leaves its limits [" + numberText(model.lower[j]) + ", " +
                          numberText(model.upper[j]) + "]");
+      double a = lo, b = hi;
+      followersInside(j, a, b);
+      if (!(a <= b))
+        throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "': no value in [" + numberText(lo) +
+                         ", " + numberText(hi) + "] keeps the joints that mimic it inside their limits");
     };
     auto sized = [&](const std::vector<double>& v, const char* what) {
-      if (static_cast<int>(v.size()) != n)
-        throw InputError(where + ".uniform." + what + ": expected " + std::to_string(n) + " joint values, got " +
-                         std::to_string(v.size()));
+      const int k = static_cast<int>(v.size());
+      if (k != n && (independent_count_ == n || k != independent_count_))
+        throw InputError(where + ".uniform." + what + ": expected " + std::to_string(n) + " joint values" +
+                         (independent_count_ < n
+                              ? " (or " + std::to_string(independent_count_) + ", one per joint that mimics none)"
+                              : std::string()) +
+                         ", got " + std::to_string(k));
     };
-    for (int j = 0; j < n; ++j)
-      if (model.mimic_leader[j] >= 0)
-        throw InputError(where + ".uniform: the model has mimic joints ('" + model.joint_names[j] +
-                         "'): random q0 and qf are not there yet for them");
+    const auto follower = [&](int j) { return model.mimic_leader[j] >= 0; };
     if (x.within_limits) {
-      for (int j = 0; j < n; ++j)
+      for (int j = 0; j < n; ++j) {
+        if (follower(j)) continue;
         if (!std::isfinite(model.lower[j]) || !std::isfinite(model.upper[j]))
           throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "' has no limits: give a box");
+        box(j, model.lower[j], model.upper[j]);
+      }
     } else if (!x.low.empty()) {
       sized(x.low, "low");
-      for (int j = 0; j < n; ++j) box(j, x.low[j], x.high[j]);
+      sized(x.high, "high");
+      for (int j = 0; j < n; ++j)
+        if (!follower(j)) box(j, perJoint(x.low, j), perJoint(x.high, j));
     } else if (x.relative_to.empty()) {
       if (!x.around_mid) sized(x.around, "around");
       for (int j = 0; j < n; ++j) {
+        if (follower(j)) continue;
         if (x.around_mid && (!std::isfinite(model.lower[j]) || !std::isfinite(model.upper[j])))
           throw InputError(where + ".uniform.around: joint '" + model.joint_names[j] + "' has no limits, so no mid");
-        const double c = x.around_mid ? 0.5 * (model.lower[j] + model.upper[j]) : x.around[j];
+        const double c = x.around_mid ? 0.5 * (model.lower[j] + model.upper[j]) : perJoint(x.around, j);
         box(j, c - x.half_width, c + x.half_width);
       }
     }
@@ -468,16 +501,17 @@ std::vector<double> SweepCases::draw(std::size_t a, long long k, const std::vect
   for (int j = 0; j < n; ++j) {
     double lo = x.start, hi = x.stop;
     if (x.vector()) {
+      if (model_.mimic_leader[j] >= 0) continue;  // a follower: from its leader, below
       if (x.within_limits) {
         lo = model_.lower[j];
         hi = model_.upper[j];
       } else if (!x.low.empty()) {
-        lo = x.low[j];
-        hi = x.high[j];
+        lo = perJoint(x.low, j);
+        hi = perJoint(x.high, j);
       } else {
         const double c = !x.relative_to.empty() ? centre[static_cast<std::size_t>(j)]
                          : x.around_mid         ? 0.5 * (model_.lower[j] + model_.upper[j])
-                                                : x.around[j];
+                                                : perJoint(x.around, j);
         lo = c - x.half_width;
         hi = c + x.half_width;
         if (!x.relative_to.empty()) {  // kept inside the limits
@@ -485,9 +519,17 @@ std::vector<double> SweepCases::draw(std::size_t a, long long k, const std::vect
           hi = std::min(hi, model_.upper[j]);
         }
       }
+      followersInside(j, lo, hi);
     }
     v[static_cast<std::size_t>(j)] = lo + (hi - lo) * uniform01();
   }
+  if (x.vector())
+    for (int j = 0; j < n; ++j)
+      if (model_.mimic_leader[j] >= 0) {
+        const int l = model_.mimic_leader[j];
+        v[static_cast<std::size_t>(j)] =
+            model_.mimic_multiplier[j] * v[static_cast<std::size_t>(l)] + model_.mimic_offset[j];
+      }
   return v;
 }
 
@@ -513,10 +555,12 @@ std::string SweepCases::axisValue(std::size_t a, long long i) const {
           if (def_.axes[b].key == x.relative_to) text = axisValue(b, i);
         if (text.empty()) text = def_.base.at(x.relative_to).text;
         centre = parseNumberList(text, x.relative_to);
-        if (static_cast<int>(centre.size()) != model_.njoints)
+        if (static_cast<int>(centre.size()) != model_.njoints &&
+            (independent_count_ == model_.njoints || static_cast<int>(centre.size()) != independent_count_))
           throw InputError(def_.file + ": vary." + x.key + ".uniform.around: " + x.relative_to + " has " +
                            std::to_string(centre.size()) + " values, the model " + std::to_string(model_.njoints) +
                            " joints");
+        centre = jointValuesFor(model_, centre, x.relative_to);
       }
       const std::vector<double> v = draw(a, e, centre);
       return x.vector() ? listText(v) : exactNumberText(v[0]);

@@ -112,12 +112,19 @@ class SweepCases {
   // index of axis a's element in case i
   long long elementOf(std::size_t a, long long i) const;
   std::vector<double> draw(std::size_t a, long long k, const std::vector<double>& centre) const;
+  // a q0 / qf box's value for joint j: given for every joint, or (mimic models) for the joints
+  // that mimic none
+  double perJoint(const std::vector<double>& v, int j) const;
+  // [lo, hi] of an independent joint j cut to where its <mimic> followers stay inside their limits
+  void followersInside(int j, double& lo, double& hi) const;
 
   SweepDefinition def_;  ///< a copy: the cases do not depend on the caller keeping it
   const Model& model_;
   long long size_ = 0;
   std::vector<long long> length_;  ///< per axis (random axes: count)
   std::vector<long long> stride_;  ///< product: per axis (random axes share one)
+  std::vector<int> independent_;   ///< per joint: its place among the joints that mimic none (-1: a follower)
+  int independent_count_ = 0;
 };
 
 /// One case's outcome: what the summary of `rnsim plan` gives, and how it ended.

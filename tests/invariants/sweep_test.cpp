@@ -151,6 +151,73 @@ TEST(SweepExpansion, UniformSamplesFillTheirBoxes) {
   EXPECT_NEAR(sum / c.size(), 1.25, 0.03);  // 4 standard errors (0.43 / sqrt(4000) = 0.007)
 }
 
+// a mimic model (the paper's arm_b_joint6 = 2 arm_b_joint5 + 0.1): random q0 and qf draw the
+// joints that mimic none, the follower follows, and the leader's samples are cut to where the
+// follower stays inside its limits, [(-pi - 0.1) / 2, (pi - 0.1) / 2]; boxes take one value per
+// joint that mimics none; a box no leader value of which keeps the follower inside is refused
+TEST(SweepExpansion, RandomJointValuesOnAMimicModelKeepTheFollowersOnTheirLeadersAndInsideTheirLimits) {
+  std::ifstream in(test::sourcePath("models/paper_dual6dof.urdf"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t b = text.find("<joint name=\"arm_b_joint6\"");
+  ASSERT_NE(b, std::string::npos);
+  text.insert(text.find("</joint>", b), "<mimic joint=\"arm_b_joint5\" multiplier=\"2\" offset=\"0.1\"/>");
+  const std::string urdf = write("mimic.urdf", text);
+  const Model model = parseUrdfFile(urdf);
+  const double pi = 3.141592653589793;
+  const std::string base = "base:\n  model: " + urdf + "\n  tf: 2\n  max_segments: 1\n  q0: [0, 0.3, 0.5, 0.2, -0.3, 0.4, 0, 0.3, 0.5, 0.2, -0.3]\n  qf: [0, 0.3, 0.5, 0.3, -0.2, 0.5, 0, 0.3, 0.5, 0.3, -0.2]\n";
+  const SweepCases c(readSweepFile(write("mimic.yaml", base +
+                                                          "vary:\n  q0: {uniform: limits}\n"
+                                                          "  qf: {uniform: {around: q0, half_width: 0.5}}\ncount: 400\n")),
+                     model);
+  double lo = 1e9, hi = -1e9;
+  for (long long i = 0; i < c.size(); ++i)
+    for (const char* key : {"q0", "qf"}) {
+      const std::vector<double> q = numbers(c.values(i).at(key).text);
+      ASSERT_EQ(q.size(), 12u);
+      EXPECT_EQ(q[11], 2.0 * q[10] + 0.1) << key << " " << i;
+      for (int j = 0; j < 12; ++j) {
+        EXPECT_GE(q[j], model.lower[j]) << key << " " << i << " " << j;
+        EXPECT_LE(q[j], model.upper[j]) << key << " " << i << " " << j;
+      }
+      if (std::string(key) == "q0") {
+        lo = std::min(lo, q[10]);
+        hi = std::max(hi, q[10]);
+      }
+    }
+  // the leader's samples fill the cut range, not its own limits [-pi, pi]
+  EXPECT_GE(lo, (-pi - 0.1) / 2);
+  EXPECT_LE(hi, (pi - 0.1) / 2);
+  EXPECT_LT(lo, (-pi - 0.1) / 2 + 0.05);
+  EXPECT_GT(hi, (pi - 0.1) / 2 - 0.05);
+  // the cases run as plans (none refused as bad input)
+  SweepOptions o;
+  o.threads = 2;
+  const SweepCases few(readSweepFile(write("mimic_few.yaml", base + "vary:\n  qf: {uniform: {around: q0, half_width: 0.3}}\ncount: 4\n")),
+                       model);
+  for (const SweepRow& r : runSweep(few, model, o)) EXPECT_NE(r.stop_reason, "bad_input") << r.error;
+  // a box for the 11 joints that mimic none
+  const SweepCases boxed(
+      readSweepFile(write("mimic_box.yaml", base + "vary:\n  q0: {uniform: {low: [-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, "
+                                                  "-1], high: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0.2]}}\ncount: 50\n")),
+      model);
+  for (long long i = 0; i < boxed.size(); ++i) {
+    const std::vector<double> q = numbers(boxed.values(i).at("q0").text);
+    EXPECT_GE(q[10], -1.0);
+    EXPECT_LE(q[10], 0.2);
+    EXPECT_EQ(q[11], 2.0 * q[10] + 0.1);
+  }
+  // no value of the leader in [2, 3] keeps the follower inside [-pi, pi]
+  const std::string bad = write("mimic_bad.yaml", base + "vary:\n  q0: {uniform: {low: [-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, "
+                                                          "2], high: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 3]}}\ncount: 5\n");
+  try {
+    const SweepCases cs(readSweepFile(bad), model);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(bad + ": vary.q0.uniform: joint 'arm_b_joint5': no value in [2, 3] keeps the joints "
+                                          "that mimic it inside their limits"));
+  }
+}
+
 // each kind of mistake: InputError naming the file and the key, before anything runs
 TEST(SweepValidation, EveryKindOfMistakeNamesTheFileAndTheKey) {
   struct Case {
