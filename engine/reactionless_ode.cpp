@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/SVD>
+
 #include "engine/error.hpp"
 #include "engine/goal_error.hpp"
 #include "engine/kinematics.hpp"
@@ -349,8 +351,13 @@ void ReactionlessOde::lineSingularValues(const Eigen::Ref<const VecX>& theta, do
   line_active_ = false;  // the factorisation alone, whatever the segment
   lineRates(0.0, theta, line_plus_);
   line_active_ = active;
-  sigma_min = line_sigma_min_;
-  sigma_max = line_sigma_max_;
+  // by an SVD of J P, not the Gram matrix's eigenvalues the rates use: those are accurate only to
+  // about sqrt(eps) sigma_max in sigma, so a J P without full row rank showed sigma_min / sigma_max
+  // near 1e-8, above the rank cut the planner asks about (called once per plan: it may allocate)
+  const Eigen::JacobiSVD<MatX> svd(line_JP_);
+  const VecX& sv = svd.singularValues();  // descending
+  sigma_max = sv.size() > 0 ? sv[0] : 0.0;
+  sigma_min = sv.size() >= line_rows_ ? sv[line_rows_ - 1] : 0.0;
 }
 
 double ReactionlessOde::lineSigmaMinAt(const Eigen::Ref<const VecX>& theta) {

@@ -202,7 +202,8 @@ class ReactionlessOde {
   void evaluateRates(double t, const double* y, ReactionlessSample& sample);
   ReactionlessSample makeSample() const;
 
-  /// The smallest and largest singular values of J P at theta (setLineTargets' end effectors).
+  /// The smallest and largest singular values of J P at theta (setLineTargets' end effectors), by
+  /// an SVD (accurate to rounding relative to the largest; allocates: not for the hot path).
   void lineSingularValues(const Eigen::Ref<const VecX>& theta, double& sigma_min, double& sigma_max);
   /// sigma_min(J P) and whether it was damped at the last line-segment rates (jointRates).
   double lastLineSigmaMin() const { return line_sigma_min_; }

@@ -5,6 +5,8 @@
 // accelerations against differences of the sampled rates, and `simulate` following the plan.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
@@ -656,6 +658,52 @@ TEST(Line, TheAnalyticAccelerationMatchesDifferencesOfTheIntegratedRates) {
   EXPECT_GT(line_undamped, 0);
   EXPECT_GT(rns_damped, 0);
   std::printf("worst relative theta'' error %.2e over %d states\n", worst, line_damped + line_undamped);
+}
+
+// the rank test at the start: more Cartesian rows than null-space directions (a pose goal, 6 rows,
+// for kuka7_base's 4 null-space directions) leave J P without full row rank. lineSingularValues'
+// ratio is at rounding level there (an SVD), where the Gram matrix's eigenvalues the rates use
+// give square roots of rounding, up to 3.7e-9 on these starts (a new user saw 6.8e-9), above the
+// planner's 1e-9 cut: the line was tried. With full row rank (a position goal) both agree
+TEST(Line, TheStartsRankTestSeesAJPWithoutFullRowRank) {
+  const Model model = test::loadModel("kuka7_base.urdf");
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  double worst_deficient = 0.0, worst_gram = 0.0, worst_agree = 0.0;
+  PlanConfig noisiest;  // the start whose Gram ratio is largest
+  for (int trial = 0; trial < 20; ++trial) {
+    PlanConfig cfg = lineConfig(kKukaStart);
+    for (double& q : cfg.q0) q += u(rng);
+    const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), model.njoints);
+    const Pose X0 = poseAt(model, BasePose{}, q0, "tool0");
+    EndEffectorGoal pose = positionGoal("tool0", X0.p + Vec3(0.02, 0.01, -0.01));
+    pose.has_orientation = true;
+    pose.quaternion = quaternionFromRotation(X0.R);
+    cfg.ee_goals = {pose};
+    ReactionlessOde ode(model, cfg.reactionlessOptions(model));
+    ode.setLineTargets(lineTargets(model, cfg.ee_goals, cfg.ee_frame, cfg.base, q0));
+    double smin = 0.0, smax = 0.0;
+    ode.lineSingularValues(q0, smin, smax);
+    ASSERT_GT(smax, 0.0);
+    worst_deficient = std::max(worst_deficient, smin / smax);
+    if (ode.lastLineSigmaMin() / smax >= worst_gram) {
+      worst_gram = ode.lastLineSigmaMin() / smax;  // the rates' (Gram) value at the same state
+      noisiest = cfg;
+    }
+    ReactionlessOde full(model, cfg.reactionlessOptions(model));
+    full.setLineTargets(lineTargets(model, {positionGoal("tool0", X0.p)}, cfg.ee_frame, cfg.base, q0));
+    full.lineSingularValues(q0, smin, smax);
+    worst_agree = std::max(worst_agree, std::abs(smin - full.lastLineSigmaMin()) / smin);
+  }
+  EXPECT_LT(worst_deficient, 1e-12);
+  EXPECT_LT(worst_agree, 1e-8);
+  std::printf("[ measured ] rank deficient: SVD sigma ratio up to %.2g (Gram %.2g); full rank: within %.2g\n",
+              worst_deficient, worst_gram, worst_agree);
+  // the plan from the noisiest start: no line, shooting alone, out_of_reach the reason
+  noisiest.max_iterations = 2;
+  const PlanResult r = runPlan(model, noisiest);
+  EXPECT_EQ(r.shooting.line_reason, StopReason::OutOfReach);
+  EXPECT_EQ(r.shooting.line_segments, 0);
 }
 
 // where sigma_min(J P) crosses the damping threshold d the damping switches on C^1
