@@ -2,7 +2,9 @@
 spelt as the keyword: `max_segments: ...` for the CLI's `--max-segments: max_segments: ...`);
 nothing crashes the interpreter."""
 import math
+import os
 import re
+import tempfile
 
 import numpy as np
 import pytest
@@ -12,10 +14,19 @@ from conftest import PAPER, cli, listing
 from test_plan import Q0, QF
 
 
+def never_written(*args, status):
+    """The CLI's stderr for a plan that fails with `status`, its --out in a directory of its own (runs
+    of the suite side by side share nothing), which stays empty: nothing written, no temporary left."""
+    with tempfile.TemporaryDirectory(prefix="rnsim-errors-") as d:
+        _, _, err = cli("plan", "--model", PAPER, *args, "--out", os.path.join(d, "never-written.h5"),
+                        check_status=(status,))
+        assert os.listdir(d) == []
+    return err
+
+
 def cli_message(*args):
     """The CLI's one line for bad input (exit 2), the option spelt as Python spells it."""
-    status, _, err = cli("plan", "--model", PAPER, *args, "--out", "/tmp/rnsim-never-written.h5",
-                         check_status=(2,))
+    err = never_written(*args, status=2)
     line = err.strip()
     assert "\n" not in line
     line = line.removeprefix("rnsim: error: ")
@@ -103,8 +114,7 @@ def test_messages_spell_options_as_keywords(paper, tmp_path):
 
 
 def test_an_integrator_that_gives_up_is_a_numerical_error(paper):
-    status, _, err = cli("plan", "--model", PAPER, f"--q0={listing(Q0)}", f"--qf={listing(QF)}", "--max-steps=3",
-                         "--out", "/tmp/rnsim-never-written-2.h5", check_status=(1,))
+    err = never_written(f"--q0={listing(Q0)}", f"--qf={listing(QF)}", "--max-steps=3", status=1)
     with pytest.raises(rnsim.NumericalError) as e:
         rnsim.plan(paper, Q0, QF, max_steps=3)
     assert str(e.value) == err.strip().removeprefix("rnsim: numerical failure: ")
