@@ -88,7 +88,9 @@ void checkFinishedPlan(const Model& model, const PlanConfig& cfg, const PlanResu
   EXPECT_EQ(fin.q_start, plain.segments.back().q_end);
   EXPECT_EQ(fin.t_start, plain.segments.back().t_end);
   // an explicit tf: the finish runs at the plan's (tf auto times it on its own: AllowReactionTfAuto)
-  if (!cfg.tf_auto) EXPECT_EQ(r.reaction.finish_tf, r.tf);
+  if (!cfg.tf_auto) {
+    EXPECT_EQ(r.reaction.finish_tf, r.tf);
+  }
   EXPECT_LE(fin.t_end - fin.t_start, r.reaction.finish_tf * (1.0 + 1e-12));
   // the reactionless part is the plan without the option, bit for bit
   ASSERT_GT(r.time.size(), plain.time.size());

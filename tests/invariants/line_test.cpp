@@ -542,7 +542,9 @@ double lineAccelerationError(ReactionlessOde& ode, double t, const VecX& y0, dou
   for (int k = 0; k < 4; ++k) {
     const VecX y = integrate(at[k] * h);
     const RnsReport r = ode.rates(t + at[k] * h, y.data(), ydot.data());
-    if (same_branch) EXPECT_EQ(ode.lastLineDamped(), branch.line_damped) << "stencil point " << k << " on another branch";
+    if (same_branch) {
+      EXPECT_EQ(ode.lastLineDamped(), branch.line_damped) << "stencil point " << k << " on another branch";
+    }
     EXPECT_EQ(r.damped, branch.rns_damped) << "stencil point " << k << " on another branch";
     fd += w[k] / (12.0 * h) * ydot.tail(n);
   }

@@ -844,7 +844,9 @@ TEST(SweepSummary, EveryColumnEqualsThePlanCommandsSummary) {
     const h5::File f = h5::File::openReadOnly(r.sweep_file);
     const h5::Group g = f.openGroup("cases");
     for (const SweepSummaryColumn& c : sweepSummaryColumns()) {
-      if (std::string(c.when) == "always") EXPECT_TRUE(g.exists(c.column)) << c.column;
+      if (std::string(c.when) == "always") {
+        EXPECT_TRUE(g.exists(c.column)) << c.column;
+      }
       if (!g.exists(c.column)) continue;
       seen.insert(c.column);
       expectColumnIsSummary(g, c.column, r.summary, c.key);
@@ -894,9 +896,11 @@ TEST(SweepSummary, TheJournalKeepsTheColumnsAndRefusesTheFormatBeforeThem) {
     EXPECT_EQ(sweepRowText(sweepRowFromText(text)), text);
     const h5::File f = h5::File::openReadOnly(r.sweep_file);
     const h5::Group g = f.openGroup("cases");
-    for (const SweepSummaryColumn& col : sweepSummaryColumns())
-      if (g.exists(col.column))
+    for (const SweepSummaryColumn& col : sweepSummaryColumns()) {
+      if (g.exists(col.column)) {
         EXPECT_TRUE(nlohmann::json::parse(text).contains(col.column)) << col.column;
+      }
+    }
   }
   const std::string old = tmp().file("old.journal");
   std::ofstream(old) << "rnsim.sweep.journal 1 0123456789abcdef cases 1\n";
