@@ -277,8 +277,8 @@ struct Shooter {
   // whether the path of drive c leaves the joint limits anywhere, checked as the timed plan's
   // joint-limit event checks it (a root of each joint's distance to its limits, widened by
   // kLimitEventSlack), at the solve's own tolerance; the samples alone miss a path that crosses
-  // and returns between two of them
-  bool crossesALimit(const MatX& c) {
+  // and returns between two of them. theta_end: the path's end from that integration
+  bool crossesALimit(const MatX& c, VecX* theta_end = nullptr) {
     if (!limits) return false;
     IntegratorOptions o = options;
     o.rtol = tight_rtol;
@@ -297,6 +297,7 @@ struct Shooter {
         return true;  // a path the check cannot integrate (its step cap) is not claimed inside
       }
     }
+    if (theta_end) *theta_end = theta;
     return false;
   }
 
@@ -752,11 +753,16 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   if (excess > 0.0) {
     std::stable_sort(insides.begin(), insides.end(),
                      [](const Inside& a, const Inside& b) { return a.residual < b.residual; });
+    VecX end;
     for (const Inside& in : insides) {
-      if (in.coefficients == sol.coefficients || sh.crossesALimit(in.coefficients)) continue;
+      if (in.coefficients == sol.coefficients || sh.crossesALimit(in.coefficients, &end)) continue;
+      // its end and residual from that integration, at the solve's tolerance (its record may be
+      // from a looser one)
+      VecX r_end;
+      sh.condition->evaluate(end, r_end, nullptr);
       sol.coefficients = in.coefficients;
-      theta = in.theta;
-      sol.residual = in.residual;
+      theta = end;
+      sol.residual = sh.condition->error(r_end.head(m));
       sol.jacobian_sigma_ratio = in.sigma_ratio;
       sol.jacobian_rank = in.rank;
       sol.best_inside_limits = true;

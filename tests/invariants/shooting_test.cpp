@@ -384,9 +384,10 @@ TEST(Shooting, ASolveEndingAcrossALimitReturnsTheBestPathInsideTheLimits) {
     EXPECT_LE(r.goal_error, start_error);
     // the reported residual is the written plan's end error, to integration accuracy
     EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
-    // it is one of the accepted iterates
-    EXPECT_NE(std::find(r.shooting.residuals.begin(), r.shooting.residuals.end(), r.shooting.residual),
-              r.shooting.residuals.end());
+    // it is one of the accepted iterates (its residual integrated again at the solve's tolerance)
+    double nearest = 1e300;
+    for (const double x : r.shooting.residuals) nearest = std::min(nearest, std::abs(x - r.shooting.residual));
+    EXPECT_LT(nearest, 1e-7);
     // every sample inside the limits, by the samples themselves, the slider included
     const int off = static_cast<int>(r.state.front().size()) - model.njoints;
     for (const VecX& x : r.state)
