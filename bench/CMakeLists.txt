@@ -22,6 +22,14 @@ target_include_directories(bench_threads PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_threads PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_threads PRIVATE rnsim_cli rnsim_warnings Threads::Threads)
 
+# bench_model_lines: which of the Model's arrays share cache lines with a planning thread's
+# workspaces, and CPU time per RHS evaluation in pairs with the Model shared, copied, or isolated
+# on lines of its own (glibc only: it replaces malloc to see where blocks go)
+add_executable(bench_model_lines bench_model_lines.cpp)
+target_include_directories(bench_model_lines PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_model_lines PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_model_lines PRIVATE rnsim::engine rnsim::urdf rnsim_warnings Threads::Threads)
+
 # bench_sweep: the sweep machinery (checks, scheduling, journal, table) against the plans themselves
 add_executable(bench_sweep bench_sweep.cpp)
 target_include_directories(bench_sweep PRIVATE ${PROJECT_SOURCE_DIR})

@@ -45,15 +45,7 @@ using rnsim::bench::threadCpuMs;
 
 namespace {
 
-void pinTo(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu, &set);
-  if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) != 0) {
-    std::fprintf(stderr, "bench_threads: cannot pin a thread to CPU %d (run with taskset -c 0,1)\n", cpu);
-    std::exit(2);
-  }
-}
+void pinTo(int cpu) { rnsim::bench::pinThreadTo(cpu, "bench_threads"); }
 
 // the steal time of both CPUs, s (/proc/stat's 8th value, USER_HZ ticks)
 double stealSeconds() {
@@ -244,11 +236,6 @@ int main(int argc, char** argv) {
                 median(s.ratio[0]), median(s.ratio[1]), median(s.overlap), s.steal_alone / s.wall_alone,
                 s.steal_pair / s.wall_pair);
   }
-  double l[3] = {};
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf %lf %lf", &l[0], &l[1], &l[2]) != 3) l[0] = -1;
-    std::fclose(f);
-  }
-  std::printf("load average after: %.2f %.2f %.2f\n", l[0], l[1], l[2]);
+  rnsim::bench::printLoadAverage();
   return 0;
 }

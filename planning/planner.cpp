@@ -487,7 +487,14 @@ void appendRun(PlanResult& r, const PlanResult& f, PlanSampleSink* sink, PlanOut
 
 }  // namespace
 
-PlanResult runPlan(const Model& model, const PlanConfig& given, PlanSampleSink* sink, PlanOutputs outputs) {
+PlanResult runPlan(const Model& shared, const PlanConfig& given, PlanSampleSink* sink, PlanOutputs outputs) {
+  // The plan reads a copy of the Model made here, on the planning thread: the caller's Model may
+  // share cache lines with memory another thread writes. The thread that loaded it allocates its
+  // own workspaces next to the Model's arrays (glibc reuses the loader's freed blocks), so when it
+  // plans while another thread reads the same Model, every write to those workspaces takes the
+  // Model's lines from the other core: 5-27 % more CPU per plan on both (bench/README.md,
+  // bench_threads). The copy's neighbours are this thread's blocks. It costs a few us a plan.
+  const Model model(shared);
   if (outputs == PlanOutputs::SummaryOnly && sink != nullptr)
     throw std::logic_error("runPlan: PlanOutputs::SummaryOnly produces no samples for a sink");
   given.validate(model);
