@@ -9,7 +9,9 @@
 //     the shared Model; two started threads over it; each its own copy; and the calling thread
 //     and a started one over one shared copy whose every block is on cache lines of its own
 //     (64-byte aligned, padded), read by both. Slowdown in the first only, gone in the last:
-//     false sharing (lines the threads share without sharing data), not the reading of shared data.
+//     false sharing (lines the threads share without sharing data), not the reading of shared data;
+//  3. what runPlan's copy of the Model (planning/planner.cpp) costs: copying and destroying one,
+//     per shipped model, on CPU 1 (median of 21 runs of 2000).
 //     taskset -c 0,1 build/bench/bench_model_lines [--rounds=9]
 #include <malloc.h>
 
@@ -223,6 +225,25 @@ int main(int argc, char** argv) {
       for (int cpu = 0; cpu < 2; ++cpu) ratio[cpu].push_back(pair[cpu] / alone[cpu]);
     }
     std::printf("  %-66s CPU 0 %.3f  CPU 1 %.3f\n", a.name, median(ratio[0]), median(ratio[1]));
+  }
+
+  // 3. the copy
+  pinTo(1);
+  std::printf("\nrunPlan's copy of the Model, made and destroyed (median of 21 runs of 2000, CPU 1):\n");
+  for (const char* name : {"paper_dual6dof", "kuka7_base", "tri_arm"}) {
+    const Model m = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/" + name + ".urdf");
+    std::vector<double> us;
+    double sink = 0.0;
+    for (int r = 0; r < 21; ++r) {
+      const double c0 = threadCpuMs();
+      for (int i = 0; i < 2000; ++i) {
+        const Model copy(m);
+        sink += copy.mass.back();
+      }
+      us.push_back((threadCpuMs() - c0) * 1e3 / 2000);
+    }
+    std::printf("  %-16s %6.2f us (%d joints, urdf_text %zu bytes)%s\n", name, median(us), m.njoints, m.urdf_text.size(),
+                sink > 0.0 ? "" : " ");
   }
   rnsim::bench::printLoadAverage();
   return 0;

@@ -9,7 +9,9 @@
 //            traffic beyond L1/L2): pure arithmetic, the machine's own ratio;
 //   stream   summing a 64 MB array (beyond L2, through the shared L3 and memory);
 //   rhs      the planner's right-hand side (ReactionlessOde::rates on 64 states, no allocation),
-//            on the shared Model and on a Model copied per thread;
+//            on the shared Model and on a Model copied per thread (an ODE built by the caller
+//            on a Model the loading thread also plans with: runPlan avoids this by planning on
+//            its own copy; bench_model_lines shows why);
 //   plan     the one-segment plan of bench_python.py (paper model, tf 5, max_segments 1,
 //            sample_dt 0.05), samples kept in the PlanResult (what rnsim.plan does);
 //   summary  the same plan, PlanOutputs::SummaryOnly (what a sweep case does).
