@@ -28,7 +28,7 @@ target_link_libraries(bench_threads PRIVATE rnsim_cli rnsim_warnings Threads::Th
 add_executable(bench_model_lines bench_model_lines.cpp)
 target_include_directories(bench_model_lines PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_model_lines PRIVATE RNSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(bench_model_lines PRIVATE rnsim::engine rnsim::urdf rnsim_warnings Threads::Threads)
+target_link_libraries(bench_model_lines PRIVATE rnsim::planning rnsim::engine rnsim::urdf rnsim_warnings Threads::Threads)
 
 # bench_sweep: the sweep machinery (checks, scheduling, journal, table) against the plans themselves
 add_executable(bench_sweep bench_sweep.cpp)

@@ -9,7 +9,10 @@
 //     the shared Model; two started threads over it; each its own copy; and the calling thread
 //     and a started one over one shared copy whose every block is on cache lines of its own
 //     (64-byte aligned, padded), read by both. Slowdown in the first only, gone in the last:
-//     false sharing (lines the threads share without sharing data), not the reading of shared data;
+//     false sharing (lines the threads share without sharing data), not the reading of shared data.
+//     Then whole one-segment plans (runPlan, which plans on its own copy of the Model) on the
+//     calling and a started thread, and on two started threads: the same when the calling thread
+//     no longer matters;
 //  3. what runPlan's copy of the Model (planning/planner.cpp) costs: copying and destroying one,
 //     per shipped model, on CPU 1 (median of 21 runs of 2000).
 //     taskset -c 0,1 build/bench/bench_model_lines [--rounds=9]
@@ -20,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -27,6 +31,7 @@
 #include <vector>
 
 #include "bench/bench_stats.hpp"
+#include "bench/one_segment_plan.hpp"
 #include "engine/reactionless_ode.hpp"
 #include "engine/urdf.hpp"
 
@@ -174,45 +179,58 @@ int main(int argc, char** argv) {
     std::printf("  %d with the calling thread's, %d with the started thread's\n", n0, n1);
   }
 
-  // 2. the four arrangements
+  // 2. the arrangements: the RHS, then whole plans (runPlan, which plans on its own copy)
   struct Arrangement {
     const char* name;
     bool calling;     // the calling thread is one of the pair (else two started threads)
     bool own_copy;    // each thread copies the Model (on its thread) and reads its copy
     const Model* m;   // else the Model both read
+    bool plans;       // runPlan (SummaryOnly) instead of the RHS
   };
   const Arrangement arrangements[] = {
-      {"calling + started thread, the Model shared", true, false, &model},
-      {"two started threads, the Model shared", false, false, &model},
-      {"calling + started thread, a copy each", true, true, nullptr},
-      {"calling + started thread, one copy on lines of its own, shared", true, false, isolated.get()},
+      {"calling + started thread, the Model shared", true, false, &model, false},
+      {"two started threads, the Model shared", false, false, &model, false},
+      {"calling + started thread, a copy each", true, true, nullptr, false},
+      {"calling + started thread, one copy on lines of its own, shared", true, false, isolated.get(), false},
+      {"plans: calling + started thread, the Model shared", true, false, &model, true},
+      {"plans: two started threads, the Model shared", false, false, &model, true},
   };
-  const int units = 36000;  // about 40 ms
-  std::printf("\nCPU time per evaluation on two threads at once / alone on the same CPU (medians of %d rounds, "
-              "%d evaluations a run):\n", rounds, units);
+  const PlanConfig plan = rnsim::bench::oneSegmentPlan(model);
+  // one thread's work over m: `units` evaluations (about 40 ms) or plans (about 35 ms)
+  const auto work = [&plan](const Model& m, bool plans) -> std::function<void(int)> {
+    if (plans)
+      return [&m, &plan](int k) {
+        for (int i = 0; i < k; ++i) static_cast<void>(runPlan(m, plan, nullptr, PlanOutputs::SummaryOnly));
+      };
+    auto rhs = std::make_shared<Rhs>(m);
+    return [rhs](int k) { rhs->run(k); };
+  };
+  std::printf("\nCPU time on two threads at once / alone on the same CPU (medians of %d rounds; a run: 36000 "
+              "evaluations of the RHS, or 20 one-segment plans):\n", rounds);
   for (const Arrangement& a : arrangements) {
+    const int units = a.plans ? 20 : 36000;
     std::vector<double> ratio[2];
     for (int r = 0; r < rounds; ++r) {
       double alone[2], pair[2];
       for (int cpu = 0; cpu < 2; ++cpu) {
         pinTo(cpu);
-        Rhs rhs(model);
-        rhs.run(100);
+        const auto run = work(model, a.plans);
+        run(1);
         const double c0 = threadCpuMs();
-        rhs.run(units);
+        run(units);
         alone[cpu] = threadCpuMs() - c0;
       }
       std::atomic<int> ready{0};
       auto body = [&](int cpu) {
         pinTo(cpu);
         const std::unique_ptr<const Model> own(a.own_copy ? new Model(model) : nullptr);
-        Rhs rhs(a.own_copy ? *own : *a.m);
-        rhs.run(100);
+        const auto run = work(a.own_copy ? *own : *a.m, a.plans);
+        run(1);
         ready++;
         while (ready.load() < 2) {
         }
         const double c0 = threadCpuMs();
-        rhs.run(units);
+        run(units);
         pair[cpu] = threadCpuMs() - c0;
       };
       std::thread other(body, 1);

@@ -35,10 +35,9 @@
 #include <vector>
 
 #include "bench/bench_stats.hpp"
+#include "bench/one_segment_plan.hpp"
 #include "engine/reactionless_ode.hpp"
 #include "engine/urdf.hpp"
-#include "planning/options.hpp"
-#include "planning/planner.hpp"
 
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
@@ -112,21 +111,7 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "--ms=", 5) == 0) ms = std::max(1.0, std::atof(argv[i] + 5));
   }
   const Model model = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/paper_dual6dof.urdf");
-  const int n = model.njoints;
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  GivenValues given{{"tf", {"5", "tf"}}, {"max_segments", {"1", "max_segments"}}};
-  std::string q0, qf;
-  for (int j = 0; j < n; ++j) {
-    q0 += (j ? "," : "") + std::string("0");
-    qf += (j ? "," : "") + std::to_string(u(rng));
-  }
-  given["q0"] = {q0, "q0"};
-  given["qf"] = {qf, "qf"};
-  PlanConfig plan;
-  applyOptions(planOptions(), plan, given);
-  plan.validate(model);
-  plan = plan.resolvedFor(model);
+  const PlanConfig plan = rnsim::bench::oneSegmentPlan(model);
 
   std::vector<Kernel> kernels = {
       {"matmul 48x48", "product",
