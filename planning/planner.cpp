@@ -492,8 +492,9 @@ PlanResult runPlan(const Model& shared, const PlanConfig& given, PlanSampleSink*
   // share cache lines with memory another thread writes. The thread that loaded it allocates its
   // own workspaces next to the Model's arrays (glibc reuses the loader's freed blocks), so when it
   // plans while another thread reads the same Model, every write to those workspaces takes the
-  // Model's lines from the other core: 5-27 % more CPU per plan on both (bench/README.md,
-  // bench_threads). The copy's neighbours are this thread's blocks. It costs a few us a plan.
+  // Model's lines from the other core: up to 27 % more CPU per right-hand side, 5 % (up to 31 %) per plan
+  // on both threads (bench/README.md, bench_threads and bench_model_lines). The copy's neighbours
+  // are this thread's blocks. It costs 0.6-2.5 us for the shipped models.
   const Model model(shared);
   if (outputs == PlanOutputs::SummaryOnly && sink != nullptr)
     throw std::logic_error("runPlan: PlanOutputs::SummaryOnly produces no samples for a sink");
