@@ -9,7 +9,9 @@
 //            traffic beyond L1/L2): pure arithmetic, the machine's own ratio;
 //   stream   summing a 64 MB array (beyond L2, through the shared L3 and memory);
 //   rhs      the planner's right-hand side (ReactionlessOde::rates on 64 states, no allocation),
-//            on the shared Model and on a Model copied per thread;
+//            on the shared Model and on a Model copied per thread (an ODE built by the caller
+//            on a Model the loading thread also plans with: runPlan avoids this by planning on
+//            its own copy; bench_model_lines shows why);
 //   plan     the one-segment plan of bench_python.py (paper model, tf 5, max_segments 1,
 //            sample_dt 0.05), samples kept in the PlanResult (what rnsim.plan does);
 //   summary  the same plan, PlanOutputs::SummaryOnly (what a sweep case does).
@@ -33,10 +35,9 @@
 #include <vector>
 
 #include "bench/bench_stats.hpp"
+#include "bench/one_segment_plan.hpp"
 #include "engine/reactionless_ode.hpp"
 #include "engine/urdf.hpp"
-#include "planning/options.hpp"
-#include "planning/planner.hpp"
 
 using namespace rnsim;
 using Clock = std::chrono::steady_clock;
@@ -45,15 +46,7 @@ using rnsim::bench::threadCpuMs;
 
 namespace {
 
-void pinTo(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu, &set);
-  if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) != 0) {
-    std::fprintf(stderr, "bench_threads: cannot pin a thread to CPU %d (run with taskset -c 0,1)\n", cpu);
-    std::exit(2);
-  }
-}
+void pinTo(int cpu) { rnsim::bench::pinThreadTo(cpu, "bench_threads"); }
 
 // the steal time of both CPUs, s (/proc/stat's 8th value, USER_HZ ticks)
 double stealSeconds() {
@@ -118,21 +111,7 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "--ms=", 5) == 0) ms = std::max(1.0, std::atof(argv[i] + 5));
   }
   const Model model = parseUrdfFile(std::string(RNSIM_SOURCE_DIR) + "/models/paper_dual6dof.urdf");
-  const int n = model.njoints;
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  GivenValues given{{"tf", {"5", "tf"}}, {"max_segments", {"1", "max_segments"}}};
-  std::string q0, qf;
-  for (int j = 0; j < n; ++j) {
-    q0 += (j ? "," : "") + std::string("0");
-    qf += (j ? "," : "") + std::to_string(u(rng));
-  }
-  given["q0"] = {q0, "q0"};
-  given["qf"] = {qf, "qf"};
-  PlanConfig plan;
-  applyOptions(planOptions(), plan, given);
-  plan.validate(model);
-  plan = plan.resolvedFor(model);
+  const PlanConfig plan = rnsim::bench::oneSegmentPlan(model);
 
   std::vector<Kernel> kernels = {
       {"matmul 48x48", "product",
@@ -244,11 +223,6 @@ int main(int argc, char** argv) {
                 median(s.ratio[0]), median(s.ratio[1]), median(s.overlap), s.steal_alone / s.wall_alone,
                 s.steal_pair / s.wall_pair);
   }
-  double l[3] = {};
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf %lf %lf", &l[0], &l[1], &l[2]) != 3) l[0] = -1;
-    std::fclose(f);
-  }
-  std::printf("load average after: %.2f %.2f %.2f\n", l[0], l[1], l[2]);
+  rnsim::bench::printLoadAverage();
   return 0;
 }
