@@ -329,9 +329,12 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   return p;
 }
 
-SimulateResult runSimulation(const Model& model, const PlannedMotion& plan, const SimulateConfig& given,
+SimulateResult runSimulation(const Model& shared, const PlannedMotion& plan, const SimulateConfig& given,
                              SimulationSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();
+  // a copy made on the simulating thread, as runPlan's (planning/planner.cpp: the caller's Model
+  // may share cache lines with memory another thread writes)
+  const Model model(shared);
   const int n = model.njoints;
   given.validate();
   const SimulateConfig cfg = given.resolvedFor(plan);
