@@ -70,10 +70,15 @@ class Composer {
       if (key.empty()) throw InputError(file_ + ": expected a mapping with keys base and arms");
       fail(key, "expected a mapping");
     }
+    std::vector<std::string> seen;
     for (const auto& kv : node) {
       const std::string k = yamlKeyText(kv.first, file_);
       if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
         throw InputError(file_ + ": unknown key '" + (key.empty() ? k : key + "." + k) + "'");
+      // yaml-cpp keeps a key given twice and a lookup finds one of them: refused
+      if (std::find(seen.begin(), seen.end(), k) != seen.end())
+        throw InputError(file_ + ": key '" + (key.empty() ? k : key + "." + k) + "' is given twice");
+      seen.push_back(k);
     }
   }
   double number(const YAML::Node& node, const std::string& key) const {

@@ -118,14 +118,19 @@ GivenValues readYamlMapping(const YAML::Node& root, const std::string& path, con
                             const ConfigSchema& schema) {
   GivenValues given;
   const std::vector<std::string>& keys = schema.keys;
+  // YAML leaves a key given twice to the reader (yaml-cpp keeps both, a lookup finds one): refused
+  std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string key_name = yamlKeyText(kv.first, path);
     const std::string key = prefix + key_name;  // as messages name it
+    if (!seen.insert(key_name).second) throw InputError(path + ": key '" + key + "' is given twice");
     const YAML::Node& val = kv.second;
     std::string text;
     if (val.IsMap() && schema.mapping_keys.count(key_name)) {
+      std::set<std::string> names;
       for (const auto& item : val) {
         const std::string name = yamlKeyText(item.first, path);
+        if (!names.insert(name).second) throw InputError(path + ": key '" + key + "': '" + name + "' is given twice");
         std::string v;
         if (item.second.IsSequence()) {
           for (std::size_t i = 0; i < item.second.size(); ++i) {

@@ -500,6 +500,9 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   std::ofstream(yaml_far_key) << "tf: 3\nmaximum_segs: 4\n";
   const std::string yaml_bad_value = tmpDir() + "/bad_value.yaml";
   std::ofstream(yaml_bad_value) << "tf: fast\n";
+  const std::string yaml_twice = tmpDir() + "/twice.yaml", yaml_goal_twice = tmpDir() + "/goal_twice.yaml";
+  std::ofstream(yaml_twice) << "rns: combined\ntf: 3\nrns: per-arm\n";  // yaml-cpp keeps both; one wins
+  std::ofstream(yaml_goal_twice) << "ee_goal: {arm_a_ee: [0.7, 1.3, 0], arm_a_ee: [0.7, 1.2, 0]}\n";
   const std::string q11 = "0,0,0,0,0,0,0,0,0,0,0";
   const std::string base = "plan --model " + kModel + " --out " + out;
   struct Bad {
@@ -566,6 +569,8 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
        "dash_key.yaml: unknown key 'max-segments' (YAML keys use underscores: 'max_segments')"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_far_key, "far_key.yaml: unknown key 'maximum_segs'\n"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_twice, "twice.yaml: key 'rns' is given twice"},
+      {base + " --q0 " + kQ0 + " --config " + yaml_goal_twice, "goal_twice.yaml: key 'ee_goal': 'arm_a_ee' is given twice"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
       // which joints move and how fast
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --arm x=arm_a_joint1,nosuch", "arms: 'x': no moving joint 'nosuch' in"},

@@ -241,6 +241,7 @@ TEST(SweepValidation, EveryKindOfMistakeNamesTheFileAndTheKey) {
       {kBase + "vary: {qf: {uniform: {around: qf, half_width: 1}}}\ncount: 2\n", "cannot be around itself"},
       {kBase + "vary:\n  tf: [1, 2]\n  tf: [3, 4]\n", "vary.tf: is given twice"},
       {kBase + "seed: 1\nseed: 2\n", "key 'seed' is given twice"},
+      {kBase + "  tf: 3\n", "key 'base.tf' is given twice"},
       {kBase + "  out: x.h5\n", "key 'base.out': the results file is the command's: give --out"},
       {kBase + "vary:\n  ? [a]\n  : [1, 2]\n", "a key must be a name, not a list or a mapping"},
       {kBase + "vary: {tf: {[linspace]: [1, 2, 3]}}\n", "a key must be a name, not a list or a mapping"},

@@ -221,6 +221,7 @@ TEST(Compose, BadInputIsOneLineNamingTheFileAndKey) {
       {"base: {mass: 10, inertia: {ixx: 1, iyy: 1}}\n" + arm, "key 'base.inertia.izz': required"},
       {"base: {mass: 10, inertia: {ixx: 1, iyy: 1, izz: 1, iyx: 0}}\n" + arm, "unknown key 'base.inertia.iyx'"},
       {"base: {mass: ten, box: [1, 1, 1]}\n" + arm, "key 'base.mass': 'ten' is not a number"},
+      {"base: {mass: 10, box: [1, 1, 1], mass: 20}\n" + arm, "key 'base.mass' is given twice"},
       {"base: {urdf: small.urdf, mass: 3}\n" + arm, "key 'base': a base body (mass, inertia, box, com) or a base urdf, not both"},
       {body + "arms: [{prefix: x_}]\n", "key 'arms[0].urdf': required"},
       {body + "arms: [{urdf: two_roots.urdf}]\n", "key 'arms[0].urdf': " + scratch().file("two_roots.urdf") + ": 2 root links ('a', 'b')"},
