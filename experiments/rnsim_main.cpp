@@ -291,7 +291,7 @@ int runPlanCommand(const PlanArgs& a) {
   // the samples go to the file as they are produced; it appears under its name at finish()
   PlanFileWriter out(job.out, model, TrajectoryWriter::kStreamed, cfg.recordsLineSigma());
   const PlanResult r = runPlan(model, cfg, &out);
-  for (const std::string& w : planWarnings(r, cfg)) std::cerr << "warning: " << w << "\n";
+  for (const std::string& w : planWarnings(r, cfg, model)) std::cerr << "warning: " << w << "\n";
   cfg.tf = r.tf;  // the file records the segment length used (tf auto: the one chosen)
   // Cartesian goals: the joints' goal the file records is where the solve ended
   if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == model.njoints)

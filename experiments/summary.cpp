@@ -113,8 +113,20 @@ std::vector<std::string> simulateWarnings(const PlannedMotion& plan, const Simul
   return {};
 }
 
-std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg) {
+std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg, const Model& model) {
   std::vector<std::string> out;
+  // which joint stopped the plan, and the option that steers the null-space motion off the limits
+  if (r.stop_reason == StopReason::JointLimit && r.limit_joint >= 0 && r.limit_joint < model.njoints) {
+    const int j = r.limit_joint;
+    std::ostringstream w;
+    w << "the plan stopped at joint '" << model.joint_names[j] << "''s " << (r.limit_upper ? "upper" : "lower")
+      << " limit (" << (r.limit_upper ? model.upper[j] : model.lower[j])
+      << (model.joint_type[j] == JointType::Prismatic ? " m" : " rad") << ") at t = " << (r.segments.empty() ? 0.0 : r.segments.back().t_end)
+      << " s";
+    if (!(cfg.limit_gain > 0.0))
+      w << "; --limit-gain adds a null-space motion away from the limits (limit_gain, docs/cli.md)";
+    out.push_back(w.str());
+  }
   if (r.frozen_blocks > 0) {
     std::ostringstream w;
     w << r.frozen_blocks

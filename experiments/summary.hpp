@@ -27,8 +27,9 @@ nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult&
 /// The warnings `rnsim plan` prints on stderr after a run of cfg (each after "warning: "), which
 /// the Python binding issues as rnsim.RnsimWarning: RNS blocks frozen, the projection damped
 /// near a singularity, a least-reaction finish that turned the base more than the direct move,
-/// tf auto choosing a segment shorter than 10 sample_dt (few samples).
-std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg);
+/// tf auto choosing a segment shorter than 10 sample_dt (few samples), a stop at a joint limit
+/// (naming the joint, model's).
+std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg, const Model& model);
 
 /// The warnings of a simulation before it runs, the same for `rnsim simulate` (stderr) and the
 /// Python binding (rnsim.RnsimWarning): a plan with an optimised finish driven by feedforward

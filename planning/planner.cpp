@@ -1090,6 +1090,17 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
         record(t, 1 + ReactionlessOde::Singular);
       } else if (flags[ReactionlessOde::JointLimit] < 0) {
         event = StopReason::JointLimit;
+        // the joint nearest beyond its limits is the one that stopped it
+        double nearest = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < n; ++j)
+          for (const bool upper : {false, true}) {
+            const double room = upper ? model.upper[j] - y[7 + j] : y[7 + j] - model.lower[j];
+            if (room < nearest) {
+              nearest = room;
+              res.limit_joint = j;
+              res.limit_upper = upper;
+            }
+          }
         // the event fires kLimitEventSlack beyond the limit: the end is put on it, so that it is
         // a valid start for the next plan (q0 outside the limits is refused)
         for (int j = 0; j < n; ++j) y[7 + j] = std::clamp(y[7 + j], model.lower[j], model.upper[j]);
@@ -1187,6 +1198,8 @@ double minOrNan(double a, double b) { return std::isnan(a) || std::isnan(b) ? a 
 // samples (to the sink or into r), segments, end state and goal error, and the maxima over both
 void appendRun(PlanResult& r, const PlanResult& f, PlanSampleSink* sink, PlanOutputs outputs) {
   r.samples += f.samples;
+  r.limit_joint = f.limit_joint;  // the later run's stop is the plan's
+  r.limit_upper = f.limit_upper;
   if (sink == nullptr && outputs == PlanOutputs::Samples) {
     r.time.insert(r.time.end(), f.time.begin(), f.time.end());
     r.state.insert(r.state.end(), f.state.begin(), f.state.end());

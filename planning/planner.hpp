@@ -331,6 +331,9 @@ struct PlanResult {
   std::vector<int> sample_event;             ///< 0 grid sample, 1 + root index for an event
   std::vector<SegmentRecord> segments;
   StopReason stop_reason = StopReason::None;
+  /// stop_reason joint_limit: the joint whose limit stopped the plan, and whether the upper one
+  int limit_joint = -1;
+  bool limit_upper = false;
   bool goal_reached = false;
   /// Cartesian goals: max over them of |p - p*| (m) and of the orientation error angle (rad) at the
   /// end; goal_reached then means ee_goal_error <= ee_tol

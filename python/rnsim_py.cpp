@@ -657,7 +657,7 @@ PlanPtr plan(const ModelPtr& model, const py::object& q0, const py::object& qf, 
     if (!cfg.ee_goals.empty() && r.shooting.end_joint_position.size() == m.njoints)
       cfg.qf.assign(r.shooting.end_joint_position.data(), r.shooting.end_joint_position.data() + m.njoints);
   }
-  const std::vector<std::string> warnings = planWarnings(r, cfg);
+  const std::vector<std::string> warnings = planWarnings(r, cfg, model->model);
   p->job = std::move(job);
   p->result = std::move(r);
   warn(warnings, 2);

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "engine/error.hpp"
 #include "experiments/io/h5.hpp"
 #include "tests/support/cli_run.hpp"
 #include "tests/support/fixture.hpp"
@@ -199,6 +200,34 @@ TEST(CliPlan, AFinishThatCannotRunIsWarnedAbout) {
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["stop_reason"], "empty_null_space");
   EXPECT_THAT(r.err, HasSubstr("warning: --allow-reaction: no finish after empty_null_space"));
+}
+
+// a plan stopped by a joint limit names the joint and its limit on stderr (and the option that
+// steers the motion off the limits); it ends on the limit, so its end is a valid start
+TEST(CliPlan, AStopAtAJointLimitNamesTheJointAndItsEndStartsTheNextPlan) {
+  const std::string model = test::sourcePath("tests/models/odd_two_arms.urdf");
+  const std::string out = tmpDir() + "/limit_stop.h5", next = tmpDir() + "/limit_next.h5";
+  const CmdResult r = run("plan --model " + model + " --rns combined --q0=-2.5,0,0,0,0,0 --qf 0,0.2,0.15,-0.1,0.1,0.1 --out " + out);
+  ASSERT_EQ(r.status, 3) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["stop_reason"], "joint_limit");
+  EXPECT_THAT(r.err, HasSubstr("warning: the plan stopped at joint 'l_j3''s upper limit (0.3 m) at t = "));
+  EXPECT_THAT(r.err, HasSubstr("--limit-gain"));
+  // the file's last sample: l_j3 on its limit (0.3 in the URDF), no joint beyond its limits
+  h5::File f = h5::File::openReadOnly(out);
+  std::vector<std::size_t> dims;
+  const std::vector<double> q = f.openGroup("trajectory").readDoubles("joint_position", &dims);
+  ASSERT_EQ(dims.size(), 2u);
+  const std::vector<std::string> names = f.openGroup("model").readStrings("joint_names");
+  const std::size_t n = dims[1], last = (dims[0] - 1) * n;
+  const std::size_t j3 = static_cast<std::size_t>(std::find(names.begin(), names.end(), "l_j3") - names.begin());
+  ASSERT_LT(j3, n);
+  EXPECT_EQ(q[last + j3], 0.3);
+  // its end as the next q0 (every joint: the follower where its leader puts it)
+  std::string q0;
+  for (std::size_t j = 0; j < n; ++j) q0 += (j ? "," : "") + exactNumberText(q[last + j]);
+  const CmdResult again = run("plan --model " + model + " --rns combined --q0=" + q0 + " --qf " +
+                              "0,0.2,0.15,-0.1,0.1,0.1 --limit-gain 10 --out " + next);
+  EXPECT_NE(again.status, 2) << again.err;
 }
 
 TEST(CliPlan, AListEndingWithACommaIsRefused) {
