@@ -140,11 +140,22 @@ std::string configToYaml(const PlanJob& job) {
   const auto absolute = [](const std::string& p) { return p.empty() ? p : std::filesystem::absolute(p).string(); };
   os << "model: " << absolute(job.model) << "\n";
   os << "locked: \"" << formatLockedJoints(job.locked) << "\"\n";
+  // the values as asked, so that the text replays the plan: get, not the attributes' fileValue
+  // (tf auto as auto, not the tf chosen; goal_tol auto as auto), and no qf beside Cartesian goals
+  // (the attribute's qf is where the solve ended; qf with ee_goal is refused). The other values
+  // resolvedFor fills in replay as they are (q0 and qf for every joint, mimic followers too;
+  // shooting_adjoint false for several shooting segments, which resolvedFor sets again).
   for (const auto& o : planOptions()) {
-    const OptionValue v = o.fileValue(job.plan);
+    if (o.name == "qf" && !job.plan.ee_goals.empty()) continue;
+    const OptionValue v = o.get(job.plan);
     os << o.name << ": ";
     switch (v.type) {
-      case OptionType::Number: os << v.number; break;
+      case OptionType::Number:
+        if (v.text.empty())
+          os << v.number;
+        else
+          os << v.text;  // the keyword (auto)
+        break;
       case OptionType::Integer: os << v.integer; break;
       case OptionType::Bool: os << (v.boolean ? "true" : "false"); break;
       case OptionType::Choice: os << v.text; break;

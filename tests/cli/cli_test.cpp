@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
@@ -1149,7 +1150,7 @@ TEST(CliPlan, ArmsLocksAndTfAutoRoundTripThroughTheFile) {
     EXPECT_EQ(cfg.readAttributeDouble("tf"), tf);  // the tf used
     yaml = cfg.readAttributeString("yaml");
   }
-  // the recorded YAML reruns the same plan (at the recorded tf)
+  // the recorded YAML reruns the same plan (tf auto again, which chooses the same tf)
   const std::string yaml_file = tmpDir() + "/rerun.yaml", out2 = tmpDir() + "/rerun.h5";
   std::ofstream(yaml_file) << yaml;
   const CmdResult b = run("plan --config " + yaml_file + " --out " + out2);
@@ -1231,6 +1232,156 @@ TEST(CliPlan, TfAutoWarnsWhenItsTfLeavesFewSamples) {
   EXPECT_THAT(f.err, Not(HasSubstr("tf auto chose")));
   // without tf auto no warning: the user chose both tf and sample_dt
   EXPECT_THAT(run(planArgs(tmpDir() + "/tf_given.h5", "--sample-dt 0.5")).err, Not(HasSubstr("tf auto chose")));
+}
+
+}  // namespace
+}  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// every dataset and attribute of a file, by path ("/a/b" and "/a/b@attr"), as text that holds each
+// double's bits (hexfloat: -0 and 0, every NaN payload differ)
+void flatten(const h5::Group& g, std::map<std::string, std::string>& out);
+
+std::string doublesText(const std::vector<double>& v) {
+  std::ostringstream os;
+  for (double x : v) os << std::hexfloat << x << " ";
+  return os.str();
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += "[" + x + "]";
+  return s;
+}
+
+template <class Object>
+void flattenAttributes(const Object& o, const std::string& path, std::map<std::string, std::string>& out) {
+  for (const std::string& a : o.attributeNames()) {
+    const bool scalar = o.attributeDims(a).empty();
+    std::string v;
+    switch (o.attributeTypeClass(a)) {
+      case h5::TypeClass::Float:
+        v = doublesText(scalar ? std::vector<double>{o.readAttributeDouble(a)} : o.readAttributeDoubles(a));
+        break;
+      case h5::TypeClass::Integer: v = std::to_string(o.readAttributeInt(a)); break;
+      case h5::TypeClass::String: v = scalar ? o.readAttributeString(a) : joined(o.readAttributeStrings(a)); break;
+      case h5::TypeClass::Other: v = "other"; break;
+    }
+    out[path + "@" + a] = v;
+  }
+}
+
+void flatten(const h5::Group& g, std::map<std::string, std::string>& out) {
+  flattenAttributes(g, g.objectPath(), out);
+  for (const std::string& name : g.childNames()) {
+    const std::string path = g.objectPath() == "/" ? "/" + name : g.objectPath() + "/" + name;
+    if (g.kindOf(name) == h5::ObjectKind::Group) {
+      flatten(g.openGroup(name), out);
+      continue;
+    }
+    const h5::Dataset d = g.openDataset(name);
+    flattenAttributes(d, path, out);
+    switch (d.typeClass()) {
+      case h5::TypeClass::Float: out[path] = doublesText(g.readDoubles(name)); break;
+      case h5::TypeClass::Integer: {
+        std::ostringstream os;
+        for (long long x : g.readInts(name)) os << x << " ";
+        out[path] = os.str();
+        break;
+      }
+      case h5::TypeClass::String: out[path] = d.dims().empty() ? g.readString(name) : joined(g.readStrings(name)); break;
+      case h5::TypeClass::Other: out[path] = "other"; break;
+    }
+  }
+}
+
+std::map<std::string, std::string> flattened(const std::string& path) {
+  std::map<std::string, std::string> m;
+  flatten(h5::File::openReadOnly(path), m);
+  return m;
+}
+
+// docs/hdf5-layout.md: /config/yaml is the configuration `rnsim plan --config` accepts. Written out
+// and planned again (to another out), it gives the same file: every dataset and attribute bit for
+// bit, and the same summary, but for wall_seconds, the out path (in the YAML and the summary) and
+// config_file (the replay's is the YAML). The YAML of the replay is the original's (out aside):
+// what was asked, not what was derived -- a Cartesian goal without the qf the solve ended at, tf
+// auto as auto (the finish of allow_reaction then timed on its own, as the original), a mimic
+// model's q0 given for the independent joints. Returns the original's summary.
+nlohmann::json expectYamlReplaysThePlan(const std::string& name, const std::string& args) {
+  const std::string a = tmpDir() + "/replay_" + name + ".h5", b = tmpDir() + "/replay_" + name + "_again.h5";
+  const std::string yaml_file = tmpDir() + "/replay_" + name + ".yaml";
+  const CmdResult first = run("plan " + args + " --out " + a);
+  EXPECT_TRUE(first.status == 0 || first.status == 3) << first.err;
+  if (first.status != 0 && first.status != 3) return {};
+  std::string yaml;
+  {
+    h5::File f = h5::File::openReadOnly(a);
+    yaml = f.openGroup("config").readAttributeString("yaml");
+  }
+  std::ofstream(yaml_file) << yaml;
+  const CmdResult again = run("plan --config " + yaml_file + " --out " + b);
+  EXPECT_EQ(again.status, first.status) << again.err;
+  if (again.status != first.status) return {};
+  nlohmann::json ja = nlohmann::json::parse(first.out), jb = nlohmann::json::parse(again.out);
+  EXPECT_EQ(ja["out"], a);
+  EXPECT_EQ(jb["out"], b);
+  const nlohmann::json summary = ja;
+  for (nlohmann::json* j : {&ja, &jb}) {
+    j->erase("out");
+    j->erase("wall_seconds");
+  }
+  EXPECT_EQ(ja, jb) << name;
+  std::map<std::string, std::string> fa = flattened(a), fb = flattened(b);
+  EXPECT_GT(fa.size(), 100u);
+  EXPECT_EQ(fa.at("/config@config_file"), "");
+  EXPECT_EQ(fb.at("/config@config_file"), yaml_file);
+  const std::string out_line = "out: " + a + "\n";
+  EXPECT_NE(fa.at("/config@yaml").find(out_line), std::string::npos) << fa.at("/config@yaml");
+  if (fa.at("/config@yaml").find(out_line) == std::string::npos) return summary;
+  fa.at("/config@yaml").replace(fa.at("/config@yaml").find(out_line), out_line.size(), "out: " + b + "\n");
+  for (const char* key : {"/@wall_seconds", "/config@config_file"}) {
+    EXPECT_EQ(fa.erase(key), 1u) << key;
+    EXPECT_EQ(fb.erase(key), 1u) << key;
+  }
+  for (const auto& [key, value] : fa) {
+    const auto it = fb.find(key);
+    if (it == fb.end())
+      ADD_FAILURE() << name << ": " << key << " only in the original";
+    else
+      EXPECT_EQ(value, it->second) << name << ": " << key;
+  }
+  for (const auto& [key, value] : fb)
+    if (!fa.count(key)) ADD_FAILURE() << name << ": " << key << " only in the replay";
+  return summary;
+}
+
+TEST(CliPlan, TheRecordedYamlReplaysAJointGoalPlan) {
+  expectYamlReplaysThePlan("joint", "--model " + kModel + " --q0 " + kQ0 + " --qf " + kQf + " --tf 2 --max-segments 3");
+}
+
+TEST(CliPlan, TheRecordedYamlReplaysACartesianGoalPlan) {
+  const nlohmann::json j = expectYamlReplaysThePlan(
+      "ee", "--model " + kModel + " --q0 " + kQ0 + " --ee-goal arm_a_ee=0.70,1.30,-0.0176 --tf 2");
+  EXPECT_EQ(j["method"], "shooting");
+}
+
+// the finish of allow_reaction timed by tf auto on its own path: its tf is not the plan's, which a
+// replay at the plan's tf would use
+TEST(CliPlan, TheRecordedYamlReplaysATfAutoPlanWithAFinish) {
+  const nlohmann::json j = expectYamlReplaysThePlan(
+      "tf_auto", "--model " + kModel + " --q0 " + kQ0 + " --qf " + kQf +
+                     " --tf auto --method shooting --modes 1 --max-iterations 2 --allow-reaction --finish optimal");
+  ASSERT_TRUE(j["reaction"]["finish"].get<bool>());
+  EXPECT_NE(j["reaction"]["finish_tf"].get<double>(), j["tf"].get<double>());
+}
+
+// q0 and qf for the joints that mimic none (r_j4 = -0.5 r_j3 + 0.1 filled in)
+TEST(CliPlan, TheRecordedYamlReplaysAMimicModelPlan) {
+  expectYamlReplaysThePlan("mimic", "--model " + test::sourcePath("tests/models/odd_two_arms.urdf") +
+                                        " --q0 0,0,0.1,0,0,0.4 --qf 0.1,0.2,0.15,-0.1,0.1,0.3 --rns combined --tf 1");
 }
 
 }  // namespace
