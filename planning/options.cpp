@@ -419,10 +419,14 @@ const auto linearName = [](LinearSolverKind k) { return toString(k); };
 // the integrator rows both tables share, after their own integrator (method) row
 template <class C>
 void addIntegratorRows(std::vector<OptionSpec<C>>& t) {
+  // a shooting plan integrates tighter whatever is given (docs/shooting.md, Tolerances)
+  constexpr bool plan = std::is_same_v<C, PlanConfig>;
   t.push_back(number<C>("rtol", RNSIM_FIELD(integrator.rtol), interval(1e-15, 1.0, true),
-                        "relative tolerance (CVODE, IDA)"));
+                        plan ? "relative tolerance (CVODE, IDA); method shooting integrates at most 1e-12"
+                             : "relative tolerance (CVODE, IDA)"));
   t.push_back(number<C>("atol", RNSIM_FIELD(integrator.atol), above(0.0),
-                        "absolute tolerance (CVODE, IDA)"));
+                        plan ? "absolute tolerance (CVODE, IDA); method shooting integrates at most 1e-14"
+                             : "absolute tolerance (CVODE, IDA)"));
   t.push_back(number<C>("dt", RNSIM_FIELD(integrator.dt), above(0.0), "step of rk4 and euler, s"));
   t.push_back(integer<C>("max_steps", RNSIM_FIELD(integrator.max_steps), atLeast(1.0),
                          "maximum internal steps per output interval (CVODE, IDA)"));
