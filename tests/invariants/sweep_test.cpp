@@ -417,7 +417,9 @@ TEST(SweepModelVariations, EqualThePlanOfTheSameRobotWrittenAsUrdf) {
       "  model.base_mass_scale: [1, 2]\n"
       "  model.payload_mass: [0, 5]\n"
       "  model.mount_offset.arm_a: [[0, 0, 0], [0.05, -0.02, 0.1]]\n";
-  const SweepDefinition d = readSweepFile(write("model.yaml", kBase + "  max_segments: 3\n" + vary));
+  std::string base = kBase;  // with max_segments 3
+  base.replace(base.find("max_segments: 1"), 15, "max_segments: 3");
+  const SweepDefinition d = readSweepFile(write("model.yaml", base + vary));
   const SweepCases c(d, paper());
   ASSERT_EQ(c.size(), 16);
   ASSERT_TRUE(c.variesModel());
