@@ -226,11 +226,17 @@ UrdfJoint Parser::readJoint(const tinyxml2::XMLElement* e) {
     number(me, "offset", ctx + " <mimic>", &J.mimic_offset);
   }
   const tinyxml2::XMLElement* le = e->FirstChildElement("limit");
+  // velocity and effort; a value <= 0 is a mistake or some exporters' "no limit": no limit, said
+  auto rates = [&] {
+    number(le, "velocity", ctx, &J.velocity);
+    number(le, "effort", ctx, &J.effort);
+    if (J.velocity <= 0.0)
+      warn(le->GetLineNum(), ctx + ": <limit velocity=\"" + numberText(J.velocity) + "\">: not positive, treated as no velocity limit");
+    if (J.effort <= 0.0)
+      warn(le->GetLineNum(), ctx + ": <limit effort=\"" + numberText(J.effort) + "\">: not positive, treated as no effort limit");
+  };
   if (J.type == "continuous") {
-    if (le) {
-      number(le, "velocity", ctx, &J.velocity);
-      number(le, "effort", ctx, &J.effort);
-    }
+    if (le) rates();
     return J;
   }
   if (!le) {
@@ -239,8 +245,7 @@ UrdfJoint Parser::readJoint(const tinyxml2::XMLElement* e) {
   }
   const bool has_lo = number(le, "lower", ctx, &J.lower);
   const bool has_hi = number(le, "upper", ctx, &J.upper);
-  number(le, "velocity", ctx, &J.velocity);
-  number(le, "effort", ctx, &J.effort);
+  rates();
   if (!has_lo || !has_hi) {
     warn(le->GetLineNum(), ctx + ": <limit> without lower/upper: position treated as unlimited");
     if (!has_lo) J.lower = -kInf;

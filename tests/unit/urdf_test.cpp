@@ -195,6 +195,28 @@ TEST(UrdfMessy, InertiaPsdToRoundingLoadsAndMessagesKeepSignificantDigits) {
   EXPECT_THAT(tri.warnings.front(), HasSubstr("(1e-07 + 2e-07 < 5e-07)"));
 }
 
+// a velocity or effort limit <= 0 (a mistake, or some exporters' "no limit") is kept as given,
+// which every user treats as no limit, and warned about with the file, line and joint; a
+// continuous joint's <limit> too
+TEST(UrdfMessy, ANonPositiveVelocityOrEffortLimitIsNoLimitWithAWarning) {
+  const std::string t = R"(<robot name="nl">
+    <link name="base"><inertial><mass value="100"/><inertia ixx="10" ixy="0" ixz="0" iyy="10" iyz="0" izz="10"/></inertial></link>
+    <link name="l1"><inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+    <link name="l2"><inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+    <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="-400" velocity="0"/></joint>
+    <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/>
+      <limit effort="10" velocity="-1"/></joint>
+  </robot>)";
+  const Model m = parseUrdfString(t, "nl.urdf");
+  ASSERT_EQ(m.warnings.size(), 3u);
+  EXPECT_THAT(m.warnings[0], HasSubstr("nl.urdf:6: joint 'j1': <limit velocity=\"0\">: not positive, treated as no velocity limit"));
+  EXPECT_THAT(m.warnings[1], HasSubstr("nl.urdf:6: joint 'j1': <limit effort=\"-400\">: not positive, treated as no effort limit"));
+  EXPECT_THAT(m.warnings[2], HasSubstr("nl.urdf:8: joint 'j2': <limit velocity=\"-1\">: not positive"));
+  EXPECT_EQ(m.effort_limit[1], 10.0);  // a positive one stays a limit
+  // the valid robot's positive limits warn of nothing (UrdfMessy.ValidRobotLoadsWithoutWarnings)
+}
+
 // a link without <inertial> that a moving joint carries is massless: said, naming the link; a
 // frame on a fixed joint (a tool frame) is massless by intent and not reported; a joint that
 // moves nothing is reported with what it prevents
