@@ -356,7 +356,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   io::installSignalCleanup();  // from here on SIGTERM and SIGINT remove the temporary file
   const PlanFile plan = readPlanFile(plan_file);
   const Model model = modelOfPlan(plan, plan_file + ":/model/urdf");  // with the plan's locked joints
-  for (const std::string& w : simulateWarnings(plan, cfg, plan_file)) std::cerr << "warning: " << w << "\n";
+  for (const std::string& w : simulateWarnings(model, plan, cfg, plan_file)) std::cerr << "warning: " << w << "\n";
   SimulationFileWriter out(out_file, model);
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
   out.finish(model, plan, cfg.resolvedFor(plan), r);  // the values used (rtol auto resolved)

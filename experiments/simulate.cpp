@@ -21,14 +21,15 @@
 #include "experiments/plan_output.hpp"
 #include "experiments/summary.hpp"
 #include "planning/options.hpp"
+#include "planning/unit_quaternion.hpp"
 
 namespace rnsim {
 
 namespace {
 
 // |q| - 1 of a stored base quaternion: the planner integrates it to ~1e-12 (its projection or
-// the quaternion gain); anything beyond this is not a rotation
-constexpr double kQuaternionNormTol = 1e-6;
+// the quaternion gain); anything beyond the inputs' tolerance is not a rotation
+constexpr double kQuaternionNormTol = kUnitQuaternionTol;
 // two times of the plan that must agree (a sample at a segment's end), relative to max(1, |t|)
 constexpr double kTimeTol = 1e-9;
 
@@ -534,8 +535,9 @@ PlanFile readPlanFile(const std::string& path) {
   const auto am = rows("/trajectory/angular_momentum", 3, t3);
   for (std::size_t i = 0; i < T; ++i)
     if (std::abs(bo[i].norm() - 1.0) > kQuaternionNormTol)
-      r.bad("/trajectory/base_orientation", "row " + std::to_string(i) + " has norm " + numberText(bo[i].norm()) +
-                                                ", not a unit quaternion (w, x, y, z)");
+      r.bad("/trajectory/base_orientation", "row " + std::to_string(i) + " has norm " + exactNumberText(bo[i].norm()) +
+                                                ", not a unit quaternion (w, x, y, z) within " +
+                                                numberText(kQuaternionNormTol));
   p.base0.position = bp[0];
   p.base0.quaternion = bo[0].normalized();
   p.twist0 << bv[0], bw[0];

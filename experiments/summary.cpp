@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "engine/error.hpp"
+
 namespace rnsim {
 
 namespace {
@@ -104,13 +106,29 @@ nlohmann::json simulateSummaryJson(const std::string& out, const SimulateResult&
   return j;
 }
 
-std::vector<std::string> simulateWarnings(const PlannedMotion& plan, const SimulateConfig& cfg, const std::string& where) {
+std::vector<std::string> simulateWarnings(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg,
+                                          const std::string& where) {
+  std::vector<std::string> out;
+  // q0_offset (refused here when it breaks a mimic relation, before any warning): a start outside
+  // a joint's limits is simulated (the dynamics know no limits) but is not a start the plan could have
+  const std::vector<double> offset = initialJointOffset(model, cfg);
+  if (!offset.empty() && !plan.q.empty() && static_cast<int>(plan.q.front().size()) == model.njoints)
+    for (int j = 0; j < model.njoints; ++j) {
+      const double q = plan.q.front()[j] + offset[j];
+      if (q < model.lower[j] || q > model.upper[j]) {
+        const char* unit = model.joint_type[j] == JointType::Prismatic ? " m" : " rad";
+        out.push_back("q0_offset: joint '" + model.joint_names[j] + "' starts at " + exactNumberText(q) + unit +
+                      " (the plan's " + exactNumberText(plan.q.front()[j]) + " + " + exactNumberText(offset[j]) +
+                      "), outside its limits [" + exactNumberText(model.lower[j]) + ", " +
+                      exactNumberText(model.upper[j]) + "]" + unit);
+      }
+    }
   // an optimised finish is no longer a near-straight motion: its open loop amplifies the
   // integration's errors (docs/shooting.md), so a feedforward-only check of it can miss the goal
   if (plan.finish_coefficients.size() > 0 && cfg.kp == 0.0 && cfg.kd == 0.0)
-    return {where + ": the plan ends with an optimised finish (finish optimal), which feedforward torques alone "
-                    "track poorly (the open loop amplifies small errors); set the tracking gains kp and kd to track it"};
-  return {};
+    out.push_back(where + ": the plan ends with an optimised finish (finish optimal), which feedforward torques alone "
+                          "track poorly (the open loop amplifies small errors); set the tracking gains kp and kd to track it");
+  return out;
 }
 
 std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg) {

@@ -33,7 +33,8 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
 /// The warnings of a simulation before it runs, the same for `rnsim simulate` (stderr) and the
 /// Python binding (rnsim.RnsimWarning): a plan with an optimised finish driven by feedforward
 /// torques alone. `where` names the plan (its file).
-std::vector<std::string> simulateWarnings(const PlannedMotion& plan, const SimulateConfig& cfg, const std::string& where);
+std::vector<std::string> simulateWarnings(const Model& model, const PlannedMotion& plan, const SimulateConfig& cfg,
+                                          const std::string& where);
 
 /// The summary `rnsim plan` or `rnsim simulate` printed for the run a plan or simulation file
 /// holds (out: path), rebuilt from the file (root attributes, /config/tf, /segments/rns_mode,

@@ -511,7 +511,7 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
   OptionSpec<C> ee = row<C>(
       "ee_goal", OptionType::Text,
       "shooting: a Cartesian goal NAME=x,y,z[,qw,qx,qy,qz] of an end effector (m, unit quaternion w,x,y,z, frame "
-      "to base) in the base frame, instead of qf; once per end effector (YAML: a mapping of names to lists); "
+      "to base: within 1e-6 of unit norm, normalised; files record the normalised value) in the base frame, instead of qf; once per end effector (YAML: a mapping of names to lists); "
       "without method, implies method shooting");
   ee.cli = "ee-goal";
   ee.flags |= kCliRepeated;
@@ -644,7 +644,7 @@ std::vector<OptionSpec<PlanConfig>> makePlanOptions() {
                          "plus the events), before it starts"));
   t.push_back(with(vec<C, 3>("base_position", RNSIM_FIELD(base.position), "initial base position x,y,z, m"),
                    kNoAttribute));
-  t.push_back(with(vec<C, 4>("base_quaternion", RNSIM_FIELD(base.quaternion), "initial base attitude w,x,y,z (unit)"),
+  t.push_back(with(vec<C, 4>("base_quaternion", RNSIM_FIELD(base.quaternion), "initial base attitude w,x,y,z (unit quaternion: within 1e-6 of unit norm, normalised; files record the normalised value)"),
                    kNoAttribute));
   return finished(std::move(t));
 }

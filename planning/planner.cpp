@@ -14,6 +14,7 @@
 #include "planning/options.hpp"
 #include "planning/finish.hpp"
 #include "planning/shooting.hpp"
+#include "planning/unit_quaternion.hpp"
 
 namespace rnsim {
 
@@ -101,10 +102,8 @@ std::vector<EndEffectorGoal> parseEndEffectorGoals(const std::string& text, cons
     g.position = Vec3(v[0], v[1], v[2]);
     if (v.size() == 7) {
       g.has_orientation = true;
-      g.quaternion = Vec4(v[3], v[4], v[5], v[6]);
-      if (std::abs(g.quaternion.norm() - 1.0) > 1e-9)
-        throw InputError(where + ": end effector '" + g.name + "': the orientation w,x,y,z is not a unit quaternion (norm " +
-                         numberText(g.quaternion.norm()) + ")");
+      g.quaternion = unitQuaternion(Vec4(v[3], v[4], v[5], v[6]),
+                                    where + ": end effector '" + g.name + "': the orientation w,x,y,z");
     }
     goals.push_back(g);
   }
@@ -295,6 +294,10 @@ PlanConfig PlanConfig::resolvedFor(const Model& m) const {
   // Cartesian goals: the joints' goal is where the solve ends; until then the start stands in
   if (c.qf.empty() && !c.ee_goals.empty()) c.qf = c.q0;
   c.qf = jointValuesFor(m, c.qf, "qf");
+  // quaternions within kUnitQuaternionTol of unit: the plan starts from (and files record) q / |q|
+  c.base.quaternion = normalisedQuaternion(c.base.quaternion);
+  for (EndEffectorGoal& g : c.ee_goals)
+    if (g.has_orientation) g.quaternion = normalisedQuaternion(g.quaternion);
   // several shooting segments are solved with forward sensitivities (the adjoint solve handles
   // one): the files record what ran
   if (c.method == PlanMethod::Shooting && c.shooting_segments > 1) c.shooting_adjoint = false;
@@ -335,8 +338,7 @@ void PlanConfig::validate(const Model& m) const {
       endEffectorFrame(m, g.name);
       if (!g.position.allFinite() || !g.quaternion.allFinite())
         throw InputError("ee_goal: end effector '" + g.name + "': values must be finite");
-      if (g.has_orientation && std::abs(g.quaternion.norm() - 1.0) > 1e-9)
-        throw InputError("ee_goal: end effector '" + g.name + "': the orientation is not a unit quaternion");
+      if (g.has_orientation) unitQuaternion(g.quaternion, "ee_goal: end effector '" + g.name + "': the orientation w,x,y,z");
     }
   }
   if (straightLine() && cartesianRows() > ReactionlessOde::kMaxLineRows)
@@ -353,9 +355,8 @@ void PlanConfig::validate(const Model& m) const {
   if (integrator.method == Method::IDA)
     throw InputError("integrator: ida integrates the DAE form of `rnsim simulate` only; the planner "
                      "ODE takes adams, bdf, rk4 or euler");
-  if (!base.position.allFinite() || !base.quaternion.allFinite() ||
-      std::abs(base.quaternion.norm() - 1.0) > 1e-12)
-    throw InputError("base: position must be finite and the quaternion unit");
+  if (!base.position.allFinite()) throw InputError("base_position: must be finite");
+  unitQuaternion(base.quaternion, "base_quaternion: w,x,y,z");
   // the value and the limits in digits enough to tell them apart (a value one rounding above a
   // limit of 2.9670597283903604 is not '2.96706')
   auto outside = [&](const char* key, int j, double v) {

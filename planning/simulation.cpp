@@ -329,6 +329,21 @@ PlannedMotion plannedMotionOf(const PlanConfig& config, const PlanResult& r, con
   return p;
 }
 
+std::vector<double> initialJointOffset(const Model& m, const SimulateConfig& cfg) {
+  if (cfg.initial_joint_offset.empty()) return {};
+  const std::vector<double> offset = jointValuesFor(m, cfg.initial_joint_offset, "q0_offset", true);
+  for (int j = 0; j < m.njoints; ++j) {
+    const int l = m.mimic_leader[j];
+    if (l < 0) continue;
+    const double want = m.mimic_multiplier[j] * offset[l];
+    if (std::abs(offset[j] - want) > 1e-9 * std::max(1.0, std::abs(want)))
+      throw InputError("q0_offset: joint '" + m.joint_names[j] + "' mimics '" + m.joint_names[l] + "' (its offset = " +
+                       numberText(m.mimic_multiplier[j]) + " x the offset of '" + m.joint_names[l] + "' = " +
+                       numberText(want) + "), got " + numberText(offset[j]) + " (or give only the joints that mimic none)");
+  }
+  return offset;
+}
+
 SimulateResult runSimulation(const Model& shared, const PlannedMotion& plan, const SimulateConfig& given,
                              SimulationSampleSink* sink) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -338,6 +353,7 @@ SimulateResult runSimulation(const Model& shared, const PlannedMotion& plan, con
   const int n = model.njoints;
   given.validate();
   const SimulateConfig cfg = given.resolvedFor(plan);
+  const std::vector<double> offset = initialJointOffset(model, cfg);
   // the torque-level dynamics need a positive definite mass matrix: refused up front, not as a
   // failed factorisation in the first step
   const std::vector<int> no_inertia = jointsMovingNoInertia(model);
@@ -413,10 +429,7 @@ SimulateResult runSimulation(const Model& shared, const PlannedMotion& plan, con
   y.head(13 + 2 * n) << plan.base0.position, plan.base0.quaternion, plan.q.front(), plan.twist0,
       plan.qd.front();
   if (ode_reference) y.tail(n) = plan.q.front();  // the reference's own joint angles
-  if (!cfg.initial_joint_offset.empty()) {
-    const std::vector<double> offset = jointValuesFor(model, cfg.initial_joint_offset, "q0_offset", true);
-    y.segment(7, n) += Eigen::Map<const VecX>(offset.data(), n);
-  }
+  if (!offset.empty()) y.segment(7, n) += Eigen::Map<const VecX>(offset.data(), n);
   SimulateResult res;
   const Vec3 r_start = plan.base0.position;
   const Mat3 R_start = detail::startRotation(plan.base0.quaternion);

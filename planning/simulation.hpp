@@ -174,6 +174,12 @@ struct SimulateResult {
   double wall_seconds = 0.0;
 };
 
+/// config.initial_joint_offset (q0_offset) for every joint of model (empty: none): one value per
+/// joint that mimics none fills in the followers (multiplier x their leader's); a value per joint
+/// must keep each follower's at multiplier x its leader's (the tolerance of plan's q0 check), else
+/// InputError naming both joints.
+std::vector<double> initialJointOffset(const Model& model, const SimulateConfig& config);
+
 /// Runs the simulation of plan over its time span, sampled at the plan's sample times. Throws
 /// InputError ("SOURCE: ..." for a plan that does not fit the model or the reference, SOURCE its
 /// plan.source), NumericalError when the integrator fails.

@@ -702,7 +702,7 @@ SimulationPtr simulate(const PlanPtr& plan, const py::dict& options) {
   auto s = std::make_shared<PySimulation>();
   s->model = plan->model;
   s->plan = plan->motion();
-  warn(simulateWarnings(s->plan, cfg, plan->path.empty() ? std::string("the plan") : plan->path), 2);
+  warn(simulateWarnings(s->model->model, s->plan, cfg, plan->path.empty() ? std::string("the plan") : plan->path), 2);
   {
     py::gil_scoped_release unlocked;
     s->result = runSimulation(s->model->model, s->plan, cfg);

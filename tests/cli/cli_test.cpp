@@ -538,7 +538,15 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --method shooting --shooting-start rns --ee-goal arm_a_ee=1,2,3", "shooting_start: rns needs a joint goal"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal hand=1,2,3", "ee_goal: 'hand' is not an end effector"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,nan,3", "ee-goal"},
-      {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3,1,1,0,0", "not a unit quaternion"},
+      {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3,1,1,0,0",
+       "--ee-goal: end effector 'arm_a_ee': the orientation w,x,y,z has norm 1.4142135623730951 (|norm - 1| = 0.414214 > "
+       "1e-06): not a unit quaternion"},
+      {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3,0,0,0,1.001",
+       "--ee-goal: end effector 'arm_a_ee': the orientation w,x,y,z has norm 1.001 (|norm - 1| = 0.001 > 1e-06): not a "
+       "unit quaternion"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --base-quaternion 0.999,0,0,0",
+       "base_quaternion: w,x,y,z has norm 0.999 (|norm - 1| = 0.001 > 1e-06): not a unit quaternion"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --base-quaternion 1,0,0,nan", "--base-quaternion: 'nan' is not a finite number"},
       {base + " --q0 " + kQ0 + " --method rns --ee-goal arm_a_ee=1,2,3", "Cartesian goals need method shooting"},
       {base + " --q0 " + kQ0 + " --method shooting --ee-goal arm_a_ee=1,2,3 --cartesian-path curved",
        "'curved' is not one of line, free"},
@@ -659,6 +667,42 @@ TEST(CliPlan, AttitudeDeviationAndDisplacementSeriesFollowTheBasePose) {
   expectBaseDeviationSeries(out);
   h5::File f = h5::File::openReadOnly(out);
   EXPECT_GT(f.readAttributeDouble("max_attitude_deviation"), 1e-4);  // 4.6e-4 rad for this small move
+}
+
+// a quaternion copied at 8 digits (|norm - 1| = 1.7e-9) is accepted and normalised: the plan
+// starts from q / |q| (unit to rounding) and equals the plan given q / |q| in 17 digits; for the
+// base (rns) and an end effector's goal (shooting)
+TEST(CliPlan, AQuaternionWithinTheToleranceIsNormalised) {
+  const double h = 0.70710678, n = std::sqrt(2.0 * h * h);
+  ASSERT_GT(std::abs(n - 1.0), 1.5e-9);  // beyond the old tolerances (1e-12 base, 1e-9 ee_goal)
+  std::ostringstream unit;
+  unit << std::setprecision(17) << h / n << "," << h / n;
+  auto rows = [](const std::string& path, const char* name) {
+    return h5::File::openReadOnly(path).openGroup("trajectory").readDoubles(name);
+  };
+  auto expectSame = [&](const std::string& a, const std::string& b) {
+    for (const char* name : {"base_orientation", "base_position", "joint_position"}) {
+      const std::vector<double> x = rows(a, name), y = rows(b, name);
+      ASSERT_EQ(x.size(), y.size()) << name;
+      for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], y[i], 1e-14) << name << " " << i;
+    }
+    const std::vector<double> q = rows(a, "base_orientation");
+    EXPECT_NEAR(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), 1.0, 1e-15);
+  };
+  const std::string b8 = tmpDir() + "/q8.h5", b17 = tmpDir() + "/q17.h5";
+  const std::string rns = "--rns none --max-segments 1 --sample-dt 0.5 --base-quaternion ";
+  ASSERT_EQ(run(planArgs(b8, rns + "0.70710678,0.70710678,0,0")).status, 0);
+  ASSERT_EQ(run(planArgs(b17, rns + unit.str() + ",0,0")).status, 0);
+  expectSame(b8, b17);
+  const std::string e8 = tmpDir() + "/e8.h5", e17 = tmpDir() + "/e17.h5";
+  const std::string shoot = "plan --model " + kModel + " --q0 " + kQ0 +
+                            " --tf 2 --method shooting --modes 1 --max-iterations 1 --ee-goal arm_a_ee=0.5,0.5,0.5,";
+  const CmdResult r8 = run(shoot + "0.70710678,0,0.70710678,0 --out " + e8);
+  ASSERT_TRUE(exists(e8)) << r8.err;
+  const CmdResult r17 = run(shoot + unit.str().replace(unit.str().find(','), 1, ",0,") + ",0 --out " + e17);
+  ASSERT_TRUE(exists(e17)) << r17.err;
+  EXPECT_EQ(r8.status, r17.status);
+  expectSame(e8, e17);
 }
 
 TEST(CliPlan, ConfigFileWithCommandLineOverride) {
@@ -898,6 +942,21 @@ TEST(CliSweep, KeepTrajectoriesHoldsEachCasesPlanAsPlanWritesIt) {
   const h5::File b = h5::File::openReadOnly(bare);
   for (const char* m : {"max_angular_momentum", "max_attitude_deviation", "max_base_displacement", "goal_error"})
     EXPECT_EQ(b.readDoubles(std::string("cases/") + m), f.readDoubles(std::string("cases/") + m)) << m;
+}
+
+// a q0_offset that starts a joint outside its limits is simulated (the dynamics know no limits)
+// and warned about, naming the joint, the start and the limits; one inside them warns of nothing
+TEST(CliSimulate, AStartOffsetOutsideAJointsLimitsIsWarnedAbout) {
+  const std::string plan = tmpDir() + "/for_sim_offset.h5", out = tmpDir() + "/sim_offset.h5";
+  ASSERT_EQ(run(planArgs(plan, "--rns none --max-segments 1")).status, 0);
+  const std::string sim = "simulate --plan " + plan + " --out " + out + " --force --kp 100 --kd 20 --q0-offset ";
+  const CmdResult off = run(sim + "3.2,0,0,0,0,0,0,0,0,0,0,0");  // arm_a_joint1: 0 + 3.2 > pi
+  EXPECT_NE(off.status, 2) << off.err;
+  EXPECT_THAT(off.err, HasSubstr("warning: q0_offset: joint 'arm_a_joint1' starts at 3.2 rad (the plan's 0 + 3.2), "
+                                 "outside its limits [-3.141592653589793, 3.141592653589793] rad"));
+  const CmdResult in = run(sim + "0.01,0,0,0,0,0,0,0,0,0,0,0");
+  EXPECT_NE(in.status, 2) << in.err;
+  EXPECT_THAT(in.err, Not(HasSubstr("q0_offset")));
 }
 
 TEST(CliSimulate, BadInputExitsTwoAndWritesNothing) {

@@ -244,6 +244,22 @@ TEST(MimicJoint, AStartOffsetForTheIndependentJointsMovesTheFollowerWithItsLeade
   EXPECT_DOUBLE_EQ(q_start[10] - r.state.front().tail(12)[10], 0.02);
   EXPECT_DOUBLE_EQ(q_start[11] - r.state.front().tail(12)[11], -0.01);
   for (std::size_t k = 0; k < a.state.size(); ++k) EXPECT_EQ(a.state[k], b.state[k]) << k;
+  // one per joint with the follower's off multiplier x its leader's: refused, naming both, as plan
+  // refuses such a q0 (here 1e-6 off the relation: beyond plan's 1e-9 tolerance)
+  all.back() += 1e-6;
+  sc.initial_joint_offset = all;
+  try {
+    runSimulation(m, motion, sc);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("q0_offset: joint 'arm_b_joint6' mimics 'arm_b_joint5' (its offset = -0.5 x the "
+                                         "offset of 'arm_b_joint5' = -0.01), got -0.009999"),
+              std::string::npos)
+        << e.what();
+  }
+  all.back() = -0.5 * 0.02 + 1e-12;  // within the tolerance: accepted
+  sc.initial_joint_offset = all;
+  EXPECT_NO_THROW(initialJointOffset(m, sc));
   sc.initial_joint_offset = {0.1, 0.2};
   try {
     runSimulation(m, motion, sc);

@@ -118,3 +118,26 @@ def test_an_integrator_that_gives_up_is_a_numerical_error(paper):
     with pytest.raises(rnsim.NumericalError) as e:
         rnsim.plan(paper, Q0, QF, max_steps=3)
     assert str(e.value) == err.strip().removeprefix("rnsim: numerical failure: ")
+
+
+def test_a_quaternion_within_1e_6_of_unit_is_normalised_and_one_beyond_is_the_cli_message(paper):
+    # copied at 8 digits: |norm - 1| = 1.7e-9; the plan starts from q / |q| and equals the plan given it
+    h = 0.70710678
+    unit = h / math.sqrt(2 * h * h)
+    a = rnsim.plan(paper, Q0, QF, rns="none", max_segments=1, tf=2, base_quaternion=[h, h, 0, 0])
+    b = rnsim.plan(paper, Q0, QF, rns="none", max_segments=1, tf=2, base_quaternion=[unit, unit, 0, 0])
+    assert abs(np.linalg.norm(a.state[0, 3:7]) - 1) <= 1e-15
+    np.testing.assert_allclose(a.state, b.state, rtol=0, atol=1e-14)
+    goal = lambda w: f"arm_a_ee=0.5,0.5,0.5,{w!r},0,{w!r},0"
+    opts = dict(method="shooting", modes=1, max_iterations=1, tf=2)
+    c = rnsim.plan(paper, Q0, ee_goal=goal(h), **opts)
+    d = rnsim.plan(paper, Q0, ee_goal=goal(unit), **opts)
+    np.testing.assert_allclose(c.state, d.state, rtol=0, atol=1e-14)
+    # 1e-3 off: refused, the norm and the tolerance named, as on the command line
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, QF, base_quaternion=[0.999, 0, 0, 0]))
+    assert m == "base_quaternion: w,x,y,z has norm 0.999 (|norm - 1| = 0.001 > 1e-06): not a unit quaternion"
+    assert m == cli_message(f"--q0={listing(Q0)}", f"--qf={listing(QF)}", "--base-quaternion=0.999,0,0,0")
+    m = raises_input_error(lambda: rnsim.plan(paper, Q0, ee_goal="arm_a_ee=0.5,0.5,0.5,0,0,0,1.001", method="shooting"))
+    assert m == ("ee_goal: end effector 'arm_a_ee': the orientation w,x,y,z has norm 1.001 (|norm - 1| = 0.001 > 1e-06): "
+                 "not a unit quaternion")
+    assert m == cli_message(f"--q0={listing(Q0)}", "--method=shooting", "--ee-goal=arm_a_ee=0.5,0.5,0.5,0,0,0,1.001")
