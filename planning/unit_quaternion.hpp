@@ -3,6 +3,7 @@
 /// normalised. Internal to planning/ and experiments/.
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "engine/error.hpp"
@@ -15,10 +16,12 @@ namespace rnsim {
 /// record the normalised value, what the plan used; beyond it, refused.
 constexpr double kUnitQuaternionTol = 1e-6;
 
-/// q / |q| (q itself when |q| is 1 to the bit); a no-op on a zero or non-finite q.
+/// q / |q|; q itself when |q| is 1 to a few roundings (a unit quaternion given in full digits
+/// plans bit for bit as before) or q is zero or not finite.
 inline Vec4 normalisedQuaternion(const Vec4& q) {
   const double n = q.norm();
-  return std::isfinite(n) && n > 0.0 && n != 1.0 ? Vec4(q / n) : q;
+  return std::isfinite(n) && n > 0.0 && std::abs(n - 1.0) > 4.0 * std::numeric_limits<double>::epsilon() ? Vec4(q / n)
+                                                                                                         : q;
 }
 
 /// normalisedQuaternion(q) for a finite q within kUnitQuaternionTol of unit norm; else throws
