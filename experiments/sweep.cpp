@@ -360,17 +360,6 @@ double SweepCases::perJoint(const std::vector<double>& v, int j) const {
                                                        : v[static_cast<std::size_t>(independent_[static_cast<std::size_t>(j)])];
 }
 
-void SweepCases::followersInside(int j, double& lo, double& hi) const {
-  for (int f = 0; f < model_.njoints; ++f) {
-    if (model_.mimic_leader[f] != j || model_.mimic_multiplier[f] == 0.0) continue;
-    const double m = model_.mimic_multiplier[f], off = model_.mimic_offset[f];
-    double a = (model_.lower[f] - off) / m, b = (model_.upper[f] - off) / m;  // +-inf without limits
-    if (m < 0.0) std::swap(a, b);
-    lo = std::max(lo, a);
-    hi = std::min(hi, b);
-  }
-}
-
 SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(def), model_(model) {
   const std::size_t A = def.axes.size();
   length_.assign(A, 1);
@@ -406,7 +395,7 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
                          numberText(hi) + "] leaves its limits [" + numberText(model.lower[j]) + ", " +
                          numberText(model.upper[j]) + "]");
       double a = lo, b = hi;
-      followersInside(j, a, b);
+      cutToFollowersLimits(model, j, a, b);
       if (!(a <= b))
         throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "': no value in [" + numberText(lo) +
                          ", " + numberText(hi) + "] keeps the joints that mimic it inside their limits");
@@ -519,7 +508,7 @@ std::vector<double> SweepCases::draw(std::size_t a, long long k, const std::vect
           hi = std::min(hi, model_.upper[j]);
         }
       }
-      followersInside(j, lo, hi);
+      cutToFollowersLimits(model_, j, lo, hi);
     }
     v[static_cast<std::size_t>(j)] = lo + (hi - lo) * uniform01();
   }

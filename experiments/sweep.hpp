@@ -115,8 +115,6 @@ class SweepCases {
   // a q0 / qf box's value for joint j: given for every joint, or (mimic models) for the joints
   // that mimic none
   double perJoint(const std::vector<double>& v, int j) const;
-  // [lo, hi] of an independent joint j cut to where its <mimic> followers stay inside their limits
-  void followersInside(int j, double& lo, double& hi) const;
 
   SweepDefinition def_;  ///< a copy: the cases do not depend on the caller keeping it
   const Model& model_;

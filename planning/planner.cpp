@@ -288,6 +288,17 @@ std::vector<double> jointValuesFor(const Model& m, const std::vector<double>& q,
                    ", got " + std::to_string(q.size()));
 }
 
+void cutToFollowersLimits(const Model& m, int leader, double& lo, double& hi) {
+  for (int f = 0; f < m.njoints; ++f) {
+    if (m.mimic_leader[f] != leader || m.mimic_multiplier[f] == 0.0) continue;
+    const double k = m.mimic_multiplier[f], off = m.mimic_offset[f];
+    double a = (m.lower[f] - off) / k, b = (m.upper[f] - off) / k;  // +-inf without limits
+    if (k < 0.0) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+  }
+}
+
 PlanConfig PlanConfig::resolvedFor(const Model& m) const {
   PlanConfig c = *this;
   c.q0 = jointValuesFor(m, c.q0, "q0");
@@ -495,8 +506,9 @@ PlanResult runPlan(const Model& shared, const PlanConfig& given, PlanSampleSink*
   // share cache lines with memory another thread writes. The thread that loaded it allocates its
   // own workspaces next to the Model's arrays (glibc reuses the loader's freed blocks), so when it
   // plans while another thread reads the same Model, every write to those workspaces takes the
-  // Model's lines from the other core: up to 27 % more CPU per right-hand side, 5 % (up to 31 %) per plan
-  // on both threads (bench/README.md, bench_threads and bench_model_lines). The copy's neighbours
+  // Model's lines from the other core: up to 27 % more CPU per right-hand side; per plan a median
+  // 5 % on the loader's core and 2-3 % on the other (bench/README.md, bench_threads and
+  // bench_model_lines). The copy's neighbours
   // are this thread's blocks. It costs 0.6-2.5 us for the shipped models.
   const Model model(shared);
   if (outputs == PlanOutputs::SummaryOnly && sink != nullptr)
@@ -1103,8 +1115,18 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
             }
           }
         // the event fires kLimitEventSlack beyond the limit: the end is put on it, so that it is
-        // a valid start for the next plan (q0 outside the limits is refused)
-        for (int j = 0; j < n; ++j) y[7 + j] = std::clamp(y[7 + j], model.lower[j], model.upper[j]);
+        // a valid start for the next plan (q0 outside the limits is refused); a leader within the
+        // range that keeps its followers inside theirs, the followers where it puts them
+        for (int j = 0; j < n; ++j) {
+          if (model.mimic_leader[j] >= 0) continue;
+          double lo = model.lower[j], hi = model.upper[j];
+          cutToFollowersLimits(model, j, lo, hi);
+          if (lo <= hi) y[7 + j] = std::clamp(y[7 + j], lo, hi);
+        }
+        for (int j = 0; j < n; ++j)  // (clamped too: the product can round one unit past the limit)
+          if (model.mimic_leader[j] >= 0)
+            y[7 + j] = std::clamp(model.mimic_multiplier[j] * y[7 + model.mimic_leader[j]] + model.mimic_offset[j],
+                                  model.lower[j], model.upper[j]);
         record(t, 1 + ReactionlessOde::JointLimit);
       } else if (flags[ReactionlessOde::SegmentEnd] != 0) {
         event = StopReason::SegmentEnd;

@@ -424,6 +424,10 @@ enum class PlanOutputs {
 std::vector<double> jointValuesFor(const Model& model, const std::vector<double>& q, const std::string& field,
                                    bool change = false);
 
+/// [lo, hi], a range of the joint `leader` (one that mimics none), cut to where each of its <mimic>
+/// followers (q_f = multiplier q_leader + offset) stays inside the follower's limits.
+void cutToFollowersLimits(const Model& model, int leader, double& lo, double& hi);
+
 PlanResult runPlan(const Model& model, const PlanConfig& config, PlanSampleSink* sink = nullptr,
                    PlanOutputs outputs = PlanOutputs::Samples);
 

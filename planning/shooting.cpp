@@ -518,6 +518,18 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   }
   const int m = sh.condition->rows();
   sol.residual_rows = m;
+  if (m == 0) {
+    // no joint can move (every RNS block frozen: joint goals then have no row): nothing to solve,
+    // as the RNS method's empty_null_space (the timed run stops at its start)
+    sol.residual = sh.joint_goal ? sh.joint_goal->unreachableError(sh.q0) : 0.0;
+    sol.residuals = {sol.residual};
+    sol.reason = sol.residual <= tol ? StopReason::GoalReached : StopReason::EmptyNullSpace;
+    sol.coefficients = MatX::Zero(n, cfg.modes + 1);
+    sol.segment_coefficients.assign(static_cast<std::size_t>(S), sol.coefficients);
+    sol.end_joint_position = sh.q0;
+    if (theta_end) *theta_end = sh.q0;
+    return sol;
+  }
 
   // The integrations' tolerance follows the residual: rtol = kRtolPerResidual x the residual,
   // between the solve's own (rtol <= 1e-12) and kLooseRtol. Far from the goal the end point and

@@ -272,6 +272,38 @@ TEST(MimicJoint, AStartOffsetForTheIndependentJointsMovesTheFollowerWithItsLeade
   }
 }
 
+// a plan stopped at a mimic follower's limit (odd_two_arms with r_j4 = -0.5 r_j3 + 0.1 limited to
+// [-0.2, 0.2]) ends on it with its leader where it puts it: the relation kept, every joint inside
+// its limits, and the end (the joints that mimic none) a valid start for the next plan
+TEST(MimicJoint, AStopAtAFollowersLimitEndsOnItWithItsLeader) {
+  std::string text = readText(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  const std::string follower = "<limit lower=\"-2\" upper=\"2\" velocity=\"1.0\" effort=\"60\"/>\n    <mimic";
+  const std::size_t at = text.find(follower);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, follower.size(), "<limit lower=\"-0.2\" upper=\"0.2\" velocity=\"1.0\" effort=\"60\"/>\n    <mimic");
+  const Model m = parseUrdfString(text, "mimic_limited");
+  PlanConfig cfg = plan({0, 0, 0.1, 0, 0, 0.6}, {1, -1, 0.2, 1, -1, 0.0});
+  cfg.rns = RnsMode::Combined;
+  cfg.max_segments = 1;
+  const PlanResult r = runPlan(m, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::JointLimit);
+  const int f = m.njoints - 1, l = m.mimic_leader[f];
+  ASSERT_GE(l, 0);
+  EXPECT_EQ(r.limit_joint, f);
+  EXPECT_TRUE(r.limit_upper);
+  const VecX q = r.state.back().tail(m.njoints);
+  EXPECT_EQ(q[f], 0.2);
+  EXPECT_NEAR(q[f], -0.5 * q[l] + 0.1, 1e-15);
+  for (int j = 0; j < m.njoints; ++j) {
+    EXPECT_GE(q[j], m.lower[j]) << j;
+    EXPECT_LE(q[j], m.upper[j]) << j;
+  }
+  std::vector<double> next;
+  for (int j = 0; j < m.njoints; ++j)
+    if (m.mimic_leader[j] < 0) next.push_back(q[j]);
+  EXPECT_NO_THROW(runPlan(m, plan(next, {1, -1, 0.2, 1, -1, 0.0})));
+}
+
 // theta'' of the reactionless ODE against the central difference of theta' along the flow
 // (one RK4 step of +-h from (t, y)), for an ODE built from these options
 void expectAccelerationMatchesFiniteDifferences(const Model& m, const ReactionlessOptions& o, const VecX& q0,

@@ -399,6 +399,30 @@ TEST(Shooting, ASolveEndingAcrossALimitReturnsTheBestPathInsideTheLimits) {
   }
 }
 
+// nothing can move (the default per-arm blocks of odd_two_arms are both frozen: their couplings
+// have full column rank): the shooting stops as the RNS method does, empty_null_space at the
+// start, the base and joints still (it crashed in the SVD of a solve with no residual rows)
+TEST(Shooting, NothingThatCanMoveStopsAsTheRnsMethodDoes) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  PlanConfig cfg;
+  cfg.q0 = {0, 0, 0.1, 0, 0, 0};
+  cfg.qf = {0.1, 0, 0.1, 0, 0, 0};
+  cfg.tf = 10.0;
+  const PlanResult rns = runPlan(model, cfg);
+  ASSERT_EQ(rns.stop_reason, StopReason::EmptyNullSpace);
+  for (const int segments : {1, 2}) {
+    cfg.method = PlanMethod::Shooting;
+    cfg.shooting_segments = segments;
+    const PlanResult r = runPlan(model, cfg);
+    EXPECT_EQ(r.stop_reason, StopReason::EmptyNullSpace) << toString(r.stop_reason);
+    EXPECT_EQ(r.shooting.reason, StopReason::EmptyNullSpace);
+    EXPECT_EQ(r.goal_error, rns.goal_error);
+    EXPECT_EQ(r.shooting.residual, r.goal_error);
+    for (const VecX& y : r.state) EXPECT_EQ(y.tail(model.njoints), r.state.front().tail(model.njoints));
+    EXPECT_EQ(r.max_attitude_deviation, 0.0);
+  }
+}
+
 // a start the singularity watch already stops (singular_stop above the start's sigma ratio): the
 // plan ends at its first sample as `singular`, without spending the solve's iterations on a path
 // that would not run (it used to run all of them, about 90 s, before stopping there)
