@@ -278,14 +278,22 @@ std::vector<double> jointValuesFor(const Model& m, const std::vector<double>& q,
     for (int j = 0, k = 0; j < m.njoints; ++j)
       if (m.mimic_leader[j] < 0) full[j] = q[k++];
     for (int j = 0; j < m.njoints; ++j)
-      if (m.mimic_leader[j] >= 0)
-        full[j] = m.mimic_multiplier[j] * full[m.mimic_leader[j]] + (change ? 0.0 : m.mimic_offset[j]);
+      if (m.mimic_leader[j] >= 0) full[j] = mimicValue(m, j, full, change);
     return full;
   }
   throw InputError(field + ": expected " + std::to_string(m.njoints) + " joint values for " + m.source +
                    (independent < m.njoints ? " (or " + std::to_string(independent) + ", one per joint that mimics none)"
                                             : std::string()) +
                    ", got " + std::to_string(q.size()));
+}
+
+double mimicValue(const Model& m, int j, const std::vector<double>& q, bool change) {
+  return m.mimic_multiplier[j] * q[static_cast<std::size_t>(m.mimic_leader[j])] + (change ? 0.0 : m.mimic_offset[j]);
+}
+
+bool offItsLeader(const Model& m, int j, const std::vector<double>& q, bool change) {
+  const double want = mimicValue(m, j, q, change);
+  return std::abs(q[static_cast<std::size_t>(j)] - want) > 1e-9 * std::max(1.0, std::abs(want));
 }
 
 void cutToFollowersLimits(const Model& m, int leader, double& lo, double& hi) {
@@ -385,8 +393,8 @@ void PlanConfig::validate(const Model& m) const {
     const int l = m.mimic_leader[j];
     if (l < 0) continue;
     for (const auto* q : {&q0, &qf}) {
-      const double want = m.mimic_multiplier[j] * (*q)[l] + m.mimic_offset[j];
-      if (std::abs((*q)[j] - want) > 1e-9 * std::max(1.0, std::abs(want)))
+      const double want = mimicValue(m, j, *q);
+      if (offItsLeader(m, j, *q))
         throw InputError(std::string(q == &q0 ? "q0" : "qf") + ": joint '" + m.joint_names[j] + "' mimics '" +
                          m.joint_names[l] + "' (q = " + numberText(m.mimic_multiplier[j]) + " q_" + m.joint_names[l] +
                          " + " + numberText(m.mimic_offset[j]) + " = " + numberText(want) + "), got " +

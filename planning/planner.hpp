@@ -424,6 +424,13 @@ enum class PlanOutputs {
 std::vector<double> jointValuesFor(const Model& model, const std::vector<double>& q, const std::string& field,
                                    bool change = false);
 
+/// Where the <mimic> relation puts follower j given q's value of its leader:
+/// multiplier q_leader + offset (change: q is a change of the joints, so multiplier q_leader).
+double mimicValue(const Model& model, int j, const std::vector<double>& q, bool change = false);
+/// Whether follower j's q[j] is off mimicValue beyond the tolerance every joint-value input is
+/// checked with (1e-9, relative to max(1, |value|)).
+bool offItsLeader(const Model& model, int j, const std::vector<double>& q, bool change = false);
+
 /// [lo, hi], a range of the joint `leader` (one that mimics none), cut to where each of its <mimic>
 /// followers (q_f = multiplier q_leader + offset) stays inside the follower's limits.
 void cutToFollowersLimits(const Model& model, int leader, double& lo, double& hi);

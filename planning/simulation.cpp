@@ -335,8 +335,8 @@ std::vector<double> initialJointOffset(const Model& m, const SimulateConfig& cfg
   for (int j = 0; j < m.njoints; ++j) {
     const int l = m.mimic_leader[j];
     if (l < 0) continue;
-    const double want = m.mimic_multiplier[j] * offset[l];
-    if (std::abs(offset[j] - want) > 1e-9 * std::max(1.0, std::abs(want)))
+    const double want = mimicValue(m, j, offset, /*change=*/true);
+    if (offItsLeader(m, j, offset, /*change=*/true))
       throw InputError("q0_offset: joint '" + m.joint_names[j] + "' mimics '" + m.joint_names[l] + "' (its offset = " +
                        numberText(m.mimic_multiplier[j]) + " x the offset of '" + m.joint_names[l] + "' = " +
                        numberText(want) + "), got " + numberText(offset[j]) + " (or give only the joints that mimic none)");
