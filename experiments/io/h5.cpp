@@ -50,10 +50,8 @@ struct FileState {
   // written files: the property lists every group and dataset is created and written with, made
   // once per file (making and closing them for each object was about 8 % of a plan file's time)
   Handle link_cpl;     // creates missing intermediate groups
-  Handle group_cpl;    // records no modification times
-  Handle dataset_cpl;  // records no modification times
-  Handle compact_cpl;  // as dataset_cpl, compact layout (kCompactBytes)
-  Handle chunked_cpl;  // as dataset_cpl, chunked (its chunk dimensions set per dataset), made on first use
+  Handle group_cpl;    // a 1 KiB local heap for the group's link names
+  Handle chunked_cpl;  // chunked (its chunk dimensions set per dataset), made on first use
   Handle transfer;     // type-conversion buffers of kTransferBytes (transferList)
   Handle utf8;         // the variable-length UTF-8 string type (vlenUtf8)
   Handle scalar;       // the dataspace of every single-value attribute
@@ -499,12 +497,6 @@ constexpr std::size_t kTransferBytes = 4096;
 /// Whether native numbers are little-endian, as the file's (H5T_IEEE_F64LE, H5T_STD_I64LE).
 constexpr bool kLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 
-/// Datasets written whole (Group::writeDataset, writeString) of at most this many bytes are
-/// stored compact, in their object header: no separate block of raw data to allocate, cache and
-/// write at close (a tenth of a plan file's writing time went to its ~40 small datasets).
-/// Readers see no difference (HDF5 >= 1.6, h5py, MATLAB); an object header holds up to 64 KiB.
-constexpr std::size_t kCompactBytes = 8192;
-
 /// Transfer list whose type-conversion buffers hold `bytes` (at least kTransferBytes, at most
 /// HDF5's default of 1 MiB). HDF5 1.10 allocates and zeroes two buffers of the default size for
 /// every H5Dwrite that converts (a variable-length string, a double stored as int64): 2 MiB
@@ -518,11 +510,9 @@ Handle transferList(std::size_t bytes, const std::string& file, const std::strin
   return dxpl;
 }
 
-/// Object creation list (group or dataset) that records no modification times.
-Handle untimedCpl(hid_t cls, const std::string& file, const std::string& object) {
-  Handle cpl(check(H5Pcreate(cls), file, "create property list for", object));
-  check(H5Pset_obj_track_times(cpl.get(), 0), file, "create property list for", object);
-  return cpl;
+/// A creation list of class `cls` with HDF5's defaults, to be changed by the caller.
+Handle creationList(hid_t cls, const std::string& file, const std::string& object) {
+  return Handle(check(H5Pcreate(cls), file, "create property list for", object));
 }
 
 std::vector<std::size_t> spaceDims(hid_t space, const std::string& file,
@@ -1349,18 +1339,18 @@ Dataset Group::openDataset(const std::string& name) const {
   return Dataset(std::move(d), file_, path);
 }
 
-Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_type, std::size_t element,
-                         bool converts, const std::vector<std::size_t>* dims, const void* buf,
-                         const std::string& units) {
+Dataset Group::writeData(const std::string& name, hid_t file_type, hid_t mem_type, bool converts,
+                         const std::vector<std::size_t>* dims, const void* buf, const std::string& units) {
   const std::string path = childPath(name);
   const std::string what = "dataset " + path;
   const FileState& fs = writable("create", what);
   const hsize_t n = dims != nullptr ? elementCount(*dims, fs.path, what) : 1;
   if (n > 0 && buf == nullptr) fail(fs.path, "write", what, "null data pointer");
   const Handle space = makeSpace(dims, fs.path, what);
-  const bool compact = n > 0 && n <= kCompactBytes / std::max<std::size_t>(element, 1);
+  // HDF5's default creation list (contiguous, object times recorded): HDF5 copies any other list
+  // into each dataset it creates, a tenth of a plan file's instructions (bench/README.md)
   Handle d(check(H5Dcreate2(id_.get(), name.c_str(), file_type, space.get(), linkListFor(fs, name),
-                            compact ? fs.compact_cpl.get() : fs.dataset_cpl.get(), H5P_DEFAULT),
+                            H5P_DEFAULT, H5P_DEFAULT),
                  fs.path, "create", what));
   // a conversion (a variable-length string, a narrower integer) gets the small conversion buffers
   // of fs.transfer; the same bytes in memory and file (doubles, 64-bit integers) need none, and
@@ -1377,7 +1367,7 @@ Dataset Group::writeDataset(const std::string& name, const double* data,
                             const std::vector<std::size_t>& dims, const std::string& units) {
   static_assert(sizeof(double) == 8 && std::numeric_limits<double>::is_iec559, "doubles are IEEE binary64");
   // on a little-endian machine the bytes in memory are the bytes in the file: no conversion
-  return writeData(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 8, !kLittleEndian, &dims, data, units);
+  return writeData(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, !kLittleEndian, &dims, data, units);
 }
 
 Dataset Group::writeIntegers(const std::string& name, const void* data, std::size_t size,
@@ -1403,7 +1393,7 @@ Dataset Group::writeIntegers(const std::string& name, const void* data, std::siz
            "unsupported integer size " + std::to_string(size));
   }
   // converted unless already 64-bit (of the same signedness) on a little-endian machine
-  return writeData(name, is_signed ? H5T_STD_I64LE : H5T_STD_U64LE, mem, 8, size != 8 || !kLittleEndian, &dims,
+  return writeData(name, is_signed ? H5T_STD_I64LE : H5T_STD_U64LE, mem, size != 8 || !kLittleEndian, &dims,
                    data, units);
 }
 
@@ -1419,7 +1409,7 @@ Dataset Group::writeDataset(const std::string& name, const std::vector<std::stri
   const hid_t type = fs.utf8.get();
   const std::vector<std::size_t> dims{strings.size()};
   // a variable-length string: 16 bytes in the file, converted even to its own type
-  return writeData(name, type, type, 16, true, &dims, ptrs.data(), "");
+  return writeData(name, type, type, true, &dims, ptrs.data(), "");
 }
 
 Dataset Group::writeString(const std::string& name, const std::string& text) {
@@ -1428,7 +1418,7 @@ Dataset Group::writeString(const std::string& name, const std::string& text) {
   if (const std::string bad = textProblem(text); !bad.empty()) fail(fs.path, "write", what, bad);
   const hid_t type = fs.utf8.get();
   const char* p = text.c_str();
-  return writeData(name, type, type, 16, true, nullptr, &p, "");
+  return writeData(name, type, type, true, nullptr, &p, "");
 }
 
 AppendableDataset Group::createAppendable(const std::string& name,
@@ -1494,12 +1484,10 @@ AppendableDataset Group::createRows(const std::string& name, const std::vector<s
   const hid_t file_type = integers ? H5T_STD_I64LE : H5T_IEEE_F64LE;
   if (integers)
     a->transfer = transferList(static_cast<std::size_t>(row_size * chunk_rows * sizeof(double)), fs.path, what);
-  // fixed: contiguous, or compact when small (as Group::writeDataset); appendable: chunked
-  hid_t dcpl = fs.dataset_cpl.get();
-  if (fixed && a->fixed_rows > 0 && a->fixed_rows * row_size <= kCompactBytes / sizeof(double)) {
-    dcpl = fs.compact_cpl.get();
-  } else if (!fixed) {
-    if (fs.chunked_cpl.get() < 0) fs.chunked_cpl = untimedCpl(H5P_DATASET_CREATE, fs.path, what);
+  // fixed: contiguous with HDF5's default list (as Group::writeDataset); appendable: chunked
+  hid_t dcpl = H5P_DEFAULT;
+  if (!fixed) {
+    if (fs.chunked_cpl.get() < 0) fs.chunked_cpl = creationList(H5P_DATASET_CREATE, fs.path, what);
     check(H5Pset_chunk(fs.chunked_cpl.get(), static_cast<int>(rank), chunk.data()), fs.path, "set chunking of", what);
     dcpl = fs.chunked_cpl.get();
   }
@@ -1567,20 +1555,17 @@ File File::create(const std::string& final_path) {
   // no sieve buffer: each dataset write goes to the file at once, rather than being copied into
   // a 64 KiB buffer first and written when the dataset closes (the same bytes; fewer copies)
   check(H5Pset_sieve_buf_size(fapl.get(), 0), final_path, "create", what);
-  // metadata and small raw data (compact datasets aside: the held rows' contiguous series, the
+  // metadata and small raw data (small datasets, the held rows' contiguous series, the
   // global heap of strings) taken from 64 KiB blocks instead of HDF5's 2 KiB: fewer aggregator
   // extensions for the ~200 objects of a plan file (about 1 % of its instructions; the same
   // objects, the file about 1 KB larger)
   check(H5Pset_meta_block_size(fapl.get(), 65536), final_path, "create", what);
   check(H5Pset_small_data_block_size(fapl.get(), 65536), final_path, "create", what);
-  const Handle fcpl = untimedCpl(H5P_FILE_CREATE, final_path, what);
+  const Handle fcpl = creationList(H5P_FILE_CREATE, final_path, what);
   state->link_cpl = intermediateLcpl(final_path, what);
-  state->group_cpl = untimedCpl(H5P_GROUP_CREATE, final_path, what);
+  state->group_cpl = creationList(H5P_GROUP_CREATE, final_path, what);
   check(H5Pset_local_heap_size_hint(state->group_cpl.get(), 1024), final_path, "create", what);
   check(H5Pset_local_heap_size_hint(fcpl.get(), 1024), final_path, "create", what);
-  state->dataset_cpl = untimedCpl(H5P_DATASET_CREATE, final_path, what);
-  state->compact_cpl = untimedCpl(H5P_DATASET_CREATE, final_path, what);
-  check(H5Pset_layout(state->compact_cpl.get(), H5D_COMPACT), final_path, "create", what);
   state->transfer = transferList(kTransferBytes, final_path, what);
   state->utf8 = vlenUtf8(final_path, what);
   state->scalar.reset(check(H5Screate(H5S_SCALAR), final_path, "create dataspace for", what));

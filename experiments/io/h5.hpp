@@ -269,8 +269,8 @@ class Group : public Object {
 
   /// Writes a float64 dataset of shape `dims` (row-major; empty dims is a scalar) from
   /// prod(dims) doubles at `data`. Adds the "units" attribute when `units` is non-empty.
-  /// Datasets written whole (this, the integer and string overloads, writeString) are stored
-  /// compact (in their object header) up to 8 KiB, contiguous above: readers see no difference.
+  /// Datasets written whole (this, the integer and string overloads, writeString) are contiguous,
+  /// made with HDF5's default creation list.
   Dataset writeDataset(const std::string& name, const double* data,
                        const std::vector<std::size_t>& dims, const std::string& units = "");
   /// Writes an integer dataset of shape `dims` from prod(dims) values at `data`, stored as
@@ -325,12 +325,10 @@ class Group : public Object {
  private:
   Dataset writeIntegers(const std::string& name, const void* data, std::size_t size, bool is_signed,
                         const std::vector<std::size_t>& dims, const std::string& units);
-  /// `element`: the size of one element in the file (a variable-length string: 16 bytes);
   /// `converts`: whether HDF5 converts between mem_type and file_type (told by the caller, which
   /// knows the types, rather than asked of HDF5 for each dataset)
-  Dataset writeData(const std::string& name, hid_t file_type, hid_t mem_type, std::size_t element,
-                    bool converts, const std::vector<std::size_t>* dims, const void* buf,
-                    const std::string& units);
+  Dataset writeData(const std::string& name, hid_t file_type, hid_t mem_type, bool converts,
+                    const std::vector<std::size_t>* dims, const void* buf, const std::string& units);
   /// createAppendable (fixed_rows < 0) and createFixedRows (fixed_rows >= 0).
   AppendableDataset createRows(const std::string& name, const std::vector<std::size_t>& row_dims,
                                const std::string& units, std::size_t chunk_rows, bool integers,

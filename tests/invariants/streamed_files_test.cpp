@@ -201,13 +201,10 @@ TEST(TrajectoryWriter, HeldAndSpilledRowsAreTheSameValuesInThePromisedLayout) {
     SCOPED_TRACE(name);
     const std::string path = dir.file(name);
     const long rows = std::string(name).rfind("short", 0) == 0 ? 50 : T;
-    // held rows: one dataset written whole (50 rows of 12 doubles: compact, in the object header);
-    // spilled ones: chunked when the number was not known, contiguous when it was
-    const H5D_layout_t layout = layoutOf(path, "trajectory/joint_position");
-    if (rows == 50)
-      EXPECT_EQ(layout, H5D_COMPACT);
-    else
-      EXPECT_EQ(layout, std::string(name) == "long_streamed.h5" ? H5D_CHUNKED : H5D_CONTIGUOUS);
+    // held rows: one contiguous dataset written whole; spilled ones: chunked when the number was
+    // not known, contiguous when it was
+    EXPECT_EQ(layoutOf(path, "trajectory/joint_position"),
+              std::string(name) == "long_streamed.h5" ? H5D_CHUNKED : H5D_CONTIGUOUS);
     const h5::File f = h5::File::openReadOnly(path);
     std::vector<std::size_t> dims;
     const std::vector<double> time = f.readDoubles("trajectory/time", &dims);

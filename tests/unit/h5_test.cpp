@@ -521,14 +521,32 @@ TEST_F(H5Test, FailedRenameLeavesNoTemporaryFile) {
   EXPECT_TRUE(fs::exists(file("taken.h5/keep")));
 }
 
-TEST_F(H5Test, IdenticalRunsGiveIdenticalBytes) {
-  // no object timestamps: the second file is written more than a second later
+// Objects are made with HDF5's default creation lists, which record each object's modification
+// time (4 bytes, whole seconds, in its header): two runs more than a second apart give files of the
+// same size whose bytes differ only there, at most 4 bytes per object.
+TEST_F(H5Test, IdenticalRunsDifferOnlyInTheObjectTimes) {
   writeReferenceFile(file("a.h5"));
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   writeReferenceFile(file("b.h5"));
   const std::string a = slurp(file("a.h5")), b = slurp(file("b.h5"));
   ASSERT_FALSE(a.empty());
-  EXPECT_TRUE(a == b) << "files differ in content";
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differing += a[i] != b[i];
+  // the objects of the file (groups and datasets, the root among them)
+  const rnsim::h5::Handle fid(H5Fopen(file("a.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  std::size_t objects = 0;
+  ASSERT_GE(H5Ovisit2(
+                fid.get(), H5_INDEX_NAME, H5_ITER_NATIVE,
+                [](hid_t, const char*, const H5O_info_t*, void* data) -> herr_t {
+                  ++*static_cast<std::size_t*>(data);
+                  return 0;
+                },
+                &objects, H5O_INFO_BASIC),
+            0);
+  EXPECT_GE(objects, 10u);
+  EXPECT_GT(differing, 0u) << "no object time recorded";
+  EXPECT_LE(differing, 4 * objects);
 }
 
 // ---- lifetime: objects outliving commit or their File are inert, never a crash ----
@@ -617,7 +635,7 @@ TEST_F(H5Test, AppendableIntegersAreStoredAsIntegers) {
 }
 
 // createFixedRows: the rows appended read back exactly as through createAppendable, in the
-// layout it promises (HDF5's own view: shape = maximum shape, contiguous, compact when small,
+// layout it promises (HDF5's own view: shape = maximum shape, contiguous whatever the size,
 // no chunks), also when more rows than its buffer holds are written in pieces; appending too
 // many rows or too few is an error that names the dataset, and nothing appears under the name.
 TEST_F(H5Test, FixedRowsEqualTheAppendableRowsAndAreContiguous) {
@@ -692,8 +710,8 @@ TEST_F(H5Test, FixedRowsEqualTheAppendableRowsAndAreContiguous) {
   std::vector<hsize_t> maxdims;
   EXPECT_EQ(layout("fixed", &maxdims), H5D_CONTIGUOUS);
   EXPECT_EQ(layout("large", &maxdims), H5D_CONTIGUOUS);
-  EXPECT_EQ(layout("small", &maxdims), H5D_COMPACT);  // 240 bytes: in the object header
-  EXPECT_EQ(layout("ints", &maxdims), H5D_COMPACT);
+  EXPECT_EQ(layout("small", &maxdims), H5D_CONTIGUOUS);  // 240 bytes
+  EXPECT_EQ(layout("ints", &maxdims), H5D_CONTIGUOUS);
   EXPECT_EQ(layout("none", &maxdims), H5D_CONTIGUOUS);
   {
     const rnsim::h5::Handle d(H5Dopen2(fid.get(), "grown", H5P_DEFAULT));
