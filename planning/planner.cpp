@@ -302,6 +302,19 @@ void cutToFollowersLimits(const Model& m, int leader, double& lo, double& hi) {
     const double k = m.mimic_multiplier[f], off = m.mimic_offset[f];
     double a = (m.lower[f] - off) / k, b = (m.upper[f] - off) / k;  // +-inf without limits
     if (k < 0.0) std::swap(a, b);
+    // the division rounds: k a + off, as every follower's value is computed, can land one unit
+    // past the limit; the bound steps inward (1, 2, 4, ... units) until it is inside (k x + off
+    // rounded is monotonic in x, so then is every leader value between the bounds)
+    const auto outside = [&](double x) {
+      const double v = k * x + off;
+      return v < m.lower[f] || v > m.upper[f];
+    };
+    const auto inward = [&](double& x, double toward) {
+      double step = std::abs(std::nextafter(x, toward) - x);
+      for (int i = 0; i < 64 && std::isfinite(x) && outside(x); ++i, step *= 2.0) x += toward > x ? step : -step;
+    };
+    inward(a, b);
+    inward(b, a);
     lo = std::max(lo, a);
     hi = std::min(hi, b);
   }
@@ -1131,7 +1144,7 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
           cutToFollowersLimits(model, j, lo, hi);
           if (lo <= hi) y[7 + j] = std::clamp(y[7 + j], lo, hi);
         }
-        for (int j = 0; j < n; ++j)  // (clamped too: the product can round one unit past the limit)
+        for (int j = 0; j < n; ++j)  // (clamped too, a guard: cutToFollowersLimits keeps the product inside)
           if (model.mimic_leader[j] >= 0)
             y[7 + j] = std::clamp(model.mimic_multiplier[j] * y[7 + model.mimic_leader[j]] + model.mimic_offset[j],
                                   model.lower[j], model.upper[j]);

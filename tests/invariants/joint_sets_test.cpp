@@ -304,6 +304,93 @@ TEST(MimicJoint, AStopAtAFollowersLimitEndsOnItWithItsLeader) {
   EXPECT_NO_THROW(runPlan(m, plan(next, {1, -1, 0.2, 1, -1, 0.0})));
 }
 
+// the leader range cutToFollowersLimits gives puts each follower inside its limits as every
+// joint-value input computes it (multiplier x leader + offset, mimicValue), at both ends of the
+// range, which stays within a few roundings of (limit - offset) / multiplier: the division alone
+// can round so that the product lands one unit past the limit (then a plan's end on that limit,
+// given as the joints that mimic none, was refused as q0)
+TEST(MimicJoint, TheLeaderRangeKeepsItsFollowersInsideAfterRounding) {
+  Model m = test::loadModel(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  const int f = m.njoints - 1, l = m.mimic_leader[f];
+  ASSERT_GE(l, 0);
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int rounded_past = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double k = (u(rng) < 0.0 ? -1.0 : 1.0) * std::exp(2.0 * u(rng)), off = 0.7 * u(rng);
+    const double c = u(rng), w = 0.05 + std::abs(u(rng));
+    m.mimic_multiplier[f] = k;
+    m.mimic_offset[f] = off;
+    m.lower[f] = c - w;
+    m.upper[f] = c + w;
+    double lo = -1e3, hi = 1e3;
+    cutToFollowersLimits(m, l, lo, hi);
+    ASSERT_LE(lo, hi);
+    double exact_lo = (m.lower[f] - off) / k, exact_hi = (m.upper[f] - off) / k;
+    if (k < 0.0) std::swap(exact_lo, exact_hi);
+    for (const double a : {exact_lo, exact_hi}) {
+      const double v = k * a + off;
+      rounded_past += v < m.lower[f] || v > m.upper[f];
+    }
+    for (const double x : {lo, hi}) {
+      std::vector<double> q(static_cast<std::size_t>(m.njoints), 0.0);
+      q[static_cast<std::size_t>(l)] = x;
+      const double v = mimicValue(m, f, q);
+      EXPECT_GE(v, m.lower[f]) << "k " << k << " off " << off << " leader " << x;
+      EXPECT_LE(v, m.upper[f]) << "k " << k << " off " << off << " leader " << x;
+    }
+    EXPECT_NEAR(lo, exact_lo, 1e-14 * std::max(1.0, std::abs(exact_lo)));
+    EXPECT_NEAR(hi, exact_hi, 1e-14 * std::max(1.0, std::abs(exact_hi)));
+  }
+  EXPECT_GT(rounded_past, 0);  // the draws include bounds the division rounds past the limits
+}
+
+// the same at a plan's end: a follower of a follower (r_j5 -> r_j4 -> r_j3, so r_j5 = -1.5 r_j3 +
+// 0.25 composed, limited to [-0.4, 0.4]) stops the plan on its lower limit, where -1.5 x the
+// leader's (-0.4 - 0.25) / -1.5 + 0.25 rounds to -0.4000000000000001: the leader ends where the
+// follower is inside, and the joints that mimic none are a valid start for the next plan
+TEST(MimicJoint, AStopAtAChainedFollowersLimitIsAValidStart) {
+  std::string text = readText(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  const std::size_t end = text.find("</robot>");
+  ASSERT_NE(end, std::string::npos);
+  text.insert(end,
+              "  <link name=\"r_link5\"><inertial><origin xyz=\"0.05 0 0\"/><mass value=\"0.5\"/>\n"
+              "    <inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\"\n"
+              "      izz=\"0.001\"/></inertial></link>\n"
+              "  <joint name=\"r_j5\" type=\"revolute\"><parent link=\"r_link4\"/><child link=\"r_link5\"/>\n"
+              "    <origin xyz=\"0.1 0 0\" rpy=\"0 0 0\"/><axis xyz=\"0 1 0\"/>\n"
+              "    <limit lower=\"-0.4\" upper=\"0.4\" velocity=\"1.0\" effort=\"60\"/>\n"
+              "    <mimic joint=\"r_j4\" multiplier=\"3\" offset=\"-0.05\"/></joint>\n");
+  const Model m = parseUrdfString(text, "mimic_chain_limited");
+  const int f = m.njoints - 1, l = m.mimic_leader[f];
+  ASSERT_EQ(m.joint_names[f], "r_j5");
+  ASSERT_EQ(m.joint_names[l], "r_j3");
+  PlanConfig cfg;
+  cfg.q0 = {-1.5164691829034138, -1.7737598203426619, 0.18721991923134546, 2.401850027304685, 1.3617421091171593,
+            -0.08210629495384714};
+  cfg.qf = {1.6307762590761055, -1.7337459760311071, 0.07555044340963614, -1.2422000839786864, -1.0378424297666617,
+            0.3457486726638468};
+  cfg.rns = RnsMode::Combined;
+  cfg.max_segments = 3;
+  const PlanResult r = runPlan(m, cfg);
+  ASSERT_EQ(r.stop_reason, StopReason::JointLimit);
+  EXPECT_EQ(r.limit_joint, f);
+  EXPECT_FALSE(r.limit_upper);
+  const VecX q = r.state.back().tail(m.njoints);
+  EXPECT_NEAR(q[f], -0.4, 1e-15);
+  std::vector<double> next;
+  for (int j = 0; j < m.njoints; ++j)
+    if (m.mimic_leader[j] < 0) next.push_back(q[j]);
+  PlanConfig again = cfg;
+  again.q0 = next;
+  const std::vector<double> full = jointValuesFor(m, next, "q0");
+  for (int j = 0; j < m.njoints; ++j) {
+    EXPECT_GE(full[static_cast<std::size_t>(j)], m.lower[j]) << m.joint_names[j];
+    EXPECT_LE(full[static_cast<std::size_t>(j)], m.upper[j]) << m.joint_names[j];
+  }
+  EXPECT_NO_THROW(again.resolvedFor(m).validate(m));
+}
+
 // theta'' of the reactionless ODE against the central difference of theta' along the flow
 // (one RK4 step of +-h from (t, y)), for an ODE built from these options
 void expectAccelerationMatchesFiniteDifferences(const Model& m, const ReactionlessOptions& o, const VecX& q0,
