@@ -1053,7 +1053,9 @@ PlanResult runPlanFixedRoots(const Model& model, const PlanConfig& cfg, PlanSamp
     const RnsReport rep = ode.rates(t0 + 0.5 * cfg.tf, y.data(), yd.data());
     res.frozen_blocks = rep.frozen_blocks;
     int event = 0;
-    if (g[ReactionlessOde::GoalReached] <= 0.0) {
+    // a drive (shooting) is judged at its end, where it also ends when nothing can move: the start
+    if (g[ReactionlessOde::GoalReached] <= 0.0 ||
+        (modes && rep.empty_null_space && maxAbsError(y.tail(n), goal) <= cfg.goalTolerance())) {
       res.stop_reason = StopReason::GoalReached;
       event = 1 + ReactionlessOde::GoalReached;
     } else if (rep.empty_null_space) {

@@ -423,6 +423,35 @@ TEST(Shooting, NothingThatCanMoveStopsAsTheRnsMethodDoes) {
   }
 }
 
+// nothing can move and the start is the goal (within goal_tol): the shooting ends goal_reached at
+// its start as the RNS method does (it ended empty_null_space, exit 3, its solve saying
+// goal_reached), 1 and 2 segments
+TEST(Shooting, NothingThatCanMoveAtTheGoalIsThereAsTheRnsMethodSays) {
+  const Model model = test::loadModel(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  PlanConfig cfg;
+  cfg.q0 = {0, 0, 0.1, 0, 0, 0};
+  cfg.qf = {0, 0, 0.1, 0, 0, 0.5e-8};
+  cfg.tf = 10.0;
+  cfg.goal_tol = 1e-8;
+  const PlanResult rns = runPlan(model, cfg);
+  ASSERT_EQ(rns.stop_reason, StopReason::GoalReached);
+  ASSERT_TRUE(rns.goal_reached);
+  for (const int segments : {1, 2}) {
+    cfg.method = PlanMethod::Shooting;
+    cfg.shooting_segments = segments;
+    const PlanResult r = runPlan(model, cfg);
+    EXPECT_EQ(r.stop_reason, StopReason::GoalReached) << toString(r.stop_reason);
+    EXPECT_TRUE(r.goal_reached);
+    EXPECT_EQ(r.shooting.reason, StopReason::GoalReached);
+    EXPECT_EQ(r.goal_error, rns.goal_error);
+    EXPECT_EQ(r.state.size(), 1u);
+  }
+  cfg.qf[5] = 2e-8;  // just beyond goal_tol: still nothing to do but stop
+  const PlanResult r = runPlan(model, cfg);
+  EXPECT_EQ(r.stop_reason, StopReason::EmptyNullSpace) << toString(r.stop_reason);
+  EXPECT_FALSE(r.goal_reached);
+}
+
 // a start the singularity watch already stops (singular_stop above the start's sigma ratio): the
 // plan ends at its first sample as `singular`, without spending the solve's iterations on a path
 // that would not run (it used to run all of them, about 90 s, before stopping there)
