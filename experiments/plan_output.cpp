@@ -132,13 +132,31 @@ void writeOptionAttribute(h5::Group& g, const std::string& name, const OptionVal
   }
 }
 
+void writeOptionYaml(std::ostream& os, const std::string& name, const OptionValue& v) {
+  os << std::setprecision(17) << name << ": ";
+  switch (v.type) {
+    case OptionType::Number:
+      if (v.text.empty())
+        os << v.number;
+      else
+        os << v.text;  // the keyword (auto)
+      break;
+    case OptionType::Integer: os << v.integer; break;
+    case OptionType::Bool: os << (v.boolean ? "true" : "false"); break;
+    case OptionType::Choice: os << v.text; break;
+    case OptionType::Text: os << '"' << v.text << '"'; break;  // arms: names and , ; = ..
+    case OptionType::NumberList: os << list(v.list); break;
+  }
+  os << "\n";
+}
+
+std::string absolutePath(const std::string& p) { return p.empty() ? p : std::filesystem::absolute(p).string(); }
+
 std::string configToYaml(const PlanJob& job) {
   std::ostringstream os;
-  os << std::setprecision(17);
   // absolute paths: a configuration file's relative paths are relative to its own directory,
   // and this text may be saved anywhere
-  const auto absolute = [](const std::string& p) { return p.empty() ? p : std::filesystem::absolute(p).string(); };
-  os << "model: " << absolute(job.model) << "\n";
+  os << "model: " << absolutePath(job.model) << "\n";
   os << "locked: \"" << formatLockedJoints(job.locked) << "\"\n";
   // the values as asked, so that the text replays the plan: get, not the attributes' fileValue
   // (tf auto as auto, not the tf chosen; goal_tol auto as auto), and no qf beside Cartesian goals
@@ -147,24 +165,9 @@ std::string configToYaml(const PlanJob& job) {
   // shooting_adjoint false for several shooting segments, which resolvedFor sets again).
   for (const auto& o : planOptions()) {
     if (o.name == "qf" && !job.plan.ee_goals.empty()) continue;
-    const OptionValue v = o.get(job.plan);
-    os << o.name << ": ";
-    switch (v.type) {
-      case OptionType::Number:
-        if (v.text.empty())
-          os << v.number;
-        else
-          os << v.text;  // the keyword (auto)
-        break;
-      case OptionType::Integer: os << v.integer; break;
-      case OptionType::Bool: os << (v.boolean ? "true" : "false"); break;
-      case OptionType::Choice: os << v.text; break;
-      case OptionType::Text: os << '"' << v.text << '"'; break;  // arms: names and , ; = ..
-      case OptionType::NumberList: os << list(v.list); break;
-    }
-    os << "\n";
+    writeOptionYaml(os, o.name, o.get(job.plan));
   }
-  os << "out: " << absolute(job.out) << "\n";
+  os << "out: " << absolutePath(job.out) << "\n";
   return os.str();
 }
 

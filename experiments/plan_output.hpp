@@ -2,6 +2,7 @@
 /// \file plan_output.hpp
 /// Writes a plan to HDF5, trajectory layout version 1 (docs/hdf5-layout.md).
 #include <string>
+#include <ostream>
 
 #include "experiments/io/h5.hpp"
 #include "experiments/trajectory_writer.hpp"
@@ -14,6 +15,11 @@ namespace rnsim {
 /// The run's configuration as YAML text (the keys of `rnsim plan --config`); model and out as
 /// absolute paths (relative ones are relative to the working directory of the run).
 std::string configToYaml(const PlanJob& job);
+/// One line "name: value\n" of such a YAML text, the value as the config file takes it (numbers
+/// in 17 digits, a Number's keyword as it is, lists as [a, b], Text quoted).
+void writeOptionYaml(std::ostream& os, const std::string& name, const OptionValue& value);
+/// p made absolute against the working directory ("" stays "").
+std::string absolutePath(const std::string& p);
 
 /// Writes a plan file while the plan runs: each sample is appended to /trajectory as runPlan
 /// produces it (a PlanSampleSink: held in memory up to TrajectoryWriter::kHeldBytes, then

@@ -118,7 +118,8 @@ const FrontOption kSweepOptions[] = {
                                    "same command resumes after a kill", "10"},
 };
 const FrontOption kSimulateFrontOptions[] = {
-    {"plan", "path", "plan file written by `rnsim plan` (required, here or in the config file)"},
+    {"plan", "path", "plan file written by `rnsim plan`, or a case a sweep kept: SWEEP.h5:/trajectories/I (the "
+                     "group after a colon; a path that names a file is that file) (required, here or in the config file)"},
     {"out", "path", "HDF5 output file (required, here or in the config file); written under a temporary "
                     "name, renamed when complete; never the plan file"},
     {"force", "flag", "replace the output file if it exists (YAML: force: true); without it an existing "
@@ -349,8 +350,8 @@ int runSimulateCommand(const SimulateArgs& a) {
   cfg.validate();
   const std::string& plan_file = plan_given.text;
   const std::string& out_file = out_given.text;
-  cli::checkInputFile(plan_file, plan_given.where, "plan file");
-  std::vector<cli::InputFile> inputs = {{plan_given.where, plan_file}};
+  checkPlanInput(plan_file, plan_given.where);  // a plan file, or SWEEP.h5:/trajectories/I
+  std::vector<cli::InputFile> inputs = {{plan_given.where, planLocation(plan_file).file}};
   if (!a.config.empty()) inputs.push_back({"--config", a.config});
   cli::checkOutputFile(out_file, out_given.where, inputs, force);
   io::installSignalCleanup();  // from here on SIGTERM and SIGINT remove the temporary file
@@ -359,7 +360,7 @@ int runSimulateCommand(const SimulateArgs& a) {
   for (const std::string& w : simulateWarnings(model, plan, cfg, plan_file)) std::cerr << "warning: " << w << "\n";
   SimulationFileWriter out(out_file, model);
   const SimulateResult r = runSimulation(model, plan, cfg, &out);  // messages name the plan file
-  out.finish(model, plan, cfg.resolvedFor(plan), r);  // the values used (rtol auto resolved)
+  out.finish(model, plan, cfg, r);  // as given (its /config/yaml), and the values used (rtol auto resolved)
   if (a.verbose) std::cerr << "simulate: " << toString(r.stats) << "\n";
   return printSummary(simulateSummaryJson(out_file, r), r.goal_reached);
 }
@@ -631,9 +632,10 @@ std::string optionsMarkdown() {
   os << "\n## rnsim simulate\n\n"
         "The config file (`--config`) takes the keys of this table with underscores plus `plan`, `out`\n"
         "and `force`, relative paths relative to its directory, as for plan; command-line options win.\n"
-        "The simulation file's /config group records every option but q0_offset as an attribute of the\n"
-        "same name (momentum_projection: whether it was used), plus plan, momentum_constraint and\n"
-        "goal_tol.\n\n"
+        "The simulation file's /config group records every option as an attribute of the same name\n"
+        "(momentum_projection: whether it was used; q0_offset: the offset of every joint), plus plan,\n"
+        "momentum_constraint and goal_tol, and the whole configuration as YAML (attribute yaml, with\n"
+        "absolute paths), which `simulate --config` replays bit for bit.\n\n"
      << kTableHead;
   frontRows(os, kSimulateFrontOptions);
   tableRows(os, simulateOptions());

@@ -11,12 +11,14 @@
 #include <cstring>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
 #include "engine/momentum.hpp"
 #include "engine/urdf.hpp"
+#include "experiments/cli_util.hpp"
 #include "experiments/io/h5.hpp"
 #include "experiments/plan_output.hpp"
 #include "experiments/summary.hpp"
@@ -42,14 +44,54 @@ std::string shapeText(const std::vector<std::size_t>& d) {
   return s + ")";
 }
 
+// the group of a sweep file that loc names, checked: the sweep kept that case
+h5::Group openPlanGroup(const h5::File& f, const PlanLocation& loc) {
+  if (loc.group.empty()) return f.openGroup("/");
+  const std::string at = loc.file + ": " + loc.group + ": ";
+  std::string format;
+  if (f.hasAttribute("format") && f.attributeTypeClass("format") == h5::TypeClass::String)
+    format = f.readAttributeString("format");
+  if (format == "rnsim.trajectory")
+    throw InputError(at + "a group path after ':' names the plan a sweep kept, and " + loc.file +
+                     " is a plan or simulation file itself (give it without ':" + loc.group + "')");
+  if (format != "rnsim.sweep")
+    throw InputError(at + "not a sweep results file of rnsim (root attribute format " +
+                     (format.empty() ? std::string("missing") : "'" + format + "'") +
+                     "): FILE:/trajectories/I names a case a sweep kept with --keep-trajectories");
+  const std::string kTrajectories = "/trajectories/";
+  const std::string name = loc.group.rfind(kTrajectories, 0) == 0 ? loc.group.substr(kTrajectories.size()) : "";
+  if (name.empty() || name.find('/') != std::string::npos)
+    throw InputError(at + "not a case the sweep kept (a kept case is the group /trajectories/I)");
+  const h5::ObjectKind kind = f.kindOf(loc.group);
+  if (kind == h5::ObjectKind::Group) return f.openGroup(loc.group);
+  if (kind != h5::ObjectKind::None) throw InputError(at + "is not a group (a kept case is the group /trajectories/I)");
+  if (f.kindOf("trajectories") != h5::ObjectKind::Group) {
+    std::string why = "run it with --keep-trajectories";
+    if (f.hasAttribute("trajectories") && f.attributeTypeClass("trajectories") == h5::TypeClass::String)
+      why = "the sweep is not complete: its plans are " + f.readAttributeString("trajectories");
+    throw InputError(at + "the sweep kept no trajectories (" + why + ")");
+  }
+  const std::vector<std::string> kept = f.openGroup("trajectories").childNames();
+  std::string list;
+  for (std::size_t k = 0; k < kept.size() && k < 10; ++k) list += (k ? ", " : "") + kept[k];
+  if (kept.size() > 10) list += ", ... (" + std::to_string(kept.size()) + " in all)";
+  throw InputError(at + "case " + name + " was not kept (the sweep kept " + (kept.empty() ? std::string("none") : list) +
+                   "; a case whose plan failed, exit_code 1 or 2, has none)");
+}
+
 // A plan file read value by value, each checked as it is read: presence, type, shape, finite
 // values, and the /config options through the plan option table's own checks (the same as on
 // the command line). Problems are InputError "FILE: /path: problem".
 class PlanReader {
  public:
-  explicit PlanReader(const std::string& path) : path_(path), f_(h5::File::openReadOnly(path)) {}
+  explicit PlanReader(const std::string& path)
+      : path_(path), location_(planLocation(path)), f_(h5::File::openReadOnly(location_.file)),
+        root_(openPlanGroup(f_, location_)) {}
 
-  const h5::File& file() const { return f_; }
+  /// The plan's root: the file's, or the group a sweep kept it in. Paths "/trajectory/time" of
+  /// the readers below are relative to it (at()).
+  const h5::Group& file() const { return root_; }
+  static std::string at(const std::string& p) { return !p.empty() && p.front() == '/' ? p.substr(1) : p; }
 
   [[noreturn]] void bad(const std::string& where, const std::string& problem) const {
     throw InputError(path_ + ": " + where + ": " + problem);
@@ -57,14 +99,14 @@ class PlanReader {
 
   /// True when the dataset exists; a group or other object under its name is refused.
   bool hasDataset(const std::string& p) const {
-    const h5::ObjectKind k = f_.kindOf(p);
+    const h5::ObjectKind k = root_.kindOf(at(p));
     if (k == h5::ObjectKind::None) return false;
     if (k != h5::ObjectKind::Dataset) bad(p, "is not a dataset");
     return true;
   }
   h5::Dataset dataset(const std::string& p) const {
     if (!hasDataset(p)) bad(p, "missing (a plan written by rnsim plan has it)");
-    return f_.openDataset(p);
+    return root_.openDataset(at(p));
   }
 
   /// A numeric dataset of rank shape.size() whose dimensions are shape's, kAny matching any;
@@ -80,7 +122,7 @@ class PlanReader {
     bool fits = got.size() == shape.size();
     for (std::size_t k = 0; fits && k < got.size(); ++k) fits = shape[k] == kAny || shape[k] == got[k];
     if (!fits) bad(p, "has shape " + shapeText(got) + ", expected " + shape_name);
-    std::vector<double> v = f_.readDoubles(p);
+    std::vector<double> v = root_.readDoubles(at(p));
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i])) {
         std::string at = "element " + std::to_string(i);
@@ -100,7 +142,7 @@ class PlanReader {
     const std::vector<std::size_t> got = d.dims();
     if (got.size() != 1 || (n != kAny && got[0] != n))
       bad(p, "has shape " + shapeText(got) + ", expected (" + (n == kAny ? std::string("n") : std::to_string(n)) + ")");
-    return f_.readStrings(p);
+    return root_.readStrings(at(p));
   }
 
   /// A scalar string dataset.
@@ -109,7 +151,7 @@ class PlanReader {
     if (d.typeClass() != h5::TypeClass::String) bad(p, "is not a string dataset");
     const std::vector<std::size_t> got = d.dims();
     if (!(got.empty() || (got.size() == 1 && got[0] == 1))) bad(p, "has shape " + shapeText(got) + ", expected scalar");
-    return f_.readString(p);
+    return root_.readString(at(p));
   }
 
   // ---- attributes: `where` names them in messages ----
@@ -171,7 +213,9 @@ class PlanReader {
 
  private:
   std::string path_;
+  PlanLocation location_;
   h5::File f_;
+  h5::Group root_;
 };
 
 // HDF5 1.10 is not hardened against damaged files: some damage to its internal structures (a
@@ -263,6 +307,24 @@ std::vector<VecX> rowsOf(const std::vector<double>& v, std::size_t T, std::size_
 
 }  // namespace
 
+PlanLocation planLocation(const std::string& plan_path) {
+  if (::access(plan_path.c_str(), F_OK) == 0) return {plan_path, ""};
+  const std::size_t colon = plan_path.rfind(":/");
+  if (colon == std::string::npos || colon == 0) return {plan_path, ""};
+  return {plan_path.substr(0, colon), plan_path.substr(colon + 1)};
+}
+
+void checkPlanInput(const std::string& plan_path, const std::string& where) {
+  const PlanLocation loc = planLocation(plan_path);
+  if (loc.group.empty()) return cli::checkInputFile(plan_path, where, "plan file");
+  try {
+    cli::checkInputFile(loc.file, where, "plan file");
+  } catch (const IoError&) {
+    throw IoError(where + ": " + plan_path + ": cannot open the file " + loc.file +
+                  " (FILE:/GROUP: the plan a sweep kept in group GROUP of FILE)");
+  }
+}
+
 // ---- summaryJsonOfFile (experiments/summary.hpp): a result file's summary, read by PlanReader ----
 
 namespace {
@@ -321,7 +383,7 @@ void readRunSummary(const SummaryValues& v, Result& r) {
 nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v) {
   PlanResult r;
   PlanConfig cfg;
-  const h5::File& f = v.r.file();
+  const h5::Group& f = v.r.file();
   readRunSummary(v, r);
   r.null_fraction = v.number("null_space_fraction");
   r.frozen_blocks = static_cast<int>(v.integer("frozen_blocks"));
@@ -369,7 +431,7 @@ nlohmann::json planSummaryOfFile(const std::string& path, const SummaryValues& v
     sh.rhs_evaluations = v.groupInteger(g, "shooting", "rhs_evaluations");
     sh.sensitivity_evaluations = v.groupInteger(g, "shooting", "sensitivity_evaluations");
     sh.residual = v.groupNumber(g, "shooting", "residual");
-    sh.residuals = f.readDoubles("/shooting/residuals");
+    sh.residuals = f.readDoubles("shooting/residuals");
     sh.jacobian_sigma_ratio = v.groupNumber(g, "shooting", "jacobian_sigma_ratio");
     if (g.hasAttribute("best_inside_limits"))
       sh.best_inside_limits = v.groupInteger(g, "shooting", "best_inside_limits") != 0;
@@ -417,7 +479,7 @@ PlanFile readPlanFile(const std::string& path) {
   p.path = path;
   p.source = path;
   const PlanReader r(path);
-  const h5::File& f = r.file();
+  const h5::Group& f = r.file();
   // ---- what the file is ----
   if (!f.hasAttribute("format")) r.bad("root attribute format", "missing: not an rnsim trajectory file");
   const std::string format = r.attributeText(f, "format", "root attribute format");
@@ -787,9 +849,24 @@ void SimulationFileWriter::sample(double t, const VecX& y, const VecX& accel, co
   energy_.append(&s.kinetic_energy);
 }
 
-void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, const SimulateConfig& c,
+std::string simulateConfigToYaml(const std::string& plan, const SimulateConfig& given, const std::string& out) {
+  std::ostringstream os;
+  // absolute paths, as configToYaml's; the values as asked (rtol auto as auto), q0_offset as
+  // given (one per joint, or one per joint that mimics none), omitted when none was
+  os << "plan: " << absolutePath(plan) << "\n";
+  for (const auto& o : simulateOptions()) {
+    const OptionValue v = o.get(given);
+    if (v.type == OptionType::NumberList && v.list.empty()) continue;
+    writeOptionYaml(os, o.name, v);
+  }
+  os << "out: " << absolutePath(out) << "\n";
+  return os.str();
+}
+
+void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, const SimulateConfig& given,
                                   const SimulateResult& r) {
   if (model.njoints != n_) throw std::logic_error("SimulationFileWriter::finish: model of another simulation");
+  const SimulateConfig c = given.resolvedFor(plan);  // the values used (rtol auto resolved)
   h5::File& f = file_;
   rows_.finish();
   // ---- root: format and summary (the planner's names, plus tracking) ----
@@ -805,8 +882,13 @@ void SimulationFileWriter::finish(const Model& model, const PlanFile& plan, cons
   writeModelGroup(f, model);
   {
     h5::Group g = f.createGroup("config");
+    g.setAttribute("yaml", simulateConfigToYaml(plan.path, given, f.path()));
     g.setAttribute("plan", plan.path);
-    writeOptionAttributes(g, simulateOptions(), c);  // the table's, but q0_offset
+    writeOptionAttributes(g, simulateOptions(), c);  // the table's, but q0_offset: below
+    // the offset each joint started at (followers filled in; zeros without one)
+    std::vector<double> offset = initialJointOffset(model, c);
+    if (offset.empty()) offset.assign(static_cast<std::size_t>(model.njoints), 0.0);
+    g.setAttribute("q0_offset", offset);
     g.setAttribute("momentum_constraint", c.integrator.method == Method::IDA);
     g.setAttribute("goal_tol", plan.goal_tol);
   }

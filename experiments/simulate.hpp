@@ -34,7 +34,22 @@ struct PlanFile : PlannedMotion {
   bool cartesian_goal = false;
 };
 
-/// Reads a plan file and checks everything simulate takes from it: every dataset and attribute
+/// Where a plan is: a plan file, or a group of a sweep's results file that holds one (the case a
+/// sweep kept with --keep-trajectories, "SWEEP.h5:/trajectories/I": the group's path after a
+/// colon). The text names a file as a whole when that file exists (a path with ":/" in it), else
+/// it is split at its last ":/".
+struct PlanLocation {
+  std::string file;
+  std::string group;  ///< "/trajectories/I"; "" for a plan file (its root)
+};
+PlanLocation planLocation(const std::string& plan_path);
+
+/// The plan's file must be readable before any work (cli::checkInputFile): throws IoError
+/// "WHERE: PATH: cannot open the plan file" (for FILE:/GROUP naming FILE too).
+void checkPlanInput(const std::string& plan_path, const std::string& where);
+
+/// Reads a plan file (or the plan a sweep kept: PlanLocation; its messages name
+/// "SWEEP.h5:/trajectories/I") and checks everything simulate takes from it: every dataset and attribute
 /// read must be there with its type and shape (N joints from /model/joint_names, else from
 /// /trajectory/joint_position), hold finite values, times that do not decrease and lie within
 /// the segments, unit base quaternions, a data size the file holds, and /config values that pass
@@ -62,6 +77,8 @@ class SimulationFileWriter : public SimulationSampleSink {
   SimulationFileWriter(const SimulationFileWriter&) = delete;  // its series refer to its own members
   SimulationFileWriter& operator=(const SimulationFileWriter&) = delete;
   void sample(double t, const VecX& state, const VecX& accel, const FreeFloatingSample& sample) override;
+  /// `config` as given (rtol auto as auto: /config/yaml records it so, the attributes the values
+  /// used, SimulateConfig::resolvedFor).
   void finish(const Model& model, const PlanFile& plan, const SimulateConfig& config,
               const SimulateResult& result);
 

@@ -32,6 +32,7 @@
 #include "experiments/summary.hpp"
 #include "planning/planner.hpp"
 #include "planning/simulation.hpp"
+#include "planning/unit_quaternion.hpp"
 
 namespace rnsim {
 
@@ -1539,7 +1540,16 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     }
     std::vector<double> v;
     for (std::size_t i = 0; i < N; ++i) {
-      const std::vector<double> x = parseNumberList(text[i], key);
+      std::vector<double> x = parseNumberList(text[i], key);
+      // the attitude the plan used and its file records (its first base_orientation row): the
+      // value normalised (a value beyond the tolerance was refused with its case: kept as written)
+      if (key == "base_quaternion" && x.size() == 4) {
+        const Vec4 q(x[0], x[1], x[2], x[3]);
+        if (q.allFinite() && std::abs(q.norm() - 1.0) <= kUnitQuaternionTol) {
+          const Vec4 u = normalisedQuaternion(q);
+          x.assign(u.data(), u.data() + 4);
+        }
+      }
       v.insert(v.end(), x.begin(), x.end());
     }
     if (type == OptionType::Integer) {  // counts stay integers (int64)

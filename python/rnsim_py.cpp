@@ -580,7 +580,7 @@ using PlanPtr = std::shared_ptr<PyPlan>;
 struct PySimulation {
   ModelPtr model;
   PlanFile plan;
-  SimulateConfig config;  ///< resolved for the plan (what the file records)
+  SimulateConfig config;  ///< as given (the file's /config/yaml; its attributes: resolved for the plan)
   SimulateResult result;
   nlohmann::json summary;
 };
@@ -682,7 +682,7 @@ void savePlan(PyPlan& p, const std::string& path, bool force) {
 }
 
 PlanPtr loadPlan(const std::string& path) {
-  cli::checkInputFile(path, "path", "plan file");
+  checkPlanInput(path, "path");  // a plan file, or SWEEP.h5:/trajectories/I
   auto p = std::make_shared<PyPlan>();
   PlanFile f = readPlanFile(path);
   auto m = std::make_shared<PyModel>();
@@ -706,7 +706,7 @@ SimulationPtr simulate(const PlanPtr& plan, const py::dict& options) {
   {
     py::gil_scoped_release unlocked;
     s->result = runSimulation(s->model->model, s->plan, cfg);
-    s->config = cfg.resolvedFor(s->plan);
+    s->config = cfg;
   }
   s->summary = simulateSummaryJson("", s->result);
   s->summary["out"] = nullptr;
@@ -719,7 +719,7 @@ void writeSimulation(const PySimulation& s, const std::string& path) {
 
 void saveSimulation(PySimulation& s, const std::string& path, bool force) {
   std::vector<cli::InputFile> inputs;
-  if (!s.plan.path.empty()) inputs.push_back({"the plan file", s.plan.path});
+  if (!s.plan.path.empty()) inputs.push_back({"the plan file", planLocation(s.plan.path).file});
   cli::checkOutputFile(path, "save", inputs, force, "force=True");
   writeSimulation(s, path);
   s.summary["out"] = path;

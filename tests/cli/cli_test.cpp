@@ -1396,6 +1396,20 @@ std::map<std::string, std::string> flattened(const std::string& path) {
   return m;
 }
 
+// the entries of two flattened files, each the same in both; a, b name them in messages
+void expectSameEntries(const std::map<std::string, std::string>& fa, const std::map<std::string, std::string>& fb,
+                       const std::string& name, const std::string& a, const std::string& b) {
+  for (const auto& [key, value] : fa) {
+    const auto it = fb.find(key);
+    if (it == fb.end())
+      ADD_FAILURE() << name << ": " << key << " only in " << a;
+    else
+      EXPECT_EQ(value, it->second) << name << ": " << key;
+  }
+  for (const auto& [key, value] : fb)
+    if (!fa.count(key)) ADD_FAILURE() << name << ": " << key << " only in " << b;
+}
+
 // docs/hdf5-layout.md: /config/yaml is the configuration `rnsim plan --config` accepts. Written out
 // and planned again (to another out), it gives the same file: every dataset and attribute bit for
 // bit, and the same summary, but for wall_seconds, the out path (in the YAML and the summary) and
@@ -1439,15 +1453,7 @@ nlohmann::json expectYamlReplaysThePlan(const std::string& name, const std::stri
     EXPECT_EQ(fa.erase(key), 1u) << key;
     EXPECT_EQ(fb.erase(key), 1u) << key;
   }
-  for (const auto& [key, value] : fa) {
-    const auto it = fb.find(key);
-    if (it == fb.end())
-      ADD_FAILURE() << name << ": " << key << " only in the original";
-    else
-      EXPECT_EQ(value, it->second) << name << ": " << key;
-  }
-  for (const auto& [key, value] : fb)
-    if (!fa.count(key)) ADD_FAILURE() << name << ": " << key << " only in the replay";
+  expectSameEntries(fa, fb, name, "the original", "the replay");
   return summary;
 }
 
@@ -1475,6 +1481,217 @@ TEST(CliPlan, TheRecordedYamlReplaysATfAutoPlanWithAFinish) {
 TEST(CliPlan, TheRecordedYamlReplaysAMimicModelPlan) {
   expectYamlReplaysThePlan("mimic", "--model " + test::sourcePath("tests/models/odd_two_arms.urdf") +
                                         " --q0 0,0,0.1,0,0,0.4 --qf 0.1,0.2,0.15,-0.1,0.1,0.3 --rns combined --tf 1");
+}
+
+}  // namespace
+}  // namespace rnsim
+
+namespace rnsim {
+namespace {
+
+// /config/yaml of a simulation file is the configuration `rnsim simulate --config` accepts:
+// written out and simulated again (to another out), it gives the same file, every dataset and
+// attribute bit for bit, but wall_seconds and the out line of the YAML. Returns the original's
+// file as flattened.
+std::map<std::string, std::string> expectYamlReplaysTheSimulation(const std::string& name, const std::string& plan,
+                                                                  const std::string& args) {
+  const std::string a = tmpDir() + "/sim_replay_" + name + ".h5", b = tmpDir() + "/sim_replay_" + name + "_again.h5";
+  const std::string yaml_file = tmpDir() + "/sim_replay_" + name + ".yaml";
+  const CmdResult first = run("simulate --plan " + plan + " --out " + a + " " + args);
+  EXPECT_TRUE(first.status == 0 || first.status == 3) << first.err;
+  if (first.status != 0 && first.status != 3) return {};
+  std::ofstream(yaml_file) << h5::File::openReadOnly(a).openGroup("config").readAttributeString("yaml");
+  const CmdResult again = run("simulate --config " + yaml_file + " --out " + b);
+  EXPECT_EQ(again.status, first.status) << again.err;
+  if (again.status != first.status) return {};
+  nlohmann::json ja = nlohmann::json::parse(first.out), jb = nlohmann::json::parse(again.out);
+  for (nlohmann::json* j : {&ja, &jb}) {
+    j->erase("out");
+    j->erase("wall_seconds");
+  }
+  EXPECT_EQ(ja, jb) << name;
+  std::map<std::string, std::string> fa = flattened(a), fb = flattened(b);
+  const std::map<std::string, std::string> original = fa;
+  EXPECT_GT(fa.size(), 100u);
+  const std::string out_line = "out: " + a + "\n";
+  std::string& yaml = fa.at("/config@yaml");
+  EXPECT_NE(yaml.find(out_line), std::string::npos) << yaml;
+  if (yaml.find(out_line) == std::string::npos) return original;
+  yaml.replace(yaml.find(out_line), out_line.size(), "out: " + b + "\n");
+  EXPECT_EQ(fa.erase("/@wall_seconds"), 1u);
+  EXPECT_EQ(fb.erase("/@wall_seconds"), 1u);
+  expectSameEntries(fa, fb, name, "the original", "the replay");
+  return original;
+}
+
+// the offset recorded is the one the run started at: the simulation's first joint position less
+// the plan's (both files' own datasets), per joint
+void expectOffsetIsTheStartsDifference(const std::string& plan, const std::string& sim, std::size_t joints) {
+  const h5::File p = h5::File::openReadOnly(plan), s = h5::File::openReadOnly(sim);
+  const std::vector<double> offset = s.openGroup("config").readAttributeDoubles("q0_offset");
+  const std::vector<double> qp = p.readDoubles("trajectory/joint_position"), qs = s.readDoubles("trajectory/joint_position");
+  ASSERT_EQ(offset.size(), joints);
+  for (std::size_t j = 0; j < joints; ++j)
+    EXPECT_NEAR(qs[j] - qp[j], offset[j], 4e-16 * std::max(1.0, std::abs(qp[j]) + std::abs(offset[j]))) << j;
+}
+
+TEST(CliSimulate, TheRecordedYamlReplaysASimulationWithAStartOffset) {
+  const std::string plan = tmpDir() + "/sim_replay_plan.h5";
+  ASSERT_EQ(run(planArgs(plan, "--max-segments 2")).status, 3);
+  const auto f = expectYamlReplaysTheSimulation("offset", plan, "--kp 100 --kd 20 --q0-offset=-0.01,0.02,0,0,0,0,0,0,0,0,0,0.03");
+  ASSERT_FALSE(f.empty());
+  EXPECT_THAT(f.at("/config@yaml"), HasSubstr("q0_offset: [-0.01, 0.02, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.029999999999999999]\n"));
+  EXPECT_THAT(f.at("/config@yaml"), HasSubstr("rtol: auto\n"));  // as asked; the attribute is the rtol used
+  EXPECT_THAT(f.at("/config@yaml"), HasSubstr("plan: " + plan + "\n"));
+  expectOffsetIsTheStartsDifference(plan, tmpDir() + "/sim_replay_offset.h5", 12);
+  // no offset: zeros, and no q0_offset line in the YAML
+  const auto g = expectYamlReplaysTheSimulation("no_offset", plan, "--reference samples");
+  ASSERT_FALSE(g.empty());
+  EXPECT_THAT(g.at("/config@yaml"), Not(HasSubstr("q0_offset")));
+  EXPECT_EQ(h5::File::openReadOnly(tmpDir() + "/sim_replay_no_offset.h5").openGroup("config").readAttributeDoubles("q0_offset"),
+            std::vector<double>(12, 0.0));
+}
+
+// a mimic model's offset given for the joints that mimic none (r_j4 = -0.5 r_j3 + 0.1): the YAML
+// replays it as given, the attribute holds every joint's, the follower's its multiplier (the
+// file's /model/mimic_multiplier) times its leader's
+TEST(CliSimulate, TheRecordedYamlReplaysAMimicModelsStartOffset) {
+  const std::string plan = tmpDir() + "/sim_replay_mimic_plan.h5";
+  const CmdResult p = run("plan --model " + test::sourcePath("tests/models/odd_two_arms.urdf") +
+                          " --q0 0,0,0.1,0,0,0.4 --qf 0.1,0.2,0.15,-0.1,0.1,0.3 --rns combined --tf 1 --out " + plan);
+  ASSERT_TRUE(p.status == 0 || p.status == 3) << p.err;
+  const auto f = expectYamlReplaysTheSimulation("mimic", plan, "--kp 50 --kd 10 --q0-offset 0.01,0.02,0.005,0.03,-0.02,0.04");
+  ASSERT_FALSE(f.empty());
+  EXPECT_THAT(f.at("/config@yaml"), HasSubstr("q0_offset: [0.01, 0.02, 0.0050000000000000001, 0.029999999999999999, "
+                                              "-0.02, 0.040000000000000001]\n"));
+  const std::string sim = tmpDir() + "/sim_replay_mimic.h5";
+  const h5::File s = h5::File::openReadOnly(sim);
+  const std::vector<std::string> names = s.readStrings("model/joint_names"), leaders = s.readStrings("model/mimic_leader");
+  const std::vector<double> multiplier = s.readDoubles("model/mimic_multiplier");
+  const std::vector<double> offset = s.openGroup("config").readAttributeDoubles("q0_offset");
+  ASSERT_EQ(names.size(), 7u);
+  int followers = 0;
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    if (leaders[j].empty()) continue;
+    ++followers;
+    const std::size_t l = static_cast<std::size_t>(std::find(names.begin(), names.end(), leaders[j]) - names.begin());
+    ASSERT_LT(l, names.size());
+    EXPECT_NEAR(offset[j], multiplier[j] * offset[l], 1e-16) << names[j];
+    EXPECT_NE(offset[j], 0.0);
+  }
+  EXPECT_EQ(followers, 1);
+  expectOffsetIsTheStartsDifference(plan, sim, 7);
+}
+
+// SWEEP.h5:/trajectories/I simulates the plan a sweep kept as the plan file of `rnsim plan` for
+// the case's options simulates (every dataset and attribute bit for bit, but the plan's name and
+// wall_seconds, the model's source: PLAN:/model/urdf); from a config file's plan key too, relative to its directory
+TEST(CliSimulate, AKeptCaseOfASweepSimulatesAsItsPlanFile) {
+  const std::string dir = tmpDir() + "/sim_kept";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  std::ofstream(dir + "/keep.yaml") << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  qf: [" << kQf
+                                    << "]\n  tf: 2\nvary:\n  max_segments: [1, 2]\n";
+  const std::string sweep = dir + "/keep.h5";
+  ASSERT_EQ(run("sweep " + dir + "/keep.yaml --out " + sweep + " --threads 1 --keep-trajectories").status, 0);
+  const std::string plan = dir + "/plan1.h5";
+  ASSERT_EQ(run(planArgs(plan, "--max-segments 2")).status, 3);
+  const std::string opts = " --kp 100 --kd 20 --q0-offset 0.01,0,0,0,0,0,0,0,0,0,0,0";
+  const std::string from_sweep = dir + "/sim_sweep.h5", from_plan = dir + "/sim_plan.h5";
+  const CmdResult a = run("simulate --plan " + sweep + ":/trajectories/1 --out " + from_sweep + opts);
+  const CmdResult b = run("simulate --plan " + plan + " --out " + from_plan + opts);
+  ASSERT_EQ(a.status, b.status) << a.err;
+  ASSERT_TRUE(a.status == 0 || a.status == 3) << a.err;
+  std::map<std::string, std::string> fa = flattened(from_sweep), fb = flattened(from_plan);
+  EXPECT_EQ(fa.at("/@plan_file"), sweep + ":/trajectories/1");
+  EXPECT_EQ(fa.at("/config@plan"), sweep + ":/trajectories/1");
+  EXPECT_THAT(fa.at("/config@yaml"), HasSubstr("plan: " + sweep + ":/trajectories/1\n"));
+  EXPECT_EQ(fa.at("/model@source"), sweep + ":/trajectories/1:/model/urdf");
+  for (const char* key : {"/@wall_seconds", "/@plan_file", "/config@plan", "/config@yaml", "/model@source"}) {
+    EXPECT_EQ(fa.erase(key), 1u) << key;
+    EXPECT_EQ(fb.erase(key), 1u) << key;
+  }
+  EXPECT_GT(fa.size(), 100u);
+  expectSameEntries(fa, fb, "kept case", "the sweep's", "the plan file's");
+  // a config file's plan: relative to its directory
+  std::ofstream(dir + "/sim.yaml") << "plan: keep.h5:/trajectories/1\nout: sim_yaml.h5\nkp: 100\nkd: 20\n"
+                                   << "q0_offset: [0.01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n";
+  const CmdResult c = run("simulate --config " + dir + "/sim.yaml");
+  ASSERT_EQ(c.status, a.status) << c.err;
+  EXPECT_EQ(h5::File::openReadOnly(dir + "/sim_yaml.h5").readDoubles("trajectory/joint_torque"),
+            h5::File::openReadOnly(from_sweep).readDoubles("trajectory/joint_torque"));
+  // the sweep file is an input: not an output
+  expectRejected("simulate --plan " + sweep + ":/trajectories/1 --out " + sweep + " --force", "keep.h5");
+  EXPECT_TRUE(h5::File::openReadOnly(sweep).hasAttribute("complete"));
+  // a plan file whose path has ":/" in it is that file
+  ASSERT_EQ(system(("mkdir -p '" + dir + "/odd:'").c_str()), 0);
+  ASSERT_EQ(system(("cp " + plan + " '" + dir + "/odd:/plan.h5'").c_str()), 0);
+  const CmdResult d = run("simulate --plan '" + dir + "/odd:/plan.h5' --out " + dir + "/sim_odd.h5" + opts);
+  ASSERT_EQ(d.status, b.status) << d.err;
+  EXPECT_EQ(h5::File::openReadOnly(dir + "/sim_odd.h5").readDoubles("trajectory/joint_torque"),
+            h5::File::openReadOnly(from_plan).readDoubles("trajectory/joint_torque"));
+}
+
+// a kept case that is not there: exit 2, one line naming the file, the group and the problem,
+// nothing written
+TEST(CliSimulate, AKeptCaseThatIsNotThereIsRefused) {
+  const std::string dir = tmpDir() + "/sim_kept_bad";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  std::ofstream(dir + "/keep.yaml") << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  qf: [" << kQf
+                                    << "]\n  tf: 2\nvary:\n  max_segments: [1, 2]\n";
+  const std::string kept = dir + "/keep.h5", bare = dir + "/bare.h5", plan = dir + "/plan.h5";
+  ASSERT_EQ(run("sweep " + dir + "/keep.yaml --out " + kept + " --threads 1 --keep-trajectories").status, 0);
+  ASSERT_EQ(run("sweep " + dir + "/keep.yaml --out " + bare + " --threads 1").status, 0);
+  ASSERT_EQ(run(planArgs(plan, "--max-segments 1")).status, 3);
+  const std::string out = dir + "/never.h5";
+  const std::string sim = "simulate --out " + out + " --plan ";
+  expectRejected(sim + kept + ":/trajectories/7",
+                 kept + ": /trajectories/7: case 7 was not kept (the sweep kept 0, 1; a case whose plan failed");
+  expectRejected(sim + bare + ":/trajectories/0",
+                 bare + ": /trajectories/0: the sweep kept no trajectories (run it with --keep-trajectories)");
+  for (const char* group : {"/cases", "/cases/goal_error", "/trajectories", "/trajectories/", "/trajectories/0/model"})
+    expectRejected(sim + kept + ":" + group, kept + ": " + group + ": not a case the sweep kept (a kept case is the group "
+                                                                   "/trajectories/I)");
+  expectRejected(sim + plan + ":/trajectories/0", plan + ": /trajectories/0: a group path after ':' names the plan a "
+                                                  "sweep kept, and " + plan + " is a plan or simulation file itself");
+  std::ofstream(dir + "/text.h5") << "not hdf5\n";
+  expectRejected(sim + dir + "/text.h5:/trajectories/0", dir + "/text.h5");
+  expectRejected(sim + dir + "/nosuch.h5:/trajectories/0",
+                 "--plan: " + dir + "/nosuch.h5:/trajectories/0: cannot open the file " + dir + "/nosuch.h5");
+  EXPECT_FALSE(exists(out));
+  EXPECT_EQ(system(("ls " + dir + " | grep -q part").c_str()) == 0, false);
+}
+
+// a varied base_quaternion's column is the attitude the case's plan used and recorded: its first
+// /trajectory/base_orientation row, bit for bit (the value as written normalised)
+TEST(CliSweep, ABaseQuaternionColumnIsTheNormalisedAttitudeThePlanUsed) {
+  const std::string dir = tmpDir() + "/sweep_quaternion";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  std::ofstream(dir + "/q.yaml") << "base:\n  model: " << kModel << "\n  q0: [" << kQ0 << "]\n  qf: [" << kQf
+                                 << "]\n  tf: 1\n  max_segments: 1\nvary:\n  base_quaternion: [[1, 0, 0, 0], "
+                                    "[0.7071068, 0, 0, 0.7071068], [0.5, 0.5000002, 0.5, 0.5]]\n";
+  const std::string out = dir + "/q.h5";
+  ASSERT_EQ(run("sweep " + dir + "/q.yaml --out " + out + " --threads 1 --keep-trajectories").status, 0);
+  const h5::File f = h5::File::openReadOnly(out);
+  std::vector<std::size_t> dims;
+  const std::vector<double> column = f.readDoubles("cases/base_quaternion", &dims);
+  ASSERT_EQ(dims, (std::vector<std::size_t>{3, 4}));
+  const double written[3][4] = {{1, 0, 0, 0}, {0.7071068, 0, 0, 0.7071068}, {0.5, 0.5000002, 0.5, 0.5}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    const std::vector<double> first = f.readDoubles("trajectories/" + std::to_string(i) + "/trajectory/base_orientation");
+    double norm = 0.0, norm_written = 0.0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_EQ(column[4 * i + k], first[k]) << k;
+      norm += column[4 * i + k] * column[4 * i + k];
+      norm_written += written[i][k] * written[i][k];
+    }
+    EXPECT_NEAR(std::sqrt(norm), 1.0, 4e-16);
+    for (std::size_t k = 0; k < 4; ++k)  // the direction as written
+      EXPECT_NEAR(column[4 * i + k], written[i][k] / std::sqrt(norm_written), 2e-16) << k;
+    if (i > 0) {
+      EXPECT_NE(column[4 * i], written[i][0]);  // not the value as written
+    }
+  }
 }
 
 }  // namespace

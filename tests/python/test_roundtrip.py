@@ -53,7 +53,7 @@ def test_simulation_round_trip(tmp_path, paper):
         assert t.summary[k] == s.summary[k], k
     t.save(tmp_path / "sim2.h5")
     a, b = str(tmp_path / "sim.h5"), str(tmp_path / "sim2.h5")
-    assert_same_files(a, a, b, b)
+    assert_same_files(a, a, b, a)  # a copy: its /config/yaml names the out it was written to
     with pytest.raises(rnsim.InputError, match="Plan"):
         rnsim.simulate(t)
     # a loaded simulation has no integrator state: an attribute it lacks, for hasattr and getattr
