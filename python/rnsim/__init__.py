@@ -15,6 +15,7 @@ warns about on stderr is a warnings.warn of category rnsim.RnsimWarning. plan an
 the GIL: a thread pool of plans runs on every core.
 """
 import collections.abc as _abc
+import operator as _operator
 import os
 import shutil
 import tempfile
@@ -99,9 +100,33 @@ def _attrs(attrs):
     return out
 
 
+def _location(path):
+    """(file, group) of a plan's path, as `rnsim simulate --plan` reads it: the whole path when it
+    names a file, else FILE:/GROUP split at its last ':/' (a case a sweep kept)."""
+    i = path.rfind(":/")
+    if os.path.exists(path) or i <= 0:
+        return path, "/"
+    return path[:i], path[i + 1:]
+
+
 def _read_trajectory(path):
-    with _h5().File(path, "r") as f:
-        return {k: v[()] for k, v in f["trajectory"].items()}
+    file, group = _location(path)
+    with _h5().File(file, "r") as f:
+        return {k: v[()] for k, v in f[group]["trajectory"].items()}
+
+
+def _copy_group(path, out):
+    """The plan of group GROUP of FILE (path FILE:/GROUP) as a plan file of its own: the group's
+    members and attributes at the root of out."""
+    file, group = _location(path)
+    h5 = _h5()
+    with h5.File(file, "r") as f, h5.File(out, "w") as o:
+        g = f[group]
+        for k in g:
+            f.copy(g[k], o, name=k)
+        for k in g.attrs:
+            a = g.attrs.get_id(k)
+            o.attrs.create(k, g.attrs[k], shape=a.shape, dtype=a.dtype)
 
 
 class _Result:
@@ -131,8 +156,9 @@ class _Result:
         path = self.path
         if path is None:
             return None
-        with _h5().File(path, "r") as f:
-            return _attrs(f.attrs)
+        file, group = _location(path)
+        with _h5().File(file, "r") as f:
+            return _attrs(f[group].attrs)
 
     @property
     def trajectory(self):
@@ -165,11 +191,22 @@ class _Result:
         if self._h is not None:
             self._h.save(path, force)
             return
-        if os.path.exists(path) and os.path.samefile(path, self._path):
+        file, group = _location(self._path)
+        if os.path.exists(path) and os.path.samefile(path, file):
             raise InputError(f"save: {path}: is the file this result was read from")
         if os.path.exists(path) and not force:
             raise InputError(f"save: {path}: exists (force=True replaces it)")
-        shutil.copyfile(self._path, path)
+        if group == "/":
+            shutil.copyfile(file, path)
+            return
+        # a case a sweep kept: its group, written under a temporary name and renamed when complete
+        part = f"{path}.part-{os.getpid()}"
+        try:
+            _copy_group(self._path, part)
+            os.replace(part, path)
+        finally:
+            if os.path.exists(part):
+                os.remove(part)
 
 
 class Plan(_Result):
@@ -238,11 +275,15 @@ class Sweep:
             self.kept = sorted(int(k) for k in f["trajectories"]) if "trajectories" in f else []
 
     def trajectory(self, case):
-        """Case `case`'s /trajectory datasets, by name (a sweep run with --keep-trajectories)."""
-        with _h5().File(self.path, "r") as f:
-            if "trajectories" not in f or str(case) not in f["trajectories"]:
-                raise InputError(f"{self.path}: case {case}: no trajectory kept (rnsim sweep --keep-trajectories)")
-            return {k: v[()] for k, v in f["trajectories"][str(case)]["trajectory"].items()}
+        """Case `case`'s plan, kept by --keep-trajectories, as rnsim.load gives a plan file: a Plan
+        read from group /trajectories/CASE (checked as `rnsim simulate` checks it; its path is
+        'SWEEP.h5:/trajectories/CASE', what `rnsim simulate --plan` takes), which rnsim.simulate
+        drives and .trajectory, .summary, .attributes and .save read."""
+        try:
+            i = _operator.index(case)
+        except TypeError:
+            raise InputError(f"{self.path}: case: expected an integer index, got {case!r}") from None
+        return Plan(_rnsim._load_plan(f"{self.path}:/trajectories/{i}"))
 
     def save(self, path, force=False):
         _Result.save(_Result(None, self.path), path, force)
@@ -273,9 +314,11 @@ def simulate(plan, **options):
 
 def load(path):
     """A plan, simulation or sweep file (written by rnsim or by save) as a Plan, Simulation or
-    Sweep. A plan file is checked as `rnsim simulate` checks it (rnsim.InputError naming the file
+    Sweep; 'SWEEP.h5:/trajectories/I' (a case a sweep kept) as a Plan. A plan file is checked as `rnsim simulate` checks it (rnsim.InputError naming the file
     and dataset)."""
     path = os.fspath(path)
+    if _location(path)[1] != "/":  # SWEEP.h5:/trajectories/I, a case a sweep kept
+        return Plan(_rnsim._load_plan(path))
     try:
         with _h5().File(path, "r") as f:
             fmt = f.attrs.get("format")

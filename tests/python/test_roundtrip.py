@@ -75,6 +75,59 @@ def test_sweep_file_is_read_with_its_summary(tmp_path):
     reasons = {r: int(np.sum(w.cases["stop_reason"] == r)) for r in set(w.cases["stop_reason"])}
     assert reasons == summary["stop_reasons"]
     t = w.trajectory(w.kept[0])
-    assert t["time"][0] == 0.0 and t["joint_position"].shape[1] == 12
-    with pytest.raises(rnsim.InputError, match="no trajectory"):
+    assert isinstance(t, rnsim.Plan)
+    assert t.trajectory["time"][0] == 0.0 and t.trajectory["joint_position"].shape[1] == 12
+    with pytest.raises(rnsim.InputError, match=f"/trajectories/1000000: case 1000000 was not kept"):
         w.trajectory(10**6)
+    with pytest.raises(rnsim.InputError, match="integer"):
+        w.trajectory("3")
+
+
+def test_a_kept_case_is_a_plan_that_simulates_as_the_cli_simulates_it(tmp_path):
+    import h5py
+    from conftest import SOURCE, cli
+    from test_plan import assert_same_files
+    out = str(tmp_path / "sweep.h5")
+    cli("sweep", f"{SOURCE}/tests/cli/sweep_report_small.yaml", "--out", out, "--keep-trajectories", "--threads=1",
+        check_status=(0,))
+    w = rnsim.load(out)
+    k = w.kept[5]
+    row = int(np.flatnonzero(w.cases["case"] == k)[0])
+    p = w.trajectory(k)
+    assert p.path == f"{out}:/trajectories/{k}"
+    # the group's datasets, read by h5py, and the row the sweep's worker wrote
+    with h5py.File(out, "r") as f:
+        g = f["trajectories"][str(k)]
+        assert sorted(p.trajectory) == sorted(g["trajectory"])
+        for name, v in g["trajectory"].items():
+            assert np.array_equal(p.trajectory[name], v[()]), name
+    for key in ("goal_error", "stop_reason", "segments", "max_attitude_deviation", "max_angular_momentum"):
+        assert p.summary[key] == w.cases[key][row], key
+        assert p.attributes[key] == w.cases[key][row], key
+    assert p.model.joint_names == rnsim.Model.from_urdf(f"{SOURCE}/models/paper_dual6dof.urdf").joint_names
+    # simulated here: the file `rnsim simulate --plan SWEEP.h5:/trajectories/K` writes
+    cli_sim, py_sim = str(tmp_path / "cli_sim.h5"), str(tmp_path / "py_sim.h5")
+    cli("simulate", "--plan", f"{out}:/trajectories/{k}", "--kp=100", "--kd=20", "--q0-offset=0.01" + ",0" * 11,
+        "--out", cli_sim)
+    s = rnsim.simulate(p, kp=100, kd=20, q0_offset=[0.01] + [0] * 11)
+    s.save(py_sim)
+    assert_same_files(cli_sim, cli_sim, py_sim, py_sim)
+    with pytest.raises(rnsim.InputError, match="the plan file"):
+        s.save(out, force=True)  # the sweep file is the plan's input
+    # the same Plan by its path; saved as a plan file of its own, which simulates the same
+    q = rnsim.load(f"{out}:/trajectories/{k}")
+    assert isinstance(q, rnsim.Plan) and np.array_equal(q.joint_position, p.joint_position)
+    p.save(tmp_path / "case.h5")
+    with pytest.raises(rnsim.InputError, match="exists"):
+        p.save(tmp_path / "case.h5")
+    c = rnsim.load(tmp_path / "case.h5")
+    with h5py.File(out, "r") as f, h5py.File(tmp_path / "case.h5", "r") as g:
+        assert sorted(g.attrs) == sorted(f["trajectories"][str(k)].attrs)
+        for name in g.attrs:
+            assert np.array_equal(g.attrs[name], f["trajectories"][str(k)].attrs[name]), name
+    for name in p.trajectory:
+        assert np.array_equal(c.trajectory[name], p.trajectory[name]), name
+    t = rnsim.simulate(c, kp=100, kd=20, q0_offset=[0.01] + [0] * 11)
+    for key in s.summary:
+        if key not in ("out", "wall_seconds"):
+            assert t.summary[key] == s.summary[key], key
