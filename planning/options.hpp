@@ -84,7 +84,8 @@ OptionRange interval(double min, double max, bool max_open);      ///< [min, max
 /// Row flags.
 enum OptionFlag : unsigned {
   kRequired = 1u,             ///< no default: the front end refuses a run without it (q0, qf)
-  kNoAttribute = 2u,          ///< not a /config attribute of the HDF5 files (it is in the YAML)
+  kNoAttribute = 2u,          ///< not written by writeOptionAttributes (it is in the YAML; the
+                              ///< simulation file writes q0_offset itself, for every joint)
   kApplyDefault = 4u,         ///< applyOptions sets default_text when the value is not given
   kDependsOnIntegrator = 8u,  ///< the default follows the integrator (default_text describes it)
   kCliNegatedFlag = 16u,      ///< Bool with default true: the CLI has a flag --no-NAME instead
