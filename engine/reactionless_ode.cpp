@@ -88,6 +88,17 @@ void ReactionlessOde::drive(double s, const Eigen::Ref<const VecX>& theta, Eigen
     out.setZero();
     forEachLegendre(modes_ - 1, 2.0 * s - 1.0, [&](int k, double p, double) { out += p * coefficients_.col(k); });
   }
+  subtractLimitTerm(theta, out);
+}
+
+void ReactionlessOde::holdingDrive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const {
+  RNSIM_CHECK_SIZE(theta.size(), model_.njoints, "joint angles");
+  out.setZero();
+  subtractLimitTerm(theta, out);
+  out = -out;
+}
+
+void ReactionlessOde::subtractLimitTerm(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const {
   if (!(options_.limit_gain > 0.0)) return;
   // the gradient in the independent coordinates, T^T grad U: a follower's term goes to its
   // leader, times the multiplier (its own entry is not used: its rate follows the leader's)

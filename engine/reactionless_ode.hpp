@@ -115,6 +115,10 @@ class ReactionlessOde {
   /// the constant drive.
   void setSegmentModes(double t_start, double tf, const Eigen::Ref<const MatX>& coefficients,
                        const Eigen::Ref<const VecX>& goal);
+  /// The drive's constant mode that holds theta still: k b rho(theta), the limit term at theta in
+  /// the independent coordinates (zero without limit_gain). With C.col(0) = it and the other modes
+  /// zero, zeta' is zero at theta (to rounding), so the segment stays there.
+  void holdingDrive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
   /// The end effectors of Cartesian goals, for line_sigma_min of every sample (the targets' start
   /// and goal are used only by setSegmentLine's segments); empty: none. At most kMaxLineRows rows
   /// (3 per position, 3 per orientation), else InputError.
@@ -294,6 +298,8 @@ class ReactionlessOde {
   // the segment's drive theta_goal - theta_k - k b rho(theta) (zeta' = profile times drive) at
   // the last theta, and the limit term's data: centre c, inner half-width a, band b (b = 0: none)
   void drive(double s, const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
+  // out -= k b rho(theta), the limit term in the independent coordinates (nothing without limit_gain)
+  void subtractLimitTerm(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const;
   // d/dt of the polynomial part of the drive at s (zero without modes)
   void driveRate(double s, Eigen::Ref<VecX> out) const;
   VecX zeta_dot_, theta_dot_, delta_, goal_, drive_, limit_centre_, limit_inner_, limit_band_;

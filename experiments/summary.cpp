@@ -11,6 +11,15 @@ namespace {
 // planWarnings: tf auto chose a segment shorter than this many sample_dt
 constexpr double kFewSamplesPerSegment = 10.0;
 
+// "joint 'NAME''s lower limit (VALUE m)" (rad for a revolute joint)
+std::string jointLimitText(const Model& model, int j, bool upper) {
+  std::ostringstream w;
+  w << "joint '" << model.joint_names[j] << "''s " << (upper ? "upper" : "lower") << " limit ("
+    << (upper ? model.upper[j] : model.lower[j]) << (model.joint_type[j] == JointType::Prismatic ? " m" : " rad")
+    << ")";
+  return w.str();
+}
+
 // the fields the JSON summaries of `plan` and `simulate` share (PlanResult, SimulateResult)
 template <class Result>
 nlohmann::json runSummary(const std::string& out, const Result& r) {
@@ -135,16 +144,29 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
   std::vector<std::string> out;
   // which joint stopped the plan, and the option that steers the null-space motion off the limits
   if (r.stop_reason == StopReason::JointLimit && r.limit_joint >= 0 && r.limit_joint < model.njoints) {
-    const int j = r.limit_joint;
     std::ostringstream w;
-    w << "the plan stopped at joint '" << model.joint_names[j] << "''s " << (r.limit_upper ? "upper" : "lower")
-      << " limit (" << (r.limit_upper ? model.upper[j] : model.lower[j])
-      << (model.joint_type[j] == JointType::Prismatic ? " m" : " rad") << ") at t = " << (r.segments.empty() ? 0.0 : r.segments.back().t_end)
-      << " s";
+    w << "the plan stopped at " << jointLimitText(model, r.limit_joint, r.limit_upper)
+      << " at t = " << (r.segments.empty() ? 0.0 : r.segments.back().t_end) << " s";
     if (!(cfg.limit_gain > 0.0))
       w << "; --limit-gain adds a null-space motion away from the limits (limit_gain, docs/cli.md)";
     out.push_back(w.str());
   }
+  // the shooting's solved path crossed a limit (the timed plan, inside the limits, had no event)
+  const ShootingReport& sh = r.shooting;
+  if (r.method == PlanMethod::Shooting && r.limit_joint < 0 && sh.best_inside_limits && sh.limit_joint >= 0 &&
+      sh.limit_joint < model.njoints) {
+    const std::string limit = jointLimitText(model, sh.limit_joint, sh.limit_upper);
+    if (sh.stays_at_start)
+      out.push_back("the plan holds its start: the shooting's last path crossed " + limit +
+                    ", and no path it found inside the limits ends nearer the goal than the start (best_inside_limits)");
+    else if (r.stop_reason == StopReason::JointLimit)
+      out.push_back("the shooting reached the goal only along a path across " + limit +
+                    ": the plan is the best path it found inside the limits (best_inside_limits)");
+  }
+  if (r.method == PlanMethod::Shooting && sh.line_segments == 0 && sh.line_reason == StopReason::JointLimit &&
+      sh.line_limit_joint >= 0 && sh.line_limit_joint < model.njoints)
+    out.push_back("the straight line stopped at " + jointLimitText(model, sh.line_limit_joint, sh.line_limit_upper) +
+                  ": the plan is the shooting alone from q0 (line_segments 0)");
   if (r.frozen_blocks > 0) {
     std::ostringstream w;
     w << r.frozen_blocks
@@ -184,6 +206,8 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
     out.push_back("--allow-reaction: no finish after " + std::string(toString(r.stop_reason)) +
                   (r.stop_reason == StopReason::EmptyNullSpace
                        ? " (every RNS block is frozen: nothing reactionless moved; the whole move with reaction is --rns none)"
+                   : r.shooting.stays_at_start
+                       ? " (the plan holds its start: the solved paths crossed a joint limit; the whole move with reaction is --rns none)"
                        : " (the plan stopped mid-motion, and a finish from rest would jump the joint rates)"));
   if (r.reaction.directMoveTurnsLess()) {
     std::ostringstream w;

@@ -584,12 +584,16 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
   const VecX q0 = Eigen::Map<const VecX>(cfg.q0.data(), n);
   // the shooting alone from q0 (cartesian_path free), the report saying why the line was not used
   // (line_segments 0): reason, where it ended, its smallest sigma_min(J P); extra_rhs the right-hand
-  // sides spent on the line and on a shooting from its end that did not reach the goals
-  auto shootingAlone = [&](StopReason line_reason, double line_error, double line_sigma, long extra_rhs) {
+  // sides spent on the line and on a shooting from its end that did not reach the goals; the joint
+  // whose limit stopped the line (line_reason joint_limit)
+  auto shootingAlone = [&](StopReason line_reason, double line_error, double line_sigma, long extra_rhs,
+                           int limit_joint = -1, bool limit_upper = false) {
     PlanConfig free = cfg;
     free.cartesian_path = CartesianPath::Free;
     PlanResult r = runShootingPlan(model, free, sink, outputs);
     r.shooting.line_reason = line_reason;
+    r.shooting.line_limit_joint = limit_joint;
+    r.shooting.line_limit_upper = limit_upper;
     r.shooting.line_error = line_error;
     r.shooting.line_min_sigma = line_sigma;
     r.rhs_evaluations += extra_rhs;
@@ -643,7 +647,7 @@ PlanResult runLinePlan(const Model& model, const PlanConfig& cfg, const PlanConf
   if (shoot) {
     if (!endedAtRest(probe.stop_reason) || probe.segments.empty()) {
       const double sigma = probeSigma();
-      return shootingAlone(probe.stop_reason, probe_error, sigma, probe_rhs);
+      return shootingAlone(probe.stop_reason, probe_error, sigma, probe_rhs, probe.limit_joint, probe.limit_upper);
     }
     // the shooting on the Cartesian residual, from where the line ended (the base there too: world
     // goals keep their centre of mass)

@@ -246,9 +246,18 @@ struct ShootingReport {
   /// max-abs residual |theta(1) - goal| of the start and after each accepted iteration, rad
   std::vector<double> residuals;
   double residual = 0.0;             ///< the returned iterate's (the last accepted one, or see best_inside_limits)
-  /// the last accepted iterate's path crossed a joint limit (a sample beyond it): the returned
-  /// drive, residual and rank are those of the best accepted iterate whose path stays inside
+  /// the last accepted iterate's path crossed a joint limit (a sample beyond it, or a root of the
+  /// limit check between them): the returned drive, residual and rank are those of the best
+  /// accepted iterate whose path stays inside, or (stays_at_start) of the drive that holds the
+  /// start still, when no such iterate has a lower residual than the start's
   bool best_inside_limits = false;
+  /// best_inside_limits by holding the start: the plan does not move (reason joint_limit, unless
+  /// the start is within the goal tolerance)
+  bool stays_at_start = false;
+  /// best_inside_limits: the joint the last iterate's path crossed (the farthest beyond at the
+  /// samples, else the first root between them) and whether its upper limit; -1: none
+  int limit_joint = -1;
+  bool limit_upper = false;
   /// the residual's rank as the shooting Jacobian sees it (singular values above 1e-9 of the
   /// largest), against its rows (joint goals: one per joint that mimics none; Cartesian: 3 per
   /// position, 3 per orientation goal); below the rows: shooting_singular / out_of_reach
@@ -269,6 +278,9 @@ struct ShootingReport {
   /// goals): the plan is the shooting alone from q0
   StopReason line_reason = StopReason::None;
   double line_error = 0.0;      ///< the end effectors' error where the line segment ended (m, rad)
+  /// line_reason joint_limit: the joint whose limit stopped the line, and whether its upper one
+  int line_limit_joint = -1;
+  bool line_limit_upper = false;
   /// min over the line segment's samples of sigma_min(J P) (NaN without samples: SummaryOnly)
   double line_min_sigma = 0.0;
   /// sigma_min / sigma_max of the shooting Jacobian (SVD) at the last accepted iterate: near 0,

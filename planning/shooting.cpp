@@ -182,6 +182,11 @@ std::vector<EndEffectorGoal> solveGoals(const Model& model, const PlanConfig& cf
 }
 
 struct Shooter {
+  // a joint whose path crosses a limit, and which one
+  struct Crossing {
+    int joint = -1;  // none
+    bool upper = false;
+  };
   Shooter(const Model& model, const PlanConfig& cfg)
       : n(model.njoints),
         np(model.njoints * (cfg.modes + 1) * cfg.shooting_segments),
@@ -233,10 +238,11 @@ struct Shooter {
   }
 
   // the samples' joint angles beyond the shrunk box: active rows (sample, joint, excess), and how
-  // far the samples are beyond the limits themselves
+  // far the samples are beyond the limits themselves (crossing: the joint farthest beyond)
   void scanLimits() {
     active.clear();
     excess = 0.0;
+    crossing = {};
     if (!limits) return;
     for (Eigen::Index k = 0; k < Ys.cols(); ++k)
       for (std::size_t l = 0; l < limited.size(); ++l) {
@@ -244,6 +250,7 @@ struct Shooter {
         const double v = Ys(j, k);
         const double e = v > hi_box[j] ? v - hi_box[j] : (v < lo_box[j] ? v - lo_box[j] : 0.0);
         if (e != 0.0 || !std::isfinite(v)) active.push_back({static_cast<int>(k), j, std::isfinite(v) ? e : 1e300});
+        if (v - upper[l] > excess || lower[l] - v > excess) crossing = {j, v - upper[l] > lower[l] - v};
         excess = std::max({excess, v - upper[l], lower[l] - v});
       }
   }
@@ -277,8 +284,9 @@ struct Shooter {
   // whether the path of drive c leaves the joint limits anywhere, checked as the timed plan's
   // joint-limit event checks it (a root of each joint's distance to its limits, widened by
   // kLimitEventSlack), at the solve's own tolerance; the samples alone miss a path that crosses
-  // and returns between two of them. theta_end: the path's end from that integration
-  bool crossesALimit(const MatX& c, VecX* theta_end = nullptr) {
+  // and returns between two of them. theta_end: the path's end from that integration; crossed: the
+  // joint whose root fired first, and which limit
+  bool crossesALimit(const MatX& c, VecX* theta_end = nullptr, Crossing* crossed = nullptr) {
     if (!limits) return false;
     IntegratorOptions o = options;
     o.rtol = tight_rtol;
@@ -292,7 +300,19 @@ struct Shooter {
       double t = 0.0;
       ++integrations;
       try {
-        if (check->advance(1.0, theta.data(), &t) == AdvanceStatus::RootFound) return true;
+        if (check->advance(1.0, theta.data(), &t) == AdvanceStatus::RootFound) {
+          if (crossed) {
+            std::vector<int> flags(limited.size());
+            check->rootInfo(flags.data());
+            for (std::size_t l = 0; l < limited.size(); ++l)
+              if (flags[l] != 0) {
+                const int j = limited[l];
+                *crossed = {j, upper[l] - theta[j] < theta[j] - lower[l]};
+                break;
+              }
+          }
+          return true;
+        }
       } catch (const NumericalError&) {
         return true;  // a path the check cannot integrate (its step cap) is not claimed inside
       }
@@ -444,6 +464,7 @@ struct Shooter {
   MatX Ys, Ss;  // the samples' theta (n x samples) and sensitivities (n x np per sample)
   std::vector<LimitRow> active;
   double excess = 0.0;  // the samples' largest distance beyond a limit (0 inside)
+  Crossing crossing;    // the joint of excess, beyond its upper or lower limit
 };
 
 }  // namespace
@@ -546,6 +567,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   VecX r = sh.residual(sol.coefficients, &G, &theta);
   double r_rtol = sh.current_rtol;  // the rtol r was integrated with
   double excess = sh.excess;        // how far r's path goes beyond a joint limit
+  Shooter::Crossing crossing = sh.crossing;  // the joint that goes farthest beyond
   sol.residual = sh.condition->error(r.head(m));
   sol.residuals.push_back(sol.residual);
   // a candidate that needs far more steps than the start is wild (the trust region is too big):
@@ -663,6 +685,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sh.setTolerance(want);
       r = sh.residual(sol.coefficients, &G, &theta);
       excess = sh.excess;
+      crossing = sh.crossing;
       r_rtol = want;
       sol.residual = sh.condition->error(r.head(m));
       sol.residuals.back() = sol.residual;
@@ -723,10 +746,12 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     }
     const MatX trial = sol.coefficients + Eigen::Map<const MatX>(dc.data(), n, K + 1);
     double rho = -1.0, excess_trial = 0.0;
+    Shooter::Crossing crossing_trial;
     VecX r_trial;
     try {
       r_trial = sh.residual(trial, &G_trial, &theta_trial);
       excess_trial = sh.excess;
+      crossing_trial = sh.crossing;
       const double r2 = r.squaredNorm(), decrease = r2 - predicted2;
       if (r_trial.allFinite() && decrease > 0.0) rho = (r2 - r_trial.squaredNorm()) / decrease;
     } catch (const NumericalError&) {
@@ -737,6 +762,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       r = r_trial;
       theta = theta_trial;
       excess = excess_trial;
+      crossing = crossing_trial;
       r_rtol = sh.current_rtol;
       G.swap(G_trial);
       sol.residual = sh.condition->error(r.head(m));
@@ -759,35 +785,63 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
   }
   // the last iterate's path crosses a joint limit (at a sample, or between them: a joint starting
   // on or near its limit can leave it before the first sample): the best one inside them is the
-  // plan (the goal reached only across a limit is still reported as joint_limit)
-  if (!(excess > 0.0) && sh.crossesALimit(sol.coefficients)) excess = std::numeric_limits<double>::min();
+  // plan (the goal reached only across a limit is still reported as joint_limit), or staying at
+  // the start when none inside does better
+  if (!(excess > 0.0) && sh.crossesALimit(sol.coefficients, nullptr, &crossing))
+    excess = std::numeric_limits<double>::min();
   const bool reached_across = sol.residual <= tol && excess > 0.0;
+  bool stays = false;  // the plan holds q0
   if (excess > 0.0) {
+    sol.limit_joint = crossing.joint;
+    sol.limit_upper = crossing.upper;
+    // staying at q0 (inside the limits: a valid start) is a candidate too: the drive that holds
+    // q0 still (zero but for the limit term of limit_gain), its residual the start's
+    VecX r_start;
+    sh.condition->evaluate(sh.q0, r_start, nullptr);
+    const double start_residual = sh.condition->error(r_start.head(m));
     std::stable_sort(insides.begin(), insides.end(),
                      [](const Inside& a, const Inside& b) { return a.residual < b.residual; });
     VecX end;
+    bool found = false;
     for (const Inside& in : insides) {
+      if (!(in.residual < start_residual)) break;  // staying put does at least as well
       if (in.coefficients == sol.coefficients || sh.crossesALimit(in.coefficients, &end)) continue;
       // its end and residual from that integration, at the solve's tolerance (its record may be
       // from a looser one)
       VecX r_end;
       sh.condition->evaluate(end, r_end, nullptr);
+      const double res = sh.condition->error(r_end.head(m));
+      if (!(res < start_residual)) continue;
       sol.coefficients = in.coefficients;
       theta = end;
-      sol.residual = sh.condition->error(r_end.head(m));
+      sol.residual = res;
       sol.jacobian_sigma_ratio = in.sigma_ratio;
       sol.jacobian_rank = in.rank;
-      sol.best_inside_limits = true;
-      excess = 0.0;
+      found = true;
       break;
     }
+    if (!found) {
+      // the drive that holds q0 (each segment's constant mode; zeta' is zero at q0): the path
+      // stays at q0, so its end and residual are the start's. The rank and sigma ratio stay the
+      // solve's last ones (the hold's own Jacobian would have only the null space's rank)
+      sol.coefficients.setZero();
+      VecX c0(n);
+      sh.problem.holdingDrive(sh.q0, c0);
+      for (int k = 0; k < S; ++k) sol.coefficients.col(k * (cfg.modes + 1)) = c0;
+      theta = sh.q0;
+      sol.residual = start_residual;
+      stays = true;
+    }
+    sol.best_inside_limits = true;
+    sol.stays_at_start = stays;
+    excess = 0.0;
   }
   const double unreachable = sh.joint_goal ? sh.joint_goal->unreachableError(theta) : 0.0;
   if (unreachable > tol) {
     // the joints that cannot move were left out of the solve; their goal error stays
     sol.residual = std::max(sol.residual, unreachable);
     sol.reason = StopReason::OutOfReach;
-  } else if (reached_across || (sol.residual <= tol && excess > 0.0))
+  } else if (reached_across)
     sol.reason = StopReason::JointLimit;  // at the goal, by a path across a joint limit
   else if (sol.residual <= tol)
     sol.reason = StopReason::GoalReached;
@@ -795,6 +849,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.reason = StopReason::OutOfReach;
   else if (sol.jacobian_rank < m)
     sol.reason = StopReason::ShootingSingular;
+  else if (stays)
+    sol.reason = StopReason::JointLimit;  // holding q0: the paths that did better crossed a limit
   else if (stuck)
     sol.reason = StopReason::Stalled;  // no step lowers the residual, with iterations left
   else

@@ -58,6 +58,9 @@ class ShootingProblem final : public SensitivityProblem, public AdjointProblem {
   /// columns of S follow (df/dtheta) S alone, carried from one segment's integration to the next
   void setActiveSegment(int segment) { active_ = segment; }
 
+  /// the constant drive that holds theta still (ReactionlessOde::holdingDrive)
+  void holdingDrive(const Eigen::Ref<const VecX>& theta, Eigen::Ref<VecX> out) const { ode_.holdingDrive(theta, out); }
+
   /// P(theta), column by column (the projection is linear in zeta')
   void projector(const Eigen::Ref<const VecX>& theta, MatX& P) {
     for (int j = 0; j < n_; ++j) {

@@ -10,6 +10,7 @@
 
 #include "engine/error.hpp"
 #include "engine/kinematics.hpp"
+#include "experiments/summary.hpp"
 #include "planning/shooting.hpp"
 #include "planning/simulation.hpp"
 #include "tests/support/fixture.hpp"
@@ -660,6 +661,154 @@ TEST(Shooting, CartesianGoalsAreCheckedBeforeAnythingRuns) {
   cfg.ee_goals = goals;
   cfg.method = PlanMethod::Rns;
   EXPECT_THROW(cfg.validate(model), InputError);  // Cartesian goals need the shooting
+}
+
+// odd_two_arms (combined projection) from zero: its slider l_j3 starts on its lower limit 0
+struct SliderOnItsLimit {
+  Model model = test::loadModel(test::sourcePath("tests/models/odd_two_arms.urdf"));
+  int slider = static_cast<int>(std::find(model.joint_names.begin(), model.joint_names.end(), "l_j3") -
+                                model.joint_names.begin());
+  PlanConfig config(const std::vector<double>& qf, double limit_gain) const {
+    PlanConfig cfg;
+    cfg.method = PlanMethod::Shooting;
+    cfg.rns = RnsMode::Combined;
+    cfg.q0 = {0, 0, 0, 0, 0, 0};  // the joints that mimic none
+    cfg.qf = qf;
+    cfg.tf = 10.0;
+    cfg.limit_gain = limit_gain;
+    return cfg;
+  }
+  std::string warnings(const PlanResult& r, const PlanConfig& cfg) const {
+    std::string all;
+    for (const std::string& w : planWarnings(r, cfg, model)) all += w + "\n";
+    return all;
+  }
+  // every sample's joints inside their limits
+  void expectInside(const PlanResult& r) const {
+    for (const VecX& x : r.state)
+      for (int j = 0; j < model.njoints; ++j) {
+        EXPECT_GE(x.tail(model.njoints)[j], model.lower[j] - 1e-9) << model.joint_names[j];
+        EXPECT_LE(x.tail(model.njoints)[j], model.upper[j] + 1e-9) << model.joint_names[j];
+      }
+  }
+};
+
+// Goals whose solves end on paths across the slider's limit. Holding the start is a candidate of
+// the best path inside the limits, so no plan ends farther from the goal than its start. Before,
+// the first goal returned an inside iterate 0.367 from the goal (0.343 with limit_gain 30) against
+// 0.297 at the start, and the last one, with no accepted iterate inside, stopped at the limit at
+// t = 1.31 s, 0.649 from the goal against 0.369 at the start (measured with rnsim plan)
+TEST(Shooting, AStartOnALimitNeverEndsFartherFromTheGoalThanHoldingIt) {
+  const SliderOnItsLimit f;
+  const int n = f.model.njoints;
+  const std::vector<std::vector<double>> goals = {{0.274, -0.297, 0.235, 0.192, 0.232, 0.144},
+                                                  {0.091, 0.173, 0.028, -0.283, 0.201, -0.04},
+                                                  {-0.232, -0.228, 0.162, 0.298, -0.169, 0.369}};
+  int held = 0, moved = 0;
+  for (const std::vector<double>& goal : goals)
+    for (const double gain : {0.0, 30.0}) {
+      SCOPED_TRACE("goal " + std::to_string(&goal - goals.data()) + ", limit_gain " + std::to_string(gain));
+      const PlanConfig cfg = f.config(goal, gain);
+      const PlanConfig full = cfg.resolvedFor(f.model);
+      const VecX q0 = Eigen::Map<const VecX>(full.q0.data(), n), qf = Eigen::Map<const VecX>(full.qf.data(), n);
+      const PlanResult r = runPlan(f.model, cfg);
+      const double start_error = (qf - q0).cwiseAbs().maxCoeff();
+      const double end_error = (r.state.back().tail(n) - qf).cwiseAbs().maxCoeff();
+      EXPECT_LE(end_error, start_error + 1e-9);
+      EXPECT_FALSE(r.goal_reached);
+      ASSERT_TRUE(r.shooting.best_inside_limits);
+      EXPECT_EQ(r.shooting.limit_joint, f.slider);  // the one joint on a limit, its lower one
+      EXPECT_FALSE(r.shooting.limit_upper);
+      EXPECT_EQ(r.limit_joint, -1);  // no event of the timed run: its path stays inside
+      f.expectInside(r);
+      const std::string warnings = f.warnings(r, cfg);
+      if (r.shooting.stays_at_start) {
+        ++held;
+        for (const VecX& x : r.state) EXPECT_EQ(x.tail(n), q0);  // not moved at all
+        EXPECT_EQ(r.max_attitude_deviation, 0.0);
+        EXPECT_EQ(r.goal_error, start_error);
+        EXPECT_EQ(r.shooting.residual, start_error);  // the follower's error is half its leader's
+        EXPECT_EQ(r.shooting.reason, StopReason::JointLimit);
+        EXPECT_EQ(r.stop_reason, StopReason::JointLimit);
+        EXPECT_NE(warnings.find("the plan holds its start"), std::string::npos) << warnings;
+        EXPECT_NE(warnings.find("joint 'l_j3''s lower limit (0 m)"), std::string::npos) << warnings;
+        if (gain > 0.0) {
+          // the slider is in the limit term's band: the zero drive would move it, the returned one holds it
+          EXPECT_NE(r.shooting.coefficients(f.slider, 0), 0.0);
+          const VecX zero_end = shootingEndPoint(f.model, full, MatX::Zero(n, cfg.modes + 1));
+          EXPECT_GT(zero_end[f.slider] - q0[f.slider], 1e-6);
+        } else {
+          EXPECT_EQ(r.shooting.coefficients.norm(), 0.0);
+        }
+      } else {
+        ++moved;
+        EXPECT_LT(end_error, start_error);
+        EXPECT_NEAR(r.shooting.residual, r.goal_error, 1e-7);
+        EXPECT_EQ(warnings.find("holds its start"), std::string::npos) << warnings;
+        EXPECT_LT(r.max_attitude_deviation, 1e-11);
+      }
+    }
+  EXPECT_GT(held, 0);
+  EXPECT_GT(moved, 0);
+}
+
+// A solve that reaches the goal only along a path across the slider's limit (between the samples
+// or at them) is reported joint_limit, and the warning names the joint it crossed (the timed plan,
+// the best path inside the limits, has no limit event that would name it)
+TEST(Shooting, AGoalReachedOnlyAcrossALimitNamesTheJoint) {
+  const SliderOnItsLimit f;
+  const int n = f.model.njoints;
+  const PlanConfig cfg = f.config({-0.243, 0.205, 0.157, 0.354, -0.124, -0.116}, 0.0);
+  const PlanConfig full = cfg.resolvedFor(f.model);
+  const VecX q0 = Eigen::Map<const VecX>(full.q0.data(), n), qf = Eigen::Map<const VecX>(full.qf.data(), n);
+  const PlanResult r = runPlan(f.model, cfg);
+  // the solve got to the goal
+  EXPECT_LE(*std::min_element(r.shooting.residuals.begin(), r.shooting.residuals.end()), cfg.goalTolerance());
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_EQ(r.stop_reason, StopReason::JointLimit);
+  EXPECT_EQ(r.shooting.reason, StopReason::JointLimit);
+  EXPECT_TRUE(r.shooting.best_inside_limits);
+  EXPECT_FALSE(r.shooting.stays_at_start);
+  EXPECT_EQ(r.limit_joint, -1);
+  EXPECT_EQ(r.shooting.limit_joint, f.slider);
+  EXPECT_FALSE(r.shooting.limit_upper);
+  EXPECT_LT((r.state.back().tail(n) - qf).cwiseAbs().maxCoeff(), (qf - q0).cwiseAbs().maxCoeff());
+  f.expectInside(r);
+  const std::string warnings = f.warnings(r, cfg);
+  EXPECT_NE(warnings.find("reached the goal only along a path across joint 'l_j3''s lower limit (0 m)"),
+            std::string::npos)
+      << warnings;
+}
+
+// The straight line toward a Cartesian goal that pulls the tool back along the slider stops at the
+// slider's limit at once: the report and the warning name the joint (line_limit_joint), and the
+// shooting alone from q0, whose paths cross the same limit, holds the start
+TEST(Shooting, ALineStoppedAtALimitNamesTheJoint) {
+  const SliderOnItsLimit f;
+  const int n = f.model.njoints;
+  PlanConfig cfg = f.config({0, 0, 0, 0, 0, 0}, 0.0);
+  const PlanConfig full = cfg.resolvedFor(f.model);  // the follower's start too
+  const VecX q0 = Eigen::Map<const VecX>(full.q0.data(), n);
+  VecX moved = q0;
+  moved[f.slider] = 0.01;
+  const Vec3 p0 = endEffectorPose(f.model, "l_tool", q0).p;
+  const Vec3 axis = (endEffectorPose(f.model, "l_tool", moved).p - p0) / 0.01;  // the slider moves the tool along it
+  EndEffectorGoal g;
+  g.name = "l_tool";
+  g.position = p0 - 0.05 * axis;
+  cfg.ee_goals = {g};
+  cfg.qf.clear();
+  const PlanResult r = runPlan(f.model, cfg);
+  EXPECT_EQ(r.shooting.line_segments, 0);
+  EXPECT_EQ(r.shooting.line_reason, StopReason::JointLimit);
+  EXPECT_EQ(r.shooting.line_limit_joint, f.slider);
+  EXPECT_FALSE(r.shooting.line_limit_upper);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_LE(r.ee_goal_error, 0.05 * axis.norm() + 1e-9);  // no farther than the start
+  f.expectInside(r);
+  const std::string warnings = f.warnings(r, cfg);
+  EXPECT_NE(warnings.find("the straight line stopped at joint 'l_j3''s lower limit (0 m)"), std::string::npos)
+      << warnings;
 }
 
 TEST(Shooting, GoalToleranceDefaultsByMethod) {
