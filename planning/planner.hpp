@@ -252,7 +252,8 @@ struct ShootingReport {
   /// start still, when no such iterate has a lower residual than the start's
   bool best_inside_limits = false;
   /// best_inside_limits by holding the start: the plan does not move (reason joint_limit, unless
-  /// the start is within the goal tolerance)
+  /// the start is within the goal tolerance, the rank is below the rows or a frozen joint's goal
+  /// is left: docs/shooting.md)
   bool stays_at_start = false;
   /// best_inside_limits: the joint the last iterate's path crossed (the farthest beyond at the
   /// samples, else the first root between them) and whether its upper limit; -1: none
