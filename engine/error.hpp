@@ -66,6 +66,12 @@ struct NumericalError : Error {
   using Error::Error;
 };
 
+/// The run's wall-clock budget (max_wall_seconds) ran out: a NumericalError that ends the run;
+/// a solver that rejects a failed trial (the shooting's) passes this one on.
+struct WallBudgetError : NumericalError {
+  using NumericalError::NumericalError;
+};
+
 /// A number as error messages show it: 6 significant digits, no trailing zeros (100, 0.5, 1e-12).
 inline std::string numberText(double v) {
   std::ostringstream os;

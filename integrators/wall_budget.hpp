@@ -26,13 +26,13 @@ class WallBudget {
     if ((++checks_ & 15u) == 0 && std::chrono::steady_clock::now() >= deadline_) spent_ = true;
     return spent_;
   }
-  /// The NumericalError of a spent budget, at time t of the integration.
-  NumericalError error(double t) const {
+  /// The WallBudgetError (a NumericalError) of a spent budget, at time t of the integration.
+  WallBudgetError error(double t) const {
     std::ostringstream os;
     os.precision(6);
     os << "max_wall_seconds: the run's wall-clock budget of " << seconds_ << " s ran out at t = " << t
        << " s (a problem that crawls is stiff or badly scaled, extreme gains say; raise max_wall_seconds, 0 for none)";
-    return NumericalError(os.str());
+    return WallBudgetError(os.str());
   }
 
  private:

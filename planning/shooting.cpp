@@ -1,8 +1,10 @@
 #include "planning/shooting.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include <Eigen/SVD>
 
@@ -313,6 +315,8 @@ struct Shooter {
           }
           return true;
         }
+      } catch (const WallBudgetError&) {
+        throw;
       } catch (const NumericalError&) {
         return true;  // a path the check cannot integrate (its step cap) is not claimed inside
       }
@@ -511,6 +515,8 @@ VecX shootingEndPoint(const Model& model, const PlanConfig& config, const MatX& 
 }
 
 ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* theta_end) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double budget = cfg.integrator.max_wall_seconds;
   Shooter sh(model, cfg);
   // K + 1: the columns of the unknowns, every segment's K + 1 (cfg.modes + 1) one after the other
   const int n = sh.n, S = cfg.shooting_segments, K = S * (cfg.modes + 1) - 1;
@@ -694,6 +700,14 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       continue;
     }
     if (reached || stuck || sol.iterations >= cfg.max_iterations) break;
+    // the wall-clock budget covers the whole solve (its integrators are made anew and each
+    // checks only its own run): spent, the plan ends as the integrators' budget error ends it
+    if (budget > 0.0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() >= budget) {
+      std::ostringstream os;
+      os << "max_wall_seconds: the run's wall-clock budget of " << budget << " s ran out at shooting iteration "
+         << sol.iterations << " (residual " << sol.residual << "; raise max_wall_seconds, 0 for none)";
+      throw WallBudgetError(os.str());
+    }
     ++sol.iterations;
     sh.setTolerance(r_rtol);
     const double lmax = std::max(lam[mr - 1], 0.0);
@@ -740,6 +754,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
         for (int i = 0; i < mr; ++i) wa[i] = lam[i] > cut ? wa[i] / (lam[i] + mu) : 0.0;
         const VecX az = -(Gs.transpose() * (U * wa));
         if (az.allFinite() && 2.0 * az.norm() <= 0.75 * step) dc += 0.5 * az.cwiseQuotient(dscale);
+      } catch (const WallBudgetError&) {
+        throw;
       } catch (const NumericalError&) {
         // no acceleration for this step
       }
@@ -754,6 +770,8 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       crossing_trial = sh.crossing;
       const double r2 = r.squaredNorm(), decrease = r2 - predicted2;
       if (r_trial.allFinite() && decrease > 0.0) rho = (r2 - r_trial.squaredNorm()) / decrease;
+    } catch (const WallBudgetError&) {
+      throw;  // the run's budget ends the plan (exit 1, nothing written), no rejected step
     } catch (const NumericalError&) {
       rho = -1.0;  // a candidate the integrator could not follow within its steps: shrink
     }

@@ -871,6 +871,25 @@ TEST(CliSimulate, AWallClockBudgetEndsACrawlingSimulation) {
   EXPECT_EQ(system(("test -z \"$(ls -A " + tmpDir() + "/budget)\"").c_str()), 0) << "a file was left behind";
 }
 
+// the budget ends a shooting plan as it ends the RNS plans (docs/cli.md: a numerical failure
+// naming the time, exit 1, nothing written), not as a stalled solve: a far goal whose solve takes
+// many iterations, with a budget of a small part of it
+TEST(CliPlan, AWallClockBudgetEndsAShootingSolve) {
+  const std::string dir = tmpDir() + "/budget_shoot";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  const std::string args = "plan --model " + kModel + " --q0 " + kQ0 +
+                           " --qf 0.5,0.8,1,0.7,0.2,0.9,0.5,0.8,1,0.7,0.2,0.9 --tf 2 --method shooting"
+                           " --max-iterations 1000 --out " + dir + "/p.h5 ";
+  for (const char* budget : {"0.02", "1e-09"}) {
+    const CmdResult r = run(args + "--max-wall-seconds " + budget);
+    EXPECT_EQ(r.status, 1) << budget << ": " << r.out << r.err;
+    EXPECT_THAT(r.err, HasSubstr(std::string("rnsim: numerical failure: max_wall_seconds: the run's wall-clock budget of ") +
+                                 budget + " s ran out at "));
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(system(("test -z \"$(ls -A " + dir + ")\"").c_str()), 0) << "a file was left behind";
+  }
+}
+
 // an input path that is not a regular file is refused before it is opened: a FIFO would block
 // the open until a writer came (a hang: every run is under timeout(1), whose kill is exit 137),
 // /dev/zero would be read without end, a directory misleads

@@ -311,6 +311,25 @@ TEST(SweepRun, RowsEqualThePlansRunAloneWhateverTheThreadCount) {
   EXPECT_LE(workers.size(), 2u);  // (on a loaded machine one worker may take every case)
 }
 
+// a shooting case whose wall-clock budget runs out is the row of an RNS case's budget: a
+// numerical failure, exit code 1, the budget's message (not a stalled solve, exit code 3)
+TEST(SweepRun, AShootingCasesBudgetIsANumericalFailureRow) {
+  const std::string base =
+      "base:\n  model: " + test::sourcePath("models/paper_dual6dof.urdf") +
+      "\n  q0: [0, 0.3, 0.5, 0.2, -0.3, 0.4, 0, 0.3, 0.5, 0.2, -0.3, 0.4]\n"
+      "  qf: [0.5, 0.8, 1, 0.7, 0.2, 0.9, 0.5, 0.8, 1, 0.7, 0.2, 0.9]\n  tf: 2\n  method: shooting\n"
+      "  max_iterations: 1000\n";
+  const SweepDefinition d = readSweepFile(write("shoot_budget.yaml", base + "vary:\n  max_wall_seconds: [1e-09, 0.02]\n"));
+  const SweepCases c(d, paper());
+  const std::vector<SweepRow> rows = runOnTwoThreads(c);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const SweepRow& row : rows) {
+    EXPECT_EQ(row.exit_code, 1) << row.stop_reason;
+    EXPECT_EQ(row.stop_reason, "numerical_failure");
+    EXPECT_THAT(row.error, HasSubstr("max_wall_seconds: the run's wall-clock budget of ")) << row.error;
+  }
+}
+
 // a case that fails numerically is a row with its reason and message, not a failed sweep; a
 // keyword value (tf auto) is a string column; linspace and logspace end exactly at stop; a
 // sample depends on its axis' key, not on the axes before it
