@@ -11,10 +11,10 @@ namespace {
 // planWarnings: tf auto chose a segment shorter than this many sample_dt
 constexpr double kFewSamplesPerSegment = 10.0;
 
-// "joint 'NAME''s lower limit (VALUE m)" (rad for a revolute joint)
+// "the lower limit of joint 'NAME' (VALUE m)" (rad for a revolute joint)
 std::string jointLimitText(const Model& model, int j, bool upper) {
   std::ostringstream w;
-  w << "joint '" << model.joint_names[j] << "''s " << (upper ? "upper" : "lower") << " limit ("
+  w << "the " << (upper ? "upper" : "lower") << " limit of joint '" << model.joint_names[j] << "' ("
     << (upper ? model.upper[j] : model.lower[j]) << (model.joint_type[j] == JointType::Prismatic ? " m" : " rad")
     << ")";
   return w.str();
@@ -153,6 +153,17 @@ std::vector<std::string> planWarnings(const PlanResult& r, const PlanConfig& cfg
   }
   // the shooting's solved path crossed a limit (the timed plan, inside the limits, had no event)
   const ShootingReport& sh = r.shooting;
+  // a solve that ended short of the goal with limit rows active on its path inside the limits:
+  // the margin may hold a goal that is reachable inside the limits (docs/shooting.md)
+  if (r.method == PlanMethod::Shooting && !r.goal_reached && !sh.margin_joints.empty() && sh.reason != StopReason::GoalReached) {
+    std::string names;
+    for (int j : sh.margin_joints)
+      if (j >= 0 && j < model.njoints) names += (names.empty() ? "'" : ", '") + model.joint_names[j] + "'";
+    out.push_back("the shooting ended short of the goal (" + std::string(toString(sh.reason)) +
+                  ") with its path in the joint-limit margin of " + names +
+                  " (0.05 rad or a tenth of the range inside the limits): the margin may hold it; "
+                  "--shooting-limits=false solves without the margin's rows (the timed plan still stops at a limit)");
+  }
   if (r.method == PlanMethod::Shooting && r.limit_joint < 0 && sh.best_inside_limits && sh.limit_joint >= 0 &&
       sh.limit_joint < model.njoints) {
     const std::string limit = jointLimitText(model, sh.limit_joint, sh.limit_upper);

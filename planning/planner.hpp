@@ -259,6 +259,10 @@ struct ShootingReport {
   /// samples, else the first root between them) and whether its upper limit; -1: none
   int limit_joint = -1;
   bool limit_upper = false;
+  /// the joints whose limit rows were active on the returned iterate's path, inside the limits
+  /// (samples in the margin, docs/shooting.md): a solve that ends short of the goal may be held
+  /// there by them (the summary warns, naming them and --shooting-limits)
+  std::vector<int> margin_joints;
   /// the residual's rank as the shooting Jacobian sees it (singular values above 1e-9 of the
   /// largest), against its rows (joint goals: one per joint that mimics none; Cartesian: 3 per
   /// position, 3 per orientation goal); below the rows: shooting_singular / out_of_reach

@@ -673,6 +673,16 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     own->rank = sol.jacobian_rank;
   };
   keepIfInside();
+  // the joints of the active limit rows of r's path, when it stays inside the limits (the margin's)
+  std::vector<int> margin_joints;
+  auto noteMargin = [&]() {
+    margin_joints.clear();
+    if (excess > 0.0) return;
+    for (const auto& a : sh.active)
+      if (std::find(margin_joints.begin(), margin_joints.end(), a.joint) == margin_joints.end())
+        margin_joints.push_back(a.joint);
+  };
+  noteMargin();
   // the radius starts at the residual's size. Starting with the whole Gauss-Newton step took 4
   // iterations instead of 17 on bench_shooting's reachable goals, but lost 3 of the 100 goals of
   // experiments/suites/paper_reachable.yaml and 22 of paper_cartesian.yaml (far steps to paths
@@ -697,6 +707,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       sol.residuals.back() = sol.residual;
       factor();
       keepIfInside(/*reintegrated=*/true);
+      noteMargin();
       continue;
     }
     if (reached || stuck || sol.iterations >= cfg.max_iterations) break;
@@ -788,6 +799,7 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
       ++sol.accepted;
       factor();
       keepIfInside();
+      noteMargin();
     }
     // a poor step halves the radius. In a curved valley the doubled step after a good one is
     // rejected (rho far below 0): a quarter of it, the old rule, put the next step at half the
@@ -853,7 +865,10 @@ ShootingReport solveShooting(const Model& model, const PlanConfig& cfg, VecX* th
     sol.best_inside_limits = true;
     sol.stays_at_start = stays;
     excess = 0.0;
+    margin_joints.clear();  // another path than the last iterate's
   }
+  std::sort(margin_joints.begin(), margin_joints.end());
+  sol.margin_joints = margin_joints;
   const double unreachable = sh.joint_goal ? sh.joint_goal->unreachableError(theta) : 0.0;
   if (unreachable > tol) {
     // the joints that cannot move were left out of the solve; their goal error stays

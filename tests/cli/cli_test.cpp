@@ -211,7 +211,7 @@ TEST(CliPlan, AStopAtAJointLimitNamesTheJointAndItsEndStartsTheNextPlan) {
   const CmdResult r = run("plan --model " + model + " --rns combined --q0=-2.5,0,0,0,0,0 --qf 0,0.2,0.15,-0.1,0.1,0.1 --out " + out);
   ASSERT_EQ(r.status, 3) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["stop_reason"], "joint_limit");
-  EXPECT_THAT(r.err, HasSubstr("warning: the plan stopped at joint 'l_j3''s upper limit (0.3 m) at t = "));
+  EXPECT_THAT(r.err, HasSubstr("warning: the plan stopped at the upper limit of joint 'l_j3' (0.3 m) at t = "));
   EXPECT_THAT(r.err, HasSubstr("--limit-gain"));
   // the file's last sample: l_j3 on its limit (0.3 in the URDF), no joint beyond its limits
   h5::File f = h5::File::openReadOnly(out);

@@ -760,7 +760,7 @@ TEST(Shooting, AStartOnALimitNeverEndsFartherFromTheGoalThanHoldingIt) {
         EXPECT_EQ(r.shooting.reason, StopReason::JointLimit);
         EXPECT_EQ(r.stop_reason, StopReason::JointLimit);
         EXPECT_NE(warnings.find("the plan holds its start"), std::string::npos) << warnings;
-        EXPECT_NE(warnings.find("joint 'l_j3''s lower limit (0 m)"), std::string::npos) << warnings;
+        EXPECT_NE(warnings.find("the lower limit of joint 'l_j3' (0 m)"), std::string::npos) << warnings;
         if (gain > 0.0) {
           // the slider is in the limit term's band: the zero drive would move it, the returned one holds it
           EXPECT_NE(r.shooting.coefficients(f.slider, 0), 0.0);
@@ -804,7 +804,7 @@ TEST(Shooting, AGoalReachedOnlyAcrossALimitNamesTheJoint) {
   EXPECT_LT((r.state.back().tail(n) - qf).cwiseAbs().maxCoeff(), (qf - q0).cwiseAbs().maxCoeff());
   f.expectInside(r);
   const std::string warnings = f.warnings(r, cfg);
-  EXPECT_NE(warnings.find("reached the goal only along a path across joint 'l_j3''s lower limit (0 m)"),
+  EXPECT_NE(warnings.find("reached the goal only along a path across the lower limit of joint 'l_j3' (0 m)"),
             std::string::npos)
       << warnings;
 }
@@ -836,7 +836,7 @@ TEST(Shooting, ALineStoppedAtALimitNamesTheJoint) {
   EXPECT_LE(r.ee_goal_error, 0.05 * axis.norm() + 1e-9);  // no farther than the start
   f.expectInside(r);
   const std::string warnings = f.warnings(r, cfg);
-  EXPECT_NE(warnings.find("the straight line stopped at joint 'l_j3''s lower limit (0 m)"), std::string::npos)
+  EXPECT_NE(warnings.find("the straight line stopped at the lower limit of joint 'l_j3' (0 m)"), std::string::npos)
       << warnings;
 }
 
