@@ -120,6 +120,15 @@ def test_an_integrator_that_gives_up_is_a_numerical_error(paper):
     assert str(e.value) == err.strip().removeprefix("rnsim: numerical failure: ")
 
 
+def test_a_shooting_plans_wall_clock_budget_is_a_numerical_error(paper):
+    # a far goal whose solve takes many iterations, a budget of a small part of it: the budget's
+    # NumericalError, as the CLI's exit 1 (not a stalled plan)
+    far = [0.5, 0.8, 1, 0.7, 0.2, 0.9, 0.5, 0.8, 1, 0.7, 0.2, 0.9]
+    with pytest.raises(rnsim.NumericalError) as e:
+        rnsim.plan(paper, Q0, far, tf=2, method="shooting", max_iterations=1000, max_wall_seconds=0.02)
+    assert str(e.value).startswith("max_wall_seconds: the run's wall-clock budget of 0.02 s ran out at ")
+
+
 def test_a_quaternion_within_1e_6_of_unit_is_normalised_and_one_beyond_is_the_cli_message(paper):
     # copied at 8 digits: |norm - 1| = 1.7e-9; the plan starts from q / |q| and equals the plan given it
     h = 0.70710678
