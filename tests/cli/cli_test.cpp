@@ -211,7 +211,7 @@ TEST(CliPlan, AStopAtAJointLimitNamesTheJointAndItsEndStartsTheNextPlan) {
   const CmdResult r = run("plan --model " + model + " --rns combined --q0=-2.5,0,0,0,0,0 --qf 0,0.2,0.15,-0.1,0.1,0.1 --out " + out);
   ASSERT_EQ(r.status, 3) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["stop_reason"], "joint_limit");
-  EXPECT_THAT(r.err, HasSubstr("warning: the plan stopped at joint 'l_j3''s upper limit (0.3 m) at t = "));
+  EXPECT_THAT(r.err, HasSubstr("warning: the plan stopped at the upper limit of joint 'l_j3' (0.3 m) at t = "));
   EXPECT_THAT(r.err, HasSubstr("--limit-gain"));
   // the file's last sample: l_j3 on its limit (0.3 in the URDF), no joint beyond its limits
   h5::File f = h5::File::openReadOnly(out);
@@ -869,6 +869,25 @@ TEST(CliSimulate, AWallClockBudgetEndsACrawlingSimulation) {
   EXPECT_EQ(p.status, 1) << p.err;
   EXPECT_THAT(p.err, HasSubstr("wall-clock budget of 1e-09 s ran out at t = "));
   EXPECT_EQ(system(("test -z \"$(ls -A " + tmpDir() + "/budget)\"").c_str()), 0) << "a file was left behind";
+}
+
+// the budget ends a shooting plan as it ends the RNS plans (docs/cli.md: a numerical failure
+// naming the time, exit 1, nothing written), not as a stalled solve: a far goal whose solve takes
+// many iterations, with a budget of a small part of it
+TEST(CliPlan, AWallClockBudgetEndsAShootingSolve) {
+  const std::string dir = tmpDir() + "/budget_shoot";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  const std::string args = "plan --model " + kModel + " --q0 " + kQ0 +
+                           " --qf 0.5,0.8,1,0.7,0.2,0.9,0.5,0.8,1,0.7,0.2,0.9 --tf 2 --method shooting"
+                           " --max-iterations 1000 --out " + dir + "/p.h5 ";
+  for (const char* budget : {"0.02", "1e-09"}) {
+    const CmdResult r = run(args + "--max-wall-seconds " + budget);
+    EXPECT_EQ(r.status, 1) << budget << ": " << r.out << r.err;
+    EXPECT_THAT(r.err, HasSubstr(std::string("rnsim: numerical failure: max_wall_seconds: the run's wall-clock budget of ") +
+                                 budget + " s ran out at "));
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(system(("test -z \"$(ls -A " + dir + ")\"").c_str()), 0) << "a file was left behind";
+  }
 }
 
 // an input path that is not a regular file is refused before it is opened: a FIFO would block
