@@ -36,7 +36,7 @@ constexpr double kRk4C[kRk4Stages] = {0.0, 0.5, 0.5, 1.0};
 constexpr detail::ButcherTableau kEuler{kEulerStages, kEulerA, kEulerB, kEulerC, "euler"};
 constexpr detail::ButcherTableau kRk4{kRk4Stages, kRk4A, kRk4B, kRk4C, "rk4"};
 
-// a stop time closer than this fraction of dt to a grid point is that grid point
+// a stop time (or tout) closer than this fraction of dt to a grid point is that grid point
 constexpr double kStopSnap = 1e-10;
 // root location tolerance relative to the step
 constexpr double kRootRelTol = 1e-14;
@@ -177,8 +177,9 @@ AdvanceStatus FixedStepIntegrator::advanceImpl(double tout, double* y, double* t
       *t_reached = tstop_;
       return AdvanceStatus::ReachedTime;
     }
-    // tout inside the last step: interpolate (the internal state stays at tb_)
-    if (tout <= tb_) {
+    // tout inside the last step, or past its end by rounding only (the grid point k dt a few ulp
+    // short of a tout that is the same point): interpolate (the internal state stays at tb_)
+    if (tout <= tb_ || (tout - tb_ <= kStopSnap * opt_.dt && !(stop_active_ && tstop_ <= tout))) {
       if (tout == tb_) {
         yout = yb_;
       } else {

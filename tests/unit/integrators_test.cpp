@@ -835,6 +835,47 @@ TEST(FixedStep, StepCountsAndHermiteOutput) {
   EXPECT_NEAR(y[0], std::cos(1.0), 1e-9);
 }
 
+TEST(FixedStep, AGridPointShortOfToutByRoundingReachesItWithinMaxSteps) {
+  // 500000 * 1e-7 = 0.049999999999999996 and 150 * 0.001 < 3 * 0.05: the last of max_steps steps
+  // lands within rounding of tout, which counts as reaching it
+  ASSERT_LT(500000 * 1e-7, 0.05);
+  ASSERT_LT(150 * 0.001, 3 * 0.05);
+  for (Method m : {Method::RK4, Method::Euler}) {
+    SCOPED_TRACE(toString(m));
+    Decay p;
+    IntegratorOptions o = fixedStep(m, 1e-7);
+    o.max_steps = 500000;
+    auto integ = makeIntegrator(p, o);
+    double y = 1.0, t = 0.0;
+    integ->reset(0.0, &y);
+    ASSERT_EQ(integ->advance(0.05, &y, &t), AdvanceStatus::ReachedTime);
+    EXPECT_EQ(t, 0.05);
+    EXPECT_EQ(integ->stats().steps, 500000);
+    EXPECT_NEAR(y, std::exp(-0.05), m == Method::RK4 ? 1e-12 : 1e-8);  // rounding over 500000 steps
+
+    // one step fewer than needed still fails
+    o.max_steps = 499999;
+    auto short_of = makeIntegrator(p, o);
+    y = 1.0;
+    short_of->reset(0.0, &y);
+    EXPECT_THROW(short_of->advance(0.05, &y, &t), NumericalError);
+
+    // output times k * 0.05, 50 steps of 0.001 each
+    o = fixedStep(m, 0.001);
+    o.max_steps = 50;
+    auto sampled = makeIntegrator(p, o);
+    y = 1.0;
+    sampled->reset(0.0, &y);
+    for (int k = 1; k <= 6; ++k) {
+      const double tout = k * 0.05;
+      ASSERT_EQ(sampled->advance(tout, &y, &t), AdvanceStatus::ReachedTime) << tout;
+      EXPECT_EQ(t, tout);
+      EXPECT_NEAR(y, std::exp(-tout), m == Method::RK4 ? 1e-12 : 1e-3);
+    }
+    EXPECT_EQ(sampled->stats().steps, 300);
+  }
+}
+
 TEST(FixedStep, StopTimeShortensTheLastStep) {
   Decay p;
   auto integ = makeIntegrator(p, fixedStep(Method::RK4, 0.3));
