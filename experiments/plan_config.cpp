@@ -14,6 +14,18 @@
 
 namespace rnsim {
 
+namespace {
+
+// the options whose value is one number, bool or choice (a YAML list is refused for them)
+template <class Options>
+void addScalarKeys(const Options& options, ConfigSchema& schema) {
+  for (const auto& o : options) {
+    if (o.type != OptionType::NumberList && o.type != OptionType::Text) schema.scalar_keys.insert(o.name);
+  }
+}
+
+}  // namespace
+
 const ConfigSchema& planConfigSchema() {
   static const ConfigSchema schema = [] {
     ConfigSchema s;
@@ -21,6 +33,8 @@ const ConfigSchema& planConfigSchema() {
     for (const auto& o : planOptions()) s.keys.push_back(o.name);
     s.mapping_keys = {"arms", "locked", "ee_goal"};  // arms: {name: [joint, ...] or "first..last"}; locked: {joint: value}
     s.path_keys = {"model", "out"};
+    s.scalar_keys = {"model", "out", "force"};
+    addScalarKeys(planOptions(), s);
     return s;
   }();
   return schema;
@@ -32,6 +46,8 @@ const ConfigSchema& simulateConfigSchema() {
     s.keys = {"plan", "out", "force"};
     for (const auto& o : simulateOptions()) s.keys.push_back(o.name);
     s.path_keys = {"plan", "out"};
+    s.scalar_keys = {"plan", "out", "force"};
+    addScalarKeys(simulateOptions(), s);
     return s;
   }();
   return schema;
@@ -148,6 +164,9 @@ GivenValues readYamlMapping(const YAML::Node& root, const std::string& path, con
         text += (text.empty() ? "" : ";") + name + "=" + v;
       }
     } else if (val.IsSequence()) {
+      // [5] is not 5: a list for a one-value key is a mistake in the file
+      if (schema.scalar_keys.count(key_name))
+        throw InputError(path + ": key '" + key + "': expected one value, got a list");
       for (std::size_t i = 0; i < val.size(); ++i) {
         if (!val[i].IsScalar()) throw InputError(path + ": key '" + key + "': expected a list of numbers");
         text += (i ? "," : "") + val[i].as<std::string>();

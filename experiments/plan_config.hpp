@@ -33,6 +33,7 @@ struct ConfigSchema {
   std::vector<std::string> keys;       ///< every key accepted, in documentation order
   std::set<std::string> mapping_keys;  ///< keys whose value may be a mapping {name: value or list}
   std::set<std::string> path_keys;     ///< file paths: relative ones are taken from the file's directory
+  std::set<std::string> scalar_keys;   ///< one value (a number, bool, choice or path): a list is refused
 };
 /// `rnsim plan --config`: model, out, force, locked, then planOptions()'s names; arms and locked
 /// may be mappings; model and out are paths.

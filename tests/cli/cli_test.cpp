@@ -530,6 +530,13 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   std::ofstream(yaml_far_key) << "tf: 3\nmaximum_segs: 4\n";
   const std::string yaml_bad_value = tmpDir() + "/bad_value.yaml";
   std::ofstream(yaml_bad_value) << "tf: fast\n";
+  // a one-element list is not the value, for an option (tf, rns, force) or a path (out)
+  const std::string yaml_list_tf = tmpDir() + "/list_tf.yaml", yaml_list_rns = tmpDir() + "/list_rns.yaml";
+  const std::string yaml_list_force = tmpDir() + "/list_force.yaml", yaml_list_out = tmpDir() + "/list_out.yaml";
+  std::ofstream(yaml_list_tf) << "tf: [5]\n";
+  std::ofstream(yaml_list_rns) << "rns: [combined]\n";
+  std::ofstream(yaml_list_force) << "force: [true]\n";
+  std::ofstream(yaml_list_out) << "out: [x.h5]\n";
   const std::string yaml_twice = tmpDir() + "/twice.yaml", yaml_goal_twice = tmpDir() + "/goal_twice.yaml";
   std::ofstream(yaml_twice) << "rns: combined\ntf: 3\nrns: per-arm\n";  // yaml-cpp keeps both; one wins
   std::ofstream(yaml_goal_twice) << "ee_goal: {arm_a_ee: [0.7, 1.3, 0], arm_a_ee: [0.7, 1.2, 0]}\n";
@@ -608,6 +615,10 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_far_key, "far_key.yaml: unknown key 'maximum_segs'\n"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_twice, "twice.yaml: key 'rns' is given twice"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_tf, "list_tf.yaml: key 'tf': expected one value, got a list"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_rns, "list_rns.yaml: key 'rns': expected one value, got a list"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_force, "list_force.yaml: key 'force': expected one value, got a list"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_out, "list_out.yaml: key 'out': expected one value, got a list"},
       {base + " --q0 " + kQ0 + " --config " + yaml_goal_twice, "goal_twice.yaml: key 'ee_goal': 'arm_a_ee' is given twice"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
       // which joints move and how fast

@@ -242,6 +242,8 @@ TEST(SweepValidation, EveryKindOfMistakeNamesTheFileAndTheKey) {
       {kBase + "vary:\n  tf: [1, 2]\n  tf: [3, 4]\n", "vary.tf: is given twice"},
       {kBase + "seed: 1\nseed: 2\n", "key 'seed' is given twice"},
       {kBase + "  tf: 3\n", "key 'base.tf' is given twice"},
+      {"base:\n  tf: [5]\n", "key 'base.tf': expected one value, got a list"},
+      {kBase + "run: plan+simulate\nsimulate:\n  kp: [100]\n", "key 'simulate.kp': expected one value, got a list"},
       {kBase + "  out: x.h5\n", "key 'base.out': the results file is the command's: give --out"},
       {kBase + "vary:\n  ? [a]\n  : [1, 2]\n", "a key must be a name, not a list or a mapping"},
       {kBase + "vary: {tf: {[linspace]: [1, 2, 3]}}\n", "a key must be a name, not a list or a mapping"},
