@@ -158,9 +158,9 @@ std::vector<std::string> jointLimitWarnings(const Model& model, const Eigen::Ref
     const int l = model.mimic_leader[j];
     if (l < 0) continue;
     const double want = model.mimic_multiplier[j] * q[l] + model.mimic_offset[j];
-    if (std::abs(q[j] - want) > 1e-9 * std::max(1.0, std::abs(want)))
-      out.push_back(where + ": joint '" + model.joint_names[j] + "' = " + numberText(q[j]) + " but it mimics '" +
-                    model.joint_names[l] + "', which puts it at " + numberText(want) +
+    if (std::abs(q[j] - want) > kMimicRelTol * std::max(1.0, std::abs(want)))
+      out.push_back(where + ": joint '" + model.joint_names[j] + "' = " + exactNumberText(q[j]) + " but it mimics '" +
+                    model.joint_names[l] + "', which puts it at " + exactNumberText(want) +
                     " (plan refuses such a pose; inspect evaluates it)");
   }
   return out;

@@ -293,7 +293,12 @@ double mimicValue(const Model& m, int j, const std::vector<double>& q, bool chan
 
 bool offItsLeader(const Model& m, int j, const std::vector<double>& q, bool change) {
   const double want = mimicValue(m, j, q, change);
-  return std::abs(q[static_cast<std::size_t>(j)] - want) > 1e-9 * std::max(1.0, std::abs(want));
+  return std::abs(q[static_cast<std::size_t>(j)] - want) > kMimicRelTol * std::max(1.0, std::abs(want));
+}
+
+std::string mimicMismatchText(double want, double got) {
+  return exactNumberText(want) + "), got " + exactNumberText(got) + " (off by " + numberText(std::abs(got - want)) +
+         ", more than " + numberText(kMimicRelTol) + " max(1, |" + exactNumberText(want) + "|))";
 }
 
 void cutToFollowersLimits(const Model& m, int leader, double& lo, double& hi) {
@@ -409,9 +414,9 @@ void PlanConfig::validate(const Model& m) const {
       const double want = mimicValue(m, j, *q);
       if (offItsLeader(m, j, *q))
         throw InputError(std::string(q == &q0 ? "q0" : "qf") + ": joint '" + m.joint_names[j] + "' mimics '" +
-                         m.joint_names[l] + "' (q = " + numberText(m.mimic_multiplier[j]) + " q_" + m.joint_names[l] +
-                         " + " + numberText(m.mimic_offset[j]) + " = " + numberText(want) + "), got " +
-                         numberText((*q)[j]) + " (or give only the joints that mimic none)");
+                         m.joint_names[l] + "' (q = " + exactNumberText(m.mimic_multiplier[j]) + " q_" +
+                         m.joint_names[l] + " + " + exactNumberText(m.mimic_offset[j]) + " = " +
+                         mimicMismatchText(want, (*q)[j]) + "; or give only the joints that mimic none");
     }
   }
   // the arms resolve against the model; joints in none stay still, so their goal is their start

@@ -440,9 +440,14 @@ std::vector<double> jointValuesFor(const Model& model, const std::vector<double>
 /// Where the <mimic> relation puts follower j given q's value of its leader:
 /// multiplier q_leader + offset (change: q is a change of the joints, so multiplier q_leader).
 double mimicValue(const Model& model, int j, const std::vector<double>& q, bool change = false);
+/// The tolerance of offItsLeader, relative to max(1, |value|).
+constexpr double kMimicRelTol = 1e-9;
 /// Whether follower j's q[j] is off mimicValue beyond the tolerance every joint-value input is
-/// checked with (1e-9, relative to max(1, |value|)).
+/// checked with (kMimicRelTol, relative to max(1, |value|)).
 bool offItsLeader(const Model& model, int j, const std::vector<double>& q, bool change = false);
+/// "WANT), got GOT (off by D, more than 1e-9 max(1, |WANT|))": the end of the message refusing a
+/// follower off its leader, both values in round-trip digits so that they differ.
+std::string mimicMismatchText(double want, double got);
 
 /// [lo, hi], a range of the joint `leader` (one that mimics none), cut to where each of its <mimic>
 /// followers (q_f = multiplier q_leader + offset) stays inside the follower's limits.

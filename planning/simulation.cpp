@@ -338,8 +338,8 @@ std::vector<double> initialJointOffset(const Model& m, const SimulateConfig& cfg
     const double want = mimicValue(m, j, offset, /*change=*/true);
     if (offItsLeader(m, j, offset, /*change=*/true))
       throw InputError("q0_offset: joint '" + m.joint_names[j] + "' mimics '" + m.joint_names[l] + "' (its offset = " +
-                       numberText(m.mimic_multiplier[j]) + " x the offset of '" + m.joint_names[l] + "' = " +
-                       numberText(want) + "), got " + numberText(offset[j]) + " (or give only the joints that mimic none)");
+                       exactNumberText(m.mimic_multiplier[j]) + " x the offset of '" + m.joint_names[l] + "' = " +
+                       mimicMismatchText(want, offset[j]) + "; or give only the joints that mimic none");
   }
   return offset;
 }

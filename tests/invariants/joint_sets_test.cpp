@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <random>
+#include <regex>
 
 #include "engine/crba.hpp"
 #include "engine/error.hpp"
@@ -212,6 +213,42 @@ TEST(MimicJoint, APlanKeepsTheFollowerOnItsLeaderAndTheBaseStill) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("q0: joint 'arm_b_joint6' mimics 'arm_b_joint5'"), std::string::npos) << e.what();
+  }
+}
+
+// a follower 3e-9 off its relation: the message's numbers read back to the relation's value and
+// the value given (which agree to 6 digits), with the difference and the tolerance
+TEST(MimicJoint, TheRefusalShowsValuesThatDifferAndTheTolerance) {
+  const Model m = parseUrdfString(mimicText(), "mimic");
+  std::vector<double> bad = kQ0;
+  bad[10] = 0.123456789;
+  const double want = -0.5 * bad[10] + 0.1;
+  bad[11] = want + 3e-9;
+  try {
+    runPlan(m, plan(bad, kQf));
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    std::smatch g;
+    ASSERT_TRUE(std::regex_search(msg, g, std::regex(R"(= (\S+)\), got (\S+) \(off by (\S+), more than 1e-09 max\(1, \|(\S+)\|\)\))")))
+        << msg;
+    EXPECT_NEAR(std::stod(g[1]), want, 1e-16);
+    EXPECT_EQ(std::stod(g[2]), bad[11]);  // the value given, exactly
+    EXPECT_NE(g[1].str(), g[2].str());
+    EXPECT_NEAR(std::stod(g[3]), 3e-9, 1e-14);
+    EXPECT_EQ(g[4].str(), g[1].str());
+  }
+  // the tolerance: 1e-9 relative to max(1, |value|) (a value 5.1 here: 4e-9 off is inside)
+  std::vector<double> q = kQ0;
+  q[10] = 0.123456789;
+  for (const auto& [off, refused] : {std::pair{0.9e-9, false}, std::pair{1.1e-9, true}}) {
+    q[11] = want + off;
+    EXPECT_EQ(offItsLeader(m, 11, q), refused) << off;
+  }
+  q[10] = -10.0;
+  for (const auto& [off, refused] : {std::pair{4e-9, false}, std::pair{6e-9, true}}) {
+    q[11] = 5.1 + off;
+    EXPECT_EQ(offItsLeader(m, 11, q), refused) << off;
   }
 }
 
