@@ -423,6 +423,24 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
       sized(x.high, "high");
       for (int j = 0; j < n; ++j)
         if (!follower(j)) box(j, perJoint(x.low, j), perJoint(x.high, j));
+      // one value per joint: a follower's box is not drawn from (its leader's is), so one that
+      // does not hold where the leader's box puts the follower would be ignored: refused
+      if (static_cast<int>(x.low.size()) == n && independent_count_ < n)
+        for (int j = 0; j < n; ++j) {
+          if (!follower(j)) continue;
+          const int l = model.mimic_leader[j];
+          double a = x.low[l], b = x.high[l];
+          cutToFollowersLimits(model, l, a, b);
+          const double k = model.mimic_multiplier[j], off = model.mimic_offset[j];
+          const double fa = std::min(k * a + off, k * b + off), fb = std::max(k * a + off, k * b + off);
+          const double slack = 1e-12 * std::max({1.0, std::abs(fa), std::abs(fb)});
+          if (fa < x.low[j] - slack || fb > x.high[j] + slack)
+            throw InputError(where + ".uniform: joint '" + model.joint_names[j] + "' follows its leader '" +
+                             model.joint_names[l] + "' (q = " + numberText(k) + " q_" + model.joint_names[l] + " + " +
+                             numberText(off) + "), which puts it in [" + numberText(fa) + ", " + numberText(fb) +
+                             "], not inside its box [" + numberText(x.low[j]) + ", " + numberText(x.high[j]) +
+                             "]: box the leader");
+        }
     } else if (x.relative_to.empty()) {
       if (!x.around_mid) sized(x.around, "around");
       for (int j = 0; j < n; ++j) {

@@ -206,6 +206,35 @@ TEST(SweepExpansion, RandomJointValuesOnAMimicModelKeepTheFollowersOnTheirLeader
     EXPECT_LE(q[10], 0.2);
     EXPECT_EQ(q[11], 2.0 * q[10] + 0.1);
   }
+  // a box for all 12 joints: the follower's holds where the leader's (cut to its limits) puts it,
+  // [2 (-1) + 0.1, 2 (0.2) + 0.1]: accepted, drawn from the leader's
+  const std::string all12 = "vary:\n  q0: {uniform: {low: [-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, %LO], "
+                            "high: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0.2, %HI]}}\ncount: 50\n";
+  const auto with = [&](const std::string& lo, const std::string& hi) {
+    std::string t = all12;
+    t.replace(t.find("%LO"), 3, lo);
+    t.replace(t.find("%HI"), 3, hi);
+    return base + t;
+  };
+  const SweepCases boxed12(readSweepFile(write("mimic_box12.yaml", with("-1.9", "0.5"))), model);
+  for (long long i = 0; i < boxed12.size(); ++i) {
+    const std::vector<double> q = numbers(boxed12.values(i).at("q0").text);
+    EXPECT_EQ(q[11], 2.0 * q[10] + 0.1);
+    EXPECT_GE(q[11], -1.9);
+    EXPECT_LE(q[11], 0.5);
+  }
+  // a follower's box narrower than that would be ignored: refused, naming the joint and its leader
+  for (const auto& [lo, hi] : {std::pair{"1", "1.1"}, std::pair{"-1.8", "0.5"}, std::pair{"-1.9", "0.4"}}) {
+    const std::string path = write("mimic_box12_bad.yaml", with(lo, hi));
+    try {
+      const SweepCases cs(readSweepFile(path), model);
+      ADD_FAILURE() << "accepted " << lo << " " << hi;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path + ": vary.q0.uniform: joint 'arm_b_joint6' follows its leader 'arm_b_joint5' "
+                                             "(q = 2 q_arm_b_joint5 + 0.1), which puts it in [-1.9, 0.5], not inside its box [" +
+                                             std::string(lo) + ", " + hi + "]: box the leader"));
+    }
+  }
   // no value of the leader in [2, 3] keeps the follower inside [-pi, pi]
   const std::string bad = write("mimic_bad.yaml", base + "vary:\n  q0: {uniform: {low: [-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, "
                                                           "2], high: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 3]}}\ncount: 5\n");
