@@ -71,7 +71,15 @@ h5::Group openPlanGroup(const h5::File& f, const PlanLocation& loc) {
       why = "the sweep is not complete: its plans are " + f.readAttributeString("trajectories");
     throw InputError(at + "the sweep kept no trajectories (" + why + ")");
   }
-  const std::vector<std::string> kept = f.openGroup("trajectories").childNames();
+  std::vector<std::string> kept = f.openGroup("trajectories").childNames();
+  // in case order (HDF5 lists names as text: 0, 1, 10, 100, 2): a shorter whole number is smaller
+  const auto whole = [](const std::string& s) {
+    return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  std::stable_sort(kept.begin(), kept.end(), [&](const std::string& a, const std::string& b) {
+    if (whole(a) != whole(b)) return whole(a);
+    return whole(a) && a.size() != b.size() ? a.size() < b.size() : a < b;
+  });
   std::string list;
   for (std::size_t k = 0; k < kept.size() && k < 10; ++k) list += (k ? ", " : "") + kept[k];
   if (kept.size() > 10) list += ", ... (" + std::to_string(kept.size()) + " in all)";

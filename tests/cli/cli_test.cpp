@@ -1659,6 +1659,17 @@ TEST(CliSimulate, AKeptCaseThatIsNotThereIsRefused) {
                  kept + ": /trajectories/7: case 7 was not kept (the sweep kept 0, 1; a case whose plan failed");
   expectRejected(sim + bare + ":/trajectories/0",
                  bare + ": /trajectories/0: the sweep kept no trajectories (run it with --keep-trajectories)");
+  // the list in case order, the first 10 of many (HDF5 lists the names as text: 0, 1, 10, 100, 101, ...)
+  const std::string many = dir + "/many.h5";
+  {
+    h5::File f = h5::File::create(many);
+    f.setAttribute("format", "rnsim.sweep");
+    h5::Group t = f.createGroup("trajectories");
+    for (int k : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 100, 101}) t.createGroup(std::to_string(k));
+    f.commit();
+  }
+  expectRejected(sim + many + ":/trajectories/12", many + ": /trajectories/12: case 12 was not kept (the sweep kept 0, 1, 2, "
+                                                          "3, 4, 5, 6, 7, 8, 9, ... (14 in all); a case whose plan failed");
   for (const char* group : {"/cases", "/cases/goal_error", "/trajectories", "/trajectories/", "/trajectories/0/model"})
     expectRejected(sim + kept + ":" + group, kept + ": " + group + ": not a case the sweep kept (a kept case is the group "
                                                                    "/trajectories/I)");
