@@ -739,6 +739,13 @@ std::string parseErrorLine(const CLI::App& app, const std::vector<std::string>& 
            " '" + listed + "' to " + prefix +
            (number ? " (a list is one argument, comma-separated without spaces: --q0=-0.5,0.2,...)" : "");
   }
+  // CLI11: "--q0: At Most 1 required but received 2" (an option given twice)
+  const std::string at_most = ": At Most 1 required but received ";
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && what.find(at_most) != std::string::npos) {
+    const std::string name = what.substr(0, what.find(at_most)), count = what.substr(what.find(at_most) + at_most.size());
+    return "rnsim: error: " + name + " given " + (count == "2" ? std::string("twice") : count + " times") +
+           " (each option once)";
+  }
   // CLI11: "--model is required", "file is required" (the positional FILE)
   const std::string required = " is required";
   if (dynamic_cast<const CLI::RequiredError*>(&e) && what.size() > required.size() &&

@@ -690,6 +690,11 @@ TEST(Cli, ParseErrorsFollowTheErrorLineFormat) {
                                          tmpDir() + "/never.h5",
                                      "rnsim: error: unexpected arguments '0.2 0.3,0.1' to rnsim plan (a list is one argument");
   EXPECT_EQ(r.err.rfind("rnsim: error: ", 0), 0u) << r.err;
+  // an option given twice (or more): named, in words
+  const std::string plan = "plan --model " + kModel + " --qf " + kQf + " --out " + tmpDir() + "/never.h5 --q0 " + kQ0;
+  expectRejected(plan + " --q0 " + kQ0, "rnsim: error: --q0 given twice (each option once)\n");
+  expectRejected(plan + " --q0 " + kQ0 + " --q0=" + kQ0, "rnsim: error: --q0 given 3 times (each option once)\n");
+  expectRejected(sweep + " --threads 1 --threads 2", "rnsim: error: --threads given twice (each option once)\n");
   expectRejected("inspect", "rnsim: error: --model: required");
   expectRejected("sweep", "rnsim: error: FILE: required: the YAML file of rnsim sweep");
   const CmdResult c = expectRejected("compose a.yaml b.yaml", "rnsim: error: unexpected argument 'b.yaml' to rnsim compose");
