@@ -1430,6 +1430,8 @@ void writeSweepFile(const std::string& path, const SweepCases& cases, const std:
     f.setAttribute("cases_per_second", timing->casesPerSecond());
   }
   f.writeString("sweep", def.text).setAttribute("units", "none");
+  // the joints' names and units, for the per-joint columns (q0, qf, ...)
+  writeModelGroup(f, cases.model());
   if (!trajectories_dir.empty()) {
     if (complete) {
       h5::Group t = f.createGroup("trajectories");

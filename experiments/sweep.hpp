@@ -107,6 +107,8 @@ class SweepCases {
   /// The value of axis a in case i, as option text.
   std::string axisValue(std::size_t a, long long i) const;
   const SweepDefinition& definition() const { return def_; }
+  /// The model the cases were expanded for (before any model.KEY variation).
+  const Model& model() const { return model_; }
 
  private:
   // index of axis a's element in case i

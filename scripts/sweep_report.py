@@ -81,6 +81,10 @@ class WriteError(Exception):
     """A figure or summary.md could not be drawn or written: one line, exit status 1."""
 
 
+class FolderError(Exception):
+    """--out cannot be created (a bad argument): one line, exit status 2."""
+
+
 Parser = parser_class(PROG)
 
 
@@ -193,6 +197,15 @@ def load_open(f):
         s[name] = float(v) if v is not None and np.ndim(v) == 0 else None
     sweep = f.get("sweep")
     s["sweep_text"] = text(sweep[()]) if isinstance(sweep, h5py.Dataset) else ""
+    # the joints' names and position units (rad, m) for the per-joint columns; [] when the file
+    # has no /model (files written before it was added) or they disagree in length
+    s["joints"] = []
+    model = f.get("model")
+    if isinstance(model, h5py.Group):
+        names, units = model.get("joint_names"), model.get("joint_units")
+        if isinstance(names, h5py.Dataset) and isinstance(units, h5py.Dataset) \
+                and names.ndim == 1 and names.shape == units.shape:
+            s["joints"] = list(zip((text(v) for v in names[()]), (text(v) for v in units[()])))
     g = f.get("cases")
     if not isinstance(g, h5py.Group):
         raise BadFile("/cases: missing or not a group")
@@ -296,6 +309,16 @@ def label(c, what=None):
     u = unit_text(c)
     what = what or c.name
     return f"{what} ({u})" if u else what
+
+
+def component_label(s, c, j):
+    """Component j of a list column: for a per-joint column (one value per joint, units rad|m)
+    the joint's name and unit, "q0: a_j1 (rad)", else "NAME[j] (units)"."""
+    joints = s.get("joints") or []
+    if c.units == "rad|m" and c.values.shape[1] == len(joints):
+        name, unit = joints[j]
+        return f"{c.name}: {name} ({unit})"
+    return label(c, f"{c.name}[{j}]")
 
 
 def categorical(c):
@@ -428,7 +451,7 @@ def success_figure(s, c):
         if j >= width:
             ax.set_visible(False)
             continue
-        binned_rates(ax, c.values[:, j].astype(float), reached, label(c, f"{c.name}[{j}]"))
+        binned_rates(ax, c.values[:, j].astype(float), reached, component_label(s, c, j))
         if j % cols:
             ax.set_ylabel("")
         ax.tick_params(labelsize=7)
@@ -721,7 +744,7 @@ def write_all(s, out):
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as err:
-        raise WriteError(f"cannot create the output folder {out}: {err.strerror}") from None
+        raise FolderError(f"cannot create the output folder {out}: {err.strerror}") from None
     plan, skipped = figures(s)
     done, lines, names = [], [], []
     try:
@@ -786,7 +809,8 @@ def parse_args(argv):
         description=__doc__.strip(),
         epilog=f"files written to DIR:\n{figs}\n\nExit status 2, one line on stderr and "
                "nothing written, when RESULTS.h5 is missing, not HDF5, not an rnsim sweep\n"
-               "results file (root attribute format), or lacks a result column; 1 when a "
+               "results file (root attribute format), or lacks a result column, or when DIR cannot be\n"
+               "created; 1 when a "
                "figure cannot be drawn\nor written (then no file of this run is left).")
     parser.add_argument("file", metavar="RESULTS.h5", help="a file written by rnsim sweep")
     parser.add_argument("--out", metavar="DIR", required=True,
@@ -808,6 +832,9 @@ def main(argv):
         return 2
     try:
         lines = write_all(s, args.out)
+    except FolderError as err:
+        sys.stderr.write(f"{PROG}: {source}: {err}\n")
+        return 2
     except WriteError as err:
         sys.stderr.write(f"{PROG}: {source}: {err}\n")
         return 1

@@ -18,10 +18,12 @@ without /cases): exit status 2, one stderr line naming the file, nothing written
 line per failed check; exit status 1 if any failed.
 """
 
+import importlib.util
 import os
 import shutil
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 
 import h5py
 import numpy as np
@@ -239,6 +241,28 @@ def main(argv):
                   "small: the random keys q0, qf are not named under the success rate table")
         check(any(ln.startswith("goal reached: ") for ln in lines), f"small: stdout {lines}")
 
+        # per-joint axes: the joint's name and unit from /model (the URDF's moving joints, all
+        # revolute here); without /model (older files) the column's index and units
+        sys.path.insert(0, os.path.dirname(script))  # its rnsim_h5script
+        spec = importlib.util.spec_from_file_location("sweep_report", script)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        urdf = ET.parse(os.path.join(src, "models/paper_dual6dof.urdf")).getroot()
+        moving = {j.get("name") for j in urdf.iter("joint") if j.get("type") != "fixed"}
+        s = mod.load(small)
+        with h5py.File(small, "r") as f:
+            names = [v.decode() for v in f["model/joint_names"][()]]
+        check(set(names) == moving and len(names) == 12, f"/model/joint_names {names}")
+        got = [mod.component_label(s, s["columns"]["q0"], j) for j in range(12)]
+        check(got == [f"q0: {n} (rad)" for n in names], f"q0 axis labels {got}")
+        bare = os.path.join(tmp, "no_model.h5")
+        shutil.copy(small, bare)
+        with h5py.File(bare, "a") as f:
+            del f["model"]
+        s = mod.load(bare)
+        check(mod.component_label(s, s["columns"]["qf"], 3) == "qf[3] (rad|m)",
+              f"no /model: {mod.component_label(s, s['columns']['qf'], 3)!r}")
+
         # a snapshot: 20 of the 32 cases, shuffled (a snapshot holds the cases finished so far)
         snap = os.path.join(tmp, "snap.h5")
         shutil.copy(small, snap)
@@ -332,6 +356,18 @@ def main(argv):
             if make:
                 make(path)
             check_refused(script, path, what, folder)
+        # an output folder that cannot be created (below a regular file, so root cannot either):
+        # exit 2, one line naming it, nothing written
+        blocker = os.path.join(tmp, "blocker")
+        open(blocker, "w").close()
+        for out in (os.path.join(blocker, "report"), os.path.join(blocker, "a", "b")):
+            r = run(["/usr/bin/python3", script, small, "--out", out])
+            check(r.returncode == 2 and r.stdout == "" and len(r.stderr.splitlines()) == 1
+                  and f"cannot create the output folder {out}" in r.stderr
+                  and "Traceback" not in r.stderr,
+                  f"--out {out}: exit {r.returncode}, stderr {r.stderr!r}")
+            check(os.path.isfile(blocker) and os.path.getsize(blocker) == 0,
+                  f"--out {out}: the blocking file changed")
     print(f"sweep_report_test: {len(failures)} failed check(s)" if failures
           else "sweep_report_test: pass")
     return 1 if failures else 0
