@@ -178,8 +178,10 @@ AdvanceStatus FixedStepIntegrator::advanceImpl(double tout, double* y, double* t
       return AdvanceStatus::ReachedTime;
     }
     // tout inside the last step, or past its end by rounding only (the grid point k dt a few ulp
-    // short of a tout that is the same point): interpolate (the internal state stays at tb_)
-    if (tout <= tb_ || (tout - tb_ <= kStopSnap * opt_.dt && !(stop_active_ && tstop_ <= tout))) {
+    // short of a tout that is the same point; 1e-10 dt, or 8 ulp of tout when dt is tiny): interpolate (the internal state stays at tb_)
+    const double rounding =
+        std::max(kStopSnap * opt_.dt, 8.0 * std::numeric_limits<double>::epsilon() * std::abs(tout));
+    if (tout <= tb_ || (tout - tb_ <= rounding && !(stop_active_ && tstop_ <= tout))) {
       if (tout == tb_) {
         yout = yb_;
       } else {

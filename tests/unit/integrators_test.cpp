@@ -852,6 +852,12 @@ TEST(FixedStep, AGridPointShortOfToutByRoundingReachesItWithinMaxSteps) {
     EXPECT_EQ(t, 0.05);
     EXPECT_EQ(integ->stats().steps, 500000);
     EXPECT_NEAR(y, std::exp(-0.05), m == Method::RK4 ? 1e-12 : 1e-8);  // rounding over 500000 steps
+    // the next interval: 1e6 * 1e-7 = 0.09999999999999999, 1.4e-17 short of 0.1 (more than 1e-10 dt)
+    ASSERT_LT(1000000 * 1e-7, 0.1);
+    ASSERT_EQ(integ->advance(0.1, &y, &t), AdvanceStatus::ReachedTime);
+    EXPECT_EQ(t, 0.1);
+    EXPECT_EQ(integ->stats().steps, 1000000);
+    EXPECT_NEAR(y, std::exp(-0.1), m == Method::RK4 ? 1e-12 : 1e-8);
 
     // one step fewer than needed still fails
     o.max_steps = 499999;
