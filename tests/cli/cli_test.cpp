@@ -530,6 +530,13 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
   std::ofstream(yaml_far_key) << "tf: 3\nmaximum_segs: 4\n";
   const std::string yaml_bad_value = tmpDir() + "/bad_value.yaml";
   std::ofstream(yaml_bad_value) << "tf: fast\n";
+  // a one-element list is not the value, for an option (tf, rns, force) or a path (out)
+  const std::string yaml_list_tf = tmpDir() + "/list_tf.yaml", yaml_list_rns = tmpDir() + "/list_rns.yaml";
+  const std::string yaml_list_force = tmpDir() + "/list_force.yaml", yaml_list_out = tmpDir() + "/list_out.yaml";
+  std::ofstream(yaml_list_tf) << "tf: [5]\n";
+  std::ofstream(yaml_list_rns) << "rns: [combined]\n";
+  std::ofstream(yaml_list_force) << "force: [true]\n";
+  std::ofstream(yaml_list_out) << "out: [x.h5]\n";
   const std::string yaml_twice = tmpDir() + "/twice.yaml", yaml_goal_twice = tmpDir() + "/goal_twice.yaml";
   std::ofstream(yaml_twice) << "rns: combined\ntf: 3\nrns: per-arm\n";  // yaml-cpp keeps both; one wins
   std::ofstream(yaml_goal_twice) << "ee_goal: {arm_a_ee: [0.7, 1.3, 0], arm_a_ee: [0.7, 1.2, 0]}\n";
@@ -608,6 +615,10 @@ TEST(CliPlan, BadInputExitsTwoAndWritesNothing) {
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_far_key, "far_key.yaml: unknown key 'maximum_segs'\n"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_bad_value, "bad_value.yaml: key 'tf': 'fast' is not a number"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_twice, "twice.yaml: key 'rns' is given twice"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_tf, "list_tf.yaml: key 'tf': expected one value, got a list"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_rns, "list_rns.yaml: key 'rns': expected one value, got a list"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_force, "list_force.yaml: key 'force': expected one value, got a list"},
+      {base + " --q0 " + kQ0 + " --qf " + kQf + " --config " + yaml_list_out, "list_out.yaml: key 'out': expected one value, got a list"},
       {base + " --q0 " + kQ0 + " --config " + yaml_goal_twice, "goal_twice.yaml: key 'ee_goal': 'arm_a_ee' is given twice"},
       {base + " --q0 " + kQ0 + " --qf " + kQf + " --config /nonexistent.yaml", "/nonexistent.yaml: cannot read"},
       // which joints move and how fast
@@ -679,6 +690,11 @@ TEST(Cli, ParseErrorsFollowTheErrorLineFormat) {
                                          tmpDir() + "/never.h5",
                                      "rnsim: error: unexpected arguments '0.2 0.3,0.1' to rnsim plan (a list is one argument");
   EXPECT_EQ(r.err.rfind("rnsim: error: ", 0), 0u) << r.err;
+  // an option given twice (or more): named, in words
+  const std::string plan = "plan --model " + kModel + " --qf " + kQf + " --out " + tmpDir() + "/never.h5 --q0 " + kQ0;
+  expectRejected(plan + " --q0 " + kQ0, "rnsim: error: --q0 given twice (each option once)\n");
+  expectRejected(plan + " --q0 " + kQ0 + " --q0=" + kQ0, "rnsim: error: --q0 given 3 times (each option once)\n");
+  expectRejected(sweep + " --threads 1 --threads 2", "rnsim: error: --threads given twice (each option once)\n");
   expectRejected("inspect", "rnsim: error: --model: required");
   expectRejected("sweep", "rnsim: error: FILE: required: the YAML file of rnsim sweep");
   const CmdResult c = expectRejected("compose a.yaml b.yaml", "rnsim: error: unexpected argument 'b.yaml' to rnsim compose");
@@ -1667,6 +1683,17 @@ TEST(CliSimulate, AKeptCaseThatIsNotThereIsRefused) {
                  kept + ": /trajectories/7: case 7 was not kept (the sweep kept 0, 1; a case whose plan failed");
   expectRejected(sim + bare + ":/trajectories/0",
                  bare + ": /trajectories/0: the sweep kept no trajectories (run it with --keep-trajectories)");
+  // the list in case order, the first 10 of many (HDF5 lists the names as text: 0, 1, 10, 100, 101, ...)
+  const std::string many = dir + "/many.h5";
+  {
+    h5::File f = h5::File::create(many);
+    f.setAttribute("format", "rnsim.sweep");
+    h5::Group t = f.createGroup("trajectories");
+    for (int k : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 100, 101}) t.createGroup(std::to_string(k));
+    f.commit();
+  }
+  expectRejected(sim + many + ":/trajectories/12", many + ": /trajectories/12: case 12 was not kept (the sweep kept 0, 1, 2, "
+                                                          "3, 4, 5, 6, 7, 8, 9, ... (14 in all); a case whose plan failed");
   for (const char* group : {"/cases", "/cases/goal_error", "/trajectories", "/trajectories/", "/trajectories/0/model"})
     expectRejected(sim + kept + ":" + group, kept + ": " + group + ": not a case the sweep kept (a kept case is the group "
                                                                    "/trajectories/I)");
