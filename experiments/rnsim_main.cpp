@@ -794,9 +794,11 @@ int main(int argc, char** argv) {
   PlanArgs pa;
   CLI::App* plan = app.add_subcommand(
       "plan",
-      "Plan a reactionless maneuver q0 -> qf: the paper's RNS segment (max-segments 1) or Extended "
-      "RNS, integrated as one ODE with events; writes HDF5 and prints a JSON summary. Exit 0 goal "
-      "reached, 3 finished without reaching it (file written), 2 bad input, 1 internal failure.");
+      "Plan a reactionless maneuver from q0 to a joint goal qf, or to Cartesian end-effector goals "
+      "(--ee-goal): the paper's RNS segment (max-segments 1), Extended RNS, or shooting (--method "
+      "shooting: a drive solved for the exact goal), integrated as one ODE with events; writes HDF5 "
+      "and prints a JSON summary. Exit 0 goal reached, 3 finished without reaching it (file "
+      "written), 2 bad input, 1 internal failure.");
   addPlanOptions(plan, pa);
 
   SimulateArgs sa;

@@ -429,7 +429,7 @@ void addIntegratorRows(std::vector<OptionSpec<C>>& t) {
                              : "absolute tolerance (CVODE, IDA)"));
   t.push_back(number<C>("dt", RNSIM_FIELD(integrator.dt), above(0.0), "step of rk4 and euler, s"));
   t.push_back(integer<C>("max_steps", RNSIM_FIELD(integrator.max_steps), atLeast(1.0),
-                         "maximum internal steps per output interval (CVODE, IDA)"));
+                         "maximum steps per output interval (CVODE, IDA: internal steps; rk4, euler: steps of dt)"));
   OptionSpec<C> wall = number<C>("max_wall_seconds", RNSIM_FIELD(integrator.max_wall_seconds), interval(0.0, 1e9, false),
                                  "wall-clock budget of the run, s (tf auto: of its reference run and of the run each): "
                                  "once spent, the run ends as a numerical failure naming the time it reached "
