@@ -443,6 +443,18 @@ SweepCases::SweepCases(const SweepDefinition& def, const Model& model) : def_(de
         }
     } else if (x.relative_to.empty()) {
       if (!x.around_mid) sized(x.around, "around");
+      // one centre per joint: a follower's is not drawn around (its leader's is), so it must be
+      // where its leader's centre puts it, as a q0 given for every joint is checked
+      if (!x.around_mid && static_cast<int>(x.around.size()) == n && independent_count_ < n)
+        for (int j = 0; j < n; ++j)
+          if (follower(j) && offItsLeader(model, j, x.around)) {
+            const int l = model.mimic_leader[j];
+            throw InputError(where + ".uniform.around: joint '" + model.joint_names[j] + "' mimics '" +
+                             model.joint_names[l] + "' (its centre = " + numberText(model.mimic_multiplier[j]) +
+                             " x the centre of '" + model.joint_names[l] + "' + " + numberText(model.mimic_offset[j]) +
+                             " = " + mimicMismatchText(mimicValue(model, j, x.around), x.around[static_cast<std::size_t>(j)]) +
+                             "; or give only the joints that mimic none");
+          }
       for (int j = 0; j < n; ++j) {
         if (follower(j)) continue;
         if (x.around_mid && (!std::isfinite(model.lower[j]) || !std::isfinite(model.upper[j])))

@@ -235,6 +235,34 @@ TEST(SweepExpansion, RandomJointValuesOnAMimicModelKeepTheFollowersOnTheirLeader
                                              std::string(lo) + ", " + hi + "]: box the leader"));
     }
   }
+  // centres for all 12 joints: the follower's must be where its leader's puts it (2 c + 0.1), as a
+  // q0 for every joint is checked; on the relation, the follower follows its leader's draw
+  const std::string around12 = "vary:\n  q0: {uniform: {around: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.3, %C], "
+                               "half_width: 0.2}}\ncount: 20\n";
+  const auto centred = [&](const std::string& c) {
+    std::string t = around12;
+    t.replace(t.find("%C"), 2, c);
+    return base + t;
+  };
+  const SweepCases centred_ok(readSweepFile(write("mimic_around_ok.yaml", centred("0.7"))), model);
+  for (long long i = 0; i < centred_ok.size(); ++i) {
+    const std::vector<double> q = numbers(centred_ok.values(i).at("q0").text);
+    EXPECT_GE(q[10], 0.1);
+    EXPECT_LE(q[10], 0.5);
+    EXPECT_EQ(q[11], 2.0 * q[10] + 0.1);
+  }
+  for (const char* c : {"0", "0.71", "0.7000001"}) {
+    const std::string path = write("mimic_around_bad.yaml", centred(c));
+    try {
+      const SweepCases cs(readSweepFile(path), model);
+      ADD_FAILURE() << "accepted centre " << c;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path + ": vary.q0.uniform.around: joint 'arm_b_joint6' mimics 'arm_b_joint5' "
+                                             "(its centre = 2 x the centre of 'arm_b_joint5' + 0.1 = 0.7"));
+      EXPECT_THAT(e.what(), HasSubstr(std::string("got ") + c));
+      EXPECT_THAT(e.what(), HasSubstr("; or give only the joints that mimic none"));
+    }
+  }
   // no value of the leader in [2, 3] keeps the follower inside [-pi, pi]
   const std::string bad = write("mimic_bad.yaml", base + "vary:\n  q0: {uniform: {low: [-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, "
                                                           "2], high: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 3]}}\ncount: 5\n");
